@@ -1,0 +1,37 @@
+use thiserror::Error;
+
+/// What can go wrong when describing a morphology or a morphology set.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A body parameter that no body can have (non-finite, zero, negative, absurdly large).
+    #[error("impossible {task} morphology: {name} = {value} ({reason})")]
+    BadParameter {
+        /// Task name.
+        task: &'static str,
+        /// Parameter name, e.g. `upper leg`.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Why it is rejected and what range is accepted.
+        reason: String,
+    },
+    /// A learning-set size that is not a k×k square inside the global grid.
+    #[error(
+        "learning set size {0} is not supported: use a square k×k with k ≤ 18 \
+         (the paper's sizes are 1, 16, 25, 49, 64)"
+    )]
+    BadSetSize(usize),
+    /// An unknown task name.
+    #[error("unknown task `{0}`: expected one of cartpole, biped, ant, walker2d")]
+    UnknownTask(String),
+    /// An unknown grid preset name.
+    #[error("unknown grid preset `{0}`: expected `reference` or `paper`")]
+    UnknownPreset(String),
+    /// An unknown set name.
+    #[error("unknown morphology set `{0}`: expected default, learning, local or global")]
+    UnknownSet(String),
+    /// Writing XML failed (should not happen with in-memory buffers).
+    #[error("could not write MJCF: {0}")]
+    Xml(String),
+}

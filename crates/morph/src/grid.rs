@@ -1,0 +1,301 @@
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, GridPreset, Task};
+
+/// Side of the global variation grid (18 × 18 = 324 cells, the authors' MJCF file sets).
+pub const GLOBAL_SIDE: usize = 18;
+
+/// How far (in grid steps, Chebyshev distance) the local set reaches beyond the learning set.
+pub const LOCAL_RADIUS: usize = 6;
+
+/// A body: the task's two morphology parameters in the task's own units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Morphology {
+    /// Parameter 1 (outer grid axis): pole mass, leg width (px), upper leg, thigh.
+    pub p1: f64,
+    /// Parameter 2 (inner grid axis): pole half-length, leg height (px), lower leg, leg.
+    pub p2: f64,
+}
+
+impl Morphology {
+    /// A morphology from its two parameters.
+    pub fn new(p1: f64, p2: f64) -> Self {
+        Morphology { p1, p2 }
+    }
+}
+
+impl fmt::Display for Morphology {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({}, {})", self.p1, self.p2)
+    }
+}
+
+/// A cell of a task's grid: integer indices and the morphology they stand for.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridPoint {
+    /// Index along parameter 1.
+    pub i: usize,
+    /// Index along parameter 2.
+    pub j: usize,
+    /// The body at this cell.
+    pub morph: Morphology,
+}
+
+/// The named morphology sets of the paper (§4.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SetKind {
+    /// The gym default body alone.
+    Default,
+    /// The k×k learning set M.
+    Learning,
+    /// Unseen cells within [`LOCAL_RADIUS`] grid steps of the learning set.
+    Local,
+    /// The whole 18×18 grid.
+    Global,
+}
+
+impl SetKind {
+    /// The name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            SetKind::Default => "default",
+            SetKind::Learning => "learning",
+            SetKind::Local => "local",
+            SetKind::Global => "global",
+        }
+    }
+}
+
+impl FromStr for SetKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s.to_ascii_lowercase().as_str() {
+            "default" => Ok(SetKind::Default),
+            "learning" | "train" => Ok(SetKind::Learning),
+            "local" => Ok(SetKind::Local),
+            "global" => Ok(SetKind::Global),
+            _ => Err(Error::UnknownSet(s.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for SetKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Round a grid value to 9 decimals so that `start + i·step` prints as the decimal it means
+/// (0.30000000000000004 → 0.3). Every grid in the paper has at most 3 decimals.
+fn clean(v: f64) -> f64 {
+    (v * 1e9).round() / 1e9
+}
+
+/// A task's morphology grid: cell (i, j) is `(start₁ + i·step₁, start₂ + j·step₂)`.
+///
+/// Grids are built from integer indices, never from float ranges, so no cell appears or
+/// vanishes through rounding (the reference code's `np.arange` does both).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridSpec {
+    /// The task this grid varies.
+    pub task: Task,
+    /// Which start values were chosen.
+    pub preset: GridPreset,
+    /// Values at cell (0, 0).
+    pub start: [f64; 2],
+    /// Increments per cell.
+    pub step: [f64; 2],
+}
+
+impl GridSpec {
+    /// The grid of `task` under `preset` (paper §4.1; reference configs; `docs/fidelity.md`).
+    pub fn new(task: Task, preset: GridPreset) -> Self {
+        let (start, step) = match (task, preset) {
+            (Task::CartPole, GridPreset::Reference) => ([0.1, 0.5], [0.1, 0.1]),
+            (Task::CartPole, GridPreset::Paper) => ([0.1, 0.1], [0.1, 0.1]),
+            (Task::Biped, GridPreset::Reference) => ([8.0, 34.0], [1.0, 2.0]),
+            (Task::Biped, GridPreset::Paper) => ([5.0, 22.0], [1.0, 2.0]),
+            (Task::Ant, _) => ([0.2, 0.4], [0.1, 0.1]),
+            (Task::Walker2d, _) => ([0.225, 0.25], [0.025, 0.05]),
+        };
+        GridSpec {
+            task,
+            preset,
+            start,
+            step,
+        }
+    }
+
+    /// The body at cell (i, j).
+    pub fn point(&self, i: usize, j: usize) -> GridPoint {
+        GridPoint {
+            i,
+            j,
+            morph: Morphology {
+                p1: clean(self.start[0] + i as f64 * self.step[0]),
+                p2: clean(self.start[1] + j as f64 * self.step[1]),
+            },
+        }
+    }
+
+    /// The gym default body of the task (CartPole (0.1, 0.5), Biped (8, 34) px, Ant (0.2, 0.4),
+    /// Walker2d (0.225, 0.25)), placed on this grid.
+    pub fn default_point(&self) -> GridPoint {
+        let m = match self.task {
+            Task::CartPole => Morphology::new(0.1, 0.5),
+            Task::Biped => Morphology::new(8.0, 34.0),
+            Task::Ant => Morphology::new(0.2, 0.4),
+            Task::Walker2d => Morphology::new(0.225, 0.25),
+        };
+        let (i, j) = self.nearest_cell(m);
+        self.point(i, j)
+    }
+
+    /// The grid cell nearest to `m` (clamped to non-negative indices).
+    pub fn nearest_cell(&self, m: Morphology) -> (usize, usize) {
+        let idx = |v: f64, a: usize| ((v - self.start[a]) / self.step[a]).round().max(0.0) as usize;
+        (idx(m.p1, 0), idx(m.p2, 1))
+    }
+
+    /// Side k of a k×k learning set of `size` morphologies.
+    ///
+    /// # Errors
+    /// [`Error::BadSetSize`] unless `size` is a square of 1..=18.
+    pub fn side(size: usize) -> Result<usize, Error> {
+        let k = (size as f64).sqrt().round() as usize;
+        if k == 0 || k * k != size || k > GLOBAL_SIDE {
+            return Err(Error::BadSetSize(size));
+        }
+        Ok(k)
+    }
+
+    /// The k×k learning set of `size` morphologies, in the reference code's order
+    /// (parameter 1 outer, parameter 2 inner — the incremental schedule's order).
+    ///
+    /// # Errors
+    /// [`Error::BadSetSize`] unless `size` is a square of 1..=18.
+    pub fn learning(&self, size: usize) -> Result<Vec<GridPoint>, Error> {
+        let k = Self::side(size)?;
+        Ok(self.block(0..k, 0..k))
+    }
+
+    /// The global set: every cell of the 18×18 grid, parameter 1 outer.
+    pub fn global(&self) -> Vec<GridPoint> {
+        self.block(0..GLOBAL_SIDE, 0..GLOBAL_SIDE)
+    }
+
+    /// The local set of a learning set of `size`: every grid cell within [`LOCAL_RADIUS`] steps
+    /// (Chebyshev distance) of a learning cell that is not itself a learning cell, clipped to
+    /// the global grid. Learning sets start at the grid origin, so this is the L-shaped band
+    /// `[0, k+6)² \ [0, k)²`: 48 cells for k = 1, 132 for k = 8 (the paper's "at least 36").
+    ///
+    /// # Errors
+    /// [`Error::BadSetSize`] unless `size` is a square of 1..=18.
+    pub fn local(&self, size: usize) -> Result<Vec<GridPoint>, Error> {
+        let k = Self::side(size)?;
+        let outer = (k + LOCAL_RADIUS).min(GLOBAL_SIDE);
+        Ok(self
+            .block(0..outer, 0..outer)
+            .into_iter()
+            .filter(|p| p.i >= k || p.j >= k)
+            .collect())
+    }
+
+    /// A named set for a learning set of `size`.
+    ///
+    /// # Errors
+    /// [`Error::BadSetSize`] unless `size` is a square of 1..=18.
+    pub fn set(&self, kind: SetKind, size: usize) -> Result<Vec<GridPoint>, Error> {
+        match kind {
+            SetKind::Default => Ok(vec![self.default_point()]),
+            SetKind::Learning => self.learning(size),
+            SetKind::Local => self.local(size),
+            SetKind::Global => Ok(self.global()),
+        }
+    }
+
+    fn block(&self, is: std::ops::Range<usize>, js: std::ops::Range<usize>) -> Vec<GridPoint> {
+        is.flat_map(|i| js.clone().map(move |j| (i, j)))
+            .map(|(i, j)| self.point(i, j))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn learning_sets_have_the_paper_sizes_and_order() {
+        let g = GridSpec::new(Task::Ant, GridPreset::Reference);
+        for (size, k) in [(1, 1), (16, 4), (25, 5), (49, 7), (64, 8)] {
+            let set = g.learning(size).unwrap();
+            assert_eq!(set.len(), size);
+            assert_eq!(set.last().unwrap().i, k - 1);
+        }
+        let set = g.learning(16).unwrap();
+        // parameter 2 varies fastest
+        assert_eq!((set[1].i, set[1].j), (0, 1));
+        assert_eq!((set[4].i, set[4].j), (1, 0));
+        assert_eq!(set[5].morph, Morphology::new(0.3, 0.5));
+    }
+
+    #[test]
+    fn grid_values_are_clean_decimals() {
+        let g = GridSpec::new(Task::Ant, GridPreset::Reference);
+        let last = g.point(17, 17).morph;
+        assert_eq!(last, Morphology::new(1.9, 2.1));
+        let w = GridSpec::new(Task::Walker2d, GridPreset::Reference).point(17, 17).morph;
+        assert_eq!(w, Morphology::new(0.65, 1.1));
+        assert_eq!(g.point(2, 0).morph.p1.to_string(), "0.4");
+    }
+
+    #[test]
+    fn bad_sizes_are_rejected() {
+        let g = GridSpec::new(Task::CartPole, GridPreset::Reference);
+        for bad in [0, 2, 15, 17, 361, 400] {
+            assert_eq!(g.learning(bad), Err(Error::BadSetSize(bad)));
+        }
+        assert_eq!(g.learning(324).unwrap().len(), 324);
+    }
+
+    #[test]
+    fn local_set_is_the_unseen_band_around_the_learning_set() {
+        let g = GridSpec::new(Task::Biped, GridPreset::Reference);
+        assert_eq!(g.local(1).unwrap().len(), 48);
+        assert_eq!(g.local(64).unwrap().len(), 14 * 14 - 64);
+        assert_eq!(g.local(144).unwrap().len(), 18 * 18 - 144);
+        let learn = g.learning(16).unwrap();
+        let local = g.local(16).unwrap();
+        assert!(local.iter().all(|p| !learn.contains(p)));
+        assert!(local.iter().all(|p| p.i < 10 && p.j < 10));
+    }
+
+    #[test]
+    fn global_set_is_18_by_18_and_contains_the_default() {
+        for task in Task::ALL {
+            for preset in [GridPreset::Reference, GridPreset::Paper] {
+                let g = GridSpec::new(task, preset);
+                let global = g.global();
+                assert_eq!(global.len(), 324);
+                assert!(global.contains(&g.default_point()), "{task} {preset}");
+            }
+        }
+        let g = GridSpec::new(Task::CartPole, GridPreset::Paper);
+        assert_eq!((g.default_point().i, g.default_point().j), (0, 4));
+        let g = GridSpec::new(Task::Biped, GridPreset::Paper);
+        assert_eq!((g.default_point().i, g.default_point().j), (3, 6));
+    }
+
+    #[test]
+    fn default_is_first_cell_of_reference_grids() {
+        for task in Task::ALL {
+            let g = GridSpec::new(task, GridPreset::Reference);
+            assert_eq!(g.learning(1).unwrap()[0], g.default_point());
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! `morph`: which bodies exist — the tasks' two-parameter morphology grids, the learning, local
+//! and global sets drawn from them, and the body descriptions (MJCF text, Box2D body specs)
+//! generated from a morphology's two leg parameters.
+//!
+//! What this crate does not do: simulate. It produces numbers and text; the `tasks` crate
+//! compiles and runs them.
+#![warn(missing_docs)]
+
+pub mod biped;
+mod error;
+mod grid;
+pub mod mjcf;
+mod task;
+
+pub use error::Error;
+pub use grid::{GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
+pub use task::{GridPreset, Task};

@@ -1,0 +1,182 @@
+//! CartPole as in gym 0.26.2 `CartPoleEnv` with the authors' two changes: the pole's mass and
+//! half-length come from the morphology, and the single network output pushes right when
+//! positive, left otherwise.
+//!
+//! Euler integration with τ = 0.02, force ±10, termination at |θ| > 12° or |x| > 2.4, reward +1
+//! per step including the terminating one. The observation is the state cast to `f32` (gym
+//! returns a float32 array), widened back to `f64`.
+
+use morph::{Morphology, Task};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{check_len, Env, Error, Reset, Step};
+
+const GRAVITY: f64 = 9.8;
+const MASS_CART: f64 = 1.0;
+const FORCE_MAG: f64 = 10.0;
+const TAU: f64 = 0.02;
+const THETA_THRESHOLD: f64 = 12.0 * 2.0 * std::f64::consts::PI / 360.0;
+const X_THRESHOLD: f64 = 2.4;
+
+/// gym 0.26.2 `CartPoleEnv().reset(seed=0)` state `[x, ẋ, θ, θ̇]` (reference report, App. A).
+pub const REFERENCE_START: [f64; 4] = [
+    0.013_696_168_732_145_44,
+    -0.023_021_328_623_612_97,
+    -0.045_902_647_606_380_53,
+    -0.048_347_236_447_147_09,
+];
+
+/// CartPole has no fidelity switches yet; the struct keeps the option set uniform.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CartPoleOptions {}
+
+/// CartPole physics for one morphology.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CartPoleModel {
+    masspole: f64,
+    length: f64,
+}
+
+impl CartPoleModel {
+    /// Pole mass `m.p1` (kg) and half-length `m.p2` (m).
+    ///
+    /// # Errors
+    /// [`morph::Error::BadParameter`] for non-finite or non-positive values.
+    pub fn new(m: Morphology, _opts: &CartPoleOptions) -> Result<Self, Error> {
+        for (name, value) in [("pole mass", m.p1), ("pole half-length", m.p2)] {
+            if !(value.is_finite() && value > 0.0 && value <= 1e3) {
+                return Err(morph::Error::BadParameter {
+                    task: Task::CartPole.name(),
+                    name,
+                    value,
+                    reason: "must be a finite number in (0, 1000]".into(),
+                }
+                .into());
+            }
+        }
+        Ok(CartPoleModel {
+            masspole: m.p1,
+            length: m.p2,
+        })
+    }
+
+    /// A fresh environment.
+    pub fn make_env(&self) -> CartPoleEnv {
+        CartPoleEnv {
+            model: *self,
+            state: REFERENCE_START,
+        }
+    }
+}
+
+/// A CartPole episode in progress.
+#[derive(Clone, Debug)]
+pub struct CartPoleEnv {
+    model: CartPoleModel,
+    state: [f64; 4],
+}
+
+impl CartPoleEnv {
+    /// The full-precision state `[x, ẋ, θ, θ̇]`.
+    pub fn state(&self) -> [f64; 4] {
+        self.state
+    }
+
+    fn write_obs(&self, obs: &mut [f64]) {
+        for (o, s) in obs.iter_mut().zip(self.state) {
+            *o = s as f32 as f64;
+        }
+    }
+}
+
+impl Env for CartPoleEnv {
+    fn obs_dim(&self) -> usize {
+        4
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+
+    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
+        check_len("cartpole", "observation", 4, obs.len())?;
+        self.state = match reset {
+            Reset::Reference => REFERENCE_START,
+            Reset::Seeded(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                std::array::from_fn(|_| rng.gen_range(-0.05..0.05))
+            }
+        };
+        self.write_obs(obs);
+        Ok(())
+    }
+
+    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
+        check_len("cartpole", "action", 1, action.len())?;
+        check_len("cartpole", "observation", 4, obs.len())?;
+        let CartPoleModel { masspole, length } = self.model;
+        let total_mass = masspole + MASS_CART;
+        let polemass_length = masspole * length;
+        let [x, x_dot, theta, theta_dot] = self.state;
+        let force = if action[0] > 0.0 { FORCE_MAG } else { -FORCE_MAG };
+        let (sintheta, costheta) = theta.sin_cos();
+        let temp = (force + polemass_length * theta_dot * theta_dot * sintheta) / total_mass;
+        let thetaacc = (GRAVITY * sintheta - costheta * temp)
+            / (length * (4.0 / 3.0 - masspole * costheta * costheta / total_mass));
+        let xacc = temp - polemass_length * thetaacc * costheta / total_mass;
+        self.state = [
+            x + TAU * x_dot,
+            x_dot + TAU * xacc,
+            theta + TAU * theta_dot,
+            theta_dot + TAU * thetaacc,
+        ];
+        let [x, _, theta, _] = self.state;
+        let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
+            || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
+        self.write_obs(obs);
+        Ok(Step {
+            reward: 1.0,
+            terminated,
+            unstable: !self.state.iter().all(|v| v.is_finite()),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_impossible_poles() {
+        for (p1, p2) in [(0.0, 0.5), (-0.1, 0.5), (0.1, f64::NAN), (0.1, f64::INFINITY)] {
+            let err = CartPoleModel::new(Morphology::new(p1, p2), &Default::default());
+            assert!(err.is_err(), "({p1}, {p2}) accepted");
+        }
+    }
+
+    #[test]
+    fn reference_reset_is_the_seed_zero_state_as_f32() {
+        let mut env = CartPoleModel::new(Morphology::new(0.1, 0.5), &Default::default())
+            .unwrap()
+            .make_env();
+        let mut obs = [0.0; 4];
+        env.reset(Reset::Reference, &mut obs).unwrap();
+        assert_eq!(obs[0], 0.013_696_168_732_145_44_f32 as f64);
+        assert_eq!(env.state(), REFERENCE_START);
+    }
+
+    #[test]
+    fn seeded_reset_is_reproducible_and_in_range() {
+        let model = CartPoleModel::new(Morphology::new(0.1, 0.5), &Default::default()).unwrap();
+        let (mut a, mut b) = (model.make_env(), model.make_env());
+        let (mut oa, mut ob) = ([0.0; 4], [0.0; 4]);
+        a.reset(Reset::Seeded(7), &mut oa).unwrap();
+        b.reset(Reset::Seeded(7), &mut ob).unwrap();
+        assert_eq!(oa, ob);
+        assert!(oa.iter().all(|v| v.abs() < 0.05));
+        b.reset(Reset::Seeded(8), &mut ob).unwrap();
+        assert_ne!(oa, ob);
+    }
+}

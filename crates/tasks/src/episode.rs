@@ -1,0 +1,113 @@
+//! The episode loop of the reference code: act, step, count; stop on termination or after
+//! `max_steps` steps (the reference's `nStep + 1`).
+
+use crate::{Env, Error, Mlp, Reset};
+
+/// Per-worker buffers of the episode loop, allocated once.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    obs: Vec<f64>,
+    prev_obs: Vec<f64>,
+    hidden: Vec<f64>,
+    act: Vec<f64>,
+}
+
+impl Scratch {
+    /// Buffers for a network of this shape.
+    pub fn new(mlp: &Mlp) -> Self {
+        let [i, h, o] = mlp.layout;
+        Scratch {
+            obs: vec![0.0; i],
+            prev_obs: vec![0.0; i],
+            hidden: vec![0.0; h],
+            act: vec![0.0; o],
+        }
+    }
+}
+
+/// The outcome of one episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Episode {
+    /// Sum of rewards.
+    pub reward: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// The task's termination rule ended it (rather than the step cap).
+    pub terminated: bool,
+    /// The simulator went unstable and the episode was cut short there.
+    pub unstable: bool,
+}
+
+/// One step of a traced episode.
+#[derive(Debug)]
+pub struct TraceRow<'a> {
+    /// Step number, from 0.
+    pub step: usize,
+    /// Reward of this step.
+    pub reward: f64,
+    /// Termination fired on this step.
+    pub terminated: bool,
+    /// The observation the action was computed from.
+    pub obs: &'a [f64],
+    /// The action.
+    pub act: &'a [f64],
+}
+
+/// Run one episode of `policy` (weights `params`) in `env`.
+///
+/// # Errors
+/// When the network does not fit the task or the parameters do not fit the network.
+pub fn run_episode<E: Env + ?Sized>(
+    env: &mut E,
+    policy: &Mlp,
+    params: &[f64],
+    reset: Reset,
+    max_steps: usize,
+    scratch: &mut Scratch,
+    mut trace: Option<&mut dyn FnMut(&TraceRow<'_>)>,
+) -> Result<Episode, Error> {
+    policy.check(params)?;
+    let [ni, _, no] = policy.layout;
+    crate::check_len("task", "observation", env.obs_dim(), ni)?;
+    crate::check_len("task", "action", env.act_dim(), no)?;
+    let Scratch {
+        obs,
+        prev_obs,
+        hidden,
+        act,
+    } = scratch;
+    env.reset(reset, obs)?;
+    let mut ep = Episode {
+        reward: 0.0,
+        steps: 0,
+        terminated: false,
+        unstable: false,
+    };
+    while ep.steps < max_steps {
+        policy.forward(params, obs, hidden, act);
+        if trace.is_some() {
+            prev_obs.copy_from_slice(obs);
+        }
+        let s = env.step(act, obs)?;
+        if let Some(t) = trace.as_mut() {
+            t(&TraceRow {
+                step: ep.steps,
+                reward: s.reward,
+                terminated: s.terminated,
+                obs: prev_obs,
+                act,
+            });
+        }
+        ep.steps += 1;
+        if s.unstable {
+            ep.unstable = true;
+            break;
+        }
+        ep.reward += s.reward;
+        if s.terminated {
+            ep.terminated = true;
+            break;
+        }
+    }
+    Ok(ep)
+}

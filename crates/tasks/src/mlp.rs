@@ -1,0 +1,151 @@
+//! The controller: a fully connected in → hidden → out network over a flat parameter vector.
+//!
+//! Layout of the reference code (`nn.py`): `W0` is `hidden × (inputs+1)` row-major with the bias
+//! weight in column 0, followed by `W1`, `outputs × (hidden+1)`, bias weight in column 0.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Error;
+
+/// Which forward pass the network computes (see `docs/fidelity.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NetworkVariant {
+    /// The authors' code: linear hidden layer, hidden bias input `tanh(1)`, tanh output:
+    /// `out = tanh(W1 · [tanh(1), W0 · [1, obs]])`.
+    #[default]
+    Reference,
+    /// The paper's text: tanh on every neuron, bias inputs 1:
+    /// `out = tanh(W1 · [1, tanh(W0 · [1, obs])])`.
+    Paper,
+}
+
+impl std::str::FromStr for NetworkVariant {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "reference" | "code" => Ok(NetworkVariant::Reference),
+            "paper" => Ok(NetworkVariant::Paper),
+            _ => Err(format!("unknown network `{s}`: expected `reference` or `paper`")),
+        }
+    }
+}
+
+/// A network shape and variant; the weights live in a separate flat slice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Mlp {
+    /// `[inputs, hidden, outputs]`.
+    pub layout: [usize; 3],
+    /// Forward-pass variant.
+    pub variant: NetworkVariant,
+}
+
+/// `tanh(1)`, the hidden layer's bias input in the reference code.
+const TANH_ONE: f64 = 0.761_594_155_955_764_9;
+
+impl Mlp {
+    /// A network of the given layout.
+    pub fn new(layout: [usize; 3], variant: NetworkVariant) -> Self {
+        Mlp { layout, variant }
+    }
+
+    /// Number of parameters: `(in+1)·hid + (hid+1)·out` (121 / 584 / 728 / 246 for the tasks).
+    pub fn n_params(&self) -> usize {
+        let [i, h, o] = self.layout;
+        (i + 1) * h + (h + 1) * o
+    }
+
+    /// Check that `params` fits this network.
+    ///
+    /// # Errors
+    /// [`Error::ParamLength`] when it does not.
+    pub fn check(&self, params: &[f64]) -> Result<(), Error> {
+        if params.len() == self.n_params() {
+            Ok(())
+        } else {
+            Err(Error::ParamLength {
+                layout: self.layout,
+                expected: self.n_params(),
+                got: params.len(),
+            })
+        }
+    }
+
+    /// Compute the action for `obs` into `out`, using `hidden` as scratch. Allocates nothing.
+    ///
+    /// # Panics
+    /// When a slice length does not match the layout (callers check once with [`Mlp::check`]).
+    pub fn forward(&self, params: &[f64], obs: &[f64], hidden: &mut [f64], out: &mut [f64]) {
+        let [ni, nh, no] = self.layout;
+        assert!(params.len() == self.n_params() && obs.len() == ni);
+        assert!(hidden.len() == nh && out.len() == no);
+        let (w0, w1) = params.split_at((ni + 1) * nh);
+        for (h, row) in hidden.iter_mut().zip(w0.chunks_exact(ni + 1)) {
+            let pre = row[0] + dot(&row[1..], obs);
+            *h = match self.variant {
+                NetworkVariant::Reference => pre,
+                NetworkVariant::Paper => pre.tanh(),
+            };
+        }
+        let bias_in = match self.variant {
+            NetworkVariant::Reference => TANH_ONE,
+            NetworkVariant::Paper => 1.0,
+        };
+        for (o, row) in out.iter_mut().zip(w1.chunks_exact(nh + 1)) {
+            *o = (row[0] * bias_in + dot(&row[1..], hidden)).tanh();
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameter_counts_match_the_paper() {
+        let counts: Vec<usize> = morph::Task::ALL
+            .iter()
+            .map(|t| Mlp::new(t.network(), NetworkVariant::Reference).n_params())
+            .collect();
+        assert_eq!(counts, [121, 584, 728, 246]);
+    }
+
+    #[test]
+    fn forward_matches_hand_computation() {
+        // 2 inputs, 2 hidden, 1 output.
+        let mlp = Mlp::new([2, 2, 1], NetworkVariant::Reference);
+        #[rustfmt::skip]
+        let p = [
+            0.1, 0.2, -0.3, // hidden 0: bias, w_obs0, w_obs1
+            -0.4, 0.5, 0.6, // hidden 1
+            0.7, -0.8, 0.9, // output: bias, w_h0, w_h1
+        ];
+        let obs = [1.5, -2.0];
+        let (mut h, mut o) = ([0.0; 2], [0.0; 1]);
+        mlp.forward(&p, &obs, &mut h, &mut o);
+        let h0 = 0.1 + 0.2 * 1.5 + 0.3 * 2.0;
+        let h1 = -0.4 + 0.5 * 1.5 - 0.6 * 2.0;
+        let want = (0.7 * 1f64.tanh() - 0.8 * h0 + 0.9 * h1).tanh();
+        assert!((o[0] - want).abs() < 1e-15);
+
+        let paper = Mlp::new([2, 2, 1], NetworkVariant::Paper);
+        paper.forward(&p, &obs, &mut h, &mut o);
+        let want = (0.7 - 0.8 * h0.tanh() + 0.9 * h1.tanh()).tanh();
+        assert!((o[0] - want).abs() < 1e-15);
+        assert!((TANH_ONE - 1f64.tanh()).abs() < 1e-16);
+    }
+
+    #[test]
+    fn wrong_length_is_an_error() {
+        let mlp = Mlp::new([4, 20, 1], NetworkVariant::Reference);
+        assert!(mlp.check(&vec![0.0; 121]).is_ok());
+        assert!(matches!(
+            mlp.check(&vec![0.0; 120]),
+            Err(Error::ParamLength { expected: 121, got: 120, .. })
+        ));
+    }
+}
