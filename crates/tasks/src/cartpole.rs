@@ -122,9 +122,10 @@ impl Env for CartPoleEnv {
         let [x, x_dot, theta, theta_dot] = self.state;
         let force = if action[0] > 0.0 { FORCE_MAG } else { -FORCE_MAG };
         let (sintheta, costheta) = theta.sin_cos();
-        let temp = (force + polemass_length * theta_dot * theta_dot * sintheta) / total_mass;
+        // Operation order as in gym (`x**2` is one rounded square) so trajectories agree bit for bit.
+        let temp = (force + polemass_length * (theta_dot * theta_dot) * sintheta) / total_mass;
         let thetaacc = (GRAVITY * sintheta - costheta * temp)
-            / (length * (4.0 / 3.0 - masspole * costheta * costheta / total_mass));
+            / (length * (4.0 / 3.0 - masspole * (costheta * costheta) / total_mass));
         let xacc = temp - polemass_length * thetaacc * costheta / total_mass;
         self.state = [
             x + TAU * x_dot,

@@ -1,0 +1,215 @@
+//! The generalist algorithm and the baseline on synthetic morphologies: a morphology m is a
+//! target point c_m and the reward of x on m is −‖x − c_m‖².
+use evo::{split_mask, Algo, Evaluate, Job, Patience, Run, RunConfig, SplitRule, StopReason};
+
+struct Targets(Vec<Vec<f64>>);
+
+impl Evaluate for Targets {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        jobs.iter()
+            .map(|j| {
+                -j.params
+                    .iter()
+                    .zip(&self.0[j.morph])
+                    .map(|(x, c)| (x - c) * (x - c))
+                    .sum::<f64>()
+            })
+            .collect()
+    }
+}
+
+fn square(k: usize) -> Vec<(usize, usize)> {
+    (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).collect()
+}
+
+const DIM: usize = 5;
+
+fn config(generations: usize, threshold: f64) -> RunConfig {
+    RunConfig {
+        patience: Patience::Fixed(1000),
+        generations,
+        threshold,
+        stdev_init: 0.5,
+        seed: 7,
+        ..RunConfig::default()
+    }
+}
+
+fn run_to_end(run: &mut Run, eval: &impl Evaluate) -> Vec<evo::GenerationRecord> {
+    let mut out = Vec::new();
+    while let Some(r) = run.step(eval).unwrap() {
+        out.push(r);
+    }
+    out
+}
+
+#[test]
+fn generalist_counts_lambda_plus_set_size_per_generation() {
+    let eval = Targets(vec![vec![0.0; DIM]; 4]);
+    let mut run = Run::new(config(6, f64::INFINITY), DIM, square(2)).unwrap();
+    let lambda = run.popsize() as u64;
+    let recs = run_to_end(&mut run, &eval);
+    assert_eq!(recs.len(), 6);
+    for (g, r) in recs.iter().enumerate() {
+        assert_eq!(r.evaluations, (g as u64 + 1) * (lambda + 4));
+    }
+    // Set size 1: the population only.
+    let eval1 = Targets(vec![vec![0.0; DIM]]);
+    let mut run = Run::new(config(6, f64::INFINITY), DIM, square(1)).unwrap();
+    let recs = run_to_end(&mut run, &eval1);
+    assert_eq!(recs.last().unwrap().evaluations, 6 * lambda);
+}
+
+#[test]
+fn incremental_schedule_cycles_through_the_set() {
+    let eval = Targets(vec![vec![0.0; DIM]; 4]);
+    let mut run = Run::new(config(9, f64::INFINITY), DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    let morphs: Vec<usize> = recs.iter().map(|r| r.morph.unwrap()).collect();
+    assert_eq!(morphs, [0, 1, 2, 3, 0, 1, 2, 3, 0]);
+}
+
+#[test]
+fn a_cluster_stops_at_the_threshold_and_owns_the_whole_set() {
+    let eval = Targets(vec![vec![0.1; DIM]; 4]);
+    let mut run = Run::new(config(400, -0.05), DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    assert!(run.is_done());
+    assert!(recs.len() < 400, "threshold not reached in {} generations", recs.len());
+    let c = &run.clusters()[0];
+    assert_eq!(run.clusters().len(), 1);
+    assert_eq!(c.stop, StopReason::Threshold);
+    assert_eq!(c.morphologies, [0, 1, 2, 3]);
+    assert!(c.generalist_mean >= -0.05);
+    // The generalist never gets worse.
+    for w in recs.windows(2) {
+        assert!(w[1].generalist.mean >= w[0].generalist.mean);
+    }
+}
+
+#[test]
+fn an_outlier_morphology_branches_into_its_own_cluster() {
+    // Three morphologies agree, the fourth wants a far-away controller.
+    let mut targets = vec![vec![0.0; DIM]; 4];
+    targets[3] = vec![4.0; DIM];
+    let eval = Targets(targets);
+    let cfg = RunConfig {
+        patience: Patience::Fixed(15),
+        ..config(3000, -1e-3)
+    };
+    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    let clusters = run.clusters();
+    assert!(clusters.len() >= 2, "no branching: {clusters:?}");
+    assert_eq!(clusters[0].morphologies, [0, 1, 2]);
+    assert!(clusters.iter().skip(1).any(|c| c.morphologies.contains(&3)));
+    // Ownership partitions the learning set.
+    let mut owned: Vec<usize> = clusters.iter().flat_map(|c| c.morphologies.clone()).collect();
+    owned.extend(run.unassigned());
+    owned.sort_unstable();
+    assert_eq!(owned, [0, 1, 2, 3]);
+    // The budget is shared: the clusters' generations add up to the run's.
+    assert_eq!(clusters.iter().map(|c| c.generations).sum::<usize>(), recs.len());
+    assert_eq!(clusters.iter().map(|c| c.evaluations).sum::<u64>(), run.evaluations());
+    // Records name the cluster they belong to, in order.
+    assert!(recs.windows(2).all(|w| w[1].cluster >= w[0].cluster));
+    assert_eq!(recs.last().unwrap().cluster, clusters.len() - 1);
+}
+
+#[test]
+fn the_budget_is_shared_across_clusters_and_can_run_out() {
+    let targets: Vec<Vec<f64>> = (0..4).map(|m| vec![3.0 * m as f64; DIM]).collect();
+    let eval = Targets(targets);
+    let cfg = RunConfig {
+        patience: Patience::Fixed(10),
+        ..config(60, f64::INFINITY)
+    };
+    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    assert_eq!(recs.len(), 60);
+    assert_eq!(run.generation(), 60);
+    let last = run.clusters().last().unwrap();
+    assert_eq!(last.stop, StopReason::Budget);
+    assert_eq!(run.clusters().iter().map(|c| c.generations).sum::<usize>(), 60);
+}
+
+#[test]
+fn patience_defaults_to_six_percent_of_the_remaining_budget() {
+    // With a flat landscape nothing improves after generation 1, so the first split check
+    // comes after ⌈0.06 · 100⌉ = 6 generations; all rewards are equal, nothing is an outlier,
+    // and the cluster ends right there.
+    struct Flat;
+    impl Evaluate for Flat {
+        fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+            vec![1.0; jobs.len()]
+        }
+    }
+    let cfg = RunConfig {
+        patience: Patience::default(),
+        ..config(100, f64::INFINITY)
+    };
+    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &Flat);
+    assert_eq!(recs.len(), 7);
+    assert_eq!(run.clusters()[0].stop, StopReason::NoOutliers);
+    assert_eq!(run.clusters()[0].morphologies, [0, 1, 2, 3]);
+}
+
+#[test]
+fn split_rules_differ_exactly_at_the_boundary() {
+    // mean 2, std 1: the limit is 1.
+    let scores = [1.0, 3.0];
+    assert_eq!(split_mask(&scores, 2.0, 1.0, SplitRule::Strict), [false, true]);
+    assert_eq!(split_mask(&scores, 2.0, 1.0, SplitRule::NonStrict), [true, true]);
+    let scores = [0.0, 2.0, 2.5];
+    assert_eq!(split_mask(&scores, 1.5, 1.0, SplitRule::Strict), [false, true, true]);
+}
+
+#[test]
+fn baseline_scores_every_individual_on_every_morphology() {
+    let eval = Targets(vec![vec![0.2; DIM]; 9]);
+    let cfg = RunConfig {
+        algo: Algo::Baseline,
+        ..config(5, f64::INFINITY)
+    };
+    let mut run = Run::new(cfg, DIM, square(3)).unwrap();
+    let lambda = run.popsize() as u64;
+    let recs = run_to_end(&mut run, &eval);
+    assert_eq!(recs.last().unwrap().evaluations, 5 * lambda * 9);
+    assert!(recs.iter().all(|r| r.morph.is_none() && r.cluster == 0));
+    assert_eq!(run.clusters().len(), 1);
+    assert_eq!(run.clusters()[0].morphologies.len(), 9);
+}
+
+#[test]
+fn a_resumed_run_continues_exactly() {
+    let mut targets = vec![vec![0.0; DIM]; 4];
+    targets[3] = vec![4.0; DIM];
+    let eval = Targets(targets);
+    let cfg = RunConfig {
+        patience: Patience::Fixed(10),
+        ..config(120, -1e-3)
+    };
+    let mut whole = Run::new(cfg.clone(), DIM, square(2)).unwrap();
+    let all = run_to_end(&mut whole, &eval);
+
+    let mut first = Run::new(cfg, DIM, square(2)).unwrap();
+    let mut part: Vec<_> = (0..37).map(|_| first.step(&eval).unwrap().unwrap()).collect();
+    let saved = serde_json::to_string(&first).unwrap();
+    drop(first);
+    let mut resumed: Run = serde_json::from_str(&saved).unwrap();
+    part.extend(run_to_end(&mut resumed, &eval));
+    assert_eq!(part, all);
+    assert_eq!(resumed.clusters(), whole.clusters());
+}
+
+#[test]
+fn bad_configurations_are_errors() {
+    assert!(Run::new(config(10, 0.0), DIM, Vec::new()).is_err());
+    assert!(Run::new(config(0, 0.0), DIM, square(1)).is_err());
+    let bad_sigma = RunConfig {
+        stdev_init: -1.0,
+        ..config(10, 0.0)
+    };
+    assert!(Run::new(bad_sigma, DIM, square(1)).is_err());
+}
