@@ -6,7 +6,12 @@ use anyhow::{bail, Result};
 
 /// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, libclang for bindgen,
 /// pkg-config for Box2D's .pc file.
-pub const PACKAGES: [&str; 4] = ["libmujoco-dev", "libbox2d-dev", "libclang-dev", "pkg-config"];
+pub const PACKAGES: [&str; 4] = [
+    "libmujoco-dev",
+    "libbox2d-dev",
+    "libclang-dev",
+    "pkg-config",
+];
 
 fn installed(pkg: &str) -> bool {
     Command::new("dpkg-query")
@@ -36,7 +41,10 @@ pub fn ensure() -> Result<()> {
     }
     let line = format!("apt-get update && apt-get install -y {}", missing.join(" "));
     if !is_root() {
-        bail!("missing system packages: {}\nrun as root: {line}", missing.join(", "));
+        bail!(
+            "missing system packages: {}\nrun as root: {line}",
+            missing.join(", ")
+        );
     }
     eprintln!("== installing {}", missing.join(" "));
     crate::run(Command::new("apt-get").args(["update", "-qq"]))?;

@@ -67,16 +67,24 @@ fn parse(args: &[String]) -> Result<Plan> {
     while i < args.len() {
         let flag = args[i].as_str();
         match flag {
-            "--set-size" => plan.set_size = value(args, &mut i, flag)?.parse().context("--set-size")?,
+            "--set-size" => {
+                plan.set_size = value(args, &mut i, flag)?.parse().context("--set-size")?
+            }
             "--runs" => plan.runs = value(args, &mut i, flag)?.parse().context("--runs")?,
             "--schedule" => plan.schedule = value(args, &mut i, flag)?.into(),
             "--algo" => plan.algo = value(args, &mut i, flag)?.into(),
             "--generations" => {
-                plan.generations = Some(value(args, &mut i, flag)?.parse().context("--generations")?)
+                plan.generations = Some(
+                    value(args, &mut i, flag)?
+                        .parse()
+                        .context("--generations")?,
+                )
             }
             "--seed" => plan.seed = value(args, &mut i, flag)?.parse().context("--seed")?,
-            "--threads" => plan.threads = Some(value(args, &mut i, flag)?.parse().context("--threads")?),
-            "--out" => plan.out = Some(PathBuf::from(value(args, &mut i, flag)?)),
+            "--threads" => {
+                plan.threads = Some(value(args, &mut i, flag)?.parse().context("--threads")?)
+            }
+            "--out" => plan.out = Some(crate::abs(value(args, &mut i, flag)?)),
             "--" => {
                 plan.extra = args[i + 1..].to_vec();
                 break;
@@ -94,7 +102,15 @@ fn parse(args: &[String]) -> Result<Plan> {
 /// Build the release `generalist` binary once and return its path.
 pub fn binary() -> Result<PathBuf> {
     crate::deps::ensure()?;
-    run(cargo().args(["build", "--release", "--quiet", "-p", "generalist-cli", "--bin", "generalist"]))?;
+    run(cargo().args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "generalist-cli",
+        "--bin",
+        "generalist",
+    ]))?;
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("target"));
@@ -121,7 +137,8 @@ pub fn ensure_run(bin: &Path, plan: &Plan, r: usize, quiet: bool) -> Result<bool
         } else {
             if dir.exists() {
                 // A run that died before its first checkpoint: nothing to keep.
-                std::fs::remove_dir_all(&dir).with_context(|| format!("cannot clear {}", dir.display()))?;
+                std::fs::remove_dir_all(&dir)
+                    .with_context(|| format!("cannot clear {}", dir.display()))?;
             }
             cmd.args(["--task", &plan.task])
                 .args(["--set-size", &plan.set_size.to_string()])
@@ -147,7 +164,9 @@ pub fn ensure_run(bin: &Path, plan: &Plan, r: usize, quiet: bool) -> Result<bool
         .all(|s| dir.join("eval").join(format!("{s}-scores.csv")).exists());
     if !evaluated || worked {
         let mut cmd = Command::new(bin);
-        cmd.arg("evaluate").arg(&dir).args(["--set", "default,local,global", "--quiet"]);
+        cmd.arg("evaluate")
+            .arg(&dir)
+            .args(["--set", "default,local,global", "--quiet"]);
         if let Some(t) = plan.threads {
             cmd.args(["--threads", &t.to_string()]);
         }
@@ -210,15 +229,7 @@ pub fn table(plan: &Plan) {
         ];
         println!(
             "{:>4} {:>6} {:>9} {:>9} {:>11} {:>10.2} {:>10.2} {:>10.2} {:>8.2}",
-            r,
-            m["seed"],
-            row[0],
-            row[1],
-            row[2],
-            row[3],
-            row[4],
-            row[5],
-            row[6]
+            r, m["seed"], row[0], row[1], row[2], row[3], row[4], row[5], row[6]
         );
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
@@ -237,7 +248,12 @@ pub fn main(args: &[String]) -> Result<()> {
     let bin = binary()?;
     let start = Instant::now();
     for r in 0..plan.runs {
-        eprintln!("== run {}/{} (seed {})", r + 1, plan.runs, plan.seed + r as u64);
+        eprintln!(
+            "== run {}/{} (seed {})",
+            r + 1,
+            plan.runs,
+            plan.seed + r as u64
+        );
         ensure_run(&bin, &plan, r, false)?;
     }
     table(&plan);

@@ -65,6 +65,17 @@ pub fn root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
+/// `p` made absolute against the directory the user ran the command in (commands run in
+/// the workspace root).
+pub fn abs(p: &str) -> PathBuf {
+    let p = PathBuf::from(p);
+    if p.is_absolute() {
+        p
+    } else {
+        std::env::current_dir().map(|d| d.join(&p)).unwrap_or(p)
+    }
+}
+
 /// Run a command in the workspace root, failing with its name if it fails.
 pub fn run(cmd: &mut Command) -> Result<()> {
     let shown = format!("{cmd:?}");
@@ -88,7 +99,14 @@ fn test(rest: &[String]) -> Result<()> {
     eprintln!("== cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
     eprintln!("== cargo clippy -D warnings");
-    run(cargo().args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
+    run(cargo().args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
     eprintln!("== cargo test");
     run(cargo().args(["test", "--workspace"]).args(rest))?;
     Ok(())
@@ -121,12 +139,9 @@ fn bench(rest: &[String]) -> Result<()> {
         let env = estimate(&dir.join(format!("step_{task}")).join("env"));
         let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
         match (env, raw) {
-            (Some(e), Some(r)) => println!(
-                "| {task} | {} | {} | {:.3}× |",
-                fmt_ns(e),
-                fmt_ns(r),
-                e / r
-            ),
+            (Some(e), Some(r)) => {
+                println!("| {task} | {} | {} | {:.3}× |", fmt_ns(e), fmt_ns(r), e / r)
+            }
             _ => println!("| {task} | (missing) | (missing) | |"),
         }
     }

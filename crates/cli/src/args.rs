@@ -15,7 +15,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Evolve controllers for a learning set and save the run directory.
-    Evolve(EvolveArgs),
+    Evolve(Box<EvolveArgs>),
     /// Score a run's saved controllers on a morphology set (writes RUN/eval/SET.csv).
     Evaluate(EvaluateArgs),
     /// Run one episode and write a per-step trace.
@@ -119,7 +119,12 @@ pub struct RolloutArgs {
     #[arg(long)]
     pub task: String,
     /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
-    #[arg(long, value_delimiter = ',', num_args = 2)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     pub morph: Vec<f64>,
     /// A controller file from a run's controllers/.
     #[arg(long, conflicts_with = "zero")]
@@ -163,7 +168,12 @@ pub struct ModelArgs {
     #[arg(long)]
     pub task: String,
     /// Body parameters P1,P2.
-    #[arg(long, value_delimiter = ',', num_args = 2)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     pub morph: Vec<f64>,
 }
 

@@ -108,7 +108,9 @@ impl ExperimentConfig {
             }
             None => {
                 let Some(task) = &a.task else {
-                    bail!("no task given: use --task cartpole|biped|ant|walker2d (or --config FILE)")
+                    bail!(
+                        "no task given: use --task cartpole|biped|ant|walker2d (or --config FILE)"
+                    )
                 };
                 Self::for_task(task.parse()?)
             }
@@ -185,7 +187,10 @@ impl ExperimentConfig {
             bail!("the generation budget is 0: give --generations 1 or more");
         }
         if !(self.run.stdev_init.is_finite() && self.run.stdev_init > 0.0) {
-            bail!("stdev_init must be a positive number, not {}", self.run.stdev_init);
+            bail!(
+                "stdev_init must be a positive number, not {}",
+                self.run.stdev_init
+            );
         }
         if self.run.threshold.is_nan() {
             bail!("the threshold is not a number");

@@ -66,7 +66,11 @@ pub fn nearest_owner(clusters: &ClustersFile, cell: (usize, usize)) -> Option<us
 pub fn evaluate_set(run: &Path, set: SetKind) -> Result<f64> {
     let manifest = Manifest::load(run)?;
     if manifest.status != "done" {
-        bail!("{} is not finished (status {}): resume it first", run.display(), manifest.status);
+        bail!(
+            "{} is not finished (status {}): resume it first",
+            run.display(),
+            manifest.status
+        );
     }
     let (clusters, ctrls) = ClustersFile::load_with_controllers(run)?;
     if ctrls.is_empty() {
@@ -75,13 +79,26 @@ pub fn evaluate_set(run: &Path, set: SetKind) -> Result<f64> {
     let config = &manifest.config;
     for c in &ctrls {
         if c.task != config.task {
-            bail!("{}: controller of cluster {} is for {}, the run is {}", run.display(), c.cluster, c.task, config.task);
+            bail!(
+                "{}: controller of cluster {} is for {}, the run is {}",
+                run.display(),
+                c.cluster,
+                c.task,
+                config.task
+            );
         }
     }
     let points: Vec<GridPoint> = config.grid_spec().set(set, config.set_size)?;
     let models = compile_models(config.task, &points, &config.options)?;
     let cells: Vec<(usize, usize)> = points.iter().map(|p| (p.i, p.j)).collect();
-    let eval = ParallelEvaluator::new(models, cells, ctrls[0].mlp(), config.reset, config.run.seed, config.max_steps());
+    let eval = ParallelEvaluator::new(
+        models,
+        cells,
+        ctrls[0].mlp(),
+        config.reset,
+        config.run.seed,
+        config.max_steps(),
+    );
     let jobs: Vec<(&[f64], usize)> = ctrls
         .iter()
         .flat_map(|c| (0..points.len()).map(move |m| (c.params.as_slice(), m)))
@@ -92,7 +109,11 @@ pub fn evaluate_set(run: &Path, set: SetKind) -> Result<f64> {
     for (k, c) in ctrls.iter().enumerate() {
         for (m, p) in points.iter().enumerate() {
             let ep = &episodes[k * points.len() + m];
-            writeln!(long, "{set},{},{},{},{},{},{},{}", c.cluster, p.i, p.j, p.morph.p1, p.morph.p2, ep.reward, ep.steps)?;
+            writeln!(
+                long,
+                "{set},{},{},{},{},{},{},{}",
+                c.cluster, p.i, p.j, p.morph.p1, p.morph.p2, ep.reward, ep.steps
+            )?;
         }
     }
     let mut scores = String::from("set,i,j,p1,p2,first,nearest,best,nearest_cluster\n");
@@ -100,15 +121,24 @@ pub fn evaluate_set(run: &Path, set: SetKind) -> Result<f64> {
     for (m, p) in points.iter().enumerate() {
         let reward = |k: usize| episodes[k * points.len() + m].reward;
         let owner = nearest_owner(&clusters, (p.i, p.j)).unwrap_or(ctrls[0].cluster);
-        let owner_k = ctrls.iter().position(|c| c.cluster == owner).context("owner cluster has no controller")?;
+        let owner_k = ctrls
+            .iter()
+            .position(|c| c.cluster == owner)
+            .context("owner cluster has no controller")?;
         let s = Scores {
             first: reward(0),
             nearest: reward(owner_k),
-            best: (0..ctrls.len()).map(reward).fold(f64::NEG_INFINITY, f64::max),
+            best: (0..ctrls.len())
+                .map(reward)
+                .fold(f64::NEG_INFINITY, f64::max),
             nearest_cluster: owner,
         };
         sum += s.nearest;
-        writeln!(scores, "{set},{},{},{},{},{},{},{},{}", p.i, p.j, p.morph.p1, p.morph.p2, s.first, s.nearest, s.best, s.nearest_cluster)?;
+        writeln!(
+            scores,
+            "{set},{},{},{},{},{},{},{},{}",
+            p.i, p.j, p.morph.p1, p.morph.p2, s.first, s.nearest, s.best, s.nearest_cluster
+        )?;
     }
     let dir = run.join("eval");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;

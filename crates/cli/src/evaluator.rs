@@ -14,12 +14,20 @@ use crate::config::ResetMode;
 ///
 /// # Errors
 /// The first morphology that cannot be built.
-pub fn compile_models(task: Task, cells: &[GridPoint], opts: &TaskOptions) -> Result<Vec<TaskModel>> {
+pub fn compile_models(
+    task: Task,
+    cells: &[GridPoint],
+    opts: &TaskOptions,
+) -> Result<Vec<TaskModel>> {
     cells
         .par_iter()
         .map(|p| {
-            TaskModel::build(task, p.morph, opts)
-                .with_context(|| format!("cannot build {task} morphology {} at cell ({}, {})", p.morph, p.i, p.j))
+            TaskModel::build(task, p.morph, opts).with_context(|| {
+                format!(
+                    "cannot build {task} morphology {} at cell ({}, {})",
+                    p.morph, p.i, p.j
+                )
+            })
         })
         .collect()
 }
@@ -35,6 +43,7 @@ pub struct ParallelEvaluator {
     id: u64,
     unstable: AtomicU64,
     failures: AtomicU64,
+    steps: AtomicU64,
 }
 
 /// Source of evaluator ids, so that cached environments are never mixed up between
@@ -70,12 +79,18 @@ impl ParallelEvaluator {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             unstable: AtomicU64::new(0),
             failures: AtomicU64::new(0),
+            steps: AtomicU64::new(0),
         }
     }
 
     /// Episodes cut short by an unstable simulation so far.
     pub fn unstable_episodes(&self) -> u64 {
         self.unstable.load(Ordering::Relaxed)
+    }
+
+    /// Environment steps run so far.
+    pub fn env_steps(&self) -> u64 {
+        self.steps.load(Ordering::Relaxed)
     }
 
     /// Episodes that could not run at all (scored −∞; a run that has any fails).
@@ -101,7 +116,10 @@ impl ParallelEvaluator {
         let key = self.id;
         ENVS.with(|cell| {
             let mut envs = cell.borrow_mut();
-            let pos = match envs.iter().position(|(k, m, _, _)| *k == key && *m == morph) {
+            let pos = match envs
+                .iter()
+                .position(|(k, m, _, _)| *k == key && *m == morph)
+            {
                 Some(p) => p,
                 None => {
                     // Environments of earlier evaluators are never used again.
@@ -112,10 +130,19 @@ impl ParallelEvaluator {
                 }
             };
             let (_, _, env, scratch) = &mut envs[pos];
-            let ep = run_episode(env, &self.mlp, params, self.reset_for(morph), self.max_steps, scratch, None)?;
+            let ep = run_episode(
+                env,
+                &self.mlp,
+                params,
+                self.reset_for(morph),
+                self.max_steps,
+                scratch,
+                None,
+            )?;
             if ep.unstable {
                 self.unstable.fetch_add(1, Ordering::Relaxed);
             }
+            self.steps.fetch_add(ep.steps as u64, Ordering::Relaxed);
             Ok(ep)
         })
     }

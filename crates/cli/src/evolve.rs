@@ -24,6 +24,7 @@ struct Checkpoint {
     run: Run,
     wall_ms: f64,
     unstable_episodes: u64,
+    env_steps: u64,
 }
 
 /// Build a thread pool of `threads` workers (all cores when `None`).
@@ -68,7 +69,7 @@ fn csv_row(r: &GenerationRecord, cells: &[(usize, usize)], wall_ms: f64) -> Stri
 
 fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
     let out = &a.out;
-    let (config, mut run, mut wall_offset_ms, unstable_before) = if a.resume {
+    let (config, mut run, mut wall_offset_ms, unstable_before, steps_before) = if a.resume {
         let path = out.join("checkpoint.json");
         if !path.exists() {
             if out.join("clusters.json").exists() {
@@ -78,24 +79,46 @@ fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
         }
         let cp: Checkpoint = files::read_json(&path)?;
         if cp.format != files::FORMAT {
-            bail!("{}: checkpoint format {} is not supported", path.display(), cp.format);
+            bail!(
+                "{}: checkpoint format {} is not supported",
+                path.display(),
+                cp.format
+            );
         }
-        (cp.config, cp.run, cp.wall_ms, cp.unstable_episodes)
+        (
+            cp.config,
+            cp.run,
+            cp.wall_ms,
+            cp.unstable_episodes,
+            cp.env_steps,
+        )
     } else {
         let config = ExperimentConfig::from_args(a)?;
         files::check_fresh_dir(out)?;
         let mlp = config.mlp();
         let cells = config.grid_spec().learning(config.set_size)?;
-        let run = Run::new(config.run.clone(), mlp.n_params(), cells.iter().map(|p| (p.i, p.j)).collect())?;
-        (config, run, 0.0, 0)
+        let run = Run::new(
+            config.run.clone(),
+            mlp.n_params(),
+            cells.iter().map(|p| (p.i, p.j)).collect(),
+        )?;
+        (config, run, 0.0, 0, 0)
     };
     let grid = config.grid_spec();
     let learning = grid.learning(config.set_size)?;
     let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
     let models = compile_models(config.task, &learning, &config.options)?;
-    let eval = ParallelEvaluator::new(models, cells.clone(), config.mlp(), config.reset, config.run.seed, config.max_steps());
+    let eval = ParallelEvaluator::new(
+        models,
+        cells.clone(),
+        config.mlp(),
+        config.reset,
+        config.run.seed,
+        config.max_steps(),
+    );
 
-    fs::create_dir_all(out.join("controllers")).with_context(|| format!("cannot create {}", out.display()))?;
+    fs::create_dir_all(out.join("controllers"))
+        .with_context(|| format!("cannot create {}", out.display()))?;
     let gen_path = out.join("generations.csv");
     if a.resume {
         // Keep exactly the rows the checkpoint had seen.
@@ -118,22 +141,27 @@ fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
         .open(&gen_path)
         .with_context(|| format!("cannot open {}", gen_path.display()))?;
 
-    let bar = progress_bar(a.quiet, config.run.generations as u64, run.generation() as u64);
+    let bar = progress_bar(
+        a.quiet,
+        config.run.generations as u64,
+        run.generation() as u64,
+    );
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut steps_here = 0usize;
-    let checkpoint = |run: &Run, wall: f64, unstable: u64| -> Result<()> {
+    let checkpoint = |run: &Run, wall: f64, unstable: u64, steps: u64| -> Result<()> {
         let cp = Checkpoint {
             format: files::FORMAT,
             config: config.clone(),
             run: run.clone(),
             wall_ms: wall,
             unstable_episodes: unstable,
+            env_steps: steps,
         };
         files::write_json(&out.join("checkpoint.json"), &cp)
     };
     if !a.resume {
-        checkpoint(&run, 0.0, 0)?;
+        checkpoint(&run, 0.0, 0, 0)?;
     }
     while let Some(rec) = run.step(&eval)? {
         let wall = wall_offset_ms + start.elapsed().as_secs_f64() * 1e3;
@@ -145,9 +173,16 @@ fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
         ));
         steps_here += 1;
         let stop_now = a.stop_after.is_some_and(|n| steps_here >= n) && !run.is_done();
-        if !run.is_done() && (stop_now || last_checkpoint.elapsed().as_secs_f64() >= a.checkpoint_secs) {
+        if !run.is_done()
+            && (stop_now || last_checkpoint.elapsed().as_secs_f64() >= a.checkpoint_secs)
+        {
             csv.flush()?;
-            checkpoint(&run, wall, unstable_before + eval.unstable_episodes())?;
+            checkpoint(
+                &run,
+                wall,
+                unstable_before + eval.unstable_episodes(),
+                steps_before + eval.env_steps(),
+            )?;
             last_checkpoint = Instant::now();
         }
         if stop_now {
@@ -158,13 +193,40 @@ fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
     csv.flush()?;
     bar.finish_and_clear();
     if eval.failed_episodes() > 0 {
-        bail!("{} episodes could not run; the run is kept resumable in {}", eval.failed_episodes(), out.display());
+        bail!(
+            "{} episodes could not run; the run is kept resumable in {}",
+            eval.failed_episodes(),
+            out.display()
+        );
     }
     wall_offset_ms += start.elapsed().as_secs_f64() * 1e3;
-    finish(out, &config, &run, &cells, wall_offset_ms, unstable_before + eval.unstable_episodes())
+    let counts = Counts {
+        wall_ms: wall_offset_ms,
+        unstable: unstable_before + eval.unstable_episodes(),
+        steps: steps_before + eval.env_steps(),
+    };
+    finish(out, &config, &run, &cells, counts)
 }
 
-fn finish(out: &Path, config: &ExperimentConfig, run: &Run, cells: &[(usize, usize)], wall_ms: f64, unstable: u64) -> Result<()> {
+/// What a run measured about itself.
+struct Counts {
+    wall_ms: f64,
+    unstable: u64,
+    steps: u64,
+}
+
+fn finish(
+    out: &Path,
+    config: &ExperimentConfig,
+    run: &Run,
+    cells: &[(usize, usize)],
+    counts: Counts,
+) -> Result<()> {
+    let Counts {
+        wall_ms,
+        unstable,
+        steps,
+    } = counts;
     let mlp = config.mlp();
     let mut entries = Vec::new();
     for c in run.clusters() {
@@ -200,8 +262,12 @@ fn finish(out: &Path, config: &ExperimentConfig, run: &Run, cells: &[(usize, usi
         generations: run.generation(),
         evaluations: run.evaluations(),
         wall_s: wall_ms / 1e3,
-        generalist_mean: run.clusters().first().map_or(f64::NAN, |c| c.generalist_mean),
+        generalist_mean: run
+            .clusters()
+            .first()
+            .map_or(f64::NAN, |c| c.generalist_mean),
         unstable_episodes: unstable,
+        env_steps: steps,
     });
     files::write_json(&out.join("manifest.json"), &manifest)?;
     let cp = out.join("checkpoint.json");
@@ -209,7 +275,7 @@ fn finish(out: &Path, config: &ExperimentConfig, run: &Run, cells: &[(usize, usi
         fs::remove_file(&cp).with_context(|| format!("cannot remove {}", cp.display()))?;
     }
     eprintln!(
-        "{}: {} cluster(s), {} generations, {} episodes, generalist mean reward {:.2} ({:.1} s)",
+        "{}: {} cluster(s), {} generations, {} episodes, {steps} env steps, generalist mean reward {:.2} ({:.1} s)",
         out.display(),
         run.clusters().len(),
         run.generation(),

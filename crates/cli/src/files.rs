@@ -17,11 +17,16 @@ pub const FORMAT: u32 = 1;
 /// reader never sees a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     {
-        let mut f = fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+        let mut f =
+            fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        f.write_all(bytes)
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
         f.sync_all().ok();
     }
     fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", path.display()))
@@ -36,7 +41,8 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 
 /// Read and parse a JSON file, naming the file in errors.
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
-    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{} is malformed", path.display()))
 }
 
@@ -88,6 +94,9 @@ pub struct Summary {
     pub generalist_mean: f64,
     /// Episodes cut short by an unstable simulation.
     pub unstable_episodes: u64,
+    /// Environment steps run (all episodes).
+    #[serde(default)]
+    pub env_steps: u64,
 }
 
 /// `manifest.json`.
@@ -143,11 +152,18 @@ impl Manifest {
     pub fn load(run: &Path) -> Result<Self> {
         let path = run.join("manifest.json");
         if !path.exists() {
-            bail!("{} is not a run directory (no manifest.json)", run.display());
+            bail!(
+                "{} is not a run directory (no manifest.json)",
+                run.display()
+            );
         }
         let m: Manifest = read_json(&path)?;
         if m.format != FORMAT {
-            bail!("{}: format {} is not supported (expected {FORMAT})", path.display(), m.format);
+            bail!(
+                "{}: format {} is not supported (expected {FORMAT})",
+                path.display(),
+                m.format
+            );
         }
         Ok(m)
     }
@@ -176,7 +192,11 @@ impl ControllerFile {
     pub fn load(path: &Path) -> Result<Self> {
         let c: ControllerFile = read_json(path)?;
         if c.format != FORMAT {
-            bail!("{}: controller format {} is not supported", path.display(), c.format);
+            bail!(
+                "{}: controller format {} is not supported",
+                path.display(),
+                c.format
+            );
         }
         if c.layout != c.task.network() {
             bail!(
@@ -188,7 +208,8 @@ impl ControllerFile {
             );
         }
         let mlp = c.mlp();
-        mlp.check(&c.params).with_context(|| format!("{} is corrupt", path.display()))?;
+        mlp.check(&c.params)
+            .with_context(|| format!("{} is corrupt", path.display()))?;
         if let Some(i) = c.params.iter().position(|p| !p.is_finite()) {
             bail!("{}: parameter {i} is not a finite number", path.display());
         }
@@ -242,7 +263,12 @@ impl ClustersFile {
         for c in &file.clusters {
             let ctrl = ControllerFile::load(&run.join(&c.controller))?;
             if ctrl.cluster != c.cluster {
-                bail!("{}: names cluster {} but clusters.json says {}", c.controller, ctrl.cluster, c.cluster);
+                bail!(
+                    "{}: names cluster {} but clusters.json says {}",
+                    c.controller,
+                    ctrl.cluster,
+                    c.cluster
+                );
             }
             ctrls.push(ctrl);
         }
@@ -260,7 +286,10 @@ pub fn check_fresh_dir(out: &Path) -> Result<()> {
             if out.join("checkpoint.json").exists() {
                 bail!("{} holds an unfinished run: continue it with --resume, or choose another --out", out.display());
             }
-            bail!("{} is not empty: choose a new --out directory (nothing was changed)", out.display());
+            bail!(
+                "{} is not empty: choose a new --out directory (nothing was changed)",
+                out.display()
+            );
         }
     }
     Ok(())

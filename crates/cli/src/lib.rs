@@ -30,7 +30,9 @@ where
 {
     let cli = match args::Cli::try_parse_from(args) {
         Ok(cli) => cli,
-        Err(e) if e.use_stderr() => return Err(anyhow::anyhow!("{}", e.render().to_string().trim_end())),
+        Err(e) if e.use_stderr() => {
+            return Err(anyhow::anyhow!("{}", e.render().to_string().trim_end()))
+        }
         Err(e) => {
             // --help and --version
             print!("{}", e.render());
@@ -38,7 +40,7 @@ where
         }
     };
     match cli.command {
-        args::Command::Evolve(a) => evolve::evolve(a),
+        args::Command::Evolve(a) => evolve::evolve(*a),
         args::Command::Evaluate(a) => evaluate::evaluate(a),
         args::Command::Rollout(a) => rollout::rollout(a),
         args::Command::Grid(a) => rollout::grid(a),

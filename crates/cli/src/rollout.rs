@@ -19,7 +19,9 @@ fn parse_reset(s: &str) -> Result<Reset> {
     match s.split_once(':') {
         None if s == "reference" => Ok(Reset::Reference),
         None if s == "seeded" => Ok(Reset::Seeded(0)),
-        Some(("seeded", seed)) => Ok(Reset::Seeded(seed.parse().with_context(|| format!("bad seed `{seed}`"))?)),
+        Some(("seeded", seed)) => Ok(Reset::Seeded(
+            seed.parse().with_context(|| format!("bad seed `{seed}`"))?,
+        )),
         _ => bail!("unknown reset `{s}`: expected reference or seeded:SEED"),
     }
 }
@@ -62,7 +64,15 @@ pub fn rollout(a: RolloutArgs) -> Result<()> {
         }
         csv.push('\n');
     };
-    let ep = run_episode(&mut env, &mlp, &params, parse_reset(&a.reset)?, max_steps, &mut scratch, Some(&mut row))?;
+    let ep = run_episode(
+        &mut env,
+        &mlp,
+        &params,
+        parse_reset(&a.reset)?,
+        max_steps,
+        &mut scratch,
+        Some(&mut row),
+    )?;
     if let Some(path) = &a.trace {
         files::write_atomic(path, csv.as_bytes())?;
     }

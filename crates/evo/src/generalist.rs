@@ -37,7 +37,9 @@ impl std::str::FromStr for Algo {
         match s.to_ascii_lowercase().as_str() {
             "generalist" | "proposed" => Ok(Algo::Generalist),
             "baseline" => Ok(Algo::Baseline),
-            _ => Err(format!("unknown algorithm `{s}`: expected generalist or baseline")),
+            _ => Err(format!(
+                "unknown algorithm `{s}`: expected generalist or baseline"
+            )),
         }
     }
 }
@@ -395,7 +397,11 @@ impl Run {
         Ok(Some(record))
     }
 
-    fn run_jobs<E: Evaluate + ?Sized>(&mut self, eval: &E, jobs: &[Job<'_>]) -> Result<Vec<f64>, Error> {
+    fn run_jobs<E: Evaluate + ?Sized>(
+        &mut self,
+        eval: &E,
+        jobs: &[Job<'_>],
+    ) -> Result<Vec<f64>, Error> {
         let rewards = eval.evaluate(jobs);
         if rewards.len() != jobs.len() {
             return Err(Error::EvaluatorLength {
@@ -412,7 +418,10 @@ impl Run {
         c: &mut Cluster,
         eval: &E,
     ) -> Result<GenerationRecord, Error> {
-        let schedule = c.schedule.as_mut().ok_or(Error::Corrupt("schedule missing"))?;
+        let schedule = c
+            .schedule
+            .as_mut()
+            .ok_or(Error::Corrupt("schedule missing"))?;
         let morph = c.members[schedule.next_index()];
         c.xnes.ask();
         let lambda = c.xnes.popsize();
@@ -453,7 +462,9 @@ impl Run {
         // Branching: after `patience` generations without a better training reward.
         if c.members.len() > 1
             && self.generation - c.improved_at >= c.patience
-            && c.kept.as_ref().is_some_and(|k| k.mean < self.config.threshold)
+            && c.kept
+                .as_ref()
+                .is_some_and(|k| k.mean < self.config.threshold)
         {
             self.split(c, eval)?;
         }
@@ -462,7 +473,10 @@ impl Run {
             cluster: c.index,
             morph: Some(morph),
             pop: Stats::of(&rewards),
-            generalist: c.kept.as_ref().map_or_else(Stats::default, |k| Stats::of(&k.scores)),
+            generalist: c
+                .kept
+                .as_ref()
+                .map_or_else(Stats::default, |k| Stats::of(&k.scores)),
             evaluations: self.evaluations,
         })
     }
@@ -470,7 +484,10 @@ impl Run {
     /// Move the generalist's outliers from M to O. Leaves `c.members` unchanged and marks the
     /// cluster finished when nothing moves.
     fn split<E: Evaluate + ?Sized>(&mut self, c: &mut Cluster, eval: &E) -> Result<(), Error> {
-        let kept = c.kept.as_ref().ok_or(Error::Corrupt("no generalist at a split"))?;
+        let kept = c
+            .kept
+            .as_ref()
+            .ok_or(Error::Corrupt("no generalist at a split"))?;
         let keep = split_mask(&kept.scores, kept.mean, kept.std, self.config.split);
         let n_keep = keep.iter().filter(|&&k| k).count();
         if n_keep == keep.len() || n_keep == 0 {
@@ -498,7 +515,10 @@ impl Run {
                 .collect();
             scores = self.run_jobs(eval, &jobs)?;
         }
-        let kept = c.kept.as_mut().ok_or(Error::Corrupt("no generalist at a split"))?;
+        let kept = c
+            .kept
+            .as_mut()
+            .ok_or(Error::Corrupt("no generalist at a split"))?;
         kept.scores = scores;
         if self.config.refresh_after_split {
             let s = Stats::of(&kept.scores);
@@ -507,7 +527,10 @@ impl Run {
         }
         c.members = members;
         c.improved_at = self.generation;
-        let seed = split_seed(self.config.seed, 1_000_003 * (c.index as u64 + 1) + self.generation as u64);
+        let seed = split_seed(
+            self.config.seed,
+            1_000_003 * (c.index as u64 + 1) + self.generation as u64,
+        );
         c.schedule = Some(Schedule::new(
             self.config.schedule,
             c.members.iter().map(|&m| self.cells[m]).collect(),
@@ -534,9 +557,15 @@ impl Run {
             }
         }
         let rewards = self.run_jobs(eval, &jobs)?;
-        let means: Vec<f64> = rewards.chunks_exact(n).map(|r| r.iter().sum::<f64>() / n as f64).collect();
+        let means: Vec<f64> = rewards
+            .chunks_exact(n)
+            .map(|r| r.iter().sum::<f64>() / n as f64)
+            .collect();
         let best = argmax(&means);
-        let candidate = Kept::new(c.xnes.candidate(best).to_vec(), rewards[best * n..(best + 1) * n].to_vec());
+        let candidate = Kept::new(
+            c.xnes.candidate(best).to_vec(),
+            rewards[best * n..(best + 1) * n].to_vec(),
+        );
         c.xnes.tell(&means)?;
         self.generation += 1;
         if c.kept.as_ref().is_none_or(|k| candidate.mean > k.mean) {
@@ -547,7 +576,10 @@ impl Run {
             cluster: 0,
             morph: None,
             pop: Stats::of(&means),
-            generalist: c.kept.as_ref().map_or_else(Stats::default, |k| Stats::of(&k.scores)),
+            generalist: c
+                .kept
+                .as_ref()
+                .map_or_else(Stats::default, |k| Stats::of(&k.scores)),
             evaluations: self.evaluations,
         })
     }
@@ -566,7 +598,9 @@ impl Run {
     }
 
     fn finish_cluster(&mut self, c: Cluster, stop: StopReason) -> Result<(), Error> {
-        let kept = c.kept.ok_or(Error::Corrupt("a cluster ended without a generalist"))?;
+        let kept = c
+            .kept
+            .ok_or(Error::Corrupt("a cluster ended without a generalist"))?;
         let owned_mean = Stats::of(&kept.scores).mean;
         self.finished.push(ClusterResult {
             cluster: c.index,

@@ -5,6 +5,68 @@
 //! trait, which the caller implements (in parallel, if it likes).
 #![warn(missing_docs)]
 
+pub mod expm;
 pub mod xnes;
+pub use xnes::{Best, Population, Termination, Xnes, XnesError, XnesOptions};
 
+pub mod generalist;
+pub mod schedule;
 
+pub use generalist::{
+    split_mask, Algo, ClusterResult, GenerationRecord, Patience, Run, RunConfig, SplitRule, Stats,
+    StopReason,
+};
+pub use schedule::{Schedule, ScheduleKind};
+
+/// One episode to run: controller parameters on a learning-set morphology.
+#[derive(Clone, Copy, Debug)]
+pub struct Job<'a> {
+    /// Controller parameters.
+    pub params: &'a [f64],
+    /// Index of the morphology in the learning set.
+    pub morph: usize,
+}
+
+/// Runs episodes for the optimisers. Implementations may evaluate the jobs in parallel; the
+/// result must depend only on the jobs, never on their scheduling.
+pub trait Evaluate {
+    /// The reward of every job, in order.
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64>;
+}
+
+/// What can go wrong in a run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The learning set has no morphology.
+    #[error("the learning set is empty: give at least one morphology")]
+    EmptySet,
+    /// A zero generation budget.
+    #[error("the generation budget is 0: give --generations 1 or more")]
+    NoBudget,
+    /// The optimiser rejected its settings or a fitness vector.
+    #[error(transparent)]
+    Xnes(#[from] xnes::XnesError),
+    /// The evaluator broke its contract.
+    #[error("the evaluator returned {got} rewards for {expected} jobs")]
+    EvaluatorLength {
+        /// Jobs given.
+        expected: usize,
+        /// Rewards returned.
+        got: usize,
+    },
+    /// A deserialised state is inconsistent (a corrupt checkpoint).
+    #[error("inconsistent run state ({0}): the checkpoint is corrupt; start the run again")]
+    Corrupt(&'static str),
+}
+
+/// Derive an independent 64-bit seed for stream `stream` of a run seeded with `seed`
+/// (SplitMix64 finaliser over the pair).
+pub fn split_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed
+        .wrapping_add(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

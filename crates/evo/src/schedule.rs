@@ -82,7 +82,10 @@ impl Schedule {
     /// # Panics
     /// When `cells` is empty.
     pub fn new(kind: ScheduleKind, cells: Vec<(usize, usize)>, seed: u64) -> Self {
-        assert!(!cells.is_empty(), "a schedule needs at least one morphology");
+        assert!(
+            !cells.is_empty(),
+            "a schedule needs at least one morphology"
+        );
         Schedule {
             kind,
             cells,
@@ -168,7 +171,10 @@ mod tests {
         for _ in 0..16_000 {
             counts[s.next_index()] += 1;
         }
-        assert!(counts.iter().all(|&c| (800..1200).contains(&c)), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (800..1200).contains(&c)),
+            "{counts:?}"
+        );
     }
 
     #[test]
@@ -181,7 +187,10 @@ mod tests {
             let cur = cells[s.next_index()];
             let di = cur.0.abs_diff(prev.0);
             let dj = cur.1.abs_diff(prev.1);
-            assert!(di <= 1 && dj <= 1 && (di, dj) != (0, 0), "{prev:?} -> {cur:?}");
+            assert!(
+                di <= 1 && dj <= 1 && (di, dj) != (0, 0),
+                "{prev:?} -> {cur:?}"
+            );
             visited.insert(cur);
             prev = cur;
         }
@@ -196,7 +205,10 @@ mod tests {
         for _ in 0..2000 {
             let cur = cells[s.next_index()];
             for (a, b) in [(cur.0, prev.0), (cur.1, prev.1)] {
-                assert!(a.abs_diff(b) == 0 || a.abs_diff(b) == 5, "{prev:?} -> {cur:?}");
+                assert!(
+                    a.abs_diff(b) == 0 || a.abs_diff(b) == 5,
+                    "{prev:?} -> {cur:?}"
+                );
             }
             assert_ne!(cur, prev);
             prev = cur;

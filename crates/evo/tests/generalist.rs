@@ -75,7 +75,11 @@ fn a_cluster_stops_at_the_threshold_and_owns_the_whole_set() {
     let mut run = Run::new(config(400, -0.05), DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &eval);
     assert!(run.is_done());
-    assert!(recs.len() < 400, "threshold not reached in {} generations", recs.len());
+    assert!(
+        recs.len() < 400,
+        "threshold not reached in {} generations",
+        recs.len()
+    );
     let c = &run.clusters()[0];
     assert_eq!(run.clusters().len(), 1);
     assert_eq!(c.stop, StopReason::Threshold);
@@ -104,13 +108,22 @@ fn an_outlier_morphology_branches_into_its_own_cluster() {
     assert_eq!(clusters[0].morphologies, [0, 1, 2]);
     assert!(clusters.iter().skip(1).any(|c| c.morphologies.contains(&3)));
     // Ownership partitions the learning set.
-    let mut owned: Vec<usize> = clusters.iter().flat_map(|c| c.morphologies.clone()).collect();
+    let mut owned: Vec<usize> = clusters
+        .iter()
+        .flat_map(|c| c.morphologies.clone())
+        .collect();
     owned.extend(run.unassigned());
     owned.sort_unstable();
     assert_eq!(owned, [0, 1, 2, 3]);
     // The budget is shared: the clusters' generations add up to the run's.
-    assert_eq!(clusters.iter().map(|c| c.generations).sum::<usize>(), recs.len());
-    assert_eq!(clusters.iter().map(|c| c.evaluations).sum::<u64>(), run.evaluations());
+    assert_eq!(
+        clusters.iter().map(|c| c.generations).sum::<usize>(),
+        recs.len()
+    );
+    assert_eq!(
+        clusters.iter().map(|c| c.evaluations).sum::<u64>(),
+        run.evaluations()
+    );
     // Records name the cluster they belong to, in order.
     assert!(recs.windows(2).all(|w| w[1].cluster >= w[0].cluster));
     assert_eq!(recs.last().unwrap().cluster, clusters.len() - 1);
@@ -130,7 +143,10 @@ fn the_budget_is_shared_across_clusters_and_can_run_out() {
     assert_eq!(run.generation(), 60);
     let last = run.clusters().last().unwrap();
     assert_eq!(last.stop, StopReason::Budget);
-    assert_eq!(run.clusters().iter().map(|c| c.generations).sum::<usize>(), 60);
+    assert_eq!(
+        run.clusters().iter().map(|c| c.generations).sum::<usize>(),
+        60
+    );
 }
 
 #[test]
@@ -159,10 +175,19 @@ fn patience_defaults_to_six_percent_of_the_remaining_budget() {
 fn split_rules_differ_exactly_at_the_boundary() {
     // mean 2, std 1: the limit is 1.
     let scores = [1.0, 3.0];
-    assert_eq!(split_mask(&scores, 2.0, 1.0, SplitRule::Strict), [false, true]);
-    assert_eq!(split_mask(&scores, 2.0, 1.0, SplitRule::NonStrict), [true, true]);
+    assert_eq!(
+        split_mask(&scores, 2.0, 1.0, SplitRule::Strict),
+        [false, true]
+    );
+    assert_eq!(
+        split_mask(&scores, 2.0, 1.0, SplitRule::NonStrict),
+        [true, true]
+    );
     let scores = [0.0, 2.0, 2.5];
-    assert_eq!(split_mask(&scores, 1.5, 1.0, SplitRule::Strict), [false, true, true]);
+    assert_eq!(
+        split_mask(&scores, 1.5, 1.0, SplitRule::Strict),
+        [false, true, true]
+    );
 }
 
 #[test]
@@ -194,7 +219,9 @@ fn a_resumed_run_continues_exactly() {
     let all = run_to_end(&mut whole, &eval);
 
     let mut first = Run::new(cfg, DIM, square(2)).unwrap();
-    let mut part: Vec<_> = (0..37).map(|_| first.step(&eval).unwrap().unwrap()).collect();
+    let mut part: Vec<_> = (0..37)
+        .map(|_| first.step(&eval).unwrap().unwrap())
+        .collect();
     let saved = serde_json::to_string(&first).unwrap();
     drop(first);
     let mut resumed: Run = serde_json::from_str(&saved).unwrap();

@@ -249,7 +249,9 @@ mod tests {
         let g = GridSpec::new(Task::Ant, GridPreset::Reference);
         let last = g.point(17, 17).morph;
         assert_eq!(last, Morphology::new(1.9, 2.1));
-        let w = GridSpec::new(Task::Walker2d, GridPreset::Reference).point(17, 17).morph;
+        let w = GridSpec::new(Task::Walker2d, GridPreset::Reference)
+            .point(17, 17)
+            .morph;
         assert_eq!(w, Morphology::new(0.65, 1.1));
         assert_eq!(g.point(2, 0).morph.p1.to_string(), "0.4");
     }

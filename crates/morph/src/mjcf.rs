@@ -1,2 +1,979 @@
 //! MJCF text for Ant and Walker2d bodies generated from their two leg parameters.
-//! (Filled in by the MuJoCo work, issue 3.)
+//!
+//! The generators rebuild gym 0.26.2's `ant.xml` and `walker2d.xml` (the files the authors
+//! started from) as a typed element tree, with the leg segments following the morphology, and
+//! write it with quick-xml. Any positive parameter works, not only the authors' 18×18 files.
+//!
+//! - **Ant** ([`ant`]): on all four legs the upper-leg capsule runs `fromto="0 0 0 ±u ±u 0"` and
+//!   its child body sits at `pos="±u ±u 0"`; the lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"`
+//!   (reference report §4.3). Everything else is gym's file: hip sockets 0.2, capsule radius
+//!   0.08, density 5, gear 150, RK4 with timestep 0.01.
+//! - **Walker2d** ([`walker2d`]): local coordinates (MuJoCo ≥ 2.3.4 rejects gym's global ones)
+//!   with the thigh half-length `t` and leg half-length `l` placed as in the authors' files
+//!   (reference report §4.4): thigh geom `size="0.05 t" pos="0 0 -t"`, leg body
+//!   `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg geom `size="0.04 l"`, foot body
+//!   `pos="0.2 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` (feet stay 0.04 above
+//!   the floor), `rootz ref="1.25"` kept so that qpos z is relative to the start.
+//!
+//! By default the render-only parts of gym's files (textures, materials, colours, light,
+//! camera, the unused `init_qpos` numeric) are left out and a `<size>` element shrinks MuJoCo's
+//! per-state buffers; neither changes a trajectory (tested bit-for-bit in
+//! `crates/tasks/tests/mujoco.rs`). [`AntSpec::gym_extras`] / [`DataSize`] switch them back.
+//!
+//! This module only writes text; compiling it is the `tasks` crate's job.
+
+use std::fmt::Write as _;
+
+use quick_xml::events::{BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Morphology, Task};
+
+/// Largest leg parameter accepted (metres); the global grids end at 2.1 (Ant) and 1.1 (Walker).
+pub const MAX_PARAMETER: f64 = 10.0;
+
+/// MuJoCo's per-state buffer sizes (`<size njmax nconmax>`).
+///
+/// Both bodies touch only the floor (every body geom has `conaffinity="0"`), and a
+/// capsule–plane pair makes at most 2 contacts, so Ant has at most 1 + 12·2 = 25 contacts and
+/// Walker2d 7·2 = 14; with 4 pyramid rows per contact plus the joint limits that is at most
+/// 108 (Ant) and 62 (Walker2d) constraint rows. The defaults therefore never overflow, and they
+/// make a state about 0.4 MB instead of 3.3 MB, so a reset costs about 8 µs instead of 100 µs
+/// (native.md §1, §3). Overflow would not be silent anyway: MuJoCo counts a warning and the
+/// environments report the step as unstable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DataSize {
+    /// Maximum number of constraint rows (MuJoCo 2.2.2's default: 500).
+    pub njmax: u32,
+    /// Maximum number of contacts (MuJoCo 2.2.2's default: 100).
+    pub nconmax: u32,
+}
+
+impl Default for DataSize {
+    fn default() -> Self {
+        DataSize {
+            njmax: 150,
+            nconmax: 50,
+        }
+    }
+}
+
+/// How the Ant MJCF is written, apart from the two leg parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AntSpec {
+    /// Torso start height, i.e. `qpos0` z of the free joint. The authors' files: **2.0**
+    /// (the ant drops about 1.6 m at the start of every episode); gym's `ant.xml`: 0.75.
+    pub torso_z: f64,
+    /// `<size njmax nconmax>`; `None` leaves MuJoCo's defaults, as gym's file does.
+    pub size: Option<DataSize>,
+    /// Also write gym's render-only and unused elements (textures, materials, colours, light,
+    /// camera, the `init_qpos` custom numeric). Physics is the same either way.
+    pub gym_extras: bool,
+}
+
+impl Default for AntSpec {
+    fn default() -> Self {
+        AntSpec {
+            torso_z: 2.0,
+            size: Some(DataSize::default()),
+            gym_extras: false,
+        }
+    }
+}
+
+impl AntSpec {
+    /// Gym 0.26.2's `ant.xml` as shipped: torso at 0.75, default buffers, render elements.
+    pub fn gym() -> Self {
+        AntSpec {
+            torso_z: 0.75,
+            size: None,
+            gym_extras: true,
+        }
+    }
+}
+
+/// How the Walker2d MJCF is written, apart from the two leg parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WalkerSpec {
+    /// Sliding friction of the left foot. The authors' files: **0.9** (like every other geom);
+    /// gym 0.26.2's `walker2d.xml`: 1.9.
+    pub left_foot_friction: f64,
+    /// `<size njmax nconmax>`; `None` leaves MuJoCo's defaults, as gym's file does.
+    pub size: Option<DataSize>,
+    /// Also write gym's render-only elements (textures, materials, colours, light, camera).
+    pub gym_extras: bool,
+}
+
+impl Default for WalkerSpec {
+    fn default() -> Self {
+        WalkerSpec {
+            left_foot_friction: 0.9,
+            size: Some(DataSize::default()),
+            gym_extras: false,
+        }
+    }
+}
+
+impl WalkerSpec {
+    /// Gym 0.26.2's `walker2d.xml` as shipped (in local coordinates): left-foot friction 1.9,
+    /// default buffers, render elements.
+    pub fn gym() -> Self {
+        WalkerSpec {
+            left_foot_friction: 1.9,
+            size: None,
+            gym_extras: true,
+        }
+    }
+}
+
+/// One XML element of the body tree.
+#[derive(Clone, Debug, PartialEq)]
+struct El {
+    name: &'static str,
+    attrs: Vec<(&'static str, String)>,
+    children: Vec<El>,
+}
+
+impl El {
+    fn new(name: &'static str) -> Self {
+        El {
+            name,
+            attrs: Vec::new(),
+            children: Vec::new(),
+        }
+    }
+    fn a(mut self, key: &'static str, value: impl Into<String>) -> Self {
+        self.attrs.push((key, value.into()));
+        self
+    }
+    fn c(mut self, child: El) -> Self {
+        self.children.push(child);
+        self
+    }
+    fn c_if(self, cond: bool, child: impl FnOnce() -> El) -> Self {
+        if cond {
+            self.c(child())
+        } else {
+            self
+        }
+    }
+    fn write(&self, w: &mut Writer<Vec<u8>>) -> Result<(), Error> {
+        let mut start = BytesStart::new(self.name);
+        for (k, v) in &self.attrs {
+            start.push_attribute((*k, v.as_str()));
+        }
+        let xml = |e: quick_xml::Error| Error::Xml(e.to_string());
+        if self.children.is_empty() {
+            w.write_event(Event::Empty(start)).map_err(xml)?;
+        } else {
+            w.write_event(Event::Start(start)).map_err(xml)?;
+            for c in &self.children {
+                c.write(w)?;
+            }
+            w.write_event(Event::End(BytesEnd::new(self.name)))
+                .map_err(xml)?;
+        }
+        Ok(())
+    }
+    fn into_string(self) -> Result<String, Error> {
+        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+        self.write(&mut w)?;
+        let mut s = String::from_utf8(w.into_inner()).map_err(|e| Error::Xml(e.to_string()))?;
+        s.push('\n');
+        Ok(s)
+    }
+}
+
+/// Numbers as MJCF text: shortest round-trip decimal, space separated.
+fn v(values: &[f64]) -> String {
+    let mut s = String::new();
+    for (i, x) in values.iter().enumerate() {
+        if i > 0 {
+            s.push(' ');
+        }
+        // Writing to a String cannot fail.
+        let _ = write!(s, "{}", x + 0.0); // + 0.0 turns -0 into 0
+    }
+    s
+}
+
+/// Reject parameters no body can have.
+fn check(task: Task, name: &'static str, value: f64, max: f64) -> Result<(), Error> {
+    if value.is_finite() && value > 0.0 && value <= max {
+        Ok(())
+    } else {
+        Err(Error::BadParameter {
+            task: task.name(),
+            name,
+            value,
+            reason: format!("must be a finite number in (0, {max}]"),
+        })
+    }
+}
+
+fn size_el(size: &DataSize) -> El {
+    El::new("size")
+        .a("njmax", size.njmax.to_string())
+        .a("nconmax", size.nconmax.to_string())
+}
+
+fn check_size(task: Task, size: &Option<DataSize>) -> Result<(), Error> {
+    if let Some(s) = size {
+        for (name, value) in [("njmax", s.njmax), ("nconmax", s.nconmax)] {
+            if value == 0 || value > 1_000_000 {
+                return Err(Error::BadParameter {
+                    task: task.name(),
+                    name,
+                    value: f64::from(value),
+                    reason: "must be in 1..=1000000".into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Gym's texture/material block (render-only).
+fn gym_assets(skybox_rgb1: &str) -> El {
+    El::new("asset")
+        .c(El::new("texture")
+            .a("builtin", "gradient")
+            .a("height", "100")
+            .a("rgb1", skybox_rgb1)
+            .a("rgb2", "0 0 0")
+            .a("type", "skybox")
+            .a("width", "100"))
+        .c(El::new("texture")
+            .a("builtin", "flat")
+            .a("height", "1278")
+            .a("mark", "cross")
+            .a("markrgb", "1 1 1")
+            .a("name", "texgeom")
+            .a("random", "0.01")
+            .a("rgb1", "0.8 0.6 0.4")
+            .a("rgb2", "0.8 0.6 0.4")
+            .a("type", "cube")
+            .a("width", "127"))
+        .c(El::new("texture")
+            .a("builtin", "checker")
+            .a("height", "100")
+            .a("name", "texplane")
+            .a("rgb1", "0 0 0")
+            .a("rgb2", "0.8 0.8 0.8")
+            .a("type", "2d")
+            .a("width", "100"))
+        .c(El::new("material")
+            .a("name", "MatPlane")
+            .a("reflectance", "0.5")
+            .a("shininess", "1")
+            .a("specular", "1")
+            .a("texrepeat", "60 60")
+            .a("texture", "texplane"))
+        .c(El::new("material")
+            .a("name", "geom")
+            .a("texture", "texgeom")
+            .a("texuniform", "true"))
+}
+
+fn gym_light() -> El {
+    El::new("light")
+        .a("cutoff", "100")
+        .a("diffuse", "1 1 1")
+        .a("dir", "-0 0 -1.3")
+        .a("directional", "true")
+        .a("exponent", "1")
+        .a("pos", "0 0 1.3")
+        .a("specular", ".1 .1 .1")
+}
+
+fn floor(extras: bool) -> El {
+    let g = El::new("geom")
+        .a("conaffinity", "1")
+        .a("condim", "3")
+        .a("name", "floor")
+        .a("pos", "0 0 0")
+        .a("size", "40 40 40")
+        .a("type", "plane");
+    if extras {
+        g.a("material", "MatPlane").a("rgba", "0.8 0.9 0.8 1")
+    } else {
+        g
+    }
+}
+
+/// One of gym's four Ant legs: body name, index, (upper, lower) geom names, the x/y signs of
+/// its diagonal, and the ankle joint's (axis, range).
+struct AntLeg {
+    body: &'static str,
+    k: usize,
+    geoms: [&'static str; 2],
+    signs: [f64; 2],
+    ankle: [&'static str; 2],
+}
+
+impl AntLeg {
+    fn new(
+        body: &'static str,
+        k: usize,
+        geoms: [&'static str; 2],
+        signs: [f64; 2],
+        ankle: [&'static str; 2],
+    ) -> Self {
+        AntLeg {
+            body,
+            k,
+            geoms,
+            signs,
+            ankle,
+        }
+    }
+}
+
+/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` (both the x/y extent of
+/// the segment; its length is √2 times that). The default body is (0.2, 0.4).
+///
+/// # Errors
+/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
+/// parameter or spec value.
+pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
+    let (u, l) = (m.p1, m.p2);
+    check(Task::Ant, "upper leg", u, MAX_PARAMETER)?;
+    check(Task::Ant, "lower leg", l, MAX_PARAMETER)?;
+    check(Task::Ant, "torso start height", spec.torso_z, 100.0)?;
+    check_size(Task::Ant, &spec.size)?;
+    let x = spec.gym_extras;
+
+    let legs = [
+        AntLeg::new(
+            "front_left_leg",
+            1,
+            ["left_leg_geom", "left_ankle_geom"],
+            [1.0, 1.0],
+            ["-1 1 0", "30 70"],
+        ),
+        AntLeg::new(
+            "front_right_leg",
+            2,
+            ["right_leg_geom", "right_ankle_geom"],
+            [-1.0, 1.0],
+            ["1 1 0", "-70 -30"],
+        ),
+        AntLeg::new(
+            "back_leg",
+            3,
+            ["back_leg_geom", "third_ankle_geom"],
+            [-1.0, -1.0],
+            ["-1 1 0", "-70 -30"],
+        ),
+        AntLeg::new(
+            "right_back_leg",
+            4,
+            ["rightback_leg_geom", "fourth_ankle_geom"],
+            [1.0, -1.0],
+            ["1 1 0", "30 70"],
+        ),
+    ];
+    let capsule = |from_to: [f64; 2], name: &str| {
+        El::new("geom")
+            .a("fromto", v(&[0.0, 0.0, 0.0, from_to[0], from_to[1], 0.0]))
+            .a("name", name)
+            .a("size", "0.08")
+            .a("type", "capsule")
+    };
+    let mut torso = El::new("body")
+        .a("name", "torso")
+        .a("pos", v(&[0.0, 0.0, spec.torso_z]))
+        .c_if(x, || {
+            El::new("camera")
+                .a("name", "track")
+                .a("mode", "trackcom")
+                .a("pos", "0 -3 0.3")
+                .a("xyaxes", "1 0 0 0 0 1")
+        })
+        .c(El::new("geom")
+            .a("name", "torso_geom")
+            .a("pos", "0 0 0")
+            .a("size", "0.25")
+            .a("type", "sphere"))
+        .c(El::new("joint")
+            .a("armature", "0")
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("margin", "0.01")
+            .a("name", "root")
+            .a("pos", "0 0 0")
+            .a("type", "free"));
+    for AntLeg {
+        body,
+        k,
+        geoms: [upper_geom, lower_geom],
+        signs: [sx, sy],
+        ankle: [ankle_axis, ankle_range],
+    } in legs
+    {
+        let aux = [0.2 * sx, 0.2 * sy];
+        let upper = [u * sx, u * sy];
+        let lower = [l * sx, l * sy];
+        let foot = El::new("body")
+            .a("pos", v(&[upper[0], upper[1], 0.0]))
+            .c(El::new("joint")
+                .a("axis", ankle_axis)
+                .a("name", format!("ankle_{k}"))
+                .a("pos", "0 0 0")
+                .a("range", ankle_range)
+                .a("type", "hinge"))
+            .c(capsule(lower, lower_geom));
+        let hip = El::new("body")
+            .a("name", format!("aux_{k}"))
+            .a("pos", v(&[aux[0], aux[1], 0.0]))
+            .c(El::new("joint")
+                .a("axis", "0 0 1")
+                .a("name", format!("hip_{k}"))
+                .a("pos", "0 0 0")
+                .a("range", "-30 30")
+                .a("type", "hinge"))
+            .c(capsule(upper, upper_geom))
+            .c(foot);
+        torso = torso.c(El::new("body")
+            .a("name", body)
+            .a("pos", "0 0 0")
+            .c(capsule(aux, &format!("aux_{k}_geom")))
+            .c(hip));
+    }
+
+    let mut geom_default = El::new("geom")
+        .a("conaffinity", "0")
+        .a("condim", "3")
+        .a("density", "5.0")
+        .a("friction", "1 0.5 0.5")
+        .a("margin", "0.01");
+    if x {
+        geom_default = geom_default.a("rgba", "0.8 0.6 0.4 1");
+    }
+    let mut actuator = El::new("actuator");
+    for joint in [
+        "hip_4", "ankle_4", "hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3",
+    ] {
+        actuator = actuator.c(El::new("motor")
+            .a("ctrllimited", "true")
+            .a("ctrlrange", "-1.0 1.0")
+            .a("joint", joint)
+            .a("gear", "150"));
+    }
+    let root = El::new("mujoco")
+        .a("model", "ant")
+        .c(El::new("compiler")
+            .a("angle", "degree")
+            .a("inertiafromgeom", "true"))
+        .c(El::new("option")
+            .a("integrator", "RK4")
+            .a("timestep", "0.01"))
+        .c_if(spec.size.is_some(), || {
+            size_el(&spec.size.unwrap_or_default())
+        })
+        .c_if(x, || {
+            El::new("custom").c(El::new("numeric")
+                .a(
+                    "data",
+                    "0.0 0.0 0.55 1.0 0.0 0.0 0.0 0.0 1.0 0.0 -1.0 0.0 -1.0 0.0 1.0",
+                )
+                .a("name", "init_qpos"))
+        })
+        .c(El::new("default")
+            .c(El::new("joint")
+                .a("armature", "1")
+                .a("damping", "1")
+                .a("limited", "true"))
+            .c(geom_default))
+        .c_if(x, || gym_assets("1 1 1"))
+        .c(El::new("worldbody").c_if(x, gym_light).c(floor(x)).c(torso))
+        .c(actuator);
+    root.into_string()
+}
+
+/// The Walker2d MJCF for thigh half-length `m.p1` and leg (shin) half-length `m.p2`. The
+/// default body is (0.225, 0.25), gym's thigh 0.45 and shin 0.5 long.
+///
+/// # Errors
+/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
+/// parameter or spec value.
+pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
+    let (t, l) = (m.p1, m.p2);
+    check(Task::Walker2d, "thigh half-length", t, MAX_PARAMETER)?;
+    check(Task::Walker2d, "leg half-length", l, MAX_PARAMETER)?;
+    check(
+        Task::Walker2d,
+        "left-foot friction",
+        spec.left_foot_friction,
+        100.0,
+    )?;
+    check_size(Task::Walker2d, &spec.size)?;
+    let x = spec.gym_extras;
+    let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
+
+    let leg = |suffix: &str, foot_friction: f64, rgba: Option<&str>| {
+        let named = |part: &str| format!("{part}{suffix}");
+        let colour = |g: El| match rgba {
+            Some(c) if x => g.a("rgba", c),
+            _ => g,
+        };
+        let foot = El::new("body")
+            .a("name", named("foot"))
+            .a("pos", v(&[0.2, 0.0, -(l + 0.1)]))
+            .c(El::new("joint")
+                .a("axis", "0 -1 0")
+                .a("name", format!("{}_joint", named("foot")))
+                .a("pos", "-0.2 0 0.1")
+                .a("range", "-45 45")
+                .a("type", "hinge"))
+            .c(colour(
+                El::new("geom")
+                    .a("friction", v(&[foot_friction]))
+                    .a("fromto", "-0.2 0 0.1 0 0 0.1")
+                    .a("name", format!("{}_geom", named("foot")))
+                    .a("size", "0.06")
+                    .a("type", "capsule"),
+            ));
+        let shin = El::new("body")
+            .a("name", named("leg"))
+            .a("pos", v(&[0.0, 0.0, -(2.0 * t + l)]))
+            .c(El::new("joint")
+                .a("axis", "0 -1 0")
+                .a("name", format!("{}_joint", named("leg")))
+                .a("pos", v(&[0.0, 0.0, l]))
+                .a("range", "-150 0")
+                .a("type", "hinge"))
+            .c(colour(
+                El::new("geom")
+                    .a("friction", "0.9")
+                    .a("name", format!("{}_geom", named("leg")))
+                    .a("pos", "0 0 0")
+                    .a("size", v(&[0.04, l]))
+                    .a("type", "capsule"),
+            ))
+            .c(foot);
+        El::new("body")
+            .a("name", named("thigh"))
+            .a("pos", "0 0 -0.2")
+            .c(El::new("joint")
+                .a("axis", "0 -1 0")
+                .a("name", format!("{}_joint", named("thigh")))
+                .a("pos", "0 0 0")
+                .a("range", "-150 0")
+                .a("type", "hinge"))
+            .c(colour(
+                El::new("geom")
+                    .a("friction", "0.9")
+                    .a("name", format!("{}_geom", named("thigh")))
+                    .a("pos", v(&[0.0, 0.0, -t]))
+                    .a("size", v(&[0.05, t]))
+                    .a("type", "capsule"),
+            ))
+            .c(shin)
+    };
+    let slide = |name: &str, axis: &str| {
+        let j = El::new("joint")
+            .a("armature", "0")
+            .a("axis", axis)
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("name", name)
+            // The world origin, as in gym's global-coordinate file (no effect on a slide).
+            .a("pos", v(&[0.0, 0.0, -torso_z]));
+        let j = if name == "rootz" {
+            j.a("ref", "1.25")
+        } else {
+            j
+        };
+        j.a("stiffness", "0").a("type", "slide")
+    };
+    let torso = El::new("body")
+        .a("name", "torso")
+        .a("pos", v(&[0.0, 0.0, torso_z]))
+        .c_if(x, || {
+            El::new("camera")
+                .a("name", "track")
+                .a("mode", "trackcom")
+                .a("pos", "0 -3 -0.25")
+                .a("xyaxes", "1 0 0 0 0 1")
+        })
+        .c(slide("rootx", "1 0 0"))
+        .c(slide("rootz", "0 0 1"))
+        .c(El::new("joint")
+            .a("armature", "0")
+            .a("axis", "0 1 0")
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("name", "rooty")
+            .a("pos", "0 0 0")
+            .a("stiffness", "0")
+            .a("type", "hinge"))
+        .c(El::new("geom")
+            .a("friction", "0.9")
+            .a("fromto", "0 0 0.2 0 0 -0.2")
+            .a("name", "torso_geom")
+            .a("size", "0.05")
+            .a("type", "capsule"))
+        .c(leg("", 0.9, None))
+        .c(leg("_left", spec.left_foot_friction, Some(".7 .3 .6 1")));
+
+    let mut geom_default = El::new("geom")
+        .a("conaffinity", "0")
+        .a("condim", "3")
+        .a("contype", "1")
+        .a("density", "1000")
+        .a("friction", ".7 .1 .1");
+    if x {
+        geom_default = geom_default.a("rgba", "0.8 0.6 .4 1");
+    }
+    let mut actuator = El::new("actuator");
+    for joint in [
+        "thigh_joint",
+        "leg_joint",
+        "foot_joint",
+        "thigh_left_joint",
+        "leg_left_joint",
+        "foot_left_joint",
+    ] {
+        actuator = actuator.c(El::new("motor")
+            .a("ctrllimited", "true")
+            .a("ctrlrange", "-1.0 1.0")
+            .a("gear", "100")
+            .a("joint", joint));
+    }
+    let root = El::new("mujoco")
+        .a("model", "walker2d")
+        .c(El::new("compiler")
+            .a("angle", "degree")
+            .a("inertiafromgeom", "true"))
+        .c(El::new("option")
+            .a("integrator", "RK4")
+            .a("timestep", "0.002"))
+        .c_if(spec.size.is_some(), || {
+            size_el(&spec.size.unwrap_or_default())
+        })
+        .c(El::new("default")
+            .c(El::new("joint")
+                .a("armature", "0.01")
+                .a("damping", ".1")
+                .a("limited", "true"))
+            .c(geom_default))
+        .c_if(x, || gym_assets(".4 .5 .6"))
+        .c(El::new("worldbody").c_if(x, gym_light).c(floor(x)).c(torso))
+        .c(actuator);
+    root.into_string()
+}
+
+/// The MJCF of `task` for morphology `m` with default specs (`None` for the non-MuJoCo tasks).
+///
+/// # Errors
+/// As [`ant`] and [`walker2d`].
+pub fn for_task(task: Task, m: Morphology) -> Result<Option<String>, Error> {
+    Ok(match task {
+        Task::Ant => Some(ant(m, &AntSpec::default())?),
+        Task::Walker2d => Some(walker2d(m, &WalkerSpec::default())?),
+        Task::CartPole | Task::Biped => None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{GridPreset, GridSpec};
+    use quick_xml::Reader;
+
+    /// A parsed element: name, attributes, children.
+    #[derive(Debug)]
+    struct Node {
+        name: String,
+        attrs: Vec<(String, String)>,
+        children: Vec<Node>,
+    }
+
+    impl Node {
+        fn attr(&self, k: &str) -> Option<&str> {
+            self.attrs
+                .iter()
+                .find(|(a, _)| a == k)
+                .map(|(_, v)| v.as_str())
+        }
+        fn nums(&self, k: &str) -> Vec<f64> {
+            self.attr(k)
+                .unwrap_or_else(|| panic!("<{}> has no {k}", self.name))
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect()
+        }
+        fn child(&self, name: &str) -> &Node {
+            self.children
+                .iter()
+                .find(|c| c.name == name)
+                .unwrap_or_else(|| panic!("<{}> has no <{name}>", self.name))
+        }
+        fn find<'a>(&'a self, tag: &str, name: &str, out: &mut Vec<&'a Node>) {
+            if self.name == tag && self.attr("name") == Some(name) {
+                out.push(self);
+            }
+            for c in &self.children {
+                c.find(tag, name, out);
+            }
+        }
+        fn named(&self, tag: &str, name: &str) -> &Node {
+            let mut out = Vec::new();
+            self.find(tag, name, &mut out);
+            assert_eq!(
+                out.len(),
+                1,
+                "<{tag} name={name}> found {} times",
+                out.len()
+            );
+            out[0]
+        }
+        fn count(&self, tag: &str) -> usize {
+            usize::from(self.name == tag)
+                + self.children.iter().map(|c| c.count(tag)).sum::<usize>()
+        }
+    }
+
+    fn parse(xml: &str) -> Node {
+        let mut r = Reader::from_str(xml);
+        let mut stack: Vec<Node> = vec![Node {
+            name: "#doc".into(),
+            attrs: vec![],
+            children: vec![],
+        }];
+        let node = |e: &BytesStart<'_>| Node {
+            name: String::from_utf8(e.name().as_ref().to_vec()).unwrap(),
+            attrs: e
+                .attributes()
+                .map(|a| {
+                    let a = a.unwrap();
+                    (
+                        String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
+                        a.unescape_value().unwrap().into_owned(),
+                    )
+                })
+                .collect(),
+            children: vec![],
+        };
+        loop {
+            match r.read_event().unwrap() {
+                Event::Start(e) => stack.push(node(&e)),
+                Event::Empty(e) => {
+                    let n = node(&e);
+                    stack.last_mut().unwrap().children.push(n);
+                }
+                Event::End(_) => {
+                    let n = stack.pop().unwrap();
+                    stack.last_mut().unwrap().children.push(n);
+                }
+                Event::Eof => break,
+                _ => {}
+            }
+        }
+        assert_eq!(stack.len(), 1, "unbalanced XML");
+        stack.pop().unwrap().children.pop().unwrap()
+    }
+
+    fn close(a: &[f64], b: &[f64]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    #[test]
+    fn ant_leg_links_meet_on_the_whole_global_grid() {
+        let grid = GridSpec::new(Task::Ant, GridPreset::Reference).global();
+        assert_eq!(grid.len(), 324);
+        for p in grid {
+            let (u, l) = (p.morph.p1, p.morph.p2);
+            let doc = parse(&ant(p.morph, &AntSpec::default()).unwrap());
+            for (k, upper, lower) in [
+                (1, "left_leg_geom", "left_ankle_geom"),
+                (2, "right_leg_geom", "right_ankle_geom"),
+                (3, "back_leg_geom", "third_ankle_geom"),
+                (4, "rightback_leg_geom", "fourth_ankle_geom"),
+            ] {
+                let aux = doc.named("body", &format!("aux_{k}"));
+                let aux_geom = doc.named("geom", &format!("aux_{k}_geom")).nums("fromto");
+                // The hip socket ends where the aux body starts.
+                assert!(close(&aux_geom[3..], &aux.nums("pos")), "{p:?} leg {k}");
+                let up = aux.child("geom");
+                assert_eq!(up.attr("name"), Some(upper));
+                let up = up.nums("fromto");
+                let foot = aux.child("body");
+                // The lower leg body sits at the upper capsule's end …
+                assert!(close(&up[3..], &foot.nums("pos")), "{p:?} leg {k}");
+                assert!(close(&[up[3].abs(), up[4].abs()], &[u, u]), "{p:?} leg {k}");
+                let low = foot.child("geom");
+                assert_eq!(low.attr("name"), Some(lower));
+                let low = low.nums("fromto");
+                // … and both capsules start at their body's origin.
+                assert_eq!(&up[..3], &[0.0; 3]);
+                assert_eq!(&low[..3], &[0.0; 3]);
+                assert!(
+                    close(&[low[3].abs(), low[4].abs()], &[l, l]),
+                    "{p:?} leg {k}"
+                );
+                // Same diagonal direction for aux, upper and lower segment.
+                assert_eq!(up[3].signum(), aux_geom[3].signum());
+                assert_eq!(low[4].signum(), aux_geom[4].signum());
+            }
+        }
+    }
+
+    #[test]
+    fn walker_links_meet_on_the_whole_global_grid() {
+        let grid = GridSpec::new(Task::Walker2d, GridPreset::Reference).global();
+        assert_eq!(grid.len(), 324);
+        for p in grid {
+            let (t, l) = (p.morph.p1, p.morph.p2);
+            let doc = parse(&walker2d(p.morph, &WalkerSpec::default()).unwrap());
+            let torso = doc.named("body", "torso");
+            let torso_z = torso.nums("pos")[2];
+            for side in ["", "_left"] {
+                let thigh = doc.named("body", &format!("thigh{side}"));
+                let tg = thigh.child("geom");
+                let (tz, th) = (tg.nums("pos")[2], tg.nums("size")[1]);
+                assert!(close(&[th], &[t]), "{p:?}");
+                // The thigh hangs from the hip (its body origin) down to 2t.
+                assert!(close(&[tz + th], &[0.0]), "{p:?}");
+                let knee_in_thigh = tz - th;
+                let shin = thigh.child("body");
+                let sz = shin.nums("pos")[2];
+                let sg = shin.child("geom");
+                let (sgz, sh) = (sg.nums("pos")[2], sg.nums("size")[1]);
+                assert!(close(&[sh], &[l]), "{p:?}");
+                // The shin's top and the knee joint are at the thigh's bottom end.
+                assert!(close(&[sz + sgz + sh], &[knee_in_thigh]), "{p:?}");
+                assert!(close(
+                    &[sz + shin.child("joint").nums("pos")[2]],
+                    &[knee_in_thigh]
+                ));
+                // The foot capsule runs along the shin's bottom end.
+                let foot = shin.child("body");
+                let fz = foot.nums("pos")[2];
+                let fg = foot.child("geom").nums("fromto");
+                assert!(close(&[fz + fg[2]], &[sgz - sh]), "{p:?}");
+                assert!(
+                    close(&[foot.child("joint").nums("pos")[2]], &[fg[2]]),
+                    "{p:?}"
+                );
+                // Feet stay at gym's height above the floor: bottom of the capsule at 0.04.
+                let foot_world = torso_z - 0.2 + sz + fz + fg[2] - 0.06;
+                assert!((foot_world - 0.04).abs() < 1e-9, "{p:?}: {foot_world}");
+            }
+            // qpos z stays relative: rootz keeps ref 1.25 whatever the torso height.
+            assert_eq!(doc.named("joint", "rootz").attr("ref"), Some("1.25"));
+        }
+    }
+
+    #[test]
+    fn ant_default_snapshot() {
+        let xml = ant(Morphology::new(0.2, 0.4), &AntSpec::default()).unwrap();
+        assert!(xml.starts_with("<mujoco model=\"ant\">\n  <compiler angle=\"degree\""));
+        assert!(xml.contains("<size njmax=\"150\" nconmax=\"50\"/>"));
+        assert!(xml.contains("<body name=\"torso\" pos=\"0 0 2\">"));
+        assert!(xml.contains(
+            "<geom fromto=\"0 0 0 -0.2 0.2 0\" name=\"right_leg_geom\" size=\"0.08\" type=\"capsule\"/>"
+        ));
+        assert!(xml.contains(
+            "<geom fromto=\"0 0 0 0.4 -0.4 0\" name=\"fourth_ankle_geom\" size=\"0.08\" type=\"capsule\"/>"
+        ));
+        assert!(!xml.contains("texture") && !xml.contains("rgba") && !xml.contains("camera"));
+        let doc = parse(&xml);
+        assert_eq!(doc.count("motor"), 8);
+        assert_eq!(doc.count("joint"), 1 + 8 + 1); // root + 8 hinges + the <default> one
+        let gym = ant(Morphology::new(0.2, 0.4), &AntSpec::gym()).unwrap();
+        assert!(gym.contains("pos=\"0 0 0.75\"") && gym.contains("texture"));
+        assert!(!gym.contains("<size"));
+        // Non-default legs move with the parameters.
+        let big = ant(Morphology::new(1.9, 2.1), &AntSpec::default()).unwrap();
+        assert!(big.contains("fromto=\"0 0 0 -1.9 -1.9 0\" name=\"back_leg_geom\""));
+        assert!(big.contains("<body pos=\"-1.9 -1.9 0\">"));
+        assert!(big.contains("fromto=\"0 0 0 -2.1 -2.1 0\" name=\"third_ankle_geom\""));
+    }
+
+    #[test]
+    fn walker_default_snapshot() {
+        let xml = walker2d(Morphology::new(0.225, 0.25), &WalkerSpec::default()).unwrap();
+        assert!(xml.contains("<body name=\"torso\" pos=\"0 0 1.25\">"));
+        assert!(xml.contains("name=\"thigh_geom\" pos=\"0 0 -0.225\" size=\"0.05 0.225\""));
+        assert!(xml.contains("<body name=\"leg_left\" pos=\"0 0 -0.7\">"));
+        assert!(xml.contains("<body name=\"foot\" pos=\"0.2 0 -0.35\">"));
+        assert!(xml.contains("ref=\"1.25\""));
+        let doc = parse(&xml);
+        assert_eq!(
+            doc.named("geom", "foot_left_geom").attr("friction"),
+            Some("0.9")
+        );
+        assert_eq!(doc.named("geom", "foot_geom").attr("friction"), Some("0.9"));
+        assert_eq!(doc.count("motor"), 6);
+        assert!(!xml.contains("gravcomp") && !xml.contains("actdim") && !xml.contains("global"));
+        let gym = parse(&walker2d(Morphology::new(0.225, 0.25), &WalkerSpec::gym()).unwrap());
+        assert_eq!(
+            gym.named("geom", "foot_left_geom").attr("friction"),
+            Some("1.9")
+        );
+        // The largest walker's torso starts 2.55 m higher, its qpos z still at 1.25.
+        let big = parse(&walker2d(Morphology::new(0.65, 1.1), &WalkerSpec::default()).unwrap());
+        let z = big.named("body", "torso").nums("pos")[2];
+        assert!((z - 3.8).abs() < 1e-12, "{z}");
+    }
+
+    #[test]
+    fn impossible_bodies_are_rejected() {
+        for (a, b) in [
+            (0.0, 0.4),
+            (-0.2, 0.4),
+            (0.2, f64::NAN),
+            (f64::INFINITY, 0.4),
+            (0.2, 10.5),
+        ] {
+            let m = Morphology::new(a, b);
+            assert!(
+                matches!(
+                    ant(m, &AntSpec::default()),
+                    Err(Error::BadParameter { task: "ant", .. })
+                ),
+                "ant {m}"
+            );
+            assert!(
+                matches!(
+                    walker2d(m, &WalkerSpec::default()),
+                    Err(Error::BadParameter {
+                        task: "walker2d",
+                        ..
+                    })
+                ),
+                "walker {m}"
+            );
+        }
+        let bad = AntSpec {
+            size: Some(DataSize {
+                njmax: 0,
+                nconmax: 50,
+            }),
+            ..AntSpec::default()
+        };
+        assert!(ant(Morphology::new(0.2, 0.4), &bad).is_err());
+        let bad = WalkerSpec {
+            left_foot_friction: -1.0,
+            ..WalkerSpec::default()
+        };
+        assert!(walker2d(Morphology::new(0.225, 0.25), &bad).is_err());
+        // Any reasonable off-grid value works.
+        assert!(ant(Morphology::new(0.123, 3.7), &AntSpec::default()).is_ok());
+    }
+
+    #[test]
+    fn specs_round_trip_through_serde() {
+        let s = AntSpec::gym();
+        let j = serde_json::to_string(&s).unwrap();
+        assert_eq!(serde_json::from_str::<AntSpec>(&j).unwrap(), s);
+        let w: WalkerSpec = serde_json::from_str("{}").unwrap();
+        assert_eq!(w, WalkerSpec::default());
+    }
+}

@@ -1,36 +1,341 @@
-//! PLACEHOLDER — replaced by the Ant work.
+//! Ant as gym 0.26.2's `Ant-v4` with the authors' settings, on a body generated from the
+//! morphology's upper- and lower-leg extents (`morph::mjcf::ant`).
+//!
+//! - Observation (27): `qpos[2..]` (torso z, orientation quaternion, 8 joint angles) then
+//!   `qvel` (14); no contact forces (`use_contact_forces=False`).
+//! - Action (8): written to `ctrl`; MuJoCo clamps it to the `ctrlrange` ±1 (`ctrllimited`).
+//! - Step: frame skip 5 × RK4 `mj_step` with timestep 0.01, so `dt` = 0.05.
+//! - Reward: `(x_after − x_before)/dt + healthy_reward − 0.5·Σa²` where `x` is the torso body
+//!   frame's world x (`xpos`, which MuJoCo computes at the start of each `mj_step`, exactly what
+//!   gym's `get_body_com("torso")` reads). The authors set `healthy_reward = 0`; the control
+//!   cost uses the unclamped action, as gym does.
+//! - Termination: unhealthy, i.e. a non-finite state or torso z outside `[0.2, 5.0]` (the
+//!   authors'; gym's default is `[0.2, 1.0]`, see [`AntOptions::gym`]).
+//! - Reset: `mj_resetData`, `qpos = qpos0 + noise`, `qvel = noise`, `mj_forward`. With
+//!   [`Reset::Reference`] the noise is gym's `reset(seed=0)` draw (reference report,
+//!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, `qpos` + U(±0.1) on all 15
+//!   entries (the quaternion included; `mj_forward` then normalises it in `qpos`, as in gym)
+//!   and `qvel` + 0.1·N(0, 1).
+//! - Instability: see `mujoco_env` (non-finite state or a MuJoCo warning ends the episode).
+
 use std::sync::Arc;
 
+use morph::mjcf::AntSpec;
 use morph::Morphology;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::{Env, Error, Reset, Step};
+use crate::mujoco_env::{compile, Sim};
+use crate::{check_len, Env, Error, Reset, Step};
 
-/// Fidelity switches.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+const TASK: &str = "ant";
+/// Observation length.
+pub const OBS_DIM: usize = 27;
+/// Action length.
+pub const ACT_DIM: usize = 8;
+/// `mj_step`s per environment step.
+pub const FRAME_SKIP: usize = 5;
+
+/// gym 0.26.2 `Ant-v4` `reset(seed=0)`: the `qpos` noise, i.e. the raw draws
+/// `np_random.uniform(-0.1, 0.1, 15)` of `gym.utils.seeding.np_random(0)` at full precision.
+///
+/// The reference report's Appendix A lists `qpos − init_qpos` *after* the reset, where
+/// `mj_forward` has already normalised the free joint's quaternion (entries 3–6 differ from these
+/// draws for that reason); adding these draws and calling `mj_forward`, as gym does, gives that
+/// state (tested against gym).
+pub const REFERENCE_QPOS_NOISE: [f64; 15] = [
+    0.027392337464290872,
+    -0.04604265724722594,
+    -0.09180529521276107,
+    -0.09669447289429418,
+    0.06265404784005449,
+    0.08255111545554436,
+    0.021327155153435973,
+    0.045899312196799685,
+    0.008724998293084568,
+    0.08701448475755366,
+    0.06317071082430645,
+    -0.09945229996597038,
+    0.07148085531751389,
+    -0.09328288493890713,
+    0.045931089285988824,
+];
+
+/// gym 0.26.2 `Ant-v4` `reset(seed=0)`: `qvel`, i.e. `0.1 · np_random.standard_normal(14)`
+/// (reference report, Appendix A, at full precision).
+pub const REFERENCE_QVEL: [f64; 14] = [
+    -0.07322673547034517,
+    -0.054425898285730995,
+    -0.031630015636915455,
+    0.04116305363741329,
+    0.10425133694426776,
+    -0.012853466294403426,
+    0.1366463470549686,
+    -0.06651946734866136,
+    0.035151007009301974,
+    0.09034701816518087,
+    0.009401229776087457,
+    -0.07434992493538084,
+    -0.09217253762584195,
+    -0.045772582566733916,
+];
+
+/// Ant fidelity switches; the defaults are the authors' settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct AntOptions {}
+pub struct AntOptions {
+    /// How the body's MJCF is written (torso start height 2.0 as in the authors' files, gym's
+    /// 0.75; buffer sizes; render-only elements).
+    pub spec: AntSpec,
+    /// Healthy torso-z range, inclusive. Authors: `[0.2, 5.0]`; gym's default `[0.2, 1.0]`.
+    pub healthy_z_range: [f64; 2],
+    /// Reward per step while healthy. Authors: 0; gym's default 1.
+    pub healthy_reward: f64,
+    /// Weight of `Σa²`. Both: 0.5.
+    pub ctrl_cost_weight: f64,
+    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
+    /// `cacc`/`cfrc_*`, which the v4 observation without contact forces never reads, so the
+    /// trajectory is identical either way (tested); off by default.
+    pub rne_post_constraint: bool,
+}
 
-/// Compiled model.
-pub struct AntModel;
-
-impl AntModel {
-    /// Compile.
-    pub fn new(_m: Morphology, _o: &AntOptions) -> Result<Self, Error> {
-        Err(Error::State { task: "ant", message: "not built yet".into() })
-    }
-    /// Env.
-    pub fn make_env(self: &Arc<Self>) -> Result<AntEnv, Error> {
-        Ok(AntEnv)
+impl Default for AntOptions {
+    fn default() -> Self {
+        AntOptions {
+            spec: AntSpec::default(),
+            healthy_z_range: [0.2, 5.0],
+            healthy_reward: 0.0,
+            ctrl_cost_weight: 0.5,
+            rne_post_constraint: false,
+        }
     }
 }
 
-/// Env.
-pub struct AntEnv;
+impl AntOptions {
+    /// Gym 0.26.2's `Ant-v4` defaults: gym's file (torso at 0.75), healthy z `[0.2, 1.0]`,
+    /// healthy reward 1, `mj_rnePostConstraint` after each step.
+    pub fn gym() -> Self {
+        AntOptions {
+            spec: AntSpec::gym(),
+            healthy_z_range: [0.2, 1.0],
+            healthy_reward: 1.0,
+            ctrl_cost_weight: 0.5,
+            rne_post_constraint: true,
+        }
+    }
+}
+
+/// The MJCF text of the Ant body `m` under `opts` (what `generalist model --task ant` prints).
+///
+/// # Errors
+/// [`Error::Morph`] for an impossible body.
+pub fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
+    Ok(morph::mjcf::ant(m, &opts.spec)?)
+}
+
+/// The Ant compiled for one morphology, shared read-only between workers.
+pub struct AntModel {
+    model: Arc<mujoco::Model>,
+    morph: Morphology,
+    opts: AntOptions,
+    torso: usize,
+    init_qpos: Vec<f64>,
+    dt: f64,
+}
+
+impl std::fmt::Debug for AntModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AntModel")
+            .field("morph", &self.morph)
+            .field("model", &self.model)
+            .finish()
+    }
+}
+
+impl AntModel {
+    /// Generate and compile the body `m`.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
+    pub fn new(m: Morphology, opts: &AntOptions) -> Result<AntModel, Error> {
+        let model = compile(TASK, m, &mjcf(m, opts)?)?;
+        let bad = |message: String| Error::Model {
+            task: TASK,
+            morph: m.to_string(),
+            message,
+        };
+        if (model.nq(), model.nv(), model.nu()) != (15, 14, ACT_DIM) {
+            return Err(bad(format!(
+                "expected nq 15, nv 14, nu 8, got {}, {}, {}",
+                model.nq(),
+                model.nv(),
+                model.nu()
+            )));
+        }
+        let torso = model
+            .body_id("torso")
+            .ok_or_else(|| bad("no body named `torso`".into()))?;
+        Ok(AntModel {
+            init_qpos: model.qpos0().to_vec(),
+            dt: model.timestep() * FRAME_SKIP as f64,
+            model,
+            morph: m,
+            opts: opts.clone(),
+            torso,
+        })
+    }
+
+    /// A fresh environment (one MuJoCo state) for this body.
+    ///
+    /// # Errors
+    /// [`Error::State`] when MuJoCo cannot allocate the state.
+    pub fn make_env(self: &Arc<Self>) -> Result<AntEnv, Error> {
+        let mut env = AntEnv {
+            sim: Sim::new(TASK, &self.model)?,
+            model: Arc::clone(self),
+        };
+        env.reset_state(Reset::Reference);
+        Ok(env)
+    }
+
+    /// The compiled MuJoCo model.
+    pub fn mujoco(&self) -> &Arc<mujoco::Model> {
+        &self.model
+    }
+
+    /// The body this model was built for.
+    pub fn morphology(&self) -> Morphology {
+        self.morph
+    }
+
+    /// Control period `timestep × frame_skip` (0.05 s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+}
+
+/// An Ant episode in progress.
+pub struct AntEnv {
+    model: Arc<AntModel>,
+    sim: Sim,
+}
+
+impl AntEnv {
+    /// The MuJoCo state (read-only).
+    pub fn data(&self) -> &mujoco::Data {
+        &self.sim.data
+    }
+
+    fn reset_state(&mut self, reset: Reset) {
+        let init = &self.model.init_qpos;
+        match reset {
+            Reset::Reference => self.sim.reset_with(init, |qpos, qvel| {
+                for (q, d) in qpos.iter_mut().zip(REFERENCE_QPOS_NOISE) {
+                    *q += d;
+                }
+                qvel.copy_from_slice(&REFERENCE_QVEL);
+            }),
+            Reset::Seeded(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                self.sim.reset_with(init, |qpos, qvel| {
+                    for q in qpos.iter_mut() {
+                        *q += rng.gen_range(-0.1..0.1);
+                    }
+                    for v in qvel.iter_mut() {
+                        *v += 0.1 * rng.sample::<f64, _>(StandardNormal);
+                    }
+                })
+            }
+        }
+    }
+
+    fn write_obs(&self, obs: &mut [f64]) {
+        let d = &self.sim.data;
+        let (pos, vel) = obs.split_at_mut(13);
+        pos.copy_from_slice(&d.qpos()[2..]);
+        vel.copy_from_slice(d.qvel());
+    }
+
+    fn torso_x(&self) -> f64 {
+        self.sim.data.xpos()[3 * self.model.torso]
+    }
+}
 
 impl Env for AntEnv {
-    fn obs_dim(&self) -> usize { 0 }
-    fn act_dim(&self) -> usize { 0 }
-    fn reset(&mut self, _r: Reset, _o: &mut [f64]) -> Result<(), Error> { Ok(()) }
-    fn step(&mut self, _a: &[f64], _o: &mut [f64]) -> Result<Step, Error> { Ok(Step::default()) }
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+    fn act_dim(&self) -> usize {
+        ACT_DIM
+    }
+
+    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
+        check_len(TASK, "observation", OBS_DIM, obs.len())?;
+        self.reset_state(reset);
+        self.write_obs(obs);
+        Ok(())
+    }
+
+    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
+        check_len(TASK, "action", ACT_DIM, action.len())?;
+        check_len(TASK, "observation", OBS_DIM, obs.len())?;
+        let o = &self.model.opts;
+        let before = self.torso_x();
+        let stable = self.sim.advance(action, FRAME_SKIP, o.rne_post_constraint);
+        let after = self.torso_x();
+        let ctrl_cost = o.ctrl_cost_weight * action.iter().map(|a| a * a).sum::<f64>();
+        let z = self.sim.data.qpos()[2];
+        let [lo, hi] = o.healthy_z_range;
+        let healthy = self.sim.state_finite() && lo <= z && z <= hi;
+        self.write_obs(obs);
+        Ok(Step {
+            reward: (after - before) / self.model.dt + o.healthy_reward - ctrl_cost,
+            terminated: !healthy,
+            unstable: !stable,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_body_compiles_with_the_authors_start_height() {
+        let m = Arc::new(AntModel::new(Morphology::new(0.2, 0.4), &AntOptions::default()).unwrap());
+        assert_eq!(m.init_qpos[..4], [0.0, 0.0, 2.0, 1.0]);
+        assert!((m.dt() - 0.05).abs() < 1e-15);
+        let mut env = m.make_env().unwrap();
+        let mut obs = [0.0; OBS_DIM];
+        env.reset(Reset::Reference, &mut obs).unwrap();
+        assert_eq!(obs[0], 2.0 + REFERENCE_QPOS_NOISE[2]);
+        assert_eq!(obs[13..], REFERENCE_QVEL);
+    }
+
+    #[test]
+    fn seeded_resets_follow_the_seed() {
+        let m = Arc::new(AntModel::new(Morphology::new(0.2, 0.4), &AntOptions::default()).unwrap());
+        let mut env = m.make_env().unwrap();
+        let (mut a, mut b) = ([0.0; OBS_DIM], [0.0; OBS_DIM]);
+        env.reset(Reset::Seeded(3), &mut a).unwrap();
+        env.reset(Reset::Seeded(3), &mut b).unwrap();
+        assert_eq!(a, b);
+        assert!((a[0] - 2.0).abs() <= 0.1);
+        env.reset(Reset::Seeded(4), &mut b).unwrap();
+        assert_ne!(a, b);
+    }
+
+    #[test]
+    fn non_finite_action_is_unstable_not_an_error() {
+        let m = Arc::new(AntModel::new(Morphology::new(0.2, 0.4), &AntOptions::default()).unwrap());
+        let mut env = m.make_env().unwrap();
+        let mut obs = [0.0; OBS_DIM];
+        env.reset(Reset::Reference, &mut obs).unwrap();
+        let mut act = [0.0; ACT_DIM];
+        act[3] = f64::NAN;
+        assert!(env.step(&act, &mut obs).unwrap().unstable);
+        assert!(!env.step(&[0.0; ACT_DIM], &mut obs).unwrap().unstable);
+    }
 }

@@ -120,7 +120,11 @@ impl Env for CartPoleEnv {
         let total_mass = masspole + MASS_CART;
         let polemass_length = masspole * length;
         let [x, x_dot, theta, theta_dot] = self.state;
-        let force = if action[0] > 0.0 { FORCE_MAG } else { -FORCE_MAG };
+        let force = if action[0] > 0.0 {
+            FORCE_MAG
+        } else {
+            -FORCE_MAG
+        };
         let (sintheta, costheta) = theta.sin_cos();
         // Operation order as in gym (`x**2` is one rounded square) so trajectories agree bit for bit.
         let temp = (force + polemass_length * (theta_dot * theta_dot) * sintheta) / total_mass;
@@ -151,7 +155,12 @@ mod tests {
 
     #[test]
     fn rejects_impossible_poles() {
-        for (p1, p2) in [(0.0, 0.5), (-0.1, 0.5), (0.1, f64::NAN), (0.1, f64::INFINITY)] {
+        for (p1, p2) in [
+            (0.0, 0.5),
+            (-0.1, 0.5),
+            (0.1, f64::NAN),
+            (0.1, f64::INFINITY),
+        ] {
             let err = CartPoleModel::new(Morphology::new(p1, p2), &Default::default());
             assert!(err.is_err(), "({p1}, {p2}) accepted");
         }
@@ -164,7 +173,7 @@ mod tests {
             .make_env();
         let mut obs = [0.0; 4];
         env.reset(Reset::Reference, &mut obs).unwrap();
-        assert_eq!(obs[0], 0.013_696_168_732_145_44_f32 as f64);
+        assert_eq!(obs[0], REFERENCE_START[0] as f32 as f64);
         assert_eq!(env.state(), REFERENCE_START);
     }
 

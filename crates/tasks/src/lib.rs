@@ -13,6 +13,7 @@ pub mod cartpole;
 mod episode;
 mod error;
 pub mod mlp;
+mod mujoco_env;
 pub mod walker2d;
 
 use std::sync::Arc;
@@ -189,5 +190,22 @@ pub(crate) fn check_len(
             expected,
             got,
         })
+    }
+}
+
+/// Versions of the simulators this build links.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SimulatorVersions {
+    /// MuJoCo, as `mj_versionString()` reports it.
+    pub mujoco: String,
+    /// Box2D, as the library reports it.
+    pub box2d: String,
+}
+
+/// Versions of the simulators this build links.
+pub fn simulator_versions() -> SimulatorVersions {
+    SimulatorVersions {
+        mujoco: mujoco::version_string(),
+        box2d: box2d::sys::LIB_VERSION.to_string(),
     }
 }

@@ -26,7 +26,9 @@ impl std::str::FromStr for NetworkVariant {
         match s.to_ascii_lowercase().as_str() {
             "reference" | "code" => Ok(NetworkVariant::Reference),
             "paper" => Ok(NetworkVariant::Paper),
-            _ => Err(format!("unknown network `{s}`: expected `reference` or `paper`")),
+            _ => Err(format!(
+                "unknown network `{s}`: expected `reference` or `paper`"
+            )),
         }
     }
 }
@@ -145,7 +147,11 @@ mod tests {
         assert!(mlp.check(&vec![0.0; 121]).is_ok());
         assert!(matches!(
             mlp.check(&vec![0.0; 120]),
-            Err(Error::ParamLength { expected: 121, got: 120, .. })
+            Err(Error::ParamLength {
+                expected: 121,
+                got: 120,
+                ..
+            })
         ));
     }
 }

@@ -1,36 +1,316 @@
-//! PLACEHOLDER — replaced by the Walker2d work.
+//! Walker2d as gym 0.26.2's `Walker2d-v4` with the authors' settings, on a body generated from
+//! the morphology's thigh and leg half-lengths (`morph::mjcf::walker2d`).
+//!
+//! - Observation (17): `qpos[1..]` (z relative to the start, torso angle, 6 joint angles) then
+//!   `clip(qvel, −10, 10)` (9).
+//! - Action (6): written to `ctrl`; MuJoCo clamps it to the `ctrlrange` ±1 (`ctrllimited`).
+//! - Step: frame skip 4 × RK4 `mj_step` with timestep 0.002, so `dt` = 0.008.
+//! - Reward: `(qpos[0]_after − qpos[0]_before)/dt + healthy_reward − 1e-3·Σa²`; the authors set
+//!   `healthy_reward = 0`; the control cost uses the unclamped action, as gym does.
+//! - Termination: not (`0.8 < z < 6.0` and `−1 < angle < 1`) with `z = qpos[1]` and
+//!   `angle = qpos[2]` (the authors'; gym's default z range is `(0.8, 2.0)`, see
+//!   [`WalkerOptions::gym`]). Because the generated body keeps `rootz ref="1.25"`, `qpos[1]`
+//!   starts at 1.25 for every body: the walker falls when it drops by more than 0.45.
+//! - Reset: `mj_resetData`, `qpos = qpos0 + noise`, `qvel = noise`, `mj_forward`. With
+//!   [`Reset::Reference`] the noise is gym's `reset(seed=0)` draw (reference report,
+//!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, U(±5e-3) on both.
+//! - Instability: see `mujoco_env` (non-finite state or a MuJoCo warning ends the episode).
+
 use std::sync::Arc;
 
+use morph::mjcf::WalkerSpec;
 use morph::Morphology;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{Env, Error, Reset, Step};
+use crate::mujoco_env::{compile, Sim};
+use crate::{check_len, Env, Error, Reset, Step};
 
-/// Fidelity switches.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+const TASK: &str = "walker2d";
+/// Observation length.
+pub const OBS_DIM: usize = 17;
+/// Action length.
+pub const ACT_DIM: usize = 6;
+/// `mj_step`s per environment step.
+pub const FRAME_SKIP: usize = 4;
+/// Velocity observations are clipped to ±this.
+const QVEL_CLIP: f64 = 10.0;
+
+/// gym 0.26.2 `Walker2d-v4` `reset(seed=0)`: `qpos − init_qpos`, the raw draws
+/// `np_random.uniform(-5e-3, 5e-3, 9)` (reference report, Appendix A, at full precision).
+pub const REFERENCE_QPOS_NOISE: [f64; 9] = [
+    0.001369616873214543,
+    -0.002302132862361297,
+    -0.0045902647606380536,
+    -0.0048347236447147095,
+    0.003132702392002724,
+    0.004127555772777218,
+    0.001066357757671799,
+    0.0022949656098399844,
+    0.00043624991465422876,
+];
+
+/// gym 0.26.2 `Walker2d-v4` `reset(seed=0)`: `qvel`, the next 9 draws of the same
+/// distribution (reference report, Appendix A, at full precision).
+pub const REFERENCE_QVEL: [f64; 9] = [
+    0.004350724237877682,
+    0.003158535541215322,
+    -0.00497261499829852,
+    0.003574042765875693,
+    -0.004664144246945357,
+    0.002296554464299441,
+    -0.00324344379397441,
+    0.003631789223498866,
+    0.00041461220249091723,
+];
+
+/// Walker2d fidelity switches; the defaults are the authors' settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct WalkerOptions {}
+pub struct WalkerOptions {
+    /// How the body's MJCF is written (left-foot friction 0.9 as in the authors' files, gym's
+    /// 1.9; buffer sizes; render-only elements).
+    pub spec: WalkerSpec,
+    /// Healthy `qpos[1]` range, exclusive. Authors: `(0.8, 6.0)`; gym's default `(0.8, 2.0)`.
+    pub healthy_z_range: [f64; 2],
+    /// Healthy torso-angle range, exclusive. Both: `(−1, 1)`.
+    pub healthy_angle_range: [f64; 2],
+    /// Reward per step while healthy. Authors: 0; gym's default 1.
+    pub healthy_reward: f64,
+    /// Weight of `Σa²`. Both: 1e-3.
+    pub ctrl_cost_weight: f64,
+    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
+    /// `cacc`/`cfrc_*`, which the observation never reads, so the trajectory is identical
+    /// either way (tested); off by default.
+    pub rne_post_constraint: bool,
+}
 
-/// Compiled model.
-pub struct WalkerModel;
-
-impl WalkerModel {
-    /// Compile.
-    pub fn new(_m: Morphology, _o: &WalkerOptions) -> Result<Self, Error> {
-        Err(Error::State { task: "walker2d", message: "not built yet".into() })
-    }
-    /// Env.
-    pub fn make_env(self: &Arc<Self>) -> Result<WalkerEnv, Error> {
-        Ok(WalkerEnv)
+impl Default for WalkerOptions {
+    fn default() -> Self {
+        WalkerOptions {
+            spec: WalkerSpec::default(),
+            healthy_z_range: [0.8, 6.0],
+            healthy_angle_range: [-1.0, 1.0],
+            healthy_reward: 0.0,
+            ctrl_cost_weight: 1e-3,
+            rne_post_constraint: false,
+        }
     }
 }
 
-/// Env.
-pub struct WalkerEnv;
+impl WalkerOptions {
+    /// Gym 0.26.2's `Walker2d-v4` defaults: gym's file (left-foot friction 1.9), healthy z
+    /// `(0.8, 2.0)`, healthy reward 1, `mj_rnePostConstraint` after each step.
+    pub fn gym() -> Self {
+        WalkerOptions {
+            spec: WalkerSpec::gym(),
+            healthy_z_range: [0.8, 2.0],
+            healthy_angle_range: [-1.0, 1.0],
+            healthy_reward: 1.0,
+            ctrl_cost_weight: 1e-3,
+            rne_post_constraint: true,
+        }
+    }
+}
+
+/// The MJCF text of the Walker2d body `m` under `opts` (what `generalist model --task walker2d`
+/// prints).
+///
+/// # Errors
+/// [`Error::Morph`] for an impossible body.
+pub fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
+    Ok(morph::mjcf::walker2d(m, &opts.spec)?)
+}
+
+/// The Walker2d compiled for one morphology, shared read-only between workers.
+pub struct WalkerModel {
+    model: Arc<mujoco::Model>,
+    morph: Morphology,
+    opts: WalkerOptions,
+    init_qpos: Vec<f64>,
+    dt: f64,
+}
+
+impl std::fmt::Debug for WalkerModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WalkerModel")
+            .field("morph", &self.morph)
+            .field("model", &self.model)
+            .finish()
+    }
+}
+
+impl WalkerModel {
+    /// Generate and compile the body `m`.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
+    pub fn new(m: Morphology, opts: &WalkerOptions) -> Result<WalkerModel, Error> {
+        let model = compile(TASK, m, &mjcf(m, opts)?)?;
+        if (model.nq(), model.nv(), model.nu()) != (9, 9, ACT_DIM) {
+            return Err(Error::Model {
+                task: TASK,
+                morph: m.to_string(),
+                message: format!(
+                    "expected nq 9, nv 9, nu 6, got {}, {}, {}",
+                    model.nq(),
+                    model.nv(),
+                    model.nu()
+                ),
+            });
+        }
+        Ok(WalkerModel {
+            init_qpos: model.qpos0().to_vec(),
+            dt: model.timestep() * FRAME_SKIP as f64,
+            model,
+            morph: m,
+            opts: opts.clone(),
+        })
+    }
+
+    /// A fresh environment (one MuJoCo state) for this body.
+    ///
+    /// # Errors
+    /// [`Error::State`] when MuJoCo cannot allocate the state.
+    pub fn make_env(self: &Arc<Self>) -> Result<WalkerEnv, Error> {
+        let mut env = WalkerEnv {
+            sim: Sim::new(TASK, &self.model)?,
+            model: Arc::clone(self),
+        };
+        env.reset_state(Reset::Reference);
+        Ok(env)
+    }
+
+    /// The compiled MuJoCo model.
+    pub fn mujoco(&self) -> &Arc<mujoco::Model> {
+        &self.model
+    }
+
+    /// The body this model was built for.
+    pub fn morphology(&self) -> Morphology {
+        self.morph
+    }
+
+    /// Control period `timestep × frame_skip` (0.008 s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+}
+
+/// A Walker2d episode in progress.
+pub struct WalkerEnv {
+    model: Arc<WalkerModel>,
+    sim: Sim,
+}
+
+impl WalkerEnv {
+    /// The MuJoCo state (read-only).
+    pub fn data(&self) -> &mujoco::Data {
+        &self.sim.data
+    }
+
+    fn reset_state(&mut self, reset: Reset) {
+        let init = &self.model.init_qpos;
+        match reset {
+            Reset::Reference => self.sim.reset_with(init, |qpos, qvel| {
+                for (q, d) in qpos.iter_mut().zip(REFERENCE_QPOS_NOISE) {
+                    *q += d;
+                }
+                qvel.copy_from_slice(&REFERENCE_QVEL);
+            }),
+            Reset::Seeded(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                self.sim.reset_with(init, |qpos, qvel| {
+                    for x in qpos.iter_mut().chain(qvel.iter_mut()) {
+                        *x += rng.gen_range(-5e-3..5e-3);
+                    }
+                })
+            }
+        }
+    }
+
+    fn write_obs(&self, obs: &mut [f64]) {
+        let d = &self.sim.data;
+        let (pos, vel) = obs.split_at_mut(8);
+        pos.copy_from_slice(&d.qpos()[1..]);
+        for (o, v) in vel.iter_mut().zip(d.qvel()) {
+            *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
+        }
+    }
+}
 
 impl Env for WalkerEnv {
-    fn obs_dim(&self) -> usize { 0 }
-    fn act_dim(&self) -> usize { 0 }
-    fn reset(&mut self, _r: Reset, _o: &mut [f64]) -> Result<(), Error> { Ok(()) }
-    fn step(&mut self, _a: &[f64], _o: &mut [f64]) -> Result<Step, Error> { Ok(Step::default()) }
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+    fn act_dim(&self) -> usize {
+        ACT_DIM
+    }
+
+    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
+        check_len(TASK, "observation", OBS_DIM, obs.len())?;
+        self.reset_state(reset);
+        self.write_obs(obs);
+        Ok(())
+    }
+
+    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
+        check_len(TASK, "action", ACT_DIM, action.len())?;
+        check_len(TASK, "observation", OBS_DIM, obs.len())?;
+        let o = &self.model.opts;
+        let before = self.sim.data.qpos()[0];
+        let stable = self.sim.advance(action, FRAME_SKIP, o.rne_post_constraint);
+        let q = self.sim.data.qpos();
+        let (after, z, angle) = (q[0], q[1], q[2]);
+        let ctrl_cost = o.ctrl_cost_weight * action.iter().map(|a| a * a).sum::<f64>();
+        let inside = |x: f64, [lo, hi]: [f64; 2]| lo < x && x < hi;
+        let healthy = inside(z, o.healthy_z_range) && inside(angle, o.healthy_angle_range);
+        self.write_obs(obs);
+        Ok(Step {
+            reward: (after - before) / self.model.dt + o.healthy_reward - ctrl_cost,
+            terminated: !healthy,
+            unstable: !stable,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn qpos_z_starts_at_1_25_for_every_body() {
+        for (t, l) in [(0.225, 0.25), (0.65, 1.1)] {
+            let m = Arc::new(
+                WalkerModel::new(Morphology::new(t, l), &WalkerOptions::default()).unwrap(),
+            );
+            let mut env = m.make_env().unwrap();
+            let mut obs = [0.0; OBS_DIM];
+            env.reset(Reset::Reference, &mut obs).unwrap();
+            assert_eq!(obs[0], 1.25 + REFERENCE_QPOS_NOISE[1]);
+            assert_eq!(obs[8..], REFERENCE_QVEL);
+        }
+    }
+
+    #[test]
+    fn velocities_are_clipped_in_the_observation() {
+        let m = Arc::new(
+            WalkerModel::new(Morphology::new(0.225, 0.25), &WalkerOptions::default()).unwrap(),
+        );
+        let mut env = m.make_env().unwrap();
+        let mut obs = [0.0; OBS_DIM];
+        env.reset(Reset::Reference, &mut obs).unwrap();
+        let mut peak = 0.0_f64;
+        for t in 0..200 {
+            let a = if t % 10 < 5 { 1.0 } else { -1.0 };
+            let s = env.step(&[a; ACT_DIM], &mut obs).unwrap();
+            peak = obs[8..].iter().fold(peak, |p, v| p.max(v.abs()));
+            assert!(obs[8..].iter().all(|v| v.abs() <= QVEL_CLIP));
+            if s.terminated {
+                break;
+            }
+        }
+        assert!(peak > 1.0, "the walker barely moved");
+    }
 }

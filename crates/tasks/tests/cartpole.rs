@@ -10,7 +10,10 @@ fn dynamics_match_gymnasium() {
     assert_eq!(cases.len(), 5);
     let mut max_err = 0.0f64;
     for case in cases {
-        let m = Morphology::new(case["masspole"].as_f64().unwrap(), case["length"].as_f64().unwrap());
+        let m = Morphology::new(
+            case["masspole"].as_f64().unwrap(),
+            case["length"].as_f64().unwrap(),
+        );
         let model = TaskModel::build(Task::CartPole, m, &TaskOptions::default()).unwrap();
         let mut env = model.make_env().unwrap();
         let mut obs = [0.0; 4];
@@ -21,14 +24,28 @@ fn dynamics_match_gymnasium() {
             // Gym's action 1 pushes right; our single network output pushes right when > 0.
             let act = if a.as_i64().unwrap() == 1 { 0.7 } else { -0.7 };
             let step = env.step(&[act], &mut obs).unwrap();
-            let want: Vec<f64> = states[t].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-            let want_obs: Vec<f64> = case["obs"][t].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            let want: Vec<f64> = states[t]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let want_obs: Vec<f64> = case["obs"][t]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
             let TaskEnvState(state) = TaskEnvState::of(&env);
             for k in 0..4 {
                 max_err = max_err.max((state[k] - want[k]).abs());
                 assert_eq!(obs[k], want_obs[k], "obs {k} at step {t} of {m}");
             }
-            assert_eq!(step.terminated, case["terminated"][t].as_bool().unwrap(), "step {t} of {m}");
+            assert_eq!(
+                step.terminated,
+                case["terminated"][t].as_bool().unwrap(),
+                "step {t} of {m}"
+            );
             assert_eq!(step.reward, 1.0);
         }
     }
