@@ -18,6 +18,7 @@ use clap::Parser;
 
 pub use config::ExperimentConfig;
 pub use evaluator::ParallelEvaluator;
+pub use rollout::model_xml;
 
 /// Run the command line `args` (the first item is the program name).
 ///

@@ -106,13 +106,20 @@ pub fn grid(a: GridArgs) -> Result<()> {
 
 pub fn model(a: ModelArgs) -> Result<()> {
     let task: Task = a.task.parse()?;
-    let morph = morph_arg(&a.morph)?;
+    print!("{}", model_xml(task, morph_arg(&a.morph)?)?);
+    Ok(())
+}
+
+/// The MJCF `generalist model` prints: the body of `task` with morphology `morph`, as the
+/// default task options generate it.
+///
+/// # Errors
+/// A task that is not simulated by MuJoCo, or an impossible body.
+pub fn model_xml(task: Task, morph: Morphology) -> Result<String> {
     let opts = TaskOptions::default();
-    let xml = match task {
+    Ok(match task {
         Task::Ant => tasks::ant::mjcf(morph, &opts.ant)?,
         Task::Walker2d => tasks::walker2d::mjcf(morph, &opts.walker2d)?,
         _ => bail!("{task} is not a MuJoCo task: `model` prints MJCF for ant and walker2d"),
-    };
-    print!("{xml}");
-    Ok(())
+    })
 }
