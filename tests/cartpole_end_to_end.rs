@@ -2,32 +2,9 @@
 use std::fs;
 use std::path::Path;
 
-fn generalist(args: &[&str]) -> anyhow_result::Result {
-    let mut full = vec!["generalist"];
-    full.extend_from_slice(args);
-    generalist_cli::run(full).map_err(|e| format!("{e:#}"))
-}
+mod common;
 
-mod anyhow_result {
-    pub type Result = std::result::Result<(), String>;
-}
-
-fn read(p: &Path) -> String {
-    fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-/// generations.csv without the wall-time column (the only one that may differ).
-fn generations_without_wall(run: &Path) -> String {
-    read(&run.join("generations.csv"))
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
-fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&read(p)).unwrap()
-}
+use common::{generalist, generations_without_wall, json, read};
 
 #[test]
 fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {

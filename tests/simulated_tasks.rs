@@ -5,20 +5,9 @@ use std::path::Path;
 
 use morph::{Morphology, Task};
 
-fn generalist(args: &[&str]) -> Result<(), String> {
-    let mut full = vec!["generalist"];
-    full.extend_from_slice(args);
-    generalist_cli::run(full).map_err(|e| format!("{e:#}"))
-}
+mod common;
 
-fn without_wall(run: &Path) -> String {
-    fs::read_to_string(run.join("generations.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
+use common::{generalist, generations_without_wall as without_wall};
 
 /// Two generations on a 2×2 learning set with 150-step episodes, threads 1 and 2.
 fn same_with_one_and_two_threads(task: &str) {

@@ -3,11 +3,9 @@
 use std::fs;
 use std::path::Path;
 
-fn generalist(args: &[&str]) -> Result<(), String> {
-    let mut full = vec!["generalist"];
-    full.extend_from_slice(args);
-    generalist_cli::run(full).map_err(|e| format!("{e:#}"))
-}
+mod common;
+
+use common::generalist;
 
 fn evolve_and_score(dir: &Path, size: &str, algo: &str, seed: &str) {
     let d = dir.to_str().unwrap();

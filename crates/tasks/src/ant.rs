@@ -231,12 +231,10 @@ impl AntEnv {
     fn reset_state(&mut self, reset: Reset) {
         let init = &self.model.init_qpos;
         match reset {
-            Reset::Reference => self.sim.reset_with(init, |qpos, qvel| {
-                for (q, d) in qpos.iter_mut().zip(REFERENCE_QPOS_NOISE) {
-                    *q += d;
-                }
-                qvel.copy_from_slice(&REFERENCE_QVEL);
-            }),
+            Reset::Reference => {
+                self.sim
+                    .reset_reference(init, &REFERENCE_QPOS_NOISE, &REFERENCE_QVEL)
+            }
             Reset::Seeded(seed) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 self.sim.reset_with(init, |qpos, qvel| {

@@ -57,6 +57,17 @@ impl Sim {
         self.warnings = self.data.warnings();
     }
 
+    /// The authors' every-episode start: `qpos = init_qpos + dq`, `qvel = v`, with gym's seed-0
+    /// draws as `dq` and `v`.
+    pub(crate) fn reset_reference(&mut self, init_qpos: &[f64], dq: &[f64], v: &[f64]) {
+        self.reset_with(init_qpos, |qpos, qvel| {
+            for (q, d) in qpos.iter_mut().zip(dq) {
+                *q += d;
+            }
+            qvel.copy_from_slice(v);
+        })
+    }
+
     /// Set the controls (MuJoCo clamps them to `ctrlrange`) and run `frame_skip` steps.
     /// Returns `false` when the step is unstable (see the module docs).
     pub(crate) fn advance(&mut self, action: &[f64], frame_skip: usize, rne: bool) -> bool {

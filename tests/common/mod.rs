@@ -1,0 +1,30 @@
+//! Helpers shared by the end-to-end tests.
+#![allow(dead_code)]
+use std::fs;
+use std::path::Path;
+
+/// Run the `generalist` command in process; the error is the message a user would see.
+pub fn generalist(args: &[&str]) -> Result<(), String> {
+    let mut full = vec!["generalist"];
+    full.extend_from_slice(args);
+    generalist_cli::run(full).map_err(|e| format!("{e:#}"))
+}
+
+/// Read a file, naming it when that fails.
+pub fn read(p: &Path) -> String {
+    fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Parse a JSON file.
+pub fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+/// `generations.csv` without its wall-time column (the only one that is not reproducible).
+pub fn generations_without_wall(run: &Path) -> String {
+    read(&run.join("generations.csv"))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
