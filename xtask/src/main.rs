@@ -26,7 +26,10 @@ commands:
                             the paper's whole plan for a task, then the report
   report DIR [--out OUT] [--score first|nearest|best]
                             rebuild the report from existing runs
-  bench [--quick]           criterion benches; prints every task's step cost beside its raw simulator loop
+  bench [--quick] [--python]
+                            criterion benches; prints every task's step cost beside its raw simulator
+                            loop (and, with --python, beside the Python reference stack's step,
+                            measured in the same run; needs `pip install gymnasium mujoco box2d pygame imageio`)
 ";
 
 fn main() {
@@ -115,6 +118,13 @@ fn test(rest: &[String]) -> Result<()> {
 fn bench(rest: &[String]) -> Result<()> {
     deps::ensure()?;
     let quick = rest.iter().any(|a| a == "--quick");
+    let python = rest.iter().any(|a| a == "--python");
+    if let Some(bad) = rest
+        .iter()
+        .find(|a| !matches!(a.as_str(), "--quick" | "--python"))
+    {
+        bail!("unknown option `{bad}` for bench");
+    }
     let timing: &[&str] = if quick {
         &["--warm-up-time", "1", "--measurement-time", "2"]
     } else {
@@ -131,18 +141,31 @@ fn bench(rest: &[String]) -> Result<()> {
             .args(["bench", "-p", pkg, "--bench", bench, "--"])
             .args(timing))?;
     }
+    let reference = if python {
+        python_reference()?
+    } else {
+        serde_json::Value::Null
+    };
     let dir = root().join("target").join("criterion");
     println!();
-    println!("| task | our env step | raw simulator loop | ratio |");
-    println!("|---|---:|---:|---:|");
+    println!("| task | our env step | raw simulator loop | ours ÷ raw | Python reference step | reference ÷ ours |");
+    println!("|---|---:|---:|---:|---:|---:|");
     for task in ["cartpole", "biped", "ant", "walker2d"] {
         let env = estimate(&dir.join(format!("step_{task}")).join("env"));
         let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
+        let py = reference[task].as_f64().map(|us| us * 1e3);
+        let (py_col, speedup) = match (py, env) {
+            (Some(p), Some(e)) => (fmt_ns(p), format!("{:.0}×", p / e)),
+            _ => ("—".into(), "—".into()),
+        };
         match (env, raw) {
-            (Some(e), Some(r)) => {
-                println!("| {task} | {} | {} | {:.3}× |", fmt_ns(e), fmt_ns(r), e / r)
-            }
-            _ => println!("| {task} | (missing) | (missing) | |"),
+            (Some(e), Some(r)) => println!(
+                "| {task} | {} | {} | {:.3}× | {py_col} | {speedup} |",
+                fmt_ns(e),
+                fmt_ns(r),
+                e / r
+            ),
+            _ => println!("| {task} | (missing) | (missing) | | {py_col} | |"),
         }
     }
     println!();
@@ -154,6 +177,25 @@ fn bench(rest: &[String]) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`).
+fn python_reference() -> Result<serde_json::Value> {
+    eprintln!("== python3 xtask/python/reference_bench.py");
+    let out = Command::new("python3")
+        .args(["-W", "ignore", "xtask/python/reference_bench.py"])
+        .current_dir(root())
+        .output()
+        .context("cannot run python3")?;
+    if !out.status.success() {
+        bail!(
+            "the Python reference bench failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout.lines().last().unwrap_or("{}");
+    serde_json::from_str(line).context("the Python reference bench printed no JSON")
 }
 
 /// Mean point estimate (ns) of a criterion benchmark directory.
