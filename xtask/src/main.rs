@@ -155,7 +155,7 @@ fn bench(rest: &[String]) -> Result<()> {
         let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
         let py = reference[task].as_f64().map(|us| us * 1e3);
         let (py_col, speedup) = match (py, env) {
-            (Some(p), Some(e)) => (fmt_ns(p), format!("{:.0}×", p / e)),
+            (Some(p), Some(e)) => (fmt_ns(p), format!("{:.1}×", p / e)),
             _ => ("—".into(), "—".into()),
         };
         match (env, raw) {
@@ -205,24 +205,12 @@ fn estimate(bench_dir: &Path) -> Option<f64> {
     v["mean"]["point_estimate"].as_f64()
 }
 
-/// The xNES bench result for dimension `d` (group `xnes*`, function or parameter `d`).
+/// The xNES bench result for dimension `d`: criterion's `xnes_generation/lambdaΛ/d`.
 fn find_estimate(dir: &Path, d: &str) -> Option<f64> {
-    let groups = std::fs::read_dir(dir).ok()?;
-    for g in groups.flatten() {
-        let name = g.file_name().to_string_lossy().into_owned();
-        if !name.starts_with("xnes") {
-            continue;
-        }
-        for b in std::fs::read_dir(g.path()).ok()?.flatten() {
-            let bname = b.file_name().to_string_lossy().into_owned();
-            if bname.split(|c: char| !c.is_ascii_digit()).any(|t| t == d) {
-                if let Some(t) = estimate(&b.path()) {
-                    return Some(t);
-                }
-            }
-        }
-    }
-    None
+    std::fs::read_dir(dir.join("xnes_generation"))
+        .ok()?
+        .flatten()
+        .find_map(|lambda| estimate(&lambda.path().join(d)))
 }
 
 fn fmt_ns(ns: f64) -> String {
