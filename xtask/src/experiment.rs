@@ -127,6 +127,9 @@ pub fn manifest(dir: &Path) -> Option<Value> {
 /// interrupted. Returns whether any work was done.
 pub fn ensure_run(bin: &Path, plan: &Plan, r: usize, quiet: bool) -> Result<bool> {
     let dir = plan.run_dir(&plan.base(), r);
+    if let Some(m) = manifest(&dir) {
+        check_same(plan, r, &dir, &m)?;
+    }
     let done = manifest(&dir).is_some_and(|m| m["status"] == "done");
     let mut worked = false;
     if !done {
@@ -174,6 +177,41 @@ pub fn ensure_run(bin: &Path, plan: &Plan, r: usize, quiet: bool) -> Result<bool
         worked = true;
     }
     Ok(worked)
+}
+
+/// Refuse to reuse (or resume) a run directory that holds another configuration.
+fn check_same(plan: &Plan, r: usize, dir: &Path, m: &Value) -> Result<()> {
+    let seed = plan.seed + r as u64;
+    let mut differs = Vec::new();
+    let mut cmp = |what: &str, have: &Value, want: Value| {
+        if *have != want {
+            differs.push(format!("{what} {have} ≠ {want}"));
+        }
+    };
+    cmp("task", &m["task"], Value::from(plan.task.as_str()));
+    cmp("set size", &m["set_size"], Value::from(plan.set_size));
+    cmp("algorithm", &m["algo"], Value::from(plan.algo.as_str()));
+    cmp(
+        "schedule",
+        &m["schedule"],
+        Value::from(plan.schedule.as_str()),
+    );
+    cmp("seed", &m["seed"], Value::from(seed));
+    if let Some(g) = plan.generations {
+        cmp(
+            "generations",
+            &m["config"]["run"]["generations"],
+            Value::from(g),
+        );
+    }
+    if differs.is_empty() {
+        return Ok(());
+    }
+    bail!(
+        "{} holds a run of another configuration ({}): nothing was changed; give this experiment its own --out",
+        dir.display(),
+        differs.join(", ")
+    )
 }
 
 /// Mean of a scores file's `nearest` column.
