@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::mujoco_env::{compile, Sim};
+use crate::mujoco_env::{Body, Sim};
 use crate::{check_len, Env, Error, Reset, Step};
 
 const TASK: &str = "ant";
@@ -136,22 +136,11 @@ pub fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
 }
 
 /// The Ant compiled for one morphology, shared read-only between workers.
+#[derive(Debug)]
 pub struct AntModel {
-    model: Arc<mujoco::Model>,
-    morph: Morphology,
+    body: Body,
     opts: AntOptions,
     torso: usize,
-    init_qpos: Vec<f64>,
-    dt: f64,
-}
-
-impl std::fmt::Debug for AntModel {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AntModel")
-            .field("morph", &self.morph)
-            .field("model", &self.model)
-            .finish()
-    }
 }
 
 impl AntModel {
@@ -160,28 +149,13 @@ impl AntModel {
     /// # Errors
     /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
     pub fn new(m: Morphology, opts: &AntOptions) -> Result<AntModel, Error> {
-        let model = compile(TASK, m, &mjcf(m, opts)?)?;
-        let bad = |message: String| Error::Model {
-            task: TASK,
-            morph: m.to_string(),
-            message,
-        };
-        if (model.nq(), model.nv(), model.nu()) != (15, 14, ACT_DIM) {
-            return Err(bad(format!(
-                "expected nq 15, nv 14, nu 8, got {}, {}, {}",
-                model.nq(),
-                model.nv(),
-                model.nu()
-            )));
-        }
-        let torso = model
+        let body = Body::compile(TASK, m, &mjcf(m, opts)?, (15, 14, ACT_DIM), FRAME_SKIP)?;
+        let torso = body
+            .model
             .body_id("torso")
-            .ok_or_else(|| bad("no body named `torso`".into()))?;
+            .ok_or_else(|| Body::error(TASK, m, "no body named `torso`".into()))?;
         Ok(AntModel {
-            init_qpos: model.qpos0().to_vec(),
-            dt: model.timestep() * FRAME_SKIP as f64,
-            model,
-            morph: m,
+            body,
             opts: opts.clone(),
             torso,
         })
@@ -193,7 +167,7 @@ impl AntModel {
     /// [`Error::State`] when MuJoCo cannot allocate the state.
     pub fn make_env(self: &Arc<Self>) -> Result<AntEnv, Error> {
         let mut env = AntEnv {
-            sim: Sim::new(TASK, &self.model)?,
+            sim: Sim::new(TASK, &self.body.model)?,
             model: Arc::clone(self),
         };
         env.reset_state(Reset::Reference);
@@ -202,17 +176,17 @@ impl AntModel {
 
     /// The compiled MuJoCo model.
     pub fn mujoco(&self) -> &Arc<mujoco::Model> {
-        &self.model
+        &self.body.model
     }
 
     /// The body this model was built for.
     pub fn morphology(&self) -> Morphology {
-        self.morph
+        self.body.morph
     }
 
     /// Control period `timestep × frame_skip` (0.05 s).
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.body.dt
     }
 }
 
@@ -229,7 +203,7 @@ impl AntEnv {
     }
 
     fn reset_state(&mut self, reset: Reset) {
-        let init = &self.model.init_qpos;
+        let init = &self.model.body.init_qpos;
         match reset {
             Reset::Reference => {
                 self.sim
@@ -289,7 +263,7 @@ impl Env for AntEnv {
         let healthy = self.sim.state_finite() && lo <= z && z <= hi;
         self.write_obs(obs);
         Ok(Step {
-            reward: (after - before) / self.model.dt + o.healthy_reward - ctrl_cost,
+            reward: (after - before) / self.model.body.dt + o.healthy_reward - ctrl_cost,
             terminated: !healthy,
             unstable: !stable,
         })
@@ -303,7 +277,7 @@ mod tests {
     #[test]
     fn default_body_compiles_with_the_authors_start_height() {
         let m = Arc::new(AntModel::new(Morphology::new(0.2, 0.4), &AntOptions::default()).unwrap());
-        assert_eq!(m.init_qpos[..4], [0.0, 0.0, 2.0, 1.0]);
+        assert_eq!(m.body.init_qpos[..4], [0.0, 0.0, 2.0, 1.0]);
         assert!((m.dt() - 0.05).abs() < 1e-15);
         let mut env = m.make_env().unwrap();
         let mut obs = [0.0; OBS_DIM];

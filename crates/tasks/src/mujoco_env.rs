@@ -15,15 +15,54 @@ use mujoco::{Data, Model, N_WARNINGS};
 
 use crate::Error;
 
-/// Compile generated MJCF, naming the task and body in the error.
-pub(crate) fn compile(task: &'static str, m: Morphology, xml: &str) -> Result<Arc<Model>, Error> {
-    Model::from_xml_str(xml)
-        .map(Arc::new)
-        .map_err(|e| Error::Model {
+/// A MuJoCo body compiled for one morphology: what both tasks keep in their shared model.
+#[derive(Debug)]
+pub(crate) struct Body {
+    pub(crate) model: Arc<Model>,
+    pub(crate) morph: Morphology,
+    /// `qpos0`, gym's `init_qpos`.
+    pub(crate) init_qpos: Vec<f64>,
+    /// Control period `timestep × frame_skip`.
+    pub(crate) dt: f64,
+}
+
+impl Body {
+    /// Compile generated MJCF and check its dimensions `(nq, nv, nu)`, naming the task and body
+    /// in every error.
+    pub(crate) fn compile(
+        task: &'static str,
+        m: Morphology,
+        xml: &str,
+        dims: (usize, usize, usize),
+        frame_skip: usize,
+    ) -> Result<Body, Error> {
+        let model = Model::from_xml_str(xml)
+            .map(Arc::new)
+            .map_err(|e| Body::error(task, m, e.to_string()))?;
+        let got = (model.nq(), model.nv(), model.nu());
+        if got != dims {
+            return Err(Body::error(
+                task,
+                m,
+                format!("expected (nq, nv, nu) = {dims:?}, got {got:?}"),
+            ));
+        }
+        Ok(Body {
+            init_qpos: model.qpos0().to_vec(),
+            dt: model.timestep() * frame_skip as f64,
+            model,
+            morph: m,
+        })
+    }
+
+    /// The error for a model MuJoCo compiled but the task cannot use.
+    pub(crate) fn error(task: &'static str, m: Morphology, message: String) -> Error {
+        Error::Model {
             task,
             morph: m.to_string(),
-            message: e.to_string(),
-        })
+            message,
+        }
+    }
 }
 
 /// One MuJoCo state plus the warning counters seen at the end of the previous step.

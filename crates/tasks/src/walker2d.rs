@@ -24,7 +24,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::mujoco_env::{compile, Sim};
+use crate::mujoco_env::{Body, Sim};
 use crate::{check_len, Env, Error, Reset, Step};
 
 const TASK: &str = "walker2d";
@@ -124,21 +124,10 @@ pub fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
 }
 
 /// The Walker2d compiled for one morphology, shared read-only between workers.
+#[derive(Debug)]
 pub struct WalkerModel {
-    model: Arc<mujoco::Model>,
-    morph: Morphology,
+    body: Body,
     opts: WalkerOptions,
-    init_qpos: Vec<f64>,
-    dt: f64,
-}
-
-impl std::fmt::Debug for WalkerModel {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("WalkerModel")
-            .field("morph", &self.morph)
-            .field("model", &self.model)
-            .finish()
-    }
 }
 
 impl WalkerModel {
@@ -147,24 +136,8 @@ impl WalkerModel {
     /// # Errors
     /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
     pub fn new(m: Morphology, opts: &WalkerOptions) -> Result<WalkerModel, Error> {
-        let model = compile(TASK, m, &mjcf(m, opts)?)?;
-        if (model.nq(), model.nv(), model.nu()) != (9, 9, ACT_DIM) {
-            return Err(Error::Model {
-                task: TASK,
-                morph: m.to_string(),
-                message: format!(
-                    "expected nq 9, nv 9, nu 6, got {}, {}, {}",
-                    model.nq(),
-                    model.nv(),
-                    model.nu()
-                ),
-            });
-        }
         Ok(WalkerModel {
-            init_qpos: model.qpos0().to_vec(),
-            dt: model.timestep() * FRAME_SKIP as f64,
-            model,
-            morph: m,
+            body: Body::compile(TASK, m, &mjcf(m, opts)?, (9, 9, ACT_DIM), FRAME_SKIP)?,
             opts: opts.clone(),
         })
     }
@@ -175,7 +148,7 @@ impl WalkerModel {
     /// [`Error::State`] when MuJoCo cannot allocate the state.
     pub fn make_env(self: &Arc<Self>) -> Result<WalkerEnv, Error> {
         let mut env = WalkerEnv {
-            sim: Sim::new(TASK, &self.model)?,
+            sim: Sim::new(TASK, &self.body.model)?,
             model: Arc::clone(self),
         };
         env.reset_state(Reset::Reference);
@@ -184,17 +157,17 @@ impl WalkerModel {
 
     /// The compiled MuJoCo model.
     pub fn mujoco(&self) -> &Arc<mujoco::Model> {
-        &self.model
+        &self.body.model
     }
 
     /// The body this model was built for.
     pub fn morphology(&self) -> Morphology {
-        self.morph
+        self.body.morph
     }
 
     /// Control period `timestep × frame_skip` (0.008 s).
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.body.dt
     }
 }
 
@@ -211,7 +184,7 @@ impl WalkerEnv {
     }
 
     fn reset_state(&mut self, reset: Reset) {
-        let init = &self.model.init_qpos;
+        let init = &self.model.body.init_qpos;
         match reset {
             Reset::Reference => {
                 self.sim
@@ -266,7 +239,7 @@ impl Env for WalkerEnv {
         let healthy = inside(z, o.healthy_z_range) && inside(angle, o.healthy_angle_range);
         self.write_obs(obs);
         Ok(Step {
-            reward: (after - before) / self.model.dt + o.healthy_reward - ctrl_cost,
+            reward: (after - before) / self.model.body.dt + o.healthy_reward - ctrl_cost,
             terminated: !healthy,
             unstable: !stable,
         })
