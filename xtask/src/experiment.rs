@@ -214,6 +214,20 @@ fn check_same(plan: &Plan, r: usize, dir: &Path, m: &Value) -> Result<()> {
     )
 }
 
+/// Mean reward of the ensemble on its learning set: every learning cell scored by the
+/// controller that owns it (`clusters.json`), cells left unassigned by the budget excluded.
+pub fn ensemble_mean(dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("clusters.json")).ok()?;
+    let v: Value = serde_json::from_str(&text).ok()?;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for c in v["clusters"].as_array()? {
+        let owned = c["morphologies"].as_array()?.len();
+        sum += c["generalist_mean"].as_f64()? * owned as f64;
+        n += owned;
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
 /// Mean of a scores file's `nearest` column.
 pub fn set_mean(dir: &Path, set: &str) -> Option<f64> {
     let text = std::fs::read_to_string(dir.join("eval").join(format!("{set}-scores.csv"))).ok()?;
@@ -244,12 +258,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub fn table(plan: &Plan) {
     let base = plan.base();
     println!(
-        "\n{} · set size {} · {} · {} · rewards (the paper plots fitness = −reward)\n",
+        "\n{} · set size {} · {} · {} · mean rewards (the paper plots fitness = −reward); \
+         on M: each learning cell by the controller owning it; default/local/global: the \
+         `nearest` score\n",
         plan.task, plan.set_size, plan.algo, plan.schedule
     );
     println!(
         "{:>4} {:>6} {:>9} {:>9} {:>11} {:>10} {:>10} {:>10} {:>8}",
-        "run", "seed", "clusters", "gens", "episodes", "M mean", "default", "local", "global"
+        "run", "seed", "clusters", "gens", "episodes", "on M", "default", "local", "global"
     );
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 7];
     for r in 0..plan.runs {
@@ -260,14 +276,24 @@ pub fn table(plan: &Plan) {
             s["clusters"].as_f64().unwrap_or(f64::NAN),
             s["generations"].as_f64().unwrap_or(f64::NAN),
             s["evaluations"].as_f64().unwrap_or(f64::NAN),
-            s["generalist_mean"].as_f64().unwrap_or(f64::NAN),
+            ensemble_mean(&dir).unwrap_or(f64::NAN),
             set_mean(&dir, "default").unwrap_or(f64::NAN),
             set_mean(&dir, "local").unwrap_or(f64::NAN),
             set_mean(&dir, "global").unwrap_or(f64::NAN),
         ];
         println!(
             "{:>4} {:>6} {:>9} {:>9} {:>11} {:>10.2} {:>10.2} {:>10.2} {:>8.2}",
-            r, m["seed"], row[0], row[1], row[2], row[3], row[4], row[5], row[6]
+            r,
+            m["seed"]
+                .as_u64()
+                .map_or_else(|| "?".to_string(), |s| s.to_string()),
+            row[0],
+            row[1],
+            row[2],
+            row[3],
+            row[4],
+            row[5],
+            row[6]
         );
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
