@@ -165,6 +165,27 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         let f = format!("controllers/cluster-{k}.json");
         assert_eq!(read(&whole.join(&f)), read(&parts.join(&f)));
     }
+    // A damaged checkpoint is refused and the run directory is left as it was.
+    let broken = tmp.path().join("broken");
+    let mut c: Vec<&str> = common.to_vec();
+    c.extend(["--out", broken.to_str().unwrap(), "--stop-after", "4"]);
+    generalist(&c).unwrap();
+    let cp = broken.join("checkpoint.json");
+    let text = read(&cp);
+    fs::write(&cp, &text[..text.len() / 2]).unwrap();
+    let before = read(&broken.join("generations.csv"));
+    let err = generalist(&[
+        "evolve",
+        "--resume",
+        "--out",
+        broken.to_str().unwrap(),
+        "-q",
+    ])
+    .unwrap_err();
+    assert!(err.contains("checkpoint.json is malformed"), "{err}");
+    assert_eq!(read(&broken.join("generations.csv")), before);
+    assert_eq!(read(&cp).len(), text.len() / 2);
+
     // Nothing left to resume.
     let err =
         generalist(&["evolve", "--resume", "--out", parts.to_str().unwrap(), "-q"]).unwrap_err();

@@ -50,11 +50,14 @@ pub struct ParallelEvaluator {
 /// evaluators.
 static NEXT_ID: AtomicU64 = AtomicU64::new(0);
 
+/// How many environments a worker thread keeps for reuse.
+const ENVS_PER_WORKER: usize = 64;
+
 /// A cached environment: (evaluator id, morphology, environment, episode buffers).
 type Slot = (u64, usize, TaskEnv, Scratch);
 
 thread_local! {
-    /// One environment per (worker thread, morphology), reused across episodes: every episode
+    /// Environments per worker thread and morphology, reused across episodes: every episode
     /// resets it, so reuse cannot change a result.
     static ENVS: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
 }
@@ -122,8 +125,13 @@ impl ParallelEvaluator {
             {
                 Some(p) => p,
                 None => {
-                    // Environments of earlier evaluators are never used again.
+                    // Environments of earlier evaluators are never used again, and a worker
+                    // keeps at most `ENVS_PER_WORKER` (a MuJoCo state is ~1.5 MB; making one
+                    // costs far less than an episode).
                     envs.retain(|(k, _, _, _)| *k == key);
+                    if envs.len() >= ENVS_PER_WORKER {
+                        envs.remove(0);
+                    }
                     let env = self.models[morph].make_env()?;
                     envs.push((key, morph, env, Scratch::new(&self.mlp)));
                     envs.len() - 1
