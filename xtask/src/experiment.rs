@@ -32,12 +32,38 @@ impl Plan {
             .join(format!("run-{r}"))
     }
 
-    /// Base directory: `--out` or `results/TASK`.
+    /// Base directory: `--out`, or `results/TASK` (with the extra evolve flags appended, so a
+    /// variant never mixes with the default runs).
     pub fn base(&self) -> PathBuf {
-        self.out
-            .clone()
-            .unwrap_or_else(|| root().join("results").join(&self.task))
+        self.out.clone().unwrap_or_else(|| {
+            root()
+                .join("results")
+                .join(format!("{}{}", self.task, variant_suffix(&self.extra)))
+        })
     }
+}
+
+/// `-grid_paper_network_paper` for the extra flags `--grid paper --network paper`; empty for none.
+pub fn variant_suffix(extra: &[String]) -> String {
+    if extra.is_empty() {
+        return String::new();
+    }
+    let words: Vec<String> = extra
+        .iter()
+        .map(|a| {
+            a.trim_start_matches('-')
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '.' {
+                        c
+                    } else {
+                        '-'
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    format!("-{}", words.join("_"))
 }
 
 fn value<'a>(args: &'a [String], i: &mut usize, flag: &str) -> Result<&'a str> {

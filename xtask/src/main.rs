@@ -23,7 +23,9 @@ commands:
              [--seed S] [--threads K] [--out DIR] [-- EXTRA evolve flags]
                             evolve R runs, evaluate each on default/local/global, print a table
   study TASK [--budget small|paper] [--runs R] [--generations G] [--threads K] [--out DIR]
-                            the paper's whole plan for a task, then the report
+        [-- EXTRA evolve flags]
+                            the paper's whole plan for a task, then the report (a variant such as
+                            `-- --grid paper` goes to its own results/TASK-study-grid_paper)
   report DIR [--out OUT] [--score first|nearest|best]
                             rebuild the report from existing runs
   bench [--quick] [--python]

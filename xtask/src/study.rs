@@ -46,7 +46,7 @@ fn budget(task: &str, name: &str) -> Result<Budget> {
 /// Every configuration of the study of `task` (paper §4–5): the five set sizes with the
 /// incremental schedule; for CartPole and Biped also the baseline and the other three
 /// schedules at set size 64.
-fn plans(task: &str, b: Budget, out: &Path, threads: Option<usize>) -> Vec<Plan> {
+fn plans(task: &str, b: Budget, out: &Path, threads: Option<usize>, extra: &[String]) -> Vec<Plan> {
     let plan = |set_size: usize, algo: &str, schedule: &str| Plan {
         task: task.to_string(),
         set_size,
@@ -57,7 +57,7 @@ fn plans(task: &str, b: Budget, out: &Path, threads: Option<usize>) -> Vec<Plan>
         seed: 1,
         threads,
         out: Some(out.to_path_buf()),
-        extra: Vec::new(),
+        extra: extra.to_vec(),
     };
     let mut plans: Vec<Plan> = SIZES
         .iter()
@@ -74,13 +74,18 @@ fn plans(task: &str, b: Budget, out: &Path, threads: Option<usize>) -> Vec<Plan>
 
 pub fn main(args: &[String]) -> Result<()> {
     let Some(task) = args.first().filter(|a| !a.starts_with('-')).cloned() else {
-        bail!("usage: cargo xtask study TASK [--budget small|paper] [--runs R] [--generations G] [--threads K] [--out DIR]");
+        bail!("usage: cargo xtask study TASK [--budget small|paper] [--runs R] [--generations G] [--threads K] [--out DIR] [-- EXTRA evolve flags]");
     };
     let mut budget_name = "small".to_string();
     let (mut runs, mut generations, mut threads, mut out) = (None, None, None, None);
+    let mut extra = Vec::new();
     let mut i = 1;
     while i < args.len() {
         let flag = args[i].clone();
+        if flag == "--" {
+            extra = args[i + 1..].to_vec();
+            break;
+        }
         i += 1;
         let val = args
             .get(i)
@@ -105,8 +110,13 @@ pub fn main(args: &[String]) -> Result<()> {
     if b.runs == 0 {
         bail!("--runs must be at least 1");
     }
-    let out = out.unwrap_or_else(|| root().join("results").join(format!("{task}-study")));
-    let plans = plans(&task, b, &out, threads);
+    let out = out.unwrap_or_else(|| {
+        root().join("results").join(format!(
+            "{task}-study{}",
+            crate::experiment::variant_suffix(&extra)
+        ))
+    });
+    let plans = plans(&task, b, &out, threads, &extra);
     let bin = binary()?;
     let total: usize = plans.iter().map(|p| p.runs).sum();
     eprintln!(
