@@ -261,45 +261,31 @@ fn bad_input_is_refused_and_changes_nothing() {
     assert!(err.contains("set_sise"), "{err}");
 
     // Corrupt and mismatched controller files.
+    let rollout_with = |controller: &Path| {
+        let c = controller.to_str().unwrap();
+        generalist(&[
+            "rollout",
+            "--task",
+            "cartpole",
+            "--morph",
+            "0.1,0.5",
+            "--controller",
+            c,
+        ])
+        .unwrap_err()
+    };
     let bad = tmp.path().join("bad.json");
     fs::write(&bad, "{ not json").unwrap();
-    let err = generalist(&[
-        "rollout",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--controller",
-        bad.to_str().unwrap(),
-    ])
-    .unwrap_err();
+    let err = rollout_with(&bad);
     assert!(err.contains("malformed"), "{err}");
     let short = tmp.path().join("short.json");
     fs::write(&short, r#"{"format":1,"task":"cartpole","layout":[4,20,1],"variant":"reference","cluster":0,"params":[0.0,1.0]}"#).unwrap();
-    let err = generalist(&[
-        "rollout",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--controller",
-        short.to_str().unwrap(),
-    ])
-    .unwrap_err();
+    let err = rollout_with(&short);
     assert!(err.contains("121"), "{err}");
     let other = tmp.path().join("other.json");
     let params = vec!["0.0"; 728].join(",");
     fs::write(&other, format!(r#"{{"format":1,"task":"ant","layout":[27,20,8],"variant":"reference","cluster":0,"params":[{params}]}}"#)).unwrap();
-    let err = generalist(&[
-        "rollout",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--controller",
-        other.to_str().unwrap(),
-    ])
-    .unwrap_err();
+    let err = rollout_with(&other);
     assert!(err.contains("ant controller"), "{err}");
     // An impossible body.
     let err = generalist(&[
