@@ -118,3 +118,56 @@ fn model_prints_the_generated_mjcf() {
     assert!(format!("{err}").contains("not a MuJoCo task"));
     assert!(generalist_cli::model_xml(Task::Ant, Morphology::new(-0.5, 0.9)).is_err());
 }
+
+/// The generalist reward of the first and the last generation of a set-size-1 run.
+fn learning_curve(task: &str, generations: &str, n_step: usize) -> (f64, f64) {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("cfg.json");
+    fs::write(&cfg, format!(r#"{{"n_step": {n_step}}}"#)).unwrap();
+    let run = tmp.path().join("run");
+    generalist(&[
+        "evolve",
+        "--task",
+        task,
+        "--set-size",
+        "1",
+        "--generations",
+        generations,
+        "--seed",
+        "1",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "-q",
+    ])
+    .unwrap();
+    let text = fs::read_to_string(run.join("generations.csv")).unwrap();
+    let mean = |line: &str| -> f64 { line.split(',').nth(8).unwrap().parse().unwrap() };
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    (mean(rows[0]), mean(rows[rows.len() - 1]))
+}
+
+#[test]
+fn walker2d_learns_to_walk_forward_in_a_short_run() {
+    // Seed 1 measured: −9.8 → 233.6 over 40 generations of 301-step episodes.
+    let (first, last) = learning_curve("walker2d", "40", 300);
+    assert!(last > first + 100.0, "{first} → {last}");
+}
+
+#[test]
+fn biped_improves_in_a_short_run() {
+    // Seed 1 measured: 1.5 → 11.4 over 40 generations of 301-step episodes.
+    let (first, last) = learning_curve("biped", "40", 300);
+    assert!(last > first + 5.0, "{first} → {last}");
+}
+
+/// Ant learns slowly (σ₀ = 0.01): 200 generations of full episodes take ~10 min on 2 cores,
+/// so this runs only on request: `cargo test --release --test simulated_tasks -- --ignored`.
+#[test]
+#[ignore]
+fn ant_learns_over_two_hundred_generations() {
+    // Seed 1 measured: 0.09 → 695.
+    let (first, last) = learning_curve("ant", "200", 1000);
+    assert!(last > first + 300.0, "{first} → {last}");
+}
