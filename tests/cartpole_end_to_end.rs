@@ -259,6 +259,20 @@ fn bad_input_is_refused_and_changes_nothing() {
     ])
     .unwrap_err();
     assert!(err.contains("set_sise"), "{err}");
+    fs::write(&cfg, r#"{"task": "ant"}"#).unwrap();
+    let y = tmp.path().join("y");
+    let err = generalist(&[
+        "evolve",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--task",
+        "cartpole",
+        "--out",
+        y.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    assert!(err.contains("contradicts"), "{err}");
+    assert!(!y.exists());
 
     // Corrupt and mismatched controller files.
     let rollout_with = |controller: &Path| {

@@ -1,5 +1,4 @@
 //! System packages the build needs, installed with apt-get when missing.
-use std::path::Path;
 use std::process::Command;
 
 use anyhow::{bail, Result};
@@ -31,7 +30,11 @@ fn is_root() -> bool {
 
 /// Install whatever of [`PACKAGES`] is missing (as root), or say exactly what to run.
 pub fn ensure() -> Result<()> {
-    if !Path::new("/usr/bin/dpkg-query").exists() {
+    if Command::new("dpkg-query")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         eprintln!("note: not a Debian system; make sure MuJoCo 2.2.2, Box2D 2.4.1, libclang and pkg-config are installed");
         return Ok(());
     }

@@ -93,13 +93,23 @@ impl ExperimentConfig {
                 let value: serde_json::Value = serde_json::from_str(&text)
                     .with_context(|| format!("config file {} is not valid JSON", path.display()))?;
                 // Start from the task's paper settings, then apply the file.
-                let task: Task = match value.get("task") {
-                    Some(t) => serde_json::from_value(t.clone())
-                        .with_context(|| format!("{}: bad \"task\"", path.display()))?,
-                    None => match &a.task {
-                        Some(t) => t.parse()?,
-                        None => bail!("{}: no \"task\" given (and no --task)", path.display()),
-                    },
+                let flag: Option<Task> = a.task.as_deref().map(str::parse).transpose()?;
+                let task: Task = match (value.get("task"), flag) {
+                    (Some(t), flag) => {
+                        let t: Task = serde_json::from_value(t.clone())
+                            .with_context(|| format!("{}: bad \"task\"", path.display()))?;
+                        if let Some(f) = flag.filter(|&f| f != t) {
+                            bail!(
+                                "--task {f} contradicts \"task\": \"{t}\" in {}",
+                                path.display()
+                            );
+                        }
+                        t
+                    }
+                    (None, Some(f)) => f,
+                    (None, None) => {
+                        bail!("{}: no \"task\" given (and no --task)", path.display())
+                    }
                 };
                 let mut base = serde_json::to_value(Self::for_task(task))?;
                 merge(&mut base, value);
@@ -115,14 +125,6 @@ impl ExperimentConfig {
                 Self::for_task(task.parse()?)
             }
         };
-        if let Some(t) = &a.task {
-            let t: Task = t.parse()?;
-            if t != cfg.task {
-                let keep = cfg.clone();
-                cfg = Self::for_task(t);
-                cfg.set_size = keep.set_size;
-            }
-        }
         if let Some(n) = a.set_size {
             cfg.set_size = n;
         }

@@ -131,9 +131,7 @@ fn evolve_in_pool(a: &EvolveArgs) -> Result<()> {
         }
         files::write_atomic(&gen_path, kept.as_bytes())?;
     } else {
-        let mut manifest = Manifest::new(&config);
-        manifest.status = "running".into();
-        files::write_json(&out.join("manifest.json"), &manifest)?;
+        files::write_json(&out.join("manifest.json"), &Manifest::new(&config))?;
         files::write_atomic(&gen_path, format!("{GENERATIONS_HEADER}\n").as_bytes())?;
     }
     let mut csv = fs::OpenOptions::new()

@@ -33,7 +33,7 @@ use std::str::FromStr;
 use morph::Task;
 
 pub use error::Error;
-pub use run::{read_run, Run};
+pub use run::{read_run, read_run_with, Run};
 
 /// Which of the ensemble's three per-morphology scores the figures and tables use
 /// (`eval/SET-scores.csv`).
@@ -242,26 +242,23 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
             .unwrap_or(&dir)
             .display()
             .to_string();
-        let manifest = match run::read_manifest(&dir) {
-            Ok(m) => m,
-            Err(e) if !opts.strict => {
+        // A run is read once: its manifest first, the rest only when it is finished.
+        let loaded = run::read_manifest(&dir).and_then(|m| {
+            if m.status == "done" {
+                run::read_run_with(&dir, m).map(Ok)
+            } else {
+                Ok(Err(format!("status is \"{}\", not \"done\"", m.status)))
+            }
+        });
+        let run = match loaded {
+            Ok(Ok(run)) => run,
+            Ok(Err(reason)) => {
                 summary.skipped.push(Skipped {
                     what: shown,
-                    reason: e.to_string(),
+                    reason,
                 });
                 continue;
             }
-            Err(e) => return Err(e),
-        };
-        if manifest.status != "done" {
-            summary.skipped.push(Skipped {
-                what: shown,
-                reason: format!("status is \"{}\", not \"done\"", manifest.status),
-            });
-            continue;
-        }
-        let run = match read_run(&dir) {
-            Ok(r) => r,
             Err(e) if !opts.strict => {
                 summary.skipped.push(Skipped {
                     what: shown,

@@ -378,48 +378,32 @@ fn task_section(
 
     let _ = writeln!(md, "### Figures\n");
     let stem = |n: &str| out.join(format!("{t}-{n}"));
-    let o = if d.main.is_empty() {
-        Outcome::Skipped("no generalist runs".into())
-    } else {
-        figures::sets_figure(d, &stem("sets"))?
-    };
-    figure_line(
-        md,
-        o,
-        "(a)–(d) fitness per learning-set size and morphologies handled well",
-        &format!("{t}-sets"),
-        out,
-        summary,
-        files,
-    );
-    let o = if d.main.is_empty() {
-        Outcome::Skipped("no generalist runs".into())
-    } else {
-        figures::heatmap_figure(d, opts, &stem("heatmaps"))?
-    };
-    figure_line(
-        md,
-        o,
-        "(e)/(f) global-set heatmaps, smallest and largest set size",
-        &format!("{t}-heatmaps"),
-        out,
-        summary,
-        files,
-    );
-    let o = if d.main.is_empty() {
-        Outcome::Skipped("no generalist runs".into())
-    } else {
-        figures::trends_figure(d, opts, &stem("trends"))?
-    };
-    figure_line(
-        md,
-        o,
-        "fitness trends at the largest set size (dashed: restart after branching)",
-        &format!("{t}-trends"),
-        out,
-        summary,
-        files,
-    );
+    type Draw<'a> = &'a dyn Fn(&Path) -> Result<Outcome, Error>;
+    let generalist_figures: [(&str, &str, Draw<'_>); 3] = [
+        (
+            "sets",
+            "(a)–(d) fitness per learning-set size and morphologies handled well",
+            &|p| figures::sets_figure(d, p),
+        ),
+        (
+            "heatmaps",
+            "(e)/(f) global-set heatmaps, smallest and largest set size",
+            &|p| figures::heatmap_figure(d, opts, p),
+        ),
+        (
+            "trends",
+            "fitness trends at the largest set size (dashed: restart after branching)",
+            &|p| figures::trends_figure(d, opts, p),
+        ),
+    ];
+    for (name, label, draw) in generalist_figures {
+        let o = if d.main.is_empty() {
+            Outcome::Skipped("no generalist runs".into())
+        } else {
+            draw(&stem(name))?
+        };
+        figure_line(md, o, label, &format!("{t}-{name}"), out, summary, files);
+    }
 
     // Baseline.
     let common = d

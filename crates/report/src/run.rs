@@ -185,7 +185,14 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, Error> {
 /// The manifest is missing or malformed, or a present file is malformed (naming the file and
 /// the line).
 pub fn read_run(dir: &Path) -> Result<Run, Error> {
-    let manifest = read_manifest(dir)?;
+    read_run_with(dir, read_manifest(dir)?)
+}
+
+/// [`read_run`] for a manifest already read.
+///
+/// # Errors
+/// A present data file is malformed (naming the file and the line).
+pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
     let mut notes = Vec::new();
     let gen_path = dir.join("generations.csv");
     let generations = if gen_path.is_file() {

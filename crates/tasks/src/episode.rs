@@ -68,8 +68,9 @@ pub fn run_episode<E: Env + ?Sized>(
 ) -> Result<Episode, Error> {
     policy.check(params)?;
     let [ni, _, no] = policy.layout;
-    crate::check_len("task", "observation", env.obs_dim(), ni)?;
-    crate::check_len("task", "action", env.act_dim(), no)?;
+    // The network must read the task's observation and write its action.
+    crate::check_len("network", "input layer", env.obs_dim(), ni)?;
+    crate::check_len("network", "output layer", env.act_dim(), no)?;
     let Scratch {
         obs,
         prev_obs,
