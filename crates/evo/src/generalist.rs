@@ -328,13 +328,6 @@ impl Run {
         &self.unassigned
     }
 
-    /// Index of the cluster in progress, or of the last one when done.
-    pub fn cluster_index(&self) -> usize {
-        self.current
-            .as_ref()
-            .map_or(self.finished.len().saturating_sub(1), |c| c.index)
-    }
-
     /// The xNES population size.
     pub fn popsize(&self) -> usize {
         self.current.as_ref().map_or(0, |c| c.xnes.popsize())
