@@ -1,10 +1,12 @@
-//! `generalist`: the umbrella of the workspace — it re-exports the library crates and records
-//! the build facts (git revision, toolchain, profile) that every run manifest reports. Its
-//! `tests/` hold the end-to-end tests of the `generalist` command.
+//! `generalist`: the umbrella of the workspace — it records the build facts (git revision,
+//! toolchain, profile) that every run manifest reports and re-exports the crates below the
+//! `experiment` layer. Its `tests/` hold the end-to-end tests of the `generalist` command.
 #![warn(missing_docs)]
 
 pub use evo;
 pub use morph;
+pub use registry;
+pub use runfmt;
 pub use tasks;
 
 /// Facts about this build, recorded by `build.rs`.

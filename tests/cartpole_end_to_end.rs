@@ -32,8 +32,9 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
     let c0 = &clusters["clusters"][0];
     assert_eq!(c0["stop"], "threshold");
     assert!(c0["generalist_mean"].as_f64().unwrap() >= 800.0);
-    assert_eq!(c0["morphologies"].as_array().unwrap().len(), 16);
-    assert!(!run.join("checkpoint.json").exists());
+    assert_eq!(c0["cells"].as_array().unwrap().len(), 16);
+    assert!(!run.join("checkpoint.bin").exists());
+    assert_eq!(clusters["provisional"], false);
 
     generalist(&["evaluate", out, "--set", "default,local,global", "-q"]).unwrap();
     for (set, n) in [("default", 1), ("local", 10 * 10 - 16), ("global", 324)] {
@@ -42,7 +43,7 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
         assert_eq!(long.lines().count(), 1 + n * clusters_n, "{set}");
         let scores = read(&run.join("eval").join(format!("{set}-scores.csv")));
         assert_eq!(scores.lines().count(), 1 + n, "{set}");
-        assert!(scores.starts_with("set,i,j,p1,p2,first,nearest,best,nearest_cluster\n"));
+        assert!(scores.starts_with("set,i,j,p1,p2,first,nearest,best,nearest_cluster,unstable\n"));
     }
     // The generalist was evolved on the learning set: the default body (a learning cell) is
     // handled well.
@@ -134,8 +135,14 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
     let mut b: Vec<&str> = common.to_vec();
     b.extend(["--out", parts.to_str().unwrap(), "--stop-after", "12"]);
     generalist(&b).unwrap();
-    assert!(parts.join("checkpoint.json").exists());
-    assert!(!parts.join("clusters.json").exists());
+    assert!(parts.join("checkpoint.bin").exists());
+    // Mid-run, the current generalist is there to look at, marked provisional.
+    let provisional = json(&parts.join("clusters.json"));
+    assert_eq!(provisional["provisional"], true, "{provisional}");
+    assert_eq!(
+        json(&parts.join("controllers/cluster-0.json"))["provisional"],
+        true
+    );
     assert_eq!(json(&parts.join("manifest.json"))["status"], "running");
     // A second interruption, then the rest.
     generalist(&[
@@ -170,8 +177,8 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
     let mut c: Vec<&str> = common.to_vec();
     c.extend(["--out", broken.to_str().unwrap(), "--stop-after", "4"]);
     generalist(&c).unwrap();
-    let cp = broken.join("checkpoint.json");
-    let text = read(&cp);
+    let cp = broken.join("checkpoint.bin");
+    let text = fs::read(&cp).unwrap();
     fs::write(&cp, &text[..text.len() / 2]).unwrap();
     let before = read(&broken.join("generations.csv"));
     let err = generalist(&[
@@ -182,9 +189,12 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         "-q",
     ])
     .unwrap_err();
-    assert!(err.contains("checkpoint.json is malformed"), "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("truncated"),
+        "{err}"
+    );
     assert_eq!(read(&broken.join("generations.csv")), before);
-    assert_eq!(read(&cp).len(), text.len() / 2);
+    assert_eq!(fs::read(&cp).unwrap().len(), text.len() / 2);
 
     // Nothing left to resume.
     let err =
@@ -226,7 +236,7 @@ fn bad_input_is_refused_and_changes_nothing() {
     let out = tmp.path().join("x");
     let o = out.to_str().unwrap();
     let err = generalist(&["evolve", "--task", "pogo", "--out", o]).unwrap_err();
-    assert!(err.contains("unknown task `pogo`"), "{err}");
+    assert!(err.contains("'pogo'") && err.contains("cartpole"), "{err}");
     let err = generalist(&[
         "evolve",
         "--task",
@@ -271,7 +281,7 @@ fn bad_input_is_refused_and_changes_nothing() {
         y.to_str().unwrap(),
     ])
     .unwrap_err();
-    assert!(err.contains("contradicts"), "{err}");
+    assert!(err.contains("--task is cartpole"), "{err}");
     assert!(!y.exists());
 
     // Corrupt and mismatched controller files.
@@ -293,12 +303,12 @@ fn bad_input_is_refused_and_changes_nothing() {
     let err = rollout_with(&bad);
     assert!(err.contains("malformed"), "{err}");
     let short = tmp.path().join("short.json");
-    fs::write(&short, r#"{"format":1,"task":"cartpole","layout":[4,20,1],"variant":"reference","cluster":0,"params":[0.0,1.0]}"#).unwrap();
+    fs::write(&short, r#"{"format":2,"task":"cartpole","layout":[4,20,1],"variant":"reference","cluster":0,"provisional":false,"params":[0.0,1.0]}"#).unwrap();
     let err = rollout_with(&short);
     assert!(err.contains("121"), "{err}");
     let other = tmp.path().join("other.json");
     let params = vec!["0.0"; 728].join(",");
-    fs::write(&other, format!(r#"{{"format":1,"task":"ant","layout":[27,20,8],"variant":"reference","cluster":0,"params":[{params}]}}"#)).unwrap();
+    fs::write(&other, format!(r#"{{"format":2,"task":"ant","layout":[27,20,8],"variant":"reference","cluster":0,"provisional":false,"params":[{params}]}}"#)).unwrap();
     let err = rollout_with(&other);
     assert!(err.contains("ant controller"), "{err}");
     // An impossible body.

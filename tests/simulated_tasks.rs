@@ -3,7 +3,8 @@
 use std::fs;
 use std::path::Path;
 
-use morph::{Morphology, Task};
+use morph::Morphology;
+use registry::Task;
 
 mod common;
 
@@ -85,7 +86,7 @@ fn same_with_one_and_two_threads(task: &str) {
     ])
     .unwrap();
     let text = fs::read_to_string(&trace).unwrap();
-    let [ni, _, no] = task.parse::<Task>().unwrap().network();
+    let [ni, _, no] = task.parse::<Task>().unwrap().info().network;
     let header = text.lines().next().unwrap();
     assert_eq!(header.split(',').count(), 3 + ni + no, "{task}: {header}");
     assert!(text.lines().count() > 1);
@@ -108,15 +109,17 @@ fn walker2d_is_thread_count_independent() {
 
 #[test]
 fn model_prints_the_generated_mjcf() {
-    let xml = generalist_cli::model_xml(Task::Ant, Morphology::new(0.5, 0.9)).unwrap();
+    use experiment::rollout::describe;
+    let xml = describe(registry::ANT, Morphology::new(0.5, 0.9)).unwrap();
     assert!(xml.contains("<mujoco"));
     assert!(xml.contains("0.5 0.5 0"), "upper leg extent missing");
     assert!(xml.contains("0.9 0.9 0"), "lower leg extent missing");
-    let w = generalist_cli::model_xml(Task::Walker2d, Morphology::new(0.3, 0.4)).unwrap();
+    let w = describe(registry::WALKER2D, Morphology::new(0.3, 0.4)).unwrap();
     assert!(w.contains("walker") || w.contains("torso"));
-    let err = generalist_cli::model_xml(Task::CartPole, Morphology::new(0.1, 0.5)).unwrap_err();
-    assert!(format!("{err}").contains("not a MuJoCo task"));
-    assert!(generalist_cli::model_xml(Task::Ant, Morphology::new(-0.5, 0.9)).is_err());
+    let err = describe(registry::CARTPOLE, Morphology::new(0.1, 0.5)).unwrap_err();
+    assert!(format!("{err}").contains("has no model text"), "{err}");
+    assert!(describe(registry::ANT, Morphology::new(-0.5, 0.9)).is_err());
+    assert!(generalist(&["model", "--task", "ant", "--morph", "0.5,0.9"]).is_ok());
 }
 
 /// The generalist reward of the first and the last generation of a set-size-1 run.

@@ -7,7 +7,11 @@ use std::path::Path;
 pub fn generalist(args: &[&str]) -> Result<(), String> {
     let mut full = vec!["generalist"];
     full.extend_from_slice(args);
-    generalist_cli::run(full).map_err(|e| format!("{e:#}"))
+    match generalist_cli::run(full) {
+        Ok(generalist_cli::Exit::Ok) => Ok(()),
+        Ok(other) => Err(format!("ended with {other:?}")),
+        Err(e) => Err(format!("{e:#}")),
+    }
 }
 
 /// Read a file, naming it when that fails.

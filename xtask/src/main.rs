@@ -1,8 +1,9 @@
 //! `cargo xtask`: the project's automation — install what is missing, test, run experiments
-//! and studies, rebuild reports, benchmark.
+//! and studies through the `generalist` binary, rebuild reports, benchmark.
 //!
-//! Kept dependency-light on purpose (anyhow, serde_json): it shells out to cargo and to the
-//! `generalist` binary.
+//! It links no simulator (it must build before the system packages are installed): it shells
+//! out to cargo and to the `generalist` binary with typed values, and reads run files through
+//! `runfmt`.
 
 mod deps;
 mod experiment;
@@ -12,27 +13,43 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
 
-const USAGE: &str = "\
-usage: cargo xtask <command> [options]
+/// The project's automation.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
 
-commands:
-  test                      install missing system packages, then fmt check, clippy -D warnings, all tests
-  deps                      install missing system packages only
-  experiment TASK --set-size N [--runs R] [--schedule S] [--algo A] [--generations G]
-             [--seed S] [--threads K] [--out DIR] [-- EXTRA evolve flags]
-                            evolve R runs, evaluate each on default/local/global, print a table
-  study TASK [--budget small|paper] [--runs R] [--generations G] [--threads K] [--out DIR]
-        [-- EXTRA evolve flags]
-                            the paper's whole plan for a task, then the report (a variant such as
-                            `-- --grid paper` goes to its own results/TASK-study-grid_paper)
-  report DIR [--out OUT] [--score first|nearest|best]
-                            rebuild the report from existing runs
-  bench [--quick] [--python]
-                            criterion benches; prints every task's step cost beside its raw simulator
-                            loop (and, with --python, beside the Python reference stack's step,
-                            measured in the same run; needs `pip install gymnasium mujoco box2d pygame imageio`)
-";
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Install missing system packages, then fmt check, clippy -D warnings, every test.
+    Test {
+        /// Extra arguments for `cargo test` (after `--`).
+        #[arg(last = true)]
+        args: Vec<String>,
+    },
+    /// Install missing system packages (and fetch the Box2D 2.3 sources) only.
+    Deps,
+    /// Evolve R runs of one configuration, score each on default/local/global, print a table.
+    Experiment(experiment::ExperimentArgs),
+    /// The paper's whole study of a task (plan, run every run, report), resumable.
+    Study(study::StudyArgs),
+    /// Rebuild the report of a study or a directory of runs from existing runs.
+    Report(study::ReportArgs),
+    /// Criterion benches: every task's step cost beside its raw simulator loop.
+    Bench {
+        /// Shorter measurements.
+        #[arg(long)]
+        quick: bool,
+        /// Also time the Python reference stack in the same run (needs
+        /// `pip install gymnasium mujoco box2d pygame imageio`).
+        #[arg(long)]
+        python: bool,
+    },
+}
 
 fn main() {
     if let Err(e) = real_main() {
@@ -42,23 +59,13 @@ fn main() {
 }
 
 fn real_main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let Some((cmd, rest)) = args.split_first() else {
-        print!("{USAGE}");
-        return Ok(());
-    };
-    match cmd.as_str() {
-        "test" => test(rest),
-        "deps" => deps::ensure(),
-        "experiment" => experiment::main(rest),
-        "study" => study::main(rest),
-        "report" => study::report_cmd(rest),
-        "bench" => bench(rest),
-        "help" | "--help" | "-h" => {
-            print!("{USAGE}");
-            Ok(())
-        }
-        other => bail!("unknown command `{other}`\n\n{USAGE}"),
+    match Cli::parse().command {
+        Cmd::Test { args } => test(&args),
+        Cmd::Deps => deps::ensure(),
+        Cmd::Experiment(a) => experiment::main(a),
+        Cmd::Study(a) => study::main(a),
+        Cmd::Report(a) => study::report_cmd(a),
+        Cmd::Bench { quick, python } => bench(quick, python),
     }
 }
 
@@ -72,12 +79,13 @@ pub fn root() -> PathBuf {
 
 /// `p` made absolute against the directory the user ran the command in (commands run in
 /// the workspace root).
-pub fn abs(p: &str) -> PathBuf {
-    let p = PathBuf::from(p);
+pub fn abs(p: &Path) -> PathBuf {
     if p.is_absolute() {
-        p
+        p.to_path_buf()
     } else {
-        std::env::current_dir().map(|d| d.join(&p)).unwrap_or(p)
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
     }
 }
 
@@ -99,6 +107,24 @@ pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
+/// Build the release `generalist` binary once and return its path.
+pub fn binary() -> Result<PathBuf> {
+    deps::ensure()?;
+    run(cargo().args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "generalist-cli",
+        "--bin",
+        "generalist",
+    ]))?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    Ok(target.join("release").join("generalist"))
+}
+
 fn test(rest: &[String]) -> Result<()> {
     deps::ensure()?;
     eprintln!("== cargo fmt --check");
@@ -114,19 +140,20 @@ fn test(rest: &[String]) -> Result<()> {
     ]))?;
     eprintln!("== cargo test");
     run(cargo().args(["test", "--workspace"]).args(rest))?;
+    eprintln!("== the library example, run");
+    run(cargo().args([
+        "run",
+        "--quiet",
+        "-p",
+        "experiment",
+        "--example",
+        "own_learning_set",
+    ]))?;
     Ok(())
 }
 
-fn bench(rest: &[String]) -> Result<()> {
+fn bench(quick: bool, python: bool) -> Result<()> {
     deps::ensure()?;
-    let quick = rest.iter().any(|a| a == "--quick");
-    let python = rest.iter().any(|a| a == "--python");
-    if let Some(bad) = rest
-        .iter()
-        .find(|a| !matches!(a.as_str(), "--quick" | "--python"))
-    {
-        bail!("unknown option `{bad}` for bench");
-    }
     let timing: &[&str] = if quick {
         &["--warm-up-time", "1", "--measurement-time", "2"]
     } else {
@@ -146,7 +173,7 @@ fn bench(rest: &[String]) -> Result<()> {
     let reference = if python {
         python_reference()?
     } else {
-        serde_json::Value::Null
+        Default::default()
     };
     let dir = root().join("target").join("criterion");
     println!();
@@ -155,7 +182,7 @@ fn bench(rest: &[String]) -> Result<()> {
     for task in ["cartpole", "biped", "ant", "walker2d"] {
         let env = estimate(&dir.join(format!("step_{task}")).join("env"));
         let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
-        let py = reference[task].as_f64().map(|us| us * 1e3);
+        let py = reference.get(task).map(|us| us * 1e3);
         let (py_col, speedup) = match (py, env) {
             (Some(p), Some(e)) => (fmt_ns(p), format!("{:.1}×", p / e)),
             _ => ("—".into(), "—".into()),
@@ -181,8 +208,8 @@ fn bench(rest: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`).
-fn python_reference() -> Result<serde_json::Value> {
+/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`), by task.
+fn python_reference() -> Result<std::collections::BTreeMap<String, f64>> {
     eprintln!("== python3 xtask/python/reference_bench.py");
     let out = Command::new("python3")
         .args(["-W", "ignore", "xtask/python/reference_bench.py"])
@@ -197,14 +224,27 @@ fn python_reference() -> Result<serde_json::Value> {
     }
     let stdout = String::from_utf8_lossy(&out.stdout);
     let line = stdout.lines().last().unwrap_or("{}");
-    serde_json::from_str(line).context("the Python reference bench printed no JSON")
+    serde_json::from_str(line)
+        .context("the Python reference bench printed no JSON object of numbers")
+}
+
+/// Criterion's estimate file: the fields read here.
+#[derive(serde::Deserialize)]
+struct Estimates {
+    mean: Estimate,
+}
+
+#[derive(serde::Deserialize)]
+struct Estimate {
+    point_estimate: f64,
 }
 
 /// Mean point estimate (ns) of a criterion benchmark directory.
 fn estimate(bench_dir: &Path) -> Option<f64> {
     let text = std::fs::read_to_string(bench_dir.join("new").join("estimates.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["mean"]["point_estimate"].as_f64()
+    serde_json::from_str::<Estimates>(&text)
+        .ok()
+        .map(|e| e.mean.point_estimate)
 }
 
 /// The xNES bench result for dimension `d`: criterion's `xnes_generation/lambdaΛ/d`.

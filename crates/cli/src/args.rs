@@ -1,7 +1,12 @@
-//! Command-line syntax.
+//! Command-line syntax: every enum-valued flag is a `clap::ValueEnum` of the library type.
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use evo::{Algo, IncrementalOrder, ScheduleKind, SplitRule, WalkNeighbourhood};
+use experiment::ResetPolicy;
+use morph::SetKind;
+use registry::{GridPreset, Task};
+use tasks::NetworkVariant;
 
 /// Evolve generalist controllers that keep working when a robot's body changes
 /// (Triebold & Yaman, GECCO '24).
@@ -14,70 +19,68 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Evolve controllers for a learning set and save the run directory.
+    /// Evolve controllers for a learning set into a run directory.
     Evolve(Box<EvolveArgs>),
-    /// Score a run's saved controllers on a morphology set (writes RUN/eval/SET.csv).
+    /// Score a run's saved controllers on morphology sets (writes RUN/eval/SET.csv).
     Evaluate(EvaluateArgs),
-    /// Run one episode and write a per-step trace.
+    /// Run one episode, optionally writing a per-step trace.
     Rollout(RolloutArgs),
     /// List the morphologies of a set.
     Grid(GridArgs),
-    /// Print the generated MJCF of an Ant or Walker2d body.
+    /// Print the generated model (MJCF) of a body.
     Model(ModelArgs),
     /// Build the figures and tables from run directories.
     Report(ReportArgs),
+    /// Plan, run and follow a whole study (locally or as a Slurm job array).
+    #[command(subcommand)]
+    Study(StudyCommand),
 }
 
-#[derive(Debug, Args)]
-pub struct EvolveArgs {
-    /// Task: cartpole, biped, ant or walker2d.
+/// Flags that set configuration fields (for `evolve`, and for every run of a study plan).
+#[derive(Debug, Args, Default, Clone)]
+pub struct ConfigFlags {
+    /// Task.
     #[arg(long)]
-    pub task: Option<String>,
+    pub task: Option<Task>,
     /// Learning-set size (a square: 1, 16, 25, 49, 64, ...).
     #[arg(long)]
     pub set_size: Option<usize>,
-    /// Training schedule: incremental, random, walk1, walk5.
+    /// Training schedule.
     #[arg(long)]
-    pub schedule: Option<String>,
-    /// Algorithm: generalist or baseline.
+    pub schedule: Option<ScheduleKind>,
+    /// Algorithm.
     #[arg(long)]
-    pub algo: Option<String>,
+    pub algo: Option<Algo>,
     /// Generation budget shared by all clusters (paper: 5000).
     #[arg(long)]
     pub generations: Option<usize>,
+    /// Episode budget shared by all clusters (the run stops after the generation reaching it).
+    #[arg(long)]
+    pub max_evaluations: Option<u64>,
     /// Master seed of the run.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Output run directory (must not exist or be empty, unless --resume).
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Continue the interrupted run in --out from its checkpoint.
-    #[arg(long)]
-    pub resume: bool,
-    /// A JSON configuration file (fields of the manifest's "config"); flags override it.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
     /// Grid start values: reference (authors' configs) or paper (paper text).
     #[arg(long)]
-    pub grid: Option<String>,
-    /// Network variant: reference (linear hidden layer) or paper (tanh everywhere).
+    pub grid: Option<GridPreset>,
+    /// Network: reference (linear hidden layer) or paper (tanh everywhere).
     #[arg(long)]
-    pub network: Option<String>,
+    pub network: Option<NetworkVariant>,
     /// Episode start: reference (seed-0 state every episode) or seeded.
     #[arg(long)]
-    pub reset: Option<String>,
+    pub reset: Option<ResetPolicy>,
     /// Reward at which a cluster stops (default: the paper's threshold of the task).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub threshold: Option<f64>,
+    /// Run the whole budget: do not stop a cluster at the threshold.
+    #[arg(long)]
+    pub no_threshold_stop: bool,
     /// Branching patience in generations (default: ⌈6% of the remaining budget⌉).
     #[arg(long)]
     pub patience: Option<usize>,
     /// Outlier rule: strict (reference code) or nonstrict (paper).
     #[arg(long)]
-    pub split: Option<String>,
+    pub split: Option<SplitRule>,
     /// Recompute the generalist's mean and std after a split (the reference does not).
     #[arg(long)]
     pub refresh_after_split: bool,
@@ -87,37 +90,93 @@ pub struct EvolveArgs {
     /// xNES initial standard deviation (default 0.1; Ant 0.01).
     #[arg(long)]
     pub stdev_init: Option<f64>,
+    /// Incremental schedule's order: reference (parameter 2 fastest) or paper (parameter 1).
+    #[arg(long)]
+    pub incremental_order: Option<IncrementalOrder>,
+    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate).
+    #[arg(long)]
+    pub walk_neighbourhood: Option<WalkNeighbourhood>,
+}
+
+impl ConfigFlags {
+    pub fn overrides(&self) -> experiment::Overrides {
+        experiment::Overrides {
+            task: self.task,
+            set_size: self.set_size,
+            schedule: self.schedule,
+            algo: self.algo,
+            generations: self.generations,
+            max_evaluations: self.max_evaluations,
+            seed: self.seed,
+            grid: self.grid,
+            network: self.network,
+            reset: self.reset,
+            threshold: self.threshold,
+            stop_at_threshold: self.no_threshold_stop.then_some(false),
+            patience: self.patience,
+            split: self.split,
+            refresh_after_split: self.refresh_after_split.then_some(true),
+            popsize: self.popsize,
+            stdev_init: self.stdev_init,
+            incremental_order: self.incremental_order,
+            walk_neighbourhood: self.walk_neighbourhood,
+        }
+    }
+}
+
+/// Flags of every long-running command.
+#[derive(Debug, Args, Clone)]
+pub struct RunFlags {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress display.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Outside a terminal, print a progress line this often (seconds).
+    #[arg(long, default_value_t = 30.0)]
+    pub log_every: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct EvolveArgs {
+    #[command(flatten)]
+    pub config: ConfigFlags,
+    /// Output run directory (must not exist or be empty, unless --resume).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue the interrupted run in --out from its checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// A JSON configuration file (fields of the manifest's "config"); flags override it.
+    #[arg(long = "config", conflicts_with = "resume")]
+    pub config_file: Option<PathBuf>,
     /// Write a checkpoint at least this often (seconds of wall time).
     #[arg(long, default_value_t = 30.0)]
     pub checkpoint_secs: f64,
     /// Stop after this many generations in this invocation (the run stays resumable).
     #[arg(long, hide = true)]
     pub stop_after: Option<usize>,
-    /// No progress bar.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunFlags,
 }
 
 #[derive(Debug, Args)]
 pub struct EvaluateArgs {
     /// The run directory.
     pub run_dir: PathBuf,
-    /// Sets to score: default, local, global, learning (repeat or comma-separate).
-    #[arg(long, value_delimiter = ',', default_values_t = ["default".to_string(), "local".to_string(), "global".to_string()])]
-    pub set: Vec<String>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// No progress bar.
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// Sets to score (repeat or comma-separate).
+    #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
+    pub set: Vec<SetKind>,
+    #[command(flatten)]
+    pub run: RunFlags,
 }
 
 #[derive(Debug, Args)]
 pub struct RolloutArgs {
     /// Task.
     #[arg(long)]
-    pub task: String,
+    pub task: Task,
     /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
     #[arg(
         long,
@@ -134,7 +193,7 @@ pub struct RolloutArgs {
     pub zero: bool,
     /// Network variant for --zero.
     #[arg(long, default_value = "reference")]
-    pub network: String,
+    pub network: NetworkVariant,
     /// Episode start: reference, or seeded:SEED.
     #[arg(long, default_value = "reference")]
     pub reset: String,
@@ -150,23 +209,23 @@ pub struct RolloutArgs {
 pub struct GridArgs {
     /// Task.
     #[arg(long)]
-    pub task: String,
-    /// Set: default, learning, local, global.
+    pub task: Task,
+    /// Set.
     #[arg(long, default_value = "global")]
-    pub set: String,
+    pub set: SetKind,
     /// Learning-set size the learning and local sets refer to.
     #[arg(long, default_value_t = 16)]
     pub set_size: usize,
-    /// Grid start values: reference or paper.
+    /// Grid start values.
     #[arg(long, default_value = "reference")]
-    pub grid: String,
+    pub grid: GridPreset,
 }
 
 #[derive(Debug, Args)]
 pub struct ModelArgs {
-    /// Task: ant or walker2d.
+    /// Task.
     #[arg(long)]
-    pub task: String,
+    pub task: Task,
     /// Body parameters P1,P2.
     #[arg(
         long,
@@ -179,15 +238,86 @@ pub struct ModelArgs {
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// Directory holding run directories (searched recursively).
+    /// A study directory, or any directory holding run directories (searched recursively).
     pub dir: PathBuf,
     /// Where to write the report (default DIR/report).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Which ensemble score the figures use: first, nearest or best.
+    /// Which ensemble score the figures use.
     #[arg(long, default_value = "nearest")]
-    pub score: String,
-    /// Reward at which a morphology counts as handled well (default: each run's threshold).
+    pub score: report::Score,
+    /// Reward at which a morphology counts as handled well (default: the task's paper
+    /// threshold, whatever the runs were trained to).
+    #[arg(long, allow_hyphen_values = true)]
+    pub handled: Option<f64>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum StudyCommand {
+    /// Write DIR/study.json: every run of the study of a task, addressed by index.
+    Plan(PlanArgs),
+    /// Run runs of a plan: finished runs are skipped, interrupted ones resume.
+    Run(StudyRunArgs),
+    /// Done / running / pending / failed counts and an ETA, from the run directories.
+    Status(StatusArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// Task.
+    pub task: Task,
+    /// Budget: small (minutes to an hour) or paper (30 runs × 5000 generations).
+    #[arg(long, default_value = "small")]
+    pub budget: experiment::study::Budget,
+    /// Runs per configuration.
     #[arg(long)]
-    pub threshold: Option<f64>,
+    pub runs: Option<usize>,
+    /// Generation budget of the set-size runs.
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// Learning-set sizes.
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Option<Vec<usize>>,
+    /// The study directory (default results/TASK-study).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// A JSON configuration file every run starts from.
+    #[arg(long = "config")]
+    pub config_file: Option<PathBuf>,
+    /// Extra evolve flags for every run (a study variant), after `--`.
+    #[arg(last = true)]
+    pub extra: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("select").required(true).args(["index", "shard", "all"])))]
+pub struct StudyRunArgs {
+    /// The study directory.
+    pub dir: PathBuf,
+    /// Run this index of the plan.
+    #[arg(long)]
+    pub index: Option<usize>,
+    /// Run shard i of n (runs k with k mod n = i), as I/N.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Run every run, several at once.
+    #[arg(long)]
+    pub all: bool,
+    /// With --all: runs at once (default: one per core).
+    #[arg(long)]
+    pub parallel: Option<usize>,
+    /// Write a checkpoint at least this often (seconds of wall time).
+    #[arg(long, default_value_t = 30.0)]
+    pub checkpoint_secs: f64,
+    #[command(flatten)]
+    pub run: RunFlags,
+}
+
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// The study directory.
+    pub dir: PathBuf,
+    /// Runs at once the ETA assumes (default: one per core).
+    #[arg(long)]
+    pub parallel: Option<usize>,
 }

@@ -1,51 +1,400 @@
-//! `generalist_cli`: the `generalist` command — evolve controllers into a run directory,
-//! evaluate saved controllers on morphology sets, roll out single episodes, list grids, print
-//! generated models, and build reports.
+//! `generalist_cli`: the `generalist` command — argument parsing, progress display and calls
+//! into the `experiment` and `report` libraries, nothing more.
 #![warn(missing_docs)]
 
 mod args;
-mod config;
-mod evaluate;
-mod evaluator;
-mod evolve;
-mod files;
-mod rollout;
+mod progress;
 
 use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
 use clap::Parser;
+use experiment::evolve::{self, EvolveOptions, Outcome};
+use experiment::study::{self, RunResult, Select, StudyEvent, StudyRunOptions};
+use experiment::Interrupt;
+use morph::{GridSpec, Morphology};
+use registry::Task;
 
-pub use config::ExperimentConfig;
-pub use evaluator::ParallelEvaluator;
-pub use rollout::model_xml;
+use args::{Command, StudyCommand};
+use progress::{hms, Display};
 
-/// Run the command line `args` (the first item is the program name).
+/// How a command ended, beyond success.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// Done.
+    Ok,
+    /// Stopped on a signal after writing a checkpoint: run it again with `--resume`
+    /// (exit status [`experiment::EXIT_RESUME`]).
+    Resume,
+}
+
+/// Run the command line `args` (the first item is the program name) with no signal handling,
+/// as the tests do.
 ///
 /// # Errors
 /// Whatever the command reports; the message names the problem.
-pub fn run<I, T>(args: I) -> Result<()>
+pub fn run<I, T>(args: I) -> Result<Exit>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    run_with(args, Interrupt::new())
+}
+
+/// Run the command line `args`; `interrupt` stops long commands cleanly (the binary raises it
+/// on SIGTERM, SIGINT and SIGUSR2).
+///
+/// # Errors
+/// Whatever the command reports; the message names the problem.
+pub fn run_with<I, T>(args: I, interrupt: Interrupt) -> Result<Exit>
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
     let cli = match args::Cli::try_parse_from(args) {
         Ok(cli) => cli,
-        Err(e) if e.use_stderr() => {
-            return Err(anyhow::anyhow!("{}", e.render().to_string().trim_end()))
-        }
+        Err(e) if e.use_stderr() => bail!("{}", e.render().to_string().trim_end()),
         Err(e) => {
             // --help and --version
             print!("{}", e.render());
-            return Ok(());
+            return Ok(Exit::Ok);
         }
     };
     match cli.command {
-        args::Command::Evolve(a) => evolve::evolve(*a),
-        args::Command::Evaluate(a) => evaluate::evaluate(a),
-        args::Command::Rollout(a) => rollout::rollout(a),
-        args::Command::Grid(a) => rollout::grid(a),
-        args::Command::Model(a) => rollout::model(a),
-        args::Command::Report(a) => evaluate::report(a),
+        Command::Evolve(a) => evolve(*a, interrupt),
+        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, &a.run).map(|()| Exit::Ok),
+        Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
+        Command::Grid(a) => grid(a).map(|()| Exit::Ok),
+        Command::Model(a) => {
+            print!(
+                "{}",
+                experiment::rollout::describe(a.task, morph_arg(&a.morph)?)?
+            );
+            Ok(Exit::Ok)
+        }
+        Command::Report(a) => report(a).map(|()| Exit::Ok),
+        Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Ok),
+        Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
+        Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Ok),
     }
+}
+
+fn secs(s: f64, flag: &str) -> Result<Duration> {
+    if !(0.0..1e9).contains(&s) {
+        bail!("{flag} must be a number of seconds (0 or more), not {s}");
+    }
+    Ok(Duration::from_secs_f64(s))
+}
+
+fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
+    let opts = EvolveOptions {
+        checkpoint_every: secs(a.checkpoint_secs, "--checkpoint-secs")?,
+        stop_after: a.stop_after,
+        interrupt,
+    };
+    let pool = experiment::pool(a.run.threads)?;
+    let overrides = a.config.overrides();
+    let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
+    let mut show = |e: evolve::Event<'_>| display.evolve(&e);
+    let outcome = pool.install(|| {
+        if a.resume {
+            evolve::resume(&a.out, &overrides, &opts, &mut show)
+        } else {
+            let config = overrides.resolve(a.config_file.as_deref())?;
+            evolve::start(config, &a.out, &opts, &mut show)
+        }
+    });
+    display.finish();
+    let out = a.out.display();
+    match outcome? {
+        Outcome::Done(s) => {
+            let unstable = if s.unstable_episodes > 0 {
+                format!(
+                    ", {} unstable episodes (scored −∞, see docs/fidelity.md)",
+                    s.unstable_episodes
+                )
+            } else {
+                String::new()
+            };
+            eprintln!(
+                "{out}: {} cluster(s), {} generations, {} episodes, {} env steps, generalist \
+                 mean reward {:.2}{unstable} ({:.1} s)",
+                s.clusters, s.generations, s.evaluations, s.env_steps, s.generalist_mean, s.wall_s
+            );
+            Ok(Exit::Ok)
+        }
+        Outcome::Paused { generation } => {
+            eprintln!("{out}: stopped at generation {generation}; continue with --resume");
+            Ok(Exit::Ok)
+        }
+        Outcome::Interrupted { generation } => {
+            eprintln!(
+                "{out}: interrupted at generation {generation}, checkpoint written; continue \
+                 with `generalist evolve --resume --out {out}`"
+            );
+            Ok(Exit::Resume)
+        }
+    }
+}
+
+fn evaluate(run: &Path, sets: &[morph::SetKind], flags: &args::RunFlags) -> Result<()> {
+    let pool = experiment::pool(flags.threads)?;
+    let display = Display::new(run.display().to_string(), flags.quiet, flags.log_every);
+    let every =
+        Duration::from_secs_f64(flags.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
+    let scores =
+        pool.install(|| experiment::score::evaluate(run, sets, every, &|p| display.evaluate(p)));
+    display.finish();
+    for s in scores? {
+        let unstable: usize = s.unstable.iter().sum();
+        eprintln!(
+            "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
+            run.display(),
+            s.set,
+            if s.provisional {
+                " (provisional ensemble: the run is not finished; written to eval/provisional/)"
+            } else {
+                ""
+            },
+            s.morphologies,
+            s.nearest_mean,
+            if unstable > 0 {
+                format!(", unstable episodes per controller {:?}", s.unstable)
+            } else {
+                String::new()
+            }
+        );
+    }
+    Ok(())
+}
+
+fn morph_arg(v: &[f64]) -> Result<Morphology> {
+    match v {
+        [p1, p2] => Ok(Morphology::new(*p1, *p2)),
+        _ => bail!("--morph takes two numbers: P1,P2"),
+    }
+}
+
+fn parse_reset(s: &str) -> Result<tasks::Reset> {
+    match s.split_once(':') {
+        None if s == "reference" => Ok(tasks::Reset::Reference),
+        None if s == "seeded" => Ok(tasks::Reset::Seeded(0)),
+        Some(("seeded", seed)) => Ok(tasks::Reset::Seeded(
+            seed.parse().with_context(|| format!("bad seed `{seed}`"))?,
+        )),
+        _ => bail!("unknown reset `{s}`: expected reference or seeded:SEED"),
+    }
+}
+
+fn rollout(a: args::RolloutArgs) -> Result<()> {
+    use experiment::rollout::Controller;
+    let body = morph_arg(&a.morph)?;
+    let controller = match (&a.controller, a.zero) {
+        (Some(path), false) => Controller::load(path, a.task)?,
+        (None, true) => Controller::zero(a.task, a.network),
+        _ => bail!("give exactly one of --controller FILE or --zero"),
+    };
+    let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
+    let r = experiment::rollout::rollout(
+        a.task,
+        body,
+        &tasks::TaskOptions::default(),
+        &controller,
+        parse_reset(&a.reset)?,
+        max_steps,
+    )?;
+    if let Some(path) = &a.trace {
+        runfmt::atomic::write_atomic(path, r.trace_csv.as_bytes())?;
+    }
+    let ep = r.episode;
+    println!(
+        "return {} over {} steps ({})",
+        ep.reward,
+        ep.steps,
+        if ep.unstable {
+            "the simulation went unstable: the episode scores −∞"
+        } else if ep.terminated {
+            "terminated"
+        } else {
+            "step cap reached"
+        }
+    );
+    Ok(())
+}
+
+fn grid(a: args::GridArgs) -> Result<()> {
+    let grid = GridSpec::new(a.task, a.grid);
+    let [n1, n2] = a.task.info().params;
+    println!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit());
+    for p in grid.set(a.set, a.set_size)? {
+        println!("{},{},{},{}", p.i, p.j, p.morph.p1, p.morph.p2);
+    }
+    Ok(())
+}
+
+fn report(a: args::ReportArgs) -> Result<()> {
+    let out = a.out.clone().unwrap_or_else(|| a.dir.join("report"));
+    let opts = report::ReportOptions {
+        score: a.score,
+        handled: a.handled,
+        ..Default::default()
+    };
+    let summary = report::build(&a.dir, &out, &opts)
+        .with_context(|| format!("cannot build the report from {}", a.dir.display()))?;
+    for s in &summary.skipped {
+        eprintln!("note: {}: {}", s.what, s.reason);
+    }
+    eprintln!(
+        "{} finished runs in {} groups; {} files written; report at {}",
+        summary.runs,
+        summary.groups,
+        summary.written.len(),
+        out.join("report.md").display()
+    );
+    Ok(())
+}
+
+/// The default study directory of `task` (`results/TASK-study`).
+fn study_dir(task: Task) -> PathBuf {
+    PathBuf::from("results").join(format!("{task}-study"))
+}
+
+fn plan(a: args::PlanArgs) -> Result<()> {
+    #[derive(Parser)]
+    #[command(name = "--", no_binary_name = true)]
+    struct Extra {
+        #[command(flatten)]
+        flags: args::ConfigFlags,
+    }
+    let extra = Extra::try_parse_from(&a.extra)
+        .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim_end()))
+        .context("in the extra evolve flags after `--`")?;
+    let mut overrides = extra.flags.overrides();
+    if overrides.task.is_some_and(|t| t != a.task) {
+        bail!("the extra flags name another task than {}", a.task);
+    }
+    overrides.task = Some(a.task);
+    let spec = study::PlanSpec {
+        budget: a.budget,
+        runs: a.runs,
+        generations: a.generations,
+        sizes: a.sizes,
+        overrides,
+        config_file: a.config_file,
+        first_seed: 1,
+    };
+    let dir = a.out.unwrap_or_else(|| study_dir(a.task));
+    let plan = study::write_plan(&dir, &spec)?;
+    let mut groups: Vec<(&str, usize)> = Vec::new();
+    for r in &plan.runs {
+        match groups.last_mut() {
+            Some((g, n)) if *g == r.group => *n += 1,
+            _ => groups.push((&r.group, 1)),
+        }
+    }
+    for (g, n) in &groups {
+        eprintln!("  {n:>3} × {g}");
+    }
+    eprintln!(
+        "{}: {} runs of {} ({} budget); run them with `generalist study run {} --all`",
+        dir.join(runfmt::paths::STUDY).display(),
+        plan.runs.len(),
+        plan.task,
+        plan.budget,
+        dir.display()
+    );
+    Ok(())
+}
+
+fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
+    let select = match (a.index, &a.shard, a.all) {
+        (Some(i), None, false) => Select::Index(i),
+        (None, Some(s), false) => {
+            let (i, n) = s
+                .split_once('/')
+                .and_then(|(i, n)| Some((i.parse().ok()?, n.parse().ok()?)))
+                .with_context(|| format!("--shard {s}: expected I/N, e.g. 0/4"))?;
+            Select::Shard(i, n)
+        }
+        (None, None, true) => Select::All,
+        _ => bail!("give exactly one of --index I, --shard I/N or --all"),
+    };
+    let opts = StudyRunOptions {
+        parallel: a.parallel,
+        threads: a.run.threads,
+        evolve: EvolveOptions {
+            checkpoint_every: secs(a.checkpoint_secs, "--checkpoint-secs")?,
+            stop_after: None,
+            interrupt,
+        },
+        progress_every: Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)),
+    };
+    let quiet = a.run.quiet;
+    let shown = |i: usize| format!("[{i}]");
+    let show = |e: StudyEvent<'_>| match e {
+        StudyEvent::RunStarted { index, dir, group } if !quiet => {
+            eprintln!("{} {group}: {}", shown(index), dir.display())
+        }
+        StudyEvent::RunEnded { index, result } => eprintln!("{} {result:?}", shown(index)),
+        _ => {}
+    };
+    let results = study::run_study(&a.dir, select, &opts, &show)?;
+    let failed: Vec<&(usize, RunResult)> = results
+        .iter()
+        .filter(|r| matches!(r.1, RunResult::Failed(_)))
+        .collect();
+    let interrupted = results
+        .iter()
+        .any(|r| matches!(r.1, RunResult::Interrupted));
+    eprintln!(
+        "{}: {} runs: {} skipped, {} completed, {} interrupted, {} busy, {} failed",
+        a.dir.display(),
+        results.len(),
+        results.iter().filter(|r| r.1 == RunResult::Skipped).count(),
+        results
+            .iter()
+            .filter(|r| r.1 == RunResult::Completed)
+            .count(),
+        results
+            .iter()
+            .filter(|r| r.1 == RunResult::Interrupted)
+            .count(),
+        results.iter().filter(|r| r.1 == RunResult::Busy).count(),
+        failed.len()
+    );
+    if !failed.is_empty() {
+        bail!(
+            "{} runs failed (first: run {}: {:?}); run the same command again to retry them",
+            failed.len(),
+            failed[0].0,
+            failed[0].1
+        );
+    }
+    Ok(if interrupted { Exit::Resume } else { Exit::Ok })
+}
+
+fn status(a: args::StatusArgs) -> Result<()> {
+    let parallel = a
+        .parallel
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let s = study::status(&a.dir, parallel)?;
+    let (done, running, pending, failed) = s.counts();
+    println!(
+        "{}: {} runs of {}: {done} done, {running} running, {pending} pending, {failed} failed",
+        a.dir.display(),
+        s.runs.len(),
+        s.task
+    );
+    for (k, (group, state)) in s.runs.iter().enumerate() {
+        if let study::RunState::Failed { message } = state {
+            println!("  run {k} ({group}) failed: {message}");
+        }
+    }
+    match s.eta {
+        Some(eta) => println!("ETA ≈ {} with {parallel} runs at a time", hms(eta)),
+        None => println!("ETA: unknown until a run has finished"),
+    }
+    Ok(())
 }

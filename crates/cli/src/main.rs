@@ -1,10 +1,20 @@
 //! The `generalist` command.
-fn main() -> std::process::ExitCode {
-    match generalist_cli::run(std::env::args_os()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let interrupt = match experiment::Interrupt::from_signals() {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match generalist_cli::run_with(std::env::args_os(), interrupt) {
+        Ok(generalist_cli::Exit::Ok) => ExitCode::SUCCESS,
+        Ok(generalist_cli::Exit::Resume) => ExitCode::from(experiment::EXIT_RESUME),
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            ExitCode::FAILURE
         }
     }
 }

@@ -1,33 +1,50 @@
 //! The generalist algorithm (paper Algorithm 1, with the reference code's details as switches)
-//! and the averaging baseline, as one resumable state machine: [`Run::step`] runs a generation.
+//! and the averaging baseline, as one resumable state machine: [`Evolution::step`] runs a
+//! generation.
 //!
-//! Everything is in reward terms (higher is better); the paper's fitness is −reward.
+//! Everything is in reward terms (higher is better); the paper's fitness is −reward. An
+//! episode the evaluator could not score (an unstable simulation) arrives as −∞: it ranks below
+//! every real reward, a generalist scored −∞ on any morphology never replaces one scored
+//! everywhere, and such morphologies are always outliers when a cluster branches.
 
 use serde::{Deserialize, Serialize};
 
-use crate::schedule::{Schedule, ScheduleKind};
+use crate::schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 use crate::xnes::{Xnes, XnesOptions};
 use crate::{split_seed, Error, Evaluate, Job};
 
 /// Which algorithm a run uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algo {
     /// One morphology per generation by the schedule, the population best scored on all of M,
     /// evolutionary branching on outliers with restarts.
     #[default]
+    #[cfg_attr(feature = "clap", value(alias = "proposed"))]
     Generalist,
     /// Plain xNES whose fitness is the mean reward over all of M (λ·|M| episodes a generation).
     Baseline,
 }
 
 impl Algo {
+    /// Both algorithms.
+    pub const ALL: [Algo; 2] = [Algo::Generalist, Algo::Baseline];
+
     /// Name on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             Algo::Generalist => "generalist",
             Algo::Baseline => "baseline",
         }
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -46,7 +63,7 @@ impl std::str::FromStr for Algo {
 
 /// How many generations without improvement of the best training reward trigger branching.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Patience {
     /// The reference code: `h = ⌈fraction × remaining generation budget⌉`, fixed when a cluster
     /// starts (300 for the first cluster of a 5000-generation run with 0.06).
@@ -64,27 +81,39 @@ impl Default for Patience {
 /// Which morphologies stay in M when a cluster branches. Let `f̂`, `σ` be the mean and population
 /// standard deviation of the generalist's rewards on M.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum SplitRule {
     /// The reference code: keep `m` if `reward(m) > f̂ − σ` (fitness `< f̂ + σ`).
     #[default]
     Strict,
     /// The paper's pseudocode: keep `m` if `reward(m) ≥ f̂ − σ` (fitness `≤ f̂ + σ`).
+    #[cfg_attr(feature = "clap", value(alias = "non-strict"))]
     NonStrict,
 }
 
 /// Everything that configures a run. Defaults are the reference code's choices.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
     /// Generalist or baseline.
     pub algo: Algo,
     /// Training schedule (generalist only).
     pub schedule: ScheduleKind,
+    /// Order of the incremental schedule (default: the reference code's, parameter 2 fastest).
+    pub incremental_order: IncrementalOrder,
+    /// Neighbourhood of the random walks (default: exactly `s` cells along each moved axis).
+    pub walk_neighbourhood: WalkNeighbourhood,
     /// Generation budget shared by all clusters (paper: 5000).
     pub generations: usize,
+    /// An evaluation (episode) budget shared by all clusters; the run stops after the
+    /// generation that reaches it. `None`: no such budget.
+    pub max_evaluations: Option<u64>,
     /// Mean reward on M at which a cluster stops.
     pub threshold: f64,
+    /// Stop a cluster when its generalist reaches the threshold (the paper). `false` runs to
+    /// the budget, for comparisons at a fixed budget.
+    pub stop_at_threshold: bool,
     /// Branching patience.
     pub patience: Patience,
     /// Outlier rule.
@@ -108,8 +137,12 @@ impl Default for RunConfig {
         RunConfig {
             algo: Algo::Generalist,
             schedule: ScheduleKind::Incremental,
+            incremental_order: IncrementalOrder::default(),
+            walk_neighbourhood: WalkNeighbourhood::default(),
             generations: 5000,
+            max_evaluations: None,
             threshold: f64::INFINITY,
+            stop_at_threshold: true,
             patience: Patience::default(),
             split: SplitRule::Strict,
             refresh_after_split: false,
@@ -121,40 +154,123 @@ impl Default for RunConfig {
     }
 }
 
+impl RunConfig {
+    /// Check every value the optimiser and the branching rule depend on.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the field and what it accepts.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |field: &'static str, message: String| Err(Error::Config { field, message });
+        if self.generations == 0 {
+            return Err(Error::NoBudget);
+        }
+        if self.max_evaluations == Some(0) {
+            return bad(
+                "max_evaluations",
+                "is 0: give a positive episode budget, or leave it unset".into(),
+            );
+        }
+        if !(self.stdev_init.is_finite() && self.stdev_init > 0.0 && self.stdev_init < 1e6) {
+            return bad(
+                "stdev_init",
+                format!(
+                    "must be a finite number in (0, 1e6), not {}; the paper uses 0.1 (Ant 0.01)",
+                    self.stdev_init
+                ),
+            );
+        }
+        if self.threshold.is_nan() {
+            return bad(
+                "threshold",
+                "is not a number; give a reward (±inf mean never / always reached)".into(),
+            );
+        }
+        match self.patience {
+            Patience::RemainingBudget(f) if !(f.is_finite() && f > 0.0 && f <= 1.0) => {
+                return bad(
+                    "patience",
+                    format!("remaining_budget must be a fraction in (0, 1], not {f}"),
+                )
+            }
+            Patience::Fixed(0) => {
+                return bad("patience", "fixed must be at least 1 generation".into())
+            }
+            _ => {}
+        }
+        if let Some(p) = self.popsize {
+            if p < 2 {
+                return bad("popsize", format!("must be at least 2, not {p}"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Why a cluster ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The generalist's mean reward on M reached the threshold.
     Threshold,
     /// Patience ran out and no morphology was an outlier.
     NoOutliers,
-    /// The shared generation budget ran out.
+    /// The shared generation or evaluation budget ran out.
     Budget,
 }
 
-/// A finished cluster: one controller of the ensemble and the morphologies it owns.
+impl StopReason {
+    /// Name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Threshold => "threshold",
+            StopReason::NoOutliers => "no_outliers",
+            StopReason::Budget => "budget",
+        }
+    }
+}
+
+/// A finished cluster: one controller of the ensemble and the learning cells it owns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ClusterResult {
     /// 0-based cluster index.
     pub cluster: usize,
     /// The controller's parameters.
     pub params: Vec<f64>,
-    /// Indices (into the learning set) of the morphologies it owns.
-    pub morphologies: Vec<usize>,
+    /// Indices into the learning set of the cells it owns.
+    pub cells: Vec<usize>,
     /// Generations this cluster ran.
     pub generations: usize,
     /// Episodes this cluster ran.
     pub evaluations: u64,
-    /// Mean reward of the controller on the morphologies it owns.
+    /// Mean reward of the controller on the cells it owns.
     pub generalist_mean: f64,
     /// Why it ended.
     pub stop: StopReason,
 }
 
+/// The cluster in progress: its current generalist, which becomes a [`ClusterResult`] when
+/// the cluster ends.
+#[derive(Clone, Copy, Debug)]
+pub struct CurrentCluster<'a> {
+    /// 0-based cluster index.
+    pub cluster: usize,
+    /// The generalist kept so far (`None` before its first generation).
+    pub params: Option<&'a [f64]>,
+    /// Indices into the learning set of the cells of its current M.
+    pub cells: &'a [usize],
+    /// Cells already moved to the outliers (they go to later clusters).
+    pub outliers: &'a [usize],
+    /// Generations it has run.
+    pub generations: usize,
+    /// Episodes it has run.
+    pub evaluations: u64,
+    /// Mean reward of the kept generalist on M (−∞ before its first generation).
+    pub generalist_mean: f64,
+}
+
 /// Summary statistics of a set of rewards.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Stats {
+pub struct RewardStats {
     /// Largest.
     pub best: f64,
     /// Mean.
@@ -167,11 +283,11 @@ pub struct Stats {
     pub std: f64,
 }
 
-impl Stats {
+impl RewardStats {
     /// Statistics of `xs` (NaN when empty).
-    pub fn of(xs: &[f64]) -> Stats {
+    pub fn of(xs: &[f64]) -> RewardStats {
         if xs.is_empty() {
-            return Stats {
+            return RewardStats {
                 best: f64::NAN,
                 mean: f64::NAN,
                 median: f64::NAN,
@@ -190,7 +306,7 @@ impl Stats {
         } else {
             0.5 * (sorted[mid - 1] + sorted[mid])
         };
-        Stats {
+        RewardStats {
             best: sorted[sorted.len() - 1],
             mean,
             median,
@@ -207,12 +323,12 @@ pub struct GenerationRecord {
     pub generation: usize,
     /// Cluster index.
     pub cluster: usize,
-    /// Learning-set index of the morphology trained on (`None` for the baseline).
-    pub morph: Option<usize>,
+    /// Index into the learning set of the cell trained on (`None` for the baseline).
+    pub cell: Option<usize>,
     /// Rewards of the population.
-    pub pop: Stats,
+    pub pop: RewardStats,
     /// The stored generalist's rewards on the cluster's current M.
-    pub generalist: Stats,
+    pub generalist: RewardStats,
     /// Episodes run so far in the whole run.
     pub evaluations: u64,
 }
@@ -228,7 +344,7 @@ struct Kept {
 
 impl Kept {
     fn new(params: Vec<f64>, scores: Vec<f64>) -> Self {
-        let s = Stats::of(&scores);
+        let s = RewardStats::of(&scores);
         Kept {
             params,
             scores,
@@ -254,15 +370,11 @@ struct Cluster {
     start_evaluations: u64,
 }
 
-/// A run of the generalist algorithm or the baseline, advanced a generation at a time.
-///
-/// The whole state serialises, so a checkpoint taken between generations resumes to exactly
-/// the result of an uninterrupted run.
+/// The part of an [`Evolution`] that changes as it runs: what a checkpoint saves. The
+/// configuration, the dimension and the learning cells are supplied again on
+/// [`Evolution::from_state`], so nothing derivable is stored.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Run {
-    config: RunConfig,
-    dim: usize,
-    cells: Vec<(usize, usize)>,
+pub struct EvolutionState {
     generation: usize,
     evaluations: u64,
     current: Option<Cluster>,
@@ -270,32 +382,181 @@ pub struct Run {
     unassigned: Vec<usize>,
 }
 
-impl Run {
-    /// A run over the learning set whose grid cells are `cells` (in grid order), optimising
-    /// `dim` controller parameters.
+/// A run of the generalist algorithm or the baseline, advanced a generation at a time.
+///
+/// Its [`state`](Self::state) serialises, so a checkpoint taken between generations resumes to
+/// exactly the result of an uninterrupted run.
+#[derive(Clone, Debug)]
+pub struct Evolution {
+    config: RunConfig,
+    dim: usize,
+    cells: Vec<(usize, usize)>,
+    s: EvolutionState,
+}
+
+impl Evolution {
+    /// An evolution over the learning set whose grid cells are `cells` (in grid order),
+    /// optimising `dim` controller parameters.
     ///
     /// # Errors
-    /// When the learning set is empty or the optimiser settings are invalid.
-    pub fn new(config: RunConfig, dim: usize, cells: Vec<(usize, usize)>) -> Result<Run, Error> {
+    /// When the learning set is empty or the settings are invalid.
+    pub fn new(
+        config: RunConfig,
+        dim: usize,
+        cells: Vec<(usize, usize)>,
+    ) -> Result<Evolution, Error> {
         if cells.is_empty() {
             return Err(Error::EmptySet);
         }
-        if config.generations == 0 {
-            return Err(Error::NoBudget);
-        }
+        config.validate()?;
         let members = (0..cells.len()).collect();
-        let mut run = Run {
+        let mut run = Evolution {
             config,
             dim,
             cells,
-            generation: 0,
-            evaluations: 0,
-            current: None,
-            finished: Vec::new(),
-            unassigned: Vec::new(),
+            s: EvolutionState {
+                generation: 0,
+                evaluations: 0,
+                current: None,
+                finished: Vec::new(),
+                unassigned: Vec::new(),
+            },
         };
-        run.current = Some(run.start_cluster(0, members)?);
+        run.s.current = Some(run.start_cluster(0, members)?);
         Ok(run)
+    }
+
+    /// Continue from a saved [`state`](Self::state) with the configuration, dimension and
+    /// cells it was made with. The state is checked thoroughly, so a damaged or edited
+    /// checkpoint is an error, never a panic later.
+    ///
+    /// # Errors
+    /// [`Error::Corrupt`] naming what does not fit.
+    pub fn from_state(
+        config: RunConfig,
+        dim: usize,
+        cells: Vec<(usize, usize)>,
+        state: EvolutionState,
+    ) -> Result<Evolution, Error> {
+        if cells.is_empty() {
+            return Err(Error::EmptySet);
+        }
+        config.validate()?;
+        let run = Evolution {
+            config,
+            dim,
+            cells,
+            s: state,
+        };
+        run.check()?;
+        Ok(run)
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        let corrupt = |what: String| Err(Error::Corrupt(what));
+        let s = &self.s;
+        let n = self.cells.len();
+        let mut seen = vec![0u32; n];
+        let mut mark = |what: &str, idx: &[usize]| -> Result<(), Error> {
+            for &m in idx {
+                match seen.get_mut(m) {
+                    Some(c) => *c += 1,
+                    None => {
+                        return Err(Error::Corrupt(format!(
+                            "{what} names learning cell {m}, but the set has {n}"
+                        )))
+                    }
+                }
+            }
+            Ok(())
+        };
+        for (k, c) in s.finished.iter().enumerate() {
+            if c.cluster != k {
+                return corrupt(format!("finished cluster {k} is numbered {}", c.cluster));
+            }
+            if c.params.len() != self.dim {
+                return corrupt(format!(
+                    "cluster {k} has {} parameters, the network {}",
+                    c.params.len(),
+                    self.dim
+                ));
+            }
+            mark(&format!("cluster {k}"), &c.cells)?;
+        }
+        mark("the unassigned list", &s.unassigned)?;
+        if let Some(c) = &s.current {
+            if c.index != s.finished.len() {
+                return corrupt(format!(
+                    "the current cluster is numbered {} after {} finished ones",
+                    c.index,
+                    s.finished.len()
+                ));
+            }
+            if c.members.is_empty() {
+                return corrupt("the current cluster has no morphology".into());
+            }
+            mark("the current cluster", &c.members)?;
+            mark("the current outliers", &c.outliers)?;
+            if c.xnes.dim() != self.dim {
+                return corrupt(format!(
+                    "the optimiser has {} dimensions, the network {}",
+                    c.xnes.dim(),
+                    self.dim
+                ));
+            }
+            if let Some(p) = self.config.popsize {
+                if c.xnes.popsize() != p {
+                    return corrupt(format!(
+                        "the optimiser's population is {}, the configuration says {p}",
+                        c.xnes.popsize()
+                    ));
+                }
+            }
+            if let Some(k) = &c.kept {
+                if k.params.len() != self.dim || k.scores.len() != c.members.len() {
+                    return corrupt("the kept generalist does not fit its cluster".into());
+                }
+            }
+            match (&c.schedule, self.config.algo) {
+                (Some(sch), Algo::Generalist) => {
+                    let want: Vec<(usize, usize)> =
+                        c.members.iter().map(|&m| self.cells[m]).collect();
+                    if sch.cells() != want.as_slice()
+                        || sch.kind() != self.config.schedule
+                        || !sch.is_consistent()
+                    {
+                        return corrupt("the schedule does not match the cluster".into());
+                    }
+                }
+                (None, Algo::Baseline) => {}
+                _ => return corrupt("the schedule does not match the algorithm".into()),
+            }
+            if c.improved_at > s.generation
+                || c.start_generation > s.generation
+                || c.start_evaluations > s.evaluations
+                || c.patience == 0
+            {
+                return corrupt("the current cluster's counters are inconsistent".into());
+            }
+        }
+        if s.generation > self.config.generations {
+            return corrupt(format!(
+                "generation {} is beyond the budget of {}",
+                s.generation, self.config.generations
+            ));
+        }
+        if let Some(m) = seen.iter().position(|&c| c != 1) {
+            return corrupt(format!(
+                "learning cell {m} is owned {} times (each must be owned once)",
+                seen[m]
+            ));
+        }
+        Ok(())
+    }
+
+    /// The state to checkpoint.
+    pub fn state(&self) -> &EvolutionState {
+        &self.s
     }
 
     /// The configuration.
@@ -303,34 +564,65 @@ impl Run {
         &self.config
     }
 
+    /// Number of controller parameters.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The learning set's grid cells.
+    pub fn cells(&self) -> &[(usize, usize)] {
+        &self.cells
+    }
+
     /// Generations run so far.
     pub fn generation(&self) -> usize {
-        self.generation
+        self.s.generation
     }
 
     /// Episodes run so far.
     pub fn evaluations(&self) -> u64 {
-        self.evaluations
+        self.s.evaluations
     }
 
     /// The run has finished: every morphology is owned, or the budget is spent.
     pub fn is_done(&self) -> bool {
-        self.current.is_none()
+        self.s.current.is_none()
     }
 
     /// The finished clusters — the ensemble so far.
     pub fn clusters(&self) -> &[ClusterResult] {
-        &self.finished
+        &self.s.finished
+    }
+
+    /// The cluster in progress, if any.
+    pub fn current(&self) -> Option<CurrentCluster<'_>> {
+        self.s.current.as_ref().map(|c| CurrentCluster {
+            cluster: c.index,
+            params: c.kept.as_ref().map(|k| k.params.as_slice()),
+            cells: &c.members,
+            outliers: &c.outliers,
+            generations: self.s.generation - c.start_generation,
+            evaluations: self.s.evaluations - c.start_evaluations,
+            generalist_mean: c.kept.as_ref().map_or(f64::NEG_INFINITY, |k| k.mean),
+        })
     }
 
     /// Learning-set indices no controller owns (the budget ran out before their cluster).
     pub fn unassigned(&self) -> &[usize] {
-        &self.unassigned
+        &self.s.unassigned
     }
 
     /// The xNES population size.
     pub fn popsize(&self) -> usize {
-        self.current.as_ref().map_or(0, |c| c.xnes.popsize())
+        self.s.current.as_ref().map_or(0, |c| c.xnes.popsize())
+    }
+
+    fn budget_spent(&self) -> bool {
+        self.s.generation >= self.config.generations
+            || self
+                .config
+                .max_evaluations
+                .is_some_and(|m| self.s.evaluations >= m)
     }
 
     fn start_cluster(&self, index: usize, members: Vec<usize>) -> Result<Cluster, Error> {
@@ -340,18 +632,13 @@ impl Run {
             opts = opts.popsize(p);
         }
         let xnes = Xnes::new(opts)?;
-        let remaining = self.config.generations - self.generation;
+        let remaining = self.config.generations - self.s.generation;
         let patience = match self.config.patience {
             Patience::RemainingBudget(f) => ((f * remaining as f64).ceil() as usize).max(1),
             Patience::Fixed(h) => h.max(1),
         };
-        let schedule = (self.config.algo == Algo::Generalist).then(|| {
-            Schedule::new(
-                self.config.schedule,
-                members.iter().map(|&m| self.cells[m]).collect(),
-                split_seed(self.config.seed, 2 * index as u64 + 1),
-            )
-        });
+        let schedule = (self.config.algo == Algo::Generalist)
+            .then(|| self.schedule(&members, split_seed(self.config.seed, 2 * index as u64 + 1)));
         Ok(Cluster {
             index,
             xnes,
@@ -360,12 +647,22 @@ impl Run {
             schedule,
             kept: None,
             best_train: f64::NEG_INFINITY,
-            improved_at: self.generation,
+            improved_at: self.s.generation,
             patience,
             no_outliers: false,
-            start_generation: self.generation,
-            start_evaluations: self.evaluations,
+            start_generation: self.s.generation,
+            start_evaluations: self.s.evaluations,
         })
+    }
+
+    fn schedule(&self, members: &[usize], seed: u64) -> Schedule {
+        Schedule::new(
+            self.config.schedule,
+            members.iter().map(|&m| self.cells[m]).collect(),
+            seed,
+        )
+        .with_order(self.config.incremental_order)
+        .with_neighbourhood(self.config.walk_neighbourhood)
     }
 
     /// Run one generation. Returns `None` when the run was already done.
@@ -376,15 +673,22 @@ impl Run {
         &mut self,
         eval: &E,
     ) -> Result<Option<GenerationRecord>, Error> {
-        let Some(mut c) = self.current.take() else {
+        let Some(mut c) = self.s.current.take() else {
             return Ok(None);
         };
         let record = match self.config.algo {
-            Algo::Generalist => self.generalist_generation(&mut c, eval)?,
-            Algo::Baseline => self.baseline_generation(&mut c, eval)?,
+            Algo::Generalist => self.generalist_generation(&mut c, eval),
+            Algo::Baseline => self.baseline_generation(&mut c, eval),
+        };
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                self.s.current = Some(c);
+                return Err(e);
+            }
         };
         match self.stop_reason(&c) {
-            None => self.current = Some(c),
+            None => self.s.current = Some(c),
             Some(reason) => self.finish_cluster(c, reason)?,
         }
         Ok(Some(record))
@@ -402,7 +706,7 @@ impl Run {
                 got: rewards.len(),
             });
         }
-        self.evaluations += jobs.len() as u64;
+        self.s.evaluations += jobs.len() as u64;
         Ok(rewards)
     }
 
@@ -414,24 +718,24 @@ impl Run {
         let schedule = c
             .schedule
             .as_mut()
-            .ok_or(Error::Corrupt("schedule missing"))?;
-        let morph = c.members[schedule.next_index()];
+            .ok_or_else(|| Error::Corrupt("schedule missing".into()))?;
+        let cell = c.members[schedule.next_index()];
         c.xnes.ask();
         let lambda = c.xnes.popsize();
         let jobs: Vec<Job<'_>> = (0..lambda)
             .map(|k| Job {
                 params: c.xnes.candidate(k),
-                morph,
+                cell,
             })
             .collect();
         let rewards = self.run_jobs(eval, &jobs)?;
         let best = argmax(&rewards);
         let best_params = c.xnes.candidate(best).to_vec();
         c.xnes.tell(&rewards)?;
-        self.generation += 1;
+        self.s.generation += 1;
         if rewards[best] > c.best_train {
             c.best_train = rewards[best];
-            c.improved_at = self.generation;
+            c.improved_at = self.s.generation;
         }
         // Score the population best on all of M (with one morphology that is its training
         // reward, which the reference reuses instead of running the episode again).
@@ -443,7 +747,7 @@ impl Run {
                 .iter()
                 .map(|&m| Job {
                     params: &best_params,
-                    morph: m,
+                    cell: m,
                 })
                 .collect();
             self.run_jobs(eval, &jobs)?
@@ -454,7 +758,7 @@ impl Run {
         }
         // Branching: after `patience` generations without a better training reward.
         if c.members.len() > 1
-            && self.generation - c.improved_at >= c.patience
+            && self.s.generation - c.improved_at >= c.patience
             && c.kept
                 .as_ref()
                 .is_some_and(|k| k.mean < self.config.threshold)
@@ -462,15 +766,15 @@ impl Run {
             self.split(c, eval)?;
         }
         Ok(GenerationRecord {
-            generation: self.generation,
+            generation: self.s.generation,
             cluster: c.index,
-            morph: Some(morph),
-            pop: Stats::of(&rewards),
+            cell: Some(cell),
+            pop: RewardStats::of(&rewards),
             generalist: c
                 .kept
                 .as_ref()
-                .map_or_else(Stats::default, |k| Stats::of(&k.scores)),
-            evaluations: self.evaluations,
+                .map_or_else(RewardStats::default, |k| RewardStats::of(&k.scores)),
+            evaluations: self.s.evaluations,
         })
     }
 
@@ -480,7 +784,7 @@ impl Run {
         let kept = c
             .kept
             .as_ref()
-            .ok_or(Error::Corrupt("no generalist at a split"))?;
+            .ok_or_else(|| Error::Corrupt("no generalist at a split".into()))?;
         let keep = split_mask(&kept.scores, kept.mean, kept.std, self.config.split);
         let n_keep = keep.iter().filter(|&&k| k).count();
         if n_keep == keep.len() || n_keep == 0 {
@@ -503,7 +807,7 @@ impl Run {
                 .iter()
                 .map(|&m| Job {
                     params: &kept.params,
-                    morph: m,
+                    cell: m,
                 })
                 .collect();
             scores = self.run_jobs(eval, &jobs)?;
@@ -511,24 +815,20 @@ impl Run {
         let kept = c
             .kept
             .as_mut()
-            .ok_or(Error::Corrupt("no generalist at a split"))?;
+            .ok_or_else(|| Error::Corrupt("no generalist at a split".into()))?;
         kept.scores = scores;
         if self.config.refresh_after_split {
-            let s = Stats::of(&kept.scores);
+            let s = RewardStats::of(&kept.scores);
             kept.mean = s.mean;
             kept.std = s.std;
         }
         c.members = members;
-        c.improved_at = self.generation;
+        c.improved_at = self.s.generation;
         let seed = split_seed(
             self.config.seed,
-            1_000_003 * (c.index as u64 + 1) + self.generation as u64,
+            1_000_003 * (c.index as u64 + 1) + self.s.generation as u64,
         );
-        c.schedule = Some(Schedule::new(
-            self.config.schedule,
-            c.members.iter().map(|&m| self.cells[m]).collect(),
-            seed,
-        ));
+        c.schedule = Some(self.schedule(&c.members, seed));
         Ok(())
     }
 
@@ -545,7 +845,7 @@ impl Run {
             for &m in &c.members {
                 jobs.push(Job {
                     params: c.xnes.candidate(k),
-                    morph: m,
+                    cell: m,
                 });
             }
         }
@@ -560,30 +860,30 @@ impl Run {
             rewards[best * n..(best + 1) * n].to_vec(),
         );
         c.xnes.tell(&means)?;
-        self.generation += 1;
+        self.s.generation += 1;
         if c.kept.as_ref().is_none_or(|k| candidate.mean > k.mean) {
             c.kept = Some(candidate);
         }
         Ok(GenerationRecord {
-            generation: self.generation,
+            generation: self.s.generation,
             cluster: 0,
-            morph: None,
-            pop: Stats::of(&means),
+            cell: None,
+            pop: RewardStats::of(&means),
             generalist: c
                 .kept
                 .as_ref()
-                .map_or_else(Stats::default, |k| Stats::of(&k.scores)),
-            evaluations: self.evaluations,
+                .map_or_else(RewardStats::default, |k| RewardStats::of(&k.scores)),
+            evaluations: self.s.evaluations,
         })
     }
 
     fn stop_reason(&self, c: &Cluster) -> Option<StopReason> {
         let mean = c.kept.as_ref().map_or(f64::NEG_INFINITY, |k| k.mean);
-        if mean >= self.config.threshold {
+        if self.config.stop_at_threshold && mean >= self.config.threshold {
             Some(StopReason::Threshold)
         } else if c.no_outliers {
             Some(StopReason::NoOutliers)
-        } else if self.generation >= self.config.generations {
+        } else if self.budget_spent() {
             Some(StopReason::Budget)
         } else {
             None
@@ -593,14 +893,14 @@ impl Run {
     fn finish_cluster(&mut self, c: Cluster, stop: StopReason) -> Result<(), Error> {
         let kept = c
             .kept
-            .ok_or(Error::Corrupt("a cluster ended without a generalist"))?;
-        let owned_mean = Stats::of(&kept.scores).mean;
-        self.finished.push(ClusterResult {
+            .ok_or_else(|| Error::Corrupt("a cluster ended without a generalist".into()))?;
+        let owned_mean = RewardStats::of(&kept.scores).mean;
+        self.s.finished.push(ClusterResult {
             cluster: c.index,
             params: kept.params,
-            morphologies: c.members,
-            generations: self.generation - c.start_generation,
-            evaluations: self.evaluations - c.start_evaluations,
+            cells: c.members,
+            generations: self.s.generation - c.start_generation,
+            evaluations: self.s.evaluations - c.start_evaluations,
             generalist_mean: owned_mean,
             stop,
         });
@@ -609,23 +909,36 @@ impl Run {
         }
         let mut outliers = c.outliers;
         outliers.sort_unstable();
-        if self.generation >= self.config.generations {
-            self.unassigned = outliers;
+        if self.budget_spent() {
+            self.s.unassigned = outliers;
             return Ok(());
         }
-        self.current = Some(self.start_cluster(c.index + 1, outliers)?);
+        self.s.current = Some(self.start_cluster(c.index + 1, outliers)?);
         Ok(())
     }
 }
 
 /// Which rewards stay in M under `rule`, given the generalist's mean and std.
+///
+/// A non-finite reward (an unstable episode scores −∞) is always an outlier; when `mean` or
+/// `std` is not finite because of one, both are taken over the finite rewards instead.
 pub fn split_mask(scores: &[f64], mean: f64, std: f64, rule: SplitRule) -> Vec<bool> {
+    let (mean, std) = if mean.is_finite() && std.is_finite() {
+        (mean, std)
+    } else {
+        let finite: Vec<f64> = scores.iter().copied().filter(|s| s.is_finite()).collect();
+        let s = RewardStats::of(&finite);
+        (s.mean, s.std)
+    };
     let limit = mean - std;
     scores
         .iter()
-        .map(|&s| match rule {
-            SplitRule::Strict => s > limit,
-            SplitRule::NonStrict => s >= limit,
+        .map(|&s| {
+            s.is_finite()
+                && match rule {
+                    SplitRule::Strict => s > limit,
+                    SplitRule::NonStrict => s >= limit,
+                }
         })
         .collect()
 }

@@ -7,24 +7,24 @@
 
 pub mod expm;
 pub mod xnes;
-pub use xnes::{Best, Population, Termination, Xnes, XnesError, XnesOptions};
+pub use xnes::{Best, GenerationStats, Population, Termination, Xnes, XnesError, XnesOptions};
 
 pub mod generalist;
 pub mod schedule;
 
 pub use generalist::{
-    split_mask, Algo, ClusterResult, GenerationRecord, Patience, Run, RunConfig, SplitRule, Stats,
-    StopReason,
+    split_mask, Algo, ClusterResult, CurrentCluster, Evolution, EvolutionState, GenerationRecord,
+    Patience, RewardStats, RunConfig, SplitRule, StopReason,
 };
-pub use schedule::{Schedule, ScheduleKind};
+pub use schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 
-/// One episode to run: controller parameters on a learning-set morphology.
+/// One episode to run: controller parameters on a cell of the learning set.
 #[derive(Clone, Copy, Debug)]
 pub struct Job<'a> {
     /// Controller parameters.
     pub params: &'a [f64],
-    /// Index of the morphology in the learning set.
-    pub morph: usize,
+    /// Index of the cell in the learning set.
+    pub cell: usize,
 }
 
 /// Runs episodes for the optimisers. Implementations may evaluate the jobs in parallel; the
@@ -55,9 +55,17 @@ pub enum Error {
         /// Rewards returned.
         got: usize,
     },
+    /// A setting is out of range.
+    #[error("run.{field} {message}")]
+    Config {
+        /// The field of [`RunConfig`].
+        field: &'static str,
+        /// What is wrong and what is accepted.
+        message: String,
+    },
     /// A deserialised state is inconsistent (a corrupt checkpoint).
-    #[error("inconsistent run state ({0}): the checkpoint is corrupt; start the run again")]
-    Corrupt(&'static str),
+    #[error("inconsistent run state ({0}): the checkpoint is damaged or was edited")]
+    Corrupt(String),
 }
 
 /// Derive an independent 64-bit seed for stream `stream` of a run seeded with `seed`

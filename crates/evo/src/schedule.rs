@@ -9,19 +9,48 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// The four schedules of the paper.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ScheduleKind {
-    /// Cycle through M in grid order (parameter 2 fastest), as the reference code does.
+    /// Cycle through M in a fixed order ([`IncrementalOrder`]).
     #[default]
     Incremental,
     /// A uniformly random cell of M each generation.
     Random,
     /// A random walk with step 1: start at a random cell, then move to a uniformly chosen
-    /// cell among the up to 8 cells one step away (compass directions) that belong to M.
+    /// cell among the up to 8 cells one step away that belong to M.
     Walk1,
-    /// The same walk with step 5: moves of exactly 5 cells along each moved axis.
+    /// The same walk with step 5 ([`WalkNeighbourhood`] says which cells count as a step).
     Walk5,
+}
+
+/// The order in which the incremental schedule visits M.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum IncrementalOrder {
+    /// The reference code's grid order: parameter 2 varies fastest.
+    #[default]
+    Reference,
+    /// The paper's "along the x axis first, then the y axis": parameter 1 varies fastest.
+    Paper,
+}
+
+/// Which cells a random walk of step `s` may move to from cell (i, j).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum WalkNeighbourhood {
+    /// The 8 compass moves of exactly `s` cells along each moved axis: (i ± s, j), (i, j ± s),
+    /// (i ± s, j ± s).
+    #[default]
+    Compass,
+    /// Any move of up to `s` cells in each coordinate: (i + di, j + dj) with |di|, |dj| ≤ s,
+    /// not both 0 (the 8-neighbourhood for `s` = 1, where both rules agree).
+    UpTo,
 }
 
 impl ScheduleKind {
@@ -72,6 +101,9 @@ impl FromStr for ScheduleKind {
 pub struct Schedule {
     kind: ScheduleKind,
     cells: Vec<(usize, usize)>,
+    /// The incremental schedule's visiting order (indices into `cells`).
+    order: Vec<usize>,
+    neighbourhood: WalkNeighbourhood,
     pos: Option<usize>,
     rng: ChaCha8Rng,
 }
@@ -86,12 +118,42 @@ impl Schedule {
             !cells.is_empty(),
             "a schedule needs at least one morphology"
         );
+        let order = (0..cells.len()).collect();
         Schedule {
             kind,
             cells,
+            order,
+            neighbourhood: WalkNeighbourhood::default(),
             pos: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
         }
+    }
+
+    /// Visit M in `order` when incremental (default [`IncrementalOrder::Reference`], the order
+    /// `cells` were given in).
+    #[must_use]
+    pub fn with_order(mut self, order: IncrementalOrder) -> Self {
+        let mut idx: Vec<usize> = (0..self.cells.len()).collect();
+        if order == IncrementalOrder::Paper {
+            idx.sort_by_key(|&k| (self.cells[k].1, self.cells[k].0));
+        }
+        self.order = idx;
+        self
+    }
+
+    /// The random walks' neighbourhood (default [`WalkNeighbourhood::Compass`]).
+    #[must_use]
+    pub fn with_neighbourhood(mut self, neighbourhood: WalkNeighbourhood) -> Self {
+        self.neighbourhood = neighbourhood;
+        self
+    }
+
+    /// Check a deserialised schedule (a damaged checkpoint must not panic later).
+    pub(crate) fn is_consistent(&self) -> bool {
+        let n = self.cells.len();
+        let mut sorted = self.order.clone();
+        sorted.sort_unstable();
+        n > 0 && sorted.iter().copied().eq(0..n) && self.pos.is_none_or(|p| p < n)
     }
 
     /// The schedule's kind.
@@ -108,8 +170,11 @@ impl Schedule {
     pub fn next_index(&mut self) -> usize {
         let n = self.cells.len();
         let next = match (self.kind, self.pos) {
-            (ScheduleKind::Incremental, None) => 0,
-            (ScheduleKind::Incremental, Some(p)) => (p + 1) % n,
+            (ScheduleKind::Incremental, None) => self.order[0],
+            (ScheduleKind::Incremental, Some(p)) => {
+                let at = self.order.iter().position(|&k| k == p).unwrap_or(n - 1);
+                self.order[(at + 1) % n]
+            }
             (ScheduleKind::Random, _) | (_, None) => self.rng.gen_range(0..n),
             (ScheduleKind::Walk1, Some(p)) => self.walk(p, 1),
             (ScheduleKind::Walk5, Some(p)) => self.walk(p, 5),
@@ -120,22 +185,29 @@ impl Schedule {
 
     fn walk(&mut self, p: usize, step: isize) -> usize {
         let (i, j) = self.cells[p];
-        let mut options = [0usize; 8];
+        // Up to (2·5 + 1)² − 1 = 120 candidates; no allocation per generation.
+        let mut options = [0usize; 120];
         let mut count = 0;
-        for di in -1..=1isize {
-            for dj in -1..=1isize {
+        let (reach, stride) = match self.neighbourhood {
+            WalkNeighbourhood::Compass => (1, step),
+            WalkNeighbourhood::UpTo => (step, 1),
+        };
+        for di in -reach..=reach {
+            for dj in -reach..=reach {
                 if (di, dj) == (0, 0) {
                     continue;
                 }
-                let ni = i as isize + di * step;
-                let nj = j as isize + dj * step;
+                let ni = i as isize + di * stride;
+                let nj = j as isize + dj * stride;
                 if ni < 0 || nj < 0 {
                     continue;
                 }
                 let target = (ni as usize, nj as usize);
                 if let Some(k) = self.cells.iter().position(|&c| c == target) {
-                    options[count] = k;
-                    count += 1;
+                    if count < options.len() {
+                        options[count] = k;
+                        count += 1;
+                    }
                 }
             }
         }
@@ -218,6 +290,47 @@ mod tests {
         let seen: std::collections::HashSet<usize> =
             (0..2000).map(|_| stuck.next_index()).collect();
         assert_eq!(seen.len(), 16);
+    }
+
+    #[test]
+    fn paper_incremental_order_varies_parameter_1_fastest() {
+        let mut s = Schedule::new(ScheduleKind::Incremental, square(2), 0)
+            .with_order(IncrementalOrder::Paper);
+        let cells = square(2);
+        let seq: Vec<(usize, usize)> = (0..5).map(|_| cells[s.next_index()]).collect();
+        assert_eq!(seq, [(0, 0), (1, 0), (0, 1), (1, 1), (0, 0)]);
+    }
+
+    #[test]
+    fn up_to_walk5_moves_at_most_five_in_each_coordinate_and_reaches_near_cells() {
+        let cells = square(8);
+        let mut s = Schedule::new(ScheduleKind::Walk5, cells.clone(), 5)
+            .with_neighbourhood(WalkNeighbourhood::UpTo);
+        let mut prev = cells[s.next_index()];
+        let mut small_moves = 0;
+        for _ in 0..3000 {
+            let cur = cells[s.next_index()];
+            let (di, dj) = (cur.0.abs_diff(prev.0), cur.1.abs_diff(prev.1));
+            assert!(
+                di <= 5 && dj <= 5 && (di, dj) != (0, 0),
+                "{prev:?} -> {cur:?}"
+            );
+            if di.max(dj) < 5 {
+                small_moves += 1;
+            }
+            prev = cur;
+        }
+        assert!(small_moves > 1000, "{small_moves}");
+        // On a 4×4 set it never has to jump.
+        let mut four = Schedule::new(ScheduleKind::Walk5, square(4), 2)
+            .with_neighbourhood(WalkNeighbourhood::UpTo);
+        let c4 = square(4);
+        let mut prev = c4[four.next_index()];
+        for _ in 0..500 {
+            let cur = c4[four.next_index()];
+            assert_ne!(cur, prev);
+            prev = cur;
+        }
     }
 
     #[test]

@@ -45,17 +45,15 @@
 //! G_δ = Σ u_k z_k,            G_M = Σ u_k (z_k z_kᵀ − I)
 //! μ  ← μ + η_μ · A · G_δ
 //! A  ← A · expm(½ η_A G_M)
-//! A⁻¹ ← expm(−½ η_A G_M) · A⁻¹
 //! ```
 //!
 //! which is EvoTorch's `ExpGaussian` update (xNES with η_σ = η_B folded into `A`).
 //!
 //! **Cost.** `G_M` has rank ≤ λ, so the exponentials are applied exactly through the λ×λ core
 //! `X = ½η_A·diag(u)·ZZᵀ` (see [`crate::expm`]): `A·expm(½η_A G_M) = A + (AZᵀ)·φ(X)·½η_A
-//! diag(u)·Z`, and `AZᵀ` is already known from sampling. A generation costs four
-//! (d×d)·(d×λ)-sized products, O(λd²), plus O(λ³) for φ; no d×d matrix function is formed and
-//! no d×d temporary is ever allocated. For d ≥ 256, `A⁻¹` is updated in column panels so each
-//! panel is still in cache for the second product (about 25% faster at d = 728).
+//! diag(u)·Z`, and `AZᵀ` is already known from sampling. A generation costs two
+//! (d×d)·(d×λ)-sized products, O(λd²) (sampling `A z` and the update of `A`), plus O(λ³) for
+//! φ; no d×d matrix function is formed and no d×d temporary is ever allocated.
 //!
 //! # Differences from EvoTorch, on purpose
 //!
@@ -63,10 +61,11 @@
 //!   earlier candidate ranks higher). EvoTorch uses `torch.argsort`, which is not stable;
 //!   with many ties (CartPole) the two can assign utilities differently.
 //! - **Invalid fitness.** NaN counts as −∞, the worst possible value: it ranks last (after
-//!   any real −∞, ties kept in population order), appears as −∞ in [`Stats`], and never
+//!   any real −∞, ties kept in population order), appears as −∞ in [`GenerationStats`], and never
 //!   becomes the best-so-far. Only ranks reach `μ` and `A`, so bad values cannot poison them.
 //! - **z is kept, not recovered.** EvoTorch recomputes `z = A⁻¹(x − μ)`; here the sampled `z`
-//!   is stored, which is the same thing without the rounding error. `A⁻¹` is still tracked.
+//!   is stored, which is the same thing without the rounding error, so `A⁻¹` is never needed
+//!   and not tracked; [`Xnes::a_inv`] computes it on demand.
 //! - **Precision.** Everything is `f64` (EvoTorch runs the reference in float32).
 //! - **Step order.** EvoTorch's first `step()` only samples and evaluates, and each later step
 //!   first updates and then samples. `ask`/`tell` is the same sequence; after `T` tells,
@@ -350,7 +349,7 @@ impl XnesOptions {
 
 /// Summary of the fitnesses last passed to [`Xnes::tell`] (NaN counted as −∞).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Stats {
+pub struct GenerationStats {
     /// The population's best fitness (EvoTorch's `pop_best_eval`).
     pub pop_best: f64,
     /// Index of that candidate in the population; the first one among ties.
@@ -440,13 +439,12 @@ impl<'a> Population<'a> {
     }
 }
 
-/// Everything that is checkpointed.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// The optimiser's state. Only the part that cannot be derived is serialised ([`Saved`]).
+#[derive(Clone, Debug)]
 struct State {
     options: XnesOptions,
     center: DVector<f64>,
     a: DMatrix<f64>,
-    a_inv: DMatrix<f64>,
     rng: ChaCha8Rng,
     generation: u64,
     pending: bool,
@@ -460,8 +458,23 @@ struct State {
     fitness: Vec<f64>,
     /// Utilities last used, in population order.
     utilities: DVector<f64>,
-    stats: Option<Stats>,
+    stats: Option<GenerationStats>,
     best: Option<Best>,
+}
+
+/// What a checkpoint holds: the options, μ, A, the RNG, the generation counter, the pending
+/// population's z (only while one is pending), the last fitnesses and the best-so-far. `A z`,
+/// the candidates, the utilities and the statistics are recomputed on load, bit for bit.
+#[derive(Serialize, Deserialize)]
+struct Saved<Mat, Vector, Fit, B> {
+    options: XnesOptions,
+    center: Vector,
+    a: Mat,
+    rng: ChaCha8Rng,
+    generation: u64,
+    z: Option<Mat>,
+    fitness: Fit,
+    best: B,
 }
 
 impl State {
@@ -475,16 +488,14 @@ impl State {
         if self.center.len() != d {
             return bad("center length differs from dim");
         }
-        if self.a.shape() != (d, d) || self.a_inv.shape() != (d, d) {
-            return bad("A or A_inv is not dim×dim");
+        if self.a.shape() != (d, d) {
+            return bad("A is not dim×dim");
         }
-        for m in [&self.z, &self.y, &self.x] {
-            if m.shape() != (d, lam) {
-                return bad("population buffers are not dim×popsize");
-            }
+        if self.z.shape() != (d, lam) {
+            return bad("the pending population is not dim×popsize");
         }
-        if self.fitness.len() != lam || self.utilities.len() != lam {
-            return bad("fitness or utilities length differs from popsize");
+        if self.fitness.len() != lam {
+            return bad("fitness length differs from popsize");
         }
         if let Some(b) = &self.best {
             if b.x.len() != d {
@@ -494,11 +505,6 @@ impl State {
         Ok(())
     }
 }
-
-/// Width of the column panels of A⁻¹ updated in one go (a 728×128 panel is 0.75 MB).
-const PANEL: usize = 128;
-/// Below this dimension A⁻¹ is updated as a single panel.
-const PANEL_MIN_DIM: usize = 256;
 
 /// Per-generation scratch space: never serialised, sized on first use, and always fully
 /// overwritten before being read, so its contents never influence results.
@@ -517,8 +523,6 @@ struct Workspace {
     phi: PhiWork,
     /// d×λ left factor of the rank-λ update.
     left: DMatrix<f64>,
-    /// λ×d right factor Z·A⁻¹ for the A⁻¹ update.
-    right: DMatrix<f64>,
     /// λ×d copy of the z's as rows (a plain transpose, so that every product is a
     /// contiguous gemm).
     zt: DMatrix<f64>,
@@ -534,7 +538,6 @@ impl Workspace {
             (&mut self.core, (lam, lam)),
             (&mut self.mid, (lam, lam)),
             (&mut self.left, (d, lam)),
-            (&mut self.right, (lam, d)),
             (&mut self.zt, (lam, d)),
         ] {
             if m.shape() != shape {
@@ -546,9 +549,12 @@ impl Workspace {
 
 /// The xNES optimiser (see the [module docs](self)).
 ///
-/// Serialise it (serde) to checkpoint: the options, μ, A, A⁻¹, the RNG state, the generation
-/// counter, the pending population and the best-so-far are all saved, and a deserialised
-/// optimiser continues bit-identically. Deserialisation checks that the shapes agree.
+/// Serialise it (serde) to checkpoint: the options, μ, A, the RNG state, the generation
+/// counter, the pending population's noise, the last fitnesses and the best-so-far are saved
+/// (nothing derivable), and a deserialised optimiser continues bit-identically.
+/// Deserialisation checks that the shapes agree. Between generations the last told
+/// population itself is not saved: after loading, [`Xnes::population`] is all zeros until the
+/// next [`ask`](Self::ask).
 #[derive(Clone, Debug)]
 pub struct Xnes {
     s: State,
@@ -557,24 +563,67 @@ pub struct Xnes {
 
 impl Serialize for Xnes {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.s.serialize(serializer)
+        let s = &self.s;
+        Saved {
+            options: s.options.clone(),
+            center: &s.center,
+            a: &s.a,
+            rng: s.rng.clone(),
+            generation: s.generation,
+            z: s.pending.then_some(&s.z),
+            fitness: &s.fitness,
+            best: &s.best,
+        }
+        .serialize(serializer)
     }
 }
 
 impl<'de> Deserialize<'de> for Xnes {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let s = State::deserialize(deserializer)?;
+        type Owned = Saved<DMatrix<f64>, DVector<f64>, Vec<f64>, Option<Best>>;
+        let saved = Owned::deserialize(deserializer)?;
+        saved
+            .options
+            .validate()
+            .map_err(|e| serde::de::Error::custom(XnesError::InvalidState(e.to_string())))?;
+        let d = saved.options.dim;
+        let lam = saved.options.popsize;
+        let pending = saved.z.is_some();
+        let s = State {
+            center: saved.center,
+            a: saved.a,
+            rng: saved.rng,
+            generation: saved.generation,
+            pending,
+            z: saved.z.unwrap_or_else(|| DMatrix::zeros(d, lam)),
+            y: DMatrix::zeros(d, lam),
+            x: DMatrix::zeros(d, lam),
+            fitness: saved.fitness,
+            utilities: DVector::zeros(lam),
+            stats: None,
+            best: saved.best,
+            options: saved.options,
+        };
         s.check().map_err(serde::de::Error::custom)?;
-        Ok(Self {
+        let mut opt = Self {
             s,
             work: Workspace::default(),
-        })
+        };
+        opt.work.ensure(d, lam);
+        if pending {
+            opt.sample_from_z();
+        }
+        if opt.s.generation > 0 {
+            let fitness = opt.s.fitness.clone();
+            opt.rank(&fitness);
+        }
+        Ok(opt)
     }
 }
 
 impl Xnes {
     /// Validates `options` and sets up `μ₀` (drawn uniformly in `initial_bounds` from the
-    /// seeded RNG unless `center_init` is given), `A₀ = stdev_init·I` and `A₀⁻¹ = I/stdev_init`.
+    /// seeded RNG unless `center_init` is given) and `A₀ = stdev_init·I`.
     ///
     /// # Errors
     /// See [`XnesOptions::validate`].
@@ -597,7 +646,6 @@ impl Xnes {
             s: State {
                 center,
                 a: DMatrix::from_diagonal_element(d, d, sd),
-                a_inv: DMatrix::from_diagonal_element(d, d, 1.0 / sd),
                 rng,
                 generation: 0,
                 pending: false,
@@ -649,9 +697,10 @@ impl Xnes {
         &self.s.a
     }
 
-    /// The tracked inverse `A⁻¹`, updated alongside `A` by `expm(−½η_A G_M)·A⁻¹`.
-    pub fn a_inv(&self) -> &DMatrix<f64> {
-        &self.s.a_inv
+    /// `A⁻¹`, computed on demand by LU decomposition (the algorithm itself never needs it);
+    /// `None` if `A` is numerically singular.
+    pub fn a_inv(&self) -> Option<DMatrix<f64>> {
+        self.s.a.clone().try_inverse()
     }
 
     /// Whether a population has been asked and not yet told.
@@ -668,20 +717,26 @@ impl Xnes {
             for v in s.z.as_mut_slice() {
                 *v = s.rng.sample(StandardNormal);
             }
-            s.y.gemm(1.0, &s.a, &s.z, 0.0);
-            let center = s.center.as_slice();
-            for (xc, yc) in
-                s.x.as_mut_slice()
-                    .chunks_exact_mut(center.len())
-                    .zip(s.y.as_slice().chunks_exact(center.len()))
-            {
-                for ((x, y), m) in xc.iter_mut().zip(yc).zip(center) {
-                    *x = m + y;
-                }
-            }
-            s.pending = true;
+            self.sample_from_z();
+            self.s.pending = true;
         }
         self.population()
+    }
+
+    /// `y = A z` and `x = μ + y` from the stored z.
+    fn sample_from_z(&mut self) {
+        let s = &mut self.s;
+        s.y.gemm(1.0, &s.a, &s.z, 0.0);
+        let center = s.center.as_slice();
+        for (xc, yc) in
+            s.x.as_mut_slice()
+                .chunks_exact_mut(center.len())
+                .zip(s.y.as_slice().chunks_exact(center.len()))
+        {
+            for ((x, y), m) in xc.iter_mut().zip(yc).zip(center) {
+                *x = m + y;
+            }
+        }
     }
 
     /// The pending population, or the last told one if none is pending (all zeros before the
@@ -718,7 +773,7 @@ impl Xnes {
     }
 
     /// Statistics of the last told population; `None` before the first tell.
-    pub fn stats(&self) -> Option<&Stats> {
+    pub fn stats(&self) -> Option<&GenerationStats> {
         self.s.stats.as_ref()
     }
 
@@ -729,7 +784,7 @@ impl Xnes {
     }
 
     /// Reports the fitnesses of the pending population (one per candidate, in
-    /// [`ask`](Self::ask) order, higher is better) and updates μ, A and A⁻¹.
+    /// [`ask`](Self::ask) order, higher is better) and updates μ and A.
     ///
     /// NaN and −∞ are accepted and treated as the worst possible fitness (see the module
     /// docs); they never reach the distribution parameters.
@@ -762,37 +817,9 @@ impl Xnes {
 
     /// Ranks, sets utilities, statistics and the best-so-far.
     fn record(&mut self, fitness: &[f64]) {
-        let (s, w) = (&mut self.s, &mut self.work);
-        let lam = fitness.len();
-        s.fitness.copy_from_slice(fitness);
-        w.keys.clear();
-        w.keys.extend(fitness.iter().map(|&f| fitness_key(f)));
-        rank_order(&w.keys, &mut w.order);
-        for (rank, &k) in w.order.iter().enumerate() {
-            s.utilities[k] = w.rank_u[rank];
-        }
-        centre(s.utilities.as_mut_slice());
-
-        w.sorted.clear();
-        w.sorted.extend(w.order.iter().map(|&k| w.keys[k]));
-        let best_k = w.order[0];
-        let median = if lam % 2 == 1 {
-            w.sorted[lam / 2]
-        } else {
-            let (hi, lo) = (w.sorted[lam / 2 - 1], w.sorted[lam / 2]);
-            if hi == lo {
-                hi
-            } else {
-                0.5 * (hi + lo)
-            }
-        };
-        s.stats = Some(Stats {
-            pop_best: w.sorted[0],
-            pop_best_index: best_k,
-            mean: w.keys.iter().sum::<f64>() / lam as f64,
-            median,
-            worst: w.sorted[lam - 1],
-        });
+        self.s.fitness.copy_from_slice(fitness);
+        let best_k = self.rank(fitness);
+        let s = &mut self.s;
         let f = fitness[best_k];
         let improves = match &s.best {
             None => !f.is_nan(),
@@ -816,6 +843,41 @@ impl Xnes {
                 }
             }
         }
+    }
+
+    /// Ranks `fitness`, sets the utilities and the statistics; returns the best index.
+    fn rank(&mut self, fitness: &[f64]) -> usize {
+        let (s, w) = (&mut self.s, &mut self.work);
+        let lam = fitness.len();
+        w.keys.clear();
+        w.keys.extend(fitness.iter().map(|&f| fitness_key(f)));
+        rank_order(&w.keys, &mut w.order);
+        for (rank, &k) in w.order.iter().enumerate() {
+            s.utilities[k] = w.rank_u[rank];
+        }
+        centre(s.utilities.as_mut_slice());
+
+        w.sorted.clear();
+        w.sorted.extend(w.order.iter().map(|&k| w.keys[k]));
+        let best_k = w.order[0];
+        let median = if lam % 2 == 1 {
+            w.sorted[lam / 2]
+        } else {
+            let (hi, lo) = (w.sorted[lam / 2 - 1], w.sorted[lam / 2]);
+            if hi == lo {
+                hi
+            } else {
+                0.5 * (hi + lo)
+            }
+        };
+        s.stats = Some(GenerationStats {
+            pop_best: w.sorted[0],
+            pop_best_index: best_k,
+            mean: w.keys.iter().sum::<f64>() / lam as f64,
+            median,
+            worst: w.sorted[lam - 1],
+        });
+        best_k
     }
 
     /// The xNES update from the stored z, y = A z and utilities.
@@ -853,31 +915,6 @@ impl Xnes {
         w.left.gemm(1.0, &s.y, &w.mid, 0.0);
         let grow = (-half_eta * u_sum).exp();
         s.a.gemm(grow, &w.left, &w.zt, grow);
-
-        // A⁻¹ ← expm(−½η_A G_M) A⁻¹ = e^{½η_A Σu} (A⁻¹ + Z φ(−X) (−½η_A) diag(u) (Zᵀ A⁻¹)).
-        w.core.neg_mut();
-        let phi = w.phi.compute(&w.core);
-        for j in 0..lam {
-            let scale = -half_eta * u[j];
-            for i in 0..lam {
-                w.mid[(i, j)] = phi[(i, j)] * scale;
-            }
-        }
-        w.left.gemm(1.0, &s.z, &w.mid, 0.0);
-        let shrink = (half_eta * u_sum).exp();
-        // Column panels of A⁻¹, so that each panel is still in cache for its update.
-        let d = s.options.dim;
-        let nb = if d >= PANEL_MIN_DIM { PANEL } else { d };
-        let mut j0 = 0;
-        while j0 < d {
-            let n = nb.min(d - j0);
-            let mut right = w.right.columns_mut(j0, n);
-            right.gemm(1.0, &w.zt, &s.a_inv.columns(j0, n), 0.0);
-            s.a_inv
-                .columns_mut(j0, n)
-                .gemm(shrink, &w.left, &right, shrink);
-            j0 += n;
-        }
     }
 
     /// Runs ask → evaluate (sequentially, with `f`) → tell for up to `max_generations`
@@ -926,7 +963,7 @@ mod tests {
         assert!(u.iter().sum::<f64>().abs() < 1e-15);
     }
 
-    /// The fast rank-λ update equals the dense `A·expm(½η_A G_M)` and `expm(−½η_A G_M)·A⁻¹`.
+    /// The fast rank-λ update equals the dense `A·expm(½η_A G_M)`.
     fn check_against_dense(d: usize, lam: usize, eta: f64, warmup: usize) {
         let mut opt = XnesOptions::new(d, 0.3)
             .popsize(lam)
@@ -942,7 +979,6 @@ mod tests {
                 *f = rng.gen::<f64>();
             }
             let a0 = opt.a().clone();
-            let ai0 = opt.a_inv().clone();
             let z = opt.s.z.clone();
             opt.tell(&fit).expect("tell");
             if g < warmup {
@@ -954,10 +990,8 @@ mod tests {
                 gm[(i, i)] -= u.sum();
             }
             let a_dense = &a0 * expm(&(&gm * (0.5 * eta)));
-            let ai_dense = expm(&(&gm * (-0.5 * eta))) * &ai0;
             let ea = (opt.a() - &a_dense).amax() / a_dense.amax();
-            let ei = (opt.a_inv() - &ai_dense).amax() / ai_dense.amax();
-            assert!(ea < 1e-10 && ei < 1e-10, "d={d} λ={lam}: {ea:e} {ei:e}");
+            assert!(ea < 1e-10, "d={d} λ={lam}: {ea:e}");
         }
     }
 
@@ -975,9 +1009,8 @@ mod tests {
     }
 
     #[test]
-    fn fast_update_matches_dense_expm_panelled() {
-        // d ≥ PANEL_MIN_DIM: A⁻¹ is updated in column panels, the last one partial.
-        check_against_dense(PANEL_MIN_DIM + 44, 21, 0.01, 1);
+    fn fast_update_matches_dense_expm_d300() {
+        check_against_dense(300, 21, 0.01, 1);
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The generalist algorithm and the baseline on synthetic morphologies: a morphology m is a
 //! target point c_m and the reward of x on m is −‖x − c_m‖².
-use evo::{split_mask, Algo, Evaluate, Job, Patience, Run, RunConfig, SplitRule, StopReason};
+use evo::{split_mask, Algo, Evaluate, Evolution, Job, Patience, RunConfig, SplitRule, StopReason};
 
 struct Targets(Vec<Vec<f64>>);
 
@@ -10,7 +10,7 @@ impl Evaluate for Targets {
             .map(|j| {
                 -j.params
                     .iter()
-                    .zip(&self.0[j.morph])
+                    .zip(&self.0[j.cell])
                     .map(|(x, c)| (x - c) * (x - c))
                     .sum::<f64>()
             })
@@ -35,7 +35,7 @@ fn config(generations: usize, threshold: f64) -> RunConfig {
     }
 }
 
-fn run_to_end(run: &mut Run, eval: &impl Evaluate) -> Vec<evo::GenerationRecord> {
+fn run_to_end(run: &mut Evolution, eval: &impl Evaluate) -> Vec<evo::GenerationRecord> {
     let mut out = Vec::new();
     while let Some(r) = run.step(eval).unwrap() {
         out.push(r);
@@ -46,7 +46,7 @@ fn run_to_end(run: &mut Run, eval: &impl Evaluate) -> Vec<evo::GenerationRecord>
 #[test]
 fn generalist_counts_lambda_plus_set_size_per_generation() {
     let eval = Targets(vec![vec![0.0; DIM]; 4]);
-    let mut run = Run::new(config(6, f64::INFINITY), DIM, square(2)).unwrap();
+    let mut run = Evolution::new(config(6, f64::INFINITY), DIM, square(2)).unwrap();
     let lambda = run.popsize() as u64;
     let recs = run_to_end(&mut run, &eval);
     assert_eq!(recs.len(), 6);
@@ -55,7 +55,7 @@ fn generalist_counts_lambda_plus_set_size_per_generation() {
     }
     // Set size 1: the population only.
     let eval1 = Targets(vec![vec![0.0; DIM]]);
-    let mut run = Run::new(config(6, f64::INFINITY), DIM, square(1)).unwrap();
+    let mut run = Evolution::new(config(6, f64::INFINITY), DIM, square(1)).unwrap();
     let recs = run_to_end(&mut run, &eval1);
     assert_eq!(recs.last().unwrap().evaluations, 6 * lambda);
 }
@@ -63,16 +63,16 @@ fn generalist_counts_lambda_plus_set_size_per_generation() {
 #[test]
 fn incremental_schedule_cycles_through_the_set() {
     let eval = Targets(vec![vec![0.0; DIM]; 4]);
-    let mut run = Run::new(config(9, f64::INFINITY), DIM, square(2)).unwrap();
+    let mut run = Evolution::new(config(9, f64::INFINITY), DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &eval);
-    let morphs: Vec<usize> = recs.iter().map(|r| r.morph.unwrap()).collect();
+    let morphs: Vec<usize> = recs.iter().map(|r| r.cell.unwrap()).collect();
     assert_eq!(morphs, [0, 1, 2, 3, 0, 1, 2, 3, 0]);
 }
 
 #[test]
 fn a_cluster_stops_at_the_threshold_and_owns_the_whole_set() {
     let eval = Targets(vec![vec![0.1; DIM]; 4]);
-    let mut run = Run::new(config(400, -0.05), DIM, square(2)).unwrap();
+    let mut run = Evolution::new(config(400, -0.05), DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &eval);
     assert!(run.is_done());
     assert!(
@@ -83,7 +83,7 @@ fn a_cluster_stops_at_the_threshold_and_owns_the_whole_set() {
     let c = &run.clusters()[0];
     assert_eq!(run.clusters().len(), 1);
     assert_eq!(c.stop, StopReason::Threshold);
-    assert_eq!(c.morphologies, [0, 1, 2, 3]);
+    assert_eq!(c.cells, [0, 1, 2, 3]);
     assert!(c.generalist_mean >= -0.05);
     // The generalist never gets worse.
     for w in recs.windows(2) {
@@ -101,17 +101,14 @@ fn an_outlier_morphology_branches_into_its_own_cluster() {
         patience: Patience::Fixed(15),
         ..config(3000, -1e-3)
     };
-    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &eval);
     let clusters = run.clusters();
     assert!(clusters.len() >= 2, "no branching: {clusters:?}");
-    assert_eq!(clusters[0].morphologies, [0, 1, 2]);
-    assert!(clusters.iter().skip(1).any(|c| c.morphologies.contains(&3)));
+    assert_eq!(clusters[0].cells, [0, 1, 2]);
+    assert!(clusters.iter().skip(1).any(|c| c.cells.contains(&3)));
     // Ownership partitions the learning set.
-    let mut owned: Vec<usize> = clusters
-        .iter()
-        .flat_map(|c| c.morphologies.clone())
-        .collect();
+    let mut owned: Vec<usize> = clusters.iter().flat_map(|c| c.cells.clone()).collect();
     owned.extend(run.unassigned());
     owned.sort_unstable();
     assert_eq!(owned, [0, 1, 2, 3]);
@@ -137,7 +134,7 @@ fn the_budget_is_shared_across_clusters_and_can_run_out() {
         patience: Patience::Fixed(10),
         ..config(60, f64::INFINITY)
     };
-    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &eval);
     assert_eq!(recs.len(), 60);
     assert_eq!(run.generation(), 60);
@@ -164,11 +161,11 @@ fn patience_defaults_to_six_percent_of_the_remaining_budget() {
         patience: Patience::default(),
         ..config(100, f64::INFINITY)
     };
-    let mut run = Run::new(cfg, DIM, square(2)).unwrap();
+    let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
     let recs = run_to_end(&mut run, &Flat);
     assert_eq!(recs.len(), 7);
     assert_eq!(run.clusters()[0].stop, StopReason::NoOutliers);
-    assert_eq!(run.clusters()[0].morphologies, [0, 1, 2, 3]);
+    assert_eq!(run.clusters()[0].cells, [0, 1, 2, 3]);
 }
 
 #[test]
@@ -197,13 +194,13 @@ fn baseline_scores_every_individual_on_every_morphology() {
         algo: Algo::Baseline,
         ..config(5, f64::INFINITY)
     };
-    let mut run = Run::new(cfg, DIM, square(3)).unwrap();
+    let mut run = Evolution::new(cfg, DIM, square(3)).unwrap();
     let lambda = run.popsize() as u64;
     let recs = run_to_end(&mut run, &eval);
     assert_eq!(recs.last().unwrap().evaluations, 5 * lambda * 9);
-    assert!(recs.iter().all(|r| r.morph.is_none() && r.cluster == 0));
+    assert!(recs.iter().all(|r| r.cell.is_none() && r.cluster == 0));
     assert_eq!(run.clusters().len(), 1);
-    assert_eq!(run.clusters()[0].morphologies.len(), 9);
+    assert_eq!(run.clusters()[0].cells.len(), 9);
 }
 
 #[test]
@@ -215,28 +212,58 @@ fn a_resumed_run_continues_exactly() {
         patience: Patience::Fixed(10),
         ..config(120, -1e-3)
     };
-    let mut whole = Run::new(cfg.clone(), DIM, square(2)).unwrap();
+    let mut whole = Evolution::new(cfg.clone(), DIM, square(2)).unwrap();
     let all = run_to_end(&mut whole, &eval);
 
-    let mut first = Run::new(cfg, DIM, square(2)).unwrap();
-    let mut part: Vec<_> = (0..37)
-        .map(|_| first.step(&eval).unwrap().unwrap())
-        .collect();
-    let saved = serde_json::to_string(&first).unwrap();
-    drop(first);
-    let mut resumed: Run = serde_json::from_str(&saved).unwrap();
-    part.extend(run_to_end(&mut resumed, &eval));
-    assert_eq!(part, all);
-    assert_eq!(resumed.clusters(), whole.clusters());
+    // Stop after every generation count, including the ones where a cluster starts or splits.
+    for stop in [1, 9, 10, 11, 12, 37, 60] {
+        let mut first = Evolution::new(cfg.clone(), DIM, square(2)).unwrap();
+        let mut part: Vec<_> = (0..stop)
+            .map_while(|_| first.step(&eval).unwrap())
+            .collect();
+        let saved = serde_json::to_string(first.state()).unwrap();
+        drop(first);
+        let state = serde_json::from_str(&saved).unwrap();
+        let mut resumed = Evolution::from_state(cfg.clone(), DIM, square(2), state).unwrap();
+        part.extend(run_to_end(&mut resumed, &eval));
+        assert_eq!(part, all, "stopped after {stop}");
+        assert_eq!(resumed.clusters(), whole.clusters());
+    }
+}
+
+#[test]
+fn a_tampered_state_is_an_error_not_a_panic() {
+    let eval = Targets(vec![vec![0.0; DIM]; 4]);
+    let cfg = config(30, f64::INFINITY);
+    let mut run = Evolution::new(cfg.clone(), DIM, square(2)).unwrap();
+    for _ in 0..3 {
+        run.step(&eval).unwrap();
+    }
+    let saved: serde_json::Value = serde_json::to_value(run.state()).unwrap();
+    let load = |v: &serde_json::Value, cells: Vec<(usize, usize)>, dim: usize| {
+        let state = serde_json::from_value(v.clone()).map_err(|e| e.to_string())?;
+        Evolution::from_state(cfg.clone(), dim, cells, state).map_err(|e| e.to_string())
+    };
+    assert!(load(&saved, square(2), DIM).is_ok());
+    let mut bad = saved.clone();
+    bad["current"]["members"][0] = 99.into();
+    let e = load(&bad, square(2), DIM).unwrap_err();
+    assert!(e.contains("cell 99"), "{e}");
+    let mut dup = saved.clone();
+    dup["current"]["members"][1] = 0.into();
+    assert!(load(&dup, square(2), DIM).is_err());
+    // Another learning set or network than the one the state was made for.
+    assert!(load(&saved, square(3), DIM).is_err());
+    assert!(load(&saved, square(2), DIM + 1).is_err());
 }
 
 #[test]
 fn bad_configurations_are_errors() {
-    assert!(Run::new(config(10, 0.0), DIM, Vec::new()).is_err());
-    assert!(Run::new(config(0, 0.0), DIM, square(1)).is_err());
+    assert!(Evolution::new(config(10, 0.0), DIM, Vec::new()).is_err());
+    assert!(Evolution::new(config(0, 0.0), DIM, square(1)).is_err());
     let bad_sigma = RunConfig {
         stdev_init: -1.0,
         ..config(10, 0.0)
     };
-    assert!(Run::new(bad_sigma, DIM, square(1)).is_err());
+    assert!(Evolution::new(bad_sigma, DIM, square(1)).is_err());
 }

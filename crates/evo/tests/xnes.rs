@@ -128,10 +128,8 @@ fn naive_dense_reference_agrees() {
     }
     let center_err = (DVector::from_column_slice(opt.center()) - &mu).amax();
     let a_err = (opt.a() - &a).amax();
-    let a_inv_err = (opt.a_inv() - &a_inv).amax() / a_inv.amax();
     assert!(center_err < 1e-12, "center differs by {center_err:e}");
     assert!(a_err < 1e-12, "A differs by {a_err:e}");
-    assert!(a_inv_err < 1e-12, "A⁻¹ differs by {a_inv_err:e}");
 }
 
 /// Runs `f` from the origin for 30 seeds and returns the number of failures and the
@@ -203,10 +201,8 @@ fn default_center_is_tiny_and_a_is_scaled_identity() {
         opt.a(),
         &nalgebra::DMatrix::from_diagonal_element(50, 50, 0.1)
     );
-    assert_eq!(
-        opt.a_inv(),
-        &nalgebra::DMatrix::from_diagonal_element(50, 50, 10.0)
-    );
+    let inv = opt.a_inv().expect("A is invertible");
+    assert!((inv - nalgebra::DMatrix::from_diagonal_element(50, 50, 10.0)).amax() < 1e-12);
     let wide = XnesOptions::new(50, 0.1)
         .initial_bounds(2.0, 3.0)
         .build()
@@ -258,7 +254,7 @@ fn utilities_follow_fitness_rank_and_ties_are_stable() {
 }
 
 #[test]
-fn a_times_a_inv_stays_identity() {
+fn a_moves_and_its_inverse_is_available_on_demand() {
     let d = 40;
     let mut opt = XnesOptions::new(d, 0.3)
         .center_init(vec![0.0; d])
@@ -268,7 +264,7 @@ fn a_times_a_inv_stays_identity() {
     for _ in 0..50 {
         step(&mut opt, rosenbrock);
     }
-    let prod = opt.a() * opt.a_inv();
+    let prod = opt.a() * opt.a_inv().expect("invertible");
     let err = (prod - nalgebra::DMatrix::identity(d, d)).amax();
     assert!(err < 1e-9, "‖A A⁻¹ − I‖_max = {err:e}");
     // A has really moved away from 0.3·I.
@@ -290,7 +286,6 @@ fn same_seed_same_run_different_seed_different_run() {
     let (a, b, c) = (run(9), run(9), run(10));
     assert_eq!(a.center(), b.center());
     assert_eq!(a.a(), b.a());
-    assert_eq!(a.a_inv(), b.a_inv());
     assert_eq!(a.best(), b.best());
     assert_ne!(a.center(), c.center());
 }
@@ -325,7 +320,6 @@ fn checkpoint_resume_is_bit_identical() {
         assert_eq!(other.generation(), opt.generation());
         assert_eq!(other.center(), opt.center());
         assert_eq!(other.a(), opt.a());
-        assert_eq!(other.a_inv(), opt.a_inv());
         assert_eq!(other.best(), opt.best());
         assert_eq!(other.stats(), opt.stats());
         assert_eq!(other.population().as_slice(), opt.population().as_slice());

@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, Morphology, Task};
+use crate::{Error, Morphology};
 
 /// Pixels per metre.
 pub const SCALE: f64 = 30.0;
@@ -160,7 +160,7 @@ fn check(name: &'static str, value: f64) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::BadParameter {
-            task: Task::Biped.name(),
+            task: registry::BIPED.name(),
             name,
             value,
             reason: format!("must be a finite number of pixels in (0, {MAX_LEG_PX}]"),

@@ -22,12 +22,6 @@ pub enum Error {
          (the paper's sizes are 1, 16, 25, 49, 64)"
     )]
     BadSetSize(usize),
-    /// An unknown task name.
-    #[error("unknown task `{0}`: expected one of cartpole, biped, ant, walker2d")]
-    UnknownTask(String),
-    /// An unknown grid preset name.
-    #[error("unknown grid preset `{0}`: expected `reference` or `paper`")]
-    UnknownPreset(String),
     /// An unknown set name.
     #[error("unknown morphology set `{0}`: expected default, learning, local or global")]
     UnknownSet(String),

@@ -3,7 +3,9 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, GridPreset, Task};
+use registry::{GridPreset, Task};
+
+use crate::Error;
 
 /// Side of the global variation grid (18 × 18 = 324 cells, the authors' MJCF file sets).
 pub const GLOBAL_SIDE: usize = 18;
@@ -45,7 +47,8 @@ pub struct GridPoint {
 }
 
 /// The named morphology sets of the paper (§4.4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum SetKind {
     /// The gym default body alone.
@@ -59,6 +62,9 @@ pub enum SetKind {
 }
 
 impl SetKind {
+    /// The test sets of the paper, in its order.
+    pub const TEST_SETS: [SetKind; 3] = [SetKind::Default, SetKind::Local, SetKind::Global];
+
     /// The name used on the command line and in file names.
     pub fn name(self) -> &'static str {
         match self {
@@ -112,21 +118,14 @@ pub struct GridSpec {
 }
 
 impl GridSpec {
-    /// The grid of `task` under `preset` (paper §4.1; reference configs; `docs/fidelity.md`).
+    /// The grid of `task` under `preset` (the registry's axes; `docs/fidelity.md`).
     pub fn new(task: Task, preset: GridPreset) -> Self {
-        let (start, step) = match (task, preset) {
-            (Task::CartPole, GridPreset::Reference) => ([0.1, 0.5], [0.1, 0.1]),
-            (Task::CartPole, GridPreset::Paper) => ([0.1, 0.1], [0.1, 0.1]),
-            (Task::Biped, GridPreset::Reference) => ([8.0, 34.0], [1.0, 2.0]),
-            (Task::Biped, GridPreset::Paper) => ([5.0, 22.0], [1.0, 2.0]),
-            (Task::Ant, _) => ([0.2, 0.4], [0.1, 0.1]),
-            (Task::Walker2d, _) => ([0.225, 0.25], [0.025, 0.05]),
-        };
+        let axes = task.info().grid(preset);
         GridSpec {
             task,
             preset,
-            start,
-            step,
+            start: axes.start,
+            step: axes.step,
         }
     }
 
@@ -142,16 +141,11 @@ impl GridSpec {
         }
     }
 
-    /// The gym default body of the task (CartPole (0.1, 0.5), Biped (8, 34) px, Ant (0.2, 0.4),
-    /// Walker2d (0.225, 0.25)), placed on this grid.
+    /// The task's default body (the registry's `default_body`: the gym default), placed on
+    /// this grid.
     pub fn default_point(&self) -> GridPoint {
-        let m = match self.task {
-            Task::CartPole => Morphology::new(0.1, 0.5),
-            Task::Biped => Morphology::new(8.0, 34.0),
-            Task::Ant => Morphology::new(0.2, 0.4),
-            Task::Walker2d => Morphology::new(0.225, 0.25),
-        };
-        let (i, j) = self.nearest_cell(m);
+        let [p1, p2] = self.task.info().default_body;
+        let (i, j) = self.nearest_cell(Morphology::new(p1, p2));
         self.point(i, j)
     }
 
@@ -231,7 +225,7 @@ mod tests {
 
     #[test]
     fn learning_sets_have_the_paper_sizes_and_order() {
-        let g = GridSpec::new(Task::Ant, GridPreset::Reference);
+        let g = GridSpec::new(registry::ANT, GridPreset::Reference);
         for (size, k) in [(1, 1), (16, 4), (25, 5), (49, 7), (64, 8)] {
             let set = g.learning(size).unwrap();
             assert_eq!(set.len(), size);
@@ -246,10 +240,10 @@ mod tests {
 
     #[test]
     fn grid_values_are_clean_decimals() {
-        let g = GridSpec::new(Task::Ant, GridPreset::Reference);
+        let g = GridSpec::new(registry::ANT, GridPreset::Reference);
         let last = g.point(17, 17).morph;
         assert_eq!(last, Morphology::new(1.9, 2.1));
-        let w = GridSpec::new(Task::Walker2d, GridPreset::Reference)
+        let w = GridSpec::new(registry::WALKER2D, GridPreset::Reference)
             .point(17, 17)
             .morph;
         assert_eq!(w, Morphology::new(0.65, 1.1));
@@ -258,7 +252,7 @@ mod tests {
 
     #[test]
     fn bad_sizes_are_rejected() {
-        let g = GridSpec::new(Task::CartPole, GridPreset::Reference);
+        let g = GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
         for bad in [0, 2, 15, 17, 361, 400] {
             assert_eq!(g.learning(bad), Err(Error::BadSetSize(bad)));
         }
@@ -267,7 +261,7 @@ mod tests {
 
     #[test]
     fn local_set_is_the_unseen_band_around_the_learning_set() {
-        let g = GridSpec::new(Task::Biped, GridPreset::Reference);
+        let g = GridSpec::new(registry::BIPED, GridPreset::Reference);
         assert_eq!(g.local(1).unwrap().len(), 48);
         assert_eq!(g.local(64).unwrap().len(), 14 * 14 - 64);
         assert_eq!(g.local(144).unwrap().len(), 18 * 18 - 144);
@@ -279,7 +273,7 @@ mod tests {
 
     #[test]
     fn global_set_is_18_by_18_and_contains_the_default() {
-        for task in Task::ALL {
+        for task in Task::all() {
             for preset in [GridPreset::Reference, GridPreset::Paper] {
                 let g = GridSpec::new(task, preset);
                 let global = g.global();
@@ -287,15 +281,15 @@ mod tests {
                 assert!(global.contains(&g.default_point()), "{task} {preset}");
             }
         }
-        let g = GridSpec::new(Task::CartPole, GridPreset::Paper);
+        let g = GridSpec::new(registry::CARTPOLE, GridPreset::Paper);
         assert_eq!((g.default_point().i, g.default_point().j), (0, 4));
-        let g = GridSpec::new(Task::Biped, GridPreset::Paper);
+        let g = GridSpec::new(registry::BIPED, GridPreset::Paper);
         assert_eq!((g.default_point().i, g.default_point().j), (3, 6));
     }
 
     #[test]
     fn default_is_first_cell_of_reference_grids() {
-        for task in Task::ALL {
+        for task in Task::all() {
             let g = GridSpec::new(task, GridPreset::Reference);
             assert_eq!(g.learning(1).unwrap()[0], g.default_point());
         }

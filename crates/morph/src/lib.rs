@@ -2,6 +2,9 @@
 //! and global sets drawn from them, and the body descriptions (MJCF text, Box2D body specs)
 //! generated from a morphology's two leg parameters.
 //!
+//! The tasks themselves (names, parameter names and units, grid presets, default bodies) are
+//! declared in the `registry` crate; this crate turns them into bodies.
+//!
 //! What this crate does not do: simulate. It produces numbers and text; the `tasks` crate
 //! compiles and runs them.
 #![warn(missing_docs)]
@@ -10,8 +13,6 @@ pub mod biped;
 mod error;
 mod grid;
 pub mod mjcf;
-mod task;
 
 pub use error::Error;
 pub use grid::{GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
-pub use task::{GridPreset, Task};

@@ -28,7 +28,9 @@ use quick_xml::events::{BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, Morphology, Task};
+use registry::{Task, ANT, WALKER2D};
+
+use crate::{Error, Morphology};
 
 /// Largest leg parameter accepted (metres); the global grids end at 2.1 (Ant) and 1.1 (Walker).
 pub const MAX_PARAMETER: f64 = 10.0;
@@ -43,7 +45,7 @@ pub const MAX_PARAMETER: f64 = 10.0;
 /// (native.md §1, §3). Overflow would not be silent anyway: MuJoCo counts a warning and the
 /// environments report the step as unstable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct DataSize {
     /// Maximum number of constraint rows (MuJoCo 2.2.2's default: 500).
     pub njmax: u32,
@@ -62,7 +64,7 @@ impl Default for DataSize {
 
 /// How the Ant MJCF is written, apart from the two leg parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct AntSpec {
     /// Torso start height, i.e. `qpos0` z of the free joint. The authors' files: **2.0**
     /// (the ant drops about 1.6 m at the start of every episode); gym's `ant.xml`: 0.75.
@@ -97,7 +99,7 @@ impl AntSpec {
 
 /// How the Walker2d MJCF is written, apart from the two leg parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct WalkerSpec {
     /// Sliding friction of the left foot. The authors' files: **0.9** (like every other geom);
     /// gym 0.26.2's `walker2d.xml`: 1.9.
@@ -341,10 +343,10 @@ impl AntLeg {
 /// parameter or spec value.
 pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
     let (u, l) = (m.p1, m.p2);
-    check(Task::Ant, "upper leg", u, MAX_PARAMETER)?;
-    check(Task::Ant, "lower leg", l, MAX_PARAMETER)?;
-    check(Task::Ant, "torso start height", spec.torso_z, 100.0)?;
-    check_size(Task::Ant, &spec.size)?;
+    check(ANT, "upper leg", u, MAX_PARAMETER)?;
+    check(ANT, "lower leg", l, MAX_PARAMETER)?;
+    check(ANT, "torso start height", spec.torso_z, 100.0)?;
+    check_size(ANT, &spec.size)?;
     let x = spec.gym_extras;
 
     let legs = [
@@ -503,15 +505,15 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
 /// parameter or spec value.
 pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
     let (t, l) = (m.p1, m.p2);
-    check(Task::Walker2d, "thigh half-length", t, MAX_PARAMETER)?;
-    check(Task::Walker2d, "leg half-length", l, MAX_PARAMETER)?;
+    check(WALKER2D, "thigh half-length", t, MAX_PARAMETER)?;
+    check(WALKER2D, "leg half-length", l, MAX_PARAMETER)?;
     check(
-        Task::Walker2d,
+        WALKER2D,
         "left-foot friction",
         spec.left_foot_friction,
         100.0,
     )?;
-    check_size(Task::Walker2d, &spec.size)?;
+    check_size(WALKER2D, &spec.size)?;
     let x = spec.gym_extras;
     let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
 
@@ -668,23 +670,12 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
     root.into_string()
 }
 
-/// The MJCF of `task` for morphology `m` with default specs (`None` for the non-MuJoCo tasks).
-///
-/// # Errors
-/// As [`ant`] and [`walker2d`].
-pub fn for_task(task: Task, m: Morphology) -> Result<Option<String>, Error> {
-    Ok(match task {
-        Task::Ant => Some(ant(m, &AntSpec::default())?),
-        Task::Walker2d => Some(walker2d(m, &WalkerSpec::default())?),
-        Task::CartPole | Task::Biped => None,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{GridPreset, GridSpec};
+    use crate::GridSpec;
     use quick_xml::Reader;
+    use registry::GridPreset;
 
     /// A parsed element: name, attributes, children.
     #[derive(Debug)]
@@ -785,7 +776,7 @@ mod tests {
 
     #[test]
     fn ant_leg_links_meet_on_the_whole_global_grid() {
-        let grid = GridSpec::new(Task::Ant, GridPreset::Reference).global();
+        let grid = GridSpec::new(ANT, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
             let (u, l) = (p.morph.p1, p.morph.p2);
@@ -826,7 +817,7 @@ mod tests {
 
     #[test]
     fn walker_links_meet_on_the_whole_global_grid() {
-        let grid = GridSpec::new(Task::Walker2d, GridPreset::Reference).global();
+        let grid = GridSpec::new(WALKER2D, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
             let (t, l) = (p.morph.p1, p.morph.p2);

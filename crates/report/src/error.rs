@@ -40,6 +40,9 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A run file could not be read.
+    #[error(transparent)]
+    Files(#[from] runfmt::Error),
     /// The input path is not a directory.
     #[error("{0}: not a directory")]
     NotADirectory(PathBuf),

@@ -3,7 +3,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use morph::{GridSpec, Task, GLOBAL_SIDE};
+use morph::{GridSpec, GLOBAL_SIDE};
+use registry::Task;
 
 use crate::plot::{self, BoxPanel, Figure, HeatPanel, LinePanel, Panel, Series};
 use crate::{stats, Error, HeatmapStat, ReportOptions, RunMetrics};
@@ -77,7 +78,7 @@ pub(crate) fn sets_figure(td: &TaskData, stem: &Path) -> Result<Outcome, Error> 
         .iter()
         .flat_map(|(_, r)| r.iter().map(|m| m.threshold))
         .next()
-        .unwrap_or_else(|| td.task.threshold());
+        .unwrap_or_else(|| td.task.info().threshold);
     panels.push(Panel::Box(BoxPanel {
         title: format!("(d) handled well (reward ≥ {thr})"),
         x_label: "learning set size".into(),
@@ -131,7 +132,7 @@ fn heat_panel(
         .learning(size)
         .map(|pts| pts.iter().map(|p| (p.i, p.j)).collect())
         .unwrap_or_default();
-    let names = task.parameter_names();
+    let names = task.info().params.map(|p| p.label());
     Some(HeatPanel {
         title,
         x_name: names[0].to_string(),

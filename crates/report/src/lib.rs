@@ -30,7 +30,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use morph::Task;
+use registry::Task;
 
 pub use error::Error;
 pub use run::{read_run, read_run_with, Run};
@@ -38,6 +38,7 @@ pub use run::{read_run, read_run_with, Run};
 /// Which of the ensemble's three per-morphology scores the figures and tables use
 /// (`eval/SET-scores.csv`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Score {
     /// The first cluster's controller alone.
     First,
@@ -113,9 +114,9 @@ impl HeatmapStat {
 pub struct ReportOptions {
     /// Which ensemble score to use (default [`Score::Nearest`]).
     pub score: Score,
-    /// Reward at which a morphology counts as handled well; `None` (the default) uses each
-    /// run's manifest `threshold`.
-    pub threshold: Option<f64>,
+    /// Reward at which a morphology counts as handled well; `None` (the default) uses the
+    /// task's paper threshold (the registry's), whatever the runs were trained to.
+    pub handled: Option<f64>,
     /// Per-cell aggregation over runs in the heatmaps (default: median over runs).
     pub heatmap_stat: HeatmapStat,
     /// How many runs the fitness-trend figure shows (default 5, the lowest seeds).
@@ -130,7 +131,7 @@ impl Default for ReportOptions {
     fn default() -> Self {
         ReportOptions {
             score: Score::Nearest,
-            threshold: None,
+            handled: None,
             heatmap_stat: HeatmapStat::Median,
             trend_runs: 5,
             schedule_set_size: 64,
@@ -190,7 +191,9 @@ pub(crate) struct RunMetrics {
 
 impl RunMetrics {
     fn new(run: Run, opts: &ReportOptions) -> Self {
-        let threshold = opts.threshold.unwrap_or(run.manifest.threshold);
+        let threshold = opts
+            .handled
+            .unwrap_or_else(|| run.manifest.task.info().threshold);
         let mut fitness = [None; 3];
         for (k, f) in fitness.iter_mut().enumerate() {
             if let Some(rows) = &run.scores[k] {
@@ -244,10 +247,13 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
             .to_string();
         // A run is read once: its manifest first, the rest only when it is finished.
         let loaded = run::read_manifest(&dir).and_then(|m| {
-            if m.status == "done" {
+            if m.status == runfmt::Status::Done {
                 run::read_run_with(&dir, m).map(Ok)
             } else {
-                Ok(Err(format!("status is \"{}\", not \"done\"", m.status)))
+                Ok(Err(format!(
+                    "status is \"{}\", not \"done\"",
+                    m.status.name()
+                )))
             }
         });
         let run = match loaded {
@@ -276,8 +282,8 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
         }
         let key = GroupKey {
             task: run.manifest.task,
-            algo: run.manifest.algo.clone(),
-            schedule: if run.manifest.algo == "baseline" {
+            algo: run.manifest.algo.name().to_string(),
+            schedule: if run.manifest.algo == evo::Algo::Baseline {
                 "-".to_string()
             } else {
                 run.schedule().to_string()

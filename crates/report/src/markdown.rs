@@ -4,7 +4,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use morph::Task;
+use registry::Task;
 
 use crate::figures::{self, Outcome, SizedGroup, TaskData};
 use crate::{stats, Error, GroupKey, ReportOptions, RunMetrics, Skipped, Summary};
@@ -239,8 +239,10 @@ pub(crate) fn write(
          - Standard deviations are sample standard deviations (n − 1).\n",
         opts.score,
         opts.score,
-        opts.threshold
-            .map_or("the manifest's threshold".to_string(), |t| t.to_string()),
+        opts.handled.map_or(
+            "the task's paper threshold (800 / 280 / 1800 / 1800)".to_string(),
+            |t| t.to_string()
+        ),
         opts.heatmap_stat.name(),
     );
 
@@ -371,8 +373,8 @@ fn task_section(
             md,
             "Generalist runs of schedule `{}`. Parameters: {} × {}.\n",
             d.schedule,
-            d.task.parameter_names()[0],
-            d.task.parameter_names()[1]
+            d.task.info().params[0].label(),
+            d.task.info().params[1].label()
         );
     }
 

@@ -1,11 +1,12 @@
 //! `build` on synthetic run directories written per `docs/run-format.md`.
 
-use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use morph::{GridPreset, GridSpec, SetKind, Task};
+use morph::{GridSpec, SetKind};
+use registry::GridPreset;
 use report::{build, ReportOptions};
+use runfmt::ConfigDoc;
 
 /// One synthetic run.
 struct Spec<'a> {
@@ -40,99 +41,123 @@ impl Default for Spec<'_> {
 fn write_run(root: &Path, s: &Spec) -> PathBuf {
     let dir = root.join(format!("{}-{}-{}-s{}", s.algo, s.schedule, s.size, s.seed));
     fs::create_dir_all(dir.join("eval")).unwrap();
-    let grid = GridSpec::new(Task::CartPole, GridPreset::Reference);
-    let summary = if s.status == "done" {
-        format!(
-            r#", "summary": {{ "clusters": {}, "generations": {}, "evaluations": {}, "wall_s": 1.5, "generalist_mean": 900.0 }}"#,
-            s.clusters, s.generations, s.evaluations
-        )
-    } else {
-        String::new()
-    };
-    let schedule = if s.algo == "baseline" {
-        "null".to_string()
-    } else {
-        format!("\"{}\"", s.schedule)
-    };
-    fs::write(
-        dir.join("manifest.json"),
-        format!(
-            r#"{{ "format": 1, "status": "{}", "task": "cartpole", "algo": "{}", "schedule": {schedule},
-  "set_size": {}, "seed": {}, "threshold": 800.0,
-  "grid": {{ "task": "cartpole", "preset": "reference", "start": [0.1, 0.5], "step": [0.1, 0.1] }},
-  "config": {{}}, "versions": {{ "generalist": "0.1.0" }}{summary} }}"#,
-            s.status, s.algo, s.size, s.seed
-        ),
-    )
-    .unwrap();
-    // generations.csv: clusters split the generations evenly; fitness improves over time.
-    let mut g = String::from(
-        "generation,cluster,morph_i,morph_j,pop_best,pop_mean,pop_median,pop_worst,\
-         generalist_mean,generalist_std,generalist_best,generalist_worst,evaluations,wall_ms\n",
-    );
-    let per = s.generations.div_ceil(s.clusters as u64);
-    for gen in 1..=s.generations {
-        let cluster = ((gen - 1) / per) as usize;
-        let t = ((gen - 1) % per) as f64 / per as f64;
-        let best = 200.0 + 800.0 * t + s.seed as f64;
-        let mean = best * 0.6;
-        let gm = best * 0.9;
-        let ev = s.evaluations * gen / s.generations;
-        let (mi, mj) = if s.algo == "baseline" {
-            (String::new(), String::new())
+    let grid = GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
+    let algo: evo::Algo = s.algo.parse().unwrap();
+    let schedule: evo::ScheduleKind = s.schedule.parse().unwrap_or_default();
+    let config = ConfigDoc(serde_json::json!({ "task": "cartpole", "set_size": s.size }));
+    let mut manifest = runfmt::Manifest {
+        format: runfmt::FORMAT,
+        status: if s.status == "done" {
+            runfmt::Status::Done
         } else {
-            ("0".to_string(), "0".to_string())
-        };
-        let _ = writeln!(
-            g,
-            "{gen},{cluster},{mi},{mj},{best},{mean},{mean},{},{gm},10.0,{best},{},{ev},{}",
-            mean * 0.5,
-            gm * 0.5,
-            gen * 10
-        );
-    }
-    fs::write(dir.join("generations.csv"), g).unwrap();
+            runfmt::Status::Running
+        },
+        task: registry::CARTPOLE,
+        algo,
+        schedule,
+        set_size: s.size,
+        seed: s.seed,
+        generations: 5000,
+        threshold: 800.0,
+        grid,
+        config,
+        config_hash: String::new(),
+        versions: runfmt::Versions {
+            generalist: "0.1.0".into(),
+            git: "test".into(),
+            rustc: "test".into(),
+            profile: "test".into(),
+            mujoco: "2.2.2".into(),
+            box2d: "2.4.1".into(),
+        },
+        summary: (s.status == "done").then_some(runfmt::Summary {
+            clusters: s.clusters,
+            generations: s.generations as usize,
+            evaluations: s.evaluations,
+            wall_s: 1.5,
+            generalist_mean: 900.0,
+            unstable_episodes: 0,
+            env_steps: 0,
+        }),
+        failure: None,
+    };
+    manifest.rehash().unwrap();
+    manifest.write(&dir).unwrap();
+    // generations.csv: clusters split the generations evenly; fitness improves over time.
+    let per = s.generations.div_ceil(s.clusters as u64);
+    let rows: Vec<runfmt::GenerationRow> = (1..=s.generations)
+        .map(|gen| {
+            let t = ((gen - 1) % per) as f64 / per as f64;
+            let best = 200.0 + 800.0 * t + s.seed as f64;
+            let mean = best * 0.6;
+            let gm = best * 0.9;
+            let cell = (s.algo != "baseline").then_some(0);
+            runfmt::GenerationRow {
+                generation: gen as usize,
+                cluster: ((gen - 1) / per) as usize,
+                i: cell,
+                j: cell,
+                pop_best: best,
+                pop_mean: mean,
+                pop_median: mean,
+                pop_worst: mean * 0.5,
+                generalist_mean: gm,
+                generalist_std: 10.0,
+                generalist_best: best,
+                generalist_worst: gm * 0.5,
+                evaluations: s.evaluations * gen / s.generations,
+                wall_ms: gen * 10,
+            }
+        })
+        .collect();
+    runfmt::write_csv(&dir.join("generations.csv"), &rows).unwrap();
     let k = GridSpec::side(s.size).unwrap();
     let learning = grid.learning(s.size).unwrap();
     let chunk = learning.len().div_ceil(s.clusters);
-    let clusters: Vec<String> = learning
-        .chunks(chunk)
-        .enumerate()
-        .map(|(c, cells)| {
-            let cells: Vec<String> = cells.iter().map(|p| format!("[{},{}]", p.i, p.j)).collect();
-            format!(
-                r#"{{ "cluster": {c}, "controller": "controllers/cluster-{c}.json", "morphologies": [{}],
-                     "generations": 10, "evaluations": 100, "generalist_mean": 900.0, "stop": "threshold" }}"#,
-                cells.join(",")
-            )
-        })
-        .collect();
-    fs::write(
-        dir.join("clusters.json"),
-        format!(r#"{{ "clusters": [{}] }}"#, clusters.join(",")),
-    )
-    .unwrap();
-    for set in [SetKind::Default, SetKind::Local, SetKind::Global] {
-        let mut t = String::from("set,i,j,p1,p2,first,nearest,best,nearest_cluster\n");
-        for p in grid.set(set, s.size).unwrap() {
-            let dist = (p.i.saturating_sub(k - 1)).max(p.j.saturating_sub(k - 1)) as f64;
-            let nearest = 1001.0 - s.slope * dist - 3.0 * s.seed as f64;
-            let _ = writeln!(
-                t,
-                "{},{},{},{},{},{},{},{},0",
-                set.name(),
-                p.i,
-                p.j,
-                p.morph.p1,
-                p.morph.p2,
-                nearest - 20.0,
-                nearest,
-                nearest + 5.0
-            );
-        }
-        fs::write(
-            dir.join("eval").join(format!("{}-scores.csv", set.name())),
-            t,
+    let clusters = runfmt::ClustersFile {
+        format: runfmt::FORMAT,
+        provisional: false,
+        clusters: learning
+            .chunks(chunk)
+            .enumerate()
+            .map(|(c, cells)| runfmt::ClusterEntry {
+                cluster: c,
+                controller: format!("controllers/cluster-{c}.json"),
+                cells: cells.iter().map(|p| (p.i, p.j)).collect(),
+                generations: 10,
+                evaluations: 100,
+                generalist_mean: 900.0,
+                stop: Some(evo::StopReason::Threshold),
+            })
+            .collect(),
+        unassigned: Vec::new(),
+    };
+    clusters.write(&dir).unwrap();
+    for set in SetKind::TEST_SETS {
+        let rows: Vec<runfmt::ScoreRow> = grid
+            .set(set, s.size)
+            .unwrap()
+            .into_iter()
+            .map(|p| {
+                let dist = (p.i.saturating_sub(k - 1)).max(p.j.saturating_sub(k - 1)) as f64;
+                let nearest = 1001.0 - s.slope * dist - 3.0 * s.seed as f64;
+                runfmt::ScoreRow {
+                    set,
+                    i: p.i,
+                    j: p.j,
+                    p1: p.morph.p1,
+                    p2: p.morph.p2,
+                    first: nearest - 20.0,
+                    nearest,
+                    best: nearest + 5.0,
+                    nearest_cluster: 0,
+                    unstable: 0,
+                }
+            })
+            .collect();
+        runfmt::write_csv(
+            &dir.join("eval").join(format!("{}-scores.csv", set.name())),
+            &rows,
         )
         .unwrap();
     }
@@ -362,7 +387,10 @@ fn malformed_csv_names_file_and_line() {
     text = text.replacen("global,0,2,", "global,0,two,", 1);
     fs::write(&p, text).unwrap();
     let err = report::read_run(&dir).unwrap_err().to_string();
-    assert!(err.contains("global-scores.csv:4:"), "{err}");
+    assert!(
+        err.contains("global-scores.csv") && err.contains("line 4"),
+        "{err}"
+    );
     assert!(err.contains("column `j`"), "{err}");
 
     let summary = build(&input, &out, &ReportOptions::default()).unwrap();
@@ -370,7 +398,7 @@ fn malformed_csv_names_file_and_line() {
     assert!(summary
         .skipped
         .iter()
-        .any(|s| s.reason.contains("global-scores.csv:4:")));
+        .any(|s| s.reason.contains("global-scores.csv") && s.reason.contains("line 4")));
     let strict = ReportOptions {
         strict: true,
         ..ReportOptions::default()
@@ -386,7 +414,7 @@ fn score_and_threshold_options_change_the_numbers() {
     write_run(&input, &Spec::default());
     let opts = ReportOptions {
         score: report::Score::Best,
-        threshold: Some(1000.0),
+        handled: Some(1000.0),
         ..ReportOptions::default()
     };
     build(&input, &out, &opts).unwrap();

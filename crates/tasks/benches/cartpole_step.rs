@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
             let (mp, l, mc) = (0.1, 0.5, 1.0);
             let [x, xd, th, thd] = state;
             t = t.wrapping_add(1);
-            let force = if t % 3 == 0 { -10.0 } else { 10.0 };
+            let force = if t.is_multiple_of(3) { -10.0 } else { 10.0 };
             let (s, co) = th.sin_cos();
             let temp = (force + mp * l * (thd * thd) * s) / (mp + mc);
             let tha = (9.8 * s - co * temp) / (l * (4.0 / 3.0 - mp * (co * co) / (mp + mc)));

@@ -14,23 +14,22 @@ use std::hint::black_box;
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use morph::{Morphology, Task};
+use morph::Morphology;
 use mujoco::sys;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use registry::Task;
 use tasks::{
     run_episode, Env, Mlp, NetworkVariant, Reset, Scratch, TaskEnv, TaskModel, TaskOptions,
 };
 
 fn default_body(task: Task) -> Morphology {
-    match task {
-        Task::Ant => Morphology::new(0.2, 0.4),
-        _ => Morphology::new(0.225, 0.25),
-    }
+    let [p1, p2] = task.info().default_body;
+    Morphology::new(p1, p2)
 }
 
 fn policy(task: Task) -> (Mlp, Vec<f64>) {
-    let mlp = Mlp::new(task.network(), NetworkVariant::Reference);
+    let mlp = Mlp::new(task.info().network, NetworkVariant::Reference);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let params = (0..mlp.n_params())
         .map(|_| rng.gen_range(-0.5..0.5))
@@ -39,19 +38,19 @@ fn policy(task: Task) -> (Mlp, Vec<f64>) {
 }
 
 fn parts(model: &TaskModel) -> (Arc<mujoco::Model>, usize) {
-    match model {
-        TaskModel::Ant(m) => (Arc::clone(m.mujoco()), tasks::ant::FRAME_SKIP),
-        TaskModel::Walker2d(m) => (Arc::clone(m.mujoco()), tasks::walker2d::FRAME_SKIP),
-        _ => unreachable!("MuJoCo tasks only"),
-    }
+    let frame_skip = if model.task() == registry::ANT {
+        tasks::ant::FRAME_SKIP
+    } else {
+        tasks::walker2d::FRAME_SKIP
+    };
+    (
+        Arc::clone(model.mujoco().expect("MuJoCo tasks only")),
+        frame_skip,
+    )
 }
 
 fn start_state(env: &TaskEnv) -> (Vec<f64>, Vec<f64>) {
-    let d = match env {
-        TaskEnv::Ant(e) => e.data(),
-        TaskEnv::Walker2d(e) => e.data(),
-        _ => unreachable!("MuJoCo tasks only"),
-    };
+    let d = env.mujoco_data().expect("MuJoCo tasks only");
     (d.qpos().to_vec(), d.qvel().to_vec())
 }
 
@@ -60,7 +59,7 @@ fn bench_task(c: &mut Criterion, task: Task) {
     let model = TaskModel::build(task, default_body(task), &TaskOptions::default()).unwrap();
     let (mlp, params) = policy(task);
     let [ni, nh, no] = mlp.layout;
-    let max_steps = task.n_step() + 1;
+    let max_steps = task.info().n_step + 1;
     let mut env = model.make_env().unwrap();
     let (mut obs, mut hidden, mut act) = (vec![0.0; ni], vec![0.0; nh], vec![0.0; no]);
 
@@ -153,8 +152,8 @@ fn bench_task(c: &mut Criterion, task: Task) {
 }
 
 fn bench(c: &mut Criterion) {
-    bench_task(c, Task::Ant);
-    bench_task(c, Task::Walker2d);
+    bench_task(c, registry::ANT);
+    bench_task(c, registry::WALKER2D);
 }
 
 criterion_group!(benches, bench);

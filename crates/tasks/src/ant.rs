@@ -16,21 +16,19 @@
 //!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, `qpos` + U(±0.1) on all 15
 //!   entries (the quaternion included; `mj_forward` then normalises it in `qpos`, as in gym)
 //!   and `qvel` + 0.1·N(0, 1).
-//! - Instability: see `mujoco_env` (non-finite state or a MuJoCo warning ends the episode).
-
-use std::sync::Arc;
+//! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
 use morph::mjcf::AntSpec;
 use morph::Morphology;
-use rand::{Rng, SeedableRng};
+use mujoco::{Data, Model};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::mujoco_env::{Body, Sim};
-use crate::{check_len, Env, Error, Reset, Step};
+use crate::locomotion::{self, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::Error;
 
-const TASK: &str = "ant";
 /// Observation length.
 pub const OBS_DIM: usize = 27;
 /// Action length.
@@ -84,7 +82,7 @@ pub const REFERENCE_QVEL: [f64; 14] = [
 
 /// Ant fidelity switches; the defaults are the authors' settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct AntOptions {
     /// How the body's MJCF is written (torso start height 2.0 as in the authors' files, gym's
     /// 0.75; buffer sizes; render-only elements).
@@ -135,149 +133,83 @@ pub fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
     Ok(morph::mjcf::ant(m, &opts.spec)?)
 }
 
-/// The Ant compiled for one morphology, shared read-only between workers.
+/// The Ant's part of the locomotion scaffold: the torso body whose x is rewarded.
 #[derive(Debug)]
-pub struct AntModel {
-    body: Body,
-    opts: AntOptions,
+pub struct Ant {
     torso: usize,
 }
 
-impl AntModel {
-    /// Generate and compile the body `m`.
-    ///
-    /// # Errors
-    /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
-    pub fn new(m: Morphology, opts: &AntOptions) -> Result<AntModel, Error> {
-        let body = Body::compile(TASK, m, &mjcf(m, opts)?, (15, 14, ACT_DIM), FRAME_SKIP)?;
-        let torso = body
-            .model
+impl Locomotion for Ant {
+    const TASK: registry::Task = registry::ANT;
+    const OBS_DIM: usize = OBS_DIM;
+    const ACT_DIM: usize = ACT_DIM;
+    const QDIMS: (usize, usize) = (15, 14);
+    const FRAME_SKIP: usize = FRAME_SKIP;
+    const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
+    const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
+    type Options = AntOptions;
+
+    fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
+        mjcf(m, opts)
+    }
+
+    fn prepare(model: &Model) -> Result<Self, String> {
+        let torso = model
             .body_id("torso")
-            .ok_or_else(|| Body::error(TASK, m, "no body named `torso`".into()))?;
-        Ok(AntModel {
-            body,
-            opts: opts.clone(),
-            torso,
-        })
+            .ok_or_else(|| "no body named `torso`".to_string())?;
+        Ok(Ant { torso })
     }
 
-    /// A fresh environment (one MuJoCo state) for this body.
-    ///
-    /// # Errors
-    /// [`Error::State`] when MuJoCo cannot allocate the state.
-    pub fn make_env(self: &Arc<Self>) -> Result<AntEnv, Error> {
-        let mut env = AntEnv {
-            sim: Sim::new(TASK, &self.body.model)?,
-            model: Arc::clone(self),
-        };
-        env.reset_state(Reset::Reference);
-        Ok(env)
-    }
-
-    /// The compiled MuJoCo model.
-    pub fn mujoco(&self) -> &Arc<mujoco::Model> {
-        &self.body.model
-    }
-
-    /// The body this model was built for.
-    pub fn morphology(&self) -> Morphology {
-        self.body.morph
-    }
-
-    /// Control period `timestep × frame_skip` (0.05 s).
-    pub fn dt(&self) -> f64 {
-        self.body.dt
-    }
-}
-
-/// An Ant episode in progress.
-pub struct AntEnv {
-    model: Arc<AntModel>,
-    sim: Sim,
-}
-
-impl AntEnv {
-    /// The MuJoCo state (read-only).
-    pub fn data(&self) -> &mujoco::Data {
-        &self.sim.data
-    }
-
-    fn reset_state(&mut self, reset: Reset) {
-        let init = &self.model.body.init_qpos;
-        match reset {
-            Reset::Reference => {
-                self.sim
-                    .reset_reference(init, &REFERENCE_QPOS_NOISE, &REFERENCE_QVEL)
-            }
-            Reset::Seeded(seed) => {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                self.sim.reset_with(init, |qpos, qvel| {
-                    for q in qpos.iter_mut() {
-                        *q += rng.gen_range(-0.1..0.1);
-                    }
-                    for v in qvel.iter_mut() {
-                        *v += 0.1 * rng.sample::<f64, _>(StandardNormal);
-                    }
-                })
-            }
+    fn terms(o: &AntOptions) -> RewardTerms {
+        RewardTerms {
+            healthy_reward: o.healthy_reward,
+            ctrl_cost_weight: o.ctrl_cost_weight,
+            rne_post_constraint: o.rne_post_constraint,
         }
     }
 
-    fn write_obs(&self, obs: &mut [f64]) {
-        let d = &self.sim.data;
+    fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
+        for q in qpos.iter_mut() {
+            *q += rng.gen_range(-0.1..0.1);
+        }
+        for v in qvel.iter_mut() {
+            *v += 0.1 * rng.sample::<f64, _>(StandardNormal);
+        }
+    }
+
+    fn progress(&self, data: &Data) -> f64 {
+        data.xpos()[3 * self.torso]
+    }
+
+    fn observe(&self, data: &Data, obs: &mut [f64]) {
         let (pos, vel) = obs.split_at_mut(13);
-        pos.copy_from_slice(&d.qpos()[2..]);
-        vel.copy_from_slice(d.qvel());
+        pos.copy_from_slice(&data.qpos()[2..]);
+        vel.copy_from_slice(data.qvel());
     }
 
-    fn torso_x(&self) -> f64 {
-        self.sim.data.xpos()[3 * self.model.torso]
-    }
-}
-
-impl Env for AntEnv {
-    fn obs_dim(&self) -> usize {
-        OBS_DIM
-    }
-    fn act_dim(&self) -> usize {
-        ACT_DIM
-    }
-
-    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
-        check_len(TASK, "observation", OBS_DIM, obs.len())?;
-        self.reset_state(reset);
-        self.write_obs(obs);
-        Ok(())
-    }
-
-    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
-        check_len(TASK, "action", ACT_DIM, action.len())?;
-        check_len(TASK, "observation", OBS_DIM, obs.len())?;
-        let o = &self.model.opts;
-        let before = self.torso_x();
-        let stable = self.sim.advance(action, FRAME_SKIP, o.rne_post_constraint);
-        let after = self.torso_x();
-        let ctrl_cost = o.ctrl_cost_weight * action.iter().map(|a| a * a).sum::<f64>();
-        let z = self.sim.data.qpos()[2];
+    fn healthy(&self, data: &Data, o: &AntOptions) -> bool {
+        let z = data.qpos()[2];
         let [lo, hi] = o.healthy_z_range;
-        let healthy = self.sim.state_finite() && lo <= z && z <= hi;
-        self.write_obs(obs);
-        Ok(Step {
-            reward: (after - before) / self.model.body.dt + o.healthy_reward - ctrl_cost,
-            terminated: !healthy,
-            unstable: !stable,
-        })
+        locomotion::state_finite(data) && lo <= z && z <= hi
     }
 }
+
+/// The Ant compiled for one morphology, shared read-only between workers.
+pub type AntModel = LocomotionModel<Ant>;
+
+/// An Ant episode in progress.
+pub type AntEnv = LocomotionEnv<Ant>;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Env, Reset};
+    use std::sync::Arc;
 
     #[test]
     fn default_body_compiles_with_the_authors_start_height() {
         let m = Arc::new(AntModel::new(Morphology::new(0.2, 0.4), &AntOptions::default()).unwrap());
-        assert_eq!(m.body.init_qpos[..4], [0.0, 0.0, 2.0, 1.0]);
+        assert_eq!(m.init_qpos()[..4], [0.0, 0.0, 2.0, 1.0]);
         assert!((m.dt() - 0.05).abs() < 1e-15);
         let mut env = m.make_env().unwrap();
         let mut obs = [0.0; OBS_DIM];

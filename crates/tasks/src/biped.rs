@@ -282,7 +282,7 @@ pub enum BipedTerrain {
 
 /// BipedalWalker fidelity switches; the defaults are the authors' code.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct BipedOptions {
     /// Hip anchor: the authors' `−w/900` quirk (default) or gym's `−8/30`.
     pub hip_anchor: HipAnchor,

@@ -6,7 +6,7 @@
 //! per step including the terminating one. The observation is the state cast to `f32` (gym
 //! returns a float32 array), widened back to `f64`.
 
-use morph::{Morphology, Task};
+use morph::Morphology;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -30,7 +30,7 @@ pub const REFERENCE_START: [f64; 4] = [
 
 /// CartPole has no fidelity switches yet; the struct keeps the option set uniform.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct CartPoleOptions {}
 
 /// CartPole physics for one morphology.
@@ -49,7 +49,7 @@ impl CartPoleModel {
         for (name, value) in [("pole mass", m.p1), ("pole half-length", m.p2)] {
             if !(value.is_finite() && value > 0.0 && value <= 1e3) {
                 return Err(morph::Error::BadParameter {
-                    task: Task::CartPole.name(),
+                    task: registry::CARTPOLE.name(),
                     name,
                     value,
                     reason: "must be a finite number in (0, 1000]".into(),
@@ -61,6 +61,11 @@ impl CartPoleModel {
             masspole: m.p1,
             length: m.p2,
         })
+    }
+
+    /// The body: pole mass and half-length.
+    pub fn morphology(&self) -> Morphology {
+        Morphology::new(self.masspole, self.length)
     }
 
     /// A fresh environment.

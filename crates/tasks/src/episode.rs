@@ -28,7 +28,7 @@ impl Scratch {
 /// The outcome of one episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Episode {
-    /// Sum of rewards.
+    /// Sum of rewards (of the steps before the simulation went unstable, if it did).
     pub reward: f64,
     /// Steps taken.
     pub steps: usize,
@@ -36,6 +36,19 @@ pub struct Episode {
     pub terminated: bool,
     /// The simulator went unstable and the episode was cut short there.
     pub unstable: bool,
+}
+
+impl Episode {
+    /// The episode's score for ranking and selection: its reward, or −∞ when the simulation
+    /// went unstable, so that an unstable episode never outranks a stable one (its partial
+    /// reward is kept in [`Episode::reward`] for the record; see `docs/fidelity.md`).
+    pub fn score(&self) -> f64 {
+        if self.unstable {
+            f64::NEG_INFINITY
+        } else {
+            self.reward
+        }
+    }
 }
 
 /// One step of a traced episode.

@@ -4,6 +4,9 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum Error {
+    /// The registry names a task no environment implements.
+    #[error("no environment implements task `{0}` (add it to tasks::ENVIRONMENTS)")]
+    NoEnvironment(&'static str),
     /// The morphology cannot be built.
     #[error(transparent)]
     Morph(#[from] morph::Error),

@@ -4,7 +4,11 @@
 //!
 //! Every task is split in two: a *model* compiled once per morphology and shared read-only
 //! between threads ([`TaskModel`]), and an *environment* holding one simulator state, made
-//! from the model once per worker ([`TaskEnv`]).
+//! from the model once per worker ([`TaskEnv`]). [`ENVIRONMENTS`] pairs every task of the
+//! `registry` with the function that builds its model; nothing else lists the tasks.
+//!
+//! What this crate does not do: choose which episodes to run. That is the `experiment`
+//! crate's job.
 #![warn(missing_docs)]
 
 pub mod ant;
@@ -12,13 +16,15 @@ pub mod biped;
 pub mod cartpole;
 mod episode;
 mod error;
+pub mod locomotion;
 pub mod mlp;
-mod mujoco_env;
 pub mod walker2d;
 
+use std::any::Any;
 use std::sync::Arc;
 
-use morph::{Morphology, Task};
+use morph::Morphology;
+use registry::Task;
 use serde::{Deserialize, Serialize};
 
 pub use episode::{run_episode, Episode, Scratch, TraceRow};
@@ -43,14 +49,27 @@ pub struct Step {
     /// The task's termination rule fired (fell, left the track, reached the end).
     pub terminated: bool,
     /// The simulator went unstable (non-finite state, overflowed buffers): the episode must end
-    /// here and keeps the reward gathered so far (see `docs/fidelity.md`).
+    /// here and scores −∞ (see [`Episode::score`] and `docs/fidelity.md`).
     pub unstable: bool,
+}
+
+/// Lets a caller look behind a [`TaskEnv`] or [`TaskModel`] at the concrete type (for
+/// rendering, benches and tests). Implemented for every `'static` type.
+pub trait AsAny: Any {
+    /// `self` as [`Any`].
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl<T: Any> AsAny for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
 }
 
 /// A task environment: one simulator state for one morphology, stepped by the episode loop.
 ///
 /// Observation and action buffers belong to the caller, so stepping allocates nothing.
-pub trait Env {
+pub trait Env: AsAny + Send {
     /// Length of the observation vector.
     fn obs_dim(&self) -> usize;
     /// Length of the action vector.
@@ -65,11 +84,32 @@ pub trait Env {
     /// # Errors
     /// When `action` or `obs` has the wrong length.
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error>;
+    /// The MuJoCo state, for tasks simulated by MuJoCo (rendering, diagnostics).
+    fn mujoco_data(&self) -> Option<&mujoco::Data> {
+        None
+    }
+}
+
+/// A task compiled for one morphology, shared read-only between threads.
+pub trait Model: AsAny + Send + Sync {
+    /// The task.
+    fn task(&self) -> Task;
+    /// The body it was built for.
+    fn morphology(&self) -> Morphology;
+    /// A fresh environment (one simulator state).
+    ///
+    /// # Errors
+    /// When the simulator cannot allocate its state.
+    fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error>;
+    /// The compiled MuJoCo model, for tasks simulated by MuJoCo.
+    fn mujoco_model(&self) -> Option<&Arc<mujoco::Model>> {
+        None
+    }
 }
 
 /// Fidelity switches of every task, each defaulting to what the authors' code does.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct TaskOptions {
     /// CartPole switches.
     pub cartpole: cartpole::CartPoleOptions,
@@ -81,43 +121,90 @@ pub struct TaskOptions {
     pub walker2d: walker2d::WalkerOptions,
 }
 
-/// A task compiled for one morphology; cheap to clone and shared read-only across threads.
-#[derive(Clone)]
-pub enum TaskModel {
-    /// CartPole physical constants.
-    CartPole(cartpole::CartPoleModel),
-    /// BipedalWalker body spec.
-    Biped(Arc<biped::BipedModel>),
-    /// Compiled Ant MJCF.
-    Ant(Arc<ant::AntModel>),
-    /// Compiled Walker2d MJCF.
-    Walker2d(Arc<walker2d::WalkerModel>),
+/// Builds a task's model of a body under the task options.
+pub type BuildFn = fn(Morphology, &TaskOptions) -> Result<TaskModel, Error>;
+
+/// Writes a body's model text (MJCF) under the task options.
+pub type DescribeFn = fn(Morphology, &TaskOptions) -> Result<String, Error>;
+
+/// A task's environment: how to build its model for a morphology.
+#[derive(Clone, Copy)]
+pub struct Environment {
+    /// The task (its facts are in the registry).
+    pub task: Task,
+    /// Build the model of a body under the task options.
+    pub build: BuildFn,
+    /// The body's model text, for tasks simulated from one (MJCF); `generalist model`
+    /// prints it.
+    pub describe: Option<DescribeFn>,
 }
 
+/// Every task's environment, one line each (see `docs/adding-a-task.md`).
+pub const ENVIRONMENTS: &[Environment] = &[
+    Environment {
+        task: registry::CARTPOLE,
+        build: |m, o| {
+            Ok(TaskModel::new(cartpole::CartPoleModel::new(
+                m,
+                &o.cartpole,
+            )?))
+        },
+        describe: None,
+    },
+    Environment {
+        task: registry::BIPED,
+        build: |m, o| Ok(TaskModel::new(biped::BipedModel::new(m, &o.biped)?)),
+        describe: None,
+    },
+    Environment {
+        task: registry::ANT,
+        build: |m, o| Ok(TaskModel::new(ant::AntModel::new(m, &o.ant)?)),
+        describe: Some(|m, o| ant::mjcf(m, &o.ant)),
+    },
+    Environment {
+        task: registry::WALKER2D,
+        build: |m, o| Ok(TaskModel::new(walker2d::WalkerModel::new(m, &o.walker2d)?)),
+        describe: Some(|m, o| walker2d::mjcf(m, &o.walker2d)),
+    },
+];
+
+/// The environment of `task`.
+///
+/// # Errors
+/// [`Error::NoEnvironment`] for a registry task nobody implemented.
+pub fn environment(task: Task) -> Result<&'static Environment, Error> {
+    ENVIRONMENTS
+        .iter()
+        .find(|e| e.task == task)
+        .ok_or(Error::NoEnvironment(task.name()))
+}
+
+/// A task compiled for one morphology; cheap to clone and shared read-only across threads.
+#[derive(Clone)]
+pub struct TaskModel(Arc<dyn Model>);
+
 impl TaskModel {
+    /// Wrap a model.
+    pub fn new<M: Model + 'static>(model: M) -> Self {
+        TaskModel(Arc::new(model))
+    }
+
     /// Compile `task` for morphology `m`.
     ///
     /// # Errors
     /// When the morphology is impossible or the simulator rejects the generated model.
     pub fn build(task: Task, m: Morphology, opts: &TaskOptions) -> Result<Self, Error> {
-        Ok(match task {
-            Task::CartPole => TaskModel::CartPole(cartpole::CartPoleModel::new(m, &opts.cartpole)?),
-            Task::Biped => TaskModel::Biped(Arc::new(biped::BipedModel::new(m, &opts.biped)?)),
-            Task::Ant => TaskModel::Ant(Arc::new(ant::AntModel::new(m, &opts.ant)?)),
-            Task::Walker2d => {
-                TaskModel::Walker2d(Arc::new(walker2d::WalkerModel::new(m, &opts.walker2d)?))
-            }
-        })
+        (environment(task)?.build)(m, opts)
     }
 
     /// The task this model belongs to.
     pub fn task(&self) -> Task {
-        match self {
-            TaskModel::CartPole(_) => Task::CartPole,
-            TaskModel::Biped(_) => Task::Biped,
-            TaskModel::Ant(_) => Task::Ant,
-            TaskModel::Walker2d(_) => Task::Walker2d,
-        }
+        self.0.task()
+    }
+
+    /// The body it was built for.
+    pub fn morphology(&self) -> Morphology {
+        self.0.morphology()
     }
 
     /// A fresh environment (one simulator state) for this model.
@@ -125,52 +212,89 @@ impl TaskModel {
     /// # Errors
     /// When the simulator cannot allocate its state.
     pub fn make_env(&self) -> Result<TaskEnv, Error> {
-        Ok(match self {
-            TaskModel::CartPole(m) => TaskEnv::CartPole(m.make_env()),
-            TaskModel::Biped(m) => TaskEnv::Biped(Box::new(biped::BipedModel::make_env(m)?)),
-            TaskModel::Ant(m) => TaskEnv::Ant(Box::new(ant::AntModel::make_env(m)?)),
-            TaskModel::Walker2d(m) => {
-                TaskEnv::Walker2d(Box::new(walker2d::WalkerModel::make_env(m)?))
-            }
-        })
+        Ok(TaskEnv(Arc::clone(&self.0).make_env()?))
+    }
+
+    /// The compiled MuJoCo model, for tasks simulated by MuJoCo.
+    pub fn mujoco(&self) -> Option<&Arc<mujoco::Model>> {
+        self.0.mujoco_model()
+    }
+
+    /// The concrete model, if it is a `M`.
+    pub fn downcast_ref<M: Model + 'static>(&self) -> Option<&M> {
+        self.0.as_any().downcast_ref::<M>()
     }
 }
 
-/// An environment of any task (static dispatch by `match`).
-pub enum TaskEnv {
-    /// CartPole.
-    CartPole(cartpole::CartPoleEnv),
-    /// BipedalWalker.
-    Biped(Box<biped::BipedEnv>),
-    /// Ant.
-    Ant(Box<ant::AntEnv>),
-    /// Walker2d.
-    Walker2d(Box<walker2d::WalkerEnv>),
-}
+/// An environment of any task.
+pub struct TaskEnv(Box<dyn Env>);
 
-macro_rules! dispatch {
-    ($self:ident, $e:ident => $body:expr) => {
-        match $self {
-            TaskEnv::CartPole($e) => $body,
-            TaskEnv::Biped($e) => $body,
-            TaskEnv::Ant($e) => $body,
-            TaskEnv::Walker2d($e) => $body,
-        }
-    };
+impl TaskEnv {
+    /// Wrap an environment.
+    pub fn new<E: Env + 'static>(env: E) -> Self {
+        TaskEnv(Box::new(env))
+    }
+
+    /// The concrete environment, if it is an `E`.
+    pub fn downcast_ref<E: Env + 'static>(&self) -> Option<&E> {
+        (*self.0).as_any().downcast_ref::<E>()
+    }
 }
 
 impl Env for TaskEnv {
     fn obs_dim(&self) -> usize {
-        dispatch!(self, e => e.obs_dim())
+        self.0.obs_dim()
     }
     fn act_dim(&self) -> usize {
-        dispatch!(self, e => e.act_dim())
+        self.0.act_dim()
     }
     fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
-        dispatch!(self, e => e.reset(reset, obs))
+        self.0.reset(reset, obs)
     }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
-        dispatch!(self, e => e.step(action, obs))
+        self.0.step(action, obs)
+    }
+    fn mujoco_data(&self) -> Option<&mujoco::Data> {
+        self.0.mujoco_data()
+    }
+}
+
+impl Model for cartpole::CartPoleModel {
+    fn task(&self) -> Task {
+        registry::CARTPOLE
+    }
+    fn morphology(&self) -> Morphology {
+        cartpole::CartPoleModel::morphology(self)
+    }
+    fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
+        Ok(Box::new(cartpole::CartPoleModel::make_env(&self)))
+    }
+}
+
+impl Model for biped::BipedModel {
+    fn task(&self) -> Task {
+        registry::BIPED
+    }
+    fn morphology(&self) -> Morphology {
+        self.spec().morph
+    }
+    fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
+        Ok(Box::new(biped::BipedModel::make_env(&self)?))
+    }
+}
+
+impl<L: locomotion::Locomotion> Model for locomotion::LocomotionModel<L> {
+    fn task(&self) -> Task {
+        L::TASK
+    }
+    fn morphology(&self) -> Morphology {
+        locomotion::LocomotionModel::morphology(self)
+    }
+    fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
+        Ok(Box::new(locomotion::LocomotionModel::make_env(&self)?))
+    }
+    fn mujoco_model(&self) -> Option<&Arc<mujoco::Model>> {
+        Some(self.mujoco())
     }
 }
 
@@ -207,5 +331,26 @@ pub fn simulator_versions() -> SimulatorVersions {
     SimulatorVersions {
         mujoco: mujoco::version_string(),
         box2d: box2d::sys::LIB_VERSION.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registry_task_has_exactly_one_environment_that_fits_its_network() {
+        for task in Task::all() {
+            let n = ENVIRONMENTS.iter().filter(|e| e.task == task).count();
+            assert_eq!(n, 1, "{task}");
+            let [p1, p2] = task.info().default_body;
+            let model = TaskModel::build(task, Morphology::new(p1, p2), &TaskOptions::default())
+                .unwrap_or_else(|e| panic!("{task}: {e}"));
+            assert_eq!(model.task(), task);
+            let env = model.make_env().unwrap();
+            let [i, _, o] = task.info().network;
+            assert_eq!((env.obs_dim(), env.act_dim()), (i, o), "{task}");
+        }
+        assert_eq!(ENVIRONMENTS.len(), registry::TABLE.len());
     }
 }

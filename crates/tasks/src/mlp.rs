@@ -9,6 +9,7 @@ use crate::Error;
 
 /// Which forward pass the network computes (see `docs/fidelity.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum NetworkVariant {
     /// The authors' code: linear hidden layer, hidden bias input `tanh(1)`, tanh output:
@@ -18,6 +19,22 @@ pub enum NetworkVariant {
     /// The paper's text: tanh on every neuron, bias inputs 1:
     /// `out = tanh(W1 · [1, tanh(W0 · [1, obs])])`.
     Paper,
+}
+
+impl NetworkVariant {
+    /// Name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            NetworkVariant::Reference => "reference",
+            NetworkVariant::Paper => "paper",
+        }
+    }
+}
+
+impl std::fmt::Display for NetworkVariant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl std::str::FromStr for NetworkVariant {
@@ -109,9 +126,8 @@ mod tests {
 
     #[test]
     fn parameter_counts_match_the_paper() {
-        let counts: Vec<usize> = morph::Task::ALL
-            .iter()
-            .map(|t| Mlp::new(t.network(), NetworkVariant::Reference).n_params())
+        let counts: Vec<usize> = registry::Task::all()
+            .map(|t| Mlp::new(t.info().network, NetworkVariant::Reference).n_params())
             .collect();
         assert_eq!(counts, [121, 584, 728, 246]);
     }

@@ -14,20 +14,18 @@
 //! - Reset: `mj_resetData`, `qpos = qpos0 + noise`, `qvel = noise`, `mj_forward`. With
 //!   [`Reset::Reference`] the noise is gym's `reset(seed=0)` draw (reference report,
 //!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, U(±5e-3) on both.
-//! - Instability: see `mujoco_env` (non-finite state or a MuJoCo warning ends the episode).
-
-use std::sync::Arc;
+//! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
 use morph::mjcf::WalkerSpec;
 use morph::Morphology;
-use rand::{Rng, SeedableRng};
+use mujoco::{Data, Model};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::mujoco_env::{Body, Sim};
-use crate::{check_len, Env, Error, Reset, Step};
+use crate::locomotion::{Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::Error;
 
-const TASK: &str = "walker2d";
 /// Observation length.
 pub const OBS_DIM: usize = 17;
 /// Action length.
@@ -67,7 +65,7 @@ pub const REFERENCE_QVEL: [f64; 9] = [
 
 /// Walker2d fidelity switches; the defaults are the authors' settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct WalkerOptions {
     /// How the body's MJCF is written (left-foot friction 0.9 as in the authors' files, gym's
     /// 1.9; buffer sizes; render-only elements).
@@ -123,132 +121,73 @@ pub fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
     Ok(morph::mjcf::walker2d(m, &opts.spec)?)
 }
 
-/// The Walker2d compiled for one morphology, shared read-only between workers.
+/// Walker2d's part of the locomotion scaffold (the rewarded coordinate is `qpos[0]`).
 #[derive(Debug)]
-pub struct WalkerModel {
-    body: Body,
-    opts: WalkerOptions,
-}
+pub struct Walker2d;
 
-impl WalkerModel {
-    /// Generate and compile the body `m`.
-    ///
-    /// # Errors
-    /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
-    pub fn new(m: Morphology, opts: &WalkerOptions) -> Result<WalkerModel, Error> {
-        Ok(WalkerModel {
-            body: Body::compile(TASK, m, &mjcf(m, opts)?, (9, 9, ACT_DIM), FRAME_SKIP)?,
-            opts: opts.clone(),
-        })
+impl Locomotion for Walker2d {
+    const TASK: registry::Task = registry::WALKER2D;
+    const OBS_DIM: usize = OBS_DIM;
+    const ACT_DIM: usize = ACT_DIM;
+    const QDIMS: (usize, usize) = (9, 9);
+    const FRAME_SKIP: usize = FRAME_SKIP;
+    const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
+    const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
+    type Options = WalkerOptions;
+
+    fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
+        mjcf(m, opts)
     }
 
-    /// A fresh environment (one MuJoCo state) for this body.
-    ///
-    /// # Errors
-    /// [`Error::State`] when MuJoCo cannot allocate the state.
-    pub fn make_env(self: &Arc<Self>) -> Result<WalkerEnv, Error> {
-        let mut env = WalkerEnv {
-            sim: Sim::new(TASK, &self.body.model)?,
-            model: Arc::clone(self),
-        };
-        env.reset_state(Reset::Reference);
-        Ok(env)
+    fn prepare(_model: &Model) -> Result<Self, String> {
+        Ok(Walker2d)
     }
 
-    /// The compiled MuJoCo model.
-    pub fn mujoco(&self) -> &Arc<mujoco::Model> {
-        &self.body.model
-    }
-
-    /// The body this model was built for.
-    pub fn morphology(&self) -> Morphology {
-        self.body.morph
-    }
-
-    /// Control period `timestep × frame_skip` (0.008 s).
-    pub fn dt(&self) -> f64 {
-        self.body.dt
-    }
-}
-
-/// A Walker2d episode in progress.
-pub struct WalkerEnv {
-    model: Arc<WalkerModel>,
-    sim: Sim,
-}
-
-impl WalkerEnv {
-    /// The MuJoCo state (read-only).
-    pub fn data(&self) -> &mujoco::Data {
-        &self.sim.data
-    }
-
-    fn reset_state(&mut self, reset: Reset) {
-        let init = &self.model.body.init_qpos;
-        match reset {
-            Reset::Reference => {
-                self.sim
-                    .reset_reference(init, &REFERENCE_QPOS_NOISE, &REFERENCE_QVEL)
-            }
-            Reset::Seeded(seed) => {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                self.sim.reset_with(init, |qpos, qvel| {
-                    for x in qpos.iter_mut().chain(qvel.iter_mut()) {
-                        *x += rng.gen_range(-5e-3..5e-3);
-                    }
-                })
-            }
+    fn terms(o: &WalkerOptions) -> RewardTerms {
+        RewardTerms {
+            healthy_reward: o.healthy_reward,
+            ctrl_cost_weight: o.ctrl_cost_weight,
+            rne_post_constraint: o.rne_post_constraint,
         }
     }
 
-    fn write_obs(&self, obs: &mut [f64]) {
-        let d = &self.sim.data;
+    fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
+        for x in qpos.iter_mut().chain(qvel.iter_mut()) {
+            *x += rng.gen_range(-5e-3..5e-3);
+        }
+    }
+
+    fn progress(&self, data: &Data) -> f64 {
+        data.qpos()[0]
+    }
+
+    fn observe(&self, data: &Data, obs: &mut [f64]) {
         let (pos, vel) = obs.split_at_mut(8);
-        pos.copy_from_slice(&d.qpos()[1..]);
-        for (o, v) in vel.iter_mut().zip(d.qvel()) {
+        pos.copy_from_slice(&data.qpos()[1..]);
+        for (o, v) in vel.iter_mut().zip(data.qvel()) {
             *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
         }
     }
-}
 
-impl Env for WalkerEnv {
-    fn obs_dim(&self) -> usize {
-        OBS_DIM
-    }
-    fn act_dim(&self) -> usize {
-        ACT_DIM
-    }
-
-    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
-        check_len(TASK, "observation", OBS_DIM, obs.len())?;
-        self.reset_state(reset);
-        self.write_obs(obs);
-        Ok(())
-    }
-
-    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
-        check_len(TASK, "action", ACT_DIM, action.len())?;
-        check_len(TASK, "observation", OBS_DIM, obs.len())?;
-        let o = &self.model.opts;
-        let before = self.sim.data.qpos()[0];
-        let stable = self.sim.advance(action, FRAME_SKIP, o.rne_post_constraint);
-        let q = self.sim.data.qpos();
-        let (after, z, angle) = (q[0], q[1], q[2]);
-        let ctrl_cost = o.ctrl_cost_weight * action.iter().map(|a| a * a).sum::<f64>();
+    fn healthy(&self, data: &Data, o: &WalkerOptions) -> bool {
+        let q = data.qpos();
+        let (z, angle) = (q[1], q[2]);
         let inside = |x: f64, [lo, hi]: [f64; 2]| lo < x && x < hi;
-        let healthy = inside(z, o.healthy_z_range) && inside(angle, o.healthy_angle_range);
-        self.write_obs(obs);
-        Ok(Step {
-            reward: (after - before) / self.model.body.dt + o.healthy_reward - ctrl_cost,
-            terminated: !healthy,
-            unstable: !stable,
-        })
+        inside(z, o.healthy_z_range) && inside(angle, o.healthy_angle_range)
     }
 }
+
+/// The Walker2d compiled for one morphology, shared read-only between workers.
+pub type WalkerModel = LocomotionModel<Walker2d>;
+
+/// A Walker2d episode in progress.
+pub type WalkerEnv = LocomotionEnv<Walker2d>;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Env, Reset};
+    use std::sync::Arc;
 
     #[test]
     fn qpos_z_starts_at_1_25_for_every_body() {

@@ -7,7 +7,8 @@
 use std::sync::Arc;
 
 use morph::biped::HipAnchor;
-use morph::{GridPreset, GridSpec, Morphology, Task, GLOBAL_SIDE};
+use morph::{GridSpec, Morphology, GLOBAL_SIDE};
+use registry::GridPreset;
 use serde::Deserialize;
 use tasks::biped::{BipedEnv, BipedModel, BipedOptions, BipedTerrain, REFERENCE_TERRAIN_Y};
 use tasks::{Env, Reset, Step};
@@ -317,7 +318,7 @@ fn hip_anchor_switch_moves_the_hips_as_documented() {
 #[test]
 fn every_grid_cell_builds_and_survives_a_zero_action_rollout() {
     for preset in [GridPreset::Reference, GridPreset::Paper] {
-        let g = GridSpec::new(Task::Biped, preset);
+        let g = GridSpec::new(registry::BIPED, preset);
         for i in 0..GLOBAL_SIDE {
             for j in 0..GLOBAL_SIDE {
                 let m = g.point(i, j).morph;

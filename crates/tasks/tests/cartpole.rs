@@ -1,5 +1,5 @@
 //! CartPole against trajectories generated with Gymnasium (fixtures/gen_cartpole_fixture.py).
-use morph::{Morphology, Task};
+use morph::Morphology;
 use tasks::{Env, Reset, TaskModel, TaskOptions};
 
 #[test]
@@ -14,7 +14,7 @@ fn dynamics_match_gymnasium() {
             case["masspole"].as_f64().unwrap(),
             case["length"].as_f64().unwrap(),
         );
-        let model = TaskModel::build(Task::CartPole, m, &TaskOptions::default()).unwrap();
+        let model = TaskModel::build(registry::CARTPOLE, m, &TaskOptions::default()).unwrap();
         let mut env = model.make_env().unwrap();
         let mut obs = [0.0; 4];
         env.reset(Reset::Reference, &mut obs).unwrap();
@@ -57,9 +57,9 @@ struct TaskEnvState([f64; 4]);
 
 impl TaskEnvState {
     fn of(env: &tasks::TaskEnv) -> Self {
-        match env {
-            tasks::TaskEnv::CartPole(e) => TaskEnvState(e.state()),
-            _ => unreachable!(),
-        }
+        let e = env
+            .downcast_ref::<tasks::cartpole::CartPoleEnv>()
+            .expect("a CartPole env");
+        TaskEnvState(e.state())
     }
 }

@@ -4,9 +4,10 @@
 use std::sync::Arc;
 
 use morph::mjcf::{AntSpec, DataSize, WalkerSpec};
-use morph::{GridPreset, GridSpec, Morphology, Task};
+use morph::{GridSpec, Morphology};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use registry::{GridPreset, Task, ANT, WALKER2D};
 use serde_json::Value;
 use tasks::ant::{AntModel, AntOptions};
 use tasks::walker2d::{WalkerModel, WalkerOptions};
@@ -121,7 +122,7 @@ fn compiled_models_match_gym_except_the_documented_differences() {
 #[test]
 fn every_global_cell_compiles_with_the_reference_masses() {
     let opts = TaskOptions::default();
-    for task in [Task::Ant, Task::Walker2d] {
+    for task in [ANT, WALKER2D] {
         for p in GridSpec::new(task, GridPreset::Reference).global() {
             let model = TaskModel::build(task, p.morph, &opts)
                 .unwrap_or_else(|e| panic!("{task:?} {}: {e}", p.morph));
@@ -135,17 +136,15 @@ fn every_global_cell_compiles_with_the_reference_masses() {
             }
         }
     }
-    let mass = |task, p1, p2| match TaskModel::build(task, Morphology::new(p1, p2), &opts).unwrap()
-    {
-        TaskModel::Ant(m) => m.mujoco().total_mass(),
-        TaskModel::Walker2d(m) => m.mujoco().total_mass(),
-        _ => unreachable!(),
+    let mass = |task, p1, p2| {
+        let m = TaskModel::build(task, Morphology::new(p1, p2), &opts).unwrap();
+        m.mujoco().expect("a MuJoCo task").total_mass()
     };
     for (task, p1, p2, expected) in [
-        (Task::Ant, 0.2, 0.4, 0.9109),
-        (Task::Ant, 0.9, 1.1, 1.7070),
-        (Task::Walker2d, 0.225, 0.25, 23.6771),
-        (Task::Walker2d, 0.4, 0.6, 36.2121),
+        (ANT, 0.2, 0.4, 0.9109),
+        (ANT, 0.9, 1.1, 1.7070),
+        (WALKER2D, 0.225, 0.25, 23.6771),
+        (WALKER2D, 0.4, 0.6, 36.2121),
     ] {
         let m = mass(task, p1, p2);
         assert!((m - expected).abs() < 5e-5, "{task:?} ({p1}, {p2}): {m}");
@@ -196,14 +195,11 @@ fn check_against_oracle(mut env: TaskEnv, fx: &Value) -> f64 {
 fn reset_and_rollouts_match_the_gym_oracle() {
     let fx = fixture();
     let ant = Arc::new(AntModel::new(ANT_DEFAULT, &AntOptions::default()).unwrap());
-    let d = check_against_oracle(
-        TaskEnv::Ant(Box::new(ant.make_env().unwrap())),
-        &fx["env"]["ant"],
-    );
+    let d = check_against_oracle(TaskEnv::new(ant.make_env().unwrap()), &fx["env"]["ant"]);
     eprintln!("ant: largest deviation from gym + mujoco 2.3.3: {d:e}");
     let walker = Arc::new(WalkerModel::new(WALKER_DEFAULT, &WalkerOptions::default()).unwrap());
     let d = check_against_oracle(
-        TaskEnv::Walker2d(Box::new(walker.make_env().unwrap())),
+        TaskEnv::new(walker.make_env().unwrap()),
         &fx["env"]["walker2d"],
     );
     eprintln!("walker2d: largest deviation from gym + mujoco 2.3.3: {d:e}");
@@ -245,11 +241,7 @@ fn rollout(
         let s = env.step(&act, &mut obs).unwrap();
         trace.extend_from_slice(&obs);
         trace.push(s.reward);
-        let d = match env {
-            TaskEnv::Ant(e) => e.data(),
-            TaskEnv::Walker2d(e) => e.data(),
-            _ => unreachable!(),
-        };
+        let d = env.mujoco_data().expect("a MuJoCo task");
         ncon = ncon.max(d.ncon());
         nefc = nefc.max(d.nefc());
         unstable += usize::from(s.unstable);
@@ -267,7 +259,7 @@ fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
 #[test]
 fn two_resets_give_identical_rollouts() {
     let opts = TaskOptions::default();
-    for (task, m) in [(Task::Ant, ANT_DEFAULT), (Task::Walker2d, WALKER_DEFAULT)] {
+    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
         let mut env = env_of(task, m, &opts);
         for reset in [Reset::Reference, Reset::Seeded(11)] {
             let (a, _) = rollout(&mut env, reset, 300, 5);
@@ -283,7 +275,7 @@ fn two_resets_give_identical_rollouts() {
 #[test]
 fn threads_sharing_one_model_match_sequential_runs() {
     let opts = TaskOptions::default();
-    for (task, m) in [(Task::Ant, ANT_DEFAULT), (Task::Walker2d, WALKER_DEFAULT)] {
+    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
         let model = TaskModel::build(task, m, &opts).unwrap();
         let run = |seed: u64| {
             let mut env = model.make_env().unwrap();
@@ -315,7 +307,7 @@ fn errors_say_what_went_wrong() {
         mujoco::MjError::EmptyXml
     );
     let opts = TaskOptions::default();
-    for (task, m) in [(Task::Ant, ANT_DEFAULT), (Task::Walker2d, WALKER_DEFAULT)] {
+    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
         let mut env = env_of(task, m, &opts);
         let mut obs = vec![0.0; env.obs_dim()];
         env.reset(Reset::Reference, &mut obs).unwrap();
@@ -362,10 +354,10 @@ fn trimming_and_rne_leave_trajectories_bit_identical() {
     full.walker2d.spec.gym_extras = true;
     full.walker2d.rne_post_constraint = true;
     for (task, m) in [
-        (Task::Ant, ANT_DEFAULT),
-        (Task::Ant, Morphology::new(1.9, 2.1)),
-        (Task::Walker2d, WALKER_DEFAULT),
-        (Task::Walker2d, Morphology::new(0.65, 1.1)),
+        (ANT, ANT_DEFAULT),
+        (ANT, Morphology::new(1.9, 2.1)),
+        (WALKER2D, WALKER_DEFAULT),
+        (WALKER2D, Morphology::new(0.65, 1.1)),
     ] {
         let (a, (ncon, nefc, unstable)) =
             rollout(&mut env_of(task, m, &trimmed), Reset::Seeded(1), 1000, 9);
@@ -386,7 +378,7 @@ fn overflowing_buffers_count_as_unstable() {
         njmax: 150,
         nconmax: 1,
     });
-    let mut env = env_of(Task::Ant, ANT_DEFAULT, &opts);
+    let mut env = env_of(ANT, ANT_DEFAULT, &opts);
     let (_, (_, _, unstable)) = rollout(&mut env, Reset::Reference, 300, 2);
     assert!(unstable > 0);
 }

@@ -1,0 +1,523 @@
+//! The evolve driver: run the generalist algorithm (or the baseline) into a run directory,
+//! checkpointing by wall-clock interval and on signals, resumable to exactly the result of an
+//! uninterrupted run.
+//!
+//! The order of writes keeps the directory consistent whenever the process dies: the
+//! manifest first (status `running`), `generations.csv` appended after each generation, and
+//! at each checkpoint `generations.csv` synced, then `checkpoint.bin`, then the provisional
+//! ensemble (`controllers/`, `clusters.json`). At the end the final ensemble, then the
+//! manifest (`done`), then the checkpoint is removed.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use evo::{Evolution, EvolutionState, GenerationRecord};
+use runfmt::{
+    Checkpoint, ClusterEntry, ClustersFile, ControllerFile, GenerationRow, GenerationsLog,
+    Manifest, Status, Summary,
+};
+
+use crate::config::{ExperimentConfig, Overrides};
+use crate::evaluator::{compile_models, ParallelEvaluator};
+use crate::lock::RunLock;
+use crate::signals::Interrupt;
+use crate::{versions, Error};
+
+/// How a run is driven.
+#[derive(Clone, Debug)]
+pub struct EvolveOptions {
+    /// Write a checkpoint at least this often (default 30 s of wall time).
+    pub checkpoint_every: Duration,
+    /// Stop (resumably) after this many generations in this invocation.
+    pub stop_after: Option<usize>,
+    /// Stop (resumably) when raised, e.g. by a signal.
+    pub interrupt: Interrupt,
+}
+
+impl Default for EvolveOptions {
+    fn default() -> Self {
+        EvolveOptions {
+            checkpoint_every: Duration::from_secs(30),
+            stop_after: None,
+            interrupt: Interrupt::new(),
+        }
+    }
+}
+
+/// What a progress display is told.
+#[derive(Clone, Debug)]
+pub enum Event<'a> {
+    /// The run is about to evolve.
+    Started {
+        /// The configuration.
+        config: &'a ExperimentConfig,
+        /// Generations already done (a resumed run).
+        generation: usize,
+        /// Wall time already spent (a resumed run).
+        wall: Duration,
+    },
+    /// A generation finished.
+    Generation {
+        /// What it did.
+        record: &'a GenerationRecord,
+        /// The generation budget.
+        budget: usize,
+        /// Wall time since the run started (all invocations).
+        wall: Duration,
+        /// Wall time of this invocation.
+        elapsed: Duration,
+        /// Generations already done when this invocation started.
+        first_generation: usize,
+    },
+    /// A checkpoint was written.
+    Checkpoint {
+        /// Its size.
+        bytes: usize,
+        /// How long writing it (with the provisional ensemble) took.
+        took: Duration,
+    },
+}
+
+/// How an evolve call ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// The run finished; its manifest's summary.
+    Done(Summary),
+    /// Stopped by the interrupt flag after writing a checkpoint at `generation`: resume it.
+    Interrupted {
+        /// Generations done.
+        generation: usize,
+    },
+    /// Stopped after [`EvolveOptions::stop_after`] generations, checkpointed: resume it.
+    Paused {
+        /// Generations done.
+        generation: usize,
+    },
+}
+
+/// The counters a checkpoint carries besides the optimiser state.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counters {
+    wall_ms: f64,
+    unstable: u64,
+    steps: u64,
+}
+
+/// Start a new run of `config` in `out` (absent or empty).
+///
+/// # Errors
+/// An invalid configuration, a directory that holds something, a locked directory, a body
+/// that cannot be built, episodes that cannot run, a write that fails.
+pub fn start(
+    config: ExperimentConfig,
+    out: &Path,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
+    config.validate()?;
+    if out.exists() {
+        if !out.is_dir() {
+            return Err(Error::run_dir(out, "exists and is not a directory"));
+        }
+        // Refuse before touching anything (the lock file included).
+        check_fresh(out)?;
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
+    let lock = RunLock::acquire(out)?;
+    runfmt::atomic::remove_stale_temps(out)?;
+    check_fresh(out)?;
+    let cells = config.grid_spec().learning(config.set_size)?;
+    let cells: Vec<(usize, usize)> = cells.iter().map(|p| (p.i, p.j)).collect();
+    let evo = Evolution::new(config.run.clone(), config.mlp().n_params(), cells)?;
+    let manifest = new_manifest(&config)?;
+    manifest.write(out)?;
+    let log = GenerationsLog::create(out)?;
+    let mut driver = Driver {
+        out: out.to_path_buf(),
+        config,
+        manifest,
+        evo,
+        log,
+        before: Counters::default(),
+        _lock: lock,
+    };
+    driver.checkpoint(&Counters::default(), &mut |_| {})?;
+    driver.run(opts, observe)
+}
+
+/// Continue the interrupted run in `out`. Flags in `overrides` must agree with the stored
+/// configuration (the budget included: a run's budget is part of what it is).
+///
+/// # Errors
+/// No run, a finished run, contradicting flags, a damaged checkpoint, a locked directory, and
+/// whatever [`start`] can meet while running.
+pub fn resume(
+    out: &Path,
+    overrides: &Overrides,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
+    if !out.join(runfmt::paths::MANIFEST).is_file() {
+        return Err(Error::run_dir(
+            out,
+            "is not a run directory (no manifest.json): nothing to resume",
+        ));
+    }
+    let lock = RunLock::acquire(out)?;
+    runfmt::atomic::remove_stale_temps(out)?;
+    runfmt::atomic::remove_stale_temps(&out.join(runfmt::paths::CONTROLLERS))?;
+    let mut manifest: Manifest<ExperimentConfig> = Manifest::read(out)?;
+    if manifest.status == Status::Done {
+        return Err(Error::run_dir(
+            out,
+            "is already finished: nothing to resume",
+        ));
+    }
+    let config = manifest.config.clone();
+    let differ = overrides.contradictions(&config);
+    if !differ.is_empty() {
+        let list: Vec<String> = differ
+            .iter()
+            .map(|(k, a, b)| format!("{k}: stored {a}, given {b}"))
+            .collect();
+        return Err(Error::run_dir(
+            out,
+            format!(
+                "holds a run of another configuration than the flags ask for ({}); --resume \
+                 continues the stored run as it is (a larger budget is a new run: start one \
+                 with its own --out)",
+                list.join("; ")
+            ),
+        ));
+    }
+    config.validate()?;
+    let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
+    let cells = config.grid_spec().learning(config.set_size)?;
+    let cells: Vec<(usize, usize)> = cells.iter().map(|p| (p.i, p.j)).collect();
+    let evo = Evolution::from_state(config.run.clone(), config.mlp().n_params(), cells, cp.state)
+        .map_err(|e| {
+        Error::run_dir(
+            out,
+            format!("has a checkpoint that does not fit its manifest: {e}"),
+        )
+    })?;
+    if cp.generations_logged != evo.generation() {
+        return Err(Error::run_dir(
+            out,
+            "has a checkpoint whose generation count disagrees with its log",
+        ));
+    }
+    let log = GenerationsLog::resume(out, cp.generations_logged)?;
+    if manifest.status == Status::Failed {
+        manifest.status = Status::Running;
+        manifest.failure = None;
+        manifest.write(out)?;
+    }
+    let mut driver = Driver {
+        out: out.to_path_buf(),
+        config,
+        manifest,
+        evo,
+        log,
+        before: Counters {
+            wall_ms: cp.wall_ms,
+            unstable: cp.unstable_episodes,
+            steps: cp.env_steps,
+        },
+        _lock: lock,
+    };
+    driver.run(opts, observe)
+}
+
+/// A new run's manifest.
+fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<ExperimentConfig>, Error> {
+    let mut m = Manifest {
+        format: runfmt::FORMAT,
+        status: Status::Running,
+        task: config.task,
+        algo: config.run.algo,
+        schedule: config.run.schedule,
+        set_size: config.set_size,
+        seed: config.run.seed,
+        generations: config.run.generations,
+        threshold: config.run.threshold,
+        grid: config.grid_spec(),
+        config: config.clone(),
+        config_hash: String::new(),
+        versions: versions(),
+        summary: None,
+        failure: None,
+    };
+    m.rehash()?;
+    Ok(m)
+}
+
+/// `out` may take a new run: empty but for a lock file.
+fn check_fresh(out: &Path) -> Result<(), Error> {
+    let entries = std::fs::read_dir(out)
+        .map_err(|e| Error::io(format!("cannot list {}", out.display()), e))?;
+    for e in entries.flatten() {
+        if e.file_name() == runfmt::paths::LOCK {
+            continue;
+        }
+        if out.join(runfmt::paths::CHECKPOINT).exists() {
+            return Err(Error::run_dir(
+                out,
+                "holds an unfinished run: continue it with --resume, or choose another --out",
+            ));
+        }
+        return Err(Error::run_dir(
+            out,
+            "is not empty: choose a new --out directory (nothing was changed)",
+        ));
+    }
+    Ok(())
+}
+
+struct Driver {
+    out: PathBuf,
+    config: ExperimentConfig,
+    manifest: Manifest<ExperimentConfig>,
+    evo: Evolution,
+    log: GenerationsLog,
+    /// Counters of earlier invocations.
+    before: Counters,
+    _lock: RunLock,
+}
+
+impl Driver {
+    fn run(
+        &mut self,
+        opts: &EvolveOptions,
+        observe: &mut dyn FnMut(Event<'_>),
+    ) -> Result<Outcome, Error> {
+        let learning = self.config.grid_spec().learning(self.config.set_size)?;
+        let models = compile_models(self.config.task, &learning, &self.config.options)?;
+        let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
+        let eval = ParallelEvaluator::new(
+            models,
+            cells.clone(),
+            self.config.mlp(),
+            self.config.reset,
+            self.config.run.seed,
+            self.config.max_steps(),
+        );
+        let start = Instant::now();
+        let first_generation = self.evo.generation();
+        observe(Event::Started {
+            config: &self.config,
+            generation: first_generation,
+            wall: Duration::from_secs_f64(self.before.wall_ms / 1e3),
+        });
+        let counters = |eval: &ParallelEvaluator, before: Counters| Counters {
+            wall_ms: before.wall_ms + start.elapsed().as_secs_f64() * 1e3,
+            unstable: before.unstable + eval.unstable_episodes(),
+            steps: before.steps + eval.env_steps(),
+        };
+        let mut last_checkpoint = Instant::now();
+        let mut here = 0usize;
+        loop {
+            if self.evo.is_done() {
+                break;
+            }
+            if opts.interrupt.is_raised() {
+                self.checkpoint(&counters(&eval, self.before), observe)?;
+                return Ok(Outcome::Interrupted {
+                    generation: self.evo.generation(),
+                });
+            }
+            let Some(rec) = self.evo.step(&eval)? else {
+                break;
+            };
+            let (failed, first) = eval.failed_episodes();
+            if failed > 0 {
+                // The generation used −∞ for episodes that never ran: keep the last good
+                // checkpoint and stop.
+                let e = Error::Episodes {
+                    failed,
+                    first: first.unwrap_or_default(),
+                };
+                self.fail(&e);
+                return Err(e);
+            }
+            let now = counters(&eval, self.before);
+            self.log.append(&row(&rec, &cells, now.wall_ms))?;
+            here += 1;
+            observe(Event::Generation {
+                record: &rec,
+                budget: self.config.run.generations,
+                wall: Duration::from_secs_f64(now.wall_ms / 1e3),
+                elapsed: start.elapsed(),
+                first_generation,
+            });
+            if self.evo.is_done() {
+                break;
+            }
+            let pause = opts.stop_after.is_some_and(|n| here >= n);
+            if pause || last_checkpoint.elapsed() >= opts.checkpoint_every {
+                self.checkpoint(&now, observe)?;
+                last_checkpoint = Instant::now();
+            }
+            if pause {
+                return Ok(Outcome::Paused {
+                    generation: self.evo.generation(),
+                });
+            }
+        }
+        let end = counters(&eval, self.before);
+        self.finish(&end).map(Outcome::Done)
+    }
+
+    /// Record a failure in the manifest (best effort: the disk may be the problem).
+    fn fail(&mut self, e: &Error) {
+        self.manifest.status = Status::Failed;
+        self.manifest.failure = Some(runfmt::Failure {
+            message: e.to_string(),
+            generation: self.evo.generation(),
+        });
+        let _ = self.manifest.write(&self.out);
+    }
+
+    fn checkpoint(
+        &mut self,
+        c: &Counters,
+        observe: &mut dyn FnMut(Event<'_>),
+    ) -> Result<(), Error> {
+        let t0 = Instant::now();
+        self.log.sync()?;
+        let cp = Checkpoint {
+            wall_ms: c.wall_ms,
+            unstable_episodes: c.unstable,
+            env_steps: c.steps,
+            generations_logged: self.evo.generation(),
+            state: self.evo.state().clone(),
+        };
+        let bytes = cp.write(&self.out, &self.manifest.config_hash)?;
+        self.write_ensemble(true)?;
+        observe(Event::Checkpoint {
+            bytes,
+            took: t0.elapsed(),
+        });
+        Ok(())
+    }
+
+    /// Write `controllers/` and `clusters.json`: the finished clusters and, while
+    /// `provisional`, the current cluster's generalist.
+    fn write_ensemble(&self, provisional: bool) -> Result<(), Error> {
+        let dir = self.out.join(runfmt::paths::CONTROLLERS);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
+        let mlp = self.config.mlp();
+        let cells = self.evo.cells();
+        let controller = |cluster: usize, params: &[f64], provisional: bool| {
+            let rel = runfmt::paths::controller(cluster);
+            ControllerFile {
+                format: runfmt::FORMAT,
+                task: self.config.task,
+                layout: mlp.layout,
+                variant: mlp.variant.name().to_string(),
+                cluster,
+                provisional,
+                params: params.to_vec(),
+            }
+            .write(&self.out.join(&rel))
+            .map(|()| rel)
+        };
+        let mut entries = Vec::new();
+        for c in self.evo.clusters() {
+            let rel = controller(c.cluster, &c.params, false)?;
+            entries.push(ClusterEntry {
+                cluster: c.cluster,
+                controller: rel,
+                cells: c.cells.iter().map(|&m| cells[m]).collect(),
+                generations: c.generations,
+                evaluations: c.evaluations,
+                generalist_mean: c.generalist_mean,
+                stop: Some(c.stop),
+            });
+        }
+        let mut unassigned: Vec<(usize, usize)> =
+            self.evo.unassigned().iter().map(|&m| cells[m]).collect();
+        if provisional {
+            if let Some(cur) = self.evo.current() {
+                match cur.params {
+                    Some(params) => {
+                        let rel = controller(cur.cluster, params, true)?;
+                        entries.push(ClusterEntry {
+                            cluster: cur.cluster,
+                            controller: rel,
+                            cells: cur.cells.iter().map(|&m| cells[m]).collect(),
+                            generations: cur.generations,
+                            evaluations: cur.evaluations,
+                            generalist_mean: cur.generalist_mean,
+                            stop: None,
+                        });
+                    }
+                    None => unassigned.extend(cur.cells.iter().map(|&m| cells[m])),
+                }
+                unassigned.extend(cur.outliers.iter().map(|&m| cells[m]));
+            }
+        }
+        unassigned.sort_unstable();
+        if entries.is_empty() {
+            // Nothing to show yet (before the first generation).
+            return Ok(());
+        }
+        ClustersFile {
+            format: runfmt::FORMAT,
+            provisional,
+            clusters: entries,
+            unassigned,
+        }
+        .write(&self.out)?;
+        Ok(())
+    }
+
+    fn finish(&mut self, c: &Counters) -> Result<Summary, Error> {
+        self.log.sync()?;
+        self.write_ensemble(false)?;
+        let evo = &self.evo;
+        let summary = Summary {
+            clusters: evo.clusters().len(),
+            generations: evo.generation(),
+            evaluations: evo.evaluations(),
+            wall_s: c.wall_ms / 1e3,
+            generalist_mean: evo
+                .clusters()
+                .first()
+                .map_or(f64::NAN, |c| c.generalist_mean),
+            unstable_episodes: c.unstable,
+            env_steps: c.steps,
+        };
+        self.manifest.status = Status::Done;
+        self.manifest.summary = Some(summary.clone());
+        self.manifest.write(&self.out)?;
+        runfmt::checkpoint::remove(&self.out)?;
+        Ok(summary)
+    }
+}
+
+/// A generation's row of `generations.csv`.
+fn row(r: &GenerationRecord, cells: &[(usize, usize)], wall_ms: f64) -> GenerationRow {
+    let (i, j) = match r.cell {
+        Some(m) => (Some(cells[m].0), Some(cells[m].1)),
+        None => (None, None),
+    };
+    GenerationRow {
+        generation: r.generation,
+        cluster: r.cluster,
+        i,
+        j,
+        pop_best: r.pop.best,
+        pop_mean: r.pop.mean,
+        pop_median: r.pop.median,
+        pop_worst: r.pop.worst,
+        generalist_mean: r.generalist.mean,
+        generalist_std: r.generalist.std,
+        generalist_best: r.generalist.best,
+        generalist_worst: r.generalist.worst,
+        evaluations: r.evaluations,
+        wall_ms: wall_ms.round() as u64,
+    }
+}

@@ -1,0 +1,54 @@
+//! `experiment`: experiments as a library — the resolved configuration validated once, the
+//! parallel evaluator, the evolve driver with checkpoints, signals and a lock, scoring of saved
+//! ensembles, single rollouts, and study plans run idempotently, several runs at a time.
+//!
+//! The `generalist` command and `cargo xtask` are thin front ends over this crate; a
+//! researcher's own program can use it directly (see `examples/own_learning_set.rs`):
+//!
+//! ```no_run
+//! use experiment::{evolve, ExperimentConfig, EvolveOptions, Outcome};
+//!
+//! let mut cfg = ExperimentConfig::for_task(registry::CARTPOLE);
+//! cfg.set_size = 9;
+//! cfg.run.seed = 4;
+//! let out = std::path::Path::new("runs/c9");
+//! match evolve::start(cfg, out, &EvolveOptions::default(), &mut |_| {})? {
+//!     Outcome::Done(summary) => println!("{} clusters", summary.clusters),
+//!     other => println!("stopped early: {other:?}"),
+//! }
+//! # Ok::<(), experiment::Error>(())
+//! ```
+//!
+//! Files are written through the `runfmt` crate (`docs/run-format.md`).
+#![warn(missing_docs)]
+
+pub mod config;
+mod error;
+pub mod evaluator;
+pub mod evolve;
+mod lock;
+pub mod rollout;
+pub mod score;
+pub mod signals;
+pub mod study;
+
+pub use config::{ExperimentConfig, Overrides, ResetPolicy};
+pub use error::Error;
+pub use evaluator::{compile_models, pool, ParallelEvaluator};
+pub use evolve::{EvolveOptions, Outcome};
+pub use lock::RunLock;
+pub use signals::{Interrupt, EXIT_RESUME};
+
+/// Versions of everything that produces a run, for its manifest.
+pub fn versions() -> runfmt::Versions {
+    use generalist::build_info as b;
+    let sims = tasks::simulator_versions();
+    runfmt::Versions {
+        generalist: b::VERSION.into(),
+        git: b::GIT.into(),
+        rustc: b::RUSTC.into(),
+        profile: b::PROFILE.into(),
+        mujoco: sims.mujoco,
+        box2d: sims.box2d,
+    }
+}

@@ -1,0 +1,238 @@
+//! Scoring a run's saved ensemble on morphology sets (`eval/SET.csv`, `eval/SET-scores.csv`):
+//! every controller on every morphology of the set, then the ensemble's three scores per
+//! morphology.
+//!
+//! - **first**: the first cluster's controller alone;
+//! - **nearest**: the controller owning the learning cell nearest to the morphology
+//!   (Euclidean distance in grid steps; ties to the earlier owned cell in grid order) — what
+//!   the ensemble does when deployed;
+//! - **best**: the best controller of the ensemble (an upper bound).
+//!
+//! An episode's score is its reward, or −∞ when the simulation went unstable
+//! ([`tasks::Episode::score`]). A run that has not finished is scored with its provisional
+//! ensemble into `eval/provisional/`.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use morph::{GridPoint, SetKind};
+use runfmt::{ClustersFile, EvalRow, Manifest, ScoreRow, Status};
+
+use crate::config::ExperimentConfig;
+use crate::evaluator::{compile_models, ParallelEvaluator};
+use crate::Error;
+
+/// What scoring one set measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SetScore {
+    /// The set.
+    pub set: SetKind,
+    /// Morphologies in it.
+    pub morphologies: usize,
+    /// Mean of the `nearest` score over them (−∞ if one of its episodes was unstable).
+    pub nearest_mean: f64,
+    /// Episodes that went unstable, per controller (cluster order).
+    pub unstable: Vec<usize>,
+    /// Scored with a provisional ensemble (the run is not finished).
+    pub provisional: bool,
+}
+
+/// Progress of a scoring: episodes done and in all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EvalProgress {
+    /// The set being scored.
+    pub set: SetKind,
+    /// Episodes done.
+    pub done: u64,
+    /// Episodes in all for this set.
+    pub total: u64,
+}
+
+/// The cluster that owns the learning cell nearest to `cell` (Euclidean distance in grid
+/// steps; ties go to the earlier owned cell in grid order).
+pub fn nearest_owner(clusters: &ClustersFile, cell: (usize, usize)) -> Option<usize> {
+    let mut owned: Vec<((usize, usize), usize)> = clusters
+        .clusters
+        .iter()
+        .flat_map(|c| c.cells.iter().map(move |&m| (m, c.cluster)))
+        .collect();
+    owned.sort_unstable();
+    let d2 = |m: (usize, usize)| {
+        let di = m.0 as i64 - cell.0 as i64;
+        let dj = m.1 as i64 - cell.1 as i64;
+        di * di + dj * dj
+    };
+    owned.iter().min_by_key(|(m, _)| d2(*m)).map(|&(_, c)| c)
+}
+
+/// Score every controller of the run in `run` on each of `sets` (in the current rayon pool);
+/// writes `eval/SET.csv` and `eval/SET-scores.csv` (under `eval/provisional/` while the run
+/// is unfinished). `progress` is called from a helper thread about every `every` while
+/// episodes run.
+///
+/// # Errors
+/// A run directory without an ensemble, malformed files, a controller for another task or
+/// network, a body that cannot be built.
+pub fn evaluate(
+    run: &Path,
+    sets: &[SetKind],
+    every: Duration,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Vec<SetScore>, Error> {
+    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
+    let provisional = manifest.status != Status::Done;
+    let ensemble = ClustersFile::read_ensemble(run)?;
+    let config = &manifest.config;
+    let mlp = config.mlp();
+    for c in &ensemble.controllers {
+        if c.task != config.task || c.layout != mlp.layout || c.variant != mlp.variant.name() {
+            return Err(Error::run_dir(
+                run,
+                format!(
+                    "has a controller (cluster {}) for {} {} {:?}, but the run is {} {} {:?}",
+                    c.cluster, c.task, c.variant, c.layout, config.task, mlp.variant, mlp.layout
+                ),
+            ));
+        }
+    }
+    let mut out = Vec::new();
+    for &set in sets {
+        out.push(score_set(
+            run,
+            config,
+            &ensemble,
+            set,
+            provisional,
+            every,
+            progress,
+        )?);
+    }
+    Ok(out)
+}
+
+fn score_set(
+    run: &Path,
+    config: &ExperimentConfig,
+    ensemble: &runfmt::Ensemble,
+    set: SetKind,
+    provisional: bool,
+    every: Duration,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<SetScore, Error> {
+    let ctrls = &ensemble.controllers;
+    let points: Vec<GridPoint> = config.grid_spec().set(set, config.set_size)?;
+    let models = compile_models(config.task, &points, &config.options)?;
+    let cells: Vec<(usize, usize)> = points.iter().map(|p| (p.i, p.j)).collect();
+    let eval = ParallelEvaluator::new(
+        models,
+        cells,
+        config.mlp(),
+        config.reset,
+        config.run.seed,
+        config.max_steps(),
+    );
+    let jobs: Vec<(&[f64], usize)> = ctrls
+        .iter()
+        .flat_map(|c| (0..points.len()).map(move |m| (c.params.as_slice(), m)))
+        .collect();
+    let total = jobs.len() as u64;
+    let finished = AtomicBool::new(false);
+    let episodes = std::thread::scope(|s| {
+        s.spawn(|| {
+            let mut last = std::time::Instant::now();
+            progress(EvalProgress {
+                set,
+                done: 0,
+                total,
+            });
+            while !finished.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(50).min(every));
+                if last.elapsed() >= every && !finished.load(Ordering::Relaxed) {
+                    last = std::time::Instant::now();
+                    progress(EvalProgress {
+                        set,
+                        done: eval.episodes_done(),
+                        total,
+                    });
+                }
+            }
+        });
+        let r = eval.episodes(&jobs);
+        finished.store(true, Ordering::Relaxed);
+        r
+    })?;
+    progress(EvalProgress {
+        set,
+        done: total,
+        total,
+    });
+
+    let n = points.len();
+    let mut long = Vec::with_capacity(jobs.len());
+    let mut unstable = vec![0usize; ctrls.len()];
+    for (k, c) in ctrls.iter().enumerate() {
+        for (m, p) in points.iter().enumerate() {
+            let ep = &episodes[k * n + m];
+            unstable[k] += usize::from(ep.unstable);
+            long.push(EvalRow {
+                set,
+                cluster: c.cluster,
+                i: p.i,
+                j: p.j,
+                p1: p.morph.p1,
+                p2: p.morph.p2,
+                reward: ep.reward,
+                steps: ep.steps,
+                unstable: ep.unstable,
+            });
+        }
+    }
+    let mut scores = Vec::with_capacity(n);
+    let mut sum = 0.0;
+    for (m, p) in points.iter().enumerate() {
+        let score = |k: usize| episodes[k * n + m].score();
+        let owner = nearest_owner(&ensemble.clusters, (p.i, p.j)).unwrap_or(ctrls[0].cluster);
+        let owner_k = ctrls.iter().position(|c| c.cluster == owner).unwrap_or(0);
+        let row = ScoreRow {
+            set,
+            i: p.i,
+            j: p.j,
+            p1: p.morph.p1,
+            p2: p.morph.p2,
+            first: score(0),
+            nearest: score(owner_k),
+            best: (0..ctrls.len())
+                .map(score)
+                .fold(f64::NEG_INFINITY, f64::max),
+            nearest_cluster: owner,
+            unstable: (0..ctrls.len())
+                .filter(|&k| episodes[k * n + m].unstable)
+                .count(),
+        };
+        sum += row.nearest;
+        scores.push(row);
+    }
+    let dir = run.join(if provisional {
+        runfmt::paths::PROVISIONAL_EVAL
+    } else {
+        runfmt::paths::EVAL
+    });
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
+    runfmt::write_csv(&run.join(runfmt::paths::eval(set, provisional)), &long)?;
+    runfmt::write_csv(&run.join(runfmt::paths::scores(set, provisional)), &scores)?;
+    Ok(SetScore {
+        set,
+        morphologies: n,
+        nearest_mean: sum / n as f64,
+        unstable,
+        provisional,
+    })
+}
+
+/// Whether `run` has final scores for every set of `sets`.
+pub fn is_evaluated(run: &Path, sets: &[SetKind]) -> bool {
+    sets.iter()
+        .all(|&s| run.join(runfmt::paths::scores(s, false)).is_file())
+}

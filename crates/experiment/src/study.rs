@@ -1,0 +1,580 @@
+//! Studies: the plan of every run of a task's study (`study.json`), running any of its runs
+//! idempotently (a finished run is skipped, an interrupted one resumes), several at once to
+//! keep every core busy, and the study's status read from the run directories alone.
+//!
+//! The paper's study of a task (§4–5), as planned here:
+//! - **sizes**: the generalist with the incremental schedule at each learning-set size (1, 16,
+//!   25, 49, 64), stopping at the threshold, R runs each (Table 1, panels (a)–(f));
+//! - for CartPole and Biped, at set size 64 and without the threshold stop:
+//!   - **equal evaluations**: the proposed method and the baseline given the same episode
+//!     budget, `B·λ·64` (B baseline generations; registry `compare_small`/`compare_paper`);
+//!   - **schedules**: the four schedules for a fixed number of generations, so that each has
+//!     gone through the set before it is compared.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Duration;
+
+use evo::{Algo, ScheduleKind};
+use morph::SetKind;
+use registry::Task;
+use runfmt::{Manifest, PlannedRun, Status, StudyPlan};
+
+use crate::config::{ExperimentConfig, Overrides};
+use crate::evolve::{self, Event, EvolveOptions, Outcome};
+use crate::lock::RunLock;
+use crate::score::{self, EvalProgress};
+use crate::Error;
+
+/// The paper's learning-set sizes.
+pub const PAPER_SIZES: [usize; 5] = [1, 16, 25, 49, 64];
+
+/// How big a study is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Budget {
+    /// The registry's small budget: minutes for CartPole, an hour or so for the others.
+    #[default]
+    Small,
+    /// The paper's: 30 runs of 5000 generations.
+    Paper,
+}
+
+impl Budget {
+    /// Name in `study.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Budget::Small => "small",
+            Budget::Paper => "paper",
+        }
+    }
+}
+
+/// What to plan.
+#[derive(Clone, Debug, Default)]
+pub struct PlanSpec {
+    /// The budget (runs, generations, comparison budgets).
+    pub budget: Budget,
+    /// Runs per configuration instead of the budget's.
+    pub runs: Option<usize>,
+    /// Generation budget of the size runs instead of the budget's.
+    pub generations: Option<usize>,
+    /// Learning-set sizes instead of the paper's.
+    pub sizes: Option<Vec<usize>>,
+    /// Extra evolve flags laid over every run (a study variant), the task among them.
+    pub overrides: Overrides,
+    /// A configuration file every run starts from.
+    pub config_file: Option<PathBuf>,
+    /// Seed of run 0 of each configuration (run r has `first_seed + r`).
+    pub first_seed: u64,
+}
+
+/// The sets every run is scored on.
+pub const STUDY_SETS: [SetKind; 3] = SetKind::TEST_SETS;
+
+/// Plan the study of `spec`.
+///
+/// # Errors
+/// No task, an invalid configuration, zero runs.
+pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
+    let base = spec.overrides.resolve(spec.config_file.as_deref())?;
+    let task = base.task;
+    let info = task.info();
+    let (runs, generations, (cmp_base_gens, cmp_sched_gens)) = match spec.budget {
+        Budget::Small => (
+            info.study.small_runs,
+            info.study.small_generations,
+            info.study.compare_small,
+        ),
+        Budget::Paper => (30, 5000, info.study.compare_paper),
+    };
+    let runs = spec.runs.unwrap_or(runs);
+    let generations = spec.generations.unwrap_or(generations);
+    if runs == 0 {
+        return Err(Error::Config {
+            origin: "--runs".into(),
+            message: "must be at least 1".into(),
+        });
+    }
+    let sizes = spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec());
+    let mut planned = Vec::new();
+    let mut add = |dir: String, group: String, cfg: ExperimentConfig| -> Result<(), Error> {
+        cfg.validate()?;
+        planned.push(PlannedRun {
+            index: planned.len(),
+            dir,
+            group,
+            evaluate: STUDY_SETS.to_vec(),
+            config: cfg,
+        });
+        Ok(())
+    };
+    let seed = |r: usize| spec.first_seed + r as u64;
+    for &size in &sizes {
+        for r in 0..runs {
+            let mut cfg = base.clone();
+            cfg.set_size = size;
+            cfg.run.algo = Algo::Generalist;
+            cfg.run.schedule = ScheduleKind::Incremental;
+            cfg.run.generations = generations;
+            cfg.run.seed = seed(r);
+            add(
+                format!("size-{size}/generalist-incremental/run-{r}"),
+                format!("size {size} · generalist · incremental"),
+                cfg,
+            )?;
+        }
+    }
+    if info.study.compares_schedules && cmp_base_gens > 0 {
+        let size = sizes.iter().copied().max().unwrap_or(64).max(64);
+        let lambda = base
+            .run
+            .popsize
+            .unwrap_or_else(|| evo::xnes::default_popsize(base.mlp().n_params()));
+        let budget = (cmp_base_gens * lambda * size) as u64;
+        for (algo, name) in [
+            (Algo::Generalist, "generalist-incremental"),
+            (Algo::Baseline, "baseline"),
+        ] {
+            for r in 0..runs {
+                let mut cfg = base.clone();
+                cfg.set_size = size;
+                cfg.run.algo = algo;
+                cfg.run.schedule = ScheduleKind::Incremental;
+                cfg.run.generations = generations.max(cmp_base_gens);
+                cfg.run.max_evaluations = Some(budget);
+                cfg.run.stop_at_threshold = false;
+                cfg.run.seed = seed(r);
+                add(
+                    format!("compare-evaluations/{name}/run-{r}"),
+                    format!("equal evaluations ({budget}) · {name}"),
+                    cfg,
+                )?;
+            }
+        }
+        for schedule in ScheduleKind::ALL {
+            for r in 0..runs {
+                let mut cfg = base.clone();
+                cfg.set_size = size;
+                cfg.run.algo = Algo::Generalist;
+                cfg.run.schedule = schedule;
+                cfg.run.generations = cmp_sched_gens;
+                cfg.run.stop_at_threshold = false;
+                cfg.run.seed = seed(r);
+                add(
+                    format!("compare-schedules/generalist-{schedule}/run-{r}"),
+                    format!("schedules ({cmp_sched_gens} generations) · {schedule}"),
+                    cfg,
+                )?;
+            }
+        }
+    }
+    let budget_name = if spec.runs.is_some() || spec.generations.is_some() || spec.sizes.is_some() {
+        "custom"
+    } else {
+        spec.budget.name()
+    };
+    Ok(StudyPlan::new(task, budget_name, planned))
+}
+
+/// Write the plan of `spec` into `dir/study.json`. An existing plan is kept when it is the
+/// same plan (so re-planning is idempotent) and refused when it differs.
+///
+/// # Errors
+/// As [`plan`], or a different plan already in `dir`.
+pub fn write_plan(dir: &Path, spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
+    let new = plan(spec)?;
+    if dir.join(runfmt::paths::STUDY).is_file() {
+        let old: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
+        if old.runs != new.runs || old.task != new.task {
+            return Err(Error::run_dir(
+                dir,
+                "already holds another study plan: choose another --out (nothing was changed)",
+            ));
+        }
+        return Ok(old);
+    }
+    new.write(dir)?;
+    Ok(new)
+}
+
+/// Which runs of a plan to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Select {
+    /// One run.
+    Index(usize),
+    /// Runs `k` with `k % n == i` (0-based shard `i` of `n`).
+    Shard(usize, usize),
+    /// Every run.
+    All,
+}
+
+impl Select {
+    fn indices(self, n: usize) -> Result<Vec<usize>, Error> {
+        let bad = |m: String| Error::Config {
+            origin: "the run selection".into(),
+            message: m,
+        };
+        match self {
+            Select::Index(k) if k < n => Ok(vec![k]),
+            Select::Index(k) => Err(bad(format!("--index {k}: the plan has runs 0..{n}"))),
+            Select::Shard(i, s) if s > 0 && i < s => Ok((0..n).filter(|k| k % s == i).collect()),
+            Select::Shard(i, s) => Err(bad(format!("--shard {i}/{s}: need 0 <= i < n"))),
+            Select::All => Ok((0..n).collect()),
+        }
+    }
+}
+
+/// How a study's runs are run.
+#[derive(Clone, Debug)]
+pub struct StudyRunOptions {
+    /// Runs at once (each on one thread) for a selection of several runs; `None`: one per
+    /// core. A single run uses [`StudyRunOptions::threads`] threads instead.
+    pub parallel: Option<usize>,
+    /// Threads of a run that runs alone (`--index`, `--shard`); `None`: all cores.
+    pub threads: Option<usize>,
+    /// Driving options of every run (checkpoint interval, interrupt).
+    pub evolve: EvolveOptions,
+    /// How often evaluation progress is reported.
+    pub progress_every: Duration,
+}
+
+impl Default for StudyRunOptions {
+    fn default() -> Self {
+        StudyRunOptions {
+            parallel: None,
+            threads: None,
+            evolve: EvolveOptions::default(),
+            progress_every: Duration::from_secs(30),
+        }
+    }
+}
+
+/// What happened to one run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunResult {
+    /// It was already evolved and scored: nothing done.
+    Skipped,
+    /// Evolved (started or resumed) and/or scored now.
+    Completed,
+    /// Interrupted by the stop flag (checkpointed; run the study again to continue).
+    Interrupted,
+    /// Another process holds it.
+    Busy,
+    /// It failed with this error.
+    Failed(String),
+}
+
+/// What a study run reports while it works.
+#[derive(Clone, Debug)]
+pub enum StudyEvent<'a> {
+    /// Run `index` starts work.
+    RunStarted {
+        /// Plan index.
+        index: usize,
+        /// Its directory.
+        dir: &'a Path,
+        /// Its group.
+        group: &'a str,
+    },
+    /// A run's evolution progressed (the per-generation event of [`evolve`]).
+    Evolve {
+        /// Plan index.
+        index: usize,
+        /// The event.
+        event: &'a Event<'a>,
+    },
+    /// A run is being scored.
+    Evaluate {
+        /// Plan index.
+        index: usize,
+        /// Progress.
+        progress: EvalProgress,
+    },
+    /// Run `index` ended.
+    RunEnded {
+        /// Plan index.
+        index: usize,
+        /// How.
+        result: &'a RunResult,
+    },
+}
+
+/// Make run `index` of `plan` (in study directory `dir`) evolved and scored, in the current
+/// rayon pool: skip what is done, resume what was interrupted, start what is absent.
+///
+/// # Errors
+/// Only errors about the plan itself; a run's own failure is [`RunResult::Failed`].
+pub fn ensure_run(
+    dir: &Path,
+    planned: &PlannedRun<ExperimentConfig>,
+    opts: &StudyRunOptions,
+    observe: &(dyn Fn(StudyEvent<'_>) + Sync),
+) -> RunResult {
+    let run = dir.join(&planned.dir);
+    let index = planned.index;
+    let result = (|| -> Result<RunResult, Error> {
+        let manifest = run.join(runfmt::paths::MANIFEST);
+        if manifest.is_file() {
+            if RunLock::is_held(&run) {
+                return Ok(RunResult::Busy);
+            }
+            let m: Manifest<ExperimentConfig> = Manifest::read(&run)?;
+            if m.config != planned.config {
+                return Err(Error::run_dir(
+                    &run,
+                    "holds a run of another configuration than the plan's: nothing was changed",
+                ));
+            }
+            if m.status == Status::Done && score::is_evaluated(&run, &planned.evaluate) {
+                return Ok(RunResult::Skipped);
+            }
+        }
+        observe(StudyEvent::RunStarted {
+            index,
+            dir: &run,
+            group: &planned.group,
+        });
+        let mut forward = |e: Event<'_>| observe(StudyEvent::Evolve { index, event: &e });
+        let done = run.join(runfmt::paths::MANIFEST).is_file()
+            && Manifest::<ExperimentConfig>::read(&run)?.status == Status::Done;
+        if !done {
+            let outcome = if run.join(runfmt::paths::CHECKPOINT).is_file() {
+                evolve::resume(&run, &Overrides::default(), &opts.evolve, &mut forward)?
+            } else {
+                if run.exists() {
+                    // Died before its first checkpoint: there is nothing to keep.
+                    clear_unstarted(&run)?;
+                }
+                evolve::start(planned.config.clone(), &run, &opts.evolve, &mut forward)?
+            };
+            match outcome {
+                Outcome::Done(_) => {}
+                Outcome::Interrupted { .. } | Outcome::Paused { .. } => {
+                    return Ok(RunResult::Interrupted)
+                }
+            }
+        }
+        if opts.evolve.interrupt.is_raised() {
+            return Ok(RunResult::Interrupted);
+        }
+        score::evaluate(&run, &planned.evaluate, opts.progress_every, &|p| {
+            observe(StudyEvent::Evaluate { index, progress: p })
+        })?;
+        Ok(RunResult::Completed)
+    })();
+    let result = match result {
+        Ok(r) => r,
+        Err(Error::Locked { .. }) => RunResult::Busy,
+        Err(e) => RunResult::Failed(e.to_string()),
+    };
+    observe(StudyEvent::RunEnded {
+        index,
+        result: &result,
+    });
+    result
+}
+
+/// Remove what a run that died before its first checkpoint left (its manifest, log and lock).
+fn clear_unstarted(run: &Path) -> Result<(), Error> {
+    let _lock = RunLock::acquire(run)?;
+    for name in [runfmt::paths::MANIFEST, runfmt::paths::GENERATIONS] {
+        let p = run.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .map_err(|e| Error::io(format!("cannot remove {}", p.display()), e))?;
+        }
+    }
+    runfmt::atomic::remove_stale_temps(run)?;
+    Ok(())
+}
+
+/// Run the selected runs of the study in `dir`. Several runs go `parallel` at a time, each on
+/// its own single-thread pool (so every core stays busy through the short, uneven episodes
+/// that leave a single run's pool idle at its synchronisation points); results do not depend
+/// on it.
+///
+/// # Errors
+/// A missing or malformed plan, a bad selection, a thread pool that cannot start.
+pub fn run_study(
+    dir: &Path,
+    select: Select,
+    opts: &StudyRunOptions,
+    observe: &(dyn Fn(StudyEvent<'_>) + Sync),
+) -> Result<Vec<(usize, RunResult)>, Error> {
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
+    let indices = select.indices(plan.runs.len())?;
+    if indices.len() == 1 || matches!(select, Select::Index(_)) {
+        let pool = crate::evaluator::pool(opts.threads)?;
+        return Ok(indices
+            .into_iter()
+            .map(|k| {
+                (
+                    k,
+                    pool.install(|| ensure_run(dir, &plan.runs[k], opts, observe)),
+                )
+            })
+            .collect());
+    }
+    let workers = opts
+        .parallel
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+        .min(indices.len());
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    let pools: Vec<rayon::ThreadPool> = (0..workers)
+        .map(|_| crate::evaluator::pool(Some(1)))
+        .collect::<Result<_, _>>()?;
+    std::thread::scope(|s| {
+        for pool in &pools {
+            s.spawn(|| loop {
+                if opts.evolve.interrupt.is_raised() {
+                    break;
+                }
+                let at = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&k) = indices.get(at) else { break };
+                let r = pool.install(|| ensure_run(dir, &plan.runs[k], opts, observe));
+                if let Ok(mut v) = results.lock() {
+                    v.push((k, r));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_default();
+    results.sort_by_key(|r| r.0);
+    Ok(results)
+}
+
+/// Where one run of a study stands, read from its directory alone.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunState {
+    /// Not started.
+    Pending,
+    /// A process holds it; generations logged so far.
+    Running {
+        /// Generations done.
+        generation: usize,
+    },
+    /// Stopped with a checkpoint, nobody holds it: the next `study run` resumes it.
+    Interrupted {
+        /// Generations done.
+        generation: usize,
+    },
+    /// Evolved but not yet scored on every set.
+    Evolved,
+    /// Evolved and scored.
+    Done {
+        /// Its evolution's wall time.
+        wall_s: f64,
+    },
+    /// Failed; its last error.
+    Failed {
+        /// The error.
+        message: String,
+    },
+}
+
+/// Read the state of `run` (a planned run directory).
+pub fn run_state(run: &Path, sets: &[SetKind]) -> RunState {
+    if !run.join(runfmt::paths::MANIFEST).is_file() {
+        return RunState::Pending;
+    }
+    let m: Manifest<runfmt::ConfigDoc> = match Manifest::read(run) {
+        Ok(m) => m,
+        Err(e) => {
+            return RunState::Failed {
+                message: e.to_string(),
+            }
+        }
+    };
+    let logged = || {
+        std::fs::read(run.join(runfmt::paths::GENERATIONS))
+            .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
+            .unwrap_or(0)
+    };
+    match m.status {
+        Status::Done if score::is_evaluated(run, sets) => RunState::Done {
+            wall_s: m.summary.map_or(0.0, |s| s.wall_s),
+        },
+        Status::Done => RunState::Evolved,
+        _ if RunLock::is_held(run) => RunState::Running {
+            generation: logged(),
+        },
+        Status::Failed => RunState::Failed {
+            message: m.failure.map_or_else(String::new, |f| f.message),
+        },
+        Status::Running if run.join(runfmt::paths::CHECKPOINT).is_file() => RunState::Interrupted {
+            generation: logged(),
+        },
+        Status::Running => RunState::Pending,
+    }
+}
+
+/// A study's status.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyStatus {
+    /// The task.
+    pub task: Task,
+    /// Every run's state, in plan order, with its group.
+    pub runs: Vec<(String, RunState)>,
+    /// Estimated wall time left with `parallel` runs at a time, from the finished runs' wall
+    /// times (per group where a group has finished runs, else over all); `None` before any
+    /// run finished.
+    pub eta: Option<Duration>,
+}
+
+impl StudyStatus {
+    /// How many runs are in each state: (done, running, pending incl. interrupted and
+    /// evolved, failed).
+    pub fn counts(&self) -> (usize, usize, usize, usize) {
+        let mut c = (0, 0, 0, 0);
+        for (_, s) in &self.runs {
+            match s {
+                RunState::Done { .. } => c.0 += 1,
+                RunState::Running { .. } => c.1 += 1,
+                RunState::Failed { .. } => c.3 += 1,
+                _ => c.2 += 1,
+            }
+        }
+        c
+    }
+}
+
+/// The status of the study in `dir`, assuming `parallel` runs at a time for the ETA.
+///
+/// # Errors
+/// A missing or malformed plan.
+pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
+    let plan: StudyPlan<runfmt::ConfigDoc> = StudyPlan::read(dir)?;
+    let runs: Vec<(String, RunState)> = plan
+        .runs
+        .iter()
+        .map(|r| (r.group.clone(), run_state(&dir.join(&r.dir), &r.evaluate)))
+        .collect();
+    let done: Vec<(&str, f64)> = runs
+        .iter()
+        .filter_map(|(g, s)| match s {
+            RunState::Done { wall_s } => Some((g.as_str(), *wall_s)),
+            _ => None,
+        })
+        .collect();
+    let mean = |xs: Vec<f64>| (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64);
+    let overall = mean(done.iter().map(|d| d.1).collect());
+    let eta = overall.map(|overall| {
+        let left: f64 = runs
+            .iter()
+            .filter(|(_, s)| !matches!(s, RunState::Done { .. } | RunState::Failed { .. }))
+            .map(|(g, _)| {
+                mean(done.iter().filter(|d| d.0 == g).map(|d| d.1).collect()).unwrap_or(overall)
+            })
+            .sum();
+        Duration::from_secs_f64(left / parallel.max(1) as f64)
+    });
+    Ok(StudyStatus {
+        task: plan.task,
+        runs,
+        eta,
+    })
+}

@@ -1,0 +1,136 @@
+//! The one place run files are written: through a temporary file in the same directory that
+//! is synced, renamed over the target and whose directory is then synced, so a reader (or a
+//! resumed run after a crash) sees either the old file or the new one, never a mix.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::Error;
+
+/// Suffix of temporary files; [`remove_stale_temps`] removes what a killed writer left.
+const TMP_SUFFIX: &str = ".tmp";
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    dir.join(format!(".{name}.{}{TMP_SUFFIX}", std::process::id()))
+}
+
+/// Write `bytes` to `path` atomically and durably: temporary file, `fsync`, rename, `fsync` of
+/// the directory. On any error the temporary file is removed and the target is untouched.
+///
+/// # Errors
+/// [`Error::Io`] naming the file whose write, sync or rename failed (e.g. a full disk).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let tmp = tmp_path(path);
+    let result = (|| {
+        let mut f = fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        f.write_all(bytes).map_err(|e| Error::io(&tmp, e))?;
+        f.sync_all().map_err(|e| Error::io(&tmp, e))?;
+        drop(f);
+        fs::rename(&tmp, path).map_err(|e| Error::io(path, e))?;
+        sync_dir(path.parent().unwrap_or(Path::new(".")))
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// `fsync` a directory, so that a rename or a new file in it survives a crash.
+///
+/// # Errors
+/// [`Error::Io`] naming the directory.
+pub fn sync_dir(dir: &Path) -> Result<(), Error> {
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    fs::File::open(dir)
+        .and_then(|d| d.sync_all())
+        .map_err(|e| Error::io(dir, e))
+}
+
+/// Remove the temporary files a killed writer left in `dir` (not recursive). Returns what was
+/// removed. Call it only while holding the run's lock: another live writer's temporary file
+/// would be removed too.
+///
+/// # Errors
+/// [`Error::Io`] when the directory cannot be listed or a file cannot be removed.
+pub fn remove_stale_temps(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let mut removed = Vec::new();
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(Error::io(dir, e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') && name.ends_with(TMP_SUFFIX) && entry.path().is_file() {
+            fs::remove_file(entry.path()).map_err(|e| Error::io(entry.path(), e))?;
+            removed.push(entry.path());
+        }
+    }
+    Ok(removed)
+}
+
+/// Read a whole file, naming it in the error.
+///
+/// # Errors
+/// [`Error::Missing`] (with `hint`) when absent, [`Error::Io`] otherwise.
+pub fn read(path: &Path, hint: &str) -> Result<Vec<u8>, Error> {
+    match fs::read(path) {
+        Ok(b) => Ok(b),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Error::Missing {
+            path: path.to_path_buf(),
+            hint: if hint.is_empty() {
+                String::new()
+            } else {
+                format!(": {hint}")
+            },
+        }),
+        Err(e) => Err(Error::io(path, e)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_replace_and_leave_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.json");
+        write_atomic(&p, b"one").unwrap();
+        write_atomic(&p, b"two").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        let names: Vec<_> = fs::read_dir(dir.path()).unwrap().flatten().collect();
+        assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_stale_temps_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.json");
+        write_atomic(&p, b"kept").unwrap();
+        // A target that is a directory cannot be replaced by a file: the rename fails.
+        let d = dir.path().join("sub");
+        fs::create_dir(&d).unwrap();
+        fs::write(d.join("x"), b"").unwrap();
+        assert!(write_atomic(&d, b"new").is_err());
+        assert_eq!(fs::read(&p).unwrap(), b"kept");
+        fs::write(dir.path().join(".a.json.999.tmp"), b"half").unwrap();
+        let removed = remove_stale_temps(dir.path()).unwrap();
+        assert_eq!(removed.len(), 1);
+        assert!(remove_stale_temps(dir.path()).unwrap().is_empty());
+        assert!(read(&dir.path().join("none"), "hint")
+            .unwrap_err()
+            .is_missing());
+    }
+}

@@ -1,0 +1,37 @@
+//! `runfmt`: the run directory's files — manifest, ensemble, controllers, per-generation log,
+//! evaluations, checkpoint and study plan — each a type with its reader and writer, a format
+//! version and errors that name the file; every write is atomic and durable, in one place
+//! ([`atomic`]).
+//!
+//! `docs/run-format.md` describes the files. The `experiment` crate writes them; `report`,
+//! `xtask` and the command line read them through these types. The crate depends on no
+//! simulator.
+#![warn(missing_docs)]
+
+pub mod atomic;
+pub mod checkpoint;
+mod ensemble;
+mod error;
+pub mod float;
+mod json;
+mod manifest;
+pub mod paths;
+mod study;
+mod tables;
+
+pub use checkpoint::Checkpoint;
+pub use ensemble::{ClusterEntry, ClustersFile, ControllerFile, Ensemble};
+pub use error::Error;
+pub use json::{canonical, config_hash};
+pub use manifest::{ConfigDoc, Failure, Manifest, Status, Summary, Versions};
+pub use study::{PlannedRun, StudyPlan};
+pub use tables::{
+    read_csv, read_generations, to_csv, write_csv, EvalRow, GenerationRow, GenerationsLog, ScoreRow,
+};
+
+/// Version of the run-directory format this build writes and reads. Format 1 (JSON
+/// checkpoints, `morph_i`/`morph_j` columns) was written before the typed schema.
+pub const FORMAT: u32 = 2;
+
+/// A grid cell `(i, j)`: indices along parameter 1 and parameter 2; `[i, j]` in JSON.
+pub type Cell = (usize, usize);

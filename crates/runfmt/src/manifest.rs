@@ -1,0 +1,215 @@
+//! `manifest.json`: what a run is (its whole resolved configuration), what produced it, and
+//! where it stands.
+
+use std::path::Path;
+
+use evo::{Algo, ScheduleKind};
+use morph::GridSpec;
+use registry::Task;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::{json, paths, Error};
+
+/// Where a run stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Evolving (or interrupted: the checkpoint says how far it got).
+    Running,
+    /// Finished: the ensemble in `clusters.json` is final.
+    Done,
+    /// Stopped on an error it cannot get past by itself (see [`Manifest::failure`]).
+    Failed,
+}
+
+impl Status {
+    /// Name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Running => "running",
+            Status::Done => "done",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// Versions of everything that produced a run.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Versions {
+    /// The generalist package.
+    pub generalist: String,
+    /// `git describe` of the build.
+    pub git: String,
+    /// The compiler.
+    pub rustc: String,
+    /// Cargo profile.
+    pub profile: String,
+    /// Linked MuJoCo.
+    pub mujoco: String,
+    /// Box2D builds available.
+    pub box2d: String,
+}
+
+/// The run's totals, present when it is done.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// Clusters (controllers) in the ensemble.
+    pub clusters: usize,
+    /// Generations run.
+    pub generations: usize,
+    /// Episodes run.
+    pub evaluations: u64,
+    /// Wall time of the evolution (all invocations).
+    pub wall_s: f64,
+    /// Mean reward of the first cluster's controller on the cells it owns.
+    #[serde(with = "crate::float")]
+    pub generalist_mean: f64,
+    /// Episodes cut short by an unstable simulation (each scored −∞).
+    pub unstable_episodes: u64,
+    /// Environment steps run (all episodes).
+    pub env_steps: u64,
+}
+
+/// Why a run failed.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    /// The error, as the user saw it.
+    pub message: String,
+    /// Generations completed when it happened.
+    pub generation: usize,
+}
+
+/// `manifest.json`, generic over the configuration type: the `experiment` crate writes and
+/// reads its typed configuration; readers that only compare configurations (the report)
+/// read it as a [`ConfigDoc`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest<C> {
+    /// Format version ([`crate::FORMAT`]).
+    pub format: u32,
+    /// Where the run stands.
+    pub status: Status,
+    /// The task.
+    pub task: Task,
+    /// The algorithm.
+    pub algo: Algo,
+    /// The schedule (meaningful for the generalist algorithm only).
+    pub schedule: ScheduleKind,
+    /// Learning-set size.
+    pub set_size: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Generation budget.
+    pub generations: usize,
+    /// Reward at which a cluster stops.
+    pub threshold: f64,
+    /// The grid the cells index.
+    pub grid: GridSpec,
+    /// The whole resolved configuration: a valid `--config` file.
+    pub config: C,
+    /// SHA-256 of the configuration's canonical JSON ([`crate::config_hash`]).
+    pub config_hash: String,
+    /// What produced the run.
+    pub versions: Versions,
+    /// Present when done.
+    #[serde(default)]
+    pub summary: Option<Summary>,
+    /// Present when failed.
+    #[serde(default)]
+    pub failure: Option<Failure>,
+}
+
+/// A configuration read as a JSON document: enough to hash, compare and list differences,
+/// for readers that do not run it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ConfigDoc(pub serde_json::Value);
+
+impl ConfigDoc {
+    /// [`crate::config_hash`] of the document.
+    pub fn hash(&self) -> String {
+        crate::config_hash(&self.0).unwrap_or_default()
+    }
+
+    /// The leaves where `self` and `other` differ, as `(key.path, self's value, other's)`,
+    /// sorted by path.
+    pub fn diff(&self, other: &ConfigDoc) -> Vec<(String, String, String)> {
+        fn walk(
+            at: &str,
+            a: Option<&serde_json::Value>,
+            b: Option<&serde_json::Value>,
+            out: &mut Vec<(String, String, String)>,
+        ) {
+            use serde_json::Value::Object;
+            match (a, b) {
+                (Some(Object(x)), Some(Object(y))) => {
+                    let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                    keys.sort();
+                    keys.dedup();
+                    for k in keys {
+                        let path = if at.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{at}.{k}")
+                        };
+                        walk(&path, x.get(k), y.get(k), out);
+                    }
+                }
+                (x, y) if x != y => {
+                    let show = |v: Option<&serde_json::Value>| {
+                        v.map_or_else(|| "(absent)".to_string(), |v| v.to_string())
+                    };
+                    out.push((at.to_string(), show(x), show(y)));
+                }
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        walk("", Some(&self.0), Some(&other.0), &mut out);
+        out
+    }
+}
+
+impl<C: Serialize + DeserializeOwned> Manifest<C> {
+    /// Read `RUN/manifest.json`.
+    ///
+    /// # Errors
+    /// [`Error::Missing`] when `run` is not a run directory, [`Error::Version`] for another
+    /// format, [`Error::Malformed`] naming the key, [`Error::Invalid`] when the stored hash
+    /// does not match the configuration.
+    pub fn read(run: &Path) -> Result<Self, Error> {
+        let path = run.join(paths::MANIFEST);
+        let m: Manifest<C> = json::read(&path, "not a run directory")?;
+        let hash = crate::config_hash(&m.config)
+            .map_err(|e| Error::invalid(&path, format!("config: {e}")))?;
+        if hash != m.config_hash {
+            return Err(Error::invalid(
+                &path,
+                "config_hash does not match the stored configuration (the file was edited)",
+            ));
+        }
+        Ok(m)
+    }
+
+    /// Write `RUN/manifest.json` atomically.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the write fails.
+    pub fn write(&self, run: &Path) -> Result<(), Error> {
+        json::write(&run.join(paths::MANIFEST), self)
+    }
+
+    /// Set [`Manifest::config_hash`] from [`Manifest::config`].
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when the configuration cannot be represented in JSON.
+    pub fn rehash(&mut self) -> Result<(), Error> {
+        self.config_hash = crate::config_hash(&self.config)
+            .map_err(|e| Error::invalid(paths::MANIFEST, format!("config: {e}")))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,96 @@
+//! The run directory's layout, and the rule that paths read from run files stay inside it.
+
+use std::path::{Component, Path, PathBuf};
+
+use morph::SetKind;
+
+use crate::Error;
+
+/// `manifest.json`.
+pub const MANIFEST: &str = "manifest.json";
+/// `generations.csv`.
+pub const GENERATIONS: &str = "generations.csv";
+/// `clusters.json`.
+pub const CLUSTERS: &str = "clusters.json";
+/// `checkpoint.bin`.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+/// The checkpoint of format-1 runs (JSON), recognised to say what it is.
+pub const OLD_CHECKPOINT: &str = "checkpoint.json";
+/// The lock file.
+pub const LOCK: &str = ".lock";
+/// `controllers/`.
+pub const CONTROLLERS: &str = "controllers";
+/// `eval/`.
+pub const EVAL: &str = "eval";
+/// `eval/provisional/`: evaluations of a run that has not finished.
+pub const PROVISIONAL_EVAL: &str = "eval/provisional";
+/// `study.json` of a study directory.
+pub const STUDY: &str = "study.json";
+
+/// `controllers/cluster-K.json`, relative to the run directory.
+pub fn controller(k: usize) -> String {
+    format!("{CONTROLLERS}/cluster-{k}.json")
+}
+
+/// `eval/SET.csv` (or under `eval/provisional/`), relative to the run directory.
+pub fn eval(set: SetKind, provisional: bool) -> String {
+    let dir = if provisional { PROVISIONAL_EVAL } else { EVAL };
+    format!("{dir}/{set}.csv")
+}
+
+/// `eval/SET-scores.csv` (or under `eval/provisional/`), relative to the run directory.
+pub fn scores(set: SetKind, provisional: bool) -> String {
+    let dir = if provisional { PROVISIONAL_EVAL } else { EVAL };
+    format!("{dir}/{set}-scores.csv")
+}
+
+/// `run/rel` for a relative path read from a run file, refusing anything that could leave the
+/// run directory: absolute paths, `..`, prefixes, and (after resolving symbolic links) targets
+/// outside it.
+///
+/// # Errors
+/// [`Error::Invalid`] naming `file` (where the path was read) and the path.
+pub fn inside(run: &Path, rel: &str, file: &Path) -> Result<PathBuf, Error> {
+    let p = Path::new(rel);
+    let plain = !rel.is_empty() && p.components().all(|c| matches!(c, Component::Normal(_)));
+    if !plain {
+        return Err(Error::invalid(
+            file,
+            format!("path `{rel}` is not a plain relative path inside the run directory"),
+        ));
+    }
+    let joined = run.join(p);
+    if let (Ok(root), Ok(target)) = (run.canonicalize(), joined.canonicalize()) {
+        if !target.starts_with(&root) {
+            return Err(Error::invalid(
+                file,
+                format!("path `{rel}` leads outside the run directory"),
+            ));
+        }
+    }
+    Ok(joined)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_plain_relative_paths_are_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join(CLUSTERS);
+        assert!(inside(dir.path(), "controllers/cluster-0.json", &f).is_ok());
+        for bad in [
+            "../../../etc/passwd",
+            "/etc/passwd",
+            "",
+            "a/../../b",
+            "./x/../..",
+        ] {
+            assert!(inside(dir.path(), bad, &f).is_err(), "{bad}");
+        }
+        // A symbolic link that points out of the run directory.
+        std::os::unix::fs::symlink("/etc", dir.path().join("out")).unwrap();
+        assert!(inside(dir.path(), "out/passwd", &f).is_err());
+    }
+}

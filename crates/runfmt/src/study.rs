@@ -1,0 +1,100 @@
+//! `study.json`: every run of a study, addressed by index, each with its whole configuration,
+//! so a cluster node needs only the `generalist` binary and this file to run any of them.
+
+use std::path::{Path, PathBuf};
+
+use morph::SetKind;
+use registry::Task;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::{json, paths, Error, FORMAT};
+
+/// One run of a study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannedRun<C> {
+    /// Its index in the plan (a job array's task id).
+    pub index: usize,
+    /// Its run directory, relative to the study directory.
+    pub dir: String,
+    /// The configuration group it belongs to, e.g. `size 16 · generalist · incremental`.
+    pub group: String,
+    /// The sets it is scored on once evolved.
+    pub evaluate: Vec<SetKind>,
+    /// Its whole configuration (seed included).
+    pub config: C,
+}
+
+/// `study.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyPlan<C> {
+    /// Format version.
+    pub format: u32,
+    /// The task.
+    pub task: Task,
+    /// The budget it was planned with (`small`, `paper`, or `custom`).
+    pub budget: String,
+    /// The generalist version that wrote it.
+    pub generalist: String,
+    /// The runs, `runs[k].index == k`.
+    pub runs: Vec<PlannedRun<C>>,
+}
+
+impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
+    /// Read `DIR/study.json` and check that the indices are 0, 1, … and the run directories
+    /// distinct and inside the study directory.
+    ///
+    /// # Errors
+    /// [`Error::Missing`] when `dir` holds no plan, or any problem naming the file.
+    pub fn read(dir: &Path) -> Result<Self, Error> {
+        let path = dir.join(paths::STUDY);
+        let plan: StudyPlan<C> = json::read(
+            &path,
+            "not a study directory (make one with `generalist study plan`)",
+        )?;
+        let mut seen = std::collections::HashSet::new();
+        for (k, r) in plan.runs.iter().enumerate() {
+            if r.index != k {
+                return Err(Error::invalid(
+                    &path,
+                    format!("run {k} has index {}", r.index),
+                ));
+            }
+            paths::inside(dir, &r.dir, &path)?;
+            if !seen.insert(r.dir.as_str()) {
+                return Err(Error::invalid(
+                    &path,
+                    format!("run directory `{}` twice", r.dir),
+                ));
+            }
+        }
+        Ok(plan)
+    }
+
+    /// Write `DIR/study.json` atomically (creating `dir`).
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn write(&self, dir: &Path) -> Result<(), Error> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        json::write(&dir.join(paths::STUDY), self)
+    }
+
+    /// A plan of this build's format.
+    pub fn new(task: Task, budget: &str, runs: Vec<PlannedRun<C>>) -> Self {
+        StudyPlan {
+            format: FORMAT,
+            task,
+            budget: budget.to_string(),
+            generalist: env!("CARGO_PKG_VERSION").to_string(),
+            runs,
+        }
+    }
+
+    /// The run directory of run `k`.
+    pub fn run_dir(&self, dir: &Path, k: usize) -> Option<PathBuf> {
+        self.runs.get(k).map(|r| dir.join(&r.dir))
+    }
+}

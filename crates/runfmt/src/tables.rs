@@ -1,0 +1,274 @@
+//! The CSV files: `generations.csv` (one row per generation), `eval/SET.csv` (one row per
+//! controller × morphology) and `eval/SET-scores.csv` (one row per morphology), through the
+//! `csv` crate with serde, so the header is the struct and renaming a column is one edit.
+
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+
+use morph::SetKind;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::{atomic, paths, Error};
+
+/// One row of `generations.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRow {
+    /// Generation number, from 1, across clusters.
+    pub generation: usize,
+    /// 0-based cluster index.
+    pub cluster: usize,
+    /// Grid index (parameter 1) of the cell trained on; empty for the baseline.
+    pub i: Option<usize>,
+    /// Grid index (parameter 2) of the cell trained on; empty for the baseline.
+    pub j: Option<usize>,
+    /// Best reward of the population (baseline: of the per-individual means over M).
+    pub pop_best: f64,
+    /// Mean reward of the population.
+    pub pop_mean: f64,
+    /// Median reward of the population.
+    pub pop_median: f64,
+    /// Worst reward of the population.
+    pub pop_worst: f64,
+    /// Mean reward of the stored generalist on the cluster's current M.
+    pub generalist_mean: f64,
+    /// Population standard deviation of those rewards.
+    pub generalist_std: f64,
+    /// Best of those rewards.
+    pub generalist_best: f64,
+    /// Worst of those rewards.
+    pub generalist_worst: f64,
+    /// Episodes run so far in the whole run.
+    pub evaluations: u64,
+    /// Wall time since the run started, in milliseconds (the one column that is not
+    /// reproducible).
+    pub wall_ms: u64,
+}
+
+/// One row of `eval/SET.csv`: one controller on one morphology of the set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalRow {
+    /// The set.
+    pub set: SetKind,
+    /// The controller's cluster.
+    pub cluster: usize,
+    /// Grid index along parameter 1.
+    pub i: usize,
+    /// Grid index along parameter 2.
+    pub j: usize,
+    /// Body parameter 1 (the task's units; the registry names it).
+    pub p1: f64,
+    /// Body parameter 2.
+    pub p2: f64,
+    /// Reward gathered (up to the step that went unstable, if one did).
+    pub reward: f64,
+    /// Steps run.
+    pub steps: usize,
+    /// The simulation went unstable (the episode scores −∞ in the ensemble's scores).
+    pub unstable: bool,
+}
+
+/// One row of `eval/SET-scores.csv`: the ensemble's score on one morphology, three ways.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScoreRow {
+    /// The set.
+    pub set: SetKind,
+    /// Grid index along parameter 1.
+    pub i: usize,
+    /// Grid index along parameter 2.
+    pub j: usize,
+    /// Body parameter 1.
+    pub p1: f64,
+    /// Body parameter 2.
+    pub p2: f64,
+    /// Score of the first cluster's controller (−∞ if its episode was unstable).
+    pub first: f64,
+    /// Score of the controller owning the nearest learning cell.
+    pub nearest: f64,
+    /// Best score over the ensemble.
+    pub best: f64,
+    /// Which cluster `nearest` used.
+    pub nearest_cluster: usize,
+    /// How many of the ensemble's controllers went unstable on this body.
+    pub unstable: usize,
+}
+
+/// Read a CSV file of `T` rows, naming the file and the line of any malformed row.
+///
+/// # Errors
+/// [`Error::Missing`], [`Error::Io`], [`Error::Malformed`].
+pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Error> {
+    let bytes = atomic::read(path, "")?;
+    let mut rdr = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
+    let header = rdr
+        .headers()
+        .map_err(|e| Error::malformed(path, format!("line 1: {e}")))?
+        .clone();
+    let mut rows = Vec::new();
+    for (k, r) in rdr.deserialize::<T>().enumerate() {
+        rows.push(r.map_err(|e| {
+            let line = e.position().map_or(k as u64 + 2, |p| p.line());
+            let message = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => {
+                    let column = err
+                        .field()
+                        .and_then(|f| header.get(f as usize))
+                        .map_or_else(String::new, |c| format!(", column `{c}`"));
+                    format!("line {line}{column}: {}", err.kind())
+                }
+                _ => format!("line {line}: {e}"),
+            };
+            Error::malformed(path, message)
+        })?);
+    }
+    Ok(rows)
+}
+
+/// `rows` as CSV text with a header.
+///
+/// # Errors
+/// [`Error::Invalid`] if a row cannot be written (never for this crate's types).
+pub fn to_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<Vec<u8>, Error> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(true)
+        .from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)
+            .map_err(|e| Error::invalid(path, format!("cannot write a row: {e}")))?;
+    }
+    w.into_inner()
+        .map_err(|e| Error::invalid(path, format!("cannot write: {e}")))
+}
+
+/// The header line of a `T` table (so an empty file still says what it holds).
+fn header<T: Serialize + Default>(path: &Path) -> Result<Vec<u8>, Error> {
+    let text = to_csv(path, &[T::default()])?;
+    let end = text
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(text.len(), |p| p + 1);
+    Ok(text[..end].to_vec())
+}
+
+/// Write a CSV file of `rows` atomically.
+///
+/// # Errors
+/// [`Error::Io`].
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), Error> {
+    atomic::write_atomic(path, &to_csv(path, rows)?)
+}
+
+impl Default for GenerationRow {
+    fn default() -> Self {
+        GenerationRow {
+            generation: 0,
+            cluster: 0,
+            i: None,
+            j: None,
+            pop_best: 0.0,
+            pop_mean: 0.0,
+            pop_median: 0.0,
+            pop_worst: 0.0,
+            generalist_mean: 0.0,
+            generalist_std: 0.0,
+            generalist_best: 0.0,
+            generalist_worst: 0.0,
+            evaluations: 0,
+            wall_ms: 0,
+        }
+    }
+}
+
+/// `generations.csv` open for appending, one row per generation.
+pub struct GenerationsLog {
+    path: std::path::PathBuf,
+    file: fs::File,
+}
+
+impl GenerationsLog {
+    /// Start `RUN/generations.csv` with its header only (replacing any).
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn create(run: &Path) -> Result<Self, Error> {
+        let path = run.join(paths::GENERATIONS);
+        atomic::write_atomic(&path, &header::<GenerationRow>(&path)?)?;
+        Self::open(path)
+    }
+
+    /// Reopen `RUN/generations.csv` for a resumed run, keeping exactly its first `keep`
+    /// rows (those the checkpoint had seen); later rows belong to generations that will be
+    /// run again.
+    ///
+    /// # Errors
+    /// [`Error::Malformed`] if fewer than `keep` rows are there, [`Error::Io`].
+    pub fn resume(run: &Path, keep: usize) -> Result<Self, Error> {
+        let path = run.join(paths::GENERATIONS);
+        let rows: Vec<GenerationRow> = if path.exists() {
+            read_csv(&path)?
+        } else {
+            Vec::new()
+        };
+        if rows.len() < keep {
+            return Err(Error::malformed(
+                &path,
+                format!(
+                    "has {} rows but the checkpoint is at generation {keep}",
+                    rows.len()
+                ),
+            ));
+        }
+        let mut text = header::<GenerationRow>(&path)?;
+        let body = to_csv(&path, &rows[..keep])?;
+        if keep > 0 {
+            let start = body.iter().position(|&b| b == b'\n').map_or(0, |p| p + 1);
+            text.extend_from_slice(&body[start..]);
+        }
+        atomic::write_atomic(&path, &text)?;
+        Self::open(path)
+    }
+
+    fn open(path: std::path::PathBuf) -> Result<Self, Error> {
+        let file = fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| Error::io(&path, e))?;
+        Ok(GenerationsLog { path, file })
+    }
+
+    /// Append a row.
+    ///
+    /// # Errors
+    /// [`Error::Io`] (e.g. a full disk).
+    pub fn append(&mut self, row: &GenerationRow) -> Result<(), Error> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
+        w.serialize(row)
+            .map_err(|e| Error::invalid(&self.path, format!("cannot write a row: {e}")))?;
+        let bytes = w
+            .into_inner()
+            .map_err(|e| Error::invalid(&self.path, format!("cannot write: {e}")))?;
+        self.file
+            .write_all(&bytes)
+            .map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Make what was appended durable (at checkpoints).
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn sync(&mut self) -> Result<(), Error> {
+        self.file.flush().map_err(|e| Error::io(&self.path, e))?;
+        self.file.sync_data().map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Read `RUN/generations.csv`.
+///
+/// # Errors
+/// As [`read_csv`].
+pub fn read_generations(run: &Path) -> Result<Vec<GenerationRow>, Error> {
+    read_csv(&run.join(paths::GENERATIONS))
+}

@@ -1,0 +1,293 @@
+//! The MuJoCo locomotion scaffold both MuJoCo tasks run on: compile a generated body once,
+//! one simulation state per environment with its instability check, the frame-skip step, the
+//! gym reset rules and the `Ant-v4`/`Walker2d-v4` reward shape
+//! `(x_after − x_before)/dt + healthy_reward − w·Σa²` with termination when unhealthy.
+//!
+//! A task supplies what differs through [`Locomotion`]: its MJCF, dimensions, frame skip,
+//! seed-0 reset draws and seeded reset distribution, the coordinate whose progress is
+//! rewarded, its observation and its health rule (`ant.rs`, `walker2d.rs`).
+//!
+//! **Instability rule.** A step is reported `unstable` when, after its frame-skip, any `qpos` or
+//! `qvel` value is non-finite, when the action holds a non-finite value (nothing is simulated
+//! then), or when any of MuJoCo's warning counters (`mjData.warning[i].number`: contact or
+//! constraint buffer full, bad qpos/qvel/qacc, …) changed during the step. MuJoCo itself does not
+//! stop on these: on a bad qacc it silently resets the state to `qpos0` and carries on (which is
+//! what gym does too); we end the episode there instead.
+
+use std::sync::Arc;
+
+use morph::Morphology;
+use mujoco::{Data, Model, N_WARNINGS};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use registry::Task;
+
+use crate::{check_len, Env, Error, Reset, Step};
+
+/// The reward terms every locomotion task shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RewardTerms {
+    /// Reward per step while healthy.
+    pub healthy_reward: f64,
+    /// Weight of `Σa²` (the unclamped action, as gym).
+    pub ctrl_cost_weight: f64,
+    /// Call `mj_rnePostConstraint` after the frame skip.
+    pub rne_post_constraint: bool,
+}
+
+/// What a MuJoCo locomotion task specifies; the scaffold does the rest.
+pub trait Locomotion: Sized + Send + Sync + 'static {
+    /// The task.
+    const TASK: Task;
+    /// Observation length.
+    const OBS_DIM: usize;
+    /// Action length (`nu`).
+    const ACT_DIM: usize;
+    /// `(nq, nv)` of the generated body.
+    const QDIMS: (usize, usize);
+    /// `mj_step`s per environment step.
+    const FRAME_SKIP: usize;
+    /// gym's `reset(seed=0)` draw added to `qpos0`.
+    const REFERENCE_QPOS_NOISE: &'static [f64];
+    /// gym's `reset(seed=0)` `qvel`.
+    const REFERENCE_QVEL: &'static [f64];
+    /// The task's fidelity switches.
+    type Options: Clone + std::fmt::Debug + Send + Sync + 'static;
+
+    /// The body's MJCF text.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body.
+    fn mjcf(m: Morphology, opts: &Self::Options) -> Result<String, Error>;
+    /// What the task looks up once in a compiled model (e.g. a body id).
+    ///
+    /// # Errors
+    /// A message naming what the model lacks.
+    fn prepare(model: &Model) -> Result<Self, String>;
+    /// The shared reward terms of `opts`.
+    fn terms(opts: &Self::Options) -> RewardTerms;
+    /// gym's reset distribution: add noise to `qpos` (already `qpos0`) and `qvel` (zeros).
+    fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]);
+    /// The coordinate whose change per second is rewarded.
+    fn progress(&self, data: &Data) -> f64;
+    /// Write the observation.
+    fn observe(&self, data: &Data, obs: &mut [f64]);
+    /// gym's health rule (not healthy terminates the episode).
+    fn healthy(&self, data: &Data, opts: &Self::Options) -> bool;
+}
+
+/// A MuJoCo task compiled for one morphology, shared read-only between workers.
+#[derive(Debug)]
+pub struct LocomotionModel<L: Locomotion> {
+    model: Arc<Model>,
+    morph: Morphology,
+    /// `qpos0`, gym's `init_qpos`.
+    init_qpos: Vec<f64>,
+    /// Control period `timestep × frame_skip`.
+    dt: f64,
+    opts: L::Options,
+    task: L,
+}
+
+fn model_error(task: Task, m: Morphology, message: String) -> Error {
+    Error::Model {
+        task: task.name(),
+        morph: m.to_string(),
+        message,
+    }
+}
+
+impl<L: Locomotion> LocomotionModel<L> {
+    /// Generate and compile the body `m`, and check its dimensions.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
+    pub fn new(m: Morphology, opts: &L::Options) -> Result<Self, Error> {
+        let xml = L::mjcf(m, opts)?;
+        let model = Model::from_xml_str(&xml)
+            .map(Arc::new)
+            .map_err(|e| model_error(L::TASK, m, e.to_string()))?;
+        let got = (model.nq(), model.nv(), model.nu());
+        let want = (L::QDIMS.0, L::QDIMS.1, L::ACT_DIM);
+        if got != want {
+            return Err(model_error(
+                L::TASK,
+                m,
+                format!("expected (nq, nv, nu) = {want:?}, got {got:?}"),
+            ));
+        }
+        let task = L::prepare(&model).map_err(|e| model_error(L::TASK, m, e))?;
+        Ok(LocomotionModel {
+            init_qpos: model.qpos0().to_vec(),
+            dt: model.timestep() * L::FRAME_SKIP as f64,
+            model,
+            morph: m,
+            opts: opts.clone(),
+            task,
+        })
+    }
+
+    /// A fresh environment (one MuJoCo state) for this body, reset to the reference start.
+    ///
+    /// # Errors
+    /// [`Error::State`] when MuJoCo cannot allocate the state.
+    pub fn make_env(self: &Arc<Self>) -> Result<LocomotionEnv<L>, Error> {
+        let data = Data::new(Arc::clone(&self.model)).map_err(|e| Error::State {
+            task: L::TASK.name(),
+            message: e.to_string(),
+        })?;
+        let warnings = data.warnings();
+        let mut env = LocomotionEnv {
+            model: Arc::clone(self),
+            data,
+            warnings,
+        };
+        env.reset_state(Reset::Reference);
+        Ok(env)
+    }
+
+    /// The compiled MuJoCo model.
+    pub fn mujoco(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The body this model was built for.
+    pub fn morphology(&self) -> Morphology {
+        self.morph
+    }
+
+    /// Control period `timestep × frame_skip`.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// `qpos0`.
+    pub fn init_qpos(&self) -> &[f64] {
+        &self.init_qpos
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> &L::Options {
+        &self.opts
+    }
+}
+
+/// An episode of a MuJoCo task in progress: one MuJoCo state and the warning counters seen at
+/// the end of the previous step.
+pub struct LocomotionEnv<L: Locomotion> {
+    model: Arc<LocomotionModel<L>>,
+    data: Data,
+    warnings: [i32; N_WARNINGS],
+}
+
+impl<L: Locomotion> LocomotionEnv<L> {
+    /// The MuJoCo state (read-only).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// The model this environment runs.
+    pub fn model(&self) -> &Arc<LocomotionModel<L>> {
+        &self.model
+    }
+
+    /// gym's `reset`: `mj_resetData`, then `qpos = init_qpos + dq`, `qvel = v`, then
+    /// `mj_forward` (which normalises a free joint's quaternion in `qpos`, as in gym).
+    fn reset_state(&mut self, reset: Reset) {
+        self.data.reset();
+        let (qpos, qvel) = self.data.state_mut();
+        qpos.copy_from_slice(&self.model.init_qpos);
+        qvel.fill(0.0);
+        match reset {
+            Reset::Reference => {
+                for (q, d) in qpos.iter_mut().zip(L::REFERENCE_QPOS_NOISE) {
+                    *q += d;
+                }
+                qvel.copy_from_slice(L::REFERENCE_QVEL);
+            }
+            Reset::Seeded(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                L::seeded_noise(&mut rng, qpos, qvel);
+            }
+        }
+        self.data.forward();
+        self.warnings = self.data.warnings();
+    }
+
+    /// Set the controls (MuJoCo clamps them to `ctrlrange`) and run the frame skip. Returns
+    /// `false` when the step is unstable (see the module docs).
+    fn advance(data: &mut Data, seen: &mut [i32; N_WARNINGS], action: &[f64], rne: bool) -> bool {
+        if data.set_ctrl(action).is_err() {
+            // Length was checked by the caller, so this is a non-finite action.
+            return false;
+        }
+        data.step(L::FRAME_SKIP);
+        if rne {
+            data.rne_post_constraint();
+        }
+        let warnings = data.warnings();
+        let quiet = warnings == *seen;
+        *seen = warnings;
+        quiet && state_finite(data)
+    }
+
+    /// Every `qpos` and `qvel` value is finite.
+    pub fn state_finite(&self) -> bool {
+        state_finite(&self.data)
+    }
+}
+
+/// Every `qpos` and `qvel` value of `data` is finite.
+pub fn state_finite(data: &Data) -> bool {
+    data.qpos().iter().chain(data.qvel()).all(|v| v.is_finite())
+}
+
+impl<L: Locomotion> LocomotionEnv<L> {
+    /// The task's health rule on the current state.
+    pub fn healthy(&self) -> bool {
+        self.model.task.healthy(&self.data, &self.model.opts)
+    }
+}
+
+impl<L: Locomotion> Env for LocomotionEnv<L> {
+    fn obs_dim(&self) -> usize {
+        L::OBS_DIM
+    }
+    fn act_dim(&self) -> usize {
+        L::ACT_DIM
+    }
+
+    fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
+        check_len(L::TASK.name(), "observation", L::OBS_DIM, obs.len())?;
+        self.reset_state(reset);
+        self.model.task.observe(&self.data, obs);
+        Ok(())
+    }
+
+    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
+        check_len(L::TASK.name(), "action", L::ACT_DIM, action.len())?;
+        check_len(L::TASK.name(), "observation", L::OBS_DIM, obs.len())?;
+        let model = &*self.model;
+        let terms = L::terms(&model.opts);
+        let before = model.task.progress(&self.data);
+        let stable = Self::advance(
+            &mut self.data,
+            &mut self.warnings,
+            action,
+            terms.rne_post_constraint,
+        );
+        let after = model.task.progress(&self.data);
+        let ctrl_cost = terms.ctrl_cost_weight * action.iter().map(|a| a * a).sum::<f64>();
+        let healthy = model.task.healthy(&self.data, &model.opts);
+        model.task.observe(&self.data, obs);
+        Ok(Step {
+            reward: (after - before) / model.dt + terms.healthy_reward - ctrl_cost,
+            terminated: !healthy,
+            unstable: !stable,
+        })
+    }
+
+    fn mujoco_data(&self) -> Option<&Data> {
+        Some(&self.data)
+    }
+}
