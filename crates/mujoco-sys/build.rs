@@ -95,14 +95,17 @@ fn main() {
         .header("wrapper.h")
         .allowlist_function("mj_.*")
         .allowlist_function("mju_.*")
+        // Abstract visualisation (scene, camera) and OpenGL rendering, for offscreen pictures.
+        // libmujoco does not link OpenGL: `mjr_*` find it through the GL context current on the
+        // calling thread, which the caller must create first (the `render` crate uses EGL).
+        .allowlist_function("mjv_.*")
+        .allowlist_function("mjr_.*")
         .allowlist_type("mj.*")
         .allowlist_var("mj[A-Z].*")
         .allowlist_var("mju_user_.*")
         .allowlist_var("mjcb_.*")
-        // The OpenGL rendering and UI API stays out: nothing here draws.
-        .blocklist_function("mjr_.*")
+        // The interactive UI stays out: nothing here opens a window.
         .blocklist_function("mjui_.*")
-        .blocklist_function("mjv_.*")
         .rustified_enum("mjt.*")
         .derive_default(true)
         .layout_tests(true)
