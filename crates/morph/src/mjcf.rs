@@ -19,6 +19,9 @@
 //! camera, the unused `init_qpos` numeric) are left out and a `<size>` element shrinks MuJoCo's
 //! per-state buffers; neither changes a trajectory (tested bit-for-bit in
 //! `crates/tasks/tests/mujoco.rs`). [`AntSpec::gym_extras`] / [`DataSize`] switch them back.
+//! [`RenderLook`] (`AntSpec::render`, `WalkerSpec::render`) adds what offscreen pictures need
+//! instead: the offscreen buffer size, a tiled floor, a light and body colours (physics again
+//! unchanged, tested bit-for-bit in `crates/render/tests/`).
 //!
 //! This module only writes text; compiling it is the `tasks` crate's job.
 
@@ -60,6 +63,72 @@ impl Default for DataSize {
     }
 }
 
+/// Render-only additions for offscreen pictures (what the `render` crate compiles): the
+/// offscreen buffer size (`<visual><global offwidth offheight>`), a headlight and a directional
+/// light, a checkered floor drawn without bounds, gym's body colours. None of it reaches the
+/// physics: no body, joint, geom or option changes, only visual attributes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RenderLook {
+    /// Offscreen buffer width (pixels): at least the widest picture rendered from the model.
+    pub width: u32,
+    /// Offscreen buffer height (pixels).
+    pub height: u32,
+}
+
+/// `<visual>`: the offscreen size and a brighter headlight than MuJoCo's default.
+fn render_visual(look: &RenderLook) -> El {
+    El::new("visual")
+        .c(El::new("global")
+            .a("offwidth", look.width.to_string())
+            .a("offheight", look.height.to_string()))
+        .c(El::new("headlight")
+            .a("ambient", "0.35 0.35 0.35")
+            .a("diffuse", "0.5 0.5 0.5")
+            .a("specular", "0.1 0.1 0.1"))
+        .c(El::new("rgba")
+            .a("haze", "0.55 0.7 0.85 1")
+            .a("fog", "0.55 0.7 0.85 1"))
+}
+
+/// The floor's checker texture and material (no reflectance: reflections are costly).
+fn render_assets() -> El {
+    El::new("asset")
+        .c(El::new("texture")
+            .a("builtin", "gradient")
+            .a("height", "256")
+            .a("rgb1", "0.6 0.75 0.9")
+            .a("rgb2", "0.15 0.2 0.3")
+            .a("type", "skybox")
+            .a("width", "256"))
+        .c(El::new("texture")
+            .a("builtin", "checker")
+            .a("height", "256")
+            .a("mark", "edge")
+            .a("markrgb", "0.6 0.65 0.7")
+            .a("name", "render_grid")
+            .a("rgb1", "0.45 0.5 0.55")
+            .a("rgb2", "0.35 0.4 0.45")
+            .a("type", "2d")
+            .a("width", "256"))
+        .c(El::new("material")
+            .a("name", "render_floor")
+            .a("reflectance", "0")
+            .a("texrepeat", "1 1")
+            .a("texture", "render_grid")
+            .a("texuniform", "true"))
+}
+
+fn render_light() -> El {
+    El::new("light")
+        .a("castshadow", "false")
+        .a("diffuse", "0.6 0.6 0.6")
+        .a("dir", "0 0.3 -1")
+        .a("directional", "true")
+        .a("name", "render_light")
+        .a("pos", "0 0 10")
+        .a("specular", "0.2 0.2 0.2")
+}
+
 /// How the Ant MJCF is written, apart from the two leg parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -72,6 +141,9 @@ pub struct AntSpec {
     /// Also write gym's render-only and unused elements (textures, materials, colours, light,
     /// camera, the `init_qpos` custom numeric). Physics is the same either way.
     pub gym_extras: bool,
+    /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
+    /// either way.
+    pub render: Option<RenderLook>,
 }
 
 impl Default for AntSpec {
@@ -80,6 +152,7 @@ impl Default for AntSpec {
             torso_z: 2.0,
             size: Some(DataSize::default()),
             gym_extras: false,
+            render: None,
         }
     }
 }
@@ -91,6 +164,7 @@ impl AntSpec {
             torso_z: 0.75,
             size: None,
             gym_extras: true,
+            render: None,
         }
     }
 }
@@ -106,6 +180,9 @@ pub struct WalkerSpec {
     pub size: Option<DataSize>,
     /// Also write gym's render-only elements (textures, materials, colours, light, camera).
     pub gym_extras: bool,
+    /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
+    /// either way.
+    pub render: Option<RenderLook>,
 }
 
 impl Default for WalkerSpec {
@@ -114,6 +191,7 @@ impl Default for WalkerSpec {
             left_foot_friction: 0.9,
             size: Some(DataSize::default()),
             gym_extras: false,
+            render: None,
         }
     }
 }
@@ -126,6 +204,7 @@ impl WalkerSpec {
             left_foot_friction: 1.9,
             size: None,
             gym_extras: true,
+            render: None,
         }
     }
 }
@@ -221,6 +300,22 @@ fn size_el(size: &DataSize) -> El {
         .a("nconmax", size.nconmax.to_string())
 }
 
+fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
+    if let Some(l) = look {
+        for (name, value) in [("offscreen width", l.width), ("offscreen height", l.height)] {
+            if value == 0 || value > 16_384 {
+                return Err(Error::BadParameter {
+                    task: task.name(),
+                    name,
+                    value: f64::from(value),
+                    reason: "must be in 1..=16384 pixels".into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_size(task: Task, size: &Option<DataSize>) -> Result<(), Error> {
     if let Some(s) = size {
         for (name, value) in [("njmax", s.njmax), ("nconmax", s.nconmax)] {
@@ -290,18 +385,33 @@ fn gym_light() -> El {
         .a("specular", ".1 .1 .1")
 }
 
-fn floor(extras: bool) -> El {
+fn floor(extras: bool, render: bool) -> El {
     let g = El::new("geom")
         .a("conaffinity", "1")
         .a("condim", "3")
         .a("name", "floor")
-        .a("pos", "0 0 0")
-        .a("size", "40 40 40")
-        .a("type", "plane");
-    if extras {
-        g.a("material", "MatPlane").a("rgba", "0.8 0.9 0.8 1")
+        .a("pos", "0 0 0");
+    if render {
+        // Size 0 draws the plane without bounds (1 m tiles); planes collide unbounded anyway.
+        g.a("size", "0 0 1")
+            .a("type", "plane")
+            .a("material", "render_floor")
+            .a("rgba", "1 1 1 1")
+    } else if extras {
+        g.a("size", "40 40 40")
+            .a("type", "plane")
+            .a("material", "MatPlane")
+            .a("rgba", "0.8 0.9 0.8 1")
     } else {
-        g
+        g.a("size", "40 40 40").a("type", "plane")
+    }
+}
+
+/// Append the render look's `<visual>` and floor `<asset>` to the root element.
+fn c_render_head(root: El, look: Option<&RenderLook>) -> El {
+    match look {
+        Some(l) => root.c(render_visual(l)).c(render_assets()),
+        None => root,
     }
 }
 
@@ -345,7 +455,9 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
     check(Task::Ant, "lower leg", l, MAX_PARAMETER)?;
     check(Task::Ant, "torso start height", spec.torso_z, 100.0)?;
     check_size(Task::Ant, &spec.size)?;
+    check_look(Task::Ant, &spec.render)?;
     let x = spec.gym_extras;
+    let r = spec.render.as_ref();
 
     let legs = [
         AntLeg::new(
@@ -451,7 +563,7 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
         .a("density", "5.0")
         .a("friction", "1 0.5 0.5")
         .a("margin", "0.01");
-    if x {
+    if x || r.is_some() {
         geom_default = geom_default.a("rgba", "0.8 0.6 0.4 1");
     }
     let mut actuator = El::new("actuator");
@@ -489,8 +601,13 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
                 .a("damping", "1")
                 .a("limited", "true"))
             .c(geom_default))
-        .c_if(x, || gym_assets("1 1 1"))
-        .c(El::new("worldbody").c_if(x, gym_light).c(floor(x)).c(torso))
+        .c_if(x, || gym_assets("1 1 1"));
+    let root = c_render_head(root, r)
+        .c(El::new("worldbody")
+            .c_if(x, gym_light)
+            .c_if(r.is_some(), render_light)
+            .c(floor(x, r.is_some()))
+            .c(torso))
         .c(actuator);
     root.into_string()
 }
@@ -512,13 +629,15 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
         100.0,
     )?;
     check_size(Task::Walker2d, &spec.size)?;
+    check_look(Task::Walker2d, &spec.render)?;
     let x = spec.gym_extras;
+    let r = spec.render.as_ref();
     let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
 
     let leg = |suffix: &str, foot_friction: f64, rgba: Option<&str>| {
         let named = |part: &str| format!("{part}{suffix}");
         let colour = |g: El| match rgba {
-            Some(c) if x => g.a("rgba", c),
+            Some(c) if x || r.is_some() => g.a("rgba", c),
             _ => g,
         };
         let foot = El::new("body")
@@ -627,7 +746,7 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
         .a("contype", "1")
         .a("density", "1000")
         .a("friction", ".7 .1 .1");
-    if x {
+    if x || r.is_some() {
         geom_default = geom_default.a("rgba", "0.8 0.6 .4 1");
     }
     let mut actuator = El::new("actuator");
@@ -662,8 +781,13 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
                 .a("damping", ".1")
                 .a("limited", "true"))
             .c(geom_default))
-        .c_if(x, || gym_assets(".4 .5 .6"))
-        .c(El::new("worldbody").c_if(x, gym_light).c(floor(x)).c(torso))
+        .c_if(x, || gym_assets(".4 .5 .6"));
+    let root = c_render_head(root, r)
+        .c(El::new("worldbody")
+            .c_if(x, gym_light)
+            .c_if(r.is_some(), render_light)
+            .c(floor(x, r.is_some()))
+            .c(torso))
         .c(actuator);
     root.into_string()
 }
@@ -921,6 +1045,65 @@ mod tests {
         let big = parse(&walker2d(Morphology::new(0.65, 1.1), &WalkerSpec::default()).unwrap());
         let z = big.named("body", "torso").nums("pos")[2];
         assert!((z - 3.8).abs() < 1e-12, "{z}");
+    }
+
+    #[test]
+    fn render_look_adds_only_visual_elements() {
+        let look = RenderLook {
+            width: 320,
+            height: 240,
+        };
+        let plain = parse(&ant(Morphology::new(0.2, 0.4), &AntSpec::default()).unwrap());
+        let spec = AntSpec {
+            render: Some(look),
+            ..AntSpec::default()
+        };
+        let xml = ant(Morphology::new(0.2, 0.4), &spec).unwrap();
+        assert!(
+            xml.contains("<global offwidth=\"320\" offheight=\"240\"/>"),
+            "{xml}"
+        );
+        let doc = parse(&xml);
+        assert_eq!(
+            doc.named("geom", "floor").attr("material"),
+            Some("render_floor")
+        );
+        assert_eq!(
+            doc.named("light", "render_light").attr("castshadow"),
+            Some("false")
+        );
+        // The same bodies, joints, geoms and actuators.
+        for tag in ["body", "joint", "geom", "motor"] {
+            assert_eq!(doc.count(tag), plain.count(tag), "{tag}");
+        }
+        // With gym's extras as well, still one colour attribute per element and two assets.
+        let both = AntSpec {
+            render: Some(look),
+            ..AntSpec::gym()
+        };
+        let doc = parse(&ant(Morphology::new(0.2, 0.4), &both).unwrap());
+        assert_eq!(doc.count("asset"), 2);
+        let w = WalkerSpec {
+            render: Some(look),
+            ..WalkerSpec::gym()
+        };
+        let doc = parse(&walker2d(Morphology::new(0.225, 0.25), &w).unwrap());
+        assert_eq!(
+            doc.named("geom", "floor").attr("material"),
+            Some("render_floor")
+        );
+        assert_eq!(
+            doc.named("geom", "thigh_left_geom").attr("rgba"),
+            Some(".7 .3 .6 1")
+        );
+        let bad = AntSpec {
+            render: Some(RenderLook {
+                width: 0,
+                height: 240,
+            }),
+            ..AntSpec::default()
+        };
+        assert!(ant(Morphology::new(0.2, 0.4), &bad).is_err());
     }
 
     #[test]
