@@ -467,6 +467,13 @@ impl BipedEnv {
         &mut self.world
     }
 
+    /// The lidar of the last step, as gym's `lidar` list: each ray from the hull's position
+    /// towards its far end, and the fraction of it before the first terrain hit (1 when it hit
+    /// nothing), so the hit point is `start + fraction·(end − start)`.
+    pub fn lidar(&self) -> (&[Ray; LIDAR_RAYS], &[f32; LIDAR_RAYS]) {
+        (&self.rays, &self.fractions)
+    }
+
     /// The hull and the four joints (hip, knee, hip, knee), once built.
     pub fn handles(&self) -> Option<(BodyHandle, [JointHandle; 4])> {
         self.walker().ok().map(|w| (w.hull, w.joints))
