@@ -1,12 +1,51 @@
 //! `render`: draws a controller's episodes on one or several bodies, headless, and writes them as GIF, animated PNG, MP4/WebM or numbered PNG frames.
 //!
-//! So far: a headless OpenGL context through EGL on Mesa's surfaceless platform ([`gl`]), a
-//! safe offscreen MuJoCo view ([`mjview`]), the 2-D tasks in Gymnasium's look ([`draw2d`]),
-//! labels ([`text`]) and the encoders ([`encode`]).
+//! - [`render`] / [`render_to`]: the same controller (a [`tasks::Mlp`] and its parameters) on
+//!   each body of a list, stepped in lockstep; one body gives a plain video, several give a
+//!   **montage** (a grid of panels, each labelled with the body's parameters and its running
+//!   reward in DejaVu Sans). The physics runs at its own rate; [`RenderRequest::fps`] picks the
+//!   steps that become frames. An episode that ends early keeps its last frame until the
+//!   longest one ends.
+//! - The MuJoCo tasks (Ant, Walker2d) are drawn by MuJoCo itself, offscreen, through an EGL
+//!   context on Mesa's surfaceless platform — no display, no window system ([`gl`],
+//!   [`mjview`]). The bodies are compiled with a render look ([`morph::mjcf::RenderLook`]:
+//!   offscreen size, floor, light, colours) that leaves the physics bit-for-bit unchanged; a
+//!   camera tracks the torso; shadows, reflections and the skybox are off unless asked for.
+//! - The 2-D tasks (CartPole, BipedalWalker) are drawn as Gymnasium's `render()` draws them,
+//!   rasterised with tiny-skia ([`draw2d`]).
+//! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
+//!   process on `PATH`, or a directory of numbered PNGs. The same input gives the same bytes.
+//!
+//! What this crate does not do: run evolution, choose controllers or bodies, open windows.
+//!
+//! ```no_run
+//! use morph::{Morphology, Task};
+//! use render::{encode, RenderRequest};
+//! use tasks::{Mlp, NetworkVariant};
+//!
+//! let task = Task::Ant;
+//! let mlp = Mlp::new(task.network(), NetworkVariant::Reference);
+//! let params = vec![0.0; mlp.n_params()];
+//! let bodies = [Morphology::new(0.2, 0.4), Morphology::new(0.6, 0.8)];
+//! let mut req = RenderRequest::new(task);
+//! (req.width, req.height) = (320, 320);
+//! let mut sink = encode::sink_for_path("ant.gif".as_ref())?;
+//! let summary = render::render_to(&req, &mlp, &params, &bodies, sink.as_mut())?;
+//! println!("{} frames, rewards {:?}", summary.frames, summary.episodes);
+//! # Ok::<(), render::Error>(())
+//! ```
+//!
+//! # System packages
+//!
+//! [`RENDER_PACKAGES`] lists what Debian needs: `libegl-dev` to link (the build script fails
+//! naming it when `libEGL` cannot be found), `libegl1`, `libegl-mesa0` and `libgl1-mesa-dri`
+//! at run time. `ffmpeg` is optional: only `.mp4` / `.webm` need it, and they say so when it is
+//! missing.
 #![warn(missing_docs)]
 
 pub mod draw2d;
 pub mod encode;
+mod episode;
 mod error;
 mod frame;
 pub mod gl;
@@ -14,6 +53,25 @@ pub mod mjview;
 pub mod quantize;
 pub mod text;
 
+pub use episode::{
+    body_label, camera, default_fps, default_size, frame_count, frame_step, grid, panel_origin,
+    render, render_to, step_seconds, RenderRequest, Summary, MAX_BODIES, MAX_SIDE,
+};
 pub use error::Error;
 pub use frame::Frame;
 pub use mjview::Effects;
+
+/// Debian packages rendering needs:
+///
+/// ```text
+/// libegl-dev       build: links libEGL (pkg-config egl)
+/// libegl1          run:   the EGL dispatch library (libglvnd)
+/// libegl-mesa0     run:   Mesa's EGL driver with the surfaceless platform
+/// libgl1-mesa-dri  run:   Mesa's OpenGL drivers, llvmpipe software rendering among them
+/// ```
+///
+/// Optional, for `.mp4` / `.webm` only: `ffmpeg`.
+pub const RENDER_PACKAGES: [&str; 4] = ["libegl-dev", "libegl1", "libegl-mesa0", "libgl1-mesa-dri"];
+
+/// Optional Debian packages: `ffmpeg` for `.mp4` and `.webm`.
+pub const OPTIONAL_PACKAGES: [&str; 1] = ["ffmpeg"];

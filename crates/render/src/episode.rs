@@ -1,0 +1,579 @@
+//! Rendering episodes: the same controller on one or several bodies, stepped in lockstep,
+//! sampled at the requested frame rate and drawn panel by panel into a montage.
+
+use std::sync::Arc;
+
+use morph::mjcf::RenderLook;
+use morph::{Morphology, Task};
+use tasks::{Env, Episode, Mlp, Reset, TaskEnv, TaskModel, TaskOptions};
+use tiny_skia::PixmapMut;
+
+use crate::draw2d::{self, Clouds};
+use crate::encode::{FrameSink, VideoInfo};
+use crate::mjview::{Effects, MjView, TrackingCamera};
+use crate::text::Labeller;
+use crate::{Error, Frame};
+
+/// Largest picture side accepted (panels and whole montages).
+pub const MAX_SIDE: u32 = 8192;
+/// Most bodies in one montage.
+pub const MAX_BODIES: usize = 64;
+/// Colour of montage cells without a body.
+const EMPTY_CELL: [u8; 4] = [32, 32, 32, 255];
+/// Seed of the BipedalWalker's clouds (the same sky for every body and run).
+const CLOUD_SEED: u64 = 0;
+
+/// What to render: the task and its settings, the episode and the pictures. The bodies and
+/// the controller are passed to [`render`] / [`render_to`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderRequest {
+    /// The task.
+    pub task: Task,
+    /// Its fidelity switches (for MuJoCo tasks the render look is added on top; it leaves the
+    /// physics unchanged).
+    pub options: TaskOptions,
+    /// How each episode starts.
+    pub reset: Reset,
+    /// Step cap of each episode (the reference's `nStep + 1`: [`Task::n_step`] + 1).
+    pub max_steps: usize,
+    /// Frames per second of the video. The physics keeps its own rate (CartPole and Biped 50 Hz,
+    /// Ant 20 Hz, Walker2d 125 Hz); frame `k` shows the state after step `⌊k / (fps · dt)⌋`
+    /// ([`frame_step`]), and the last frame the final state ([`frame_count`]).
+    pub fps: f64,
+    /// Width of one body's panel (pixels).
+    pub width: u32,
+    /// Height of one body's panel (pixels).
+    pub height: u32,
+    /// Label each panel with the body's parameters and the running reward.
+    pub labels: bool,
+    /// OpenGL effects of the MuJoCo tasks (all off by default: they multiply the cost).
+    pub effects: Effects,
+}
+
+impl RenderRequest {
+    /// The defaults for `task`: the authors' options and reference reset, `n_step + 1` steps,
+    /// [`default_fps`], [`default_size`], labels on, no OpenGL effects.
+    pub fn new(task: Task) -> RenderRequest {
+        let (width, height) = default_size(task);
+        RenderRequest {
+            task,
+            options: TaskOptions::default(),
+            reset: Reset::Reference,
+            max_steps: task.n_step() + 1,
+            fps: default_fps(task),
+            width,
+            height,
+            labels: true,
+            effects: Effects::default(),
+        }
+    }
+
+    fn check(&self, bodies: &[Morphology]) -> Result<(), Error> {
+        if bodies.is_empty() || bodies.len() > MAX_BODIES {
+            return Err(Error::request(
+                "bodies",
+                format!("{} given: between 1 and {MAX_BODIES}", bodies.len()),
+            ));
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
+            return Err(Error::request(
+                "fps",
+                format!("{} must be in (0, 1000]", self.fps),
+            ));
+        }
+        let (cols, rows) = grid(bodies.len());
+        let ok = |side: u32, n: usize| side > 0 && side as u64 * n as u64 <= u64::from(MAX_SIDE);
+        if !ok(self.width, cols) || !ok(self.height, rows) {
+            return Err(Error::request(
+                "size",
+                format!(
+                    "{}×{} panels in a {cols}×{rows} grid must fit in {MAX_SIDE}×{MAX_SIDE}",
+                    self.width, self.height
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The physics rate where it is at most 50 Hz, else every fifth step: CartPole and Biped 50,
+/// Ant 20, Walker2d 25.
+pub fn default_fps(task: Task) -> f64 {
+    match task {
+        Task::CartPole | Task::Biped => 50.0,
+        Task::Ant => 20.0,
+        Task::Walker2d => 25.0,
+    }
+}
+
+/// Gymnasium's 600×400 for the 2-D tasks, 480×480 for the MuJoCo ones.
+pub fn default_size(task: Task) -> (u32, u32) {
+    match task {
+        Task::CartPole | Task::Biped => (600, 400),
+        Task::Ant | Task::Walker2d => (480, 480),
+    }
+}
+
+/// Seconds of simulated time per environment step (the same for every body of a task).
+pub fn step_seconds(task: Task) -> f64 {
+    match task {
+        Task::CartPole => 0.02,
+        Task::Biped => 1.0 / tasks::biped::FPS,
+        Task::Ant => 0.01 * tasks::ant::FRAME_SKIP as f64,
+        Task::Walker2d => 0.002 * tasks::walker2d::FRAME_SKIP as f64,
+    }
+}
+
+/// The control period of a compiled task model.
+fn model_dt(model: &TaskModel) -> f64 {
+    match model {
+        TaskModel::Ant(a) => a.dt(),
+        TaskModel::Walker2d(w) => w.dt(),
+        TaskModel::CartPole(_) | TaskModel::Biped(_) => step_seconds(model.task()),
+    }
+}
+
+/// Columns and rows of a montage of `n` panels: as square as possible, filled row by row.
+pub fn grid(n: usize) -> (usize, usize) {
+    let n = n.max(1);
+    let mut cols = 1;
+    while cols * cols < n {
+        cols += 1;
+    }
+    (cols, n.div_ceil(cols))
+}
+
+/// Where panel `i` of `n` sits: `(x, y)` of its top-left corner in a montage of `w × h`
+/// panels.
+pub fn panel_origin(i: usize, n: usize, w: u32, h: u32) -> (u32, u32) {
+    let (cols, _) = grid(n);
+    ((i % cols) as u32 * w, (i / cols) as u32 * h)
+}
+
+/// The state index frame `k` shows, at `fps` frames per second and `dt` seconds a step.
+pub fn frame_step(k: usize, fps: f64, dt: f64) -> usize {
+    (k as f64 / (fps * dt) + 1e-9).floor() as usize
+}
+
+/// How many frames an episode of `steps` steps gives: the reset state, then one every
+/// `1/fps` s, the last one showing the final state (a partial interval at the end still gets
+/// its frame).
+pub fn frame_count(steps: usize, fps: f64, dt: f64) -> usize {
+    (steps as f64 * dt * fps - 1e-9).ceil().max(0.0) as usize + 1
+}
+
+/// What was rendered.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Each body's episode, in the order given (bit-identical to `tasks::run_episode`'s).
+    pub episodes: Vec<Episode>,
+    /// Frames written.
+    pub frames: usize,
+    /// Montage width (pixels).
+    pub width: u32,
+    /// Montage height (pixels).
+    pub height: u32,
+}
+
+/// One body's episode: the env, the controller's buffers and the running totals. Stepping
+/// allocates nothing.
+struct Runner {
+    env: TaskEnv,
+    obs: Vec<f64>,
+    hidden: Vec<f64>,
+    act: Vec<f64>,
+    ep: Episode,
+    done: bool,
+}
+
+impl Runner {
+    fn new(model: &TaskModel, policy: &Mlp, params: &[f64]) -> Result<Runner, Error> {
+        let env = model.make_env()?;
+        policy.check(params)?;
+        let [i, h, o] = policy.layout;
+        if (i, o) != (env.obs_dim(), env.act_dim()) {
+            return Err(Error::request(
+                "controller",
+                format!(
+                    "is a {:?} network but {} observes {} values and takes {} actions",
+                    policy.layout,
+                    model.task(),
+                    env.obs_dim(),
+                    env.act_dim()
+                ),
+            ));
+        }
+        Ok(Runner {
+            env,
+            obs: vec![0.0; i],
+            hidden: vec![0.0; h],
+            act: vec![0.0; o],
+            ep: Episode {
+                reward: 0.0,
+                steps: 0,
+                terminated: false,
+                unstable: false,
+            },
+            done: false,
+        })
+    }
+
+    fn reset(&mut self, reset: Reset, max_steps: usize) -> Result<(), Error> {
+        self.env.reset(reset, &mut self.obs)?;
+        self.ep = Episode {
+            reward: 0.0,
+            steps: 0,
+            terminated: false,
+            unstable: false,
+        };
+        self.done = max_steps == 0;
+        Ok(())
+    }
+
+    /// One step of `tasks::run_episode`'s loop, in its order.
+    fn step(&mut self, policy: &Mlp, params: &[f64], max_steps: usize) -> Result<(), Error> {
+        if self.done {
+            return Ok(());
+        }
+        policy.forward(params, &self.obs, &mut self.hidden, &mut self.act);
+        let s = self.env.step(&self.act, &mut self.obs)?;
+        self.ep.steps += 1;
+        if s.unstable {
+            self.ep.unstable = true;
+            self.done = true;
+        } else {
+            self.ep.reward += s.reward;
+            if s.terminated {
+                self.ep.terminated = true;
+                self.done = true;
+            }
+        }
+        if self.ep.steps >= max_steps {
+            self.done = true;
+        }
+        Ok(())
+    }
+}
+
+/// Draws one body's panel.
+enum Painter {
+    CartPole { half_length: f64 },
+    Biped { clouds: Box<Clouds> },
+    Mujoco(Box<MjView>),
+}
+
+fn pixmap(rgba: &mut [u8], w: u32, h: u32) -> Result<PixmapMut<'_>, Error> {
+    PixmapMut::from_bytes(rgba, w, h)
+        .ok_or_else(|| Error::request("panel", format!("{w}×{h} cannot be drawn")))
+}
+
+impl Painter {
+    fn paint(&mut self, env: &TaskEnv, w: u32, h: u32, rgba: &mut [u8]) -> Result<(), Error> {
+        match (self, env) {
+            (Painter::CartPole { half_length }, TaskEnv::CartPole(e)) => {
+                draw2d::cartpole(&mut pixmap(rgba, w, h)?, e.state(), *half_length);
+            }
+            (Painter::Biped { clouds }, TaskEnv::Biped(e)) => {
+                draw2d::biped(&mut pixmap(rgba, w, h)?, e, clouds)?;
+            }
+            (Painter::Mujoco(view), TaskEnv::Ant(e)) => view.render(e.data(), rgba)?,
+            (Painter::Mujoco(view), TaskEnv::Walker2d(e)) => view.render(e.data(), rgba)?,
+            _ => return Err(Error::request("painter", "does not match the environment")),
+        }
+        Ok(())
+    }
+}
+
+/// The tracking camera of a MuJoCo task, far enough for the largest of `bodies` (so that in a
+/// montage every body is seen from the same distance and sizes compare).
+pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> TrackingCamera {
+    let body = model
+        .body_id("torso")
+        .unwrap_or(usize::from(model.nbody() > 1));
+    match task {
+        Task::Ant => {
+            // Torso radius + hip socket + both leg segments along the diagonal + capsule radius.
+            let reach = bodies
+                .iter()
+                .map(|m| 0.25 + (0.2 + m.p1 + m.p2) * std::f64::consts::SQRT_2 + 0.08)
+                .fold(0.0, f64::max);
+            TrackingCamera {
+                body,
+                distance: 2.75 * reach,
+                azimuth: 90.0,
+                elevation: -25.0,
+            }
+        }
+        _ => {
+            // Standing height: the torso top over the feet (see morph::mjcf::walker2d).
+            let height = bodies
+                .iter()
+                .map(|m| 1.25 + 2.0 * (m.p1 - 0.225) + 2.0 * (m.p2 - 0.25) + 0.2)
+                .fold(0.0, f64::max);
+            TrackingCamera {
+                body,
+                distance: 2.75 * height,
+                azimuth: 90.0,
+                elevation: -15.0,
+            }
+        }
+    }
+}
+
+/// Short names of a task's two parameters, for labels.
+fn short_names(task: Task) -> [&'static str; 2] {
+    match task {
+        Task::CartPole => ["mass", "half-length"],
+        Task::Biped => ["width", "height"],
+        Task::Ant => ["upper", "lower"],
+        Task::Walker2d => ["thigh", "leg"],
+    }
+}
+
+/// The label of a body: `"upper 0.20 · lower 0.40"`.
+pub fn body_label(task: Task, m: Morphology) -> String {
+    let [a, b] = short_names(task);
+    format!("{a} {:.2} · {b} {:.2}", m.p1, m.p2)
+}
+
+fn reward_label(ep: &Episode, done: bool) -> String {
+    let end = if !done {
+        ""
+    } else if ep.unstable {
+        " · unstable"
+    } else if ep.terminated {
+        " · ended"
+    } else {
+        ""
+    };
+    format!("R {:.1}{end}", ep.reward)
+}
+
+/// One body in the montage.
+struct Panel {
+    runner: Runner,
+    painter: Painter,
+    label: String,
+    rgba: Vec<u8>,
+    /// The state index last painted (`None` before the first paint).
+    painted: Option<usize>,
+}
+
+/// The options a MuJoCo body is compiled with for rendering: the request's plus the render look.
+fn render_options(req: &RenderRequest) -> TaskOptions {
+    let mut o = req.options.clone();
+    let look = Some(RenderLook {
+        width: req.width,
+        height: req.height,
+    });
+    match req.task {
+        Task::Ant => o.ant.spec.render = look,
+        Task::Walker2d => o.walker2d.spec.render = look,
+        Task::CartPole | Task::Biped => {}
+    }
+    o
+}
+
+/// Render the controller `params` (network `policy`) on each of `bodies` into `sink`: one
+/// panel per body, side by side in a grid ([`grid`], [`panel_origin`]), every panel kept on
+/// its last frame once its episode has ended, until the longest has.
+///
+/// The episodes are run once without drawing to know their lengths (the frame count goes to
+/// [`FrameSink::begin`]), then again while drawing; both runs are the same deterministic
+/// episode. The per-step loop allocates nothing; frames are drawn into reused buffers.
+///
+/// # Errors
+/// [`Error::Request`] for an unusable request or a controller that does not fit the task;
+/// [`Error::Task`] / [`Error::Morph`] for impossible bodies; [`Error::Gl`] when MuJoCo tasks
+/// cannot get an OpenGL context; the sink's errors.
+pub fn render_to(
+    req: &RenderRequest,
+    policy: &Mlp,
+    params: &[f64],
+    bodies: &[Morphology],
+    sink: &mut dyn FrameSink,
+) -> Result<Summary, Error> {
+    req.check(bodies)?;
+    let opts = render_options(req);
+    let models = bodies
+        .iter()
+        .map(|&m| TaskModel::build(req.task, m, &opts))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    // Pass 1: episode lengths and rewards.
+    let mut episodes = Vec::with_capacity(bodies.len());
+    for model in &models {
+        let mut r = Runner::new(model, policy, params)?;
+        r.reset(req.reset, req.max_steps)?;
+        while !r.done {
+            r.step(policy, params, req.max_steps)?;
+        }
+        episodes.push(r.ep);
+    }
+    let dt = models.first().map_or(step_seconds(req.task), model_dt);
+    let longest = episodes.iter().map(|e| e.steps).max().unwrap_or(0);
+    let frames = frame_count(longest, req.fps, dt);
+
+    // Pass 2: draw.
+    let (w, h) = (req.width, req.height);
+    let mut panels = Vec::with_capacity(bodies.len());
+    for (model, &m) in models.iter().zip(bodies) {
+        let mut runner = Runner::new(model, policy, params)?;
+        runner.reset(req.reset, req.max_steps)?;
+        let painter = match model {
+            TaskModel::CartPole(_) => Painter::CartPole { half_length: m.p2 },
+            TaskModel::Biped(_) => Painter::Biped {
+                clouds: Box::new(Clouds::new(CLOUD_SEED)),
+            },
+            TaskModel::Ant(a) => Painter::Mujoco(Box::new(mujoco_view(req, a.mujoco(), bodies)?)),
+            TaskModel::Walker2d(a) => {
+                Painter::Mujoco(Box::new(mujoco_view(req, a.mujoco(), bodies)?))
+            }
+        };
+        panels.push(Panel {
+            runner,
+            painter,
+            label: body_label(req.task, m),
+            rgba: vec![0; 4 * w as usize * h as usize],
+            painted: None,
+        });
+    }
+    let labeller = if req.labels {
+        Some(Labeller::new()?)
+    } else {
+        None
+    };
+    let (cols, rows) = grid(bodies.len());
+    let mut frame = Frame::filled(cols as u32 * w, rows as u32 * h, EMPTY_CELL);
+    sink.begin(&VideoInfo {
+        width: frame.width,
+        height: frame.height,
+        fps: req.fps,
+        frames,
+    })?;
+    for k in 0..frames {
+        let target = frame_step(k, req.fps, dt);
+        for (i, p) in panels.iter_mut().enumerate() {
+            while !p.runner.done && p.runner.ep.steps < target {
+                p.runner.step(policy, params, req.max_steps)?;
+            }
+            let at = p.runner.ep.steps;
+            if p.painted != Some(at) {
+                p.painter.paint(&p.runner.env, w, h, &mut p.rgba)?;
+                if let Some(l) = &labeller {
+                    label(l, &mut p.rgba, w, h, &p.label, &p.runner);
+                }
+                p.painted = Some(at);
+            }
+            blit(
+                &mut frame,
+                &p.rgba,
+                panel_origin(i, bodies.len(), w, h),
+                w,
+                h,
+            );
+        }
+        sink.frame(&frame)?;
+    }
+    sink.finish()?;
+    // The drawn episodes are the planned ones (same deterministic loop).
+    debug_assert!(panels
+        .iter()
+        .zip(&episodes)
+        .all(|(p, e)| p.runner.ep.steps == e.steps));
+    Ok(Summary {
+        episodes,
+        frames,
+        width: frame.width,
+        height: frame.height,
+    })
+}
+
+/// [`render_to`] into memory: every frame.
+///
+/// # Errors
+/// As [`render_to`].
+pub fn render(
+    req: &RenderRequest,
+    policy: &Mlp,
+    params: &[f64],
+    bodies: &[Morphology],
+) -> Result<(Vec<Frame>, Summary), Error> {
+    let mut frames = Vec::new();
+    let summary = render_to(req, policy, params, bodies, &mut frames)?;
+    Ok((frames, summary))
+}
+
+fn mujoco_view(
+    req: &RenderRequest,
+    model: &Arc<mujoco::Model>,
+    bodies: &[Morphology],
+) -> Result<MjView, Error> {
+    let cam = camera(req.task, model, bodies);
+    MjView::new(Arc::clone(model), req.width, req.height, cam, req.effects)
+}
+
+/// Two lines in the panel's top-left corner: the body, then the running reward.
+fn label(l: &Labeller, rgba: &mut [u8], w: u32, h: u32, body: &str, r: &Runner) {
+    let size = (h as f32 / 22.0).clamp(8.0, 24.0);
+    let (fg, bg) = ([255, 255, 255, 255], Some([0, 0, 0, 140]));
+    let pad = size / 2.0;
+    l.draw(rgba, w, h, (pad, pad), size, body, fg, bg);
+    let text = reward_label(&r.ep, r.done);
+    l.draw(rgba, w, h, (pad, pad + 1.35 * size), size, &text, fg, bg);
+}
+
+/// Copy a `w × h` panel into `frame` at `origin`.
+fn blit(frame: &mut Frame, panel: &[u8], origin: (u32, u32), w: u32, h: u32) {
+    let fw = frame.width as usize;
+    let row = 4 * w as usize;
+    for (y, src) in panel.chunks_exact(row).enumerate().take(h as usize) {
+        let start = 4 * ((origin.1 as usize + y) * fw + origin.0 as usize);
+        frame.rgba[start..start + row].copy_from_slice(src);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_are_nearly_square() {
+        assert_eq!(grid(1), (1, 1));
+        assert_eq!(grid(2), (2, 1));
+        assert_eq!(grid(3), (2, 2));
+        assert_eq!(grid(4), (2, 2));
+        assert_eq!(grid(5), (3, 2));
+        assert_eq!(grid(9), (3, 3));
+        assert_eq!(grid(10), (4, 3));
+        assert_eq!(panel_origin(4, 5, 10, 20), (10, 20));
+    }
+
+    #[test]
+    fn frames_sample_the_physics_rate() {
+        // Walker2d: 125 Hz physics, 25 fps: every fifth step.
+        let dt = step_seconds(Task::Walker2d);
+        assert_eq!(
+            (0..4).map(|k| frame_step(k, 25.0, dt)).collect::<Vec<_>>(),
+            [0, 5, 10, 15]
+        );
+        assert_eq!(frame_count(1000, 25.0, dt), 201);
+        assert_eq!(frame_count(1001, 25.0, dt), 202);
+        assert_eq!(frame_count(0, 25.0, dt), 1);
+        // Ant at its own 20 Hz: one frame per step, plus the reset state.
+        let dt = step_seconds(Task::Ant);
+        assert_eq!(frame_step(7, 20.0, dt), 7);
+        assert_eq!(frame_count(10, 20.0, dt), 11);
+        // Faster than the physics: states repeat.
+        assert_eq!(frame_step(1, 100.0, 0.02), 0);
+        assert_eq!(frame_step(2, 100.0, 0.02), 1);
+    }
+
+    #[test]
+    fn labels_name_the_parameters() {
+        assert_eq!(
+            body_label(Task::Ant, Morphology::new(0.2, 0.4)),
+            "upper 0.20 · lower 0.40"
+        );
+    }
+}

@@ -1,0 +1,404 @@
+//! Headless rendering of every task: pictures that show something and move, montages with one
+//! panel per body, byte-identical output for identical input, encoders that decode, and
+//! physics untouched by the render look.
+
+use morph::mjcf::RenderLook;
+use morph::{Morphology, Task};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use render::encode::{self, FrameSink, VideoFormat};
+use render::{Error, Frame, RenderRequest};
+use tasks::{Env, Mlp, NetworkVariant, Reset, Scratch, TaskModel, TaskOptions};
+
+fn default_body(task: Task) -> Morphology {
+    match task {
+        Task::CartPole => Morphology::new(0.1, 0.5),
+        Task::Biped => Morphology::new(8.0, 34.0),
+        Task::Ant => Morphology::new(0.2, 0.4),
+        Task::Walker2d => Morphology::new(0.225, 0.25),
+    }
+}
+
+/// A second body, visibly different.
+fn other_body(task: Task) -> Morphology {
+    match task {
+        Task::CartPole => Morphology::new(0.5, 1.0),
+        Task::Biped => Morphology::new(20.0, 60.0),
+        Task::Ant => Morphology::new(0.6, 0.9),
+        Task::Walker2d => Morphology::new(0.45, 0.5),
+    }
+}
+
+/// A random controller: enough to make every body move.
+fn controller(task: Task, seed: u64) -> (Mlp, Vec<f64>) {
+    let mlp = Mlp::new(task.network(), NetworkVariant::Reference);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = Normal::new(0.0, 0.5).unwrap();
+    let params = (0..mlp.n_params()).map(|_| n.sample(&mut rng)).collect();
+    (mlp, params)
+}
+
+/// A small, short request: 64×64 panels, a handful of frames.
+fn small(task: Task, steps: usize) -> RenderRequest {
+    let mut req = RenderRequest::new(task);
+    req.width = 64;
+    req.height = 64;
+    req.max_steps = steps;
+    req
+}
+
+fn distinct_colours(f: &Frame) -> usize {
+    let mut c: Vec<[u8; 4]> = f
+        .rgba
+        .chunks_exact(4)
+        .map(|p| [p[0], p[1], p[2], p[3]])
+        .collect();
+    c.sort_unstable();
+    c.dedup();
+    c.len()
+}
+
+#[test]
+fn every_task_renders_a_moving_picture() {
+    for task in Task::ALL {
+        let (mlp, params) = controller(task, 1);
+        let mut req = small(task, 12);
+        // Two frames a second would show nothing in a 12-step CartPole; keep every few steps.
+        req.fps = 1.0 / (4.0 * render::step_seconds(task));
+        let (frames, summary) = render::render(&req, &mlp, &params, &[default_body(task)])
+            .unwrap_or_else(|e| panic!("{task}: {e}"));
+        assert!(frames.len() >= 2, "{task}: {} frames", frames.len());
+        assert_eq!(frames.len(), summary.frames);
+        for f in &frames {
+            assert_eq!((f.width, f.height), (64, 64));
+            assert_eq!(f.rgba.len(), 64 * 64 * 4);
+            assert!(
+                f.rgba.chunks_exact(4).all(|p| p[3] == 255),
+                "{task}: opaque"
+            );
+            assert!(distinct_colours(f) > 8, "{task}: a uniform picture");
+        }
+        assert_ne!(frames[0], frames[frames.len() - 1], "{task}: nothing moved");
+    }
+}
+
+#[test]
+fn rendered_episodes_are_the_evaluated_ones() {
+    // The episodes the renderer steps (with the render look on the MuJoCo bodies) give exactly
+    // the rewards of `tasks::run_episode` with the task's own options.
+    for task in Task::ALL {
+        let (mlp, params) = controller(task, 2);
+        let req = small(task, 40);
+        let bodies = [default_body(task), other_body(task)];
+        // Frames are not needed: a sink that counts and drops them.
+        let mut sink = Discard(0);
+        let summary = render::render_to(&req, &mlp, &params, &bodies, &mut sink).unwrap();
+        assert_eq!(sink.0, summary.frames);
+        for (m, ep) in bodies.iter().zip(&summary.episodes) {
+            let model = TaskModel::build(task, *m, &TaskOptions::default()).unwrap();
+            let mut env = model.make_env().unwrap();
+            let mut scratch = Scratch::new(&mlp);
+            let want =
+                tasks::run_episode(&mut env, &mlp, &params, req.reset, 40, &mut scratch, None)
+                    .unwrap();
+            assert_eq!(ep.reward.to_bits(), want.reward.to_bits(), "{task} {m}");
+            assert_eq!(ep, &want, "{task} {m}");
+        }
+    }
+}
+
+struct Discard(usize);
+
+impl FrameSink for Discard {
+    fn begin(&mut self, _: &encode::VideoInfo) -> Result<(), Error> {
+        Ok(())
+    }
+    fn frame(&mut self, _: &Frame) -> Result<(), Error> {
+        self.0 += 1;
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+#[test]
+fn the_render_look_leaves_the_physics_bit_identical() {
+    let look = Some(RenderLook {
+        width: 320,
+        height: 240,
+    });
+    for task in [Task::Ant, Task::Walker2d] {
+        let plain = TaskOptions::default();
+        let mut looked = TaskOptions::default();
+        looked.ant.spec.render = look;
+        looked.walker2d.spec.render = look;
+        // Gym's own render elements on top of the look, too.
+        let mut both = looked.clone();
+        both.ant.spec.gym_extras = true;
+        both.walker2d.spec.gym_extras = true;
+        for seed in 0..3 {
+            let (mlp, params) = controller(task, 10 + seed);
+            let rollout = |opts: &TaskOptions| {
+                let model = TaskModel::build(task, default_body(task), opts).unwrap();
+                let mut env = model.make_env().unwrap();
+                let (mut obs, mut h, mut act) = (
+                    vec![0.0; env.obs_dim()],
+                    vec![0.0; mlp.layout[1]],
+                    vec![0.0; env.act_dim()],
+                );
+                env.reset(Reset::Seeded(seed), &mut obs).unwrap();
+                let mut rewards = Vec::new();
+                let mut steps = 0;
+                for _ in 0..300 {
+                    steps += 1;
+                    mlp.forward(&params, &obs, &mut h, &mut act);
+                    let s = env.step(&act, &mut obs).unwrap();
+                    rewards.push(s.reward.to_bits());
+                    rewards.extend(obs.iter().map(|v| v.to_bits()));
+                    if s.terminated || s.unstable {
+                        break;
+                    }
+                }
+                (steps, rewards)
+            };
+            let (steps, a) = rollout(&plain);
+            assert!(steps >= 20, "{task}: {steps} steps are too few to tell");
+            let a = (steps, a);
+            assert_eq!(a, rollout(&looked), "{task} seed {seed}: render look");
+            assert_eq!(a, rollout(&both), "{task} seed {seed}: look + gym extras");
+        }
+    }
+}
+
+#[test]
+fn same_input_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    for task in [Task::Biped, Task::Walker2d] {
+        let (mlp, params) = controller(task, 3);
+        let req = small(task, 10);
+        let bodies = [default_body(task)];
+        let (a, _) = render::render(&req, &mlp, &params, &bodies).unwrap();
+        let (b, _) = render::render(&req, &mlp, &params, &bodies).unwrap();
+        assert_eq!(a, b, "{task}: frames differ between identical renders");
+        for name in ["x.gif", "x.png"] {
+            let bytes = |run: usize| {
+                let path = dir.path().join(format!("{task}-{run}-{name}"));
+                let mut sink = encode::sink_for_path(&path).unwrap();
+                render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+                std::fs::read(&path).unwrap()
+            };
+            let first = bytes(0);
+            assert!(first.len() > 100);
+            assert_eq!(first, bytes(1), "{task} {name}: bytes differ");
+        }
+    }
+}
+
+#[test]
+fn montage_panels_are_the_single_body_pictures() {
+    // 2-D tasks: the montage's panel i is exactly body i rendered alone (the MuJoCo camera
+    // distance depends on all bodies, so those are checked for distinct panels below).
+    for task in [Task::CartPole, Task::Biped] {
+        let (mlp, params) = controller(task, 4);
+        let req = small(task, 30);
+        let bodies = [
+            default_body(task),
+            other_body(task),
+            Morphology::new(0.3, 0.7),
+        ];
+        let bodies = if task == Task::Biped {
+            [bodies[0], bodies[1], Morphology::new(12.0, 40.0)]
+        } else {
+            bodies
+        };
+        let (montage, summary) = render::render(&req, &mlp, &params, &bodies).unwrap();
+        // Three bodies: a 2×2 grid with one empty cell.
+        assert_eq!((summary.width, summary.height), (128, 128));
+        assert_eq!(summary.episodes.len(), 3);
+        let longest = summary.episodes.iter().map(|e| e.steps).max().unwrap();
+        for (i, m) in bodies.iter().enumerate() {
+            let (alone, s) = render::render(&req, &mlp, &params, &[*m]).unwrap();
+            assert_eq!(s.episodes[0], summary.episodes[i]);
+            let (x, y) = render::panel_origin(i, 3, 64, 64);
+            for (k, f) in montage.iter().enumerate() {
+                // An episode that ended early keeps its last frame.
+                let want = &alone[k.min(alone.len() - 1)];
+                assert_eq!(&f.crop(x, y, 64, 64), want, "{task} body {i} frame {k}");
+            }
+            if summary.episodes[i].steps < longest {
+                assert!(alone.len() < montage.len());
+            }
+        }
+        let empty = montage[0].crop(64, 64, 64, 64);
+        assert!(empty.rgba.chunks_exact(4).all(|p| p == [32, 32, 32, 255]));
+    }
+}
+
+#[test]
+fn mujoco_montage_has_one_distinct_panel_per_body() {
+    for task in [Task::Ant, Task::Walker2d] {
+        let (mlp, params) = controller(task, 5);
+        let mut req = small(task, 6);
+        req.labels = false;
+        let bodies = [default_body(task), other_body(task)];
+        let (frames, summary) = render::render(&req, &mlp, &params, &bodies).unwrap();
+        assert_eq!((summary.width, summary.height), (128, 64));
+        let last = frames.last().unwrap();
+        let (a, b) = (last.crop(0, 0, 64, 64), last.crop(64, 0, 64, 64));
+        assert!(
+            distinct_colours(&a) > 8 && distinct_colours(&b) > 8,
+            "{task}"
+        );
+        assert_ne!(a, b, "{task}: both panels show the same picture");
+    }
+}
+
+#[test]
+fn encoders_write_files_that_decode() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = Task::CartPole;
+    let (mlp, params) = controller(task, 6);
+    let mut req = small(task, 9);
+    req.width = 50; // odd sizes too
+    req.height = 31;
+    let bodies = [default_body(task)];
+    let (frames, _) = render::render(&req, &mlp, &params, &bodies).unwrap();
+    let n = frames.len();
+
+    let gif_path = dir.path().join("sub/a.gif");
+    let mut sink = encode::sink_for_path(&gif_path).unwrap();
+    render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(std::fs::File::open(&gif_path).unwrap())
+        .unwrap();
+    let mut count = 0;
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        assert_eq!((f.width, f.height), (50, 31));
+        assert_eq!(f.delay, 2); // 50 fps
+        count += 1;
+    }
+    assert_eq!(count, n);
+
+    let png_path = dir.path().join("a.png");
+    let mut sink = encode::sink_for_path(&png_path).unwrap();
+    render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+    let dec = png::Decoder::new(std::fs::File::open(&png_path).unwrap());
+    let mut reader = dec.read_info().unwrap();
+    let actl = reader.info().animation_control().unwrap();
+    assert_eq!(actl.num_frames as usize, n);
+    // The first frame decodes to exactly the rendered pixels (lossless).
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let rgb: Vec<u8> = frames[0]
+        .rgba
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    assert_eq!(&buf[..info.buffer_size()], &rgb[..]);
+
+    let frames_dir = dir.path().join("frames/");
+    let mut sink = encode::sink_for_path(&frames_dir).unwrap();
+    render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&frames_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), n);
+    assert_eq!(names[0], "frame_00000.png");
+    // No partial files left behind anywhere.
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".partial"), "{name}");
+    }
+
+    let mp4 = dir.path().join("a.mp4");
+    if encode::ffmpeg_available() {
+        let mut sink = encode::sink_for_path(&mp4).unwrap();
+        render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+        let first = std::fs::read(&mp4).unwrap();
+        assert!(first.len() > 100);
+        let mut sink = encode::sink_for_path(&mp4).unwrap();
+        render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+        assert_eq!(first, std::fs::read(&mp4).unwrap(), "mp4 bytes differ");
+    } else {
+        let err = encode::sink_for_path(&mp4)
+            .err()
+            .expect("no ffmpeg: an error");
+        assert!(matches!(err, Error::FfmpegMissing(_)));
+        assert!(err.to_string().contains("apt-get install ffmpeg"), "{err}");
+    }
+    assert!(matches!(
+        VideoFormat::from_path("a.mov".as_ref()),
+        Err(Error::UnknownFormat(_))
+    ));
+}
+
+#[test]
+fn bad_requests_are_errors_not_panics() {
+    let task = Task::CartPole;
+    let (mlp, params) = controller(task, 7);
+    let body = [default_body(task)];
+    let try_req = |f: &dyn Fn(&mut RenderRequest)| {
+        let mut req = small(task, 5);
+        f(&mut req);
+        render::render(&req, &mlp, &params, &body).err()
+    };
+    assert!(matches!(
+        try_req(&|r| r.fps = 0.0),
+        Some(Error::Request { .. })
+    ));
+    assert!(matches!(
+        try_req(&|r| r.fps = f64::NAN),
+        Some(Error::Request { .. })
+    ));
+    assert!(matches!(
+        try_req(&|r| r.width = 0),
+        Some(Error::Request { .. })
+    ));
+    assert!(matches!(
+        try_req(&|r| r.height = 100_000),
+        Some(Error::Request { .. })
+    ));
+    assert!(matches!(
+        render::render(&small(task, 5), &mlp, &params, &[]),
+        Err(Error::Request { .. })
+    ));
+    assert!(matches!(
+        render::render(&small(task, 5), &mlp, &params[1..], &body),
+        Err(Error::Task(tasks::Error::ParamLength { .. }))
+    ));
+    let ant = Mlp::new(Task::Ant.network(), NetworkVariant::Reference);
+    let err = render::render(&small(task, 5), &ant, &vec![0.0; ant.n_params()], &body);
+    assert!(matches!(err, Err(Error::Request { .. })), "{err:?}");
+    let bad_body = [Morphology::new(-1.0, 0.5)];
+    assert!(render::render(&small(task, 5), &mlp, &params, &bad_body).is_err());
+    // Zero steps: one frame of the reset state.
+    let (frames, s) = render::render(&small(task, 0), &mlp, &params, &body).unwrap();
+    assert_eq!((frames.len(), s.episodes[0].steps), (1, 0));
+}
+
+#[test]
+fn a_model_without_the_look_is_too_small_for_big_pictures() {
+    // MuJoCo's default offscreen buffer is 640×480.
+    let model =
+        TaskModel::build(Task::Ant, default_body(Task::Ant), &TaskOptions::default()).unwrap();
+    let TaskModel::Ant(ant) = model else {
+        unreachable!()
+    };
+    let cam = render::camera(Task::Ant, ant.mujoco(), &[default_body(Task::Ant)]);
+    let view = render::mjview::MjView::new(
+        ant.mujoco().clone(),
+        800,
+        600,
+        cam,
+        render::Effects::default(),
+    );
+    let err = view.expect_err("800×600 does not fit 640×480");
+    assert!(matches!(err, Error::OffscreenTooSmall { .. }));
+    assert!(err.to_string().contains("RenderLook"), "{err}");
+}
