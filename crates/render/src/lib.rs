@@ -15,6 +15,7 @@
 //!   rasterised with tiny-skia ([`draw2d`]).
 //! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
 //!   process on `PATH`, or a directory of numbered PNGs. The same input gives the same bytes.
+//! - [`pose::Pose`]: the absolute body pose per step, for trace files and replays.
 //!
 //! What this crate does not do: run evolution, choose controllers or bodies, open windows.
 //!
@@ -50,6 +51,7 @@ mod error;
 mod frame;
 pub mod gl;
 pub mod mjview;
+pub mod pose;
 pub mod quantize;
 pub mod text;
 

@@ -8,6 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use render::encode::{self, FrameSink, VideoFormat};
+use render::pose::Pose;
 use render::{Error, Frame, RenderRequest};
 use tasks::{Env, Mlp, NetworkVariant, Reset, Scratch, TaskModel, TaskOptions};
 
@@ -401,4 +402,49 @@ fn a_model_without_the_look_is_too_small_for_big_pictures() {
     let err = view.expect_err("800×600 does not fit 640×480");
     assert!(matches!(err, Error::OffscreenTooSmall { .. }));
     assert!(err.to_string().contains("RenderLook"), "{err}");
+}
+
+#[test]
+fn poses_are_absolute() {
+    for task in Task::ALL {
+        let model = TaskModel::build(task, default_body(task), &TaskOptions::default()).unwrap();
+        let mut env = model.make_env().unwrap();
+        let mut obs = vec![0.0; env.obs_dim()];
+        env.reset(Reset::Reference, &mut obs).unwrap();
+        let pose = Pose::of(&env).unwrap();
+        assert_eq!(pose.task(), task);
+        let mut row = [0.0; Pose::MAX_COLUMNS];
+        let n = pose.values(&mut row);
+        assert_eq!(n, Pose::columns(task).len());
+        assert!(row[..n].iter().all(|v| v.is_finite()));
+        match pose {
+            Pose::CartPole { x, theta } => {
+                let s = tasks::cartpole::REFERENCE_START;
+                assert_eq!((x, theta), (s[0], s[2]));
+            }
+            // The hull starts over the start pad, legs' length above the terrain.
+            Pose::Biped { x, y, .. } => assert!((x - 4.67).abs() < 0.05 && y > 5.0, "{pose:?}"),
+            Pose::Ant { z, quat, .. } => {
+                assert!((z - 2.0).abs() < 0.11, "{pose:?}");
+                let norm: f64 = quat.iter().map(|q| q * q).sum();
+                assert!((norm - 1.0).abs() < 1e-9);
+            }
+            // The torso's own height (1.25 for the default body), not the rootz coordinate.
+            Pose::Walker2d { x, z, .. } => assert!(x.abs() < 0.01 && (z - 1.25).abs() < 0.01),
+        }
+    }
+    // A bigger Walker2d stands higher in absolute terms although its rootz starts at 1.25.
+    let model = TaskModel::build(
+        Task::Walker2d,
+        Morphology::new(0.45, 0.5),
+        &TaskOptions::default(),
+    )
+    .unwrap();
+    let mut env = model.make_env().unwrap();
+    let mut obs = vec![0.0; env.obs_dim()];
+    env.reset(Reset::Reference, &mut obs).unwrap();
+    match Pose::of(&env).unwrap() {
+        Pose::Walker2d { z, .. } => assert!((z - 2.2).abs() < 0.01, "{z}"),
+        p => panic!("{p:?}"),
+    }
 }
