@@ -158,7 +158,9 @@ fn the_render_look_leaves_the_physics_bit_identical() {
                     let s = env.step(&act, &mut obs).unwrap();
                     rewards.push(s.reward.to_bits());
                     rewards.extend(obs.iter().map(|v| v.to_bits()));
-                    if s.terminated || s.unstable {
+                    // Past termination too: a fallen body lies on the floor, whose drawing
+                    // the look changes.
+                    if s.unstable {
                         break;
                     }
                 }
