@@ -65,7 +65,7 @@ impl Default for DataSize {
 
 /// Render-only additions for offscreen pictures (what the `render` crate compiles): the
 /// offscreen buffer size (`<visual><global offwidth offheight>`), a headlight and a directional
-/// light, a checkered floor drawn without bounds, gym's body colours. None of it reaches the
+/// light, a checkered floor 1 km wide, gym's body colours. None of it reaches the
 /// physics: no body, joint, geom or option changes, only visual attributes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RenderLook {
@@ -392,8 +392,10 @@ fn floor(extras: bool, render: bool) -> El {
         .a("name", "floor")
         .a("pos", "0 0 0");
     if render {
-        // Size 0 draws the plane without bounds (1 m tiles); planes collide unbounded anyway.
-        g.a("size", "0 0 1")
+        // A 1 km floor drawn in 50 m quads: a few vertices for the software rasteriser (an
+        // unbounded plane, size 0, is drawn in many small quads and costs a third more per
+        // frame). Planes collide without bounds whatever their size.
+        g.a("size", "500 500 50")
             .a("type", "plane")
             .a("material", "render_floor")
             .a("rgba", "1 1 1 1")
