@@ -4,12 +4,18 @@ use std::process::Command;
 use anyhow::{bail, Result};
 
 /// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, libclang for bindgen,
-/// pkg-config for Box2D's .pc file.
-pub const PACKAGES: [&str; 4] = [
+/// pkg-config for Box2D's and EGL's .pc files, and what headless rendering needs
+/// (`render::RENDER_PACKAGES`: libEGL to link, Mesa's EGL driver and software OpenGL to run).
+/// `ffmpeg` stays optional (only `.mp4`/`.webm` videos need it).
+pub const PACKAGES: [&str; 8] = [
     "libmujoco-dev",
     "libbox2d-dev",
     "libclang-dev",
     "pkg-config",
+    "libegl-dev",
+    "libegl1",
+    "libegl-mesa0",
+    "libgl1-mesa-dri",
 ];
 
 fn installed(pkg: &str) -> bool {
