@@ -90,7 +90,8 @@ fn render_visual(look: &RenderLook) -> El {
             .a("fog", "0.55 0.7 0.85 1"))
 }
 
-/// The floor's checker texture and material (no reflectance: reflections are costly).
+/// The skybox, the floor's checker texture and its material (the skybox and the reflection are
+/// drawn only when the renderer turns them on; both are off by default: costly).
 fn render_assets() -> El {
     El::new("asset")
         .c(El::new("texture")
@@ -112,15 +113,16 @@ fn render_assets() -> El {
             .a("width", "256"))
         .c(El::new("material")
             .a("name", "render_floor")
-            .a("reflectance", "0")
+            .a("reflectance", "0.2")
             .a("texrepeat", "1 1")
             .a("texture", "render_grid")
             .a("texuniform", "true"))
 }
 
 fn render_light() -> El {
+    // Casts a shadow only when the renderer turns shadows on (off by default: costly).
     El::new("light")
-        .a("castshadow", "false")
+        .a("castshadow", "true")
         .a("diffuse", "0.6 0.6 0.6")
         .a("dir", "0 0.3 -1")
         .a("directional", "true")
@@ -409,10 +411,18 @@ fn floor(extras: bool, render: bool) -> El {
     }
 }
 
-/// Append the render look's `<visual>` and floor `<asset>` to the root element.
-fn c_render_head(root: El, look: Option<&RenderLook>) -> El {
+/// Append the render look's `<statistic>`, `<visual>` and `<asset>` to the root element.
+///
+/// `extent` (m) is the body's size: MuJoCo scales the camera's near and far planes and the
+/// shadow map with `stat.extent`, which it would otherwise compute from the 1 km floor. Of the
+/// model statistics only `meaninertia` enters the physics (the solver's tolerance scale); it
+/// is left to MuJoCo.
+fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) -> El {
     match look {
-        Some(l) => root.c(render_visual(l)).c(render_assets()),
+        Some(l) => root
+            .c(El::new("statistic").a("extent", v(&[extent])))
+            .c(render_visual(l))
+            .c(render_assets()),
         None => root,
     }
 }
@@ -460,6 +470,8 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
     check_look(Task::Ant, &spec.render)?;
     let x = spec.gym_extras;
     let r = spec.render.as_ref();
+    // Twice the reach from the torso's centre to a leg tip.
+    let extent = 2.0 * (0.25 + (0.2 + u + l) * std::f64::consts::SQRT_2 + 0.08);
 
     let legs = [
         AntLeg::new(
@@ -604,7 +616,7 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
                 .a("limited", "true"))
             .c(geom_default))
         .c_if(x, || gym_assets("1 1 1"));
-    let root = c_render_head(root, r)
+    let root = c_render_head(root, r, extent)
         .c(El::new("worldbody")
             .c_if(x, gym_light)
             .c_if(r.is_some(), render_light)
@@ -635,6 +647,8 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
     let x = spec.gym_extras;
     let r = spec.render.as_ref();
     let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
+    // The standing height, torso top to floor.
+    let extent = torso_z + 0.2;
 
     let leg = |suffix: &str, foot_friction: f64, rgba: Option<&str>| {
         let named = |part: &str| format!("{part}{suffix}");
@@ -784,7 +798,7 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
                 .a("limited", "true"))
             .c(geom_default))
         .c_if(x, || gym_assets(".4 .5 .6"));
-    let root = c_render_head(root, r)
+    let root = c_render_head(root, r, extent)
         .c(El::new("worldbody")
             .c_if(x, gym_light)
             .c_if(r.is_some(), render_light)
@@ -1065,6 +1079,7 @@ mod tests {
             xml.contains("<global offwidth=\"320\" offheight=\"240\"/>"),
             "{xml}"
         );
+        assert!(xml.contains("<statistic extent=\"2.922"), "{xml}");
         let doc = parse(&xml);
         assert_eq!(
             doc.named("geom", "floor").attr("material"),
@@ -1072,7 +1087,7 @@ mod tests {
         );
         assert_eq!(
             doc.named("light", "render_light").attr("castshadow"),
-            Some("false")
+            Some("true")
         );
         // The same bodies, joints, geoms and actuators.
         for tag in ["body", "joint", "geom", "motor"] {
