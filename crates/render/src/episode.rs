@@ -10,11 +10,11 @@ use tiny_skia::PixmapMut;
 
 use crate::draw2d::{self, Clouds};
 use crate::encode::{FrameSink, VideoInfo};
-use crate::mjview::{Effects, MjView, TrackingCamera};
+use crate::mjview::{Effects, MjView, TrackingCamera, MAX_VIEW_SIDE};
 use crate::text::Labeller;
 use crate::{Error, Frame};
 
-/// Largest picture side accepted (panels and whole montages).
+/// Largest montage side accepted (a panel is at most [`MAX_VIEW_SIDE`]).
 pub const MAX_SIDE: u32 = 8192;
 /// Most bodies in one montage.
 pub const MAX_BODIES: usize = 64;
@@ -82,12 +82,15 @@ impl RenderRequest {
             ));
         }
         let (cols, rows) = grid(bodies.len());
-        let ok = |side: u32, n: usize| side > 0 && side as u64 * n as u64 <= u64::from(MAX_SIDE);
+        let ok = |side: u32, n: usize| {
+            side > 0 && side <= MAX_VIEW_SIDE && side as u64 * n as u64 <= u64::from(MAX_SIDE)
+        };
         if !ok(self.width, cols) || !ok(self.height, rows) {
             return Err(Error::request(
                 "size",
                 format!(
-                    "{}×{} panels in a {cols}×{rows} grid must fit in {MAX_SIDE}×{MAX_SIDE}",
+                    "{}×{} panels in a {cols}×{rows} grid: panels at most \
+                     {MAX_VIEW_SIDE}×{MAX_VIEW_SIDE}, the montage at most {MAX_SIDE}×{MAX_SIDE}",
                     self.width, self.height
                 ),
             ));

@@ -22,6 +22,10 @@ use crate::Error;
 /// in the private state, but this is far above what the task bodies need (Ant: 14 geoms).
 const MAX_GEOM: i32 = 1000;
 
+/// Largest view side: MuJoCo aborts the process when OpenGL cannot allocate the offscreen
+/// buffer (4096² with 4× multisampling is already about half a gigabyte).
+pub const MAX_VIEW_SIDE: u32 = 4096;
+
 /// `mjr_makeContext` loads OpenGL entry points into process-global tables: one at a time.
 static MAKE_CONTEXT: Mutex<()> = Mutex::new(());
 
@@ -42,8 +46,10 @@ pub struct TrackingCamera {
     pub elevation: f64,
 }
 
-/// The expensive OpenGL effects, all off by default (Ant at 480×480 on 2 cores: about 53 ms a
-/// frame without them, 230–300 ms with them).
+/// The expensive OpenGL effects, all off by default: each multiplies the cost of a frame in a
+/// software renderer (BENCHMARKS.md, "Rendering"). The render look
+/// ([`morph::mjcf::RenderLook`]) gives them something to draw: a shadow-casting light, a
+/// slightly reflective floor, a gradient skybox.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Effects {
     /// Shadow maps from the lights.
@@ -109,10 +115,11 @@ impl MjView {
         camera: TrackingCamera,
         effects: Effects,
     ) -> Result<MjView, Error> {
-        if width == 0 || height == 0 || width > 8192 || height > 8192 {
+        let max = MAX_VIEW_SIDE;
+        if width == 0 || height == 0 || width > max || height > max {
             return Err(Error::request(
                 "size",
-                format!("{width}×{height} must be between 1×1 and 8192×8192"),
+                format!("{width}×{height} must be between 1×1 and {max}×{max}"),
             ));
         }
         if camera.body >= model.nbody() {

@@ -139,10 +139,14 @@ fn the_render_look_leaves_the_physics_bit_identical() {
         let mut both = looked.clone();
         both.ant.spec.gym_extras = true;
         both.walker2d.spec.gym_extras = true;
-        for seed in 0..3 {
+        for (seed, body) in [
+            (0, default_body(task)),
+            (1, other_body(task)),
+            (2, default_body(task)),
+        ] {
             let (mlp, params) = controller(task, 10 + seed);
             let rollout = |opts: &TaskOptions| {
-                let model = TaskModel::build(task, default_body(task), opts).unwrap();
+                let model = TaskModel::build(task, body, opts).unwrap();
                 let mut env = model.make_env().unwrap();
                 let (mut obs, mut h, mut act) = (
                     vec![0.0; env.obs_dim()],
