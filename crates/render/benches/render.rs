@@ -6,6 +6,8 @@
 //! - `frame/<task>/simulate`: the environment steps behind one frame at the task's default fps
 //!   (CartPole, Biped, Ant: 1 step; Walker2d at 25 fps: 5 steps of 125 Hz), each with the
 //!   controller's forward pass, resetting when the episode ends;
+//! - `frame/ant/render_with_effects`: the same Ant frame with shadows, reflections and the
+//!   skybox on;
 //! - `frame/label`: the two label lines of a 480×480 panel;
 //! - `frame/gif`: quantising and encoding one 480×480 MuJoCo frame as GIF.
 //!
@@ -103,10 +105,21 @@ fn bench_task(c: &mut Criterion, task: Task) {
             };
             let m = data.model().clone();
             let cam = render::camera(task, &m, &[default_body(task)]);
-            let mut view = MjView::new(m, w, h, cam, Effects::default()).expect("view");
+            let mut view = MjView::new(m.clone(), w, h, cam, Effects::default()).expect("view");
             group.bench_function("render", |b| {
                 b.iter(|| view.render(black_box(data), &mut rgba).expect("render"))
             });
+            if task == Task::Ant {
+                let all = Effects {
+                    shadows: true,
+                    reflections: true,
+                    skybox: true,
+                };
+                let mut view = MjView::new(m, w, h, cam, all).expect("view");
+                group.bench_function("render_with_effects", |b| {
+                    b.iter(|| view.render(black_box(data), &mut rgba).expect("render"))
+                });
+            }
         }
         _ => unreachable!("env and model of one task"),
     }
