@@ -144,7 +144,9 @@ pub struct AntSpec {
     /// camera, the `init_qpos` custom numeric). Physics is the same either way.
     pub gym_extras: bool,
     /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
-    /// either way.
+    /// either way. Left out of serialised specs when `None`, so configurations written before
+    /// it existed read and compare the same.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub render: Option<RenderLook>,
 }
 
@@ -183,7 +185,9 @@ pub struct WalkerSpec {
     /// Also write gym's render-only elements (textures, materials, colours, light, camera).
     pub gym_extras: bool,
     /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
-    /// either way.
+    /// either way. Left out of serialised specs when `None`, so configurations written before
+    /// it existed read and compare the same.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub render: Option<RenderLook>,
 }
 
@@ -1175,5 +1179,18 @@ mod tests {
         assert_eq!(serde_json::from_str::<AntSpec>(&j).unwrap(), s);
         let w: WalkerSpec = serde_json::from_str("{}").unwrap();
         assert_eq!(w, WalkerSpec::default());
+        // No render look, no `render` key: the serialised default is what it was before.
+        assert!(!serde_json::to_string(&AntSpec::default())
+            .unwrap()
+            .contains("render"));
+        let looked = WalkerSpec {
+            render: Some(RenderLook {
+                width: 8,
+                height: 6,
+            }),
+            ..WalkerSpec::default()
+        };
+        let j = serde_json::to_string(&looked).unwrap();
+        assert_eq!(serde_json::from_str::<WalkerSpec>(&j).unwrap(), looked);
     }
 }
