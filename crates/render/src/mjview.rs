@@ -91,12 +91,13 @@ impl std::fmt::Debug for MjView {
     }
 }
 
-/// A zeroed heap value of a plain C struct (all-zero bytes are valid for these: ints, floats,
-/// null pointers).
-fn zeroed_box<T>() -> Box<T> {
-    // SAFETY: only used for MuJoCo's POD structs (mjvScene, mjrContext, mjvOption, mjvPerturb),
-    // for which all-zero bytes are a valid value; MuJoCo's `default*` functions then initialise
-    // them.
+/// A zeroed heap value of a plain C struct.
+///
+/// # Safety
+/// All-zero bytes must be a valid `T`: true of MuJoCo's plain structs (mjvScene, mjrContext,
+/// mjvOption, mjvPerturb hold integers, floats, fixed arrays and raw pointers only).
+unsafe fn zeroed_box<T>() -> Box<T> {
+    // SAFETY: the caller guarantees that all-zero bytes are a valid T.
     unsafe { Box::new(std::mem::zeroed()) }
 }
 
@@ -132,15 +133,17 @@ impl MjView {
         let scratch = Data::new(Arc::clone(&model))?;
         let m = model.as_ptr();
 
-        let mut option = zeroed_box::<mjvOption>();
-        let mut perturb = zeroed_box::<mjvPerturb>();
+        // SAFETY: both are plain C structs of integers, floats and arrays of them.
+        let (mut option, mut perturb) =
+            unsafe { (zeroed_box::<mjvOption>(), zeroed_box::<mjvPerturb>()) };
         // SAFETY: valid out pointers to zeroed structs.
         unsafe {
             sys::mjv_defaultOption(&mut *option);
             sys::mjv_defaultPerturb(&mut *perturb);
         }
 
-        let scene = NonNull::from(Box::leak(zeroed_box::<mjvScene>()));
+        // SAFETY: a plain C struct of integers, floats, arrays and raw pointers (null here).
+        let scene = NonNull::from(Box::leak(unsafe { zeroed_box::<mjvScene>() }));
         // SAFETY: `scene` is a valid zeroed mjvScene; mjv_makeScene allocates its buffers for
         // this model (freed by mjv_freeScene in Drop).
         unsafe {
@@ -152,7 +155,8 @@ impl MjView {
             flags[sys::mjtRndFlag::mjRND_SKYBOX as usize] = u8::from(effects.skybox);
         }
 
-        let context = NonNull::from(Box::leak(zeroed_box::<mjrContext>()));
+        // SAFETY: a plain C struct of integers, floats, arrays and raw pointers (null here).
+        let context = NonNull::from(Box::leak(unsafe { zeroed_box::<mjrContext>() }));
         {
             // A poisoned lock only means another thread panicked while holding it; the GL
             // tables it guards are still consistent.
