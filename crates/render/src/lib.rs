@@ -15,7 +15,8 @@
 //!   rasterised with tiny-skia ([`draw2d`]).
 //! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
 //!   process on `PATH`, or a directory of numbered PNGs. The same input gives the same bytes.
-//! - [`pose::Pose`]: the absolute body pose per step, for trace files and replays.
+//! - [`pose::Pose`]: the absolute body pose per step, for trace files and replays, and
+//!   [`pose::run_episode_with_poses`], `tasks::run_episode` with the pose after every step.
 //!
 //! What this crate does not do: run evolution, choose controllers or bodies, open windows.
 //!

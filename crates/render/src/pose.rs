@@ -13,12 +13,16 @@
 //! # Ok(()) }
 //! ```
 //!
+//! `tasks::run_episode`'s trace callback cannot read the environment, so
+//! [`run_episode_with_poses`] runs the same loop and hands each step's [`tasks::TraceRow`]
+//! together with the pose after that step (and first the start pose).
+//!
 //! The MuJoCo poses read only `&mujoco::Model` and `&mujoco::Data` (through
 //! [`Pose::of_mujoco`]), so they do not depend on which environment type holds the state.
 
 use morph::Task;
 use mujoco::{Data, Model};
-use tasks::TaskEnv;
+use tasks::{Env, Episode, Mlp, Reset, TaskEnv, TraceRow};
 
 use crate::Error;
 
@@ -178,4 +182,67 @@ impl Pose {
             }
         })
     }
+}
+
+/// `tasks::run_episode` with poses: the same loop (the same [`Episode`], bit for bit), calling
+/// `each(None, start pose)` after the reset and `each(Some(row), pose after the step)` after
+/// every step. Allocates the controller's buffers once, nothing per step.
+///
+/// # Errors
+/// When the controller does not fit the task, as `tasks::run_episode`, and as [`Pose::of`].
+pub fn run_episode_with_poses(
+    env: &mut TaskEnv,
+    policy: &Mlp,
+    params: &[f64],
+    reset: Reset,
+    max_steps: usize,
+    each: &mut dyn FnMut(Option<&TraceRow<'_>>, &Pose),
+) -> Result<Episode, Error> {
+    policy.check(params)?;
+    let [ni, nh, no] = policy.layout;
+    if (ni, no) != (env.obs_dim(), env.act_dim()) {
+        return Err(Error::request(
+            "controller",
+            format!(
+                "is a {:?} network but the task observes {} values and takes {} actions",
+                policy.layout,
+                env.obs_dim(),
+                env.act_dim()
+            ),
+        ));
+    }
+    let (mut obs, mut prev, mut hidden, mut act) =
+        (vec![0.0; ni], vec![0.0; ni], vec![0.0; nh], vec![0.0; no]);
+    env.reset(reset, &mut obs)?;
+    each(None, &Pose::of(env)?);
+    let mut ep = Episode {
+        reward: 0.0,
+        steps: 0,
+        terminated: false,
+        unstable: false,
+    };
+    while ep.steps < max_steps {
+        policy.forward(params, &obs, &mut hidden, &mut act);
+        prev.copy_from_slice(&obs);
+        let s = env.step(&act, &mut obs)?;
+        let row = TraceRow {
+            step: ep.steps,
+            reward: s.reward,
+            terminated: s.terminated,
+            obs: &prev,
+            act: &act,
+        };
+        each(Some(&row), &Pose::of(env)?);
+        ep.steps += 1;
+        if s.unstable {
+            ep.unstable = true;
+            break;
+        }
+        ep.reward += s.reward;
+        if s.terminated {
+            ep.terminated = true;
+            break;
+        }
+    }
+    Ok(ep)
 }

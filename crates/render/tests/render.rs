@@ -454,3 +454,47 @@ fn poses_are_absolute() {
         p => panic!("{p:?}"),
     }
 }
+
+#[test]
+fn poses_come_with_the_trace_rows_of_the_same_episode() {
+    for task in Task::ALL {
+        let (mlp, params) = controller(task, 8);
+        let model = TaskModel::build(task, default_body(task), &TaskOptions::default()).unwrap();
+        let mut env = model.make_env().unwrap();
+        let mut rows = Vec::new();
+        let ep = render::pose::run_episode_with_poses(
+            &mut env,
+            &mlp,
+            &params,
+            Reset::Reference,
+            60,
+            &mut |row, pose| rows.push((row.map(|r| (r.step, r.reward)), *pose)),
+        )
+        .unwrap();
+        let mut env = model.make_env().unwrap();
+        let mut scratch = Scratch::new(&mlp);
+        let want = tasks::run_episode(
+            &mut env,
+            &mlp,
+            &params,
+            Reset::Reference,
+            60,
+            &mut scratch,
+            None,
+        )
+        .unwrap();
+        assert_eq!(ep, want, "{task}");
+        assert_eq!(
+            rows.len(),
+            ep.steps + 1,
+            "{task}: the start pose, then one per step"
+        );
+        assert!(rows[0].0.is_none());
+        assert!(rows[1..]
+            .iter()
+            .enumerate()
+            .all(|(i, r)| r.0.map(|x| x.0) == Some(i)));
+        // The body moves.
+        assert_ne!(rows[0].1, rows[ep.steps].1, "{task}");
+    }
+}
