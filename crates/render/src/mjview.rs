@@ -33,7 +33,8 @@ static MAKE_CONTEXT: Mutex<()> = Mutex::new(());
 /// colour, painted where nothing was drawn (depth at the far plane).
 pub const SKY: [[u8; 3]; 2] = [[110, 150, 200], [190, 210, 230]];
 
-/// A camera that follows a body's subtree centre of mass (`mjCAMERA_TRACKING`).
+/// A camera that follows a body's subtree centre of mass (`mjCAMERA_TRACKING`, without
+/// MuJoCo's smoothing: every frame is centred on the body).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingCamera {
     /// The tracked body's id (its subtree's centre of mass is the look-at point).
@@ -69,7 +70,6 @@ pub struct MjView {
     perturb: Box<mjvPerturb>,
     camera: mjvCamera,
     tracked: usize,
-    first: bool,
     scratch: Data,
     width: u32,
     height: u32,
@@ -201,7 +201,6 @@ impl MjView {
             perturb,
             camera: camera_raw,
             tracked: camera.body,
-            first: true,
             scratch,
             width,
             height,
@@ -280,12 +279,11 @@ impl MjView {
         qpos.copy_from_slice(state.qpos());
         qvel.copy_from_slice(state.qvel());
         self.scratch.forward();
-        if self.first {
-            // Start the tracking camera on the body rather than gliding in from the origin.
-            let com = self.subtree_com();
-            self.camera.lookat = com;
-            self.first = false;
-        }
+        // MuJoCo's tracking camera moves its look-at point only part of the way towards the
+        // body each update (a low-pass filter), so the picture would depend on the frames drawn
+        // before. Starting every update on the body makes it exact: each frame is a function of
+        // its state alone, whatever the frame rate.
+        self.camera.lookat = self.subtree_com();
         let (m, d) = self.scratch.as_raw();
         let viewport = mjrRect {
             left: 0,

@@ -498,3 +498,54 @@ fn poses_come_with_the_trace_rows_of_the_same_episode() {
         assert_ne!(rows[0].1, rows[ep.steps].1, "{task}");
     }
 }
+
+#[test]
+fn the_camera_is_centred_on_the_body_in_every_frame() {
+    // Move the Ant sideways between frames: the body must stay where it is in the picture
+    // (MuJoCo's own tracking camera lags behind by a low-pass filter).
+    let (w, h) = (96u32, 96u32);
+    let mut opts = TaskOptions::default();
+    opts.ant.spec.render = Some(RenderLook {
+        width: w,
+        height: h,
+    });
+    let TaskModel::Ant(ant) = TaskModel::build(Task::Ant, default_body(Task::Ant), &opts).unwrap()
+    else {
+        unreachable!()
+    };
+    let m = ant.mujoco().clone();
+    let cam = render::camera(Task::Ant, &m, &[default_body(Task::Ant)]);
+    let mut view =
+        render::mjview::MjView::new(m.clone(), w, h, cam, render::Effects::default()).unwrap();
+    let mut data = mujoco::Data::new(m).unwrap();
+    data.forward();
+    let mut rgba = vec![0u8; (4 * w * h) as usize];
+    // Centroid and size of the body's tan pixels (the floor and sky are blue-grey).
+    let mut body = |data: &mujoco::Data| {
+        view.render(data, &mut rgba).unwrap();
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        for (i, p) in rgba.chunks_exact(4).enumerate() {
+            if i32::from(p[0]) > i32::from(p[2]) + 60 {
+                sx += f64::from(i as u32 % w);
+                sy += f64::from(i as u32 / w);
+                n += 1.0;
+            }
+        }
+        assert!(n > 100.0, "the body is hardly visible: {n} pixels");
+        (sx / n, sy / n, n)
+    };
+    let (x0, y0, n0) = body(&data);
+    assert!(
+        (x0 - 48.0).abs() < 4.0 && (y0 - 48.0).abs() < 8.0,
+        "({x0}, {y0})"
+    );
+    for k in 1..4 {
+        data.qpos_mut()[0] = 2.0 * k as f64;
+        data.qpos_mut()[1] = -(k as f64);
+        let (x, y, n) = body(&data);
+        assert!(
+            (x - x0).abs() < 0.5 && (y - y0).abs() < 0.5 && (n - n0).abs() <= 0.02 * n0,
+            "moved by {k}: ({x0}, {y0}, {n0}) → ({x}, {y}, {n})"
+        );
+    }
+}
