@@ -338,7 +338,7 @@ fn rollout_writes_a_trace_of_every_step() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,reward,terminated,obs0,obs1,obs2,obs3,act0"
+        "step,reward,terminated,obs0,obs1,obs2,obs3,act0,cart_x,pole_angle"
     );
     let rows: Vec<&str> = lines.collect();
     // The zero network always pushes left: the pole falls within a few dozen steps.

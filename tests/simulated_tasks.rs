@@ -88,7 +88,15 @@ fn same_with_one_and_two_threads(task: &str) {
     let text = fs::read_to_string(&trace).unwrap();
     let [ni, _, no] = task.parse::<Task>().unwrap().info().network;
     let header = text.lines().next().unwrap();
-    assert_eq!(header.split(',').count(), 3 + ni + no, "{task}: {header}");
+    let pose = match task {
+        "ant" => 7,
+        _ => 3,
+    };
+    assert_eq!(
+        header.split(',').count(),
+        3 + ni + no + pose,
+        "{task}: {header}"
+    );
     assert!(text.lines().count() > 1);
 }
 

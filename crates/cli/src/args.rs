@@ -29,6 +29,8 @@ pub enum Command {
     Grid(GridArgs),
     /// Print the generated model (MJCF) of a body.
     Model(ModelArgs),
+    /// Draw a controller on one or several bodies, headless, into a video or frames.
+    Render(RenderArgs),
     /// Build the figures and tables from run directories.
     Report(ReportArgs),
     /// Plan, run and follow a whole study (locally or as a Slurm job array).
@@ -203,6 +205,58 @@ pub struct RolloutArgs {
     /// Write a CSV row per step here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("target").required(true).args(["out", "frames"])))]
+pub struct RenderArgs {
+    /// Task.
+    #[arg(long)]
+    pub task: Task,
+    /// A body P1,P2 in the task's units; repeat for a montage (one panel per body).
+    #[arg(
+        long = "morph",
+        value_name = "P1,P2",
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub bodies: Vec<String>,
+    /// A controller file from a run's controllers/ (the run's task options are used).
+    #[arg(long, conflicts_with = "zero")]
+    pub controller: Option<PathBuf>,
+    /// The all-zero network instead of a controller.
+    #[arg(long)]
+    pub zero: bool,
+    /// Network variant for --zero.
+    #[arg(long, default_value = "reference")]
+    pub network: NetworkVariant,
+    /// Episode start: reference, or seeded:SEED.
+    #[arg(long, default_value = "reference")]
+    pub reset: String,
+    /// Steps at most (default: the task's nStep + 1).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Frames per second (default: CartPole and Biped 50, Ant 20, Walker2d 25).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Width of one panel in pixels.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Height of one panel in pixels.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// No labels (parameters and running reward) on the panels.
+    #[arg(long)]
+    pub no_labels: bool,
+    /// MuJoCo shadows, reflections and skybox (several times slower).
+    #[arg(long)]
+    pub effects: bool,
+    /// The video: .gif, .png (animated PNG), .mp4 or .webm (the last two through ffmpeg).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Numbered PNG frames into this directory instead of a video.
+    #[arg(long)]
+    pub frames: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -74,6 +74,7 @@ where
             );
             Ok(Exit::Ok)
         }
+        Command::Render(a) => render(a).map(|()| Exit::Ok),
         Command::Report(a) => report(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
@@ -188,19 +189,33 @@ fn parse_reset(s: &str) -> Result<tasks::Reset> {
     }
 }
 
-fn rollout(a: args::RolloutArgs) -> Result<()> {
-    use experiment::rollout::Controller;
-    let body = morph_arg(&a.morph)?;
-    let controller = match (&a.controller, a.zero) {
-        (Some(path), false) => Controller::load(path, a.task)?,
-        (None, true) => Controller::zero(a.task, a.network),
+/// The controller of `--controller FILE` or `--zero`, and the task options it runs under
+/// (its run's, when the file is in a run directory).
+fn controller_arg(
+    task: Task,
+    file: Option<&Path>,
+    zero: bool,
+    network: tasks::NetworkVariant,
+) -> Result<(experiment::rollout::Controller, tasks::TaskOptions)> {
+    use experiment::rollout::{options_for, Controller};
+    match (file, zero) {
+        (Some(path), false) => Ok((Controller::load(path, task)?, options_for(path)?)),
+        (None, true) => Ok((
+            Controller::zero(task, network),
+            tasks::TaskOptions::default(),
+        )),
         _ => bail!("give exactly one of --controller FILE or --zero"),
-    };
+    }
+}
+
+fn rollout(a: args::RolloutArgs) -> Result<()> {
+    let body = morph_arg(&a.morph)?;
+    let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
     let r = experiment::rollout::rollout(
         a.task,
         body,
-        &tasks::TaskOptions::default(),
+        &options,
         &controller,
         parse_reset(&a.reset)?,
         max_steps,
@@ -221,6 +236,70 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
             "step cap reached"
         }
     );
+    Ok(())
+}
+
+fn render(a: args::RenderArgs) -> Result<()> {
+    let bodies: Vec<Morphology> = a
+        .bodies
+        .iter()
+        .map(|b| {
+            let v: Vec<f64> = b
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .with_context(|| format!("--morph {b}: expected two numbers P1,P2"))?;
+            morph_arg(&v)
+        })
+        .collect::<Result<_>>()?;
+    let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
+    let mut req = render::RenderRequest::new(a.task);
+    req.options = options;
+    req.reset = parse_reset(&a.reset)?;
+    if let Some(n) = a.steps {
+        req.max_steps = n;
+    }
+    if let Some(f) = a.fps {
+        req.fps = f;
+    }
+    req.width = a.width.unwrap_or(req.width);
+    req.height = a.height.unwrap_or(req.height);
+    req.labels = !a.no_labels;
+    if a.effects {
+        req.effects = render::Effects {
+            shadows: true,
+            reflections: true,
+            skybox: true,
+        };
+    }
+    let (target, mut sink): (&Path, Box<dyn render::encode::FrameSink>) = match (&a.out, &a.frames)
+    {
+        (Some(out), None) => (out, render::encode::sink_for_path(out)?),
+        (None, Some(dir)) => (dir, Box::new(render::encode::FramesDir::new(dir))),
+        _ => bail!("give exactly one of --out FILE or --frames DIR"),
+    };
+    let s = render::render_to(
+        &req,
+        &controller.mlp,
+        &controller.params,
+        &bodies,
+        sink.as_mut(),
+    )?;
+    eprintln!(
+        "{}: {} frames of {}×{}",
+        target.display(),
+        s.frames,
+        s.width,
+        s.height
+    );
+    for (b, e) in bodies.iter().zip(&s.episodes) {
+        eprintln!(
+            "  {b}: reward {:.2} in {} steps{}",
+            e.reward,
+            e.steps,
+            if e.unstable { " (unstable)" } else { "" }
+        );
+    }
     Ok(())
 }
 

@@ -53,7 +53,25 @@ impl Controller {
     }
 }
 
-/// An episode with its trace as CSV text (`step,reward,terminated,obs0..,act0..`).
+/// The task options a saved controller was evolved under: its run's (the manifest two
+/// directories up, `RUN/controllers/cluster-K.json`), or the defaults for a file outside a
+/// run directory.
+///
+/// # Errors
+/// A run directory whose manifest is malformed.
+pub fn options_for(controller: &Path) -> Result<TaskOptions, Error> {
+    let run = controller.parent().and_then(Path::parent);
+    match run {
+        Some(run) if run.join(runfmt::paths::MANIFEST).is_file() => {
+            let m: runfmt::Manifest<crate::ExperimentConfig> = runfmt::Manifest::read(run)?;
+            Ok(m.config.options)
+        }
+        _ => Ok(TaskOptions::default()),
+    }
+}
+
+/// An episode with its trace as CSV text (`step,reward,terminated,obs0..,act0..,` then the
+/// body's absolute pose after the step under the environment's pose column names).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rollout {
     /// The episode.
@@ -86,10 +104,13 @@ pub fn rollout(
     for k in 0..no {
         let _ = write!(csv, ",act{k}");
     }
+    for c in tasks::Env::pose_columns(&env) {
+        let _ = write!(csv, ",{c}");
+    }
     csv.push('\n');
     let mut row = |r: &tasks::TraceRow<'_>| {
         let _ = write!(csv, "{},{},{}", r.step, r.reward, r.terminated);
-        for v in r.obs.iter().chain(r.act) {
+        for v in r.obs.iter().chain(r.act).chain(r.pose) {
             let _ = write!(csv, ",{v}");
         }
         csv.push('\n');

@@ -187,6 +187,15 @@ impl Locomotion for Ant {
         vel.copy_from_slice(data.qvel());
     }
 
+    const POSE: &'static [&'static str] = &[
+        "torso_x", "torso_y", "torso_z", "torso_qw", "torso_qx", "torso_qy", "torso_qz",
+    ];
+
+    /// The free joint's `qpos[0..7]`: the torso's world position and quaternion.
+    fn pose(&self, _model: &Model, data: &Data, out: &mut [f64]) {
+        out[..7].copy_from_slice(&data.qpos()[..7]);
+    }
+
     fn healthy(&self, data: &Data, o: &AntOptions) -> bool {
         let z = data.qpos()[2];
         let [lo, hi] = o.healthy_z_range;

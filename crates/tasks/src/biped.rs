@@ -467,6 +467,13 @@ impl BipedEnv {
         &mut self.world
     }
 
+    /// The lidar of the last step, as gym's `lidar` list: each ray from the hull's position
+    /// towards its far end, and the fraction of it before the first terrain hit (1 when it hit
+    /// nothing), so the hit point is `start + fraction·(end − start)`.
+    pub fn lidar(&self) -> (&[Ray; LIDAR_RAYS], &[f32; LIDAR_RAYS]) {
+        (&self.rays, &self.fractions)
+    }
+
     /// The hull and the four joints (hip, knee, hip, knee), once built.
     pub fn handles(&self) -> Option<(BodyHandle, [JointHandle; 4])> {
         self.walker().ok().map(|w| (w.hull, w.joints))
@@ -646,11 +653,28 @@ impl BipedEnv {
 }
 
 impl Env for BipedEnv {
+    fn task(&self) -> registry::Task {
+        registry::BIPED
+    }
     fn obs_dim(&self) -> usize {
         OBS_DIM
     }
     fn act_dim(&self) -> usize {
         ACT_DIM
+    }
+
+    fn pose_columns(&self) -> &'static [&'static str] {
+        &["hull_x", "hull_y", "hull_angle"]
+    }
+
+    fn pose(&self, out: &mut [f64]) {
+        let hull = self
+            .hull
+            .and_then(|h| self.world.body_state(h).ok())
+            .unwrap_or_default();
+        out[0] = f64::from(hull.x);
+        out[1] = f64::from(hull.y);
+        out[2] = f64::from(hull.angle);
     }
 
     fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {

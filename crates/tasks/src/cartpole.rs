@@ -16,7 +16,8 @@ use crate::{check_len, Env, Error, Reset, Step};
 const GRAVITY: f64 = 9.8;
 const MASS_CART: f64 = 1.0;
 const FORCE_MAG: f64 = 10.0;
-const TAU: f64 = 0.02;
+/// Seconds per step (Euler integration step).
+pub const TAU: f64 = 0.02;
 const THETA_THRESHOLD: f64 = 12.0 * 2.0 * std::f64::consts::PI / 360.0;
 const X_THRESHOLD: f64 = 2.4;
 
@@ -98,11 +99,23 @@ impl CartPoleEnv {
 }
 
 impl Env for CartPoleEnv {
+    fn task(&self) -> registry::Task {
+        registry::CARTPOLE
+    }
     fn obs_dim(&self) -> usize {
         4
     }
     fn act_dim(&self) -> usize {
         1
+    }
+
+    fn pose_columns(&self) -> &'static [&'static str] {
+        &["cart_x", "pole_angle"]
+    }
+
+    fn pose(&self, out: &mut [f64]) {
+        out[0] = self.state[0];
+        out[1] = self.state[2];
     }
 
     fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {

@@ -10,6 +10,7 @@ pub struct Scratch {
     prev_obs: Vec<f64>,
     hidden: Vec<f64>,
     act: Vec<f64>,
+    pose: [f64; crate::MAX_POSE],
 }
 
 impl Scratch {
@@ -21,6 +22,7 @@ impl Scratch {
             prev_obs: vec![0.0; i],
             hidden: vec![0.0; h],
             act: vec![0.0; o],
+            pose: [0.0; crate::MAX_POSE],
         }
     }
 }
@@ -64,6 +66,8 @@ pub struct TraceRow<'a> {
     pub obs: &'a [f64],
     /// The action.
     pub act: &'a [f64],
+    /// The body's absolute pose after the step ([`crate::Env::pose_columns`] names it).
+    pub pose: &'a [f64],
 }
 
 /// Run one episode of `policy` (weights `params`) in `env`.
@@ -89,7 +93,9 @@ pub fn run_episode<E: Env + ?Sized>(
         prev_obs,
         hidden,
         act,
+        pose,
     } = scratch;
+    let n_pose = env.pose_columns().len();
     env.reset(reset, obs)?;
     let mut ep = Episode {
         reward: 0.0,
@@ -104,12 +110,14 @@ pub fn run_episode<E: Env + ?Sized>(
         }
         let s = env.step(act, obs)?;
         if let Some(t) = trace.as_mut() {
+            env.pose(&mut pose[..n_pose]);
             t(&TraceRow {
                 step: ep.steps,
                 reward: s.reward,
                 terminated: s.terminated,
                 obs: prev_obs,
                 act,
+                pose: &pose[..n_pose],
             });
         }
         ep.steps += 1;

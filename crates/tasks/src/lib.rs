@@ -70,6 +70,8 @@ impl<T: Any> AsAny for T {
 ///
 /// Observation and action buffers belong to the caller, so stepping allocates nothing.
 pub trait Env: AsAny + Send {
+    /// The task.
+    fn task(&self) -> Task;
     /// Length of the observation vector.
     fn obs_dim(&self) -> usize;
     /// Length of the action vector.
@@ -84,11 +86,23 @@ pub trait Env: AsAny + Send {
     /// # Errors
     /// When `action` or `obs` has the wrong length.
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error>;
+    /// Names of the pose values: the absolute positions a replay needs (at most
+    /// [`MAX_POSE`]), e.g. `["x", "theta"]` for CartPole.
+    fn pose_columns(&self) -> &'static [&'static str];
+    /// Write the pose of the current state (after the last reset or step) into
+    /// `out[..pose_columns().len()]`. Allocates nothing.
+    ///
+    /// # Panics
+    /// When `out` is shorter than [`pose_columns`](Env::pose_columns).
+    fn pose(&self, out: &mut [f64]);
     /// The MuJoCo state, for tasks simulated by MuJoCo (rendering, diagnostics).
     fn mujoco_data(&self) -> Option<&mujoco::Data> {
         None
     }
 }
+
+/// The most pose values any task has (Ant: torso position and quaternion).
+pub const MAX_POSE: usize = 7;
 
 /// A task compiled for one morphology, shared read-only between threads.
 pub trait Model: AsAny + Send + Sync {
@@ -96,6 +110,8 @@ pub trait Model: AsAny + Send + Sync {
     fn task(&self) -> Task;
     /// The body it was built for.
     fn morphology(&self) -> Morphology;
+    /// The control period: simulated seconds per environment step.
+    fn dt(&self) -> f64;
     /// A fresh environment (one simulator state).
     ///
     /// # Errors
@@ -207,6 +223,11 @@ impl TaskModel {
         self.0.morphology()
     }
 
+    /// The control period: simulated seconds per environment step.
+    pub fn dt(&self) -> f64 {
+        self.0.dt()
+    }
+
     /// A fresh environment (one simulator state) for this model.
     ///
     /// # Errors
@@ -242,6 +263,9 @@ impl TaskEnv {
 }
 
 impl Env for TaskEnv {
+    fn task(&self) -> Task {
+        self.0.task()
+    }
     fn obs_dim(&self) -> usize {
         self.0.obs_dim()
     }
@@ -253,6 +277,12 @@ impl Env for TaskEnv {
     }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         self.0.step(action, obs)
+    }
+    fn pose_columns(&self) -> &'static [&'static str] {
+        self.0.pose_columns()
+    }
+    fn pose(&self, out: &mut [f64]) {
+        self.0.pose(out)
     }
     fn mujoco_data(&self) -> Option<&mujoco::Data> {
         self.0.mujoco_data()
@@ -266,6 +296,9 @@ impl Model for cartpole::CartPoleModel {
     fn morphology(&self) -> Morphology {
         cartpole::CartPoleModel::morphology(self)
     }
+    fn dt(&self) -> f64 {
+        cartpole::TAU
+    }
     fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
         Ok(Box::new(cartpole::CartPoleModel::make_env(&self)))
     }
@@ -278,6 +311,9 @@ impl Model for biped::BipedModel {
     fn morphology(&self) -> Morphology {
         self.spec().morph
     }
+    fn dt(&self) -> f64 {
+        1.0 / biped::FPS
+    }
     fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
         Ok(Box::new(biped::BipedModel::make_env(&self)?))
     }
@@ -289,6 +325,9 @@ impl<L: locomotion::Locomotion> Model for locomotion::LocomotionModel<L> {
     }
     fn morphology(&self) -> Morphology {
         locomotion::LocomotionModel::morphology(self)
+    }
+    fn dt(&self) -> f64 {
+        locomotion::LocomotionModel::dt(self)
     }
     fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
         Ok(Box::new(locomotion::LocomotionModel::make_env(&self)?))

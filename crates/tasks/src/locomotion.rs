@@ -74,6 +74,11 @@ pub trait Locomotion: Sized + Send + Sync + 'static {
     fn observe(&self, data: &Data, obs: &mut [f64]);
     /// gym's health rule (not healthy terminates the episode).
     fn healthy(&self, data: &Data, opts: &Self::Options) -> bool;
+    /// Names of the pose values ([`crate::Env::pose_columns`]).
+    const POSE: &'static [&'static str];
+    /// The torso's absolute pose, from `qpos` (current after a step, unlike `xpos`, which
+    /// MuJoCo computes before the last integration).
+    fn pose(&self, model: &Model, data: &Data, out: &mut [f64]);
 }
 
 /// A MuJoCo task compiled for one morphology, shared read-only between workers.
@@ -250,6 +255,9 @@ impl<L: Locomotion> LocomotionEnv<L> {
 }
 
 impl<L: Locomotion> Env for LocomotionEnv<L> {
+    fn task(&self) -> Task {
+        L::TASK
+    }
     fn obs_dim(&self) -> usize {
         L::OBS_DIM
     }
@@ -285,6 +293,14 @@ impl<L: Locomotion> Env for LocomotionEnv<L> {
             terminated: !healthy,
             unstable: !stable,
         })
+    }
+
+    fn pose_columns(&self) -> &'static [&'static str] {
+        L::POSE
+    }
+
+    fn pose(&self, out: &mut [f64]) {
+        self.model.task.pose(&self.model.model, &self.data, out);
     }
 
     fn mujoco_data(&self) -> Option<&Data> {

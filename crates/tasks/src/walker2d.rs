@@ -123,7 +123,9 @@ pub fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
 
 /// Walker2d's part of the locomotion scaffold (the rewarded coordinate is `qpos[0]`).
 #[derive(Debug)]
-pub struct Walker2d;
+pub struct Walker2d {
+    torso: usize,
+}
 
 impl Locomotion for Walker2d {
     const TASK: registry::Task = registry::WALKER2D;
@@ -139,8 +141,11 @@ impl Locomotion for Walker2d {
         mjcf(m, opts)
     }
 
-    fn prepare(_model: &Model) -> Result<Self, String> {
-        Ok(Walker2d)
+    fn prepare(model: &Model) -> Result<Self, String> {
+        let torso = model
+            .body_id("torso")
+            .ok_or_else(|| "no body named `torso`".to_string())?;
+        Ok(Walker2d { torso })
     }
 
     fn terms(o: &WalkerOptions) -> RewardTerms {
@@ -167,6 +172,20 @@ impl Locomotion for Walker2d {
         for (o, v) in vel.iter_mut().zip(data.qvel()) {
             *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
         }
+    }
+
+    const POSE: &'static [&'static str] = &["torso_x", "torso_z", "torso_angle"];
+
+    /// The torso's `body_pos` plus the slide joints' displacements from their reference
+    /// (`qpos[0] − qpos0[0]`, `qpos[1] − qpos0[1]`: `rootz` starts at 1.25 for every body, the
+    /// torso at its own height), and the hinge `qpos[2]`.
+    fn pose(&self, model: &Model, data: &Data, out: &mut [f64]) {
+        let q = data.qpos();
+        let q0 = model.qpos0();
+        let p = &model.body_pos()[3 * self.torso..3 * self.torso + 3];
+        out[0] = p[0] + q[0] - q0[0];
+        out[1] = p[2] + q[1] - q0[1];
+        out[2] = q[2];
     }
 
     fn healthy(&self, data: &Data, o: &WalkerOptions) -> bool {
