@@ -41,6 +41,11 @@ pub const TERRAIN_FRICTION: f64 = 2.5;
 /// Largest leg width or height accepted, in pixels (the grids stay below 70 px; far larger
 /// legs make bodies that start inside or far above the ground and mean a typo).
 pub const MAX_LEG_PX: f64 = 200.0;
+/// Smallest leg width or height accepted, in pixels (the grids start at 5 px). Box2D needs
+/// every box half-extent above its 0.005 m collision slop — the narrowest, the lower leg's
+/// `0.8·w/SCALE/2`, is 0.0133 m at 1 px — and Box2D 2.4.1 aborts the process on a box whose
+/// area is below `FLT_EPSILON`, so smaller legs are refused here.
+pub const MIN_LEG_PX: f64 = 1.0;
 /// Collision category of the terrain (the lidar sees only fixtures with this bit).
 pub const GROUND_CATEGORY: u16 = 0x0001;
 /// Collision category of every walker fixture.
@@ -156,14 +161,14 @@ pub struct BipedSpec {
 }
 
 fn check(name: &'static str, value: f64) -> Result<(), Error> {
-    if value.is_finite() && value > 0.0 && value <= MAX_LEG_PX {
+    if value.is_finite() && (MIN_LEG_PX..=MAX_LEG_PX).contains(&value) {
         Ok(())
     } else {
         Err(Error::BadParameter {
             task: Task::Biped.name(),
             name,
             value,
-            reason: format!("must be a finite number of pixels in (0, {MAX_LEG_PX}]"),
+            reason: format!("must be a finite number of pixels in [{MIN_LEG_PX}, {MAX_LEG_PX}]"),
         })
     }
 }
@@ -172,7 +177,8 @@ impl BipedSpec {
     /// The walker with legs `m.p1` px wide and `m.p2` px high.
     ///
     /// # Errors
-    /// [`Error::BadParameter`] when a parameter is non-finite, ≤ 0 or above [`MAX_LEG_PX`].
+    /// [`Error::BadParameter`] when a parameter is non-finite or outside
+    /// [`MIN_LEG_PX`]..=[`MAX_LEG_PX`].
     pub fn new(m: Morphology, hip_anchor: HipAnchor) -> Result<Self, Error> {
         check("leg width (px)", m.p1)?;
         check("leg height (px)", m.p2)?;
@@ -286,6 +292,9 @@ mod tests {
             (8.0, f64::NAN),
             (f64::INFINITY, 34.0),
             (8.0, 201.0),
+            (0.01, 0.01),
+            (0.99, 34.0),
+            (8.0, 0.5),
         ] {
             let e = BipedSpec::new(Morphology::new(w, h), HipAnchor::Reference);
             assert!(
@@ -294,6 +303,13 @@ mod tests {
             );
         }
         assert!(BipedSpec::new(Morphology::new(200.0, 200.0), HipAnchor::Gym).is_ok());
+        assert!(BipedSpec::new(Morphology::new(1.0, 1.0), HipAnchor::Gym).is_ok());
+        let e = BipedSpec::new(Morphology::new(0.01, 0.01), HipAnchor::Reference).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("leg width") && msg.contains("[1, 200]"),
+            "{msg}"
+        );
     }
 
     #[test]
