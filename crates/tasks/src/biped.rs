@@ -2,7 +2,9 @@
 //! changes: leg width and height from the morphology and their `LEG_DOWN = −LEG_W/SCALE` hip
 //! anchor ([`morph::biped::HipAnchor`]).
 //!
-//! Physics: Box2D 2.4.1 through the `box2d` crate, `Step(1/50, 180, 60)`, gravity (0, −10),
+//! Physics: Box2D through the `box2d` crate on the backend [`BipedOptions::box2d`] names —
+//! pybox2d's Box2D 2.3.0 core (the default when built: the physics gym, gymnasium and the paper
+//! ran) or Debian's Box2D 2.4.1 — with `Step(1/50, 180, 60)`, gravity (0, −10),
 //! 199 static two-sided edge bodies as terrain, hull polygon and four leg boxes joined by motored
 //! revolute joints (`motorSpeed = SPEED·sign(a)`, `maxMotorTorque = 80·clip(|a|, 0, 1)`,
 //! `SPEED_HIP` 4, `SPEED_KNEE` 6). The 24-value observation, the 10 lidar rays, the v3 reward
@@ -10,14 +12,14 @@
 //! zero-action step inside `reset` follow gym's source line by line, in the same `f64`
 //! arithmetic, with the observation cast to `f32` as gym returns it.
 //!
-//! Gym runs pybox2d's vendored Box2D 2.3; 2.4.1's solver differs, so trajectories agree with gym
-//! only approximately (`tests/biped.rs` states the measured deviation). Every reset builds a
-//! fresh Box2D world, as the authors' fresh-env-per-evaluation does, so an episode never depends
-//! on the ones before it.
+//! On the pybox2d backend whole episodes equal gymnasium's bit for bit; 2.4.1's joint solver
+//! differs, so there trajectories agree with gym only approximately (`tests/biped.rs` states
+//! both). Every reset builds a fresh Box2D world, as the authors' fresh-env-per-evaluation does,
+//! so an episode never depends on the ones before it.
 
 use std::sync::Arc;
 
-use box2d::{BodyHandle, JointHandle, Material, Ray, RevoluteDef, World};
+use box2d::{Backend, BodyHandle, JointHandle, Material, Ray, RevoluteDef, World};
 use morph::biped::{
     BipedSpec, FixtureSpec, HipAnchor, JointSpec, GROUND_CATEGORY, SCALE, TERRAIN_FRICTION,
     TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP,
@@ -288,6 +290,10 @@ pub struct BipedOptions {
     pub hip_anchor: HipAnchor,
     /// Terrain of seeded resets.
     pub terrain: BipedTerrain,
+    /// Box2D build: `"pybox2d"` (pybox2d's Box2D 2.3.0, the paper's physics) or `"debian"`
+    /// (the system Box2D 2.4.1). Default: `pybox2d` when this build has it (box2d-sys found
+    /// its source archive: `cargo xtask deps`), else `debian`.
+    pub box2d: Backend,
 }
 
 /// The walker's body spec and precomputed constants for one morphology; shared read-only.
@@ -303,9 +309,18 @@ impl BipedModel {
     /// The walker with legs `m.p1` px wide and `m.p2` px high.
     ///
     /// # Errors
-    /// [`morph::Error::BadParameter`] for non-finite, non-positive or absurd (> 200 px) legs.
+    /// [`morph::Error::BadParameter`] for legs outside [`morph::biped::MIN_LEG_PX`] ..=
+    /// [`morph::biped::MAX_LEG_PX`] px; [`Error::Model`] when this build lacks the chosen
+    /// Box2D backend.
     pub fn new(m: Morphology, opts: &BipedOptions) -> Result<Self, Error> {
         let spec = BipedSpec::new(m, opts.hip_anchor)?;
+        if !opts.box2d.is_available() {
+            return Err(Error::Model {
+                task: TASK,
+                morph: m.to_string(),
+                message: box2d::Error::BackendUnavailable(opts.box2d).to_string(),
+            });
+        }
         let lidar_offsets = std::array::from_fn(|i| {
             let a = 1.5 * i as f64 / 10.0;
             [a.sin() * LIDAR_RANGE, -(a.cos() * LIDAR_RANGE)]
@@ -334,7 +349,7 @@ impl BipedModel {
     pub fn make_env(self: &Arc<Self>) -> Result<BipedEnv, Error> {
         let mut env = BipedEnv {
             model: Arc::clone(self),
-            world: World::new(GRAVITY).map_err(state_err)?,
+            world: World::new(self.opts.box2d, GRAVITY).map_err(state_err)?,
             hull: None,
             legs: [None; 4],
             joints: [None; 4],
@@ -511,7 +526,7 @@ impl BipedEnv {
         self.joints = [None; 4];
         // A fresh world: the previous episode cannot leak into this one through Box2D's
         // broad-phase tree, proxy ids or contact order.
-        self.world = World::new(GRAVITY)?;
+        self.world = World::new(self.model.opts.box2d, GRAVITY)?;
         let spec = &self.model.spec;
         let w = &mut self.world;
         let ground = Material {
@@ -564,7 +579,18 @@ impl BipedEnv {
     }
 
     /// Gym's `step` after the physics: lidar, state, shaping reward, termination.
+    ///
+    /// A non-finite action (from a non-finite controller) is not given to Box2D: the step
+    /// reports `unstable` and leaves the world and `obs` as they were. (Gym would feed NaN
+    /// motor speeds to Box2D and propagate NaN.)
     fn advance(&mut self, w: &Walker, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
+        if !action.iter().all(|a| a.is_finite()) {
+            return Ok(Step {
+                reward: 0.0,
+                terminated: false,
+                unstable: true,
+            });
+        }
         for (k, &a) in action.iter().enumerate() {
             let speed = SPEEDS[k] * np_sign(a);
             let torque = MOTORS_TORQUE * a.abs().clamp(0.0, 1.0);
@@ -573,7 +599,8 @@ impl BipedEnv {
                 .map_err(state_err)?;
         }
         self.world
-            .step((1.0 / FPS) as f32, VELOCITY_ITERATIONS, POSITION_ITERATIONS);
+            .step((1.0 / FPS) as f32, VELOCITY_ITERATIONS, POSITION_ITERATIONS)
+            .map_err(state_err)?;
         let hull = self.world.body_state(w.hull).map_err(state_err)?;
         let (px, py) = (hull.x as f64, hull.y as f64);
         for (r, off) in self.rays.iter_mut().zip(&self.model.lidar_offsets) {
@@ -585,7 +612,8 @@ impl BipedEnv {
             };
         }
         self.world
-            .ray_cast_closest(&self.rays, GROUND_CATEGORY, &mut self.fractions);
+            .ray_cast_closest(&self.rays, GROUND_CATEGORY, &mut self.fractions)
+            .map_err(state_err)?;
         let contacts = self.world.contacts();
         let mut state = [0.0_f64; OBS_DIM];
         state[0] = hull.angle as f64;

@@ -198,14 +198,20 @@ pub(crate) fn check_len(
 pub struct SimulatorVersions {
     /// MuJoCo, as `mj_versionString()` reports it.
     pub mujoco: String,
-    /// Box2D, as the library reports it.
+    /// The Box2D backends built, the default first, each as `name: version`, e.g.
+    /// `pybox2d: 2.3.0 (pybox2d box2d-py 2.3.8 core), debian: 2.4.1`.
     pub box2d: String,
 }
 
 /// Versions of the simulators this build links.
 pub fn simulator_versions() -> SimulatorVersions {
+    let box2d = box2d::Backend::available()
+        .iter()
+        .map(|b| format!("{b}: {}", b.version().unwrap_or_else(|| "unknown".into())))
+        .collect::<Vec<_>>()
+        .join(", ");
     SimulatorVersions {
         mujoco: mujoco::version_string(),
-        box2d: box2d::sys::LIB_VERSION.to_string(),
+        box2d,
     }
 }
