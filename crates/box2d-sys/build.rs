@@ -364,6 +364,13 @@ fn build_pybox2d23(archive: &Path, out: &Path) {
         .define("B2SHIM_NS", "b2shim23")
         .warnings(true)
         .compile("b2shim23");
+    for (lib, allowed) in [
+        ("libbox2d23.a", &["b23::"][..]),
+        ("libb2shim23.a", &["b23::", "b2shim23::", "b2s23_"][..]),
+    ] {
+        verify_isolated(&out.join(lib), allowed);
+    }
+
     println!("cargo:rustc-cfg=box2d23");
     println!(
         "cargo:rustc-env=BOX2D_SYS_PYBOX2D_VERSION={} (pybox2d box2d-py {} core)",
@@ -371,4 +378,42 @@ fn build_pybox2d23(archive: &Path, out: &Path) {
         sdist_version(&root)
     );
     println!("cargo:box2d23=1");
+}
+
+/// Check with `nm` that every global symbol the 2.3 build defines is namespaced (`b23::…`) or
+/// carries the shim's prefix, so that nothing can collide with or be interposed by libbox2d.so's
+/// same-named classes. Skipped, with a warning, where `nm` is missing.
+fn verify_isolated(lib: &Path, allowed: &[&str]) {
+    let out = match Command::new("nm")
+        .args(["--defined-only", "--extern-only", "--demangle"])
+        .arg(lib)
+        .output()
+    {
+        Ok(o) if o.status.success() => o,
+        _ => {
+            println!(
+                "cargo:warning=box2d-sys: nm not available: symbol isolation of {} not checked",
+                lib.display()
+            );
+            return;
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let leaks: Vec<&str> = text
+        .lines()
+        .filter_map(|l| {
+            // "ADDRESS TYPE NAME"; archive member headers and blank lines have no type.
+            let mut parts = l.splitn(3, ' ');
+            let (_, kind, name) = (parts.next()?, parts.next()?, parts.next()?);
+            (kind.len() == 1).then_some(name)
+        })
+        .filter(|name| !name.starts_with("DW.ref.") && !allowed.iter().any(|a| name.contains(a)))
+        .collect();
+    assert!(
+        leaks.is_empty(),
+        "box2d-sys: {} exports symbols outside namespace b23, which libbox2d.so could clash \
+         with: {:?}",
+        lib.display(),
+        &leaks[..leaks.len().min(20)]
+    );
 }
