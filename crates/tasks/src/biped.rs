@@ -318,7 +318,10 @@ impl BipedModel {
             return Err(Error::Model {
                 task: TASK,
                 morph: m.to_string(),
-                message: box2d::Error::BackendUnavailable(opts.box2d).to_string(),
+                message: format!(
+                    "{} (in a run configuration: \"options\": {{\"biped\": {{\"box2d\": \"debian\"}}}})",
+                    box2d::Error::BackendUnavailable(opts.box2d)
+                ),
             });
         }
         let lidar_offsets = std::array::from_fn(|i| {

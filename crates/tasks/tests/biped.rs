@@ -102,6 +102,20 @@ fn hip_of(c: &Case) -> HipAnchor {
 const RESET_TOL_GYM: f64 = 1e-5;
 const RESET_TOL_REFERENCE: f64 = 5e-2;
 
+/// Whether this build has the pybox2d backend; without it the test is skipped, except under
+/// CI (`CI` set), where `cargo xtask test` fetches the archive and a missing backend is a bug.
+fn pybox2d_built() -> bool {
+    let built = Backend::Pybox2d23.is_available();
+    if !built {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI builds must have the pybox2d backend (cargo xtask deps fetches its archive)"
+        );
+        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
+    }
+    built
+}
+
 #[test]
 fn debian241_reset_observation_is_close_to_gym() {
     let fx = fixture();
@@ -202,8 +216,7 @@ fn case_actions(fx: &Fixture, c: &Case) -> Vec<[f64; 4]> {
 /// f64 order; the slack only covers libm), the same last step.
 #[test]
 fn pybox2d23_fixed_action_rollouts_equal_gym() {
-    if !Backend::Pybox2d23.is_available() {
-        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
+    if !pybox2d_built() {
         return;
     }
     let fx = fixture();

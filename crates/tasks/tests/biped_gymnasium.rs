@@ -106,12 +106,25 @@ fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
+/// Whether this build has the pybox2d backend; without it the test is skipped, except under
+/// CI (`CI` set), where `cargo xtask test` fetches the archive and a missing backend is a bug.
+fn pybox2d_built() -> bool {
+    let built = Backend::Pybox2d23.is_available();
+    if !built {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI builds must have the pybox2d backend (cargo xtask deps fetches its archive)"
+        );
+        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
+    }
+    built
+}
+
 /// Measured on this machine: (8, 34) 1601 steps (no termination), (20, 60) and (5, 22) see
 /// `docs/fidelity.md`; every observation bit and every reward equal.
 #[test]
 fn pybox2d23_whole_episodes_equal_gymnasium_step_for_step() {
-    if !Backend::Pybox2d23.is_available() {
-        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
+    if !pybox2d_built() {
         return;
     }
     let fx = episodes();
