@@ -6,7 +6,7 @@
 //! when built); the other backend's groups carry its name (`step/biped-debian`, …). Both step
 //! benches replay the same deterministic episode (`Reset::Reference`, fixed weights) and reset
 //! through the env at the same steps, so their ratio is the overhead of the observation,
-//! reward, checks and network. At the end the run prints the ratios from criterion's estimates.
+//! reward, checks and network. At the end the run prints the ratios of criterion's medians.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -183,7 +183,8 @@ fn criterion_dir() -> Option<PathBuf> {
     }
 }
 
-/// Mean point estimate (ns) of one benchmark, if criterion saved it.
+/// Median point estimate (ns) of one benchmark, if criterion saved it (the median: this machine
+/// is shared, and the mean carries the other jobs' bursts).
 fn estimate(dir: &std::path::Path, group: &str, function: &str) -> Option<f64> {
     let path = dir
         .join(group.replace('/', "_"))
@@ -191,10 +192,11 @@ fn estimate(dir: &std::path::Path, group: &str, function: &str) -> Option<f64> {
         .join("new")
         .join("estimates.json");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
-    v["mean"]["point_estimate"].as_f64()
+    v["median"]["point_estimate"].as_f64()
 }
 
-/// The run's ratios, printed from criterion's estimates (best effort: nothing when absent).
+/// The run's ratios, printed from criterion's median estimates (best effort: nothing when
+/// absent).
 fn print_ratios() {
     let Some(dir) = criterion_dir() else { return };
     let mut raws = vec![];
@@ -204,7 +206,7 @@ fn print_ratios() {
             (estimate(&dir, &group, "env"), estimate(&dir, &group, "raw"))
         {
             eprintln!(
-                "{backend}: env {:.2} µs, raw {:.2} µs, env ÷ raw {:.3}×",
+                "{backend} (medians): env {:.2} µs, raw {:.2} µs, env ÷ raw {:.3}×",
                 env / 1e3,
                 raw / 1e3,
                 env / raw
