@@ -171,5 +171,9 @@ fn walker2d_branching() {
 
 #[test]
 fn biped_branching_on_box2d_2_4_1() {
-    check("biped-4-branching-box2d241", &["--threads", "2"], &[]);
+    check(
+        "biped-4-branching-box2d241",
+        &["--threads", "2", "--box2d", "debian"],
+        &[],
+    );
 }

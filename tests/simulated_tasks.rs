@@ -168,7 +168,8 @@ fn walker2d_learns_to_walk_forward_in_a_short_run() {
 
 #[test]
 fn biped_improves_in_a_short_run() {
-    // Seed 1 measured: 1.5 → 11.4 over 40 generations of 301-step episodes.
+    // Seed 1 measured (pybox2d Box2D 2.3): −3.8 → 5.1 over 40 generations of 301-step
+    // episodes (Debian 2.4.1: 1.5 → 11.4).
     let (first, last) = learning_curve("biped", "40", 300);
     assert!(last > first + 5.0, "{first} → {last}");
 }

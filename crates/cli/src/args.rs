@@ -98,6 +98,14 @@ pub struct ConfigFlags {
     /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate).
     #[arg(long)]
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// The biped's Box2D: pybox2d (2.3, the paper's physics; the default when built) or
+    /// debian (the system's 2.4.1).
+    #[arg(long, value_parser = parse_backend)]
+    pub box2d: Option<box2d::Backend>,
+}
+
+fn parse_backend(s: &str) -> Result<box2d::Backend, String> {
+    s.parse::<box2d::Backend>().map_err(|e| e.to_string())
 }
 
 impl ConfigFlags {
@@ -122,6 +130,7 @@ impl ConfigFlags {
             stdev_init: self.stdev_init,
             incremental_order: self.incremental_order,
             walk_neighbourhood: self.walk_neighbourhood,
+            box2d: self.box2d,
         }
     }
 }

@@ -174,6 +174,15 @@ impl ExperimentConfig {
             message,
         };
         GridSpec::side(self.set_size).map_err(|e| err(e.to_string()))?;
+        let b = self.options.biped.box2d;
+        if self.task == registry::BIPED && !b.is_available() {
+            return Err(err(format!(
+                "options.biped.box2d is `{}`, which this build does not have (its sources were \
+                 missing when it was built: run `cargo xtask deps` and rebuild), or choose `{}`",
+                b.name(),
+                box2d::Backend::available()[0].name()
+            )));
+        }
         if self.n_step == 0 || self.n_step > 10_000_000 {
             return Err(err(format!(
                 "n_step must be in 1..=10000000, not {}",
@@ -288,6 +297,8 @@ pub struct Overrides {
     pub incremental_order: Option<IncrementalOrder>,
     /// `--walk-neighbourhood`.
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// `--box2d` (the biped's physics).
+    pub box2d: Option<box2d::Backend>,
 }
 
 impl Overrides {
@@ -352,6 +363,7 @@ impl Overrides {
         set(&mut r.stdev_init, self.stdev_init);
         set(&mut r.incremental_order, self.incremental_order);
         set(&mut r.walk_neighbourhood, self.walk_neighbourhood);
+        set(&mut cfg.options.biped.box2d, self.box2d);
     }
 
     /// The flags that would change `stored` (for `--resume`, which refuses them), as
