@@ -145,7 +145,7 @@ pub struct RunFlags {
     #[arg(long, short)]
     pub quiet: bool,
     /// Outside a terminal, print a progress line this often (seconds).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub log_every: f64,
 }
 
@@ -163,7 +163,7 @@ pub struct EvolveArgs {
     #[arg(long = "config", conflicts_with = "resume")]
     pub config_file: Option<PathBuf>,
     /// Write a checkpoint at least this often (seconds of wall time).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub checkpoint_secs: f64,
     /// Stop after this many generations in this invocation (the run stays resumable).
     #[arg(long, hide = true)]
@@ -370,7 +370,7 @@ pub struct StudyRunArgs {
     #[arg(long)]
     pub parallel: Option<usize>,
     /// Write a checkpoint at least this often (seconds of wall time).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub checkpoint_secs: f64,
     #[command(flatten)]
     pub run: RunFlags,

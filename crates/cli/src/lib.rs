@@ -90,6 +90,7 @@ fn secs(s: f64, flag: &str) -> Result<Duration> {
 }
 
 fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
+    secs(a.run.log_every, "--log-every")?;
     let opts = EvolveOptions {
         checkpoint_every: secs(a.checkpoint_secs, "--checkpoint-secs")?,
         stop_after: a.stop_after,

@@ -785,7 +785,12 @@ impl Evolution {
             .kept
             .as_ref()
             .ok_or_else(|| Error::Corrupt("no generalist at a split".into()))?;
-        let keep = split_mask(&kept.scores, kept.mean, kept.std, self.config.split);
+        let mut keep = split_mask(&kept.scores, kept.mean, kept.std, self.config.split);
+        if !keep.contains(&true) {
+            // All stable scores equal under the strict rule: only the unstable ones (if any)
+            // are outliers.
+            keep = kept.scores.iter().map(|s| s.is_finite()).collect();
+        }
         let n_keep = keep.iter().filter(|&&k| k).count();
         if n_keep == keep.len() || n_keep == 0 {
             // Nothing is an outlier (or everything would be: all scores equal under the strict

@@ -267,3 +267,46 @@ fn bad_configurations_are_errors() {
     };
     assert!(Evolution::new(bad_sigma, DIM, square(1)).is_err());
 }
+
+/// Morphology 3 "goes unstable" (scores −∞) for every controller; the others are the usual
+/// targets.
+struct Unstable(Targets);
+
+impl Evaluate for Unstable {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        let mut r = self.0.evaluate(jobs);
+        for (v, j) in r.iter_mut().zip(jobs) {
+            if j.cell == 3 {
+                *v = f64::NEG_INFINITY;
+            }
+        }
+        r
+    }
+}
+
+#[test]
+fn unstable_morphologies_never_outrank_stable_ones_and_become_outliers() {
+    let eval = Unstable(Targets(vec![vec![0.0; DIM]; 4]));
+    let cfg = RunConfig {
+        patience: Patience::Fixed(4),
+        ..config(60, -1e-3)
+    };
+    let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    assert!(recs
+        .iter()
+        .all(|r| r.pop.best.is_finite() || r.cell == Some(3)));
+    // The first cluster keeps the three stable cells; the unstable one is split off.
+    let clusters = run.clusters();
+    assert_eq!(clusters[0].cells, [0, 1, 2], "{clusters:?}");
+    assert!(clusters[0].generalist_mean.is_finite());
+    assert!(clusters[1..].iter().any(|c| c.cells.contains(&3)) || run.unassigned().contains(&3));
+    // The split statistics ignore the −∞: a finite mask for the finite scores.
+    let mask = split_mask(
+        &[1.0, 2.0, f64::NEG_INFINITY, 3.0],
+        f64::NEG_INFINITY,
+        f64::NAN,
+        SplitRule::Strict,
+    );
+    assert_eq!(mask, [false, true, false, true]);
+}

@@ -205,26 +205,44 @@ impl GenerationsLog {
     /// [`Error::Malformed`] if fewer than `keep` rows are there, [`Error::Io`].
     pub fn resume(run: &Path, keep: usize) -> Result<Self, Error> {
         let path = run.join(paths::GENERATIONS);
-        let rows: Vec<GenerationRow> = if path.exists() {
-            read_csv(&path)?
-        } else {
-            Vec::new()
+        let bytes = match std::fs::read(&path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(Error::io(&path, e)),
         };
-        if rows.len() < keep {
+        // The header and the first `keep` rows; what follows (rows of generations that will
+        // run again, or half a line written when the process died) is dropped unread.
+        let mut end = 0;
+        let mut lines = 0;
+        while lines < keep + 1 {
+            match bytes[end..].iter().position(|&b| b == b'\n') {
+                Some(p) => {
+                    end += p + 1;
+                    lines += 1;
+                }
+                None => break,
+            }
+        }
+        if lines < keep + 1 {
             return Err(Error::malformed(
                 &path,
                 format!(
-                    "has {} rows but the checkpoint is at generation {keep}",
-                    rows.len()
+                    "has {} complete rows but the checkpoint is at generation {keep}",
+                    lines.saturating_sub(1)
                 ),
             ));
         }
-        let mut text = header::<GenerationRow>(&path)?;
-        let body = to_csv(&path, &rows[..keep])?;
-        if keep > 0 {
-            let start = body.iter().position(|&b| b == b'\n').map_or(0, |p| p + 1);
-            text.extend_from_slice(&body[start..]);
+        let kept = &bytes[..end];
+        let mut rdr = csv::ReaderBuilder::new().from_reader(kept);
+        for (k, r) in rdr.deserialize::<GenerationRow>().enumerate() {
+            r.map_err(|e| Error::malformed(&path, format!("row {}: {e}", k + 1)))?;
         }
+        let mut text = header::<GenerationRow>(&path)?;
+        let body_start = kept
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(kept.len(), |p| p + 1);
+        text.extend_from_slice(&kept[body_start..]);
         atomic::write_atomic(&path, &text)?;
         Self::open(path)
     }
