@@ -182,8 +182,8 @@ fn row(g: usize) -> GenerationRow {
     GenerationRow {
         generation: g,
         cluster: g / 5,
-        i: (g % 2 == 0).then_some(g % 3),
-        j: (g % 2 == 0).then_some(1),
+        i: g.is_multiple_of(2).then_some(g % 3),
+        j: g.is_multiple_of(2).then_some(1),
         pop_best: g as f64 + 0.1,
         pop_mean: f64::NEG_INFINITY,
         pop_median: -0.0,
