@@ -9,10 +9,12 @@
 //! compiles and runs them.
 #![warn(missing_docs)]
 
+pub mod ant;
 pub mod biped;
 mod error;
 mod grid;
 pub mod mjcf;
+pub mod walker2d;
 
 pub use error::Error;
 pub use grid::{GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};

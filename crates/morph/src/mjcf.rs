@@ -1,8 +1,11 @@
-//! MJCF text for Ant and Walker2d bodies generated from their two leg parameters.
+//! MJCF text for Ant and Walker2d bodies generated from their two leg parameters: the shared
+//! writer (a typed element tree written with quick-xml, the number format, parameter checks,
+//! buffer sizes, gym's render-only blocks and the render look) and, re-exported here, the
+//! bodies, each in its own file (`ant.rs`, `walker2d.rs`).
 //!
 //! The generators rebuild gym 0.26.2's `ant.xml` and `walker2d.xml` (the files the authors
-//! started from) as a typed element tree, with the leg segments following the morphology, and
-//! write it with quick-xml. Any positive parameter works, not only the authors' 18×18 files.
+//! started from) with the leg segments following the morphology. Any positive parameter works,
+//! not only the authors' 18×18 files.
 //!
 //! - **Ant** ([`ant`]): on all four legs the upper-leg capsule runs `fromto="0 0 0 ±u ±u 0"` and
 //!   its child body sits at `pos="±u ±u 0"`; the lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"`
@@ -31,9 +34,9 @@ use quick_xml::events::{BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 use serde::{Deserialize, Serialize};
 
-use registry::{Task, ANT, WALKER2D};
+use registry::Task;
 
-use crate::{Error, Morphology};
+use crate::Error;
 
 /// Largest leg parameter accepted (metres); the global grids end at 2.1 (Ant) and 1.1 (Walker).
 pub const MAX_PARAMETER: f64 = 10.0;
@@ -78,7 +81,7 @@ pub struct RenderLook {
 }
 
 /// `<visual>`: the offscreen size and a brighter headlight than MuJoCo's default.
-fn render_visual(look: &RenderLook) -> El {
+pub(crate) fn render_visual(look: &RenderLook) -> El {
     El::new("visual")
         .c(El::new("global")
             .a("offwidth", look.width.to_string())
@@ -94,7 +97,7 @@ fn render_visual(look: &RenderLook) -> El {
 
 /// The skybox, the floor's checker texture and its material (the skybox and the reflection are
 /// drawn only when the renderer turns them on; both are off by default: costly).
-fn render_assets() -> El {
+pub(crate) fn render_assets() -> El {
     El::new("asset")
         .c(El::new("texture")
             .a("builtin", "gradient")
@@ -121,7 +124,7 @@ fn render_assets() -> El {
             .a("texuniform", "true"))
 }
 
-fn render_light() -> El {
+pub(crate) fn render_light() -> El {
     // Casts a shadow only when the renderer turns shadows on (off by default: costly).
     El::new("light")
         .a("castshadow", "true")
@@ -133,122 +136,38 @@ fn render_light() -> El {
         .a("specular", "0.2 0.2 0.2")
 }
 
-/// How the Ant MJCF is written, apart from the two leg parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct AntSpec {
-    /// Torso start height, i.e. `qpos0` z of the free joint. The authors' files: **2.0**
-    /// (the ant drops about 1.6 m at the start of every episode); gym's `ant.xml`: 0.75.
-    pub torso_z: f64,
-    /// `<size njmax nconmax>`; `None` leaves MuJoCo's defaults, as gym's file does.
-    pub size: Option<DataSize>,
-    /// Also write gym's render-only and unused elements (textures, materials, colours, light,
-    /// camera, the `init_qpos` custom numeric). Physics is the same either way.
-    pub gym_extras: bool,
-    /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
-    /// either way. Left out of serialised specs when `None`, so configurations written before
-    /// it existed read and compare the same.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub render: Option<RenderLook>,
-}
-
-impl Default for AntSpec {
-    fn default() -> Self {
-        AntSpec {
-            torso_z: 2.0,
-            size: Some(DataSize::default()),
-            gym_extras: false,
-            render: None,
-        }
-    }
-}
-
-impl AntSpec {
-    /// Gym 0.26.2's `ant.xml` as shipped: torso at 0.75, default buffers, render elements.
-    pub fn gym() -> Self {
-        AntSpec {
-            torso_z: 0.75,
-            size: None,
-            gym_extras: true,
-            render: None,
-        }
-    }
-}
-
-/// How the Walker2d MJCF is written, apart from the two leg parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct WalkerSpec {
-    /// Sliding friction of the left foot. The authors' files: **0.9** (like every other geom);
-    /// gym 0.26.2's `walker2d.xml`: 1.9.
-    pub left_foot_friction: f64,
-    /// `<size njmax nconmax>`; `None` leaves MuJoCo's defaults, as gym's file does.
-    pub size: Option<DataSize>,
-    /// Also write gym's render-only elements (textures, materials, colours, light, camera).
-    pub gym_extras: bool,
-    /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
-    /// either way. Left out of serialised specs when `None`, so configurations written before
-    /// it existed read and compare the same.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub render: Option<RenderLook>,
-}
-
-impl Default for WalkerSpec {
-    fn default() -> Self {
-        WalkerSpec {
-            left_foot_friction: 0.9,
-            size: Some(DataSize::default()),
-            gym_extras: false,
-            render: None,
-        }
-    }
-}
-
-impl WalkerSpec {
-    /// Gym 0.26.2's `walker2d.xml` as shipped (in local coordinates): left-foot friction 1.9,
-    /// default buffers, render elements.
-    pub fn gym() -> Self {
-        WalkerSpec {
-            left_foot_friction: 1.9,
-            size: None,
-            gym_extras: true,
-            render: None,
-        }
-    }
-}
-
 /// One XML element of the body tree.
 #[derive(Clone, Debug, PartialEq)]
-struct El {
+pub(crate) struct El {
     name: &'static str,
     attrs: Vec<(&'static str, String)>,
     children: Vec<El>,
 }
 
 impl El {
-    fn new(name: &'static str) -> Self {
+    pub(crate) fn new(name: &'static str) -> Self {
         El {
             name,
             attrs: Vec::new(),
             children: Vec::new(),
         }
     }
-    fn a(mut self, key: &'static str, value: impl Into<String>) -> Self {
+    pub(crate) fn a(mut self, key: &'static str, value: impl Into<String>) -> Self {
         self.attrs.push((key, value.into()));
         self
     }
-    fn c(mut self, child: El) -> Self {
+    pub(crate) fn c(mut self, child: El) -> Self {
         self.children.push(child);
         self
     }
-    fn c_if(self, cond: bool, child: impl FnOnce() -> El) -> Self {
+    pub(crate) fn c_if(self, cond: bool, child: impl FnOnce() -> El) -> Self {
         if cond {
             self.c(child())
         } else {
             self
         }
     }
-    fn write(&self, w: &mut Writer<Vec<u8>>) -> Result<(), Error> {
+    pub(crate) fn write(&self, w: &mut Writer<Vec<u8>>) -> Result<(), Error> {
         let mut start = BytesStart::new(self.name);
         for (k, v) in &self.attrs {
             start.push_attribute((*k, v.as_str()));
@@ -266,7 +185,7 @@ impl El {
         }
         Ok(())
     }
-    fn into_string(self) -> Result<String, Error> {
+    pub(crate) fn into_string(self) -> Result<String, Error> {
         let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
         self.write(&mut w)?;
         let mut s = String::from_utf8(w.into_inner()).map_err(|e| Error::Xml(e.to_string()))?;
@@ -276,7 +195,7 @@ impl El {
 }
 
 /// Numbers as MJCF text: shortest round-trip decimal, space separated.
-fn v(values: &[f64]) -> String {
+pub(crate) fn v(values: &[f64]) -> String {
     let mut s = String::new();
     for (i, x) in values.iter().enumerate() {
         if i > 0 {
@@ -289,7 +208,7 @@ fn v(values: &[f64]) -> String {
 }
 
 /// Reject parameters no body can have.
-fn check(task: Task, name: &'static str, value: f64, max: f64) -> Result<(), Error> {
+pub(crate) fn check(task: Task, name: &'static str, value: f64, max: f64) -> Result<(), Error> {
     if value.is_finite() && value > 0.0 && value <= max {
         Ok(())
     } else {
@@ -302,13 +221,13 @@ fn check(task: Task, name: &'static str, value: f64, max: f64) -> Result<(), Err
     }
 }
 
-fn size_el(size: &DataSize) -> El {
+pub(crate) fn size_el(size: &DataSize) -> El {
     El::new("size")
         .a("njmax", size.njmax.to_string())
         .a("nconmax", size.nconmax.to_string())
 }
 
-fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
+pub(crate) fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
     if let Some(l) = look {
         for (name, value) in [("offscreen width", l.width), ("offscreen height", l.height)] {
             if value == 0 || value > 16_384 {
@@ -324,7 +243,7 @@ fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
     Ok(())
 }
 
-fn check_size(task: Task, size: &Option<DataSize>) -> Result<(), Error> {
+pub(crate) fn check_size(task: Task, size: &Option<DataSize>) -> Result<(), Error> {
     if let Some(s) = size {
         for (name, value) in [("njmax", s.njmax), ("nconmax", s.nconmax)] {
             if value == 0 || value > 1_000_000 {
@@ -341,7 +260,7 @@ fn check_size(task: Task, size: &Option<DataSize>) -> Result<(), Error> {
 }
 
 /// Gym's texture/material block (render-only).
-fn gym_assets(skybox_rgb1: &str) -> El {
+pub(crate) fn gym_assets(skybox_rgb1: &str) -> El {
     El::new("asset")
         .c(El::new("texture")
             .a("builtin", "gradient")
@@ -382,7 +301,7 @@ fn gym_assets(skybox_rgb1: &str) -> El {
             .a("texuniform", "true"))
 }
 
-fn gym_light() -> El {
+pub(crate) fn gym_light() -> El {
     El::new("light")
         .a("cutoff", "100")
         .a("diffuse", "1 1 1")
@@ -393,7 +312,7 @@ fn gym_light() -> El {
         .a("specular", ".1 .1 .1")
 }
 
-fn floor(extras: bool, render: bool) -> El {
+pub(crate) fn floor(extras: bool, render: bool) -> El {
     let g = El::new("geom")
         .a("conaffinity", "1")
         .a("condim", "3")
@@ -423,7 +342,7 @@ fn floor(extras: bool, render: bool) -> El {
 /// shadow map with `stat.extent`, which it would otherwise compute from the 1 km floor. Of the
 /// model statistics only `meaninertia` enters the physics (the solver's tolerance scale); it
 /// is left to MuJoCo.
-fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) -> El {
+pub(crate) fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) -> El {
     match look {
         Some(l) => root
             .c(El::new("statistic").a("extent", v(&[extent])))
@@ -433,390 +352,14 @@ fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) -> El {
     }
 }
 
-/// One of gym's four Ant legs: body name, index, (upper, lower) geom names, the x/y signs of
-/// its diagonal, and the ankle joint's (axis, range).
-struct AntLeg {
-    body: &'static str,
-    k: usize,
-    geoms: [&'static str; 2],
-    signs: [f64; 2],
-    ankle: [&'static str; 2],
-}
-
-impl AntLeg {
-    fn new(
-        body: &'static str,
-        k: usize,
-        geoms: [&'static str; 2],
-        signs: [f64; 2],
-        ankle: [&'static str; 2],
-    ) -> Self {
-        AntLeg {
-            body,
-            k,
-            geoms,
-            signs,
-            ankle,
-        }
-    }
-}
-
-/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` (both the x/y extent of
-/// the segment; its length is √2 times that). The default body is (0.2, 0.4).
-///
-/// # Errors
-/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
-/// parameter or spec value.
-pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
-    let (u, l) = (m.p1, m.p2);
-    check(ANT, "upper leg", u, MAX_PARAMETER)?;
-    check(ANT, "lower leg", l, MAX_PARAMETER)?;
-    check(ANT, "torso start height", spec.torso_z, 100.0)?;
-    check_size(ANT, &spec.size)?;
-    check_look(ANT, &spec.render)?;
-    let x = spec.gym_extras;
-    let r = spec.render.as_ref();
-    // Twice the reach from the torso's centre to a leg tip.
-    let extent = 2.0 * (0.25 + (0.2 + u + l) * std::f64::consts::SQRT_2 + 0.08);
-
-    let legs = [
-        AntLeg::new(
-            "front_left_leg",
-            1,
-            ["left_leg_geom", "left_ankle_geom"],
-            [1.0, 1.0],
-            ["-1 1 0", "30 70"],
-        ),
-        AntLeg::new(
-            "front_right_leg",
-            2,
-            ["right_leg_geom", "right_ankle_geom"],
-            [-1.0, 1.0],
-            ["1 1 0", "-70 -30"],
-        ),
-        AntLeg::new(
-            "back_leg",
-            3,
-            ["back_leg_geom", "third_ankle_geom"],
-            [-1.0, -1.0],
-            ["-1 1 0", "-70 -30"],
-        ),
-        AntLeg::new(
-            "right_back_leg",
-            4,
-            ["rightback_leg_geom", "fourth_ankle_geom"],
-            [1.0, -1.0],
-            ["1 1 0", "30 70"],
-        ),
-    ];
-    let capsule = |from_to: [f64; 2], name: &str| {
-        El::new("geom")
-            .a("fromto", v(&[0.0, 0.0, 0.0, from_to[0], from_to[1], 0.0]))
-            .a("name", name)
-            .a("size", "0.08")
-            .a("type", "capsule")
-    };
-    let mut torso = El::new("body")
-        .a("name", "torso")
-        .a("pos", v(&[0.0, 0.0, spec.torso_z]))
-        .c_if(x, || {
-            El::new("camera")
-                .a("name", "track")
-                .a("mode", "trackcom")
-                .a("pos", "0 -3 0.3")
-                .a("xyaxes", "1 0 0 0 0 1")
-        })
-        .c(El::new("geom")
-            .a("name", "torso_geom")
-            .a("pos", "0 0 0")
-            .a("size", "0.25")
-            .a("type", "sphere"))
-        .c(El::new("joint")
-            .a("armature", "0")
-            .a("damping", "0")
-            .a("limited", "false")
-            .a("margin", "0.01")
-            .a("name", "root")
-            .a("pos", "0 0 0")
-            .a("type", "free"));
-    for AntLeg {
-        body,
-        k,
-        geoms: [upper_geom, lower_geom],
-        signs: [sx, sy],
-        ankle: [ankle_axis, ankle_range],
-    } in legs
-    {
-        let aux = [0.2 * sx, 0.2 * sy];
-        let upper = [u * sx, u * sy];
-        let lower = [l * sx, l * sy];
-        let foot = El::new("body")
-            .a("pos", v(&[upper[0], upper[1], 0.0]))
-            .c(El::new("joint")
-                .a("axis", ankle_axis)
-                .a("name", format!("ankle_{k}"))
-                .a("pos", "0 0 0")
-                .a("range", ankle_range)
-                .a("type", "hinge"))
-            .c(capsule(lower, lower_geom));
-        let hip = El::new("body")
-            .a("name", format!("aux_{k}"))
-            .a("pos", v(&[aux[0], aux[1], 0.0]))
-            .c(El::new("joint")
-                .a("axis", "0 0 1")
-                .a("name", format!("hip_{k}"))
-                .a("pos", "0 0 0")
-                .a("range", "-30 30")
-                .a("type", "hinge"))
-            .c(capsule(upper, upper_geom))
-            .c(foot);
-        torso = torso.c(El::new("body")
-            .a("name", body)
-            .a("pos", "0 0 0")
-            .c(capsule(aux, &format!("aux_{k}_geom")))
-            .c(hip));
-    }
-
-    let mut geom_default = El::new("geom")
-        .a("conaffinity", "0")
-        .a("condim", "3")
-        .a("density", "5.0")
-        .a("friction", "1 0.5 0.5")
-        .a("margin", "0.01");
-    if x || r.is_some() {
-        geom_default = geom_default.a("rgba", "0.8 0.6 0.4 1");
-    }
-    let mut actuator = El::new("actuator");
-    for joint in [
-        "hip_4", "ankle_4", "hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3",
-    ] {
-        actuator = actuator.c(El::new("motor")
-            .a("ctrllimited", "true")
-            .a("ctrlrange", "-1.0 1.0")
-            .a("joint", joint)
-            .a("gear", "150"));
-    }
-    let root = El::new("mujoco")
-        .a("model", "ant")
-        .c(El::new("compiler")
-            .a("angle", "degree")
-            .a("inertiafromgeom", "true"))
-        .c(El::new("option")
-            .a("integrator", "RK4")
-            .a("timestep", "0.01"))
-        .c_if(spec.size.is_some(), || {
-            size_el(&spec.size.unwrap_or_default())
-        })
-        .c_if(x, || {
-            El::new("custom").c(El::new("numeric")
-                .a(
-                    "data",
-                    "0.0 0.0 0.55 1.0 0.0 0.0 0.0 0.0 1.0 0.0 -1.0 0.0 -1.0 0.0 1.0",
-                )
-                .a("name", "init_qpos"))
-        })
-        .c(El::new("default")
-            .c(El::new("joint")
-                .a("armature", "1")
-                .a("damping", "1")
-                .a("limited", "true"))
-            .c(geom_default))
-        .c_if(x, || gym_assets("1 1 1"));
-    let root = c_render_head(root, r, extent)
-        .c(El::new("worldbody")
-            .c_if(x, gym_light)
-            .c_if(r.is_some(), render_light)
-            .c(floor(x, r.is_some()))
-            .c(torso))
-        .c(actuator);
-    root.into_string()
-}
-
-/// The Walker2d MJCF for thigh half-length `m.p1` and leg (shin) half-length `m.p2`. The
-/// default body is (0.225, 0.25), gym's thigh 0.45 and shin 0.5 long.
-///
-/// # Errors
-/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
-/// parameter or spec value.
-pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
-    let (t, l) = (m.p1, m.p2);
-    check(WALKER2D, "thigh half-length", t, MAX_PARAMETER)?;
-    check(WALKER2D, "leg half-length", l, MAX_PARAMETER)?;
-    check(
-        WALKER2D,
-        "left-foot friction",
-        spec.left_foot_friction,
-        100.0,
-    )?;
-    check_size(WALKER2D, &spec.size)?;
-    check_look(WALKER2D, &spec.render)?;
-    let x = spec.gym_extras;
-    let r = spec.render.as_ref();
-    let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
-    // The standing height, torso top to floor.
-    let extent = torso_z + 0.2;
-
-    let leg = |suffix: &str, foot_friction: f64, rgba: Option<&str>| {
-        let named = |part: &str| format!("{part}{suffix}");
-        let colour = |g: El| match rgba {
-            Some(c) if x || r.is_some() => g.a("rgba", c),
-            _ => g,
-        };
-        let foot = El::new("body")
-            .a("name", named("foot"))
-            .a("pos", v(&[0.2, 0.0, -(l + 0.1)]))
-            .c(El::new("joint")
-                .a("axis", "0 -1 0")
-                .a("name", format!("{}_joint", named("foot")))
-                .a("pos", "-0.2 0 0.1")
-                .a("range", "-45 45")
-                .a("type", "hinge"))
-            .c(colour(
-                El::new("geom")
-                    .a("friction", v(&[foot_friction]))
-                    .a("fromto", "-0.2 0 0.1 0 0 0.1")
-                    .a("name", format!("{}_geom", named("foot")))
-                    .a("size", "0.06")
-                    .a("type", "capsule"),
-            ));
-        let shin = El::new("body")
-            .a("name", named("leg"))
-            .a("pos", v(&[0.0, 0.0, -(2.0 * t + l)]))
-            .c(El::new("joint")
-                .a("axis", "0 -1 0")
-                .a("name", format!("{}_joint", named("leg")))
-                .a("pos", v(&[0.0, 0.0, l]))
-                .a("range", "-150 0")
-                .a("type", "hinge"))
-            .c(colour(
-                El::new("geom")
-                    .a("friction", "0.9")
-                    .a("name", format!("{}_geom", named("leg")))
-                    .a("pos", "0 0 0")
-                    .a("size", v(&[0.04, l]))
-                    .a("type", "capsule"),
-            ))
-            .c(foot);
-        El::new("body")
-            .a("name", named("thigh"))
-            .a("pos", "0 0 -0.2")
-            .c(El::new("joint")
-                .a("axis", "0 -1 0")
-                .a("name", format!("{}_joint", named("thigh")))
-                .a("pos", "0 0 0")
-                .a("range", "-150 0")
-                .a("type", "hinge"))
-            .c(colour(
-                El::new("geom")
-                    .a("friction", "0.9")
-                    .a("name", format!("{}_geom", named("thigh")))
-                    .a("pos", v(&[0.0, 0.0, -t]))
-                    .a("size", v(&[0.05, t]))
-                    .a("type", "capsule"),
-            ))
-            .c(shin)
-    };
-    let slide = |name: &str, axis: &str| {
-        let j = El::new("joint")
-            .a("armature", "0")
-            .a("axis", axis)
-            .a("damping", "0")
-            .a("limited", "false")
-            .a("name", name)
-            // The world origin, as in gym's global-coordinate file (no effect on a slide).
-            .a("pos", v(&[0.0, 0.0, -torso_z]));
-        let j = if name == "rootz" {
-            j.a("ref", "1.25")
-        } else {
-            j
-        };
-        j.a("stiffness", "0").a("type", "slide")
-    };
-    let torso = El::new("body")
-        .a("name", "torso")
-        .a("pos", v(&[0.0, 0.0, torso_z]))
-        .c_if(x, || {
-            El::new("camera")
-                .a("name", "track")
-                .a("mode", "trackcom")
-                .a("pos", "0 -3 -0.25")
-                .a("xyaxes", "1 0 0 0 0 1")
-        })
-        .c(slide("rootx", "1 0 0"))
-        .c(slide("rootz", "0 0 1"))
-        .c(El::new("joint")
-            .a("armature", "0")
-            .a("axis", "0 1 0")
-            .a("damping", "0")
-            .a("limited", "false")
-            .a("name", "rooty")
-            .a("pos", "0 0 0")
-            .a("stiffness", "0")
-            .a("type", "hinge"))
-        .c(El::new("geom")
-            .a("friction", "0.9")
-            .a("fromto", "0 0 0.2 0 0 -0.2")
-            .a("name", "torso_geom")
-            .a("size", "0.05")
-            .a("type", "capsule"))
-        .c(leg("", 0.9, None))
-        .c(leg("_left", spec.left_foot_friction, Some(".7 .3 .6 1")));
-
-    let mut geom_default = El::new("geom")
-        .a("conaffinity", "0")
-        .a("condim", "3")
-        .a("contype", "1")
-        .a("density", "1000")
-        .a("friction", ".7 .1 .1");
-    if x || r.is_some() {
-        geom_default = geom_default.a("rgba", "0.8 0.6 .4 1");
-    }
-    let mut actuator = El::new("actuator");
-    for joint in [
-        "thigh_joint",
-        "leg_joint",
-        "foot_joint",
-        "thigh_left_joint",
-        "leg_left_joint",
-        "foot_left_joint",
-    ] {
-        actuator = actuator.c(El::new("motor")
-            .a("ctrllimited", "true")
-            .a("ctrlrange", "-1.0 1.0")
-            .a("gear", "100")
-            .a("joint", joint));
-    }
-    let root = El::new("mujoco")
-        .a("model", "walker2d")
-        .c(El::new("compiler")
-            .a("angle", "degree")
-            .a("inertiafromgeom", "true"))
-        .c(El::new("option")
-            .a("integrator", "RK4")
-            .a("timestep", "0.002"))
-        .c_if(spec.size.is_some(), || {
-            size_el(&spec.size.unwrap_or_default())
-        })
-        .c(El::new("default")
-            .c(El::new("joint")
-                .a("armature", "0.01")
-                .a("damping", ".1")
-                .a("limited", "true"))
-            .c(geom_default))
-        .c_if(x, || gym_assets(".4 .5 .6"));
-    let root = c_render_head(root, r, extent)
-        .c(El::new("worldbody")
-            .c_if(x, gym_light)
-            .c_if(r.is_some(), render_light)
-            .c(floor(x, r.is_some()))
-            .c(torso))
-        .c(actuator);
-    root.into_string()
-}
+pub use crate::ant::{ant, AntSpec};
+pub use crate::walker2d::{walker2d, WalkerSpec};
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Morphology;
+    use registry::{ANT, WALKER2D};
     use crate::GridSpec;
     use quick_xml::Reader;
     use registry::GridPreset;

@@ -1,0 +1,255 @@
+//! The Ant body: gym 0.26.2's `ant.xml` rebuilt as a typed element tree with all four legs
+//! following the morphology (upper-leg capsule `fromto="0 0 0 ±u ±u 0"`, its child body at
+//! `pos="±u ±u 0"`, lower-leg capsule `0 0 0 ±l ±l 0`; reference report §4.3). Everything else is
+//! gym's file: hip sockets 0.2, capsule radius 0.08, density 5, gear 150, RK4 at 0.01 s.
+
+use serde::{Deserialize, Serialize};
+
+use registry::ANT;
+
+use crate::mjcf::{
+    c_render_head, check, check_look, check_size, floor, gym_assets, gym_light, render_light, size_el, v,
+    DataSize, El, RenderLook, MAX_PARAMETER,
+};
+use crate::{Error, Morphology};
+
+/// How the Ant MJCF is written, apart from the two leg parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AntSpec {
+    /// Torso start height, i.e. `qpos0` z of the free joint. The authors' files: **2.0**
+    /// (the ant drops about 1.6 m at the start of every episode); gym's `ant.xml`: 0.75.
+    pub torso_z: f64,
+    /// `<size njmax nconmax>`; `None` leaves MuJoCo's defaults, as gym's file does.
+    pub size: Option<DataSize>,
+    /// Also write gym's render-only and unused elements (textures, materials, colours, light,
+    /// camera, the `init_qpos` custom numeric). Physics is the same either way.
+    pub gym_extras: bool,
+    /// Also write the render look (offscreen size, floor, light, colours). Physics is the same
+    /// either way. Left out of serialised specs when `None`, so configurations written before
+    /// it existed read and compare the same.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub render: Option<RenderLook>,
+}
+
+impl Default for AntSpec {
+    fn default() -> Self {
+        AntSpec {
+            torso_z: 2.0,
+            size: Some(DataSize::default()),
+            gym_extras: false,
+            render: None,
+        }
+    }
+}
+
+impl AntSpec {
+    /// Gym 0.26.2's `ant.xml` as shipped: torso at 0.75, default buffers, render elements.
+    pub fn gym() -> Self {
+        AntSpec {
+            torso_z: 0.75,
+            size: None,
+            gym_extras: true,
+            render: None,
+        }
+    }
+}
+
+/// One of gym's four Ant legs: body name, index, (upper, lower) geom names, the x/y signs of
+/// its diagonal, and the ankle joint's (axis, range).
+struct AntLeg {
+    body: &'static str,
+    k: usize,
+    geoms: [&'static str; 2],
+    signs: [f64; 2],
+    ankle: [&'static str; 2],
+}
+
+impl AntLeg {
+    fn new(
+        body: &'static str,
+        k: usize,
+        geoms: [&'static str; 2],
+        signs: [f64; 2],
+        ankle: [&'static str; 2],
+    ) -> Self {
+        AntLeg {
+            body,
+            k,
+            geoms,
+            signs,
+            ankle,
+        }
+    }
+}
+
+/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` (both the x/y extent of
+/// the segment; its length is √2 times that). The default body is (0.2, 0.4).
+///
+/// # Errors
+/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
+/// parameter or spec value.
+pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
+    let (u, l) = (m.p1, m.p2);
+    check(ANT, "upper leg", u, MAX_PARAMETER)?;
+    check(ANT, "lower leg", l, MAX_PARAMETER)?;
+    check(ANT, "torso start height", spec.torso_z, 100.0)?;
+    check_size(ANT, &spec.size)?;
+    check_look(ANT, &spec.render)?;
+    let x = spec.gym_extras;
+    let r = spec.render.as_ref();
+    // Twice the reach from the torso's centre to a leg tip.
+    let extent = 2.0 * (0.25 + (0.2 + u + l) * std::f64::consts::SQRT_2 + 0.08);
+
+    let legs = [
+        AntLeg::new(
+            "front_left_leg",
+            1,
+            ["left_leg_geom", "left_ankle_geom"],
+            [1.0, 1.0],
+            ["-1 1 0", "30 70"],
+        ),
+        AntLeg::new(
+            "front_right_leg",
+            2,
+            ["right_leg_geom", "right_ankle_geom"],
+            [-1.0, 1.0],
+            ["1 1 0", "-70 -30"],
+        ),
+        AntLeg::new(
+            "back_leg",
+            3,
+            ["back_leg_geom", "third_ankle_geom"],
+            [-1.0, -1.0],
+            ["-1 1 0", "-70 -30"],
+        ),
+        AntLeg::new(
+            "right_back_leg",
+            4,
+            ["rightback_leg_geom", "fourth_ankle_geom"],
+            [1.0, -1.0],
+            ["1 1 0", "30 70"],
+        ),
+    ];
+    let capsule = |from_to: [f64; 2], name: &str| {
+        El::new("geom")
+            .a("fromto", v(&[0.0, 0.0, 0.0, from_to[0], from_to[1], 0.0]))
+            .a("name", name)
+            .a("size", "0.08")
+            .a("type", "capsule")
+    };
+    let mut torso = El::new("body")
+        .a("name", "torso")
+        .a("pos", v(&[0.0, 0.0, spec.torso_z]))
+        .c_if(x, || {
+            El::new("camera")
+                .a("name", "track")
+                .a("mode", "trackcom")
+                .a("pos", "0 -3 0.3")
+                .a("xyaxes", "1 0 0 0 0 1")
+        })
+        .c(El::new("geom")
+            .a("name", "torso_geom")
+            .a("pos", "0 0 0")
+            .a("size", "0.25")
+            .a("type", "sphere"))
+        .c(El::new("joint")
+            .a("armature", "0")
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("margin", "0.01")
+            .a("name", "root")
+            .a("pos", "0 0 0")
+            .a("type", "free"));
+    for AntLeg {
+        body,
+        k,
+        geoms: [upper_geom, lower_geom],
+        signs: [sx, sy],
+        ankle: [ankle_axis, ankle_range],
+    } in legs
+    {
+        let aux = [0.2 * sx, 0.2 * sy];
+        let upper = [u * sx, u * sy];
+        let lower = [l * sx, l * sy];
+        let foot = El::new("body")
+            .a("pos", v(&[upper[0], upper[1], 0.0]))
+            .c(El::new("joint")
+                .a("axis", ankle_axis)
+                .a("name", format!("ankle_{k}"))
+                .a("pos", "0 0 0")
+                .a("range", ankle_range)
+                .a("type", "hinge"))
+            .c(capsule(lower, lower_geom));
+        let hip = El::new("body")
+            .a("name", format!("aux_{k}"))
+            .a("pos", v(&[aux[0], aux[1], 0.0]))
+            .c(El::new("joint")
+                .a("axis", "0 0 1")
+                .a("name", format!("hip_{k}"))
+                .a("pos", "0 0 0")
+                .a("range", "-30 30")
+                .a("type", "hinge"))
+            .c(capsule(upper, upper_geom))
+            .c(foot);
+        torso = torso.c(El::new("body")
+            .a("name", body)
+            .a("pos", "0 0 0")
+            .c(capsule(aux, &format!("aux_{k}_geom")))
+            .c(hip));
+    }
+
+    let mut geom_default = El::new("geom")
+        .a("conaffinity", "0")
+        .a("condim", "3")
+        .a("density", "5.0")
+        .a("friction", "1 0.5 0.5")
+        .a("margin", "0.01");
+    if x || r.is_some() {
+        geom_default = geom_default.a("rgba", "0.8 0.6 0.4 1");
+    }
+    let mut actuator = El::new("actuator");
+    for joint in [
+        "hip_4", "ankle_4", "hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3",
+    ] {
+        actuator = actuator.c(El::new("motor")
+            .a("ctrllimited", "true")
+            .a("ctrlrange", "-1.0 1.0")
+            .a("joint", joint)
+            .a("gear", "150"));
+    }
+    let root = El::new("mujoco")
+        .a("model", "ant")
+        .c(El::new("compiler")
+            .a("angle", "degree")
+            .a("inertiafromgeom", "true"))
+        .c(El::new("option")
+            .a("integrator", "RK4")
+            .a("timestep", "0.01"))
+        .c_if(spec.size.is_some(), || {
+            size_el(&spec.size.unwrap_or_default())
+        })
+        .c_if(x, || {
+            El::new("custom").c(El::new("numeric")
+                .a(
+                    "data",
+                    "0.0 0.0 0.55 1.0 0.0 0.0 0.0 0.0 1.0 0.0 -1.0 0.0 -1.0 0.0 1.0",
+                )
+                .a("name", "init_qpos"))
+        })
+        .c(El::new("default")
+            .c(El::new("joint")
+                .a("armature", "1")
+                .a("damping", "1")
+                .a("limited", "true"))
+            .c(geom_default))
+        .c_if(x, || gym_assets("1 1 1"));
+    let root = c_render_head(root, r, extent)
+        .c(El::new("worldbody")
+            .c_if(x, gym_light)
+            .c_if(r.is_some(), render_light)
+            .c(floor(x, r.is_some()))
+            .c(torso))
+        .c(actuator);
+    root.into_string()
+}
