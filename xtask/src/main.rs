@@ -48,6 +48,10 @@ enum Cmd {
         /// `pip install gymnasium mujoco box2d pygame imageio`).
         #[arg(long)]
         python: bool,
+        /// Instead: a Walker2d study's env steps per second with every core busy, against one
+        /// run on one thread and on all threads, in one run.
+        #[arg(long)]
+        study: bool,
     },
 }
 
@@ -65,7 +69,8 @@ fn real_main() -> Result<()> {
         Cmd::Experiment(a) => experiment::main(a),
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
-        Cmd::Bench { quick, python } => bench(quick, python),
+        Cmd::Bench { study: true, .. } => study_throughput(),
+        Cmd::Bench { quick, python, .. } => bench(quick, python),
     }
 }
 
@@ -204,6 +209,65 @@ fn bench(quick: bool, python: bool) -> Result<()> {
         if let Some(t) = find_estimate(&dir, &format!("{d}")) {
             println!("| d = {d} | {} |", fmt_ns(t));
         }
+    }
+    Ok(())
+}
+
+/// A Walker2d study's throughput (env steps per second of evolution) run with `study run --all`
+/// (runs side by side, one thread each) against one of its runs alone on one thread and alone on
+/// every thread.
+fn study_throughput() -> Result<()> {
+    let bin = binary()?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let base = root().join("target").join("bench-study");
+    if base.exists() {
+        std::fs::remove_dir_all(&base)?;
+    }
+    let plan = |dir: &Path| {
+        run(Command::new(&bin)
+            .args(["study", "plan", "walker2d", "--runs", "4", "--sizes", "16"])
+            .args(["--generations", "60", "--evaluate", "none", "--out"])
+            .arg(dir))
+    };
+    let rate = |runs: &[PathBuf], wall: Option<f64>| -> Result<f64> {
+        let (mut steps, mut secs) = (0u64, 0f64);
+        for r in runs {
+            let m: runfmt::Manifest<runfmt::ConfigDoc> = runfmt::Manifest::read(r)?;
+            let s = m.summary.context("a run did not finish")?;
+            steps += s.env_steps;
+            secs += s.wall_s;
+        }
+        Ok(steps as f64 / wall.unwrap_or(secs))
+    };
+    let run_dir = |d: &Path, k: usize| d.join(format!("size-16/generalist-incremental/run-{k}"));
+    let mut rows = Vec::new();
+    for threads in [1, cores] {
+        let dir = base.join(format!("single-t{threads}"));
+        plan(&dir)?;
+        run(Command::new(&bin)
+            .args(["study", "run"])
+            .arg(&dir)
+            .args(["--index", "0", "--quiet", "--threads", &threads.to_string()]))?;
+        rows.push((format!("one run, {threads} thread(s)"), rate(&[run_dir(&dir, 0)], None)?));
+    }
+    let dir = base.join("study");
+    plan(&dir)?;
+    let t0 = std::time::Instant::now();
+    run(Command::new(&bin)
+        .args(["study", "run"])
+        .arg(&dir)
+        .args(["--all", "--quiet", "--parallel", &cores.to_string()]))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let runs: Vec<PathBuf> = (0..4).map(|k| run_dir(&dir, k)).collect();
+    rows.push((
+        format!("study run --all, {cores} runs at a time"),
+        rate(&runs, Some(wall))?,
+    ));
+    println!("\n| Walker2d, set 16, 60 generations | env steps/s | ÷ one run, one thread |");
+    println!("|---|---:|---:|");
+    let one = rows[0].1;
+    for (what, r) in &rows {
+        println!("| {what} | {r:.0} | {:.2}× |", r / one);
     }
     Ok(())
 }

@@ -347,6 +347,9 @@ pub struct PlanArgs {
     /// A JSON configuration file every run starts from.
     #[arg(long = "config")]
     pub config_file: Option<PathBuf>,
+    /// The sets every run is scored on (comma-separated), or `none`.
+    #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
+    pub evaluate: Vec<String>,
     /// Extra evolve flags for every run (a study variant), after `--`.
     #[arg(last = true)]
     pub extra: Vec<String>,

@@ -356,7 +356,16 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         bail!("the extra flags name another task than {}", a.task);
     }
     overrides.task = Some(a.task);
+    let evaluate: Vec<morph::SetKind> = if a.evaluate.iter().any(|s| s == "none") {
+        Vec::new()
+    } else {
+        a.evaluate
+            .iter()
+            .map(|s| s.parse::<morph::SetKind>())
+            .collect::<Result<_, _>>()?
+    };
     let spec = study::PlanSpec {
+        evaluate: Some(evaluate),
         budget: a.budget,
         runs: a.runs,
         generations: a.generations,

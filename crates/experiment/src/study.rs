@@ -68,6 +68,8 @@ pub struct PlanSpec {
     pub config_file: Option<PathBuf>,
     /// Seed of run 0 of each configuration (run r has `first_seed + r`).
     pub first_seed: u64,
+    /// The sets every run is scored on once evolved (`None`: [`STUDY_SETS`]).
+    pub evaluate: Option<Vec<SetKind>>,
 }
 
 /// The sets every run is scored on.
@@ -98,6 +100,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         });
     }
     let sizes = spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec());
+    let evaluate = spec.evaluate.clone().unwrap_or_else(|| STUDY_SETS.to_vec());
     let mut planned = Vec::new();
     let mut add = |dir: String, group: String, cfg: ExperimentConfig| -> Result<(), Error> {
         cfg.validate()?;
@@ -105,7 +108,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             index: planned.len(),
             dir,
             group,
-            evaluate: STUDY_SETS.to_vec(),
+            evaluate: evaluate.clone(),
             config: cfg,
         });
         Ok(())
