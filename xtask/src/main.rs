@@ -244,19 +244,27 @@ fn study_throughput() -> Result<()> {
     for threads in [1, cores] {
         let dir = base.join(format!("single-t{threads}"));
         plan(&dir)?;
-        run(Command::new(&bin)
-            .args(["study", "run"])
-            .arg(&dir)
-            .args(["--index", "0", "--quiet", "--threads", &threads.to_string()]))?;
-        rows.push((format!("one run, {threads} thread(s)"), rate(&[run_dir(&dir, 0)], None)?));
+        run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
+            "--index",
+            "0",
+            "--quiet",
+            "--threads",
+            &threads.to_string(),
+        ]))?;
+        rows.push((
+            format!("one run, {threads} thread(s)"),
+            rate(&[run_dir(&dir, 0)], None)?,
+        ));
     }
     let dir = base.join("study");
     plan(&dir)?;
     let t0 = std::time::Instant::now();
-    run(Command::new(&bin)
-        .args(["study", "run"])
-        .arg(&dir)
-        .args(["--all", "--quiet", "--parallel", &cores.to_string()]))?;
+    run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
+        "--all",
+        "--quiet",
+        "--parallel",
+        &cores.to_string(),
+    ]))?;
     let wall = t0.elapsed().as_secs_f64();
     let runs: Vec<PathBuf> = (0..4).map(|k| run_dir(&dir, k)).collect();
     rows.push((

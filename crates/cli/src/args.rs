@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use evo::{Algo, IncrementalOrder, ScheduleKind, SplitRule, WalkNeighbourhood};
 use experiment::ResetPolicy;
-use morph::SetKind;
+use morph::{Morphology, SetKind};
 use registry::{GridPreset, Task};
 use tasks::NetworkVariant;
 
@@ -189,13 +189,8 @@ pub struct RolloutArgs {
     #[arg(long)]
     pub task: Task,
     /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    pub morph: Vec<f64>,
+    #[arg(long, allow_hyphen_values = true)]
+    pub morph: Morphology,
     /// A controller file from a run's controllers/.
     #[arg(long, conflicts_with = "zero")]
     pub controller: Option<PathBuf>,
@@ -207,7 +202,7 @@ pub struct RolloutArgs {
     pub network: NetworkVariant,
     /// Episode start: reference, or seeded:SEED.
     #[arg(long, default_value = "reference")]
-    pub reset: String,
+    pub reset: tasks::Reset,
     /// Steps at most (default: the task's nStep + 1).
     #[arg(long)]
     pub max_steps: Option<usize>,
@@ -229,7 +224,7 @@ pub struct RenderArgs {
         allow_hyphen_values = true,
         required = true
     )]
-    pub bodies: Vec<String>,
+    pub bodies: Vec<Morphology>,
     /// A controller file from a run's controllers/ (the run's task options are used).
     #[arg(long, conflicts_with = "zero")]
     pub controller: Option<PathBuf>,
@@ -241,7 +236,7 @@ pub struct RenderArgs {
     pub network: NetworkVariant,
     /// Episode start: reference, or seeded:SEED.
     #[arg(long, default_value = "reference")]
-    pub reset: String,
+    pub reset: tasks::Reset,
     /// Steps at most (default: the task's nStep + 1).
     #[arg(long)]
     pub steps: Option<usize>,
@@ -290,13 +285,8 @@ pub struct ModelArgs {
     #[arg(long)]
     pub task: Task,
     /// Body parameters P1,P2.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    pub morph: Vec<f64>,
+    #[arg(long, allow_hyphen_values = true)]
+    pub morph: Morphology,
 }
 
 #[derive(Debug, Args)]

@@ -14,7 +14,7 @@ use clap::Parser;
 use experiment::evolve::{self, EvolveOptions, Outcome};
 use experiment::study::{self, RunResult, Select, StudyEvent, StudyRunOptions};
 use experiment::Interrupt;
-use morph::{GridSpec, Morphology};
+use morph::GridSpec;
 use registry::Task;
 
 use args::{Command, StudyCommand};
@@ -68,10 +68,7 @@ where
         Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
         Command::Grid(a) => grid(a).map(|()| Exit::Ok),
         Command::Model(a) => {
-            print!(
-                "{}",
-                experiment::rollout::describe(a.task, morph_arg(&a.morph)?)?
-            );
+            print!("{}", experiment::rollout::describe(a.task, a.morph)?);
             Ok(Exit::Ok)
         }
         Command::Render(a) => render(a).map(|()| Exit::Ok),
@@ -172,24 +169,6 @@ fn evaluate(run: &Path, sets: &[morph::SetKind], flags: &args::RunFlags) -> Resu
     Ok(())
 }
 
-fn morph_arg(v: &[f64]) -> Result<Morphology> {
-    match v {
-        [p1, p2] => Ok(Morphology::new(*p1, *p2)),
-        _ => bail!("--morph takes two numbers: P1,P2"),
-    }
-}
-
-fn parse_reset(s: &str) -> Result<tasks::Reset> {
-    match s.split_once(':') {
-        None if s == "reference" => Ok(tasks::Reset::Reference),
-        None if s == "seeded" => Ok(tasks::Reset::Seeded(0)),
-        Some(("seeded", seed)) => Ok(tasks::Reset::Seeded(
-            seed.parse().with_context(|| format!("bad seed `{seed}`"))?,
-        )),
-        _ => bail!("unknown reset `{s}`: expected reference or seeded:SEED"),
-    }
-}
-
 /// The controller of `--controller FILE` or `--zero`, and the task options it runs under
 /// (its run's, when the file is in a run directory).
 fn controller_arg(
@@ -210,17 +189,10 @@ fn controller_arg(
 }
 
 fn rollout(a: args::RolloutArgs) -> Result<()> {
-    let body = morph_arg(&a.morph)?;
     let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
-    let r = experiment::rollout::rollout(
-        a.task,
-        body,
-        &options,
-        &controller,
-        parse_reset(&a.reset)?,
-        max_steps,
-    )?;
+    let r =
+        experiment::rollout::rollout(a.task, a.morph, &options, &controller, a.reset, max_steps)?;
     if let Some(path) = &a.trace {
         runfmt::atomic::write_atomic(path, r.trace_csv.as_bytes())?;
     }
@@ -241,22 +213,11 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
 }
 
 fn render(a: args::RenderArgs) -> Result<()> {
-    let bodies: Vec<Morphology> = a
-        .bodies
-        .iter()
-        .map(|b| {
-            let v: Vec<f64> = b
-                .split(',')
-                .map(|x| x.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .with_context(|| format!("--morph {b}: expected two numbers P1,P2"))?;
-            morph_arg(&v)
-        })
-        .collect::<Result<_>>()?;
+    let bodies = &a.bodies;
     let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
     let mut req = render::RenderRequest::new(a.task);
     req.options = options;
-    req.reset = parse_reset(&a.reset)?;
+    req.reset = a.reset;
     if let Some(n) = a.steps {
         req.max_steps = n;
     }
@@ -283,7 +244,7 @@ fn render(a: args::RenderArgs) -> Result<()> {
         &req,
         &controller.mlp,
         &controller.params,
-        &bodies,
+        bodies,
         sink.as_mut(),
     )?;
     eprintln!(

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use registry::ANT;
 
 use crate::mjcf::{
-    c_render_head, check, check_look, check_size, floor, gym_assets, gym_light, render_light, size_el, v,
-    DataSize, El, RenderLook, MAX_PARAMETER,
+    c_render_head, check, check_look, check_size, floor, gym_assets, gym_light, render_light,
+    size_el, v, DataSize, El, RenderLook, MAX_PARAMETER,
 };
 use crate::{Error, Morphology};
 

@@ -29,6 +29,21 @@ impl Morphology {
     }
 }
 
+impl FromStr for Morphology {
+    type Err = String;
+    /// `P1,P2`, the two parameters in the task's units.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        match parts[..] {
+            [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
+                (Ok(p1), Ok(p2)) => Ok(Morphology::new(p1, p2)),
+                _ => Err(format!("`{s}` is not two numbers P1,P2")),
+            },
+            _ => Err(format!("`{s}`: expected two numbers P1,P2")),
+        }
+    }
+}
+
 impl fmt::Display for Morphology {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "({}, {})", self.p1, self.p2)

@@ -358,11 +358,11 @@ pub use crate::walker2d::{walker2d, WalkerSpec};
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Morphology;
-    use registry::{ANT, WALKER2D};
     use crate::GridSpec;
+    use crate::Morphology;
     use quick_xml::Reader;
     use registry::GridPreset;
+    use registry::{ANT, WALKER2D};
 
     /// A parsed element: name, attributes, children.
     #[derive(Debug)]

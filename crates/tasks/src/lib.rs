@@ -41,6 +41,24 @@ pub enum Reset {
     Seeded(u64),
 }
 
+impl std::str::FromStr for Reset {
+    type Err = String;
+    /// `reference`, `seeded` (seed 0) or `seeded:SEED`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.split_once(':') {
+            None if s == "reference" => Ok(Reset::Reference),
+            None if s == "seeded" => Ok(Reset::Seeded(0)),
+            Some(("seeded", seed)) => seed
+                .parse()
+                .map(Reset::Seeded)
+                .map_err(|_| format!("bad seed `{seed}` in `{s}`")),
+            _ => Err(format!(
+                "unknown reset `{s}`: expected reference or seeded:SEED"
+            )),
+        }
+    }
+}
+
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Step {
