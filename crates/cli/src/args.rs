@@ -303,6 +303,9 @@ pub struct ReportArgs {
     /// threshold, whatever the runs were trained to).
     #[arg(long, allow_hyphen_values = true)]
     pub handled: Option<f64>,
+    /// No gallery (animations of each cluster's controller for the largest learning set).
+    #[arg(long)]
+    pub no_gallery: bool,
 }
 
 #[derive(Debug, Subcommand)]

@@ -284,6 +284,9 @@ fn report(a: args::ReportArgs) -> Result<()> {
     };
     let summary = report::build(&a.dir, &out, &opts)
         .with_context(|| format!("cannot build the report from {}", a.dir.display()))?;
+    if !a.no_gallery {
+        gallery(&a.dir, &out)?;
+    }
     for s in &summary.skipped {
         eprintln!("note: {}: {}", s.what, s.reason);
     }
@@ -294,6 +297,27 @@ fn report(a: args::ReportArgs) -> Result<()> {
         summary.written.len(),
         out.join("report.md").display()
     );
+    Ok(())
+}
+
+/// Render the gallery into `OUT/gallery/` and append its section to `OUT/report.md`. A machine
+/// that cannot render (no EGL) gets a note instead of the animations.
+fn gallery(input: &Path, out: &Path) -> Result<()> {
+    use render::gallery;
+    let opts = gallery::GalleryOptions::default();
+    let section = match gallery::gallery(input, &out.join("gallery"), &opts) {
+        Ok(items) => gallery::markdown(&items, "gallery", opts.steps),
+        Err(e) => {
+            eprintln!("note: no gallery: {e}");
+            format!("## Gallery\n\nNot rendered on this machine: {e}\n")
+        }
+    };
+    let path = out.join("report.md");
+    let mut text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    text.push('\n');
+    text.push_str(&section);
+    runfmt::atomic::write_atomic(&path, text.as_bytes())?;
     Ok(())
 }
 

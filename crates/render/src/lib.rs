@@ -49,6 +49,7 @@ pub mod encode;
 mod episode;
 mod error;
 mod frame;
+pub mod gallery;
 pub mod gl;
 pub mod mjview;
 pub mod quantize;
