@@ -144,7 +144,11 @@ fn test(rest: &[String]) -> Result<()> {
         "warnings",
     ]))?;
     eprintln!("== cargo test");
-    run(cargo().args(["test", "--workspace"]).args(rest))?;
+    // The archive was fetched above: the pybox2d backend's tests must not skip.
+    run(cargo()
+        .env("GENERALIST_REQUIRE_PYBOX2D", "1")
+        .args(["test", "--workspace"])
+        .args(rest))?;
     eprintln!("== the library example, run");
     run(cargo().args([
         "run",

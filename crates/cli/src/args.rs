@@ -183,15 +183,10 @@ pub struct EvaluateArgs {
     pub run: RunFlags,
 }
 
+/// Which controller an episode runs, and how it starts.
 #[derive(Debug, Args)]
-pub struct RolloutArgs {
-    /// Task.
-    #[arg(long)]
-    pub task: Task,
-    /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
-    #[arg(long, allow_hyphen_values = true)]
-    pub morph: Morphology,
-    /// A controller file from a run's controllers/.
+pub struct EpisodeFlags {
+    /// A controller file from a run's controllers/ (the run's task options are used).
     #[arg(long, conflicts_with = "zero")]
     pub controller: Option<PathBuf>,
     /// The all-zero network instead of a controller.
@@ -203,6 +198,18 @@ pub struct RolloutArgs {
     /// Episode start: reference, or seeded:SEED.
     #[arg(long, default_value = "reference")]
     pub reset: tasks::Reset,
+}
+
+#[derive(Debug, Args)]
+pub struct RolloutArgs {
+    /// Task.
+    #[arg(long)]
+    pub task: Task,
+    /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
+    #[arg(long, allow_hyphen_values = true)]
+    pub morph: Morphology,
+    #[command(flatten)]
+    pub episode: EpisodeFlags,
     /// Steps at most (default: the task's nStep + 1).
     #[arg(long)]
     pub max_steps: Option<usize>,
@@ -225,18 +232,8 @@ pub struct RenderArgs {
         required = true
     )]
     pub bodies: Vec<Morphology>,
-    /// A controller file from a run's controllers/ (the run's task options are used).
-    #[arg(long, conflicts_with = "zero")]
-    pub controller: Option<PathBuf>,
-    /// The all-zero network instead of a controller.
-    #[arg(long)]
-    pub zero: bool,
-    /// Network variant for --zero.
-    #[arg(long, default_value = "reference")]
-    pub network: NetworkVariant,
-    /// Episode start: reference, or seeded:SEED.
-    #[arg(long, default_value = "reference")]
-    pub reset: tasks::Reset,
+    #[command(flatten)]
+    pub episode: EpisodeFlags,
     /// Steps at most (default: the task's nStep + 1).
     #[arg(long)]
     pub steps: Option<usize>,

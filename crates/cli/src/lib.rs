@@ -173,15 +173,13 @@ fn evaluate(run: &Path, sets: &[morph::SetKind], flags: &args::RunFlags) -> Resu
 /// (its run's, when the file is in a run directory).
 fn controller_arg(
     task: Task,
-    file: Option<&Path>,
-    zero: bool,
-    network: tasks::NetworkVariant,
+    e: &args::EpisodeFlags,
 ) -> Result<(experiment::rollout::Controller, tasks::TaskOptions)> {
     use experiment::rollout::{options_for, Controller};
-    match (file, zero) {
+    match (&e.controller, e.zero) {
         (Some(path), false) => Ok((Controller::load(path, task)?, options_for(path)?)),
         (None, true) => Ok((
-            Controller::zero(task, network),
+            Controller::zero(task, e.network),
             tasks::TaskOptions::default(),
         )),
         _ => bail!("give exactly one of --controller FILE or --zero"),
@@ -189,10 +187,16 @@ fn controller_arg(
 }
 
 fn rollout(a: args::RolloutArgs) -> Result<()> {
-    let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
+    let (controller, options) = controller_arg(a.task, &a.episode)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
-    let r =
-        experiment::rollout::rollout(a.task, a.morph, &options, &controller, a.reset, max_steps)?;
+    let r = experiment::rollout::rollout(
+        a.task,
+        a.morph,
+        &options,
+        &controller,
+        a.episode.reset,
+        max_steps,
+    )?;
     if let Some(path) = &a.trace {
         runfmt::atomic::write_atomic(path, r.trace_csv.as_bytes())?;
     }
@@ -214,10 +218,10 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
 
 fn render(a: args::RenderArgs) -> Result<()> {
     let bodies = &a.bodies;
-    let (controller, options) = controller_arg(a.task, a.controller.as_deref(), a.zero, a.network)?;
+    let (controller, options) = controller_arg(a.task, &a.episode)?;
     let mut req = render::RenderRequest::new(a.task);
     req.options = options;
-    req.reset = a.reset;
+    req.reset = a.episode.reset;
     if let Some(n) = a.steps {
         req.max_steps = n;
     }

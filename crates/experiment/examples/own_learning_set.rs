@@ -4,7 +4,7 @@
 //!
 //!     cargo run --release -p experiment --example own_learning_set
 use evo::{Evolution, RunConfig};
-use experiment::{compile_models, ExperimentConfig, ParallelEvaluator};
+use experiment::{ExperimentConfig, ParallelEvaluator};
 use morph::{GridPoint, GridSpec};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -18,16 +18,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let pool = experiment::pool(None)?;
     pool.install(|| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let models = compile_models(config.task, &learning, &config.options)?;
+        let eval = ParallelEvaluator::for_points(&config, &learning)?;
         let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
-        let eval = ParallelEvaluator::new(
-            models,
-            cells.clone(),
-            config.mlp(),
-            config.reset,
-            7,
-            config.max_steps(),
-        );
         let run = RunConfig {
             generations: 300,
             seed: 7,
@@ -42,16 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             evolution.evaluations()
         );
 
-        let models = compile_models(config.task, &test, &config.options)?;
-        let test_cells: Vec<(usize, usize)> = test.iter().map(|p| (p.i, p.j)).collect();
-        let scorer = ParallelEvaluator::new(
-            models,
-            test_cells,
-            config.mlp(),
-            config.reset,
-            7,
-            config.max_steps(),
-        );
+        let scorer = ParallelEvaluator::for_points(&config, &test)?;
         for c in evolution.clusters() {
             let jobs: Vec<(&[f64], usize)> =
                 (0..test.len()).map(|m| (c.params.as_slice(), m)).collect();

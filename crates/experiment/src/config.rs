@@ -98,6 +98,19 @@ impl ExperimentConfig {
         GridSpec::new(self.task, self.grid)
     }
 
+    /// The learning set's grid cells, in grid order.
+    ///
+    /// # Errors
+    /// A set size that is not a square of 1..=18.
+    pub fn learning_cells(&self) -> Result<Vec<(usize, usize)>, morph::Error> {
+        Ok(self
+            .grid_spec()
+            .learning(self.set_size)?
+            .iter()
+            .map(|p| (p.i, p.j))
+            .collect())
+    }
+
     /// The controller network.
     pub fn mlp(&self) -> Mlp {
         Mlp::new(self.task.info().network, self.network)

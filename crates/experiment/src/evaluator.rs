@@ -94,6 +94,26 @@ impl ParallelEvaluator {
         }
     }
 
+    /// An evaluator of `config`'s network on the bodies of `points` (compiled here, in the
+    /// current rayon pool), with `config`'s episode starts and length.
+    ///
+    /// # Errors
+    /// The first body that cannot be built.
+    pub fn for_points(
+        config: &crate::ExperimentConfig,
+        points: &[GridPoint],
+    ) -> Result<Self, Error> {
+        let models = compile_models(config.task, points, &config.options)?;
+        Ok(Self::new(
+            models,
+            points.iter().map(|p| (p.i, p.j)).collect(),
+            config.mlp(),
+            config.reset,
+            config.run.seed,
+            config.max_steps(),
+        ))
+    }
+
     /// Episodes cut short by an unstable simulation so far.
     pub fn unstable_episodes(&self) -> u64 {
         self.unstable.load(Ordering::Relaxed)

@@ -18,7 +18,7 @@ use runfmt::{
 };
 
 use crate::config::{ExperimentConfig, Overrides};
-use crate::evaluator::{compile_models, ParallelEvaluator};
+use crate::evaluator::ParallelEvaluator;
 use crate::lock::RunLock;
 use crate::signals::Interrupt;
 use crate::{versions, Error};
@@ -127,9 +127,11 @@ pub fn start(
     let lock = RunLock::acquire(out)?;
     runfmt::atomic::remove_stale_temps(out)?;
     check_fresh(out)?;
-    let cells = config.grid_spec().learning(config.set_size)?;
-    let cells: Vec<(usize, usize)> = cells.iter().map(|p| (p.i, p.j)).collect();
-    let evo = Evolution::new(config.run.clone(), config.mlp().n_params(), cells)?;
+    let evo = Evolution::new(
+        config.run.clone(),
+        config.mlp().n_params(),
+        config.learning_cells()?,
+    )?;
     let manifest = new_manifest(&config)?;
     manifest.write(out)?;
     let log = GenerationsLog::create(out)?;
@@ -193,8 +195,7 @@ pub fn resume(
     }
     config.validate()?;
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
-    let cells = config.grid_spec().learning(config.set_size)?;
-    let cells: Vec<(usize, usize)> = cells.iter().map(|p| (p.i, p.j)).collect();
+    let cells = config.learning_cells()?;
     let evo = Evolution::from_state(config.run.clone(), config.mlp().n_params(), cells, cp.state)
         .map_err(|e| {
         Error::run_dir(
@@ -293,16 +294,8 @@ impl Driver {
         observe: &mut dyn FnMut(Event<'_>),
     ) -> Result<Outcome, Error> {
         let learning = self.config.grid_spec().learning(self.config.set_size)?;
-        let models = compile_models(self.config.task, &learning, &self.config.options)?;
         let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
-        let eval = ParallelEvaluator::new(
-            models,
-            cells.clone(),
-            self.config.mlp(),
-            self.config.reset,
-            self.config.run.seed,
-            self.config.max_steps(),
-        );
+        let eval = ParallelEvaluator::for_points(&self.config, &learning)?;
         let start = Instant::now();
         let first_generation = self.evo.generation();
         observe(Event::Started {

@@ -20,7 +20,7 @@ use morph::{GridPoint, SetKind};
 use runfmt::{ClustersFile, EvalRow, Manifest, ScoreRow, Status};
 
 use crate::config::ExperimentConfig;
-use crate::evaluator::{compile_models, ParallelEvaluator};
+use crate::evaluator::ParallelEvaluator;
 use crate::Error;
 
 /// What scoring one set measured.
@@ -122,16 +122,7 @@ fn score_set(
 ) -> Result<SetScore, Error> {
     let ctrls = &ensemble.controllers;
     let points: Vec<GridPoint> = config.grid_spec().set(set, config.set_size)?;
-    let models = compile_models(config.task, &points, &config.options)?;
-    let cells: Vec<(usize, usize)> = points.iter().map(|p| (p.i, p.j)).collect();
-    let eval = ParallelEvaluator::new(
-        models,
-        cells,
-        config.mlp(),
-        config.reset,
-        config.run.seed,
-        config.max_steps(),
-    );
+    let eval = ParallelEvaluator::for_points(config, &points)?;
     let jobs: Vec<(&[f64], usize)> = ctrls
         .iter()
         .flat_map(|c| (0..points.len()).map(move |m| (c.params.as_slice(), m)))

@@ -29,6 +29,12 @@ impl Morphology {
     }
 }
 
+/// The default body of `task` (its registry `default_body`: the gym default).
+pub fn default_body(task: Task) -> Morphology {
+    let [p1, p2] = task.info().default_body;
+    Morphology::new(p1, p2)
+}
+
 impl FromStr for Morphology {
     type Err = String;
     /// `P1,P2`, the two parameters in the task's units.

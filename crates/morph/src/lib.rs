@@ -17,4 +17,4 @@ pub mod mjcf;
 pub mod walker2d;
 
 pub use error::Error;
-pub use grid::{GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
+pub use grid::{default_body, GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};

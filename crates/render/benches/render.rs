@@ -18,7 +18,6 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use morph::Morphology;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use registry::Task;
@@ -30,10 +29,7 @@ use render::{Effects, Frame, RenderRequest};
 use tasks::{Env, Mlp, NetworkVariant, Reset, TaskModel};
 use tiny_skia::PixmapMut;
 
-fn default_body(task: Task) -> Morphology {
-    let [p1, p2] = task.info().default_body;
-    Morphology::new(p1, p2)
-}
+use morph::default_body;
 
 fn policy(task: Task) -> (Mlp, Vec<f64>) {
     let mlp = Mlp::new(task.info().network, NetworkVariant::Reference);

@@ -12,10 +12,7 @@ use render::encode::{self, FrameSink, VideoFormat};
 use render::{Error, Frame, RenderRequest};
 use tasks::{Env, Mlp, NetworkVariant, Reset, Scratch, TaskModel, TaskOptions};
 
-fn default_body(task: Task) -> Morphology {
-    let [p1, p2] = task.info().default_body;
-    Morphology::new(p1, p2)
-}
+use morph::default_body;
 
 /// A second body, visibly different.
 fn other_body(task: Task) -> Morphology {

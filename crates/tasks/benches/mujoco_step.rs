@@ -14,7 +14,6 @@ use std::hint::black_box;
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use morph::Morphology;
 use mujoco::sys;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -23,10 +22,7 @@ use tasks::{
     run_episode, Env, Mlp, NetworkVariant, Reset, Scratch, TaskEnv, TaskModel, TaskOptions,
 };
 
-fn default_body(task: Task) -> Morphology {
-    let [p1, p2] = task.info().default_body;
-    Morphology::new(p1, p2)
-}
+use morph::default_body;
 
 fn policy(task: Task) -> (Mlp, Vec<f64>) {
     let mlp = Mlp::new(task.info().network, NetworkVariant::Reference);

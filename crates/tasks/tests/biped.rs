@@ -6,6 +6,9 @@
 //! The fixtures come from `tests/fixtures/gen_biped_fixtures.py` (gym's own class with the
 //! authors' leg size and `LEG_DOWN` quirk, `reset(seed=0)` on a fresh env).
 
+mod common;
+use common::pybox2d_built;
+
 use std::sync::Arc;
 
 use box2d::Backend;
@@ -102,20 +105,6 @@ fn hip_of(c: &Case) -> HipAnchor {
 /// 2.3's and 2.4's joint solvers differ.
 const RESET_TOL_GYM: f64 = 1e-5;
 const RESET_TOL_REFERENCE: f64 = 5e-2;
-
-/// Whether this build has the pybox2d backend; without it the test is skipped, except under
-/// CI (`CI` set), where `cargo xtask test` fetches the archive and a missing backend is a bug.
-fn pybox2d_built() -> bool {
-    let built = Backend::Pybox2d23.is_available();
-    if !built {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI builds must have the pybox2d backend (cargo xtask deps fetches its archive)"
-        );
-        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
-    }
-    built
-}
 
 #[test]
 fn debian241_reset_observation_is_close_to_gym() {

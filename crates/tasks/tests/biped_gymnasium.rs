@@ -7,6 +7,9 @@
 //! `fixtures/gen_biped_episodes.py` from gymnasium's own BipedalWalker with the authors' leg size
 //! and hip anchor, `reset(seed=0)` on a fresh env, up to 1601 steps, no TimeLimit.
 
+mod common;
+use common::pybox2d_built;
+
 use std::sync::Arc;
 
 use box2d::Backend;
@@ -104,20 +107,6 @@ fn rollout(backend: Backend, c: &Case, ctrl: &Controller, max_steps: usize) -> R
 
 fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
-}
-
-/// Whether this build has the pybox2d backend; without it the test is skipped, except under
-/// CI (`CI` set), where `cargo xtask test` fetches the archive and a missing backend is a bug.
-fn pybox2d_built() -> bool {
-    let built = Backend::Pybox2d23.is_available();
-    if !built {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI builds must have the pybox2d backend (cargo xtask deps fetches its archive)"
-        );
-        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
-    }
-    built
 }
 
 /// Measured on this machine: (8, 34) 1601 steps (no termination), (20, 60) and (5, 22) see

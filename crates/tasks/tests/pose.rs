@@ -4,10 +4,7 @@ use morph::Morphology;
 use registry::Task;
 use tasks::{run_episode, Env, Mlp, NetworkVariant, Reset, Scratch, TaskModel, TaskOptions};
 
-fn default_body(task: Task) -> Morphology {
-    let [p1, p2] = task.info().default_body;
-    Morphology::new(p1, p2)
-}
+use morph::default_body;
 
 fn pose_after_reset(task: Task, body: Morphology) -> Vec<f64> {
     let model = TaskModel::build(task, body, &TaskOptions::default()).unwrap();
