@@ -3,7 +3,7 @@
 //! driver checks after every generation; it then writes a checkpoint and returns
 //! [`crate::Outcome::Interrupted`], and the command exits with [`EXIT_RESUME`]. A second
 //! SIGINT or SIGTERM while the first is being handled ends the process at once (the last
-//! checkpoint stays valid).
+//! checkpoint stays valid); a SIGUSR2 followed by one SIGTERM does not.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -32,14 +32,26 @@ impl Interrupt {
     /// [`Error::Io`] when the handlers cannot be installed.
     pub fn from_signals() -> Result<Self, Error> {
         let flag = Arc::new(AtomicBool::new(false));
+        // A flag of its own for "a TERM or INT came": the shutdown fires on the second of
+        // those only. A USR2 before a TERM is the normal course under Slurm (the warning,
+        // then the scheduler's own TERM to every process of the job) and must not end the
+        // process before its checkpoint is written.
+        let hard = Arc::new(AtomicBool::new(false));
+        let install = |r: std::io::Result<signal_hook::SigId>| {
+            r.map(drop)
+                .map_err(|e| Error::io("cannot install a signal handler", e))
+        };
         for sig in [SIGTERM, SIGINT] {
-            // Order matters: the conditional shutdown only fires once the flag is already set.
-            signal_hook::flag::register_conditional_shutdown(sig, 1, Arc::clone(&flag))
-                .map_err(|e| Error::io("cannot install a signal handler", e))?;
+            // Order matters: the conditional shutdown only fires once `hard` is already set.
+            install(signal_hook::flag::register_conditional_shutdown(
+                sig,
+                1,
+                Arc::clone(&hard),
+            ))?;
+            install(signal_hook::flag::register(sig, Arc::clone(&hard)))?;
         }
         for sig in [SIGTERM, SIGINT, SIGUSR2] {
-            signal_hook::flag::register(sig, Arc::clone(&flag))
-                .map_err(|e| Error::io("cannot install a signal handler", e))?;
+            install(signal_hook::flag::register(sig, Arc::clone(&flag)))?;
         }
         Ok(Interrupt(flag))
     }
