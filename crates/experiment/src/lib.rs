@@ -30,6 +30,7 @@ mod lock;
 pub mod rollout;
 pub mod score;
 pub mod signals;
+pub mod slurm;
 pub mod study;
 
 pub use config::{ExperimentConfig, Overrides, ResetPolicy};
