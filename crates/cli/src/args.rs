@@ -260,6 +260,9 @@ pub enum StudyCommand {
     Run(StudyRunArgs),
     /// Done / running / pending / failed counts and an ETA, from the run directories.
     Status(StatusArgs),
+    /// Write DIR/slurm/array.sbatch (a job array over the plan) and DIR/slurm/report.sbatch;
+    /// with --submit, submit them.
+    Slurm(SlurmArgs),
 }
 
 #[derive(Debug, Args)]
@@ -320,4 +323,40 @@ pub struct StatusArgs {
     /// Runs at once the ETA assumes (default: one per core).
     #[arg(long)]
     pub parallel: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// The study directory (holding study.json).
+    pub dir: PathBuf,
+    /// Partition (or comma-separated partitions) of every job.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each array task (MM, HH:MM:SS, D-HH:MM:SS, ...); at the limit a task is
+    /// requeued and resumes.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs of each array task: the threads of its run.
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Array tasks running at once (the array's %K throttle).
+    #[arg(long)]
+    pub max_parallel: Option<usize>,
+    /// Account to charge.
+    #[arg(long)]
+    pub account: Option<String>,
+    /// Memory of each task (500M, 4G, ...).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// Runs per array task, for studies of short runs (a task runs them --cpus-per-task at a
+    /// time).
+    #[arg(long, default_value_t = 1)]
+    pub runs_per_task: usize,
+    /// The generalist the tasks run: an absolute path, or a name PATH finds on the nodes
+    /// (default: this executable's absolute path).
+    #[arg(long)]
+    pub binary: Option<PathBuf>,
+    /// Submit the arrays and the report job (`sbatch --parsable`) and print their job ids.
+    #[arg(long)]
+    pub submit: bool,
 }

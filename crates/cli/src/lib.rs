@@ -78,6 +78,7 @@ where
         Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
         Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Ok),
+        Command::Study(StudyCommand::Slurm(a)) => study_slurm(a).map(|()| Exit::Ok),
     }
 }
 
@@ -396,5 +397,53 @@ fn status(a: args::StatusArgs) -> Result<()> {
         Some(eta) => println!("ETA ≈ {} with {parallel} runs at a time", hms(eta)),
         None => println!("ETA: unknown until a run has finished"),
     }
+    Ok(())
+}
+
+fn study_slurm(a: args::SlurmArgs) -> Result<()> {
+    use experiment::slurm;
+    let binary = match a.binary {
+        Some(b) => b,
+        None => std::env::current_exe()
+            .and_then(std::fs::canonicalize)
+            .context("cannot find this executable's path: give --binary")?,
+    };
+    let opts = slurm::SlurmOptions {
+        partition: a.partition,
+        time: a.time,
+        cpus_per_task: a.cpus_per_task,
+        max_parallel: a.max_parallel,
+        account: a.account,
+        mem: a.mem,
+        runs_per_task: a.runs_per_task,
+        binary,
+    };
+    let scripts = slurm::write_scripts(&a.dir, &opts)?;
+    let per = if opts.runs_per_task == 1 {
+        String::new()
+    } else {
+        format!(" of up to {} runs", opts.runs_per_task)
+    };
+    eprintln!(
+        "{}: {} runs as {} array task(s){per} in {} job array(s), then the report; logs in {}",
+        a.dir.display(),
+        scripts.runs,
+        scripts.tasks,
+        scripts.arrays.len(),
+        a.dir.join(slurm::SLURM_DIR).join("logs").display()
+    );
+    if !a.submit {
+        eprintln!("submit with --submit, or by hand:\n{}", scripts.commands());
+        return Ok(());
+    }
+    let ids = slurm::submit(&scripts)?;
+    for (s, id) in scripts.arrays.iter().zip(&ids.arrays) {
+        println!("{id}\t{}", s.path.display());
+    }
+    println!("{}\t{}", ids.report, scripts.report.display());
+    eprintln!(
+        "follow it with `generalist study status {}` (finished runs, from the run directories)",
+        a.dir.display()
+    );
     Ok(())
 }
