@@ -20,7 +20,7 @@ fn installed(pkg: &str) -> bool {
         .unwrap_or(false)
 }
 
-fn is_root() -> bool {
+pub fn is_root() -> bool {
     Command::new("id")
         .arg("-u")
         .output()
@@ -28,17 +28,35 @@ fn is_root() -> bool {
         .unwrap_or(false)
 }
 
+/// Debian packages of the single-node test cluster (`cargo xtask slurm up`).
+pub const SLURM_PACKAGES: [&str; 4] = ["slurmctld", "slurmd", "slurm-client", "munge"];
+
 /// Install whatever of [`PACKAGES`] is missing (as root), or say exactly what to run.
 pub fn ensure() -> Result<()> {
+    ensure_packages(
+        &PACKAGES,
+        "MuJoCo 2.2.2, Box2D 2.4.1, libclang and pkg-config are",
+    )
+}
+
+/// Install whatever of [`SLURM_PACKAGES`] is missing (as root), or say exactly what to run.
+pub fn ensure_slurm() -> Result<()> {
+    ensure_packages(
+        &SLURM_PACKAGES,
+        "Slurm (slurmctld, slurmd, the client commands) and munge are",
+    )
+}
+
+fn ensure_packages(packages: &[&str], what: &str) -> Result<()> {
     if Command::new("dpkg-query")
         .arg("--version")
         .output()
         .is_err()
     {
-        eprintln!("note: not a Debian system; make sure MuJoCo 2.2.2, Box2D 2.4.1, libclang and pkg-config are installed");
+        eprintln!("note: not a Debian system; make sure {what} installed");
         return Ok(());
     }
-    let missing: Vec<&str> = PACKAGES.into_iter().filter(|p| !installed(p)).collect();
+    let missing: Vec<&str> = packages.iter().copied().filter(|p| !installed(p)).collect();
     if missing.is_empty() {
         return Ok(());
     }

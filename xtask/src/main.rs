@@ -1,5 +1,6 @@
 //! `cargo xtask`: the project's automation — install what is missing, test, run experiments
-//! and studies through the `generalist` binary, rebuild reports, benchmark.
+//! and studies through the `generalist` binary, rebuild reports, benchmark, and start a
+//! single-node Slurm for the cluster tests.
 //!
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
@@ -7,6 +8,7 @@
 
 mod deps;
 mod experiment;
+mod slurm;
 mod study;
 
 use std::path::{Path, PathBuf};
@@ -33,6 +35,11 @@ enum Cmd {
     },
     /// Install missing system packages (and fetch the Box2D 2.3 sources) only.
     Deps,
+    /// A single-node Slurm cluster on localhost for the cluster tests (in target/slurm-cluster).
+    Slurm {
+        #[command(subcommand)]
+        cmd: slurm::SlurmCmd,
+    },
     /// Evolve R runs of one configuration, score each on default/local/global, print a table.
     Experiment(experiment::ExperimentArgs),
     /// The paper's whole study of a task (plan, run every run, report), resumable.
@@ -62,6 +69,7 @@ fn real_main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Test { args } => test(&args),
         Cmd::Deps => deps::ensure(),
+        Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
@@ -119,10 +127,14 @@ pub fn binary() -> Result<PathBuf> {
         "--bin",
         "generalist",
     ]))?;
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target"));
-    Ok(target.join("release").join("generalist"))
+    Ok(target_dir().join("release").join("generalist"))
+}
+
+/// Cargo's target directory (`CARGO_TARGET_DIR` or `target/` in the workspace root).
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| abs(Path::new(&d)))
+        .unwrap_or_else(|| root().join("target"))
 }
 
 fn test(rest: &[String]) -> Result<()> {
