@@ -27,8 +27,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Cmd {
-    /// Install missing system packages, then fmt check, clippy -D warnings, every test.
+    /// Install missing system packages, then fmt check, clippy -D warnings, every test, then
+    /// the cluster tests on a single-node Slurm started for them.
     Test {
+        /// Leave out the cluster tests (they need root, and install Slurm when missing).
+        #[arg(long)]
+        no_cluster: bool,
         /// Extra arguments for `cargo test` (after `--`).
         #[arg(last = true)]
         args: Vec<String>,
@@ -67,7 +71,7 @@ fn main() {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Test { args } => test(&args),
+        Cmd::Test { no_cluster, args } => test(&args, no_cluster),
         Cmd::Deps => deps::ensure(),
         Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
@@ -137,7 +141,7 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("target"))
 }
 
-fn test(rest: &[String]) -> Result<()> {
+fn test(rest: &[String], no_cluster: bool) -> Result<()> {
     deps::ensure()?;
     eprintln!("== cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -161,7 +165,17 @@ fn test(rest: &[String]) -> Result<()> {
         "--example",
         "own_learning_set",
     ]))?;
-    Ok(())
+    if no_cluster {
+        eprintln!("== the cluster tests: left out (--no-cluster)");
+        return Ok(());
+    }
+    eprintln!("== the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
+    slurm::with_cluster(|conf| {
+        run(cargo()
+            .args(["test", "-p", "generalist-cli", "--test", "slurm"])
+            .args(["--", "--ignored", "--test-threads=1"])
+            .env("SLURM_CONF", conf))
+    })
 }
 
 fn bench(quick: bool, python: bool) -> Result<()> {

@@ -41,6 +41,16 @@ pub fn main(cmd: SlurmCmd) -> Result<()> {
     }
 }
 
+/// Bring the cluster up, run `f` with its `slurm.conf`, and take the cluster down again
+/// whatever `f` returned.
+pub fn with_cluster(f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let cluster = Cluster::new();
+    cluster.up()?;
+    let result = f(&cluster.conf());
+    let down = cluster.down();
+    result.and(down)
+}
+
 /// The munge socket configless slurmd authenticates its configuration request through.
 const MUNGE_SOCKET: &str = "/run/munge/munge.socket.2";
 
@@ -109,7 +119,10 @@ impl Cluster {
 
     pub fn up(&self) -> Result<()> {
         if !deps::is_root() {
-            bail!("the test cluster's daemons run as root: run `cargo xtask slurm up` as root");
+            bail!(
+                "the test cluster's daemons run as root: run this as root (or leave the \
+                 cluster tests out: `cargo xtask test --no-cluster`)"
+            );
         }
         deps::ensure_slurm()?;
         let running: Vec<&'static str> = self

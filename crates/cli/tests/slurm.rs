@@ -1,0 +1,354 @@
+//! Studies on a real Slurm cluster: `generalist study slurm --submit` as a job array, and a
+//! run stopped by Slurm's signal, requeued and resumed, each against the same plan run
+//! locally.
+//!
+//! `cargo xtask test` runs these after the rest of the suite, on a single-node cluster it
+//! starts for them and stops afterwards; they fail (they do not skip) when no cluster answers.
+//! By hand:
+//!
+//! ```sh
+//! cargo xtask slurm up
+//! SLURM_CONF=target/slurm-cluster/slurm.conf \
+//!     cargo test -p generalist-cli --test slurm -- --ignored --test-threads=1
+//! cargo xtask slurm down
+//! ```
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const GENERALIST: &str = env!("CARGO_BIN_EXE_generalist");
+
+/// How long a test waits for its jobs (a loaded 2-core machine takes a few minutes).
+const PATIENCE: Duration = Duration::from_secs(15 * 60);
+
+/// Fail unless a Slurm cluster answers (`SLURM_CONF` names it).
+fn require_cluster() {
+    let conf = std::env::var_os("SLURM_CONF").unwrap_or_else(|| {
+        panic!(
+            "SLURM_CONF is not set: these tests need a Slurm cluster; run them with `cargo \
+             xtask test`, or after `cargo xtask slurm up` with \
+             SLURM_CONF=target/slurm-cluster/slurm.conf"
+        )
+    });
+    let out = Command::new("sinfo")
+        .args(["-h", "-o", "%T"])
+        .output()
+        .expect("sinfo must run: install slurm-client (`cargo xtask slurm up` does)");
+    assert!(
+        out.status.success(),
+        "no Slurm cluster answers for SLURM_CONF={}: {}",
+        Path::new(&conf).display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Run a command to its end; its stdout, or a panic with its stderr.
+fn output(cmd: &mut Command) -> String {
+    let shown = format!("{cmd:?}");
+    let out = cmd.output().unwrap_or_else(|e| panic!("{shown}: {e}"));
+    assert!(
+        out.status.success(),
+        "{shown} failed ({}): {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn generalist(args: &[&str]) -> String {
+    output(Command::new(GENERALIST).args(args))
+}
+
+/// `generalist study run DIR ARGS...` in the background, as the local reference.
+fn run_locally(dir: &Path, args: &[&str]) -> Child {
+    Command::new(GENERALIST)
+        .args(["study", "run"])
+        .arg(dir)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn finish(child: Child) {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "the local study run failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Write the scripts and submit them; the job ids (the arrays', then the report's).
+fn submit(dir: &Path, extra: &[&str]) -> Vec<String> {
+    let mut args = vec!["study", "slurm", s(dir), "--submit"];
+    args.extend_from_slice(extra);
+    let ids: Vec<String> = generalist(&args)
+        .lines()
+        .filter_map(|l| l.split('\t').next())
+        .map(str::to_string)
+        .collect();
+    assert!(
+        ids.len() >= 2,
+        "expected array and report job ids, got {ids:?}"
+    );
+    ids
+}
+
+/// The cluster's jobs of `ids` still in the queue: (job id, task id, state, reason).
+fn queued(ids: &[String]) -> Vec<(String, String, String, String)> {
+    output(Command::new("squeue").args(["-h", "-o", "%A|%i|%T|%r"]))
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('|').collect();
+            match f.as_slice() {
+                [job, task, state, reason] if ids.iter().any(|i| i == job) => Some((
+                    job.to_string(),
+                    task.to_string(),
+                    state.to_string(),
+                    reason.to_string(),
+                )),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// `KEY=value` fields of `scontrol show job -o JOB`.
+fn job_field(job: &str, key: &str) -> Option<String> {
+    let text = output(Command::new("scontrol").args(["show", "job", "-o", job]));
+    text.split_whitespace()
+        .find_map(|f| f.strip_prefix(key)?.strip_prefix('='))
+        .map(str::to_string)
+}
+
+/// Everything under `DIR/slurm/logs`, for a failure message.
+fn logs(dir: &Path) -> String {
+    let mut out = String::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("slurm/logs"))
+        .map(|r| r.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    files.sort();
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap_or_default();
+        out.push_str(&format!("--- {}\n{text}\n", f.display()));
+    }
+    out
+}
+
+/// Wait until none of `ids` is queued. A requeued task waits ~120 s before it may start
+/// again; release it at once (`StartTime=now`).
+fn wait_for_jobs(ids: &[String], dir: &Path) {
+    let t0 = Instant::now();
+    loop {
+        let q = queued(ids);
+        if q.is_empty() {
+            return;
+        }
+        for (_, task, state, reason) in &q {
+            if state == "PENDING" && reason == "BeginTime" {
+                let _ = Command::new("scontrol")
+                    .args(["update", &format!("JobId={task}"), "StartTime=now"])
+                    .status();
+            }
+        }
+        assert!(
+            t0.elapsed() < PATIENCE,
+            "jobs {ids:?} still queued after {} s: {q:?}\n{}",
+            PATIENCE.as_secs(),
+            logs(dir)
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+}
+
+/// The run directories of the plan in `dir`.
+fn run_dirs(dir: &Path) -> Vec<String> {
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
+    plan["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["dir"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// `generations.csv` without its wall-time column.
+fn generations(run: &Path) -> String {
+    std::fs::read_to_string(run.join("generations.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Every file under `dir`, relative.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                out.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Run `rel` of two studies: the same controllers, clusters, scores and log.
+fn assert_same_run(a: &Path, b: &Path, rel: &str) {
+    let (ra, rb) = (a.join(rel), b.join(rel));
+    for sub in ["controllers", "eval"] {
+        let (fa, fb) = (files(&ra.join(sub)), files(&rb.join(sub)));
+        assert!(!fa.is_empty(), "{}: no {sub}", ra.display());
+        assert_eq!(fa, fb, "{rel}: the files of {sub}/ differ");
+        for f in &fa {
+            let (pa, pb) = (ra.join(sub).join(f), rb.join(sub).join(f));
+            assert!(
+                std::fs::read(&pa).unwrap() == std::fs::read(&pb).unwrap(),
+                "{} and {} differ",
+                pa.display(),
+                pb.display()
+            );
+        }
+    }
+    assert!(
+        std::fs::read(ra.join("clusters.json")).unwrap()
+            == std::fs::read(rb.join("clusters.json")).unwrap(),
+        "{rel}: clusters.json differs"
+    );
+    assert!(
+        generations(&ra) == generations(&rb),
+        "{rel}: generations.csv differs"
+    );
+}
+
+fn plan(dir: &Path, args: &[&str]) {
+    let mut full = vec!["study", "plan"];
+    full.extend_from_slice(args);
+    full.extend_from_slice(&["--out", s(dir)]);
+    generalist(&full);
+}
+
+#[test]
+#[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
+fn a_study_as_a_job_array_equals_the_study_run_locally() {
+    require_cluster();
+    let tmp = tempfile::tempdir().unwrap();
+    let (local, cluster) = (tmp.path().join("local"), tmp.path().join("cluster"));
+    let args = [
+        "cartpole",
+        "--runs",
+        "2",
+        "--sizes",
+        "1,4",
+        "--generations",
+        "30",
+    ];
+    plan(&local, &args);
+    plan(&cluster, &args);
+    let reference = run_locally(&local, &["--all", "--quiet"]);
+    // Three runs a task: the tasks run `--shard K/6`; two at a time.
+    let ids = submit(
+        &cluster,
+        &[
+            "--runs-per-task",
+            "3",
+            "--max-parallel",
+            "2",
+            "--time",
+            "30:00",
+        ],
+    );
+    wait_for_jobs(&ids, &cluster);
+    finish(reference);
+    generalist(&["report", s(&local)]);
+
+    let status = generalist(&["study", "status", s(&cluster)]);
+    assert!(
+        status.contains("16 runs of cartpole: 16 done"),
+        "{status}\n{}",
+        logs(&cluster)
+    );
+    for rel in run_dirs(&cluster) {
+        assert_same_run(&local, &cluster, &rel);
+    }
+    let report = |d: &Path| std::fs::read_to_string(d.join("report/report.md")).unwrap();
+    assert!(
+        report(&local) == report(&cluster),
+        "the reports differ:\n{}",
+        logs(&cluster)
+    );
+    for k in 0..6 {
+        let out = cluster.join(format!("slurm/logs/array-{k}.out"));
+        assert!(out.is_file(), "no {}", out.display());
+    }
+    let report_log = std::fs::read_to_string(cluster.join("slurm/logs/report.err")).unwrap();
+    assert!(report_log.contains("16 finished runs"), "{report_log}");
+}
+
+#[test]
+#[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
+fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
+    require_cluster();
+    let tmp = tempfile::tempdir().unwrap();
+    let (local, cluster) = (tmp.path().join("local"), tmp.path().join("cluster"));
+    let args = [
+        "walker2d",
+        "--runs",
+        "1",
+        "--sizes",
+        "4",
+        "--generations",
+        "100",
+    ];
+    plan(&local, &args);
+    plan(&cluster, &args);
+    let reference = run_locally(&local, &["--index", "0", "--threads", "1"]);
+    let ids = submit(&cluster, &[]);
+    let task = format!("{}_0", ids[0]);
+    let rel = &run_dirs(&cluster)[0];
+    let rows = || {
+        std::fs::read_to_string(cluster.join(rel).join("generations.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1))
+    };
+    let t0 = Instant::now();
+    while rows() < 30 {
+        assert!(
+            t0.elapsed() < PATIENCE,
+            "the run did not reach generation 30:\n{}",
+            logs(&cluster)
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // What Slurm sends before a time limit (`--signal=B:USR2@120`): USR2 to the batch shell.
+    output(Command::new("scancel").args(["--signal=USR2", "--batch", &task]));
+    wait_for_jobs(&ids, &cluster);
+    finish(reference);
+
+    let log = logs(&cluster);
+    assert_eq!(
+        job_field(&task, "Restarts").as_deref(),
+        Some("1"),
+        "the task was not requeued once:\n{log}"
+    );
+    assert_eq!(job_field(&task, "JobState").as_deref(), Some("COMPLETED"));
+    assert!(log.contains("checkpointed and requeued"), "{log}");
+    assert!(log.contains("[0] Interrupted"), "{log}");
+    assert!(log.contains("restart 1"), "{log}");
+    let manifest = std::fs::read_to_string(cluster.join(rel).join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"status\": \"done\""), "{manifest}");
+    assert_same_run(&local, &cluster, rel);
+}
