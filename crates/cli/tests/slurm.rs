@@ -167,6 +167,24 @@ fn wait_for_jobs(ids: &[String], dir: &Path) {
     }
 }
 
+/// Wait until `run` (of the study in `dir`) has logged `n` generations.
+fn wait_for_generation(run: &Path, n: usize, dir: &Path) {
+    let rows = || {
+        std::fs::read_to_string(run.join("generations.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1))
+    };
+    let t0 = Instant::now();
+    while rows() < n {
+        assert!(
+            t0.elapsed() < PATIENCE,
+            "{} did not reach generation {n}:\n{}",
+            run.display(),
+            logs(dir)
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 /// The run directories of the plan in `dir`.
 fn run_dirs(dir: &Path) -> Vec<String> {
     let plan: serde_json::Value =
@@ -320,19 +338,7 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
     let ids = submit(&cluster, &[]);
     let task = format!("{}_0", ids[0]);
     let rel = &run_dirs(&cluster)[0];
-    let rows = || {
-        std::fs::read_to_string(cluster.join(rel).join("generations.csv"))
-            .map_or(0, |t| t.lines().count().saturating_sub(1))
-    };
-    let t0 = Instant::now();
-    while rows() < 30 {
-        assert!(
-            t0.elapsed() < PATIENCE,
-            "the run did not reach generation 30:\n{}",
-            logs(&cluster)
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    wait_for_generation(&cluster.join(rel), 30, &cluster);
     // What Slurm sends before a time limit (`--signal=B:USR2@120`): USR2 to the batch shell.
     output(Command::new("scancel").args(["--signal=USR2", "--batch", &task]));
     wait_for_jobs(&ids, &cluster);
@@ -351,4 +357,47 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
     let manifest = std::fs::read_to_string(cluster.join(rel).join("manifest.json")).unwrap();
     assert!(manifest.contains("\"status\": \"done\""), "{manifest}");
     assert_same_run(&local, &cluster, rel);
+}
+
+#[test]
+#[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
+fn a_cancelled_task_checkpoints_and_stays_cancelled() {
+    require_cluster();
+    let tmp = tempfile::tempdir().unwrap();
+    let cluster = tmp.path().join("cluster");
+    plan(
+        &cluster,
+        &[
+            "walker2d",
+            "--runs",
+            "1",
+            "--sizes",
+            "4",
+            "--generations",
+            "100",
+        ],
+    );
+    let ids = submit(&cluster, &[]);
+    let task = format!("{}_0", ids[0]);
+    let run = cluster.join(&run_dirs(&cluster)[0]);
+    wait_for_generation(&run, 20, &cluster);
+    // scancel sends TERM to every process of the task: the run checkpoints and exits 75, and
+    // the batch shell must not requeue a task its user cancelled.
+    output(Command::new("scancel").arg(&task));
+    output(Command::new("scancel").arg(&ids[1]));
+    wait_for_jobs(&ids, &cluster);
+    let log = logs(&cluster);
+    assert_eq!(
+        job_field(&task, "JobState").as_deref(),
+        Some("CANCELLED"),
+        "{log}"
+    );
+    assert_eq!(job_field(&task, "Restarts").as_deref(), Some("0"), "{log}");
+    assert!(log.contains("not requeued"), "{log}");
+    assert!(
+        run.join("checkpoint.bin").is_file(),
+        "no checkpoint:\n{log}"
+    );
+    let status = generalist(&["study", "status", s(&cluster)]);
+    assert!(status.contains("1 pending"), "{status}");
 }

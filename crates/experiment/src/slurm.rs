@@ -9,12 +9,15 @@
 //! - the shell runs `generalist` in the background and passes USR2 and TERM on to it as USR2;
 //!   the run writes its checkpoint after the generation it is in and exits with
 //!   [`EXIT_RESUME`](crate::EXIT_RESUME) (75);
-//! - on 75 the shell puts its own array task back in the queue (`scontrol requeue
-//!   ARRAYID_TASK`, allowed by `--requeue`; `--open-mode=append` keeps the log of every
-//!   attempt), and the requeued task resumes from the checkpoint.
+//! - on 75 after the warning, the job still running, the shell puts its own array task back
+//!   in the queue (`scontrol requeue ARRAYID_TASK`, allowed by `--requeue`;
+//!   `--open-mode=append` keeps the log of every attempt), and the requeued task resumes from
+//!   the checkpoint.
 //!
-//! A task preempted with Slurm's `PreemptMode=REQUEUE` comes back by itself and resumes from
-//! its last checkpoint (the preemption's TERM has it write one when the grace time allows).
+//! A TERM means Slurm is ending the job (`scancel`, the time limit itself, a preemption): the
+//! run checkpoints the same way, but the task is not requeued — a cancelled job can be
+//! requeued too, and would come back. A task preempted with Slurm's `PreemptMode=REQUEUE`
+//! comes back by itself and resumes from its checkpoint.
 //!
 //! Slurm refuses array indices from `MaxArraySize` (default 1001) on, so a plan of more tasks
 //! is split into several arrays of [`ARRAY_TASKS`] tasks at most (`array-0.sbatch`,
@@ -584,14 +587,17 @@ fn array_script(
 
 # With B: the warning reaches this shell only: run generalist in the background and pass
 # USR2 and TERM on to it as USR2. It writes its checkpoint and exits with 75 (resume me).
+# A TERM means Slurm is ending the job (scancel, the time limit, a preemption).
 pid=
 stop=0
+ending=0
 forward() {{
   stop=1
   woke=1
   if [ -n "$pid" ]; then kill -USR2 "$pid" 2>/dev/null || true; fi
 }}
-trap forward USR2 TERM
+trap forward USR2
+trap 'ending=1; forward' TERM
 "$generalist" study run "$study" {select} &
 pid=$!
 if [ "$stop" = 1 ]; then kill -USR2 "$pid" 2>/dev/null || true; fi
@@ -605,8 +611,16 @@ done
 trap - USR2 TERM
 
 # 75: checkpointed on the signal; killed by a forwarded signal before it could handle it:
-# nothing lost either way. Put this task back in the queue: it resumes there.
+# nothing lost either way. After the warning, while the job still runs, put this task back
+# in the queue, where it resumes. A job Slurm is ending stays ended: a cancelled job could
+# be requeued too, and a preempted one Slurm requeues itself when configured to.
 if [ "$status" -eq 75 ] || {{ [ "$stop" = 1 ] && [ "$status" -gt 128 ]; }}; then
+  job=" $(scontrol show job -o "$SLURM_JOB_ID" 2>/dev/null) "
+  if [ "$ending" = 1 ] || [[ $job != *" JobState=RUNNING "* ]]; then
+    echo "== $(date '+%F %T') study task $task checkpointed; the job is ending (cancelled," \
+      "time limit or preemption), not requeued: submit the array again to resume it"
+    exit "$status"
+  fi
   if scontrol requeue "${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}"; then
     echo "== $(date '+%F %T') study task $task checkpointed and requeued"
     exit 0
