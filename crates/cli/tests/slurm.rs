@@ -16,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
 const GENERALIST: &str = env!("CARGO_BIN_EXE_generalist");
 
 /// How long a test waits for its jobs (a loaded 2-core machine takes a few minutes).
@@ -100,29 +103,50 @@ fn submit(dir: &Path, extra: &[&str]) -> Vec<String> {
     ids
 }
 
-/// The cluster's jobs of `ids` still in the queue: (job id, task id, state, reason).
+/// Job states after which nothing more happens (a PREEMPTED or REQUEUED job may come back).
+const ENDED: [&str; 8] = [
+    "COMPLETED",
+    "CANCELLED",
+    "FAILED",
+    "TIMEOUT",
+    "OUT_OF_MEMORY",
+    "NODE_FAIL",
+    "BOOT_FAIL",
+    "DEADLINE",
+];
+
+/// The cluster's jobs of `ids` that have not ended: (job id, task id, state, reason). All
+/// states are listed (`-t all`), so that one between requeue and pending is not missed.
 fn queued(ids: &[String]) -> Vec<(String, String, String, String)> {
-    output(Command::new("squeue").args(["-h", "-o", "%A|%i|%T|%r"]))
+    output(Command::new("squeue").args(["-h", "-t", "all", "-o", "%A|%i|%T|%r"]))
         .lines()
         .filter_map(|l| {
             let f: Vec<&str> = l.split('|').collect();
             match f.as_slice() {
-                [job, task, state, reason] if ids.iter().any(|i| i == job) => Some((
-                    job.to_string(),
-                    task.to_string(),
-                    state.to_string(),
-                    reason.to_string(),
-                )),
+                [job, task, state, reason]
+                    if ids.iter().any(|i| i == job) && !ENDED.contains(state) =>
+                {
+                    Some((
+                        job.to_string(),
+                        task.to_string(),
+                        state.to_string(),
+                        reason.to_string(),
+                    ))
+                }
                 _ => None,
             }
         })
         .collect()
 }
 
-/// `KEY=value` fields of `scontrol show job -o JOB`.
-fn job_field(job: &str, key: &str) -> Option<String> {
-    let text = output(Command::new("scontrol").args(["show", "job", "-o", job]));
-    text.split_whitespace()
+/// `scontrol show job -o JOB`: the job's `KEY=value` fields on one line.
+fn job(job: &str) -> String {
+    output(Command::new("scontrol").args(["show", "job", "-o", job]))
+}
+
+/// The value of `KEY=` in a line of [`job`].
+fn field(job: &str, key: &str) -> Option<String> {
+    job.split_whitespace()
         .find_map(|f| f.strip_prefix(key)?.strip_prefix('='))
         .map(str::to_string)
 }
@@ -141,7 +165,7 @@ fn logs(dir: &Path) -> String {
     out
 }
 
-/// Wait until none of `ids` is queued. A requeued task waits ~120 s before it may start
+/// Wait until every job of `ids` has ended. A requeued task waits ~120 s before it may start
 /// again; release it at once (`StartTime=now`).
 fn wait_for_jobs(ids: &[String], dir: &Path) {
     let t0 = Instant::now();
@@ -197,16 +221,6 @@ fn run_dirs(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// `generations.csv` without its wall-time column.
-fn generations(run: &Path) -> String {
-    std::fs::read_to_string(run.join("generations.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 /// Every file under `dir`, relative.
 fn files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
@@ -248,24 +262,39 @@ fn assert_same_run(a: &Path, b: &Path, rel: &str) {
         "{rel}: clusters.json differs"
     );
     assert!(
-        generations(&ra) == generations(&rb),
+        common::generations_without_wall(&ra) == common::generations_without_wall(&rb),
         "{rel}: generations.csv differs"
     );
 }
 
-fn plan(dir: &Path, args: &[&str]) {
-    let mut full = vec!["study", "plan"];
-    full.extend_from_slice(args);
-    full.extend_from_slice(&["--out", s(dir)]);
-    generalist(&full);
+/// The Walker2d plan of the requeue and cancel tests: one run of 100 generations on 4 bodies.
+const WALKER2D: [&str; 7] = [
+    "walker2d",
+    "--runs",
+    "1",
+    "--sizes",
+    "4",
+    "--generations",
+    "100",
+];
+
+/// `generalist study plan ARGS` into each of `dirs` (under a new temporary directory).
+fn plan<const N: usize>(args: &[&str], dirs: [&str; N]) -> (tempfile::TempDir, [PathBuf; N]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dirs = dirs.map(|d| tmp.path().join(d));
+    for dir in &dirs {
+        let mut full = vec!["study", "plan"];
+        full.extend_from_slice(args);
+        full.extend_from_slice(&["--out", s(dir)]);
+        generalist(&full);
+    }
+    (tmp, dirs)
 }
 
 #[test]
 #[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
 fn a_study_as_a_job_array_equals_the_study_run_locally() {
     require_cluster();
-    let tmp = tempfile::tempdir().unwrap();
-    let (local, cluster) = (tmp.path().join("local"), tmp.path().join("cluster"));
     let args = [
         "cartpole",
         "--runs",
@@ -275,8 +304,7 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
         "--generations",
         "30",
     ];
-    plan(&local, &args);
-    plan(&cluster, &args);
+    let (_tmp, [local, cluster]) = plan(&args, ["local", "cluster"]);
     let reference = run_locally(&local, &["--all", "--quiet"]);
     // Three runs a task: the tasks run `--shard K/6`; two at a time.
     let ids = submit(
@@ -321,19 +349,7 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
 #[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
 fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
     require_cluster();
-    let tmp = tempfile::tempdir().unwrap();
-    let (local, cluster) = (tmp.path().join("local"), tmp.path().join("cluster"));
-    let args = [
-        "walker2d",
-        "--runs",
-        "1",
-        "--sizes",
-        "4",
-        "--generations",
-        "100",
-    ];
-    plan(&local, &args);
-    plan(&cluster, &args);
+    let (_tmp, [local, cluster]) = plan(&WALKER2D, ["local", "cluster"]);
     let reference = run_locally(&local, &["--index", "0", "--threads", "1"]);
     let ids = submit(&cluster, &[]);
     let task = format!("{}_0", ids[0]);
@@ -345,12 +361,17 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
     finish(reference);
 
     let log = logs(&cluster);
+    let info = job(&task);
     assert_eq!(
-        job_field(&task, "Restarts").as_deref(),
+        field(&info, "Restarts").as_deref(),
         Some("1"),
-        "the task was not requeued once:\n{log}"
+        "the task was not requeued once: {info}\n{log}"
     );
-    assert_eq!(job_field(&task, "JobState").as_deref(), Some("COMPLETED"));
+    assert_eq!(
+        field(&info, "JobState").as_deref(),
+        Some("COMPLETED"),
+        "{info}\n{log}"
+    );
     assert!(log.contains("checkpointed and requeued"), "{log}");
     assert!(log.contains("[0] Interrupted"), "{log}");
     assert!(log.contains("restart 1"), "{log}");
@@ -363,20 +384,7 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
 #[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
 fn a_cancelled_task_checkpoints_and_stays_cancelled() {
     require_cluster();
-    let tmp = tempfile::tempdir().unwrap();
-    let cluster = tmp.path().join("cluster");
-    plan(
-        &cluster,
-        &[
-            "walker2d",
-            "--runs",
-            "1",
-            "--sizes",
-            "4",
-            "--generations",
-            "100",
-        ],
-    );
+    let (_tmp, [cluster]) = plan(&WALKER2D, ["cluster"]);
     let ids = submit(&cluster, &[]);
     let task = format!("{}_0", ids[0]);
     let run = cluster.join(&run_dirs(&cluster)[0]);
@@ -387,12 +395,17 @@ fn a_cancelled_task_checkpoints_and_stays_cancelled() {
     output(Command::new("scancel").arg(&ids[1]));
     wait_for_jobs(&ids, &cluster);
     let log = logs(&cluster);
+    let info = job(&task);
     assert_eq!(
-        job_field(&task, "JobState").as_deref(),
+        field(&info, "JobState").as_deref(),
         Some("CANCELLED"),
-        "{log}"
+        "{info}\n{log}"
     );
-    assert_eq!(job_field(&task, "Restarts").as_deref(), Some("0"), "{log}");
+    assert_eq!(
+        field(&info, "Restarts").as_deref(),
+        Some("0"),
+        "{info}\n{log}"
+    );
     assert!(log.contains("not requeued"), "{log}");
     assert!(
         run.join("checkpoint.bin").is_file(),

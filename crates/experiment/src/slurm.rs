@@ -165,14 +165,14 @@ impl Scripts {
     pub fn commands(&self) -> String {
         let mut s = String::new();
         for (k, a) in self.arrays.iter().enumerate() {
-            let _ = writeln!(s, "  a{k}=$(sbatch --parsable {})", shown(&a.path));
+            let _ = writeln!(s, "  a{k}=$(sbatch --parsable {})", a.path.display());
         }
         let deps: Vec<String> = (0..self.arrays.len()).map(|k| format!("$a{k}")).collect();
         let _ = write!(
             s,
             "  sbatch --dependency=afterany:{} {}",
             deps.join(":"),
-            shown(&self.report)
+            self.report.display()
         );
         s
     }
@@ -472,10 +472,6 @@ struct Context<'a> {
 /// `'s'` for the shell (the paths were checked to hold no quote).
 fn quoted(s: &str) -> String {
     format!("'{s}'")
-}
-
-fn shown(p: &Path) -> String {
-    p.display().to_string()
 }
 
 /// The time limit of the report job: the tasks' up to an hour (it reads files and draws).
