@@ -171,8 +171,9 @@ fn test(rest: &[String], no_cluster: bool) -> Result<()> {
     }
     eprintln!("== the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
     slurm::with_cluster(|conf| {
+        // --workspace: the features of the suite above, so nothing is built again.
         run(cargo()
-            .args(["test", "-p", "generalist-cli", "--test", "slurm"])
+            .args(["test", "--workspace", "--test", "slurm"])
             .args(["--", "--ignored", "--test-threads=1"])
             .env("SLURM_CONF", conf))
     })

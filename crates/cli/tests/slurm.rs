@@ -9,7 +9,7 @@
 //! ```sh
 //! cargo xtask slurm up
 //! SLURM_CONF=target/slurm-cluster/slurm.conf \
-//!     cargo test -p generalist-cli --test slurm -- --ignored --test-threads=1
+//!     cargo test --workspace --test slurm -- --ignored --test-threads=1
 //! cargo xtask slurm down
 //! ```
 use std::path::{Path, PathBuf};
