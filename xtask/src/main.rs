@@ -1,5 +1,6 @@
 //! `cargo xtask`: the project's automation — install what is missing, test, run experiments
-//! and studies through the `generalist` binary, rebuild reports, benchmark.
+//! and studies through the `generalist` binary, rebuild reports, benchmark, and start a
+//! single-node Slurm for the cluster tests.
 //!
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
@@ -7,6 +8,7 @@
 
 mod deps;
 mod experiment;
+mod slurm;
 mod study;
 
 use std::path::{Path, PathBuf};
@@ -25,14 +27,23 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Cmd {
-    /// Install missing system packages, then fmt check, clippy -D warnings, every test.
+    /// Install missing system packages, then fmt check, clippy -D warnings, every test, then
+    /// the cluster tests on a single-node Slurm started for them.
     Test {
+        /// Leave out the cluster tests (they need root, and install Slurm when missing).
+        #[arg(long)]
+        no_cluster: bool,
         /// Extra arguments for `cargo test` (after `--`).
         #[arg(last = true)]
         args: Vec<String>,
     },
     /// Install missing system packages (and fetch the Box2D 2.3 sources) only.
     Deps,
+    /// A single-node Slurm cluster on localhost for the cluster tests (in target/slurm-cluster).
+    Slurm {
+        #[command(subcommand)]
+        cmd: slurm::SlurmCmd,
+    },
     /// Evolve R runs of one configuration, score each on default/local/global, print a table.
     Experiment(experiment::ExperimentArgs),
     /// The paper's whole study of a task (plan, run every run, report), resumable.
@@ -64,8 +75,9 @@ fn main() {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Test { args } => test(&args),
+        Cmd::Test { no_cluster, args } => test(&args, no_cluster),
         Cmd::Deps => deps::ensure(),
+        Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
@@ -124,13 +136,17 @@ pub fn binary() -> Result<PathBuf> {
         "--bin",
         "generalist",
     ]))?;
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target"));
-    Ok(target.join("release").join("generalist"))
+    Ok(target_dir().join("release").join("generalist"))
 }
 
-fn test(rest: &[String]) -> Result<()> {
+/// Cargo's target directory (`CARGO_TARGET_DIR` or `target/` in the workspace root).
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| abs(Path::new(&d)))
+        .unwrap_or_else(|| root().join("target"))
+}
+
+fn test(rest: &[String], no_cluster: bool) -> Result<()> {
     deps::ensure()?;
     eprintln!("== cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -158,7 +174,18 @@ fn test(rest: &[String]) -> Result<()> {
         "--example",
         "own_learning_set",
     ]))?;
-    Ok(())
+    if no_cluster {
+        eprintln!("== the cluster tests: left out (--no-cluster)");
+        return Ok(());
+    }
+    eprintln!("== the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
+    slurm::with_cluster(|conf| {
+        // --workspace: the features of the suite above, so nothing is built again.
+        run(cargo()
+            .args(["test", "--workspace", "--test", "slurm"])
+            .args(["--", "--ignored", "--test-threads=1"])
+            .env("SLURM_CONF", conf))
+    })
 }
 
 fn bench(quick: bool, python: bool) -> Result<()> {
