@@ -46,7 +46,7 @@ impl Default for GalleryOptions {
 pub struct GalleryItem {
     /// The task.
     pub task: Task,
-    /// The run it shows.
+    /// The run it shows, relative to the gallery's input directory.
     pub run: PathBuf,
     /// The cluster whose controller it shows.
     pub cluster: usize,
@@ -158,7 +158,7 @@ pub fn gallery(input: &Path, out: &Path, opts: &GalleryOptions) -> Result<Vec<Ga
             let s = crate::render_to(&req, &mlp, &ctrl.params, &shown, sink.as_mut())?;
             items.push(GalleryItem {
                 task: m.task,
-                run: run.clone(),
+                run: run.strip_prefix(input).unwrap_or(&run).to_path_buf(),
                 cluster: entry.cluster,
                 set_size: m.set_size,
                 file,
