@@ -40,9 +40,13 @@ pub struct StudyArgs {
     /// Runs at once (default: one per core).
     #[arg(long)]
     parallel: Option<usize>,
-    /// The study directory (default results/TASK-study, with the extra flags appended).
+    /// The study directory (default results/TASK-study, with the variant and the extra flags
+    /// appended).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// A named study variant of `generalist study plan --variant` (e.g. paper-numbers).
+    #[arg(long)]
+    variant: Option<String>,
     /// Extra evolve flags for every run (a study variant), after `--`.
     #[arg(last = true)]
     extra: Vec<String>,
@@ -67,9 +71,14 @@ pub struct ReportArgs {
 pub fn main(a: StudyArgs) -> Result<()> {
     let bin = crate::binary()?;
     let dir = a.out.as_deref().map(crate::abs).unwrap_or_else(|| {
-        root()
-            .join("results")
-            .join(format!("{}-study{}", a.task, variant_suffix(&a.extra)))
+        root().join("results").join(format!(
+            "{}-study{}{}",
+            a.task,
+            a.variant
+                .as_deref()
+                .map_or_else(String::new, |v| format!("-{v}")),
+            variant_suffix(&a.extra)
+        ))
     });
     let start = Instant::now();
     let mut plan = Command::new(&bin);
@@ -91,6 +100,9 @@ pub fn main(a: StudyArgs) -> Result<()> {
     if let Some(s) = &a.sizes {
         let s: Vec<String> = s.iter().map(usize::to_string).collect();
         plan.args(["--sizes", &s.join(",")]);
+    }
+    if let Some(v) = &a.variant {
+        plan.args(["--variant", v]);
     }
     if !a.extra.is_empty() {
         plan.arg("--").args(&a.extra);

@@ -284,6 +284,10 @@ pub struct PlanArgs {
     /// A JSON configuration file every run starts from.
     #[arg(long = "config")]
     pub config_file: Option<PathBuf>,
+    /// A named variant: fixed flags for every run (paper-numbers: CartPole's threshold 1000
+    /// and the paper's network; see docs/fidelity.md).
+    #[arg(long)]
+    pub variant: Option<experiment::study::Variant>,
     /// Extra evolve flags for every run (a study variant), after `--`.
     #[arg(last = true)]
     pub extra: Vec<String>,

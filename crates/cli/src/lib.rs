@@ -282,6 +282,7 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         generations: a.generations,
         sizes: a.sizes,
         overrides,
+        variant: a.variant,
         config_file: a.config_file,
         first_seed: 1,
     };

@@ -51,6 +51,79 @@ impl Budget {
     }
 }
 
+/// A named study variant: fixed [`Overrides`] laid over every run of the plan, so that a
+/// configuration the docs quote is one command (`generalist study plan TASK --variant NAME`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Variant {
+    /// The configuration that reproduces the paper's CartPole numbers (`docs/fidelity.md`):
+    /// the authors' config threshold, 1000, and the paper's network (tanh on every neuron).
+    /// Defined for CartPole only, where it was measured.
+    PaperNumbers,
+}
+
+impl Variant {
+    /// Name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::PaperNumbers => "paper-numbers",
+        }
+    }
+
+    /// The overrides the variant fixes for `task`.
+    ///
+    /// # Errors
+    /// [`Error::Config`] when the variant is not defined for `task`.
+    pub fn overrides(self, task: Task) -> Result<Overrides, Error> {
+        match self {
+            Variant::PaperNumbers if task == registry::CARTPOLE => Ok(Overrides {
+                threshold: Some(1000.0),
+                network: Some(tasks::NetworkVariant::Paper),
+                ..Overrides::default()
+            }),
+            Variant::PaperNumbers => Err(Error::Config {
+                origin: "--variant paper-numbers".into(),
+                message: format!(
+                    "is defined for cartpole only (its numbers were measured there), not {task}"
+                ),
+            }),
+        }
+    }
+
+    /// `flags` with the variant's overrides laid over them; a flag that sets one of the
+    /// variant's fields to another value is an error (the variant would not be what it says).
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the contradicting flag, or as [`Variant::overrides`].
+    pub fn lay_over(self, task: Task, flags: &Overrides) -> Result<Overrides, Error> {
+        let fixed = self.overrides(task)?;
+        let mut out = flags.clone();
+        let clash = |flag: &str| Error::Config {
+            origin: format!("--variant {}", self.name()),
+            message: format!("fixes {flag}; drop the {flag} flag or the variant"),
+        };
+        if let Some(t) = fixed.threshold {
+            if flags.threshold.is_some_and(|f| f != t) {
+                return Err(clash("--threshold"));
+            }
+            out.threshold = Some(t);
+        }
+        if let Some(n) = fixed.network {
+            if flags.network.is_some_and(|f| f != n) {
+                return Err(clash("--network"));
+            }
+            out.network = Some(n);
+        }
+        Ok(out)
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What to plan.
 #[derive(Clone, Debug, Default)]
 pub struct PlanSpec {
@@ -64,6 +137,8 @@ pub struct PlanSpec {
     pub sizes: Option<Vec<usize>>,
     /// Extra evolve flags laid over every run (a study variant), the task among them.
     pub overrides: Overrides,
+    /// A named variant laid over the flags.
+    pub variant: Option<Variant>,
     /// A configuration file every run starts from.
     pub config_file: Option<PathBuf>,
     /// Seed of run 0 of each configuration (run r has `first_seed + r`).
@@ -78,7 +153,15 @@ pub const STUDY_SETS: [SetKind; 3] = SetKind::TEST_SETS;
 /// # Errors
 /// No task, an invalid configuration, zero runs.
 pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
-    let base = spec.overrides.resolve(spec.config_file.as_deref())?;
+    let overrides = match (spec.variant, spec.overrides.task) {
+        (Some(v), Some(task)) => v.lay_over(task, &spec.overrides)?,
+        (Some(v), None) => {
+            let task = spec.overrides.resolve(spec.config_file.as_deref())?.task;
+            v.lay_over(task, &spec.overrides)?
+        }
+        (None, _) => spec.overrides.clone(),
+    };
+    let base = overrides.resolve(spec.config_file.as_deref())?;
     let task = base.task;
     let info = task.info();
     let (runs, generations, (cmp_base_gens, cmp_sched_gens)) = match spec.budget {
@@ -577,4 +660,70 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         runs,
         eta,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(task: Task, variant: Option<Variant>, flags: Overrides) -> PlanSpec {
+        PlanSpec {
+            runs: Some(1),
+            overrides: Overrides {
+                task: Some(task),
+                ..flags
+            },
+            variant,
+            ..PlanSpec::default()
+        }
+    }
+
+    #[test]
+    fn the_paper_numbers_variant_fixes_threshold_and_network_of_every_run() {
+        let p = plan(&spec(
+            registry::CARTPOLE,
+            Some(Variant::PaperNumbers),
+            Overrides::default(),
+        ))
+        .unwrap();
+        assert_eq!(p.runs.len(), 5 + 2 + 4);
+        for r in &p.runs {
+            assert_eq!(r.config.run.threshold, 1000.0, "{}", r.dir);
+            assert_eq!(r.config.network, tasks::NetworkVariant::Paper, "{}", r.dir);
+        }
+        // The same as the flags it stands for.
+        let flags = Overrides {
+            threshold: Some(1000.0),
+            network: Some(tasks::NetworkVariant::Paper),
+            ..Overrides::default()
+        };
+        assert_eq!(
+            plan(&spec(registry::CARTPOLE, None, flags)).unwrap().runs,
+            p.runs
+        );
+    }
+
+    #[test]
+    fn a_variant_refuses_contradicting_flags_and_other_tasks() {
+        let clash = Overrides {
+            threshold: Some(900.0),
+            ..Overrides::default()
+        };
+        let e = plan(&spec(
+            registry::CARTPOLE,
+            Some(Variant::PaperNumbers),
+            clash,
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--threshold"), "{e}");
+        let e = plan(&spec(
+            registry::BIPED,
+            Some(Variant::PaperNumbers),
+            Overrides::default(),
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("cartpole only"), "{e}");
+    }
 }
