@@ -7,6 +7,10 @@
 //! - [`a12`]: the Vargha–Delaney effect size Â12 = P(X > Y) + ½·P(X = Y).
 //! - [`percentile`], [`median`], [`iqr`]: numpy's default (linear interpolation) percentiles.
 //! - [`mean`], [`std_sample`]: arithmetic mean and sample standard deviation (n − 1).
+//! - [`bootstrap_mean`], [`bootstrap_relative_increase`]: percentile-bootstrap 95 % intervals
+//!   with [`BOOTSTRAP_RESAMPLES`] resamples drawn from a [`SplitMix64`] seeded with
+//!   [`BOOTSTRAP_SEED`] for every interval, so the report is a deterministic function of its
+//!   runs.
 //!
 //! All functions ignore nothing: the caller passes finite values (NaN makes the result
 //! meaningless; [`mann_whitney_u`] returns `None` for it).
@@ -285,6 +289,97 @@ pub fn std_sample(x: &[f64]) -> Option<f64> {
     }
     let ss: f64 = x.iter().map(|v| (v - m) * (v - m)).sum();
     Some((ss / (x.len() - 1) as f64).sqrt())
+}
+
+/// Resamples of every bootstrap interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+
+/// Seed of every bootstrap interval (each interval starts a fresh generator from it, so an
+/// interval depends on its sample alone).
+pub const BOOTSTRAP_SEED: u64 = 20_240_714;
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny generator whose stream is easy to reproduce
+/// in any language, so the bootstrap can be checked against numpy draw for draw
+/// (`tests/fixtures/gen_bootstrap.py`).
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator in state `seed`.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// An index in `0..n` (`n > 0`): the high 64 bits of `next_u64() · n`.
+    pub fn index(&mut self, n: usize) -> usize {
+        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
+    }
+}
+
+/// A bootstrap 95 % interval: the 2.5th and 97.5th percentiles (numpy's linear interpolation)
+/// of `stat` over [`BOOTSTRAP_RESAMPLES`] resamples. Each resample draws, for every sample in
+/// turn, as many indices with replacement as the sample has values ([`SplitMix64::index`]).
+/// Resamples whose statistic is not finite are left out. `None` when a sample is empty or no
+/// resample gave a finite statistic.
+pub fn bootstrap_ci(samples: &[&[f64]], stat: impl Fn(&[Vec<f64>]) -> f64) -> Option<[f64; 2]> {
+    if samples.is_empty() || samples.iter().any(|s| s.is_empty()) {
+        return None;
+    }
+    let mut rng = SplitMix64::new(BOOTSTRAP_SEED);
+    let mut drawn: Vec<Vec<f64>> = samples.iter().map(|s| vec![0.0; s.len()]).collect();
+    let mut values = Vec::with_capacity(BOOTSTRAP_RESAMPLES);
+    for _ in 0..BOOTSTRAP_RESAMPLES {
+        for (d, s) in drawn.iter_mut().zip(samples) {
+            for slot in d.iter_mut() {
+                *slot = s[rng.index(s.len())];
+            }
+        }
+        let v = stat(&drawn);
+        if v.is_finite() {
+            values.push(v);
+        }
+    }
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    Some([
+        percentile_sorted(&values, 2.5),
+        percentile_sorted(&values, 97.5),
+    ])
+}
+
+/// The mean with its percentile-bootstrap 95 % interval ([`bootstrap_ci`]).
+pub fn bootstrap_mean(x: &[f64]) -> Option<(f64, [f64; 2])> {
+    let m = mean(x)?;
+    let ci = bootstrap_ci(&[x], |d| mean_seq(&d[0]))?;
+    Some((m, ci))
+}
+
+/// The relative increase of the mean from `a` to `b`, in per cent (`100·(mean b / mean a − 1)`),
+/// with its percentile-bootstrap 95 % interval (`a` and `b` resampled independently).
+pub fn bootstrap_relative_increase(a: &[f64], b: &[f64]) -> Option<(f64, [f64; 2])> {
+    let increase = |ma: f64, mb: f64| 100.0 * (mb / ma - 1.0);
+    let point = increase(mean(a)?, mean(b)?);
+    if !point.is_finite() {
+        return None;
+    }
+    let ci = bootstrap_ci(&[a, b], |d| increase(mean_seq(&d[0]), mean_seq(&d[1])))?;
+    Some((point, ci))
+}
+
+/// Mean by a left-to-right sum (the order the fixture reproduces).
+fn mean_seq(x: &[f64]) -> f64 {
+    x.iter().fold(0.0, |acc, v| acc + v) / x.len() as f64
 }
 
 #[cfg(test)]

@@ -109,3 +109,62 @@ fn mean_and_sample_std() {
     assert_eq!(stats::std_sample(&[5.0]), Some(0.0));
     assert_eq!(stats::std_sample(&[]), None);
 }
+
+fn bootstrap_fixtures() -> Value {
+    serde_json::from_str(include_str!("fixtures/bootstrap.json"))
+        .expect("fixtures/bootstrap.json parses")
+}
+
+#[test]
+fn bootstrap_intervals_match_numpy_draw_for_draw() {
+    let f = bootstrap_fixtures();
+    assert_eq!(
+        f["resamples"].as_u64(),
+        Some(stats::BOOTSTRAP_RESAMPLES as u64)
+    );
+    assert_eq!(f["seed"].as_u64(), Some(stats::BOOTSTRAP_SEED));
+    let mut rng = stats::SplitMix64::new(stats::BOOTSTRAP_SEED);
+    for d in f["splitmix64_first_draws"].as_array().unwrap() {
+        let want: u64 = d.as_str().unwrap().parse().unwrap();
+        assert_eq!(rng.next_u64(), want);
+    }
+    for c in f["means"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let x = vec(&c["x"]);
+        let (m, [lo, hi]) = stats::bootstrap_mean(&x).unwrap();
+        let ci = vec(&c["ci"]);
+        assert!(
+            close(m, c["mean"].as_f64().unwrap(), 1e-12),
+            "{name}: mean {m}"
+        );
+        assert!(
+            close(lo, ci[0], 1e-12) && close(hi, ci[1], 1e-12),
+            "{name}: [{lo}, {hi}] vs {ci:?}"
+        );
+        // The same kind of interval as scipy's percentile bootstrap (other draws: loosely).
+        if let Some(s) = c.get("scipy_ci") {
+            let s = vec(s);
+            let width = s[1] - s[0];
+            assert!(
+                (lo - s[0]).abs() < 0.1 * width && (hi - s[1]).abs() < 0.1 * width,
+                "{name}"
+            );
+        }
+    }
+    for c in f["relative_increase"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let (p, [lo, hi]) =
+            stats::bootstrap_relative_increase(&vec(&c["a"]), &vec(&c["b"])).unwrap();
+        let ci = vec(&c["ci"]);
+        assert!(
+            close(p, c["increase"].as_f64().unwrap(), 1e-12),
+            "{name}: {p}"
+        );
+        assert!(
+            close(lo, ci[0], 1e-12) && close(hi, ci[1], 1e-12),
+            "{name}: [{lo}, {hi}] vs {ci:?}"
+        );
+    }
+    assert!(stats::bootstrap_mean(&[]).is_none());
+    assert!(stats::bootstrap_relative_increase(&[0.0, 0.0], &[1.0]).is_none());
+}
