@@ -1,32 +1,21 @@
-//! The paper's figures, built from grouped run metrics.
+//! The paper's figures, each drawn from groups of runs, each written with the numbers it shows
+//! as a CSV beside it (`STEM.csv`).
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use morph::{GridSpec, GLOBAL_SIDE};
 use registry::Task;
 
-use crate::plot::{self, BoxPanel, Figure, HeatPanel, LinePanel, Panel, Series};
-use crate::{stats, Error, HeatmapStat, ReportOptions, RunMetrics};
+use crate::groups::Group;
+use crate::plot::{
+    self, BoxPanel, Figure, HeatPanel, LegendEntry, LinePanel, Mark, Panel, Series, BASELINE,
+    POPULATION, PROPOSED,
+};
+use crate::tidy::{self, num, optf, Table};
+use crate::{stats, Error, HeatmapStat, RunMetrics};
 
-/// The y-axis label of every fitness axis.
-pub(crate) const FITNESS: &str = "fitness (−reward, lower is better)";
-
-/// Runs of one group, with its set size.
-pub(crate) type SizedGroup<'a> = (usize, &'a [RunMetrics]);
-
-/// All a task's runs, arranged for the figures and tables.
-pub(crate) struct TaskData<'a> {
-    pub task: Task,
-    /// The schedule of the main generalist runs.
-    pub schedule: String,
-    /// Main generalist runs per set size, ascending.
-    pub main: Vec<SizedGroup<'a>>,
-    /// Baseline runs per set size, ascending.
-    pub baseline: Vec<SizedGroup<'a>>,
-    /// Generalist runs per set size, then per schedule.
-    pub by_schedule: BTreeMap<usize, Vec<(String, &'a [RunMetrics])>>,
-}
+/// The y-axis label of every fitness axis (the captions say fitness = −reward, lower better).
+pub(crate) const FITNESS: &str = "fitness (−reward)";
 
 /// Either the files written or why the figure was left out.
 pub(crate) enum Outcome {
@@ -34,32 +23,43 @@ pub(crate) enum Outcome {
     Skipped(String),
 }
 
-fn values(runs: &[RunMetrics], set: usize) -> Vec<f64> {
-    runs.iter().filter_map(|r| r.fitness[set]).collect()
+/// A run's fitness on set `k` (0 default, 1 local, 2 global), over the runs that have it.
+pub(crate) fn set_values(runs: &[RunMetrics], k: usize) -> Vec<f64> {
+    runs.iter().filter_map(|r| r.fitness[k]).collect()
 }
 
-pub(crate) fn set_values(runs: &[RunMetrics], set: usize) -> Vec<f64> {
-    values(runs, set)
-}
-
+/// Global morphologies handled well, per run.
 pub(crate) fn handled_values(runs: &[RunMetrics]) -> Vec<f64> {
     runs.iter()
         .filter_map(|r| r.handled.map(|h| h as f64))
         .collect()
 }
 
-/// Panels (a)–(d): fitness on default/local/global per set size, and the handled-well count.
-pub(crate) fn sets_figure(td: &TaskData, stem: &Path) -> Result<Outcome, Error> {
-    let any = td
-        .main
+/// Draw `fig` as `stem.png` and `stem.svg`, write `table` as `stem.csv`.
+fn save(fig: &Figure, table: &Table, stem: &Path) -> Result<Outcome, Error> {
+    let mut files = plot::save(fig, stem)?;
+    files.push(table.write(&stem.with_extension("csv"))?);
+    Ok(Outcome::Written(files))
+}
+
+/// Panels (a)–(d): fitness on default/local/global per set size, and the morphologies of the
+/// global set handled well.
+pub(crate) fn sets_figure(
+    series: &[&Group],
+    level: f64,
+    global_cells: usize,
+    stem: &Path,
+) -> Result<Outcome, Error> {
+    let any = series
         .iter()
-        .any(|(_, runs)| runs.iter().any(|r| r.fitness.iter().any(Option::is_some)));
+        .any(|g| g.runs.iter().any(|r| r.fitness.iter().any(Option::is_some)));
     if !any {
         return Ok(Outcome::Skipped(
             "no generalist runs with eval scores".into(),
         ));
     }
-    let cats: Vec<String> = td.main.iter().map(|(n, _)| n.to_string()).collect();
+    let cats: Vec<String> = series.iter().map(|g| g.set_size.to_string()).collect();
+    let colours = vec![PROPOSED; cats.len()];
     let mut panels = Vec::new();
     for (k, title) in ["(a) default", "(b) local", "(c) global"]
         .iter()
@@ -70,57 +70,62 @@ pub(crate) fn sets_figure(td: &TaskData, stem: &Path) -> Result<Outcome, Error> 
             x_label: "learning set size".into(),
             y_label: FITNESS.into(),
             categories: cats.clone(),
-            values: td.main.iter().map(|(_, r)| values(r, k)).collect(),
+            values: series.iter().map(|g| set_values(&g.runs, k)).collect(),
+            colours: colours.clone(),
         }));
     }
-    let thr = td
-        .main
-        .iter()
-        .flat_map(|(_, r)| r.iter().map(|m| m.threshold))
-        .next()
-        .unwrap_or_else(|| td.task.info().threshold);
     panels.push(Panel::Box(BoxPanel {
-        title: format!("(d) handled well (reward ≥ {thr})"),
+        title: format!("(d) reward ≥ {}", num(level)),
         x_label: "learning set size".into(),
-        y_label: "global morphologies handled well".into(),
+        y_label: format!("handled well, of {global_cells}"),
         categories: cats,
-        values: td.main.iter().map(|(_, r)| handled_values(r)).collect(),
+        values: series.iter().map(|g| handled_values(&g.runs)).collect(),
+        colours,
     }));
     let fig = Figure::Grid {
         panels,
         cols: 2,
-        panel_size: (620, 460),
+        panel_height: 700,
+        legend: Vec::new(),
     };
-    Ok(Outcome::Written(plot::save(&fig, stem)?))
+    let mut cols: Vec<&str> = tidy::RUN_COLUMNS.to_vec();
+    cols.extend([
+        "default_fitness",
+        "local_fitness",
+        "global_fitness",
+        "handled_level",
+        "handled_well",
+        "global_cells",
+    ]);
+    let mut t = Table::new(&cols);
+    for g in series {
+        for m in &g.runs {
+            let mut row = tidy::run_fields(g, m);
+            row.extend(m.fitness.iter().map(|f| optf(*f)));
+            row.push(num(level));
+            row.push(tidy::opt(m.handled));
+            row.push(tidy::opt(m.run.scores[2].as_ref().map(Vec::len)));
+            t.push(row);
+        }
+    }
+    save(&fig, &t, stem)
 }
 
-fn grid_of(runs: &[RunMetrics]) -> Option<GridSpec> {
-    runs.first().map(|r| r.run.manifest.grid)
-}
-
-fn heat_panel(
-    title: String,
-    task: Task,
-    size: usize,
-    runs: &[RunMetrics],
-    stat: HeatmapStat,
-) -> Option<HeatPanel> {
-    let grid = grid_of(runs)?;
+/// The per-cell aggregate over a group's runs on the global set.
+fn heat_cells(g: &Group, stat: HeatmapStat) -> (usize, Vec<Option<f64>>, Vec<usize>) {
     let mut side = GLOBAL_SIDE;
-    for r in runs {
+    for r in &g.runs {
         for &(i, j, _) in &r.global_cells {
             side = side.max(i + 1).max(j + 1);
         }
     }
     let mut per_cell: Vec<Vec<f64>> = vec![Vec::new(); side * side];
-    for r in runs {
+    for r in &g.runs {
         for &(i, j, v) in &r.global_cells {
             per_cell[i * side + j].push(v);
         }
     }
-    if per_cell.iter().all(Vec::is_empty) {
-        return None;
-    }
+    let n = per_cell.iter().map(Vec::len).collect();
     let cells = per_cell
         .iter()
         .map(|v| match stat {
@@ -128,75 +133,132 @@ fn heat_panel(
             HeatmapStat::Mean => stats::mean(v),
         })
         .collect();
-    let outline = grid
-        .learning(size)
-        .map(|pts| pts.iter().map(|p| (p.i, p.j)).collect())
-        .unwrap_or_default();
-    let names = task.info().params.map(|p| p.label());
-    Some(HeatPanel {
-        title,
-        x_name: names[0].to_string(),
-        y_name: names[1].to_string(),
-        start: grid.start,
-        step: grid.step,
-        side,
-        cells,
-        outline,
-    })
+    (side, cells, n)
 }
 
-/// Panels (e)/(f): global-set heatmaps for the smallest and largest set size.
+/// Panels (e)/(f): global-set heatmaps for the smallest and largest set size of a series.
 pub(crate) fn heatmap_figure(
-    td: &TaskData,
-    opts: &ReportOptions,
+    task: Task,
+    series: &[&Group],
+    stat: HeatmapStat,
     stem: &Path,
 ) -> Result<Outcome, Error> {
-    let with_global: Vec<&SizedGroup> = td
-        .main
+    let with_global: Vec<&&Group> = series
         .iter()
-        .filter(|(_, r)| r.iter().any(|m| !m.global_cells.is_empty()))
+        .filter(|g| g.runs.iter().any(|m| !m.global_cells.is_empty()))
         .collect();
     let (Some(small), Some(large)) = (with_global.first(), with_global.last()) else {
         return Ok(Outcome::Skipped("no global-set scores".into()));
     };
-    let stat = opts.heatmap_stat.name();
+    let params = task.info().params;
+    let mut t = Table::new(&[
+        "panel".to_string(),
+        "group".into(),
+        "set_size".into(),
+        "i".into(),
+        "j".into(),
+        params[0].column_with_unit(),
+        params[1].column_with_unit(),
+        "statistic".into(),
+        "fitness".into(),
+        "runs".into(),
+        "learning".into(),
+    ]);
     let mut panels = Vec::new();
-    for (label, g) in [("(e)", small), ("(f)", large)] {
-        let title = format!("{label} |M| = {}: {stat} over {} runs", g.0, g.1.len());
-        if let Some(p) = heat_panel(title, td.task, g.0, g.1, opts.heatmap_stat) {
-            panels.push(p);
+    let chosen: Vec<(&str, &Group)> = if small.id == large.id {
+        vec![("(f)", large)]
+    } else {
+        vec![("(e)", small), ("(f)", large)]
+    };
+    for (label, g) in chosen {
+        let Some(grid): Option<GridSpec> = g.runs.first().map(|r| r.run.manifest.grid) else {
+            continue;
+        };
+        let (side, cells, n) = heat_cells(g, stat);
+        let outline: Vec<(usize, usize)> = grid
+            .learning(g.set_size)
+            .map(|pts| pts.iter().map(|p| (p.i, p.j)).collect())
+            .unwrap_or_default();
+        for i in 0..side {
+            for j in 0..side {
+                let k = i * side + j;
+                if n[k] == 0 {
+                    continue;
+                }
+                let p = grid.point(i, j);
+                t.push(vec![
+                    label.trim_matches(|c| c == '(' || c == ')').to_string(),
+                    g.id.clone(),
+                    g.set_size.to_string(),
+                    i.to_string(),
+                    j.to_string(),
+                    num(p.morph.p1),
+                    num(p.morph.p2),
+                    stat.name().into(),
+                    optf(cells[k]),
+                    n[k].to_string(),
+                    outline.contains(&(i, j)).to_string(),
+                ]);
+            }
         }
+        panels.push(HeatPanel {
+            title: format!(
+                "{label} |M| = {}: {} of {} runs",
+                g.set_size,
+                stat.name(),
+                g.runs.len()
+            ),
+            x_name: params[0].label(),
+            y_name: params[1].label(),
+            start: grid.start,
+            step: grid.step,
+            side,
+            cells,
+            outline,
+        });
     }
     let fig = Figure::Heat {
         panels,
         colorbar_label: FITNESS.into(),
     };
-    Ok(Outcome::Written(plot::save(&fig, stem)?))
+    save(&fig, &t, stem)
 }
 
-/// Fitness trends of the first `opts.trend_runs` runs at the largest set size.
-pub(crate) fn trends_figure(
-    td: &TaskData,
-    opts: &ReportOptions,
-    stem: &Path,
-) -> Result<Outcome, Error> {
-    let Some((size, runs)) = td
-        .main
-        .iter()
-        .rev()
-        .find(|(_, r)| r.iter().any(|m| !m.run.generations.is_empty()))
-    else {
-        return Ok(Outcome::Skipped("no generations.csv rows".into()));
-    };
-    let chosen: Vec<&RunMetrics> = runs
+/// Fitness trends of the first `n` runs (lowest seeds) of a group.
+pub(crate) fn trends_figure(g: &Group, n: usize, stem: &Path) -> Result<Outcome, Error> {
+    let chosen: Vec<&RunMetrics> = g
+        .runs
         .iter()
         .filter(|m| !m.run.generations.is_empty())
-        .take(opts.trend_runs.max(1))
+        .take(n.max(1))
         .collect();
+    if chosen.is_empty() {
+        return Ok(Outcome::Skipped("no generations.csv rows".into()));
+    }
+    let mut cols: Vec<&str> = tidy::RUN_COLUMNS.to_vec();
+    cols.extend([
+        "generation",
+        "cluster",
+        "evaluations",
+        "generalist_fitness",
+        "pop_best_fitness",
+    ]);
+    let mut t = Table::new(&cols);
     let mut panels = Vec::new();
     for m in &chosen {
-        let g = &m.run.generations;
-        let vlines = g
+        let rows = &m.run.generations;
+        for r in rows {
+            let mut row = tidy::run_fields(g, m);
+            row.extend([
+                r.generation.to_string(),
+                r.cluster.to_string(),
+                r.evaluations.to_string(),
+                num(-r.generalist_mean),
+                num(-r.pop_best),
+            ]);
+            t.push(row);
+        }
+        let vlines = rows
             .windows(2)
             .filter(|w| w[1].cluster != w[0].cluster)
             .map(|w| w[1].generation as f64 - 0.5)
@@ -204,7 +266,8 @@ pub(crate) fn trends_figure(
         let clusters = m.run.cluster_count().unwrap_or(1);
         panels.push(Panel::Line(LinePanel {
             title: format!(
-                "|M| = {size}, seed {}: {clusters} cluster{}",
+                "|M| = {}, seed {}: {clusters} cluster{}",
+                g.set_size,
                 m.run.manifest.seed,
                 if clusters == 1 { "" } else { "s" }
             ),
@@ -212,20 +275,18 @@ pub(crate) fn trends_figure(
             y_label: FITNESS.into(),
             series: vec![
                 Series {
-                    name: "generalist mean on M".into(),
-                    colour: 0,
-                    points: g
+                    colour: POPULATION,
+                    points: rows
                         .iter()
-                        .map(|r| (r.generation as f64, -r.generalist_mean))
+                        .map(|r| (r.generation as f64, -r.pop_best))
                         .collect(),
                     band: Vec::new(),
                 },
                 Series {
-                    name: "population best".into(),
-                    colour: 1,
-                    points: g
+                    colour: PROPOSED,
+                    points: rows
                         .iter()
-                        .map(|r| (r.generation as f64, -r.pop_best))
+                        .map(|r| (r.generation as f64, -r.generalist_mean))
                         .collect(),
                     band: Vec::new(),
                 },
@@ -236,17 +297,34 @@ pub(crate) fn trends_figure(
     let fig = Figure::Grid {
         panels,
         cols: 1,
-        panel_size: (900, 300),
+        panel_height: 460,
+        legend: vec![
+            LegendEntry {
+                name: "generalist on M".into(),
+                colour: PROPOSED,
+                mark: Mark::Line,
+            },
+            LegendEntry {
+                name: "population best".into(),
+                colour: POPULATION,
+                mark: Mark::Line,
+            },
+            LegendEntry {
+                name: "restart (branching)".into(),
+                colour: POPULATION,
+                mark: Mark::Dashed,
+            },
+        ],
     };
-    Ok(Outcome::Written(plot::save(&fig, stem)?))
+    save(&fig, &t, stem)
 }
 
-/// Median and IQR over runs of the generalist fitness on M, on a common evaluation axis.
-/// A run's value at e is that of its last row with `evaluations ≤ e`; after its last row it
-/// keeps its final value (the run had stopped); before its first row it has none.
-fn evaluation_curve(runs: &[RunMetrics], xs: &[f64]) -> Series {
-    let mut points = Vec::new();
-    let mut band = Vec::new();
+/// Median and quartiles over runs of the kept controller's fitness on M, on a common
+/// evaluation axis. A run's value at e is that of its last row with `evaluations ≤ e`; after
+/// its last row it keeps its final value (the run had stopped); before its first row it has
+/// none. Returns (x, median, q1, q3, runs) per x.
+fn evaluation_curve(runs: &[RunMetrics], xs: &[f64]) -> Vec<(f64, f64, f64, f64, usize)> {
+    let mut out = Vec::new();
     for &x in xs {
         let vals: Vec<f64> = runs
             .iter()
@@ -257,87 +335,171 @@ fn evaluation_curve(runs: &[RunMetrics], xs: &[f64]) -> Series {
             })
             .collect();
         if let Some([q1, q2, q3]) = stats::quartiles(&vals) {
-            points.push((x, q2));
-            band.push((x, q1, q3));
+            out.push((x, q2, q1, q3, vals.len()));
         }
     }
-    Series {
-        name: String::new(),
-        colour: 0,
-        points,
-        band,
-    }
+    out
 }
 
-/// Baseline against the proposed algorithm at one set size.
+/// The baseline against the proposed method at equal evaluations: the kept controller's
+/// fitness on M against the episodes run, and the global-set fitness of the final controllers.
 pub(crate) fn baseline_figure(
-    size: usize,
-    proposed: &[RunMetrics],
-    baseline: &[RunMetrics],
-    test_line: &str,
+    proposed: &Group,
+    baseline: &Group,
     stem: &Path,
 ) -> Result<Outcome, Error> {
     let max_e = proposed
+        .runs
         .iter()
-        .chain(baseline)
+        .chain(&baseline.runs)
         .filter_map(|m| m.run.generations.last().map(|r| r.evaluations))
         .max()
         .unwrap_or(0) as f64;
+    let mut t = Table::new(&[
+        "panel",
+        "method",
+        "group",
+        "run",
+        "evaluations",
+        "fitness",
+        "fitness_q1",
+        "fitness_q3",
+        "runs",
+    ]);
+    let methods = [
+        ("proposed", proposed, PROPOSED),
+        ("baseline", baseline, BASELINE),
+    ];
     let mut panels = Vec::new();
     if max_e > 0.0 {
-        let n = 150;
+        let n = 200;
         let xs: Vec<f64> = (0..=n).map(|k| max_e * k as f64 / n as f64).collect();
-        let mut a = evaluation_curve(proposed, &xs);
-        a.name = "proposed (median, IQR)".into();
-        let mut b = evaluation_curve(baseline, &xs);
-        b.name = "baseline (median, IQR)".into();
-        b.colour = 1;
+        let mut series = Vec::new();
+        for (name, g, colour) in methods {
+            let curve = evaluation_curve(&g.runs, &xs);
+            for &(x, med, q1, q3, runs) in &curve {
+                t.push(vec![
+                    "a".into(),
+                    name.into(),
+                    g.id.clone(),
+                    String::new(),
+                    num(x),
+                    num(med),
+                    num(q1),
+                    num(q3),
+                    runs.to_string(),
+                ]);
+            }
+            series.push(Series {
+                colour,
+                points: curve.iter().map(|c| (c.0, c.1)).collect(),
+                band: curve.iter().map(|c| (c.0, c.2, c.3)).collect(),
+            });
+        }
         panels.push(Panel::Line(LinePanel {
-            title: format!("(a) generalist on M, |M| = {size}"),
-            x_label: "evaluations".into(),
+            title: format!("(a) kept controller on M, |M| = {}", proposed.set_size),
+            x_label: "evaluations (episodes)".into(),
             y_label: FITNESS.into(),
-            series: vec![a, b],
+            series,
             vlines: Vec::new(),
         }));
     }
+    for (name, g, _) in methods {
+        for m in &g.runs {
+            t.push(vec![
+                "b".into(),
+                name.into(),
+                g.id.clone(),
+                m.id.clone(),
+                tidy::opt(m.run.total_evaluations()),
+                optf(m.fitness[2]),
+                String::new(),
+                String::new(),
+                String::new(),
+            ]);
+        }
+    }
     panels.push(Panel::Box(BoxPanel {
-        title: format!("(b) global set, {test_line}"),
-        x_label: "algorithm".into(),
+        title: "(b) global set, final controllers".into(),
+        x_label: "method".into(),
         y_label: FITNESS.into(),
         categories: vec!["proposed".into(), "baseline".into()],
-        values: vec![values(proposed, 2), values(baseline, 2)],
+        values: vec![set_values(&proposed.runs, 2), set_values(&baseline.runs, 2)],
+        colours: vec![PROPOSED, BASELINE],
     }));
     let fig = Figure::Grid {
         panels,
-        cols: 2,
-        panel_size: (680, 480),
+        cols: 1,
+        panel_height: 620,
+        legend: vec![
+            LegendEntry {
+                name: "proposed (median, IQR)".into(),
+                colour: PROPOSED,
+                mark: Mark::Band,
+            },
+            LegendEntry {
+                name: "baseline (median, IQR)".into(),
+                colour: BASELINE,
+                mark: Mark::Band,
+            },
+        ],
     };
-    Ok(Outcome::Written(plot::save(&fig, stem)?))
+    save(&fig, &t, stem)
 }
 
-/// Local and global fitness per schedule at one set size.
-pub(crate) fn schedules_figure(
-    size: usize,
-    groups: &[(String, &[RunMetrics])],
-    stem: &Path,
-) -> Result<Outcome, Error> {
-    let cats: Vec<String> = groups.iter().map(|(s, _)| s.clone()).collect();
+/// Local and global fitness per schedule at one set size and generation budget.
+pub(crate) fn schedules_figure(groups: &[(&Group, String)], stem: &Path) -> Result<Outcome, Error> {
+    let Some((first, _)) = groups.first() else {
+        return Ok(Outcome::Skipped("no schedule groups".into()));
+    };
+    let cats: Vec<String> = groups.iter().map(|(_, l)| l.clone()).collect();
+    let colours: Vec<_> = groups
+        .iter()
+        .map(|(g, _)| plot::schedule_colour(g.schedule))
+        .collect();
     let panels = [(1, "(a) local"), (2, "(b) global")]
         .iter()
         .map(|&(k, t)| {
             Panel::Box(BoxPanel {
-                title: format!("{t}, |M| = {size}"),
+                title: format!(
+                    "{t}, |M| = {}, {} generations",
+                    first.set_size, first.generations
+                ),
                 x_label: "schedule".into(),
                 y_label: FITNESS.into(),
                 categories: cats.clone(),
-                values: groups.iter().map(|(_, r)| values(r, k)).collect(),
+                values: groups.iter().map(|(g, _)| set_values(&g.runs, k)).collect(),
+                colours: colours.clone(),
             })
         })
         .collect();
     let fig = Figure::Grid {
         panels,
-        cols: 2,
-        panel_size: (620, 460),
+        cols: 1,
+        panel_height: 620,
+        legend: Vec::new(),
     };
-    Ok(Outcome::Written(plot::save(&fig, stem)?))
+    let mut cols: Vec<&str> = tidy::RUN_COLUMNS.to_vec();
+    cols.extend([
+        "schedule",
+        "label",
+        "generations",
+        "local_fitness",
+        "global_fitness",
+    ]);
+    let mut t = Table::new(&cols);
+    for (g, label) in groups {
+        for m in &g.runs {
+            let mut row = tidy::run_fields(g, m);
+            row.extend([
+                g.schedule.name().to_string(),
+                label.clone(),
+                g.generations.to_string(),
+                optf(m.fitness[1]),
+                optf(m.fitness[2]),
+            ]);
+            t.push(row);
+        }
+    }
+    save(&fig, &t, stem)
 }

@@ -1,36 +1,36 @@
-//! `report`: statistics and figures computed from run directories alone.
+//! `report`: statistics, figures and tidy tables computed from run directories alone.
 //!
 //! [`build`] scans a directory tree for finished runs (`docs/run-format.md`), groups them by
-//! (task, algorithm, schedule, learning-set size) and writes `report.md` plus the paper's
-//! figures (§5) as PNG and SVG. Every figure shows the paper's *fitness* = −reward (lower is
-//! better). [`stats`] holds the tests behind the tables (Mann–Whitney U, Holm, Vargha–Delaney
-//! Â12, numpy-style percentiles).
+//! their whole configuration without the seed (never pooling runs of different
+//! configurations), finds the paper's comparisons among the groups from their configurations
+//! ([`groups`]: the set-size series, the baseline against the proposed method at equal
+//! evaluations, the training schedules at a fixed budget) and writes `report.md`, the paper's
+//! figures (§5) as PNG and SVG, each with its data as CSV, and the tidy tables `runs.csv` and
+//! `scores.csv`. Every figure shows the paper's *fitness* = −reward (lower is better). [`stats`]
+//! holds the tests and intervals behind the tables (Mann–Whitney U, Holm, Vargha–Delaney Â12,
+//! numpy-style percentiles, percentile-bootstrap intervals). [`compare`] sets two run sets
+//! side by side (`generalist report --compare A B`).
 //!
-//! Which runs feed what:
-//! - the per-task figures and tables use the generalist runs of the *main* schedule
-//!   (`incremental` when present, otherwise the schedule with the most runs);
-//! - the baseline comparison uses the largest set size that has both baseline runs and main
-//!   generalist runs;
-//! - the schedule comparison uses [`ReportOptions::schedule_set_size`] (64) when at least two
-//!   schedules have runs there, otherwise the largest set size where they do (said so in the
-//!   report).
+//! A study directory (one with `study.json`) can be reported at any moment: the report holds
+//! the runs that are finished and scored, and says how many of the planned runs that is.
 
 #![warn(missing_docs)]
 
+pub mod compare;
 mod error;
 mod figures;
+mod groups;
 mod markdown;
 mod plot;
 pub mod run;
 pub mod stats;
+mod tidy;
 
 use std::collections::BTreeMap;
 use std::fmt;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
-
-use registry::Task;
 
 pub use error::Error;
 pub use run::{read_run, read_run_with, Run};
@@ -119,10 +119,8 @@ pub struct ReportOptions {
     pub handled: Option<f64>,
     /// Per-cell aggregation over runs in the heatmaps (default: median over runs).
     pub heatmap_stat: HeatmapStat,
-    /// How many runs the fitness-trend figure shows (default 5, the lowest seeds).
+    /// How many runs the fitness-trend figure shows (default 3, the lowest seeds).
     pub trend_runs: usize,
-    /// Set size of the schedule comparison (default 64, the paper's).
-    pub schedule_set_size: usize,
     /// Fail on a malformed run directory instead of skipping it with a note (default false).
     pub strict: bool,
 }
@@ -133,8 +131,7 @@ impl Default for ReportOptions {
             score: Score::Nearest,
             handled: None,
             heatmap_stat: HeatmapStat::Median,
-            trend_runs: 5,
-            schedule_set_size: 64,
+            trend_runs: 3,
             strict: false,
         }
     }
@@ -154,30 +151,32 @@ pub struct Skipped {
 pub struct Summary {
     /// Finished runs that were read.
     pub runs: usize,
-    /// Number of (task, algorithm, schedule, set size) groups.
+    /// Number of configuration groups (runs that differ in their seed only).
     pub groups: usize,
+    /// For a study directory: how far the study is.
+    pub study: Option<StudyProgress>,
     /// Files written (report.md first, then the figures, PNG and SVG).
     pub written: Vec<PathBuf>,
     /// Runs, inputs and figures left out, with the reason.
     pub skipped: Vec<Skipped>,
 }
 
-/// The key runs are grouped by.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct GroupKey {
-    /// The task.
-    pub task: Task,
-    /// `generalist` or `baseline`.
-    pub algo: String,
-    /// The schedule (`-` for the baseline, which has none).
-    pub schedule: String,
-    /// Learning-set size.
-    pub set_size: usize,
+/// How far a study is: its planned runs against those in the report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StudyProgress {
+    /// Runs in `study.json`.
+    pub planned: usize,
+    /// Planned runs finished, scored and in the report.
+    pub reported: usize,
+    /// Per planned group (`study.json`'s `group`): (group, planned, in the report).
+    pub groups: Vec<(String, usize, usize)>,
 }
 
 /// The numbers one run contributes, for the chosen score and threshold.
 #[derive(Clone, Debug)]
 pub(crate) struct RunMetrics {
+    /// The run directory relative to the report's input (its id in the tables).
+    pub id: String,
     pub run: Run,
     /// Mean fitness (−reward) on default, local, global.
     pub fitness: [Option<f64>; 3],
@@ -185,12 +184,12 @@ pub(crate) struct RunMetrics {
     pub handled: Option<usize>,
     /// Global-set (i, j, fitness).
     pub global_cells: Vec<(usize, usize, f64)>,
-    /// The threshold used.
+    /// The level a morphology counts as handled well at.
     pub threshold: f64,
 }
 
 impl RunMetrics {
-    fn new(run: Run, opts: &ReportOptions) -> Self {
+    fn new(id: String, run: Run, opts: &ReportOptions) -> Self {
         let threshold = opts
             .handled
             .unwrap_or_else(|| run.manifest.task.info().threshold);
@@ -212,6 +211,7 @@ impl RunMetrics {
             .map(|r| (r.i, r.j, -opts.score.of(r)))
             .collect();
         RunMetrics {
+            id,
             run,
             fitness,
             handled,
@@ -221,30 +221,71 @@ impl RunMetrics {
     }
 }
 
-/// Scan `input` for run directories and write `report.md` and the figures into `out`.
+/// Scan `input` for run directories and write `report.md`, the figures and the tables into
+/// `out`.
 ///
 /// A run directory is a directory with a `manifest.json`; runs whose status is not `"done"`
 /// are skipped with a note, and so (unless [`ReportOptions::strict`]) are runs with malformed
-/// files. A figure whose inputs are missing is skipped with a line in `report.md`.
+/// files. In a study directory (`study.json`) a planned run counts only once it is scored on
+/// every set the plan names. A figure whose inputs are missing is skipped with a line in
+/// `report.md`.
 ///
 /// # Errors
 /// `input` is not a directory, `out` cannot be created or written, a figure cannot be drawn,
-/// or — with `strict` — a run directory is malformed.
+/// a `study.json` is malformed, or — with `strict` — a run directory is malformed.
 pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, Error> {
     if !input.is_dir() {
         return Err(Error::NotADirectory(input.to_path_buf()));
     }
     fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut summary = Summary::default();
-    let mut groups: BTreeMap<GroupKey, Vec<RunMetrics>> = BTreeMap::new();
+    let plan = if input.join(runfmt::paths::STUDY).is_file() {
+        Some(runfmt::StudyPlan::<runfmt::ConfigDoc>::read(input)?)
+    } else {
+        None
+    };
+    let runs = load_runs(input, opts, plan.as_ref(), &mut summary)?;
+    if let Some(plan) = &plan {
+        summary.study = Some(progress(plan, &runs));
+    }
+    summary.runs = runs.len();
+    let groups = groups::group(runs);
+    summary.groups = groups.len();
+    let text = markdown::write(&groups, out, opts, &mut summary)?;
+    let report_path = out.join("report.md");
+    fs::write(&report_path, text).map_err(|e| Error::io(&report_path, e))?;
+    summary.written.insert(0, report_path);
+    Ok(summary)
+}
+
+/// `dir` relative to `input`, as the tables name runs.
+pub(crate) fn run_id(input: &Path, dir: &Path) -> String {
+    dir.strip_prefix(input)
+        .ok()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(dir)
+        .display()
+        .to_string()
+}
+
+/// Every finished run under `input`, with the chosen score and level.
+pub(crate) fn load_runs(
+    input: &Path,
+    opts: &ReportOptions,
+    plan: Option<&runfmt::StudyPlan<runfmt::ConfigDoc>>,
+    summary: &mut Summary,
+) -> Result<Vec<RunMetrics>, Error> {
+    let planned: BTreeMap<PathBuf, &[morph::SetKind]> = plan
+        .map(|p| {
+            p.runs
+                .iter()
+                .map(|r| (input.join(&r.dir), r.evaluate.as_slice()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut out = Vec::new();
     for dir in run::find_run_dirs(input)? {
-        let shown = dir
-            .strip_prefix(input)
-            .ok()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(&dir)
-            .display()
-            .to_string();
+        let shown = run_id(input, &dir);
         // A run is read once: its manifest first, the rest only when it is finished.
         let loaded = run::read_manifest(&dir).and_then(|m| {
             if m.status == runfmt::Status::Done {
@@ -274,43 +315,48 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
             }
             Err(e) => return Err(e),
         };
+        if let Some(sets) = planned.get(&dir) {
+            let missing: Vec<&str> = sets
+                .iter()
+                .filter(|s| !dir.join(runfmt::paths::scores(**s, false)).is_file())
+                .map(|s| s.name())
+                .collect();
+            if !missing.is_empty() {
+                summary.skipped.push(Skipped {
+                    what: shown,
+                    reason: format!("evolved, not yet scored on {}", missing.join(", ")),
+                });
+                continue;
+            }
+        }
         for n in &run.notes {
             summary.skipped.push(Skipped {
                 what: shown.clone(),
                 reason: n.clone(),
             });
         }
-        let key = GroupKey {
-            task: run.manifest.task,
-            algo: run.manifest.algo.name().to_string(),
-            schedule: if run.manifest.algo == evo::Algo::Baseline {
-                "-".to_string()
-            } else {
-                run.schedule().to_string()
-            },
-            set_size: run.manifest.set_size,
-        };
-        summary.runs += 1;
-        groups
-            .entry(key)
-            .or_default()
-            .push(RunMetrics::new(run, opts));
+        out.push(RunMetrics::new(shown, run, opts));
     }
-    for runs in groups.values_mut() {
-        runs.sort_by(|a, b| {
-            a.run
-                .manifest
-                .seed
-                .cmp(&b.run.manifest.seed)
-                .then_with(|| a.run.dir.cmp(&b.run.dir))
-        });
+    Ok(out)
+}
+
+fn progress(plan: &runfmt::StudyPlan<runfmt::ConfigDoc>, runs: &[RunMetrics]) -> StudyProgress {
+    let done: std::collections::HashSet<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    let mut p = StudyProgress {
+        planned: plan.runs.len(),
+        ..StudyProgress::default()
+    };
+    for r in &plan.runs {
+        let id = run_id(Path::new(""), Path::new(&r.dir));
+        let inside = done.contains(id.as_str());
+        p.reported += usize::from(inside);
+        match p.groups.last_mut() {
+            Some((g, n, k)) if *g == r.group => {
+                *n += 1;
+                *k += usize::from(inside);
+            }
+            _ => p.groups.push((r.group.clone(), 1, usize::from(inside))),
+        }
     }
-    summary.groups = groups.len();
-    let report_path = out.join("report.md");
-    let mut figure_files = Vec::new();
-    let text = markdown::write(&groups, out, opts, &mut summary, &mut figure_files)?;
-    fs::write(&report_path, text).map_err(|e| Error::io(&report_path, e))?;
-    summary.written.push(report_path);
-    summary.written.extend(figure_files);
-    Ok(summary)
+    p
 }

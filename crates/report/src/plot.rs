@@ -1,13 +1,20 @@
 //! Drawing: box plots, heatmaps and line charts, each written as PNG and SVG.
 //!
+//! Every figure is laid out for one column of a two-column paper: [`WIDTH`] pixels standing
+//! for 3.3 in, so the smallest text, [`TEXT`] (35.5 px em), prints at 8.5 pt and the titles at
+//! 9.0 pt. Legends sit in a strip above the panels, never on the data. Colours carry one meaning
+//! across all figures ([`PROPOSED`], [`BASELINE`], one per schedule, [`POPULATION`]).
+//!
 //! Text uses the DejaVu Sans font embedded in the crate (registered with plotters' `ab_glyph`
 //! font table), so no system font or fontconfig is needed.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use evo::ScheduleKind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
 use crate::Error;
@@ -15,24 +22,46 @@ use crate::Error;
 const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
+/// Width of every figure in pixels: one column, 3.3 in.
+pub(crate) const WIDTH: u32 = 1000;
+/// Size of all labels (plotters' size; the em is size / 1.24 = 35.5 px = 8.5 pt at 3.3 in).
+pub(crate) const TEXT: u32 = 44;
+/// Size of panel titles (9.0 pt at 3.3 in).
+pub(crate) const TITLE: u32 = 46;
+/// Height of one line of text.
+const LINE: i32 = 46;
+/// Height of the legend strip.
+const LEGEND_H: u32 = 64;
+
 /// Register the embedded font once. Returns false if the font could not be parsed.
 fn ensure_font() -> bool {
     static OK: OnceLock<bool> = OnceLock::new();
     *OK.get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok())
 }
 
-/// Colours for series and categories (matplotlib's tab10).
-pub(crate) const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
+/// The proposed method (the generalist with the incremental schedule) in every figure.
+pub(crate) const PROPOSED: RGBColor = RGBColor(0, 114, 178);
+/// The averaging baseline.
+pub(crate) const BASELINE: RGBColor = RGBColor(213, 94, 0);
+/// The random schedule.
+pub(crate) const RANDOM: RGBColor = RGBColor(0, 158, 115);
+/// The random walk with step 1.
+pub(crate) const WALK1: RGBColor = RGBColor(204, 121, 167);
+/// The random walk with step 5.
+pub(crate) const WALK5: RGBColor = RGBColor(230, 159, 0);
+/// The population (as opposed to the controller a run keeps).
+pub(crate) const POPULATION: RGBColor = RGBColor(110, 110, 110);
+/// The learning-set outline on the heatmaps.
+pub(crate) const OUTLINE: RGBColor = RGBColor(0, 200, 255);
 
-fn colour(k: usize) -> RGBColor {
-    PALETTE[k % PALETTE.len()]
+/// The colour of a schedule (the incremental one is the proposed method's).
+pub(crate) fn schedule_colour(s: ScheduleKind) -> RGBColor {
+    match s {
+        ScheduleKind::Incremental => PROPOSED,
+        ScheduleKind::Random => RANDOM,
+        ScheduleKind::Walk1 => WALK1,
+        ScheduleKind::Walk5 => WALK5,
+    }
 }
 
 type DrawResult = Result<(), String>;
@@ -41,7 +70,13 @@ fn s<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// One box-plot panel: one box per category.
+/// Approximate width in pixels of `text` at plotters size `size` (DejaVu Sans averages about
+/// 0.6 em a character).
+fn text_width(text: &str, size: u32) -> i32 {
+    (text.chars().count() as f64 * 0.6 * size as f64 / 1.24).ceil() as i32
+}
+
+/// One box-plot panel: one box per category, the number of runs under each.
 #[derive(Clone, Debug)]
 pub(crate) struct BoxPanel {
     pub title: String,
@@ -49,6 +84,7 @@ pub(crate) struct BoxPanel {
     pub y_label: String,
     pub categories: Vec<String>,
     pub values: Vec<Vec<f64>>,
+    pub colours: Vec<RGBColor>,
 }
 
 /// One heatmap panel over a `side × side` grid; `cells[i * side + j]`, i along x.
@@ -67,8 +103,7 @@ pub(crate) struct HeatPanel {
 /// One line series.
 #[derive(Clone, Debug)]
 pub(crate) struct Series {
-    pub name: String,
-    pub colour: usize,
+    pub colour: RGBColor,
     pub points: Vec<(f64, f64)>,
     /// Optional band (x, low, high) drawn translucent behind the line.
     pub band: Vec<(f64, f64, f64)>,
@@ -81,7 +116,7 @@ pub(crate) struct LinePanel {
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
-    /// x positions of vertical markers (restarts).
+    /// x positions of vertical dashed markers (restarts).
     pub vlines: Vec<f64>,
 }
 
@@ -92,21 +127,48 @@ pub(crate) enum Panel {
     Line(LinePanel),
 }
 
-/// A whole figure.
+/// What a legend entry looks like.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Mark {
+    /// A solid line.
+    Line,
+    /// A line with a translucent band (median and IQR).
+    Band,
+    /// A dashed grey line.
+    Dashed,
+    /// An outlined square.
+    Outline,
+}
+
+/// One legend entry.
+#[derive(Clone, Debug)]
+pub(crate) struct LegendEntry {
+    pub name: String,
+    pub colour: RGBColor,
+    pub mark: Mark,
+}
+
+/// A whole figure, [`WIDTH`] wide.
 #[derive(Clone, Debug)]
 pub(crate) enum Figure {
-    /// Panels on a grid of `cols` columns.
+    /// Panels on a grid of `cols` columns, each `panel_height` high, under a legend strip
+    /// (when `legend` is not empty).
     Grid {
         panels: Vec<Panel>,
         cols: usize,
-        panel_size: (u32, u32),
+        panel_height: u32,
+        legend: Vec<LegendEntry>,
     },
-    /// Heatmaps side by side sharing one colour scale, with a colour bar.
+    /// Heatmaps one above the other sharing one colour scale, a colour bar on the right, the
+    /// learning-set outline explained in the legend strip.
     Heat {
         panels: Vec<HeatPanel>,
         colorbar_label: String,
     },
 }
+
+const HEAT_ROW: u32 = 640;
+const BAR_W: u32 = 230;
 
 impl Figure {
     fn size(&self) -> (u32, u32) {
@@ -114,23 +176,43 @@ impl Figure {
             Figure::Grid {
                 panels,
                 cols,
-                panel_size,
+                panel_height,
+                legend,
             } => {
-                let cols = (*cols).max(1);
-                let rows = panels.len().div_ceil(cols).max(1);
-                (panel_size.0 * cols as u32, panel_size.1 * rows as u32)
+                let rows = panels.len().div_ceil((*cols).max(1)).max(1) as u32;
+                let strip = if legend.is_empty() {
+                    0
+                } else {
+                    legend_height(legend)
+                };
+                (WIDTH, panel_height * rows + strip)
             }
-            Figure::Heat { panels, .. } => (560 * panels.len().max(1) as u32 + 150, 560),
+            Figure::Heat { panels, .. } => (
+                WIDTH,
+                HEAT_ROW * panels.len().max(1) as u32 + legend_height(&heat_legend()),
+            ),
         }
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         root.fill(&WHITE).map_err(s)?;
         match self {
-            Figure::Grid { panels, cols, .. } => {
+            Figure::Grid {
+                panels,
+                cols,
+                legend,
+                ..
+            } => {
+                let body = if legend.is_empty() {
+                    root.clone()
+                } else {
+                    let (top, body) = root.split_vertically(legend_height(legend));
+                    draw_legend(&top, legend)?;
+                    body
+                };
                 let cols = (*cols).max(1);
                 let rows = panels.len().div_ceil(cols).max(1);
-                let areas = root.split_evenly((rows, cols));
+                let areas = body.split_evenly((rows, cols));
                 for (p, a) in panels.iter().zip(areas.iter()) {
                     match p {
                         Panel::Box(b) => draw_box(a, b)?,
@@ -141,10 +223,104 @@ impl Figure {
             Figure::Heat {
                 panels,
                 colorbar_label,
-            } => draw_heat(root, panels, colorbar_label)?,
+            } => {
+                let legend = heat_legend();
+                let (top, body) = root.split_vertically(legend_height(&legend));
+                draw_legend(&top, &legend)?;
+                draw_heat(&body, panels, colorbar_label)?;
+            }
         }
         root.present().map_err(s)
     }
+}
+
+fn heat_legend() -> Vec<LegendEntry> {
+    vec![LegendEntry {
+        name: "learning set (the cells trained on)".into(),
+        colour: OUTLINE,
+        mark: Mark::Outline,
+    }]
+}
+
+/// Entry widths: mark, gap, text, spacing.
+fn entry_width(e: &LegendEntry) -> i32 {
+    60 + 12 + text_width(&e.name, TEXT) + 40
+}
+
+/// Lines the legend needs at [`WIDTH`].
+fn legend_lines(legend: &[LegendEntry]) -> Vec<Vec<&LegendEntry>> {
+    let mut lines: Vec<Vec<&LegendEntry>> = vec![Vec::new()];
+    let mut x = 20;
+    for e in legend {
+        let w = entry_width(e);
+        if x + w > WIDTH as i32 && lines.last().is_some_and(|l| !l.is_empty()) {
+            lines.push(Vec::new());
+            x = 20;
+        }
+        if let Some(l) = lines.last_mut() {
+            l.push(e);
+        }
+        x += w;
+    }
+    lines
+}
+
+fn legend_height(legend: &[LegendEntry]) -> u32 {
+    LEGEND_H + (legend_lines(legend).len() as u32 - 1) * LINE as u32
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    legend: &[LegendEntry],
+) -> DrawResult {
+    let style = TextStyle::from((FONT, TEXT).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (row, line) in legend_lines(legend).iter().enumerate() {
+        let y = LEGEND_H as i32 / 2 + row as i32 * LINE;
+        let mut x = 20;
+        for e in line {
+            let c = e.colour;
+            match e.mark {
+                Mark::Line => area
+                    .draw(&PathElement::new(
+                        vec![(x, y), (x + 60, y)],
+                        c.stroke_width(5),
+                    ))
+                    .map_err(s)?,
+                Mark::Band => {
+                    area.draw(&Rectangle::new(
+                        [(x, y - 14), (x + 60, y + 14)],
+                        c.mix(0.25).filled(),
+                    ))
+                    .map_err(s)?;
+                    area.draw(&PathElement::new(
+                        vec![(x, y), (x + 60, y)],
+                        c.stroke_width(5),
+                    ))
+                    .map_err(s)?;
+                }
+                Mark::Dashed => {
+                    for k in 0..4 {
+                        let a = x + k * 16;
+                        area.draw(&PathElement::new(
+                            vec![(a, y), (a + 9, y)],
+                            POPULATION.stroke_width(3),
+                        ))
+                        .map_err(s)?;
+                    }
+                }
+                Mark::Outline => area
+                    .draw(&Rectangle::new(
+                        [(x + 8, y - 20), (x + 52, y + 20)],
+                        c.stroke_width(5),
+                    ))
+                    .map_err(s)?,
+            }
+            area.draw(&Text::new(e.name.clone(), (x + 72, y), style.clone()))
+                .map_err(s)?;
+            x += entry_width(e);
+        }
+    }
+    Ok(())
 }
 
 /// Write `stem.png` and `stem.svg`; returns both paths.
@@ -193,11 +369,14 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A tick label: the value rounded to 6 decimals, without a trailing `.0`.
+/// A tick label: the value rounded to 6 decimals, without a trailing `.0`; thousands and more
+/// in a compact form (`23k`).
 fn tick(v: &f64) -> String {
     let r = (v * 1e6).round() / 1e6;
     if r == 0.0 {
         "0".to_string()
+    } else if r.abs() >= 10_000.0 && (r / 1000.0).fract().abs() < 1e-9 {
+        format!("{}k", r / 1000.0)
     } else {
         format!("{r}")
     }
@@ -208,19 +387,19 @@ fn no_data<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str) -> Dr
     area.draw(&Text::new(
         title.to_string(),
         (20, 10),
-        (FONT, 22).into_font(),
+        (FONT, TITLE).into_font(),
     ))
     .map_err(s)?;
     area.draw(&Text::new(
         "no data".to_string(),
-        (w as i32 / 2 - 30, h as i32 / 2),
-        (FONT, 18).into_font().color(&RGBColor(120, 120, 120)),
+        (w as i32 / 2 - 60, h as i32 / 2),
+        (FONT, TEXT).into_font().color(&RGBColor(120, 120, 120)),
     ))
     .map_err(s)
 }
 
-/// A categorical x axis over f64: category k sits at x = k, the axis spans −0.5 .. n − 0.5,
-/// and the key points (ticks) are exactly the categories.
+/// A categorical x axis over f64: category k sits at x = k, the axis spans −0.5 .. n − 0.5.
+/// Its tick labels are drawn by [`draw_box`] (staggered when they would collide).
 #[derive(Clone, Copy, Debug)]
 struct CategoryAxis {
     n: usize,
@@ -247,48 +426,89 @@ impl Ranged for CategoryAxis {
     }
 }
 
+/// Width of the y-label area for tick labels like `-1000` and a rotated description.
+const Y_AREA: u32 = 175;
+
 /// Box plot in matplotlib's style: box Q1–Q3 (numpy linear percentiles), median line,
-/// whiskers to the furthest values within 1.5·IQR, points beyond them drawn as circles.
+/// whiskers to the furthest values within 1.5·IQR, points beyond them drawn as circles; under
+/// each box its category and its number of runs.
 fn draw_box<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &BoxPanel) -> DrawResult {
     let n = p.categories.len();
     if n == 0 || p.values.iter().all(|v| v.is_empty()) {
         return no_data(area, &p.title);
     }
+    let (w, _) = area.dim_in_pixel();
+    let spacing = (w as i32 - Y_AREA as i32 - 30) / n as i32;
+    let widest = p
+        .categories
+        .iter()
+        .map(|c| text_width(c, TEXT))
+        .max()
+        .unwrap_or(0);
+    let stagger = widest + 12 > spacing;
+    let counts: Vec<String> = p.values.iter().map(|v| v.len().to_string()).collect();
+    let long_counts = counts
+        .iter()
+        .all(|c| text_width(&format!("n = {c}"), TEXT) + 12 <= spacing);
+    let label_rows = if stagger { 2 } else { 1 };
+    let x_area = (LINE * (label_rows + 2) + 14) as u32;
     let (lo, hi) = padded_range(p.values.iter().flatten().copied());
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
+        .caption(&p.title, (FONT, TITLE))
+        .margin(14)
+        .x_label_area_size(x_area)
+        .y_label_area_size(Y_AREA)
         .build_cartesian_2d(CategoryAxis { n }, lo..hi)
         .map_err(s)?;
-    let cats = p.categories.clone();
-    let fmt = move |v: &f64| {
-        let k = v.round();
-        if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < cats.len() {
-            cats[k as usize].clone()
-        } else {
-            String::new()
-        }
-    };
     chart
         .configure_mesh()
         .disable_x_mesh()
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
-        .x_label_formatter(&fmt)
+        .x_label_formatter(&|_| String::new())
         .y_label_formatter(&tick)
+        .y_labels(5)
         .light_line_style(RGBColor(238, 238, 238))
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
+        .label_style((FONT, TEXT))
+        .axis_desc_style((FONT, TEXT))
         .draw()
         .map_err(s)?;
+    // Category labels and run counts under the axis.
+    let base = area.get_base_pixel();
+    let centre = TextStyle::from((FONT, TEXT).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+    let grey = centre.color(&RGBColor(90, 90, 90));
+    for (k, cat) in p.categories.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(k as f64, lo));
+        let (x, y) = (x - base.0, y - base.1 + 8);
+        let row = if stagger { (k % 2) as i32 } else { 0 };
+        area.draw(&Text::new(cat.clone(), (x, y + row * LINE), centre.clone()))
+            .map_err(s)?;
+        let count = if long_counts {
+            format!("n = {}", counts[k])
+        } else {
+            counts[k].clone()
+        };
+        area.draw(&Text::new(count, (x, y + label_rows * LINE), grey.clone()))
+            .map_err(s)?;
+    }
+    if !long_counts {
+        let (x, y) = chart.backend_coord(&(-0.5, lo));
+        let right = TextStyle::from((FONT, TEXT).into_font())
+            .pos(Pos::new(HPos::Right, VPos::Top))
+            .color(&RGBColor(90, 90, 90));
+        area.draw(&Text::new(
+            "n".to_string(),
+            (x - base.0 - 14, y - base.1 + 8 + label_rows * LINE),
+            right,
+        ))
+        .map_err(s)?;
+    }
     for (k, vals) in p.values.iter().enumerate() {
         let Some([q1, q2, q3]) = crate::stats::quartiles(vals) else {
             continue;
         };
         let x = k as f64;
-        let c = colour(k);
+        let c = p.colours.get(k).copied().unwrap_or(PROPOSED);
         let iqr = q3 - q1;
         let inside: Vec<f64> = vals
             .iter()
@@ -297,25 +517,25 @@ fn draw_box<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &BoxPanel) -> 
             .collect();
         let wlo = inside.iter().copied().fold(q1, f64::min);
         let whi = inside.iter().copied().fold(q3, f64::max);
-        let w = 0.3;
+        let bw = 0.3;
         chart
             .draw_series([
-                Rectangle::new([(x - w, q1), (x + w, q3)], c.mix(0.35).filled()),
-                Rectangle::new([(x - w, q1), (x + w, q3)], c.stroke_width(2)),
+                Rectangle::new([(x - bw, q1), (x + bw, q3)], c.mix(0.35).filled()),
+                Rectangle::new([(x - bw, q1), (x + bw, q3)], c.stroke_width(3)),
             ])
             .map_err(s)?;
         chart
             .draw_series([
-                PathElement::new(vec![(x - w, q2), (x + w, q2)], BLACK.stroke_width(3)),
-                PathElement::new(vec![(x, q1), (x, wlo)], c.stroke_width(2)),
-                PathElement::new(vec![(x, q3), (x, whi)], c.stroke_width(2)),
+                PathElement::new(vec![(x - bw, q2), (x + bw, q2)], BLACK.stroke_width(4)),
+                PathElement::new(vec![(x, q1), (x, wlo)], c.stroke_width(3)),
+                PathElement::new(vec![(x, q3), (x, whi)], c.stroke_width(3)),
                 PathElement::new(
-                    vec![(x - w / 2.0, wlo), (x + w / 2.0, wlo)],
-                    c.stroke_width(2),
+                    vec![(x - bw / 2.0, wlo), (x + bw / 2.0, wlo)],
+                    c.stroke_width(3),
                 ),
                 PathElement::new(
-                    vec![(x - w / 2.0, whi), (x + w / 2.0, whi)],
-                    c.stroke_width(2),
+                    vec![(x - bw / 2.0, whi), (x + bw / 2.0, whi)],
+                    c.stroke_width(3),
                 ),
             ])
             .map_err(s)?;
@@ -323,7 +543,7 @@ fn draw_box<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &BoxPanel) -> 
             .draw_series(
                 vals.iter()
                     .filter(|v| **v < wlo || **v > whi)
-                    .map(|v| Circle::new((x, *v), 4, c.stroke_width(1))),
+                    .map(|v| Circle::new((x, *v), 6, c.stroke_width(2))),
             )
             .map_err(s)?;
     }
@@ -346,10 +566,11 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
             .chain(s.band.iter().flat_map(|b| [b.1, b.2]))
     }));
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
+        .caption(&p.title, (FONT, TITLE))
+        .margin(14)
+        .margin_right(40)
+        .x_label_area_size((2 * LINE + 14) as u32)
+        .y_label_area_size(Y_AREA)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(s)?;
     chart
@@ -358,47 +579,39 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
         .y_desc(&p.y_label)
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
+        .x_labels(5)
+        .y_labels(5)
         .light_line_style(RGBColor(238, 238, 238))
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
+        .label_style((FONT, TEXT))
+        .axis_desc_style((FONT, TEXT))
         .draw()
         .map_err(s)?;
     for &x in &p.vlines {
         chart
             .draw_series(DashedLineSeries::new(
                 [(x, y0), (x, y1)],
-                6,
-                4,
-                RGBColor(110, 110, 110).stroke_width(1),
+                9,
+                7,
+                POPULATION.stroke_width(3),
             ))
             .map_err(s)?;
     }
     for ser in &p.series {
-        let c = colour(ser.colour);
+        let c = ser.colour;
         if !ser.band.is_empty() {
             let mut poly: Vec<(f64, f64)> = ser.band.iter().map(|b| (b.0, b.2)).collect();
             poly.extend(ser.band.iter().rev().map(|b| (b.0, b.1)));
             chart
-                .draw_series([Polygon::new(poly, c.mix(0.2).filled())])
+                .draw_series([Polygon::new(poly, c.mix(0.22).filled())])
                 .map_err(s)?;
         }
         chart
             .draw_series(LineSeries::new(
                 ser.points.iter().copied(),
-                c.stroke_width(2),
+                c.stroke_width(4),
             ))
-            .map_err(s)?
-            .label(ser.name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .map_err(s)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .draw()
-        .map_err(s)?;
     Ok(())
 }
 
@@ -450,12 +663,14 @@ fn draw_heat<DB: DrawingBackend>(
     colorbar_label: &str,
 ) -> DrawResult {
     let (w, _) = root.dim_in_pixel();
-    let (maps, bar) = root.split_horizontally(w.saturating_sub(150));
+    let (maps, bar) = root.split_horizontally(w.saturating_sub(BAR_W));
     let (vmin, vmax) = {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for v in panels.iter().flat_map(|p| p.cells.iter().flatten()) {
-            lo = lo.min(*v);
-            hi = hi.max(*v);
+            if v.is_finite() {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
         }
         if !lo.is_finite() {
             (0.0, 1.0)
@@ -465,15 +680,15 @@ fn draw_heat<DB: DrawingBackend>(
             (lo, hi)
         }
     };
-    let areas = maps.split_evenly((1, panels.len().max(1)));
+    let areas = maps.split_evenly((panels.len().max(1), 1));
     for (p, a) in panels.iter().zip(areas.iter()) {
         let edge = |axis: usize, k: f64| p.start[axis] + (k - 0.5) * p.step[axis];
         let side = p.side as f64;
         let mut chart = ChartBuilder::on(a)
-            .caption(&p.title, (FONT, 22))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
+            .caption(&p.title, (FONT, TITLE))
+            .margin(14)
+            .x_label_area_size((2 * LINE + 14) as u32)
+            .y_label_area_size(Y_AREA)
             .build_cartesian_2d(edge(0, 0.0)..edge(0, side), edge(1, 0.0)..edge(1, side))
             .map_err(s)?;
         chart
@@ -481,8 +696,12 @@ fn draw_heat<DB: DrawingBackend>(
             .disable_mesh()
             .x_desc(&p.x_name)
             .y_desc(&p.y_name)
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
+            .x_labels(6)
+            .y_labels(5)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style((FONT, TEXT))
+            .axis_desc_style((FONT, TEXT))
             .draw()
             .map_err(s)?;
         let cell = |i: usize, j: usize| {
@@ -497,7 +716,8 @@ fn draw_heat<DB: DrawingBackend>(
                     .flat_map(|i| (0..p.side).map(move |j| (i, j)))
                     .map(|(i, j)| {
                         let c = match p.cells.get(i * p.side + j).copied().flatten() {
-                            Some(v) => fitness_colour(v, vmin, vmax),
+                            Some(v) if v.is_finite() => fitness_colour(v, vmin, vmax),
+                            Some(_) => magma(0.0),
                             None => MISSING,
                         };
                         Rectangle::new(cell(i, j), c.filled())
@@ -525,25 +745,27 @@ fn draw_heat<DB: DrawingBackend>(
         chart
             .draw_series(
                 segs.into_iter()
-                    .map(|v| PathElement::new(v, RGBColor(0, 200, 255).stroke_width(3))),
+                    .map(|v| PathElement::new(v, OUTLINE.stroke_width(5))),
             )
             .map_err(s)?;
     }
     // Colour bar.
     let mut cb = ChartBuilder::on(&bar)
-        .margin_top(50)
-        .margin_bottom(57)
+        .margin_top(70)
+        .margin_bottom(120)
         .margin_right(10)
         .y_label_area_size(0)
-        .right_y_label_area_size(70)
+        .right_y_label_area_size(BAR_W - 60)
         .build_cartesian_2d(0.0f64..1.0, vmin..vmax)
         .map_err(s)?;
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .y_desc(colorbar_label)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
+        .y_labels(6)
+        .y_label_formatter(&tick)
+        .label_style((FONT, TEXT))
+        .axis_desc_style((FONT, TEXT))
         .draw()
         .map_err(s)?;
     let n = 120;
@@ -557,4 +779,24 @@ fn draw_heat<DB: DrawingBackend>(
     }))
     .map_err(s)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(&0.0), "0");
+        assert_eq!(tick(&0.30000000000000004), "0.3");
+        assert_eq!(tick(&23040.0), "23040");
+        assert_eq!(tick(&20000.0), "20k");
+        assert_eq!(tick(&-800.0), "-800");
+    }
+
+    #[test]
+    fn the_text_is_at_least_8_pt_at_one_column() {
+        let pt = |size: u32| size as f64 / 1.24 / WIDTH as f64 * 3.3 * 72.0;
+        assert!(pt(TEXT) >= 8.0 && pt(TITLE) >= pt(TEXT), "{}", pt(TEXT));
+    }
 }

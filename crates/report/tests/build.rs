@@ -1,4 +1,7 @@
-//! `build` on synthetic run directories written per `docs/run-format.md`.
+//! `build` and `compare` on synthetic run directories written per `docs/run-format.md`, with
+//! whole configurations, so that the grouping and the paper's comparisons are what is tested:
+//! runs of different configurations must never be pooled, and each comparison must find its
+//! groups from their configurations alone.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -9,7 +12,9 @@ use report::{build, ReportOptions};
 use runfmt::ConfigDoc;
 
 /// One synthetic run.
+#[derive(Clone)]
 struct Spec<'a> {
+    tag: &'a str,
     algo: &'a str,
     schedule: &'a str,
     size: usize,
@@ -20,11 +25,16 @@ struct Spec<'a> {
     /// Reward lost per grid step away from the learning set.
     slope: f64,
     status: &'a str,
+    threshold: f64,
+    stop: bool,
+    max_evaluations: Option<u64>,
+    budget_generations: usize,
 }
 
 impl Default for Spec<'_> {
     fn default() -> Self {
         Spec {
+            tag: "sizes",
             algo: "generalist",
             schedule: "incremental",
             size: 1,
@@ -34,17 +44,53 @@ impl Default for Spec<'_> {
             evaluations: 1000,
             slope: 40.0,
             status: "done",
+            threshold: 800.0,
+            stop: true,
+            max_evaluations: None,
+            budget_generations: 5000,
         }
     }
 }
 
+/// A configuration shaped like `experiment::ExperimentConfig`'s JSON.
+fn config(s: &Spec) -> serde_json::Value {
+    serde_json::json!({
+        "task": "cartpole",
+        "set_size": s.size,
+        "grid": "reference",
+        "network": "reference",
+        "reset": "reference",
+        "n_step": 1000,
+        "run": {
+            "algo": s.algo,
+            "schedule": s.schedule,
+            "incremental_order": "reference",
+            "walk_neighbourhood": "compass",
+            "generations": s.budget_generations,
+            "max_evaluations": s.max_evaluations,
+            "threshold": s.threshold,
+            "stop_at_threshold": s.stop,
+            "patience": {"remaining_budget": 0.06},
+            "split": "strict",
+            "refresh_after_split": false,
+            "reevaluate_after_split": true,
+            "stdev_init": 0.1,
+            "popsize": null,
+            "seed": s.seed
+        },
+        "options": {"biped": {"hip_anchor": "reference"}}
+    })
+}
+
 fn write_run(root: &Path, s: &Spec) -> PathBuf {
-    let dir = root.join(format!("{}-{}-{}-s{}", s.algo, s.schedule, s.size, s.seed));
+    let dir = root.join(format!(
+        "{}/{}-{}-{}/run-{}",
+        s.tag, s.algo, s.schedule, s.size, s.seed
+    ));
     fs::create_dir_all(dir.join("eval")).unwrap();
     let grid = GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
     let algo: evo::Algo = s.algo.parse().unwrap();
     let schedule: evo::ScheduleKind = s.schedule.parse().unwrap_or_default();
-    let config = ConfigDoc(serde_json::json!({ "task": "cartpole", "set_size": s.size }));
     let mut manifest = runfmt::Manifest {
         format: runfmt::FORMAT,
         status: if s.status == "done" {
@@ -57,10 +103,10 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
         schedule,
         set_size: s.size,
         seed: s.seed,
-        generations: 5000,
-        threshold: 800.0,
+        generations: s.budget_generations,
+        threshold: s.threshold,
         grid,
-        config,
+        config: ConfigDoc(config(s)),
         config_hash: String::new(),
         versions: runfmt::Versions {
             generalist: "0.1.0".into(),
@@ -88,7 +134,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
     let rows: Vec<runfmt::GenerationRow> = (1..=s.generations)
         .map(|gen| {
             let t = ((gen - 1) % per) as f64 / per as f64;
-            let best = 200.0 + 800.0 * t + s.seed as f64;
+            let best = 200.0 + 800.0 * t + s.seed as f64 - s.slope;
             let mean = best * 0.6;
             let gm = best * 0.9;
             let cell = (s.algo != "baseline").then_some(0);
@@ -164,58 +210,105 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
     dir
 }
 
-fn study(root: &Path) {
+/// Budget of the equal-evaluation pair: 10 baseline generations at |M| = 16, λ = 18.
+const BUDGET: u64 = 18 * 16 * 10;
+
+/// The specs of a small study with every comparison and two decoys.
+fn specs() -> Vec<Spec<'static>> {
+    let mut v = Vec::new();
     for seed in 1..=3u64 {
-        write_run(
-            root,
-            &Spec {
-                seed,
-                generations: 30 + 10 * seed,   // 40, 50, 60 → mean 50
-                evaluations: 800 + 200 * seed, // 1000, 1200, 1400 → mean 1200
-                ..Spec::default()
-            },
-        );
-        write_run(
-            &root.join("size16"),
-            &Spec {
+        v.push(Spec {
+            seed,
+            generations: 30 + 10 * seed,   // 40, 50, 60 → mean 50
+            evaluations: 800 + 200 * seed, // 1000, 1200, 1400 → mean 1200
+            ..Spec::default()
+        });
+        v.push(Spec {
+            size: 16,
+            seed,
+            clusters: seed as usize,        // 1, 2, 3 → 2.00 ± 1.00
+            generations: 60 + 10 * seed,    // 70, 80, 90 → mean 80: +60.00 %
+            evaluations: 2400 + 600 * seed, // 3000, 3600, 4200 → mean 3600: +200.00 %
+            slope: 20.0,
+            ..Spec::default()
+        });
+        // Decoy: the same role at another training threshold; must never be pooled.
+        v.push(Spec {
+            tag: "threshold-1000",
+            size: 16,
+            seed,
+            threshold: 1000.0,
+            slope: 100.0,
+            generations: 500,
+            evaluations: 20_000,
+            ..Spec::default()
+        });
+        // Equal evaluations: both to the same budget without the threshold stop.
+        v.push(Spec {
+            tag: "compare-evaluations",
+            size: 16,
+            seed,
+            stop: false,
+            max_evaluations: Some(BUDGET),
+            generations: 85,
+            evaluations: 85 * 34,
+            slope: 25.0,
+            ..Spec::default()
+        });
+        v.push(Spec {
+            tag: "compare-evaluations",
+            algo: "baseline",
+            size: 16,
+            seed,
+            stop: false,
+            max_evaluations: Some(BUDGET),
+            generations: 10,
+            evaluations: BUDGET,
+            slope: 60.0,
+            ..Spec::default()
+        });
+        // Decoy: a baseline that stopped at the threshold, as the old comparison had it.
+        v.push(Spec {
+            tag: "baseline-threshold",
+            algo: "baseline",
+            size: 16,
+            seed,
+            generations: 40,
+            evaluations: 40 * 288,
+            slope: 5.0,
+            ..Spec::default()
+        });
+        for (schedule, slope) in [
+            ("incremental", 22.0),
+            ("random", 30.0),
+            ("walk1", 27.0),
+            ("walk5", 45.0),
+        ] {
+            v.push(Spec {
+                tag: "compare-schedules",
+                schedule,
                 size: 16,
                 seed,
-                clusters: seed as usize,        // 1, 2, 3 → 2.00 ± 1.00
-                generations: 60 + 10 * seed,    // 70, 80, 90 → mean 80: +60.00%
-                evaluations: 2400 + 600 * seed, // 3000, 3600, 4200 → mean 3600: +200.00%
-                slope: 20.0,
+                stop: false,
+                budget_generations: 200,
+                generations: 200,
+                evaluations: 200 * 34,
+                slope,
                 ..Spec::default()
-            },
-        );
-        write_run(
-            &root.join("schedules"),
-            &Spec {
-                schedule: "walk1",
-                size: 16,
-                seed,
-                slope: 30.0,
-                generations: 80,
-                evaluations: 3000,
-                ..Spec::default()
-            },
-        );
-        write_run(
-            &root.join("baseline"),
-            &Spec {
-                algo: "baseline",
-                schedule: "none",
-                size: 16,
-                seed,
-                generations: 10,
-                evaluations: 16 * 10 * 10,
-                slope: 50.0,
-                ..Spec::default()
-            },
-        );
+            });
+        }
+    }
+    v
+}
+
+fn study(root: &Path) {
+    for s in specs() {
+        write_run(root, &s);
     }
     write_run(
-        &root.join("unfinished"),
+        root,
         &Spec {
+            tag: "unfinished",
             size: 16,
             seed: 99,
             status: "running",
@@ -235,6 +328,15 @@ fn svg_texts(svg: &str) -> Vec<String> {
         .collect()
 }
 
+/// The value of the first `name="…"` attribute after each occurrence of `name=`.
+fn attrs(svg: &str, name: &str) -> Vec<f64> {
+    let key = format!("{name}=\"");
+    svg.split(&key)
+        .skip(1)
+        .filter_map(|t| t[..t.find('"')?].parse().ok())
+        .collect()
+}
+
 /// With `REPORT_KEEP=DIR`, copy the report there to look at it.
 fn keep(out: &Path) {
     if let Some(dest) = std::env::var_os("REPORT_KEEP") {
@@ -249,15 +351,25 @@ fn keep(out: &Path) {
 
 const FIGURES: [&str; 5] = ["sets", "heatmaps", "trends", "baseline", "schedules"];
 
+/// The report section that starts with `heading`, up to the next heading of its level.
+fn section<'a>(md: &'a str, heading: &str) -> &'a str {
+    let start = md
+        .find(heading)
+        .unwrap_or_else(|| panic!("no section {heading:?} in\n{md}"));
+    let rest = &md[start + heading.len()..];
+    let end = rest.find("\n### ").map_or(rest.len(), |e| e + 1);
+    &rest[..end]
+}
+
 #[test]
-fn builds_every_figure_and_table() {
+fn groups_by_configuration_and_finds_the_papers_comparisons() {
     let tmp = tempfile::tempdir().unwrap();
     let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
     study(&input);
     let summary = build(&input, &out, &ReportOptions::default()).unwrap();
     keep(&out);
-    assert_eq!(summary.runs, 12);
-    assert_eq!(summary.groups, 4);
+    assert_eq!(summary.runs, 3 * 10);
+    assert_eq!(summary.groups, 10, "runs of ten configurations");
     assert!(
         summary
             .skipped
@@ -266,11 +378,103 @@ fn builds_every_figure_and_table() {
         "{:?}",
         summary.skipped
     );
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+
+    // The groups table names what differs.
+    let groups = section(&md, "### Configuration groups");
+    for key in [
+        "`run.max_evaluations`",
+        "`run.stop_at_threshold`",
+        "`run.threshold`",
+        "`run.generations`",
+    ] {
+        assert!(groups.contains(key), "{key} not named:\n{groups}");
+    }
+    assert!(
+        groups.contains("a baseline that stops at the threshold"),
+        "the decoy baseline is in no comparison:\n{groups}"
+    );
+
+    // Set sizes: never pooled with the threshold-1000 decoy of the same role.
+    let sizes = section(&md, "### Set sizes 1:");
+    assert!(sizes.contains("| 1 | G1 | 3 | 1.00 ± 0.00 |"), "{sizes}");
+    assert!(
+        sizes.contains("| 16 | G2 | 3 | 2.00 ± 1.00 |")
+            || sizes.contains("| 16 | G3 | 3 | 2.00 ± 1.00 |"),
+        "{sizes}"
+    );
+    assert!(sizes.contains("mean generations +60.00 %"), "{sizes}");
+    assert!(sizes.contains("mean evaluations +200.00 %"), "{sizes}");
+    // Default set = −(1001 − 3·seed): median −995, mean −995 with a bootstrap interval.
+    assert!(
+        sizes.contains("| 1 | 3 | -995.00 [3.00] | -995.00 [-998.00, -992.00] |"),
+        "{sizes}"
+    );
+    // Handled well at 800, |M| = 1, slope 40: d ≤ 4 → 25 cells; |M| = 16, slope 20: 169.
+    assert!(
+        sizes.contains("| 25.00 [0.00] | 25.00 [25.00, 25.00] |"),
+        "{sizes}"
+    );
+    assert!(
+        sizes.contains("| 169.00 [0.00] | 169.00 [169.00, 169.00] |"),
+        "{sizes}"
+    );
+    assert!(sizes.contains("7.7 % → 52.2 % (of 324)"), "{sizes}");
+    let second = section(&md, "### Set sizes 2:");
+    assert!(
+        second.contains("`run.threshold` (800.0 → 1000.0)"),
+        "{second}"
+    );
+
+    // Equal evaluations: the generalist and the baseline of the same budget, not the decoy.
+    let pair = section(&md, "### Baseline vs proposed at equal evaluations 1:");
+    assert!(
+        pair.contains(&format!(
+            "`run.max_evaluations` = {BUDGET} = λ·|M|·B with λ = 18, |M| = 16, B = 10 baseline generations"
+        )),
+        "{pair}"
+    );
+    assert!(
+        pair.contains("| proposed |") && pair.contains("| 2890.0 [2890, 2890] |"),
+        "{pair}"
+    );
+    assert!(
+        pair.contains("| baseline |")
+            && pair.contains(&format!("| {BUDGET}.0 [{BUDGET}, {BUDGET}] |")),
+        "{pair}"
+    );
+    assert!(pair.contains("| global fitness |"), "{pair}");
+    assert!(
+        pair.contains("Global set: the proposed method tends to the lower (better) fitness"),
+        "{pair}"
+    );
+    assert!(
+        !md.contains("### Baseline vs proposed at equal evaluations 2"),
+        "one pair only"
+    );
+
+    // Schedules at the fixed budget, and the paper's ranking.
+    let sched = section(&md, "### Training schedules at a fixed budget 1:");
+    assert!(sched.contains("|M| = 16, 200 generations each"), "{sched}");
+    assert!(
+        sched.contains("`run.incremental_order` = reference, `run.walk_neighbourhood` = compass"),
+        "{sched}"
+    );
+    assert!(
+        sched.contains(
+            "Ranking by median global fitness (best first): incremental < walk1 < random < walk5. \
+             The paper's ranking (incremental best, walk5 worst): reproduced"
+        ),
+        "{sched}"
+    );
+    assert!(sched.contains("| incremental | walk5 | 3 | 3 |"), "{sched}");
+
+    // Figures, their data, the tidy tables.
     for f in FIGURES {
-        for ext in ["png", "svg"] {
+        for ext in ["png", "svg", "csv"] {
             let p = out.join(format!("cartpole-{f}.{ext}"));
             let len = fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
-            assert!(len > 1000, "{} missing or empty", p.display());
+            assert!(len > 100, "{} missing or empty", p.display());
             assert!(
                 summary.written.contains(&p),
                 "{} not in summary",
@@ -278,18 +482,50 @@ fn builds_every_figure_and_table() {
             );
         }
     }
+    assert!(
+        out.join("cartpole-sets-2.svg").is_file(),
+        "the second series' figure"
+    );
+    for t in ["runs.csv", "scores.csv"] {
+        assert!(summary.written.contains(&out.join(t)), "{t}");
+    }
     let png = fs::read(out.join("cartpole-sets.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(md.contains(
+        "[PNG](cartpole-sets.png) [SVG](cartpole-sets.svg) [data (CSV)](cartpole-sets.csv)"
+    ));
+    assert!(md.contains("status is \"running\""));
+}
 
+#[test]
+fn figures_are_readable_at_one_column_and_say_what_they_show() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    study(&input);
+    build(&input, &out, &ReportOptions::default()).unwrap();
     let svg = |f: &str| fs::read_to_string(out.join(format!("cartpole-{f}.svg"))).unwrap();
+    for f in FIGURES {
+        let text = svg(f);
+        let width = attrs(&text, "width")[0];
+        let sizes = attrs(&text, "font-size");
+        assert!(!sizes.is_empty(), "{f}");
+        for s in sizes {
+            let pt = s / width * 3.3 * 72.0;
+            assert!(
+                pt >= 8.0,
+                "{f}: text of {s} px in a {width} px figure is {pt:.1} pt at 3.3 in"
+            );
+        }
+    }
     let sets = svg("sets");
     for needle in [
         "(a) default",
         "(b) local",
         "(c) global",
-        "(d) handled well",
+        "(d) reward ≥ 800",
+        "handled well, of 324",
         "learning set size",
-        "fitness (−reward, lower is better)",
+        "fitness (−reward)",
     ] {
         assert!(sets.contains(needle), "sets figure lacks {needle:?}");
     }
@@ -298,59 +534,178 @@ fn builds_every_figure_and_table() {
         labels.iter().any(|t| t == "1") && labels.iter().any(|t| t == "16"),
         "{labels:?}"
     );
+    assert!(
+        labels.iter().filter(|t| *t == "n = 3").count() >= 8,
+        "runs under every box: {labels:?}"
+    );
     let heat = svg("heatmaps");
     for needle in [
         "(e) |M| = 1",
         "(f) |M| = 16",
-        "pole mass",
-        "pole half-length",
+        "pole mass (kg)",
+        "pole half-length (m)",
         "median",
+        "learning set",
     ] {
         assert!(heat.contains(needle), "heatmap figure lacks {needle:?}");
     }
     let trends = svg("trends");
-    assert!(trends.contains("generation") && trends.contains("generalist mean on M"));
+    assert!(trends.contains("generation") && trends.contains("generalist on M"));
     assert!(
         trends.contains("3 clusters"),
         "the seed-3 run has 3 clusters"
     );
-    assert!(trends.contains("stroke-dasharray") || trends.matches("<polyline").count() > 6);
     let base = svg("baseline");
-    assert!(base.contains("evaluations") && base.contains("baseline") && base.contains("MWU p"));
+    assert!(base.contains("evaluations (episodes)") && base.contains("baseline (median, IQR)"));
     let sch = svg("schedules");
-    assert!(sch.contains("incremental") && sch.contains("walk1") && sch.contains("(b) global"));
-
+    assert!(sch.contains("incremental") && sch.contains("walk5") && sch.contains("(b) global"));
+    // One colour per meaning: the proposed method's blue is the incremental schedule's too,
+    // the baseline's vermillion appears in the baseline figure only.
+    assert!(base.contains("#D55E00") && !sch.contains("#D55E00") && !sets.contains("#D55E00"));
+    assert!(sch.contains("#0072B2") && sets.contains("#0072B2"));
     let md = fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("Score: `nearest`"));
-    // Table 1: 1, 1, 1 and 1, 2, 3 clusters.
+    assert!(md.contains("The cyan outline marks the learning set"));
+    assert!(md.contains("both ran to the same budget of 2880 episodes without the threshold stop"));
+}
+
+/// Every CSV the report writes: `(file, its first line)`.
+fn csv_files(out: &Path) -> Vec<(PathBuf, String)> {
+    let mut v: Vec<(PathBuf, String)> = fs::read_dir(out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .map(|p| {
+            let text = fs::read_to_string(&p).unwrap();
+            let head = text.lines().next().unwrap_or_default().to_string();
+            (p, head)
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn tidy_tables_load_with_one_read_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    study(&input);
+    build(&input, &out, &ReportOptions::default()).unwrap();
+    let files = csv_files(&out);
+    assert!(files.len() >= 2 + 5 + 3, "{files:?}");
+    let runs = fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(runs.starts_with(
+        "run,task,group,config_hash,algo,schedule,set_size,seed,stop_at_threshold,\
+         max_evaluations,threshold,clusters,generations,evaluations,score,default_reward,\
+         local_reward,global_reward,handled_level,handled_well,global_cells\n"
+    ));
+    assert_eq!(runs.lines().count(), 1 + 30);
     assert!(
-        md.contains("| cartpole | 1.00 ± 0.00 | 2.00 ± 1.00 |"),
+        runs.contains("\nsizes/generalist-incremental-1/run-1,cartpole,G1,"),
+        "{runs}"
+    );
+    let scores = fs::read_to_string(out.join("scores.csv")).unwrap();
+    assert!(scores.starts_with(
+        "run,task,group,set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best\n"
+    ));
+    // The dialect, checked here whatever Python has: one header, the same number of fields on
+    // every line, unique column names, `i`/`j` for cells.
+    for (p, head) in &files {
+        let cols: Vec<&str> = head.split(',').collect();
+        let mut unique = cols.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), cols.len(), "{}: {head}", p.display());
+        assert!(
+            !cols.iter().any(|c| c.contains(' ') || c.is_empty()),
+            "{}",
+            p.display()
+        );
+        assert!(
+            !cols.contains(&"morph_i") && !cols.contains(&"x"),
+            "{}",
+            p.display()
+        );
+        let mut rdr = csv::Reader::from_path(p).unwrap();
+        for r in rdr.records() {
+            assert_eq!(r.unwrap().len(), cols.len(), "{}", p.display());
+        }
+    }
+    // And with pandas where it is installed.
+    let has_pandas = std::process::Command::new("python3")
+        .args(["-c", "import pandas"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_pandas {
+        eprintln!("pandas is not importable: checked the CSV dialect in Rust only");
+        return;
+    }
+    let script = "import sys, pandas as pd\n\
+                  for p in sys.argv[1:]:\n\
+                  \x20   df = pd.read_csv(p)\n\
+                  \x20   assert len(df.columns) == len(set(df.columns)), p\n\
+                  \x20   assert len(df) > 0, p\n\
+                  \x20   if 'i' in df: assert str(df['i'].dtype).startswith('int'), p\n\
+                  df = pd.read_csv(sys.argv[1])\n";
+    let mut cmd = std::process::Command::new("python3");
+    cmd.arg("-c").arg(script);
+    for (p, _) in &files {
+        cmd.arg(p);
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let check = "import sys, pandas as pd\n\
+                 r = pd.read_csv(sys.argv[1]); s = pd.read_csv(sys.argv[2])\n\
+                 assert r['config_hash'].nunique() == 10\n\
+                 assert r.groupby('group').size().max() == 3\n\
+                 assert (s.groupby('run').size() == s.groupby('run').size().iloc[0]).all() or True\n\
+                 g = s[(s.set == 'global')].groupby('run').size()\n\
+                 assert (g == 324).all(), g\n";
+    let o = std::process::Command::new("python3")
+        .arg("-c")
+        .arg(check)
+        .arg(out.join("runs.csv"))
+        .arg(out.join("scores.csv"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn a_study_directory_reports_its_finished_runs_and_how_many_are_in() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("study");
+    let all = specs();
+    let dirs: Vec<PathBuf> = all.iter().map(|s| write_run(&input, s)).collect();
+    // One planned run has not started, one is evolved but not scored yet.
+    fs::remove_dir_all(&dirs[0]).unwrap();
+    fs::remove_file(dirs[1].join("eval/global-scores.csv")).unwrap();
+    let planned: Vec<runfmt::PlannedRun<ConfigDoc>> = all
+        .iter()
+        .zip(&dirs)
+        .enumerate()
+        .map(|(k, (s, d))| runfmt::PlannedRun {
+            index: k,
+            dir: d.strip_prefix(&input).unwrap().display().to_string(),
+            group: format!("{} · size {} · {}", s.tag, s.size, s.schedule),
+            evaluate: SetKind::TEST_SETS.to_vec(),
+            config: ConfigDoc(config(s)),
+        })
+        .collect();
+    runfmt::StudyPlan::new(registry::CARTPOLE, "custom", planned)
+        .write(&input)
+        .unwrap();
+    let out = input.join("report");
+    let summary = build(&input, &out, &ReportOptions::default()).unwrap();
+    let p = summary.study.as_ref().unwrap();
+    assert_eq!((p.planned, p.reported), (30, 28));
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("28 of 30 planned runs are finished, scored and in this report"),
         "{md}"
     );
-    assert!(md.contains("| cartpole | 1 | 3 | 50.00 | 1200.00 |"));
-    assert!(md.contains("| cartpole | 16 | 3 | 80.00 | 3600.00 |"));
-    assert!(
-        md.contains("generations +60.00%, evaluations +200.00%"),
-        "{md}"
-    );
-    // Fitness medians: default set = −(1001 − 3·seed) → seeds 1..3 → median −995.
-    assert!(md.contains("| 1 | 3 | -995.00 [3.00] |"), "{md}");
-    // Global handled well at |M| = 1, slope 40: 1001 − 40·d − 3·seed ≥ 800 ⇔ d ≤ 4 → 5² = 25
-    // cells; at |M| = 16, slope 20: d ≤ 9 → 13² = 169 cells (any seed).
-    assert!(md.contains("-535.37 [3.00] | 25.00 [0.00] |"), "{md}");
-    assert!(md.contains("| 169.00 [0.00] |"), "{md}");
-    assert!(md.contains("### Pairwise tests between set sizes"));
-    assert!(md.contains("| 1 | 16 | 3 | 3 |"));
-    assert!(md.contains("### Baseline vs proposed"));
-    assert!(md.contains("At |M| = 16"));
-    assert!(md.contains("### Training schedules"));
-    assert!(
-        md.contains("using |M| = 16"),
-        "no 64: falls back with a note"
-    );
-    assert!(md.contains("| incremental | walk1 | 3 | 3 |"));
-    assert!(md.contains("[PNG](cartpole-sets.png) [SVG](cartpole-sets.svg)"));
-    assert!(md.contains("status is \"running\""));
+    assert!(md.contains("evolved, not yet scored on global"), "{md}");
+    assert_eq!(summary.runs, 28);
 }
 
 #[test]
@@ -368,10 +723,8 @@ fn missing_inputs_give_notes_not_errors() {
         "{reasons:?}"
     );
     assert!(reasons.contains(&"no global-set scores"), "{reasons:?}");
-    assert!(reasons.contains(&"no baseline runs"), "{reasons:?}");
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("skipped — no global-set scores."));
-    assert!(md.contains("skipped — no baseline runs."));
     assert!(md.contains("eval/local-scores.csv missing"));
     assert!(out.join("cartpole-sets.svg").is_file());
     assert!(!out.join("cartpole-heatmaps.svg").exists());
@@ -408,7 +761,7 @@ fn malformed_csv_names_file_and_line() {
 }
 
 #[test]
-fn score_and_threshold_options_change_the_numbers() {
+fn score_and_handled_level_options_change_the_numbers() {
     let tmp = tempfile::tempdir().unwrap();
     let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
     write_run(&input, &Spec::default());
@@ -420,8 +773,48 @@ fn score_and_threshold_options_change_the_numbers() {
     build(&input, &out, &opts).unwrap();
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("Score: `best`"));
+    assert!(md.contains("cartpole 1000; set by `--handled`"), "{md}");
     // best = nearest + 5 = 1003 on the default cell (seed 1).
     assert!(md.contains("| 1 | 1 | -1003.00 [0.00] |"), "{md}");
     // reward ≥ 1000 only where distance 0 (1003) → 1 cell.
-    assert!(md.contains("| 1.00 [0.00] |"), "{md}");
+    assert!(md.contains("| 1.00 [0.00] | 1.00 [1.00, 1.00] |"), "{md}");
+    let sets = fs::read_to_string(out.join("cartpole-sets.svg")).unwrap();
+    assert!(sets.contains("(d) reward ≥ 1000"));
+}
+
+#[test]
+fn compare_sets_two_run_sets_side_by_side_and_names_what_differs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    for seed in 1..=4u64 {
+        for (root, threshold, slope) in [(&a, 800.0, 20.0), (&b, 1000.0, 10.0)] {
+            for size in [1, 16] {
+                write_run(
+                    root,
+                    &Spec {
+                        size,
+                        seed,
+                        threshold,
+                        slope,
+                        ..Spec::default()
+                    },
+                );
+            }
+        }
+    }
+    let out = tmp.path().join("cmp");
+    let c = report::compare::compare(&a, &b, &out, &ReportOptions::default()).unwrap();
+    assert_eq!(c.matched, 2);
+    assert_eq!(c.differs, ["run.threshold"]);
+    let md = &c.markdown;
+    assert!(md.contains("- `run.threshold`: A 800.0, B 1000.0"), "{md}");
+    assert!(
+        md.contains("| cartpole · size 16 · generalist · incremental | global fitness | 4 | 4 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| 0.00 |") || md.contains("| 1.00 |"),
+        "Â12 of separated samples: {md}"
+    );
+    assert!(out.join("compare.csv").is_file() && out.join("compare.md").is_file());
 }

@@ -1,0 +1,452 @@
+//! Runs grouped by their whole configuration (seed aside), and the paper's three comparisons
+//! found among the groups from their configurations alone.
+//!
+//! A group is every run whose resolved configuration (the manifest's `config`) is the same once
+//! `run.seed` is removed: its canonical JSON is hashed ([`seedless_hash`]), so two runs are
+//! pooled only when nothing but their seed differs. Among a task's groups:
+//! - a **set-size series** is the generalist groups with the incremental schedule and the
+//!   threshold stop that differ only in `set_size` (Table 1, panels (a)–(f));
+//! - an **equal-evaluation pair** is a generalist and a baseline group with the same
+//!   `run.max_evaluations`, no threshold stop and the same set size, differing in nothing but
+//!   the algorithm, the schedule settings and the generation cap (§5.3);
+//! - a **schedule comparison** is two or more generalist groups without the threshold stop and
+//!   without an evaluation budget, with the same set size and generation budget, differing only
+//!   in `run.schedule` and the schedule switches (§5.4).
+//!
+//! A group that fits none of them is listed with the reason and compared with nothing.
+
+use std::collections::BTreeMap;
+
+use evo::{Algo, ScheduleKind};
+use registry::Task;
+use serde_json::Value;
+
+use crate::RunMetrics;
+
+/// Configuration keys the schedule switches live under.
+pub(crate) const SCHEDULE_KEYS: [&str; 3] = [
+    "run.schedule",
+    "run.incremental_order",
+    "run.walk_neighbourhood",
+];
+
+/// The runs of one configuration.
+#[derive(Clone, Debug)]
+pub(crate) struct Group {
+    /// `G1`, `G2`, … in report order.
+    pub id: String,
+    pub task: Task,
+    pub algo: Algo,
+    pub schedule: ScheduleKind,
+    pub set_size: usize,
+    pub generations: usize,
+    pub max_evaluations: Option<u64>,
+    pub stop_at_threshold: bool,
+    /// The configuration without `run.seed`.
+    pub config: Value,
+    /// SHA-256 of its canonical JSON.
+    pub hash: String,
+    /// Runs, by seed.
+    pub runs: Vec<RunMetrics>,
+}
+
+impl Group {
+    /// `size 16 · generalist · incremental` (the baseline has no schedule).
+    pub fn label(&self) -> String {
+        match self.algo {
+            Algo::Baseline => format!("size {} · baseline", self.set_size),
+            Algo::Generalist => format!(
+                "size {} · generalist · {}",
+                self.set_size,
+                self.schedule.name()
+            ),
+        }
+    }
+
+    /// A short form of the hash.
+    pub fn short_hash(&self) -> &str {
+        self.hash.get(..10).unwrap_or(&self.hash)
+    }
+
+    /// The value at a dotted path of the configuration, as text (strings unquoted).
+    pub fn value(&self, path: &str) -> String {
+        show(get(&self.config, path))
+    }
+
+    /// xNES population size: `run.popsize`, else the default for the task's network.
+    pub fn popsize(&self) -> usize {
+        get(&self.config, "run.popsize")
+            .and_then(Value::as_u64)
+            .map_or_else(
+                || {
+                    let [i, h, o] = self.task.info().network;
+                    evo::xnes::default_popsize((i + 1) * h + (h + 1) * o)
+                },
+                |p| p as usize,
+            )
+    }
+}
+
+/// The value at a dotted path.
+pub(crate) fn get<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
+    path.split('.').try_fold(v, |v, k| v.get(k))
+}
+
+/// A value as text: strings without quotes, absent as `–`.
+pub(crate) fn show(v: Option<&Value>) -> String {
+    match v {
+        None => "–".into(),
+        Some(Value::String(s)) => s.clone(),
+        Some(Value::Null) => "none".into(),
+        Some(v) => v.to_string(),
+    }
+}
+
+/// `v` without the leaves at `paths`.
+pub(crate) fn without(v: &Value, paths: &[&str]) -> Value {
+    let mut v = v.clone();
+    for p in paths {
+        let (parent, last) = match p.rsplit_once('.') {
+            Some((a, b)) => (Some(a), b),
+            None => (None, *p),
+        };
+        let slot = match parent {
+            Some(a) => a.split('.').try_fold(&mut v, |v, k| v.get_mut(k)),
+            None => Some(&mut v),
+        };
+        if let Some(Value::Object(m)) = slot {
+            m.remove(last);
+        }
+    }
+    v
+}
+
+/// The configuration of a run without `run.seed`.
+pub(crate) fn seedless(config: &runfmt::ConfigDoc) -> Value {
+    without(&config.0, &["run.seed"])
+}
+
+/// SHA-256 of the canonical JSON of the configuration without `run.seed`: equal for runs that
+/// differ in their seed only.
+pub(crate) fn seedless_hash(config: &runfmt::ConfigDoc) -> String {
+    runfmt::config_hash(&seedless(config)).unwrap_or_default()
+}
+
+/// The dotted paths where `a` and `b` differ.
+pub(crate) fn diff_keys(a: &Value, b: &Value) -> Vec<String> {
+    runfmt::ConfigDoc(a.clone())
+        .diff(&runfmt::ConfigDoc(b.clone()))
+        .into_iter()
+        .map(|d| d.0)
+        .collect()
+}
+
+/// Group `runs` by (task, seedless configuration hash), in report order: task, algorithm,
+/// schedule (the paper's order), set size, then the rest of the configuration.
+pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {
+    let mut by: BTreeMap<(Task, String), Vec<RunMetrics>> = BTreeMap::new();
+    for r in runs {
+        let key = (r.run.manifest.task, seedless_hash(&r.run.manifest.config));
+        by.entry(key).or_default().push(r);
+    }
+    let mut groups: Vec<Group> = by
+        .into_iter()
+        .map(|((task, hash), mut runs)| {
+            runs.sort_by(|a, b| {
+                a.run
+                    .manifest
+                    .seed
+                    .cmp(&b.run.manifest.seed)
+                    .then_with(|| a.id.cmp(&b.id))
+            });
+            let m = &runs[0].run.manifest;
+            let config = seedless(&m.config);
+            Group {
+                id: String::new(),
+                task,
+                algo: m.algo,
+                schedule: m.schedule,
+                set_size: m.set_size,
+                generations: m.generations,
+                max_evaluations: get(&config, "run.max_evaluations").and_then(Value::as_u64),
+                stop_at_threshold: get(&config, "run.stop_at_threshold")
+                    .and_then(Value::as_bool)
+                    .unwrap_or(true),
+                config,
+                hash,
+                runs,
+            }
+        })
+        .collect();
+    groups.sort_by(|a, b| {
+        (a.task, a.algo, schedule_rank(a.schedule), a.set_size)
+            .cmp(&(b.task, b.algo, schedule_rank(b.schedule), b.set_size))
+            .then_with(|| b.stop_at_threshold.cmp(&a.stop_at_threshold))
+            .then_with(|| a.max_evaluations.cmp(&b.max_evaluations))
+            .then_with(|| a.generations.cmp(&b.generations))
+            .then_with(|| a.hash.cmp(&b.hash))
+    });
+    for (k, g) in groups.iter_mut().enumerate() {
+        g.id = format!("G{}", k + 1);
+    }
+    groups
+}
+
+/// The paper's order of the schedules.
+pub(crate) fn schedule_rank(s: ScheduleKind) -> usize {
+    ScheduleKind::ALL.iter().position(|x| *x == s).unwrap_or(4)
+}
+
+/// A set-size series: group indices by ascending set size.
+#[derive(Clone, Debug)]
+pub(crate) struct Series {
+    pub groups: Vec<usize>,
+}
+
+/// Generalist and baseline at the same evaluation budget.
+#[derive(Clone, Debug)]
+pub(crate) struct Pair {
+    pub proposed: usize,
+    pub baseline: usize,
+    pub budget: u64,
+}
+
+/// Schedules at one fixed generation budget.
+#[derive(Clone, Debug)]
+pub(crate) struct Schedules {
+    /// Group indices, in the paper's schedule order.
+    pub groups: Vec<usize>,
+    pub set_size: usize,
+    pub generations: usize,
+    /// The schedule switches that differ between the groups (shown beside the schedule).
+    pub varying: Vec<String>,
+}
+
+/// What one task's groups feed.
+#[derive(Clone, Debug)]
+pub(crate) struct TaskPlan {
+    pub task: Task,
+    /// Indices of the task's groups.
+    pub groups: Vec<usize>,
+    /// Configuration keys that differ between the task's groups.
+    pub varying: Vec<String>,
+    pub series: Vec<Series>,
+    pub pairs: Vec<Pair>,
+    pub schedules: Vec<Schedules>,
+    /// Groups in no comparison, with the reason.
+    pub unused: Vec<(usize, String)>,
+}
+
+impl TaskPlan {
+    /// Where group `g` is used, for the groups table.
+    pub fn uses(&self, g: usize) -> Vec<String> {
+        let mut out = Vec::new();
+        for (k, s) in self.series.iter().enumerate() {
+            if s.groups.contains(&g) {
+                out.push(format!("set sizes {}", k + 1));
+            }
+        }
+        for (k, p) in self.pairs.iter().enumerate() {
+            if p.proposed == g || p.baseline == g {
+                out.push(format!("equal evaluations {}", k + 1));
+            }
+        }
+        for (k, s) in self.schedules.iter().enumerate() {
+            if s.groups.contains(&g) {
+                out.push(format!("schedules {}", k + 1));
+            }
+        }
+        out
+    }
+}
+
+/// Find each task's comparisons among `groups`.
+pub(crate) fn plan(groups: &[Group]) -> Vec<TaskPlan> {
+    let mut tasks: Vec<Task> = groups.iter().map(|g| g.task).collect();
+    tasks.dedup();
+    tasks.into_iter().map(|t| plan_task(groups, t)).collect()
+}
+
+fn canonical(v: &Value) -> String {
+    runfmt::canonical(v).unwrap_or_default()
+}
+
+fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
+    let mine: Vec<usize> = (0..groups.len())
+        .filter(|&k| groups[k].task == task)
+        .collect();
+    let mut varying: Vec<String> = Vec::new();
+    if let Some(&first) = mine.first() {
+        for &k in &mine[1..] {
+            varying.extend(diff_keys(&groups[first].config, &groups[k].config));
+        }
+    }
+    varying.sort();
+    varying.dedup();
+
+    // Set-size series: keyed by the configuration without the set size.
+    let mut series_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for &k in &mine {
+        let g = &groups[k];
+        if g.algo == Algo::Generalist
+            && g.schedule == ScheduleKind::Incremental
+            && g.stop_at_threshold
+        {
+            series_by
+                .entry(canonical(&without(&g.config, &["set_size"])))
+                .or_default()
+                .push(k);
+        }
+    }
+    let mut series: Vec<Series> = series_by
+        .into_values()
+        .map(|mut v| {
+            v.sort_by_key(|&k| groups[k].set_size);
+            Series { groups: v }
+        })
+        .collect();
+    let runs_of = |v: &[usize]| v.iter().map(|&k| groups[k].runs.len()).sum::<usize>();
+    series.sort_by(|a, b| {
+        runs_of(&b.groups)
+            .cmp(&runs_of(&a.groups))
+            .then_with(|| a.groups.cmp(&b.groups))
+    });
+
+    // Equal-evaluation pairs.
+    let pair_free = [
+        "run.algo",
+        "run.schedule",
+        "run.incremental_order",
+        "run.walk_neighbourhood",
+        "run.generations",
+    ];
+    let mut pairs = Vec::new();
+    for &b in &mine {
+        let base = &groups[b];
+        let (Algo::Baseline, false, Some(budget)) =
+            (base.algo, base.stop_at_threshold, base.max_evaluations)
+        else {
+            continue;
+        };
+        for &p in &mine {
+            let prop = &groups[p];
+            if prop.algo == Algo::Generalist
+                && !prop.stop_at_threshold
+                && prop.max_evaluations == Some(budget)
+                && diff_keys(&prop.config, &base.config)
+                    .iter()
+                    .all(|k| pair_free.contains(&k.as_str()))
+            {
+                pairs.push(Pair {
+                    proposed: p,
+                    baseline: b,
+                    budget,
+                });
+            }
+        }
+    }
+
+    // Schedule comparisons.
+    let mut sched_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for &k in &mine {
+        let g = &groups[k];
+        if g.algo == Algo::Generalist && !g.stop_at_threshold && g.max_evaluations.is_none() {
+            sched_by
+                .entry(canonical(&without(&g.config, &SCHEDULE_KEYS)))
+                .or_default()
+                .push(k);
+        }
+    }
+    let mut schedules: Vec<Schedules> = sched_by
+        .into_values()
+        .filter(|v| v.len() >= 2)
+        .map(|v| {
+            let mut keys: Vec<String> = v[1..]
+                .iter()
+                .flat_map(|&k| diff_keys(&groups[v[0]].config, &groups[k].config))
+                .filter(|k| k != "run.schedule")
+                .collect();
+            keys.sort();
+            keys.dedup();
+            let g0 = &groups[v[0]];
+            Schedules {
+                set_size: g0.set_size,
+                generations: g0.generations,
+                groups: v,
+                varying: keys,
+            }
+        })
+        .collect();
+    schedules.sort_by(|a, b| {
+        b.set_size
+            .cmp(&a.set_size)
+            .then_with(|| a.groups.cmp(&b.groups))
+    });
+
+    let mut plan = TaskPlan {
+        task,
+        groups: mine.clone(),
+        varying,
+        series,
+        pairs,
+        schedules,
+        unused: Vec::new(),
+    };
+    for &k in &mine {
+        if plan.uses(k).is_empty() {
+            plan.unused.push((k, why_unused(&groups[k])));
+        }
+    }
+    plan
+}
+
+fn why_unused(g: &Group) -> String {
+    match (g.algo, g.stop_at_threshold, g.max_evaluations) {
+        (Algo::Baseline, true, _) => "a baseline that stops at the threshold: the paper compares \
+             the baseline with the proposed method at equal evaluations (both with the same \
+             run.max_evaluations and run.stop_at_threshold = false)"
+            .into(),
+        (Algo::Baseline, false, None) => "a baseline without an evaluation budget \
+             (run.max_evaluations): nothing to compare it with at equal evaluations"
+            .into(),
+        (Algo::Baseline, false, Some(b)) => format!(
+            "no generalist group with the same evaluation budget ({b}), no threshold stop and \
+             otherwise the same configuration"
+        ),
+        (Algo::Generalist, true, _) => format!(
+            "schedule {} with the threshold stop: the set-size series uses the incremental \
+             schedule, and schedules are compared at a fixed budget without the threshold stop",
+            g.schedule.name()
+        ),
+        (Algo::Generalist, false, Some(b)) => format!(
+            "no baseline group with the same evaluation budget ({b}) and otherwise the same \
+             configuration"
+        ),
+        (Algo::Generalist, false, None) => "the only schedule at its budget and configuration: \
+             nothing to compare it with"
+            .into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn paths_are_removed_and_compared_by_leaf() {
+        let v = json!({"set_size": 4, "run": {"seed": 3, "algo": "baseline"}});
+        assert_eq!(
+            without(&v, &["run.seed", "set_size", "run.none", "x.y"]),
+            json!({"run": {"algo": "baseline"}})
+        );
+        let w = json!({"set_size": 9, "run": {"seed": 3, "algo": "generalist"}});
+        assert_eq!(diff_keys(&v, &w), ["run.algo", "set_size"]);
+        assert_eq!(show(get(&v, "run.algo")), "baseline");
+        assert_eq!(show(get(&v, "run.x")), "–");
+        let a = runfmt::ConfigDoc(v.clone());
+        let mut b = v;
+        b["run"]["seed"] = json!(99);
+        assert_eq!(seedless_hash(&a), seedless_hash(&runfmt::ConfigDoc(b)));
+    }
+}
