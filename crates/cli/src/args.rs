@@ -239,8 +239,13 @@ pub struct ModelArgs {
 #[derive(Debug, Args)]
 pub struct ReportArgs {
     /// A study directory, or any directory holding run directories (searched recursively).
-    pub dir: PathBuf,
-    /// Where to write the report (default DIR/report).
+    #[arg(required_unless_present = "compare")]
+    pub dir: Option<PathBuf>,
+    /// Compare two run sets (directories) instead: medians, means with intervals, Mann–Whitney
+    /// U and Â12 per matching configuration group, and what differs in their configurations.
+    #[arg(long, num_args = 2, value_names = ["A", "B"], conflicts_with = "dir")]
+    pub compare: Option<Vec<PathBuf>>,
+    /// Where to write the report (default DIR/report; with --compare, A/compare).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Which ensemble score the figures use.

@@ -235,16 +235,45 @@ fn grid(a: args::GridArgs) -> Result<()> {
 }
 
 fn report(a: args::ReportArgs) -> Result<()> {
-    let out = a.out.clone().unwrap_or_else(|| a.dir.join("report"));
     let opts = report::ReportOptions {
         score: a.score,
         handled: a.handled,
         ..Default::default()
     };
-    let summary = report::build(&a.dir, &out, &opts)
-        .with_context(|| format!("cannot build the report from {}", a.dir.display()))?;
-    for s in &summary.skipped {
-        eprintln!("note: {}: {}", s.what, s.reason);
+    if let Some([x, y]) = a.compare.as_deref() {
+        let out = a.out.clone().unwrap_or_else(|| x.join("compare"));
+        let c = report::compare::compare(x, y, &out, &opts)
+            .with_context(|| format!("cannot compare {} with {}", x.display(), y.display()))?;
+        print!("{}", c.markdown);
+        eprintln!(
+            "{} matching groups; {} files written to {}",
+            c.matched,
+            c.written.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let Some(dir) = a.dir else {
+        bail!("give a directory to report on, or --compare A B");
+    };
+    let out = a.out.clone().unwrap_or_else(|| dir.join("report"));
+    let summary = report::build(&dir, &out, &opts)
+        .with_context(|| format!("cannot build the report from {}", dir.display()))?;
+    if summary.skipped.len() <= 20 {
+        for s in &summary.skipped {
+            eprintln!("note: {}: {}", s.what, s.reason);
+        }
+    } else {
+        eprintln!(
+            "note: {} runs or files left out (listed in report.md)",
+            summary.skipped.len()
+        );
+    }
+    if let Some(p) = &summary.study {
+        eprintln!(
+            "study: {} of {} planned runs finished and in the report",
+            p.reported, p.planned
+        );
     }
     eprintln!(
         "{} finished runs in {} groups; {} files written; report at {}",

@@ -150,7 +150,7 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
     }
     let mut differs: Vec<(String, String, String)> = Vec::new();
     for (_, x, y) in &pairs {
-        for d in runfmt::ConfigDoc(x.config.clone()).diff(&runfmt::ConfigDoc(y.config.clone())) {
+        for d in groups::diff_shown(&x.config, &y.config) {
             if !differs.iter().any(|e| e.0 == d.0) {
                 differs.push(d);
             }

@@ -141,6 +141,17 @@ pub(crate) fn diff_keys(a: &Value, b: &Value) -> Vec<String> {
         .collect()
 }
 
+/// Where `a` and `b` differ: `(path, a's value, b's value)` with strings unquoted.
+pub(crate) fn diff_shown(a: &Value, b: &Value) -> Vec<(String, String, String)> {
+    diff_keys(a, b)
+        .into_iter()
+        .map(|k| {
+            let (x, y) = (show(get(a, &k)), show(get(b, &k)));
+            (k, x, y)
+        })
+        .collect()
+}
+
 /// Group `runs` by (task, seedless configuration hash), in report order: task, algorithm,
 /// schedule (the paper's order), set size, then the rest of the configuration.
 pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {

@@ -592,8 +592,9 @@ fn series_section(
     );
     if k > 0 {
         let first = &groups[plan.series[0].groups[0]];
-        let diff = runfmt::ConfigDoc(groups::without(&first.config, &["set_size"])).diff(
-            &runfmt::ConfigDoc(groups::without(&gs[0].config, &["set_size"])),
+        let diff = groups::diff_shown(
+            &groups::without(&first.config, &["set_size"]),
+            &groups::without(&gs[0].config, &["set_size"]),
         );
         let text: Vec<String> = diff
             .iter()
