@@ -46,6 +46,14 @@ pub enum Error {
     /// The input path is not a directory.
     #[error("{0}: not a directory")]
     NotADirectory(PathBuf),
+    /// A table could not be written as CSV.
+    #[error("cannot write {path}: {message}")]
+    Table {
+        /// The CSV file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
     /// Drawing a figure failed.
     #[error("cannot draw {path}: {message}")]
     Plot {

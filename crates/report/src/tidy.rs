@@ -38,19 +38,17 @@ impl Table {
 
     /// Write it to `path`.
     pub fn write(&self, path: &Path) -> Result<PathBuf, Error> {
-        let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-        let bad = |e: csv::Error| Error::Plot {
+        let bad = |message: String| Error::Table {
             path: path.to_path_buf(),
-            message: format!("cannot write the table: {e}"),
+            message,
         };
-        w.write_record(&self.header).map_err(bad)?;
+        let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+        w.write_record(&self.header)
+            .map_err(|e| bad(e.to_string()))?;
         for r in &self.rows {
-            w.write_record(r).map_err(bad)?;
+            w.write_record(r).map_err(|e| bad(e.to_string()))?;
         }
-        let bytes = w.into_inner().map_err(|e| Error::Plot {
-            path: path.to_path_buf(),
-            message: format!("cannot write the table: {e}"),
-        })?;
+        let bytes = w.into_inner().map_err(|e| bad(e.to_string()))?;
         std::fs::write(path, bytes).map_err(|e| Error::io(path, e))?;
         Ok(path.to_path_buf())
     }
