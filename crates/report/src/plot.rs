@@ -369,16 +369,25 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A tick label: the value rounded to 6 decimals, without a trailing `.0`; thousands and more
-/// in a compact form (`23k`).
+/// A tick label: the value rounded to 6 decimals, without a trailing `.0`.
 fn tick(v: &f64) -> String {
     let r = (v * 1e6).round() / 1e6;
     if r == 0.0 {
         "0".to_string()
-    } else if r.abs() >= 10_000.0 && (r / 1000.0).fract().abs() < 1e-9 {
-        format!("{}k", r / 1000.0)
     } else {
         format!("{r}")
+    }
+}
+
+/// Tick labels for an axis reaching `top`: in thousands (`5k`, `20k`) from 10,000 on, so
+/// that long numbers do not crowd a one-column axis.
+fn ticks_up_to(top: f64) -> impl Fn(&f64) -> String {
+    move |v: &f64| {
+        if top.abs() >= 10_000.0 && *v != 0.0 {
+            format!("{}k", tick(&(v / 1000.0)))
+        } else {
+            tick(v)
+        }
     }
 }
 
@@ -573,11 +582,12 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
         .y_label_area_size(Y_AREA)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(s)?;
+    let x_ticks = ticks_up_to(x1.abs().max(x0.abs()));
     chart
         .configure_mesh()
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
-        .x_label_formatter(&tick)
+        .x_label_formatter(&x_ticks)
         .y_label_formatter(&tick)
         .x_labels(5)
         .y_labels(5)
@@ -790,8 +800,13 @@ mod tests {
         assert_eq!(tick(&0.0), "0");
         assert_eq!(tick(&0.30000000000000004), "0.3");
         assert_eq!(tick(&23040.0), "23040");
-        assert_eq!(tick(&20000.0), "20k");
         assert_eq!(tick(&-800.0), "-800");
+        let big = ticks_up_to(23040.0);
+        assert_eq!(
+            (big(&5000.0), big(&20000.0), big(&0.0)),
+            ("5k".into(), "20k".into(), "0".into())
+        );
+        assert_eq!(ticks_up_to(2000.0)(&1500.0), "1500");
     }
 
     #[test]
