@@ -1012,10 +1012,24 @@ fn ranking(md: &mut String, set: &str, labelled: &[(&Group, String)], s: usize) 
     } else {
         "cannot be checked (incremental or walk5 missing)".into()
     };
+    let values = |k: evo::ScheduleKind| {
+        labelled
+            .iter()
+            .find(|(g, _)| g.schedule == k)
+            .map(|(g, _)| figures::set_values(&g.runs, s))
+            .unwrap_or_default()
+    };
+    let apart = stats::mann_whitney_u(
+        &values(evo::ScheduleKind::Incremental),
+        &values(evo::ScheduleKind::Walk5),
+    )
+    .map_or_else(String::new, |m| {
+        format!(" (incremental vs walk5: p = {} unadjusted)", fp(m.p))
+    });
     let _ = writeln!(
         md,
         "Ranking by median {set} fitness (best first): {}. The paper's ranking (incremental \
-         best, walk5 worst): {verdict}.\n",
+         best, walk5 worst): {verdict}{apart}.\n",
         order.join(" < ")
     );
 }
