@@ -289,8 +289,13 @@ pub struct ModelArgs {
 #[derive(Debug, Args)]
 pub struct ReportArgs {
     /// A study directory, or any directory holding run directories (searched recursively).
-    pub dir: PathBuf,
-    /// Where to write the report (default DIR/report).
+    #[arg(required_unless_present = "compare")]
+    pub dir: Option<PathBuf>,
+    /// Compare two run sets (directories) instead: medians, means with intervals, Mann–Whitney
+    /// U and Â12 per matching configuration group, and what differs in their configurations.
+    #[arg(long, num_args = 2, value_names = ["A", "B"], conflicts_with = "dir")]
+    pub compare: Option<Vec<PathBuf>>,
+    /// Where to write the report (default DIR/report; with --compare, A/compare).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Which ensemble score the figures use.
@@ -343,6 +348,10 @@ pub struct PlanArgs {
     /// The sets every run is scored on (comma-separated), or `none`.
     #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
     pub evaluate: Vec<String>,
+    /// A named variant: fixed flags for every run (paper-numbers: CartPole's threshold 1000
+    /// and the paper's network; see docs/fidelity.md).
+    #[arg(long)]
+    pub variant: Option<experiment::study::Variant>,
     /// Extra evolve flags for every run (a study variant), after `--`.
     #[arg(last = true)]
     pub extra: Vec<String>,

@@ -281,19 +281,48 @@ fn grid(a: args::GridArgs) -> Result<()> {
 }
 
 fn report(a: args::ReportArgs) -> Result<()> {
-    let out = a.out.clone().unwrap_or_else(|| a.dir.join("report"));
     let opts = report::ReportOptions {
         score: a.score,
         handled: a.handled,
         ..Default::default()
     };
-    let summary = report::build(&a.dir, &out, &opts)
-        .with_context(|| format!("cannot build the report from {}", a.dir.display()))?;
-    if !a.no_gallery {
-        gallery(&a.dir, &out)?;
+    if let Some([x, y]) = a.compare.as_deref() {
+        let out = a.out.clone().unwrap_or_else(|| x.join("compare"));
+        let c = report::compare::compare(x, y, &out, &opts)
+            .with_context(|| format!("cannot compare {} with {}", x.display(), y.display()))?;
+        print!("{}", c.markdown);
+        eprintln!(
+            "{} matching groups; {} files written to {}",
+            c.matched,
+            c.written.len(),
+            out.display()
+        );
+        return Ok(());
     }
-    for s in &summary.skipped {
-        eprintln!("note: {}: {}", s.what, s.reason);
+    let Some(dir) = a.dir else {
+        bail!("give a directory to report on, or --compare A B");
+    };
+    let out = a.out.clone().unwrap_or_else(|| dir.join("report"));
+    let summary = report::build(&dir, &out, &opts)
+        .with_context(|| format!("cannot build the report from {}", dir.display()))?;
+    if !a.no_gallery {
+        gallery(&dir, &out)?;
+    }
+    if summary.skipped.len() <= 20 {
+        for s in &summary.skipped {
+            eprintln!("note: {}: {}", s.what, s.reason);
+        }
+    } else {
+        eprintln!(
+            "note: {} runs or files left out (listed in report.md)",
+            summary.skipped.len()
+        );
+    }
+    if let Some(p) = &summary.study {
+        eprintln!(
+            "study: {} of {} planned runs finished and in the report",
+            p.reported, p.planned
+        );
     }
     eprintln!(
         "{} finished runs in {} groups; {} files written; report at {}",
@@ -361,6 +390,7 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         generations: a.generations,
         sizes: a.sizes,
         overrides,
+        variant: a.variant,
         config_file: a.config_file,
         first_seed: 1,
     };
