@@ -256,7 +256,7 @@ fn study_throughput() -> Result<()> {
     }
     let plan = |dir: &Path| {
         run(Command::new(&bin)
-            .args(["study", "plan", "walker2d", "--runs", "4", "--sizes", "16"])
+            .args(["study", "plan", "walker2d", "--runs", "8", "--sizes", "16"])
             .args(["--generations", "60", "--evaluate", "none", "--out"])
             .arg(dir))
     };
@@ -297,7 +297,7 @@ fn study_throughput() -> Result<()> {
         &cores.to_string(),
     ]))?;
     let wall = t0.elapsed().as_secs_f64();
-    let runs: Vec<PathBuf> = (0..4).map(|k| run_dir(&dir, k)).collect();
+    let runs: Vec<PathBuf> = (0..8).map(|k| run_dir(&dir, k)).collect();
     rows.push((
         format!("study run --all, {cores} runs at a time"),
         rate(&runs, Some(wall))?,

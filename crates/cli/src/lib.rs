@@ -93,6 +93,7 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
         checkpoint_every: secs(a.checkpoint_secs, "--checkpoint-secs")?,
         stop_after: a.stop_after,
         interrupt,
+        pool: None,
     };
     let pool = experiment::pool(a.run.threads)?;
     let overrides = a.config.overrides();
@@ -437,6 +438,7 @@ fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
             checkpoint_every: secs(a.checkpoint_secs, "--checkpoint-secs")?,
             stop_after: None,
             interrupt,
+            pool: None,
         },
         progress_every: Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)),
     };

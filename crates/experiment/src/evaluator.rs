@@ -58,13 +58,13 @@ static NEXT_ID: AtomicU64 = AtomicU64::new(0);
 /// How many environments a worker thread keeps for reuse.
 const ENVS_PER_WORKER: usize = 64;
 
-/// A cached environment: (evaluator id, morphology, environment, episode buffers).
-type Slot = (u64, usize, TaskEnv, Scratch);
+/// A cached environment: (evaluator id, morphology, environment, episode buffers, last use).
+type Slot = (u64, usize, TaskEnv, Scratch, u64);
 
 thread_local! {
     /// Environments per worker thread and morphology, reused across episodes: every episode
     /// resets it, so reuse cannot change a result.
-    static ENVS: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
+    static ENVS: RefCell<(Vec<Slot>, u64)> = const { RefCell::new((Vec::new(), 0)) };
 }
 
 impl ParallelEvaluator {
@@ -145,23 +145,27 @@ impl ParallelEvaluator {
         let key = self.id;
         let reset = self.reset.reset_for(self.seed, self.cells[cell]);
         let ep = ENVS.with(|slots| -> Result<Episode, Error> {
-            let mut envs = slots.borrow_mut();
-            let pos = match envs.iter().position(|(k, m, _, _)| *k == key && *m == cell) {
+            let mut slots = slots.borrow_mut();
+            let (envs, clock) = &mut *slots;
+            *clock += 1;
+            let pos = match envs.iter().position(|s| s.0 == key && s.1 == cell) {
                 Some(p) => p,
                 None => {
-                    // Environments of earlier evaluators are never used again, and a worker
-                    // keeps at most `ENVS_PER_WORKER` (a MuJoCo state is ~0.4 MB; making one
-                    // costs far less than an episode).
-                    envs.retain(|(k, _, _, _)| *k == key);
+                    // A worker keeps at most `ENVS_PER_WORKER`, the least recently used go
+                    // first (a MuJoCo state is ~0.4 MB; making one costs far less than an
+                    // episode). Several evaluators share a worker when runs share a pool.
                     if envs.len() >= ENVS_PER_WORKER {
-                        envs.remove(0);
+                        if let Some(oldest) = (0..envs.len()).min_by_key(|&k| envs[k].4) {
+                            envs.swap_remove(oldest);
+                        }
                     }
                     let env = self.models[cell].make_env()?;
-                    envs.push((key, cell, env, Scratch::new(&self.mlp)));
+                    envs.push((key, cell, env, Scratch::new(&self.mlp), 0));
                     envs.len() - 1
                 }
             };
-            let (_, _, env, scratch) = &mut envs[pos];
+            let (_, _, env, scratch, used) = &mut envs[pos];
+            *used = *clock;
             Ok(run_episode(
                 env,
                 &self.mlp,

@@ -32,6 +32,9 @@ pub struct EvolveOptions {
     pub stop_after: Option<usize>,
     /// Stop (resumably) when raised, e.g. by a signal.
     pub interrupt: Interrupt,
+    /// Run the generations' episodes in this pool instead of the current one (several runs
+    /// sharing one pool keep every core busy at each other's synchronisation points).
+    pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
 }
 
 impl Default for EvolveOptions {
@@ -40,6 +43,7 @@ impl Default for EvolveOptions {
             checkpoint_every: Duration::from_secs(30),
             stop_after: None,
             interrupt: Interrupt::new(),
+            pool: None,
         }
     }
 }
@@ -295,7 +299,9 @@ impl Driver {
     ) -> Result<Outcome, Error> {
         let learning = self.config.grid_spec().learning(self.config.set_size)?;
         let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
-        let eval = ParallelEvaluator::for_points(&self.config, &learning)?;
+        let eval = in_pool(opts, || {
+            ParallelEvaluator::for_points(&self.config, &learning)
+        })?;
         let start = Instant::now();
         let first_generation = self.evo.generation();
         observe(Event::Started {
@@ -320,7 +326,8 @@ impl Driver {
                     generation: self.evo.generation(),
                 });
             }
-            let Some(rec) = self.evo.step(&eval)? else {
+            let evo = &mut self.evo;
+            let Some(rec) = in_pool(opts, || evo.step(&eval))? else {
                 break;
             };
             let (failed, first) = eval.failed_episodes();
@@ -488,6 +495,14 @@ impl Driver {
         self.manifest.write(&self.out)?;
         runfmt::checkpoint::remove(&self.out)?;
         Ok(summary)
+    }
+}
+
+/// `f` in the options' pool, or in the current one.
+fn in_pool<R: Send>(opts: &EvolveOptions, f: impl FnOnce() -> R + Send) -> R {
+    match &opts.pool {
+        Some(p) => p.install(f),
+        None => f(),
     }
 }
 

@@ -315,10 +315,10 @@ impl Select {
 /// How a study's runs are run.
 #[derive(Clone, Debug)]
 pub struct StudyRunOptions {
-    /// Runs at once (each on one thread) for a selection of several runs; `None`: one per
-    /// core. A single run uses [`StudyRunOptions::threads`] threads instead.
+    /// Runs at once for a selection of several runs, all sharing one pool of
+    /// [`StudyRunOptions::threads`] workers; `None`: as many as there are workers.
     pub parallel: Option<usize>,
-    /// Threads of a run that runs alone (`--index`, `--shard`); `None`: all cores.
+    /// Worker threads (of the shared pool, or of a run that runs alone); `None`: all cores.
     pub threads: Option<usize>,
     /// Driving options of every run (checkpoint interval, interrupt).
     pub evolve: EvolveOptions,
@@ -445,9 +445,15 @@ pub fn ensure_run(
         if opts.evolve.interrupt.is_raised() {
             return Ok(RunResult::Interrupted);
         }
-        score::evaluate(&run, &planned.evaluate, opts.progress_every, &|p| {
-            observe(StudyEvent::Evaluate { index, progress: p })
-        })?;
+        let score = || {
+            score::evaluate(&run, &planned.evaluate, opts.progress_every, &|p| {
+                observe(StudyEvent::Evaluate { index, progress: p })
+            })
+        };
+        match &opts.evolve.pool {
+            Some(pool) => pool.install(score)?,
+            None => score()?,
+        };
         Ok(RunResult::Completed)
     })();
     let result = match result {
@@ -503,25 +509,31 @@ pub fn run_study(
             })
             .collect());
     }
-    let workers = opts
-        .parallel
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1)
-        .min(indices.len());
+    // Several runs at once, all on one pool: each run's generation hands its episodes to the
+    // pool, so the cores stay busy through one run's synchronisation points with the other
+    // runs' episodes, and the last run left gets every core.
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let workers = opts.parallel.unwrap_or(threads).max(1).min(indices.len());
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
-    let pools: Vec<rayon::ThreadPool> = (0..workers)
-        .map(|_| crate::evaluator::pool(Some(1)))
-        .collect::<Result<_, _>>()?;
+    let shared = StudyRunOptions {
+        evolve: EvolveOptions {
+            pool: Some(std::sync::Arc::new(crate::evaluator::pool(Some(threads))?)),
+            ..opts.evolve.clone()
+        },
+        ..opts.clone()
+    };
     std::thread::scope(|s| {
-        for pool in &pools {
+        for _ in 0..workers {
             s.spawn(|| loop {
-                if opts.evolve.interrupt.is_raised() {
+                if shared.evolve.interrupt.is_raised() {
                     break;
                 }
                 let at = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&k) = indices.get(at) else { break };
-                let r = pool.install(|| ensure_run(dir, &plan.runs[k], opts, observe));
+                let r = ensure_run(dir, &plan.runs[k], &shared, observe);
                 if let Ok(mut v) = results.lock() {
                     v.push((k, r));
                 }
