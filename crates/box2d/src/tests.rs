@@ -133,18 +133,7 @@ fn destroyed_bodies_and_their_joints_give_bad_handle() {
         let (mut w, b) = box_on_edge(backend);
         let c = w.create_dynamic_body([0.0, 3.0], 0.0, 0).unwrap();
         w.create_box_fixture(c, [0.1, 0.1], &BOX).unwrap();
-        let def = RevoluteDef {
-            local_anchor_a: [0.0, 0.5],
-            local_anchor_b: [0.0, -0.5],
-            reference_angle: 0.0,
-            enable_motor: true,
-            motor_speed: 1.0,
-            max_motor_torque: 10.0,
-            enable_limit: true,
-            lower_angle: -0.5,
-            upper_angle: 0.5,
-            collide_connected: false,
-        };
+        let def = hinge();
         let j = w.create_revolute_joint(b, c, &def).unwrap();
         assert!(w.joint_state(j).is_ok());
         assert_eq!(w.body_count(), 3);
@@ -326,18 +315,7 @@ fn degenerate_and_absurd_shapes_are_errors_not_aborts() {
         assert_bad(w.step(0.02, 0, 3), "solver iterations");
         let c = w.create_dynamic_body([0.0, 3.0], 0.0, 0).unwrap();
         w.create_box_fixture(c, [0.1, 0.1], &BOX).unwrap();
-        let def = RevoluteDef {
-            local_anchor_a: [0.0, 0.5],
-            local_anchor_b: [0.0, -0.5],
-            reference_angle: 0.0,
-            enable_motor: true,
-            motor_speed: 1.0,
-            max_motor_torque: 10.0,
-            enable_limit: true,
-            lower_angle: -0.5,
-            upper_angle: 0.5,
-            collide_connected: false,
-        };
+        let def = hinge();
         let flipped = RevoluteDef {
             lower_angle: 0.5,
             upper_angle: -0.5,
@@ -388,4 +366,20 @@ fn a_failed_box2d23_assertion_is_an_error_and_poisons_the_world() {
     let (mut w2, b2) = box_on_edge(Backend::Pybox2d23);
     w2.step(1.0 / 50.0, 8, 3).unwrap();
     assert!(w2.body_state(b2).unwrap().y < 2.0);
+}
+
+/// A motored, limited hinge between a body and the one above it.
+fn hinge() -> RevoluteDef {
+    RevoluteDef {
+        local_anchor_a: [0.0, 0.5],
+        local_anchor_b: [0.0, -0.5],
+        reference_angle: 0.0,
+        enable_motor: true,
+        motor_speed: 1.0,
+        max_motor_torque: 10.0,
+        enable_limit: true,
+        lower_angle: -0.5,
+        upper_angle: 0.5,
+        collide_connected: false,
+    }
 }

@@ -185,32 +185,42 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let sizes = spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec());
     let evaluate = spec.evaluate.clone().unwrap_or_else(|| STUDY_SETS.to_vec());
     let mut planned = Vec::new();
-    let mut add = |dir: String, group: String, cfg: ExperimentConfig| -> Result<(), Error> {
-        cfg.validate()?;
-        planned.push(PlannedRun {
-            index: planned.len(),
-            dir,
-            group,
-            evaluate: evaluate.clone(),
-            config: cfg,
-        });
-        Ok(())
-    };
-    let seed = |r: usize| spec.first_seed + r as u64;
-    for &size in &sizes {
+    // `runs` runs of one group: `base` with set size `size`, algorithm `algo`, schedule
+    // `schedule`, as `shape` adjusts it, seeds first_seed, first_seed + 1, ...
+    let mut group = |dir: &str,
+                     label: &str,
+                     size: usize,
+                     algo: Algo,
+                     schedule: ScheduleKind,
+                     shape: &dyn Fn(&mut evo::RunConfig)|
+     -> Result<(), Error> {
         for r in 0..runs {
             let mut cfg = base.clone();
             cfg.set_size = size;
-            cfg.run.algo = Algo::Generalist;
-            cfg.run.schedule = ScheduleKind::Incremental;
-            cfg.run.generations = generations;
-            cfg.run.seed = seed(r);
-            add(
-                format!("size-{size}/generalist-incremental/run-{r}"),
-                format!("size {size} · generalist · incremental"),
-                cfg,
-            )?;
+            cfg.run.algo = algo;
+            cfg.run.schedule = schedule;
+            cfg.run.seed = spec.first_seed + r as u64;
+            shape(&mut cfg.run);
+            cfg.validate()?;
+            planned.push(PlannedRun {
+                index: planned.len(),
+                dir: format!("{dir}/run-{r}"),
+                group: label.to_string(),
+                evaluate: evaluate.clone(),
+                config: cfg,
+            });
         }
+        Ok(())
+    };
+    for &size in &sizes {
+        group(
+            &format!("size-{size}/generalist-incremental"),
+            &format!("size {size} · generalist · incremental"),
+            size,
+            Algo::Generalist,
+            ScheduleKind::Incremental,
+            &|r| r.generations = generations,
+        )?;
     }
     if info.study.compares_schedules && cmp_base_gens > 0 {
         let size = sizes.iter().copied().max().unwrap_or(64).max(64);
@@ -223,37 +233,31 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             (Algo::Generalist, "generalist-incremental"),
             (Algo::Baseline, "baseline"),
         ] {
-            for r in 0..runs {
-                let mut cfg = base.clone();
-                cfg.set_size = size;
-                cfg.run.algo = algo;
-                cfg.run.schedule = ScheduleKind::Incremental;
-                cfg.run.generations = generations.max(cmp_base_gens);
-                cfg.run.max_evaluations = Some(budget);
-                cfg.run.stop_at_threshold = false;
-                cfg.run.seed = seed(r);
-                add(
-                    format!("compare-evaluations/{name}/run-{r}"),
-                    format!("equal evaluations ({budget}) · {name}"),
-                    cfg,
-                )?;
-            }
+            group(
+                &format!("compare-evaluations/{name}"),
+                &format!("equal evaluations ({budget}) · {name}"),
+                size,
+                algo,
+                ScheduleKind::Incremental,
+                &|r| {
+                    r.generations = generations.max(cmp_base_gens);
+                    r.max_evaluations = Some(budget);
+                    r.stop_at_threshold = false;
+                },
+            )?;
         }
         for schedule in ScheduleKind::ALL {
-            for r in 0..runs {
-                let mut cfg = base.clone();
-                cfg.set_size = size;
-                cfg.run.algo = Algo::Generalist;
-                cfg.run.schedule = schedule;
-                cfg.run.generations = cmp_sched_gens;
-                cfg.run.stop_at_threshold = false;
-                cfg.run.seed = seed(r);
-                add(
-                    format!("compare-schedules/generalist-{schedule}/run-{r}"),
-                    format!("schedules ({cmp_sched_gens} generations) · {schedule}"),
-                    cfg,
-                )?;
-            }
+            group(
+                &format!("compare-schedules/generalist-{schedule}"),
+                &format!("schedules ({cmp_sched_gens} generations) · {schedule}"),
+                size,
+                Algo::Generalist,
+                schedule,
+                &|r| {
+                    r.generations = cmp_sched_gens;
+                    r.stop_at_threshold = false;
+                },
+            )?;
         }
     }
     let budget_name = if spec.runs.is_some() || spec.generations.is_some() || spec.sizes.is_some() {

@@ -18,8 +18,6 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use registry::Task;
 use render::draw2d::{self, Clouds};
 use render::encode::{FrameSink, GifSink, VideoInfo};
@@ -33,10 +31,7 @@ use morph::default_body;
 
 fn policy(task: Task) -> (Mlp, Vec<f64>) {
     let mlp = Mlp::new(task.info().network, NetworkVariant::Reference);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let params = (0..mlp.n_params())
-        .map(|_| rng.gen_range(-0.5..0.5))
-        .collect();
+    let params = mlp.random_params(1, 0.5);
     (mlp, params)
 }
 

@@ -15,8 +15,6 @@ use std::sync::Arc;
 use box2d::{sys, Backend};
 use criterion::{criterion_group, criterion_main, Criterion};
 use morph::Morphology;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use tasks::biped::{BipedModel, BipedOptions, ACT_DIM, LIDAR_RANGE, OBS_DIM};
 use tasks::{run_episode, Env, Mlp, NetworkVariant, Reset, Scratch};
 
@@ -30,10 +28,7 @@ fn setup(box2d: Backend) -> (tasks::biped::BipedEnv, Mlp, Vec<f64>) {
     let model = Arc::new(BipedModel::new(Morphology::new(8.0, 34.0), &opts).unwrap());
     let env = model.make_env().unwrap();
     let mlp = Mlp::new([OBS_DIM, 20, ACT_DIM], NetworkVariant::Reference);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let params = (0..mlp.n_params())
-        .map(|_| rng.gen_range(-0.5..0.5))
-        .collect();
+    let params = mlp.random_params(1, 0.5);
     (env, mlp, params)
 }
 

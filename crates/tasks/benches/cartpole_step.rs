@@ -5,8 +5,6 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use morph::Morphology;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use tasks::cartpole::{CartPoleModel, REFERENCE_START};
 use tasks::{run_episode, Env, Mlp, NetworkVariant, Reset, Scratch};
 
@@ -14,10 +12,7 @@ fn bench(c: &mut Criterion) {
     let model = CartPoleModel::new(Morphology::new(0.1, 0.5), &Default::default()).unwrap();
     let mut env = model.make_env();
     let mlp = Mlp::new([4, 20, 1], NetworkVariant::Reference);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let params: Vec<f64> = (0..mlp.n_params())
-        .map(|_| rng.gen_range(-0.5..0.5))
-        .collect();
+    let params = mlp.random_params(1, 0.5);
     let (mut obs, mut hidden, mut act) = ([0.0; 4], [0.0; 20], [0.0; 1]);
 
     let mut g = c.benchmark_group("step/cartpole");

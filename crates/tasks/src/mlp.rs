@@ -74,6 +74,16 @@ impl Mlp {
         (i + 1) * h + (h + 1) * o
     }
 
+    /// Weights drawn uniformly from `[-half_range, half_range)` with a ChaCha8 generator seeded
+    /// with `seed`: a random controller that makes bodies move (benches, tests, pictures).
+    pub fn random_params(&self, seed: u64, half_range: f64) -> Vec<f64> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..self.n_params())
+            .map(|_| rng.gen_range(-half_range..half_range))
+            .collect()
+    }
+
     /// Check that `params` fits this network.
     ///
     /// # Errors
