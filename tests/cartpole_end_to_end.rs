@@ -4,7 +4,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{generalist, generations_without_wall, json, read};
+use common::{ensemble, generalist, generations_without_wall, manifest, read};
 
 #[test]
 fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
@@ -24,22 +24,23 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
         "-q",
     ])
     .unwrap();
-    let manifest = json(&run.join("manifest.json"));
-    assert_eq!(manifest["status"], "done");
-    assert_eq!(manifest["config"]["set_size"], 16);
-    assert!(manifest["versions"]["git"].is_string());
-    let clusters = json(&run.join("clusters.json"));
-    let c0 = &clusters["clusters"][0];
-    assert_eq!(c0["stop"], "threshold");
-    assert!(c0["generalist_mean"].as_f64().unwrap() >= 800.0);
-    assert_eq!(c0["cells"].as_array().unwrap().len(), 16);
+    let m = manifest(&run);
+    assert_eq!(m.status, runfmt::Status::Done);
+    assert_eq!(m.config.set_size, 16);
+    assert!(!m.versions.git.is_empty());
+    let e = ensemble(&run);
+    let clusters = &e.clusters;
+    let c0 = &clusters.clusters[0];
+    assert_eq!(c0.stop, Some(evo::StopReason::Threshold));
+    assert!(c0.generalist_mean >= 800.0);
+    assert_eq!(c0.cells.len(), 16);
     assert!(!run.join("checkpoint.bin").exists());
-    assert_eq!(clusters["provisional"], false);
+    assert!(!clusters.provisional);
 
     generalist(&["evaluate", out, "--set", "default,local,global", "-q"]).unwrap();
     for (set, n) in [("default", 1), ("local", 10 * 10 - 16), ("global", 324)] {
         let long = read(&run.join("eval").join(format!("{set}.csv")));
-        let clusters_n = clusters["clusters"].as_array().unwrap().len();
+        let clusters_n = clusters.clusters.len();
         assert_eq!(long.lines().count(), 1 + n * clusters_n, "{set}");
         let scores = read(&run.join("eval").join(format!("{set}-scores.csv")));
         assert_eq!(scores.lines().count(), 1 + n, "{set}");
@@ -94,11 +95,8 @@ fn results_do_not_depend_on_the_thread_count() {
     // Patience ⌈0.06·40⌉ = 3 and an unreachable threshold: the run branches, so restarts are
     // covered too.
     assert!(generations_without_wall(&dirs[0]).lines().count() > 10);
-    let clusters = json(&dirs[0].join("clusters.json"));
-    assert!(
-        clusters["clusters"].as_array().unwrap().len() >= 2,
-        "{clusters}"
-    );
+    let clusters = ensemble(&dirs[0]).clusters;
+    assert!(clusters.clusters.len() >= 2, "{clusters:?}");
     let c = |d: &Path| fs::read(d.join("controllers/cluster-0.json")).unwrap();
     assert_eq!(c(&dirs[0]), c(&dirs[1]));
     assert_eq!(
@@ -137,13 +135,10 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
     generalist(&b).unwrap();
     assert!(parts.join("checkpoint.bin").exists());
     // Mid-run, the current generalist is there to look at, marked provisional.
-    let provisional = json(&parts.join("clusters.json"));
-    assert_eq!(provisional["provisional"], true, "{provisional}");
-    assert_eq!(
-        json(&parts.join("controllers/cluster-0.json"))["provisional"],
-        true
-    );
-    assert_eq!(json(&parts.join("manifest.json"))["status"], "running");
+    let provisional = ensemble(&parts);
+    assert!(provisional.clusters.provisional, "{provisional:?}");
+    assert!(provisional.controllers[0].provisional);
+    assert_eq!(manifest(&parts).status, runfmt::Status::Running);
     // A second interruption, then the rest.
     generalist(&[
         "evolve",
@@ -164,11 +159,7 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         read(&whole.join("clusters.json")),
         read(&parts.join("clusters.json"))
     );
-    for k in 0..json(&whole.join("clusters.json"))["clusters"]
-        .as_array()
-        .unwrap()
-        .len()
-    {
+    for k in 0..ensemble(&whole).clusters.clusters.len() {
         let f = format!("controllers/cluster-{k}.json");
         assert_eq!(read(&whole.join(&f)), read(&parts.join(&f)));
     }
@@ -223,9 +214,9 @@ fn the_baseline_runs_and_counts_every_episode() {
         "-q",
     ])
     .unwrap();
-    let m = json(&run.join("manifest.json"));
+    let m = manifest(&run);
     // λ = 18 for 121 parameters; 4 morphologies; 3 generations.
-    assert_eq!(m["summary"]["evaluations"], 18 * 4 * 3);
+    assert_eq!(m.summary.unwrap().evaluations, 18 * 4 * 3);
     let rows = read(&run.join("generations.csv"));
     assert!(rows.lines().nth(1).unwrap().starts_with("1,0,,,"));
 }

@@ -46,10 +46,9 @@ fn same_with_one_and_two_threads(task: &str) {
     assert_eq!(rows.lines().count(), 3, "{task}");
     let ctrl = |d: &Path| fs::read(d.join("controllers/cluster-0.json")).unwrap();
     assert_eq!(ctrl(&dirs[0]), ctrl(&dirs[1]), "{task}");
-    let manifest: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(dirs[0].join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["config"]["n_step"], 150);
-    assert_ne!(manifest["versions"]["mujoco"], "unknown");
+    let manifest = common::manifest(&dirs[0]);
+    assert_eq!(manifest.config.n_step, 150);
+    assert_ne!(manifest.versions.mujoco, "unknown");
 
     generalist(&[
         "evaluate",

@@ -179,12 +179,12 @@ fn the_paper_numbers_variant_plans_threshold_1000_and_the_paper_network() {
         dir.to_str().unwrap(),
     ])
     .unwrap();
-    let plan = common::json(&dir.join("study.json"));
-    let runs = plan["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 5 + 2 + 4);
-    for r in runs {
-        assert_eq!(r["config"]["run"]["threshold"], 1000.0);
-        assert_eq!(r["config"]["network"], "paper");
+    let plan: runfmt::StudyPlan<experiment::ExperimentConfig> =
+        runfmt::StudyPlan::read(&dir).unwrap();
+    assert_eq!(plan.runs.len(), 5 + 2 + 4);
+    for r in &plan.runs {
+        assert_eq!(r.config.run.threshold, 1000.0);
+        assert_eq!(r.config.network, tasks::NetworkVariant::Paper);
     }
     let e = generalist(&[
         "study",

@@ -19,9 +19,14 @@ pub fn read(p: &Path) -> String {
     fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-/// Parse a JSON file.
-pub fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&read(p)).unwrap()
+/// A run's manifest, typed.
+pub fn manifest(run: &Path) -> runfmt::Manifest<experiment::ExperimentConfig> {
+    runfmt::Manifest::read(run).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A run's ensemble (`clusters.json` with its controllers), typed.
+pub fn ensemble(run: &Path) -> runfmt::Ensemble {
+    runfmt::ClustersFile::read_ensemble(run).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// `generations.csv` without its wall-time column (the only one that is not reproducible).

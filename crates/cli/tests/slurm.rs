@@ -211,14 +211,8 @@ fn wait_for_generation(run: &Path, n: usize, dir: &Path) {
 
 /// The run directories of the plan in `dir`.
 fn run_dirs(dir: &Path) -> Vec<String> {
-    let plan: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
-    plan["runs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["dir"].as_str().unwrap().to_string())
-        .collect()
+    let plan: runfmt::StudyPlan<runfmt::ConfigDoc> = runfmt::StudyPlan::read(dir).unwrap();
+    plan.runs.iter().map(|r| r.dir.clone()).collect()
 }
 
 /// Every file under `dir`, relative.

@@ -73,10 +73,10 @@ fn a_typo_in_a_nested_key_is_refused_with_its_path_and_the_manifest_config_is_a_
         &["--patience", "5", "--seed", "3", "--generations", "20"],
     )
     .unwrap();
-    let manifest: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(first.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["config"]["run"]["patience"]["fixed"], 5);
-    fs::write(&cfg, manifest["config"].to_string()).unwrap();
+    let manifest: runfmt::Manifest<experiment::ExperimentConfig> =
+        runfmt::Manifest::read(&first).unwrap();
+    assert_eq!(manifest.config.run.patience, evo::Patience::Fixed(5));
+    fs::write(&cfg, serde_json::to_string(&manifest.config).unwrap()).unwrap();
     let second = tmp.path().join("second");
     generalist(&[
         "evolve",
