@@ -366,8 +366,8 @@ pub struct StudyRunArgs {
     #[arg(long)]
     pub index: Option<usize>,
     /// Run shard i of n (runs k with k mod n = i), as I/N.
-    #[arg(long)]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<experiment::study::Select>,
     /// Run every run, several at once.
     #[arg(long)]
     pub all: bool,

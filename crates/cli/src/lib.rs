@@ -12,7 +12,7 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use experiment::evolve::{self, EvolveOptions, Outcome};
-use experiment::study::{self, RunResult, Select, StudyEvent, StudyRunOptions};
+use experiment::study::{self, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
 use experiment::Interrupt;
 use morph::GridSpec;
 use registry::Task;
@@ -307,7 +307,10 @@ fn report(a: args::ReportArgs) -> Result<()> {
     let summary = report::build(&dir, &out, &opts)
         .with_context(|| format!("cannot build the report from {}", dir.display()))?;
     if !a.no_gallery {
-        gallery(&dir, &out)?;
+        let opts = render::gallery::GalleryOptions::default();
+        if let Some(e) = render::gallery::add_to_report(&dir, &out, &opts)? {
+            eprintln!("note: no gallery: {e}");
+        }
     }
     if summary.skipped.len() <= 20 {
         for s in &summary.skipped {
@@ -332,27 +335,6 @@ fn report(a: args::ReportArgs) -> Result<()> {
         summary.written.len(),
         out.join("report.md").display()
     );
-    Ok(())
-}
-
-/// Render the gallery into `OUT/gallery/` and append its section to `OUT/report.md`. A machine
-/// that cannot render (no EGL) gets a note instead of the animations.
-fn gallery(input: &Path, out: &Path) -> Result<()> {
-    use render::gallery;
-    let opts = gallery::GalleryOptions::default();
-    let section = match gallery::gallery(input, &out.join("gallery"), &opts) {
-        Ok(items) => gallery::markdown(&items, "gallery", opts.steps),
-        Err(e) => {
-            eprintln!("note: no gallery: {e}");
-            format!("## Gallery\n\nNot rendered on this machine: {e}\n")
-        }
-    };
-    let path = out.join("report.md");
-    let mut text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    text.push('\n');
-    text.push_str(&section);
-    runfmt::atomic::write_atomic(&path, text.as_bytes())?;
     Ok(())
 }
 
@@ -397,14 +379,7 @@ fn plan(a: args::PlanArgs) -> Result<()> {
     };
     let dir = a.out.unwrap_or_else(|| study_dir(a.task));
     let plan = study::write_plan(&dir, &spec)?;
-    let mut groups: Vec<(&str, usize)> = Vec::new();
-    for r in &plan.runs {
-        match groups.last_mut() {
-            Some((g, n)) if *g == r.group => *n += 1,
-            _ => groups.push((&r.group, 1)),
-        }
-    }
-    for (g, n) in &groups {
+    for (g, n) in plan.group_sizes() {
         eprintln!("  {n:>3} × {g}");
     }
     eprintln!(
@@ -419,15 +394,9 @@ fn plan(a: args::PlanArgs) -> Result<()> {
 }
 
 fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
-    let select = match (a.index, &a.shard, a.all) {
+    let select = match (a.index, a.shard, a.all) {
         (Some(i), None, false) => Select::Index(i),
-        (None, Some(s), false) => {
-            let (i, n) = s
-                .split_once('/')
-                .and_then(|(i, n)| Some((i.parse().ok()?, n.parse().ok()?)))
-                .with_context(|| format!("--shard {s}: expected I/N, e.g. 0/4"))?;
-            Select::Shard(i, n)
-        }
+        (None, Some(shard), false) => shard,
         (None, None, true) => Select::All,
         _ => bail!("give exactly one of --index I, --shard I/N or --all"),
     };
@@ -452,38 +421,21 @@ fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
         _ => {}
     };
     let results = study::run_study(&a.dir, select, &opts, &show)?;
-    let failed: Vec<&(usize, RunResult)> = results
-        .iter()
-        .filter(|r| matches!(r.1, RunResult::Failed(_)))
-        .collect();
-    let interrupted = results
-        .iter()
-        .any(|r| matches!(r.1, RunResult::Interrupted));
-    eprintln!(
-        "{}: {} runs: {} skipped, {} completed, {} interrupted, {} busy, {} failed",
-        a.dir.display(),
-        results.len(),
-        results.iter().filter(|r| r.1 == RunResult::Skipped).count(),
-        results
-            .iter()
-            .filter(|r| r.1 == RunResult::Completed)
-            .count(),
-        results
-            .iter()
-            .filter(|r| r.1 == RunResult::Interrupted)
-            .count(),
-        results.iter().filter(|r| r.1 == RunResult::Busy).count(),
-        failed.len()
-    );
-    if !failed.is_empty() {
+    let tally = Tally::of(&results);
+    eprintln!("{}: {tally}", a.dir.display());
+    if let Some((k, RunResult::Failed(e))) =
+        results.iter().find(|r| matches!(r.1, RunResult::Failed(_)))
+    {
         bail!(
-            "{} runs failed (first: run {}: {:?}); run the same command again to retry them",
-            failed.len(),
-            failed[0].0,
-            failed[0].1
+            "{} runs failed (first: run {k}: {e}); run the same command again to retry them",
+            tally.failed
         );
     }
-    Ok(if interrupted { Exit::Resume } else { Exit::Ok })
+    Ok(if tally.interrupted > 0 {
+        Exit::Resume
+    } else {
+        Exit::Ok
+    })
 }
 
 fn status(a: args::StatusArgs) -> Result<()> {

@@ -316,6 +316,64 @@ impl Select {
     }
 }
 
+/// A shard `I/N` as typed on the command line (`--shard 0/4`).
+impl std::str::FromStr for Select {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        s.split_once('/')
+            .and_then(|(i, n)| Some(Select::Shard(i.parse().ok()?, n.parse().ok()?)))
+            .ok_or_else(|| format!("`{s}`: expected I/N, e.g. 0/4"))
+    }
+}
+
+/// How many runs of a [`run_study`] call ended each way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Runs looked at.
+    pub runs: usize,
+    /// Already done.
+    pub skipped: usize,
+    /// Done now.
+    pub completed: usize,
+    /// Checkpointed on a signal.
+    pub interrupted: usize,
+    /// Held by another process.
+    pub busy: usize,
+    /// Failed.
+    pub failed: usize,
+}
+
+impl Tally {
+    /// Count `results`.
+    pub fn of(results: &[(usize, RunResult)]) -> Self {
+        let mut t = Tally {
+            runs: results.len(),
+            ..Tally::default()
+        };
+        for (_, r) in results {
+            *match r {
+                RunResult::Skipped => &mut t.skipped,
+                RunResult::Completed => &mut t.completed,
+                RunResult::Interrupted => &mut t.interrupted,
+                RunResult::Busy => &mut t.busy,
+                RunResult::Failed(_) => &mut t.failed,
+            } += 1;
+        }
+        t
+    }
+}
+
+impl std::fmt::Display for Tally {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} runs: {} skipped, {} completed, {} interrupted, {} busy, {} failed",
+            self.runs, self.skipped, self.completed, self.interrupted, self.busy, self.failed
+        )
+    }
+}
+
 /// How a study's runs are run.
 #[derive(Clone, Debug)]
 pub struct StudyRunOptions {
@@ -685,6 +743,28 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_shard_parses_and_a_tally_counts_every_outcome() {
+        assert_eq!("1/4".parse::<Select>(), Ok(Select::Shard(1, 4)));
+        for bad in ["1", "a/4", "1/", "1/2/3", ""] {
+            assert!(bad.parse::<Select>().is_err(), "{bad}");
+        }
+        assert!(Select::Shard(4, 4).indices(8).is_err());
+        assert_eq!(Select::Shard(1, 3).indices(7).unwrap(), vec![1, 4]);
+        let results = [
+            (0, RunResult::Skipped),
+            (1, RunResult::Completed),
+            (2, RunResult::Completed),
+            (3, RunResult::Interrupted),
+            (4, RunResult::Busy),
+            (5, RunResult::Failed("x".into())),
+        ];
+        assert_eq!(
+            Tally::of(&results).to_string(),
+            "6 runs: 1 skipped, 2 completed, 1 interrupted, 1 busy, 1 failed"
+        );
+    }
+
     fn spec(task: Task, variant: Option<Variant>, flags: Overrides) -> PlanSpec {
         PlanSpec {
             runs: Some(1),
@@ -706,6 +786,9 @@ mod tests {
         ))
         .unwrap();
         assert_eq!(p.runs.len(), 5 + 2 + 4);
+        let groups = p.group_sizes();
+        assert_eq!(groups.len(), 5 + 2 + 4, "{groups:?}");
+        assert!(groups.iter().all(|&(_, n)| n == 1), "{groups:?}");
         for r in &p.runs {
             assert_eq!(r.config.run.threshold, 1000.0, "{}", r.dir);
             assert_eq!(r.config.network, tasks::NetworkVariant::Paper, "{}", r.dir);

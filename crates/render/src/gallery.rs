@@ -117,7 +117,7 @@ fn chosen_runs(input: &Path) -> Vec<(PathBuf, Manifest<ExperimentConfig>)> {
 pub fn gallery(input: &Path, out: &Path, opts: &GalleryOptions) -> Result<Vec<GalleryItem>, Error> {
     let mut items = Vec::new();
     for (run, m) in chosen_runs(input) {
-        let ensemble = ClustersFile::read_ensemble(&run).map_err(files)?;
+        let ensemble = ClustersFile::read_ensemble(&run)?;
         let grid = m.config.grid_spec();
         let unseen = grid
             .point(morph::GLOBAL_SIDE - 1, morph::GLOBAL_SIDE - 1)
@@ -170,8 +170,34 @@ pub fn gallery(input: &Path, out: &Path, opts: &GalleryOptions) -> Result<Vec<Ga
     Ok(items)
 }
 
-fn files(e: runfmt::Error) -> Error {
-    Error::request("run files", e.to_string())
+/// Render the gallery of the runs under `input` into `REPORT/gallery/` and append its section
+/// to `REPORT/report.md`. When the gallery cannot be made (a machine without EGL, a damaged
+/// run file) the section says why instead and the reason is returned: the report stands
+/// without it.
+///
+/// # Errors
+/// When `report.md` cannot be read or written.
+pub fn add_to_report(
+    input: &Path,
+    report: &Path,
+    opts: &GalleryOptions,
+) -> Result<Option<Error>, Error> {
+    let (section, skipped) = match gallery(input, &report.join("gallery"), opts) {
+        Ok(items) => (markdown(&items, "gallery", opts.steps), None),
+        Err(e) => (
+            format!("## Gallery\n\nNot rendered on this machine: {e}\n"),
+            Some(e),
+        ),
+    };
+    let path = report.join("report.md");
+    let mut text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
+        path: path.clone(),
+        source,
+    })?;
+    text.push('\n');
+    text.push_str(&section);
+    runfmt::atomic::write_atomic(&path, text.as_bytes())?;
+    Ok(skipped)
 }
 
 /// The gallery as a Markdown section, `prefix` being the gallery directory relative to the

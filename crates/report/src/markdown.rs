@@ -475,11 +475,7 @@ fn groups_table(md: &mut String, groups: &[Group], plan: &TaskPlan) {
         let _ = writeln!(
             md,
             "What differs between the groups: {}.\n",
-            plan.varying
-                .iter()
-                .map(|k| format!("`{k}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            code_list(&plan.varying)
         );
     }
     let _ = write!(md, "| group | runs | set size | algorithm | schedule |");
@@ -912,14 +908,7 @@ fn schedule_section(
         if cmp.varying.is_empty() {
             String::new()
         } else {
-            format!(
-                " and {}",
-                cmp.varying
-                    .iter()
-                    .map(|v| format!("`{v}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
+            format!(" and {}", code_list(&cmp.varying))
         },
         if switches.is_empty() {
             "in the labels".to_string()
@@ -1032,4 +1021,13 @@ fn ranking(md: &mut String, set: &str, labelled: &[(&Group, String)], s: usize) 
          best, walk5 worst): {verdict}{apart}.\n",
         order.join(" < ")
     );
+}
+
+/// `items` as inline code, comma-separated: `` `a`, `b` ``.
+fn code_list(items: &[String]) -> String {
+    items
+        .iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -73,6 +73,19 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
         Ok(plan)
     }
 
+    /// The plan's groups in order with their numbers of runs (runs of a group are planned
+    /// side by side).
+    pub fn group_sizes(&self) -> Vec<(&str, usize)> {
+        let mut groups: Vec<(&str, usize)> = Vec::new();
+        for r in &self.runs {
+            match groups.last_mut() {
+                Some((g, n)) if *g == r.group => *n += 1,
+                _ => groups.push((&r.group, 1)),
+            }
+        }
+        groups
+    }
+
     /// Write `DIR/study.json` atomically (creating `dir`).
     ///
     /// # Errors
