@@ -658,7 +658,6 @@ fn tidy_tables_load_with_one_read_csv() {
                  r = pd.read_csv(sys.argv[1]); s = pd.read_csv(sys.argv[2])\n\
                  assert r['config_hash'].nunique() == 10\n\
                  assert r.groupby('group').size().max() == 3\n\
-                 assert (s.groupby('run').size() == s.groupby('run').size().iloc[0]).all() or True\n\
                  g = s[(s.set == 'global')].groupby('run').size()\n\
                  assert (g == 324).all(), g\n";
     let o = std::process::Command::new("python3")
