@@ -44,7 +44,9 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
         assert_eq!(long.lines().count(), 1 + n * clusters_n, "{set}");
         let scores = read(&run.join("eval").join(format!("{set}-scores.csv")));
         assert_eq!(scores.lines().count(), 1 + n, "{set}");
-        assert!(scores.starts_with("set,i,j,p1,p2,first,nearest,best,nearest_cluster,unstable\n"));
+        assert!(scores.starts_with(
+            "set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
+        ));
     }
     // The generalist was evolved on the learning set: the default body (a learning cell) is
     // handled well.

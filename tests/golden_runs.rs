@@ -117,9 +117,12 @@ fn check(name: &str, extra: &[&str], eval_sets: &[&str]) {
     }
     let sets = eval_sets.join(",");
     generalist(&["evaluate", run.to_str().unwrap(), "--set", &sets, "-q"]).unwrap();
+    let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run)
+        .unwrap()
+        .task;
     for set in eval_sets {
         let rows: Vec<runfmt::ScoreRow> =
-            runfmt::read_csv(&run.join(format!("eval/{set}-scores.csv"))).unwrap();
+            runfmt::read_set_csv(&run.join(format!("eval/{set}-scores.csv")), task).unwrap();
         let want = fx["eval"][*set].as_array().unwrap();
         assert_eq!(rows.len(), want.len(), "{name}: {set}");
         for (r, w) in rows.iter().zip(want) {

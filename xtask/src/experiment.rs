@@ -175,9 +175,9 @@ fn ensemble_mean(dir: &Path) -> Option<f64> {
 }
 
 /// Mean of a scores file's `nearest` column.
-fn set_mean(dir: &Path, set: SetKind) -> Option<f64> {
+fn set_mean(dir: &Path, task: Task, set: SetKind) -> Option<f64> {
     let rows: Vec<ScoreRow> =
-        runfmt::read_csv(&dir.join(runfmt::paths::scores(set, false))).ok()?;
+        runfmt::read_set_csv(&dir.join(runfmt::paths::scores(set, false)), task).ok()?;
     (!rows.is_empty()).then(|| rows.iter().map(|r| r.nearest).sum::<f64>() / rows.len() as f64)
 }
 
@@ -218,9 +218,9 @@ fn table(a: &ExperimentArgs) {
             s.map_or(f64::NAN, |s| s.generations as f64),
             s.map_or(f64::NAN, |s| s.evaluations as f64),
             ensemble_mean(&dir).unwrap_or(f64::NAN),
-            set_mean(&dir, SetKind::Default).unwrap_or(f64::NAN),
-            set_mean(&dir, SetKind::Local).unwrap_or(f64::NAN),
-            set_mean(&dir, SetKind::Global).unwrap_or(f64::NAN),
+            set_mean(&dir, m.task, SetKind::Default).unwrap_or(f64::NAN),
+            set_mean(&dir, m.task, SetKind::Local).unwrap_or(f64::NAN),
+            set_mean(&dir, m.task, SetKind::Global).unwrap_or(f64::NAN),
         ];
         println!(
             "{:>4} {:>6} {:>9} {:>9} {:>11} {:>10.2} {:>10.2} {:>10.2} {:>8.2}",

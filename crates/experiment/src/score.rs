@@ -211,8 +211,17 @@ fn score_set(
     });
     std::fs::create_dir_all(&dir)
         .map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
-    runfmt::write_csv(&run.join(runfmt::paths::eval(set, provisional)), &long)?;
-    runfmt::write_csv(&run.join(runfmt::paths::scores(set, provisional)), &scores)?;
+    let task = config.task;
+    runfmt::write_set_csv(
+        &run.join(runfmt::paths::eval(set, provisional)),
+        task,
+        &long,
+    )?;
+    runfmt::write_set_csv(
+        &run.join(runfmt::paths::scores(set, provisional)),
+        task,
+        &scores,
+    )?;
     Ok(SetScore {
         set,
         morphologies: n,

@@ -114,8 +114,9 @@ fn unstable_episodes_score_minus_infinity_and_are_counted_everywhere() {
     .unwrap();
     assert_eq!(scores[0].unstable, vec![1]);
     let rows: Vec<runfmt::ScoreRow> =
-        runfmt::read_csv(&run.join("eval/default-scores.csv")).unwrap();
+        runfmt::read_set_csv(&run.join("eval/default-scores.csv"), registry::ANT).unwrap();
     assert_eq!((rows[0].nearest, rows[0].unstable), (f64::NEG_INFINITY, 1));
-    let long: Vec<runfmt::EvalRow> = runfmt::read_csv(&run.join("eval/default.csv")).unwrap();
+    let long: Vec<runfmt::EvalRow> =
+        runfmt::read_set_csv(&run.join("eval/default.csv"), registry::ANT).unwrap();
     assert!(long[0].unstable && long[0].reward.is_finite());
 }

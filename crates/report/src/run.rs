@@ -110,7 +110,7 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
     for (slot, set) in scores.iter_mut().zip(EVAL_SETS) {
         let p = dir.join(runfmt::paths::scores(set, false));
         if p.is_file() {
-            *slot = Some(runfmt::read_csv(&p)?);
+            *slot = Some(runfmt::read_set_csv(&p, manifest.task)?);
         } else {
             notes.push(format!("eval/{set}-scores.csv missing"));
         }

@@ -26,7 +26,8 @@ pub use json::{canonical, config_hash};
 pub use manifest::{ConfigDoc, Failure, Manifest, Status, Summary, Versions};
 pub use study::{PlannedRun, StudyPlan};
 pub use tables::{
-    read_csv, read_generations, to_csv, write_csv, EvalRow, GenerationRow, GenerationsLog, ScoreRow,
+    read_csv, read_generations, read_set_csv, to_csv, write_csv, write_set_csv, EvalRow,
+    GenerationRow, GenerationsLog, ScoreRow,
 };
 
 /// Version of the run-directory format this build writes and reads. Format 1 (JSON

@@ -1,12 +1,14 @@
 //! The CSV files: `generations.csv` (one row per generation), `eval/SET.csv` (one row per
 //! controller × morphology) and `eval/SET-scores.csv` (one row per morphology), through the
-//! `csv` crate with serde, so the header is the struct and renaming a column is one edit.
+//! `csv` crate with serde, so the header is the struct and renaming a column is one edit; the
+//! evaluation tables name their body columns after the task ([`write_set_csv`]).
 
 use std::fs;
 use std::io::Write;
 use std::path::Path;
 
 use morph::SetKind;
+use registry::Task;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -57,7 +59,8 @@ pub struct EvalRow {
     pub i: usize,
     /// Grid index along parameter 2.
     pub j: usize,
-    /// Body parameter 1 (the task's units; the registry names it).
+    /// Body parameter 1 (the task's units; written under its registry name, e.g.
+    /// `pole_mass_kg`).
     pub p1: f64,
     /// Body parameter 2.
     pub p2: f64,
@@ -78,7 +81,7 @@ pub struct ScoreRow {
     pub i: usize,
     /// Grid index along parameter 2.
     pub j: usize,
-    /// Body parameter 1.
+    /// Body parameter 1 (written under its registry name, e.g. `pole_mass_kg`).
     pub p1: f64,
     /// Body parameter 2.
     pub p2: f64,
@@ -99,12 +102,24 @@ pub struct ScoreRow {
 /// # Errors
 /// [`Error::Missing`], [`Error::Io`], [`Error::Malformed`].
 pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Error> {
+    read_rows(path, |h| Ok(h.clone()))
+}
+
+/// The rows of `path`, its header first passed through `header` (which gives the names the
+/// fields of `T` are read under).
+fn read_rows<T: DeserializeOwned>(
+    path: &Path,
+    header: impl FnOnce(&csv::StringRecord) -> Result<csv::StringRecord, String>,
+) -> Result<Vec<T>, Error> {
     let bytes = atomic::read(path, "")?;
     let mut rdr = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
-    let header = rdr
+    let written = rdr
         .headers()
         .map_err(|e| Error::malformed(path, format!("line 1: {e}")))?
         .clone();
+    let fields = header(&written).map_err(|m| Error::malformed(path, format!("line 1: {m}")))?;
+    rdr.set_headers(fields);
+    let header = written;
     let mut rows = Vec::new();
     for (k, r) in rdr.deserialize::<T>().enumerate() {
         rows.push(r.map_err(|e| {
@@ -123,6 +138,68 @@ pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Error> {
         })?);
     }
     Ok(rows)
+}
+
+/// The columns of an evaluation table ([`EvalRow`], [`ScoreRow`]) that hold the body
+/// parameters: the fields `p1`, `p2`, written under the task's registry names with units
+/// (`pole_mass_kg`, `half_length_m`, …) — the names of the report's tables.
+fn body_columns(task: Task) -> [String; 2] {
+    task.info().params.map(|p| p.column_with_unit())
+}
+
+/// Write an evaluation table of `task` (`eval/SET.csv`, `eval/SET-scores.csv`) atomically, the
+/// body parameters under their registry names.
+///
+/// # Errors
+/// [`Error::Io`].
+pub fn write_set_csv<T: Serialize>(path: &Path, task: Task, rows: &[T]) -> Result<(), Error> {
+    let text = to_csv(path, rows)?;
+    let end = text
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(text.len(), |p| p + 1);
+    let names = body_columns(task);
+    let head = String::from_utf8_lossy(&text[..end]);
+    let head: Vec<&str> = head
+        .trim_end()
+        .split(',')
+        .map(|f| match f {
+            "p1" => names[0].as_str(),
+            "p2" => names[1].as_str(),
+            f => f,
+        })
+        .collect();
+    let mut out = head.join(",").into_bytes();
+    out.push(b'\n');
+    out.extend_from_slice(&text[end..]);
+    atomic::write_atomic(path, &out)
+}
+
+/// Read an evaluation table of `task` written by [`write_set_csv`] (or with the generic body
+/// columns `p1`, `p2`).
+///
+/// # Errors
+/// [`Error::Missing`], [`Error::Io`], [`Error::Malformed`] (also for a table of another task).
+pub fn read_set_csv<T: DeserializeOwned>(path: &Path, task: Task) -> Result<Vec<T>, Error> {
+    let names = body_columns(task);
+    read_rows(path, |h| {
+        let generic = h.iter().any(|f| f == "p1" || f == "p2");
+        if !generic && !names.iter().all(|n| h.iter().any(|f| f == n)) {
+            return Err(format!(
+                "expected the body columns `{}` and `{}` of {task}, found `{}`",
+                names[0],
+                names[1],
+                h.iter().collect::<Vec<_>>().join(",")
+            ));
+        }
+        Ok(h.iter()
+            .map(|f| match f {
+                f if f == names[0] => "p1",
+                f if f == names[1] => "p2",
+                f => f,
+            })
+            .collect())
+    })
 }
 
 /// `rows` as CSV text with a header.

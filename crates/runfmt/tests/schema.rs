@@ -265,14 +265,31 @@ fn evaluation_tables_round_trip() {
         unstable: 1,
     }];
     let (pe, ps) = (tmp.path().join("e.csv"), tmp.path().join("s.csv"));
-    runfmt::write_csv(&pe, &eval).unwrap();
-    runfmt::write_csv(&ps, &scores).unwrap();
-    assert_eq!(runfmt::read_csv::<EvalRow>(&pe).unwrap(), eval);
-    assert_eq!(runfmt::read_csv::<ScoreRow>(&ps).unwrap(), scores);
+    let task = registry::CARTPOLE;
+    runfmt::write_set_csv(&pe, task, &eval).unwrap();
+    runfmt::write_set_csv(&ps, task, &scores).unwrap();
+    assert_eq!(runfmt::read_set_csv::<EvalRow>(&pe, task).unwrap(), eval);
+    assert_eq!(runfmt::read_set_csv::<ScoreRow>(&ps, task).unwrap(), scores);
+    // The body columns carry the task's names, as in the report's tables.
     let header = fs::read_to_string(&ps).unwrap();
-    assert!(header.starts_with("set,i,j,p1,p2,first,nearest,best,nearest_cluster,unstable\n"));
-    let e = runfmt::read_csv::<ScoreRow>(&pe).unwrap_err().to_string();
+    assert!(
+        header.starts_with(
+            "set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
+        ),
+        "{header}"
+    );
+    let e = runfmt::read_set_csv::<ScoreRow>(&pe, task)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("e.csv"), "{e}");
+    // Read as another task's table: the error names both sets of columns.
+    let e = runfmt::read_set_csv::<ScoreRow>(&ps, registry::ANT)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("s.csv") && e.contains("pole_mass_kg"), "{e}");
+    // Tables written with the generic columns `p1`, `p2` read the same.
+    runfmt::write_csv(&ps, &scores).unwrap();
+    assert_eq!(runfmt::read_set_csv::<ScoreRow>(&ps, task).unwrap(), scores);
 }
 
 fn checkpoint() -> Checkpoint<Vec<f64>> {
