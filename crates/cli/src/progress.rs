@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use experiment::evolve::Event;
+use experiment::evolve::{Event, Work};
 use experiment::score::EvalProgress;
 
 enum Mode {
@@ -30,11 +30,6 @@ pub fn hms(d: Duration) -> String {
     }
 }
 
-fn eta(done: u64, total: u64, first: u64, elapsed: Duration) -> Option<Duration> {
-    let rate = (done.saturating_sub(first)) as f64 / elapsed.as_secs_f64();
-    (rate > 0.0 && done <= total).then(|| Duration::from_secs_f64((total - done) as f64 / rate))
-}
-
 impl Display {
     /// A display labelled `label` (e.g. the run directory), quiet when asked, a bar in a
     /// terminal, log lines every `log_every` seconds otherwise.
@@ -42,15 +37,7 @@ impl Display {
         let mode = if quiet {
             Mode::Quiet
         } else if std::io::stderr().is_terminal() {
-            let bar = indicatif::ProgressBar::new(1);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:30}] {pos}/{len} {msg} (ETA ≤ {eta})",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            Mode::Bar(bar)
+            Mode::Bar(indicatif::ProgressBar::new(1))
         } else {
             Mode::Log {
                 every: Duration::from_secs_f64(log_every.max(0.1)),
@@ -74,26 +61,26 @@ impl Display {
     pub fn evolve(&self, e: &Event<'_>) {
         let label = &self.label;
         self.with(|mode| match (mode, e) {
-            (
-                Mode::Bar(bar),
-                Event::Started {
-                    config, generation, ..
-                },
-            ) => {
-                bar.set_length(config.run.generations as u64);
-                bar.set_position(*generation as u64);
+            (Mode::Bar(bar), Event::Started { work, .. }) => {
+                bar.set_style(bar_style(work));
+                bar.set_length(work.total);
+                bar.set_position(work.done);
                 bar.reset_eta();
             }
-            (Mode::Bar(bar), Event::Generation { record, budget, .. }) => {
-                bar.set_length(*budget as u64);
-                bar.set_position(record.generation as u64);
+            (Mode::Bar(bar), Event::Generation { record, work, .. }) => {
+                bar.set_position(work.done);
+                let counts = if work.unit == "episodes" {
+                    format!("generation {} · ", record.generation)
+                } else {
+                    format!("{} episodes · ", record.evaluations)
+                };
                 bar.set_message(format!(
-                    "cluster {} · generalist mean {:.1} · {} episodes",
-                    record.cluster, record.generalist.mean, record.evaluations
+                    "{counts}cluster {} · generalist mean {:.1}",
+                    record.cluster, record.generalist.mean,
                 ));
             }
             (
-                Mode::Log { every, last },
+                Mode::Log { last, .. },
                 Event::Started {
                     generation, wall, ..
                 },
@@ -103,34 +90,25 @@ impl Display {
                     hms(*wall)
                 );
                 *last = Instant::now();
-                let _ = every;
             }
             (
                 Mode::Log { every, last },
                 Event::Generation {
                     record,
-                    budget,
+                    work,
                     wall,
                     elapsed,
-                    first_generation,
                 },
             ) if last.elapsed() >= *every => {
                 *last = Instant::now();
-                let left = eta(
-                    record.generation as u64,
-                    *budget as u64,
-                    *first_generation as u64,
-                    *elapsed,
-                )
-                .map_or_else(|| "—".into(), hms);
+                let left = work.eta(*elapsed).map_or_else(|| "—".into(), hms);
                 eprintln!(
-                    "{label}: generation {}/{budget} · cluster {} · generalist mean {:.2} · {} \
-                     episodes · elapsed {} · ETA ≤ {left}",
-                    record.generation,
+                    "{label}: {} · cluster {} · generalist mean {:.2} · elapsed {} · ETA {}{left}",
+                    done_of(work, record.generation, record.evaluations),
                     record.cluster,
                     record.generalist.mean,
-                    record.evaluations,
                     hms(*wall),
+                    if work.may_end_early { "≤ " } else { "" },
                 );
             }
             _ => {}
@@ -143,13 +121,25 @@ impl Display {
         let elapsed = self.start.elapsed();
         self.with(|mode| match mode {
             Mode::Bar(bar) => {
+                if p.done == 0 {
+                    bar.set_style(style(
+                        "{elapsed_precise} [{bar:30}] {pos}/{len} episodes · {msg} (ETA {eta})",
+                    ));
+                }
                 bar.set_length(p.total);
                 bar.set_position(p.done);
                 bar.set_message(format!("{} set", p.set));
             }
             Mode::Log { every, last } if last.elapsed() >= *every || p.done == 0 => {
                 *last = Instant::now();
-                let left = eta(p.done, p.total, 0, elapsed).map_or_else(|| "—".into(), hms);
+                let work = Work {
+                    done: p.done,
+                    first: 0,
+                    total: p.total,
+                    unit: "episodes",
+                    may_end_early: false,
+                };
+                let left = work.eta(elapsed).map_or_else(|| "—".into(), hms);
                 eprintln!(
                     "{label}: {} set, {}/{} episodes · elapsed {} · ETA {left}",
                     p.set,
@@ -169,5 +159,48 @@ impl Display {
                 bar.finish_and_clear();
             }
         });
+    }
+}
+
+fn style(template: &str) -> indicatif::ProgressStyle {
+    indicatif::ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> ")
+}
+
+/// A bar as long as the work that will happen; for a run that may stop at its threshold first,
+/// the budget is shown as the upper bound it is.
+fn bar_style(work: &Work) -> indicatif::ProgressStyle {
+    let unit = work.unit;
+    style(&if work.may_end_early {
+        format!(
+            "{{elapsed_precise}} [{{bar:30}}] {{pos}} of at most {{len}} {unit} (fewer if the \
+             threshold is reached) · {{msg}} (ETA ≤ {{eta}})"
+        )
+    } else {
+        format!("{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit} · {{msg}} (ETA {{eta}})")
+    })
+}
+
+/// `generation 16/5000 · 1234 episodes`; `generation 16 · 1234/23040 episodes` with an
+/// episode budget; "of at most" instead of "/" for a run that may stop at its threshold first.
+fn done_of(work: &Work, generation: usize, episodes: u64) -> String {
+    let of = |n: u64, total: u64| {
+        if work.may_end_early {
+            format!("{n} of at most {total}")
+        } else {
+            format!("{n}/{total}")
+        }
+    };
+    if work.unit == "episodes" {
+        format!(
+            "generation {generation} · {} episodes",
+            of(episodes, work.total)
+        )
+    } else {
+        format!(
+            "generation {} · {episodes} episodes",
+            of(generation as u64, work.total)
+        )
     }
 }

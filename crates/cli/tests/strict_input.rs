@@ -205,17 +205,51 @@ fn outside_a_terminal_runs_and_evaluations_print_progress_lines() {
         "--threads",
         "1",
     ]);
-    let lines: Vec<&str> = log.lines().filter(|l| l.contains("generation ")).collect();
+    let lines: Vec<&str> = log.lines().filter(|l| l.contains(" · cluster ")).collect();
     assert!(lines.len() >= 5, "{log}");
+    // The run stops at its threshold if it reaches it: the budget is an upper bound.
     for key in [
-        "/12",
+        " of at most 12 · ",
         "cluster",
         "generalist mean",
         "episodes",
         "elapsed",
-        "ETA",
+        "ETA ≤ ",
     ] {
         assert!(lines[2].contains(key), "{key}: {}", lines[2]);
+    }
+    // Without the threshold stop the budget is the work; with an episode budget it counts
+    // episodes.
+    for (flags, key) in [
+        (&["--no-threshold-stop"][..], "/12 · "),
+        (
+            &["--no-threshold-stop", "--max-evaluations", "200"][..],
+            "/200 episodes",
+        ),
+    ] {
+        let again = tmp.path().join(format!("r{}", flags.len()));
+        let mut args = vec![
+            "evolve",
+            "--task",
+            "walker2d",
+            "--set-size",
+            "4",
+            "--generations",
+            "12",
+            "--seed",
+            "2",
+            "--out",
+            again.to_str().unwrap(),
+            "--log-every",
+            "0",
+        ];
+        args.extend_from_slice(flags);
+        let log = run(&args);
+        let lines: Vec<&str> = log.lines().filter(|l| l.contains(" · cluster ")).collect();
+        assert!(
+            lines[2].contains(key) && lines[2].contains("ETA ") && !lines[2].contains("ETA ≤"),
+            "{key}: {log}"
+        );
     }
     let log = run(&["evaluate", o, "--set", "local", "--log-every", "0"]);
     assert!(

@@ -57,6 +57,8 @@ pub enum Event<'a> {
         config: &'a ExperimentConfig,
         /// Generations already done (a resumed run).
         generation: usize,
+        /// Work already done (a resumed run) against the budget.
+        work: Work,
         /// Wall time already spent (a resumed run).
         wall: Duration,
     },
@@ -64,14 +66,12 @@ pub enum Event<'a> {
     Generation {
         /// What it did.
         record: &'a GenerationRecord,
-        /// The generation budget.
-        budget: usize,
+        /// How far the run has got against its budget.
+        work: Work,
         /// Wall time since the run started (all invocations).
         wall: Duration,
         /// Wall time of this invocation.
         elapsed: Duration,
-        /// Generations already done when this invocation started.
-        first_generation: usize,
     },
     /// A checkpoint was written.
     Checkpoint {
@@ -80,6 +80,51 @@ pub enum Event<'a> {
         /// How long writing it (with the provisional ensemble) took.
         took: Duration,
     },
+}
+
+/// How far a run has got, counted in the unit of its budget: episodes for a run with an
+/// episode budget (`run.max_evaluations`, e.g. the baseline against the proposed method at
+/// equal evaluations), else generations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Work {
+    /// Done so far (all invocations).
+    pub done: u64,
+    /// Done when this invocation started (what an ETA must not count).
+    pub first: u64,
+    /// The budget. A run stops after the generation that reaches it, so `done` can pass an
+    /// episode budget by less than one generation's episodes.
+    pub total: u64,
+    /// `"episodes"` or `"generations"`.
+    pub unit: &'static str,
+    /// The run may end before its budget: it stops when its generalists reach the threshold
+    /// (`run.stop_at_threshold`), so `total` and any ETA from it are upper bounds.
+    pub may_end_early: bool,
+}
+
+impl Work {
+    /// The work of a run of `config` that has done `generations` generations and
+    /// `evaluations` episodes, `first` of them (in the budget's unit) before this invocation.
+    pub fn of(config: &ExperimentConfig, generations: u64, evaluations: u64, first: u64) -> Work {
+        let run = &config.run;
+        let (done, total, unit) = match run.max_evaluations {
+            Some(n) => (evaluations, n, "episodes"),
+            None => (generations, run.generations as u64, "generations"),
+        };
+        Work {
+            done,
+            first,
+            total,
+            unit,
+            may_end_early: run.stop_at_threshold,
+        }
+    }
+
+    /// The time left at the rate of this invocation so far (`elapsed`), if there is a rate.
+    pub fn eta(&self, elapsed: Duration) -> Option<Duration> {
+        let rate = self.done.saturating_sub(self.first) as f64 / elapsed.as_secs_f64();
+        (rate > 0.0)
+            .then(|| Duration::from_secs_f64(self.total.saturating_sub(self.done) as f64 / rate))
+    }
 }
 
 /// How an evolve call ended.
@@ -304,9 +349,22 @@ impl Driver {
         })?;
         let start = Instant::now();
         let first_generation = self.evo.generation();
+        let work_before = Work::of(
+            &self.config,
+            first_generation as u64,
+            self.evo.evaluations(),
+            0,
+        )
+        .done;
         observe(Event::Started {
             config: &self.config,
             generation: first_generation,
+            work: Work::of(
+                &self.config,
+                first_generation as u64,
+                self.evo.evaluations(),
+                work_before,
+            ),
             wall: Duration::from_secs_f64(self.before.wall_ms / 1e3),
         });
         let counters = |eval: &ParallelEvaluator, before: Counters| Counters {
@@ -346,10 +404,14 @@ impl Driver {
             here += 1;
             observe(Event::Generation {
                 record: &rec,
-                budget: self.config.run.generations,
+                work: Work::of(
+                    &self.config,
+                    rec.generation as u64,
+                    rec.evaluations,
+                    work_before,
+                ),
                 wall: Duration::from_secs_f64(now.wall_ms / 1e3),
                 elapsed: start.elapsed(),
-                first_generation,
             });
             if self.evo.is_done() {
                 break;
