@@ -144,7 +144,7 @@ pub struct RunFlags {
     /// No progress display.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Outside a terminal, print a progress line this often (seconds).
+    /// Outside a terminal, print a progress line this often (seconds; 0: every generation).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub log_every: f64,
 }

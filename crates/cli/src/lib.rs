@@ -64,7 +64,7 @@ where
     };
     match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
-        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, &a.run).map(|()| Exit::Ok),
+        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, &a.run, &interrupt),
         Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
         Command::Grid(a) => grid(a).map(|()| Exit::Ok),
         Command::Model(a) => {
@@ -140,15 +140,23 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     }
 }
 
-fn evaluate(run: &Path, sets: &[morph::SetKind], flags: &args::RunFlags) -> Result<()> {
+fn evaluate(
+    run: &Path,
+    sets: &[morph::SetKind],
+    flags: &args::RunFlags,
+    interrupt: &Interrupt,
+) -> Result<Exit> {
     let pool = experiment::pool(flags.threads)?;
     let display = Display::new(run.display().to_string(), flags.quiet, flags.log_every);
     let every =
         Duration::from_secs_f64(flags.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
-    let scores =
-        pool.install(|| experiment::score::evaluate(run, sets, every, &|p| display.evaluate(p)));
+    let scores = pool.install(|| {
+        experiment::score::evaluate(run, sets, every, interrupt, &|p| display.evaluate(p))
+    });
     display.finish();
-    for s in scores? {
+    let scores = scores?;
+    let done = scores.len();
+    for s in scores {
         let unstable: usize = s.unstable.iter().sum();
         eprintln!(
             "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
@@ -168,7 +176,17 @@ fn evaluate(run: &Path, sets: &[morph::SetKind], flags: &args::RunFlags) -> Resu
             }
         );
     }
-    Ok(())
+    if done < sets.len() {
+        let left: Vec<String> = sets[done..].iter().map(|s| s.to_string()).collect();
+        eprintln!(
+            "{}: interrupted before the {} set(s) were scored; the sets above are written, \
+             score the rest with `--set` again",
+            run.display(),
+            left.join(", ")
+        );
+        return Ok(Exit::Resume);
+    }
+    Ok(Exit::Ok)
 }
 
 /// The controller of `--controller FILE` or `--zero`, and the task options it runs under

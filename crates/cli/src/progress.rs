@@ -40,7 +40,7 @@ impl Display {
             Mode::Bar(indicatif::ProgressBar::new(1))
         } else {
             Mode::Log {
-                every: Duration::from_secs_f64(log_every.max(0.1)),
+                every: Duration::from_secs_f64(log_every.max(0.0)),
                 last: Instant::now(),
             }
         };

@@ -55,3 +55,66 @@ fn usr2_then_term_checkpoints_and_exits_75() {
     assert!(run.join("checkpoint.bin").is_file(), "no checkpoint");
     assert!(stderr.contains("interrupted at generation"), "{stderr}");
 }
+
+#[test]
+fn a_signal_stops_an_evaluation_between_episodes_and_writes_nothing_half_done() {
+    use std::io::{BufRead, BufReader};
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("ant");
+    let bin = env!("CARGO_BIN_EXE_generalist");
+    let ok = Command::new(bin)
+        .args([
+            "evolve",
+            "--task",
+            "ant",
+            "--set-size",
+            "1",
+            "--generations",
+            "1",
+        ])
+        .args(["--seed", "1", "-q", "--out"])
+        .arg(&run)
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    // The Ant's global set is 324 episodes of up to 1001 steps: about a minute on 2 cores.
+    let mut child = Command::new(bin)
+        .args(["evaluate", "--set", "default,global", "--log-every", "0.1"])
+        .arg(&run)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut seen = Vec::new();
+    let started = loop {
+        let Some(Ok(line)) = lines.next() else {
+            break false;
+        };
+        let under_way = line.contains("global set, ") && !line.contains("global set, 0/");
+        seen.push(line);
+        if under_way {
+            break true;
+        }
+    };
+    assert!(started, "no progress on the global set: {seen:?}");
+    let t0 = Instant::now();
+    signal(child.id(), "USR2");
+    let rest: Vec<String> = lines.map_while(Result::ok).collect();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(75), "{seen:?} {rest:?}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(20),
+        "took {:?} to stop",
+        t0.elapsed()
+    );
+    assert!(
+        rest.iter()
+            .any(|l| l.contains("interrupted before the global set(s) were scored")),
+        "{rest:?}"
+    );
+    // The set finished before the signal is written; the interrupted one is not.
+    assert!(run.join("eval/default-scores.csv").is_file());
+    assert!(!run.join("eval/global-scores.csv").exists());
+    assert!(!run.join("eval/global.csv").exists());
+}

@@ -11,7 +11,7 @@ use registry::Task;
 use tasks::{run_episode, Episode, Mlp, Scratch, TaskEnv, TaskModel, TaskOptions};
 
 use crate::config::ResetPolicy;
-use crate::Error;
+use crate::{Error, Interrupt};
 
 /// Compile `task` for every cell of `cells`, in parallel (in the current rayon pool).
 ///
@@ -190,6 +190,29 @@ impl ParallelEvaluator {
     /// The first episode that could not run.
     pub fn episodes(&self, jobs: &[(&[f64], usize)]) -> Result<Vec<Episode>, Error> {
         jobs.par_iter().map(|&(p, m)| self.episode(p, m)).collect()
+    }
+
+    /// [`episodes`](Self::episodes), given up (`None`) when `interrupt` is raised: the
+    /// episodes under way finish, no new one starts.
+    ///
+    /// # Errors
+    /// As [`episodes`](Self::episodes).
+    pub fn episodes_unless(
+        &self,
+        jobs: &[(&[f64], usize)],
+        interrupt: &Interrupt,
+    ) -> Result<Option<Vec<Episode>>, Error> {
+        let all: Option<Vec<Episode>> = jobs
+            .par_iter()
+            .map(|&(p, m)| {
+                if interrupt.is_raised() {
+                    Ok(None)
+                } else {
+                    self.episode(p, m).map(Some)
+                }
+            })
+            .collect::<Result<_, Error>>()?;
+        Ok(all)
     }
 }
 

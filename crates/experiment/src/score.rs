@@ -21,7 +21,7 @@ use runfmt::{ClustersFile, EvalRow, Manifest, ScoreRow, Status};
 
 use crate::config::ExperimentConfig;
 use crate::evaluator::ParallelEvaluator;
-use crate::Error;
+use crate::{Error, Interrupt};
 
 /// What scoring one set measured.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,6 +71,10 @@ pub fn nearest_owner(clusters: &ClustersFile, cell: (usize, usize)) -> Option<us
 /// is unfinished). `progress` is called from a helper thread about every `every` while
 /// episodes run.
 ///
+/// When `interrupt` is raised the scoring stops after the episodes under way (one per worker)
+/// and returns the sets finished before; the set it was in writes nothing, so calling it again
+/// scores that set and the rest.
+///
 /// # Errors
 /// A run directory without an ensemble, malformed files, a controller for another task or
 /// network, a body that cannot be built.
@@ -78,6 +82,7 @@ pub fn evaluate(
     run: &Path,
     sets: &[SetKind],
     every: Duration,
+    interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Vec<SetScore>, Error> {
     let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
@@ -96,30 +101,47 @@ pub fn evaluate(
             ));
         }
     }
+    let scoring = Scoring {
+        run,
+        config,
+        ensemble: &ensemble,
+        provisional,
+        every,
+        interrupt,
+        progress,
+    };
     let mut out = Vec::new();
     for &set in sets {
-        out.push(score_set(
-            run,
-            config,
-            &ensemble,
-            set,
-            provisional,
-            every,
-            progress,
-        )?);
+        match score_set(&scoring, set)? {
+            Some(s) => out.push(s),
+            None => break,
+        }
     }
     Ok(out)
 }
 
-fn score_set(
-    run: &Path,
-    config: &ExperimentConfig,
-    ensemble: &runfmt::Ensemble,
-    set: SetKind,
+/// What scoring one set of a run needs.
+struct Scoring<'a> {
+    run: &'a Path,
+    config: &'a ExperimentConfig,
+    ensemble: &'a runfmt::Ensemble,
     provisional: bool,
     every: Duration,
-    progress: &(dyn Fn(EvalProgress) + Sync),
-) -> Result<SetScore, Error> {
+    interrupt: &'a Interrupt,
+    progress: &'a (dyn Fn(EvalProgress) + Sync),
+}
+
+/// Score `set`; `None` when the interrupt stopped it (nothing written).
+fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
+    let Scoring {
+        run,
+        config,
+        ensemble,
+        provisional,
+        every,
+        interrupt,
+        progress,
+    } = *s;
     let ctrls = &ensemble.controllers;
     let points: Vec<GridPoint> = config.grid_spec().set(set, config.set_size)?;
     let eval = ParallelEvaluator::for_points(config, &points)?;
@@ -149,10 +171,13 @@ fn score_set(
                 }
             }
         });
-        let r = eval.episodes(&jobs);
+        let r = eval.episodes_unless(&jobs, interrupt);
         finished.store(true, Ordering::Relaxed);
         r
     })?;
+    let Some(episodes) = episodes else {
+        return Ok(None);
+    };
     progress(EvalProgress {
         set,
         done: total,
@@ -222,13 +247,13 @@ fn score_set(
         task,
         &scores,
     )?;
-    Ok(SetScore {
+    Ok(Some(SetScore {
         set,
         morphologies: n,
         nearest_mean: sum / n as f64,
         unstable,
         provisional,
-    })
+    }))
 }
 
 /// Whether `run` has final scores for every set of `sets`.

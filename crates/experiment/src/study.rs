@@ -507,15 +507,27 @@ pub fn ensure_run(
         if opts.evolve.interrupt.is_raised() {
             return Ok(RunResult::Interrupted);
         }
+        let interrupt = &opts.evolve.interrupt;
+        // The sets an interrupted call left unscored (all of them for a run just evolved).
+        let missing: Vec<SetKind> = planned
+            .evaluate
+            .iter()
+            .copied()
+            .filter(|&s| !score::is_evaluated(&run, &[s]))
+            .collect();
         let score = || {
-            score::evaluate(&run, &planned.evaluate, opts.progress_every, &|p| {
+            score::evaluate(&run, &missing, opts.progress_every, interrupt, &|p| {
                 observe(StudyEvent::Evaluate { index, progress: p })
             })
         };
-        match &opts.evolve.pool {
+        let scored = match &opts.evolve.pool {
             Some(pool) => pool.install(score)?,
             None => score()?,
         };
+        if scored.len() < missing.len() {
+            // Stopped by the interrupt: the sets not written are scored on the next call.
+            return Ok(RunResult::Interrupted);
+        }
         Ok(RunResult::Completed)
     })();
     let result = match result {

@@ -109,6 +109,7 @@ fn unstable_episodes_score_minus_infinity_and_are_counted_everywhere() {
         &run,
         &[morph::SetKind::Default],
         std::time::Duration::from_secs(1),
+        &experiment::Interrupt::new(),
         &|_| {},
     )
     .unwrap();
