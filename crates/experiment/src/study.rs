@@ -556,10 +556,11 @@ fn clear_unstarted(run: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Run the selected runs of the study in `dir`. Several runs go `parallel` at a time, each on
-/// its own single-thread pool (so every core stays busy through the short, uneven episodes
-/// that leave a single run's pool idle at its synchronisation points); results do not depend
-/// on it.
+/// Run the selected runs of the study in `dir`. A selection of several runs goes `parallel`
+/// runs at a time, all handing their episodes to one shared pool of `threads` workers (so
+/// every core stays busy through the short, uneven episodes that leave a single run's pool
+/// idle at its synchronisation points, and the last run left gets every core); results do
+/// not depend on it.
 ///
 /// # Errors
 /// A missing or malformed plan, a bad selection, a thread pool that cannot start.
