@@ -188,25 +188,34 @@ fn outside_a_terminal_runs_and_evaluations_print_progress_lines() {
         assert!(r.status.success());
         String::from_utf8_lossy(&r.stderr).into_owned()
     };
-    let log = run(&[
-        "evolve",
-        "--task",
-        "walker2d",
-        "--set-size",
-        "4",
-        "--generations",
-        "12",
-        "--seed",
-        "2",
-        "--out",
-        o,
-        "--log-every",
-        "0",
-        "--threads",
-        "1",
-    ]);
-    let lines: Vec<&str> = log.lines().filter(|l| l.contains(" · cluster ")).collect();
-    assert!(lines.len() >= 5, "{log}");
+    // A branching Walker2d run of 12 generations into `dir`, logging every generation.
+    let evolve = |dir: &str, flags: &[&str]| {
+        let mut args = vec![
+            "evolve",
+            "--task",
+            "walker2d",
+            "--set-size",
+            "4",
+            "--generations",
+            "12",
+            "--seed",
+            "2",
+            "--out",
+            dir,
+            "--log-every",
+            "0",
+        ];
+        args.extend_from_slice(flags);
+        let log = run(&args);
+        let lines: Vec<String> = log
+            .lines()
+            .filter(|l| l.contains(" · cluster "))
+            .map(String::from)
+            .collect();
+        assert!(lines.len() >= 5, "{log}");
+        lines
+    };
+    let lines = evolve(o, &["--threads", "1"]);
     // The run stops at its threshold if it reaches it: the budget is an upper bound.
     for key in [
         " of at most 12 · ",
@@ -228,27 +237,10 @@ fn outside_a_terminal_runs_and_evaluations_print_progress_lines() {
         ),
     ] {
         let again = tmp.path().join(format!("r{}", flags.len()));
-        let mut args = vec![
-            "evolve",
-            "--task",
-            "walker2d",
-            "--set-size",
-            "4",
-            "--generations",
-            "12",
-            "--seed",
-            "2",
-            "--out",
-            again.to_str().unwrap(),
-            "--log-every",
-            "0",
-        ];
-        args.extend_from_slice(flags);
-        let log = run(&args);
-        let lines: Vec<&str> = log.lines().filter(|l| l.contains(" · cluster ")).collect();
+        let lines = evolve(again.to_str().unwrap(), flags);
         assert!(
             lines[2].contains(key) && lines[2].contains("ETA ") && !lines[2].contains("ETA ≤"),
-            "{key}: {log}"
+            "{key}: {lines:?}"
         );
     }
     let log = run(&["evaluate", o, "--set", "local", "--log-every", "0"]);
