@@ -102,20 +102,38 @@ pub struct Work {
 }
 
 impl Work {
-    /// The work of a run of `config` that has done `generations` generations and
-    /// `evaluations` episodes, `first` of them (in the budget's unit) before this invocation.
-    pub fn of(config: &ExperimentConfig, generations: u64, evaluations: u64, first: u64) -> Work {
+    /// The work of a run of `config` as an invocation starts, with `generations` generations
+    /// and `evaluations` episodes done before it.
+    pub fn start(config: &ExperimentConfig, generations: u64, evaluations: u64) -> Work {
         let run = &config.run;
-        let (done, total, unit) = match run.max_evaluations {
-            Some(n) => (evaluations, n, "episodes"),
-            None => (generations, run.generations as u64, "generations"),
+        let (total, unit) = match run.max_evaluations {
+            Some(n) => (n, "episodes"),
+            None => (run.generations as u64, "generations"),
         };
-        Work {
-            done,
-            first,
+        let work = Work {
+            done: 0,
+            first: 0,
             total,
             unit,
             may_end_early: run.stop_at_threshold,
+        };
+        let now = work.at(generations, evaluations);
+        Work {
+            first: now.done,
+            ..now
+        }
+    }
+
+    /// The same run's work once it has done `generations` generations and `evaluations`
+    /// episodes in all.
+    pub fn at(self, generations: u64, evaluations: u64) -> Work {
+        Work {
+            done: if self.unit == "episodes" {
+                evaluations
+            } else {
+                generations
+            },
+            ..self
         }
     }
 
@@ -349,22 +367,15 @@ impl Driver {
         })?;
         let start = Instant::now();
         let first_generation = self.evo.generation();
-        let work_before = Work::of(
+        let started = Work::start(
             &self.config,
             first_generation as u64,
             self.evo.evaluations(),
-            0,
-        )
-        .done;
+        );
         observe(Event::Started {
             config: &self.config,
             generation: first_generation,
-            work: Work::of(
-                &self.config,
-                first_generation as u64,
-                self.evo.evaluations(),
-                work_before,
-            ),
+            work: started,
             wall: Duration::from_secs_f64(self.before.wall_ms / 1e3),
         });
         let counters = |eval: &ParallelEvaluator, before: Counters| Counters {
@@ -404,12 +415,7 @@ impl Driver {
             here += 1;
             observe(Event::Generation {
                 record: &rec,
-                work: Work::of(
-                    &self.config,
-                    rec.generation as u64,
-                    rec.evaluations,
-                    work_before,
-                ),
+                work: started.at(rec.generation as u64, rec.evaluations),
                 wall: Duration::from_secs_f64(now.wall_ms / 1e3),
                 elapsed: start.elapsed(),
             });

@@ -26,7 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::locomotion::{self, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::locomotion::{self, body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
 use crate::Error;
 
 /// Observation length.
@@ -154,10 +154,9 @@ impl Locomotion for Ant {
     }
 
     fn prepare(model: &Model) -> Result<Self, String> {
-        let torso = model
-            .body_id("torso")
-            .ok_or_else(|| "no body named `torso`".to_string())?;
-        Ok(Ant { torso })
+        Ok(Ant {
+            torso: body(model, "torso")?,
+        })
     }
 
     fn terms(o: &AntOptions) -> RewardTerms {

@@ -94,6 +94,16 @@ pub struct LocomotionModel<L: Locomotion> {
     task: L,
 }
 
+/// The id of the body `name` in `model`, for [`Locomotion::prepare`].
+///
+/// # Errors
+/// A message naming the missing body.
+pub(crate) fn body(model: &Model, name: &str) -> Result<usize, String> {
+    model
+        .body_id(name)
+        .ok_or_else(|| format!("no body named `{name}`"))
+}
+
 fn model_error(task: Task, m: Morphology, message: String) -> Error {
     Error::Model {
         task: task.name(),

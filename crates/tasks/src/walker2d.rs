@@ -23,7 +23,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::locomotion::{Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::locomotion::{body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
 use crate::Error;
 
 /// Observation length.
@@ -142,10 +142,9 @@ impl Locomotion for Walker2d {
     }
 
     fn prepare(model: &Model) -> Result<Self, String> {
-        let torso = model
-            .body_id("torso")
-            .ok_or_else(|| "no body named `torso`".to_string())?;
-        Ok(Walker2d { torso })
+        Ok(Walker2d {
+            torso: body(model, "torso")?,
+        })
     }
 
     fn terms(o: &WalkerOptions) -> RewardTerms {
