@@ -366,7 +366,7 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
         Some("COMPLETED"),
         "{info}\n{log}"
     );
-    assert!(log.contains("checkpointed and requeued"), "{log}");
+    assert!(log.contains("checkpointed; requeueing it"), "{log}");
     assert!(log.contains("[0] Interrupted"), "{log}");
     assert!(log.contains("restart 1"), "{log}");
     let manifest = std::fs::read_to_string(cluster.join(rel).join("manifest.json")).unwrap();

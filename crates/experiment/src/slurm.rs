@@ -617,8 +617,9 @@ if [ "$status" -eq 75 ] || {{ [ "$stop" = 1 ] && [ "$status" -gt 128 ]; }}; then
       "time limit or preemption), not requeued: submit the array again to resume it"
     exit "$status"
   fi
+  # Said before, not after: a requeue ends this shell at once, often before it could say more.
+  echo "== $(date '+%F %T') study task $task checkpointed; requeueing it"
   if scontrol requeue "${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}"; then
-    echo "== $(date '+%F %T') study task $task checkpointed and requeued"
     exit 0
   fi
   echo "error: study task $task checkpointed but could not be requeued: submit the array" \
