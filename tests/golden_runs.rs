@@ -1,7 +1,9 @@
 //! Runs of fixed seeds write the same controllers, ensembles, per-generation logs and
 //! evaluation scores as they did before the library restructuring (issue 8): the fixtures in
 //! `tests/fixtures/golden/` were recorded with that build (`extract.py` says how), and every
-//! number must match bit for bit.
+//! number must match bit for bit. The branching fixtures were recorded before a cluster of
+//! one morphology stopped on stagnation, so they run with `--single-stagnation continue` (the
+//! reference code's behaviour, which they pin).
 use std::path::Path;
 
 use serde_json::Value;
@@ -116,7 +118,17 @@ fn check(name: &str, extra: &[&str], eval_sets: &[&str]) {
         return;
     }
     let sets = eval_sets.join(",");
-    generalist(&["evaluate", run.to_str().unwrap(), "--set", &sets, "-q"]).unwrap();
+    // The fixtures were recorded when the ensemble's nearest body was found in grid indices.
+    generalist(&[
+        "evaluate",
+        run.to_str().unwrap(),
+        "--set",
+        &sets,
+        "--nearest",
+        "grid",
+        "-q",
+    ])
+    .unwrap();
     let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run)
         .unwrap()
         .task;
@@ -160,14 +172,18 @@ fn cartpole_baseline() {
 
 #[test]
 fn cartpole_walk1_branching() {
-    check("cartpole-16-walk1", &["--threads", "2"], &[]);
+    check(
+        "cartpole-16-walk1",
+        &["--threads", "2", "--single-stagnation", "continue"],
+        &[],
+    );
 }
 
 #[test]
 fn walker2d_branching() {
     check(
         "walker2d-4-branching",
-        &["--threads", "2"],
+        &["--threads", "2", "--single-stagnation", "continue"],
         &["default", "local"],
     );
 }
@@ -176,7 +192,14 @@ fn walker2d_branching() {
 fn biped_branching_on_box2d_2_4_1() {
     check(
         "biped-4-branching-box2d241",
-        &["--threads", "2", "--box2d", "debian"],
+        &[
+            "--threads",
+            "2",
+            "--box2d",
+            "debian",
+            "--single-stagnation",
+            "continue",
+        ],
         &[],
     );
 }

@@ -101,3 +101,59 @@ fn a_study_is_planned_run_in_parts_and_whole_idempotently_and_reported_at_any_mo
         before
     );
 }
+
+#[test]
+fn the_eta_prices_pending_runs_by_their_own_budgets_not_by_the_runs_that_finished() {
+    // One quick CartPole size-16 run finishes; two runs of a 30,000-episode comparison are
+    // pending. The old ETA (the finished runs' mean wall time for every pending run) said
+    // about as long as the quick run took; the pending runs take far longer.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    generalist(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--sizes",
+        "16",
+        "--only",
+        "sizes,evaluations",
+        "--compare-evaluations",
+        "30000",
+        "--evaluate",
+        "default",
+        "--out",
+        d,
+    ])
+    .unwrap();
+    generalist(&["study", "run", d, "--index", "0", "--threads", "1", "-q"]).unwrap();
+    let s = experiment::study::status(&dir, 1).unwrap();
+    assert_eq!(s.counts(), (1, 0, 2, 0));
+    let eta = s.eta.expect("an ETA once a run is done").as_secs_f64();
+    let m: runfmt::Manifest<runfmt::ConfigDoc> =
+        runfmt::Manifest::read(&dir.join("size-16/generalist-incremental/run-0")).unwrap();
+    let quick = m.summary.unwrap().wall_s;
+    let start = std::time::Instant::now();
+    for k in ["1", "2"] {
+        generalist(&["study", "run", d, "--index", k, "--threads", "1", "-q"]).unwrap();
+    }
+    let took = start.elapsed().as_secs_f64();
+    // Within a factor of 5 of what the pending runs took (the machine is shared and noisy),
+    // and well above the old estimate of two quick runs.
+    assert!(
+        eta >= took / 5.0 && eta <= took * 20.0,
+        "ETA {eta:.2} s, the pending runs took {took:.2} s (the finished run {quick:.3} s)"
+    );
+    assert!(
+        eta > 4.0 * quick,
+        "ETA {eta:.2} s vs one quick run {quick:.3} s"
+    );
+    // The status prints each group's budget.
+    let plan: runfmt::StudyPlan<runfmt::ConfigDoc> = runfmt::StudyPlan::read(&dir).unwrap();
+    let ev = plan.groups.iter().find(|g| g.comparison == "evaluations");
+    assert_eq!(ev.and_then(|g| g.max_evaluations), Some(30000));
+    let s = experiment::study::status(&dir, 1).unwrap();
+    assert_eq!(s.counts(), (3, 0, 0, 0));
+}

@@ -20,6 +20,24 @@ fn evolve_and_score(dir: &Path, flags: &[&str], seed: &str) {
     generalist(&["evaluate", d, "--set", "default,local,global", "-q"]).unwrap();
 }
 
+/// `generalist report ROOT --out OUT`.
+fn report(root: &Path, out: &Path) {
+    generalist(&[
+        "report",
+        root.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
+}
+
+/// `evolve_and_score` for each of `seeds`, into `dir/run-SEED`.
+fn evolve_group(dir: &Path, flags: &[&str], seeds: &[&str]) {
+    for seed in seeds {
+        evolve_and_score(&dir.join(format!("run-{seed}")), flags, seed);
+    }
+}
+
 #[test]
 fn a_small_study_gives_the_papers_comparisons() {
     let tmp = tempfile::tempdir().unwrap();
@@ -76,19 +94,15 @@ fn a_small_study_gives_the_papers_comparisons() {
                     "--generations",
                     "12",
                     "--no-threshold-stop",
+                    "--patience",
+                    "100",
                 ],
                 seed,
             );
         }
     }
     let out = tmp.path().join("report");
-    generalist(&[
-        "report",
-        root.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ])
-    .unwrap();
+    report(&root, &out);
 
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     for needle in [
@@ -102,7 +116,7 @@ fn a_small_study_gives_the_papers_comparisons() {
         "`run.max_evaluations` = 144 = λ·|M|·B with λ = 18, |M| = 4, B = 2 baseline generations",
         "| baseline | G7 | 2 | 144 | 144.0 [144, 144] |",
         "### Training schedules at a fixed budget 1:",
-        "|M| = 4, 12 generations each",
+        "|M| = 4: every run ran all 12 generations",
         "Ranking by median global fitness (best first):",
         "a baseline that stops at the threshold",
     ] {
@@ -197,4 +211,211 @@ fn the_paper_numbers_variant_plans_threshold_1000_and_the_paper_network() {
     ])
     .unwrap_err();
     assert!(e.contains("cartpole only"), "{e}");
+}
+
+/// The `runs.csv` rows of one group, by the `group` label the report gave it (G1, G2, …) —
+/// read as a researcher would, by column name.
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_report_never_claims_equal_evaluations_or_a_fixed_budget_its_runs_contradict() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("runs");
+    // The proposed method capped at 5 generations (5 · (18 + 4) = 110 episodes) against a
+    // baseline that spends the whole 576-episode budget: one budget, unequal evaluations.
+    for (algo, gens) in [("generalist", "5"), ("baseline", "100")] {
+        evolve_group(
+            &root.join(format!("pair/{algo}")),
+            &[
+                "--set-size",
+                "4",
+                "--algo",
+                algo,
+                "--max-evaluations",
+                "576",
+                "--no-threshold-stop",
+                "--generations",
+                gens,
+                "--patience",
+                "100",
+            ],
+            &["1", "2"],
+        );
+    }
+    // Schedules with the threshold stop: the runs stop when they reach 800, long before 400
+    // generations — not a fixed budget.
+    for schedule in ["incremental", "random"] {
+        evolve_group(
+            &root.join(format!("schedules/{schedule}")),
+            &[
+                "--set-size",
+                "4",
+                "--schedule",
+                schedule,
+                "--generations",
+                "400",
+                "--patience",
+                "30",
+            ],
+            &["1", "2"],
+        );
+    }
+    let out = tmp.path().join("report");
+    report(&root, &out);
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    let runs = csv_rows(&out.join("runs.csv"));
+    let evals = |algo: &str| -> Vec<f64> {
+        runs.iter()
+            .filter(|r| r["algo"] == algo && r["max_evaluations"] == "576")
+            .map(|r| r["evaluations"].parse().unwrap())
+            .collect()
+    };
+    let (p, b) = (evals("generalist"), evals("baseline"));
+    assert_eq!((p.len(), b.len()), (2, 2));
+    assert!(
+        p.iter().all(|&e| e < 576.0) && b.iter().all(|&e| e >= 576.0),
+        "{p:?} {b:?}"
+    );
+    assert!(
+        md.contains(
+            "### Baseline vs proposed under one episode budget, not at equal evaluations 1:"
+        ),
+        "{md}"
+    );
+    assert!(!md.contains("vs proposed at equal evaluations"), "{md}");
+    assert!(
+        md.contains(
+            "**Not at equal evaluations**: 2 of 2 proposed runs ended before the budget (2 at \
+             the generation cap `run.generations` = 5)"
+        ),
+        "{md}"
+    );
+    assert!(!md.contains("same budget"), "{md}");
+    let gens: Vec<u64> = runs
+        .iter()
+        .filter(|r| r["max_evaluations"].is_empty())
+        .map(|r| r["generations"].parse().unwrap())
+        .collect();
+    assert_eq!(gens.len(), 4);
+    assert!(gens.iter().all(|&g| g < 400), "{gens:?}");
+    assert!(
+        md.contains("### Training schedules each to its own stop 1:"),
+        "{md}"
+    );
+    assert!(md.contains("not a fixed budget: the runs ran"), "{md}");
+    assert!(!md.contains("fixed budget 1"), "{md}");
+    // The figure draws each run only as far as it went: no proposed point past its episodes.
+    let fig = fs::read_to_string(out.join("cartpole-baseline.csv")).unwrap();
+    let last_p = p.iter().copied().fold(0.0, f64::max);
+    for l in fig.lines().filter(|l| l.starts_with("a,proposed,")) {
+        let x: f64 = l.split(',').nth(4).unwrap().parse().unwrap();
+        assert!(
+            x <= last_p,
+            "proposed drawn at {x} past its {last_p} episodes: {l}"
+        );
+    }
+}
+
+#[test]
+fn the_issues_small_study_reports_only_what_its_runs_show() {
+    // `study plan cartpole --runs 2 --generations 20 --sizes 1,16`: `--generations` reaches the
+    // set-size runs only, so the comparisons keep their designs, and every "equal" / "fixed"
+    // the report says holds in its own runs.csv.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    generalist(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "2",
+        "--generations",
+        "20",
+        "--sizes",
+        "1,16",
+        "--out",
+        d,
+    ])
+    .unwrap();
+    let plan: runfmt::StudyPlan<experiment::ExperimentConfig> =
+        runfmt::StudyPlan::read(&dir).unwrap();
+    let budget = plan
+        .groups
+        .iter()
+        .find(|g| g.comparison == "evaluations")
+        .and_then(|g| g.max_evaluations)
+        .unwrap();
+    assert_eq!(budget, 20 * 18 * 64);
+    for g in &plan.groups {
+        match g.comparison.as_str() {
+            "sizes" => assert_eq!(g.generations, 20, "{g:?}"),
+            "evaluations" => assert!(g.generations * 18 >= budget as usize, "{g:?}"),
+            _ => assert_eq!(g.generations, 640, "{g:?}"),
+        }
+    }
+    generalist(&["study", "run", d, "--all", "-q"]).unwrap();
+    generalist(&["report", d]).unwrap();
+    let md = fs::read_to_string(dir.join("report/report.md")).unwrap();
+    let runs = csv_rows(&dir.join("report/runs.csv"));
+    let evals = |algo: &str| -> Vec<f64> {
+        runs.iter()
+            .filter(|r| r["algo"] == algo && r["max_evaluations"] == budget.to_string())
+            .map(|r| r["evaluations"].parse().unwrap())
+            .collect()
+    };
+    let (p, b) = (evals("generalist"), evals("baseline"));
+    assert_eq!((p.len(), b.len()), (2, 2));
+    // Equal only if every run spent the budget, within the generation that reached it
+    // (λ + 2|M| = 146 episodes for the proposed method, λ·|M| = 1152 for the baseline).
+    let spent = |v: &[f64], per_gen: f64| {
+        v.iter()
+            .all(|&e| e >= budget as f64 && e <= budget as f64 + per_gen)
+    };
+    let equal = spent(&p, 146.0) && spent(&b, 1152.0);
+    assert_eq!(
+        md.contains("### Baseline vs proposed at equal evaluations 1:"),
+        equal,
+        "{p:?} {b:?}\n{md}"
+    );
+    assert_eq!(
+        md.contains("**Not at equal evaluations**"),
+        !equal,
+        "{p:?} {b:?}\n{md}"
+    );
+    assert!(!md.contains("same budget"), "{md}");
+    let sched: Vec<u64> = runs
+        .iter()
+        .filter(|r| r["set_size"] == "64" && r["max_evaluations"].is_empty())
+        .map(|r| r["generations"].parse().unwrap())
+        .collect();
+    assert_eq!(sched.len(), 8);
+    let fixed = sched.iter().all(|&g| g == 640);
+    assert_eq!(
+        md.contains("### Training schedules at a fixed budget 1:"),
+        fixed,
+        "{md}"
+    );
+    assert_eq!(
+        md.contains("### Training schedules each to its own stop 1:"),
+        !fixed,
+        "{md}"
+    );
 }

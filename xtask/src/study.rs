@@ -14,8 +14,10 @@ use crate::{root, run};
 /// Study budgets.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum Budget {
-    /// Minutes for CartPole, an hour or so for the others.
+    /// Minutes for CartPole, a smoke test for the others.
     Small,
+    /// At most an hour on 2 cores: ≥ 5 runs per size, the comparisons scaled alike.
+    Reduced,
     /// The paper's: 30 runs × 5000 generations.
     Paper,
 }
@@ -34,14 +36,18 @@ pub struct StudyArgs {
     /// Generation budget of the set-size runs instead of the budget's.
     #[arg(long)]
     generations: Option<usize>,
+    /// Flags of `generalist study plan` for the comparisons and the selection, passed on as
+    /// they are (e.g. `--plan-flag=--only=sizes`, `--plan-flag=--compare-evaluations=20000`).
+    #[arg(long = "plan-flag", value_name = "FLAG", allow_hyphen_values = true)]
+    plan_flags: Vec<String>,
     /// Learning-set sizes instead of the paper's (comma-separated).
     #[arg(long, value_delimiter = ',')]
     sizes: Option<Vec<usize>>,
     /// Runs at once (default: one per core).
     #[arg(long)]
     parallel: Option<usize>,
-    /// The study directory (default results/TASK-study, with the variant and the extra flags
-    /// appended).
+    /// The study directory (default results/TASK-study, `-reduced` for the reduced budget,
+    /// with the variant and the extra flags appended).
     #[arg(long)]
     out: Option<PathBuf>,
     /// A named study variant of `generalist study plan --variant` (e.g. paper-numbers).
@@ -72,8 +78,12 @@ pub fn main(a: StudyArgs) -> Result<()> {
     let bin = crate::binary()?;
     let dir = a.out.as_deref().map(crate::abs).unwrap_or_else(|| {
         root().join("results").join(format!(
-            "{}-study{}{}",
+            "{}-study{}{}{}",
             a.task,
+            match a.budget {
+                Budget::Reduced => "-reduced",
+                Budget::Small | Budget::Paper => "",
+            },
             a.variant
                 .as_deref()
                 .map_or_else(String::new, |v| format!("-{v}")),
@@ -88,6 +98,7 @@ pub fn main(a: StudyArgs) -> Result<()> {
             "--budget",
             match a.budget {
                 Budget::Small => "small",
+                Budget::Reduced => "reduced",
                 Budget::Paper => "paper",
             },
         ]);
@@ -104,6 +115,7 @@ pub fn main(a: StudyArgs) -> Result<()> {
     if let Some(v) = &a.variant {
         plan.args(["--variant", v]);
     }
+    plan.args(&a.plan_flags);
     if !a.extra.is_empty() {
         plan.arg("--").args(&a.extra);
     }

@@ -80,6 +80,10 @@ pub struct ConfigFlags {
     /// Branching patience in generations (default: ⌈6% of the remaining budget⌉).
     #[arg(long)]
     pub patience: Option<usize>,
+    /// A cluster of one morphology on stagnation: stop (paper: σ = 0, no outlier, it ends) or
+    /// continue (reference code: no test, it runs to the threshold or the budget).
+    #[arg(long)]
+    pub single_stagnation: Option<evo::SingleStagnation>,
     /// Outlier rule: strict (reference code) or nonstrict (paper).
     #[arg(long)]
     pub split: Option<SplitRule>,
@@ -92,7 +96,8 @@ pub struct ConfigFlags {
     /// xNES initial standard deviation (default 0.1; Ant 0.01).
     #[arg(long)]
     pub stdev_init: Option<f64>,
-    /// Incremental schedule's order: reference (parameter 2 fastest) or paper (parameter 1).
+    /// Incremental schedule's order: param2-fastest (reference code; the paper read with
+    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading).
     #[arg(long)]
     pub incremental_order: Option<IncrementalOrder>,
     /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate).
@@ -124,6 +129,7 @@ impl ConfigFlags {
             threshold: self.threshold,
             stop_at_threshold: self.no_threshold_stop.then_some(false),
             patience: self.patience,
+            single_stagnation: self.single_stagnation,
             split: self.split,
             refresh_after_split: self.refresh_after_split.then_some(true),
             popsize: self.popsize,
@@ -179,6 +185,10 @@ pub struct EvaluateArgs {
     /// Sets to score (repeat or comma-separate).
     #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
     pub set: Vec<SetKind>,
+    /// How the ensemble's `nearest` score finds the learning body nearest to a morphology:
+    /// physical (parameter distance in the task's units) or grid (distance in grid indices).
+    #[arg(long, default_value = "physical")]
+    pub nearest: experiment::score::NearestMetric,
     #[command(flatten)]
     pub run: RunFlags,
 }
@@ -327,15 +337,33 @@ pub enum StudyCommand {
 pub struct PlanArgs {
     /// Task.
     pub task: Task,
-    /// Budget: small (minutes to an hour) or paper (30 runs × 5000 generations).
+    /// Budget: small (a smoke test), reduced (at most an hour on 2 cores, ≥ 5 runs per size)
+    /// or paper (30 runs × 5000 generations).
     #[arg(long, default_value = "small")]
     pub budget: experiment::study::Budget,
     /// Runs per configuration.
     #[arg(long)]
     pub runs: Option<usize>,
-    /// Generation budget of the set-size runs.
+    /// Generation budget of the set-size runs only (the comparisons keep their own budgets).
     #[arg(long)]
     pub generations: Option<usize>,
+    /// Episode budget of the baseline-vs-proposed comparison (both sides); default: the
+    /// budget's (paper: 200 baseline generations, λ · 64 · 200).
+    #[arg(long, value_name = "E")]
+    pub compare_evaluations: Option<u64>,
+    /// Generation budget of the schedule comparison; default: the budget's (paper: 5000).
+    #[arg(long, value_name = "G")]
+    pub schedule_generations: Option<usize>,
+    /// Run the schedule comparison without the threshold stop (every schedule runs all its
+    /// generations: a fixed budget instead of the paper's threshold stop).
+    #[arg(long)]
+    pub schedule_fixed_budget: bool,
+    /// Plan only these experiments (comma-separated: sizes, evaluations, schedules).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Option<Vec<experiment::study::Comparison>>,
+    /// Print the plan's groups and budgets and write nothing.
+    #[arg(long)]
+    pub dry_run: bool,
     /// Learning-set sizes.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,

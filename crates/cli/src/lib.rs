@@ -64,7 +64,7 @@ where
     };
     match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
-        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, &a.run, &interrupt),
+        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
         Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
         Command::Grid(a) => grid(a).map(|()| Exit::Ok),
         Command::Model(a) => {
@@ -143,6 +143,7 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
 fn evaluate(
     run: &Path,
     sets: &[morph::SetKind],
+    nearest: experiment::score::NearestMetric,
     flags: &args::RunFlags,
     interrupt: &Interrupt,
 ) -> Result<Exit> {
@@ -151,7 +152,9 @@ fn evaluate(
     let every =
         Duration::from_secs_f64(flags.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
     let scores = pool.install(|| {
-        experiment::score::evaluate(run, sets, every, interrupt, &|p| display.evaluate(p))
+        experiment::score::evaluate_with(run, sets, nearest, every, interrupt, &|p| {
+            display.evaluate(p)
+        })
     });
     display.finish();
     let scores = scores?;
@@ -390,16 +393,29 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         runs: a.runs,
         generations: a.generations,
         sizes: a.sizes,
+        compare_evaluations: a.compare_evaluations,
+        schedule_generations: a.schedule_generations,
+        schedule_fixed_budget: a.schedule_fixed_budget,
+        only: a.only,
         overrides,
         variant: a.variant,
         config_file: a.config_file,
         first_seed: 1,
     };
     let dir = a.out.unwrap_or_else(|| study_dir(a.task));
-    let plan = study::write_plan(&dir, &spec)?;
-    for (g, n) in plan.group_sizes() {
-        eprintln!("  {n:>3} × {g}");
+    if a.dry_run {
+        let plan = study::plan(&spec)?;
+        print!("{}", study::describe_groups(&plan));
+        println!(
+            "{} runs of {} ({} budget); nothing written (--dry-run)",
+            plan.runs.len(),
+            plan.task,
+            plan.budget
+        );
+        return Ok(());
     }
+    let plan = study::write_plan(&dir, &spec)?;
+    eprint!("{}", study::describe_groups(&plan));
     eprintln!(
         "{}: {} runs of {} ({} budget); run them with `generalist study run {} --all`",
         dir.join(runfmt::paths::STUDY).display(),
@@ -468,6 +484,20 @@ fn status(a: args::StatusArgs) -> Result<()> {
         s.runs.len(),
         s.task
     );
+    for g in &s.groups {
+        let done = s
+            .runs
+            .iter()
+            .filter(|(n, st)| *n == g.group && matches!(st, study::RunState::Done { .. }))
+            .count();
+        println!(
+            "  {done:>3}/{:<3} {} [{}]: {}",
+            g.runs,
+            g.group,
+            g.comparison,
+            g.budget_line()
+        );
+    }
     for (k, (group, state)) in s.runs.iter().enumerate() {
         if let study::RunState::Failed { message } = state {
             println!("  run {k} ({group}) failed: {message}");

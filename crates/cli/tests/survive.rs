@@ -165,7 +165,8 @@ fn signal(child: &Child, sig: &str) {
 }
 
 /// Walker2d, 40 generations, checkpoint after every generation so that kills land in the middle
-/// of checkpoint writes too.
+/// of checkpoint writes too. Its second cluster holds one morphology, which here runs on to the
+/// budget (`--single-stagnation continue`) so that the run lasts all 40 generations.
 const LONG: &[&str] = &[
     "--task",
     "walker2d",
@@ -179,6 +180,8 @@ const LONG: &[&str] = &[
     "1",
     "--checkpoint-secs",
     "0",
+    "--single-stagnation",
+    "continue",
 ];
 
 #[test]

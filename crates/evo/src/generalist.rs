@@ -92,6 +92,21 @@ pub enum SplitRule {
     NonStrict,
 }
 
+/// What a cluster of one morphology does when its training reward stagnates for `h`
+/// generations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum SingleStagnation {
+    /// The paper's Algorithm 1: the outlier test runs as for any cluster; with one morphology
+    /// σ = 0, nothing is an outlier, and the cluster ends (`no_outliers`).
+    #[default]
+    Stop,
+    /// The reference code: a set of one skips the stagnation test and runs on to the
+    /// threshold or the budget.
+    Continue,
+}
+
 /// Everything that configures a run. Defaults are the reference code's choices.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -116,6 +131,8 @@ pub struct RunConfig {
     pub stop_at_threshold: bool,
     /// Branching patience.
     pub patience: Patience,
+    /// What a cluster of one morphology does when it stagnates (default: the paper's stop).
+    pub single_stagnation: SingleStagnation,
     /// Outlier rule.
     pub split: SplitRule,
     /// Recompute `f̂` and `σ` over the reduced M after a split (the reference keeps the stale
@@ -144,6 +161,7 @@ impl Default for RunConfig {
             threshold: f64::INFINITY,
             stop_at_threshold: true,
             patience: Patience::default(),
+            single_stagnation: SingleStagnation::Stop,
             split: SplitRule::Strict,
             refresh_after_split: false,
             reevaluate_after_split: true,
@@ -756,8 +774,10 @@ impl Evolution {
         if c.kept.as_ref().is_none_or(|k| candidate.mean > k.mean) {
             c.kept = Some(candidate);
         }
-        // Branching: after `patience` generations without a better training reward.
-        if c.members.len() > 1
+        // Branching: after `patience` generations without a better training reward. A cluster
+        // of one morphology takes the same test (and so ends: σ = 0 leaves no outlier) unless
+        // the reference code's behaviour is asked for.
+        if (c.members.len() > 1 || self.config.single_stagnation == SingleStagnation::Stop)
             && self.s.generation - c.improved_at >= c.patience
             && c.kept
                 .as_ref()

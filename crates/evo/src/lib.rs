@@ -14,7 +14,7 @@ pub mod schedule;
 
 pub use generalist::{
     split_mask, Algo, ClusterResult, CurrentCluster, Evolution, EvolutionState, GenerationRecord,
-    Patience, RewardStats, RunConfig, SplitRule, StopReason,
+    Patience, RewardStats, RunConfig, SingleStagnation, SplitRule, StopReason,
 };
 pub use schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 

@@ -32,11 +32,18 @@ pub enum ScheduleKind {
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum IncrementalOrder {
-    /// The reference code's grid order: parameter 2 varies fastest.
+    /// Parameter 2 varies fastest: the reference code's grid order, and the paper's "along the
+    /// x axis first, then the y axis" read with Fig. 1's axes (x is the Biped's leg length,
+    /// its parameter 2). Written `param2_fastest`; `reference` is read as it.
     #[default]
-    Reference,
-    /// The paper's "along the x axis first, then the y axis": parameter 1 varies fastest.
-    Paper,
+    #[serde(rename = "param2_fastest", alias = "reference")]
+    #[cfg_attr(feature = "clap", value(name = "param2-fastest", alias = "reference"))]
+    Param2Fastest,
+    /// Parameter 1 varies fastest: the paper's sentence read with parameter 1 on x (the other
+    /// reading). Written `param1_fastest`; `paper` is read as it.
+    #[serde(rename = "param1_fastest", alias = "paper")]
+    #[cfg_attr(feature = "clap", value(name = "param1-fastest", alias = "paper"))]
+    Param1Fastest,
 }
 
 /// Which cells a random walk of step `s` may move to from cell (i, j).
@@ -129,12 +136,12 @@ impl Schedule {
         }
     }
 
-    /// Visit M in `order` when incremental (default [`IncrementalOrder::Reference`], the order
+    /// Visit M in `order` when incremental (default [`IncrementalOrder::Param2Fastest`], the order
     /// `cells` were given in).
     #[must_use]
     pub fn with_order(mut self, order: IncrementalOrder) -> Self {
         let mut idx: Vec<usize> = (0..self.cells.len()).collect();
-        if order == IncrementalOrder::Paper {
+        if order == IncrementalOrder::Param1Fastest {
             idx.sort_by_key(|&k| (self.cells[k].1, self.cells[k].0));
         }
         self.order = idx;
@@ -295,10 +302,19 @@ mod tests {
     #[test]
     fn paper_incremental_order_varies_parameter_1_fastest() {
         let mut s = Schedule::new(ScheduleKind::Incremental, square(2), 0)
-            .with_order(IncrementalOrder::Paper);
+            .with_order(IncrementalOrder::Param1Fastest);
         let cells = square(2);
         let seq: Vec<(usize, usize)> = (0..5).map(|_| cells[s.next_index()]).collect();
         assert_eq!(seq, [(0, 0), (1, 0), (0, 1), (1, 1), (0, 0)]);
+        // Files written before the readings were named still read back.
+        let old: IncrementalOrder = serde_json::from_str("\"paper\"").unwrap();
+        assert_eq!(old, IncrementalOrder::Param1Fastest);
+        let old: IncrementalOrder = serde_json::from_str("\"reference\"").unwrap();
+        assert_eq!(old, IncrementalOrder::Param2Fastest);
+        assert_eq!(
+            serde_json::to_string(&IncrementalOrder::default()).unwrap(),
+            "\"param2_fastest\""
+        );
     }
 
     #[test]

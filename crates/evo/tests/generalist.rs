@@ -1,6 +1,9 @@
 //! The generalist algorithm and the baseline on synthetic morphologies: a morphology m is a
 //! target point c_m and the reward of x on m is −‖x − c_m‖².
-use evo::{split_mask, Algo, Evaluate, Evolution, Job, Patience, RunConfig, SplitRule, StopReason};
+use evo::{
+    split_mask, Algo, Evaluate, Evolution, Job, Patience, RunConfig, SingleStagnation, SplitRule,
+    StopReason,
+};
 
 struct Targets(Vec<Vec<f64>>);
 
@@ -15,6 +18,15 @@ impl Evaluate for Targets {
                     .sum::<f64>()
             })
             .collect()
+    }
+}
+
+/// A flat landscape: every episode scores 1, so nothing improves after generation 1.
+struct Flat;
+
+impl Evaluate for Flat {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        vec![1.0; jobs.len()]
     }
 }
 
@@ -151,12 +163,6 @@ fn patience_defaults_to_six_percent_of_the_remaining_budget() {
     // With a flat landscape nothing improves after generation 1, so the first split check
     // comes after ⌈0.06 · 100⌉ = 6 generations; all rewards are equal, nothing is an outlier,
     // and the cluster ends right there.
-    struct Flat;
-    impl Evaluate for Flat {
-        fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
-            vec![1.0; jobs.len()]
-        }
-    }
     let cfg = RunConfig {
         patience: Patience::default(),
         ..config(100, f64::INFINITY)
@@ -166,6 +172,40 @@ fn patience_defaults_to_six_percent_of_the_remaining_budget() {
     assert_eq!(recs.len(), 7);
     assert_eq!(run.clusters()[0].stop, StopReason::NoOutliers);
     assert_eq!(run.clusters()[0].cells, [0, 1, 2, 3]);
+}
+
+#[test]
+fn a_cluster_of_one_morphology_ends_on_stagnation_unless_asked_to_run_on() {
+    // A flat landscape: the training reward never improves after generation 1. The paper's
+    // rule (σ = 0, no outlier) ends the cluster after h = 6 stagnant generations; the reference
+    // code's skips the test for a set of one and runs the whole budget.
+    let cfg = RunConfig {
+        patience: Patience::Fixed(6),
+        ..config(100, f64::INFINITY)
+    };
+    let mut paper = Evolution::new(cfg.clone(), DIM, square(1)).unwrap();
+    let lambda = paper.popsize() as u64;
+    let recs = run_to_end(&mut paper, &Flat);
+    assert_eq!(recs.len(), 7);
+    assert_eq!(paper.clusters().len(), 1);
+    assert_eq!(paper.clusters()[0].stop, StopReason::NoOutliers);
+    assert_eq!(
+        paper.evaluations(),
+        7 * lambda,
+        "no extra episode at the test"
+    );
+    let mut reference = Evolution::new(
+        RunConfig {
+            single_stagnation: SingleStagnation::Continue,
+            ..cfg
+        },
+        DIM,
+        square(1),
+    )
+    .unwrap();
+    let recs = run_to_end(&mut reference, &Flat);
+    assert_eq!(recs.len(), 100);
+    assert_eq!(reference.clusters()[0].stop, StopReason::Budget);
 }
 
 #[test]

@@ -298,6 +298,8 @@ pub struct Overrides {
     pub stop_at_threshold: Option<bool>,
     /// `--patience H`.
     pub patience: Option<usize>,
+    /// `--single-stagnation`.
+    pub single_stagnation: Option<evo::SingleStagnation>,
     /// `--split`.
     pub split: Option<SplitRule>,
     /// `--refresh-after-split` (`Some(true)`).
@@ -368,6 +370,7 @@ impl Overrides {
         if let Some(h) = self.patience {
             r.patience = Patience::Fixed(h);
         }
+        set(&mut r.single_stagnation, self.single_stagnation);
         set(&mut r.split, self.split);
         set(&mut r.refresh_after_split, self.refresh_after_split);
         if self.popsize.is_some() {

@@ -3,9 +3,9 @@
 //! morphology.
 //!
 //! - **first**: the first cluster's controller alone;
-//! - **nearest**: the controller owning the learning cell nearest to the morphology
-//!   (Euclidean distance in grid steps; ties to the earlier owned cell in grid order) — what
-//!   the ensemble does when deployed;
+//! - **nearest**: the controller owning the learning body nearest to the morphology — what
+//!   the ensemble does when deployed. Distance in physical units ([`NearestMetric`]; ties to
+//!   the earlier owned cell in grid order);
 //! - **best**: the best controller of the ensemble (an upper bound).
 //!
 //! An episode's score is its reward, or −∞ when the simulation went unstable
@@ -49,21 +49,66 @@ pub struct EvalProgress {
     pub total: u64,
 }
 
-/// The cluster that owns the learning cell nearest to `cell` (Euclidean distance in grid
-/// steps; ties go to the earlier owned cell in grid order).
-pub fn nearest_owner(clusters: &ClustersFile, cell: (usize, usize)) -> Option<usize> {
+/// How the ensemble measures which learning body is nearest to an unseen one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum NearestMetric {
+    /// Euclidean distance between the bodies' parameters in physical units. Two parameters
+    /// in the same unit are compared as they are (a Biped cell is 1 px wider or 2 px taller
+    /// than its neighbours: the width neighbour is nearer); parameters in different units
+    /// (CartPole's kg and m) are each divided by their grid step, so one step counts one on
+    /// either axis.
+    #[default]
+    Physical,
+    /// Euclidean distance in grid indices, whatever the steps (the metric before it was a
+    /// choice).
+    Grid,
+}
+
+/// The cluster that owns the learning body nearest to `point` under `metric` (ties go to
+/// the earlier owned cell in grid order).
+pub fn nearest_owner(
+    clusters: &ClustersFile,
+    grid: &morph::GridSpec,
+    point: &GridPoint,
+    metric: NearestMetric,
+) -> Option<usize> {
     let mut owned: Vec<((usize, usize), usize)> = clusters
         .clusters
         .iter()
         .flat_map(|c| c.cells.iter().map(move |&m| (m, c.cluster)))
         .collect();
     owned.sort_unstable();
-    let d2 = |m: (usize, usize)| {
-        let di = m.0 as i64 - cell.0 as i64;
-        let dj = m.1 as i64 - cell.1 as i64;
-        di * di + dj * dj
+    let params = grid.task.info().params;
+    let same_unit = params[0].unit == params[1].unit;
+    let d2 = |m: (usize, usize)| -> f64 {
+        match metric {
+            NearestMetric::Grid => {
+                let di = m.0 as f64 - point.i as f64;
+                let dj = m.1 as f64 - point.j as f64;
+                di * di + dj * dj
+            }
+            NearestMetric::Physical => {
+                let cell = grid.point(m.0, m.1).morph;
+                let (s1, s2) = if same_unit {
+                    (1.0, 1.0)
+                } else {
+                    (grid.step[0].abs(), grid.step[1].abs())
+                };
+                let d1 = (cell.p1 - point.morph.p1) / s1;
+                let d2 = (cell.p2 - point.morph.p2) / s2;
+                d1 * d1 + d2 * d2
+            }
+        }
     };
-    owned.iter().min_by_key(|(m, _)| d2(*m)).map(|&(_, c)| c)
+    owned
+        .iter()
+        .map(|&(m, c)| (d2(m), c))
+        .fold(None, |best: Option<(f64, usize)>, (d, c)| match best {
+            Some((bd, _)) if bd <= d => best,
+            _ => Some((d, c)),
+        })
+        .map(|(_, c)| c)
 }
 
 /// Score every controller of the run in `run` on each of `sets` (in the current rayon pool);
@@ -81,6 +126,28 @@ pub fn nearest_owner(clusters: &ClustersFile, cell: (usize, usize)) -> Option<us
 pub fn evaluate(
     run: &Path,
     sets: &[SetKind],
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Vec<SetScore>, Error> {
+    evaluate_with(
+        run,
+        sets,
+        NearestMetric::default(),
+        every,
+        interrupt,
+        progress,
+    )
+}
+
+/// [`evaluate`] with the ensemble's `nearest` score under `metric`.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with(
+    run: &Path,
+    sets: &[SetKind],
+    metric: NearestMetric,
     every: Duration,
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
@@ -104,6 +171,7 @@ pub fn evaluate(
     let scoring = Scoring {
         run,
         config,
+        metric,
         ensemble: &ensemble,
         provisional,
         every,
@@ -124,6 +192,7 @@ pub fn evaluate(
 struct Scoring<'a> {
     run: &'a Path,
     config: &'a ExperimentConfig,
+    metric: NearestMetric,
     ensemble: &'a runfmt::Ensemble,
     provisional: bool,
     every: Duration,
@@ -136,6 +205,7 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
     let Scoring {
         run,
         config,
+        metric,
         ensemble,
         provisional,
         every,
@@ -143,7 +213,8 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
         progress,
     } = *s;
     let ctrls = &ensemble.controllers;
-    let points: Vec<GridPoint> = config.grid_spec().set(set, config.set_size)?;
+    let grid = config.grid_spec();
+    let points: Vec<GridPoint> = grid.set(set, config.set_size)?;
     let eval = ParallelEvaluator::for_points(config, &points)?;
     let jobs: Vec<(&[f64], usize)> = ctrls
         .iter()
@@ -208,7 +279,7 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
     let mut sum = 0.0;
     for (m, p) in points.iter().enumerate() {
         let score = |k: usize| episodes[k * n + m].score();
-        let owner = nearest_owner(&ensemble.clusters, (p.i, p.j)).unwrap_or(ctrls[0].cluster);
+        let owner = nearest_owner(&ensemble.clusters, &grid, p, metric).unwrap_or(ctrls[0].cluster);
         let owner_k = ctrls.iter().position(|c| c.cluster == owner).unwrap_or(0);
         let row = ScoreRow {
             set,
@@ -260,4 +331,78 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
 pub fn is_evaluated(run: &Path, sets: &[SetKind]) -> bool {
     sets.iter()
         .all(|&s| run.join(runfmt::paths::scores(s, false)).is_file())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use registry::GridPreset;
+    use runfmt::ClusterEntry;
+
+    fn clusters(cells: &[&[(usize, usize)]]) -> ClustersFile {
+        ClustersFile {
+            format: runfmt::FORMAT,
+            provisional: false,
+            clusters: cells
+                .iter()
+                .enumerate()
+                .map(|(k, c)| ClusterEntry {
+                    cluster: k,
+                    controller: format!("controllers/cluster-{k}.json"),
+                    cells: c.to_vec(),
+                    generations: 1,
+                    evaluations: 1,
+                    generalist_mean: 0.0,
+                    stop: None,
+                })
+                .collect(),
+            unassigned: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_nearest_body_is_measured_in_physical_units_unless_grid_indices_are_asked_for() {
+        // Owners (0, 2) and (2, 0), body (0, 0): two indices from each (a tie, which goes to
+        // the earlier cell, (0, 2)); but the Biped's steps are 1 px in width and 2 px in
+        // height, so (2, 0) is 2 px away and (0, 2) 4 px.
+        let f = clusters(&[&[(0, 2)], &[(2, 0)]]);
+        let grid = morph::GridSpec::new(registry::BIPED, GridPreset::Reference);
+        let p = grid.point(0, 0);
+        assert_eq!(nearest_owner(&f, &grid, &p, NearestMetric::Grid), Some(0));
+        assert_eq!(
+            nearest_owner(&f, &grid, &p, NearestMetric::Physical),
+            Some(1)
+        );
+        // Walker2d's thigh steps 0.025 m, its leg 0.05 m: the same.
+        let grid = morph::GridSpec::new(registry::WALKER2D, GridPreset::Reference);
+        let p = grid.point(0, 0);
+        assert_eq!(nearest_owner(&f, &grid, &p, NearestMetric::Grid), Some(0));
+        assert_eq!(
+            nearest_owner(&f, &grid, &p, NearestMetric::Physical),
+            Some(1)
+        );
+        // CartPole's kg and m cannot be added: each axis counts in its own steps, so the two
+        // metrics agree (the tie goes to the earlier cell).
+        let grid = morph::GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
+        let p = grid.point(0, 0);
+        assert_eq!(
+            nearest_owner(&f, &grid, &p, NearestMetric::Physical),
+            Some(0)
+        );
+        let f = clusters(&[&[(0, 3)], &[(2, 0)]]);
+        assert_eq!(
+            nearest_owner(&f, &grid, &p, NearestMetric::Physical),
+            Some(1)
+        );
+        assert_eq!(nearest_owner(&f, &grid, &p, NearestMetric::Grid), Some(1));
+        // An off-grid body (the default of the Biped's `paper` grid) is placed by its own
+        // parameters: (8, 34) px against owners at (22, 5 + 2·15) and (22 + 5, 5).
+        let grid = morph::GridSpec::new(registry::BIPED, GridPreset::Paper);
+        let d = grid.default_point();
+        let f = clusters(&[&[(0, 15)], &[(5, 0)]]);
+        assert_eq!(
+            nearest_owner(&f, &grid, &d, NearestMetric::Physical),
+            Some(0)
+        );
+    }
 }

@@ -5,21 +5,23 @@
 //! The paper's study of a task (§4–5), as planned here:
 //! - **sizes**: the generalist with the incremental schedule at each learning-set size (1, 16,
 //!   25, 49, 64), stopping at the threshold, R runs each (Table 1, panels (a)–(f));
-//! - for CartPole and Biped, at set size 64 and without the threshold stop:
+//! - for CartPole and Biped, at set size 64 (see [`plan`] for their designs):
 //!   - **equal evaluations**: the proposed method and the baseline given the same episode
-//!     budget, `B·λ·64` (B baseline generations; registry `compare_small`/`compare_paper`);
-//!   - **schedules**: the four schedules for a fixed number of generations, so that each has
-//!     gone through the set before it is compared.
+//!     budget, `B·λ·64` (B baseline generations; registry `compare_small`/`compare_paper`),
+//!     both without the threshold stop;
+//!   - **schedules**: the four schedules for G generations with the threshold stop.
+//!
+//! `study.json` records each group's budget ([`PlannedGroup`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Duration;
 
-use evo::{Algo, ScheduleKind};
+use evo::{Algo, Patience, ScheduleKind};
 use morph::SetKind;
 use registry::Task;
-use runfmt::{Manifest, PlannedRun, Status, StudyPlan};
+use runfmt::{Manifest, PlannedGroup, PlannedRun, Status, StudyPlan};
 
 use crate::config::{ExperimentConfig, Overrides};
 use crate::evolve::{self, Event, EvolveOptions, Outcome};
@@ -34,9 +36,12 @@ pub const PAPER_SIZES: [usize; 5] = [1, 16, 25, 49, 64];
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Budget {
-    /// The registry's small budget: minutes for CartPole, an hour or so for the others.
+    /// The registry's small budget: minutes for CartPole, a smoke test for the others.
     #[default]
     Small,
+    /// The registry's reduced budget: at most an hour on 2 cores, enough runs for a median
+    /// (≥ 5 per size), the comparisons scaled from the paper's by the same factor.
+    Reduced,
     /// The paper's: 30 runs of 5000 generations.
     Paper,
 }
@@ -46,7 +51,41 @@ impl Budget {
     pub fn name(self) -> &'static str {
         match self {
             Budget::Small => "small",
+            Budget::Reduced => "reduced",
             Budget::Paper => "paper",
+        }
+    }
+}
+
+/// The paper's generation budget (§4.2).
+pub const PAPER_GENERATIONS: usize = 5000;
+
+/// The three experiments of a study.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Comparison {
+    /// The set-size series (Table 1, panels (a)–(f)).
+    Sizes,
+    /// The baseline against the proposed method at equal evaluations (Fig. 5).
+    Evaluations,
+    /// The four training schedules (Fig. 6).
+    Schedules,
+}
+
+impl Comparison {
+    /// All three, in the paper's order.
+    pub const ALL: [Comparison; 3] = [
+        Comparison::Sizes,
+        Comparison::Evaluations,
+        Comparison::Schedules,
+    ];
+
+    /// Name on the command line and in `study.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Comparison::Sizes => "sizes",
+            Comparison::Evaluations => "evaluations",
+            Comparison::Schedules => "schedules",
         }
     }
 }
@@ -131,10 +170,21 @@ pub struct PlanSpec {
     pub budget: Budget,
     /// Runs per configuration instead of the budget's.
     pub runs: Option<usize>,
-    /// Generation budget of the size runs instead of the budget's.
+    /// Generation budget of the set-size runs instead of the budget's (the comparisons keep
+    /// theirs).
     pub generations: Option<usize>,
     /// Learning-set sizes instead of the paper's.
     pub sizes: Option<Vec<usize>>,
+    /// The episode budget of the baseline-vs-proposed comparison instead of the budget's.
+    pub compare_evaluations: Option<u64>,
+    /// The generation budget of the schedule comparison instead of the budget's.
+    pub schedule_generations: Option<usize>,
+    /// Run the schedule comparison without the threshold stop, so that every schedule runs
+    /// its whole generation budget (a fixed-budget design; the paper's runs stop at the
+    /// threshold).
+    pub schedule_fixed_budget: bool,
+    /// Which experiments to plan (`None`: every one the task has).
+    pub only: Option<Vec<Comparison>>,
     /// Extra evolve flags laid over every run (a study variant), the task among them.
     pub overrides: Overrides,
     /// A named variant laid over the flags.
@@ -152,8 +202,18 @@ pub const STUDY_SETS: [SetKind; 3] = SetKind::TEST_SETS;
 
 /// Plan the study of `spec`.
 ///
+/// The comparisons keep their own designs whatever the set-size flags say:
+/// - **evaluations** (Fig. 5): the baseline and the proposed method at set size 64, both
+///   without the threshold stop and capped at the same episode budget E (paper: 200 baseline
+///   generations, λ · 64 · 200), so both spend E (the proposed method's last generation may
+///   pass it by less than one generation);
+/// - **schedules** (Fig. 6): the four schedules at set size 64 for G generations, with the
+///   threshold stop as every run of the paper unless `schedule_fixed_budget`;
+/// - both with the patience of the set-size runs, `⌈0.06 × their generation budget⌉` (300 at
+///   the paper's 5000), not one derived from their own budgets.
+///
 /// # Errors
-/// No task, an invalid configuration, zero runs.
+/// No task, an invalid configuration, zero runs, a comparison the task does not have.
 pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let overrides = match (spec.variant, spec.overrides.task) {
         (Some(v), Some(task)) => v.lay_over(task, &spec.overrides)?,
@@ -166,13 +226,21 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let base = overrides.resolve(spec.config_file.as_deref())?;
     let task = base.task;
     let info = task.info();
-    let (runs, generations, (cmp_base_gens, cmp_sched_gens)) = match spec.budget {
+    let (runs, generations, (cmp_base_gens, cmp_sched_gens), factor) = match spec.budget {
         Budget::Small => (
             info.study.small_runs,
             info.study.small_generations,
             info.study.compare_small,
+            None,
         ),
-        Budget::Paper => (30, 5000, info.study.compare_paper),
+        Budget::Reduced => {
+            let (runs, gens) = info.study.reduced;
+            let f = gens as f64 / PAPER_GENERATIONS as f64;
+            let (b, g) = info.study.compare_paper;
+            let scale = |x: usize| ((x as f64 * f).round() as usize).max(1);
+            (runs, gens, (scale(b), scale(g)), Some(f))
+        }
+        Budget::Paper => (30, PAPER_GENERATIONS, info.study.compare_paper, None),
     };
     let runs = spec.runs.unwrap_or(runs);
     let generations = spec.generations.unwrap_or(generations);
@@ -182,18 +250,53 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             message: "must be at least 1".into(),
         });
     }
+    let compares = info.study.compares_schedules && cmp_base_gens > 0;
+    let only = spec.only.clone().unwrap_or_else(|| {
+        if compares {
+            Comparison::ALL.to_vec()
+        } else {
+            vec![Comparison::Sizes]
+        }
+    });
+    if !compares {
+        if let Some(c) = only.iter().find(|c| **c != Comparison::Sizes) {
+            return Err(Error::Config {
+                origin: "--only".into(),
+                message: format!(
+                    "{task} has no {} comparison in the paper (only CartPole and Biped do)",
+                    c.name()
+                ),
+            });
+        }
+    }
+    if only.is_empty() {
+        return Err(Error::Config {
+            origin: "--only".into(),
+            message: "names no experiment: give sizes, evaluations and/or schedules".into(),
+        });
+    }
     let sizes = spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec());
     let evaluate = spec.evaluate.clone().unwrap_or_else(|| STUDY_SETS.to_vec());
+    // The patience every run of the study uses: the set-size runs' ⌈6 % of their budget⌉,
+    // or the fixed `--patience` when one is given.
+    let patience = match base.run.patience {
+        Patience::Fixed(h) => h,
+        Patience::RemainingBudget(f) => ((f * generations as f64).ceil() as usize).max(1),
+    };
     let mut planned = Vec::new();
+    let mut groups = Vec::new();
     // `runs` runs of one group: `base` with set size `size`, algorithm `algo`, schedule
     // `schedule`, as `shape` adjusts it, seeds first_seed, first_seed + 1, ...
-    let mut group = |dir: &str,
+    let mut group = |comparison: Comparison,
+                     dir: &str,
                      label: &str,
                      size: usize,
                      algo: Algo,
                      schedule: ScheduleKind,
                      shape: &dyn Fn(&mut evo::RunConfig)|
      -> Result<(), Error> {
+        let mut first = None;
+        let mut same_as = None;
         for r in 0..runs {
             let mut cfg = base.clone();
             cfg.set_size = size;
@@ -202,6 +305,17 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             cfg.run.seed = spec.first_seed + r as u64;
             shape(&mut cfg.run);
             cfg.validate()?;
+            first.get_or_insert_with(|| cfg.run.clone());
+            // A group of another experiment with the same configuration (the schedule
+            // comparison's incremental group is the size-64 group when their designs
+            // coincide): its runs are those runs, not a second copy of them.
+            if let Some(twin) = planned
+                .iter()
+                .find(|p: &&PlannedRun<ExperimentConfig>| p.config == cfg)
+            {
+                same_as.get_or_insert_with(|| twin.group.clone());
+                continue;
+            }
             planned.push(PlannedRun {
                 index: planned.len(),
                 dir: format!("{dir}/run-{r}"),
@@ -210,62 +324,159 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
                 config: cfg,
             });
         }
+        if let Some(r) = first {
+            groups.push(PlannedGroup {
+                group: label.to_string(),
+                comparison: comparison.name().to_string(),
+                runs,
+                set_size: size,
+                algo: algo.name().to_string(),
+                schedule: schedule.name().to_string(),
+                generations: r.generations,
+                max_evaluations: r.max_evaluations,
+                stop_at_threshold: r.stop_at_threshold,
+                patience: match r.patience {
+                    Patience::Fixed(h) => h,
+                    Patience::RemainingBudget(f) => {
+                        ((f * r.generations as f64).ceil() as usize).max(1)
+                    }
+                },
+                same_runs_as: same_as,
+            });
+        }
         Ok(())
     };
-    for &size in &sizes {
-        group(
-            &format!("size-{size}/generalist-incremental"),
-            &format!("size {size} · generalist · incremental"),
-            size,
-            Algo::Generalist,
-            ScheduleKind::Incremental,
-            &|r| r.generations = generations,
-        )?;
+    if only.contains(&Comparison::Sizes) {
+        for &size in &sizes {
+            group(
+                Comparison::Sizes,
+                &format!("size-{size}/generalist-incremental"),
+                &format!("size {size} · generalist · incremental"),
+                size,
+                Algo::Generalist,
+                ScheduleKind::Incremental,
+                &|r| r.generations = generations,
+            )?;
+        }
     }
-    if info.study.compares_schedules && cmp_base_gens > 0 {
-        let size = sizes.iter().copied().max().unwrap_or(64).max(64);
-        let lambda = base
-            .run
-            .popsize
-            .unwrap_or_else(|| evo::xnes::default_popsize(base.mlp().n_params()));
-        let budget = (cmp_base_gens * lambda * size) as u64;
+    let size = sizes.iter().copied().max().unwrap_or(64).max(64);
+    let lambda = base
+        .run
+        .popsize
+        .unwrap_or_else(|| evo::xnes::default_popsize(base.mlp().n_params()));
+    if only.contains(&Comparison::Evaluations) {
+        let budget = spec
+            .compare_evaluations
+            .unwrap_or((cmp_base_gens * lambda * size) as u64);
+        if budget == 0 {
+            return Err(Error::Config {
+                origin: "--compare-evaluations".into(),
+                message: "must be a positive number of episodes".into(),
+            });
+        }
+        // Generations never bind: every generation spends at least λ episodes.
+        let gens = (budget as usize).div_ceil(lambda).max(generations);
         for (algo, name) in [
             (Algo::Generalist, "generalist-incremental"),
             (Algo::Baseline, "baseline"),
         ] {
             group(
+                Comparison::Evaluations,
                 &format!("compare-evaluations/{name}"),
                 &format!("equal evaluations ({budget}) · {name}"),
                 size,
                 algo,
                 ScheduleKind::Incremental,
                 &|r| {
-                    r.generations = generations.max(cmp_base_gens);
+                    r.generations = gens;
                     r.max_evaluations = Some(budget);
                     r.stop_at_threshold = false;
-                },
-            )?;
-        }
-        for schedule in ScheduleKind::ALL {
-            group(
-                &format!("compare-schedules/generalist-{schedule}"),
-                &format!("schedules ({cmp_sched_gens} generations) · {schedule}"),
-                size,
-                Algo::Generalist,
-                schedule,
-                &|r| {
-                    r.generations = cmp_sched_gens;
-                    r.stop_at_threshold = false;
+                    r.patience = Patience::Fixed(patience);
                 },
             )?;
         }
     }
-    let budget_name = if spec.runs.is_some() || spec.generations.is_some() || spec.sizes.is_some() {
-        "custom"
+    if only.contains(&Comparison::Schedules) {
+        let gens = spec.schedule_generations.unwrap_or(cmp_sched_gens);
+        if gens == 0 {
+            return Err(Error::Config {
+                origin: "--schedule-generations".into(),
+                message: "must be at least 1".into(),
+            });
+        }
+        let stop = !spec.schedule_fixed_budget;
+        // The paper's schedule runs are its §4.2 runs with the schedule changed: when the
+        // budget is the set-size runs' and they stop at the threshold, they keep the set-size
+        // runs' patience rule as it is (and the incremental group is the size-64 group);
+        // otherwise the set-size runs' h, fixed.
+        let same_design = gens == generations && stop;
+        for schedule in ScheduleKind::ALL {
+            group(
+                Comparison::Schedules,
+                &format!("compare-schedules/generalist-{schedule}"),
+                &format!("schedules ({gens} generations) · {schedule}"),
+                size,
+                Algo::Generalist,
+                schedule,
+                &|r| {
+                    r.generations = gens;
+                    r.stop_at_threshold = stop;
+                    if !same_design {
+                        r.patience = Patience::Fixed(patience);
+                    }
+                },
+            )?;
+        }
+    }
+    let custom = spec.runs.is_some()
+        || spec.generations.is_some()
+        || spec.sizes.is_some()
+        || spec.compare_evaluations.is_some()
+        || spec.schedule_generations.is_some()
+        || spec.schedule_fixed_budget
+        || spec.only.is_some();
+    let budget_name = if custom { "custom" } else { spec.budget.name() };
+    let mut plan = StudyPlan::new(task, budget_name, planned);
+    plan.groups = groups;
+    plan.budget_fraction =
+        factor.or_else(|| (spec.budget == Budget::Paper && !custom).then_some(1.0));
+    Ok(plan)
+}
+
+/// One line per group of `plan`: its runs, label and budget (`runs × group: budget`); plans
+/// written before groups were recorded list their runs' groups only.
+pub fn describe_groups<C>(plan: &StudyPlan<C>) -> String
+where
+    C: serde::Serialize + serde::de::DeserializeOwned,
+{
+    let mut out = String::new();
+    if plan.groups.is_empty() {
+        for (g, n) in plan.group_sizes() {
+            out.push_str(&format!("  {n:>3} × {g}\n"));
+        }
     } else {
-        spec.budget.name()
-    };
-    Ok(StudyPlan::new(task, budget_name, planned))
+        for g in &plan.groups {
+            let same = g
+                .same_runs_as
+                .as_ref()
+                .map_or_else(String::new, |o| format!(" (the runs of `{o}`)"));
+            out.push_str(&format!(
+                "  {:>3} × {} [{}]: {}{same}\n",
+                g.runs,
+                g.group,
+                g.comparison,
+                g.budget_line()
+            ));
+        }
+    }
+    if let Some(f) = plan.budget_fraction {
+        out.push_str(&format!(
+            "  budget: {:.1} % of the paper's ({} generations of {PAPER_GENERATIONS})\n",
+            100.0 * f,
+            (f * PAPER_GENERATIONS as f64).round()
+        ));
+    }
+    out
 }
 
 /// Write the plan of `spec` into `dir/study.json`. An existing plan is kept when it is the
@@ -692,10 +903,11 @@ pub struct StudyStatus {
     pub task: Task,
     /// Every run's state, in plan order, with its group.
     pub runs: Vec<(String, RunState)>,
-    /// Estimated wall time left with `parallel` runs at a time, from the finished runs' wall
-    /// times (per group where a group has finished runs, else over all); `None` before any
-    /// run finished.
+    /// Estimated wall time left with `parallel` runs at a time ([`status`]); `None` before
+    /// any run finished.
     pub eta: Option<Duration>,
+    /// The groups and their budgets as planned (empty for plans that did not record them).
+    pub groups: Vec<PlannedGroup>,
 }
 
 impl StudyStatus {
@@ -715,40 +927,139 @@ impl StudyStatus {
     }
 }
 
+/// What a finished run cost, measured from its files: evolution wall time, env steps of its
+/// evolution and of its scoring episodes.
+#[derive(Clone, Copy, Debug, Default)]
+struct RunCost {
+    wall_s: f64,
+    evolve_steps: u64,
+    evolve_episodes: u64,
+    score_steps: u64,
+}
+
+fn run_cost(run: &Path, task: Task, sets: &[SetKind]) -> Option<RunCost> {
+    let m: Manifest<runfmt::ConfigDoc> = Manifest::read(run).ok()?;
+    let s = m.summary?;
+    let mut score_steps = 0u64;
+    for &set in sets {
+        let rows: Vec<runfmt::EvalRow> =
+            runfmt::read_set_csv(&run.join(runfmt::paths::eval(set, false)), task).ok()?;
+        score_steps += rows.iter().map(|r| r.steps as u64).sum::<u64>();
+    }
+    Some(RunCost {
+        wall_s: s.wall_s,
+        evolve_steps: s.env_steps,
+        evolve_episodes: s.evaluations,
+        score_steps,
+    })
+}
+
+/// Episodes a run of `config` spends per generation (generalist: λ + |M|; baseline λ·|M|).
+fn episodes_per_generation(config: &ExperimentConfig) -> f64 {
+    let lambda = config
+        .run
+        .popsize
+        .unwrap_or_else(|| evo::xnes::default_popsize(config.mlp().n_params()))
+        as f64;
+    let m = config.set_size as f64;
+    match config.run.algo {
+        Algo::Generalist if config.set_size > 1 => lambda + m,
+        Algo::Generalist => lambda,
+        Algo::Baseline => lambda * m,
+    }
+}
+
 /// The status of the study in `dir`, assuming `parallel` runs at a time for the ETA.
+///
+/// The ETA prices every run not yet done in env steps and converts them with the seconds
+/// per env step measured on the study's finished runs (their evolution wall time over their
+/// evolution steps). A run's steps: the mean of its group's finished runs (evolution and
+/// scoring), or, for a group with none finished, its episode budget (`max_evaluations`)
+/// or else the finished runs' mean generations × its own episodes per generation, times the
+/// study's mean steps per episode, plus the study's mean scoring steps. A run under way
+/// counts what its logged generations leave. The total is divided by `parallel` and is never
+/// below the longest single run left.
 ///
 /// # Errors
 /// A missing or malformed plan.
 pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
-    let plan: StudyPlan<runfmt::ConfigDoc> = StudyPlan::read(dir)?;
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
     let runs: Vec<(String, RunState)> = plan
         .runs
         .iter()
         .map(|r| (r.group.clone(), run_state(&dir.join(&r.dir), &r.evaluate)))
         .collect();
-    let done: Vec<(&str, f64)> = runs
+    let costs: Vec<Option<RunCost>> = plan
+        .runs
         .iter()
-        .filter_map(|(g, s)| match s {
-            RunState::Done { wall_s } => Some((g.as_str(), *wall_s)),
+        .zip(&runs)
+        .map(|(r, (_, s))| match s {
+            RunState::Done { .. } => run_cost(&dir.join(&r.dir), plan.task, &r.evaluate),
             _ => None,
         })
         .collect();
-    let mean = |xs: Vec<f64>| (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64);
-    let overall = mean(done.iter().map(|d| d.1).collect());
-    let eta = overall.map(|overall| {
-        let left: f64 = runs
+    let done: Vec<(usize, RunCost)> = costs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, c)| c.map(|c| (k, c)))
+        .collect();
+    let eta = (!done.is_empty()).then(|| {
+        let sum = |f: &dyn Fn(&RunCost) -> f64| done.iter().map(|(_, c)| f(c)).sum::<f64>();
+        let n = done.len() as f64;
+        let s_per_step = sum(&|c| c.wall_s) / sum(&|c| c.evolve_steps as f64).max(1.0);
+        let steps_per_episode =
+            sum(&|c| c.evolve_steps as f64) / sum(&|c| c.evolve_episodes as f64).max(1.0);
+        let score_steps = sum(&|c| c.score_steps as f64) / n;
+        let gens_per_run = done
             .iter()
-            .filter(|(_, s)| !matches!(s, RunState::Done { .. } | RunState::Failed { .. }))
-            .map(|(g, _)| {
-                mean(done.iter().filter(|d| d.0 == g).map(|d| d.1).collect()).unwrap_or(overall)
-            })
-            .sum();
-        Duration::from_secs_f64(left / parallel.max(1) as f64)
+            .map(|(k, c)| c.evolve_episodes as f64 / episodes_per_generation(&plan.runs[*k].config))
+            .sum::<f64>()
+            / n;
+        let mut left = Vec::new();
+        for (k, planned) in plan.runs.iter().enumerate() {
+            let state = &runs[k].1;
+            if matches!(state, RunState::Done { .. } | RunState::Failed { .. }) {
+                continue;
+            }
+            let same: Vec<&RunCost> = done
+                .iter()
+                .filter(|(d, _)| plan.runs[*d].group == planned.group)
+                .map(|(_, c)| c)
+                .collect();
+            let cfg = &planned.config;
+            let per_gen = episodes_per_generation(cfg);
+            let (evolve, scoring) = if same.is_empty() {
+                let episodes = cfg.run.max_evaluations.map_or_else(
+                    || gens_per_run.min(cfg.run.generations as f64) * per_gen,
+                    |e| e as f64,
+                );
+                (episodes * steps_per_episode, score_steps)
+            } else {
+                let m = same.len() as f64;
+                (
+                    same.iter().map(|c| c.evolve_steps as f64).sum::<f64>() / m,
+                    same.iter().map(|c| c.score_steps as f64).sum::<f64>() / m,
+                )
+            };
+            let progressed = match state {
+                RunState::Running { generation } | RunState::Interrupted { generation } => {
+                    let expected = (evolve / steps_per_episode.max(1.0) / per_gen).max(1.0);
+                    (*generation as f64 / expected).min(1.0)
+                }
+                RunState::Evolved => 1.0,
+                _ => 0.0,
+            };
+            left.push((evolve * (1.0 - progressed) + scoring) * s_per_step);
+        }
+        let total: f64 = left.iter().sum();
+        let longest = left.iter().copied().fold(0.0, f64::max);
+        Duration::from_secs_f64((total / parallel.max(1) as f64).max(longest))
     });
     Ok(StudyStatus {
         task: plan.task,
         runs,
         eta,
+        groups: plan.groups.clone(),
     })
 }
 
@@ -801,6 +1112,7 @@ mod tests {
         assert_eq!(p.runs.len(), 5 + 2 + 4);
         let groups = p.group_sizes();
         assert_eq!(groups.len(), 5 + 2 + 4, "{groups:?}");
+        assert_eq!(p.groups.len(), 5 + 2 + 4);
         assert!(groups.iter().all(|&(_, n)| n == 1), "{groups:?}");
         for r in &p.runs {
             assert_eq!(r.config.run.threshold, 1000.0, "{}", r.dir);
@@ -816,6 +1128,114 @@ mod tests {
             plan(&spec(registry::CARTPOLE, None, flags)).unwrap().runs,
             p.runs
         );
+    }
+
+    #[test]
+    fn every_comparison_keeps_its_own_design_whatever_the_size_flags_say() {
+        let budget = |p: &StudyPlan<ExperimentConfig>, label: &str| {
+            p.groups
+                .iter()
+                .find(|g| g.group.starts_with(label))
+                .cloned()
+                .unwrap_or_else(|| panic!("no group {label}: {:?}", p.groups))
+        };
+        let paper = plan(&PlanSpec {
+            budget: Budget::Paper,
+            ..spec(registry::BIPED, None, Overrides::default())
+        })
+        .unwrap();
+        // Fig. 5: 200 baseline generations of λ = 23 at |M| = 64.
+        let ev = budget(&paper, "equal evaluations");
+        assert_eq!(ev.max_evaluations, Some(200 * 23 * 64));
+        assert!(!ev.stop_at_threshold);
+        assert_eq!(ev.patience, 300);
+        let sc = budget(&paper, "schedules");
+        assert_eq!(
+            (sc.generations, sc.stop_at_threshold, sc.patience),
+            (5000, true, 300)
+        );
+        // At the paper's design the incremental schedule group is the size-64 group: planned
+        // once, run once.
+        let inc = budget(&paper, "schedules (5000 generations) · incremental");
+        assert_eq!(
+            inc.same_runs_as.as_deref(),
+            Some("size 64 · generalist · incremental")
+        );
+        assert_eq!(paper.runs.len(), 5 + 2 + 3);
+        // `--generations` reaches the set-size runs only.
+        let short = plan(&PlanSpec {
+            budget: Budget::Paper,
+            generations: Some(20),
+            ..spec(registry::BIPED, None, Overrides::default())
+        })
+        .unwrap();
+        assert_eq!(budget(&short, "size 1 ").generations, 20);
+        assert_eq!(
+            budget(&short, "equal evaluations").max_evaluations,
+            ev.max_evaluations
+        );
+        assert_eq!(budget(&short, "schedules").generations, 5000);
+        // Every group takes the set-size runs' patience: ⌈0.06 · 20⌉ = 2.
+        assert!(
+            short.groups.iter().all(|g| g.patience == 2),
+            "{:?}",
+            short.groups
+        );
+        for r in &short.runs {
+            if r.group.starts_with("schedules") || r.group.starts_with("equal") {
+                assert_eq!(r.config.run.patience, Patience::Fixed(2), "{}", r.dir);
+            }
+        }
+        // Their own flags, and --only.
+        let own = plan(&PlanSpec {
+            compare_evaluations: Some(5000),
+            schedule_generations: Some(77),
+            schedule_fixed_budget: true,
+            only: Some(vec![Comparison::Evaluations, Comparison::Schedules]),
+            ..spec(registry::CARTPOLE, None, Overrides::default())
+        })
+        .unwrap();
+        assert!(own.groups.iter().all(|g| g.comparison != "sizes"));
+        assert_eq!(own.groups.len(), 2 + 4);
+        assert_eq!(budget(&own, "equal").max_evaluations, Some(5000));
+        let sc = budget(&own, "schedules");
+        assert_eq!((sc.generations, sc.stop_at_threshold), (77, false));
+        assert_eq!(own.budget, "custom");
+        let e = plan(&PlanSpec {
+            only: Some(vec![Comparison::Schedules]),
+            ..spec(registry::ANT, None, Overrides::default())
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("no schedules comparison"), "{e}");
+    }
+
+    #[test]
+    fn the_reduced_budget_scales_the_comparisons_by_the_size_runs_factor() {
+        let p = plan(&PlanSpec {
+            budget: Budget::Reduced,
+            runs: None,
+            ..spec(registry::BIPED, None, Overrides::default())
+        })
+        .unwrap();
+        let (runs, gens) = registry::BIPED.info().study.reduced;
+        let f = gens as f64 / PAPER_GENERATIONS as f64;
+        assert_eq!(p.budget, "reduced");
+        assert_eq!(p.budget_fraction, Some(f));
+        assert!(runs >= 5);
+        for g in &p.groups {
+            assert_eq!(g.runs, runs, "{}", g.group);
+            match g.comparison.as_str() {
+                "sizes" | "schedules" => assert_eq!(g.generations, gens, "{}", g.group),
+                _ => {
+                    let b = ((200.0 * f).round() as u64).max(1);
+                    assert_eq!(g.max_evaluations, Some(b * 23 * 64), "{}", g.group);
+                }
+            }
+        }
+        let text = describe_groups(&p);
+        assert!(text.contains("% of the paper's"), "{text}");
+        assert!(text.contains("≤ 1472 episodes") || f > 0.0075, "{text}");
     }
 
     #[test]

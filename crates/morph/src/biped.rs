@@ -7,8 +7,9 @@
 //! so after the cast to Box2D's `f32` the bodies are bit-identical to gym's.
 //!
 //! Grids (see [`crate::GridSpec`]): the `reference` preset (the authors' configs) starts at
-//! (8, 34) px, the `paper` preset (the paper's text) at (5, 22) px; both step (1, 2) px over
-//! 18 × 18 cells, so widths span 8–25 / 5–22 px and heights 34–68 / 22–56 px.
+//! (8, 34) px, the `paper` preset (the paper's text as it pairs the numbers: width from 22,
+//! height from 5) at (22, 5) px, `paper-swapped` at (5, 22) px; all step (1, 2) px over
+//! 18 × 18 cells, so widths span 8–25 / 22–39 / 5–22 px and heights 34–68 / 5–39 / 22–56 px.
 //!
 //! This module only describes; the `tasks` crate builds the bodies in Box2D.
 

@@ -163,11 +163,22 @@ impl GridSpec {
     }
 
     /// The task's default body (the registry's `default_body`: the gym default), placed on
-    /// this grid.
+    /// this grid: the grid cell when the body is one, else the body itself at the indices of
+    /// its nearest cell (the Biped's `paper` grid starts at a width of 22 px, beyond the
+    /// default's 8).
     pub fn default_point(&self) -> GridPoint {
         let [p1, p2] = self.task.info().default_body;
         let (i, j) = self.nearest_cell(Morphology::new(p1, p2));
-        self.point(i, j)
+        let cell = self.point(i, j);
+        let close = |a: f64, b: f64, step: f64| (a - b).abs() <= 1e-9 * step.abs();
+        if close(cell.morph.p1, p1, self.step[0]) && close(cell.morph.p2, p2, self.step[1]) {
+            cell
+        } else {
+            GridPoint {
+                morph: Morphology::new(p1, p2),
+                ..cell
+            }
+        }
     }
 
     /// The grid cell nearest to `m` (clamped to non-negative indices).
@@ -295,16 +306,39 @@ mod tests {
     #[test]
     fn global_set_is_18_by_18_and_contains_the_default() {
         for task in Task::all() {
-            for preset in [GridPreset::Reference, GridPreset::Paper] {
+            for preset in GridPreset::ALL {
                 let g = GridSpec::new(task, preset);
                 let global = g.global();
                 assert_eq!(global.len(), 324);
-                assert!(global.contains(&g.default_point()), "{task} {preset}");
+                let on_grid = !(task == registry::BIPED && preset == GridPreset::Paper);
+                assert_eq!(
+                    global.contains(&g.default_point()),
+                    on_grid,
+                    "{task} {preset}"
+                );
+                let d = g.default_point().morph;
+                assert_eq!([d.p1, d.p2], task.info().default_body, "{task} {preset}");
             }
         }
         let g = GridSpec::new(registry::CARTPOLE, GridPreset::Paper);
         assert_eq!((g.default_point().i, g.default_point().j), (0, 4));
+        // The paper's text: leg height from 5 px by 2, width from 22 px by 1.
         let g = GridSpec::new(registry::BIPED, GridPreset::Paper);
+        assert_eq!(
+            (g.point(0, 0).morph.p1, g.point(0, 0).morph.p2),
+            (22.0, 5.0)
+        );
+        assert_eq!(
+            (g.point(1, 1).morph.p1, g.point(1, 1).morph.p2),
+            (23.0, 7.0)
+        );
+        // The default (8, 34) px lies off that grid: its width is below the first column.
+        assert_eq!((g.default_point().i, g.default_point().j), (0, 15));
+        let g = GridSpec::new(registry::BIPED, GridPreset::PaperSwapped);
+        assert_eq!(
+            (g.point(0, 0).morph.p1, g.point(0, 0).morph.p2),
+            (5.0, 22.0)
+        );
         assert_eq!((g.default_point().i, g.default_point().j), (3, 6));
     }
 

@@ -57,19 +57,33 @@ pub enum GridPreset {
     /// The authors' configs: the first grid cell is the gym default body.
     #[default]
     Reference,
-    /// The paper's text (CartPole half-length from 0.1, Biped from (5, 22) px).
+    /// The paper's text as it pairs its numbers: CartPole half-length from 0.1; Biped "leg
+    /// length and width, starting from 5 and 22 with increments of 2 and 1, respectively",
+    /// i.e. height from 5 px (step 2) and width from 22 px (step 1).
     Paper,
+    /// The paper's start values the other way round (Biped width from 5 px, height from 22 px,
+    /// the steps staying with their axes): the reading that pairs the numbers with the
+    /// parameters in the order the registry lists them. The same as `paper` for the other
+    /// tasks, whose two start values are equal or undisputed.
+    #[cfg_attr(feature = "clap", value(name = "paper-swapped"))]
+    #[serde(rename = "paper_swapped")]
+    PaperSwapped,
 }
 
 impl GridPreset {
     /// Both presets.
-    pub const ALL: [GridPreset; 2] = [GridPreset::Reference, GridPreset::Paper];
+    pub const ALL: [GridPreset; 3] = [
+        GridPreset::Reference,
+        GridPreset::Paper,
+        GridPreset::PaperSwapped,
+    ];
 
     /// Name on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             GridPreset::Reference => "reference",
             GridPreset::Paper => "paper",
+            GridPreset::PaperSwapped => "paper-swapped",
         }
     }
 }
@@ -86,6 +100,7 @@ impl FromStr for GridPreset {
         match s.to_ascii_lowercase().as_str() {
             "reference" | "code" => Ok(GridPreset::Reference),
             "paper" => Ok(GridPreset::Paper),
+            "paper-swapped" | "paper_swapped" => Ok(GridPreset::PaperSwapped),
             _ => Err(Error::UnknownPreset(s.to_string())),
         }
     }
@@ -104,8 +119,14 @@ pub struct StudyDefaults {
     /// shared evaluation budget of the baseline-vs-proposed runs, generations of the
     /// schedule comparison).
     pub compare_small: (usize, usize),
-    /// The same under the paper budget.
+    /// The same under the paper budget: Fig. 5's baseline ran "around 2.9e+5 evaluations
+    /// (around 200 generations)" (Biped: 200 · 23 · 64 = 294,400), and the schedule runs of
+    /// Fig. 6 are the paper's §4.2 runs (5000 generations) with the schedule changed.
     pub compare_paper: (usize, usize),
+    /// The reduced budget (`--budget reduced`): (runs per configuration, generations of the
+    /// set-size runs), sized to run in at most an hour on 2 cores; the comparisons are the
+    /// paper's scaled by the same factor, generations / 5000.
+    pub reduced: (usize, usize),
 }
 
 /// Everything the project knows about a task that is not its physics.
@@ -125,8 +146,11 @@ pub struct TaskInfo {
     pub params: [Param; 2],
     /// Grid of the authors' configs ([`GridPreset::Reference`]).
     pub grid_reference: GridAxes,
-    /// Grid of the paper's text ([`GridPreset::Paper`]).
+    /// Grid of the paper's text as it pairs its numbers ([`GridPreset::Paper`]).
     pub grid_paper: GridAxes,
+    /// The paper's start values read the other way round ([`GridPreset::PaperSwapped`]);
+    /// the same as `grid_paper` where the text is not ambiguous.
+    pub grid_paper_swapped: GridAxes,
     /// The gym default body.
     pub default_body: [f64; 2],
     /// Controller layout `[inputs, hidden, outputs]` (paper §4.2).
@@ -148,6 +172,7 @@ impl TaskInfo {
         match preset {
             GridPreset::Reference => self.grid_reference,
             GridPreset::Paper => self.grid_paper,
+            GridPreset::PaperSwapped => self.grid_paper_swapped,
         }
     }
 }
@@ -180,6 +205,10 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.1, 0.1],
             step: [0.1, 0.1],
         },
+        grid_paper_swapped: GridAxes {
+            start: [0.1, 0.1],
+            step: [0.1, 0.1],
+        },
         default_body: [0.1, 0.5],
         network: [4, 20, 1],
         n_step: 1000,
@@ -190,7 +219,8 @@ pub const TABLE: &[TaskInfo] = &[
             small_generations: 5000,
             compares_schedules: true,
             compare_small: (20, 640),
-            compare_paper: (20, 640),
+            compare_paper: (200, 5000),
+            reduced: (10, 1000),
         },
     },
     TaskInfo {
@@ -216,6 +246,10 @@ pub const TABLE: &[TaskInfo] = &[
             step: [1.0, 2.0],
         },
         grid_paper: GridAxes {
+            start: [22.0, 5.0],
+            step: [1.0, 2.0],
+        },
+        grid_paper_swapped: GridAxes {
             start: [5.0, 22.0],
             step: [1.0, 2.0],
         },
@@ -229,7 +263,8 @@ pub const TABLE: &[TaskInfo] = &[
             small_generations: 100,
             compares_schedules: true,
             compare_small: (1, 64),
-            compare_paper: (20, 640),
+            compare_paper: (200, 5000),
+            reduced: (5, 15),
         },
     },
     TaskInfo {
@@ -258,6 +293,10 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.2, 0.4],
             step: [0.1, 0.1],
         },
+        grid_paper_swapped: GridAxes {
+            start: [0.2, 0.4],
+            step: [0.1, 0.1],
+        },
         default_body: [0.2, 0.4],
         network: [27, 20, 8],
         n_step: 1000,
@@ -269,6 +308,7 @@ pub const TABLE: &[TaskInfo] = &[
             compares_schedules: false,
             compare_small: (0, 0),
             compare_paper: (0, 0),
+            reduced: (5, 3),
         },
     },
     TaskInfo {
@@ -297,6 +337,10 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.225, 0.25],
             step: [0.025, 0.05],
         },
+        grid_paper_swapped: GridAxes {
+            start: [0.225, 0.25],
+            step: [0.025, 0.05],
+        },
         default_body: [0.225, 0.25],
         network: [17, 10, 6],
         n_step: 1000,
@@ -308,6 +352,7 @@ pub const TABLE: &[TaskInfo] = &[
             compares_schedules: false,
             compare_small: (0, 0),
             compare_paper: (0, 0),
+            reduced: (5, 100),
         },
     },
 ];
@@ -453,7 +498,7 @@ pub enum Error {
     #[error("unknown task `{0}`: expected one of {names}", names = names())]
     UnknownTask(String),
     /// No grid preset has this name.
-    #[error("unknown grid preset `{0}`: expected `reference` or `paper`")]
+    #[error("unknown grid preset `{0}`: expected `reference`, `paper` or `paper-swapped`")]
     UnknownPreset(String),
 }
 

@@ -201,6 +201,11 @@ pub(crate) fn heatmap_figure(
                 ]);
             }
         }
+        // Parameter 2 on x, parameter 1 on y, as the paper's Fig. 1 draws the Biped (leg
+        // length on x, width on y) and as the incremental schedule walks (x fastest).
+        let cells: Vec<Option<f64>> = (0..side * side)
+            .map(|k| cells[(k % side) * side + k / side])
+            .collect();
         panels.push(HeatPanel {
             title: format!(
                 "{label} |M| = {}: {} of {} runs",
@@ -208,13 +213,13 @@ pub(crate) fn heatmap_figure(
                 stat.name(),
                 g.runs.len()
             ),
-            x_name: params[0].label(),
-            y_name: params[1].label(),
-            start: grid.start,
-            step: grid.step,
+            x_name: params[1].label(),
+            y_name: params[0].label(),
+            start: [grid.start[1], grid.start[0]],
+            step: [grid.step[1], grid.step[0]],
             side,
             cells,
-            outline,
+            outline: outline.iter().map(|&(i, j)| (j, i)).collect(),
         });
     }
     let fig = Figure::Heat {
@@ -329,9 +334,14 @@ fn evaluation_curve(runs: &[RunMetrics], xs: &[f64]) -> Vec<(f64, f64, f64, f64,
         let vals: Vec<f64> = runs
             .iter()
             .filter_map(|m| {
+                // A run stands for its kept controller only up to the episodes it ran: a run
+                // that stopped earlier is not drawn on to the others' budget.
                 let g = &m.run.generations;
+                let last = g.last()?.evaluations as f64;
                 let k = g.partition_point(|r| (r.evaluations as f64) <= x);
-                (k > 0).then(|| -g[k - 1].generalist_mean)
+                (k > 0 && x <= last)
+                    .then(|| -g[k - 1].generalist_mean)
+                    .filter(|f| f.is_finite())
             })
             .collect();
         if let Some([q1, q2, q3]) = stats::quartiles(&vals) {

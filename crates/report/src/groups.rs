@@ -9,9 +9,10 @@
 //! - an **equal-evaluation pair** is a generalist and a baseline group with the same
 //!   `run.max_evaluations`, no threshold stop and the same set size, differing in nothing but
 //!   the algorithm, the schedule settings and the generation cap (§5.3);
-//! - a **schedule comparison** is two or more generalist groups without the threshold stop and
-//!   without an evaluation budget, with the same set size and generation budget, differing only
-//!   in `run.schedule` and the schedule switches (§5.4).
+//! - a **schedule comparison** is two or more generalist groups without an evaluation budget,
+//!   with the same set size, generation budget and threshold-stop setting, differing only in
+//!   `run.schedule` and the schedule switches (§5.4); the report says "fixed budget" only when
+//!   every run ran all its generations.
 //!
 //! A group that fits none of them is listed with the reason and compared with nothing.
 
@@ -361,7 +362,7 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
     let mut sched_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for &k in &mine {
         let g = &groups[k];
-        if g.algo == Algo::Generalist && !g.stop_at_threshold && g.max_evaluations.is_none() {
+        if g.algo == Algo::Generalist && g.max_evaluations.is_none() {
             sched_by
                 .entry(canonical(&without(&g.config, &SCHEDULE_KEYS)))
                 .or_default()
@@ -392,6 +393,11 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
         b.set_size
             .cmp(&a.set_size)
             .then_with(|| a.groups.cmp(&b.groups))
+    });
+
+    // A lone incremental group that is there for a schedule comparison is not a series.
+    series.retain(|s| {
+        s.groups.len() > 1 || !schedules.iter().any(|c| c.groups.contains(&s.groups[0]))
     });
 
     let mut plan = TaskPlan {
@@ -426,7 +432,7 @@ fn why_unused(g: &Group) -> String {
         ),
         (Algo::Generalist, true, _) => format!(
             "schedule {} with the threshold stop: the set-size series uses the incremental \
-             schedule, and schedules are compared at a fixed budget without the threshold stop",
+             schedule, and no other schedule has the same configuration to compare it with",
             g.schedule.name()
         ),
         (Algo::Generalist, false, Some(b)) => format!(

@@ -178,8 +178,12 @@ pub(crate) struct RunMetrics {
     /// The run directory relative to the report's input (its id in the tables).
     pub id: String,
     pub run: Run,
-    /// Mean fitness (−reward) on default, local, global.
+    /// Mean fitness (−reward) on default, local, global, over the morphologies whose score
+    /// is finite.
     pub fitness: [Option<f64>; 3],
+    /// Morphologies per set whose score was not finite (an unstable episode scores −∞):
+    /// left out of `fitness`, counted here and reported apart.
+    pub left_out: [usize; 3],
     /// Global morphologies with reward ≥ threshold.
     pub handled: Option<usize>,
     /// Global-set (i, j, fitness).
@@ -194,10 +198,13 @@ impl RunMetrics {
             .handled
             .unwrap_or_else(|| run.manifest.task.info().threshold);
         let mut fitness = [None; 3];
-        for (k, f) in fitness.iter_mut().enumerate() {
+        let mut left_out = [0; 3];
+        for k in 0..3 {
             if let Some(rows) = &run.scores[k] {
                 let v: Vec<f64> = rows.iter().map(|r| -opts.score.of(r)).collect();
-                *f = stats::mean(&v);
+                let finite: Vec<f64> = v.iter().copied().filter(|f| f.is_finite()).collect();
+                left_out[k] = v.len() - finite.len();
+                fitness[k] = stats::mean(&finite);
             }
         }
         let global = run.scores[2].as_deref().unwrap_or(&[]);
@@ -209,11 +216,13 @@ impl RunMetrics {
         let global_cells = global
             .iter()
             .map(|r| (r.i, r.j, -opts.score.of(r)))
+            .filter(|c| c.2.is_finite())
             .collect();
         RunMetrics {
             id,
             run,
             fitness,
+            left_out,
             handled,
             global_cells,
             threshold,

@@ -25,20 +25,74 @@ pub(crate) fn fp(p: f64) -> String {
     }
 }
 
-/// `median [IQR]`.
-pub(crate) fn med_iqr(v: &[f64]) -> String {
-    match stats::quartiles(v) {
-        Some([a, m, b]) => format!("{m:.2} [{:.2}]", b - a),
-        None => "–".into(),
+/// The finite values of `v`, and how many were not finite.
+fn finite(v: &[f64]) -> (Vec<f64>, usize) {
+    let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len() - f.len();
+    (f, n)
+}
+
+/// ` (k non-finite left out)` when k > 0.
+fn left_out(k: usize) -> String {
+    if k == 0 {
+        String::new()
+    } else {
+        format!(" ({k} non-finite left out)")
     }
 }
 
-/// `mean [lo, hi]` with the bootstrap 95 % interval.
-pub(crate) fn mean_ci(v: &[f64]) -> String {
-    match stats::bootstrap_mean(v) {
-        Some((m, [lo, hi])) => format!("{m:.2} [{lo:.2}, {hi:.2}]"),
-        None => "–".into(),
+/// `median [IQR]` of the finite values (a statistic never sees ±∞; it says how many it left
+/// out).
+pub(crate) fn med_iqr(v: &[f64]) -> String {
+    let (v, k) = finite(v);
+    match stats::quartiles(&v) {
+        Some([a, m, b]) => format!("{m:.2} [{:.2}]{}", b - a, left_out(k)),
+        None => format!("–{}", left_out(k)),
     }
+}
+
+/// `mean [lo, hi]` with the bootstrap 95 % interval, of the finite values.
+pub(crate) fn mean_ci(v: &[f64]) -> String {
+    let (v, k) = finite(v);
+    match stats::bootstrap_mean(&v) {
+        Some((m, [lo, hi])) => format!("{m:.2} [{lo:.2}, {hi:.2}]{}", left_out(k)),
+        None => format!("–{}", left_out(k)),
+    }
+}
+
+/// A paragraph on the morphology scores left out of the runs' set means because an episode
+/// went unstable (scored −∞), or nothing when there were none.
+fn unstable_note<'a>(md: &mut String, runs: impl IntoIterator<Item = &'a RunMetrics>) {
+    let (mut per, mut hit) = ([0usize; 3], 0usize);
+    for r in runs {
+        hit += usize::from(r.left_out.iter().any(|&k| k > 0));
+        for (p, k) in per.iter_mut().zip(r.left_out) {
+            *p += k;
+        }
+    }
+    let total: usize = per.iter().sum();
+    if total > 0 {
+        let _ = writeln!(
+            md,
+            "Unstable episodes: {total} morphology score(s) of {hit} run(s) were −∞ (the \
+             simulation went unstable) and are left out of those runs' set means above \
+             (default {}, local {}, global {}); `runs.csv` counts them per run \
+             (`default_unstable`, `local_unstable`, `global_unstable`).\n",
+            per[0], per[1], per[2]
+        );
+    }
+}
+
+/// The handled-well count of the run with the median global fitness (the lower median for
+/// an even number of runs): the paper's counts are one controller's, not a mean.
+fn median_run_handled(runs: &[RunMetrics]) -> Option<usize> {
+    let mut v: Vec<(f64, usize)> = runs
+        .iter()
+        .filter_map(|r| Some((r.fitness[2]?, r.handled?)))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mid = v.len().checked_sub(1)? / 2;
+    v.get(mid).map(|x| x.1)
 }
 
 fn mean_std(v: &[f64]) -> String {
@@ -632,14 +686,22 @@ fn series_section(
                     format!("{:.1} %", 100.0 * m / n_global as f64)
                 })
             };
+            let count = |v: &[f64]| stats::median(v).map_or("–".into(), |m| format!("{m}"));
+            let run =
+                |g: &Group| median_run_handled(&g.runs).map_or("–".into(), |c| c.to_string());
             let _ = writeln!(
                 md,
-                "From |M| = {} to |M| = {}: mean generations {}, mean evaluations {}; mean share \
-                 of the global set handled well {} → {} (of {n_global}).\n",
+                "From |M| = {} to |M| = {}: mean generations {}, mean evaluations {}; global \
+                 morphologies handled well (of {n_global}): median count {} → {}, the \
+                 median-global run's {} → {}, mean share {} → {}.\n",
                 a.set_size,
                 b.set_size,
                 increase_ci(&generations(&a.runs), &generations(&b.runs)),
                 increase_ci(&evaluations(&a.runs), &evaluations(&b.runs)),
+                count(&ha),
+                count(&hb),
+                run(a),
+                run(b),
                 share(&ha),
                 share(&hb),
             );
@@ -654,8 +716,9 @@ fn series_section(
     let _ = writeln!(
         md,
         "| set size | runs | default median | default mean | local median | local mean | \
-         global median | global mean | handled well median | handled well mean |\n\
-         |---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+         global median | global mean | handled well median | handled well, median-global run | \
+         handled well mean |\n\
+         |---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for g in &gs {
         let mut row = format!("| {} | {} |", g.set_size, g.runs.len());
@@ -664,10 +727,23 @@ fn series_section(
             let _ = write!(row, " {} | {} |", med_iqr(&v), mean_ci(&v));
         }
         let h = figures::handled_values(&g.runs);
-        let _ = write!(row, " {} | {} |", med_iqr(&h), mean_ci(&h));
+        let _ = write!(
+            row,
+            " {} | {} | {} |",
+            med_iqr(&h),
+            median_run_handled(&g.runs).map_or("–".into(), |c| c.to_string()),
+            mean_ci(&h)
+        );
         let _ = writeln!(md, "{row}");
     }
     md.push('\n');
+    let _ = writeln!(
+        md,
+        "Handled well is given three ways: the median count over runs and the count of the \
+         run with the median global fitness (the paper's counts are whole numbers: one of \
+         these), and the mean.\n"
+    );
+    unstable_note(md, gs.iter().flat_map(|g| &g.runs));
     if gs.len() >= 2 {
         let _ = writeln!(md, "Pairwise tests between set sizes:\n");
         for (s, set) in SET_NAMES.iter().enumerate() {
@@ -746,9 +822,20 @@ fn pair_section(
 ) -> Result<(), Error> {
     let t = plan.task.name();
     let (p, b) = (&groups[pair.proposed], &groups[pair.baseline]);
+    let (pe, be) = (evaluations(&p.runs), evaluations(&b.runs));
+    let (gen_p, gen_b) = (
+        (p.popsize() + 2 * p.set_size) as u64,
+        (b.popsize() * b.set_size) as u64,
+    );
+    let equal = spent_budget(&pe, pair.budget, gen_p) && spent_budget(&be, pair.budget, gen_b);
     let _ = writeln!(
         md,
-        "### Baseline vs proposed at equal evaluations {}: {} vs {}\n",
+        "### Baseline vs proposed {} {}: {} vs {}\n",
+        if equal {
+            "at equal evaluations"
+        } else {
+            "under one episode budget, not at equal evaluations"
+        },
         k + 1,
         p.id,
         b.id
@@ -764,30 +851,88 @@ fn pair_section(
     } else {
         String::new()
     };
+    let (mp, mb) = (
+        stats::mean(&pe).unwrap_or(0.0),
+        stats::mean(&be).unwrap_or(0.0),
+    );
     let _ = writeln!(
         md,
-        "What is equalised: the episode budget. Both methods ran until `run.max_evaluations` = \
-         {}{in_gens}, without the threshold stop (`run.stop_at_threshold` = false), on the same \
-         {} learning morphologies; a run stops after the generation that reaches the budget (or \
-         at `run.generations`). The proposed method spends λ + |M| = {} episodes a generation, \
-         the baseline λ·|M| = {per_gen}.\n",
+        "Both methods were given the episode budget `run.max_evaluations` = {}{in_gens}, \
+         without the threshold stop (`run.stop_at_threshold` = false), on the same {} learning \
+         morphologies; a run stops after the generation that reaches the budget, or at \
+         `run.generations` (proposed {}, baseline {}). The proposed method spends λ + |M| = {} \
+         episodes a generation, the baseline λ·|M| = {per_gen}. Measured (the runs' own \
+         counts): the proposed method used {mp:.0} episodes on average, the baseline {mb:.0}.\n",
         pair.budget,
         p.set_size,
+        p.generations,
+        b.generations,
         p.popsize() + p.set_size,
     );
+    if equal {
+        let _ = writeln!(
+            md,
+            "Every run of both methods spent the budget (it stopped in the generation that \
+             reached it): the comparison is at equal evaluations.\n"
+        );
+    } else {
+        let short = |name: &str, g: &Group, v: &[f64]| -> Option<String> {
+            let n = v.iter().filter(|&&e| e < pair.budget as f64).count();
+            (n > 0).then(|| {
+                let capped = g
+                    .runs
+                    .iter()
+                    .filter(|m| {
+                        m.run.total_generations() == Some(g.generations as u64)
+                            && m.run.total_evaluations().unwrap_or(0) < pair.budget
+                    })
+                    .count();
+                let mut why = Vec::new();
+                if capped > 0 {
+                    why.push(format!(
+                        "{capped} at the generation cap `run.generations` = {}",
+                        g.generations
+                    ));
+                }
+                if n > capped {
+                    why.push(format!(
+                        "{} when a cluster found no outliers and no morphology was left to \
+                         branch on (the paper's \"n′ = n: break\")",
+                        n - capped
+                    ));
+                }
+                format!(
+                    "{n} of {} {name} runs ended before the budget ({})",
+                    v.len(),
+                    why.join(", ")
+                )
+            })
+        };
+        let mut why: Vec<String> = [short("proposed", p, &pe), short("baseline", b, &be)]
+            .into_iter()
+            .flatten()
+            .collect();
+        if why.is_empty() {
+            why.push(format!(
+                "every run reached the budget, but some overshot it by more than one generation \
+                 ({mp:.0} against {mb:.0} on average)"
+            ));
+        }
+        let _ = writeln!(
+            md,
+            "**Not at equal evaluations**: {}. The tests below compare the controllers each \
+             method ended with, at the evaluations measured above. (The paper's Fig. 5 is read \
+             the same way: its proposed runs ended at about 1.7e+5 evaluations, its baseline at \
+             about 2.9e+5.)\n",
+            why.join("; ")
+        );
+    }
     let _ = writeln!(
         md,
         "| method | group | runs | budget | evaluations used: mean [min, max] | generations: mean [min, max] |\n\
          |---|---|---:|---:|---:|---:|"
     );
-    let span = |v: &[f64]| match (
-        stats::mean(v),
-        v.iter().copied().reduce(f64::min),
-        v.iter().copied().reduce(f64::max),
-    ) {
-        (Some(m), Some(lo), Some(hi)) => format!("{m:.1} [{lo:.0}, {hi:.0}]"),
-        _ => "–".into(),
-    };
+    let span = |v: &[f64]| centre_range(stats::mean(v), v, 1);
     for (name, g) in [("proposed", p), ("baseline", b)] {
         let _ = writeln!(
             md,
@@ -845,6 +990,7 @@ fn pair_section(
         );
     }
     md.push('\n');
+    unstable_note(md, p.runs.iter().chain(&b.runs));
     if let (Some(m), Some(a)) = (rows[2].mwu, rows[2].a12) {
         let better = if a < 0.5 { "proposed" } else { "baseline" };
         let _ = writeln!(
@@ -865,13 +1011,31 @@ fn pair_section(
         o,
         &format!("{t}-baseline{}", suffix(k)),
         &format!(
-            "Baseline against the proposed method at equal evaluations: both ran to the same \
-             budget of {} episodes without the threshold stop ({} vs {}). (a) Fitness on M of \
-             the controller each method keeps, against the episodes run so far \
-             (`generations.csv`; median and IQR over runs; a run that stopped keeps its last \
-             value). (b) Global-set fitness of the final controllers, the number of runs under \
-             each box.",
-            pair.budget, p.id, b.id
+            "Baseline against the proposed method {} ({} vs {}): {}. (a) Fitness on M of the \
+             controller each method keeps, against the episodes run so far (`generations.csv`; \
+             median and IQR over the runs that had got that far; each run is drawn up to its \
+             own last episode). (b) Global-set fitness of the final controllers, the number of \
+             runs under each box.",
+            if equal {
+                "at equal evaluations"
+            } else {
+                "under one episode budget, not at equal evaluations"
+            },
+            p.id,
+            b.id,
+            if equal {
+                format!(
+                    "both spent the budget of {} episodes without the threshold stop (means \
+                     {mp:.0} and {mb:.0})",
+                    pair.budget
+                )
+            } else {
+                format!(
+                    "given {} episodes each, the proposed method used {mp:.0} on average and the \
+                     baseline {mb:.0}",
+                    pair.budget
+                )
+            }
         ),
     );
     Ok(())
@@ -886,25 +1050,65 @@ fn schedule_section(
     sink: &mut Sink<'_>,
 ) -> Result<(), Error> {
     let t = plan.task.name();
+    let members: Vec<&Group> = cmp.groups.iter().map(|&i| &groups[i]).collect();
+    let all_runs = || members.iter().flat_map(|g| &g.runs);
+    // A fixed budget only when the data show it: every run ran every generation it was given.
+    let fixed = all_runs().count() > 0
+        && all_runs().all(|m| m.run.total_generations() == Some(cmp.generations as u64));
+    let stop = members[0].stop_at_threshold;
     let _ = writeln!(
         md,
-        "### Training schedules at a fixed budget {}: {}\n",
+        "### Training schedules {} {}: {}\n",
+        if fixed {
+            "at a fixed budget"
+        } else {
+            "each to its own stop"
+        },
         k + 1,
         ids(groups, &cmp.groups)
     );
-    let first = &groups[cmp.groups[0]];
+    let first = members[0];
     let switches: Vec<String> = ["run.incremental_order", "run.walk_neighbourhood"]
         .iter()
         .filter(|key| !cmp.varying.iter().any(|v| v == *key))
         .map(|key| format!("`{key}` = {}", first.value(key)))
         .collect();
+    let gens: Vec<f64> = all_runs()
+        .filter_map(|m| m.run.total_generations().map(|g| g as f64))
+        .collect();
+    let design = if fixed {
+        format!(
+            "every run ran all {} generations ({}), so every schedule has gone through the \
+             learning set as often before it is compared",
+            cmp.generations,
+            if stop {
+                "none reached the threshold"
+            } else {
+                "no threshold stop, no evaluation budget"
+            }
+        )
+    } else {
+        format!(
+            "not a fixed budget: the runs ran {} generations (median; range {} … {}) of at most \
+             {}, {}",
+            stats::median(&gens).map_or("–".into(), |m| format!("{m}")),
+            gens.iter().copied().reduce(f64::min).unwrap_or(0.0),
+            gens.iter().copied().reduce(f64::max).unwrap_or(0.0),
+            cmp.generations,
+            if stop {
+                "each stopping a cluster at the threshold `run.threshold` = ".to_string()
+                    + &first.value("run.threshold")
+                    + " or when no outlier was left, as the paper's runs"
+            } else {
+                "ending on their clusters' stops".into()
+            }
+        )
+    };
     let _ = writeln!(
         md,
-        "|M| = {}, {} generations each, without the threshold stop and without an evaluation \
-         budget, so every schedule has gone through the learning set before it is compared; \
-         the groups differ only in `run.schedule`{}. Schedule switches: {}.\n",
+        "|M| = {}: {design}; the groups differ only in `run.schedule`{}. Schedule switches: \
+         {}.\n",
         cmp.set_size,
-        cmp.generations,
         if cmp.varying.is_empty() {
             String::new()
         } else {
@@ -916,6 +1120,23 @@ fn schedule_section(
             switches.join(", ")
         }
     );
+    let _ = writeln!(
+        md,
+        "| group | schedule | runs | generations median [min, max] | evaluations median [min, max] |\n|---|---|---:|---:|---:|"
+    );
+    let range = |v: &[f64]| centre_range(stats::median(v), v, 0);
+    for g in &members {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            g.id,
+            g.schedule.name(),
+            g.runs.len(),
+            range(&generations(&g.runs)),
+            range(&evaluations(&g.runs)),
+        );
+    }
+    md.push('\n');
     let labelled: Vec<(&Group, String)> = cmp
         .groups
         .iter()
@@ -930,6 +1151,7 @@ fn schedule_section(
             (g, label)
         })
         .collect();
+    unstable_note(md, all_runs());
     for (s, set) in [(1usize, "local"), (2, "global")] {
         let samples: Vec<(String, Vec<f64>)> = labelled
             .iter()
@@ -962,11 +1184,19 @@ fn schedule_section(
         o,
         &format!("{t}-schedules{}", suffix(k)),
         &format!(
-            "Local (a) and global (b) fitness per training schedule at |M| = {} after {} \
-             generations without the threshold stop ({}), the number of runs under each box; \
-             one colour per schedule, the incremental one in the proposed method's colour.",
+            "Local (a) and global (b) fitness per training schedule at |M| = {}, {} ({}), the \
+             number of runs under each box; one colour per schedule, the incremental one in the \
+             proposed method's colour.",
             cmp.set_size,
-            cmp.generations,
+            if fixed {
+                format!("after all {} generations of every run", cmp.generations)
+            } else {
+                format!(
+                    "each run to its own stop within {} generations{}",
+                    cmp.generations,
+                    if stop { " (threshold stop)" } else { "" }
+                )
+            },
             ids(groups, &cmp.groups)
         ),
     );
@@ -1021,6 +1251,27 @@ fn ranking(md: &mut String, set: &str, labelled: &[(&Group, String)], s: usize) 
          best, walk5 worst): {verdict}{apart}.\n",
         order.join(" < ")
     );
+}
+
+/// `centre [min, max]` of `v`, the centre with `decimals` decimals, or `–` when empty.
+fn centre_range(centre: Option<f64>, v: &[f64], decimals: usize) -> String {
+    match (
+        centre,
+        v.iter().copied().reduce(f64::min),
+        v.iter().copied().reduce(f64::max),
+    ) {
+        (Some(m), Some(lo), Some(hi)) => format!("{m:.decimals$} [{lo:.0}, {hi:.0}]"),
+        _ => "–".into(),
+    }
+}
+
+/// Whether a group's runs all spent the shared `budget`: each used at least the budget and
+/// stopped within the generation that reached it (`per_gen` episodes, plus the re-scoring of
+/// a split).
+pub(crate) fn spent_budget(v: &[f64], budget: u64, per_gen: u64) -> bool {
+    !v.is_empty()
+        && v.iter()
+            .all(|&e| e >= budget as f64 && e <= (budget + per_gen) as f64)
 }
 
 /// `items` as inline code, comma-separated: `` `a`, `b` ``.

@@ -99,6 +99,9 @@ pub(crate) fn runs_table(groups: &[Group], score: Score) -> Table {
         "handled_level",
         "handled_well",
         "global_cells",
+        "default_unstable",
+        "local_unstable",
+        "global_unstable",
     ]);
     for g in groups {
         for m in &g.runs {
@@ -126,6 +129,9 @@ pub(crate) fn runs_table(groups: &[Group], score: Score) -> Table {
                 num(m.threshold),
                 opt(m.handled),
                 opt(m.run.scores[2].as_ref().map(Vec::len)),
+                m.left_out[0].to_string(),
+                m.left_out[1].to_string(),
+                m.left_out[2].to_string(),
             ]);
         }
     }

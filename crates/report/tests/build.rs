@@ -29,6 +29,8 @@ struct Spec<'a> {
     stop: bool,
     max_evaluations: Option<u64>,
     budget_generations: usize,
+    /// Global-set morphologies (the first ones) whose episodes went unstable (scored −∞).
+    unstable_global: usize,
 }
 
 impl Default for Spec<'_> {
@@ -48,6 +50,7 @@ impl Default for Spec<'_> {
             stop: true,
             max_evaluations: None,
             budget_generations: 5000,
+            unstable_global: 0,
         }
     }
 }
@@ -64,7 +67,7 @@ fn config(s: &Spec) -> serde_json::Value {
         "run": {
             "algo": s.algo,
             "schedule": s.schedule,
-            "incremental_order": "reference",
+            "incremental_order": "param2_fastest",
             "walk_neighbourhood": "compass",
             "generations": s.budget_generations,
             "max_evaluations": s.max_evaluations,
@@ -184,9 +187,15 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
             .set(set, s.size)
             .unwrap()
             .into_iter()
-            .map(|p| {
+            .enumerate()
+            .map(|(n, p)| {
                 let dist = (p.i.saturating_sub(k - 1)).max(p.j.saturating_sub(k - 1)) as f64;
-                let nearest = 1001.0 - s.slope * dist - 3.0 * s.seed as f64;
+                let unstable = set == SetKind::Global && n < s.unstable_global;
+                let nearest = if unstable {
+                    f64::NEG_INFINITY
+                } else {
+                    1001.0 - s.slope * dist - 3.0 * s.seed as f64
+                };
                 runfmt::ScoreRow {
                     set,
                     i: p.i,
@@ -197,7 +206,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
                     nearest,
                     best: nearest + 5.0,
                     nearest_cluster: 0,
-                    unstable: 0,
+                    unstable: usize::from(unstable),
                 }
             })
             .collect();
@@ -412,14 +421,20 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
     );
     // Handled well at 800, |M| = 1, slope 40: d ≤ 4 → 25 cells; |M| = 16, slope 20: 169.
     assert!(
-        sizes.contains("| 25.00 [0.00] | 25.00 [25.00, 25.00] |"),
+        sizes.contains("| 25.00 [0.00] | 25 | 25.00 [25.00, 25.00] |"),
         "{sizes}"
     );
     assert!(
-        sizes.contains("| 169.00 [0.00] | 169.00 [169.00, 169.00] |"),
+        sizes.contains("| 169.00 [0.00] | 169 | 169.00 [169.00, 169.00] |"),
         "{sizes}"
     );
-    assert!(sizes.contains("7.7 % → 52.2 % (of 324)"), "{sizes}");
+    assert!(
+        sizes.contains(
+            "handled well (of 324): median count 25 → 169, the median-global run's 25 → 169, \
+             mean share 7.7 % → 52.2 %"
+        ),
+        "{sizes}"
+    );
     let second = section(&md, "### Set sizes 2:");
     assert!(
         second.contains("`run.threshold` (800.0 → 1000.0)"),
@@ -455,9 +470,14 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
 
     // Schedules at the fixed budget, and the paper's ranking.
     let sched = section(&md, "### Training schedules at a fixed budget 1:");
-    assert!(sched.contains("|M| = 16, 200 generations each"), "{sched}");
     assert!(
-        sched.contains("`run.incremental_order` = reference, `run.walk_neighbourhood` = compass"),
+        sched.contains("|M| = 16: every run ran all 200 generations"),
+        "{sched}"
+    );
+    assert!(
+        sched.contains(
+            "`run.incremental_order` = param2_fastest, `run.walk_neighbourhood` = compass"
+        ),
         "{sched}"
     );
     assert!(
@@ -565,7 +585,10 @@ fn figures_are_readable_at_one_column_and_say_what_they_show() {
     assert!(sch.contains("#0072B2") && sets.contains("#0072B2"));
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("The cyan outline marks the learning set"));
-    assert!(md.contains("both ran to the same budget of 2880 episodes without the threshold stop"));
+    assert!(
+        md.contains("both spent the budget of 2880 episodes without the threshold stop"),
+        "{md}"
+    );
 }
 
 /// Every CSV the report writes: `(file, its first line)`.
@@ -597,7 +620,8 @@ fn tidy_tables_load_with_one_read_csv() {
     assert!(runs.starts_with(
         "run,task,group,config_hash,algo,schedule,set_size,seed,stop_at_threshold,\
          max_evaluations,threshold,clusters,generations,evaluations,score,default_reward,\
-         local_reward,global_reward,handled_level,handled_well,global_cells\n"
+         local_reward,global_reward,handled_level,handled_well,global_cells,default_unstable,\
+         local_unstable,global_unstable\n"
     ));
     assert_eq!(runs.lines().count(), 1 + 30);
     assert!(
@@ -776,7 +800,10 @@ fn score_and_handled_level_options_change_the_numbers() {
     // best = nearest + 5 = 1003 on the default cell (seed 1).
     assert!(md.contains("| 1 | 1 | -1003.00 [0.00] |"), "{md}");
     // reward ≥ 1000 only where distance 0 (1003) → 1 cell.
-    assert!(md.contains("| 1.00 [0.00] | 1.00 [1.00, 1.00] |"), "{md}");
+    assert!(
+        md.contains("| 1.00 [0.00] | 1 | 1.00 [1.00, 1.00] |"),
+        "{md}"
+    );
     let sets = fs::read_to_string(out.join("cartpole-sets.svg")).unwrap();
     assert!(sets.contains("(d) reward ≥ 1000"));
 }
@@ -816,4 +843,54 @@ fn compare_sets_two_run_sets_side_by_side_and_names_what_differs() {
         "Â12 of separated samples: {md}"
     );
     assert!(out.join("compare.csv").is_file() && out.join("compare.md").is_file());
+}
+
+#[test]
+fn unstable_scores_never_reach_a_mean_and_are_counted_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    for size in [1, 16] {
+        for seed in 1..=3 {
+            write_run(
+                &input,
+                &Spec {
+                    size,
+                    seed,
+                    unstable_global: if (size, seed) == (16, 2) { 2 } else { 0 },
+                    ..Spec::default()
+                },
+            );
+        }
+    }
+    build(&input, &out, &ReportOptions::default()).unwrap();
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(!md.contains("inf"), "an infinity reached the report:\n{md}");
+    assert!(
+        md.contains("Unstable episodes: 2 morphology score(s) of 1 run(s) were −∞"),
+        "{md}"
+    );
+    assert!(md.contains("(default 0, local 0, global 2)"), "{md}");
+    let runs = fs::read_to_string(out.join("runs.csv")).unwrap();
+    let head: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let row = runs
+        .lines()
+        .find(|l| l.contains("generalist-incremental-16/run-2"))
+        .unwrap();
+    let f: Vec<&str> = row.split(',').collect();
+    assert_eq!(f[col("global_unstable")], "2", "{row}");
+    // The run's global reward is the mean over its 322 finite morphologies.
+    let grid = GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
+    let finite: Vec<f64> = grid
+        .global()
+        .into_iter()
+        .skip(2)
+        .map(|p| {
+            let dist = (p.i.saturating_sub(3)).max(p.j.saturating_sub(3)) as f64;
+            1001.0 - 40.0 * dist - 6.0
+        })
+        .collect();
+    let mean = finite.iter().sum::<f64>() / finite.len() as f64;
+    let got: f64 = f[col("global_reward")].parse().unwrap();
+    assert!((got - mean).abs() < 1e-9, "{got} vs {mean}");
 }

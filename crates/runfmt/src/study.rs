@@ -26,6 +26,55 @@ pub struct PlannedRun<C> {
     pub config: C,
 }
 
+/// One configuration group of a study as planned: its experiment and its budget, so that
+/// `study status`, `study plan --dry-run` and the report can say what each comparison was
+/// given without re-deriving it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannedGroup {
+    /// Its label (the `group` of its runs).
+    pub group: String,
+    /// The experiment it belongs to: `sizes`, `evaluations` or `schedules`.
+    pub comparison: String,
+    /// Runs in it.
+    pub runs: usize,
+    /// Learning-set size.
+    pub set_size: usize,
+    /// Algorithm name.
+    pub algo: String,
+    /// Schedule name.
+    pub schedule: String,
+    /// Generation budget of each run.
+    pub generations: usize,
+    /// Episode budget of each run, if any.
+    pub max_evaluations: Option<u64>,
+    /// Whether its runs stop at the threshold.
+    pub stop_at_threshold: bool,
+    /// Branching patience of the first cluster, in generations.
+    pub patience: usize,
+    /// The group of another experiment whose runs this group is (same configuration), when
+    /// the two designs coincide; its runs are planned once.
+    #[serde(default)]
+    pub same_runs_as: Option<String>,
+}
+
+impl PlannedGroup {
+    /// One line: `generations ≤ G, episodes ≤ E, threshold stop, patience h`.
+    pub fn budget_line(&self) -> String {
+        let mut parts = vec![format!("≤ {} generations", self.generations)];
+        if let Some(e) = self.max_evaluations {
+            parts.push(format!("≤ {e} episodes"));
+        }
+        parts.push(if self.stop_at_threshold {
+            "threshold stop".into()
+        } else {
+            "no threshold stop".into()
+        });
+        parts.push(format!("patience {}", self.patience));
+        parts.join(", ")
+    }
+}
+
 /// `study.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,6 +89,13 @@ pub struct StudyPlan<C> {
     pub generalist: String,
     /// The runs, `runs[k].index == k`.
     pub runs: Vec<PlannedRun<C>>,
+    /// Each group's experiment and budget (empty in plans written before they were kept).
+    #[serde(default)]
+    pub groups: Vec<PlannedGroup>,
+    /// The budget as a fraction of the paper's (1 for `paper`, generations / 5000 for
+    /// `reduced`; `None` for the small and custom budgets).
+    #[serde(default)]
+    pub budget_fraction: Option<f64>,
 }
 
 impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
@@ -103,6 +159,8 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
             budget: budget.to_string(),
             generalist: env!("CARGO_PKG_VERSION").to_string(),
             runs,
+            groups: Vec::new(),
+            budget_fraction: None,
         }
     }
 

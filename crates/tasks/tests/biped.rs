@@ -486,7 +486,7 @@ fn every_grid_cell_builds_and_survives_a_zero_action_rollout() {
             box2d: b,
             ..Default::default()
         };
-        for preset in [GridPreset::Reference, GridPreset::Paper] {
+        for preset in GridPreset::ALL {
             let g = GridSpec::new(registry::BIPED, preset);
             for i in 0..GLOBAL_SIDE {
                 for j in 0..GLOBAL_SIDE {
