@@ -53,7 +53,7 @@ pub struct ConfigFlags {
     /// Algorithm.
     #[arg(long)]
     pub algo: Option<Algo>,
-    /// Generation budget shared by all clusters (paper: 5000).
+    /// Generation budget shared by all clusters (paper: 5000; at most 10,000,000).
     #[arg(long)]
     pub generations: Option<usize>,
     /// Episode budget shared by all clusters (the run stops after the generation reaching it).
@@ -90,7 +90,7 @@ pub struct ConfigFlags {
     /// Recompute the generalist's mean and std after a split (the reference does not).
     #[arg(long)]
     pub refresh_after_split: bool,
-    /// xNES population size (default 4 + ⌊3 ln d⌋).
+    /// xNES population size (default 4 + ⌊3 ln d⌋; 2 to 10,000).
     #[arg(long)]
     pub popsize: Option<usize>,
     /// xNES initial standard deviation (default 0.1; Ant 0.01).
@@ -144,7 +144,7 @@ impl ConfigFlags {
 /// Flags of every long-running command.
 #[derive(Debug, Args, Clone)]
 pub struct RunFlags {
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads (default: all cores; at most 4 per core). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// No progress display.
@@ -341,7 +341,7 @@ pub struct PlanArgs {
     /// or paper (30 runs × 5000 generations).
     #[arg(long, default_value = "small")]
     pub budget: experiment::study::Budget,
-    /// Runs per configuration.
+    /// Runs per configuration (1 to 10,000).
     #[arg(long)]
     pub runs: Option<usize>,
     /// Generation budget of the set-size runs only (the comparisons keep their own budgets).

@@ -2,6 +2,8 @@
 //! into the `experiment` and `report` libraries, nothing more.
 #![warn(missing_docs)]
 
+#[macro_use]
+pub mod streams;
 mod args;
 mod progress;
 
@@ -58,17 +60,20 @@ where
         Err(e) if e.use_stderr() => bail!("{}", e.render().to_string().trim_end()),
         Err(e) => {
             // --help and --version
-            print!("{}", e.render());
-            return Ok(Exit::Ok);
+            // A reader that closed early (`--help | head -1`) had what it wanted.
+            return match outp!("{}", e.render()) {
+                Err(e) if e.downcast_ref::<streams::Closed>().is_none() => Err(e),
+                _ => Ok(Exit::Ok),
+            };
         }
     };
-    match cli.command {
+    let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
         Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
         Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
         Command::Grid(a) => grid(a).map(|()| Exit::Ok),
         Command::Model(a) => {
-            print!("{}", experiment::rollout::describe(a.task, a.morph)?);
+            outp!("{}", experiment::rollout::describe(a.task, a.morph)?)?;
             Ok(Exit::Ok)
         }
         Command::Render(a) => render(a).map(|()| Exit::Ok),
@@ -77,6 +82,11 @@ where
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
         Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Slurm(a)) => study_slurm(a).map(|()| Exit::Ok),
+    };
+    match ended {
+        // The reader of stdout went away (`| head -1`): what it wanted it has.
+        Err(e) if e.downcast_ref::<streams::Closed>().is_some() => Ok(Exit::Ok),
+        other => other,
     }
 }
 
@@ -119,19 +129,24 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
             } else {
                 String::new()
             };
-            eprintln!(
+            noteln!(
                 "{out}: {} cluster(s), {} generations, {} episodes, {} env steps, generalist \
                  mean reward {:.2}{unstable} ({:.1} s)",
-                s.clusters, s.generations, s.evaluations, s.env_steps, s.generalist_mean, s.wall_s
+                s.clusters,
+                s.generations,
+                s.evaluations,
+                s.env_steps,
+                s.generalist_mean,
+                s.wall_s
             );
             Ok(Exit::Ok)
         }
         Outcome::Paused { generation } => {
-            eprintln!("{out}: stopped at generation {generation}; continue with --resume");
+            noteln!("{out}: stopped at generation {generation}; continue with --resume");
             Ok(Exit::Ok)
         }
         Outcome::Interrupted { generation } => {
-            eprintln!(
+            noteln!(
                 "{out}: interrupted at generation {generation}, checkpoint written; continue \
                  with `generalist evolve --resume --out {out}`"
             );
@@ -161,7 +176,7 @@ fn evaluate(
     let done = scores.len();
     for s in scores {
         let unstable: usize = s.unstable.iter().sum();
-        eprintln!(
+        noteln!(
             "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
             run.display(),
             s.set,
@@ -181,7 +196,7 @@ fn evaluate(
     }
     if done < sets.len() {
         let left: Vec<String> = sets[done..].iter().map(|s| s.to_string()).collect();
-        eprintln!(
+        noteln!(
             "{}: interrupted before the {} set(s) were scored; the sets above are written, \
              score the rest with `--set` again",
             run.display(),
@@ -224,7 +239,7 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
         runfmt::atomic::write_atomic(path, r.trace_csv.as_bytes())?;
     }
     let ep = r.episode;
-    println!(
+    outln!(
         "return {} over {} steps ({})",
         ep.reward,
         ep.steps,
@@ -235,7 +250,7 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
         } else {
             "step cap reached"
         }
-    );
+    )?;
     Ok(())
 }
 
@@ -274,7 +289,7 @@ fn render(a: args::RenderArgs) -> Result<()> {
         bodies,
         sink.as_mut(),
     )?;
-    eprintln!(
+    noteln!(
         "{}: {} frames of {}×{}",
         target.display(),
         s.frames,
@@ -282,7 +297,7 @@ fn render(a: args::RenderArgs) -> Result<()> {
         s.height
     );
     for (b, e) in bodies.iter().zip(&s.episodes) {
-        eprintln!(
+        noteln!(
             "  {b}: reward {:.2} in {} steps{}",
             e.reward,
             e.steps,
@@ -295,9 +310,9 @@ fn render(a: args::RenderArgs) -> Result<()> {
 fn grid(a: args::GridArgs) -> Result<()> {
     let grid = GridSpec::new(a.task, a.grid);
     let [n1, n2] = a.task.info().params;
-    println!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit());
+    outln!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit())?;
     for p in grid.set(a.set, a.set_size)? {
-        println!("{},{},{},{}", p.i, p.j, p.morph.p1, p.morph.p2);
+        outln!("{},{},{},{}", p.i, p.j, p.morph.p1, p.morph.p2)?;
     }
     Ok(())
 }
@@ -312,8 +327,8 @@ fn report(a: args::ReportArgs) -> Result<()> {
         let out = a.out.clone().unwrap_or_else(|| x.join("compare"));
         let c = report::compare::compare(x, y, &out, &opts)
             .with_context(|| format!("cannot compare {} with {}", x.display(), y.display()))?;
-        print!("{}", c.markdown);
-        eprintln!(
+        outp!("{}", c.markdown)?;
+        noteln!(
             "{} matching groups; {} files written to {}",
             c.matched,
             c.written.len(),
@@ -330,26 +345,27 @@ fn report(a: args::ReportArgs) -> Result<()> {
     if !a.no_gallery {
         let opts = render::gallery::GalleryOptions::default();
         if let Some(e) = render::gallery::add_to_report(&dir, &out, &opts)? {
-            eprintln!("note: no gallery: {e}");
+            noteln!("note: no gallery: {e}");
         }
     }
     if summary.skipped.len() <= 20 {
         for s in &summary.skipped {
-            eprintln!("note: {}: {}", s.what, s.reason);
+            noteln!("note: {}: {}", s.what, s.reason);
         }
     } else {
-        eprintln!(
+        noteln!(
             "note: {} runs or files left out (listed in report.md)",
             summary.skipped.len()
         );
     }
     if let Some(p) = &summary.study {
-        eprintln!(
+        noteln!(
             "study: {} of {} planned runs finished and in the report",
-            p.reported, p.planned
+            p.reported,
+            p.planned
         );
     }
-    eprintln!(
+    noteln!(
         "{} finished runs in {} groups; {} files written; report at {}",
         summary.runs,
         summary.groups,
@@ -378,6 +394,25 @@ fn plan(a: args::PlanArgs) -> Result<()> {
     if overrides.task.is_some_and(|t| t != a.task) {
         bail!("the extra flags name another task than {}", a.task);
     }
+    // The plan sets these per group and per run: after `--` they would be overwritten.
+    let f = &extra.flags;
+    for (given, flag, instead) in [
+        (f.set_size.is_some(), "--set-size", "--sizes"),
+        (f.generations.is_some(), "--generations", "--generations before `--` (set-size runs), --schedule-generations or --compare-evaluations"),
+        (f.max_evaluations.is_some(), "--max-evaluations", "--compare-evaluations"),
+        (f.algo.is_some(), "--algo", "--only"),
+        (f.schedule.is_some(), "--schedule", "--only"),
+        (f.no_threshold_stop, "--no-threshold-stop", "--schedule-fixed-budget"),
+    ] {
+        if given {
+            bail!(
+                "{flag} after `--` cannot apply: the plan sets it for each of its groups; use \
+                 {instead} (nothing was written)"
+            );
+        }
+    }
+    // `-- --seed S` is the seed of each group's first run (the others S + 1, S + 2, …).
+    let first_seed = overrides.seed.take().unwrap_or(1);
     overrides.task = Some(a.task);
     let evaluate: Vec<morph::SetKind> = if a.evaluate.iter().any(|s| s == "none") {
         Vec::new()
@@ -400,23 +435,23 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         overrides,
         variant: a.variant,
         config_file: a.config_file,
-        first_seed: 1,
+        first_seed,
     };
     let dir = a.out.unwrap_or_else(|| study_dir(a.task));
     if a.dry_run {
         let plan = study::plan(&spec)?;
-        print!("{}", study::describe_groups(&plan));
-        println!(
+        outp!("{}", study::describe_groups(&plan))?;
+        outln!(
             "{} runs of {} ({} budget); nothing written (--dry-run)",
             plan.runs.len(),
             plan.task,
             plan.budget
-        );
+        )?;
         return Ok(());
     }
     let plan = study::write_plan(&dir, &spec)?;
-    eprint!("{}", study::describe_groups(&plan));
-    eprintln!(
+    notep!("{}", study::describe_groups(&plan));
+    noteln!(
         "{}: {} runs of {} ({} budget); run them with `generalist study run {} --all`",
         dir.join(runfmt::paths::STUDY).display(),
         plan.runs.len(),
@@ -449,14 +484,14 @@ fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
     let shown = |i: usize| format!("[{i}]");
     let show = |e: StudyEvent<'_>| match e {
         StudyEvent::RunStarted { index, dir, group } if !quiet => {
-            eprintln!("{} {group}: {}", shown(index), dir.display())
+            noteln!("{} {group}: {}", shown(index), dir.display())
         }
-        StudyEvent::RunEnded { index, result } => eprintln!("{} {result:?}", shown(index)),
+        StudyEvent::RunEnded { index, result } => noteln!("{} {result:?}", shown(index)),
         _ => {}
     };
     let results = study::run_study(&a.dir, select, &opts, &show)?;
     let tally = Tally::of(&results);
-    eprintln!("{}: {tally}", a.dir.display());
+    noteln!("{}: {tally}", a.dir.display());
     if let Some((k, RunResult::Failed(e))) =
         results.iter().find(|r| matches!(r.1, RunResult::Failed(_)))
     {
@@ -478,34 +513,36 @@ fn status(a: args::StatusArgs) -> Result<()> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let s = study::status(&a.dir, parallel)?;
     let (done, running, pending, failed) = s.counts();
-    println!(
+    outln!(
         "{}: {} runs of {}: {done} done, {running} running, {pending} pending, {failed} failed",
         a.dir.display(),
         s.runs.len(),
         s.task
-    );
+    )?;
     for g in &s.groups {
+        // A group whose runs are another group's counts that group's runs.
+        let label = g.same_runs_as.as_deref().unwrap_or(&g.group);
         let done = s
             .runs
             .iter()
-            .filter(|(n, st)| *n == g.group && matches!(st, study::RunState::Done { .. }))
+            .filter(|(n, st)| n == label && matches!(st, study::RunState::Done { .. }))
             .count();
-        println!(
+        outln!(
             "  {done:>3}/{:<3} {} [{}]: {}",
             g.runs,
             g.group,
             g.comparison,
             g.budget_line()
-        );
+        )?;
     }
     for (k, (group, state)) in s.runs.iter().enumerate() {
         if let study::RunState::Failed { message } = state {
-            println!("  run {k} ({group}) failed: {message}");
+            outln!("  run {k} ({group}) failed: {message}")?;
         }
     }
     match s.eta {
-        Some(eta) => println!("ETA ≈ {} with {parallel} runs at a time", hms(eta)),
-        None => println!("ETA: unknown until a run has finished"),
+        Some(eta) => outln!("ETA ≈ {} with {parallel} runs at a time", hms(eta))?,
+        None => outln!("ETA: unknown until a run has finished")?,
     }
     Ok(())
 }
@@ -534,7 +571,7 @@ fn study_slurm(a: args::SlurmArgs) -> Result<()> {
     } else {
         format!(" of up to {} runs", opts.runs_per_task)
     };
-    eprintln!(
+    noteln!(
         "{}: {} runs as {} array task(s){per} in {} job array(s), then the report; logs in {}",
         a.dir.display(),
         scripts.runs,
@@ -543,15 +580,15 @@ fn study_slurm(a: args::SlurmArgs) -> Result<()> {
         a.dir.join(slurm::SLURM_DIR).join("logs").display()
     );
     if !a.submit {
-        eprintln!("submit with --submit, or by hand:\n{}", scripts.commands());
+        noteln!("submit with --submit, or by hand:\n{}", scripts.commands());
         return Ok(());
     }
     let ids = slurm::submit(&scripts)?;
     for (s, id) in scripts.arrays.iter().zip(&ids.arrays) {
-        println!("{id}\t{}", s.path.display());
+        outln!("{id}\t{}", s.path.display())?;
     }
-    println!("{}\t{}", ids.report, scripts.report.display());
-    eprintln!(
+    outln!("{}\t{}", ids.report, scripts.report.display())?;
+    noteln!(
         "follow it with `generalist study status {}` (finished runs, from the run directories)",
         a.dir.display()
     );

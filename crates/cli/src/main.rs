@@ -5,7 +5,7 @@ fn main() -> ExitCode {
     let interrupt = match experiment::Interrupt::from_signals() {
         Ok(i) => i,
         Err(e) => {
-            eprintln!("error: {e}");
+            generalist_cli::streams::note(format_args!("error: {e}\n"));
             return ExitCode::FAILURE;
         }
     };
@@ -13,7 +13,7 @@ fn main() -> ExitCode {
         Ok(generalist_cli::Exit::Ok) => ExitCode::SUCCESS,
         Ok(generalist_cli::Exit::Resume) => ExitCode::from(experiment::EXIT_RESUME),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            generalist_cli::streams::note(format_args!("error: {e:#}\n"));
             ExitCode::FAILURE
         }
     }

@@ -85,7 +85,7 @@ impl Display {
                     generation, wall, ..
                 },
             ) => {
-                eprintln!(
+                noteln!(
                     "{label}: starting at generation {generation} (wall time so far {})",
                     hms(*wall)
                 );
@@ -102,7 +102,7 @@ impl Display {
             ) if last.elapsed() >= *every => {
                 *last = Instant::now();
                 let left = work.eta(*elapsed).map_or_else(|| "—".into(), hms);
-                eprintln!(
+                noteln!(
                     "{label}: {} · cluster {} · generalist mean {:.2} · elapsed {} · ETA {}{left}",
                     done_of(work, record.generation, record.evaluations),
                     record.cluster,
@@ -140,7 +140,7 @@ impl Display {
                     may_end_early: false,
                 };
                 let left = work.eta(elapsed).map_or_else(|| "—".into(), hms);
-                eprintln!(
+                noteln!(
                     "{label}: {} set, {}/{} episodes · elapsed {} · ETA {left}",
                     p.set,
                     p.done,

@@ -107,6 +107,14 @@ pub enum SingleStagnation {
     Continue,
 }
 
+/// The largest xNES population a run accepts: each generation holds λ parameter vectors and
+/// their noise (λ · d · 16 bytes: 116 MB for the Ant at the bound), checked before anything
+/// is allocated.
+pub const MAX_POPSIZE: usize = 10_000;
+
+/// The largest generation budget a run accepts (the paper's is 5000).
+pub const MAX_GENERATIONS: usize = 10_000_000;
+
 /// Everything that configures a run. Defaults are the reference code's choices.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -216,9 +224,24 @@ impl RunConfig {
             _ => {}
         }
         if let Some(p) = self.popsize {
-            if p < 2 {
-                return bad("popsize", format!("must be at least 2, not {p}"));
+            if !(2..=MAX_POPSIZE).contains(&p) {
+                return bad(
+                    "popsize",
+                    format!(
+                        "must be 2 to {MAX_POPSIZE}, not {p} (the default 4 + ⌊3 ln d⌋ is 18 \
+                         to 23 for the paper's networks)"
+                    ),
+                );
             }
+        }
+        if self.generations > MAX_GENERATIONS {
+            return bad(
+                "generations",
+                format!(
+                    "must be at most {MAX_GENERATIONS}, not {} (the paper runs 5000)",
+                    self.generations
+                ),
+            );
         }
         Ok(())
     }

@@ -14,7 +14,8 @@ pub mod schedule;
 
 pub use generalist::{
     split_mask, Algo, ClusterResult, CurrentCluster, Evolution, EvolutionState, GenerationRecord,
-    Patience, RewardStats, RunConfig, SingleStagnation, SplitRule, StopReason,
+    Patience, RewardStats, RunConfig, SingleStagnation, SplitRule, StopReason, MAX_GENERATIONS,
+    MAX_POPSIZE,
 };
 pub use schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 

@@ -234,17 +234,35 @@ impl evo::Evaluate for ParallelEvaluator {
     }
 }
 
+/// Worker threads allowed per core: `--threads` beyond this many times the cores is refused
+/// before any thread starts.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The most worker threads `--threads` accepts on this machine.
+pub fn max_threads() -> usize {
+    MAX_THREADS_PER_CORE * cores()
+}
+
 /// A rayon pool of `threads` workers (all cores when `None`).
 ///
 /// # Errors
-/// `threads == Some(0)`, or the threads cannot be started.
+/// `threads` is 0 or above [`max_threads`], or the threads cannot be started.
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        if t == 0 {
+        let most = max_threads();
+        if t == 0 || t > most {
             return Err(Error::Config {
                 origin: "--threads".into(),
-                message: "must be at least 1".into(),
+                message: format!(
+                    "is {t}: give 1 to {most} ({MAX_THREADS_PER_CORE} per core of the {} this \
+                     machine has; more threads only wait for each other)",
+                    cores()
+                ),
             });
         }
         b = b.num_threads(t);

@@ -57,6 +57,9 @@ impl Budget {
     }
 }
 
+/// The most runs per configuration a plan accepts (the paper's 30 × 11 groups is 330 runs).
+pub const MAX_RUNS: usize = 10_000;
+
 /// The paper's generation budget (§4.2).
 pub const PAPER_GENERATIONS: usize = 5000;
 
@@ -244,10 +247,12 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     };
     let runs = spec.runs.unwrap_or(runs);
     let generations = spec.generations.unwrap_or(generations);
-    if runs == 0 {
+    if runs == 0 || runs > MAX_RUNS {
         return Err(Error::Config {
             origin: "--runs".into(),
-            message: "must be at least 1".into(),
+            message: format!(
+                "is {runs}: give 1 to {MAX_RUNS} runs per configuration (the paper runs 30)"
+            ),
         });
     }
     let compares = info.study.compares_schedules && cmp_base_gens > 0;

@@ -308,7 +308,7 @@ pub const TABLE: &[TaskInfo] = &[
             compares_schedules: false,
             compare_small: (0, 0),
             compare_paper: (0, 0),
-            reduced: (5, 3),
+            reduced: (5, 2),
         },
     },
     TaskInfo {
