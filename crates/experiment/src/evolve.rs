@@ -186,9 +186,17 @@ pub fn start(
         if !out.is_dir() {
             return Err(Error::run_dir(out, "exists and is not a directory"));
         }
+        // A run that died before its first checkpoint (or whose first checkpoint a full disk
+        // refused) left nothing to continue: it begins again.
+        if is_unstarted(out) {
+            clear_unstarted(out)?;
+        }
         // Refuse before touching anything (the lock file included).
         check_fresh(out)?;
     }
+    // Every body is built before anything is written: an impossible body leaves no run.
+    let learning = config.grid_spec().learning(config.set_size)?;
+    let eval = in_pool(opts, || ParallelEvaluator::for_points(&config, &learning))?;
     std::fs::create_dir_all(out)
         .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
     let lock = RunLock::acquire(out)?;
@@ -209,10 +217,34 @@ pub fn start(
         evo,
         log,
         before: Counters::default(),
+        eval: Some(eval),
         _lock: lock,
     };
     driver.checkpoint(&Counters::default(), &mut |_| {})?;
     driver.run(opts, observe)
+}
+
+/// Whether `out` holds a run that never reached its first checkpoint: a manifest that says
+/// `running` and no checkpoint (killed within its first moments, or its first checkpoint
+/// refused by a full disk).
+pub(crate) fn is_unstarted(out: &Path) -> bool {
+    !out.join(runfmt::paths::CHECKPOINT).exists()
+        && Manifest::<runfmt::ConfigDoc>::read(out).is_ok_and(|m| m.status == Status::Running)
+}
+
+/// Remove what a run that died before its first checkpoint left (its manifest, log and
+/// temporary files), under the run's lock.
+pub(crate) fn clear_unstarted(run: &Path) -> Result<(), Error> {
+    let _lock = RunLock::acquire(run)?;
+    for name in [runfmt::paths::MANIFEST, runfmt::paths::GENERATIONS] {
+        let p = run.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .map_err(|e| Error::io(format!("cannot remove {}", p.display()), e))?;
+        }
+    }
+    runfmt::atomic::remove_stale_temps(run)?;
+    Ok(())
 }
 
 /// Continue the interrupted run in `out`. Flags in `overrides` must agree with the stored
@@ -233,6 +265,14 @@ pub fn resume(
             "is not a run directory (no manifest.json): nothing to resume",
         ));
     }
+    if is_unstarted(out) {
+        // Nothing to continue: begin the stored run again.
+        let stored: Manifest<ExperimentConfig> = Manifest::read(out)?;
+        let config = stored.config;
+        refuse_contradictions(out, overrides, &config)?;
+        clear_unstarted(out)?;
+        return start(config, out, opts, observe);
+    }
     let lock = RunLock::acquire(out)?;
     runfmt::atomic::remove_stale_temps(out)?;
     runfmt::atomic::remove_stale_temps(&out.join(runfmt::paths::CONTROLLERS))?;
@@ -244,22 +284,7 @@ pub fn resume(
         ));
     }
     let config = manifest.config.clone();
-    let differ = overrides.contradictions(&config);
-    if !differ.is_empty() {
-        let list: Vec<String> = differ
-            .iter()
-            .map(|(k, a, b)| format!("{k}: stored {a}, given {b}"))
-            .collect();
-        return Err(Error::run_dir(
-            out,
-            format!(
-                "holds a run of another configuration than the flags ask for ({}); --resume \
-                 continues the stored run as it is (a larger budget is a new run: start one \
-                 with its own --out)",
-                list.join("; ")
-            ),
-        ));
-    }
+    refuse_contradictions(out, overrides, &config)?;
     config.validate()?;
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
     let cells = config.learning_cells()?;
@@ -293,9 +318,35 @@ pub fn resume(
             unstable: cp.unstable_episodes,
             steps: cp.env_steps,
         },
+        eval: None,
         _lock: lock,
     };
     driver.run(opts, observe)
+}
+
+/// Flags of `--resume` that would change the stored configuration are an error.
+fn refuse_contradictions(
+    out: &Path,
+    overrides: &Overrides,
+    config: &ExperimentConfig,
+) -> Result<(), Error> {
+    let differ = overrides.contradictions(config);
+    if differ.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = differ
+        .iter()
+        .map(|(k, a, b)| format!("{k}: stored {a}, given {b}"))
+        .collect();
+    Err(Error::run_dir(
+        out,
+        format!(
+            "holds a run of another configuration than the flags ask for ({}); --resume \
+             continues the stored run as it is (a larger budget is a new run: start one with \
+             its own --out)",
+            list.join("; ")
+        ),
+    ))
 }
 
 /// A new run's manifest.
@@ -351,6 +402,8 @@ struct Driver {
     log: GenerationsLog,
     /// Counters of earlier invocations.
     before: Counters,
+    /// The evaluator, when it was built before the run started (its bodies checked).
+    eval: Option<ParallelEvaluator>,
     _lock: RunLock,
 }
 
@@ -362,9 +415,12 @@ impl Driver {
     ) -> Result<Outcome, Error> {
         let learning = self.config.grid_spec().learning(self.config.set_size)?;
         let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
-        let eval = in_pool(opts, || {
-            ParallelEvaluator::for_points(&self.config, &learning)
-        })?;
+        let eval = match self.eval.take() {
+            Some(e) => e,
+            None => in_pool(opts, || {
+                ParallelEvaluator::for_points(&self.config, &learning)
+            })?,
+        };
         let start = Instant::now();
         let first_generation = self.evo.generation();
         let started = Work::start(

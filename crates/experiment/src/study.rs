@@ -701,6 +701,11 @@ pub fn ensure_run(
             group: &planned.group,
         });
         let mut forward = |e: Event<'_>| observe(StudyEvent::Evolve { index, event: &e });
+        if run.exists() && !run.join(runfmt::paths::MANIFEST).is_file() && holds_files(&run)? {
+            // Files without a manifest: nothing says what they are. Keep them aside and run
+            // the planned run afresh.
+            set_aside(&run)?;
+        }
         let done = run.join(runfmt::paths::MANIFEST).is_file()
             && Manifest::<ExperimentConfig>::read(&run)?.status == Status::Done;
         if !done {
@@ -709,7 +714,7 @@ pub fn ensure_run(
             } else {
                 if run.exists() {
                     // Died before its first checkpoint: there is nothing to keep.
-                    clear_unstarted(&run)?;
+                    evolve::clear_unstarted(&run)?;
                 }
                 evolve::start(planned.config.clone(), &run, &opts.evolve, &mut forward)?
             };
@@ -758,18 +763,41 @@ pub fn ensure_run(
     result
 }
 
-/// Remove what a run that died before its first checkpoint left (its manifest, log and lock).
-fn clear_unstarted(run: &Path) -> Result<(), Error> {
-    let _lock = RunLock::acquire(run)?;
-    for name in [runfmt::paths::MANIFEST, runfmt::paths::GENERATIONS] {
-        let p = run.join(name);
-        if p.exists() {
-            std::fs::remove_file(&p)
-                .map_err(|e| Error::io(format!("cannot remove {}", p.display()), e))?;
+/// Whether `run` holds anything but a lock file.
+fn holds_files(run: &Path) -> Result<bool, Error> {
+    let entries = std::fs::read_dir(run)
+        .map_err(|e| Error::io(format!("cannot list {}", run.display()), e))?;
+    Ok(entries
+        .flatten()
+        .any(|e| e.file_name() != runfmt::paths::LOCK))
+}
+
+/// Rename `run` to `run.orphaned` (or `.orphaned-2`, …): a planned run directory whose
+/// manifest is gone is kept, not deleted, and its slot begins again.
+fn set_aside(run: &Path) -> Result<PathBuf, Error> {
+    let name = run
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut k = 1;
+    loop {
+        let suffix = if k == 1 {
+            ".orphaned".to_string()
+        } else {
+            format!(".orphaned-{k}")
+        };
+        let aside = run.with_file_name(format!("{name}{suffix}"));
+        if !aside.exists() {
+            std::fs::rename(run, &aside).map_err(|e| {
+                Error::io(
+                    format!("cannot move {} aside to {}", run.display(), aside.display()),
+                    e,
+                )
+            })?;
+            return Ok(aside);
         }
+        k += 1;
     }
-    runfmt::atomic::remove_stale_temps(run)?;
-    Ok(())
 }
 
 /// Run the selected runs of the study in `dir`. A selection of several runs goes `parallel`

@@ -1,0 +1,136 @@
+//! A run directory is recoverable from any moment (issue 19, rows 8, 12, 18): a run that died
+//! before its first checkpoint begins again on `--resume` or a new start, an impossible body
+//! leaves nothing behind, and a study's run whose manifest was deleted is set aside and run
+//! afresh by `study run`.
+use std::fs;
+use std::path::Path;
+
+use generalist_cli::run;
+
+fn gen(args: &[&str]) -> Result<(), String> {
+    let mut full = vec!["generalist"];
+    full.extend_from_slice(args);
+    run(full).map(|_| ()).map_err(|e| format!("{e:#}"))
+}
+
+const SPEC: &[&str] = &[
+    "evolve",
+    "--task",
+    "cartpole",
+    "--set-size",
+    "4",
+    "--generations",
+    "12",
+    "--seed",
+    "4",
+    "-q",
+];
+
+fn evolve(out: &Path, extra: &[&str]) -> Result<(), String> {
+    let mut a = SPEC.to_vec();
+    a.extend(["--out", out.to_str().unwrap()]);
+    a.extend_from_slice(extra);
+    gen(&a)
+}
+
+/// The state a run is in when it was killed after writing its manifest and before its first
+/// checkpoint (or when a full disk refused that checkpoint): manifest `running`, a log, no
+/// checkpoint.
+fn unstarted_copy_of(done: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    let mut m: runfmt::Manifest<experiment::ExperimentConfig> =
+        runfmt::Manifest::read(done).unwrap();
+    m.status = runfmt::Status::Running;
+    m.summary = None;
+    m.write(to).unwrap();
+    let log = fs::read_to_string(done.join("generations.csv")).unwrap();
+    let head: Vec<&str> = log.lines().take(3).collect();
+    fs::write(to.join("generations.csv"), head.join("\n") + "\n").unwrap();
+}
+
+fn controllers(run: &Path) -> Vec<u8> {
+    fs::read(run.join("controllers/cluster-0.json")).unwrap()
+}
+
+#[test]
+fn a_run_killed_before_its_first_checkpoint_begins_again() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    evolve(&whole, &[]).unwrap();
+    // --resume on it: the stored run begins again and ends as an uninterrupted one.
+    let a = tmp.path().join("a");
+    unstarted_copy_of(&whole, &a);
+    gen(&["evolve", "--resume", "--out", a.to_str().unwrap(), "-q"]).unwrap();
+    assert_eq!(controllers(&a), controllers(&whole));
+    // A new start on it does the same.
+    let b = tmp.path().join("b");
+    unstarted_copy_of(&whole, &b);
+    evolve(&b, &[]).unwrap();
+    assert_eq!(controllers(&b), controllers(&whole));
+    // A finished or checkpointed run is still refused as before.
+    let e = evolve(&whole, &[]).unwrap_err();
+    assert!(e.contains("is not empty"), "{e}");
+}
+
+#[test]
+fn an_impossible_body_leaves_no_run_behind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("bad.json");
+    fs::write(
+        &cfg,
+        r#"{"task": "walker2d", "set_size": 4, "options": {"walker2d": {"spec": {"left_foot_friction": -5}}}}"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("run");
+    let e = gen(&[
+        "evolve",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ])
+    .unwrap_err();
+    assert!(e.contains("cannot be built"), "{e}");
+    assert!(!out.exists(), "the refused run left {out:?}");
+}
+
+#[test]
+fn a_study_run_whose_manifest_was_deleted_is_set_aside_and_run_afresh() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    gen(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--sizes",
+        "4",
+        "--only",
+        "sizes",
+        "--evaluate",
+        "default",
+        "--out",
+        d,
+    ])
+    .unwrap();
+    gen(&["study", "run", d, "--all", "-q"]).unwrap();
+    let r = dir.join("size-4/generalist-incremental/run-0");
+    let before = controllers(&r);
+    fs::remove_file(r.join("manifest.json")).unwrap();
+    gen(&["study", "run", d, "--all", "-q"]).unwrap();
+    assert_eq!(
+        controllers(&r),
+        before,
+        "the slot's run ran again, the same"
+    );
+    let aside = dir.join("size-4/generalist-incremental/run-0.orphaned");
+    assert!(
+        aside.join("generations.csv").is_file() && aside.join("clusters.json").is_file(),
+        "the orphaned files were kept"
+    );
+    let s = experiment::study::status(&dir, 1).unwrap();
+    assert_eq!(s.counts(), (1, 0, 0, 0));
+}
