@@ -134,3 +134,34 @@ fn a_study_run_whose_manifest_was_deleted_is_set_aside_and_run_afresh() {
     let s = experiment::study::status(&dir, 1).unwrap();
     assert_eq!(s.counts(), (1, 0, 0, 0));
 }
+
+#[test]
+fn run_files_with_data_appended_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    evolve(&whole, &[]).unwrap();
+    for file in [
+        "controllers/cluster-0.json",
+        "manifest.json",
+        "clusters.json",
+    ] {
+        let copy = tmp.path().join(file.replace('/', "-"));
+        let st = std::process::Command::new("cp")
+            .args(["-r"])
+            .arg(&whole)
+            .arg(&copy)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let p = copy.join(file);
+        let mut text = fs::read(&p).unwrap();
+        text.extend_from_slice(b"\n{\"appended\": true}\0\0");
+        fs::write(&p, text).unwrap();
+        let e = gen(&["evaluate", copy.to_str().unwrap(), "--set", "default", "-q"]).unwrap_err();
+        let name = Path::new(file).file_name().unwrap().to_str().unwrap();
+        assert!(
+            e.contains(name) && e.contains("after the end"),
+            "{file}: {e}"
+        );
+    }
+}

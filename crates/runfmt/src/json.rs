@@ -28,7 +28,7 @@ pub(crate) fn parse<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<T,
         check_format(path, found)?;
     }
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let at = e.path().to_string();
         let inner = e.into_inner();
         if at.is_empty() || at == "." {
@@ -36,8 +36,22 @@ pub(crate) fn parse<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<T,
         } else {
             Error::malformed(path, format!("at `{at}`: {inner}"))
         }
-    })
+    })?;
+    // Strict: nothing but whitespace may follow the value.
+    de.end().map_err(|e| {
+        Error::malformed(
+            path,
+            format!(
+                "data after the end of the JSON value ({e}): the file was damaged or appended to"
+            ),
+        )
+    })?;
+    Ok(value)
 }
+
+/// The largest JSON run file read (a manifest, an ensemble, a controller, a plan): anything
+/// larger is damaged, and is refused before it is read into memory.
+pub const MAX_JSON_BYTES: u64 = 256 << 20;
 
 /// Refuse a format this build does not read.
 pub(crate) fn check_format(path: &Path, found: u32) -> Result<(), Error> {
@@ -61,6 +75,18 @@ pub(crate) fn check_format(path: &Path, found: u32) -> Result<(), Error> {
 /// # Errors
 /// As [`atomic::read`] and [`parse`].
 pub(crate) fn read<T: DeserializeOwned>(path: &Path, hint: &str) -> Result<T, Error> {
+    if let Ok(m) = std::fs::metadata(path) {
+        if m.len() > MAX_JSON_BYTES {
+            return Err(Error::malformed(
+                path,
+                format!(
+                    "is {} bytes, more than any run file can be ({MAX_JSON_BYTES}): it was \
+                     damaged or appended to",
+                    m.len()
+                ),
+            ));
+        }
+    }
     let bytes = atomic::read(path, hint)?;
     parse(path, &bytes)
 }
@@ -110,4 +136,34 @@ pub fn config_hash<T: Serialize>(value: &T) -> Result<String, serde_json::Error>
 
 pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[cfg(test)]
+mod strict_tests {
+    use super::*;
+
+    #[derive(Debug, Deserialize, PartialEq)]
+    struct Small {
+        a: u32,
+    }
+
+    #[test]
+    fn trailing_data_and_oversized_files_are_refused_with_the_file_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.json");
+        std::fs::write(&p, "{\"a\": 1}\n  \n").unwrap();
+        assert_eq!(read::<Small>(&p, "").unwrap(), Small { a: 1 });
+        for tail in ["garbage", "{}", "\0\0\0"] {
+            std::fs::write(&p, format!("{{\"a\": 1}}\n{tail}")).unwrap();
+            let e = read::<Small>(&p, "").unwrap_err().to_string();
+            assert!(
+                e.contains("x.json") && e.contains("after the end"),
+                "{tail:?}: {e}"
+            );
+        }
+        let f = std::fs::File::create(&p).unwrap();
+        f.set_len(MAX_JSON_BYTES + 1).unwrap();
+        let e = read::<Small>(&p, "").unwrap_err().to_string();
+        assert!(e.contains("x.json") && e.contains("bytes"), "{e}");
+    }
 }
