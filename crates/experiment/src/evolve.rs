@@ -529,9 +529,7 @@ impl Driver {
     /// Write `controllers/` and `clusters.json`: the finished clusters and, while
     /// `provisional`, the current cluster's generalist.
     fn write_ensemble(&self, provisional: bool) -> Result<(), Error> {
-        let dir = self.out.join(runfmt::paths::CONTROLLERS);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
+        runfmt::atomic::real_dir(&self.out, Path::new(runfmt::paths::CONTROLLERS))?;
         let mlp = self.config.mlp();
         let cells = self.evo.cells();
         let controller = |cluster: usize, params: &[f64], provisional: bool| {

@@ -23,13 +23,29 @@ impl RunLock {
     /// when the lock file cannot be opened.
     pub fn acquire(dir: &Path) -> Result<RunLock, Error> {
         let path = dir.join(runfmt::paths::LOCK);
-        let mut file = fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| Error::io(format!("cannot open {}", path.display()), e))?;
+        // Never through a symbolic link: the pid written below would truncate its target.
+        let mut opts = fs::OpenOptions::new();
+        opts.read(true).write(true).create(true).truncate(false);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt;
+            opts.custom_flags(libc::O_NOFOLLOW);
+        }
+        let mut file = opts.open(&path).map_err(|e| {
+            let link = fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_symlink());
+            if link {
+                Error::run_dir(
+                    dir,
+                    format!(
+                        "has a symbolic link as its lock file {}: refusing to write through it \
+                         (remove the link)",
+                        path.display()
+                    ),
+                )
+            } else {
+                Error::io(format!("cannot open {}", path.display()), e)
+            }
+        })?;
         match file.try_lock() {
             Ok(()) => {}
             Err(fs::TryLockError::WouldBlock) => {

@@ -300,13 +300,14 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
         sum += row.nearest;
         scores.push(row);
     }
-    let dir = run.join(if provisional {
-        runfmt::paths::PROVISIONAL_EVAL
-    } else {
-        runfmt::paths::EVAL
-    });
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
+    runfmt::atomic::real_dir(
+        run,
+        Path::new(if provisional {
+            runfmt::paths::PROVISIONAL_EVAL
+        } else {
+            runfmt::paths::EVAL
+        }),
+    )?;
     let task = config.task;
     runfmt::write_set_csv(
         &run.join(runfmt::paths::eval(set, provisional)),

@@ -679,6 +679,9 @@ pub fn ensure_run(
     let run = dir.join(&planned.dir);
     let index = planned.index;
     let result = (|| -> Result<RunResult, Error> {
+        // The run's directory is a real directory inside the study: a symbolic link at any
+        // level below the study directory is refused, not written through.
+        runfmt::atomic::real_dir(dir, Path::new(&planned.dir))?;
         let manifest = run.join(runfmt::paths::MANIFEST);
         if manifest.is_file() {
             if RunLock::is_held(&run) {

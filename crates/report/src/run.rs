@@ -126,7 +126,8 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
 }
 
 /// Every directory under `root` (itself included) that holds a `manifest.json`, sorted.
-/// Run directories are not descended into.
+/// Run directories are not descended into, and symbolic links below `root` are not followed:
+/// a report reads only what is inside the directory it was given.
 ///
 /// # Errors
 /// [`Error::Io`] when a directory cannot be listed.
@@ -142,7 +143,8 @@ pub fn find_run_dirs(root: &Path) -> Result<Vec<PathBuf>, Error> {
         for e in entries {
             let e = e.map_err(|e| Error::io(&d, e))?;
             let p = e.path();
-            if p.is_dir() {
+            let real_dir = e.file_type().is_ok_and(|t| t.is_dir() && !t.is_symlink());
+            if real_dir {
                 stack.push(p);
             }
         }

@@ -27,8 +27,19 @@ fn tmp_path(path: &Path) -> PathBuf {
 /// [`Error::Io`] naming the file whose write, sync or rename failed (e.g. a full disk).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let tmp = tmp_path(path);
+    // A temporary name that exists (a crash's leftover, or a symbolic link someone placed) is
+    // removed, never written through: the new file is created exclusively.
+    match fs::symlink_metadata(&tmp) {
+        Ok(_) => fs::remove_file(&tmp).map_err(|e| Error::io(&tmp, e))?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(Error::io(&tmp, e)),
+    }
     let result = (|| {
-        let mut f = fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let mut f = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| Error::io(&tmp, e))?;
         f.write_all(bytes).map_err(|e| Error::io(&tmp, e))?;
         f.sync_all().map_err(|e| Error::io(&tmp, e))?;
         drop(f);
@@ -39,6 +50,35 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Create `root/sub` (and the directories between) as real directories: a symbolic link at
+/// any level below `root` is refused, so nothing a run writes lands outside it. `root` itself
+/// may be a link (a study kept on another disk).
+///
+/// # Errors
+/// [`Error::Invalid`] naming the link, [`Error::Io`] when a directory cannot be created.
+pub fn real_dir(root: &Path, sub: &Path) -> Result<std::path::PathBuf, Error> {
+    let mut at = root.to_path_buf();
+    for part in sub.components() {
+        at.push(part);
+        match fs::symlink_metadata(&at) {
+            Ok(m) if m.file_type().is_symlink() => {
+                return Err(Error::invalid(
+                    &at,
+                    "is a symbolic link inside a run or study directory: refusing to write \
+                     through it (replace it with a directory)",
+                ))
+            }
+            Ok(m) if m.is_dir() => {}
+            Ok(_) => return Err(Error::invalid(&at, "is not a directory")),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                fs::create_dir(&at).map_err(|e| Error::io(&at, e))?;
+            }
+            Err(e) => return Err(Error::io(&at, e)),
+        }
+    }
+    Ok(at)
 }
 
 /// `fsync` a directory, so that a rename or a new file in it survives a crash.
@@ -85,6 +125,14 @@ pub fn remove_stale_temps(dir: &Path) -> Result<Vec<PathBuf>, Error> {
 /// # Errors
 /// [`Error::Missing`] (with `hint`) when absent, [`Error::Io`] otherwise.
 pub fn read(path: &Path, hint: &str) -> Result<Vec<u8>, Error> {
+    // A run file is a regular file: a symbolic link (to /etc/passwd, say) is not read.
+    if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(Error::invalid(
+            path,
+            "is a symbolic link: run files are read only from regular files inside the run \
+             directory",
+        ));
+    }
     match fs::read(path) {
         Ok(b) => Ok(b),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Error::Missing {
