@@ -165,3 +165,46 @@ fn run_files_with_data_appended_are_refused_by_name() {
         );
     }
 }
+
+/// Replace `from` by `to` once in `path` (the file must contain it).
+fn edit(path: &Path, from: &str, to: &str) {
+    let text = fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{} lacks {from:?}", path.display());
+    fs::write(path, text.replacen(from, to, 1)).unwrap();
+}
+
+#[test]
+fn an_edited_task_field_is_refused_by_resume_evaluate_and_status() {
+    let tmp = tempfile::tempdir().unwrap();
+    let r = tmp.path().join("r");
+    evolve(&r, &["--stop-after", "3"]).unwrap();
+    edit(
+        &r.join("manifest.json"),
+        "\"task\": \"cartpole\"",
+        "\"task\": \"ant\"",
+    );
+    let e = gen(&["evolve", "--resume", "--out", r.to_str().unwrap(), "-q"]).unwrap_err();
+    assert!(
+        e.contains("manifest.json") && e.contains("`task` is ant"),
+        "{e}"
+    );
+    let e = gen(&["evaluate", r.to_str().unwrap(), "--set", "default", "-q"]).unwrap_err();
+    assert!(e.contains("disagrees with its own configuration"), "{e}");
+
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    gen(&[
+        "study", "plan", "cartpole", "--runs", "1", "--sizes", "4", "--only", "sizes", "--out", d,
+    ])
+    .unwrap();
+    edit(
+        &dir.join("study.json"),
+        "\"task\": \"cartpole\"",
+        "\"task\": \"ant\"",
+    );
+    let e = gen(&["study", "status", d]).unwrap_err();
+    assert!(
+        e.contains("study.json") && e.contains("plan's task is ant"),
+        "{e}"
+    );
+}

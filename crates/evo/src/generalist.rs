@@ -545,13 +545,16 @@ impl Evolution {
                     self.dim
                 ));
             }
-            if let Some(p) = self.config.popsize {
-                if c.xnes.popsize() != p {
-                    return corrupt(format!(
-                        "the optimiser's population is {}, the configuration says {p}",
-                        c.xnes.popsize()
-                    ));
-                }
+            // The configured population, or the default the configuration implies.
+            let p = self
+                .config
+                .popsize
+                .unwrap_or_else(|| crate::xnes::default_popsize(self.dim));
+            if c.xnes.popsize() != p {
+                return corrupt(format!(
+                    "the optimiser's population is {}, the configuration's is {p}",
+                    c.xnes.popsize()
+                ));
             }
             if let Some(k) = &c.kept {
                 if k.params.len() != self.dim || k.scores.len() != c.members.len() {

@@ -295,6 +295,17 @@ fn a_tampered_state_is_an_error_not_a_panic() {
     // Another learning set or network than the one the state was made for.
     assert!(load(&saved, square(3), DIM).is_err());
     assert!(load(&saved, square(2), DIM + 1).is_err());
+    // A state of a run with another population (here 30) under a configuration that leaves
+    // the population at its default (issue 19, row 14).
+    let big = RunConfig {
+        popsize: Some(30),
+        ..cfg.clone()
+    };
+    let mut other = Evolution::new(big, DIM, square(2)).unwrap();
+    other.step(&eval).unwrap();
+    let foreign = serde_json::to_value(other.state()).unwrap();
+    let e = load(&foreign, square(2), DIM).unwrap_err();
+    assert!(e.contains("population is 30"), "{e}");
 }
 
 #[test]

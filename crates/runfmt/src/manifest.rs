@@ -192,7 +192,74 @@ impl<C: Serialize + DeserializeOwned> Manifest<C> {
                 "config_hash does not match the stored configuration (the file was edited)",
             ));
         }
+        m.check_summary_fields(&path)?;
         Ok(m)
+    }
+
+    /// The manifest's top-level fields repeat parts of its configuration: each must agree
+    /// with it (an edited `"task"` would otherwise make a CartPole run read as an Ant run).
+    fn check_summary_fields(&self, path: &Path) -> Result<(), Error> {
+        let doc = serde_json::to_value(&self.config)
+            .map_err(|e| Error::invalid(path, format!("config: {e}")))?;
+        let at = |p: &str| p.split('.').try_fold(&doc, |v, k| v.get(k));
+        let text = |v: &serde_json::Value| match v {
+            serde_json::Value::String(s) => s.clone(),
+            v => v.to_string(),
+        };
+        let mut wrong = Vec::new();
+        let mut same = |field: &str, key: &str, top: serde_json::Value| {
+            if let Some(inner) = at(key) {
+                let equal = match (inner.as_f64(), top.as_f64()) {
+                    (Some(a), Some(b)) => a == b || (a.is_nan() && b.is_nan()),
+                    _ => *inner == top,
+                };
+                if !equal {
+                    wrong.push(format!(
+                        "`{field}` is {} but `config.{key}` is {}",
+                        text(&top),
+                        text(inner)
+                    ));
+                }
+            }
+        };
+        let j = |v: serde_json::Result<serde_json::Value>| v.unwrap_or(serde_json::Value::Null);
+        same("task", "task", j(serde_json::to_value(self.task)));
+        same("algo", "run.algo", j(serde_json::to_value(self.algo)));
+        same(
+            "set_size",
+            "set_size",
+            serde_json::Value::from(self.set_size),
+        );
+        same("seed", "run.seed", serde_json::Value::from(self.seed));
+        same(
+            "generations",
+            "run.generations",
+            serde_json::Value::from(self.generations),
+        );
+        if self.algo == Algo::Generalist {
+            same(
+                "schedule",
+                "run.schedule",
+                j(serde_json::to_value(self.schedule)),
+            );
+        }
+        if self.grid.task != self.task {
+            wrong.push(format!(
+                "`grid.task` is {} but `task` is {}",
+                self.grid.task, self.task
+            ));
+        }
+        if wrong.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                path,
+                format!(
+                    "disagrees with its own configuration ({}): the file was edited",
+                    wrong.join("; ")
+                ),
+            ))
+        }
     }
 
     /// Write `RUN/manifest.json` atomically.

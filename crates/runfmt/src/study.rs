@@ -119,6 +119,20 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
                 ));
             }
             paths::inside(dir, &r.dir, &path)?;
+            let task = serde_json::to_value(&r.config)
+                .ok()
+                .and_then(|v| v.get("task").cloned());
+            let planned = serde_json::to_value(plan.task).ok();
+            if task.is_some() && task != planned {
+                return Err(Error::invalid(
+                    &path,
+                    format!(
+                        "run {k} is a run of {} but the plan's task is {}: the file was edited",
+                        task.map_or_else(String::new, |t| t.to_string()),
+                        plan.task
+                    ),
+                ));
+            }
             if !seen.insert(r.dir.as_str()) {
                 return Err(Error::invalid(
                     &path,
