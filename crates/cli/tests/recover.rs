@@ -208,3 +208,49 @@ fn an_edited_task_field_is_refused_by_resume_evaluate_and_status() {
         "{e}"
     );
 }
+
+#[test]
+fn a_run_copied_into_another_slot_is_neither_done_nor_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    gen(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--sizes",
+        "1,4",
+        "--only",
+        "sizes",
+        "--evaluate",
+        "default",
+        "--out",
+        d,
+    ])
+    .unwrap();
+    gen(&["study", "run", d, "--all", "-q"]).unwrap();
+    let one = dir.join("size-1/generalist-incremental/run-0");
+    fs::remove_dir_all(&one).unwrap();
+    let st = std::process::Command::new("cp")
+        .arg("-r")
+        .arg(dir.join("size-4/generalist-incremental/run-0"))
+        .arg(&one)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let s = experiment::study::status(&dir, 1).unwrap();
+    assert_eq!(s.counts(), (1, 0, 0, 1));
+    let out = tmp.path().join("report");
+    gen(&["report", d, "--out", out.to_str().unwrap()]).unwrap();
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("another configuration than the plan's slot"),
+        "{md}"
+    );
+    assert!(
+        md.contains("from 1 finished run(s) in 1 configuration group(s)"),
+        "{md}"
+    );
+}

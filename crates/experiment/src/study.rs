@@ -896,8 +896,10 @@ pub enum RunState {
     },
 }
 
-/// Read the state of `run` (a planned run directory).
-pub fn run_state(run: &Path, sets: &[SetKind]) -> RunState {
+/// Read the state of `run`, the directory of a planned run of configuration `planned`: a
+/// run of another configuration in the slot (a directory copied in from elsewhere) is
+/// [`RunState::Failed`], never done.
+pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> RunState {
     if !run.join(runfmt::paths::MANIFEST).is_file() {
         return RunState::Pending;
     }
@@ -909,6 +911,17 @@ pub fn run_state(run: &Path, sets: &[SetKind]) -> RunState {
             }
         }
     };
+    if runfmt::config_hash(planned).ok().as_deref() != Some(m.config_hash.as_str()) {
+        return RunState::Failed {
+            message: format!(
+                "{} holds a run of another configuration than the plan's (set size {}, seed \
+                 {}): move it away and run the study again",
+                run.display(),
+                m.set_size,
+                m.seed
+            ),
+        };
+    }
     let logged = || {
         std::fs::read(run.join(runfmt::paths::GENERATIONS))
             .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
@@ -1023,7 +1036,12 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
     let runs: Vec<(String, RunState)> = plan
         .runs
         .iter()
-        .map(|r| (r.group.clone(), run_state(&dir.join(&r.dir), &r.evaluate)))
+        .map(|r| {
+            (
+                r.group.clone(),
+                run_state(&dir.join(&r.dir), &r.evaluate, &r.config),
+            )
+        })
         .collect();
     let costs: Vec<Option<RunCost>> = plan
         .runs

@@ -284,11 +284,11 @@ pub(crate) fn load_runs(
     plan: Option<&runfmt::StudyPlan<runfmt::ConfigDoc>>,
     summary: &mut Summary,
 ) -> Result<Vec<RunMetrics>, Error> {
-    let planned: BTreeMap<PathBuf, &[morph::SetKind]> = plan
+    let planned: BTreeMap<PathBuf, (&[morph::SetKind], String)> = plan
         .map(|p| {
             p.runs
                 .iter()
-                .map(|r| (input.join(&r.dir), r.evaluate.as_slice()))
+                .map(|r| (input.join(&r.dir), (r.evaluate.as_slice(), r.config.hash())))
                 .collect()
         })
         .unwrap_or_default();
@@ -324,7 +324,16 @@ pub(crate) fn load_runs(
             }
             Err(e) => return Err(e),
         };
-        if let Some(sets) = planned.get(&dir) {
+        if let Some((sets, hash)) = planned.get(&dir) {
+            if run.manifest.config_hash != *hash {
+                summary.skipped.push(Skipped {
+                    what: shown,
+                    reason: "holds a run of another configuration than the plan's slot (copied \
+                             in from elsewhere?): left out"
+                        .into(),
+                });
+                continue;
+            }
             let missing: Vec<&str> = sets
                 .iter()
                 .filter(|s| !dir.join(runfmt::paths::scores(**s, false)).is_file())
