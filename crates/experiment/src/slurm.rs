@@ -164,15 +164,18 @@ impl Scripts {
     /// The commands that submit everything by hand, one a line.
     pub fn commands(&self) -> String {
         let mut s = String::new();
+        // Quoted for the shell: a pasted line runs sbatch on the script, whatever the path
+        // holds (the study path was checked to hold no quote).
+        let q = |p: &Path| quoted(&p.display().to_string());
         for (k, a) in self.arrays.iter().enumerate() {
-            let _ = writeln!(s, "  a{k}=$(sbatch --parsable {})", a.path.display());
+            let _ = writeln!(s, "  a{k}=$(sbatch --parsable {})", q(&a.path));
         }
         let deps: Vec<String> = (0..self.arrays.len()).map(|k| format!("$a{k}")).collect();
         let _ = write!(
             s,
             "  sbatch --dependency=afterany:{} {}",
             deps.join(":"),
-            self.report.display()
+            q(&self.report)
         );
         s
     }
@@ -436,7 +439,8 @@ fn safe_path(p: &Path) -> Result<String, Error> {
     {
         return Err(bad(
             "the study directory holds a character #SBATCH lines cannot carry (a space, %, a \
-             quote, \\, $ or `): move or link the study to a plain path and run this again",
+             quote, \\, $ or `): move the study to a plain path (`mv`; a symbolic link does \
+             not help, the path is resolved) and run this again",
         ));
     }
     Ok(s.to_string())

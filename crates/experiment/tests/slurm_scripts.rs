@@ -109,4 +109,33 @@ fn no_plan_and_unsafe_paths_are_refused() {
     plan(&dir, 1);
     let e = slurm::write_scripts(&dir, &SlurmOptions::new("generalist")).unwrap_err();
     assert!(e.to_string().contains("plain path"), "{e}");
+    assert!(e.to_string().contains("`mv`"), "{e}");
+}
+
+#[test]
+fn the_printed_submit_lines_are_shell_quoted() {
+    // A `;` is a legal path character that #SBATCH lines carry; pasted unquoted, the printed
+    // line would run `id` (issue 19, row 11). Each line, run by a shell with `sbatch` a
+    // function that prints its last argument, must name the script and run nothing else.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("sl").join("semi;id");
+    plan(&dir, 2);
+    let s = slurm::write_scripts(&dir, &SlurmOptions::new("generalist")).unwrap();
+    let text = s.commands();
+    let script = format!(
+        "sbatch() {{ for a; do last=$a; done; printf '%s\\n' \"$last\"; }}\n{text}\necho \"$a0\"\n"
+    );
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(&script)
+        .output()
+        .unwrap();
+    let got = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{got}");
+    assert!(
+        !got.contains("uid="),
+        "a pasted line ran `id`:\n{text}\n{got}"
+    );
+    assert!(got.contains("semi;id/slurm/report.sbatch"), "{text}\n{got}");
+    assert!(got.contains("semi;id/slurm/array.sbatch"), "{text}\n{got}");
 }
