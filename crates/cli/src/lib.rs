@@ -227,18 +227,47 @@ fn controller_arg(
 fn rollout(a: args::RolloutArgs) -> Result<()> {
     let (controller, options) = controller_arg(a.task, &a.episode)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
-    let r = experiment::rollout::rollout(
-        a.task,
-        a.morph,
-        &options,
-        &controller,
-        a.episode.reset,
-        max_steps,
-    )?;
-    if let Some(path) = &a.trace {
-        runfmt::atomic::write_atomic(path, r.trace_csv.as_bytes())?;
-    }
-    let ep = r.episode;
+    let run = |trace: Option<&mut dyn std::io::Write>| {
+        experiment::rollout::rollout(
+            a.task,
+            a.morph,
+            &options,
+            &controller,
+            a.episode.reset,
+            max_steps,
+            trace,
+        )
+    };
+    let ep = match &a.trace {
+        None => run(None)?,
+        Some(path) => {
+            // Streamed into a temporary file beside the trace, renamed into place when the
+            // episode has ended; removed if it fails.
+            let tmp = path.with_file_name(format!(
+                ".{}.partial",
+                path.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            ));
+            let file = std::fs::File::create(&tmp)
+                .with_context(|| format!("cannot create {}", tmp.display()))?;
+            let mut w = std::io::BufWriter::new(file);
+            let written = run(Some(&mut w))
+                .map_err(anyhow::Error::from)
+                .and_then(|ep| {
+                    use std::io::Write as _;
+                    w.flush()
+                        .with_context(|| format!("cannot write {}", tmp.display()))?;
+                    std::fs::rename(&tmp, path)
+                        .with_context(|| format!("cannot write {}", path.display()))?;
+                    Ok(ep)
+                });
+            if written.is_err() {
+                let _ = std::fs::remove_file(&tmp);
+            }
+            written?
+        }
+    };
     outln!(
         "return {} over {} steps ({})",
         ep.reward,

@@ -64,6 +64,35 @@ fn huge_numbers_are_refused_before_any_work() {
     ]);
     assert!(e.contains("--runs") && e.contains("1 to 10000"), "{e}");
     assert!(!plan.exists());
+    let trace = tmp.path().join("t.csv");
+    let e = err(&[
+        "rollout",
+        "--task",
+        "cartpole",
+        "--morph",
+        "0.1,0.5",
+        "--zero",
+        "--max-steps",
+        "100000000",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("--max-steps") && e.contains("1 to 10000000"),
+        "{e}"
+    );
+    assert!(
+        !trace.exists() && fs_empty(tmp.path(), "t.csv"),
+        "a trace was left"
+    );
+}
+
+/// No file whose name contains `part` in `dir`.
+fn fs_empty(dir: &std::path::Path, part: &str) -> bool {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .all(|e| !e.file_name().to_string_lossy().contains(part))
 }
 
 #[test]

@@ -70,20 +70,18 @@ pub fn options_for(controller: &Path) -> Result<TaskOptions, Error> {
     }
 }
 
-/// An episode with its trace as CSV text (`step,reward,terminated,obs0..,act0..,` then the
-/// body's absolute pose after the step under the environment's pose column names).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rollout {
-    /// The episode.
-    pub episode: Episode,
-    /// The per-step trace.
-    pub trace_csv: String,
-}
+/// The most steps one rollout may run (`--max-steps`): about three hours of Ant at the
+/// measured step cost; the paper's episodes are 1001 (Biped 1601) steps.
+pub const MAX_STEPS: usize = 10_000_000;
 
-/// Run `controller` on `body` of `task` once.
+/// Run `controller` on `body` of `task` once, writing the per-step trace as CSV to `trace`
+/// when given (`step,reward,terminated,obs0..,act0..,` then the body's absolute pose after
+/// the step under the environment's pose column names) as the episode runs: nothing is kept
+/// in memory, whatever the length.
 ///
 /// # Errors
-/// An impossible body, a controller that does not fit the task.
+/// An impossible body, a controller that does not fit the task, `max_steps` above
+/// [`MAX_STEPS`], a trace that cannot be written.
 pub fn rollout(
     task: Task,
     body: Morphology,
@@ -91,29 +89,59 @@ pub fn rollout(
     controller: &Controller,
     reset: Reset,
     max_steps: usize,
-) -> Result<Rollout, Error> {
+    trace: Option<&mut dyn std::io::Write>,
+) -> Result<Episode, Error> {
+    if max_steps == 0 || max_steps > MAX_STEPS {
+        return Err(Error::Config {
+            origin: "--max-steps".into(),
+            message: format!("is {max_steps}: give 1 to {MAX_STEPS} steps"),
+        });
+    }
     let model = TaskModel::build(task, body, options)?;
     let mut env = model.make_env()?;
     let mlp = &controller.mlp;
     let mut scratch = Scratch::new(mlp);
+    let Some(out) = trace else {
+        return Ok(run_episode(
+            &mut env,
+            mlp,
+            &controller.params,
+            reset,
+            max_steps,
+            &mut scratch,
+            None,
+        )?);
+    };
     let [ni, _, no] = mlp.layout;
-    let mut csv = String::from("step,reward,terminated");
+    let mut head = String::from("step,reward,terminated");
     for k in 0..ni {
-        let _ = write!(csv, ",obs{k}");
+        let _ = write!(head, ",obs{k}");
     }
     for k in 0..no {
-        let _ = write!(csv, ",act{k}");
+        let _ = write!(head, ",act{k}");
     }
     for c in tasks::Env::pose_columns(&env) {
-        let _ = write!(csv, ",{c}");
+        let _ = write!(head, ",{c}");
     }
-    csv.push('\n');
+    head.push('\n');
+    let io = |e: std::io::Error| Error::io("cannot write the trace", e);
+    out.write_all(head.as_bytes()).map_err(io)?;
+    // The first write error is kept and reported once the episode has ended.
+    let mut failed: Option<std::io::Error> = None;
+    let mut line = String::new();
     let mut row = |r: &tasks::TraceRow<'_>| {
-        let _ = write!(csv, "{},{},{}", r.step, r.reward, r.terminated);
-        for v in r.obs.iter().chain(r.act).chain(r.pose) {
-            let _ = write!(csv, ",{v}");
+        if failed.is_some() {
+            return;
         }
-        csv.push('\n');
+        line.clear();
+        let _ = write!(line, "{},{},{}", r.step, r.reward, r.terminated);
+        for v in r.obs.iter().chain(r.act).chain(r.pose) {
+            let _ = write!(line, ",{v}");
+        }
+        line.push('\n');
+        if let Err(e) = out.write_all(line.as_bytes()) {
+            failed = Some(e);
+        }
     };
     let episode = run_episode(
         &mut env,
@@ -124,10 +152,10 @@ pub fn rollout(
         &mut scratch,
         Some(&mut row),
     )?;
-    Ok(Rollout {
-        episode,
-        trace_csv: csv,
-    })
+    if let Some(e) = failed {
+        return Err(io(e));
+    }
+    Ok(episode)
 }
 
 /// The text description of `body` (MJCF for the MuJoCo tasks) under the default options.
