@@ -221,7 +221,7 @@ fn sigterm_checkpoints_exits_75_and_the_resumed_run_is_the_uninterrupted_one() {
     let whole = uninterrupted(LONG, tmp.path());
     let out = tmp.path().join("termed");
     let o = out.to_str().unwrap();
-    for sig in ["-TERM", "-USR2", "-INT"] {
+    for sig in ["-TERM", "-USR2", "-INT", "-HUP"] {
         let mut child = if out.exists() {
             spawn(&["evolve", "--resume", "--out", o, "-q"])
         } else {

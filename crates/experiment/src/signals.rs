@@ -1,14 +1,15 @@
-//! Stopping a run cleanly on a signal: SIGTERM (a scheduler's stop), SIGINT (Ctrl-C) and
-//! SIGUSR2 (Slurm's `--signal=B:USR2@…` warning before a time limit) set a flag that the evolve
+//! Stopping a run cleanly on a signal: SIGTERM (a scheduler's stop), SIGINT (Ctrl-C), SIGHUP
+//! (the terminal or ssh session went away) and SIGUSR2 (Slurm's `--signal=B:USR2@…` warning
+//! before a time limit) set a flag that the evolve
 //! driver checks after every generation; it then writes a checkpoint and returns
 //! [`crate::Outcome::Interrupted`], and the command exits with [`EXIT_RESUME`]. A second
-//! SIGINT or SIGTERM while the first is being handled ends the process at once (the last
+//! SIGINT, SIGTERM or SIGHUP while the first is being handled ends the process at once (the last
 //! checkpoint stays valid); a SIGUSR2 followed by one SIGTERM does not.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use signal_hook::consts::{SIGINT, SIGTERM, SIGUSR2};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGUSR2};
 
 use crate::Error;
 
@@ -26,7 +27,7 @@ impl Interrupt {
         Self::default()
     }
 
-    /// A flag raised by SIGTERM, SIGINT and SIGUSR2 (see the module docs).
+    /// A flag raised by SIGTERM, SIGINT, SIGHUP and SIGUSR2 (see the module docs).
     ///
     /// # Errors
     /// [`Error::Io`] when the handlers cannot be installed.
@@ -41,7 +42,7 @@ impl Interrupt {
             r.map(drop)
                 .map_err(|e| Error::io("cannot install a signal handler", e))
         };
-        for sig in [SIGTERM, SIGINT] {
+        for sig in [SIGTERM, SIGINT, SIGHUP] {
             // Order matters: the conditional shutdown only fires once `hard` is already set.
             install(signal_hook::flag::register_conditional_shutdown(
                 sig,
@@ -50,7 +51,7 @@ impl Interrupt {
             ))?;
             install(signal_hook::flag::register(sig, Arc::clone(&hard)))?;
         }
-        for sig in [SIGTERM, SIGINT, SIGUSR2] {
+        for sig in [SIGTERM, SIGINT, SIGHUP, SIGUSR2] {
             install(signal_hook::flag::register(sig, Arc::clone(&flag)))?;
         }
         Ok(Interrupt(flag))
