@@ -260,7 +260,7 @@ impl TaskPlan {
         }
         for (k, p) in self.pairs.iter().enumerate() {
             if p.proposed == g || p.baseline == g {
-                out.push(format!("equal evaluations {}", k + 1));
+                out.push(format!("baseline vs proposed {}", k + 1));
             }
         }
         for (k, s) in self.schedules.iter().enumerate() {
@@ -420,11 +420,11 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
 fn why_unused(g: &Group) -> String {
     match (g.algo, g.stop_at_threshold, g.max_evaluations) {
         (Algo::Baseline, true, _) => "a baseline that stops at the threshold: the paper compares \
-             the baseline with the proposed method at equal evaluations (both with the same \
+             the baseline with the proposed method under one episode budget (both with the same \
              run.max_evaluations and run.stop_at_threshold = false)"
             .into(),
         (Algo::Baseline, false, None) => "a baseline without an evaluation budget \
-             (run.max_evaluations): nothing to compare it with at equal evaluations"
+             (run.max_evaluations): nothing to compare it with under one episode budget"
             .into(),
         (Algo::Baseline, false, Some(b)) => format!(
             "no generalist group with the same evaluation budget ({b}), no threshold stop and \
