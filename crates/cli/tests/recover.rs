@@ -254,3 +254,53 @@ fn a_run_copied_into_another_slot_is_neither_done_nor_reported() {
         "{md}"
     );
 }
+
+#[test]
+fn a_report_on_a_full_disk_fails_and_leaves_no_truncated_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let r = tmp.path().join("runs/run-0");
+    evolve(&r, &[]).unwrap();
+    gen(&["evaluate", r.to_str().unwrap(), "-q"]).unwrap();
+    let mnt = tmp.path().join("small");
+    fs::create_dir(&mnt).unwrap();
+    // 96 kB: report.md and the tables fit, the figures and the gallery do not.
+    let ok = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=96k", "tmpfs"])
+        .arg(&mnt)
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(ok, "cannot mount a tmpfs (the test needs root)");
+    struct Unmount<'a>(&'a Path);
+    impl Drop for Unmount<'_> {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(self.0).status();
+        }
+    }
+    let _guard = Unmount(&mnt);
+    let out = mnt.join("report");
+    let e = gen(&[
+        "report",
+        tmp.path().join("runs").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    assert!(e.contains("No space left"), "{e}");
+    let mut stack = vec![out.clone()];
+    while let Some(d) = stack.pop() {
+        for f in fs::read_dir(&d).unwrap().flatten() {
+            let p = f.path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            let name = f.file_name().to_string_lossy().into_owned();
+            let len = fs::metadata(&p).unwrap().len();
+            assert!(len > 0, "a 0-byte {name} was left");
+            assert!(
+                !name.contains("partial") && !name.ends_with(".tmp"),
+                "{name} left"
+            );
+        }
+    }
+}

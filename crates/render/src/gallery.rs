@@ -176,7 +176,7 @@ pub fn gallery(input: &Path, out: &Path, opts: &GalleryOptions) -> Result<Vec<Ga
 /// without it.
 ///
 /// # Errors
-/// When `report.md` cannot be read or written.
+/// When `report.md` cannot be read or written, or the disk is full.
 pub fn add_to_report(
     input: &Path,
     report: &Path,
@@ -184,6 +184,10 @@ pub fn add_to_report(
 ) -> Result<Option<Error>, Error> {
     let (section, skipped) = match gallery(input, &report.join("gallery"), opts) {
         Ok(items) => (markdown(&items, "gallery", opts.steps), None),
+        // A full disk is not a machine that cannot render: the report is not whole.
+        Err(Error::Io { path, source }) if source.kind() == std::io::ErrorKind::StorageFull => {
+            return Err(Error::Io { path, source })
+        }
         Err(e) => (
             format!("## Gallery\n\nNot rendered on this machine: {e}\n"),
             Some(e),

@@ -262,7 +262,10 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
     summary.groups = groups.len();
     let text = markdown::write(&groups, out, opts, &mut summary)?;
     let report_path = out.join("report.md");
-    fs::write(&report_path, text).map_err(|e| Error::io(&report_path, e))?;
+    runfmt::atomic::write_atomic(&report_path, text.as_bytes()).map_err(|e| Error::Table {
+        path: report_path.clone(),
+        message: e.to_string(),
+    })?;
     summary.written.insert(0, report_path);
     Ok(summary)
 }

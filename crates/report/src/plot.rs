@@ -334,20 +334,48 @@ pub(crate) fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, Error> {
     let size = fig.size();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        fig.draw(&root).map_err(|message| Error::Plot {
-            path: png.clone(),
-            message,
-        })?;
+    // Each file is drawn under a temporary name and renamed into place: a full disk leaves
+    // the previous figure (or none), never a truncated one.
+    let partial = png.with_file_name(format!(
+        ".{}.partial.png",
+        png.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    ));
+    let drawn = (|| {
+        {
+            let root = BitMapBackend::new(&partial, size).into_drawing_area();
+            fig.draw(&root).map_err(|message| Error::Plot {
+                path: png.clone(),
+                message,
+            })?;
+            root.present().map_err(|e| Error::Plot {
+                path: png.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        std::fs::rename(&partial, &png).map_err(|e| Error::io(&png, e))
+    })();
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&partial);
     }
+    drawn?;
+    let mut text = String::new();
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         fig.draw(&root).map_err(|message| Error::Plot {
             path: svg.clone(),
             message,
         })?;
+        root.present().map_err(|e| Error::Plot {
+            path: svg.clone(),
+            message: e.to_string(),
+        })?;
     }
+    runfmt::atomic::write_atomic(&svg, text.as_bytes()).map_err(|e| Error::Plot {
+        path: svg.clone(),
+        message: e.to_string(),
+    })?;
     Ok(vec![png, svg])
 }
 

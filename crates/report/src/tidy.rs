@@ -49,7 +49,10 @@ impl Table {
             w.write_record(r).map_err(|e| bad(e.to_string()))?;
         }
         let bytes = w.into_inner().map_err(|e| bad(e.to_string()))?;
-        std::fs::write(path, bytes).map_err(|e| Error::io(path, e))?;
+        runfmt::atomic::write_atomic(path, &bytes).map_err(|e| Error::Table {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         Ok(path.to_path_buf())
     }
 }
