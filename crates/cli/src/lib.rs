@@ -307,7 +307,16 @@ fn render(a: args::RenderArgs) -> Result<()> {
     }
     let (target, mut sink): (&Path, Box<dyn render::encode::FrameSink>) = match (&a.out, &a.frames)
     {
-        (Some(out), None) => (out, render::encode::sink_for_path(out)?),
+        (Some(out), None) => {
+            if render::encode::VideoFormat::from_path(out)? == render::encode::VideoFormat::Frames {
+                bail!(
+                    "--out {}: give a file ending in .gif, .png, .mp4 or .webm; for a directory \
+                     of frames use --frames DIR",
+                    out.display()
+                );
+            }
+            (out, render::encode::sink_for_path(out)?)
+        }
         (None, Some(dir)) => (dir, Box::new(render::encode::FramesDir::new(dir))),
         _ => bail!("give exactly one of --out FILE or --frames DIR"),
     };
@@ -347,6 +356,11 @@ fn grid(a: args::GridArgs) -> Result<()> {
 }
 
 fn report(a: args::ReportArgs) -> Result<()> {
+    if let Some(h) = a.handled {
+        if !h.is_finite() {
+            bail!("--handled {h}: give a finite reward (a morphology counts as handled well at or above it)");
+        }
+    }
     let opts = report::ReportOptions {
         score: a.score,
         handled: a.handled,

@@ -134,3 +134,107 @@ fn flags_after_the_double_dash_apply_or_are_refused_by_name() {
     let seeds: Vec<u64> = plan.runs.iter().map(|r| r.config.run.seed).collect();
     assert!(seeds.chunks(2).all(|c| c == [5, 6]), "{seeds:?}");
 }
+
+#[test]
+fn odd_values_get_a_message_that_leads_somewhere() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = tmp.path().join("run");
+    let o = o.to_str().unwrap();
+    let e = err(&[
+        "evolve",
+        "--task",
+        "cartpole",
+        "--threshold",
+        "NaN",
+        "--out",
+        o,
+    ]);
+    assert!(
+        e.contains("finite reward") && e.contains("--no-threshold-stop"),
+        "{e}"
+    );
+    let e = err(&["report", o, "--handled", "NaN"]);
+    assert!(e.contains("--handled NaN") && e.contains("finite"), "{e}");
+    let noext = tmp.path().join("noext");
+    let e = err(&[
+        "render",
+        "--task",
+        "cartpole",
+        "--morph",
+        "0.1,0.5",
+        "--zero",
+        "--out",
+        noext.to_str().unwrap(),
+    ]);
+    assert!(e.contains(".gif") && e.contains("--frames"), "{e}");
+    assert!(!noext.exists());
+    // A study to write Slurm scripts for, with a time limit beyond any partition's.
+    let s = tmp.path().join("s");
+    run([
+        "generalist",
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--out",
+        s.to_str().unwrap(),
+    ])
+    .unwrap();
+    for t in ["18446744073709551615", "400-00:00:00"] {
+        let e = err(&["study", "slurm", s.to_str().unwrap(), "--time", t]);
+        assert!(e.contains("--time"), "{t}: {e}");
+    }
+}
+
+#[test]
+fn a_repeated_score_row_is_refused_naming_its_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let r = tmp.path().join("runs/run-0");
+    let o = r.to_str().unwrap();
+    run([
+        "generalist",
+        "evolve",
+        "--task",
+        "cartpole",
+        "--set-size",
+        "4",
+        "--generations",
+        "3",
+        "--out",
+        o,
+        "-q",
+    ])
+    .unwrap();
+    run([
+        "generalist",
+        "evaluate",
+        o,
+        "--set",
+        "default,local,global",
+        "-q",
+    ])
+    .unwrap();
+    let p = r.join("eval/local-scores.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let second = text.lines().nth(1).unwrap().to_string();
+    std::fs::write(&p, format!("{text}{second}\n")).unwrap();
+    let out = tmp.path().join("report");
+    run([
+        "generalist",
+        "report",
+        tmp.path().join("runs").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("local-scores.csv") && md.contains("a second time"),
+        "{md}"
+    );
+    assert!(
+        md.contains("from 0 finished run(s)"),
+        "the run was averaged in:\n{md}"
+    );
+}

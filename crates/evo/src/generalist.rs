@@ -208,7 +208,9 @@ impl RunConfig {
         if self.threshold.is_nan() {
             return bad(
                 "threshold",
-                "is not a number; give a reward (±inf mean never / always reached)".into(),
+                "is not a number: give a finite reward (to run the whole budget without \
+                 stopping at it, use --no-threshold-stop)"
+                    .into(),
             );
         }
         match self.patience {

@@ -322,16 +322,25 @@ pub fn time_secs(t: &str) -> Option<u64> {
         None => (None, t),
     };
     let parts: Vec<u64> = rest.split(':').map(num).collect::<Option<_>>()?;
+    // Checked arithmetic: a number too large for seconds is no time limit at all.
+    let hms = |h: u64, m: u64, s: u64| {
+        h.checked_mul(3600)?
+            .checked_add(m.checked_mul(60)?)?
+            .checked_add(s)
+    };
     let secs = match (days, parts.as_slice()) {
-        (None, [m]) => m * 60,
-        (None, [m, s]) => m * 60 + s,
-        (None, [h, m, s]) | (Some(_), [h, m, s]) => h * 3600 + m * 60 + s,
-        (Some(_), [h]) => h * 3600,
-        (Some(_), [h, m]) => h * 3600 + m * 60,
+        (None, [m]) => hms(0, *m, 0)?,
+        (None, [m, s]) => hms(0, *m, *s)?,
+        (None, [h, m, s]) | (Some(_), [h, m, s]) => hms(*h, *m, *s)?,
+        (Some(_), [h]) => hms(*h, 0, 0)?,
+        (Some(_), [h, m]) => hms(*h, *m, 0)?,
         _ => return None,
     };
-    Some(days.unwrap_or(0) * 86_400 + secs)
+    days.unwrap_or(0).checked_mul(86_400)?.checked_add(secs)
 }
+
+/// The longest `--time` accepted: a year.
+pub const MAX_TIME_SECS: u64 = 365 * 86_400;
 
 fn check(opts: &SlurmOptions) -> Result<(), Error> {
     let bad = |flag: &'static str, value: &str, message: &str| Error::Option {
@@ -346,6 +355,13 @@ fn check(opts: &SlurmOptions) -> Result<(), Error> {
                     "--time",
                     t,
                     "expected Slurm's MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS",
+                ))
+            }
+            Some(s) if s > MAX_TIME_SECS => {
+                return Err(bad(
+                    "--time",
+                    t,
+                    "is more than a year: give a time limit your partition allows (D-HH:MM:SS)",
                 ))
             }
             Some(s) if s < MIN_TIME_SECS => {
@@ -682,6 +698,13 @@ mod tests {
         assert_eq!(time_secs("1-00:00:10"), Some(86_410));
         for bad in ["", "1h", "1:2:3:4", "-5", "1-", "a:00", "1-1:1:1:1", "1::"] {
             assert_eq!(time_secs(bad), None, "{bad}");
+        }
+        for huge in [
+            "18446744073709551615",
+            "1-18446744073709551615",
+            "307445734561825861",
+        ] {
+            assert_eq!(time_secs(huge), None, "{huge}");
         }
     }
 

@@ -110,7 +110,23 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
     for (slot, set) in scores.iter_mut().zip(EVAL_SETS) {
         let p = dir.join(runfmt::paths::scores(set, false));
         if p.is_file() {
-            *slot = Some(runfmt::read_set_csv(&p, manifest.task)?);
+            let rows: Vec<ScoreRow> = runfmt::read_set_csv(&p, manifest.task)?;
+            // One row per morphology: a repeated cell would be averaged in twice.
+            let mut seen = std::collections::HashSet::new();
+            for (k, r) in rows.iter().enumerate() {
+                if !seen.insert((r.i, r.j)) {
+                    return Err(Error::Table {
+                        path: p.clone(),
+                        message: format!(
+                            "line {}: cell ({}, {}) a second time (each morphology has one row)",
+                            k + 2,
+                            r.i,
+                            r.j
+                        ),
+                    });
+                }
+            }
+            *slot = Some(rows);
         } else {
             notes.push(format!("eval/{set}-scores.csv missing"));
         }
