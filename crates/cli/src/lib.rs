@@ -76,7 +76,7 @@ where
             outp!("{}", experiment::rollout::describe(a.task, a.morph)?)?;
             Ok(Exit::Ok)
         }
-        Command::Render(a) => render(a).map(|()| Exit::Ok),
+        Command::Render(a) => render(a, &interrupt).map(|()| Exit::Ok),
         Command::Report(a) => report(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Ok),
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
@@ -283,10 +283,12 @@ fn rollout(a: args::RolloutArgs) -> Result<()> {
     Ok(())
 }
 
-fn render(a: args::RenderArgs) -> Result<()> {
+fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
     let bodies = &a.bodies;
     let (controller, options) = controller_arg(a.task, &a.episode)?;
     let mut req = render::RenderRequest::new(a.task);
+    // The first SIGTERM, SIGINT or SIGHUP stops it: the partial output is removed.
+    req.stop = Some(render::StopFlag(interrupt.flag()));
     req.options = options;
     req.reset = a.episode.reset;
     if let Some(n) = a.steps {

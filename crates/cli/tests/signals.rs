@@ -118,3 +118,38 @@ fn a_signal_stops_an_evaluation_between_episodes_and_writes_nothing_half_done() 
     assert!(!run.join("eval/global-scores.csv").exists());
     assert!(!run.join("eval/global.csv").exists());
 }
+
+#[test]
+fn render_stops_on_the_first_signal_and_leaves_no_partial_file() {
+    // Walker2d drawn headless (EGL): a few seconds of frames, stopped by the first TERM, INT
+    // or HUP (issue 19, row 7: the first signal used to be swallowed and the second left a
+    // `.r.gif.partial`).
+    for sig in ["TERM", "INT", "HUP"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("r.gif");
+        let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
+            .args(["render", "--task", "walker2d", "--zero", "--steps", "1001"])
+            .args(["--morph", "0.225,0.25", "--morph", "0.4,0.6", "--out"])
+            .arg(&out)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+        let t0 = Instant::now();
+        signal(child.id(), sig);
+        let got = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&got.stderr);
+        assert!(
+            t0.elapsed() < Duration::from_secs(3),
+            "{sig}: still running"
+        );
+        assert_eq!(got.status.code(), Some(1), "{sig}: {err}");
+        assert!(err.contains("stopped by a signal"), "{sig}: {err}");
+        let left: Vec<String> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(left.is_empty(), "{sig}: left {left:?}");
+    }
+}

@@ -62,6 +62,11 @@ impl Interrupt {
         self.0.load(Ordering::Relaxed)
     }
 
+    /// The flag itself, for loops in crates that do not know this type (rendering).
+    pub fn flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.0)
+    }
+
     /// Ask for a stop.
     pub fn raise(&self) {
         self.0.store(true, Ordering::Relaxed);

@@ -49,6 +49,20 @@ pub struct RenderRequest {
     pub labels: bool,
     /// OpenGL effects of the MuJoCo tasks (all off by default: they multiply the cost).
     pub effects: Effects,
+    /// Raised to stop the rendering (a signal): checked every step and every frame, it ends
+    /// [`render_to`] with [`Error::Interrupted`] and the sink's partial file removed.
+    pub stop: Option<StopFlag>,
+}
+
+/// A shared flag that stops a rendering when raised; two flags are equal when they are the
+/// same flag.
+#[derive(Clone, Debug, Default)]
+pub struct StopFlag(pub std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl PartialEq for StopFlag {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl RenderRequest {
@@ -66,6 +80,14 @@ impl RenderRequest {
             height,
             labels: true,
             effects: Effects::default(),
+            stop: None,
+        }
+    }
+
+    fn stopped(&self) -> Result<(), Error> {
+        match &self.stop {
+            Some(f) if f.0.load(std::sync::atomic::Ordering::Relaxed) => Err(Error::Interrupted),
+            _ => Ok(()),
         }
     }
 
@@ -418,6 +440,7 @@ pub fn render_to(
         let mut r = Runner::new(model, policy, params)?;
         r.reset(req.reset, req.max_steps)?;
         while !r.done {
+            req.stopped()?;
             r.step(policy, params, req.max_steps)?;
         }
         episodes.push(r.ep);
@@ -467,6 +490,7 @@ pub fn render_to(
         frames,
     })?;
     for k in 0..frames {
+        req.stopped()?;
         let target = frame_step(k, req.fps, dt);
         for (i, p) in panels.iter_mut().enumerate() {
             while !p.runner.done && p.runner.ep.steps < target {

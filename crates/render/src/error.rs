@@ -44,6 +44,10 @@ pub enum Error {
         /// The state's.
         got: (usize, usize),
     },
+    /// The request's stop flag was raised (a signal): the output was not written, and its
+    /// partial file removed.
+    #[error("stopped by a signal before the end: nothing was written")]
+    Interrupted,
     /// A task error (bad body, bad controller, simulator trouble).
     #[error(transparent)]
     Task(#[from] tasks::Error),

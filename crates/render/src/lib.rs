@@ -57,7 +57,7 @@ pub mod text;
 
 pub use episode::{
     body_label, camera, default_fps, default_size, frame_count, frame_step, grid, panel_origin,
-    render, render_to, step_seconds, RenderRequest, Summary, MAX_BODIES, MAX_SIDE,
+    render, render_to, step_seconds, RenderRequest, StopFlag, Summary, MAX_BODIES, MAX_SIDE,
 };
 pub use error::Error;
 pub use frame::Frame;
