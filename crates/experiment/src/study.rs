@@ -475,9 +475,14 @@ where
         }
     }
     if let Some(f) = plan.budget_fraction {
+        let pct = 100.0 * f;
+        let pct = if pct >= 1.0 {
+            format!("{pct:.1}")
+        } else {
+            format!("{pct:.2}")
+        };
         out.push_str(&format!(
-            "  budget: {:.1} % of the paper's ({} generations of {PAPER_GENERATIONS})\n",
-            100.0 * f,
+            "  budget: {pct} % of the paper's ({} generations of {PAPER_GENERATIONS})\n",
             (f * PAPER_GENERATIONS as f64).round()
         ));
     }
