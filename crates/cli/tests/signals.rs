@@ -153,3 +153,47 @@ fn render_stops_on_the_first_signal_and_leaves_no_partial_file() {
         assert!(left.is_empty(), "{sig}: left {left:?}");
     }
 }
+
+#[test]
+fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
+    // Ant on 64 bodies, one thread: a generation takes seconds, so the second Ctrl-C lands
+    // while the first is still waiting for the generation to end.
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
+        .args([
+            "evolve",
+            "--task",
+            "ant",
+            "--set-size",
+            "64",
+            "--generations",
+            "3",
+        ])
+        .args(["--threads", "1", "-q", "--out"])
+        .arg(&run)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !run.join("checkpoint.bin").is_file() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(child.id(), "INT");
+    std::thread::sleep(Duration::from_millis(200));
+    signal(child.id(), "INT");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("a second stop signal"), "{err}");
+    let st = Command::new(env!("CARGO_BIN_EXE_generalist"))
+        .args(["evolve", "--resume", "--stop-after", "1", "-q", "--out"])
+        .arg(&run)
+        .status()
+        .unwrap();
+    assert!(st.success(), "{st}");
+}

@@ -3,8 +3,9 @@
 //! before a time limit) set a flag that the evolve
 //! driver checks after every generation; it then writes a checkpoint and returns
 //! [`crate::Outcome::Interrupted`], and the command exits with [`EXIT_RESUME`]. A second
-//! SIGINT, SIGTERM or SIGHUP while the first is being handled ends the process at once (the last
-//! checkpoint stays valid); a SIGUSR2 followed by one SIGTERM does not.
+//! SIGINT, SIGTERM or SIGHUP while the first is being handled ends the process at once, saying
+//! so, with status [`EXIT_SECOND_SIGNAL`] (the last checkpoint stays valid); a SIGUSR2 followed
+//! by one SIGTERM does not.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -16,6 +17,14 @@ use crate::Error;
 /// Exit status of a run that stopped on a signal after writing its checkpoint: "resume me"
 /// (`EX_TEMPFAIL` of sysexits.h). Scheduler wrappers requeue on it.
 pub const EXIT_RESUME: u8 = 75;
+
+/// Exit status when a second stop signal ends the process at once (128 + SIGINT, as shells
+/// report an interrupted command).
+pub const EXIT_SECOND_SIGNAL: i32 = 130;
+
+/// What the process says when a second stop signal ends it at once.
+const SECOND_SIGNAL: &str = "\ngeneralist: a second stop signal: stopped at once, without a new \
+    checkpoint; the last checkpoint stays valid (continue with --resume)\n";
 
 /// A flag raised by a stop signal.
 #[derive(Clone, Debug, Default)]
@@ -43,12 +52,21 @@ impl Interrupt {
                 .map_err(|e| Error::io("cannot install a signal handler", e))
         };
         for sig in [SIGTERM, SIGINT, SIGHUP] {
-            // Order matters: the conditional shutdown only fires once `hard` is already set.
-            install(signal_hook::flag::register_conditional_shutdown(
-                sig,
-                1,
-                Arc::clone(&hard),
-            ))?;
+            // Order matters: the shutdown only fires once `hard` is already set, i.e. on the
+            // second of these signals.
+            let h = Arc::clone(&hard);
+            // SAFETY: the action runs in a signal handler and does only async-signal-safe
+            // things: an atomic load, write(2) of a static buffer to stderr, and _exit(2).
+            let id = unsafe {
+                signal_hook::low_level::register(sig, move || {
+                    if h.load(Ordering::SeqCst) {
+                        let msg = SECOND_SIGNAL.as_bytes();
+                        libc::write(2, msg.as_ptr().cast(), msg.len());
+                        libc::_exit(EXIT_SECOND_SIGNAL);
+                    }
+                })
+            };
+            install(id)?;
             install(signal_hook::flag::register(sig, Arc::clone(&hard)))?;
         }
         for sig in [SIGTERM, SIGINT, SIGHUP, SIGUSR2] {
