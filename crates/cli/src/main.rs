@@ -13,7 +13,8 @@ fn main() -> ExitCode {
         Ok(generalist_cli::Exit::Ok) => ExitCode::SUCCESS,
         Ok(generalist_cli::Exit::Resume) => ExitCode::from(experiment::EXIT_RESUME),
         Err(e) => {
-            generalist_cli::streams::note(format_args!("error: {e:#}\n"));
+            let text = generalist_cli::streams::message(&e);
+            generalist_cli::streams::note(format_args!("error: {text}\n"));
             ExitCode::FAILURE
         }
     }

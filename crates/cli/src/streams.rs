@@ -34,6 +34,24 @@ pub fn out(args: fmt::Arguments<'_>) -> anyhow::Result<()> {
         })
 }
 
+/// An error and its causes on one line, `a: b: c`, each cause said once: a cause whose text
+/// its error already ends with (`x.json: Is a directory (os error 21)` over `Is a directory
+/// (os error 21)`) is not repeated.
+pub fn message(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.ends_with(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
 /// Write `args` to stderr, best effort: a closed or full stderr drops the message.
 pub fn note(args: fmt::Arguments<'_>) {
     let _ = std::io::stderr().lock().write_fmt(args);

@@ -123,3 +123,19 @@ fn a_run_whose_stderr_closes_or_fills_still_finishes() {
     assert!(st.success(), "{st}");
     assert_eq!(status("full"), runfmt::Status::Done);
 }
+
+#[test]
+fn every_error_is_said_once() {
+    // A directory where a run file should be: the system's reason once, not twice.
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(tmp.path().join("run/manifest.json")).unwrap();
+    let out = Command::new(BIN)
+        .args(["evaluate", "-q"])
+        .arg(tmp.path().join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("Is a directory").count(), 1, "{err}");
+    assert_eq!(err.matches("error:").count(), 1, "{err}");
+}
