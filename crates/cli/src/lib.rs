@@ -70,7 +70,7 @@ where
     let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
         Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
-        Command::Rollout(a) => rollout(a).map(|()| Exit::Ok),
+        Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Ok),
         Command::Grid(a) => grid(a).map(|()| Exit::Ok),
         Command::Model(a) => {
             outp!("{}", experiment::rollout::describe(a.task, a.morph)?)?;
@@ -224,19 +224,19 @@ fn controller_arg(
     }
 }
 
-fn rollout(a: args::RolloutArgs) -> Result<()> {
+fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
     let (controller, options) = controller_arg(a.task, &a.episode)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
+    let req = experiment::rollout::RolloutRequest {
+        task: a.task,
+        body: a.morph,
+        options: &options,
+        controller: &controller,
+        reset: a.episode.reset,
+        max_steps,
+    };
     let run = |trace: Option<&mut dyn std::io::Write>| {
-        experiment::rollout::rollout(
-            a.task,
-            a.morph,
-            &options,
-            &controller,
-            a.episode.reset,
-            max_steps,
-            trace,
-        )
+        experiment::rollout::rollout(&req, trace, interrupt)
     };
     let ep = match &a.trace {
         None => run(None)?,

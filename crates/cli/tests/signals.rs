@@ -197,3 +197,36 @@ fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
         .unwrap();
     assert!(st.success(), "{st}");
 }
+
+#[test]
+fn rollout_stops_on_the_first_signal_and_leaves_no_trace_behind() {
+    // An Ant with the zero controller never falls over: 2,000,000 steps would take minutes.
+    for trace in [false, true] {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_generalist"));
+        cmd.args(["rollout", "--task", "ant", "--morph", "0.2,0.4", "--zero"])
+            .args(["--max-steps", "2000000"])
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null());
+        if trace {
+            cmd.arg("--trace").arg(tmp.path().join("t.csv"));
+        }
+        let child = cmd.spawn().unwrap();
+        std::thread::sleep(Duration::from_millis(1000));
+        let t0 = Instant::now();
+        signal(child.id(), "TERM");
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            t0.elapsed() < Duration::from_secs(3),
+            "still running after TERM"
+        );
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("stop signal"), "{err}");
+        assert_eq!(
+            std::fs::read_dir(tmp.path()).unwrap().count(),
+            0,
+            "left a file"
+        );
+    }
+}

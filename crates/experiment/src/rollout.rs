@@ -70,6 +70,24 @@ pub fn options_for(controller: &Path) -> Result<TaskOptions, Error> {
     }
 }
 
+/// What one rollout runs: `controller` on `body` of `task`, from `reset`, for at most
+/// `max_steps` steps.
+#[derive(Clone, Copy, Debug)]
+pub struct RolloutRequest<'a> {
+    /// The task.
+    pub task: Task,
+    /// The body.
+    pub body: Morphology,
+    /// The task's options.
+    pub options: &'a TaskOptions,
+    /// The controller.
+    pub controller: &'a Controller,
+    /// How the episode starts.
+    pub reset: Reset,
+    /// The step cap (1 to [`MAX_STEPS`]).
+    pub max_steps: usize,
+}
+
 /// The most steps one rollout may run (`--max-steps`): about three hours of Ant at the
 /// measured step cost; the paper's episodes are 1001 (Biped 1601) steps.
 pub const MAX_STEPS: usize = 10_000_000;
@@ -83,14 +101,18 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// An impossible body, a controller that does not fit the task, `max_steps` above
 /// [`MAX_STEPS`], a trace that cannot be written.
 pub fn rollout(
-    task: Task,
-    body: Morphology,
-    options: &TaskOptions,
-    controller: &Controller,
-    reset: Reset,
-    max_steps: usize,
+    req: &RolloutRequest<'_>,
     trace: Option<&mut dyn std::io::Write>,
+    interrupt: &crate::Interrupt,
 ) -> Result<Episode, Error> {
+    let RolloutRequest {
+        task,
+        body,
+        options,
+        controller,
+        reset,
+        max_steps,
+    } = *req;
     if max_steps == 0 || max_steps > MAX_STEPS {
         return Err(Error::Config {
             origin: "--max-steps".into(),
@@ -101,16 +123,29 @@ pub fn rollout(
     let mut env = model.make_env()?;
     let mlp = &controller.mlp;
     let mut scratch = Scratch::new(mlp);
+    let stopped = || {
+        Err(Error::Config {
+            origin: "a stop signal".into(),
+            message: "ended the rollout before its end: nothing was written".into(),
+        })
+    };
     let Some(out) = trace else {
-        return Ok(run_episode(
+        // Every step asks whether a stop signal came.
+        let mut check = |_: &tasks::TraceRow<'_>| !interrupt.is_raised();
+        let ep = run_episode(
             &mut env,
             mlp,
             &controller.params,
             reset,
             max_steps,
             &mut scratch,
-            None,
-        )?);
+            Some(&mut check),
+        )?;
+        return if interrupt.is_raised() {
+            stopped()
+        } else {
+            Ok(ep)
+        };
     };
     let [ni, _, no] = mlp.layout;
     let mut head = String::from("step,reward,terminated");
@@ -131,7 +166,7 @@ pub fn rollout(
     let mut line = String::new();
     let mut row = |r: &tasks::TraceRow<'_>| {
         if failed.is_some() {
-            return;
+            return false;
         }
         line.clear();
         let _ = write!(line, "{},{},{}", r.step, r.reward, r.terminated);
@@ -142,6 +177,7 @@ pub fn rollout(
         if let Err(e) = out.write_all(line.as_bytes()) {
             failed = Some(e);
         }
+        failed.is_none() && !interrupt.is_raised()
     };
     let episode = run_episode(
         &mut env,
@@ -154,6 +190,9 @@ pub fn rollout(
     )?;
     if let Some(e) = failed {
         return Err(io(e));
+    }
+    if interrupt.is_raised() {
+        return stopped();
     }
     Ok(episode)
 }

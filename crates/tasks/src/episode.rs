@@ -70,7 +70,9 @@ pub struct TraceRow<'a> {
     pub pose: &'a [f64],
 }
 
-/// Run one episode of `policy` (weights `params`) in `env`.
+/// Run one episode of `policy` (weights `params`) in `env`. When `trace` is given it sees
+/// every step, and returning `false` from it ends the episode there (a stop asked for from
+/// outside, e.g. a signal; the episode is then shorter than it would have been).
 ///
 /// # Errors
 /// When the network does not fit the task or the parameters do not fit the network.
@@ -81,7 +83,7 @@ pub fn run_episode<E: Env + ?Sized>(
     reset: Reset,
     max_steps: usize,
     scratch: &mut Scratch,
-    mut trace: Option<&mut dyn FnMut(&TraceRow<'_>)>,
+    mut trace: Option<&mut dyn FnMut(&TraceRow<'_>) -> bool>,
 ) -> Result<Episode, Error> {
     policy.check(params)?;
     let [ni, _, no] = policy.layout;
@@ -109,9 +111,10 @@ pub fn run_episode<E: Env + ?Sized>(
             prev_obs.copy_from_slice(obs);
         }
         let s = env.step(act, obs)?;
+        let mut go_on = true;
         if let Some(t) = trace.as_mut() {
             env.pose(&mut pose[..n_pose]);
-            t(&TraceRow {
+            go_on = t(&TraceRow {
                 step: ep.steps,
                 reward: s.reward,
                 terminated: s.terminated,
@@ -128,6 +131,9 @@ pub fn run_episode<E: Env + ?Sized>(
         ep.reward += s.reward;
         if s.terminated {
             ep.terminated = true;
+            break;
+        }
+        if !go_on {
             break;
         }
     }

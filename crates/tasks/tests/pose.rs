@@ -55,6 +55,7 @@ fn traced_episodes_carry_a_moving_pose_and_equal_untraced_ones() {
         let mut row = |r: &tasks::TraceRow<'_>| {
             assert_eq!(r.pose.len(), columns);
             poses.push(r.pose.to_vec());
+            true
         };
         let traced = run_episode(
             &mut env,
