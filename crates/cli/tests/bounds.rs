@@ -168,6 +168,21 @@ fn odd_values_get_a_message_that_leads_somewhere() {
     ]);
     assert!(e.contains(".gif") && e.contains("--frames"), "{e}");
     assert!(!noext.exists());
+    let gif = tmp.path().join("r.gif");
+    let e = err(&[
+        "render",
+        "--task",
+        "cartpole",
+        "--morph",
+        "0.1,0.5",
+        "--zero",
+        "--steps",
+        "100000000000",
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    assert!(e.contains("steps") && e.contains("10000000"), "{e}");
+    assert!(!gif.exists());
     // A study to write Slurm scripts for, with a time limit beyond any partition's.
     let s = tmp.path().join("s");
     run([

@@ -16,6 +16,9 @@ fn listings(study: &Path) -> Vec<Vec<String>> {
         vec!["model", "--task", "ant", "--morph", "0.5,0.9"],
         vec!["study", "plan", "biped", "--budget", "paper", "--dry-run"],
         vec!["study", "status", &s],
+        vec![
+            "rollout", "--task", "cartpole", "--morph", "0.1,0.5", "--zero",
+        ],
     ]
     .into_iter()
     .map(|v| v.into_iter().map(str::to_string).collect())

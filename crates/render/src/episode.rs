@@ -54,6 +54,9 @@ pub struct RenderRequest {
     pub stop: Option<StopFlag>,
 }
 
+/// The longest episode a render draws (`--steps`), as `rollout --max-steps`.
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// A shared flag that stops a rendering when raised; two flags are equal when they are the
 /// same flag.
 #[derive(Clone, Debug, Default)]
@@ -96,6 +99,12 @@ impl RenderRequest {
             return Err(Error::request(
                 "bodies",
                 format!("{} given: between 1 and {MAX_BODIES}", bodies.len()),
+            ));
+        }
+        if self.max_steps == 0 || self.max_steps > MAX_STEPS {
+            return Err(Error::request(
+                "steps",
+                format!("{} must be 1 to {MAX_STEPS}", self.max_steps),
             ));
         }
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
