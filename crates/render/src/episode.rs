@@ -101,10 +101,13 @@ impl RenderRequest {
                 format!("{} given: between 1 and {MAX_BODIES}", bodies.len()),
             ));
         }
-        if self.max_steps == 0 || self.max_steps > MAX_STEPS {
+        if self.max_steps > MAX_STEPS {
             return Err(Error::request(
                 "steps",
-                format!("{} must be 1 to {MAX_STEPS}", self.max_steps),
+                format!(
+                    "{} must be at most {MAX_STEPS} (0 draws the reset state)",
+                    self.max_steps
+                ),
             ));
         }
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
