@@ -261,11 +261,18 @@ fn a_report_on_a_full_disk_fails_and_leaves_no_truncated_figure() {
     let r = tmp.path().join("runs/run-0");
     evolve(&r, &[]).unwrap();
     gen(&["evaluate", r.to_str().unwrap(), "-q"]).unwrap();
-    let mnt = tmp.path().join("small");
+    // 96 kB: the first figure does not fit; 500 kB: the figures and tables fit (460 kB), the
+    // gallery's animation does not.
+    for size in ["96k", "500k"] {
+        full_disk_report(tmp.path(), size);
+    }
+}
+
+fn full_disk_report(tmp: &Path, size: &str) {
+    let mnt = tmp.join(format!("small-{size}"));
     fs::create_dir(&mnt).unwrap();
-    // 96 kB: report.md and the tables fit, the figures and the gallery do not.
     let ok = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=96k", "tmpfs"])
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
         .arg(&mnt)
         .status()
         .is_ok_and(|s| s.success());
@@ -280,12 +287,12 @@ fn a_report_on_a_full_disk_fails_and_leaves_no_truncated_figure() {
     let out = mnt.join("report");
     let e = gen(&[
         "report",
-        tmp.path().join("runs").to_str().unwrap(),
+        tmp.join("runs").to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ])
     .unwrap_err();
-    assert!(e.contains("No space left"), "{e}");
+    assert!(e.contains("No space left"), "{size}: {e}");
     let mut stack = vec![out.clone()];
     while let Some(d) = stack.pop() {
         for f in fs::read_dir(&d).unwrap().flatten() {

@@ -106,3 +106,16 @@ impl Error {
         }
     }
 }
+
+impl Error {
+    /// Whether the error is a full disk: an I/O error of that kind, or an encoder's error that
+    /// carries one (the GIF and PNG encoders wrap the I/O error in their own, keeping its text,
+    /// `os error 28` being ENOSPC).
+    pub fn is_disk_full(&self) -> bool {
+        match self {
+            Error::Io { source, .. } => source.kind() == std::io::ErrorKind::StorageFull,
+            Error::Encode { message, .. } => message.contains("(os error 28)"),
+            _ => false,
+        }
+    }
+}

@@ -185,9 +185,7 @@ pub fn add_to_report(
     let (section, skipped) = match gallery(input, &report.join("gallery"), opts) {
         Ok(items) => (markdown(&items, "gallery", opts.steps), None),
         // A full disk is not a machine that cannot render: the report is not whole.
-        Err(Error::Io { path, source }) if source.kind() == std::io::ErrorKind::StorageFull => {
-            return Err(Error::Io { path, source })
-        }
+        Err(e) if e.is_disk_full() => return Err(e),
         Err(e) => (
             format!("## Gallery\n\nNot rendered on this machine: {e}\n"),
             Some(e),
