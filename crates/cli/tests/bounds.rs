@@ -4,6 +4,13 @@ use std::time::{Duration, Instant};
 
 use generalist_cli::run;
 
+/// `CMD --task cartpole --morph 0.1,0.5 --zero EXTRA…`.
+fn zero_cartpole<'a>(cmd: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![cmd, "--task", "cartpole", "--morph", "0.1,0.5", "--zero"];
+    v.extend_from_slice(extra);
+    v
+}
+
 fn err(args: &[&str]) -> String {
     let mut full = vec!["generalist"];
     full.extend_from_slice(args);
@@ -65,18 +72,15 @@ fn huge_numbers_are_refused_before_any_work() {
     assert!(e.contains("--runs") && e.contains("1 to 10000"), "{e}");
     assert!(!plan.exists());
     let trace = tmp.path().join("t.csv");
-    let e = err(&[
+    let e = err(&zero_cartpole(
         "rollout",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--zero",
-        "--max-steps",
-        "100000000",
-        "--trace",
-        trace.to_str().unwrap(),
-    ]);
+        &[
+            "--max-steps",
+            "100000000",
+            "--trace",
+            trace.to_str().unwrap(),
+        ],
+    ));
     assert!(
         e.contains("--max-steps") && e.contains("1 to 10000000"),
         "{e}"
@@ -156,31 +160,17 @@ fn odd_values_get_a_message_that_leads_somewhere() {
     let e = err(&["report", o, "--handled", "NaN"]);
     assert!(e.contains("--handled NaN") && e.contains("finite"), "{e}");
     let noext = tmp.path().join("noext");
-    let e = err(&[
+    let e = err(&zero_cartpole(
         "render",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--zero",
-        "--out",
-        noext.to_str().unwrap(),
-    ]);
+        &["--out", noext.to_str().unwrap()],
+    ));
     assert!(e.contains(".gif") && e.contains("--frames"), "{e}");
     assert!(!noext.exists());
     let gif = tmp.path().join("r.gif");
-    let e = err(&[
+    let e = err(&zero_cartpole(
         "render",
-        "--task",
-        "cartpole",
-        "--morph",
-        "0.1,0.5",
-        "--zero",
-        "--steps",
-        "100000000000",
-        "--out",
-        gif.to_str().unwrap(),
-    ]);
+        &["--steps", "100000000000", "--out", gif.to_str().unwrap()],
+    ));
     assert!(e.contains("steps") && e.contains("10000000"), "{e}");
     assert!(!gif.exists());
     // A study to write Slurm scripts for, with a time limit beyond any partition's.

@@ -5,13 +5,9 @@
 use std::fs;
 use std::path::Path;
 
-use generalist_cli::run;
+mod common;
 
-fn gen(args: &[&str]) -> Result<(), String> {
-    let mut full = vec!["generalist"];
-    full.extend_from_slice(args);
-    run(full).map(|_| ()).map_err(|e| format!("{e:#}"))
-}
+use common::{gen, plan_sizes};
 
 const SPEC: &[&str] = &[
     "evolve",
@@ -100,22 +96,7 @@ fn a_study_run_whose_manifest_was_deleted_is_set_aside_and_run_afresh() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("study");
     let d = dir.to_str().unwrap();
-    gen(&[
-        "study",
-        "plan",
-        "cartpole",
-        "--runs",
-        "1",
-        "--sizes",
-        "4",
-        "--only",
-        "sizes",
-        "--evaluate",
-        "default",
-        "--out",
-        d,
-    ])
-    .unwrap();
+    plan_sizes(&dir, "4");
     gen(&["study", "run", d, "--all", "-q"]).unwrap();
     let r = dir.join("size-4/generalist-incremental/run-0");
     let before = controllers(&r);
@@ -214,22 +195,7 @@ fn a_run_copied_into_another_slot_is_neither_done_nor_reported() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("study");
     let d = dir.to_str().unwrap();
-    gen(&[
-        "study",
-        "plan",
-        "cartpole",
-        "--runs",
-        "1",
-        "--sizes",
-        "1,4",
-        "--only",
-        "sizes",
-        "--evaluate",
-        "default",
-        "--out",
-        d,
-    ])
-    .unwrap();
+    plan_sizes(&dir, "1,4");
     gen(&["study", "run", d, "--all", "-q"]).unwrap();
     let one = dir.join("size-1/generalist-incremental/run-0");
     fs::remove_dir_all(&one).unwrap();

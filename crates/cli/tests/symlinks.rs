@@ -5,13 +5,9 @@ use std::fs;
 use std::os::unix::fs::symlink;
 use std::path::Path;
 
-use generalist_cli::run;
+mod common;
 
-fn gen(args: &[&str]) -> Result<(), String> {
-    let mut full = vec!["generalist"];
-    full.extend_from_slice(args);
-    run(full).map(|_| ()).map_err(|e| format!("{e:#}"))
-}
+use common::{gen, plan_sizes};
 
 fn evolve(out: &Path, generations: &str) -> Result<(), String> {
     gen(&[
@@ -97,22 +93,7 @@ fn a_study_run_directory_that_is_a_link_is_refused_and_a_report_reads_no_link() 
     fs::create_dir(&outside).unwrap();
     let dir = tmp.path().join("study");
     let d = dir.to_str().unwrap();
-    gen(&[
-        "study",
-        "plan",
-        "cartpole",
-        "--runs",
-        "1",
-        "--sizes",
-        "4",
-        "--only",
-        "sizes",
-        "--evaluate",
-        "default",
-        "--out",
-        d,
-    ])
-    .unwrap();
+    plan_sizes(&dir, "4");
     fs::create_dir_all(dir.join("size-4/generalist-incremental")).unwrap();
     symlink(&outside, dir.join("size-4/generalist-incremental/run-0")).unwrap();
     let e = gen(&["study", "run", d, "--all", "-q"]).unwrap_err();
