@@ -156,7 +156,7 @@ fn render_stops_on_the_first_signal_and_leaves_no_partial_file() {
 
 #[test]
 fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
-    // Ant on 64 bodies, one thread: a generation takes seconds, so the second Ctrl-C lands
+    // Ant on 16 bodies, one thread: a generation takes seconds, so the second Ctrl-C lands
     // while the first is still waiting for the generation to end.
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
@@ -166,7 +166,7 @@ fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
             "--task",
             "ant",
             "--set-size",
-            "64",
+            "16",
             "--generations",
             "3",
         ])
@@ -175,14 +175,18 @@ fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    // Once the first generation is logged the second one is under way (seconds long): the
+    // first INT waits for its end, the second arrives while it waits.
     let t0 = Instant::now();
-    while !run.join("checkpoint.bin").is_file() {
+    while rows(&run) < 1 {
         assert!(
-            t0.elapsed() < Duration::from_secs(60),
+            t0.elapsed() < Duration::from_secs(120),
             "the run did not start"
         );
         std::thread::sleep(Duration::from_millis(20));
     }
+    // Past the check between generations: well inside the second one.
+    std::thread::sleep(Duration::from_millis(1000));
     signal(child.id(), "INT");
     std::thread::sleep(Duration::from_millis(200));
     signal(child.id(), "INT");
