@@ -20,33 +20,48 @@ fn rows(run: &Path) -> usize {
         .unwrap_or(0)
 }
 
+/// Start `generalist evolve FLAGS --threads 1 -q --out RUN` and return once it has logged
+/// `at_least` generations (within two minutes).
+fn evolve_until(run: &Path, flags: &[&str], at_least: usize) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
+        .arg("evolve")
+        .args(flags)
+        .args(["--threads", "1", "-q", "--out"])
+        .arg(run)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while rows(run) < at_least {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
 #[test]
 fn usr2_then_term_checkpoints_and_exits_75() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     // Long enough that it is still running when signalled (a CartPole generation is ~1 ms).
-    let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
-        .args(["evolve", "--task", "cartpole", "--set-size", "16"])
-        .args([
+    let child = evolve_until(
+        &run,
+        &[
+            "--task",
+            "cartpole",
+            "--set-size",
+            "16",
             "--generations",
             "1000000",
             "--no-threshold-stop",
             "--seed",
             "1",
-        ])
-        .args(["--threads", "1", "-q", "--out"])
-        .arg(&run)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while rows(&run) < 20 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the run did not start"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+        ],
+        20,
+    );
     signal(child.id(), "USR2");
     signal(child.id(), "TERM");
     let out = child.wait_with_output().unwrap();
@@ -121,15 +136,16 @@ fn a_signal_stops_an_evaluation_between_episodes_and_writes_nothing_half_done() 
 
 #[test]
 fn render_stops_on_the_first_signal_and_leaves_no_partial_file() {
-    // Walker2d drawn headless (EGL): a few seconds of frames, stopped by the first TERM, INT
+    // Ant drawn headless (EGL): the zero controller never falls, so 1001 steps are ~1000
+    // frames, tens of seconds of drawing, stopped by the first TERM, INT
     // or HUP (issue 19, row 7: the first signal used to be swallowed and the second left a
     // `.r.gif.partial`).
     for sig in ["TERM", "INT", "HUP"] {
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("r.gif");
         let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
-            .args(["render", "--task", "walker2d", "--zero", "--steps", "1001"])
-            .args(["--morph", "0.225,0.25", "--morph", "0.4,0.6", "--out"])
+            .args(["render", "--task", "ant", "--zero", "--steps", "1001"])
+            .args(["--morph", "0.2,0.4", "--morph", "0.4,0.6", "--out"])
             .arg(&out)
             .stderr(Stdio::piped())
             .spawn()
@@ -160,31 +176,13 @@ fn a_second_stop_signal_ends_at_once_says_so_and_the_run_resumes() {
     // while the first is still waiting for the generation to end.
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
-    let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
-        .args([
-            "evolve",
-            "--task",
-            "ant",
-            "--set-size",
-            "16",
-            "--generations",
-            "3",
-        ])
-        .args(["--threads", "1", "-q", "--out"])
-        .arg(&run)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // Once the first generation is logged the second one is under way (seconds long): the
     // first INT waits for its end, the second arrives while it waits.
-    let t0 = Instant::now();
-    while rows(&run) < 1 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "the run did not start"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = evolve_until(
+        &run,
+        &["--task", "ant", "--set-size", "16", "--generations", "3"],
+        1,
+    );
     // Past the check between generations: well inside the second one.
     std::thread::sleep(Duration::from_millis(1000));
     signal(child.id(), "INT");
