@@ -197,8 +197,20 @@ fn wait_for_generation(run: &Path, n: usize, dir: &Path) {
         std::fs::read_to_string(run.join("generations.csv"))
             .map_or(0, |t| t.lines().count().saturating_sub(1))
     };
+    let ended = || {
+        std::fs::read_to_string(run.join("manifest.json"))
+            .is_ok_and(|m| m.contains("\"status\": \"done\""))
+    };
     let t0 = Instant::now();
     while rows() < n {
+        assert!(
+            !ended() || rows() >= n,
+            "{} ended after {} generations, before generation {n}: the test's plan must run \
+             longer\n{}",
+            run.display(),
+            rows(),
+            logs(dir)
+        );
         assert!(
             t0.elapsed() < PATIENCE,
             "{} did not reach generation {n}:\n{}",
@@ -261,14 +273,19 @@ fn assert_same_run(a: &Path, b: &Path, rel: &str) {
     );
 }
 
-/// The Walker2d plan of the requeue and cancel tests: one run of 100 generations on 4 bodies.
-const WALKER2D: [&str; 7] = [
+/// The Walker2d plan of the requeue and cancel tests: one run of 100 generations on 4 bodies,
+/// all of them run (the default patience, 6, ends this run by stagnation at generation 26:
+/// before the signal is sent).
+const WALKER2D: [&str; 10] = [
     "walker2d",
     "--runs",
     "1",
     "--sizes",
     "4",
     "--generations",
+    "100",
+    "--",
+    "--patience",
     "100",
 ];
 
@@ -277,9 +294,8 @@ fn plan<const N: usize>(args: &[&str], dirs: [&str; N]) -> (tempfile::TempDir, [
     let tmp = tempfile::tempdir().unwrap();
     let dirs = dirs.map(|d| tmp.path().join(d));
     for dir in &dirs {
-        let mut full = vec!["study", "plan"];
+        let mut full = vec!["study", "plan", "--out", s(dir)];
         full.extend_from_slice(args);
-        full.extend_from_slice(&["--out", s(dir)]);
         generalist(&full);
     }
     (tmp, dirs)

@@ -62,6 +62,13 @@ pub fn real_dir(root: &Path, sub: &Path) -> Result<std::path::PathBuf, Error> {
     let mut at = root.to_path_buf();
     for part in sub.components() {
         at.push(part);
+        // Make it first and look after: another process (a task of the same job array) may
+        // make it at the same moment, and an existing entry is checked like any other.
+        if let Err(e) = fs::create_dir(&at) {
+            if e.kind() != std::io::ErrorKind::AlreadyExists {
+                return Err(Error::io(&at, e));
+            }
+        }
         match fs::symlink_metadata(&at) {
             Ok(m) if m.file_type().is_symlink() => {
                 return Err(Error::invalid(
@@ -72,9 +79,6 @@ pub fn real_dir(root: &Path, sub: &Path) -> Result<std::path::PathBuf, Error> {
             }
             Ok(m) if m.is_dir() => {}
             Ok(_) => return Err(Error::invalid(&at, "is not a directory")),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                fs::create_dir(&at).map_err(|e| Error::io(&at, e))?;
-            }
             Err(e) => return Err(Error::io(&at, e)),
         }
     }
@@ -180,5 +184,34 @@ mod tests {
         assert!(read(&dir.path().join("none"), "hint")
             .unwrap_err()
             .is_missing());
+    }
+
+    #[test]
+    fn real_dirs_made_at_once_by_many_writers_all_succeed() {
+        // Tasks of one job array make the same group directory at the same moment.
+        for round in 0..20 {
+            let dir = tempfile::tempdir().unwrap();
+            let barrier = std::sync::Barrier::new(8);
+            std::thread::scope(|s| {
+                let handles: Vec<_> = (0..8)
+                    .map(|k| {
+                        let (root, barrier) = (dir.path(), &barrier);
+                        s.spawn(move || {
+                            barrier.wait();
+                            real_dir(root, &Path::new("size-1/run").join(format!("run-{k}")))
+                        })
+                    })
+                    .collect();
+                for h in handles {
+                    let made = h.join().unwrap();
+                    assert!(made.is_ok(), "round {round}: {made:?}");
+                }
+            });
+        }
+        let dir = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink(dir.path(), dir.path().join("link")).unwrap();
+        assert!(real_dir(dir.path(), Path::new("link/x")).is_err());
+        fs::write(dir.path().join("file"), b"").unwrap();
+        assert!(real_dir(dir.path(), Path::new("file/x")).is_err());
     }
 }
