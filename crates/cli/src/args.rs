@@ -41,70 +41,79 @@ pub enum Command {
 /// Flags that set configuration fields (for `evolve`, and for every run of a study plan).
 #[derive(Debug, Args, Default, Clone)]
 pub struct ConfigFlags {
-    /// Task.
+    /// Task (required unless --config names one).
     #[arg(long)]
     pub task: Option<Task>,
-    /// Learning-set size (a square: 1, 16, 25, 49, 64, ...).
+    /// Learning-set size, a square: 1, 16, 25, 49, 64, ... [default: 16]
     #[arg(long)]
     pub set_size: Option<usize>,
-    /// Training schedule.
+    /// Training schedule [default: incremental]
     #[arg(long)]
     pub schedule: Option<ScheduleKind>,
-    /// Algorithm.
+    /// Algorithm [default: generalist]
     #[arg(long)]
     pub algo: Option<Algo>,
-    /// Generation budget shared by all clusters (paper: 5000; at most 10,000,000).
+    /// Generation budget shared by all clusters, at most 10,000,000 [default: 5000, the
+    /// paper's]
     #[arg(long)]
     pub generations: Option<usize>,
-    /// Episode budget shared by all clusters (the run stops after the generation reaching it).
+    /// Episode budget shared by all clusters: the run stops after the generation reaching it
+    /// [default: none]
     #[arg(long)]
     pub max_evaluations: Option<u64>,
-    /// Master seed of the run.
+    /// Master seed of the run [default: 0]
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Grid start values: reference (authors' configs) or paper (paper text).
+    /// Grid start values: reference (authors' configs) or paper (paper text) [default:
+    /// reference]
     #[arg(long)]
     pub grid: Option<GridPreset>,
-    /// Network: reference (linear hidden layer) or paper (tanh everywhere).
+    /// Network: reference (linear hidden layer) or paper (tanh everywhere) [default:
+    /// reference]
     #[arg(long)]
     pub network: Option<NetworkVariant>,
-    /// Episode start: reference (seed-0 state every episode) or seeded.
+    /// Episode start: reference (seed-0 state every episode) or seeded [default: reference]
     #[arg(long)]
     pub reset: Option<ResetPolicy>,
-    /// Reward at which a cluster stops (default: the paper's threshold of the task).
+    /// Reward at which a cluster stops [default: the task's threshold in the paper]
     #[arg(long, allow_hyphen_values = true)]
     pub threshold: Option<f64>,
     /// Run the whole budget: do not stop a cluster at the threshold.
     #[arg(long)]
     pub no_threshold_stop: bool,
-    /// Branching patience in generations (default: ⌈6% of the remaining budget⌉).
+    /// Branching patience in generations [default: ⌈6 % of the budget left when a cluster
+    /// starts⌉]
     #[arg(long)]
     pub patience: Option<usize>,
     /// A cluster of one morphology on stagnation: stop (paper: σ = 0, no outlier, it ends) or
-    /// continue (reference code: no test, it runs to the threshold or the budget).
+    /// continue (reference code: no test, it runs to the threshold or the budget) [default:
+    /// stop]
     #[arg(long)]
     pub single_stagnation: Option<evo::SingleStagnation>,
-    /// Outlier rule: strict (reference code) or nonstrict (paper).
+    /// Outlier rule: strict (reference code) or nonstrict (paper) [default: strict]
     #[arg(long)]
     pub split: Option<SplitRule>,
     /// Recompute the generalist's mean and std after a split (the reference does not).
     #[arg(long)]
     pub refresh_after_split: bool,
-    /// xNES population size (default 4 + ⌊3 ln d⌋; 2 to 10,000).
+    /// xNES population size, 2 to 10,000 [default: 4 + ⌊3 ln d⌋, d the controller's
+    /// parameters]
     #[arg(long)]
     pub popsize: Option<usize>,
-    /// xNES initial standard deviation (default 0.1; Ant 0.01).
+    /// xNES initial standard deviation [default: 0.1; Ant 0.01]
     #[arg(long)]
     pub stdev_init: Option<f64>,
     /// Incremental schedule's order: param2-fastest (reference code; the paper read with
-    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading).
+    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading)
+    /// [default: param2-fastest]
     #[arg(long)]
     pub incremental_order: Option<IncrementalOrder>,
-    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate).
+    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate)
+    /// [default: compass]
     #[arg(long)]
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
-    /// The biped's Box2D: pybox2d (2.3, the paper's physics; the default when built) or
-    /// debian (the system's 2.4.1).
+    /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
+    /// [default: pybox2d when built]
     #[arg(long, value_parser = parse_backend)]
     pub box2d: Option<box2d::Backend>,
 }
@@ -144,13 +153,15 @@ impl ConfigFlags {
 /// Flags of every long-running command.
 #[derive(Debug, Args, Clone)]
 pub struct RunFlags {
-    /// Worker threads (default: all cores; at most 4 per core). Results do not depend on it.
+    /// Worker threads, at most 4 per core; results do not depend on it [default: one per
+    /// core]
     #[arg(long)]
     pub threads: Option<usize>,
     /// No progress display.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Outside a terminal, print a progress line this often (seconds; 0: every generation).
+    /// Outside a terminal, print a progress line this often, in seconds (0: at every
+    /// generation, or every scoring update).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub log_every: f64,
 }
@@ -171,8 +182,9 @@ pub struct EvolveArgs {
     /// Write a checkpoint at least this often (seconds of wall time).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub checkpoint_secs: f64,
-    /// Stop after this many generations in this invocation (the run stays resumable).
-    #[arg(long, hide = true)]
+    /// Stop after this many generations in this invocation, checkpointed (continue with
+    /// --resume)
+    #[arg(long)]
     pub stop_after: Option<usize>,
     #[command(flatten)]
     pub run: RunFlags,
@@ -220,7 +232,7 @@ pub struct RolloutArgs {
     pub morph: Morphology,
     #[command(flatten)]
     pub episode: EpisodeFlags,
-    /// Steps at most (default: the task's nStep + 1).
+    /// Steps at most [default: the task's episode length, nStep + 1]
     #[arg(long)]
     pub max_steps: Option<usize>,
     /// Write a CSV row per step here.
@@ -244,16 +256,18 @@ pub struct RenderArgs {
     pub bodies: Vec<Morphology>,
     #[command(flatten)]
     pub episode: EpisodeFlags,
-    /// Steps at most (default: the task's nStep + 1).
+    /// Steps at most [default: the task's episode length, nStep + 1]
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Frames per second (default: CartPole and Biped 50, Ant 20, Walker2d 25).
+    /// Frames per second [default: CartPole and Biped 50, Ant 20, Walker2d 25]
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Width of one panel in pixels.
+    /// Width of one panel in pixels [default: 600 for CartPole and Biped, 480 for Ant and
+    /// Walker2d, as Gymnasium]
     #[arg(long)]
     pub width: Option<u32>,
-    /// Height of one panel in pixels.
+    /// Height of one panel in pixels [default: 400 for CartPole and Biped, 480 for Ant and
+    /// Walker2d]
     #[arg(long)]
     pub height: Option<u32>,
     /// No labels (parameters and running reward) on the panels.
@@ -305,14 +319,14 @@ pub struct ReportArgs {
     /// U and Â12 per matching configuration group, and what differs in their configurations.
     #[arg(long, num_args = 2, value_names = ["A", "B"], conflicts_with = "dir")]
     pub compare: Option<Vec<PathBuf>>,
-    /// Where to write the report (default DIR/report; with --compare, A/compare).
+    /// Where to write the report [default: DIR/report; with --compare, A/compare]
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Which ensemble score the figures use.
     #[arg(long, default_value = "nearest")]
     pub score: report::Score,
-    /// Reward at which a morphology counts as handled well (default: the task's paper
-    /// threshold, whatever the runs were trained to).
+    /// Reward at which a morphology counts as handled well, whatever the runs were trained
+    /// to [default: the task's threshold in the paper]
     #[arg(long, allow_hyphen_values = true)]
     pub handled: Option<f64>,
     /// No gallery (animations of each cluster's controller for the largest learning set).
@@ -341,33 +355,36 @@ pub struct PlanArgs {
     /// or paper (30 runs × 5000 generations).
     #[arg(long, default_value = "small")]
     pub budget: experiment::study::Budget,
-    /// Runs per configuration (1 to 10,000).
+    /// Runs per configuration, 1 to 10,000 [default: the --budget's; paper 30]
     #[arg(long)]
     pub runs: Option<usize>,
-    /// Generation budget of the set-size runs only (the comparisons keep their own budgets).
+    /// Generation budget of the set-size runs only; the comparisons keep their own budgets
+    /// [default: the --budget's; paper 5000]
     #[arg(long)]
     pub generations: Option<usize>,
-    /// Episode budget of the baseline-vs-proposed comparison (both sides); default: the
-    /// budget's (paper: 200 baseline generations, λ · 64 · 200).
+    /// Episode budget of the baseline-vs-proposed comparison, both sides [default: the
+    /// --budget's; paper 200 baseline generations, λ · 64 · 200 episodes]
     #[arg(long, value_name = "E")]
     pub compare_evaluations: Option<u64>,
-    /// Generation budget of the schedule comparison; default: the budget's (paper: 5000).
+    /// Generation budget of the schedule comparison [default: the --budget's; paper 5000]
     #[arg(long, value_name = "G")]
     pub schedule_generations: Option<usize>,
     /// Run the schedule comparison without the threshold stop (every schedule runs all its
     /// generations: a fixed budget instead of the paper's threshold stop).
     #[arg(long)]
     pub schedule_fixed_budget: bool,
-    /// Plan only these experiments (comma-separated: sizes, evaluations, schedules).
+    /// Plan only these experiments, comma-separated: sizes, evaluations, schedules [default:
+    /// all three]
     #[arg(long, value_delimiter = ',')]
     pub only: Option<Vec<experiment::study::Comparison>>,
     /// Print the plan's groups and budgets and write nothing.
     #[arg(long)]
     pub dry_run: bool,
-    /// Learning-set sizes.
+    /// Learning-set sizes, comma-separated squares, e.g. 1,16,25 [default: the paper's
+    /// 1,16,25,49,64]
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
-    /// The study directory (default results/TASK-study).
+    /// The study directory [default: results/TASK-study]
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// A JSON configuration file every run starts from.
@@ -399,7 +416,7 @@ pub struct StudyRunArgs {
     /// Run every run, several at once.
     #[arg(long)]
     pub all: bool,
-    /// With --all: runs at once (default: one per core).
+    /// With --all: runs at once [default: one per core]
     #[arg(long)]
     pub parallel: Option<usize>,
     /// Write a checkpoint at least this often (seconds of wall time).
@@ -413,7 +430,7 @@ pub struct StudyRunArgs {
 pub struct StatusArgs {
     /// The study directory.
     pub dir: PathBuf,
-    /// Runs at once the ETA assumes (default: one per core).
+    /// Runs at once the ETA assumes [default: one per core]
     #[arg(long)]
     pub parallel: Option<usize>,
 }
@@ -422,23 +439,23 @@ pub struct StatusArgs {
 pub struct SlurmArgs {
     /// The study directory (holding study.json).
     pub dir: PathBuf,
-    /// Partition (or comma-separated partitions) of every job.
+    /// Partition (or comma-separated partitions) of every job [default: the cluster's]
     #[arg(long)]
     pub partition: Option<String>,
     /// Time limit of each array task (MM, HH:MM:SS, D-HH:MM:SS, ...); at the limit a task is
-    /// requeued and resumes.
+    /// requeued and resumes [default: the partition's]
     #[arg(long)]
     pub time: Option<String>,
     /// CPUs of each array task: the threads of its run.
     #[arg(long, default_value_t = 1)]
     pub cpus_per_task: usize,
-    /// Array tasks running at once (the array's %K throttle).
+    /// Array tasks running at once, the array's %K throttle [default: no limit]
     #[arg(long)]
     pub max_parallel: Option<usize>,
-    /// Account to charge.
+    /// Account to charge [default: yours]
     #[arg(long)]
     pub account: Option<String>,
-    /// Memory of each task (500M, 4G, ...).
+    /// Memory of each task (500M, 4G, ...) [default: the partition's]
     #[arg(long)]
     pub mem: Option<String>,
     /// Runs per array task, for studies of short runs (a task runs them --cpus-per-task at a
@@ -446,10 +463,137 @@ pub struct SlurmArgs {
     #[arg(long, default_value_t = 1)]
     pub runs_per_task: usize,
     /// The generalist the tasks run: an absolute path, or a name PATH finds on the nodes
-    /// (default: this executable's absolute path).
+    /// [default: this executable's absolute path]
     #[arg(long)]
     pub binary: Option<PathBuf>,
     /// Submit the arrays and the report job (`sbatch --parsable`) and print their job ids.
     #[arg(long)]
     pub submit: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every (sub)command, with its path.
+    fn commands() -> Vec<(String, clap::Command)> {
+        let mut out = Vec::new();
+        let mut todo = vec![(String::from("generalist"), Cli::command())];
+        while let Some((path, cmd)) = todo.pop() {
+            for sub in cmd.get_subcommands() {
+                todo.push((format!("{path} {}", sub.get_name()), sub.clone()));
+            }
+            out.push((path, cmd));
+        }
+        out
+    }
+
+    fn help(arg: &clap::Arg) -> String {
+        arg.get_long_help()
+            .or(arg.get_help())
+            .map(|h| h.to_string())
+            .unwrap_or_default()
+    }
+
+    /// Flags whose absence means "not done" (no default to state), by command.
+    const OPT_IN: &[(&str, &str)] = &[
+        ("evolve", "config_file"),
+        ("evolve", "stop_after"),
+        ("rollout", "controller"),
+        ("rollout", "trace"),
+        ("render", "controller"),
+        ("render", "out"),
+        ("render", "frames"),
+        ("report", "compare"),
+        ("plan", "config_file"),
+        ("plan", "variant"),
+        ("run", "index"),
+        ("run", "shard"),
+    ];
+
+    #[test]
+    fn help_has_no_rustdoc_syntax() {
+        for (path, cmd) in commands() {
+            let mut texts = vec![cmd.get_about().map(|a| a.to_string()).unwrap_or_default()];
+            for arg in cmd.get_arguments() {
+                texts.push(help(arg));
+                for v in arg.get_possible_values() {
+                    texts.push(v.get_help().map(|h| h.to_string()).unwrap_or_default());
+                }
+            }
+            for t in texts {
+                assert!(
+                    !t.contains("[`") && !t.contains("`]"),
+                    "`{path} --help` shows rustdoc link syntax: {t}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_optional_value_states_its_default() {
+        let mut silent = Vec::new();
+        for (path, cmd) in commands() {
+            let name = cmd.get_name().to_string();
+            for arg in cmd.get_arguments() {
+                let id = arg.get_id().as_str();
+                let optional_value = arg.get_action().takes_values()
+                    && !arg.is_required_set()
+                    && !arg.is_positional()
+                    && arg.get_default_values().is_empty();
+                if !optional_value || OPT_IN.contains(&(name.as_str(), id)) {
+                    continue;
+                }
+                let h = help(arg);
+                if !h.contains("[default: ") && !h.contains("(required unless") {
+                    silent.push(format!("`{path} --{id}`: {h}"));
+                }
+            }
+        }
+        assert!(
+            silent.is_empty(),
+            "these do not state their default (\"[default: ...]\" in the help, or list them \
+             in OPT_IN when absent means \"not done\"):\n{}",
+            silent.join("\n")
+        );
+    }
+
+    /// `evolve --help`'s stated default of `--flag`.
+    fn stated(flag: &str) -> String {
+        let cmd = Cli::command();
+        let evolve = cmd.find_subcommand("evolve").unwrap();
+        let arg = evolve
+            .get_arguments()
+            .find(|a| a.get_long() == Some(flag))
+            .unwrap();
+        let h = help(arg).replace('\n', " ");
+        let at = h.find("[default: ").unwrap() + "[default: ".len();
+        h[at..].split([']', ',', ';']).next().unwrap().trim().to_string()
+    }
+
+    #[test]
+    fn evolve_states_the_defaults_the_configuration_has() {
+        let cfg = experiment::ExperimentConfig::for_task(registry::CARTPOLE);
+        let r = &cfg.run;
+        assert_eq!(stated("set-size"), cfg.set_size.to_string());
+        assert_eq!(stated("schedule"), r.schedule.name());
+        assert_eq!(stated("algo"), r.algo.name());
+        assert_eq!(stated("generations"), r.generations.to_string());
+        assert_eq!(stated("seed"), r.seed.to_string());
+        assert_eq!(stated("max-evaluations"), "none");
+        assert!(r.max_evaluations.is_none());
+        fn name<T: clap::ValueEnum>(t: T) -> String {
+            t.to_possible_value().unwrap().get_name().to_string()
+        }
+        assert_eq!(stated("grid"), name(cfg.grid));
+        assert_eq!(stated("network"), name(cfg.network));
+        assert_eq!(stated("reset"), name(cfg.reset));
+        assert_eq!(stated("split"), name(r.split));
+        assert_eq!(stated("single-stagnation"), name(r.single_stagnation));
+        assert_eq!(stated("incremental-order"), name(r.incremental_order));
+        assert_eq!(stated("walk-neighbourhood"), name(r.walk_neighbourhood));
+        assert_eq!(r.patience, evo::Patience::RemainingBudget(0.06));
+        assert_eq!(stated("patience"), "⌈6 % of the budget left when a cluster starts⌉");
+    }
 }

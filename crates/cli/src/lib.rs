@@ -6,6 +6,7 @@
 pub mod streams;
 mod args;
 mod progress;
+pub mod reference;
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -32,6 +33,22 @@ pub enum Exit {
     Resume,
 }
 
+/// A command line that does not parse: the binary exits with status 2 ([`EXIT_USAGE`]), as
+/// clap and most Unix tools do, instead of 1 (a command that failed).
+#[derive(Debug)]
+pub struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// Exit status of a command line that does not parse.
+pub const EXIT_USAGE: u8 = 2;
+
 /// Run the command line `args` (the first item is the program name) with no signal handling,
 /// as the tests do.
 ///
@@ -57,7 +74,14 @@ where
 {
     let cli = match args::Cli::try_parse_from(args) {
         Ok(cli) => cli,
-        Err(e) if e.use_stderr() => bail!("{}", e.render().to_string().trim_end()),
+        Err(e) if e.use_stderr() => {
+            // clap's text starts with its own "error: "; the binary adds one.
+            let text = e.render().to_string();
+            let text = text.trim_end();
+            return Err(anyhow::Error::new(Usage(
+                text.strip_prefix("error: ").unwrap_or(text).to_string(),
+            )));
+        }
         Err(e) => {
             // --help and --version
             // A reader that closed early (`--help | head -1`) had what it wanted.
@@ -129,9 +153,12 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
             } else {
                 String::new()
             };
+            let stopped = s.stop.map_or_else(String::new, |stop| {
+                format!("; stopped: {}", stop.describe())
+            });
             noteln!(
                 "{out}: {} cluster(s), {} generations, {} episodes, {} env steps, generalist \
-                 mean reward {:.2}{unstable} ({:.1} s)",
+                 mean reward {:.2}{unstable} ({:.1} s){stopped}",
                 s.clusters,
                 s.generations,
                 s.evaluations,
@@ -145,10 +172,10 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
             noteln!("{out}: stopped at generation {generation}; continue with --resume");
             Ok(Exit::Ok)
         }
-        Outcome::Interrupted { generation } => {
+        Outcome::Interrupted { generation, cause } => {
             noteln!(
-                "{out}: interrupted at generation {generation}, checkpoint written; continue \
-                 with `generalist evolve --resume --out {out}`"
+                "{out}: stopped by {cause} at generation {generation}, checkpoint written; \
+                 continue with `generalist evolve --resume --out {out}`"
             );
             Ok(Exit::Resume)
         }

@@ -15,7 +15,11 @@ fn main() -> ExitCode {
         Err(e) => {
             let text = generalist_cli::streams::message(&e);
             generalist_cli::streams::note(format_args!("error: {text}\n"));
-            ExitCode::FAILURE
+            if e.downcast_ref::<generalist_cli::Usage>().is_some() {
+                ExitCode::from(generalist_cli::EXIT_USAGE)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use experiment::evolve::{Event, Work};
+use experiment::evolve::{Event, Work, WorkUnit};
 use experiment::score::EvalProgress;
 
 enum Mode {
@@ -60,6 +60,14 @@ impl Display {
     /// Show an evolve event.
     pub fn evolve(&self, e: &Event<'_>) {
         let label = &self.label;
+        if let Event::Warning { message } = e {
+            // Said even with --quiet: it is about the run, not its progress.
+            self.with(|mode| match mode {
+                Mode::Bar(bar) => bar.suspend(|| noteln!("{label}: warning: {message}")),
+                _ => noteln!("{label}: warning: {message}"),
+            });
+            return;
+        }
         self.with(|mode| match (mode, e) {
             (Mode::Bar(bar), Event::Started { work, .. }) => {
                 bar.set_style(bar_style(work));
@@ -69,7 +77,7 @@ impl Display {
             }
             (Mode::Bar(bar), Event::Generation { record, work, .. }) => {
                 bar.set_position(work.done);
-                let counts = if work.unit == "episodes" {
+                let counts = if work.unit == WorkUnit::Episodes {
                     format!("generation {} · ", record.generation)
                 } else {
                     format!("{} episodes · ", record.evaluations)
@@ -136,7 +144,7 @@ impl Display {
                     done: p.done,
                     first: 0,
                     total: p.total,
-                    unit: "episodes",
+                    unit: WorkUnit::Episodes,
                     may_end_early: false,
                 };
                 let left = work.eta(elapsed).map_or_else(|| "—".into(), hms);
@@ -192,7 +200,7 @@ fn done_of(work: &Work, generation: usize, episodes: u64) -> String {
             format!("{n}/{total}")
         }
     };
-    if work.unit == "episodes" {
+    if work.unit == WorkUnit::Episodes {
         format!(
             "generation {generation} · {} episodes",
             of(episodes, work.total)

@@ -68,7 +68,11 @@ fn usr2_then_term_checkpoints_and_exits_75() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(75), "stderr: {stderr}");
     assert!(run.join("checkpoint.bin").is_file(), "no checkpoint");
-    assert!(stderr.contains("interrupted at generation"), "{stderr}");
+    // The first signal is the one that stopped it.
+    assert!(
+        stderr.contains("stopped by SIGUSR2 at generation"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -233,10 +233,22 @@ fn sigterm_checkpoints_exits_75_and_the_resumed_run_is_the_uninterrupted_one() {
         let result = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&result.stderr);
         assert_eq!(result.status.code(), Some(75), "{sig}: {err}");
-        assert!(err.contains("interrupted at generation"), "{err}");
+        let name = format!("SIG{}", &sig[1..]);
+        assert!(
+            err.contains(&format!("stopped by {name} at generation")),
+            "{err}"
+        );
         assert!(out.join("checkpoint.bin").exists());
+        // The manifest says what stopped it, until the run is resumed.
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
+        assert_eq!(m["interrupted"]["signal"], name.as_str(), "{m}");
+        assert_eq!(m["interrupted"]["generation"], rows(&out) as u64, "{m}");
     }
     generalist(&["evolve", "--resume", "--out", o, "-q"]).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
+    assert!(m.get("interrupted").is_none(), "a finished run is not interrupted: {m}");
     assert_eq!(outcome(&out), whole);
 }
 

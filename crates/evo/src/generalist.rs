@@ -78,6 +78,17 @@ impl Default for Patience {
     }
 }
 
+impl Patience {
+    /// The patience `h` in generations of a cluster that starts with `remaining` generations
+    /// of the budget left (at least 1).
+    pub fn generations(self, remaining: usize) -> usize {
+        match self {
+            Patience::RemainingBudget(f) => ((f * remaining as f64).ceil() as usize).max(1),
+            Patience::Fixed(h) => h.max(1),
+        }
+    }
+}
+
 /// Which morphologies stay in M when a cluster branches. Let `f̂`, `σ` be the mean and population
 /// standard deviation of the generalist's rewards on M.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -270,6 +281,33 @@ impl StopReason {
             StopReason::Budget => "budget",
         }
     }
+}
+
+/// Which budget a run spent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Budget {
+    /// The generation budget (`generations`).
+    Generations,
+    /// The episode budget (`max_evaluations`).
+    Episodes,
+}
+
+/// Why a finished run ended, and what it left unused: the reason of its last cluster (the
+/// clusters run one after another, so the last one ends the run).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunEnd {
+    /// The last cluster's reason.
+    pub stop: StopReason,
+    /// The budget it spent, when `stop` is [`StopReason::Budget`].
+    pub budget: Option<Budget>,
+    /// The last cluster (0-based).
+    pub cluster: usize,
+    /// That cluster's patience `h` in generations.
+    pub patience: usize,
+    /// Generations of the budget left unused.
+    pub generations_left: usize,
+    /// Episodes of the episode budget left unused (`None` without an episode budget).
+    pub episodes_left: Option<u64>,
 }
 
 /// A finished cluster: one controller of the ensemble and the learning cells it owns.
@@ -640,6 +678,38 @@ impl Evolution {
         &self.s.finished
     }
 
+    /// Why the run ended and the budget it left, once it is done (`None` before).
+    pub fn end(&self) -> Option<RunEnd> {
+        if !self.is_done() {
+            return None;
+        }
+        let last = self.s.finished.last()?;
+        // The clusters ran one after another: the last one started where the others ended.
+        let started: usize = self.s.finished.iter().map(|c| c.generations).sum::<usize>()
+            - last.generations;
+        let budget = (last.stop == StopReason::Budget).then(|| {
+            if self.s.generation >= self.config.generations {
+                Budget::Generations
+            } else {
+                Budget::Episodes
+            }
+        });
+        Some(RunEnd {
+            stop: last.stop,
+            budget,
+            cluster: last.cluster,
+            patience: self
+                .config
+                .patience
+                .generations(self.config.generations.saturating_sub(started)),
+            generations_left: self.config.generations.saturating_sub(self.s.generation),
+            episodes_left: self
+                .config
+                .max_evaluations
+                .map(|m| m.saturating_sub(self.s.evaluations)),
+        })
+    }
+
     /// The cluster in progress, if any.
     pub fn current(&self) -> Option<CurrentCluster<'_>> {
         self.s.current.as_ref().map(|c| CurrentCluster {
@@ -678,11 +748,10 @@ impl Evolution {
             opts = opts.popsize(p);
         }
         let xnes = Xnes::new(opts)?;
-        let remaining = self.config.generations - self.s.generation;
-        let patience = match self.config.patience {
-            Patience::RemainingBudget(f) => ((f * remaining as f64).ceil() as usize).max(1),
-            Patience::Fixed(h) => h.max(1),
-        };
+        let patience = self
+            .config
+            .patience
+            .generations(self.config.generations - self.s.generation);
         let schedule = (self.config.algo == Algo::Generalist)
             .then(|| self.schedule(&members, split_seed(self.config.seed, 2 * index as u64 + 1)));
         Ok(Cluster {

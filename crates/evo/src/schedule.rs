@@ -15,7 +15,8 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ScheduleKind {
-    /// Cycle through M in a fixed order ([`IncrementalOrder`]).
+    /// Cycle through M in a fixed order (the incremental order: param2-fastest or
+    /// param1-fastest).
     #[default]
     Incremental,
     /// A uniformly random cell of M each generation.
@@ -23,7 +24,8 @@ pub enum ScheduleKind {
     /// A random walk with step 1: start at a random cell, then move to a uniformly chosen
     /// cell among the up to 8 cells one step away that belong to M.
     Walk1,
-    /// The same walk with step 5 ([`WalkNeighbourhood`] says which cells count as a step).
+    /// The same walk with step 5 (the walk neighbourhood, compass or up-to, says which
+    /// cells count as a step).
     Walk5,
 }
 

@@ -331,7 +331,7 @@ impl Overrides {
                     return Err(Error::Config {
                         origin: "the command line".into(),
                         message: format!(
-                            "no task given: use --task {} (or --config FILE)",
+                            "names no task: give --task {} (or --config FILE)",
                             Task::all().map(Task::name).collect::<Vec<_>>().join("|")
                         ),
                     })

@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use evo::{Evolution, EvolutionState, GenerationRecord};
+use evo::{Algo, Evolution, EvolutionState, GenerationRecord, StopReason};
 use runfmt::{
     Checkpoint, ClusterEntry, ClustersFile, ControllerFile, GenerationRow, GenerationsLog,
     Manifest, Status, Summary,
@@ -73,6 +73,11 @@ pub enum Event<'a> {
         /// Wall time of this invocation.
         elapsed: Duration,
     },
+    /// Something the user should know before trusting the run (see [`warnings`]).
+    Warning {
+        /// What, and what to do about it.
+        message: String,
+    },
     /// A checkpoint was written.
     Checkpoint {
         /// Its size.
@@ -80,6 +85,39 @@ pub enum Event<'a> {
         /// How long writing it (with the provisional ensemble) took.
         took: Duration,
     },
+}
+
+/// Below this many generations a cluster's patience makes a run end early on stagnation:
+/// [`warnings`] says so when a run starts.
+pub const SHORT_PATIENCE: usize = 10;
+
+/// What a run of `config` should warn about as it starts: a branching patience of fewer than
+/// [`SHORT_PATIENCE`] generations (a short budget with the default ⌈6 % of the remaining
+/// budget⌉ gives clusters little time before they stop on stagnation).
+pub fn warnings(config: &ExperimentConfig) -> Vec<String> {
+    let run = &config.run;
+    let h = run.patience.generations(run.generations);
+    if run.algo != Algo::Generalist || h >= SHORT_PATIENCE {
+        return Vec::new();
+    }
+    let how = match run.patience {
+        evo::Patience::RemainingBudget(f) => format!(
+            "⌈{} % of the {} generations⌉",
+            f * 100.0,
+            run.generations
+        ),
+        evo::Patience::Fixed(_) => "--patience".to_string(),
+    };
+    let n = if h == 1 {
+        "1 generation".to_string()
+    } else {
+        format!("{h} generations")
+    };
+    vec![format!(
+        "the branching patience is {n} ({how}): a cluster whose best reward does not improve \
+         for {n} branches or ends, so this run may stop long before its budget; give \
+         --patience N (or more --generations) for a longer run"
+    )]
 }
 
 /// How far a run has got, counted in the unit of its budget: episodes for a run with an
@@ -94,8 +132,8 @@ pub struct Work {
     /// The budget. A run stops after the generation that reaches it, so `done` can pass an
     /// episode budget by less than one generation's episodes.
     pub total: u64,
-    /// `"episodes"` or `"generations"`.
-    pub unit: &'static str,
+    /// What the budget counts.
+    pub unit: WorkUnit,
     /// The run may end before its budget: it stops when its generalists reach the threshold
     /// (`run.stop_at_threshold`), so `total` and any ETA from it are upper bounds.
     pub may_end_early: bool,
@@ -107,8 +145,8 @@ impl Work {
     pub fn start(config: &ExperimentConfig, generations: u64, evaluations: u64) -> Work {
         let run = &config.run;
         let (total, unit) = match run.max_evaluations {
-            Some(n) => (n, "episodes"),
-            None => (run.generations as u64, "generations"),
+            Some(n) => (n, WorkUnit::Episodes),
+            None => (run.generations as u64, WorkUnit::Generations),
         };
         let work = Work {
             done: 0,
@@ -128,10 +166,9 @@ impl Work {
     /// episodes in all.
     pub fn at(self, generations: u64, evaluations: u64) -> Work {
         Work {
-            done: if self.unit == "episodes" {
-                evaluations
-            } else {
-                generations
+            done: match self.unit {
+                WorkUnit::Episodes => evaluations,
+                WorkUnit::Generations => generations,
             },
             ..self
         }
@@ -145,6 +182,31 @@ impl Work {
     }
 }
 
+/// What a run's budget counts: the unit of [`Work`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkUnit {
+    /// An episode budget (`run.max_evaluations`).
+    Episodes,
+    /// A generation budget.
+    Generations,
+}
+
+impl WorkUnit {
+    /// The unit's name, plural, as a person reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            WorkUnit::Episodes => "episodes",
+            WorkUnit::Generations => "generations",
+        }
+    }
+}
+
+impl std::fmt::Display for WorkUnit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How an evolve call ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Outcome {
@@ -154,6 +216,8 @@ pub enum Outcome {
     Interrupted {
         /// Generations done.
         generation: usize,
+        /// What stopped it ([`crate::Interrupt::cause`]: a signal's name, or `request`).
+        cause: &'static str,
     },
     /// Stopped after [`EvolveOptions::stop_after`] generations, checkpointed: resume it.
     Paused {
@@ -209,7 +273,7 @@ pub fn start(
     )?;
     let manifest = new_manifest(&config)?;
     manifest.write(out)?;
-    let log = GenerationsLog::create(out)?;
+    let log = GenerationsLog::create(out, config.task)?;
     let mut driver = Driver {
         out: out.to_path_buf(),
         config,
@@ -301,10 +365,11 @@ pub fn resume(
             "has a checkpoint whose generation count disagrees with its log",
         ));
     }
-    let log = GenerationsLog::resume(out, cp.generations_logged)?;
-    if manifest.status == Status::Failed {
+    let log = GenerationsLog::resume(out, cp.generations_logged, config.task)?;
+    if manifest.status == Status::Failed || manifest.interrupted.is_some() {
         manifest.status = Status::Running;
         manifest.failure = None;
+        manifest.interrupted = None;
         manifest.write(out)?;
     }
     let mut driver = Driver {
@@ -367,6 +432,7 @@ fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<ExperimentConfig>,
         versions: versions(),
         summary: None,
         failure: None,
+        interrupted: None,
     };
     m.rehash()?;
     Ok(m)
@@ -414,7 +480,6 @@ impl Driver {
         observe: &mut dyn FnMut(Event<'_>),
     ) -> Result<Outcome, Error> {
         let learning = self.config.grid_spec().learning(self.config.set_size)?;
-        let cells: Vec<(usize, usize)> = learning.iter().map(|p| (p.i, p.j)).collect();
         let eval = match self.eval.take() {
             Some(e) => e,
             None => in_pool(opts, || {
@@ -428,6 +493,11 @@ impl Driver {
             first_generation as u64,
             self.evo.evaluations(),
         );
+        if first_generation == 0 {
+            for message in warnings(&self.config) {
+                observe(Event::Warning { message });
+            }
+        }
         observe(Event::Started {
             config: &self.config,
             generation: first_generation,
@@ -447,9 +517,14 @@ impl Driver {
             }
             if opts.interrupt.is_raised() {
                 self.checkpoint(&counters(&eval, self.before), observe)?;
-                return Ok(Outcome::Interrupted {
-                    generation: self.evo.generation(),
+                let cause = opts.interrupt.cause().unwrap_or("request");
+                let generation = self.evo.generation();
+                self.manifest.interrupted = Some(runfmt::Interruption {
+                    signal: cause.to_string(),
+                    generation,
                 });
+                self.manifest.write(&self.out)?;
+                return Ok(Outcome::Interrupted { generation, cause });
             }
             let evo = &mut self.evo;
             let Some(rec) = in_pool(opts, || evo.step(&eval))? else {
@@ -467,7 +542,7 @@ impl Driver {
                 return Err(e);
             }
             let now = counters(&eval, self.before);
-            self.log.append(&row(&rec, &cells, now.wall_ms))?;
+            self.log.append(&row(&rec, &learning, now.wall_ms))?;
             here += 1;
             observe(Event::Generation {
                 record: &rec,
@@ -611,6 +686,7 @@ impl Driver {
                 .map_or(f64::NAN, |c| c.generalist_mean),
             unstable_episodes: c.unstable,
             env_steps: c.steps,
+            stop: evo.end().map(|e| run_stop(e, &self.config.run)),
         };
         self.manifest.status = Status::Done;
         self.manifest.summary = Some(summary.clone());
@@ -629,16 +705,15 @@ fn in_pool<R: Send>(opts: &EvolveOptions, f: impl FnOnce() -> R + Send) -> R {
 }
 
 /// A generation's row of `generations.csv`.
-fn row(r: &GenerationRecord, cells: &[(usize, usize)], wall_ms: f64) -> GenerationRow {
-    let (i, j) = match r.cell {
-        Some(m) => (Some(cells[m].0), Some(cells[m].1)),
-        None => (None, None),
-    };
+fn row(r: &GenerationRecord, learning: &[morph::GridPoint], wall_ms: f64) -> GenerationRow {
+    let cell = r.cell.map(|m| &learning[m]);
     GenerationRow {
         generation: r.generation,
         cluster: r.cluster,
-        i,
-        j,
+        i: cell.map(|p| p.i),
+        j: cell.map(|p| p.j),
+        p1: cell.map(|p| p.morph.p1),
+        p2: cell.map(|p| p.morph.p2),
         pop_best: r.pop.best,
         pop_mean: r.pop.mean,
         pop_median: r.pop.median,
@@ -649,5 +724,24 @@ fn row(r: &GenerationRecord, cells: &[(usize, usize)], wall_ms: f64) -> Generati
         generalist_worst: r.generalist.worst,
         evaluations: r.evaluations,
         wall_ms: wall_ms.round() as u64,
+    }
+}
+
+/// The manifest's record of why a run ended.
+fn run_stop(end: evo::RunEnd, run: &evo::RunConfig) -> runfmt::RunStop {
+    use runfmt::EndReason;
+    runfmt::RunStop {
+        reason: match (end.stop, end.budget) {
+            (StopReason::Threshold, _) => EndReason::Threshold,
+            (StopReason::NoOutliers, _) => EndReason::NoOutliers,
+            (StopReason::Budget, Some(evo::Budget::Episodes)) => EndReason::EpisodeBudget,
+            (StopReason::Budget, _) => EndReason::GenerationBudget,
+        },
+        cluster: end.cluster,
+        patience: end.patience,
+        generation_budget: run.generations,
+        generations_left: end.generations_left,
+        episode_budget: run.max_evaluations,
+        episodes_left: end.episodes_left,
     }
 }

@@ -7,7 +7,7 @@
 //! so, with status [`EXIT_SECOND_SIGNAL`] (the last checkpoint stays valid); a SIGUSR2 followed
 //! by one SIGTERM does not.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Arc;
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGUSR2};
@@ -26,9 +26,13 @@ pub const EXIT_SECOND_SIGNAL: i32 = 130;
 const SECOND_SIGNAL: &str = "\ngeneralist: a second stop signal: stopped at once, without a new \
     checkpoint; the last checkpoint stays valid (continue with --resume)\n";
 
-/// A flag raised by a stop signal.
+/// A flag raised by a stop signal, and which signal raised it first.
 #[derive(Clone, Debug, Default)]
-pub struct Interrupt(Arc<AtomicBool>);
+pub struct Interrupt {
+    flag: Arc<AtomicBool>,
+    /// The number of the first stop signal (0: none).
+    first: Arc<AtomicI32>,
+}
 
 impl Interrupt {
     /// A flag no signal raises (raise it yourself with [`raise`](Self::raise)).
@@ -69,24 +73,50 @@ impl Interrupt {
             install(id)?;
             install(signal_hook::flag::register(sig, Arc::clone(&hard)))?;
         }
+        let first = Arc::new(AtomicI32::new(0));
         for sig in [SIGTERM, SIGINT, SIGHUP, SIGUSR2] {
+            let f = Arc::clone(&first);
+            // SAFETY: the action runs in a signal handler and does only an atomic
+            // compare-exchange, which is async-signal-safe. Registered before the flag, so
+            // that a loop that sees the flag also sees which signal raised it.
+            let id = unsafe {
+                signal_hook::low_level::register(sig, move || {
+                    let _ = f.compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst);
+                })
+            };
+            install(id)?;
             install(signal_hook::flag::register(sig, Arc::clone(&flag)))?;
         }
-        Ok(Interrupt(flag))
+        Ok(Interrupt { flag, first })
     }
 
     /// Whether a stop was asked for.
     pub fn is_raised(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.flag.load(Ordering::Relaxed)
+    }
+
+    /// What asked for the stop: the first stop signal's name (`SIGTERM`, `SIGINT`, `SIGHUP`,
+    /// `SIGUSR2`), `request` when it was raised without a signal, `None` when nothing did.
+    pub fn cause(&self) -> Option<&'static str> {
+        if !self.is_raised() {
+            return None;
+        }
+        Some(match self.first.load(Ordering::SeqCst) {
+            SIGTERM => "SIGTERM",
+            SIGINT => "SIGINT",
+            SIGHUP => "SIGHUP",
+            SIGUSR2 => "SIGUSR2",
+            _ => "request",
+        })
     }
 
     /// The flag itself, for loops in crates that do not know this type (rendering).
     pub fn flag(&self) -> Arc<AtomicBool> {
-        Arc::clone(&self.0)
+        Arc::clone(&self.flag)
     }
 
     /// Ask for a stop.
     pub fn raise(&self) {
-        self.0.store(true, Ordering::Relaxed);
+        self.flag.store(true, Ordering::Relaxed);
     }
 }

@@ -12,6 +12,8 @@ pub const GLOBAL_SIDE: usize = 18;
 
 /// How far (in grid steps, Chebyshev distance) the local set reaches beyond the learning set.
 pub const LOCAL_RADIUS: usize = 6;
+// `SetKind::Local` states the radius in words, for the command-line help.
+const _: () = assert!(LOCAL_RADIUS == 6, "update the doc of SetKind::Local");
 
 /// A body: the task's two morphology parameters in the task's own units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,13 +41,15 @@ impl FromStr for Morphology {
     type Err = String;
     /// `P1,P2`, the two parameters in the task's units.
     fn from_str(s: &str) -> Result<Self, String> {
+        // The caller shows the value (clap does): the message says only what was expected.
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let expected = || "expected two numbers P1,P2 in the task's units, e.g. 0.1,0.5".into();
         match parts[..] {
             [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
                 (Ok(p1), Ok(p2)) => Ok(Morphology::new(p1, p2)),
-                _ => Err(format!("`{s}` is not two numbers P1,P2")),
+                _ => Err(expected()),
             },
-            _ => Err(format!("`{s}`: expected two numbers P1,P2")),
+            _ => Err(expected()),
         }
     }
 }
@@ -76,7 +80,7 @@ pub enum SetKind {
     Default,
     /// The k×k learning set M.
     Learning,
-    /// Unseen cells within [`LOCAL_RADIUS`] grid steps of the learning set.
+    /// Unseen cells within 6 grid steps (`LOCAL_RADIUS`) of the learning set.
     Local,
     /// The whole 18×18 grid.
     Global,

@@ -91,7 +91,7 @@ pub fn read_run(dir: &Path) -> Result<Run, Error> {
 /// A present data file is malformed (naming the file and the line).
 pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
     let mut notes = Vec::new();
-    let generations = match runfmt::read_generations(dir) {
+    let generations = match runfmt::read_generations(dir, manifest.task) {
         Ok(g) => g,
         Err(e) if e.is_missing() => {
             notes.push("generations.csv missing".to_string());

@@ -127,8 +127,10 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
             generalist_mean: 900.0,
             unstable_episodes: 0,
             env_steps: 0,
+            stop: None,
         }),
         failure: None,
+        interrupted: None,
     };
     manifest.rehash().unwrap();
     manifest.write(&dir).unwrap();
@@ -146,6 +148,8 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
                 cluster: ((gen - 1) / per) as usize,
                 i: cell,
                 j: cell,
+                p1: None,
+                p2: None,
                 pop_best: best,
                 pop_mean: mean,
                 pop_median: mean,

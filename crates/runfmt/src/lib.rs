@@ -23,7 +23,9 @@ pub use checkpoint::Checkpoint;
 pub use ensemble::{ClusterEntry, ClustersFile, ControllerFile, Ensemble};
 pub use error::Error;
 pub use json::{canonical, config_hash};
-pub use manifest::{ConfigDoc, Failure, Manifest, Status, Summary, Versions};
+pub use manifest::{
+    ConfigDoc, EndReason, Failure, Interruption, Manifest, RunStop, Status, Summary, Versions,
+};
 pub use study::{PlannedGroup, PlannedRun, StudyPlan};
 pub use tables::{
     read_csv, read_generations, read_set_csv, to_csv, write_csv, write_set_csv, EvalRow,

@@ -71,6 +71,96 @@ pub struct Summary {
     pub unstable_episodes: u64,
     /// Environment steps run (all episodes).
     pub env_steps: u64,
+    /// Why the run ended and the budget it left (absent in manifests written before it was
+    /// recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<RunStop>,
+}
+
+/// Why a finished run ended: its last cluster's reason (clusters run one after another, so
+/// the last one ends the run).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// The last cluster's generalist reached the threshold.
+    Threshold,
+    /// The last cluster's patience ran out and no morphology was an outlier.
+    NoOutliers,
+    /// The generation budget ran out.
+    GenerationBudget,
+    /// The episode budget ran out.
+    EpisodeBudget,
+}
+
+impl EndReason {
+    /// Name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Threshold => "threshold",
+            EndReason::NoOutliers => "no_outliers",
+            EndReason::GenerationBudget => "generation_budget",
+            EndReason::EpisodeBudget => "episode_budget",
+        }
+    }
+}
+
+/// [`Summary::stop`]: why the run ended, on which cluster, and what budget it left unused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunStop {
+    /// Why.
+    pub reason: EndReason,
+    /// The cluster that ended the run (0-based).
+    pub cluster: usize,
+    /// That cluster's branching patience in generations.
+    pub patience: usize,
+    /// The generation budget.
+    pub generation_budget: usize,
+    /// Generations of it left unused.
+    pub generations_left: usize,
+    /// The episode budget (absent without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode_budget: Option<u64>,
+    /// Episodes of it left unused (absent without an episode budget).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episodes_left: Option<u64>,
+}
+
+impl RunStop {
+    /// One line for people: why, on which cluster, and the budget left unused.
+    pub fn describe(&self) -> String {
+        let c = self.cluster;
+        let why = match self.reason {
+            EndReason::Threshold => format!("cluster {c} reached the threshold"),
+            EndReason::NoOutliers => format!(
+                "cluster {c} stagnated for its patience ({} generation{}) with no outlier left \
+                 to branch",
+                self.patience,
+                if self.patience == 1 { "" } else { "s" }
+            ),
+            EndReason::GenerationBudget => "the generation budget ran out".to_string(),
+            EndReason::EpisodeBudget => "the episode budget ran out".to_string(),
+        };
+        let mut left = format!(
+            "{} of {} generations unused",
+            self.generations_left, self.generation_budget
+        );
+        if let (Some(e), Some(m)) = (self.episodes_left, self.episode_budget) {
+            left.push_str(&format!(", {e} of {m} episodes unused"));
+        }
+        format!("{why}; {left}")
+    }
+}
+
+/// [`Manifest::interrupted`]: a run stopped by a signal, checkpointed and resumable.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Interruption {
+    /// The signal's name (`SIGTERM`, `SIGINT`, `SIGHUP`, `SIGUSR2`), or `request` when the
+    /// stop was asked for without one (a library caller, `--stop-after`).
+    pub signal: String,
+    /// Generations done when it stopped.
+    pub generation: usize,
 }
 
 /// Why a run failed.
@@ -121,6 +211,9 @@ pub struct Manifest<C> {
     /// Present when failed.
     #[serde(default)]
     pub failure: Option<Failure>,
+    /// Present while a run stopped by a signal waits to be resumed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<Interruption>,
 }
 
 /// A configuration read as a JSON document: enough to hash, compare and list differences,

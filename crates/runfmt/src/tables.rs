@@ -25,6 +25,14 @@ pub struct GenerationRow {
     pub i: Option<usize>,
     /// Grid index (parameter 2) of the cell trained on; empty for the baseline.
     pub j: Option<usize>,
+    /// Body parameter 1 of the cell trained on, in the task's units (written under its
+    /// registry name, e.g. `pole_mass_kg`); empty for the baseline and in logs written before
+    /// the column existed.
+    #[serde(default)]
+    pub p1: Option<f64>,
+    /// Body parameter 2 of the cell trained on.
+    #[serde(default)]
+    pub p2: Option<f64>,
     /// Best reward of the population (baseline: of the per-individual means over M).
     pub pop_best: f64,
     /// Mean reward of the population.
@@ -112,7 +120,16 @@ fn read_rows<T: DeserializeOwned>(
     header: impl FnOnce(&csv::StringRecord) -> Result<csv::StringRecord, String>,
 ) -> Result<Vec<T>, Error> {
     let bytes = atomic::read(path, "")?;
-    let mut rdr = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
+    read_rows_from(path, &bytes, header)
+}
+
+/// [`read_rows`] of `bytes`, the text of `path`.
+fn read_rows_from<T: DeserializeOwned>(
+    path: &Path,
+    bytes: &[u8],
+    header: impl FnOnce(&csv::StringRecord) -> Result<csv::StringRecord, String>,
+) -> Result<Vec<T>, Error> {
+    let mut rdr = csv::ReaderBuilder::new().from_reader(bytes);
     let written = rdr
         .headers()
         .map_err(|e| Error::malformed(path, format!("line 1: {e}")))?
@@ -153,7 +170,12 @@ fn body_columns(task: Task) -> [String; 2] {
 /// # Errors
 /// [`Error::Io`].
 pub fn write_set_csv<T: Serialize>(path: &Path, task: Task, rows: &[T]) -> Result<(), Error> {
-    let text = to_csv(path, rows)?;
+    atomic::write_atomic(path, &named_body_columns(&to_csv(path, rows)?, task))
+}
+
+/// CSV `text` with its header's generic body columns `p1`, `p2` renamed to `task`'s registry
+/// names.
+fn named_body_columns(text: &[u8], task: Task) -> Vec<u8> {
     let end = text
         .iter()
         .position(|&b| b == b'\n')
@@ -172,7 +194,7 @@ pub fn write_set_csv<T: Serialize>(path: &Path, task: Task, rows: &[T]) -> Resul
     let mut out = head.join(",").into_bytes();
     out.push(b'\n');
     out.extend_from_slice(&text[end..]);
-    atomic::write_atomic(path, &out)
+    out
 }
 
 /// Read an evaluation table of `task` written by [`write_set_csv`] (or with the generic body
@@ -192,13 +214,7 @@ pub fn read_set_csv<T: DeserializeOwned>(path: &Path, task: Task) -> Result<Vec<
                 h.iter().collect::<Vec<_>>().join(",")
             ));
         }
-        Ok(h.iter()
-            .map(|f| match f {
-                f if f == names[0] => "p1",
-                f if f == names[1] => "p2",
-                f => f,
-            })
-            .collect())
+        body_fields(h, task)
     })
 }
 
@@ -243,6 +259,8 @@ impl Default for GenerationRow {
             cluster: 0,
             i: None,
             j: None,
+            p1: None,
+            p2: None,
             pop_best: 0.0,
             pop_mean: 0.0,
             pop_median: 0.0,
@@ -263,24 +281,30 @@ pub struct GenerationsLog {
     file: fs::File,
 }
 
+/// The header line of `generations.csv` of `task`.
+fn generations_header(path: &Path, task: Task) -> Result<Vec<u8>, Error> {
+    Ok(named_body_columns(&header::<GenerationRow>(path)?, task))
+}
+
 impl GenerationsLog {
-    /// Start `RUN/generations.csv` with its header only (replacing any).
+    /// Start `RUN/generations.csv` of a run of `task` with its header only (replacing any).
     ///
     /// # Errors
     /// [`Error::Io`].
-    pub fn create(run: &Path) -> Result<Self, Error> {
+    pub fn create(run: &Path, task: Task) -> Result<Self, Error> {
         let path = run.join(paths::GENERATIONS);
-        atomic::write_atomic(&path, &header::<GenerationRow>(&path)?)?;
+        atomic::write_atomic(&path, &generations_header(&path, task)?)?;
         Self::open(path)
     }
 
-    /// Reopen `RUN/generations.csv` for a resumed run, keeping exactly its first `keep`
-    /// rows (those the checkpoint had seen); later rows belong to generations that will be
-    /// run again.
+    /// Reopen `RUN/generations.csv` of a resumed run of `task`, keeping exactly its first
+    /// `keep` rows (those the checkpoint had seen); later rows belong to generations that
+    /// will be run again. A log written before the body columns existed is rewritten with
+    /// them (empty in its old rows).
     ///
     /// # Errors
     /// [`Error::Malformed`] if fewer than `keep` rows are there, [`Error::Io`].
-    pub fn resume(run: &Path, keep: usize) -> Result<Self, Error> {
+    pub fn resume(run: &Path, keep: usize, task: Task) -> Result<Self, Error> {
         let path = run.join(paths::GENERATIONS);
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
@@ -310,16 +334,20 @@ impl GenerationsLog {
             ));
         }
         let kept = &bytes[..end];
-        let mut rdr = csv::ReaderBuilder::new().from_reader(kept);
-        for (k, r) in rdr.deserialize::<GenerationRow>().enumerate() {
-            r.map_err(|e| Error::malformed(&path, format!("row {}: {e}", k + 1)))?;
-        }
-        let mut text = header::<GenerationRow>(&path)?;
+        let rows: Vec<GenerationRow> = read_rows_from(&path, kept, |h| body_fields(h, task))?;
+        let mut text = generations_header(&path, task)?;
         let body_start = kept
             .iter()
             .position(|&b| b == b'\n')
             .map_or(kept.len(), |p| p + 1);
-        text.extend_from_slice(&kept[body_start..]);
+        if kept[..body_start] == text[..] {
+            text.extend_from_slice(&kept[body_start..]);
+        } else {
+            // Another header (an older format): the kept rows under the new one.
+            for r in &rows {
+                text.extend_from_slice(&row_bytes(&path, r)?);
+            }
+        }
         atomic::write_atomic(&path, &text)?;
         Self::open(path)
     }
@@ -337,14 +365,7 @@ impl GenerationsLog {
     /// # Errors
     /// [`Error::Io`] (e.g. a full disk).
     pub fn append(&mut self, row: &GenerationRow) -> Result<(), Error> {
-        let mut w = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(Vec::new());
-        w.serialize(row)
-            .map_err(|e| Error::invalid(&self.path, format!("cannot write a row: {e}")))?;
-        let bytes = w
-            .into_inner()
-            .map_err(|e| Error::invalid(&self.path, format!("cannot write: {e}")))?;
+        let bytes = row_bytes(&self.path, row)?;
         self.file
             .write_all(&bytes)
             .map_err(|e| Error::io(&self.path, e))
@@ -360,10 +381,36 @@ impl GenerationsLog {
     }
 }
 
-/// Read `RUN/generations.csv`.
+/// One CSV line of `row`, without a header.
+fn row_bytes<T: Serialize>(path: &Path, row: &T) -> Result<Vec<u8>, Error> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    w.serialize(row)
+        .map_err(|e| Error::invalid(path, format!("cannot write a row: {e}")))?;
+    w.into_inner()
+        .map_err(|e| Error::invalid(path, format!("cannot write: {e}")))
+}
+
+/// The header `h` of a table with `task`'s named body columns, under the field names `p1`,
+/// `p2`; a header without them (a log written before they existed) reads as it is.
+fn body_fields(h: &csv::StringRecord, task: Task) -> Result<csv::StringRecord, String> {
+    let names = body_columns(task);
+    Ok(h.iter()
+        .map(|f| match f {
+            f if f == names[0] => "p1",
+            f if f == names[1] => "p2",
+            f => f,
+        })
+        .collect())
+}
+
+/// Read `RUN/generations.csv` of a run of `task`.
 ///
 /// # Errors
 /// As [`read_csv`].
-pub fn read_generations(run: &Path) -> Result<Vec<GenerationRow>, Error> {
-    read_csv(&run.join(paths::GENERATIONS))
+pub fn read_generations(run: &Path, task: Task) -> Result<Vec<GenerationRow>, Error> {
+    let path = run.join(paths::GENERATIONS);
+    let bytes = atomic::read(&path, "")?;
+    read_rows_from(&path, &bytes, |h| body_fields(h, task))
 }

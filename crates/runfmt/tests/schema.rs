@@ -44,8 +44,18 @@ fn manifest() -> Manifest<ConfigDoc> {
             generalist_mean: f64::NEG_INFINITY,
             unstable_episodes: 1,
             env_steps: 99,
+            stop: Some(runfmt::RunStop {
+                reason: runfmt::EndReason::NoOutliers,
+                cluster: 1,
+                patience: 5,
+                generation_budget: 120,
+                generations_left: 3,
+                episode_budget: Some(5000),
+                episodes_left: Some(1000),
+            }),
         }),
         failure: None,
+        interrupted: None,
     };
     m.rehash().unwrap();
     m
@@ -184,6 +194,8 @@ fn row(g: usize) -> GenerationRow {
         cluster: g / 5,
         i: g.is_multiple_of(2).then_some(g % 3),
         j: g.is_multiple_of(2).then_some(1),
+        p1: g.is_multiple_of(2).then_some(0.1 * (g % 3) as f64 + 0.05),
+        p2: g.is_multiple_of(2).then_some(1.25),
         pop_best: g as f64 + 0.1,
         pop_mean: f64::NEG_INFINITY,
         pop_median: -0.0,
@@ -214,6 +226,7 @@ fn same_rows(a: &[GenerationRow], b: &[GenerationRow]) {
             (x.generation, x.i, x.j, x.evaluations),
             (y.generation, y.i, y.j, y.evaluations)
         );
+        assert_eq!((x.p1, x.p2), (y.p1, y.p2));
         assert_eq!(bits(x), bits(y));
     }
 }
@@ -221,21 +234,58 @@ fn same_rows(a: &[GenerationRow], b: &[GenerationRow]) {
 #[test]
 fn the_generation_log_appends_round_trips_and_resumes_to_a_prefix() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut log = GenerationsLog::create(tmp.path()).unwrap();
+    let mut log = GenerationsLog::create(tmp.path(), registry::CARTPOLE).unwrap();
     let rows: Vec<GenerationRow> = (1..=9).map(row).collect();
     for r in &rows {
         log.append(r).unwrap();
     }
     log.sync().unwrap();
-    same_rows(&runfmt::read_generations(tmp.path()).unwrap(), &rows);
+    same_rows(&read_generations(tmp.path()), &rows);
+    // The body columns carry the task's names and units, beside the cell indices.
+    let text = fs::read_to_string(tmp.path().join("generations.csv")).unwrap();
+    assert!(
+        text.starts_with("generation,cluster,i,j,pole_mass_kg,pole_half_length_m,pop_best,"),
+        "{text}"
+    );
+    assert!(text.contains("\n2,0,2,1,0.25,1.25,"), "{text}");
+    // A log of another task's body columns does not read as this task's bodies.
+    let other = runfmt::read_generations(tmp.path(), registry::WALKER2D).unwrap();
+    assert!(other.iter().all(|r| r.p1.is_none()));
     // A resumed run keeps the rows its checkpoint saw, even behind a half-written line.
     let p = tmp.path().join("generations.csv");
     let mut text = fs::read_to_string(&p).unwrap();
     text.push_str("10,2,0,1,3.");
     fs::write(&p, text).unwrap();
-    GenerationsLog::resume(tmp.path(), 4).unwrap();
-    same_rows(&runfmt::read_generations(tmp.path()).unwrap(), &rows[..4]);
-    assert!(GenerationsLog::resume(tmp.path(), 5).is_err());
+    GenerationsLog::resume(tmp.path(), 4, registry::CARTPOLE).unwrap();
+    same_rows(&read_generations(tmp.path()), &rows[..4]);
+    assert!(GenerationsLog::resume(tmp.path(), 5, registry::CARTPOLE).is_err());
+}
+
+fn read_generations(run: &Path) -> Vec<GenerationRow> {
+    runfmt::read_generations(run, registry::CARTPOLE).unwrap()
+}
+
+#[test]
+fn a_log_written_before_the_body_columns_reads_and_resumes_under_the_new_header() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("generations.csv");
+    let old = "generation,cluster,i,j,pop_best,pop_mean,pop_median,pop_worst,generalist_mean,\
+               generalist_std,generalist_best,generalist_worst,evaluations,wall_ms\n\
+               1,0,0,1,9.5,8,8,7,9.5,0,9.5,9.5,20,3\n\
+               2,0,1,1,9.75,8,8,7,9.75,0,9.75,9.75,40,6\n";
+    fs::write(&p, old).unwrap();
+    let rows = read_generations(tmp.path());
+    assert_eq!(rows.len(), 2);
+    assert_eq!((rows[1].i, rows[1].p1, rows[1].pop_best), (Some(1), None, 9.75));
+    let mut log = GenerationsLog::resume(tmp.path(), 2, registry::CARTPOLE).unwrap();
+    log.append(&row(4)).unwrap();
+    log.sync().unwrap();
+    let text = fs::read_to_string(&p).unwrap();
+    assert!(text.starts_with("generation,cluster,i,j,pole_mass_kg,pole_half_length_m,"), "{text}");
+    let back = read_generations(tmp.path());
+    assert_eq!(back.len(), 3);
+    same_rows(&back[..2], &rows);
+    assert_eq!((back[2].p1, back[2].p2), (row(4).p1, row(4).p2));
 }
 
 #[test]
@@ -472,12 +522,12 @@ fn parsers_answer_arbitrary_and_mutated_bytes_with_errors_not_panics() {
     fuzz(
         "generations",
         &|d| {
-            let mut log = GenerationsLog::create(d).unwrap();
+            let mut log = GenerationsLog::create(d, registry::CARTPOLE).unwrap();
             for g in 1..6 {
                 log.append(&row(g)).unwrap();
             }
         },
         "generations.csv",
-        &|d| runfmt::read_generations(d).is_ok(),
+        &|d| runfmt::read_generations(d, registry::CARTPOLE).is_ok(),
     );
 }
