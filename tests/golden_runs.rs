@@ -79,7 +79,9 @@ fn check(name: &str, extra: &[&str], eval_sets: &[&str]) {
     let unassigned: Vec<(usize, usize)> = serde_json::from_value(fx["unassigned"].clone()).unwrap();
     assert_eq!(ensemble.clusters.unassigned, unassigned);
 
-    let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run).unwrap().task;
+    let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run)
+        .unwrap()
+        .task;
     let rows = runfmt::read_generations(&run, task).unwrap();
     let want = fx["generations"].as_array().unwrap();
     assert_eq!(rows.len(), want.len(), "{name}: generations");

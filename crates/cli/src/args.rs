@@ -569,7 +569,12 @@ mod tests {
             .unwrap();
         let h = help(arg).replace('\n', " ");
         let at = h.find("[default: ").unwrap() + "[default: ".len();
-        h[at..].split([']', ',', ';']).next().unwrap().trim().to_string()
+        h[at..]
+            .split([']', ',', ';'])
+            .next()
+            .unwrap()
+            .trim()
+            .to_string()
     }
 
     #[test]
@@ -594,6 +599,9 @@ mod tests {
         assert_eq!(stated("incremental-order"), name(r.incremental_order));
         assert_eq!(stated("walk-neighbourhood"), name(r.walk_neighbourhood));
         assert_eq!(r.patience, evo::Patience::RemainingBudget(0.06));
-        assert_eq!(stated("patience"), "⌈6 % of the budget left when a cluster starts⌉");
+        assert_eq!(
+            stated("patience"),
+            "⌈6 % of the budget left when a cluster starts⌉"
+        );
     }
 }

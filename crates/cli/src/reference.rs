@@ -13,12 +13,12 @@ pub fn markdown() -> String {
     );
     let mut todo = vec![root];
     while let Some(mut cmd) = todo.pop() {
-        let name = cmd
-            .get_bin_name()
-            .unwrap_or(cmd.get_name())
-            .to_string();
+        let name = cmd.get_bin_name().unwrap_or(cmd.get_name()).to_string();
         let help = cmd.render_long_help().to_string();
-        out.push_str(&format!("\n## `{name}`\n\n```text\n{}\n```\n", help.trim_end()));
+        out.push_str(&format!(
+            "\n## `{name}`\n\n```text\n{}\n```\n",
+            help.trim_end()
+        ));
         let mut subs: Vec<clap::Command> = cmd.get_subcommands().cloned().collect();
         subs.reverse();
         todo.extend(subs);

@@ -28,22 +28,62 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
     (
         "cargo",
         &[
-            "--release", "--bench", "--example", "--workspace", "--test", "--path", "--locked",
-            "--features", "--no-default-features", "--all-targets", "--check", "--ignored",
-            "--test-threads", "--nocapture", "--all", "--package",
+            "--release",
+            "--bench",
+            "--example",
+            "--workspace",
+            "--test",
+            "--path",
+            "--locked",
+            "--features",
+            "--no-default-features",
+            "--all-targets",
+            "--check",
+            "--ignored",
+            "--test-threads",
+            "--nocapture",
+            "--all",
+            "--package",
         ],
     ),
-    ("criterion", &["--measurement-time", "--warm-up-time", "--save-baseline", "--baseline"]),
+    (
+        "criterion",
+        &[
+            "--measurement-time",
+            "--warm-up-time",
+            "--save-baseline",
+            "--baseline",
+        ],
+    ),
     (
         "sbatch / scontrol",
         &[
-            "--array", "--dependency", "--export", "--parsable", "--requeue", "--signal",
-            "--open-mode", "--output", "--error", "--job-name", "--cpus-per-task", "--mem",
-            "--time", "--partition", "--account", "--qos", "--gres", "--constraint",
-            "--mail-type", "--batch",
+            "--array",
+            "--dependency",
+            "--export",
+            "--parsable",
+            "--requeue",
+            "--signal",
+            "--open-mode",
+            "--output",
+            "--error",
+            "--job-name",
+            "--cpus-per-task",
+            "--mem",
+            "--time",
+            "--partition",
+            "--account",
+            "--qos",
+            "--gres",
+            "--constraint",
+            "--mail-type",
+            "--batch",
         ],
     ),
-    ("cargo xtask", &["--no-cluster", "--study", "--python", "--slow"]),
+    (
+        "cargo xtask",
+        &["--no-cluster", "--study", "--python", "--slow"],
+    ),
     ("pip", &["--no-deps", "--no-binary", "--dest", "--upgrade"]),
 ];
 
@@ -85,7 +125,10 @@ fn every_flag_the_documentation_names_exists() {
         for f in flags_in(&text) {
             let other = OTHER_TOOLS.iter().any(|(_, fs)| fs.contains(&f.as_str()));
             if !ours.contains(&f) && !other {
-                unknown.push(format!("{}: {f}", doc.file_name().unwrap().to_string_lossy()));
+                unknown.push(format!(
+                    "{}: {f}",
+                    doc.file_name().unwrap().to_string_lossy()
+                ));
             }
         }
     }

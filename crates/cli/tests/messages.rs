@@ -25,7 +25,10 @@ fn said_once(args: &[&str], err: &str) {
     let words: Vec<String> = err
         .split_whitespace()
         .filter(|w| !w.starts_with('<'))
-        .map(|w| w.trim_matches(|c: char| !c.is_alphanumeric()).to_lowercase())
+        .map(|w| {
+            w.trim_matches(|c: char| !c.is_alphanumeric())
+                .to_lowercase()
+        })
         .filter(|w| !w.is_empty())
         .collect();
     for w in words.windows(2) {
@@ -48,7 +51,11 @@ fn a_command_line_that_does_not_parse_is_said_once_and_exits_2() {
         said_once(args, &err);
         // The value is shown once, by clap; the reason does not repeat it.
         if args.contains(&"0.1") {
-            assert_eq!(err.matches("0.1").count(), 1 + err.matches("e.g. 0.1").count(), "{err}");
+            assert_eq!(
+                err.matches("0.1").count(),
+                1 + err.matches("e.g. 0.1").count(),
+                "{err}"
+            );
         }
     }
 }

@@ -7,7 +7,15 @@ use std::process::Command;
 /// `summary.stop`.
 fn evolve(dir: &Path, args: &[&str]) -> (String, serde_json::Value) {
     let out = Command::new(env!("CARGO_BIN_EXE_generalist"))
-        .args(["evolve", "--task", "cartpole", "--threads", "1", "-q", "--out"])
+        .args([
+            "evolve",
+            "--task",
+            "cartpole",
+            "--threads",
+            "1",
+            "-q",
+            "--out",
+        ])
         .arg(dir)
         .args(args)
         .output()
@@ -34,7 +42,9 @@ fn a_short_budget_warns_of_its_patience_and_names_the_cluster_that_stagnated() {
         &["--set-size", "4", "--generations", "10"],
     );
     assert!(
-        err.contains("warning: the branching patience is 1 generation (⌈6 % of the 10 generations⌉)"),
+        err.contains(
+            "warning: the branching patience is 1 generation (⌈6 % of the 10 generations⌉)"
+        ),
         "{err}"
     );
     assert_eq!(stop["reason"], "no_outliers", "{stop}");
@@ -62,12 +72,21 @@ fn the_threshold_and_both_budgets_are_told_apart_and_a_long_patience_is_not_warn
         ],
     );
     assert_eq!(stop["reason"], "threshold", "{stop}");
-    assert!(err.contains("stopped: cluster 0 reached the threshold;"), "{err}");
+    assert!(
+        err.contains("stopped: cluster 0 reached the threshold;"),
+        "{err}"
+    );
     assert!(!err.contains("warning"), "{err}");
 
     let (err, stop) = evolve(
         &tmp.path().join("generations"),
-        &["--generations", "5", "--patience", "50", "--no-threshold-stop"],
+        &[
+            "--generations",
+            "5",
+            "--patience",
+            "50",
+            "--no-threshold-stop",
+        ],
     );
     assert_eq!(stop["reason"], "generation_budget", "{stop}");
     assert!(
@@ -87,6 +106,9 @@ fn the_threshold_and_both_budgets_are_told_apart_and_a_long_patience_is_not_warn
     );
     assert_eq!(stop["reason"], "episode_budget", "{stop}");
     assert_eq!(stop["episode_budget"], 200, "{stop}");
-    assert!(err.contains("stopped: the episode budget ran out;"), "{err}");
+    assert!(
+        err.contains("stopped: the episode budget ran out;"),
+        "{err}"
+    );
     assert!(err.contains("episodes unused"), "{err}");
 }

@@ -248,7 +248,10 @@ fn sigterm_checkpoints_exits_75_and_the_resumed_run_is_the_uninterrupted_one() {
     generalist(&["evolve", "--resume", "--out", o, "-q"]).unwrap();
     let m: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
-    assert!(m.get("interrupted").is_none(), "a finished run is not interrupted: {m}");
+    assert!(
+        m.get("interrupted").is_none(),
+        "a finished run is not interrupted: {m}"
+    );
     assert_eq!(outcome(&out), whole);
 }
 

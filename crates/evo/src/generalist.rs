@@ -685,8 +685,8 @@ impl Evolution {
         }
         let last = self.s.finished.last()?;
         // The clusters ran one after another: the last one started where the others ended.
-        let started: usize = self.s.finished.iter().map(|c| c.generations).sum::<usize>()
-            - last.generations;
+        let started: usize =
+            self.s.finished.iter().map(|c| c.generations).sum::<usize>() - last.generations;
         let budget = (last.stop == StopReason::Budget).then(|| {
             if self.s.generation >= self.config.generations {
                 Budget::Generations

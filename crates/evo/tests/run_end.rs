@@ -102,8 +102,14 @@ fn a_later_cluster_reports_the_patience_of_its_own_start() {
     assert!(started > 60, "the first cluster ended at {started}");
     assert_eq!(end.stop, StopReason::NoOutliers);
     assert_eq!(end.cluster, 1);
-    assert_eq!(end.patience, (0.06 * (1000 - started) as f64).ceil() as usize);
-    assert_ne!(end.patience, 60, "the first cluster's patience, not the last one's");
+    assert_eq!(
+        end.patience,
+        (0.06 * (1000 - started) as f64).ceil() as usize
+    );
+    assert_ne!(
+        end.patience, 60,
+        "the first cluster's patience, not the last one's"
+    );
     assert_eq!(end.generations_left, 1000 - r.generation());
 }
 

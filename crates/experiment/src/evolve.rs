@@ -101,11 +101,9 @@ pub fn warnings(config: &ExperimentConfig) -> Vec<String> {
         return Vec::new();
     }
     let how = match run.patience {
-        evo::Patience::RemainingBudget(f) => format!(
-            "⌈{} % of the {} generations⌉",
-            f * 100.0,
-            run.generations
-        ),
+        evo::Patience::RemainingBudget(f) => {
+            format!("⌈{} % of the {} generations⌉", f * 100.0, run.generations)
+        }
         evo::Patience::Fixed(_) => "--patience".to_string(),
     };
     let n = if h == 1 {

@@ -276,12 +276,18 @@ fn a_log_written_before_the_body_columns_reads_and_resumes_under_the_new_header(
     fs::write(&p, old).unwrap();
     let rows = read_generations(tmp.path());
     assert_eq!(rows.len(), 2);
-    assert_eq!((rows[1].i, rows[1].p1, rows[1].pop_best), (Some(1), None, 9.75));
+    assert_eq!(
+        (rows[1].i, rows[1].p1, rows[1].pop_best),
+        (Some(1), None, 9.75)
+    );
     let mut log = GenerationsLog::resume(tmp.path(), 2, registry::CARTPOLE).unwrap();
     log.append(&row(4)).unwrap();
     log.sync().unwrap();
     let text = fs::read_to_string(&p).unwrap();
-    assert!(text.starts_with("generation,cluster,i,j,pole_mass_kg,pole_half_length_m,"), "{text}");
+    assert!(
+        text.starts_with("generation,cluster,i,j,pole_mass_kg,pole_half_length_m,"),
+        "{text}"
+    );
     let back = read_generations(tmp.path());
     assert_eq!(back.len(), 3);
     same_rows(&back[..2], &rows);
