@@ -9,57 +9,11 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use registry::{Algo, StopReason};
+
 use crate::schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 use crate::xnes::{Xnes, XnesOptions};
 use crate::{split_seed, Error, Evaluate, Job};
-
-/// Which algorithm a run uses.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
-)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Algo {
-    /// One morphology per generation by the schedule, the population best scored on all of M,
-    /// evolutionary branching on outliers with restarts.
-    #[default]
-    #[cfg_attr(feature = "clap", value(alias = "proposed"))]
-    Generalist,
-    /// Plain xNES whose fitness is the mean reward over all of M (λ·|M| episodes a generation).
-    Baseline,
-}
-
-impl Algo {
-    /// Both algorithms.
-    pub const ALL: [Algo; 2] = [Algo::Generalist, Algo::Baseline];
-
-    /// Name on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::Generalist => "generalist",
-            Algo::Baseline => "baseline",
-        }
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "generalist" | "proposed" => Ok(Algo::Generalist),
-            "baseline" => Ok(Algo::Baseline),
-            _ => Err(format!(
-                "unknown algorithm `{s}`: expected generalist or baseline"
-            )),
-        }
-    }
-}
 
 /// How many generations without improvement of the best training reward trigger branching.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -257,29 +211,6 @@ impl RunConfig {
             );
         }
         Ok(())
-    }
-}
-
-/// Why a cluster ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopReason {
-    /// The generalist's mean reward on M reached the threshold.
-    Threshold,
-    /// Patience ran out and no morphology was an outlier.
-    NoOutliers,
-    /// The shared generation or evaluation budget ran out.
-    Budget,
-}
-
-impl StopReason {
-    /// Name in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            StopReason::Threshold => "threshold",
-            StopReason::NoOutliers => "no_outliers",
-            StopReason::Budget => "budget",
-        }
     }
 }
 
@@ -687,13 +618,12 @@ impl Evolution {
         // The clusters ran one after another: the last one started where the others ended.
         let started: usize =
             self.s.finished.iter().map(|c| c.generations).sum::<usize>() - last.generations;
-        let budget = (last.stop == StopReason::Budget).then(|| {
-            if self.s.generation >= self.config.generations {
-                Budget::Generations
-            } else {
-                Budget::Episodes
-            }
-        });
+        let spent = if self.s.generation >= self.config.generations {
+            Budget::Generations
+        } else {
+            Budget::Episodes
+        };
+        let budget = (last.stop == StopReason::Budget).then_some(spent);
         Some(RunEnd {
             stop: last.stop,
             budget,

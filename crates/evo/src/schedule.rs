@@ -1,33 +1,11 @@
 //! Training schedules: which morphology of the current learning set M the population is
 //! evaluated on in each generation (paper §4.3).
 
-use std::fmt;
-use std::str::FromStr;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// The four schedules of the paper.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
-)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum ScheduleKind {
-    /// Cycle through M in a fixed order (the incremental order: param2-fastest or
-    /// param1-fastest).
-    #[default]
-    Incremental,
-    /// A uniformly random cell of M each generation.
-    Random,
-    /// A random walk with step 1: start at a random cell, then move to a uniformly chosen
-    /// cell among the up to 8 cells one step away that belong to M.
-    Walk1,
-    /// The same walk with step 5 (the walk neighbourhood, compass or up-to, says which
-    /// cells count as a step).
-    Walk5,
-}
+pub use registry::ScheduleKind;
 
 /// The order in which the incremental schedule visits M.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -60,44 +38,6 @@ pub enum WalkNeighbourhood {
     /// Any move of up to `s` cells in each coordinate: (i + di, j + dj) with |di|, |dj| ≤ s,
     /// not both 0 (the 8-neighbourhood for `s` = 1, where both rules agree).
     UpTo,
-}
-
-impl ScheduleKind {
-    /// All schedules.
-    pub const ALL: [ScheduleKind; 4] = [
-        ScheduleKind::Incremental,
-        ScheduleKind::Random,
-        ScheduleKind::Walk1,
-        ScheduleKind::Walk5,
-    ];
-
-    /// Name on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ScheduleKind::Incremental => "incremental",
-            ScheduleKind::Random => "random",
-            ScheduleKind::Walk1 => "walk1",
-            ScheduleKind::Walk5 => "walk5",
-        }
-    }
-}
-
-impl fmt::Display for ScheduleKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for ScheduleKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        ScheduleKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s.to_ascii_lowercase())
-            .ok_or_else(|| {
-                format!("unknown schedule `{s}`: expected incremental, random, walk1 or walk5")
-            })
-    }
 }
 
 /// A schedule in progress over a set of grid cells. Serialisable, so a resumed run continues

@@ -1,6 +1,7 @@
 //! `registry`: what each task is — its name, body parameters and units, grid presets, default
 //! body, controller layout, episode length, thresholds and study defaults — declared once, in
-//! one table ([`TABLE`]).
+//! one table ([`TABLE`]) — and the study's shared vocabulary ([`vocab`]: algorithms, schedules,
+//! why a cluster ended).
 //!
 //! Everything else looks tasks up here: `morph` builds grids from the presets, `tasks` pairs
 //! each entry with its environment, `experiment` takes the per-task defaults, `report` labels
@@ -14,6 +15,9 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+pub mod vocab;
+pub use vocab::{Algo, ScheduleKind, StopReason};
 
 /// One of a task's two body parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use evo::StopReason;
+use registry::StopReason;
 use registry::Task;
 use serde::{Deserialize, Serialize};
 

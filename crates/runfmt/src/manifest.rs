@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
-use evo::{Algo, ScheduleKind};
 use morph::GridSpec;
 use registry::Task;
+use registry::{Algo, ScheduleKind};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 

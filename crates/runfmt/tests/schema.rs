@@ -3,11 +3,11 @@
 use std::fs;
 use std::path::Path;
 
-use evo::{Algo, ScheduleKind, StopReason};
 use morph::{GridSpec, SetKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use registry::GridPreset;
+use registry::{Algo, ScheduleKind, StopReason};
 use runfmt::{
     Checkpoint, ClusterEntry, ClustersFile, ConfigDoc, ControllerFile, EvalRow, GenerationRow,
     GenerationsLog, Manifest, PlannedRun, ScoreRow, Status, StudyPlan, Summary, Versions,
