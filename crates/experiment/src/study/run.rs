@@ -1,0 +1,405 @@
+//! Running a study's runs idempotently: a finished run is skipped, an interrupted one
+//! resumes, several run at once on one shared pool.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Duration;
+
+use morph::SetKind;
+use runfmt::{Manifest, PlannedRun, Status, StudyPlan};
+
+use crate::config::{ExperimentConfig, Overrides};
+use crate::evolve::{self, Event, EvolveOptions, Outcome};
+use crate::lock::RunLock;
+use crate::score::{self, EvalProgress};
+use crate::Error;
+
+/// Which runs of a plan to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Select {
+    /// One run.
+    Index(usize),
+    /// Runs `k` with `k % n == i` (0-based shard `i` of `n`).
+    Shard(usize, usize),
+    /// Every run.
+    All,
+}
+
+impl Select {
+    fn indices(self, n: usize) -> Result<Vec<usize>, Error> {
+        let bad = |m: String| Error::Config {
+            origin: "the run selection".into(),
+            message: m,
+        };
+        match self {
+            Select::Index(k) if k < n => Ok(vec![k]),
+            Select::Index(k) => Err(bad(format!("--index {k}: the plan has runs 0..{n}"))),
+            Select::Shard(i, s) if s > 0 && i < s => Ok((0..n).filter(|k| k % s == i).collect()),
+            Select::Shard(i, s) => Err(bad(format!("--shard {i}/{s}: need 0 <= i < n"))),
+            Select::All => Ok((0..n).collect()),
+        }
+    }
+}
+
+/// A shard `I/N` as typed on the command line (`--shard 0/4`).
+impl std::str::FromStr for Select {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        s.split_once('/')
+            .and_then(|(i, n)| Some(Select::Shard(i.parse().ok()?, n.parse().ok()?)))
+            .ok_or_else(|| format!("`{s}`: expected I/N, e.g. 0/4"))
+    }
+}
+
+/// How many runs of a [`run_study`] call ended each way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Runs looked at.
+    pub runs: usize,
+    /// Already done.
+    pub skipped: usize,
+    /// Done now.
+    pub completed: usize,
+    /// Checkpointed on a signal.
+    pub interrupted: usize,
+    /// Held by another process.
+    pub busy: usize,
+    /// Failed.
+    pub failed: usize,
+}
+
+impl Tally {
+    /// Count `results`.
+    pub fn of(results: &[(usize, RunResult)]) -> Self {
+        let mut t = Tally {
+            runs: results.len(),
+            ..Tally::default()
+        };
+        for (_, r) in results {
+            *match r {
+                RunResult::Skipped => &mut t.skipped,
+                RunResult::Completed => &mut t.completed,
+                RunResult::Interrupted => &mut t.interrupted,
+                RunResult::Busy => &mut t.busy,
+                RunResult::Failed(_) => &mut t.failed,
+            } += 1;
+        }
+        t
+    }
+}
+
+impl std::fmt::Display for Tally {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} runs: {} skipped, {} completed, {} interrupted, {} busy, {} failed",
+            self.runs, self.skipped, self.completed, self.interrupted, self.busy, self.failed
+        )
+    }
+}
+
+/// How a study's runs are run.
+#[derive(Clone, Debug)]
+pub struct StudyRunOptions {
+    /// Runs at once for a selection of several runs, all sharing one pool of
+    /// [`StudyRunOptions::threads`] workers; `None`: as many as there are workers.
+    pub parallel: Option<usize>,
+    /// Worker threads (of the shared pool, or of a run that runs alone); `None`: all cores.
+    pub threads: Option<usize>,
+    /// Driving options of every run (checkpoint interval, interrupt).
+    pub evolve: EvolveOptions,
+    /// How often evaluation progress is reported.
+    pub progress_every: Duration,
+}
+
+impl Default for StudyRunOptions {
+    fn default() -> Self {
+        StudyRunOptions {
+            parallel: None,
+            threads: None,
+            evolve: EvolveOptions::default(),
+            progress_every: Duration::from_secs(30),
+        }
+    }
+}
+
+/// What happened to one run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunResult {
+    /// It was already evolved and scored: nothing done.
+    Skipped,
+    /// Evolved (started or resumed) and/or scored now.
+    Completed,
+    /// Interrupted by the stop flag (checkpointed; run the study again to continue).
+    Interrupted,
+    /// Another process holds it.
+    Busy,
+    /// It failed with this error.
+    Failed(String),
+}
+
+/// What a study run reports while it works.
+#[derive(Clone, Debug)]
+pub enum StudyEvent<'a> {
+    /// Run `index` starts work.
+    RunStarted {
+        /// Plan index.
+        index: usize,
+        /// Its directory.
+        dir: &'a Path,
+        /// Its group.
+        group: &'a str,
+    },
+    /// A run's evolution progressed (the per-generation event of [`evolve`]).
+    Evolve {
+        /// Plan index.
+        index: usize,
+        /// The event.
+        event: &'a Event<'a>,
+    },
+    /// A run is being scored.
+    Evaluate {
+        /// Plan index.
+        index: usize,
+        /// Progress.
+        progress: EvalProgress,
+    },
+    /// Run `index` ended.
+    RunEnded {
+        /// Plan index.
+        index: usize,
+        /// How.
+        result: &'a RunResult,
+    },
+}
+
+/// Make run `index` of `plan` (in study directory `dir`) evolved and scored, in the current
+/// rayon pool: skip what is done, resume what was interrupted, start what is absent.
+///
+/// # Errors
+/// Only errors about the plan itself; a run's own failure is [`RunResult::Failed`].
+pub fn ensure_run(
+    dir: &Path,
+    planned: &PlannedRun<ExperimentConfig>,
+    opts: &StudyRunOptions,
+    observe: &(dyn Fn(StudyEvent<'_>) + Sync),
+) -> RunResult {
+    let run = dir.join(&planned.dir);
+    let index = planned.index;
+    let result = (|| -> Result<RunResult, Error> {
+        // The run's directory is a real directory inside the study: a symbolic link at any
+        // level below the study directory is refused, not written through.
+        runfmt::atomic::real_dir(dir, Path::new(&planned.dir))?;
+        let manifest = run.join(runfmt::paths::MANIFEST);
+        if manifest.is_file() {
+            if RunLock::is_held(&run) {
+                return Ok(RunResult::Busy);
+            }
+            let m: Manifest<ExperimentConfig> = Manifest::read(&run)?;
+            if m.config != planned.config {
+                return Err(Error::run_dir(
+                    &run,
+                    "holds a run of another configuration than the plan's: nothing was changed",
+                ));
+            }
+            if m.status == Status::Done && score::is_evaluated(&run, &planned.evaluate) {
+                return Ok(RunResult::Skipped);
+            }
+        }
+        observe(StudyEvent::RunStarted {
+            index,
+            dir: &run,
+            group: &planned.group,
+        });
+        let mut forward = |e: Event<'_>| observe(StudyEvent::Evolve { index, event: &e });
+        if run.exists() && !run.join(runfmt::paths::MANIFEST).is_file() && holds_files(&run)? {
+            // Files without a manifest: nothing says what they are. Keep them aside and run
+            // the planned run afresh.
+            set_aside(&run)?;
+        }
+        let done = run.join(runfmt::paths::MANIFEST).is_file()
+            && Manifest::<ExperimentConfig>::read(&run)?.status == Status::Done;
+        if !done {
+            let outcome = if run.join(runfmt::paths::CHECKPOINT).is_file() {
+                evolve::resume(&run, &Overrides::default(), &opts.evolve, &mut forward)?
+            } else {
+                if run.exists() {
+                    // Died before its first checkpoint: there is nothing to keep.
+                    evolve::clear_unstarted(&run)?;
+                }
+                evolve::start(planned.config.clone(), &run, &opts.evolve, &mut forward)?
+            };
+            match outcome {
+                Outcome::Done(_) => {}
+                Outcome::Interrupted { .. } | Outcome::Paused { .. } => {
+                    return Ok(RunResult::Interrupted)
+                }
+            }
+        }
+        if opts.evolve.interrupt.is_raised() {
+            return Ok(RunResult::Interrupted);
+        }
+        let interrupt = &opts.evolve.interrupt;
+        // The sets an interrupted call left unscored (all of them for a run just evolved).
+        let missing: Vec<SetKind> = planned
+            .evaluate
+            .iter()
+            .copied()
+            .filter(|&s| !score::is_evaluated(&run, &[s]))
+            .collect();
+        let score = || {
+            score::evaluate(&run, &missing, opts.progress_every, interrupt, &|p| {
+                observe(StudyEvent::Evaluate { index, progress: p })
+            })
+        };
+        let scored = match &opts.evolve.pool {
+            Some(pool) => pool.install(score)?,
+            None => score()?,
+        };
+        if scored.len() < missing.len() {
+            // Stopped by the interrupt: the sets not written are scored on the next call.
+            return Ok(RunResult::Interrupted);
+        }
+        Ok(RunResult::Completed)
+    })();
+    let result = match result {
+        Ok(r) => r,
+        Err(Error::Locked { .. }) => RunResult::Busy,
+        Err(e) => RunResult::Failed(e.to_string()),
+    };
+    observe(StudyEvent::RunEnded {
+        index,
+        result: &result,
+    });
+    result
+}
+
+/// Whether `run` holds anything but a lock file.
+fn holds_files(run: &Path) -> Result<bool, Error> {
+    let entries = std::fs::read_dir(run)
+        .map_err(|e| Error::io(format!("cannot list {}", run.display()), e))?;
+    Ok(entries
+        .flatten()
+        .any(|e| e.file_name() != runfmt::paths::LOCK))
+}
+
+/// Rename `run` to `run.orphaned` (or `.orphaned-2`, …): a planned run directory whose
+/// manifest is gone is kept, not deleted, and its slot begins again.
+fn set_aside(run: &Path) -> Result<PathBuf, Error> {
+    let name = run
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut k = 1;
+    loop {
+        let suffix = if k == 1 {
+            ".orphaned".to_string()
+        } else {
+            format!(".orphaned-{k}")
+        };
+        let aside = run.with_file_name(format!("{name}{suffix}"));
+        if !aside.exists() {
+            std::fs::rename(run, &aside).map_err(|e| {
+                Error::io(
+                    format!("cannot move {} aside to {}", run.display(), aside.display()),
+                    e,
+                )
+            })?;
+            return Ok(aside);
+        }
+        k += 1;
+    }
+}
+
+/// Run the selected runs of the study in `dir`. A selection of several runs goes `parallel`
+/// runs at a time, all handing their episodes to one shared pool of `threads` workers (so
+/// every core stays busy through the short, uneven episodes that leave a single run's pool
+/// idle at its synchronisation points, and the last run left gets every core); results do
+/// not depend on it.
+///
+/// # Errors
+/// A missing or malformed plan, a bad selection, a thread pool that cannot start.
+pub fn run_study(
+    dir: &Path,
+    select: Select,
+    opts: &StudyRunOptions,
+    observe: &(dyn Fn(StudyEvent<'_>) + Sync),
+) -> Result<Vec<(usize, RunResult)>, Error> {
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
+    let indices = select.indices(plan.runs.len())?;
+    if indices.len() == 1 || matches!(select, Select::Index(_)) {
+        let pool = crate::evaluator::pool(opts.threads)?;
+        return Ok(indices
+            .into_iter()
+            .map(|k| {
+                (
+                    k,
+                    pool.install(|| ensure_run(dir, &plan.runs[k], opts, observe)),
+                )
+            })
+            .collect());
+    }
+    // Several runs at once, all on one pool: each run's generation hands its episodes to the
+    // pool, so the cores stay busy through one run's synchronisation points with the other
+    // runs' episodes, and the last run left gets every core.
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let workers = opts.parallel.unwrap_or(threads).max(1).min(indices.len());
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    let shared = StudyRunOptions {
+        evolve: EvolveOptions {
+            pool: Some(std::sync::Arc::new(crate::evaluator::pool(Some(threads))?)),
+            ..opts.evolve.clone()
+        },
+        ..opts.clone()
+    };
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| loop {
+                if shared.evolve.interrupt.is_raised() {
+                    break;
+                }
+                let at = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&k) = indices.get(at) else { break };
+                let r = ensure_run(dir, &plan.runs[k], &shared, observe);
+                if let Ok(mut v) = results.lock() {
+                    v.push((k, r));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_default();
+    results.sort_by_key(|r| r.0);
+    Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shard_parses_and_a_tally_counts_every_outcome() {
+        assert_eq!("1/4".parse::<Select>(), Ok(Select::Shard(1, 4)));
+        for bad in ["1", "a/4", "1/", "1/2/3", ""] {
+            assert!(bad.parse::<Select>().is_err(), "{bad}");
+        }
+        assert!(Select::Shard(4, 4).indices(8).is_err());
+        assert_eq!(Select::Shard(1, 3).indices(7).unwrap(), vec![1, 4]);
+        let results = [
+            (0, RunResult::Skipped),
+            (1, RunResult::Completed),
+            (2, RunResult::Completed),
+            (3, RunResult::Interrupted),
+            (4, RunResult::Busy),
+            (5, RunResult::Failed("x".into())),
+        ];
+        assert_eq!(
+            Tally::of(&results).to_string(),
+            "6 runs: 1 skipped, 2 completed, 1 interrupted, 1 busy, 1 failed"
+        );
+    }
+}

@@ -1,0 +1,264 @@
+//! A study's status, read from its run directories alone: every run's state and an ETA.
+
+use std::path::Path;
+use std::time::Duration;
+
+use evo::Algo;
+use morph::SetKind;
+use registry::Task;
+use runfmt::{Manifest, PlannedGroup, Status, StudyPlan};
+
+use crate::config::ExperimentConfig;
+use crate::lock::RunLock;
+use crate::score;
+use crate::Error;
+
+/// Where one run of a study stands, read from its directory alone.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunState {
+    /// Not started.
+    Pending,
+    /// A process holds it; generations logged so far.
+    Running {
+        /// Generations done.
+        generation: usize,
+    },
+    /// Stopped with a checkpoint, nobody holds it: the next `study run` resumes it.
+    Interrupted {
+        /// Generations done.
+        generation: usize,
+    },
+    /// Evolved but not yet scored on every set.
+    Evolved,
+    /// Evolved and scored.
+    Done {
+        /// Its evolution's wall time.
+        wall_s: f64,
+    },
+    /// Failed; its last error.
+    Failed {
+        /// The error.
+        message: String,
+    },
+}
+
+/// Read the state of `run`, the directory of a planned run of configuration `planned`: a
+/// run of another configuration in the slot (a directory copied in from elsewhere) is
+/// [`RunState::Failed`], never done.
+pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> RunState {
+    if !run.join(runfmt::paths::MANIFEST).is_file() {
+        return RunState::Pending;
+    }
+    let m: Manifest<runfmt::ConfigDoc> = match Manifest::read(run) {
+        Ok(m) => m,
+        Err(e) => {
+            return RunState::Failed {
+                message: e.to_string(),
+            }
+        }
+    };
+    if runfmt::config_hash(planned).ok().as_deref() != Some(m.config_hash.as_str()) {
+        return RunState::Failed {
+            message: format!(
+                "{} holds a run of another configuration than the plan's (set size {}, seed \
+                 {}): move it away and run the study again",
+                run.display(),
+                m.set_size,
+                m.seed
+            ),
+        };
+    }
+    let logged = || {
+        std::fs::read(run.join(runfmt::paths::GENERATIONS))
+            .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
+            .unwrap_or(0)
+    };
+    match m.status {
+        Status::Done if score::is_evaluated(run, sets) => RunState::Done {
+            wall_s: m.summary.map_or(0.0, |s| s.wall_s),
+        },
+        Status::Done => RunState::Evolved,
+        _ if RunLock::is_held(run) => RunState::Running {
+            generation: logged(),
+        },
+        Status::Failed => RunState::Failed {
+            message: m.failure.map_or_else(String::new, |f| f.message),
+        },
+        Status::Running if run.join(runfmt::paths::CHECKPOINT).is_file() => RunState::Interrupted {
+            generation: logged(),
+        },
+        Status::Running => RunState::Pending,
+    }
+}
+
+/// A study's status.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyStatus {
+    /// The task.
+    pub task: Task,
+    /// Every run's state, in plan order, with its group.
+    pub runs: Vec<(String, RunState)>,
+    /// Estimated wall time left with `parallel` runs at a time ([`status`]); `None` before
+    /// any run finished.
+    pub eta: Option<Duration>,
+    /// The groups and their budgets as planned (empty for plans that did not record them).
+    pub groups: Vec<PlannedGroup>,
+}
+
+impl StudyStatus {
+    /// How many runs are in each state: (done, running, pending incl. interrupted and
+    /// evolved, failed).
+    pub fn counts(&self) -> (usize, usize, usize, usize) {
+        let mut c = (0, 0, 0, 0);
+        for (_, s) in &self.runs {
+            match s {
+                RunState::Done { .. } => c.0 += 1,
+                RunState::Running { .. } => c.1 += 1,
+                RunState::Failed { .. } => c.3 += 1,
+                _ => c.2 += 1,
+            }
+        }
+        c
+    }
+}
+
+/// What a finished run cost, measured from its files: evolution wall time, env steps of its
+/// evolution and of its scoring episodes.
+#[derive(Clone, Copy, Debug, Default)]
+struct RunCost {
+    wall_s: f64,
+    evolve_steps: u64,
+    evolve_episodes: u64,
+    score_steps: u64,
+}
+
+fn run_cost(run: &Path, task: Task, sets: &[SetKind]) -> Option<RunCost> {
+    let m: Manifest<runfmt::ConfigDoc> = Manifest::read(run).ok()?;
+    let s = m.summary?;
+    let mut score_steps = 0u64;
+    for &set in sets {
+        let rows: Vec<runfmt::EvalRow> =
+            runfmt::read_set_csv(&run.join(runfmt::paths::eval(set, false)), task).ok()?;
+        score_steps += rows.iter().map(|r| r.steps as u64).sum::<u64>();
+    }
+    Some(RunCost {
+        wall_s: s.wall_s,
+        evolve_steps: s.env_steps,
+        evolve_episodes: s.evaluations,
+        score_steps,
+    })
+}
+
+/// Episodes a run of `config` spends per generation (generalist: λ + |M|; baseline λ·|M|).
+fn episodes_per_generation(config: &ExperimentConfig) -> f64 {
+    let lambda = config
+        .run
+        .popsize
+        .unwrap_or_else(|| evo::xnes::default_popsize(config.mlp().n_params()))
+        as f64;
+    let m = config.set_size as f64;
+    match config.run.algo {
+        Algo::Generalist if config.set_size > 1 => lambda + m,
+        Algo::Generalist => lambda,
+        Algo::Baseline => lambda * m,
+    }
+}
+
+/// The status of the study in `dir`, assuming `parallel` runs at a time for the ETA.
+///
+/// The ETA prices every run not yet done in env steps and converts them with the seconds
+/// per env step measured on the study's finished runs (their evolution wall time over their
+/// evolution steps). A run's steps: the mean of its group's finished runs (evolution and
+/// scoring), or, for a group with none finished, its episode budget (`max_evaluations`)
+/// or else the finished runs' mean generations × its own episodes per generation, times the
+/// study's mean steps per episode, plus the study's mean scoring steps. A run under way
+/// counts what its logged generations leave. The total is divided by `parallel` and is never
+/// below the longest single run left.
+///
+/// # Errors
+/// A missing or malformed plan.
+pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
+    let runs: Vec<(String, RunState)> = plan
+        .runs
+        .iter()
+        .map(|r| {
+            (
+                r.group.clone(),
+                run_state(&dir.join(&r.dir), &r.evaluate, &r.config),
+            )
+        })
+        .collect();
+    let costs: Vec<Option<RunCost>> = plan
+        .runs
+        .iter()
+        .zip(&runs)
+        .map(|(r, (_, s))| match s {
+            RunState::Done { .. } => run_cost(&dir.join(&r.dir), plan.task, &r.evaluate),
+            _ => None,
+        })
+        .collect();
+    let done: Vec<(usize, RunCost)> = costs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, c)| c.map(|c| (k, c)))
+        .collect();
+    let eta = (!done.is_empty()).then(|| {
+        let sum = |f: &dyn Fn(&RunCost) -> f64| done.iter().map(|(_, c)| f(c)).sum::<f64>();
+        let n = done.len() as f64;
+        let s_per_step = sum(&|c| c.wall_s) / sum(&|c| c.evolve_steps as f64).max(1.0);
+        let steps_per_episode =
+            sum(&|c| c.evolve_steps as f64) / sum(&|c| c.evolve_episodes as f64).max(1.0);
+        let score_steps = sum(&|c| c.score_steps as f64) / n;
+        let gens_per_run = done
+            .iter()
+            .map(|(k, c)| c.evolve_episodes as f64 / episodes_per_generation(&plan.runs[*k].config))
+            .sum::<f64>()
+            / n;
+        let mut left = Vec::new();
+        for (k, planned) in plan.runs.iter().enumerate() {
+            let state = &runs[k].1;
+            if matches!(state, RunState::Done { .. } | RunState::Failed { .. }) {
+                continue;
+            }
+            let same: Vec<&RunCost> = done
+                .iter()
+                .filter(|(d, _)| plan.runs[*d].group == planned.group)
+                .map(|(_, c)| c)
+                .collect();
+            let cfg = &planned.config;
+            let per_gen = episodes_per_generation(cfg);
+            let (evolve, scoring) = if same.is_empty() {
+                let episodes = cfg.run.max_evaluations.map_or_else(
+                    || gens_per_run.min(cfg.run.generations as f64) * per_gen,
+                    |e| e as f64,
+                );
+                (episodes * steps_per_episode, score_steps)
+            } else {
+                let m = same.len() as f64;
+                (
+                    same.iter().map(|c| c.evolve_steps as f64).sum::<f64>() / m,
+                    same.iter().map(|c| c.score_steps as f64).sum::<f64>() / m,
+                )
+            };
+            let progressed = match state {
+                RunState::Running { generation } | RunState::Interrupted { generation } => {
+                    let expected = (evolve / steps_per_episode.max(1.0) / per_gen).max(1.0);
+                    (*generation as f64 / expected).min(1.0)
+                }
+                RunState::Evolved => 1.0,
+                _ => 0.0,
+            };
+            left.push((evolve * (1.0 - progressed) + scoring) * s_per_step);
+        }
+        let total: f64 = left.iter().sum();
+        let longest = left.iter().copied().fold(0.0, f64::max);
+        Duration::from_secs_f64((total / parallel.max(1) as f64).max(longest))
+    });
+    Ok(StudyStatus {
+        task: plan.task,
+        runs,
+        eta,
+        groups: plan.groups.clone(),
+    })
+}
