@@ -8,7 +8,7 @@ pub fn generalist(args: &[&str]) -> Result<(), String> {
     let mut full = vec!["generalist"];
     full.extend_from_slice(args);
     match generalist_cli::run(full) {
-        Ok(generalist_cli::Exit::Ok) => Ok(()),
+        Ok(generalist_cli::Exit::Done) => Ok(()),
         Ok(other) => Err(format!("ended with {other:?}")),
         Err(e) => Err(format!("{e:#}")),
     }

@@ -23,15 +23,10 @@ use registry::Task;
 use args::{Command, StudyCommand};
 use progress::{hms, Display};
 
-/// How a command ended, beyond success.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Exit {
-    /// Done.
-    Ok,
-    /// Stopped on a signal after writing a checkpoint: run it again with `--resume`
-    /// (exit status [`experiment::EXIT_RESUME`]).
-    Resume,
-}
+/// How a command ended: the library's rule ([`experiment::Ending`]), whose
+/// [`code`](experiment::Ending::code) is the exit status. A command that failed returns its
+/// error instead.
+pub use experiment::Ending as Exit;
 
 /// A command line that does not parse: the binary exits with status 2 ([`EXIT_USAGE`]), as
 /// clap and most Unix tools do, instead of 1 (a command that failed).
@@ -87,29 +82,29 @@ where
             // A reader that closed early (`--help | head -1`) had what it wanted.
             return match outp!("{}", e.render()) {
                 Err(e) if e.downcast_ref::<streams::Closed>().is_none() => Err(e),
-                _ => Ok(Exit::Ok),
+                _ => Ok(Exit::Done),
             };
         }
     };
     let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
         Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
-        Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Ok),
-        Command::Grid(a) => grid(a).map(|()| Exit::Ok),
+        Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Done),
+        Command::Grid(a) => grid(a).map(|()| Exit::Done),
         Command::Model(a) => {
             outp!("{}", experiment::rollout::describe(a.task, a.morph)?)?;
-            Ok(Exit::Ok)
+            Ok(Exit::Done)
         }
-        Command::Render(a) => render(a, &interrupt).map(|()| Exit::Ok),
-        Command::Report(a) => report(a).map(|()| Exit::Ok),
-        Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Ok),
+        Command::Render(a) => render(a, &interrupt).map(|()| Exit::Done),
+        Command::Report(a) => report(a).map(|()| Exit::Done),
+        Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Done),
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
-        Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Ok),
-        Command::Study(StudyCommand::Slurm(a)) => study_slurm(a).map(|()| Exit::Ok),
+        Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Done),
+        Command::Study(StudyCommand::Slurm(a)) => study_slurm(a).map(|()| Exit::Done),
     };
     match ended {
         // The reader of stdout went away (`| head -1`): what it wanted it has.
-        Err(e) if e.downcast_ref::<streams::Closed>().is_some() => Ok(Exit::Ok),
+        Err(e) if e.downcast_ref::<streams::Closed>().is_some() => Ok(Exit::Done),
         other => other,
     }
 }
@@ -143,7 +138,8 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     });
     display.finish();
     let out = a.out.display();
-    match outcome? {
+    let outcome = outcome?;
+    match &outcome {
         Outcome::Done(s) => {
             let unstable = if s.unstable_episodes > 0 {
                 format!(
@@ -153,7 +149,7 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
             } else {
                 String::new()
             };
-            let stopped = s.stop.map_or_else(String::new, |stop| {
+            let stopped = s.stop.as_ref().map_or_else(String::new, |stop| {
                 format!("; stopped: {}", stop.describe())
             });
             noteln!(
@@ -166,20 +162,18 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
                 s.generalist_mean,
                 s.wall_s
             );
-            Ok(Exit::Ok)
         }
         Outcome::Paused { generation } => {
             noteln!("{out}: stopped at generation {generation}; continue with --resume");
-            Ok(Exit::Ok)
         }
         Outcome::Interrupted { generation, cause } => {
             noteln!(
                 "{out}: stopped by {cause} at generation {generation}, checkpoint written; \
                  continue with `generalist evolve --resume --out {out}`"
             );
-            Ok(Exit::Resume)
         }
     }
+    Ok(outcome.ending())
 }
 
 fn evaluate(
@@ -231,7 +225,7 @@ fn evaluate(
         );
         return Ok(Exit::Resume);
     }
-    Ok(Exit::Ok)
+    Ok(Exit::Done)
 }
 
 /// The controller of `--controller FILE` or `--zero`, and the task options it runs under
@@ -253,7 +247,7 @@ fn controller_arg(
 
 fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
     let (controller, options) = controller_arg(a.task, &a.episode)?;
-    let max_steps = a.max_steps.unwrap_or(a.task.info().n_step + 1);
+    let max_steps = a.max_steps.unwrap_or(a.task.info().max_steps());
     let req = experiment::rollout::RolloutRequest {
         task: a.task,
         body: a.morph,
@@ -459,41 +453,16 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         #[command(flatten)]
         flags: args::ConfigFlags,
     }
-    let extra = Extra::try_parse_from(&a.extra)
-        .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim_end()))
-        .context("in the extra evolve flags after `--`")?;
-    let mut overrides = extra.flags.overrides();
-    if overrides.task.is_some_and(|t| t != a.task) {
-        bail!("the extra flags name another task than {}", a.task);
-    }
-    // The plan sets these per group and per run: after `--` they would be overwritten.
-    let f = &extra.flags;
-    for (given, flag, instead) in [
-        (f.set_size.is_some(), "--set-size", "--sizes"),
-        (f.generations.is_some(), "--generations", "--generations before `--` (set-size runs), --schedule-generations or --compare-evaluations"),
-        (f.max_evaluations.is_some(), "--max-evaluations", "--compare-evaluations"),
-        (f.algo.is_some(), "--algo", "--only"),
-        (f.schedule.is_some(), "--schedule", "--only"),
-        (f.no_threshold_stop, "--no-threshold-stop", "--schedule-fixed-budget"),
-    ] {
-        if given {
-            bail!(
-                "{flag} after `--` cannot apply: the plan sets it for each of its groups; use \
-                 {instead} (nothing was written)"
-            );
-        }
-    }
-    // `-- --seed S` is the seed of each group's first run (the others S + 1, S + 2, …).
-    let first_seed = overrides.seed.take().unwrap_or(1);
-    overrides.task = Some(a.task);
-    let evaluate: Vec<morph::SetKind> = if a.evaluate.iter().any(|s| s == "none") {
-        Vec::new()
-    } else {
-        a.evaluate
-            .iter()
-            .map(|s| s.parse::<morph::SetKind>())
-            .collect::<Result<_, _>>()?
-    };
+    let extra = Extra::try_parse_from(&a.extra).map_err(|e| {
+        let text = e.render().to_string();
+        let text = text.trim_end();
+        anyhow::Error::new(Usage(format!(
+            "in the extra evolve flags after `--`: {}",
+            text.strip_prefix("error: ").unwrap_or(text)
+        )))
+    })?;
+    let (overrides, seed) = study::extra_flags(a.task, extra.flags.overrides())?;
+    let evaluate = study::sets_to_score(&a.evaluate)?;
     let spec = study::PlanSpec {
         evaluate: Some(evaluate),
         budget: a.budget,
@@ -507,12 +476,16 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         overrides,
         variant: a.variant,
         config_file: a.config_file,
-        first_seed,
+        // `-- --seed S` is the seed of each group's first run (the others S + 1, S + 2, …).
+        first_seed: seed.unwrap_or(study::FIRST_SEED),
     };
     let dir = a.out.unwrap_or_else(|| study_dir(a.task));
     if a.dry_run {
         let plan = study::plan(&spec)?;
         outp!("{}", study::describe_groups(&plan))?;
+        for w in study::plan_warnings(&plan) {
+            noteln!("warning: {w}");
+        }
         outln!(
             "{} runs of {} ({} budget); nothing written (--dry-run)",
             plan.runs.len(),
@@ -523,6 +496,9 @@ fn plan(a: args::PlanArgs) -> Result<()> {
     }
     let plan = study::write_plan(&dir, &spec)?;
     notep!("{}", study::describe_groups(&plan));
+    for w in study::plan_warnings(&plan) {
+        noteln!("warning: {w}");
+    }
     noteln!(
         "{}: {} runs of {} ({} budget); run them with `generalist study run {} --all`",
         dir.join(runfmt::paths::STUDY).display(),
@@ -558,25 +534,37 @@ fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
         StudyEvent::RunStarted { index, dir, group } if !quiet => {
             noteln!("{} {group}: {}", shown(index), dir.display())
         }
-        StudyEvent::RunEnded { index, result } => noteln!("{} {result:?}", shown(index)),
+        StudyEvent::RunEnded {
+            index,
+            result,
+            stop,
+        } => match stop {
+            Some(stop) if matches!(result, RunResult::Completed) => {
+                noteln!("{} {result}: stopped: {}", shown(index), stop.describe())
+            }
+            _ => noteln!("{} {result}", shown(index)),
+        },
         _ => {}
     };
     let results = study::run_study(&a.dir, select, &opts, &show)?;
     let tally = Tally::of(&results);
     noteln!("{}: {tally}", a.dir.display());
-    if let Some((k, RunResult::Failed(e))) =
-        results.iter().find(|r| matches!(r.1, RunResult::Failed(_)))
-    {
-        bail!(
-            "{} runs failed (first: run {k}: {e}); run the same command again to retry them",
-            tally.failed
-        );
+    match tally.ending() {
+        Exit::Failed => {
+            let (k, e) = results
+                .iter()
+                .find_map(|(k, r)| match r {
+                    RunResult::Failed(e) => Some((k, e.as_str())),
+                    _ => None,
+                })
+                .unwrap_or((&0, "?"));
+            bail!(
+                "{} runs failed (first: run {k}: {e}); run the same command again to retry them",
+                tally.failed
+            )
+        }
+        ending => Ok(ending),
     }
-    Ok(if tally.interrupted > 0 {
-        Exit::Resume
-    } else {
-        Exit::Ok
-    })
 }
 
 fn status(a: args::StatusArgs) -> Result<()> {

@@ -10,8 +10,7 @@ fn main() -> ExitCode {
         }
     };
     match generalist_cli::run_with(std::env::args_os(), interrupt) {
-        Ok(generalist_cli::Exit::Ok) => ExitCode::SUCCESS,
-        Ok(generalist_cli::Exit::Resume) => ExitCode::from(experiment::EXIT_RESUME),
+        Ok(ending) => ExitCode::from(ending.code()),
         Err(e) => {
             let text = generalist_cli::streams::message(&e);
             generalist_cli::streams::note(format_args!("error: {text}\n"));

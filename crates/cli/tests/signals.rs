@@ -21,9 +21,10 @@ fn rows(run: &Path) -> usize {
 }
 
 /// Start `generalist evolve FLAGS --threads 1 -q --out RUN` and return once it has logged
-/// `at_least` generations (within two minutes).
+/// `at_least` generations (within ten minutes: a loaded machine runs the debug build's Ant
+/// slowly).
 fn evolve_until(run: &Path, flags: &[&str], at_least: usize) -> std::process::Child {
-    let child = Command::new(env!("CARGO_BIN_EXE_generalist"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_generalist"))
         .arg("evolve")
         .args(flags)
         .args(["--threads", "1", "-q", "--out"])
@@ -33,9 +34,14 @@ fn evolve_until(run: &Path, flags: &[&str], at_least: usize) -> std::process::Ch
         .unwrap();
     let t0 = Instant::now();
     while rows(run) < at_least {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            panic!("the run ended ({status}) before generation {at_least}: {err}");
+        }
         assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "the run did not start"
+            t0.elapsed() < Duration::from_secs(600),
+            "the run did not reach generation {at_least} in ten minutes"
         );
         std::thread::sleep(Duration::from_millis(20));
     }

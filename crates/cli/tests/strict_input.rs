@@ -133,7 +133,7 @@ fn resume_refuses_flags_that_contradict_the_stored_run() {
         "--generations",
         "40",
     ];
-    assert_eq!(generalist(&a), Ok(generalist_cli::Exit::Ok));
+    assert_eq!(generalist(&a), Ok(generalist_cli::Exit::Done));
 }
 
 #[test]

@@ -281,7 +281,7 @@ fn a_second_process_is_refused_and_a_dead_holder_does_not_block() {
     child.wait().unwrap();
     // The lock died with its holder: the resume takes it (and is stopped right away).
     let r = generalist(&["evolve", "--resume", "--out", o, "--stop-after", "1", "-q"]);
-    assert_eq!(r, Ok(generalist_cli::Exit::Ok));
+    assert_eq!(r, Ok(generalist_cli::Exit::Done));
 }
 
 #[test]

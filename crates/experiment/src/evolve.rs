@@ -224,6 +224,16 @@ pub enum Outcome {
     },
 }
 
+impl Outcome {
+    /// How the command that ran it ends: an interrupted run is to be resumed.
+    pub fn ending(&self) -> crate::Ending {
+        match self {
+            Outcome::Interrupted { .. } => crate::Ending::Resume,
+            Outcome::Done(_) | Outcome::Paused { .. } => crate::Ending::Done,
+        }
+    }
+}
+
 /// The counters a checkpoint carries besides the optimiser state.
 #[derive(Clone, Copy, Debug, Default)]
 struct Counters {

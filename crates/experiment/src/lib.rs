@@ -38,7 +38,7 @@ pub use error::Error;
 pub use evaluator::{compile_models, pool, ParallelEvaluator};
 pub use evolve::{EvolveOptions, Outcome};
 pub use lock::RunLock;
-pub use signals::{Interrupt, EXIT_RESUME};
+pub use signals::{Ending, Interrupt, EXIT_RESUME};
 
 /// Versions of everything that produces a run, for its manifest.
 pub fn versions() -> runfmt::Versions {

@@ -18,6 +18,29 @@ use crate::Error;
 /// (`EX_TEMPFAIL` of sysexits.h). Scheduler wrappers requeue on it.
 pub const EXIT_RESUME: u8 = 75;
 
+/// How a command ended, as its exit status tells a shell or a scheduler wrapper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// Everything asked for is done: status 0.
+    Done,
+    /// Stopped on a signal with everything checkpointed: run it again to continue (status
+    /// [`EXIT_RESUME`]; wrappers requeue on it).
+    Resume,
+    /// Something failed: status 1.
+    Failed,
+}
+
+impl Ending {
+    /// The exit status.
+    pub fn code(self) -> u8 {
+        match self {
+            Ending::Done => 0,
+            Ending::Resume => EXIT_RESUME,
+            Ending::Failed => 1,
+        }
+    }
+}
+
 /// Exit status when a second stop signal ends the process at once (128 + SIGINT, as shells
 /// report an interrupted command).
 pub const EXIT_SECOND_SIGNAL: i32 = 130;

@@ -171,6 +171,12 @@ pub struct TaskInfo {
 }
 
 impl TaskInfo {
+    /// Steps an episode lasts at most: the reference code's `nStep + 1` (its loop runs
+    /// `range(nStep + 1)`).
+    pub fn max_steps(&self) -> usize {
+        self.n_step + 1
+    }
+
     /// The grid axes of `preset`.
     pub fn grid(&self, preset: GridPreset) -> GridAxes {
         match preset {

@@ -77,7 +77,7 @@ impl RenderRequest {
             task,
             options: TaskOptions::default(),
             reset: Reset::Reference,
-            max_steps: task.info().n_step + 1,
+            max_steps: task.info().max_steps(),
             fps: default_fps(task),
             width,
             height,

@@ -50,7 +50,7 @@ fn bench_task(c: &mut Criterion, task: Task) {
     let model = TaskModel::build(task, default_body(task), &TaskOptions::default()).unwrap();
     let (mlp, params) = policy(task);
     let [ni, nh, no] = mlp.layout;
-    let max_steps = task.info().n_step + 1;
+    let max_steps = task.info().max_steps();
     let mut env = model.make_env().unwrap();
     let (mut obs, mut hidden, mut act) = (vec![0.0; ni], vec![0.0; nh], vec![0.0; no]);
 

@@ -22,8 +22,9 @@ mod run;
 mod status;
 
 pub use plan::{
-    describe_groups, plan, write_plan, Budget, Comparison, PlanSpec, Variant, MAX_RUNS,
-    PAPER_GENERATIONS, PAPER_SIZES, STUDY_SETS,
+    describe_groups, extra_flags, plan, plan_warnings, sets_to_score, write_plan, Budget,
+    Comparison, PlanSpec, Variant, FIRST_SEED, MAX_RUNS, PAPER_GENERATIONS, PAPER_SIZES,
+    STUDY_SETS,
 };
 pub use run::{ensure_run, run_study, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
 pub use status::{run_state, status, RunState, StudyStatus};

@@ -149,7 +149,7 @@ impl std::fmt::Display for Variant {
 }
 
 /// What to plan.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct PlanSpec {
     /// The budget (runs, generations, comparison budgets).
     pub budget: Budget,
@@ -182,8 +182,110 @@ pub struct PlanSpec {
     pub evaluate: Option<Vec<SetKind>>,
 }
 
+impl Default for PlanSpec {
+    fn default() -> Self {
+        PlanSpec {
+            budget: Budget::default(),
+            runs: None,
+            generations: None,
+            sizes: None,
+            compare_evaluations: None,
+            schedule_generations: None,
+            schedule_fixed_budget: false,
+            only: None,
+            overrides: Overrides::default(),
+            variant: None,
+            config_file: None,
+            first_seed: FIRST_SEED,
+            evaluate: None,
+        }
+    }
+}
+
+/// Seed of each group's first run unless `--seed` says otherwise (the others follow it).
+pub const FIRST_SEED: u64 = 1;
+
 /// The sets every run is scored on.
 pub const STUDY_SETS: [SetKind; 3] = SetKind::TEST_SETS;
+
+/// The sets a study scores its runs on, by name: `default`, `local`, `global`, or `none`
+/// alone for no scoring.
+///
+/// # Errors
+/// [`Error::Config`] for an unknown name, or `none` beside a set.
+pub fn sets_to_score<S: AsRef<str>>(names: &[S]) -> Result<Vec<SetKind>, Error> {
+    let bad = |message: String| Error::Config {
+        origin: "--evaluate".into(),
+        message,
+    };
+    if names.iter().any(|n| n.as_ref() == "none") {
+        if names.len() > 1 {
+            return Err(bad(
+                "gives `none` beside sets: give `none` alone (no scoring), or the sets".into(),
+            ));
+        }
+        return Ok(Vec::new());
+    }
+    names
+        .iter()
+        .map(|n| {
+            n.as_ref()
+                .parse::<SetKind>()
+                .map_err(|e| bad(e.to_string()))
+        })
+        .collect()
+}
+
+/// The extra evolve flags of a plan of `task` (`study plan TASK -- FLAGS`), checked: they
+/// may not name another task, nor set what the plan sets for each group (set size, budgets,
+/// algorithm, schedule, the threshold stop). Returns the flags for every run (the task set,
+/// the seed taken out) and the first run's seed, when `--seed` gave one.
+///
+/// # Errors
+/// [`Error::Config`] naming the flag and what to use instead.
+pub fn extra_flags(task: Task, mut flags: Overrides) -> Result<(Overrides, Option<u64>), Error> {
+    let refuse = |flag: &str, message: String| Error::Config {
+        origin: format!("{flag} after `--`"),
+        message,
+    };
+    if flags.task.is_some_and(|t| t != task) {
+        return Err(refuse("--task", format!("names another task than {task}")));
+    }
+    for (given, flag, instead) in [
+        (flags.set_size.is_some(), "--set-size", "--sizes"),
+        (
+            flags.generations.is_some(),
+            "--generations",
+            "--generations before `--` (set-size runs), --schedule-generations or \
+             --compare-evaluations",
+        ),
+        (
+            flags.max_evaluations.is_some(),
+            "--max-evaluations",
+            "--compare-evaluations",
+        ),
+        (flags.algo.is_some(), "--algo", "--only"),
+        (flags.schedule.is_some(), "--schedule", "--only"),
+        (
+            flags.stop_at_threshold == Some(false),
+            "--no-threshold-stop",
+            "--schedule-fixed-budget",
+        ),
+    ] {
+        if given {
+            return Err(refuse(
+                flag,
+                format!(
+                    "cannot apply: the plan sets it for each of its groups; use {instead} \
+                     (nothing was written)"
+                ),
+            ));
+        }
+    }
+    let seed = flags.seed.take();
+    flags.task = Some(task);
+    Ok((flags, seed))
+}
 
 /// Plan the study of `spec`.
 ///
@@ -266,10 +368,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let evaluate = spec.evaluate.clone().unwrap_or_else(|| STUDY_SETS.to_vec());
     // The patience every run of the study uses: the set-size runs' ⌈6 % of their budget⌉,
     // or the fixed `--patience` when one is given.
-    let patience = match base.run.patience {
-        Patience::Fixed(h) => h,
-        Patience::RemainingBudget(f) => ((f * generations as f64).ceil() as usize).max(1),
-    };
+    let patience = base.run.patience.generations(generations);
     let mut planned = Vec::new();
     let mut groups = Vec::new();
     // `runs` runs of one group: `base` with set size `size`, algorithm `algo`, schedule
@@ -322,12 +421,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
                 generations: r.generations,
                 max_evaluations: r.max_evaluations,
                 stop_at_threshold: r.stop_at_threshold,
-                patience: match r.patience {
-                    Patience::Fixed(h) => h,
-                    Patience::RemainingBudget(f) => {
-                        ((f * r.generations as f64).ceil() as usize).max(1)
-                    }
-                },
+                patience: r.patience.generations(r.generations),
                 same_runs_as: same_as,
             });
         }
@@ -430,6 +524,32 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     Ok(plan)
 }
 
+/// What a plan should warn about: generalist groups whose branching patience is under
+/// [`crate::evolve::SHORT_PATIENCE`] generations (their runs may stop long before their
+/// budget on stagnation).
+pub fn plan_warnings<C>(plan: &StudyPlan<C>) -> Vec<String>
+where
+    C: serde::Serialize + serde::de::DeserializeOwned,
+{
+    let short: Vec<&PlannedGroup> = plan
+        .groups
+        .iter()
+        .filter(|g| g.algo == Algo::Generalist.name())
+        .filter(|g| g.patience < crate::evolve::SHORT_PATIENCE)
+        .collect();
+    let Some(least) = short.iter().map(|g| g.patience).min() else {
+        return Vec::new();
+    };
+    vec![format!(
+        "{} of {} groups have a branching patience under {} generations (down to {least}): \
+         their clusters branch or end after so few generations without improvement that runs \
+         may stop long before their budget; give more --generations, or `-- --patience N`",
+        short.len(),
+        plan.groups.len(),
+        crate::evolve::SHORT_PATIENCE
+    )]
+}
+
 /// One line per group of `plan`: its runs, label and budget (`runs × group: budget`); plans
 /// written before groups were recorded list their runs' groups only.
 pub fn describe_groups<C>(plan: &StudyPlan<C>) -> String
@@ -495,6 +615,137 @@ pub fn write_plan(dir: &Path, spec: &PlanSpec) -> Result<StudyPlan<ExperimentCon
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_group_s_runs_are_seeded_from_the_first_seed_one_by_default() {
+        let p = plan(&PlanSpec {
+            runs: Some(3),
+            sizes: Some(vec![1]),
+            only: Some(vec![Comparison::Sizes]),
+            overrides: Overrides {
+                task: Some(registry::CARTPOLE),
+                ..Overrides::default()
+            },
+            ..PlanSpec::default()
+        })
+        .unwrap();
+        let seeds: Vec<u64> = p.runs.iter().map(|r| r.config.run.seed).collect();
+        assert_eq!(seeds, [FIRST_SEED, FIRST_SEED + 1, FIRST_SEED + 2]);
+        assert_eq!(FIRST_SEED, 1);
+    }
+
+    #[test]
+    fn a_plan_with_a_short_patience_is_warned_about_and_the_paper_s_is_not() {
+        let at = |generations: usize| {
+            plan(&PlanSpec {
+                generations: Some(generations),
+                ..spec(registry::CARTPOLE, None, Overrides::default())
+            })
+            .unwrap()
+        };
+        let short = plan_warnings(&at(100));
+        assert_eq!(short.len(), 1, "{short:?}");
+        assert!(
+            short[0].contains("under 10 generations (down to 6)"),
+            "{short:?}"
+        );
+        // The baseline group (no branching) is not counted.
+        let p = at(100);
+        let generalist = p.groups.iter().filter(|g| g.algo == "generalist").count();
+        assert!(generalist < p.groups.len());
+        assert!(short[0].starts_with(&format!("{generalist} of {} groups", p.groups.len())));
+        assert!(plan_warnings(&at(5000)).is_empty());
+        assert!(plan_warnings(&at(167)).is_empty(), "⌈0.06 · 167⌉ = 11");
+    }
+
+    #[test]
+    fn the_sets_to_score_are_named_or_none_alone() {
+        assert_eq!(
+            sets_to_score(&["default", "global"]).unwrap(),
+            [SetKind::Default, SetKind::Global]
+        );
+        assert!(sets_to_score(&["none"]).unwrap().is_empty());
+        let e = sets_to_score(&["none", "local"]).unwrap_err().to_string();
+        assert!(e.contains("`none` alone"), "{e}");
+        assert!(sets_to_score(&["everything"]).is_err());
+    }
+
+    #[test]
+    fn extra_flags_may_not_name_another_task_or_what_the_plan_sets() {
+        let cp = registry::CARTPOLE;
+        let (flags, seed) = extra_flags(
+            cp,
+            Overrides {
+                seed: Some(9),
+                popsize: Some(12),
+                ..Overrides::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            (flags.task, flags.seed, flags.popsize, seed),
+            (Some(cp), None, Some(12), Some(9))
+        );
+        let refused = |o: Overrides| extra_flags(cp, o).unwrap_err().to_string();
+        let e = refused(Overrides {
+            task: Some(registry::ANT),
+            ..Overrides::default()
+        });
+        assert!(
+            e.contains("--task after `--` names another task than cartpole"),
+            "{e}"
+        );
+        for (o, flag) in [
+            (
+                Overrides {
+                    set_size: Some(4),
+                    ..Overrides::default()
+                },
+                "--set-size",
+            ),
+            (
+                Overrides {
+                    generations: Some(4),
+                    ..Overrides::default()
+                },
+                "--generations",
+            ),
+            (
+                Overrides {
+                    max_evaluations: Some(4),
+                    ..Overrides::default()
+                },
+                "--max-evaluations",
+            ),
+            (
+                Overrides {
+                    algo: Some(Algo::Baseline),
+                    ..Overrides::default()
+                },
+                "--algo",
+            ),
+            (
+                Overrides {
+                    schedule: Some(ScheduleKind::Random),
+                    ..Overrides::default()
+                },
+                "--schedule",
+            ),
+            (
+                Overrides {
+                    stop_at_threshold: Some(false),
+                    ..Overrides::default()
+                },
+                "--no-threshold-stop",
+            ),
+        ] {
+            let e = refused(o);
+            assert!(
+                e.starts_with(&format!("{flag} after `--` cannot apply")),
+                "{e}"
+            );
+        }
+    }
 
     fn spec(task: Task, variant: Option<Variant>, flags: Overrides) -> PlanSpec {
         PlanSpec {

@@ -90,6 +90,20 @@ impl Tally {
     }
 }
 
+impl Tally {
+    /// How the study command ends: failed if any run failed (the others still ran), to be
+    /// resumed if any was interrupted, else done.
+    pub fn ending(&self) -> crate::Ending {
+        if self.failed > 0 {
+            crate::Ending::Failed
+        } else if self.interrupted > 0 {
+            crate::Ending::Resume
+        } else {
+            crate::Ending::Done
+        }
+    }
+}
+
 impl std::fmt::Display for Tally {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
@@ -140,6 +154,20 @@ pub enum RunResult {
     Failed(String),
 }
 
+impl std::fmt::Display for RunResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunResult::Skipped => f.write_str("Skipped (already evolved and scored)"),
+            RunResult::Completed => f.write_str("Completed"),
+            RunResult::Interrupted => {
+                f.write_str("Interrupted (checkpointed: run the same command again to continue)")
+            }
+            RunResult::Busy => f.write_str("Busy (another process holds it; left alone)"),
+            RunResult::Failed(e) => write!(f, "Failed: {e}"),
+        }
+    }
+}
+
 /// What a study run reports while it works.
 #[derive(Clone, Debug)]
 pub enum StudyEvent<'a> {
@@ -172,6 +200,8 @@ pub enum StudyEvent<'a> {
         index: usize,
         /// How.
         result: &'a RunResult,
+        /// Why its evolution stopped, for a run that is done (from its manifest).
+        stop: Option<runfmt::RunStop>,
     },
 }
 
@@ -269,9 +299,17 @@ pub fn ensure_run(
         Err(Error::Locked { .. }) => RunResult::Busy,
         Err(e) => RunResult::Failed(e.to_string()),
     };
+    let stop = match result {
+        RunResult::Completed | RunResult::Skipped => Manifest::<runfmt::ConfigDoc>::read(&run)
+            .ok()
+            .and_then(|m| m.summary)
+            .and_then(|s| s.stop),
+        _ => None,
+    };
     observe(StudyEvent::RunEnded {
         index,
         result: &result,
+        stop,
     });
     result
 }
@@ -400,6 +438,29 @@ mod tests {
         assert_eq!(
             Tally::of(&results).to_string(),
             "6 runs: 1 skipped, 2 completed, 1 interrupted, 1 busy, 1 failed"
+        );
+    }
+
+    #[test]
+    fn a_failure_outranks_an_interruption_in_how_a_study_command_ends() {
+        use crate::Ending;
+        let t = |rs: &[RunResult]| {
+            let results: Vec<(usize, RunResult)> = rs.iter().cloned().enumerate().collect();
+            Tally::of(&results).ending()
+        };
+        assert_eq!(t(&[RunResult::Skipped, RunResult::Completed]), Ending::Done);
+        assert_eq!(t(&[RunResult::Busy]), Ending::Done);
+        assert_eq!(
+            t(&[RunResult::Completed, RunResult::Interrupted]),
+            Ending::Resume
+        );
+        assert_eq!(
+            t(&[RunResult::Interrupted, RunResult::Failed("x".into())]),
+            Ending::Failed
+        );
+        assert_eq!(
+            [Ending::Done, Ending::Resume, Ending::Failed].map(Ending::code),
+            [0, crate::EXIT_RESUME, 1]
         );
     }
 }
