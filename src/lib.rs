@@ -1,6 +1,7 @@
 //! `generalist`: the umbrella of the workspace — it records the build facts (git revision,
 //! toolchain, profile) that every run manifest reports and re-exports the crates below the
 //! `experiment` layer. Its `tests/` hold the end-to-end tests of the `generalist` command.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub use evo;

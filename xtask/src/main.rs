@@ -5,6 +5,7 @@
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
 //! `runfmt`.
+#![forbid(unsafe_code)]
 
 mod deps;
 mod experiment;

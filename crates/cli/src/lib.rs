@@ -1,5 +1,6 @@
 //! `generalist_cli`: the `generalist` command — argument parsing, progress display and calls
 //! into the `experiment` and `report` libraries, nothing more.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 #[macro_use]

@@ -1,4 +1,5 @@
 //! The `generalist` command.
+#![forbid(unsafe_code)]
 use std::process::ExitCode;
 
 fn main() -> ExitCode {

@@ -3,6 +3,7 @@
 //!
 //! What this crate does not do: simulate. Every fitness arrives through the `Evaluate`
 //! trait, which the caller implements (in parallel, if it likes).
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod expm;

@@ -7,6 +7,7 @@
 //!
 //! What this crate does not do: simulate. It produces numbers and text; the `tasks` crate
 //! compiles and runs them.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod ant;

@@ -21,7 +21,18 @@
 #![allow(clippy::all)]
 #![allow(rustdoc::all)]
 
-include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+pub use bindings::*;
+
+/// The generated bindings. Their only unsafe blocks are the `Default` impls bindgen derives
+/// for the C structs, which zero the struct's bytes: sound because bindgen derives `Default`
+/// only for plain C data (integers, floats, raw pointers, arrays and unions of them, no
+/// references, `NonNull` or Rust enums), for which all-zero bytes are a valid value, the
+/// same a C caller's `memset(&s, 0, sizeof s)` relies on. Being generated, they carry no
+/// safety comments of their own.
+#[allow(clippy::undocumented_unsafe_blocks)]
+mod bindings {
+    include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+}
 
 #[cfg(test)]
 mod tests {

@@ -8,6 +8,7 @@
 //! depends on serde alone, so every front end and the report can use it.
 //!
 //! Adding a task is one more entry in [`TABLE`] (see `docs/adding-a-task.md`).
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 use std::fmt;

@@ -14,6 +14,7 @@
 //! A study directory (one with `study.json`) can be reported at any moment: the report holds
 //! the runs that are finished and scored, and says how many of the planned runs that is.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod compare;

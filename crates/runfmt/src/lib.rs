@@ -6,6 +6,7 @@
 //! `docs/run-format.md` describes the files. The `experiment` crate writes them; `report`,
 //! `xtask` and the command line read them through these types. The crate depends on no
 //! simulator.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod atomic;

@@ -89,15 +89,18 @@ fn bench_task(c: &mut Criterion, task: Task) {
     let mut data = mujoco::Data::new(Arc::clone(&mjmodel)).unwrap();
     let (m, d) = data.as_raw();
     let (nq, nv, nu) = (mjmodel.nq(), mjmodel.nv(), mjmodel.nu());
-    // SAFETY (whole closure): `m`/`d` are a valid model and a state of it, kept alive by
-    // `mjmodel` and `data`; qpos/qvel/ctrl have nq/nv/nu entries; single thread.
-    let raw_reset = |m: *const sys::mjModel, d: *mut sys::mjData| unsafe {
-        sys::mj_resetData(m, d);
-        std::ptr::copy_nonoverlapping(qpos0.as_ptr(), (*d).qpos, nq);
-        std::ptr::copy_nonoverlapping(qvel0.as_ptr(), (*d).qvel, nv);
-        sys::mj_forward(m, d);
+    let raw_reset = || {
+        // SAFETY: `m`/`d` are a valid model and a state of it, kept alive by `mjmodel` and
+        // `data` until after the last call; qpos0/qvel0 were read from a state of the same
+        // model, so they hold nq/nv values, as many as the state's qpos/qvel take; one thread.
+        unsafe {
+            sys::mj_resetData(m, d);
+            std::ptr::copy_nonoverlapping(qpos0.as_ptr(), (*d).qpos, nq);
+            std::ptr::copy_nonoverlapping(qvel0.as_ptr(), (*d).qvel, nv);
+            sys::mj_forward(m, d);
+        }
     };
-    raw_reset(m, d);
+    raw_reset();
     let mut t = 0;
     g.bench_function("raw", |b| {
         b.iter(|| {
@@ -110,7 +113,7 @@ fn bench_task(c: &mut Criterion, task: Task) {
             }
             t += 1;
             if t == len {
-                raw_reset(m, d);
+                raw_reset();
                 t = 0;
             }
             // SAFETY: qpos has at least one entry.

@@ -9,6 +9,7 @@
 //!
 //! What this crate does not do: choose which episodes to run. That is the `experiment`
 //! crate's job.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod ant;
