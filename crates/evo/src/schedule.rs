@@ -350,13 +350,47 @@ mod tests {
     }
 
     #[test]
-    fn walks_stay_inside_a_set_with_holes() {
-        // An L-shaped set, as left behind by branching.
+    fn walks_on_a_set_with_holes_move_along_its_cells_only() {
+        // An L-shaped set, as left behind by branching: (1, 1), (1, 2), (2, 1), … are holes.
+        //   (0,0) (0,1) (0,2)
+        //   (1,0)
+        //   (2,0)
+        // Every cell has a neighbour in the set, so a step-1 walk never jumps: it takes exactly
+        // these moves (both ways), and over 1000 generations takes each of them.
         let cells = vec![(0, 0), (0, 1), (0, 2), (1, 0), (2, 0)];
+        let edges = [
+            ((0, 0), (0, 1)),
+            ((0, 1), (0, 2)),
+            ((0, 0), (1, 0)),
+            ((1, 0), (2, 0)),
+            ((0, 1), (1, 0)),
+        ];
+        let want: std::collections::BTreeSet<_> =
+            edges.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
         let mut s = Schedule::new(ScheduleKind::Walk1, cells.clone(), 1);
+        let mut prev = cells[s.next_index()];
+        let mut seen = std::collections::BTreeSet::new();
         for _ in 0..1000 {
-            assert!(s.next_index() < cells.len());
+            let cur = cells[s.next_index()];
+            assert!(want.contains(&(prev, cur)), "{prev:?} -> {cur:?}");
+            seen.insert((prev, cur));
+            prev = cur;
         }
+        assert_eq!(seen, want);
+        // A step-5 walk on the same set has no neighbour anywhere: each generation is a
+        // uniform jump, so it reaches every cell about equally often, may stay on a cell, and
+        // (unlike a walk) moves between cells that are not neighbours.
+        let mut jump = Schedule::new(ScheduleKind::Walk5, cells.clone(), 1);
+        let seq: Vec<usize> = (0..500).map(|_| jump.next_index()).collect();
+        let mut counts = [0usize; 5];
+        for &k in &seq {
+            counts[k] += 1;
+        }
+        assert!(counts.iter().all(|&c| (60..140).contains(&c)), "{counts:?}");
+        assert!(seq.windows(2).any(|w| w[0] == w[1]));
+        assert!(seq
+            .windows(2)
+            .any(|w| (cells[w[0]], cells[w[1]]) == ((0, 2), (2, 0))));
     }
 
     #[test]
