@@ -502,6 +502,29 @@ fn run_stops_at_target_or_budget() {
     let Termination::TargetReached { generation } = end else {
         panic!("did not reach the target: {end:?}");
     };
-    assert_eq!(generation, opt.generation());
-    assert!(opt.best().expect("best").fitness >= -1e-3);
+    // The expected stop, found independently: a twin with the same seed, stepped by hand,
+    // keeping its own best-so-far. `run` checks the target after each tell of its own call
+    // (generations 6, 7, …), and reports the generations completed in all.
+    let mut twin = XnesOptions::new(3, 0.5).seed(8).build().expect("options");
+    let mut best = f64::NEG_INFINITY;
+    let mut expected = None;
+    for g in 1..=10_005u64 {
+        let fitness: Vec<f64> = twin.ask().iter().map(sphere).collect();
+        twin.tell(&fitness).expect("tell");
+        best = fitness.iter().copied().fold(best, f64::max);
+        if g > 5 && best >= -1e-3 {
+            expected = Some(g);
+            break;
+        }
+    }
+    let expected = expected.expect("the twin reaches the target");
+    assert!(
+        expected > 6,
+        "reached too early to tell the rule apart: {expected}"
+    );
+    assert_eq!(generation, expected);
+    assert_eq!(opt.generation(), expected);
+    assert_eq!(opt.evaluations(), expected * opt.popsize() as u64);
+    assert_eq!(opt.best().expect("best").fitness, best);
+    assert!(best >= -1e-3);
 }
