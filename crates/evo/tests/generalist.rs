@@ -351,7 +351,23 @@ fn unstable_morphologies_never_outrank_stable_ones_and_become_outliers() {
     let clusters = run.clusters();
     assert_eq!(clusters[0].cells, [0, 1, 2], "{clusters:?}");
     assert!(clusters[0].generalist_mean.is_finite());
-    assert!(clusters[1..].iter().any(|c| c.cells.contains(&3)) || run.unassigned().contains(&3));
+    // The split-off cell is not dropped: it gets a cluster of its own while budget is left.
+    // Nothing finite is ever scored there, so its generalist's mean stays −∞ (reported as is,
+    // no finite stand-in), no generation counts as an improvement and the cluster ends on
+    // stagnation after exactly h = 4 generations. Every cell is then owned: the run ends
+    // well before its budget of 60.
+    assert_eq!(clusters.len(), 2, "{clusters:?}");
+    let lone = &clusters[1];
+    assert_eq!(lone.cells, [3]);
+    assert_eq!(lone.generalist_mean, f64::NEG_INFINITY);
+    assert_eq!((lone.stop, lone.generations), (StopReason::NoOutliers, 4));
+    assert!(run.unassigned().is_empty());
+    assert!(run.is_done());
+    assert_eq!(recs.len(), clusters[0].generations + 4);
+    assert!(recs
+        .iter()
+        .filter(|r| r.cluster == 1)
+        .all(|r| r.cell == Some(3) && r.pop.best == f64::NEG_INFINITY));
     // The split statistics ignore the −∞: a finite mask for the finite scores.
     let mask = split_mask(
         &[1.0, 2.0, f64::NEG_INFINITY, 3.0],
