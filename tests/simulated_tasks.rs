@@ -174,9 +174,10 @@ fn biped_improves_in_a_short_run() {
 }
 
 /// Ant learns slowly (σ₀ = 0.01): 200 generations of full episodes take ~10 min on 2 cores,
-/// so this runs only on request: `cargo test --release --test simulated_tasks -- --ignored`.
+/// so this runs only in the slow lane, `cargo xtask test --slow` (or by hand:
+/// `cargo test --release --test simulated_tasks -- --ignored`).
 #[test]
-#[ignore]
+#[ignore = "slow (~10 min on 2 cores): cargo xtask test --slow runs it"]
 fn ant_learns_over_two_hundred_generations() {
     // Seed 1 measured: 0.09 → 695.
     let (first, last) = learning_curve("ant", "200", 1000);

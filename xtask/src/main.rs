@@ -34,6 +34,10 @@ enum Cmd {
         /// Leave out the cluster tests (they need root, and install Slurm when missing).
         #[arg(long)]
         no_cluster: bool,
+        /// Also run the slow lane: the tests ignored for their run time (in release), after the
+        /// rest of the suite and before the cluster tests.
+        #[arg(long)]
+        slow: bool,
         /// Extra arguments for `cargo test` (after `--`).
         #[arg(last = true)]
         args: Vec<String>,
@@ -76,7 +80,11 @@ fn main() {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Test { no_cluster, args } => test(&args, no_cluster),
+        Cmd::Test {
+            no_cluster,
+            slow,
+            args,
+        } => test(&args, no_cluster, slow),
         Cmd::Deps => deps::ensure(),
         Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
@@ -147,7 +155,12 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("target"))
 }
 
-fn test(rest: &[String], no_cluster: bool) -> Result<()> {
+/// The test targets holding tests that are `#[ignore]`d for their run time only (their reason
+/// says `cargo xtask test --slow`); `--slow` runs their ignored tests. The Slurm tests are
+/// ignored too but need a cluster: they have their own step.
+const SLOW_TESTS: &[&str] = &["simulated_tasks"];
+
+fn test(rest: &[String], no_cluster: bool, slow: bool) -> Result<()> {
     deps::ensure()?;
     eprintln!("== cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -175,6 +188,16 @@ fn test(rest: &[String], no_cluster: bool) -> Result<()> {
         "--example",
         "own_learning_set",
     ]))?;
+    if slow {
+        eprintln!("== the slow lane: tests ignored for their run time, in release");
+        let mut cmd = cargo();
+        cmd.env("GENERALIST_REQUIRE_PYBOX2D", "1")
+            .args(["test", "--release", "--workspace"]);
+        for t in SLOW_TESTS {
+            cmd.args(["--test", t]);
+        }
+        run(cmd.args(["--", "--ignored"]))?;
+    }
     if no_cluster {
         eprintln!("== the cluster tests: left out (--no-cluster)");
         return Ok(());
@@ -366,5 +389,67 @@ fn fmt_ns(ns: f64) -> String {
         format!("{:.2} µs", ns / 1e3)
     } else {
         format!("{ns:.1} ns")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every `.rs` file under `dir`, recursively (no `target/`).
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() && p.file_name().is_some_and(|n| n != "target") {
+                rust_files(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+
+    /// Every ignored test says why, and `--slow` reaches each one ignored for its run time:
+    /// its reason names `cargo xtask test --slow` and its file is one of [`SLOW_TESTS`] (and
+    /// each of those has one); the others are the Slurm tests, run by their own step.
+    #[test]
+    fn the_slow_lane_runs_every_test_ignored_for_time() {
+        let mut files = Vec::new();
+        for dir in ["crates", "tests"] {
+            rust_files(&root().join(dir), &mut files);
+        }
+        let mut slow_targets = std::collections::BTreeSet::new();
+        for f in &files {
+            let text = std::fs::read_to_string(f).unwrap();
+            for line in text.lines().map(str::trim) {
+                if !line.starts_with("#[ignore") {
+                    continue;
+                }
+                let Some(reason) = line.strip_prefix("#[ignore = \"") else {
+                    panic!("{}: an ignore without a reason: {line}", f.display());
+                };
+                if reason.contains("cargo xtask test --slow") {
+                    let target = f.file_stem().unwrap().to_str().unwrap();
+                    assert!(
+                        f.parent().and_then(Path::file_name) == Some("tests".as_ref()),
+                        "{}: a slow test outside an integration-test target",
+                        f.display()
+                    );
+                    assert!(
+                        SLOW_TESTS.contains(&target),
+                        "{}: not in SLOW_TESTS",
+                        f.display()
+                    );
+                    slow_targets.insert(target.to_string());
+                } else {
+                    assert!(reason.contains("Slurm"), "{}: {line}", f.display());
+                }
+            }
+        }
+        let listed: std::collections::BTreeSet<String> =
+            SLOW_TESTS.iter().map(|s| s.to_string()).collect();
+        assert_eq!(slow_targets, listed);
     }
 }
