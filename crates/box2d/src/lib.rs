@@ -931,5 +931,9 @@ impl Drop for World {
     }
 }
 
+mod test_support;
+#[doc(hidden)]
+pub use test_support::pybox2d_or_skip;
+
 #[cfg(test)]
 mod tests;

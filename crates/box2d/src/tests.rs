@@ -82,9 +82,10 @@ fn box_falls_and_rests_on_a_two_sided_edge_with_the_polygon_skin() {
 
 #[test]
 fn the_backends_are_different_physics() {
-    let Some(&[a, b]) = Some(backends()).filter(|b| b.len() == 2) else {
+    if !pybox2d_or_skip("the_backends_are_different_physics") {
         return;
-    };
+    }
+    let (a, b) = (Backend::Pybox2d23, Backend::Debian241);
     let run = |backend| {
         let (mut w, body) = box_on_edge(backend);
         w.apply_force_to_center(body, [40.0, 0.0], true).unwrap();
@@ -344,7 +345,7 @@ fn degenerate_and_absurd_shapes_are_errors_not_aborts() {
 /// assertion status, the world refuses further work and is dropped without aborting.
 #[test]
 fn a_failed_box2d23_assertion_is_an_error_and_poisons_the_world() {
-    if !Backend::Pybox2d23.is_available() {
+    if !pybox2d_or_skip("a_failed_box2d23_assertion_is_an_error_and_poisons_the_world") {
         return;
     }
     let (mut w, b) = box_on_edge(Backend::Pybox2d23);
@@ -381,5 +382,32 @@ fn hinge() -> RevoluteDef {
         lower_angle: -0.5,
         upper_angle: 0.5,
         collide_connected: false,
+    }
+}
+
+#[test]
+fn a_missing_pybox2d_skips_only_outside_ci_and_xtask() {
+    use crate::test_support::{pybox2d_rule, Rule};
+    // Built: every test runs, whatever the environment says.
+    assert_eq!(pybox2d_rule(true, Some("true"), Some("1")), Rule::Run);
+    assert_eq!(pybox2d_rule(true, None, None), Rule::Run);
+    // Missing: a skip on a developer's machine…
+    assert_eq!(pybox2d_rule(false, None, None), Rule::Skip);
+    assert_eq!(pybox2d_rule(false, Some("false"), Some("0")), Rule::Skip);
+    assert_eq!(pybox2d_rule(false, Some(""), Some("")), Rule::Skip);
+    // …and a failure under CI or `cargo xtask test`.
+    for ci in ["true", "TRUE", "True", "1"] {
+        assert_eq!(
+            pybox2d_rule(false, Some(ci), None),
+            Rule::Fail("CI"),
+            "{ci}"
+        );
+    }
+    for req in ["1", "yes"] {
+        assert_eq!(
+            pybox2d_rule(false, None, Some(req)),
+            Rule::Fail("GENERALIST_REQUIRE_PYBOX2D"),
+            "{req}"
+        );
     }
 }

@@ -7,7 +7,7 @@
 //! authors' leg size and `LEG_DOWN` quirk, `reset(seed=0)` on a fresh env).
 
 mod common;
-use common::pybox2d_built;
+use common::pybox2d_or_skip;
 
 use std::sync::Arc;
 
@@ -206,7 +206,7 @@ fn case_actions(fx: &Fixture, c: &Case) -> Vec<[f64; 4]> {
 /// f64 order; the slack only covers libm), the same last step.
 #[test]
 fn pybox2d23_fixed_action_rollouts_equal_gym() {
-    if !pybox2d_built() {
+    if !pybox2d_or_skip("pybox2d23_fixed_action_rollouts_equal_gym") {
         return;
     }
     let fx = fixture();
@@ -317,7 +317,7 @@ fn worlds_in_two_threads_match_sequential_runs() {
 
 #[test]
 fn the_two_backends_run_different_physics_from_the_same_bodies() {
-    if Backend::available().len() < 2 {
+    if !pybox2d_or_skip("the_two_backends_run_different_physics_from_the_same_bodies") {
         return;
     }
     let a = zero_rollout(

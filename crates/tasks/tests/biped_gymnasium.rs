@@ -8,7 +8,7 @@
 //! and hip anchor, `reset(seed=0)` on a fresh env, up to 1601 steps, no TimeLimit.
 
 mod common;
-use common::pybox2d_built;
+use common::pybox2d_or_skip;
 
 use std::sync::Arc;
 
@@ -113,7 +113,7 @@ fn bits(v: &[f32]) -> Vec<u32> {
 /// `docs/fidelity.md`; every observation bit and every reward equal.
 #[test]
 fn pybox2d23_whole_episodes_equal_gymnasium_step_for_step() {
-    if !pybox2d_built() {
+    if !pybox2d_or_skip("pybox2d23_whole_episodes_equal_gymnasium_step_for_step") {
         return;
     }
     let fx = episodes();

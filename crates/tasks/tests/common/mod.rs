@@ -1,18 +1,8 @@
 //! Helpers shared by the task tests.
-#![allow(dead_code)]
-use box2d::Backend;
+#![allow(dead_code, unused_imports)]
 
-/// Whether this build has the pybox2d backend. Without it a test is skipped, except under
-/// `cargo xtask test` (which sets `GENERALIST_REQUIRE_PYBOX2D`, having fetched the archive),
-/// where a missing backend is a bug.
-pub fn pybox2d_built() -> bool {
-    let built = Backend::Pybox2d23.is_available();
-    if !built {
-        assert!(
-            std::env::var_os("GENERALIST_REQUIRE_PYBOX2D").is_none(),
-            "this build must have the pybox2d backend (cargo xtask deps fetches its archive)"
-        );
-        eprintln!("skipped: this build has no pybox2d backend (run `cargo xtask deps`)");
-    }
-    built
-}
+/// Whether a test that needs the pybox2d backend runs: without it the test prints `SKIPPED:`
+/// and returns, except under CI or `cargo xtask test` (which sets `GENERALIST_REQUIRE_PYBOX2D`,
+/// having fetched the archive), where a missing backend fails it. The rule lives in `box2d`,
+/// shared with that crate's own tests.
+pub use box2d::pybox2d_or_skip;
