@@ -328,8 +328,8 @@ pub enum StudyCommand {
     Run(StudyRunArgs),
     /// Done / running / pending / failed counts and an ETA, from the run directories.
     Status(StatusArgs),
-    /// Write DIR/slurm/array.sbatch (a job array over the plan) and DIR/slurm/report.sbatch;
-    /// with --submit, submit them.
+    /// Write DIR/slurm/array.sbatch (a job array over the runs not yet done) and
+    /// DIR/slurm/report.sbatch; with --submit, submit them.
     Slurm(SlurmArgs),
 }
 
@@ -393,7 +393,8 @@ pub struct StudyRunArgs {
     /// Run this index of the plan.
     #[arg(long)]
     pub index: Option<usize>,
-    /// Run shard i of n (runs k with k mod n = i), as I/N.
+    /// Run shard I of N, counted from 1 as in cargo-nextest and Jest (1/2 and 2/2 are the two
+    /// halves): the runs k with k mod N = I - 1.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<experiment::study::Select>,
     /// Run every run, several at once.
@@ -429,6 +430,12 @@ pub struct SlurmArgs {
     /// requeued and resumes.
     #[arg(long)]
     pub time: Option<String>,
+    /// Time limit of the report job.
+    #[arg(long, default_value = experiment::slurm::DEFAULT_REPORT_TIME)]
+    pub report_time: String,
+    /// Memory of the report job.
+    #[arg(long, default_value = experiment::slurm::DEFAULT_REPORT_MEM)]
+    pub report_mem: String,
     /// CPUs of each array task: the threads of its run.
     #[arg(long, default_value_t = 1)]
     pub cpus_per_task: usize,
@@ -449,6 +456,17 @@ pub struct SlurmArgs {
     /// (default: this executable's absolute path).
     #[arg(long)]
     pub binary: Option<PathBuf>,
+    /// An extra `#SBATCH ARG` line of the array (repeatable): --sbatch-arg=--qos=long,
+    /// --sbatch-arg=--constraint=avx2. Options the scripts set themselves are refused.
+    #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
+    pub sbatch_arg: Vec<String>,
+    /// An extra `#SBATCH ARG` line of the report job (repeatable), as --sbatch-arg.
+    #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
+    pub report_sbatch_arg: Vec<String>,
+    /// A file of shell lines both scripts run first (module load ..., source .../activate);
+    /// its content is copied into the scripts.
+    #[arg(long, value_name = "FILE")]
+    pub setup: Option<PathBuf>,
     /// Submit the arrays and the report job (`sbatch --parsable`) and print their job ids.
     #[arg(long)]
     pub submit: bool,

@@ -609,21 +609,52 @@ fn study_slurm(a: args::SlurmArgs) -> Result<()> {
         mem: a.mem,
         runs_per_task: a.runs_per_task,
         binary,
+        sbatch_args: a.sbatch_arg,
+        report_sbatch_args: a.report_sbatch_arg,
+        setup: a.setup,
+        report_time: a.report_time,
+        report_mem: a.report_mem,
     };
     let scripts = slurm::write_scripts(&a.dir, &opts)?;
-    let per = if opts.runs_per_task == 1 {
-        String::new()
+    let logs = a.dir.join(slurm::SLURM_DIR).join("logs");
+    let left = scripts.runs - scripts.done;
+    if left == 0 {
+        noteln!(
+            "{}: all {} runs are already done: no job array, only the report job; logs in {}",
+            a.dir.display(),
+            scripts.runs,
+            logs.display()
+        );
     } else {
-        format!(" of up to {} runs", opts.runs_per_task)
-    };
-    noteln!(
-        "{}: {} runs as {} array task(s){per} in {} job array(s), then the report; logs in {}",
-        a.dir.display(),
-        scripts.runs,
-        scripts.tasks,
-        scripts.arrays.len(),
-        a.dir.join(slurm::SLURM_DIR).join("logs").display()
-    );
+        let per = if opts.runs_per_task == 1 {
+            String::new()
+        } else {
+            format!(" of up to {} runs", opts.runs_per_task)
+        };
+        let verb = if a.submit { "submitting" } else { "writing" };
+        let done = if scripts.done == 0 {
+            format!("{} runs", scripts.runs)
+        } else {
+            format!(
+                "{} of {} runs already done; {verb} {left}",
+                scripts.done, scripts.runs
+            )
+        };
+        noteln!(
+            "{}: {done} as {} array task(s){per} in {} job array(s), then the report; logs in {}",
+            a.dir.display(),
+            scripts.tasks,
+            scripts.arrays.len(),
+            logs.display()
+        );
+    }
+    if scripts.running > 0 {
+        noteln!(
+            "warning: {} runs are running now (a job of an earlier submission?): their new tasks \
+             will find them busy and end; `squeue -u $USER` shows what is queued",
+            scripts.running
+        );
+    }
     if !a.submit {
         noteln!("submit with --submit, or by hand:\n{}", scripts.commands());
         return Ok(());

@@ -316,7 +316,7 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
     ];
     let (_tmp, [local, cluster]) = plan(&args, ["local", "cluster"]);
     let reference = run_locally(&local, &["--all", "--quiet"]);
-    // Three runs a task: the tasks run `--shard K/6`; two at a time.
+    // Three runs a task: the tasks run `--shard K/6`, K from 1 to 6; two at a time.
     let ids = submit(
         &cluster,
         &[
@@ -347,12 +347,137 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
         "the reports differ:\n{}",
         logs(&cluster)
     );
-    for k in 0..6 {
+    for k in 1..=6 {
         let out = cluster.join(format!("slurm/logs/array-{k}.out"));
         assert!(out.is_file(), "no {}", out.display());
+        let log = std::fs::read_to_string(&out).unwrap();
+        assert!(log.contains(&format!("study task {k},")), "{log}");
     }
+    assert!(!cluster.join("slurm/logs/array-0.out").exists());
     let report_log = std::fs::read_to_string(cluster.join("slurm/logs/report.err")).unwrap();
     assert!(report_log.contains("16 finished runs"), "{report_log}");
+}
+
+/// `generalist study slurm DIR --submit ARGS`: (the job ids it printed, its stderr).
+fn submit_noting(dir: &Path, extra: &[&str]) -> (Vec<String>, String) {
+    let out = Command::new(GENERALIST)
+        .args(["study", "slurm", s(dir), "--submit"])
+        .args(extra)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "study slurm failed: {stderr}");
+    let ids = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split('\t').next())
+        .map(str::to_string)
+        .collect();
+    (ids, stderr)
+}
+
+#[test]
+#[ignore = "needs a Slurm cluster: cargo xtask test starts one"]
+fn a_study_submitted_again_runs_only_what_is_not_done() {
+    require_cluster();
+    let args = [
+        "cartpole",
+        "--runs",
+        "2",
+        "--sizes",
+        "1,4",
+        "--generations",
+        "30",
+        "--only",
+        "sizes",
+    ];
+    let (tmp, [dir]) = plan(&args, ["study"]);
+    let rel = run_dirs(&dir);
+    assert_eq!(rel.len(), 4);
+    generalist(&["study", "run", s(&dir), "--index", "2", "--quiet"]);
+    let run2 = |f: &str| std::fs::read(dir.join(&rel[2]).join(f)).unwrap();
+    let before = (run2("manifest.json"), run2("generations.csv"));
+    let setup = tmp.path().join("setup.sh");
+    std::fs::write(
+        &setup,
+        "echo \"setup ran in $study\"\nexport FROM_SETUP=yes\n",
+    )
+    .unwrap();
+    let (ids, note) = submit_noting(
+        &dir,
+        &[
+            "--time",
+            "30:00",
+            "--sbatch-arg=--comment=from-sbatch-arg",
+            "--setup",
+            s(&setup),
+            "--report-time",
+            "7",
+            "--report-mem",
+            "300M",
+        ],
+    );
+    assert!(
+        note.contains("1 of 4 runs already done; submitting 3 as 3 array task(s)"),
+        "{note}"
+    );
+    assert_eq!(ids.len(), 2, "{ids:?}");
+    let array = std::fs::read_to_string(dir.join("slurm/array.sbatch")).unwrap();
+    assert!(array.contains("#SBATCH --array=0-1,3\n"), "{array}");
+    wait_for_jobs(&ids, &dir);
+    let log = logs(&dir);
+    let status = generalist(&["study", "status", s(&dir)]);
+    assert!(
+        status.contains("4 runs of cartpole: 4 done"),
+        "{status}\n{log}"
+    );
+    // The run done before was not run again; the others ran as array tasks 0, 1 and 3.
+    assert!(
+        (run2("manifest.json"), run2("generations.csv")) == before,
+        "run 2 ran again\n{log}"
+    );
+    for k in [0, 1, 3] {
+        let out = std::fs::read_to_string(dir.join(format!("slurm/logs/array-{k}.out")))
+            .unwrap_or_default();
+        assert!(
+            out.contains(&format!("study task {k},")),
+            "task {k}:\n{log}"
+        );
+        assert!(out.contains("setup ran in /"), "task {k}:\n{log}");
+    }
+    assert!(!dir.join("slurm/logs/array-2.out").exists(), "{log}");
+    assert_eq!(
+        field(&job(&format!("{}_0", ids[0])), "Comment").as_deref(),
+        Some("from-sbatch-arg")
+    );
+    let report = job(&ids[1]);
+    assert_eq!(
+        field(&report, "TimeLimit").as_deref(),
+        Some("00:07:00"),
+        "{report}"
+    );
+    assert_eq!(
+        field(&report, "MinMemoryNode").as_deref(),
+        Some("300M"),
+        "{report}"
+    );
+    assert_eq!(
+        field(&report, "JobState").as_deref(),
+        Some("COMPLETED"),
+        "{report}\n{log}"
+    );
+
+    // Everything done: no array, the report job alone.
+    let (ids, note) = submit_noting(&dir, &[]);
+    assert!(note.contains("all 4 runs are already done"), "{note}");
+    assert_eq!(ids.len(), 1, "{ids:?}");
+    assert!(!dir.join("slurm/array.sbatch").exists());
+    wait_for_jobs(&ids, &dir);
+    assert_eq!(
+        field(&job(&ids[0]), "JobState").as_deref(),
+        Some("COMPLETED"),
+        "{}",
+        logs(&dir)
+    );
 }
 
 #[test]

@@ -1,9 +1,12 @@
 //! Slurm job arrays over a study plan: `DIR/slurm/array.sbatch` runs the plan's runs as the
 //! tasks of a job array, `DIR/slurm/report.sbatch` builds the report once they have ended.
 //!
-//! Each array task runs `generalist study run DIR --index K` (or, with several runs per task,
-//! `--shard K/T`: runs k with k mod T = K), so a task that is submitted again skips what is
-//! finished and resumes what was interrupted. A time limit costs minutes, not the run:
+//! Array task K runs `generalist study run DIR --index K` (or, with several runs per task,
+//! shard K of T counted from 1: `--shard K/T`, the runs k with k mod T = K - 1), so a task that
+//! is submitted again skips what is finished and resumes what was interrupted. The array holds
+//! only the tasks that have a run not yet done (read from the run directories when the scripts
+//! are written): a study submitted again runs what is left. A time limit costs minutes, not the
+//! run:
 //! - `--signal=B:USR2@120` has Slurm warn the batch shell 2 minutes (up to 3: Slurm may send
 //!   it up to a minute early) before the time limit;
 //! - the shell runs `generalist` in the background and passes USR2 and TERM on to it as USR2;
@@ -22,7 +25,12 @@
 //! Slurm refuses array indices from `MaxArraySize` (default 1001) on, so a plan of more tasks
 //! is split into several arrays of [`ARRAY_TASKS`] tasks at most (`array-0.sbatch`,
 //! `array-1.sbatch`, …), each adding its offset to `SLURM_ARRAY_TASK_ID`; the report depends
-//! on all of them.
+//! on all of them. An array index is its task's number less the offset, so task K's log is
+//! `array-K.out` (or `array-N-K.out`) at every submission.
+//!
+//! `--sbatch-arg` adds `#SBATCH` lines, `--setup FILE` copies shell lines into both scripts,
+//! before anything runs (`module load …`); the report job asks for its own, small time and
+//! memory ([`DEFAULT_REPORT_TIME`], [`DEFAULT_REPORT_MEM`]).
 //!
 //! The scripts name the `generalist` binary by the absolute path it had when they were written
 //! (the CLI passes its own executable), so every task of a study runs the build that planned it;
@@ -35,17 +43,30 @@ use std::process::Command;
 
 use runfmt::StudyPlan;
 
+use crate::study::{run_state, RunState};
+use crate::ExperimentConfig;
+
 /// Seconds before the time limit at which Slurm sends USR2 to the batch shell.
 pub const SIGNAL_SECS: u64 = 120;
 
-/// Tasks per job array at most: indices 0..=999, under Slurm's default `MaxArraySize` of 1001.
+/// Tasks per job array at most: indices 0..=999 (runs) or 1..=1000 (shards, counted from 1),
+/// under Slurm's default `MaxArraySize` of 1001.
 pub const ARRAY_TASKS: usize = 1000;
+
+/// The report job's default `--time` (it reads the runs' files and draws the figures).
+pub const DEFAULT_REPORT_TIME: &str = "0:30:00";
+
+/// The report job's default `--mem`.
+pub const DEFAULT_REPORT_MEM: &str = "1G";
 
 /// The scripts' directory inside the study directory.
 pub const SLURM_DIR: &str = "slurm";
 
 /// The shortest `--time` accepted: the run needs time beyond the warning to do work.
 const MIN_TIME_SECS: u64 = 5 * 60;
+
+/// The shortest `--report-time` accepted.
+const MIN_REPORT_TIME_SECS: u64 = 60;
 
 /// What can go wrong writing or submitting the scripts. Every message says what to do.
 #[derive(Debug, thiserror::Error)]
@@ -62,6 +83,14 @@ pub enum Error {
         /// The system's error.
         #[source]
         source: std::io::Error,
+    },
+    /// The `--setup` file cannot be read, or cannot go into a script as it is.
+    #[error("--setup {}: {message}", path.display())]
+    Setup {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong and what to do.
+        message: String,
     },
     /// An option Slurm would not take, or that the scripts cannot carry.
     #[error("{flag} {value:?}: {message}")]
@@ -102,8 +131,7 @@ pub struct SlurmOptions {
     /// `--partition` (a name or a comma-separated list); `None`: the cluster's default.
     pub partition: Option<String>,
     /// `--time` of each array task in Slurm's format (`MM`, `MM:SS`, `HH:MM:SS`, `D-HH`,
-    /// `D-HH:MM`, `D-HH:MM:SS`), at least 5 minutes; the report job gets the same up to an
-    /// hour. `None`: the partition's default.
+    /// `D-HH:MM`, `D-HH:MM:SS`), at least 5 minutes. `None`: the partition's default.
     pub time: Option<String>,
     /// `--cpus-per-task`: the threads of a run (or the runs at once of a task of several).
     pub cpus_per_task: usize,
@@ -118,6 +146,18 @@ pub struct SlurmOptions {
     /// The `generalist` binary the tasks run: an absolute path, or a bare name looked up in
     /// `PATH` on the node.
     pub binary: PathBuf,
+    /// Extra `#SBATCH` lines of the array scripts (`--qos=long`, `--constraint=avx2`, …):
+    /// each starts with `--` and is not an option the scripts set themselves.
+    pub sbatch_args: Vec<String>,
+    /// Extra `#SBATCH` lines of the report job, as [`SlurmOptions::sbatch_args`].
+    pub report_sbatch_args: Vec<String>,
+    /// A file of shell lines both scripts run first (`module load …`, `source …/activate`);
+    /// its content is copied into the scripts.
+    pub setup: Option<PathBuf>,
+    /// `--time` of the report job, at least a minute.
+    pub report_time: String,
+    /// `--mem` of the report job.
+    pub report_mem: String,
 }
 
 impl SlurmOptions {
@@ -132,6 +172,11 @@ impl SlurmOptions {
             mem: None,
             runs_per_task: 1,
             binary: binary.into(),
+            sbatch_args: Vec::new(),
+            report_sbatch_args: Vec::new(),
+            setup: None,
+            report_time: DEFAULT_REPORT_TIME.to_string(),
+            report_mem: DEFAULT_REPORT_MEM.to_string(),
         }
     }
 }
@@ -141,22 +186,33 @@ impl SlurmOptions {
 pub struct ArrayScript {
     /// Its path.
     pub path: PathBuf,
-    /// The study task of its array index 0.
+    /// What its array indices are added to: task `offset + K` (a run index, or a shard
+    /// counted from 1) is array task K.
     pub offset: usize,
     /// Its array tasks.
     pub tasks: usize,
+    /// Its `--array` index list, without the throttle (`0-4,7`).
+    pub indices: String,
 }
 
 /// What [`write_scripts`] wrote.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Scripts {
-    /// The job arrays (one unless the plan needs more than [`ARRAY_TASKS`] tasks).
+    /// The job arrays over the tasks with a run not yet done (one unless the plan needs
+    /// more than [`ARRAY_TASKS`] tasks; none when every run is done).
     pub arrays: Vec<ArrayScript>,
     /// The report job.
     pub report: PathBuf,
     /// Runs in the plan.
     pub runs: usize,
-    /// Array tasks in all.
+    /// Runs done when the scripts were written: their tasks are left out.
+    pub done: usize,
+    /// Runs a process held when the scripts were written (a job of an earlier submission):
+    /// a new task finds them busy and leaves them to it.
+    pub running: usize,
+    /// Tasks of the whole plan (runs, or shards with several runs a task).
+    pub plan_tasks: usize,
+    /// Array tasks in all: the plan's tasks with a run not yet done.
     pub tasks: usize,
 }
 
@@ -169,6 +225,10 @@ impl Scripts {
         let q = |p: &Path| quoted(&p.display().to_string());
         for (k, a) in self.arrays.iter().enumerate() {
             let _ = writeln!(s, "  a{k}=$(sbatch --parsable {})", q(&a.path));
+        }
+        if self.arrays.is_empty() {
+            let _ = write!(s, "  sbatch {}", q(&self.report));
+            return s;
         }
         let deps: Vec<String> = (0..self.arrays.len()).map(|k| format!("$a{k}")).collect();
         let _ = write!(
@@ -191,15 +251,17 @@ pub struct Submitted {
 }
 
 /// Write `DIR/slurm/array.sbatch` (or `array-N.sbatch`, one per array) and
-/// `DIR/slurm/report.sbatch` for the study in `dir`, and create `DIR/slurm/logs/`. Scripts of
-/// an earlier call that this one does not write are removed.
+/// `DIR/slurm/report.sbatch` for the study in `dir`, and create `DIR/slurm/logs/`. The arrays
+/// hold the tasks that have a run not yet done; when every run is done there is no array,
+/// only the report. Scripts of an earlier call that this one does not write are removed.
 ///
 /// # Errors
-/// No plan in `dir`, an option Slurm would not take, a path the scripts cannot carry, a file
-/// that cannot be written.
+/// No plan in `dir`, an option Slurm would not take, a `--setup` file that cannot be read or
+/// put into a script, a path the scripts cannot carry, a file that cannot be written.
 pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> {
     check(opts)?;
-    let plan: StudyPlan<runfmt::ConfigDoc> = StudyPlan::read(dir)?;
+    let setup = opts.setup.as_deref().map(read_setup).transpose()?;
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
     let study = std::fs::canonicalize(dir).map_err(|e| io(dir, e))?;
     let study_text = safe_path(&study)?;
     let runs = plan.runs.len();
@@ -210,7 +272,19 @@ pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> 
             message: "plans no runs: plan the study again with `generalist study plan`".into(),
         });
     }
+    let states: Vec<RunState> = plan
+        .runs
+        .iter()
+        .map(|r| run_state(&dir.join(&r.dir), &r.evaluate, &r.config))
+        .collect();
+    let is_done = |k: usize| matches!(states[k], RunState::Done { .. });
     let tasks = runs.div_ceil(opts.runs_per_task);
+    // Task t (0-based) is run t, or shard t + 1 of the runs k with k mod T = t: it goes
+    // into the array when one of its runs is not done.
+    let todo: Vec<usize> = (0..tasks)
+        .filter(|&t| (t..runs).step_by(tasks).any(|k| !is_done(k)))
+        .collect();
+    let first = usize::from(opts.runs_per_task > 1);
     let slurm = study.join(SLURM_DIR);
     let logs = slurm.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| io(&logs, e))?;
@@ -220,22 +294,43 @@ pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> 
         study: study_text,
         binary: opts.binary.display().to_string(),
         task: plan.task.name(),
+        setup: setup
+            .as_ref()
+            .map(|(path, text)| (path.as_str(), text.as_str())),
         opts,
     };
+    let done = (0..runs).filter(|&k| is_done(k)).count();
     let mut arrays = Vec::new();
     for k in 0..n_arrays {
+        let offset = k * ARRAY_TASKS;
+        // The array indices of this array's tasks still to do: the task's number (a run
+        // index, or a shard counted from 1) less the offset.
+        let indices: Vec<usize> = todo
+            .iter()
+            .filter(|&&t| t / ARRAY_TASKS == k)
+            .map(|&t| t + first - offset)
+            .collect();
+        if indices.is_empty() {
+            continue;
+        }
         let stem = if n_arrays == 1 {
             "array".to_string()
         } else {
             format!("array-{k}")
         };
-        let offset = k * ARRAY_TASKS;
         let a = ArrayScript {
             path: slurm.join(format!("{stem}.sbatch")),
             offset,
-            tasks: ARRAY_TASKS.min(tasks - offset),
+            tasks: indices.len(),
+            indices: index_list(&indices),
         };
-        let text = array_script(&ctx, &stem, &a, runs, tasks);
+        let layout = Layout {
+            runs,
+            tasks,
+            done,
+            split: n_arrays > 1,
+        };
+        let text = array_script(&ctx, &stem, &a, &layout);
         runfmt::atomic::write_atomic(&a.path, text.as_bytes())?;
         arrays.push(a);
     }
@@ -246,12 +341,92 @@ pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> 
         arrays,
         report,
         runs,
-        tasks,
+        done,
+        running: states
+            .iter()
+            .filter(|s| matches!(s, RunState::Running { .. }))
+            .count(),
+        plan_tasks: tasks,
+        tasks: todo.len(),
     })
 }
 
+/// A sorted list of array indices as Slurm's `--array` list: `0-2,5,7-9`.
+fn index_list(indices: &[usize]) -> String {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < indices.len() {
+        let start = indices[k];
+        let mut end = start;
+        while k + 1 < indices.len() && indices[k + 1] == end + 1 {
+            k += 1;
+            end = indices[k];
+        }
+        out.push(if end == start {
+            start.to_string()
+        } else {
+            format!("{start}-{end}")
+        });
+        k += 1;
+    }
+    out.join(",")
+}
+
+/// The `--setup` file as (its path as written in the scripts, its lines).
+fn read_setup(path: &Path) -> Result<(String, String), Error> {
+    let bad = |message: String| Error::Setup {
+        path: path.to_path_buf(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| {
+        bad(format!(
+            "cannot read it ({e}): give a readable file of shell lines, such as `module load \
+             gcc`"
+        ))
+    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| bad("is not UTF-8 text: give a file of shell lines".into()))?;
+    if text.contains('\r') {
+        return Err(bad(
+            "has Windows line ends (\\r\\n), which bash reads as part of each command: convert \
+             it (`dos2unix FILE` or `sed -i 's/\\r$//' FILE`)"
+                .into(),
+        ));
+    }
+    if let Some(c) = text
+        .chars()
+        .find(|&c| c.is_control() && c != '\n' && c != '\t')
+    {
+        return Err(bad(format!(
+            "holds the control character {c:?}: give a file of shell lines"
+        )));
+    }
+    if let Some(line) = text.lines().find(|l| l.trim_start().starts_with("#SBATCH")) {
+        return Err(bad(format!(
+            "holds `{}`: sbatch reads no #SBATCH line after the first command, so it would be \
+             ignored; give it as --sbatch-arg instead",
+            line.trim()
+        )));
+    }
+    // A syntax error would fail every task at its start: check now, where bash is at hand
+    // (a login node without bash lets the tasks find out).
+    if let Ok(out) = Command::new("bash").arg("-n").arg(path).output() {
+        if !out.status.success() {
+            return Err(bad(format!(
+                "bash cannot parse it: {}",
+                String::from_utf8_lossy(&out.stderr).trim()
+            )));
+        }
+    }
+    let shown = path.display().to_string();
+    if shown.chars().any(|c| c.is_control()) {
+        return Err(bad("its name holds a control character: rename it".into()));
+    }
+    Ok((shown, text))
+}
+
 /// Submit the scripts with `sbatch --parsable`: every array, then the report with
-/// `--dependency=afterany:` on all of them.
+/// `--dependency=afterany:` on all of them (alone when there is no array).
 ///
 /// # Errors
 /// No `sbatch`, or `sbatch` refusing a script (the message says what was submitted already).
@@ -261,12 +436,12 @@ pub fn submit(scripts: &Scripts) -> Result<Submitted, Error> {
         let id = sbatch(&[a.path.display().to_string()], scripts, &arrays)?;
         arrays.push(id);
     }
-    let dependency = format!("--dependency=afterany:{}", arrays.join(":"));
-    let report = sbatch(
-        &[dependency, scripts.report.display().to_string()],
-        scripts,
-        &arrays,
-    )?;
+    let mut args = Vec::new();
+    if !arrays.is_empty() {
+        args.push(format!("--dependency=afterany:{}", arrays.join(":")));
+    }
+    args.push(scripts.report.display().to_string());
+    let report = sbatch(&args, scripts, &arrays)?;
     Ok(Submitted { arrays, report })
 }
 
@@ -390,18 +565,39 @@ fn check(opts: &SlurmOptions) -> Result<(), Error> {
             }
         }
     }
-    if let Some(m) = &opts.mem {
+    match time_secs(&opts.report_time) {
+        Some(s) if (MIN_REPORT_TIME_SECS..=MAX_TIME_SECS).contains(&s) => {}
+        _ => {
+            return Err(bad(
+                "--report-time",
+                &opts.report_time,
+                "expected Slurm's MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS, from a \
+                 minute to a year",
+            ))
+        }
+    }
+    for (flag, m) in [
+        ("--mem", opts.mem.as_deref()),
+        ("--report-mem", Some(opts.report_mem.as_str())),
+    ] {
+        let Some(m) = m else { continue };
         let digits = m.trim_end_matches(['K', 'M', 'G', 'T']);
         if digits.is_empty()
             || !digits.bytes().all(|b| b.is_ascii_digit())
             || m.len() - digits.len() > 1
         {
             return Err(bad(
-                "--mem",
+                flag,
                 m,
                 "expected a size in megabytes or with a unit: 500M, 4G",
             ));
         }
+    }
+    for arg in &opts.sbatch_args {
+        check_sbatch_arg(arg, Job::Array, opts.mem.is_some())?;
+    }
+    for arg in &opts.report_sbatch_args {
+        check_sbatch_arg(arg, Job::Report, true)?;
     }
     if opts.cpus_per_task == 0 {
         return Err(bad("--cpus-per-task", "0", "must be at least 1"));
@@ -428,6 +624,123 @@ fn check(opts: &SlurmOptions) -> Result<(), Error> {
             &b,
             "cannot hold quotes or control characters",
         ));
+    }
+    Ok(())
+}
+
+/// Which script an `#SBATCH` line is for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Job {
+    Array,
+    Report,
+}
+
+/// Why the scripts of `job` set the sbatch option `name` themselves, and what to give instead;
+/// `None` for an option they leave to the user. `mem`: whether the job gets a `--mem`.
+fn own_option(name: &str, job: Job, mem: bool) -> Option<&'static str> {
+    let array = job == Job::Array;
+    Some(match name {
+        "array" if array => {
+            "the array holds the tasks with a run not yet done; to submit some tasks only, \
+             `sbatch --array=LIST DIR/slurm/array.sbatch`"
+        }
+        "array" => "the report is one job",
+        "requeue" | "no-requeue" if array => {
+            "the array script sets --requeue: a task warned of its time limit requeues itself"
+        }
+        "signal" if array => {
+            "the array script sets --signal=B:USR2@120, the warning it checkpoints on"
+        }
+        "open-mode" => "the scripts append every attempt to the log (--open-mode=append)",
+        "output" | "error" => "the scripts write their logs into DIR/slurm/logs/",
+        "job-name" => "the scripts name their jobs generalist-TASK and generalist-TASK-report",
+        "dependency" if !array => "the report waits for the arrays (--dependency=afterany)",
+        "time" if array => "give generalist's --time",
+        "time" => "give --report-time",
+        "mem" if array => "give generalist's --mem",
+        "mem" => "give --report-mem",
+        "mem-per-cpu" | "mem-per-gpu" if mem && array => {
+            "Slurm takes one of --mem and --mem-per-cpu: leave out --mem, or this"
+        }
+        "mem-per-cpu" | "mem-per-gpu" if mem => "the report's memory is --report-mem",
+        "cpus-per-task" if array => "give generalist's --cpus-per-task",
+        "cpus-per-task" => "the report runs on one CPU",
+        "partition" => "give generalist's --partition",
+        "account" => "give generalist's --account",
+        "wrap" => "the script is generalist's",
+        _ => return None,
+    })
+}
+
+/// The sbatch options [`own_option`] knows.
+const OWN_OPTIONS: [&str; 17] = [
+    "array",
+    "requeue",
+    "no-requeue",
+    "signal",
+    "open-mode",
+    "output",
+    "error",
+    "job-name",
+    "dependency",
+    "time",
+    "mem",
+    "mem-per-cpu",
+    "mem-per-gpu",
+    "cpus-per-task",
+    "partition",
+    "account",
+    "wrap",
+];
+
+/// An extra `#SBATCH` line of `job`: a long option (`--qos=long`, `--gres gpu:1`) on one
+/// line, not one the scripts set themselves nor an abbreviation of one (sbatch takes any
+/// unambiguous prefix of a long option).
+fn check_sbatch_arg(arg: &str, job: Job, mem: bool) -> Result<(), Error> {
+    let flag = match job {
+        Job::Array => "--sbatch-arg",
+        Job::Report => "--report-sbatch-arg",
+    };
+    let bad = |message: String| Error::Option {
+        flag,
+        value: arg.to_string(),
+        message,
+    };
+    if arg.chars().any(|c| c.is_control()) {
+        return Err(bad(
+            "must be one line without control characters: give one option per flag".into(),
+        ));
+    }
+    let Some(rest) = arg.strip_prefix("--") else {
+        return Err(bad(
+            "expected a long sbatch option starting with --, such as --qos=long or \
+             --gres=gpu:1 (write short ones like -q long in their long form)"
+                .into(),
+        ));
+    };
+    let name = rest
+        .split(|c: char| c == '=' || c.is_whitespace())
+        .next()
+        .unwrap_or("");
+    if name.is_empty() || !name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-') {
+        return Err(bad(
+            "expected an sbatch option name after --, such as --qos=long".into(),
+        ));
+    }
+    let name = name.to_ascii_lowercase();
+    if let Some(why) = own_option(&name, job, mem) {
+        return Err(bad(format!("generalist sets --{name} itself ({why})")));
+    }
+    // An abbreviation sbatch would read as one of the options set here.
+    for own in OWN_OPTIONS {
+        if own.starts_with(name.as_str()) {
+            if let Some(why) = own_option(own, job, mem) {
+                return Err(bad(format!(
+                    "sbatch reads --{name} as --{own} (or as no option at all), which \
+                     generalist sets itself ({why}): write the option in full"
+                )));
+            }
+        }
     }
     Ok(())
 }
@@ -486,7 +799,21 @@ struct Context<'a> {
     logs: String,
     binary: String,
     task: &'a str,
+    /// The `--setup` file: its path and its lines.
+    setup: Option<(&'a str, &'a str)>,
     opts: &'a SlurmOptions,
+}
+
+/// The plan's shape, for an array script's header.
+struct Layout {
+    /// Runs in the plan.
+    runs: usize,
+    /// Tasks of the whole plan.
+    tasks: usize,
+    /// Runs done.
+    done: usize,
+    /// Whether the plan's tasks are split over several arrays.
+    split: bool,
 }
 
 /// `'s'` for the shell (the paths were checked to hold no quote).
@@ -494,36 +821,50 @@ fn quoted(s: &str) -> String {
     format!("'{s}'")
 }
 
-/// The time limit of the report job: the tasks' up to an hour (it reads files and draws).
-fn report_time(time: Option<&str>) -> Option<String> {
-    const HOUR: u64 = 3600;
-    let t = time?;
-    Some(match time_secs(t) {
-        Some(secs) if secs > HOUR => "1:00:00".to_string(),
-        _ => t.to_string(),
-    })
-}
-
-/// The `#SBATCH` lines both scripts share.
-fn resources(s: &mut String, opts: &SlurmOptions, cpus: usize, time: Option<String>) {
+/// The `#SBATCH` lines of a job's resources, then its extra lines.
+fn resources(
+    s: &mut String,
+    opts: &SlurmOptions,
+    cpus: usize,
+    time: Option<&str>,
+    mem: Option<&str>,
+    extra: &[String],
+) {
     let _ = writeln!(s, "#SBATCH --cpus-per-task={cpus}");
     for (flag, v) in [
-        ("time", &time),
-        ("partition", &opts.partition),
-        ("account", &opts.account),
-        ("mem", &opts.mem),
+        ("time", time),
+        ("partition", opts.partition.as_deref()),
+        ("account", opts.account.as_deref()),
+        ("mem", mem),
     ] {
         if let Some(v) = v {
             let _ = writeln!(s, "#SBATCH --{flag}={v}");
         }
     }
+    for arg in extra {
+        let _ = writeln!(s, "#SBATCH {arg}");
+    }
 }
 
-/// The shell lines that find the binary, shared by both scripts.
+/// The shell lines shared by both scripts: the paths, the `--setup` lines, then the check
+/// that finds the binary (which a setup line such as `module load` may put in `PATH`).
 fn preamble(s: &mut String, ctx: &Context<'_>) {
-    let _ = writeln!(s, "set -u");
     let _ = writeln!(s, "study={}", quoted(&ctx.study));
     let _ = writeln!(s, "generalist={}", quoted(&ctx.binary));
+    if let Some((path, text)) = ctx.setup {
+        // Before `set -u`: environment scripts (module, venv activate) often read unset
+        // variables.
+        let _ = writeln!(
+            s,
+            "# The lines of --setup {path}, as they were when this script was written:"
+        );
+        s.push_str(text);
+        if !text.is_empty() && !text.ends_with('\n') {
+            s.push('\n');
+        }
+        let _ = writeln!(s, "# (end of --setup)");
+    }
+    let _ = writeln!(s, "set -u");
     s.push_str(
         r#"if ! command -v "$generalist" >/dev/null 2>&1; then
   echo "error: $generalist is not an executable on $(hostname): write the scripts again with" \
@@ -534,21 +875,26 @@ fi
     );
 }
 
-fn array_script(
-    ctx: &Context<'_>,
-    stem: &str,
-    a: &ArrayScript,
-    runs: usize,
-    tasks: usize,
-) -> String {
+fn array_script(ctx: &Context<'_>, stem: &str, a: &ArrayScript, layout: &Layout) -> String {
     let opts = ctx.opts;
+    let Layout {
+        runs,
+        tasks,
+        done,
+        split,
+    } = *layout;
     let mut s = String::new();
+    let number = if a.offset > 0 {
+        format!("{} + K", a.offset)
+    } else {
+        "K".to_string()
+    };
     let what = if opts.runs_per_task == 1 {
-        format!("task K runs run K of study.json ({runs} runs)")
+        format!("array task K runs run {number} of study.json ({runs} runs)")
     } else {
         format!(
-            "task K runs the runs k of study.json ({runs} runs) with\n# \
-             k mod {tasks} = K, {} at a time",
+            "array task K runs shard {number} of {tasks} (counted\n# from 1): the runs k of \
+             study.json ({runs} runs) with k mod {tasks} = {number} - 1, {} at a time",
             opts.cpus_per_task
         )
     };
@@ -558,12 +904,19 @@ fn array_script(
         "# Written by `generalist study slurm`; write it again rather than edit it."
     );
     let _ = writeln!(s, "# The study in {}: {what}.", ctx.study);
-    if tasks > a.tasks {
+    if split {
         let _ = writeln!(
             s,
-            "# This array holds tasks {}..{} of {tasks} (Slurm's MaxArraySize).",
-            a.offset,
-            a.offset + a.tasks - 1
+            "# Its {tasks} tasks are split over arrays of at most {ARRAY_TASKS} (Slurm's \
+             MaxArraySize); this one\n# holds those from {} on.",
+            a.offset + usize::from(opts.runs_per_task > 1)
+        );
+    }
+    if done > 0 {
+        let _ = writeln!(
+            s,
+            "# {done} of {runs} runs were done when it was written: the array holds the tasks \
+             of the others."
         );
     }
     let _ = writeln!(
@@ -578,8 +931,15 @@ fn array_script(
     let throttle = opts
         .max_parallel
         .map_or_else(String::new, |k| format!("%{k}"));
-    let _ = writeln!(s, "#SBATCH --array=0-{}{throttle}", a.tasks - 1);
-    resources(&mut s, opts, opts.cpus_per_task, opts.time.clone());
+    let _ = writeln!(s, "#SBATCH --array={}{throttle}", a.indices);
+    resources(
+        &mut s,
+        opts,
+        opts.cpus_per_task,
+        opts.time.as_deref(),
+        opts.mem.as_deref(),
+        &opts.sbatch_args,
+    );
     let _ = writeln!(s, "#SBATCH --requeue");
     let _ = writeln!(s, "#SBATCH --open-mode=append");
     let _ = writeln!(s, "#SBATCH --signal=B:USR2@{SIGNAL_SECS}");
@@ -661,15 +1021,23 @@ fn report_script(ctx: &Context<'_>) -> String {
     );
     let _ = writeln!(
         s,
-        "# The report of the study in {}, submitted with --dependency=afterany on its arrays:",
+        "# The report of the study in {}, submitted with --dependency=afterany on its arrays",
         ctx.study
     );
     let _ = writeln!(
         s,
-        "# it is built from the finished runs, and says which runs it is missing."
+        "# (alone when every run is done): it is built from the finished runs, and says which"
     );
+    let _ = writeln!(s, "# runs it is missing.");
     let _ = writeln!(s, "#SBATCH --job-name=generalist-{}-report", ctx.task);
-    resources(&mut s, ctx.opts, 1, report_time(ctx.opts.time.as_deref()));
+    resources(
+        &mut s,
+        ctx.opts,
+        1,
+        Some(&ctx.opts.report_time),
+        Some(&ctx.opts.report_mem),
+        &ctx.opts.report_sbatch_args,
+    );
     let _ = writeln!(s, "#SBATCH --open-mode=append");
     let _ = writeln!(s, "#SBATCH --output={}/report.out", ctx.logs);
     let _ = writeln!(s, "#SBATCH --error={}/report.err", ctx.logs);
@@ -731,5 +1099,125 @@ mod tests {
         assert!(with(&|o| o.cpus_per_task = 0).is_err());
         assert!(with(&|o| o.max_parallel = Some(0)).is_err());
         assert!(with(&|o| o.runs_per_task = 0).is_err());
+        assert!(with(&|o| o.report_time = "0:30".into())
+            .unwrap_err()
+            .contains("--report-time"));
+        assert!(with(&|o| o.report_time = "2".into()).is_ok());
+        assert!(with(&|o| o.report_mem = "1 G".into())
+            .unwrap_err()
+            .contains("--report-mem"));
+    }
+
+    #[test]
+    fn extra_sbatch_lines_that_clash_or_are_no_option_are_refused() {
+        let ok = SlurmOptions::new("generalist");
+        let array = |arg: &str, mem: Option<&str>| {
+            let mut o = ok.clone();
+            o.sbatch_args = vec![arg.to_string()];
+            o.mem = mem.map(str::to_string);
+            check(&o).map_err(|e| e.to_string())
+        };
+        let report = |arg: &str| {
+            let mut o = ok.clone();
+            o.report_sbatch_args = vec![arg.to_string()];
+            check(&o).map_err(|e| e.to_string())
+        };
+        for fine in [
+            "--qos=long",
+            "--gres=gpu:1",
+            "--constraint=avx2&ib",
+            "--mail-type=END",
+            "--qos long",
+            "--mem-per-cpu=2G",
+            "--dependency=afterok:12",
+            "--exclusive",
+        ] {
+            assert_eq!(array(fine, None), Ok(()), "{fine}");
+        }
+        // What the array script sets itself, in full or abbreviated, and the flags of its own.
+        for (clash, says) in [
+            ("--array=0-3", "--array itself"),
+            ("--requeue", "--requeue itself"),
+            ("--no-requeue", "--no-requeue itself"),
+            ("--output=x.out", "--output itself"),
+            ("--error x.err", "--error itself"),
+            ("--open-mode=truncate", "--open-mode itself"),
+            ("--signal=USR1@60", "--signal itself"),
+            ("--job-name=mine", "--job-name itself"),
+            ("--time=10:00", "generalist's --time"),
+            ("--mem=4G", "generalist's --mem"),
+            ("--partition=gpu", "generalist's --partition"),
+            ("--cpus-per-task=4", "generalist's --cpus-per-task"),
+            ("--arr=1", "reads --arr as --array"),
+            ("--out=x", "reads --out as --output"),
+            ("--sig=USR1", "reads --sig as --signal"),
+        ] {
+            let e = array(clash, None).unwrap_err();
+            assert!(e.contains(says), "{clash}: {e}");
+            assert!(e.starts_with("--sbatch-arg"), "{clash}: {e}");
+        }
+        let e = array("--mem-per-cpu=2G", Some("4G")).unwrap_err();
+        assert!(e.contains("one of --mem and --mem-per-cpu"), "{e}");
+        for (not_one, says) in [
+            ("-q long", "starting with --"),
+            ("qos=long", "starting with --"),
+            ("--", "option name"),
+            ("--=x", "option name"),
+            ("--qos=a\n#SBATCH --array=1", "one line"),
+        ] {
+            let e = array(not_one, None).unwrap_err();
+            assert!(e.contains(says), "{not_one:?}: {e}");
+        }
+        // The report: its own time and memory, its dependency; a requeue is its own business.
+        assert_eq!(report("--qos=long"), Ok(()));
+        assert_eq!(report("--requeue"), Ok(()));
+        assert_eq!(report("--signal=USR1@60"), Ok(()));
+        for (clash, says) in [
+            ("--time=1:00:00", "--report-time"),
+            ("--mem=8G", "--report-mem"),
+            ("--mem-per-cpu=8G", "--report-mem"),
+            ("--dependency=afterok:1", "waits for the arrays"),
+            ("--array=1", "one job"),
+        ] {
+            let e = report(clash).unwrap_err();
+            assert!(e.contains(says), "{clash}: {e}");
+            assert!(e.starts_with("--report-sbatch-arg"), "{clash}: {e}");
+        }
+    }
+
+    #[test]
+    fn array_indices_are_written_as_ranges() {
+        assert_eq!(index_list(&[0]), "0");
+        assert_eq!(index_list(&[0, 1, 2, 3]), "0-3");
+        assert_eq!(index_list(&[0, 1, 2, 5, 7, 8, 9]), "0-2,5,7-9");
+        assert_eq!(index_list(&[1, 3, 5]), "1,3,5");
+        assert_eq!(index_list(&[4, 5, 999]), "4-5,999");
+    }
+
+    #[test]
+    fn a_setup_file_that_cannot_go_into_a_script_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let refused = |name: &str, text: &[u8]| {
+            let p = tmp.path().join(name);
+            std::fs::write(&p, text).unwrap();
+            read_setup(&p).unwrap_err().to_string()
+        };
+        let e = read_setup(&tmp.path().join("missing.sh"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--setup ") && e.contains("cannot read"),
+            "{e}"
+        );
+        assert!(refused("crlf.sh", b"module load gcc\r\n").contains("dos2unix"));
+        assert!(refused("bin.sh", b"\xff\xfe").contains("UTF-8"));
+        assert!(refused("nul.sh", b"a\0b\n").contains("control character"));
+        assert!(refused("sbatch.sh", b"  #SBATCH --qos=long\n").contains("--sbatch-arg"));
+        assert!(refused("syntax.sh", b"if true; then\n").contains("bash cannot parse"));
+        let good = tmp.path().join("good.sh");
+        std::fs::write(&good, "module load gcc\nsource venv/bin/activate\n").unwrap();
+        let (path, text) = read_setup(&good).unwrap();
+        assert_eq!(path, good.display().to_string());
+        assert_eq!(text, "module load gcc\nsource venv/bin/activate\n");
     }
 }

@@ -515,7 +515,8 @@ pub fn write_plan(dir: &Path, spec: &PlanSpec) -> Result<StudyPlan<ExperimentCon
 pub enum Select {
     /// One run.
     Index(usize),
-    /// Runs `k` with `k % n == i` (0-based shard `i` of `n`).
+    /// Shard `i` of `n`, counted from 1 (as cargo-nextest's `--partition count:1/2` and
+    /// Jest's `--shard=1/2`): the runs `k` with `k % n == i - 1`.
     Shard(usize, usize),
     /// Every run.
     All,
@@ -530,21 +531,45 @@ impl Select {
         match self {
             Select::Index(k) if k < n => Ok(vec![k]),
             Select::Index(k) => Err(bad(format!("--index {k}: the plan has runs 0..{n}"))),
-            Select::Shard(i, s) if s > 0 && i < s => Ok((0..n).filter(|k| k % s == i).collect()),
-            Select::Shard(i, s) => Err(bad(format!("--shard {i}/{s}: need 0 <= i < n"))),
+            Select::Shard(i, s) => {
+                shard_ok(i, s).map_err(bad)?;
+                Ok((0..n).filter(|k| k % s == i - 1).collect())
+            }
             Select::All => Ok((0..n).collect()),
         }
     }
 }
 
-/// A shard `I/N` as typed on the command line (`--shard 0/4`).
+/// Whether shard `i` of `n` exists: shards count from 1, `1/n` to `n/n`.
+fn shard_ok(i: usize, n: usize) -> Result<(), String> {
+    if n == 0 {
+        return Err(format!("--shard {i}/0: N must be at least 1"));
+    }
+    if i == 0 {
+        return Err(format!(
+            "--shard 0/{n}: shards count from 1, as in cargo-nextest and Jest: give 1/{n} to \
+             {n}/{n}"
+        ));
+    }
+    if i > n {
+        return Err(format!(
+            "--shard {i}/{n}: there are {n} shards, 1/{n} to {n}/{n}"
+        ));
+    }
+    Ok(())
+}
+
+/// A shard `I/N` as typed on the command line (`--shard 1/4`), counted from 1.
 impl std::str::FromStr for Select {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        s.split_once('/')
-            .and_then(|(i, n)| Some(Select::Shard(i.parse().ok()?, n.parse().ok()?)))
-            .ok_or_else(|| format!("`{s}`: expected I/N, e.g. 0/4"))
+        let (i, n) = s
+            .split_once('/')
+            .and_then(|(i, n)| Some((i.parse().ok()?, n.parse().ok()?)))
+            .ok_or_else(|| format!("`{s}`: expected I/N counted from 1, e.g. 1/4"))?;
+        shard_ok(i, n)?;
+        Ok(Select::Shard(i, n))
     }
 }
 
@@ -1129,11 +1154,21 @@ mod tests {
     #[test]
     fn a_shard_parses_and_a_tally_counts_every_outcome() {
         assert_eq!("1/4".parse::<Select>(), Ok(Select::Shard(1, 4)));
-        for bad in ["1", "a/4", "1/", "1/2/3", ""] {
+        assert_eq!("4/4".parse::<Select>(), Ok(Select::Shard(4, 4)));
+        for bad in ["1", "a/4", "1/", "1/2/3", "", "5/4", "1/0"] {
             assert!(bad.parse::<Select>().is_err(), "{bad}");
         }
-        assert!(Select::Shard(4, 4).indices(8).is_err());
-        assert_eq!(Select::Shard(1, 3).indices(7).unwrap(), vec![1, 4]);
+        let zero = "0/4".parse::<Select>().unwrap_err();
+        assert!(
+            zero.contains("count from 1") && zero.contains("1/4 to 4/4"),
+            "{zero}"
+        );
+        assert!(Select::Shard(0, 4).indices(8).is_err());
+        assert!(Select::Shard(5, 4).indices(8).is_err());
+        // Shards count from 1: 1/2 and 2/2 are the two halves, 2/3 the runs 1, 4.
+        assert_eq!(Select::Shard(1, 2).indices(5).unwrap(), vec![0, 2, 4]);
+        assert_eq!(Select::Shard(2, 2).indices(5).unwrap(), vec![1, 3]);
+        assert_eq!(Select::Shard(2, 3).indices(6).unwrap(), vec![1, 4]);
         let results = [
             (0, RunResult::Skipped),
             (1, RunResult::Completed),
