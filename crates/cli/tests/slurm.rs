@@ -166,9 +166,13 @@ fn logs(dir: &Path) -> String {
 }
 
 /// Wait until every job of `ids` has ended. A requeued task waits ~120 s before it may start
-/// again; release it at once (`StartTime=now`).
+/// again; release it sooner (`StartTime=now`), but not within the second of its requeue:
+/// slurmd refuses a job credential made no later (in whole seconds) than the revocation of the
+/// previous one ("Job credential revoked", and the task fails with status 1).
 fn wait_for_jobs(ids: &[String], dir: &Path) {
+    const HOLD: Duration = Duration::from_secs(3);
     let t0 = Instant::now();
+    let mut held: std::collections::HashMap<String, Instant> = Default::default();
     loop {
         let q = queued(ids);
         if q.is_empty() {
@@ -176,9 +180,14 @@ fn wait_for_jobs(ids: &[String], dir: &Path) {
         }
         for (_, task, state, reason) in &q {
             if state == "PENDING" && reason == "BeginTime" {
-                let _ = Command::new("scontrol")
-                    .args(["update", &format!("JobId={task}"), "StartTime=now"])
-                    .status();
+                let since = *held.entry(task.clone()).or_insert_with(Instant::now);
+                if since.elapsed() >= HOLD {
+                    let _ = Command::new("scontrol")
+                        .args(["update", &format!("JobId={task}"), "StartTime=now"])
+                        .status();
+                }
+            } else {
+                held.remove(task);
             }
         }
         assert!(
