@@ -74,9 +74,11 @@ fn usr2_then_term_checkpoints_and_exits_75() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(75), "stderr: {stderr}");
     assert!(run.join("checkpoint.bin").is_file(), "no checkpoint");
-    // The first signal is the one that stopped it.
+    // One of the two stopped it: sent back to back, they may reach two threads at once, so
+    // which handler ran first is not fixed.
     assert!(
-        stderr.contains("stopped by SIGUSR2 at generation"),
+        stderr.contains("stopped by SIGUSR2 at generation")
+            || stderr.contains("stopped by SIGTERM at generation"),
         "{stderr}"
     );
 }
