@@ -528,6 +528,9 @@ mod tests {
         ("plan", "variant"),
         ("run", "index"),
         ("run", "shard"),
+        ("slurm", "sbatch_arg"),
+        ("slurm", "report_sbatch_arg"),
+        ("slurm", "setup"),
     ];
 
     #[test]
