@@ -77,6 +77,8 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
             "--gres",
             "--constraint",
             "--mail-type",
+            "--mem-per-cpu",
+            "--no-requeue",
             "--batch",
         ],
     ),
