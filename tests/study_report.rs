@@ -109,13 +109,13 @@ fn a_small_study_gives_the_papers_comparisons() {
         "from 15 finished run(s) in 7 configuration group(s)",
         "Score: `nearest`",
         "Handled well: reward ≥ 800 on the global set of 324 morphologies",
-        "### Set sizes 1: G1, G2 (generalist, incremental schedule, threshold stop)",
-        "| 1 | G1 | 3 |",
-        "| 4 | G2 | 3 |",
-        "### Baseline vs proposed at equal evaluations 1:",
+        "### Set-size series: inc-1-g60, inc-4-g60 (generalist, incremental schedule, threshold stop)",
+        "| 1 | inc-1-g60 | 3 |",
+        "| 4 | inc-4-g60 | 3 |",
+        "### Baseline vs proposed at equal evaluations: inc-4-e144 vs base-4-e144",
         "`run.max_evaluations` = 144 = λ·|M|·B with λ = 18, |M| = 4, B = 2 baseline generations",
-        "| baseline | G7 | 2 | 144 | 144.0 [144, 144] |",
-        "### Training schedules at a fixed budget 1:",
+        "| baseline | base-4-e144 | 2 | 144 | 144.0 [144, 144] |",
+        "### Training schedules at a fixed budget: inc-4-g12-nostop, walk1-4-g12-nostop",
         "|M| = 4: every run ran all 12 generations",
         "Ranking by median global fitness (best first):",
         "a baseline that stops at the threshold",
@@ -123,7 +123,7 @@ fn a_small_study_gives_the_papers_comparisons() {
         assert!(md.contains(needle), "report.md lacks {needle:?}:\n{md}");
     }
     assert!(
-        !md.contains("equal evaluations 2"),
+        !md.contains("equal evaluations 2") && !md.contains("base-4-g3 vs"),
         "the threshold-stopped baseline was paired:\n{md}"
     );
     // The gallery: the largest learning set's controller on its own bodies and an unseen one.
@@ -213,8 +213,8 @@ fn the_paper_numbers_variant_plans_threshold_1000_and_the_paper_network() {
     assert!(e.contains("cartpole only"), "{e}");
 }
 
-/// The `runs.csv` rows of one group, by the `group` label the report gave it (G1, G2, …) —
-/// read as a researcher would, by column name.
+/// The rows of a CSV table (`runs.csv`), each by column name, as a researcher would read
+/// them.
 fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
     let text = fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -295,7 +295,8 @@ fn a_report_never_claims_equal_evaluations_or_a_fixed_budget_its_runs_contradict
     );
     assert!(
         md.contains(
-            "### Baseline vs proposed under one episode budget, not at equal evaluations 1:"
+            "### Baseline vs proposed under one episode budget, not at equal evaluations: \
+             inc-4-e576 vs base-4-e576"
         ),
         "{md}"
     );
@@ -316,11 +317,11 @@ fn a_report_never_claims_equal_evaluations_or_a_fixed_budget_its_runs_contradict
     assert_eq!(gens.len(), 4);
     assert!(gens.iter().all(|&g| g < 400), "{gens:?}");
     assert!(
-        md.contains("### Training schedules each to its own stop 1:"),
+        md.contains("### Training schedules each to its own stop: inc-4-g400, random-4-g400"),
         "{md}"
     );
     assert!(md.contains("not a fixed budget: the runs ran"), "{md}");
-    assert!(!md.contains("fixed budget 1"), "{md}");
+    assert!(!md.contains("at a fixed budget"), "{md}");
     // The figure draws each run only as far as it went: no proposed point past its episodes.
     let fig = fs::read_to_string(out.join("cartpole-baseline.csv")).unwrap();
     let last_p = p.iter().copied().fold(0.0, f64::max);
@@ -391,7 +392,7 @@ fn the_issues_small_study_reports_only_what_its_runs_show() {
     };
     let equal = spent(&p, 146.0) && spent(&b, 1152.0);
     assert_eq!(
-        md.contains("### Baseline vs proposed at equal evaluations 1:"),
+        md.contains("### Baseline vs proposed at equal evaluations:"),
         equal,
         "{p:?} {b:?}\n{md}"
     );
@@ -409,12 +410,12 @@ fn the_issues_small_study_reports_only_what_its_runs_show() {
     assert_eq!(sched.len(), 8);
     let fixed = sched.iter().all(|&g| g == 640);
     assert_eq!(
-        md.contains("### Training schedules at a fixed budget 1:"),
+        md.contains("### Training schedules at a fixed budget:"),
         fixed,
         "{md}"
     );
     assert_eq!(
-        md.contains("### Training schedules each to its own stop 1:"),
+        md.contains("### Training schedules each to its own stop:"),
         !fixed,
         "{md}"
     );

@@ -34,7 +34,8 @@ pub(crate) const SCHEDULE_KEYS: [&str; 3] = [
 /// The runs of one configuration.
 #[derive(Clone, Debug)]
 pub(crate) struct Group {
-    /// `G1`, `G2`, … in report order.
+    /// Its label, from its own configuration alone ([`label_of`]): `inc-16-g400`, `base-16-e23040`,
+    /// `walk5-64-g640-nostop`; the same in every report that holds the group.
     pub id: String,
     pub task: Task,
     pub algo: Algo,
@@ -198,10 +199,41 @@ pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {
             .then_with(|| a.generations.cmp(&b.generations))
             .then_with(|| a.hash.cmp(&b.hash))
     });
-    for (k, g) in groups.iter_mut().enumerate() {
-        g.id = format!("G{}", k + 1);
+    let mut taken: BTreeMap<(Task, String), usize> = BTreeMap::new();
+    for g in &groups {
+        *taken.entry((g.task, label_of(g))).or_default() += 1;
+    }
+    for g in &mut groups {
+        let base = label_of(g);
+        g.id = if taken[&(g.task, base.clone())] > 1 {
+            format!("{base}-h{}", g.hash.get(..7).unwrap_or(&g.hash))
+        } else {
+            base
+        };
     }
     groups
+}
+
+/// A group's label from the settings that give it its role, never from its place in a report:
+/// the method (`inc`, `random`, `walk1`, `walk5` for the generalist's schedules, `base` for
+/// the baseline), the set size, and the budget: `e` and `run.max_evaluations` when the group
+/// has an evaluation budget, else `g` and `run.generations`; `-stop` marks an evaluation
+/// budget run with the threshold stop, `-nostop` a generation budget run without it (each the
+/// less usual of the two). So `inc-16-g400`, `base-16-e23040`, `walk5-64-g640-nostop`. Groups
+/// of a task that share this label (they differ in some other setting) each get `-h` and the
+/// first 7 characters of their configuration hash appended, the hash the groups table shows.
+pub(crate) fn label_of(g: &Group) -> String {
+    let method = match (g.algo, g.schedule) {
+        (Algo::Baseline, _) => "base",
+        (Algo::Generalist, ScheduleKind::Incremental) => "inc",
+        (Algo::Generalist, s) => s.name(),
+    };
+    match (g.max_evaluations, g.stop_at_threshold) {
+        (Some(e), false) => format!("{method}-{}-e{e}", g.set_size),
+        (Some(e), true) => format!("{method}-{}-e{e}-stop", g.set_size),
+        (None, true) => format!("{method}-{}-g{}", g.set_size, g.generations),
+        (None, false) => format!("{method}-{}-g{}-nostop", g.set_size, g.generations),
+    }
 }
 
 /// The paper's order of the schedules.
@@ -255,20 +287,30 @@ impl TaskPlan {
         let mut out = Vec::new();
         for (k, s) in self.series.iter().enumerate() {
             if s.groups.contains(&g) {
-                out.push(format!("set sizes {}", k + 1));
+                out.push(format!("set-size series{}", nth(k, self.series.len())));
             }
         }
         for (k, p) in self.pairs.iter().enumerate() {
             if p.proposed == g || p.baseline == g {
-                out.push(format!("baseline vs proposed {}", k + 1));
+                out.push(format!("baseline vs proposed{}", nth(k, self.pairs.len())));
             }
         }
         for (k, s) in self.schedules.iter().enumerate() {
             if s.groups.contains(&g) {
-                out.push(format!("schedules {}", k + 1));
+                out.push(format!("schedules{}", nth(k, self.schedules.len())));
             }
         }
         out
+    }
+}
+
+/// The number of the k-th of `n` comparisons of a kind in a heading (` 2`), or nothing when it
+/// is the only one.
+pub(crate) fn nth(k: usize, n: usize) -> String {
+    if n > 1 {
+        format!(" {}", k + 1)
+    } else {
+        String::new()
     }
 }
 

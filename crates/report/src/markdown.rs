@@ -248,18 +248,10 @@ fn global_cells<'a>(gs: impl IntoIterator<Item = &'a Group>) -> usize {
         .unwrap_or(morph::GLOBAL_SIDE * morph::GLOBAL_SIDE)
 }
 
-/// `G1–G5` or `G1, G3`.
+/// The labels of groups `idx`: `inc-1-g400, inc-16-g400`.
 fn ids(groups: &[Group], idx: &[usize]) -> String {
     let names: Vec<&str> = idx.iter().map(|&k| groups[k].id.as_str()).collect();
-    let nums: Vec<usize> = names
-        .iter()
-        .filter_map(|n| n.trim_start_matches('G').parse().ok())
-        .collect();
-    let consecutive = nums.len() == names.len() && nums.windows(2).all(|w| w[1] == w[0] + 1);
-    match (names.first(), names.last()) {
-        (Some(a), Some(b)) if consecutive && names.len() > 2 => format!("{a}–{b}"),
-        _ => names.join(", "),
-    }
+    names.join(", ")
 }
 
 /// The file-name suffix of the k-th comparison of a kind (`""`, `-2`, `-3`, …).
@@ -412,7 +404,7 @@ fn table_1(md: &mut String, groups: &[Group], plans: &[TaskPlan]) {
         .flat_map(|p| {
             p.series.iter().enumerate().map(move |(k, s)| {
                 let name = if p.series.len() > 1 {
-                    format!("{} (set sizes {})", p.task, k + 1)
+                    format!("{} (series {})", p.task, k + 1)
                 } else {
                     p.task.to_string()
                 };
@@ -636,8 +628,8 @@ fn series_section(
     let gs: Vec<&Group> = series.groups.iter().map(|&i| &groups[i]).collect();
     let _ = writeln!(
         md,
-        "### Set sizes {}: {} (generalist, incremental schedule, threshold stop)\n",
-        k + 1,
+        "### Set-size series{}: {} (generalist, incremental schedule, threshold stop)\n",
+        groups::nth(k, plan.series.len()),
         ids(groups, &series.groups)
     );
     if k > 0 {
@@ -650,7 +642,11 @@ fn series_section(
             .iter()
             .map(|(key, a, b)| format!("`{key}` ({a} → {b})"))
             .collect();
-        let _ = writeln!(md, "Differs from set sizes 1 in {}.\n", text.join(", "));
+        let _ = writeln!(
+            md,
+            "Differs from set-size series 1 in {}.\n",
+            text.join(", ")
+        );
     }
     let _ = writeln!(
         md,
@@ -830,13 +826,13 @@ fn pair_section(
     let equal = spent_budget(&pe, pair.budget, gen_p) && spent_budget(&be, pair.budget, gen_b);
     let _ = writeln!(
         md,
-        "### Baseline vs proposed {} {}: {} vs {}\n",
+        "### Baseline vs proposed {}{}: {} vs {}\n",
         if equal {
             "at equal evaluations"
         } else {
             "under one episode budget, not at equal evaluations"
         },
-        k + 1,
+        groups::nth(k, plan.pairs.len()),
         p.id,
         b.id
     );
@@ -1058,13 +1054,13 @@ fn schedule_section(
     let stop = members[0].stop_at_threshold;
     let _ = writeln!(
         md,
-        "### Training schedules {} {}: {}\n",
+        "### Training schedules {}{}: {}\n",
         if fixed {
             "at a fixed budget"
         } else {
             "each to its own stop"
         },
-        k + 1,
+        groups::nth(k, plan.schedules.len()),
         ids(groups, &cmp.groups)
     );
     let first = members[0];

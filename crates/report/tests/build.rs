@@ -405,11 +405,17 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
     );
 
     // Set sizes: never pooled with the threshold-1000 decoy of the same role.
-    let sizes = section(&md, "### Set sizes 1:");
-    assert!(sizes.contains("| 1 | G1 | 3 | 1.00 ± 0.00 |"), "{sizes}");
+    let sizes = section(&md, "### Set-size series 1:");
     assert!(
-        sizes.contains("| 16 | G2 | 3 | 2.00 ± 1.00 |")
-            || sizes.contains("| 16 | G3 | 3 | 2.00 ± 1.00 |"),
+        sizes.contains("| 1 | inc-1-g5000 | 3 | 1.00 ± 0.00 |"),
+        "{sizes}"
+    );
+    // Two threshold-stop groups of size 16 that differ in `run.threshold` only: told apart by
+    // their hashes.
+    assert!(
+        sizes
+            .lines()
+            .any(|l| l.starts_with("| 16 | inc-16-g5000-h") && l.contains(" | 3 | 2.00 ± 1.00 |")),
         "{sizes}"
     );
     assert!(sizes.contains("mean generations +60.00 %"), "{sizes}");
@@ -435,14 +441,19 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
         ),
         "{sizes}"
     );
-    let second = section(&md, "### Set sizes 2:");
+    let second = section(&md, "### Set-size series 2:");
     assert!(
         second.contains("`run.threshold` (800.0 → 1000.0)"),
         "{second}"
     );
 
     // Equal evaluations: the generalist and the baseline of the same budget, not the decoy.
-    let pair = section(&md, "### Baseline vs proposed at equal evaluations 1:");
+    let pair = section(
+        &md,
+        &format!(
+            "### Baseline vs proposed at equal evaluations: inc-16-e{BUDGET} vs base-16-e{BUDGET}"
+        ),
+    );
     assert!(
         pair.contains(&format!(
             "`run.max_evaluations` = {BUDGET} = λ·|M|·B with λ = 18, |M| = 16, B = 10 baseline generations"
@@ -469,7 +480,11 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
     );
 
     // Schedules at the fixed budget, and the paper's ranking.
-    let sched = section(&md, "### Training schedules at a fixed budget 1:");
+    let sched = section(
+        &md,
+        "### Training schedules at a fixed budget: inc-16-g200-nostop, random-16-g200-nostop, \
+         walk1-16-g200-nostop, walk5-16-g200-nostop",
+    );
     assert!(
         sched.contains("|M| = 16: every run ran all 200 generations"),
         "{sched}"
@@ -515,6 +530,72 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
         "[PNG](cartpole-sets.png) [SVG](cartpole-sets.svg) [data (CSV)](cartpole-sets.csv)"
     ));
     assert!(md.contains("status is \"running\""));
+}
+
+/// `run → group` of a report's `runs.csv`.
+fn group_labels(out: &Path) -> std::collections::BTreeMap<String, String> {
+    let text = fs::read_to_string(out.join("runs.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[2].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn group_labels_come_from_the_configuration_not_the_place_in_the_report() {
+    // Two studies that differ by one group (the first in report order, |M| = 1): every group
+    // they share keeps its label, in the tables and in the text.
+    let tmp = tempfile::tempdir().unwrap();
+    let (all, fewer) = (tmp.path().join("all"), tmp.path().join("fewer"));
+    for s in specs() {
+        write_run(&all, &s);
+        if !(s.tag == "sizes" && s.size == 1) {
+            write_run(&fewer, &s);
+        }
+    }
+    let (out_all, out_fewer) = (tmp.path().join("out-all"), tmp.path().join("out-fewer"));
+    build(&all, &out_all, &ReportOptions::default()).unwrap();
+    build(&fewer, &out_fewer, &ReportOptions::default()).unwrap();
+    let (a, b) = (group_labels(&out_all), group_labels(&out_fewer));
+    assert_eq!(a.len(), b.len() + 3);
+    for (run, label) in &b {
+        assert_eq!(&a[run], label, "{run} relabelled");
+    }
+    // What a label says: method, set size, budget.
+    let run = |tag: &str, algo: &str, schedule: &str, size: usize| {
+        a[&format!("{tag}/{algo}-{schedule}-{size}/run-1")].as_str()
+    };
+    assert_eq!(run("sizes", "generalist", "incremental", 1), "inc-1-g5000");
+    assert_eq!(
+        run("compare-evaluations", "baseline", "incremental", 16),
+        format!("base-16-e{BUDGET}")
+    );
+    assert_eq!(
+        run("compare-evaluations", "generalist", "incremental", 16),
+        format!("inc-16-e{BUDGET}")
+    );
+    assert_eq!(
+        run("compare-schedules", "generalist", "walk5", 16),
+        "walk5-16-g200-nostop"
+    );
+    assert_eq!(
+        run("baseline-threshold", "baseline", "incremental", 16),
+        "base-16-g5000"
+    );
+    // Same role, another `run.threshold`: the hash tells them apart.
+    let (x, y) = (
+        run("sizes", "generalist", "incremental", 16),
+        run("threshold-1000", "generalist", "incremental", 16),
+    );
+    assert!(x.starts_with("inc-16-g5000-h") && y.starts_with("inc-16-g5000-h") && x != y);
+    let md = |out: &Path| fs::read_to_string(out.join("report.md")).unwrap();
+    let pair = format!(
+        "### Baseline vs proposed at equal evaluations: inc-16-e{BUDGET} vs base-16-e{BUDGET}"
+    );
+    assert!(md(&out_all).contains(&pair) && md(&out_fewer).contains(&pair));
 }
 
 #[test]
@@ -625,7 +706,7 @@ fn tidy_tables_load_with_one_read_csv() {
     ));
     assert_eq!(runs.lines().count(), 1 + 30);
     assert!(
-        runs.contains("\nsizes/generalist-incremental-1/run-1,cartpole,G1,"),
+        runs.contains("\nsizes/generalist-incremental-1/run-1,cartpole,inc-1-g5000,"),
         "{runs}"
     );
     let scores = fs::read_to_string(out.join("scores.csv")).unwrap();
