@@ -435,6 +435,24 @@ fn no_data<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str) -> Dr
     .map_err(s)
 }
 
+/// Gap between a panel's title and its plotting area: half a line of label text, since the
+/// topmost y tick label sits centred on its tick and so reaches that far above the plot (with
+/// plotters' own 5 px the "(b) local" title ran into its "-100").
+const TITLE_GAP: i32 = LINE / 2 + 6;
+
+/// `area` less its margin, with `title` centred at the top; returns the area under the title
+/// and the gap, on which the panel's chart is built (with no caption of its own).
+fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let body = area
+        .margin(14, 14, 14, 14)
+        .titled(title, (FONT, TITLE))
+        .map_err(s)?;
+    Ok(body.margin(TITLE_GAP, 0, 0, 0))
+}
+
 /// A categorical x axis over f64: category k sits at x = k, the axis spans −0.5 .. n − 0.5.
 /// Its tick labels are drawn by [`draw_box`] (staggered when they would collide).
 #[derive(Clone, Copy, Debug)]
@@ -490,9 +508,8 @@ fn draw_box<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &BoxPanel) -> 
     let label_rows = if stagger { 2 } else { 1 };
     let x_area = (LINE * (label_rows + 2) + 14) as u32;
     let (lo, hi) = padded_range(p.values.iter().flatten().copied());
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, TITLE))
-        .margin(14)
+    let body = titled(area, &p.title)?;
+    let mut chart = ChartBuilder::on(&body)
         .x_label_area_size(x_area)
         .y_label_area_size(Y_AREA)
         .build_cartesian_2d(CategoryAxis { n }, lo..hi)
@@ -602,10 +619,9 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
             .map(|q| q.1)
             .chain(s.band.iter().flat_map(|b| [b.1, b.2]))
     }));
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, TITLE))
-        .margin(14)
-        .margin_right(40)
+    let body = titled(area, &p.title)?;
+    let mut chart = ChartBuilder::on(&body)
+        .margin_right(40 - 14)
         .x_label_area_size((2 * LINE + 14) as u32)
         .y_label_area_size(Y_AREA)
         .build_cartesian_2d(x0..x1, y0..y1)
@@ -693,6 +709,89 @@ fn fitness_colour(v: f64, vmin: f64, vmax: f64) -> RGBColor {
     magma(t)
 }
 
+/// The colour bar's value axis: linear from `lo` to `hi`, ticked at `ticks` (see
+/// [`bar_ticks`]) instead of plotters' round values alone.
+#[derive(Clone, Debug)]
+struct BarAxis {
+    lo: f64,
+    hi: f64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for BarAxis {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        let t = if self.hi > self.lo {
+            (value - self.lo) / (self.hi - self.lo)
+        } else {
+            0.5
+        };
+        limit.0 + ((limit.1 - limit.0) as f64 * t).round() as i32
+    }
+
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        // Bold points only: the bar has no light grid lines.
+        if hint.max_num_points() == 0 || hint.weight().allow_light_points() {
+            return Vec::new();
+        }
+        self.ticks.clone()
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+/// The colour bar's ticks: its two ends (the lowest and the highest value drawn, so the scale
+/// can be read off at both), and round values between them at least an eighth of the range
+/// away from either end, so that no two labels touch.
+fn bar_ticks(vmin: f64, vmax: f64) -> Vec<f64> {
+    let range = vmax - vmin;
+    let mut out = vec![vmin];
+    if range > 0.0 && range.is_finite() {
+        let raw = range / 5.0;
+        let mag = 10f64.powf(raw.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .map(|m| m * mag)
+            .find(|s| *s >= raw)
+            .unwrap_or(10.0 * mag);
+        let gap = range / 8.0;
+        let first = (vmin / step).ceil() as i64;
+        let last = (vmax / step).floor() as i64;
+        out.extend(
+            (first..=last)
+                .map(|k| k as f64 * step)
+                .filter(|v| *v > vmin + gap && *v < vmax - gap),
+        );
+    }
+    out.push(vmax);
+    out
+}
+
+/// A colour-bar label: round to the decimals the bar's range needs (none for a range of 10 or
+/// more, one below that, …), so that the end labels are as short as the round ones.
+fn bar_tick(v: f64, vmin: f64, vmax: f64) -> String {
+    let range = (vmax - vmin).abs();
+    let decimals = if range > 0.0 && range.is_finite() {
+        (1.0 - range.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        2
+    };
+    let t = format!("{v:.decimals$}");
+    // No "-0".
+    if t.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        t.trim_start_matches('-').to_string()
+    } else {
+        t
+    }
+}
+
 const MISSING: RGBColor = RGBColor(200, 200, 200);
 
 fn draw_heat<DB: DrawingBackend>(
@@ -722,9 +821,8 @@ fn draw_heat<DB: DrawingBackend>(
     for (p, a) in panels.iter().zip(areas.iter()) {
         let edge = |axis: usize, k: f64| p.start[axis] + (k - 0.5) * p.step[axis];
         let side = p.side as f64;
-        let mut chart = ChartBuilder::on(a)
-            .caption(&p.title, (FONT, TITLE))
-            .margin(14)
+        let body = titled(a, &p.title)?;
+        let mut chart = ChartBuilder::on(&body)
             .x_label_area_size((2 * LINE + 14) as u32)
             .y_label_area_size(Y_AREA)
             .build_cartesian_2d(edge(0, 0.0)..edge(0, side), edge(1, 0.0)..edge(1, side))
@@ -794,14 +892,21 @@ fn draw_heat<DB: DrawingBackend>(
         .margin_right(10)
         .y_label_area_size(0)
         .right_y_label_area_size(BAR_W - 60)
-        .build_cartesian_2d(0.0f64..1.0, vmin..vmax)
+        .build_cartesian_2d(
+            0.0f64..1.0,
+            BarAxis {
+                lo: vmin,
+                hi: vmax,
+                ticks: bar_ticks(vmin, vmax),
+            },
+        )
         .map_err(s)?;
+    let bar_label = |v: &f64| bar_tick(*v, vmin, vmax);
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .y_desc(colorbar_label)
-        .y_labels(6)
-        .y_label_formatter(&tick)
+        .y_label_formatter(&bar_label)
         .label_style((FONT, TEXT))
         .axis_desc_style((FONT, TEXT))
         .draw()
@@ -835,6 +940,159 @@ mod tests {
             ("5k".into(), "20k".into(), "0".into())
         );
         assert_eq!(ticks_up_to(2000.0)(&1500.0), "1500");
+    }
+
+    /// `fig` drawn as SVG text.
+    fn svg(fig: &Figure) -> String {
+        assert!(ensure_font());
+        let mut text = String::new();
+        {
+            let root = SVGBackend::with_string(&mut text, fig.size()).into_drawing_area();
+            fig.draw(&root).unwrap();
+        }
+        text
+    }
+
+    /// Every unrotated `<text>` of an SVG as plotters writes it, with its box
+    /// `[left, top, right, bottom]` in pixels: width from the same 0.6 em a character as
+    /// [`text_width`], height one em, placed by its `text-anchor` and its `dy` (`0.76em`: `y`
+    /// is the top, `0.5ex`: the middle, `-0.5ex`: the bottom).
+    fn text_boxes(svg: &str) -> Vec<(String, [f64; 4])> {
+        let attr = |tag: &str, name: &str| -> Option<String> {
+            let key = format!(" {name}=\"");
+            let at = tag.find(&key)? + key.len();
+            Some(tag[at..at + tag[at..].find('"')?].to_string())
+        };
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| {
+                let close = t.find('>')?;
+                let tag = &t[..close];
+                if tag.contains("transform=") {
+                    return None;
+                }
+                let body = t[close + 1..t.find("</text>")?].trim().to_string();
+                let num = |n: &str| attr(tag, n)?.parse::<f64>().ok();
+                let (x, y, em) = (num("x")?, num("y")?, num("font-size")?);
+                let w = body.chars().count() as f64 * 0.6 * em;
+                let left = match attr(tag, "text-anchor").as_deref() {
+                    Some("middle") => x - w / 2.0,
+                    Some("end") => x - w,
+                    _ => x,
+                };
+                let top = match attr(tag, "dy").as_deref() {
+                    Some("0.76em") => y,
+                    Some("-0.5ex") => y - em,
+                    _ => y - em / 2.0,
+                };
+                Some((body, [left, top, left + w, top + em]))
+            })
+            .collect()
+    }
+
+    fn overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
+        a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+    }
+
+    #[test]
+    fn a_panel_title_clears_its_topmost_tick_label() {
+        // Two panels side by side, as the sets figure; the local values pad to a top of
+        // -99.99, so the -100 tick (and its label) sits on the top edge of the plot, right
+        // under the title "(b) local".
+        let panel = |title: &str, values: Vec<f64>| {
+            Panel::Box(BoxPanel {
+                title: title.into(),
+                x_label: "learning set size".into(),
+                y_label: "fitness (−reward)".into(),
+                categories: vec!["1".into(), "16".into()],
+                values: vec![values.clone(), values],
+                colours: vec![PROPOSED; 2],
+            })
+        };
+        let fig = Figure::Grid {
+            panels: vec![
+                panel("(a) default", vec![-130.0, -120.0, -40.0]),
+                panel("(b) local", vec![-130.0, -115.0, -101.69]),
+            ],
+            cols: 2,
+            panel_height: 700,
+            legend: Vec::new(),
+        };
+        let boxes = text_boxes(&svg(&fig));
+        let tick = boxes
+            .iter()
+            .find(|(t, b)| t == "-100" && b[2] > WIDTH as f64 / 2.0)
+            .expect("a -100 tick in panel (b)");
+        let title = boxes.iter().find(|(t, _)| t == "(b) local").unwrap();
+        // The case the test is about: the label right under the title, within a line of it.
+        assert!(
+            overlap(&title.1, &[tick.1[0], title.1[1], tick.1[2], title.1[3]])
+                && tick.1[1] < title.1[3] + LINE as f64,
+            "the -100 label is not under the title: {tick:?} {title:?}"
+        );
+        for (t, b) in boxes.iter().filter(|(t, _)| t.starts_with('(')) {
+            for (u, c) in boxes.iter().filter(|(u, _)| u != t) {
+                assert!(!overlap(b, c), "title {t:?} {b:?} runs into {u:?} {c:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_colour_bar_is_labelled_at_both_ends() {
+        let side = 3;
+        let cells: Vec<Option<f64>> = (0..side * side)
+            .map(|k| Some(-141.3 + 63.1 * k as f64 / (side * side - 1) as f64))
+            .collect();
+        let fig = Figure::Heat {
+            panels: vec![HeatPanel {
+                title: "(f) |M| = 16".into(),
+                x_name: "x".into(),
+                y_name: "y".into(),
+                start: [0.0, 0.0],
+                step: [1.0, 1.0],
+                side,
+                cells,
+                outline: vec![(0, 0)],
+            }],
+            colorbar_label: "fitness (−reward)".into(),
+        };
+        let boxes = text_boxes(&svg(&fig));
+        let (w, _) = fig.size();
+        // The bar's labels: right of the heatmaps.
+        let bar: Vec<&(String, [f64; 4])> = boxes
+            .iter()
+            .filter(|(_, b)| b[0] > (w - BAR_W) as f64)
+            .collect();
+        let labels: Vec<&str> = bar.iter().map(|(t, _)| t.as_str()).collect();
+        // Range 63.1: whole numbers; the ends are -141.3 and -78.2.
+        for end in ["-141", "-78"] {
+            assert!(labels.contains(&end), "no end label {end}: {labels:?}");
+        }
+        let top = bar.iter().find(|(t, _)| t == "-78").unwrap().1;
+        let bottom = bar.iter().find(|(t, _)| t == "-141").unwrap().1;
+        assert!(top[1] < bottom[1], "the highest value at the top");
+        for (k, (t, b)) in bar.iter().enumerate() {
+            for (u, c) in &bar[k + 1..] {
+                assert!(!overlap(b, c), "bar labels {t:?} and {u:?} touch");
+            }
+        }
+    }
+
+    #[test]
+    fn bar_ticks_keep_the_ends_and_round_values_clear_of_them() {
+        assert_eq!(
+            bar_ticks(-141.3, -78.2),
+            vec![-141.3, -120.0, -100.0, -78.2]
+        );
+        assert_eq!(
+            bar_ticks(0.0, 1.0),
+            vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]
+        );
+        assert_eq!(bar_ticks(5.0, 5.0), vec![5.0, 5.0]);
+        assert_eq!(bar_tick(-141.3, -141.3, -78.2), "-141");
+        assert_eq!(bar_tick(0.25, 0.0, 0.5), "0.25");
+        assert_eq!(bar_tick(0.6000000000000001, 0.0, 1.0), "0.6");
+        assert_eq!(bar_tick(-0.001, -0.5, 0.5), "0.0");
     }
 
     #[test]
