@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 use evo::Algo;
 
+use crate::analysis::{self, holm_fill, test, PairTest};
 use crate::groups::{self, Group};
-use crate::markdown::{f2, fp, holm_fill, mean_ci, med_iqr, test, PairTest};
+use crate::render::{self, f2, fp};
 use crate::tidy::{num, optf, Table};
 use crate::{figures, stats, Error, ReportOptions, RunMetrics, Summary};
 
@@ -232,10 +233,10 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
             t.a,
             t.na,
             t.nb,
-            med_iqr(va),
-            med_iqr(vb),
-            mean_ci(va),
-            mean_ci(vb),
+            render::med_iqr(&analysis::med_iqr(va)),
+            render::med_iqr(&analysis::med_iqr(vb)),
+            render::mean_ci(&analysis::mean_ci(va)),
+            render::mean_ci(&analysis::mean_ci(vb)),
             t.holm.map_or("–".into(), fp),
             f2(t.a12),
         );

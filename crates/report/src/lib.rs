@@ -11,17 +11,24 @@
 //! numpy-style percentiles, percentile-bootstrap intervals). [`compare`] sets two run sets
 //! side by side (`generalist report --compare A B`).
 //!
+//! A report is made in three steps, one module each: `analysis` computes every number it
+//! states (comparisons, tests, medians, the claims checked against the runs), `files` writes
+//! the figures and tables from those numbers, `render` writes `report.md` from the numbers and
+//! the files' links alone.
+//!
 //! A study directory (one with `study.json`) can be reported at any moment: the report holds
 //! the runs that are finished and scored, and says how many of the planned runs that is.
 
 #![warn(missing_docs)]
 
+mod analysis;
 pub mod compare;
 mod error;
 mod figures;
+mod files;
 mod groups;
-mod markdown;
 mod plot;
+mod render;
 pub mod run;
 pub mod stats;
 mod tidy;
@@ -260,7 +267,10 @@ pub fn build(input: &Path, out: &Path, opts: &ReportOptions) -> Result<Summary, 
     summary.runs = runs.len();
     let groups = groups::group(runs);
     summary.groups = groups.len();
-    let text = markdown::write(&groups, out, opts, &mut summary)?;
+    // The numbers first, then the files drawn from them, then the text that names both.
+    let analysis = analysis::analyse(&groups, opts);
+    let written = files::write(&groups, &analysis, out, opts, &mut summary)?;
+    let text = render::report(&analysis, &written, opts, &summary);
     let report_path = out.join("report.md");
     runfmt::atomic::write_atomic(&report_path, text.as_bytes()).map_err(|e| Error::Table {
         path: report_path.clone(),
