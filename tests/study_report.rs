@@ -156,7 +156,7 @@ fn a_small_study_gives_the_papers_comparisons() {
     let runs = fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(runs.lines().count(), 1 + 15);
     let scores = fs::read_to_string(out.join("scores.csv")).unwrap();
-    assert!(scores.starts_with("run,task,group,set,i,j,pole_mass_kg,pole_half_length_m,"));
+    assert!(scores.starts_with("run,task,group,seed,set,i,j,pole_mass_kg,pole_half_length_m,"));
 
     // Two run sets side by side: the schedule groups against each other.
     let cmp = tmp.path().join("cmp");

@@ -239,9 +239,9 @@ pub(crate) fn report(
          configuration hash (without the seed), algorithm, schedule, set size, seed, clusters, \
          generations, evaluations, mean reward on the default, local and global sets (score \
          `{}`), morphologies handled well.\n\
-         - [scores.csv](scores.csv): one row per run × set × morphology ({} rows): the cell \
-         `i`, `j`, the body parameters with their units, the three scores `first`, `nearest`, \
-         `best` (rewards).\n\
+         - [scores.csv](scores.csv): one row per run × set × morphology ({} rows): the run \
+         and its `seed`, the cell `i`, `j`, the body parameters with their units, the three \
+         scores `first`, `nearest`, `best` (rewards).\n\
          - Beside every figure, `FIGURE.csv` holds the numbers it shows.\n",
         written.runs_rows, opts.score, written.scores_rows
     );

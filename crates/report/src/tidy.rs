@@ -163,12 +163,12 @@ fn param_columns(tasks: &[Task]) -> Vec<(Task, usize, String)> {
     cols
 }
 
-/// `scores.csv`: one row per run × set × morphology, with the three scores.
+/// `scores.csv`: one row per run × set × morphology, with the run's seed and the three scores.
 pub(crate) fn scores_table(groups: &[Group]) -> Table {
     let mut tasks: Vec<Task> = groups.iter().map(|g| g.task).collect();
     tasks.dedup();
     let params = param_columns(&tasks);
-    let mut header: Vec<String> = ["run", "task", "group", "set", "i", "j"]
+    let mut header: Vec<String> = ["run", "task", "group", "seed", "set", "i", "j"]
         .iter()
         .map(|s| s.to_string())
         .collect();
@@ -184,6 +184,7 @@ pub(crate) fn scores_table(groups: &[Group]) -> Table {
                         m.id.clone(),
                         g.task.name().into(),
                         g.id.clone(),
+                        m.run.manifest.seed.to_string(),
                         r.set.name().into(),
                         r.i.to_string(),
                         r.j.to_string(),

@@ -715,8 +715,28 @@ fn tidy_tables_load_with_one_read_csv() {
     );
     let scores = fs::read_to_string(out.join("scores.csv")).unwrap();
     assert!(scores.starts_with(
-        "run,task,group,set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best\n"
+        "run,task,group,seed,set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best\n"
     ));
+    // Each run's rows carry its seed, as runs.csv (and its manifest) has it.
+    let pairs = |text: &str, seed_col: usize| {
+        let mut p: Vec<(String, String)> = text
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[0].to_string(), f[seed_col].to_string())
+            })
+            .collect();
+        p.sort();
+        p.dedup();
+        p
+    };
+    let by_run = pairs(&runs, 7);
+    assert!(
+        by_run.iter().any(|(_, s)| s != "0" && s != "1"),
+        "{by_run:?}"
+    );
+    assert_eq!(pairs(&scores, 3), by_run);
     // The dialect, checked here whatever Python has: one header, the same number of fields on
     // every line, unique column names, `i`/`j` for cells.
     for (p, head) in &files {
