@@ -40,15 +40,17 @@ pub use evolve::{EvolveOptions, Outcome};
 pub use lock::RunLock;
 pub use signals::{Interrupt, EXIT_RESUME};
 
-/// Versions of everything that produces a run, for its manifest.
+/// Versions of everything that produces a run, for its manifest: the package version, the
+/// source tree's `git describe --always --abbrev=12` with `-dirty` when a tracked file differs
+/// from it (`build.rs` runs again on every edit to a tracked file, so the mark is never stale),
+/// the compiler and the cargo profile.
 pub fn versions() -> runfmt::Versions {
-    use generalist::build_info as b;
     let sims = tasks::simulator_versions();
     runfmt::Versions {
-        generalist: b::VERSION.into(),
-        git: b::GIT.into(),
-        rustc: b::RUSTC.into(),
-        profile: b::PROFILE.into(),
+        generalist: env!("CARGO_PKG_VERSION").into(),
+        git: env!("GENERALIST_GIT").into(),
+        rustc: env!("GENERALIST_RUSTC").into(),
+        profile: env!("GENERALIST_PROFILE").into(),
         mujoco: sims.mujoco,
         box2d: sims.box2d,
     }
