@@ -367,6 +367,15 @@ pub struct PlanArgs {
     /// Learning-set sizes.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
+    /// Algorithm of the set-size runs (default: generalist, the paper's).
+    #[arg(long)]
+    pub algo: Option<Algo>,
+    /// Training schedule of the set-size runs (default: incremental, the paper's).
+    #[arg(long)]
+    pub schedule: Option<ScheduleKind>,
+    /// Put the runs in DIR/run-R instead of DIR/GROUP/run-R (a plan of one group only).
+    #[arg(long)]
+    pub flat: bool,
     /// The study directory (default results/TASK-study).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -416,6 +425,10 @@ pub struct StatusArgs {
     /// Runs at once the ETA assumes (default: one per core).
     #[arg(long)]
     pub parallel: Option<usize>,
+    /// Also a table per group: every run's clusters, generations, episodes and mean rewards
+    /// (on its learning set and on each scored set), then their medians.
+    #[arg(long)]
+    pub runs: bool,
 }
 
 #[derive(Debug, Args)]

@@ -445,8 +445,8 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         (f.set_size.is_some(), "--set-size", "--sizes"),
         (f.generations.is_some(), "--generations", "--generations before `--` (set-size runs), --schedule-generations or --compare-evaluations"),
         (f.max_evaluations.is_some(), "--max-evaluations", "--compare-evaluations"),
-        (f.algo.is_some(), "--algo", "--only"),
-        (f.schedule.is_some(), "--schedule", "--only"),
+        (f.algo.is_some(), "--algo", "--algo before `--` (set-size runs) or --only"),
+        (f.schedule.is_some(), "--schedule", "--schedule before `--` (set-size runs) or --only"),
         (f.no_threshold_stop, "--no-threshold-stop", "--schedule-fixed-budget"),
     ] {
         if given {
@@ -473,6 +473,9 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         runs: a.runs,
         generations: a.generations,
         sizes: a.sizes,
+        algo: a.algo,
+        schedule: a.schedule,
+        flat: a.flat,
         compare_evaluations: a.compare_evaluations,
         schedule_generations: a.schedule_generations,
         schedule_fixed_budget: a.schedule_fixed_budget,
@@ -589,7 +592,71 @@ fn status(a: args::StatusArgs) -> Result<()> {
         Some(eta) => outln!("ETA ≈ {} with {parallel} runs at a time", hms(eta))?,
         None => outln!("ETA: unknown until a run has finished")?,
     }
+    if a.runs {
+        run_tables(&study::run_summaries(&a.dir)?)?;
+    }
     Ok(())
+}
+
+/// `study status --runs`: one table per group, a row per run, then the medians.
+fn run_tables(runs: &[study::RunSummary]) -> Result<()> {
+    let Some(first) = runs.first() else {
+        return Ok(outln!("\nno run has a manifest yet")?);
+    };
+    let sets: Vec<morph::SetKind> = first.sets.iter().map(|s| s.0).collect();
+    outln!(
+        "\nmean rewards (the paper plots fitness = −reward); on M: each learning cell by the \
+         controller owning it; {}: the `nearest` score",
+        sets.iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join("/")
+    )?;
+    let mut groups: Vec<&str> = runs.iter().map(|r| r.group.as_str()).collect();
+    groups.dedup();
+    for group in groups {
+        let rows: Vec<&study::RunSummary> = runs.iter().filter(|r| r.group == group).collect();
+        outln!("\n{group}")?;
+        let mut head = format!(
+            "{:>5} {:>6} {:>9} {:>9} {:>11} {:>10}",
+            "run", "seed", "clusters", "gens", "episodes", "on M"
+        );
+        for s in &sets {
+            head.push_str(&format!(" {:>10}", s.to_string()));
+        }
+        outln!("{head}")?;
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 4 + sets.len()];
+        for r in &rows {
+            let mut vals = vec![
+                r.clusters.map_or(f64::NAN, |v| v as f64),
+                r.generations.map_or(f64::NAN, |v| v as f64),
+                r.episodes.map_or(f64::NAN, |v| v as f64),
+                r.on_learning_set.unwrap_or(f64::NAN),
+            ];
+            vals.extend(sets.iter().map(|s| r.set_mean(*s).unwrap_or(f64::NAN)));
+            outln!(
+                "{}",
+                table_row(&r.index.to_string(), &r.seed.to_string(), &vals)
+            )?;
+            for (c, v) in cols.iter_mut().zip(vals) {
+                c.push(v);
+            }
+        }
+        let med: Vec<f64> = cols
+            .iter()
+            .map(|c| study::median(c).unwrap_or(f64::NAN))
+            .collect();
+        outln!("{}", table_row("med", "", &med))?;
+    }
+    Ok(())
+}
+
+fn table_row(run: &str, seed: &str, v: &[f64]) -> String {
+    let mut line = format!("{run:>5} {seed:>6} {:>9} {:>9} {:>11}", v[0], v[1], v[2]);
+    for x in &v[3..] {
+        line.push_str(&format!(" {x:>10.2}"));
+    }
+    line
 }
 
 fn study_slurm(a: args::SlurmArgs) -> Result<()> {

@@ -26,4 +26,4 @@ pub use plan::{
     PAPER_GENERATIONS, PAPER_SIZES, STUDY_SETS,
 };
 pub use run::{ensure_run, run_study, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
-pub use status::{run_state, status, RunState, StudyStatus};
+pub use status::{median, run_state, run_summaries, status, RunState, RunSummary, StudyStatus};

@@ -160,6 +160,15 @@ pub struct PlanSpec {
     pub generations: Option<usize>,
     /// Learning-set sizes instead of the paper's.
     pub sizes: Option<Vec<usize>>,
+    /// The algorithm of the set-size runs instead of the paper's generalist (the comparisons
+    /// keep theirs).
+    pub algo: Option<Algo>,
+    /// The training schedule of the set-size runs instead of the paper's incremental one (the
+    /// comparisons keep theirs).
+    pub schedule: Option<ScheduleKind>,
+    /// Put the runs in `run-R` directly in the study directory instead of `GROUP/run-R`: for a
+    /// plan of one group (one configuration's R runs), an error for more.
+    pub flat: bool,
     /// The episode budget of the baseline-vs-proposed comparison instead of the budget's.
     pub compare_evaluations: Option<u64>,
     /// The generation budget of the schedule comparison instead of the budget's.
@@ -305,7 +314,11 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             }
             planned.push(PlannedRun {
                 index: planned.len(),
-                dir: format!("{dir}/run-{r}"),
+                dir: if spec.flat {
+                    format!("run-{r}")
+                } else {
+                    format!("{dir}/run-{r}")
+                },
                 group: label.to_string(),
                 evaluate: evaluate.clone(),
                 config: cfg,
@@ -334,14 +347,16 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         Ok(())
     };
     if only.contains(&Comparison::Sizes) {
+        let algo = spec.algo.unwrap_or(Algo::Generalist);
+        let schedule = spec.schedule.unwrap_or(ScheduleKind::Incremental);
         for &size in &sizes {
             group(
                 Comparison::Sizes,
-                &format!("size-{size}/generalist-incremental"),
-                &format!("size {size} · generalist · incremental"),
+                &format!("size-{size}/{algo}-{schedule}"),
+                &format!("size {size} · {algo} · {schedule}"),
                 size,
-                Algo::Generalist,
-                ScheduleKind::Incremental,
+                algo,
+                schedule,
                 &|r| r.generations = generations,
             )?;
         }
@@ -421,7 +436,19 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         || spec.compare_evaluations.is_some()
         || spec.schedule_generations.is_some()
         || spec.schedule_fixed_budget
-        || spec.only.is_some();
+        || spec.only.is_some()
+        || spec.algo.is_some()
+        || spec.schedule.is_some();
+    if spec.flat && groups.len() > 1 {
+        return Err(Error::Config {
+            origin: "--flat".into(),
+            message: format!(
+                "puts every run in DIR/run-R, so the plan must have one group, not {}: give \
+                 one set size and --only sizes",
+                groups.len()
+            ),
+        });
+    }
     let budget_name = if custom { "custom" } else { spec.budget.name() };
     let mut plan = StudyPlan::new(task, budget_name, planned);
     plan.groups = groups;
@@ -643,6 +670,46 @@ mod tests {
         let text = describe_groups(&p);
         assert!(text.contains("% of the paper's"), "{text}");
         assert!(text.contains("≤ 1472 episodes") || f > 0.0075, "{text}");
+    }
+
+    #[test]
+    fn a_flat_plan_of_one_configuration_puts_its_runs_in_the_study_directory() {
+        let one = PlanSpec {
+            runs: Some(3),
+            sizes: Some(vec![64]),
+            only: Some(vec![Comparison::Sizes]),
+            algo: Some(Algo::Baseline),
+            schedule: Some(ScheduleKind::Walk5),
+            flat: true,
+            first_seed: 4,
+            ..spec(registry::CARTPOLE, None, Overrides::default())
+        };
+        let p = plan(&one).unwrap();
+        let dirs: Vec<&str> = p.runs.iter().map(|r| r.dir.as_str()).collect();
+        assert_eq!(dirs, ["run-0", "run-1", "run-2"]);
+        assert_eq!(p.groups.len(), 1);
+        assert_eq!(p.groups[0].group, "size 64 · baseline · walk5");
+        for (k, r) in p.runs.iter().enumerate() {
+            assert_eq!(r.config.run.algo, Algo::Baseline);
+            assert_eq!(r.config.run.schedule, ScheduleKind::Walk5);
+            assert_eq!((r.config.set_size, r.config.run.seed), (64, 4 + k as u64));
+        }
+        assert_eq!(p.budget, "custom");
+        // Not flat: the group's directory names the algorithm and schedule.
+        let nested = plan(&PlanSpec {
+            flat: false,
+            ..one.clone()
+        })
+        .unwrap();
+        assert_eq!(nested.runs[0].dir, "size-64/baseline-walk5/run-0");
+        // Flat needs one group.
+        let e = plan(&PlanSpec {
+            sizes: Some(vec![16, 64]),
+            ..one
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--flat") && e.contains("one group"), "{e}");
     }
 
     #[test]

@@ -262,3 +262,186 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         groups: plan.groups.clone(),
     })
 }
+
+/// One run's numbers, read from its files ([`run_summaries`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// Its index in the plan.
+    pub index: usize,
+    /// Its group.
+    pub group: String,
+    /// Its seed.
+    pub seed: u64,
+    /// Clusters of its ensemble (`None` until it finished).
+    pub clusters: Option<usize>,
+    /// Generations it ran (`None` until it finished).
+    pub generations: Option<usize>,
+    /// Episodes it spent evolving (`None` until it finished).
+    pub episodes: Option<u64>,
+    /// Mean reward of its ensemble on its learning set: every learning cell scored by the
+    /// controller that owns it, cells the budget left unassigned excluded.
+    pub on_learning_set: Option<f64>,
+    /// Mean `nearest` reward on each set the plan scores it on, in the plan's order (`None`
+    /// for a set not scored yet).
+    pub sets: Vec<(SetKind, Option<f64>)>,
+}
+
+impl RunSummary {
+    /// The mean reward on `set`, when it was scored.
+    pub fn set_mean(&self, set: SetKind) -> Option<f64> {
+        self.sets.iter().find(|s| s.0 == set).and_then(|s| s.1)
+    }
+}
+
+/// The numbers of every run of the study in `dir` that has a manifest, in plan order.
+///
+/// # Errors
+/// A missing or malformed plan.
+pub fn run_summaries(dir: &Path) -> Result<Vec<RunSummary>, Error> {
+    let plan: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
+    Ok(plan
+        .runs
+        .iter()
+        .filter_map(|planned| {
+            let run = dir.join(&planned.dir);
+            let m: Manifest<runfmt::ConfigDoc> = Manifest::read(&run).ok()?;
+            let s = m.summary.as_ref();
+            Some(RunSummary {
+                index: planned.index,
+                group: planned.group.clone(),
+                seed: m.seed,
+                clusters: s.map(|s| s.clusters),
+                generations: s.map(|s| s.generations),
+                episodes: s.map(|s| s.evaluations),
+                on_learning_set: ensemble_mean(&run),
+                sets: planned
+                    .evaluate
+                    .iter()
+                    .map(|&set| (set, set_mean(&run, m.task, set)))
+                    .collect(),
+            })
+        })
+        .collect())
+}
+
+/// Mean reward of the ensemble in `run` on its learning set, each cell by its controller.
+fn ensemble_mean(run: &Path) -> Option<f64> {
+    let c = runfmt::ClustersFile::read(run).ok()?;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for e in &c.clusters {
+        sum += e.generalist_mean * e.cells.len() as f64;
+        n += e.cells.len();
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Mean of the `nearest` column of `run`'s scores on `set`.
+fn set_mean(run: &Path, task: Task, set: SetKind) -> Option<f64> {
+    let rows: Vec<runfmt::ScoreRow> =
+        runfmt::read_set_csv(&run.join(runfmt::paths::scores(set, false)), task).ok()?;
+    (!rows.is_empty()).then(|| rows.iter().map(|r| r.nearest).sum::<f64>() / rows.len() as f64)
+}
+
+/// The median of the finite values of `values` (`None` when there is none).
+pub fn median(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Overrides;
+    use crate::study::{run_study, write_plan, PlanSpec, Select, StudyRunOptions};
+
+    #[test]
+    fn the_median_leaves_out_non_finite_values() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[4.0, 1.0, f64::NAN, 2.0, 3.0]), Some(2.5));
+        assert_eq!(median(&[f64::NEG_INFINITY, 5.0]), Some(5.0));
+        assert_eq!(median(&[f64::NAN]), None);
+        assert_eq!(median(&[]), None);
+    }
+
+    #[test]
+    fn run_summaries_read_every_run_of_a_flat_study() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let spec = PlanSpec {
+            runs: Some(2),
+            generations: Some(3),
+            sizes: Some(vec![4]),
+            only: Some(vec![crate::study::Comparison::Sizes]),
+            flat: true,
+            first_seed: 7,
+            overrides: Overrides {
+                task: Some(registry::CARTPOLE),
+                ..Overrides::default()
+            },
+            ..PlanSpec::default()
+        };
+        write_plan(dir, &spec).unwrap();
+        assert!(run_summaries(dir).unwrap().is_empty(), "nothing run yet");
+        let opts = StudyRunOptions {
+            threads: Some(1),
+            ..StudyRunOptions::default()
+        };
+        run_study(dir, Select::All, &opts, &|_| {}).unwrap();
+        let rows = run_summaries(dir).unwrap();
+        assert_eq!(rows.len(), 2);
+        for (k, r) in rows.iter().enumerate() {
+            let run = dir.join(format!("run-{k}"));
+            assert_eq!((r.index, r.seed), (k, 7 + k as u64));
+            let m: Manifest<runfmt::ConfigDoc> = Manifest::read(&run).unwrap();
+            let s = m.summary.unwrap();
+            assert_eq!(r.clusters, Some(s.clusters));
+            assert_eq!(r.generations, Some(s.generations));
+            assert_eq!(r.episodes, Some(s.evaluations));
+            // On M: the owning controller's mean per cell, weighted by its cells.
+            let c = runfmt::ClustersFile::read(&run).unwrap();
+            let cells: usize = c.clusters.iter().map(|e| e.cells.len()).sum();
+            assert_eq!(cells, 4);
+            let on_m = c
+                .clusters
+                .iter()
+                .map(|e| e.generalist_mean * e.cells.len() as f64)
+                .sum::<f64>()
+                / 4.0;
+            assert!((r.on_learning_set.unwrap() - on_m).abs() < 1e-9);
+            let sets: Vec<SetKind> = r.sets.iter().map(|s| s.0).collect();
+            assert_eq!(sets, SetKind::TEST_SETS.to_vec());
+            for set in SetKind::TEST_SETS {
+                let rows: Vec<runfmt::ScoreRow> = runfmt::read_set_csv(
+                    &run.join(runfmt::paths::scores(set, false)),
+                    registry::CARTPOLE,
+                )
+                .unwrap();
+                let mean = rows.iter().map(|r| r.nearest).sum::<f64>() / rows.len() as f64;
+                assert_eq!(r.set_mean(set), Some(mean), "{set}");
+            }
+        }
+        // The set means are of the `nearest` column, not another score: give it values of its
+        // own (a one-cluster ensemble scores every column alike).
+        let path = dir
+            .join("run-0")
+            .join(runfmt::paths::scores(SetKind::Local, false));
+        let mut rows: Vec<runfmt::ScoreRow> =
+            runfmt::read_set_csv(&path, registry::CARTPOLE).unwrap();
+        for (k, r) in rows.iter_mut().enumerate() {
+            r.nearest = k as f64;
+        }
+        runfmt::write_set_csv(&path, registry::CARTPOLE, &rows).unwrap();
+        let n = rows.len() as f64;
+        let again = run_summaries(dir).unwrap();
+        assert_eq!(again[0].set_mean(SetKind::Local), Some((n - 1.0) / 2.0));
+    }
+}
