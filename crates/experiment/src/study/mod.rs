@@ -27,4 +27,4 @@ pub use plan::{
     STUDY_SETS,
 };
 pub use run::{ensure_run, run_study, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
-pub use status::{run_state, status, RunState, StudyStatus};
+pub use status::{median, run_state, run_summaries, status, RunState, RunSummary, StudyStatus};
