@@ -213,6 +213,19 @@ impl Data {
             .map(|p| [p[0], p[1], p[2]])
     }
 
+    /// Centres of mass of the body subtrees in world coordinates, 3 per body (nbody×3; valid
+    /// after [`Data::forward`] or a step).
+    pub fn subtree_coms(&self) -> &[f64] {
+        self.slice(self.raw().subtree_com, 3 * self.model.nbody())
+    }
+
+    /// The centre of mass of body `id`'s subtree, or `None` for an out-of-range id.
+    pub fn subtree_com(&self, id: usize) -> Option<[f64; 3]> {
+        self.subtree_coms()
+            .get(3 * id..3 * id + 3)
+            .map(|p| [p[0], p[1], p[2]])
+    }
+
     /// External contact forces per body, 6 per body (valid after [`Data::rne_post_constraint`]).
     pub fn cfrc_ext(&self) -> &[f64] {
         self.slice(self.raw().cfrc_ext, 6 * self.model.nbody())

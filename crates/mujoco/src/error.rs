@@ -48,6 +48,41 @@ pub enum MjError {
         /// Length given.
         got: usize,
     },
+    /// A body id the model does not have (e.g. the body a camera tracks).
+    #[error("body {body} is not in the model: it has {nbody} bodies, the world body 0 included")]
+    NoBody {
+        /// The id asked for.
+        body: usize,
+        /// The model's body count.
+        nbody: usize,
+    },
+    /// An argument out of its range; the text says which and what it takes.
+    #[error("{0}")]
+    Argument(String),
+    /// Rendering pieces (scene, GPU context, state) of different models were mixed.
+    #[error(
+        "{0} belongs to another model: make the scene, the render context and the state from \
+         the same Arc<Model>"
+    )]
+    OtherModel(&'static str),
+    /// MuJoCo made no offscreen framebuffer for the model.
+    #[error(
+        "MuJoCo made no offscreen framebuffer: give the model a positive \
+         <visual><global offwidth=\"..\" offheight=\"..\"/>"
+    )]
+    NoOffscreen,
+    /// A viewport that does not lie in the offscreen buffer.
+    #[error(
+        "the viewport (left {}, bottom {}, {}×{}) does not lie in the {}×{} offscreen buffer: \
+         draw a smaller picture or raise the model's <visual><global offwidth offheight>",
+        viewport.0, viewport.1, viewport.2, viewport.3, offscreen.0, offscreen.1
+    )]
+    Viewport {
+        /// `(left, bottom, width, height)` asked for.
+        viewport: (u32, u32, u32, u32),
+        /// Width and height of the offscreen buffer.
+        offscreen: (u32, u32),
+    },
     /// A control value is NaN or infinite.
     #[error("control {index} is {value}: controls must be finite")]
     NonFiniteControl {

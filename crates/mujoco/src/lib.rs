@@ -13,13 +13,20 @@
 //! buffers) is not fatal in MuJoCo: it shows up in the per-state warning counters
 //! ([`Data::warnings`]), which callers should check.
 //!
-//! What this crate does not do: rendering, model editing, file I/O, plugins (2.2.2 has none).
+//! - [`visual`]: offscreen pictures — a [`visual::Scene`] filled from a state through a
+//!   [`visual::Camera`], drawn by a [`visual::RenderContext`] into an offscreen buffer and read
+//!   back. The OpenGL context itself comes from the caller (the `render` crate makes one with
+//!   EGL), handed in through the `unsafe` [`visual::CurrentGl`] promise.
+//!
+//! What this crate does not do: make OpenGL contexts or windows, model editing, file I/O,
+//! plugins (2.2.2 has none).
 #![warn(missing_docs)]
 
 mod data;
 mod error;
 mod model;
 mod vfs;
+pub mod visual;
 
 use std::ffi::c_int;
 

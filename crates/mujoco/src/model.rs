@@ -241,6 +241,15 @@ impl Model {
     pub fn actuator_gear(&self) -> &[f64] {
         self.slice(self.raw().actuator_gear, 6 * self.nu())
     }
+    /// The model's size (`mjModel.stat.extent`, computed by the compiler in `qpos0`): what
+    /// MuJoCo scales its default camera distance, clipping planes and fog with.
+    pub fn extent(&self) -> f64 {
+        self.raw().stat.extent
+    }
+    /// The centre of the model's bounding box in `qpos0` (`mjModel.stat.center`).
+    pub fn center(&self) -> [f64; 3] {
+        self.raw().stat.center
+    }
     /// Sum of all body masses.
     pub fn total_mass(&self) -> f64 {
         self.body_mass().iter().sum()

@@ -168,6 +168,12 @@ pub struct GlContext {
     _thread: PhantomData<*const ()>,
 }
 
+// SAFETY: a GlContext is made current on the thread that creates it (`create`) and released
+// only in its Drop; it is `!Send` (`_thread`), so it is reachable only on that thread; it is
+// the thread's only context (`current` hands out the one per thread), so no other context is
+// made current in between; and nothing in this crate changes its pixel-store state.
+unsafe impl mujoco::visual::CurrentGl for GlContext {}
+
 impl std::fmt::Debug for GlContext {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GlContext").finish_non_exhaustive()

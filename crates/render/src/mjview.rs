@@ -1,6 +1,7 @@
-//! A safe offscreen view of a MuJoCo model: `mjv_makeScene` → `mjr_makeContext` →
-//! `mjr_setBuffer(mjFB_OFFSCREEN)`, then per frame `mjv_updateScene`, `mjr_render`,
-//! `mjr_readPixels` (flipped: OpenGL rows come bottom-up).
+//! An offscreen view of a MuJoCo model, on the safe layer [`mujoco::visual`]: a
+//! [`Scene`] and a [`RenderContext`] made on this thread's EGL context ([`GlContext`]), then
+//! per frame [`Scene::update`], [`RenderContext::render`], [`RenderContext::read_pixels`]
+//! (flipped: OpenGL rows come bottom-up) and the sky painted behind. No `unsafe` here.
 //!
 //! The view never touches the simulation it draws: each frame copies `qpos`/`qvel` of the given
 //! state into a private `mjData` of the rendered model and runs `mj_forward` there, so the
@@ -8,11 +9,12 @@
 //! The rendered model may differ from the simulated one in render-only parts (colours, lights,
 //! the offscreen size) but must have the same `nq` and `nv`.
 
-use std::ptr::NonNull;
 use std::rc::Rc;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
-use mujoco::sys::{self, mjrContext, mjrRect, mjvCamera, mjvOption, mjvPerturb, mjvScene};
+use mujoco::visual::{
+    Camera, CurrentGl, RenderContext, RenderFlag, Scene, Viewport, VisualOptions,
+};
 use mujoco::{Data, Model};
 
 use crate::gl::GlContext;
@@ -20,14 +22,11 @@ use crate::Error;
 
 /// Room for the body geoms plus MuJoCo's decorations; a full scene would only raise a warning
 /// in the private state, but this is far above what the task bodies need (Ant: 14 geoms).
-const MAX_GEOM: i32 = 1000;
+const MAX_GEOM: usize = 1000;
 
 /// Largest view side: MuJoCo aborts the process when OpenGL cannot allocate the offscreen
 /// buffer (4096² with 4× multisampling is already about half a gigabyte).
 pub const MAX_VIEW_SIDE: u32 = 4096;
-
-/// `mjr_makeContext` loads OpenGL entry points into process-global tables: one at a time.
-static MAKE_CONTEXT: Mutex<()> = Mutex::new(());
 
 /// The background without the skybox: a vertical gradient from the top colour to the horizon
 /// colour, painted where nothing was drawn (depth at the far plane).
@@ -64,12 +63,10 @@ pub struct Effects {
 /// An offscreen MuJoCo view of one model, `width × height` pixels. Not `Send`: it owns OpenGL
 /// objects of this thread's context.
 pub struct MjView {
-    scene: NonNull<mjvScene>,
-    context: NonNull<mjrContext>,
-    option: Box<mjvOption>,
-    perturb: Box<mjvPerturb>,
-    camera: mjvCamera,
-    tracked: usize,
+    scene: Scene,
+    context: RenderContext,
+    option: VisualOptions,
+    camera: Camera,
     scratch: Data,
     width: u32,
     height: u32,
@@ -77,8 +74,6 @@ pub struct MjView {
     depth: Vec<f32>,
     background: Option<[[u8; 3]; 2]>,
     model: Arc<Model>,
-    // Dropped last: the GL objects above are freed while the context is still current.
-    _gl: Rc<GlContext>,
 }
 
 impl std::fmt::Debug for MjView {
@@ -89,16 +84,6 @@ impl std::fmt::Debug for MjView {
             .field("camera", &self.camera_settings())
             .finish_non_exhaustive()
     }
-}
-
-/// A zeroed heap value of a plain C struct.
-///
-/// # Safety
-/// All-zero bytes must be a valid `T`: true of MuJoCo's plain structs (mjvScene, mjrContext,
-/// mjvOption, mjvPerturb hold integers, floats, fixed arrays and raw pointers only).
-unsafe fn zeroed_box<T>() -> Box<T> {
-    // SAFETY: the caller guarantees that all-zero bytes are a valid T.
-    unsafe { Box::new(std::mem::zeroed()) }
 }
 
 impl MjView {
@@ -129,78 +114,35 @@ impl MjView {
                 format!("{} is not below nbody = {}", camera.body, model.nbody()),
             ));
         }
-        let gl = GlContext::current()?;
+        let gl: Rc<dyn CurrentGl> = GlContext::current()?;
         let scratch = Data::new(Arc::clone(&model))?;
-        let m = model.as_ptr();
-
-        // SAFETY: both are plain C structs of integers, floats and arrays of them.
-        let (mut option, mut perturb) =
-            unsafe { (zeroed_box::<mjvOption>(), zeroed_box::<mjvPerturb>()) };
-        // SAFETY: valid out pointers to zeroed structs.
-        unsafe {
-            sys::mjv_defaultOption(&mut *option);
-            sys::mjv_defaultPerturb(&mut *perturb);
+        let option = VisualOptions::default();
+        let mut scene = Scene::new(Arc::clone(&model), MAX_GEOM)?;
+        scene.set_flag(RenderFlag::Shadow, effects.shadows);
+        scene.set_flag(RenderFlag::Reflection, effects.reflections);
+        scene.set_flag(RenderFlag::Skybox, effects.skybox);
+        let context = RenderContext::new(Arc::clone(&model), gl)?;
+        let camera = Camera::tracking(
+            &model,
+            camera.body,
+            camera.distance,
+            camera.azimuth,
+            camera.elevation,
+        )?;
+        let (ow, oh) = context.offscreen_size();
+        if ow < width || oh < height {
+            return Err(Error::OffscreenTooSmall {
+                width,
+                height,
+                off_width: i32::try_from(ow).unwrap_or(i32::MAX),
+                off_height: i32::try_from(oh).unwrap_or(i32::MAX),
+            });
         }
-
-        // SAFETY: a plain C struct of integers, floats, arrays and raw pointers (null here).
-        let scene = NonNull::from(Box::leak(unsafe { zeroed_box::<mjvScene>() }));
-        // SAFETY: `scene` is a valid zeroed mjvScene; mjv_makeScene allocates its buffers for
-        // this model (freed by mjv_freeScene in Drop).
-        unsafe {
-            sys::mjv_defaultScene(scene.as_ptr());
-            sys::mjv_makeScene(m, scene.as_ptr(), MAX_GEOM);
-            let flags = &mut (*scene.as_ptr()).flags;
-            flags[sys::mjtRndFlag::mjRND_SHADOW as usize] = u8::from(effects.shadows);
-            flags[sys::mjtRndFlag::mjRND_REFLECTION as usize] = u8::from(effects.reflections);
-            flags[sys::mjtRndFlag::mjRND_SKYBOX as usize] = u8::from(effects.skybox);
-        }
-
-        // SAFETY: a plain C struct of integers, floats, arrays and raw pointers (null here).
-        let context = NonNull::from(Box::leak(unsafe { zeroed_box::<mjrContext>() }));
-        {
-            // A poisoned lock only means another thread panicked while holding it; the GL
-            // tables it guards are still consistent.
-            let _one = MAKE_CONTEXT
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner);
-            // SAFETY: this thread has a current OpenGL context (`gl`), which is what
-            // mjr_makeContext needs; the context struct is valid and defaulted first.
-            unsafe {
-                sys::mjr_defaultContext(context.as_ptr());
-                sys::mjr_makeContext(
-                    m,
-                    context.as_ptr(),
-                    sys::mjtFontScale::mjFONTSCALE_50 as i32,
-                );
-                sys::mjr_setBuffer(sys::mjtFramebuffer::mjFB_OFFSCREEN as i32, context.as_ptr());
-            }
-        }
-
-        let mut camera_raw = mjvCamera {
-            type_: sys::mjtCamera::mjCAMERA_TRACKING as i32,
-            fixedcamid: -1,
-            trackbodyid: camera.body as i32,
-            lookat: [0.0; 3],
-            distance: camera.distance,
-            azimuth: camera.azimuth,
-            elevation: camera.elevation,
-        };
-        // SAFETY: a valid model and camera; mjv_defaultFreeCamera only reads the model's stats,
-        // and every field it sets is overwritten below except the look-at point.
-        unsafe { sys::mjv_defaultFreeCamera(m, &mut camera_raw) };
-        camera_raw.type_ = sys::mjtCamera::mjCAMERA_TRACKING as i32;
-        camera_raw.trackbodyid = camera.body as i32;
-        camera_raw.distance = camera.distance;
-        camera_raw.azimuth = camera.azimuth;
-        camera_raw.elevation = camera.elevation;
-
-        let view = MjView {
+        Ok(MjView {
             scene,
             context,
             option,
-            perturb,
-            camera: camera_raw,
-            tracked: camera.body,
+            camera,
             scratch,
             width,
             height,
@@ -208,22 +150,7 @@ impl MjView {
             depth: vec![0.0; width as usize * height as usize],
             background: (!effects.skybox).then_some(SKY),
             model,
-            _gl: gl,
-        };
-        // SAFETY: mjr_makeContext filled in the offscreen size.
-        let (ow, oh) = unsafe {
-            let c = view.context.as_ref();
-            (c.offWidth, c.offHeight)
-        };
-        if i64::from(ow) < i64::from(width) || i64::from(oh) < i64::from(height) {
-            return Err(Error::OffscreenTooSmall {
-                width,
-                height,
-                off_width: ow,
-                off_height: oh,
-            });
-        }
-        Ok(view)
+        })
     }
 
     /// Picture width in pixels.
@@ -250,10 +177,10 @@ impl MjView {
     /// The camera as set (the look-at point follows the tracked body).
     pub fn camera_settings(&self) -> TrackingCamera {
         TrackingCamera {
-            body: self.tracked,
-            distance: self.camera.distance,
-            azimuth: self.camera.azimuth,
-            elevation: self.camera.elevation,
+            body: self.camera.body(),
+            distance: self.camera.distance(),
+            azimuth: self.camera.azimuth(),
+            elevation: self.camera.elevation(),
         }
     }
 
@@ -283,46 +210,21 @@ impl MjView {
         // body each update (a low-pass filter), so the picture would depend on the frames drawn
         // before. Starting every update on the body makes it exact: each frame is a function of
         // its state alone, whatever the frame rate.
-        self.camera.lookat = self.subtree_com();
-        let (m, d) = self.scratch.as_raw();
-        let viewport = mjrRect {
-            left: 0,
-            bottom: 0,
-            width: self.width as i32,
-            height: self.height as i32,
-        };
-        // SAFETY: model and private data belong together; option, perturbation, camera and
-        // scene are initialised and owned by self; this thread's GL context is current (held by
-        // `_gl`) and the offscreen buffer is at least `viewport` (checked in `new`); `rgb` holds
-        // exactly width·height·3 bytes and `depth` width·height floats, what mjr_readPixels
-        // writes for the viewport.
-        unsafe {
-            sys::mjv_updateScene(
-                m,
-                d,
-                &*self.option,
-                &*self.perturb,
-                &mut self.camera,
-                sys::mjtCatBit::mjCAT_ALL as i32,
-                self.scene.as_ptr(),
-            );
-            sys::mjr_setBuffer(
-                sys::mjtFramebuffer::mjFB_OFFSCREEN as i32,
-                self.context.as_ptr(),
-            );
-            sys::mjr_render(viewport, self.scene.as_ptr(), self.context.as_ptr());
-            let depth = if self.background.is_some() {
-                self.depth.as_mut_ptr()
-            } else {
-                std::ptr::null_mut()
-            };
-            sys::mjr_readPixels(
-                self.rgb.as_mut_ptr(),
-                depth,
-                viewport,
-                self.context.as_ptr(),
-            );
-        }
+        let at = self
+            .scratch
+            .subtree_com(self.camera.body())
+            .ok_or(mujoco::MjError::NoBody {
+                body: self.camera.body(),
+                nbody: self.model.nbody(),
+            })?;
+        self.camera.set_lookat(at);
+        self.scene
+            .update(&mut self.scratch, &self.option, &mut self.camera)?;
+        let viewport = Viewport::new(self.width, self.height);
+        self.context.render(viewport, &mut self.scene)?;
+        let depth = self.background.is_some().then_some(&mut self.depth[..]);
+        self.context
+            .read_pixels(viewport, Some(&mut self.rgb), depth)?;
         for (y, row) in rgba.chunks_exact_mut(4 * w).enumerate() {
             let src_row = h - 1 - y;
             let src = &self.rgb[3 * w * src_row..3 * w * (src_row + 1)];
@@ -345,41 +247,9 @@ impl MjView {
         }
         Ok(())
     }
-
-    /// The tracked body's subtree centre of mass in the private state.
-    fn subtree_com(&mut self) -> [f64; 3] {
-        let nbody = self.model.nbody();
-        let (_, d) = self.scratch.as_raw();
-        // SAFETY: subtree_com holds 3·nbody numbers, valid after mj_forward; `tracked < nbody`
-        // was checked in `new`.
-        unsafe {
-            let p = (*d).subtree_com;
-            debug_assert!(self.tracked < nbody);
-            [
-                *p.add(3 * self.tracked),
-                *p.add(3 * self.tracked + 1),
-                *p.add(3 * self.tracked + 2),
-            ]
-        }
-    }
-}
-
-impl Drop for MjView {
-    fn drop(&mut self) {
-        // SAFETY: both structs were leaked from Boxes in `new` and are freed exactly once here:
-        // first MuJoCo's buffers (the GL objects while this thread's context is still current,
-        // `_gl` is dropped after this), then the boxes.
-        unsafe {
-            sys::mjr_freeContext(self.context.as_ptr());
-            sys::mjv_freeScene(self.scene.as_ptr());
-            drop(Box::from_raw(self.context.as_ptr()));
-            drop(Box::from_raw(self.scene.as_ptr()));
-        }
-    }
 }
 
 /// Extent of the model (`mjModel.stat.extent`), the size MuJoCo's default camera scales with.
 pub fn model_extent(model: &Model) -> f64 {
-    // SAFETY: the model pointer is valid for the borrow and only read.
-    unsafe { (*model.as_ptr()).stat.extent }
+    model.extent()
 }
