@@ -250,6 +250,11 @@ impl Model {
     pub fn center(&self) -> [f64; 3] {
         self.raw().stat.center
     }
+    /// Vertical field of view of the free and tracking cameras, degrees
+    /// (`<visual><global fovy>`, MuJoCo's default 45).
+    pub fn fovy(&self) -> f32 {
+        self.raw().vis.global.fovy
+    }
     /// Sum of all body masses.
     pub fn total_mass(&self) -> f64 {
         self.body_mass().iter().sum()

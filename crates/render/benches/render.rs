@@ -74,7 +74,7 @@ fn bench_task(c: &mut Criterion, task: Task) {
             group.bench_function("render", |b| {
                 b.iter(|| {
                     let mut pm = PixmapMut::from_bytes(&mut rgba, w, h).expect("pixmap");
-                    draw2d::cartpole(&mut pm, black_box(state), 0.5);
+                    draw2d::cartpole(&mut pm, black_box(state), 0.5, 1.0);
                 })
             });
         }

@@ -40,11 +40,17 @@ struct Screen {
 
 impl Screen {
     fn new(w: u32, h: u32) -> Screen {
+        Screen::zoomed(w, h, 1.0)
+    }
+
+    /// The screen scaled by `zoom` more (at most 1: zooming out shows more world), about the
+    /// bottom centre of the picture.
+    fn zoomed(w: u32, h: u32, zoom: f64) -> Screen {
         let (w, h) = (f64::from(w), f64::from(h));
         Screen {
             w,
             h,
-            s: (w / SCREEN_W).min(h / SCREEN_H),
+            s: (w / SCREEN_W).min(h / SCREEN_H) * zoom.clamp(1e-3, 1.0),
         }
     }
 
@@ -128,17 +134,34 @@ fn circle(pm: &mut PixmapMut<'_>, centre: (f32, f32), r: f32, c: Rgb) {
     }
 }
 
+/// Gymnasium's CartPole: the cart's top (y = 100 px) plus the axle's quarter cart height.
+const CARTPOLE_PIVOT: f64 = 107.5;
+/// Gymnasium's CartPole: pixels per metre (the 4.8 m track on the 600 px screen).
+const CARTPOLE_SCALE: f64 = SCREEN_W / 4.8;
+
+/// How far to zoom out (at most 1, Gymnasium's own view) so that an upright pole of
+/// half-length `half_length` m ends `top_px` picture pixels below the top of a `w × h`
+/// picture (the label band and a margin): the screen is scaled about its bottom centre, so
+/// the cart sinks towards the bottom edge as the pole grows.
+pub fn cartpole_zoom(w: u32, h: u32, half_length: f64, top_px: f64) -> f64 {
+    let s = (f64::from(w) / SCREEN_W).min(f64::from(h) / SCREEN_H);
+    // The pole's end in Gymnasium pixels above the bottom edge (its polygon stops half a pole
+    // width short of `2·half_length`; the full length keeps a little room).
+    let top = CARTPOLE_PIVOT + CARTPOLE_SCALE * 2.0 * half_length.max(0.0);
+    let room = (f64::from(h) - top_px).max(0.25 * f64::from(h));
+    (room / (top * s)).min(1.0)
+}
+
 /// CartPole as Gymnasium's `CartPoleEnv.render`: a 4.8 m wide world on the 600 px screen
 /// (125 px/m), a black 50×30 px cart whose top is at y = 100 px, a 10 px wide pole of length
 /// `2·half_length` m in (202, 152, 101) hinged a quarter cart height above the cart's top, the
 /// axle in (129, 132, 203), the black track line, white background.
 ///
-/// `state` is `[x, ẋ, θ, θ̇]`.
-pub fn cartpole(pm: &mut PixmapMut<'_>, state: [f64; 4], half_length: f64) {
-    let sc = Screen::new(pm.width(), pm.height());
-    let x_threshold = 2.4;
-    let world_width = x_threshold * 2.0;
-    let scale = SCREEN_W / world_width;
+/// `state` is `[x, ẋ, θ, θ̇]`. `zoom` (at most 1; [`cartpole_zoom`]) shrinks the whole
+/// screen about the picture's bottom centre so that a long pole fits; 1 is Gymnasium's view.
+pub fn cartpole(pm: &mut PixmapMut<'_>, state: [f64; 4], half_length: f64, zoom: f64) {
+    let sc = Screen::zoomed(pm.width(), pm.height(), zoom);
+    let scale = CARTPOLE_SCALE;
     let polewidth = 10.0;
     let polelen = scale * (2.0 * half_length);
     let (cartwidth, cartheight) = (50.0, 30.0);

@@ -297,7 +297,7 @@ impl Runner {
 
 /// Draws one body's panel.
 enum Painter {
-    CartPole { half_length: f64 },
+    CartPole { half_length: f64, zoom: f64 },
     Biped { clouds: Box<Clouds> },
     Mujoco(Box<MjView>),
 }
@@ -311,11 +311,11 @@ impl Painter {
     fn paint(&mut self, env: &TaskEnv, w: u32, h: u32, rgba: &mut [u8]) -> Result<(), Error> {
         let mismatch = || Error::request("painter", "does not match the environment");
         match self {
-            Painter::CartPole { half_length } => {
+            Painter::CartPole { half_length, zoom } => {
                 let e = env
                     .downcast_ref::<tasks::cartpole::CartPoleEnv>()
                     .ok_or_else(mismatch)?;
-                draw2d::cartpole(&mut pixmap(rgba, w, h)?, e.state(), *half_length);
+                draw2d::cartpole(&mut pixmap(rgba, w, h)?, e.state(), *half_length, *zoom);
             }
             Painter::Biped { clouds } => {
                 let e = env
@@ -344,6 +344,7 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
                 .fold(0.0, f64::max);
             TrackingCamera {
                 body,
+                lift: 0.0,
                 distance: 2.75 * reach,
                 azimuth: 90.0,
                 elevation: -25.0,
@@ -355,15 +356,27 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
                 .iter()
                 .map(|m| 1.25 + 2.0 * (m.p1 - 0.225) + 2.0 * (m.p2 - 0.25) + 0.2)
                 .fold(0.0, f64::max);
+            // The centre of mass of a standing walker lies about a third of its height up:
+            // look WALKER_LIFT heights above it, near the middle of the body, from where half
+            // the picture's height spans WALKER_FIT heights (the model's vertical field of
+            // view at the look-at distance).
+            let half_fov = (f64::from(model.fovy()) / 2.0).to_radians();
             TrackingCamera {
                 body,
-                distance: 2.75 * height,
+                lift: WALKER_LIFT * height,
+                distance: WALKER_FIT * height / half_fov.tan(),
                 azimuth: 90.0,
                 elevation: -15.0,
             }
         }
     }
 }
+
+/// Half the picture's height in standing heights of the tallest Walker2d body: the standing
+/// body fills about 60 % of the picture's height, its head below the labels.
+const WALKER_FIT: f64 = 0.8;
+/// How far above the Walker2d's centre of mass the camera looks, in standing heights.
+const WALKER_LIFT: f64 = 0.2;
 
 /// Short names of a task's two parameters, for labels.
 fn short_names(task: Task) -> [&'static str; 2] {
@@ -376,10 +389,53 @@ fn short_names(task: Task) -> [&'static str; 2] {
     }
 }
 
-/// The label of a body: `"upper 0.20 · lower 0.40"`.
+/// Most decimals a label prints before it falls back to the shortest round-trip form.
+const MAX_DECIMALS: usize = 9;
+
+/// Decimals of a grid step: the fewest that write it exactly (0.025 → 3, 0.1 → 1, 2 → 0).
+fn step_decimals(step: f64) -> usize {
+    (0..=MAX_DECIMALS)
+        .find(|&d| {
+            let scale = 10f64.powi(d as i32);
+            ((step * scale).round() / scale - step).abs() <= 1e-9 * step.abs().max(1e-12)
+        })
+        .unwrap_or(MAX_DECIMALS)
+}
+
+/// Decimals parameter `axis` of `task` is written with: those of its finest grid step over
+/// the presets, so every value of an axis has the same number of digits.
+pub fn param_decimals(task: Task, axis: usize) -> usize {
+    registry::GridPreset::ALL
+        .iter()
+        .map(|&p| step_decimals(task.info().grid(p).step[axis]))
+        .max()
+        .unwrap_or(0)
+}
+
+/// `value` with at least `decimals` decimals and as many more as it needs to read back as the
+/// same number (a grid value is never rounded; an off-grid one keeps its digits).
+pub fn format_param(value: f64, decimals: usize) -> String {
+    (decimals..=MAX_DECIMALS)
+        .map(|d| format!("{value:.d$}"))
+        .find(|s| s.parse::<f64>() == Ok(value))
+        .unwrap_or_else(|| value.to_string())
+}
+
+/// The label of a body: short parameter names, values at the parameter's own precision
+/// ([`param_decimals`], [`format_param`]) and units from the registry, e.g.
+/// `"mass 0.1 kg · half-length 0.5 m"` (CartPole) or `"thigh 0.225 m · leg 0.25 m"`
+/// (Walker2d).
 pub fn body_label(task: Task, m: Morphology) -> String {
     let [a, b] = short_names(task);
-    format!("{a} {:.2} · {b} {:.2}", m.p1, m.p2)
+    let [pa, pb] = task.info().params;
+    let v = |value: f64, axis: usize| format_param(value, param_decimals(task, axis));
+    format!(
+        "{a} {} {} · {b} {} {}",
+        v(m.p1, 0),
+        pa.unit,
+        v(m.p2, 1),
+        pb.unit
+    )
 }
 
 fn reward_label(ep: &Episode, done: bool) -> String {
@@ -463,13 +519,21 @@ pub fn render_to(
 
     // Pass 2: draw.
     let (w, h) = (req.width, req.height);
+    // The 2-D CartPole view fits the tallest pole of the montage below the labels, so that
+    // every panel has the same scale and sizes compare (as the MuJoCo camera does).
+    let top = f64::from(if req.labels { label_band(h) } else { 0 }) + TOP_MARGIN * f64::from(h);
+    let tallest = bodies.iter().map(|m| m.p2).fold(0.0, f64::max);
+    let cartpole_zoom = draw2d::cartpole_zoom(w, h, tallest, top);
     let mut panels = Vec::with_capacity(bodies.len());
     for (model, &m) in models.iter().zip(bodies) {
         let mut runner = Runner::new(model, policy, params)?;
         runner.reset(req.reset, req.max_steps)?;
         let painter = match (model.mujoco(), model.task()) {
             (Some(mj), _) => Painter::Mujoco(Box::new(mujoco_view(req, mj, bodies)?)),
-            (None, registry::CARTPOLE) => Painter::CartPole { half_length: m.p2 },
+            (None, registry::CARTPOLE) => Painter::CartPole {
+                half_length: m.p2,
+                zoom: cartpole_zoom,
+            },
             (None, registry::BIPED) => Painter::Biped {
                 clouds: Box::new(Clouds::new(CLOUD_SEED)),
             },
@@ -564,9 +628,26 @@ fn mujoco_view(
     MjView::new(Arc::clone(model), req.width, req.height, cam, req.effects)
 }
 
+/// Font size of the labels on a panel `h` pixels high.
+fn label_size(h: u32) -> f32 {
+    (h as f32 / 22.0).clamp(8.0, 24.0)
+}
+
+/// Pixel rows from the top of a panel `h` pixels high that its labels may cover (both lines
+/// with their backgrounds, rounded up); the framing keeps the bodies below it.
+pub fn label_band(h: u32) -> u32 {
+    // Half a size of padding, the second line 1.35 sizes down, a line's box at most 1.2 sizes
+    // high plus a fifth of a size of background padding.
+    (3.3 * label_size(h)).ceil() as u32
+}
+
+/// Margin between the label band (or the top edge) and the tallest body, as a share of the
+/// panel's height.
+const TOP_MARGIN: f64 = 0.03;
+
 /// Two lines in the panel's top-left corner: the body, then the running reward.
 fn label(l: &Labeller, rgba: &mut [u8], w: u32, h: u32, body: &str, r: &Runner) {
-    let size = (h as f32 / 22.0).clamp(8.0, 24.0);
+    let size = label_size(h);
     let (fg, bg) = ([255, 255, 255, 255], Some([0, 0, 0, 140]));
     let pad = size / 2.0;
     l.draw(rgba, w, h, (pad, pad), size, body, fg, bg);
@@ -621,10 +702,56 @@ mod tests {
     }
 
     #[test]
-    fn labels_name_the_parameters() {
+    fn labels_carry_units_and_the_parameters_own_precision() {
+        assert_eq!(
+            body_label(registry::CARTPOLE, Morphology::new(0.1, 0.5)),
+            "mass 0.1 kg · half-length 0.5 m"
+        );
+        assert_eq!(
+            body_label(registry::CARTPOLE, Morphology::new(1.8, 2.2)),
+            "mass 1.8 kg · half-length 2.2 m"
+        );
+        // Walker2d's thigh grid steps by 0.025: 0.225 stays 0.225, every thigh has 3 decimals.
+        assert_eq!(
+            body_label(registry::WALKER2D, Morphology::new(0.225, 0.25)),
+            "thigh 0.225 m · leg 0.25 m"
+        );
+        assert_eq!(
+            body_label(registry::WALKER2D, Morphology::new(0.45, 0.5)),
+            "thigh 0.450 m · leg 0.50 m"
+        );
         assert_eq!(
             body_label(registry::ANT, Morphology::new(0.2, 0.4)),
-            "upper 0.20 · lower 0.40"
+            "upper 0.2 m · lower 0.4 m"
         );
+        assert_eq!(
+            body_label(registry::BIPED, Morphology::new(8.0, 34.0)),
+            "width 8 px · height 34 px"
+        );
+        // Off the grid: the digits stay.
+        assert_eq!(
+            body_label(registry::WALKER2D, Morphology::new(0.2251, 0.25)),
+            "thigh 0.2251 m · leg 0.25 m"
+        );
+    }
+
+    #[test]
+    fn every_grid_value_reads_back_from_its_label() {
+        for task in registry::Task::all() {
+            for preset in registry::GridPreset::ALL {
+                for p in morph::GridSpec::new(task, preset).global() {
+                    let label = body_label(task, p.morph);
+                    let numbers: Vec<f64> = label
+                        .split(' ')
+                        .filter_map(|w| w.parse::<f64>().ok())
+                        .collect();
+                    assert_eq!(
+                        numbers,
+                        [p.morph.p1, p.morph.p2],
+                        "{task} {preset}: {label}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -56,8 +56,9 @@ pub mod quantize;
 pub mod text;
 
 pub use episode::{
-    body_label, camera, default_fps, default_size, frame_count, frame_step, grid, panel_origin,
-    render, render_to, step_seconds, RenderRequest, StopFlag, Summary, MAX_BODIES, MAX_SIDE,
+    body_label, camera, default_fps, default_size, format_param, frame_count, frame_step, grid,
+    label_band, panel_origin, param_decimals, render, render_to, step_seconds, RenderRequest,
+    StopFlag, Summary, MAX_BODIES, MAX_SIDE,
 };
 pub use error::Error;
 pub use frame::Frame;

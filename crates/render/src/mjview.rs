@@ -38,6 +38,9 @@ pub const SKY: [[u8; 3]; 2] = [[110, 150, 200], [190, 210, 230]];
 pub struct TrackingCamera {
     /// The tracked body's id (its subtree's centre of mass is the look-at point).
     pub body: usize,
+    /// Metres the look-at point lies above the tracked centre of mass (a standing walker's
+    /// mass sits low in its height: looking higher centres the whole body).
+    pub lift: f64,
     /// Distance from the look-at point (m).
     pub distance: f64,
     /// Azimuth (degrees; 90 looks along +y, so +x runs to the right).
@@ -67,6 +70,7 @@ pub struct MjView {
     context: RenderContext,
     option: VisualOptions,
     camera: Camera,
+    lift: f64,
     scratch: Data,
     width: u32,
     height: u32,
@@ -122,6 +126,7 @@ impl MjView {
         scene.set_flag(RenderFlag::Reflection, effects.reflections);
         scene.set_flag(RenderFlag::Skybox, effects.skybox);
         let context = RenderContext::new(Arc::clone(&model), gl)?;
+        let lift = camera.lift;
         let camera = Camera::tracking(
             &model,
             camera.body,
@@ -143,6 +148,7 @@ impl MjView {
             context,
             option,
             camera,
+            lift,
             scratch,
             width,
             height,
@@ -178,6 +184,7 @@ impl MjView {
     pub fn camera_settings(&self) -> TrackingCamera {
         TrackingCamera {
             body: self.camera.body(),
+            lift: self.lift,
             distance: self.camera.distance(),
             azimuth: self.camera.azimuth(),
             elevation: self.camera.elevation(),
@@ -210,13 +217,14 @@ impl MjView {
         // body each update (a low-pass filter), so the picture would depend on the frames drawn
         // before. Starting every update on the body makes it exact: each frame is a function of
         // its state alone, whatever the frame rate.
-        let at = self
-            .scratch
-            .subtree_com(self.camera.body())
-            .ok_or(mujoco::MjError::NoBody {
-                body: self.camera.body(),
-                nbody: self.model.nbody(),
-            })?;
+        let mut at =
+            self.scratch
+                .subtree_com(self.camera.body())
+                .ok_or(mujoco::MjError::NoBody {
+                    body: self.camera.body(),
+                    nbody: self.model.nbody(),
+                })?;
+        at[2] += self.lift;
         self.camera.set_lookat(at);
         self.scene
             .update(&mut self.scratch, &self.option, &mut self.camera)?;
