@@ -283,6 +283,18 @@ fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
     Ok(())
 }
 
+/// What a binary built without the `render` feature says when asked to draw.
+#[cfg(not(feature = "render"))]
+const NO_RENDER: &str = "this `generalist` was built without rendering (cargo feature `render`, \
+     left out by --no-default-features): install the full binary with \
+     `cargo install --path crates/cli`";
+
+#[cfg(not(feature = "render"))]
+fn render(_: args::RenderArgs, _: &Interrupt) -> Result<()> {
+    bail!("cannot render: {NO_RENDER}")
+}
+
+#[cfg(feature = "render")]
 fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
     let bodies = &a.bodies;
     let (controller, options) = controller_arg(a.task, &a.episode)?;
@@ -387,11 +399,16 @@ fn report(a: args::ReportArgs) -> Result<()> {
     let out = a.out.clone().unwrap_or_else(|| dir.join("report"));
     let summary = report::build(&dir, &out, &opts)
         .with_context(|| format!("cannot build the report from {}", dir.display()))?;
+    #[cfg(feature = "render")]
     if !a.no_gallery {
         let opts = render::gallery::GalleryOptions::default();
         if let Some(e) = render::gallery::add_to_report(&dir, &out, &opts)? {
             noteln!("note: no gallery: {e}");
         }
+    }
+    #[cfg(not(feature = "render"))]
+    if !a.no_gallery {
+        noteln!("note: no gallery: {NO_RENDER}");
     }
     if summary.skipped.len() <= 20 {
         for s in &summary.skipped {

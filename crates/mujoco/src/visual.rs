@@ -110,9 +110,8 @@ impl RenderFlag {
 /// `mjrContext`, `mjvOption`, `mjvPerturb`), which hold integers, floats, fixed arrays of them
 /// and raw pointers (null when zero).
 unsafe fn zeroed<T>() -> Box<T> {
-    // SAFETY: the caller guarantees that all-zero bytes are a valid T; new_zeroed allocates
-    // on the heap (these structs are kilobytes), so nothing large passes through the stack.
-    unsafe { Box::<T>::new_zeroed().assume_init() }
+    // SAFETY: the caller guarantees that all-zero bytes are a valid T.
+    Box::new(unsafe { std::mem::zeroed() })
 }
 
 /// What is drawn (`mjvOption`: which geom groups, frames, labels): MuJoCo's defaults, which
