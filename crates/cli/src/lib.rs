@@ -656,3 +656,26 @@ fn study_slurm(a: args::SlurmArgs) -> Result<()> {
     );
     Ok(())
 }
+
+#[cfg(all(test, not(feature = "render")))]
+mod without_render {
+    #[test]
+    fn render_says_the_binary_was_built_without_it() {
+        let err = crate::run([
+            "generalist",
+            "render",
+            "--task",
+            "cartpole",
+            "--morph",
+            "0.1,0.5",
+            "--zero",
+            "--out",
+            "never-written.gif",
+        ])
+        .expect_err("a binary without rendering cannot render");
+        let msg = format!("{err:#}");
+        assert!(msg.contains("without rendering"), "{msg}");
+        assert!(msg.contains("cargo install --path crates/cli"), "{msg}");
+        assert!(!std::path::Path::new("never-written.gif").exists());
+    }
+}

@@ -6,15 +6,16 @@
 //!   registry, digits at the grid's precision ([`body_label`]) — and its running reward in
 //!   DejaVu Sans). Every panel is framed for the largest body of the montage, below the
 //!   labels ([`label_band`]): the CartPole view zooms out for long poles, the MuJoCo camera
-//!   stands back as far as the largest body needs. The physics runs at its own rate; [`RenderRequest::fps`] picks the
-//!   steps that become frames. An episode that ends early keeps its last frame until the
+//!   stands back as far as the largest body needs. The physics runs at its own rate;
+//!   [`RenderRequest::fps`] picks the steps that become frames. An episode that ends early keeps its last frame until the
 //!   longest one ends.
 //! - The MuJoCo tasks (Ant, Walker2d) are drawn by MuJoCo itself, offscreen, through an EGL
 //!   context on Mesa's surfaceless platform — no display, no window system ([`gl`],
 //!   [`mjview`]). The bodies are compiled with a render look ([`morph::mjcf::RenderLook`]:
 //!   offscreen size, floor, light, colours) that leaves the physics bit-for-bit unchanged; a
 //!   camera tracks the torso; the MuJoCo calls go through the safe [`mujoco::visual`] layer,
-//!   and the only `unsafe` left here is the EGL context in [`gl`]; shadows, reflections and the skybox are off unless asked for.
+//!   and the only `unsafe` left here is the EGL context in [`gl`] (the crate denies
+//!   `unsafe_code` elsewhere); shadows, reflections and the skybox are off unless asked for.
 //! - The 2-D tasks (CartPole, BipedalWalker) are drawn as Gymnasium's `render()` draws them,
 //!   rasterised with tiny-skia ([`draw2d`]).
 //! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
@@ -47,6 +48,7 @@
 //! at run time. `ffmpeg` is optional: only `.mp4` / `.webm` need it, and they say so when it is
 //! missing.
 #![warn(missing_docs)]
+#![deny(unsafe_code)]
 
 pub mod draw2d;
 pub mod encode;
@@ -54,6 +56,8 @@ mod episode;
 mod error;
 mod frame;
 pub mod gallery;
+// EGL has no safe binding here: its calls are the crate's only unsafe code.
+#[allow(unsafe_code)]
 pub mod gl;
 pub mod mjview;
 pub mod quantize;

@@ -200,19 +200,23 @@ fn same_input_same_bytes() {
 #[test]
 fn montage_panels_are_the_single_body_pictures() {
     // 2-D tasks: the montage's panel i is exactly body i rendered alone (the MuJoCo camera
-    // distance depends on all bodies, so those are checked for distinct panels below).
+    // distance depends on all bodies, so those are checked for distinct panels below; so does
+    // the CartPole zoom, through the tallest pole: these poles are all as long).
     for task in [registry::CARTPOLE, registry::BIPED] {
         let (mlp, params) = controller(task, 4);
         let req = small(task, 30);
-        let bodies = [
-            default_body(task),
-            other_body(task),
-            Morphology::new(0.3, 0.7),
-        ];
         let bodies = if task == registry::BIPED {
-            [bodies[0], bodies[1], Morphology::new(12.0, 40.0)]
+            [
+                default_body(task),
+                other_body(task),
+                Morphology::new(12.0, 40.0),
+            ]
         } else {
-            bodies
+            [
+                default_body(task),
+                Morphology::new(0.5, 0.5),
+                Morphology::new(0.3, 0.5),
+            ]
         };
         let (montage, summary) = render::render(&req, &mlp, &params, &bodies).unwrap();
         // Three bodies: a 2×2 grid with one empty cell.
@@ -444,6 +448,108 @@ fn the_camera_is_centred_on_the_body_in_every_frame() {
         assert!(
             (x - x0).abs() < 0.5 && (y - y0).abs() < 0.5 && (n - n0).abs() <= 0.02 * n0,
             "moved by {k}: ({x0}, {y0}, {n0}) → ({x}, {y}, {n})"
+        );
+    }
+}
+
+/// The first frame (the reset state) of `bodies` at the task's default size, zero controller.
+fn still(task: Task, bodies: &[Morphology], labels: bool) -> Frame {
+    let mlp = Mlp::new(task.info().network, NetworkVariant::Reference);
+    let params = vec![0.0; mlp.n_params()];
+    let mut req = RenderRequest::new(task);
+    req.max_steps = 0;
+    req.labels = labels;
+    let (frames, _) = render::render(&req, &mlp, &params, bodies).unwrap();
+    frames.into_iter().next().unwrap()
+}
+
+/// First and last row holding a pixel that `hit` picks, in the top-left panel of `f`.
+fn rows(f: &Frame, panel_w: u32, hit: impl Fn(&[u8]) -> bool) -> Option<(u32, u32)> {
+    let mut found: Option<(u32, u32)> = None;
+    for (y, row) in f.rgba.chunks_exact(4 * f.width as usize).enumerate() {
+        if row[..4 * panel_w as usize].chunks_exact(4).any(&hit) {
+            let y = y as u32;
+            found = Some(found.map_or((y, y), |(a, _)| (a, y)));
+        }
+    }
+    found
+}
+
+#[test]
+fn the_label_band_covers_the_labels() {
+    // Default bodies: their framing is the same with and without labels (the CartPole keeps
+    // Gymnasium's view, the MuJoCo camera ignores labels), so only the labels differ.
+    for task in [registry::CARTPOLE, registry::WALKER2D] {
+        let b = [default_body(task)];
+        let (on, off) = (still(task, &b, true), still(task, &b, false));
+        let last = on
+            .rgba
+            .chunks_exact(4 * on.width as usize)
+            .zip(off.rgba.chunks_exact(4 * off.width as usize))
+            .rposition(|(a, b)| a != b)
+            .expect("the labels show");
+        assert!(
+            (last as u32) < render::label_band(on.height),
+            "{task}: labels reach row {last}, the band ends at {}",
+            render::label_band(on.height)
+        );
+    }
+}
+
+#[test]
+fn the_tallest_cartpole_pole_ends_below_the_labels() {
+    let (w, h) = render::default_size(registry::CARTPOLE);
+    // Gymnasium's pole colour, exactly where the pole is not antialiased.
+    let pole = |p: &[u8]| p[..3] == [202, 152, 101];
+    // The tallest pole of the grids (half-length 0.5 + 17 · 0.1 = 2.2 m) and the default one.
+    let tall = still(registry::CARTPOLE, &[Morphology::new(0.1, 2.2)], true);
+    let (top, _) = rows(&tall, w, pole).expect("the pole is drawn");
+    assert!(
+        top > render::label_band(h),
+        "the 2.2 m half-length pole reaches row {top}, inside the label band (0..{})",
+        render::label_band(h)
+    );
+    // Its end shows: white background right above the topmost pole pixel, not the label.
+    let row = &tall.rgba[4 * (top as usize - 2) * tall.width as usize..][..4 * w as usize];
+    let x = (0..w as usize)
+        .find(|&x| pole(&tall.rgba[4 * (top as usize * tall.width as usize + x)..]))
+        .unwrap();
+    assert_eq!(
+        &row[4 * x..4 * x + 3],
+        [255, 255, 255],
+        "above the pole's end"
+    );
+    // The default body keeps Gymnasium's own view: its pole is 1 m = 125 px long.
+    let default = still(
+        registry::CARTPOLE,
+        &[default_body(registry::CARTPOLE)],
+        false,
+    );
+    let (top, bottom) = rows(&default, w, pole).unwrap();
+    assert!((115..=130).contains(&(bottom - top)), "{top}..{bottom}");
+}
+
+#[test]
+fn walkers_fill_their_frame_and_fit_below_the_labels() {
+    let task = registry::WALKER2D;
+    let (w, h) = render::default_size(task);
+    // The body's tan (the sky, floor and the pink feet are not).
+    let tan = |p: &[u8]| i32::from(p[0]) > i32::from(p[2]) + 60 && p[1] > 100;
+    for (body, share) in [
+        (default_body(task), 0.5),
+        (Morphology::new(0.65, 1.1), 0.45),
+    ] {
+        let f = still(task, &[body], false);
+        let (top, bottom) = rows(&f, w, tan).expect("the walker is drawn");
+        let fill = f64::from(bottom - top) / f64::from(h);
+        assert!(
+            fill >= share,
+            "{body}: the walker spans rows {top}..{bottom}, {:.0} % of {h}",
+            100.0 * fill
+        );
+        assert!(
+            top > render::label_band(h) && bottom < h - 1,
+            "{body}: rows {top}..{bottom} leave the frame below the label band"
         );
     }
 }
