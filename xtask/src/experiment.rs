@@ -111,7 +111,8 @@ impl ExperimentArgs {
 }
 
 pub fn main(a: ExperimentArgs) -> Result<()> {
-    let bin = crate::binary()?;
+    // An experiment draws nothing: the binary without rendering builds in less time.
+    let bin = crate::binary_without_render()?;
     let start = Instant::now();
     let dir = a.study_dir();
     run(&mut a.plan(&bin))?;

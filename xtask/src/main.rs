@@ -133,10 +133,23 @@ pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
-/// Build the release `generalist` binary once and return its path.
+/// Build the release `generalist` binary, whole (with rendering: the study report's
+/// gallery), and return its path.
 pub fn binary() -> Result<PathBuf> {
+    build_binary(true)
+}
+
+/// Build the release `generalist` binary without the `render` feature (no render crate, no
+/// EGL: the experiment path draws nothing) and return its path. It is the same path as
+/// [`binary`]'s: the last build wins.
+pub fn binary_without_render() -> Result<PathBuf> {
+    build_binary(false)
+}
+
+fn build_binary(render: bool) -> Result<PathBuf> {
     deps::ensure()?;
-    run(cargo().args([
+    let mut cmd = cargo();
+    cmd.args([
         "build",
         "--release",
         "--quiet",
@@ -144,7 +157,11 @@ pub fn binary() -> Result<PathBuf> {
         "generalist-cli",
         "--bin",
         "generalist",
-    ]))?;
+    ]);
+    if !render {
+        cmd.arg("--no-default-features");
+    }
+    run(&mut cmd)?;
     Ok(target_dir().join("release").join("generalist"))
 }
 
