@@ -152,10 +152,14 @@ fn learning_curve(task: &str, generations: &str, n_step: usize) -> (f64, f64) {
         "-q",
     ])
     .unwrap();
-    let text = fs::read_to_string(run.join("generations.csv")).unwrap();
-    let mean = |line: &str| -> f64 { line.split(',').nth(8).unwrap().parse().unwrap() };
-    let rows: Vec<&str> = text.lines().skip(1).collect();
-    (mean(rows[0]), mean(rows[rows.len() - 1]))
+    let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run)
+        .unwrap()
+        .task;
+    let rows = runfmt::read_generations(&run, task).unwrap();
+    (
+        rows[0].generalist_mean,
+        rows[rows.len() - 1].generalist_mean,
+    )
 }
 
 #[test]
