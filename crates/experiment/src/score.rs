@@ -95,8 +95,8 @@ pub fn nearest_owner(
                 } else {
                     (grid.step[0].abs(), grid.step[1].abs())
                 };
-                let d1 = (cell.p1 - point.morph.p1) / s1;
-                let d2 = (cell.p2 - point.morph.p2) / s2;
+                let d1 = (cell[0] - point.morph[0]) / s1;
+                let d2 = (cell[1] - point.morph[1]) / s2;
                 d1 * d1 + d2 * d2
             }
         }
@@ -267,8 +267,8 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
                 cluster: c.cluster,
                 i: p.i,
                 j: p.j,
-                p1: p.morph.p1,
-                p2: p.morph.p2,
+                p1: p.morph[0],
+                p2: p.morph[1],
                 reward: ep.reward,
                 steps: ep.steps,
                 unstable: ep.unstable,
@@ -285,8 +285,8 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
             set,
             i: p.i,
             j: p.j,
-            p1: p.morph.p1,
-            p2: p.morph.p2,
+            p1: p.morph[0],
+            p2: p.morph[1],
             first: score(0),
             nearest: score(owner_k),
             best: (0..ctrls.len())

@@ -83,14 +83,14 @@ impl AntLeg {
     }
 }
 
-/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` (both the x/y extent of
+/// The Ant MJCF for upper-leg extent `m[0]` and lower-leg extent `m[1]` (both the x/y extent of
 /// the segment; its length is √2 times that). The default body is (0.2, 0.4).
 ///
 /// # Errors
 /// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
 /// parameter or spec value.
 pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
-    let (u, l) = (m.p1, m.p2);
+    let (u, l) = (m[0], m[1]);
     check(ANT, "upper leg", u, MAX_PARAMETER)?;
     check(ANT, "lower leg", l, MAX_PARAMETER)?;
     check(ANT, "torso start height", spec.torso_z, 100.0)?;

@@ -175,16 +175,16 @@ fn check(name: &'static str, value: f64) -> Result<(), Error> {
 }
 
 impl BipedSpec {
-    /// The walker with legs `m.p1` px wide and `m.p2` px high.
+    /// The walker with legs `m[0]` px wide and `m[1]` px high.
     ///
     /// # Errors
     /// [`Error::BadParameter`] when a parameter is non-finite or outside
     /// [`MIN_LEG_PX`]..=[`MAX_LEG_PX`].
     pub fn new(m: Morphology, hip_anchor: HipAnchor) -> Result<Self, Error> {
-        check("leg width (px)", m.p1)?;
-        check("leg height (px)", m.p2)?;
-        let leg_w = m.p1 / SCALE;
-        let leg_h = m.p2 / SCALE;
+        check("leg width (px)", m[0])?;
+        check("leg height (px)", m[1])?;
+        let leg_w = m[0] / SCALE;
+        let leg_h = m[1] / SCALE;
         let leg_down = match hip_anchor {
             HipAnchor::Reference => -leg_w / SCALE,
             HipAnchor::Gym => -8.0 / SCALE,

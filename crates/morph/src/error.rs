@@ -16,6 +16,9 @@ pub enum Error {
         /// Why it is rejected and what range is accepted.
         reason: String,
     },
+    /// A body that does not fit its task's body space (see `registry::BodySpace`).
+    #[error("{0}")]
+    BadBody(String),
     /// A learning-set size that is not a k×k square inside the global grid.
     #[error(
         "learning set size {0} is not supported: use a square k×k with k ≤ 18 \

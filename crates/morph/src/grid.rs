@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use registry::{GridPreset, Task};
 
-use crate::Error;
+use crate::{Error, Morphology};
 
 /// Side of the global variation grid (18 × 18 = 324 cells, the authors' MJCF file sets).
 pub const GLOBAL_SIDE: usize = 18;
@@ -15,49 +15,10 @@ pub const LOCAL_RADIUS: usize = 6;
 // `SetKind::Local` states the radius in words, for the command-line help.
 const _: () = assert!(LOCAL_RADIUS == 6, "update the doc of SetKind::Local");
 
-/// A body: the task's two morphology parameters in the task's own units.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Morphology {
-    /// Parameter 1 (outer grid axis): pole mass, leg width (px), upper leg, thigh.
-    pub p1: f64,
-    /// Parameter 2 (inner grid axis): pole half-length, leg height (px), lower leg, leg.
-    pub p2: f64,
-}
-
-impl Morphology {
-    /// A morphology from its two parameters.
-    pub fn new(p1: f64, p2: f64) -> Self {
-        Morphology { p1, p2 }
-    }
-}
-
 /// The default body of `task` (its registry `default_body`: the gym default).
 pub fn default_body(task: Task) -> Morphology {
     let [p1, p2] = task.info().default_body;
     Morphology::new(p1, p2)
-}
-
-impl FromStr for Morphology {
-    type Err = String;
-    /// `P1,P2`, the two parameters in the task's units.
-    fn from_str(s: &str) -> Result<Self, String> {
-        // The caller shows the value (clap does): the message says only what was expected.
-        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-        let expected = || "expected two numbers P1,P2 in the task's units, e.g. 0.1,0.5".into();
-        match parts[..] {
-            [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
-                (Ok(p1), Ok(p2)) => Ok(Morphology::new(p1, p2)),
-                _ => Err(expected()),
-            },
-            _ => Err(expected()),
-        }
-    }
-}
-
-impl fmt::Display for Morphology {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "({}, {})", self.p1, self.p2)
-    }
 }
 
 /// A cell of a task's grid: integer indices and the morphology they stand for.
@@ -159,10 +120,10 @@ impl GridSpec {
         GridPoint {
             i,
             j,
-            morph: Morphology {
-                p1: clean(self.start[0] + i as f64 * self.step[0]),
-                p2: clean(self.start[1] + j as f64 * self.step[1]),
-            },
+            morph: Morphology::new(
+                clean(self.start[0] + i as f64 * self.step[0]),
+                clean(self.start[1] + j as f64 * self.step[1]),
+            ),
         }
     }
 
@@ -175,7 +136,7 @@ impl GridSpec {
         let (i, j) = self.nearest_cell(Morphology::new(p1, p2));
         let cell = self.point(i, j);
         let close = |a: f64, b: f64, step: f64| (a - b).abs() <= 1e-9 * step.abs();
-        if close(cell.morph.p1, p1, self.step[0]) && close(cell.morph.p2, p2, self.step[1]) {
+        if close(cell.morph[0], p1, self.step[0]) && close(cell.morph[1], p2, self.step[1]) {
             cell
         } else {
             GridPoint {
@@ -188,7 +149,7 @@ impl GridSpec {
     /// The grid cell nearest to `m` (clamped to non-negative indices).
     pub fn nearest_cell(&self, m: Morphology) -> (usize, usize) {
         let idx = |v: f64, a: usize| ((v - self.start[a]) / self.step[a]).round().max(0.0) as usize;
-        (idx(m.p1, 0), idx(m.p2, 1))
+        (idx(m[0], 0), idx(m[1], 1))
     }
 
     /// Side k of a k×k learning set of `size` morphologies.
@@ -283,7 +244,7 @@ mod tests {
             .point(17, 17)
             .morph;
         assert_eq!(w, Morphology::new(0.65, 1.1));
-        assert_eq!(g.point(2, 0).morph.p1.to_string(), "0.4");
+        assert_eq!(g.point(2, 0).morph[0].to_string(), "0.4");
     }
 
     #[test]
@@ -321,7 +282,7 @@ mod tests {
                     "{task} {preset}"
                 );
                 let d = g.default_point().morph;
-                assert_eq!([d.p1, d.p2], task.info().default_body, "{task} {preset}");
+                assert_eq!([d[0], d[1]], task.info().default_body, "{task} {preset}");
             }
         }
         let g = GridSpec::new(registry::CARTPOLE, GridPreset::Paper);
@@ -329,18 +290,18 @@ mod tests {
         // The paper's text: leg height from 5 px by 2, width from 22 px by 1.
         let g = GridSpec::new(registry::BIPED, GridPreset::Paper);
         assert_eq!(
-            (g.point(0, 0).morph.p1, g.point(0, 0).morph.p2),
+            (g.point(0, 0).morph[0], g.point(0, 0).morph[1]),
             (22.0, 5.0)
         );
         assert_eq!(
-            (g.point(1, 1).morph.p1, g.point(1, 1).morph.p2),
+            (g.point(1, 1).morph[0], g.point(1, 1).morph[1]),
             (23.0, 7.0)
         );
         // The default (8, 34) px lies off that grid: its width is below the first column.
         assert_eq!((g.default_point().i, g.default_point().j), (0, 15));
         let g = GridSpec::new(registry::BIPED, GridPreset::PaperSwapped);
         assert_eq!(
-            (g.point(0, 0).morph.p1, g.point(0, 0).morph.p2),
+            (g.point(0, 0).morph[0], g.point(0, 0).morph[1]),
             (5.0, 22.0)
         );
         assert_eq!((g.default_point().i, g.default_point().j), (3, 6));

@@ -12,10 +12,12 @@
 
 pub mod ant;
 pub mod biped;
+mod body;
 mod error;
 mod grid;
 pub mod mjcf;
 pub mod walker2d;
 
 pub use error::Error;
-pub use grid::{default_body, GridPoint, GridSpec, Morphology, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
+pub use body::Morphology;
+pub use grid::{default_body, GridPoint, GridSpec, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};

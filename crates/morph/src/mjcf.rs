@@ -466,7 +466,7 @@ mod tests {
         let grid = GridSpec::new(ANT, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
-            let (u, l) = (p.morph.p1, p.morph.p2);
+            let (u, l) = (p.morph[0], p.morph[1]);
             let doc = parse(&ant(p.morph, &AntSpec::default()).unwrap());
             for (k, upper, lower) in [
                 (1, "left_leg_geom", "left_ankle_geom"),
@@ -507,7 +507,7 @@ mod tests {
         let grid = GridSpec::new(WALKER2D, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
-            let (t, l) = (p.morph.p1, p.morph.p2);
+            let (t, l) = (p.morph[0], p.morph[1]);
             let doc = parse(&walker2d(p.morph, &WalkerSpec::default()).unwrap());
             let torso = doc.named("body", "torso");
             let torso_z = torso.nums("pos")[2];

@@ -57,14 +57,14 @@ impl WalkerSpec {
     }
 }
 
-/// The Walker2d MJCF for thigh half-length `m.p1` and leg (shin) half-length `m.p2`. The
+/// The Walker2d MJCF for thigh half-length `m[0]` and leg (shin) half-length `m[1]`. The
 /// default body is (0.225, 0.25), gym's thigh 0.45 and shin 0.5 long.
 ///
 /// # Errors
 /// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
 /// parameter or spec value.
 pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
-    let (t, l) = (m.p1, m.p2);
+    let (t, l) = (m[0], m[1]);
     check(WALKER2D, "thigh half-length", t, MAX_PARAMETER)?;
     check(WALKER2D, "leg half-length", l, MAX_PARAMETER)?;
     check(

@@ -17,18 +17,37 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub mod space;
 pub mod vocab;
+pub use space::{BodySpace, MAX_PARAMS, PAPER};
 pub use vocab::{Algo, ScheduleKind, StopReason};
+use space::limb;
 
-/// One of a task's two body parameters.
+/// One body parameter of a task: what it is called, its unit, the values it accepts, the
+/// paper's range of variation for it, and what it sets in the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Param {
     /// Human name, e.g. `pole mass`.
     pub name: &'static str,
-    /// Column name in tidy tables (`runs.csv`, `scores.csv`), e.g. `pole_mass`.
+    /// Column name in tidy tables (`runs.csv`, `scores.csv`) and body files, e.g. `pole_mass`.
     pub column: &'static str,
     /// Unit, e.g. `kg`, `m`, `px`.
     pub unit: &'static str,
+    /// The gym default body's value.
+    pub default: f64,
+    /// The values a body may take, inclusive: a body file or a sample outside them is refused
+    /// before any model is built (the builders refuse impossible combinations on their own).
+    pub range: [f64; 2],
+    /// The paper's range of variation, inclusive: the extent of the union of the grid presets'
+    /// global grids for the parameter this one varies (its own choice for a parameter the
+    /// paper does not vary). Samples are drawn from it and distances are normalised by its width.
+    pub span: [f64; 2],
+    /// What the value sets in the model, in words.
+    pub maps: &'static str,
+    /// The quantity it is: the column of the paper parameter it is a copy of (a per-limb
+    /// parameter keeps its paper parameter's), or its own column for a quantity the paper
+    /// does not vary. A paper body embeds into any space through it.
+    pub quantity: &'static str,
 }
 
 impl Param {
@@ -147,8 +166,12 @@ pub struct TaskInfo {
     pub gym_id: &'static str,
     /// What simulates it.
     pub simulator: &'static str,
-    /// Body parameter 1 (outer grid axis) and 2 (inner grid axis).
+    /// Body parameter 1 (outer grid axis) and 2 (inner grid axis): the paper's space, the
+    /// first of `spaces`.
     pub params: [Param; 2],
+    /// Every body space of the task, the paper's ([`PAPER`]) first. Append new spaces at the
+    /// end: a body's space is stored as its position here.
+    pub spaces: &'static [BodySpace],
     /// Grid of the authors' configs ([`GridPreset::Reference`]).
     pub grid_reference: GridAxes,
     /// Grid of the paper's text as it pairs its numbers ([`GridPreset::Paper`]).
@@ -178,6 +201,23 @@ impl TaskInfo {
         self.n_step + 1
     }
 
+    /// The body space named `name` (case-insensitive), with its position in `spaces`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownSpace`] listing the task's spaces.
+    pub fn space(&self, name: &str) -> Result<(usize, &'static BodySpace), Error> {
+        let lower = name.to_ascii_lowercase().replace('_', "-");
+        self.spaces
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.name == lower)
+            .ok_or_else(|| Error::UnknownSpace {
+                task: self.name,
+                name: name.to_string(),
+                known: self.spaces.iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+            })
+    }
+
     /// The grid axes of `preset`.
     pub fn grid(&self, preset: GridPreset) -> GridAxes {
         match preset {
@@ -188,6 +228,179 @@ impl TaskInfo {
     }
 }
 
+// The tasks' body parameters, each declared once; per-limb spaces copy them under their own
+// names (`limb`), so a symmetric point of a per-limb space has the paper's values.
+const POLE_MASS: Param = Param {
+    name: "pole mass",
+    column: "pole_mass",
+    unit: "kg",
+    default: 0.1,
+    range: [0.001, 1000.0],
+    span: [0.1, 1.8],
+    maps: "the pole's mass (gym `masspole`)",
+    quantity: "pole_mass",
+};
+const POLE_HALF_LENGTH: Param = Param {
+    name: "pole half-length",
+    column: "pole_half_length",
+    unit: "m",
+    default: 0.5,
+    range: [0.001, 1000.0],
+    span: [0.1, 2.2],
+    maps: "half the pole's length (gym `length`)",
+    quantity: "pole_half_length",
+};
+const CART_MASS: Param = Param {
+    name: "cart mass",
+    column: "cart_mass",
+    unit: "kg",
+    default: 1.0,
+    range: [0.001, 1000.0],
+    span: [0.5, 2.0],
+    maps: "the cart's mass (gym `masscart`; the paper keeps gym's 1.0; the span is ours)",
+    quantity: "cart_mass",
+};
+const LEG_WIDTH: Param = Param {
+    name: "leg width",
+    column: "leg_width",
+    unit: "px",
+    default: 8.0,
+    range: [1.0, 200.0],
+    span: [5.0, 39.0],
+    maps: "gym's LEG_W of both legs' upper segments (the lower ones are 0.8 of it), px at SCALE 30",
+    quantity: "leg_width",
+};
+const LEG_HEIGHT: Param = Param {
+    name: "leg height",
+    column: "leg_height",
+    unit: "px",
+    default: 34.0,
+    range: [1.0, 200.0],
+    span: [5.0, 68.0],
+    maps: "gym's LEG_H of both legs' upper and lower segments, px at SCALE 30",
+    quantity: "leg_height",
+};
+const UPPER_LEG: Param = Param {
+    name: "upper leg",
+    column: "upper_leg",
+    unit: "m",
+    default: 0.2,
+    range: [0.01, 10.0],
+    span: [0.2, 1.9],
+    maps: "the x/y extent of each leg's upper segment (`*_leg_geom` fromto; its length is √2 times it)",
+    quantity: "upper_leg",
+};
+const LOWER_LEG: Param = Param {
+    name: "lower leg",
+    column: "lower_leg",
+    unit: "m",
+    default: 0.4,
+    range: [0.01, 10.0],
+    span: [0.4, 2.1],
+    maps: "the x/y extent of each leg's lower segment (`*_ankle_geom` fromto)",
+    quantity: "lower_leg",
+};
+const THIGH_HALF_LENGTH: Param = Param {
+    name: "thigh half-length",
+    column: "thigh_half_length",
+    unit: "m",
+    default: 0.225,
+    range: [0.01, 10.0],
+    span: [0.225, 0.65],
+    maps: "half the thigh capsule's length (`thigh_geom`), both legs",
+    quantity: "thigh_half_length",
+};
+const LEG_HALF_LENGTH: Param = Param {
+    name: "leg half-length",
+    column: "leg_half_length",
+    unit: "m",
+    default: 0.25,
+    range: [0.01, 10.0],
+    span: [0.25, 1.1],
+    maps: "half the shin capsule's length (`leg_geom`), both legs",
+    quantity: "leg_half_length",
+};
+const FOOT_HALF_LENGTH: Param = Param {
+    name: "foot half-length",
+    column: "foot_half_length",
+    unit: "m",
+    default: 0.1,
+    range: [0.01, 10.0],
+    span: [0.05, 0.2],
+    maps: "half the foot capsule's length (`foot_geom`; gym's 0.1 in the paper; the span is ours)",
+    quantity: "foot_half_length",
+};
+
+const CARTPOLE_SPACES: &[BodySpace] = &[
+    BodySpace {
+        name: PAPER,
+        about: "pole mass × pole half-length (the paper's grid)",
+        params: &[POLE_MASS, POLE_HALF_LENGTH],
+    },
+    BodySpace {
+        name: "cart-mass",
+        about: "the paper's two parameters and the cart's mass",
+        params: &[POLE_MASS, POLE_HALF_LENGTH, CART_MASS],
+    },
+];
+const BIPED_SPACES: &[BodySpace] = &[
+    BodySpace {
+        name: PAPER,
+        about: "leg width × leg height, both legs alike (the paper's grid)",
+        params: &[LEG_WIDTH, LEG_HEIGHT],
+    },
+    BodySpace {
+        name: "left-right",
+        about: "each leg's own width and height",
+        params: &[
+            limb(LEG_WIDTH, "left leg width", "left_leg_width"),
+            limb(LEG_HEIGHT, "left leg height", "left_leg_height"),
+            limb(LEG_WIDTH, "right leg width", "right_leg_width"),
+            limb(LEG_HEIGHT, "right leg height", "right_leg_height"),
+        ],
+    },
+];
+const ANT_SPACES: &[BodySpace] = &[
+    BodySpace {
+        name: PAPER,
+        about: "upper × lower leg, all four legs alike (the paper's grid)",
+        params: &[UPPER_LEG, LOWER_LEG],
+    },
+    BodySpace {
+        name: "per-leg",
+        about: "each leg's own upper and lower segment, in ant.xml's order: front left, front right, back left, back right",
+        params: &[
+            limb(UPPER_LEG, "front-left upper leg", "front_left_upper_leg"),
+            limb(LOWER_LEG, "front-left lower leg", "front_left_lower_leg"),
+            limb(UPPER_LEG, "front-right upper leg", "front_right_upper_leg"),
+            limb(LOWER_LEG, "front-right lower leg", "front_right_lower_leg"),
+            limb(UPPER_LEG, "back-left upper leg", "back_left_upper_leg"),
+            limb(LOWER_LEG, "back-left lower leg", "back_left_lower_leg"),
+            limb(UPPER_LEG, "back-right upper leg", "back_right_upper_leg"),
+            limb(LOWER_LEG, "back-right lower leg", "back_right_lower_leg"),
+        ],
+    },
+];
+const WALKER2D_SPACES: &[BodySpace] = &[
+    BodySpace {
+        name: PAPER,
+        about: "thigh × leg half-length, both legs alike (the paper's grid)",
+        params: &[THIGH_HALF_LENGTH, LEG_HALF_LENGTH],
+    },
+    BodySpace {
+        name: "left-right",
+        about: "each leg's own thigh, leg and foot, right (walker2d.xml's first) then left",
+        params: &[
+            limb(THIGH_HALF_LENGTH, "right thigh half-length", "right_thigh_half_length"),
+            limb(LEG_HALF_LENGTH, "right leg half-length", "right_leg_half_length"),
+            limb(FOOT_HALF_LENGTH, "right foot half-length", "right_foot_half_length"),
+            limb(THIGH_HALF_LENGTH, "left thigh half-length", "left_thigh_half_length"),
+            limb(LEG_HALF_LENGTH, "left leg half-length", "left_leg_half_length"),
+            limb(FOOT_HALF_LENGTH, "left foot half-length", "left_foot_half_length"),
+        ],
+    },
+];
+
 /// Every task, in the paper's order. One entry per task; nothing else lists them.
 pub const TABLE: &[TaskInfo] = &[
     TaskInfo {
@@ -196,18 +409,8 @@ pub const TABLE: &[TaskInfo] = &[
         title: "CartPole",
         gym_id: "CartPole-v1 (gym 0.26.2)",
         simulator: "Euler integration in Rust",
-        params: [
-            Param {
-                name: "pole mass",
-                column: "pole_mass",
-                unit: "kg",
-            },
-            Param {
-                name: "pole half-length",
-                column: "pole_half_length",
-                unit: "m",
-            },
-        ],
+        params: [POLE_MASS, POLE_HALF_LENGTH],
+        spaces: CARTPOLE_SPACES,
         grid_reference: GridAxes {
             start: [0.1, 0.5],
             step: [0.1, 0.1],
@@ -240,18 +443,8 @@ pub const TABLE: &[TaskInfo] = &[
         title: "BipedalWalker",
         gym_id: "BipedalWalker-v3 (gym 0.26.2)",
         simulator: "Box2D",
-        params: [
-            Param {
-                name: "leg width",
-                column: "leg_width",
-                unit: "px",
-            },
-            Param {
-                name: "leg height",
-                column: "leg_height",
-                unit: "px",
-            },
-        ],
+        params: [LEG_WIDTH, LEG_HEIGHT],
+        spaces: BIPED_SPACES,
         grid_reference: GridAxes {
             start: [8.0, 34.0],
             step: [1.0, 2.0],
@@ -284,18 +477,8 @@ pub const TABLE: &[TaskInfo] = &[
         title: "Ant",
         gym_id: "Ant-v4 (gym 0.26.2)",
         simulator: "MuJoCo",
-        params: [
-            Param {
-                name: "upper leg",
-                column: "upper_leg",
-                unit: "m",
-            },
-            Param {
-                name: "lower leg",
-                column: "lower_leg",
-                unit: "m",
-            },
-        ],
+        params: [UPPER_LEG, LOWER_LEG],
+        spaces: ANT_SPACES,
         grid_reference: GridAxes {
             start: [0.2, 0.4],
             step: [0.1, 0.1],
@@ -328,18 +511,8 @@ pub const TABLE: &[TaskInfo] = &[
         title: "Walker2d",
         gym_id: "Walker2d-v4 (gym 0.26.2)",
         simulator: "MuJoCo",
-        params: [
-            Param {
-                name: "thigh half-length",
-                column: "thigh_half_length",
-                unit: "m",
-            },
-            Param {
-                name: "leg half-length",
-                column: "leg_half_length",
-                unit: "m",
-            },
-        ],
+        params: [THIGH_HALF_LENGTH, LEG_HALF_LENGTH],
+        spaces: WALKER2D_SPACES,
         grid_reference: GridAxes {
             start: [0.225, 0.25],
             step: [0.025, 0.05],
@@ -508,6 +681,16 @@ pub enum Error {
     /// No task has this name.
     #[error("unknown task `{0}`: expected one of {names}", names = names())]
     UnknownTask(String),
+    /// The task has no body space of this name.
+    #[error("{task} has no body space `{name}`: expected one of {known}")]
+    UnknownSpace {
+        /// The task.
+        task: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The task's spaces.
+        known: String,
+    },
     /// No grid preset has this name.
     #[error("unknown grid preset `{0}`: expected `reference`, `paper` or `paper-swapped`")]
     UnknownPreset(String),
@@ -557,6 +740,72 @@ mod tests {
         assert_eq!(ANT.info().stdev_init, 0.01);
         assert_eq!(BIPED.info().n_step, 1600);
         assert!(CARTPOLE < BIPED && BIPED < ANT && ANT < WALKER2D);
+    }
+
+    #[test]
+    fn every_space_is_well_formed_and_the_first_is_the_papers() {
+        for t in Task::all() {
+            let info = t.info();
+            assert_eq!(info.spaces[0].name, PAPER, "{t}");
+            assert_eq!(info.spaces[0].params, &info.params[..], "{t}");
+            let defaults: Vec<f64> = info.spaces[0].default_body().collect();
+            assert_eq!(defaults, info.default_body, "{t}");
+            let mut names = std::collections::HashSet::new();
+            for space in info.spaces {
+                assert!(names.insert(space.name), "{t}: space {} twice", space.name);
+                assert!(!space.params.is_empty() && space.params.len() <= MAX_PARAMS);
+                assert_eq!(info.space(space.name).unwrap().1, space);
+                let mut columns = std::collections::HashSet::new();
+                for p in space.params {
+                    assert!(columns.insert(p.column), "{t}/{}: {} twice", space.name, p.column);
+                    let [lo, hi] = p.range;
+                    let [a, b] = p.span;
+                    assert!(lo > 0.0 && lo <= a && a < b && b <= hi, "{t}: {}", p.name);
+                    assert!(a <= p.default && p.default <= b, "{t}: {}", p.name);
+                    // A per-limb parameter is a paper quantity under another name: a symmetric
+                    // point of its space is a body of the paper's space.
+                    if let Some(q) = info.params.iter().find(|q| q.quantity == p.quantity) {
+                        assert_eq!(
+                            (q.unit, q.default, q.range, q.span),
+                            (p.unit, p.default, p.range, p.span),
+                            "{t}: {} copies {}",
+                            p.name,
+                            q.name
+                        );
+                    } else {
+                        // A quantity the paper does not vary: its column names it.
+                        assert!(p.column.ends_with(p.quantity), "{t}: {}", p.name);
+                    }
+                }
+            }
+            assert!(info.space("no-such-space").is_err());
+        }
+        let e = ANT.info().space("per_arm").unwrap_err().to_string();
+        assert!(e.contains("ant has no body space `per_arm`") && e.contains("paper, per-leg"), "{e}");
+        assert_eq!(ANT.info().space("PER_LEG").unwrap().0, 1);
+        let ant = ANT.info();
+        let legs = ant.spaces[1].embed(&ant.spaces[0], [0.3, 0.6]);
+        assert_eq!(legs, [0.3, 0.6, 0.3, 0.6, 0.3, 0.6, 0.3, 0.6]);
+        let cart = CARTPOLE.info();
+        let three = cart.spaces[1].embed(&cart.spaces[0], [0.7, 1.1]);
+        assert_eq!(three[..3], [0.7, 1.1, 1.0]);
+    }
+
+    #[test]
+    fn the_paper_spans_are_the_union_of_the_presets_global_grids() {
+        // 18 cells per axis (morph::GLOBAL_SIDE): the last is 17 steps from the start.
+        for t in Task::all() {
+            let info = t.info();
+            for (k, p) in info.params.iter().enumerate() {
+                let ends = GridPreset::ALL.map(|g| {
+                    let axes = info.grid(g);
+                    [axes.start[k], axes.start[k] + 17.0 * axes.step[k]]
+                });
+                let lo = ends.iter().map(|e| e[0]).fold(f64::INFINITY, f64::min);
+                let hi = ends.iter().map(|e| e[1]).fold(f64::NEG_INFINITY, f64::max);
+                assert!((p.span[0] - lo).abs() < 1e-9 && (p.span[1] - hi).abs() < 1e-9, "{t}: {} {:?} vs [{lo}, {hi}]", p.name, p.span);
+            }
+        }
     }
 
     #[test]

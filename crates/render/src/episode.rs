@@ -340,7 +340,7 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
             // Torso radius + hip socket + both leg segments along the diagonal + capsule radius.
             let reach = bodies
                 .iter()
-                .map(|m| 0.25 + (0.2 + m.p1 + m.p2) * std::f64::consts::SQRT_2 + 0.08)
+                .map(|m| 0.25 + (0.2 + m[0] + m[1]) * std::f64::consts::SQRT_2 + 0.08)
                 .fold(0.0, f64::max);
             TrackingCamera {
                 body,
@@ -354,7 +354,7 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
             // Standing height: the torso top over the feet (see morph::mjcf::walker2d).
             let height = bodies
                 .iter()
-                .map(|m| 1.25 + 2.0 * (m.p1 - 0.225) + 2.0 * (m.p2 - 0.25) + 0.2)
+                .map(|m| 1.25 + 2.0 * (m[0] - 0.225) + 2.0 * (m[1] - 0.25) + 0.2)
                 .fold(0.0, f64::max);
             // The centre of mass of a standing walker lies about a third of its height up:
             // look WALKER_LIFT heights above it, near the middle of the body, from where half
@@ -431,9 +431,9 @@ pub fn body_label(task: Task, m: Morphology) -> String {
     let v = |value: f64, axis: usize| format_param(value, param_decimals(task, axis));
     format!(
         "{a} {} {} · {b} {} {}",
-        v(m.p1, 0),
+        v(m[0], 0),
         pa.unit,
-        v(m.p2, 1),
+        v(m[1], 1),
         pb.unit
     )
 }
@@ -522,7 +522,7 @@ pub fn render_to(
     // The 2-D CartPole view fits the tallest pole of the montage below the labels, so that
     // every panel has the same scale and sizes compare (as the MuJoCo camera does).
     let top = f64::from(if req.labels { label_band(h) } else { 0 }) + TOP_MARGIN * f64::from(h);
-    let tallest = bodies.iter().map(|m| m.p2).fold(0.0, f64::max);
+    let tallest = bodies.iter().map(|m| m[1]).fold(0.0, f64::max);
     let cartpole_zoom = draw2d::cartpole_zoom(w, h, tallest, top);
     let mut panels = Vec::with_capacity(bodies.len());
     for (model, &m) in models.iter().zip(bodies) {
@@ -531,7 +531,7 @@ pub fn render_to(
         let painter = match (model.mujoco(), model.task()) {
             (Some(mj), _) => Painter::Mujoco(Box::new(mujoco_view(req, mj, bodies)?)),
             (None, registry::CARTPOLE) => Painter::CartPole {
-                half_length: m.p2,
+                half_length: m[1],
                 zoom: cartpole_zoom,
             },
             (None, registry::BIPED) => Painter::Biped {
@@ -747,7 +747,7 @@ mod tests {
                         .collect();
                     assert_eq!(
                         numbers,
-                        [p.morph.p1, p.morph.p2],
+                        [p.morph[0], p.morph[1]],
                         "{task} {preset}: {label}"
                     );
                 }

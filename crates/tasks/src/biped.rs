@@ -306,7 +306,7 @@ pub struct BipedModel {
 }
 
 impl BipedModel {
-    /// The walker with legs `m.p1` px wide and `m.p2` px high.
+    /// The walker with legs `m[0]` px wide and `m[1]` px high.
     ///
     /// # Errors
     /// [`morph::Error::BadParameter`] for legs outside [`morph::biped::MIN_LEG_PX`] ..=

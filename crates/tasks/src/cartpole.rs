@@ -42,12 +42,12 @@ pub struct CartPoleModel {
 }
 
 impl CartPoleModel {
-    /// Pole mass `m.p1` (kg) and half-length `m.p2` (m).
+    /// Pole mass `m[0]` (kg) and half-length `m[1]` (m).
     ///
     /// # Errors
     /// [`morph::Error::BadParameter`] for non-finite or non-positive values.
     pub fn new(m: Morphology, _opts: &CartPoleOptions) -> Result<Self, Error> {
-        for (name, value) in [("pole mass", m.p1), ("pole half-length", m.p2)] {
+        for (name, value) in [("pole mass", m[0]), ("pole half-length", m[1])] {
             if !(value.is_finite() && value > 0.0 && value <= 1e3) {
                 return Err(morph::Error::BadParameter {
                     task: registry::CARTPOLE.name(),
@@ -59,8 +59,8 @@ impl CartPoleModel {
             }
         }
         Ok(CartPoleModel {
-            masspole: m.p1,
-            length: m.p2,
+            masspole: m[0],
+            length: m[1],
         })
     }
 

@@ -13,11 +13,8 @@ use tasks::ant::{AntModel, AntOptions};
 use tasks::walker2d::{WalkerModel, WalkerOptions};
 use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
 
-const ANT_DEFAULT: Morphology = Morphology { p1: 0.2, p2: 0.4 };
-const WALKER_DEFAULT: Morphology = Morphology {
-    p1: 0.225,
-    p2: 0.25,
-};
+const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
+const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
 
 /// Largest deviation from the python oracle (gym 0.26.2 + mujoco 2.3.3) allowed in the short
 /// rollouts, for observations and rewards alike. Measured with Debian's MuJoCo 2.2.2: 4.4e-16
