@@ -101,7 +101,12 @@ impl Morphology {
                 "a body of {task}'s space `{}` has {} values ({}), not {}",
                 space.name,
                 space.params.len(),
-                space.params.iter().map(|p| p.column).collect::<Vec<_>>().join(", "),
+                space
+                    .params
+                    .iter()
+                    .map(|p| p.column)
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 self.len()
             )));
         }
@@ -283,7 +288,10 @@ mod tests {
         assert_eq!(serde_json::from_str::<Morphology>(&json).unwrap(), m);
         let legs = Morphology::in_space(1, &[0.2, 0.4, 0.2, 0.4, 0.1, 0.4, 0.2, 0.4]).unwrap();
         let json = serde_json::to_string(&legs).unwrap();
-        assert_eq!(json, r#"{"space":1,"values":[0.2,0.4,0.2,0.4,0.1,0.4,0.2,0.4]}"#);
+        assert_eq!(
+            json,
+            r#"{"space":1,"values":[0.2,0.4,0.2,0.4,0.1,0.4,0.2,0.4]}"#
+        );
         let back: Morphology = serde_json::from_str(&json).unwrap();
         assert_eq!(back, legs);
         assert_eq!((back.space(), back.len(), back[4]), (1, 8, 0.1));
@@ -297,20 +305,37 @@ mod tests {
     fn a_body_is_checked_against_its_space() {
         let ant = registry::ANT;
         assert!(Morphology::checked(ant, 0, &[0.2, 0.4]).is_ok());
-        let e = Morphology::checked(ant, 1, &[0.2, 0.4]).unwrap_err().to_string();
-        assert!(e.contains("space `per-leg` has 8 values") && e.contains("front_left_upper_leg"), "{e}");
-        let e = Morphology::checked(ant, 0, &[0.2, f64::NAN]).unwrap_err().to_string();
-        assert!(e.contains("lower leg = NaN") && e.contains("[0.01, 10] m"), "{e}");
-        let e = Morphology::checked(ant, 0, &[20.0, 0.4]).unwrap_err().to_string();
+        let e = Morphology::checked(ant, 1, &[0.2, 0.4])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("space `per-leg` has 8 values") && e.contains("front_left_upper_leg"),
+            "{e}"
+        );
+        let e = Morphology::checked(ant, 0, &[0.2, f64::NAN])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("lower leg = NaN") && e.contains("[0.01, 10] m"),
+            "{e}"
+        );
+        let e = Morphology::checked(ant, 0, &[20.0, 0.4])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("upper leg = 20"), "{e}");
-        let e = Morphology::checked(ant, 7, &[0.2, 0.4]).unwrap_err().to_string();
+        let e = Morphology::checked(ant, 7, &[0.2, 0.4])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no space 7"), "{e}");
         assert!(Morphology::in_space(1, &[1.0; MAX_PARAMS + 1]).is_err());
     }
 
     #[test]
     fn parses_two_or_more_values() {
-        assert_eq!("0.1, 0.5".parse::<Morphology>().unwrap(), Morphology::new(0.1, 0.5));
+        assert_eq!(
+            "0.1, 0.5".parse::<Morphology>().unwrap(),
+            Morphology::new(0.1, 0.5)
+        );
         let m: Morphology = "1,2,3".parse().unwrap();
         assert_eq!(m.values(), &[1.0, 2.0, 3.0]);
         for bad in ["0.1", "a,b", "1,2,3,4,5,6,7,8,9", ""] {

@@ -19,6 +19,9 @@ pub enum Error {
     /// A body that does not fit its task's body space (see `registry::BodySpace`).
     #[error("{0}")]
     BadBody(String),
+    /// A body set that cannot be made or read: the message names the file, line and column.
+    #[error("{0}")]
+    BadBodies(String),
     /// A learning-set size that is not a k×k square inside the global grid.
     #[error(
         "learning set size {0} is not supported: use a square k×k with k ≤ 18 \

@@ -83,7 +83,7 @@ impl fmt::Display for SetKind {
 
 /// Round a grid value to 9 decimals so that `start + i·step` prints as the decimal it means
 /// (0.30000000000000004 → 0.3). Every grid in the paper has at most 3 decimals.
-fn clean(v: f64) -> f64 {
+pub(crate) fn clean(v: f64) -> f64 {
     (v * 1e9).round() / 1e9
 }
 

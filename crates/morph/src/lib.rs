@@ -12,12 +12,14 @@
 
 pub mod ant;
 pub mod biped;
+pub mod bodies;
 mod body;
 mod error;
 mod grid;
 pub mod mjcf;
 pub mod walker2d;
 
-pub use error::Error;
+pub use bodies::{BodySet, LatticeSpec, SampleSpec};
 pub use body::Morphology;
+pub use error::Error;
 pub use grid::{default_body, GridPoint, GridSpec, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};

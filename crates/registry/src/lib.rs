@@ -19,9 +19,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub mod space;
 pub mod vocab;
+use space::limb;
 pub use space::{BodySpace, MAX_PARAMS, PAPER};
 pub use vocab::{Algo, ScheduleKind, StopReason};
-use space::limb;
 
 /// One body parameter of a task: what it is called, its unit, the values it accepts, the
 /// paper's range of variation for it, and what it sets in the model.
@@ -214,7 +214,12 @@ impl TaskInfo {
             .ok_or_else(|| Error::UnknownSpace {
                 task: self.name,
                 name: name.to_string(),
-                known: self.spaces.iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+                known: self
+                    .spaces
+                    .iter()
+                    .map(|s| s.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
             })
     }
 
@@ -391,12 +396,36 @@ const WALKER2D_SPACES: &[BodySpace] = &[
         name: "left-right",
         about: "each leg's own thigh, leg and foot, right (walker2d.xml's first) then left",
         params: &[
-            limb(THIGH_HALF_LENGTH, "right thigh half-length", "right_thigh_half_length"),
-            limb(LEG_HALF_LENGTH, "right leg half-length", "right_leg_half_length"),
-            limb(FOOT_HALF_LENGTH, "right foot half-length", "right_foot_half_length"),
-            limb(THIGH_HALF_LENGTH, "left thigh half-length", "left_thigh_half_length"),
-            limb(LEG_HALF_LENGTH, "left leg half-length", "left_leg_half_length"),
-            limb(FOOT_HALF_LENGTH, "left foot half-length", "left_foot_half_length"),
+            limb(
+                THIGH_HALF_LENGTH,
+                "right thigh half-length",
+                "right_thigh_half_length",
+            ),
+            limb(
+                LEG_HALF_LENGTH,
+                "right leg half-length",
+                "right_leg_half_length",
+            ),
+            limb(
+                FOOT_HALF_LENGTH,
+                "right foot half-length",
+                "right_foot_half_length",
+            ),
+            limb(
+                THIGH_HALF_LENGTH,
+                "left thigh half-length",
+                "left_thigh_half_length",
+            ),
+            limb(
+                LEG_HALF_LENGTH,
+                "left leg half-length",
+                "left_leg_half_length",
+            ),
+            limb(
+                FOOT_HALF_LENGTH,
+                "left foot half-length",
+                "left_foot_half_length",
+            ),
         ],
     },
 ];
@@ -757,7 +786,12 @@ mod tests {
                 assert_eq!(info.space(space.name).unwrap().1, space);
                 let mut columns = std::collections::HashSet::new();
                 for p in space.params {
-                    assert!(columns.insert(p.column), "{t}/{}: {} twice", space.name, p.column);
+                    assert!(
+                        columns.insert(p.column),
+                        "{t}/{}: {} twice",
+                        space.name,
+                        p.column
+                    );
                     let [lo, hi] = p.range;
                     let [a, b] = p.span;
                     assert!(lo > 0.0 && lo <= a && a < b && b <= hi, "{t}: {}", p.name);
@@ -781,7 +815,10 @@ mod tests {
             assert!(info.space("no-such-space").is_err());
         }
         let e = ANT.info().space("per_arm").unwrap_err().to_string();
-        assert!(e.contains("ant has no body space `per_arm`") && e.contains("paper, per-leg"), "{e}");
+        assert!(
+            e.contains("ant has no body space `per_arm`") && e.contains("paper, per-leg"),
+            "{e}"
+        );
         assert_eq!(ANT.info().space("PER_LEG").unwrap().0, 1);
         let ant = ANT.info();
         let legs = ant.spaces[1].embed(&ant.spaces[0], [0.3, 0.6]);
@@ -803,7 +840,12 @@ mod tests {
                 });
                 let lo = ends.iter().map(|e| e[0]).fold(f64::INFINITY, f64::min);
                 let hi = ends.iter().map(|e| e[1]).fold(f64::NEG_INFINITY, f64::max);
-                assert!((p.span[0] - lo).abs() < 1e-9 && (p.span[1] - hi).abs() < 1e-9, "{t}: {} {:?} vs [{lo}, {hi}]", p.name, p.span);
+                assert!(
+                    (p.span[0] - lo).abs() < 1e-9 && (p.span[1] - hi).abs() < 1e-9,
+                    "{t}: {} {:?} vs [{lo}, {hi}]",
+                    p.name,
+                    p.span
+                );
             }
         }
     }

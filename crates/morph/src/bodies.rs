@@ -1,0 +1,658 @@
+//! Body sets beyond the paper's grid: N-D lattices, lists of bodies from a CSV file, and seeded
+//! samples (uniform and Latin hypercube), in any of a task's body spaces; with the distances
+//! between bodies in normalised physical units (each parameter divided by the width of its
+//! span) and the nearest neighbours they define.
+
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use registry::{BodySpace, Task};
+
+use crate::{Error, Morphology};
+
+/// Most bodies a set may hold (a bound checked before anything is allocated).
+pub const MAX_BODIES: usize = 1_000_000;
+
+/// One axis of a lattice: `count` values from `start` in increments of `step`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Axis {
+    /// The first value.
+    pub start: f64,
+    /// The increment.
+    pub step: f64,
+    /// How many values (≥ 1).
+    pub count: usize,
+}
+
+/// How a body set was made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Source {
+    /// A lattice, one axis per parameter, the first axis outermost.
+    Lattice {
+        /// The axes.
+        axes: Vec<Axis>,
+    },
+    /// The rows of a CSV file.
+    File {
+        /// The file as it was given.
+        path: String,
+    },
+    /// A seeded sample inside the parameters' spans.
+    Sample {
+        /// Uniform or Latin hypercube.
+        kind: SampleKind,
+        /// Bodies drawn.
+        n: usize,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+/// How a sample spreads its bodies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleKind {
+    /// Each value uniform in its parameter's span.
+    Uniform,
+    /// Latin hypercube: each parameter's span cut into `n` equal strata, one body per stratum
+    /// of every parameter, strata paired at random.
+    Latin,
+}
+
+/// `N:SEED` (uniform) or `lhs:N:SEED` (Latin hypercube), as `--sample` takes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleSpec {
+    /// Uniform or Latin hypercube.
+    pub kind: SampleKind,
+    /// Bodies.
+    pub n: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl FromStr for SampleSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let expected = || "expected N:SEED (uniform) or lhs:N:SEED (Latin hypercube)".to_string();
+        let parts: Vec<&str> = s.split(':').map(str::trim).collect();
+        let (kind, n, seed) = match parts[..] {
+            [n, seed] => (SampleKind::Uniform, n, seed),
+            ["uniform", n, seed] => (SampleKind::Uniform, n, seed),
+            ["lhs" | "latin", n, seed] => (SampleKind::Latin, n, seed),
+            _ => return Err(expected()),
+        };
+        let n: usize = n.parse().map_err(|_| expected())?;
+        let seed: u64 = seed.parse().map_err(|_| expected())?;
+        if n == 0 || n > MAX_BODIES {
+            return Err(format!("the sample size must be 1 to {MAX_BODIES}"));
+        }
+        Ok(SampleSpec { kind, n, seed })
+    }
+}
+
+/// `START:STEP:COUNT,START:STEP:COUNT,…`, one axis per parameter, as `--lattice` takes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LatticeSpec(pub Vec<Axis>);
+
+impl FromStr for LatticeSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let expected = || {
+            "expected START:STEP:COUNT per parameter, comma-separated, e.g. 0.2:0.1:4,0.4:0.1:4"
+                .to_string()
+        };
+        s.split(',')
+            .map(|axis| {
+                let parts: Vec<&str> = axis.split(':').map(str::trim).collect();
+                let [start, step, count] = parts[..] else {
+                    return Err(expected());
+                };
+                let axis = Axis {
+                    start: start.parse().map_err(|_| expected())?,
+                    step: step.parse().map_err(|_| expected())?,
+                    count: count.parse().map_err(|_| expected())?,
+                };
+                if !(axis.start.is_finite() && axis.step.is_finite()) || axis.count == 0 {
+                    return Err("each axis needs a finite start and step and a count ≥ 1".into());
+                }
+                Ok(axis)
+            })
+            .collect::<Result<_, _>>()
+            .map(LatticeSpec)
+    }
+}
+
+/// A set of bodies of one task, all in one body space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodySet {
+    /// The task.
+    pub task: Task,
+    /// The space: a position in the task's `spaces`.
+    pub space: usize,
+    /// The bodies, in the set's order (a lattice's first axis outermost; a file's rows).
+    pub bodies: Vec<Morphology>,
+    /// How it was made.
+    pub source: Source,
+}
+
+impl BodySet {
+    fn lookup(task: Task, space: usize) -> Result<&'static BodySpace, Error> {
+        task.info()
+            .spaces
+            .get(space)
+            .ok_or_else(|| Error::BadBody(format!("{task} has no body space {space}")))
+    }
+
+    fn new(
+        task: Task,
+        space: usize,
+        bodies: Vec<Morphology>,
+        source: Source,
+    ) -> Result<Self, Error> {
+        if bodies.is_empty() {
+            return Err(Error::BadBodies(format!("the body set of {task} is empty")));
+        }
+        Ok(BodySet {
+            task,
+            space,
+            bodies,
+            source,
+        })
+    }
+
+    /// The lattice of `axes` (one per parameter of the space; the first axis outermost),
+    /// every body checked against the registry.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] for the wrong number of axes or too many bodies; a body outside
+    /// a parameter's range as [`Morphology::check`].
+    pub fn lattice(task: Task, space: usize, axes: &[Axis]) -> Result<Self, Error> {
+        let info = Self::lookup(task, space)?;
+        if axes.len() != info.params.len() {
+            return Err(Error::BadBodies(format!(
+                "a lattice of {task}'s space `{}` has {} axes ({}), not {}",
+                info.name,
+                info.params.len(),
+                columns(info),
+                axes.len()
+            )));
+        }
+        let total = axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.count))
+            .filter(|&n| n <= MAX_BODIES)
+            .ok_or_else(|| {
+                Error::BadBodies(format!("a lattice holds at most {MAX_BODIES} bodies"))
+            })?;
+        let mut bodies = Vec::with_capacity(total);
+        let mut idx = vec![0usize; axes.len()];
+        let mut values = vec![0.0; axes.len()];
+        for _ in 0..total {
+            for (d, a) in axes.iter().enumerate() {
+                values[d] = crate::grid::clean(a.start + idx[d] as f64 * a.step);
+            }
+            bodies.push(Morphology::checked(task, space, &values)?);
+            // The last axis fastest.
+            for d in (0..axes.len()).rev() {
+                idx[d] += 1;
+                if idx[d] < axes[d].count {
+                    break;
+                }
+                idx[d] = 0;
+            }
+        }
+        Self::new(
+            task,
+            space,
+            bodies,
+            Source::Lattice {
+                axes: axes.to_vec(),
+            },
+        )
+    }
+
+    /// A seeded sample of `n` bodies inside the parameters' spans.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] for `n` = 0 or more than [`MAX_BODIES`].
+    pub fn sample(task: Task, space: usize, spec: SampleSpec) -> Result<Self, Error> {
+        let info = Self::lookup(task, space)?;
+        let SampleSpec { kind, n, seed } = spec;
+        if n == 0 || n > MAX_BODIES {
+            return Err(Error::BadBodies(format!(
+                "a sample holds 1 to {MAX_BODIES} bodies"
+            )));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let d = info.params.len();
+        // u[k][p]: body k's position in parameter p's span, in [0, 1).
+        let mut u = vec![vec![0.0; d]; n];
+        match kind {
+            SampleKind::Uniform => {
+                for row in &mut u {
+                    for x in row.iter_mut() {
+                        *x = rng.gen::<f64>();
+                    }
+                }
+            }
+            SampleKind::Latin => {
+                for p in 0..d {
+                    let mut strata: Vec<usize> = (0..n).collect();
+                    // Fisher–Yates, explicit so the draw sequence is ours to document.
+                    for k in (1..n).rev() {
+                        strata.swap(k, rng.gen_range(0..=k));
+                    }
+                    for (row, s) in u.iter_mut().zip(strata) {
+                        row[p] = (s as f64 + rng.gen::<f64>()) / n as f64;
+                    }
+                }
+            }
+        }
+        let bodies = u
+            .iter()
+            .map(|row| {
+                let values: Vec<f64> = row
+                    .iter()
+                    .zip(info.params)
+                    .map(|(x, p)| p.span[0] + x * (p.span[1] - p.span[0]))
+                    .collect();
+                Morphology::checked(task, space, &values)
+            })
+            .collect::<Result<_, _>>()?;
+        Self::new(task, space, bodies, Source::Sample { kind, n, seed })
+    }
+
+    /// The bodies of a CSV file: a header of the space's column names (with or without the
+    /// unit, e.g. `upper_leg` or `upper_leg_m`), in any order, then one body per row. Blank
+    /// lines and lines starting with `#` are skipped.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] naming the file, line and column: an unknown, repeated or missing
+    /// column, a row of the wrong length, a value that is not a number, non-finite or outside
+    /// its parameter's range, a body repeated from an earlier line, no body at all.
+    pub fn read_csv(task: Task, space: usize, path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::BadBodies(format!("{}: cannot be read: {e}", path.display())))?;
+        Self::parse_csv(task, space, &text, &path.display().to_string())
+    }
+
+    /// [`read_csv`](Self::read_csv) on text; `origin` names it in errors.
+    ///
+    /// # Errors
+    /// As [`read_csv`](Self::read_csv).
+    pub fn parse_csv(task: Task, space: usize, text: &str, origin: &str) -> Result<Self, Error> {
+        let info = Self::lookup(task, space)?;
+        let at = |line: usize, col: Option<usize>, what: String| {
+            Error::BadBodies(match col {
+                Some(c) => format!("{origin}, line {line}, column {c}: {what}"),
+                None => format!("{origin}, line {line}: {what}"),
+            })
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| (k + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((hline, header)) = lines.next() else {
+            return Err(Error::BadBodies(format!(
+                "{origin}: no header: the first line names the columns ({})",
+                columns(info)
+            )));
+        };
+        // order[c] = the parameter of column c.
+        let mut order = Vec::new();
+        for (c, name) in header.split(',').map(str::trim).enumerate() {
+            let Some((p, _)) = info.param(name) else {
+                return Err(at(
+                    hline,
+                    Some(c + 1),
+                    format!(
+                        "unknown column `{name}`: {task}'s space `{}` has {}",
+                        info.name,
+                        columns(info)
+                    ),
+                ));
+            };
+            if order.contains(&p) {
+                return Err(at(
+                    hline,
+                    Some(c + 1),
+                    format!("column `{name}` given twice"),
+                ));
+            }
+            order.push(p);
+        }
+        if let Some(missing) = (0..info.params.len()).find(|p| !order.contains(p)) {
+            return Err(at(
+                hline,
+                None,
+                format!("missing column `{}`", info.params[missing].column),
+            ));
+        }
+        let mut bodies: Vec<Morphology> = Vec::new();
+        let mut first_line: Vec<usize> = Vec::new();
+        let mut values = vec![0.0; info.params.len()];
+        for (line, row) in lines {
+            if bodies.len() == MAX_BODIES {
+                return Err(at(line, None, format!("more than {MAX_BODIES} bodies")));
+            }
+            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            if cells.len() != order.len() {
+                return Err(at(
+                    line,
+                    None,
+                    format!(
+                        "{} values, but the header has {} columns",
+                        cells.len(),
+                        order.len()
+                    ),
+                ));
+            }
+            for (c, (cell, &p)) in cells.iter().zip(&order).enumerate() {
+                let param = &info.params[p];
+                let v: f64 = cell.parse().map_err(|_| {
+                    at(
+                        line,
+                        Some(c + 1),
+                        format!("`{cell}` is not a number ({})", param.column),
+                    )
+                })?;
+                let [lo, hi] = param.range;
+                if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                    return Err(at(
+                        line,
+                        Some(c + 1),
+                        format!(
+                            "{} = {v} is outside its range [{lo}, {hi}] {}",
+                            param.column, param.unit
+                        ),
+                    ));
+                }
+                values[p] = v;
+            }
+            let body = Morphology::checked(task, space, &values)?;
+            if let Some(k) = bodies.iter().position(|b| *b == body) {
+                return Err(at(
+                    line,
+                    None,
+                    format!("the body {body} is already on line {}", first_line[k]),
+                ));
+            }
+            bodies.push(body);
+            first_line.push(line);
+        }
+        if bodies.is_empty() {
+            return Err(Error::BadBodies(format!(
+                "{origin}: the file holds no body, only its header"
+            )));
+        }
+        Self::new(
+            task,
+            space,
+            bodies,
+            Source::File {
+                path: origin.to_string(),
+            },
+        )
+    }
+
+    /// The space's registry entry.
+    pub fn space_info(&self) -> &'static BodySpace {
+        &self.task.info().spaces[self.space]
+    }
+
+    /// The set as CSV with the registry's column names and units (`upper_leg_m,…`), one body
+    /// per line: what [`read_csv`](Self::read_csv) reads back.
+    pub fn to_csv(&self) -> String {
+        let info = self.space_info();
+        let mut out = info
+            .params
+            .iter()
+            .map(|p| p.column_with_unit())
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+        for b in &self.bodies {
+            let row: Vec<String> = b.values().iter().map(|v| v.to_string()).collect();
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+fn columns(space: &BodySpace) -> String {
+    space
+        .params
+        .iter()
+        .map(|p| p.column)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Squared distance between two bodies of one space in normalised physical units: each
+/// parameter's difference divided by the width of its span (`registry::Param::span`).
+pub fn distance2(space: &BodySpace, a: &Morphology, b: &Morphology) -> f64 {
+    space
+        .params
+        .iter()
+        .zip(a.values().iter().zip(b.values()))
+        .map(|(p, (x, y))| {
+            let d = (x - y) / (p.span[1] - p.span[0]);
+            d * d
+        })
+        .sum()
+}
+
+/// The `k` bodies of `bodies` nearest to body `of` (itself excluded), nearest first, ties to
+/// the earlier body.
+pub fn nearest(space: &BodySpace, bodies: &[Morphology], of: usize, k: usize) -> Vec<usize> {
+    let mut others: Vec<(f64, usize)> = bodies
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != of)
+        .map(|(j, b)| (distance2(space, &bodies[of], b), j))
+        .collect();
+    others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    others.into_iter().take(k).map(|(_, j)| j).collect()
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Source::Lattice { axes } => {
+                let a: Vec<String> = axes
+                    .iter()
+                    .map(|a| format!("{}:{}:{}", a.start, a.step, a.count))
+                    .collect();
+                write!(f, "lattice {}", a.join(","))
+            }
+            Source::File { path } => write!(f, "file {path}"),
+            Source::Sample { kind, n, seed } => {
+                let k = match kind {
+                    SampleKind::Uniform => "uniform",
+                    SampleKind::Latin => "Latin hypercube",
+                };
+                write!(f, "{k} sample of {n}, seed {seed}")
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use registry::{ANT, CARTPOLE, WALKER2D};
+
+    fn err(r: Result<BodySet, Error>) -> String {
+        r.unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_lattice_has_the_last_axis_fastest_and_the_papers_values() {
+        let axes = LatticeSpec::from_str("0.1:0.1:3, 0.5:0.1:2").unwrap().0;
+        let set = BodySet::lattice(CARTPOLE, 0, &axes).unwrap();
+        let v: Vec<(f64, f64)> = set.bodies.iter().map(|b| b.paper_pair().unwrap()).collect();
+        assert_eq!(
+            v,
+            [
+                (0.1, 0.5),
+                (0.1, 0.6),
+                (0.2, 0.5),
+                (0.2, 0.6),
+                (0.3, 0.5),
+                (0.3, 0.6)
+            ]
+        );
+        // the paper's grid cells, bit for bit
+        let grid = crate::GridSpec::new(CARTPOLE, registry::GridPreset::Reference);
+        assert_eq!(set.bodies[5], grid.point(2, 1).morph);
+        let three = BodySet::lattice(
+            CARTPOLE,
+            1,
+            &LatticeSpec::from_str("0.1:0.1:2,0.5:0.5:2,1:0.5:3")
+                .unwrap()
+                .0,
+        )
+        .unwrap();
+        assert_eq!(three.bodies.len(), 12);
+        assert_eq!(three.bodies[11].values(), &[0.2, 1.0, 2.0]);
+        assert!(err(BodySet::lattice(CARTPOLE, 1, &axes))
+            .contains("has 3 axes (pole_mass, pole_half_length, cart_mass), not 2"));
+        let e = err(BodySet::lattice(
+            CARTPOLE,
+            0,
+            &LatticeSpec::from_str("-1:0.1:3,0.5:0.1:2").unwrap().0,
+        ));
+        assert!(e.contains("pole mass = -1"), "{e}");
+        let huge = [Axis {
+            start: 0.2,
+            step: 0.0,
+            count: 1 << 20,
+        }; 8];
+        assert!(err(BodySet::lattice(ANT, 1, &huge)).contains("at most"));
+        assert!(
+            LatticeSpec::from_str("0.1:0.1").is_err()
+                && LatticeSpec::from_str("0.1:0.1:0").is_err()
+        );
+    }
+
+    #[test]
+    fn csv_files_read_strictly_with_line_and_column() {
+        let ok = "# Ant, one short leg\nfront_left_upper_leg,front_left_lower_leg,front_right_upper_leg_m,front_right_lower_leg,back_left_upper_leg,back_left_lower_leg,back_right_upper_leg,back_right_lower_leg\n0.2,0.4,0.2,0.4,0.2,0.4,0.2,0.4\n\n0.2,0.1,0.2,0.4,0.2,0.4,0.2,0.4\n";
+        let set = BodySet::parse_csv(ANT, 1, ok, "b.csv").unwrap();
+        assert_eq!(set.bodies.len(), 2);
+        assert_eq!(set.bodies[1][1], 0.1);
+        assert_eq!(
+            BodySet::parse_csv(ANT, 1, &set.to_csv(), "again")
+                .unwrap()
+                .bodies,
+            set.bodies
+        );
+        // columns in another order
+        let swapped =
+            BodySet::parse_csv(CARTPOLE, 0, "pole_half_length_m,pole_mass\n0.5,0.1\n", "s")
+                .unwrap();
+        assert_eq!(swapped.bodies[0], Morphology::new(0.1, 0.5));
+        let cases = [
+            (
+                "pole_mass,pole_length\n0.1,0.5\n",
+                "s, line 1, column 2: unknown column `pole_length`",
+            ),
+            (
+                "pole_mass\n0.1\n",
+                "s, line 1: missing column `pole_half_length`",
+            ),
+            (
+                "pole_mass,pole_mass\n",
+                "s, line 1, column 2: column `pole_mass` given twice",
+            ),
+            (
+                "pole_mass,pole_half_length\n0.1,0.5\n0.1,x\n",
+                "s, line 3, column 2: `x` is not a number",
+            ),
+            (
+                "pole_mass,pole_half_length\n0.1,0.5\n0.1,inf\n",
+                "s, line 3, column 2: pole_half_length = inf is outside its range",
+            ),
+            (
+                "pole_mass,pole_half_length\n2000,0.5\n",
+                "s, line 2, column 1: pole_mass = 2000 is outside its range [0.001, 1000] kg",
+            ),
+            (
+                "pole_mass,pole_half_length\n0.1,0.5\n0.2,0.5\n0.1,0.50\n",
+                "s, line 4: the body (0.1, 0.5) is already on line 2",
+            ),
+            (
+                "pole_mass,pole_half_length\n0.1\n",
+                "s, line 2: 1 values, but the header has 2 columns",
+            ),
+            ("pole_mass,pole_half_length\n", "s: the file holds no body"),
+            ("", "s: no header"),
+        ];
+        for (text, want) in cases {
+            let e = err(BodySet::parse_csv(CARTPOLE, 0, text, "s"));
+            assert!(e.contains(want), "{text:?}: {e}");
+        }
+        let e = err(BodySet::read_csv(
+            CARTPOLE,
+            0,
+            Path::new("/nonexistent/bodies.csv"),
+        ));
+        assert!(e.contains("/nonexistent/bodies.csv: cannot be read"), "{e}");
+    }
+
+    #[test]
+    fn samples_are_seeded_inside_the_spans_and_latin_hypercubes_fill_every_stratum() {
+        let spec = |s: &str| SampleSpec::from_str(s).unwrap();
+        let a = BodySet::sample(WALKER2D, 1, spec("50:7")).unwrap();
+        assert_eq!(
+            a,
+            BodySet::sample(WALKER2D, 1, spec("uniform:50:7")).unwrap()
+        );
+        assert_ne!(
+            a.bodies,
+            BodySet::sample(WALKER2D, 1, spec("50:8")).unwrap().bodies
+        );
+        let params = WALKER2D.info().spaces[1].params;
+        for b in &a.bodies {
+            for (v, p) in b.values().iter().zip(params) {
+                assert!(p.span[0] <= *v && *v <= p.span[1]);
+            }
+        }
+        let n = 20;
+        let lhs = BodySet::sample(ANT, 1, spec("lhs:20:3")).unwrap();
+        for (d, p) in ANT.info().spaces[1].params.iter().enumerate() {
+            let mut strata: Vec<usize> = lhs
+                .bodies
+                .iter()
+                .map(|b| ((b[d] - p.span[0]) / (p.span[1] - p.span[0]) * n as f64) as usize)
+                .collect();
+            strata.sort_unstable();
+            assert_eq!(strata, (0..n).collect::<Vec<_>>(), "axis {d}");
+        }
+        for bad in ["0:1", "x:1", "lhs:5", "cube:5:1"] {
+            assert!(SampleSpec::from_str(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn distances_are_normalised_by_the_spans() {
+        let space = &CARTPOLE.info().spaces[0];
+        // pole mass span 1.7 kg, half-length span 2.1 m
+        let a = Morphology::new(0.1, 0.5);
+        let b = Morphology::new(0.1 + 1.7, 0.5);
+        let c = Morphology::new(0.1, 0.5 + 2.1);
+        assert!((distance2(space, &a, &b) - 1.0).abs() < 1e-12);
+        assert!((distance2(space, &a, &c) - 1.0).abs() < 1e-12);
+        let bodies = [a, Morphology::new(0.2, 0.5), Morphology::new(0.1, 0.6), b];
+        // 0.1 kg is 0.059 of the mass span, 0.1 m is 0.048 of the length span
+        assert_eq!(nearest(space, &bodies, 0, 2), [2, 1]);
+    }
+}
