@@ -31,6 +31,9 @@ pub enum Command {
     Model(ModelArgs),
     /// Draw a controller on one or several bodies, headless, into a video or frames.
     Render(RenderArgs),
+    /// List a task's body spaces: each parameter's unit, default, accepted range, the paper's
+    /// span and what it sets in the model.
+    Spaces(SpacesArgs),
     /// Build the figures and tables from run directories.
     Report(ReportArgs),
     /// Plan, run and follow a whole study (locally or as a Slurm job array).
@@ -201,8 +204,48 @@ pub struct EvaluateArgs {
     /// physical (parameter distance in the task's units) or grid (distance in grid indices).
     #[arg(long, default_value = "physical")]
     pub nearest: experiment::score::NearestMetric,
+    /// Score a body set instead of the named sets (into eval/bodies-NAME*.csv; the ensemble's
+    /// nearest body in units normalised by each parameter's span).
+    #[command(flatten)]
+    pub body_set: BodySetFlags,
+    /// Body space of --bodies, --lattice or --sample.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
+    /// Name of the body set's files [default: the file's stem, else `lattice` or `sample`]
+    #[arg(long)]
+    pub name: Option<String>,
     #[command(flatten)]
     pub run: RunFlags,
+}
+
+/// A body set beyond the paper's grid, in one of the task's body spaces (`generalist spaces`).
+#[derive(Debug, Args, Default)]
+#[command(group(clap::ArgGroup::new("body_set").args(["bodies", "lattice", "sample"])))]
+pub struct BodySetFlags {
+    /// A CSV file of bodies: a header of the space's column names (`generalist spaces`), one
+    /// body per line.
+    #[arg(long, value_name = "FILE")]
+    pub bodies: Option<PathBuf>,
+    /// A lattice, one START:STEP:COUNT per parameter of the space, comma-separated, the first
+    /// axis outermost (e.g. 0.2:0.1:4,0.4:0.1:4).
+    #[arg(long, value_name = "AXES", allow_hyphen_values = true)]
+    pub lattice: Option<morph::LatticeSpec>,
+    /// A seeded sample inside the parameters' spans: N:SEED (uniform) or lhs:N:SEED (Latin
+    /// hypercube).
+    #[arg(long, value_name = "SPEC")]
+    pub sample: Option<morph::SampleSpec>,
+}
+
+impl BodySetFlags {
+    /// The body set asked for, if any.
+    pub fn selection(&self) -> Option<morph::Selection> {
+        match (&self.bodies, &self.lattice, self.sample) {
+            (Some(f), _, _) => Some(morph::Selection::File(f.clone())),
+            (_, Some(l), _) => Some(morph::Selection::Lattice(l.clone())),
+            (_, _, Some(s)) => Some(morph::Selection::Sample(s)),
+            _ => None,
+        }
+    }
 }
 
 /// Which controller an episode runs, and how it starts.
@@ -227,9 +270,13 @@ pub struct RolloutArgs {
     /// Task.
     #[arg(long)]
     pub task: Task,
-    /// Body parameters P1,P2 in the task's units (CartPole: pole mass, half-length).
+    /// Body parameters in the task's units, comma-separated: P1,P2 for the paper's space
+    /// (CartPole: pole mass, half-length), one value per parameter for another --space.
     #[arg(long, allow_hyphen_values = true)]
     pub morph: Morphology,
+    /// Body space of --morph (`generalist spaces` lists a task's spaces).
+    #[arg(long, default_value = "paper")]
+    pub space: String,
     #[command(flatten)]
     pub episode: EpisodeFlags,
     /// Steps at most [default: the task's episode length, nStep + 1]
@@ -246,7 +293,8 @@ pub struct RenderArgs {
     /// Task.
     #[arg(long)]
     pub task: Task,
-    /// A body P1,P2 in the task's units; repeat for a montage (one panel per body).
+    /// A body P1,P2 in the task's units (one value per parameter of another --space); repeat
+    /// for a montage (one panel per body).
     #[arg(
         long = "morph",
         value_name = "P1,P2",
@@ -254,6 +302,9 @@ pub struct RenderArgs {
         required = true
     )]
     pub bodies: Vec<Morphology>,
+    /// Body space of --morph.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
     #[command(flatten)]
     pub episode: EpisodeFlags,
     /// Steps at most [default: the task's episode length, nStep + 1]
@@ -298,6 +349,12 @@ pub struct GridArgs {
     /// Grid start values.
     #[arg(long, default_value = "reference")]
     pub grid: GridPreset,
+    /// List a body set instead of a named set.
+    #[command(flatten)]
+    pub body_set: BodySetFlags,
+    /// Body space of --bodies, --lattice or --sample.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
 }
 
 #[derive(Debug, Args)]
@@ -305,9 +362,19 @@ pub struct ModelArgs {
     /// Task.
     #[arg(long)]
     pub task: Task,
-    /// Body parameters P1,P2.
+    /// Body parameters P1,P2 (one value per parameter of another --space).
     #[arg(long, allow_hyphen_values = true)]
     pub morph: Morphology,
+    /// Body space of --morph.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
+}
+
+#[derive(Debug, Args)]
+pub struct SpacesArgs {
+    /// Task [default: every task]
+    #[arg(long)]
+    pub task: Option<Task>,
 }
 
 #[derive(Debug, Args)]

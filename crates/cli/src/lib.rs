@@ -89,11 +89,16 @@ where
     };
     let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
-        Command::Evaluate(a) => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
+        Command::Evaluate(a) => match a.body_set.selection() {
+            Some(sel) => evaluate_bodies(&a, &sel, &interrupt),
+            None => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
+        },
+        Command::Spaces(a) => spaces(a).map(|()| Exit::Done),
         Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Done),
         Command::Grid(a) => grid(a).map(|()| Exit::Done),
         Command::Model(a) => {
-            outp!("{}", experiment::rollout::describe(a.task, a.morph)?)?;
+            let body = morph::bodies::place(a.task, &a.space, a.morph)?;
+            outp!("{}", experiment::rollout::describe(a.task, body)?)?;
             Ok(Exit::Done)
         }
         Command::Render(a) => render(a, &interrupt).map(|()| Exit::Done),
@@ -229,6 +234,81 @@ fn evaluate(
     Ok(Exit::Done)
 }
 
+fn evaluate_bodies(
+    a: &args::EvaluateArgs,
+    sel: &morph::Selection,
+    interrupt: &Interrupt,
+) -> Result<Exit> {
+    let run = &a.run_dir;
+    let manifest: runfmt::Manifest<experiment::ExperimentConfig> = runfmt::Manifest::read(run)?;
+    let set = morph::BodySet::select(manifest.config.task, &a.space, sel)?;
+    let name = a.name.clone().unwrap_or_else(|| sel.default_name());
+    let pool = experiment::pool(a.run.threads)?;
+    let display = Display::new(run.display().to_string(), a.run.quiet, a.run.log_every);
+    let every =
+        Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
+    let score = pool.install(|| {
+        experiment::score::evaluate_bodies(run, &set, &name, every, interrupt, &|p| {
+            display.evaluate(p)
+        })
+    });
+    display.finish();
+    let Some(s) = score? else {
+        noteln!(
+            "{}: interrupted before the body set {name} was scored; nothing written, score it again",
+            run.display()
+        );
+        return Ok(Exit::Resume);
+    };
+    let unstable: usize = s.unstable.iter().sum();
+    noteln!(
+        "{}: {} ({} bodies of space `{}`, {}){}, mean nearest score {:.2}{}",
+        run.display(),
+        s.set,
+        s.morphologies,
+        set.space_info().name,
+        set.source,
+        if s.provisional {
+            " (provisional ensemble: written to eval/provisional/)"
+        } else {
+            ""
+        },
+        s.nearest_mean,
+        if unstable > 0 {
+            format!(", unstable episodes per controller {:?}", s.unstable)
+        } else {
+            String::new()
+        }
+    );
+    Ok(Exit::Done)
+}
+
+fn spaces(a: args::SpacesArgs) -> Result<()> {
+    let tasks: Vec<Task> = match a.task {
+        Some(t) => vec![t],
+        None => registry::Task::all().collect(),
+    };
+    for t in tasks {
+        for s in t.info().spaces {
+            outln!("{t} {}: {} ({} parameters)", s.name, s.about, s.params.len())?;
+            for p in s.params {
+                outln!(
+                    "    {:<30} {} default {}, range [{}, {}], span [{}, {}]: {}",
+                    p.column,
+                    p.unit,
+                    p.default,
+                    p.range[0],
+                    p.range[1],
+                    p.span[0],
+                    p.span[1],
+                    p.maps
+                )?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The controller of `--controller FILE` or `--zero`, and the task options it runs under
 /// (its run's, when the file is in a run directory).
 fn controller_arg(
@@ -251,7 +331,7 @@ fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
     let max_steps = a.max_steps.unwrap_or(a.task.info().max_steps());
     let req = experiment::rollout::RolloutRequest {
         task: a.task,
-        body: a.morph,
+        body: morph::bodies::place(a.task, &a.space, a.morph)?,
         options: &options,
         controller: &controller,
         reset: a.episode.reset,
@@ -318,7 +398,12 @@ fn render(_: args::RenderArgs, _: &Interrupt) -> Result<()> {
 
 #[cfg(feature = "render")]
 fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
-    let bodies = &a.bodies;
+    let bodies: Vec<morph::Morphology> = a
+        .bodies
+        .iter()
+        .map(|&b| morph::bodies::place(a.task, &a.space, b))
+        .collect::<Result<_, _>>()?;
+    let bodies = &bodies;
     let (controller, options) = controller_arg(a.task, &a.episode)?;
     let mut req = render::RenderRequest::new(a.task);
     // The first SIGTERM, SIGINT or SIGHUP stops it: the partial output is removed.
@@ -382,6 +467,21 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
 }
 
 fn grid(a: args::GridArgs) -> Result<()> {
+    if let Some(sel) = a.body_set.selection() {
+        let set = morph::BodySet::select(a.task, &a.space, &sel)?;
+        let cols: Vec<String> = set
+            .space_info()
+            .params
+            .iter()
+            .map(|p| p.column_with_unit())
+            .collect();
+        outln!("body,{}", cols.join(","))?;
+        for (k, b) in set.bodies.iter().enumerate() {
+            let v: Vec<String> = b.values().iter().map(f64::to_string).collect();
+            outln!("{k},{}", v.join(","))?;
+        }
+        return Ok(());
+    }
     let grid = GridSpec::new(a.task, a.grid);
     let [n1, n2] = a.task.info().params;
     outln!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit())?;

@@ -23,11 +23,30 @@ use crate::config::ExperimentConfig;
 use crate::evaluator::ParallelEvaluator;
 use crate::{Error, Interrupt};
 
+/// A set scored: one of the paper's named sets, or a body set (`--bodies`, `--lattice`,
+/// `--sample`) under its name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SetName {
+    /// A named set of the run's grid.
+    Named(SetKind),
+    /// A body set, written as `eval/bodies-NAME*.csv`.
+    Bodies(String),
+}
+
+impl std::fmt::Display for SetName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SetName::Named(k) => write!(f, "{k}"),
+            SetName::Bodies(name) => write!(f, "bodies-{name}"),
+        }
+    }
+}
+
 /// What scoring one set measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SetScore {
     /// The set.
-    pub set: SetKind,
+    pub set: SetName,
     /// Morphologies in it.
     pub morphologies: usize,
     /// Mean of the `nearest` score over them (−∞ if one of its episodes was unstable).
@@ -39,10 +58,10 @@ pub struct SetScore {
 }
 
 /// Progress of a scoring: episodes done and in all.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EvalProgress {
     /// The set being scored.
-    pub set: SetKind,
+    pub set: SetName,
     /// Episodes done.
     pub done: u64,
     /// Episodes in all for this set.
@@ -152,22 +171,9 @@ pub fn evaluate_with(
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Vec<SetScore>, Error> {
-    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
+    let (manifest, ensemble) = load(run)?;
     let provisional = manifest.status != Status::Done;
-    let ensemble = ClustersFile::read_ensemble(run)?;
     let config = &manifest.config;
-    let mlp = config.mlp();
-    for c in &ensemble.controllers {
-        if c.task != config.task || c.layout != mlp.layout || c.variant != mlp.variant.name() {
-            return Err(Error::run_dir(
-                run,
-                format!(
-                    "has a controller (cluster {}) for {} {} {:?}, but the run is {} {} {:?}",
-                    c.cluster, c.task, c.variant, c.layout, config.task, mlp.variant, mlp.layout
-                ),
-            ));
-        }
-    }
     let scoring = Scoring {
         run,
         config,
@@ -200,6 +206,56 @@ struct Scoring<'a> {
     progress: &'a (dyn Fn(EvalProgress) + Sync),
 }
 
+/// Every controller of the ensemble on every body of `points`; `None` when the interrupt
+/// stopped it.
+fn run_points(
+    s: &Scoring<'_>,
+    set: &SetName,
+    points: &[GridPoint],
+) -> Result<Option<Vec<tasks::Episode>>, Error> {
+    let Scoring {
+        config,
+        ensemble,
+        every,
+        interrupt,
+        progress,
+        ..
+    } = *s;
+    let ctrls = &ensemble.controllers;
+    let eval = ParallelEvaluator::for_points(config, points)?;
+    let jobs: Vec<(&[f64], usize)> = ctrls
+        .iter()
+        .flat_map(|c| (0..points.len()).map(move |m| (c.params.as_slice(), m)))
+        .collect();
+    let total = jobs.len() as u64;
+    let finished = AtomicBool::new(false);
+    let at = |done| EvalProgress {
+        set: set.clone(),
+        done,
+        total,
+    };
+    let episodes = std::thread::scope(|s| {
+        s.spawn(|| {
+            let mut last = std::time::Instant::now();
+            progress(at(0));
+            while !finished.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(50).min(every));
+                if last.elapsed() >= every && !finished.load(Ordering::Relaxed) {
+                    last = std::time::Instant::now();
+                    progress(at(eval.episodes_done()));
+                }
+            }
+        });
+        let r = eval.episodes_unless(&jobs, interrupt);
+        finished.store(true, Ordering::Relaxed);
+        r
+    })?;
+    if episodes.is_some() {
+        progress(at(total));
+    }
+    Ok(episodes)
+}
+
 /// Score `set`; `None` when the interrupt stopped it (nothing written).
 fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
     let Scoring {
@@ -208,55 +264,16 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
         metric,
         ensemble,
         provisional,
-        every,
-        interrupt,
-        progress,
+        ..
     } = *s;
     let ctrls = &ensemble.controllers;
     let grid = config.grid_spec();
     let points: Vec<GridPoint> = grid.set(set, config.set_size)?;
-    let eval = ParallelEvaluator::for_points(config, &points)?;
-    let jobs: Vec<(&[f64], usize)> = ctrls
-        .iter()
-        .flat_map(|c| (0..points.len()).map(move |m| (c.params.as_slice(), m)))
-        .collect();
-    let total = jobs.len() as u64;
-    let finished = AtomicBool::new(false);
-    let episodes = std::thread::scope(|s| {
-        s.spawn(|| {
-            let mut last = std::time::Instant::now();
-            progress(EvalProgress {
-                set,
-                done: 0,
-                total,
-            });
-            while !finished.load(Ordering::Relaxed) {
-                std::thread::sleep(Duration::from_millis(50).min(every));
-                if last.elapsed() >= every && !finished.load(Ordering::Relaxed) {
-                    last = std::time::Instant::now();
-                    progress(EvalProgress {
-                        set,
-                        done: eval.episodes_done(),
-                        total,
-                    });
-                }
-            }
-        });
-        let r = eval.episodes_unless(&jobs, interrupt);
-        finished.store(true, Ordering::Relaxed);
-        r
-    })?;
-    let Some(episodes) = episodes else {
+    let Some(episodes) = run_points(s, &SetName::Named(set), &points)? else {
         return Ok(None);
     };
-    progress(EvalProgress {
-        set,
-        done: total,
-        total,
-    });
-
     let n = points.len();
-    let mut long = Vec::with_capacity(jobs.len());
+    let mut long = Vec::with_capacity(ctrls.len() * n);
     let mut unstable = vec![0usize; ctrls.len()];
     for (k, c) in ctrls.iter().enumerate() {
         for (m, p) in points.iter().enumerate() {
@@ -320,12 +337,198 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
         &scores,
     )?;
     Ok(Some(SetScore {
-        set,
+        set: SetName::Named(set),
         morphologies: n,
         nearest_mean: sum / n as f64,
         unstable,
         provisional,
     }))
+}
+
+/// Score every controller of the run in `run` on the bodies of `set` (any of the task's body
+/// spaces), as the body set `name`: writes `eval/bodies-NAME.csv` (every controller on every
+/// body), `eval/bodies-NAME-scores.csv` (the ensemble's three scores per body, the body's
+/// parameters under the registry's column names) and `eval/bodies-NAME.json` (the task,
+/// space and where the bodies came from); under `eval/provisional/` while the run is
+/// unfinished. The ensemble's `nearest` controller owns the learning body nearest in
+/// normalised physical units (each parameter divided by the width of its span), the learning
+/// bodies placed in the set's space as its symmetric points. `None` when the interrupt
+/// stopped it (nothing written).
+///
+/// # Errors
+/// As [`evaluate`]; a set of another task; a name that is not a plain word.
+pub fn evaluate_bodies(
+    run: &Path,
+    set: &morph::BodySet,
+    name: &str,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Option<SetScore>, Error> {
+    if name.is_empty()
+        || name.len() > 64
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(Error::Config {
+            origin: format!("the body set name `{name}`"),
+            message: "use 1 to 64 letters, digits, `-` or `_`".into(),
+        });
+    }
+    let (manifest, ensemble) = load(run)?;
+    let provisional = manifest.status != Status::Done;
+    let config = &manifest.config;
+    if set.task != config.task {
+        return Err(Error::run_dir(
+            run,
+            format!(
+                "is a {} run; the body set is of {}: give bodies of {}",
+                config.task, set.task, config.task
+            ),
+        ));
+    }
+    let scoring = Scoring {
+        run,
+        config,
+        metric: NearestMetric::Physical,
+        ensemble: &ensemble,
+        provisional,
+        every,
+        interrupt,
+        progress,
+    };
+    let points: Vec<GridPoint> = set
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(k, &morph)| GridPoint { i: k, j: 0, morph })
+        .collect();
+    let label = SetName::Bodies(name.to_string());
+    let Some(episodes) = run_points(&scoring, &label, &points)? else {
+        return Ok(None);
+    };
+    let ctrls = &ensemble.controllers;
+    let space = set.space_info();
+    let info = config.task.info();
+    let grid = config.grid_spec();
+    // The learning bodies, in grid order, as symmetric points of the set's space.
+    let mut owned: Vec<((usize, usize), usize)> = ensemble
+        .clusters
+        .clusters
+        .iter()
+        .flat_map(|c| c.cells.iter().map(move |&m| (m, c.cluster)))
+        .collect();
+    owned.sort_unstable();
+    let learning: Vec<(morph::Morphology, usize)> = owned
+        .iter()
+        .map(|&((i, j), c)| {
+            let m = grid.point(i, j).morph;
+            let v = space.embed(&info.spaces[0], [m[0], m[1]]);
+            morph::Morphology::in_space(set.space, &v[..space.params.len()]).map(|b| (b, c))
+        })
+        .collect::<Result<_, _>>()?;
+    let n = points.len();
+    let cols: Vec<String> = space.params.iter().map(|p| p.column_with_unit()).collect();
+    let num = |v: f64| v.to_string();
+    let mut long = format!("cluster,body,{},reward,steps,unstable\n", cols.join(","));
+    let mut unstable = vec![0usize; ctrls.len()];
+    for (k, c) in ctrls.iter().enumerate() {
+        for (m, p) in points.iter().enumerate() {
+            let ep = &episodes[k * n + m];
+            unstable[k] += usize::from(ep.unstable);
+            let values: Vec<String> = p.morph.values().iter().map(|&v| num(v)).collect();
+            long.push_str(&format!(
+                "{},{m},{},{},{},{}\n",
+                c.cluster,
+                values.join(","),
+                num(ep.reward),
+                ep.steps,
+                ep.unstable
+            ));
+        }
+    }
+    let mut scores = format!(
+        "body,{},first,nearest,best,nearest_cluster,unstable\n",
+        cols.join(",")
+    );
+    let mut sum = 0.0;
+    for (m, p) in points.iter().enumerate() {
+        let score = |k: usize| episodes[k * n + m].score();
+        let owner = learning
+            .iter()
+            .map(|(b, c)| (morph::bodies::distance2(space, b, &p.morph), *c))
+            .fold(None, |best: Option<(f64, usize)>, (d, c)| match best {
+                Some((bd, _)) if bd <= d => best,
+                _ => Some((d, c)),
+            })
+            .map_or(ctrls[0].cluster, |(_, c)| c);
+        let owner_k = ctrls.iter().position(|c| c.cluster == owner).unwrap_or(0);
+        let best = (0..ctrls.len())
+            .map(score)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let values: Vec<String> = p.morph.values().iter().map(|&v| num(v)).collect();
+        let bad = (0..ctrls.len())
+            .filter(|&k| episodes[k * n + m].unstable)
+            .count();
+        scores.push_str(&format!(
+            "{m},{},{},{},{},{owner},{bad}\n",
+            values.join(","),
+            num(score(0)),
+            num(score(owner_k)),
+            num(best)
+        ));
+        sum += score(owner_k);
+    }
+    let dir = runfmt::atomic::real_dir(
+        run,
+        Path::new(if provisional {
+            runfmt::paths::PROVISIONAL_EVAL
+        } else {
+            runfmt::paths::EVAL
+        }),
+    )?;
+    let about = serde_json::json!({
+        "task": config.task,
+        "space": space.name,
+        "source": set.source,
+        "bodies": n,
+    });
+    let about = serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
+    runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.json")), &about)?;
+    runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.csv")), long.as_bytes())?;
+    runfmt::atomic::write_atomic(
+        &dir.join(format!("bodies-{name}-scores.csv")),
+        scores.as_bytes(),
+    )?;
+    Ok(Some(SetScore {
+        set: label,
+        morphologies: n,
+        nearest_mean: sum / n as f64,
+        unstable,
+        provisional,
+    }))
+}
+
+/// The run's manifest and ensemble, every controller checked against the run's task and
+/// network.
+fn load(run: &Path) -> Result<(Manifest<ExperimentConfig>, runfmt::Ensemble), Error> {
+    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
+    let ensemble = ClustersFile::read_ensemble(run)?;
+    let config = &manifest.config;
+    let mlp = config.mlp();
+    for c in &ensemble.controllers {
+        if c.task != config.task || c.layout != mlp.layout || c.variant != mlp.variant.name() {
+            return Err(Error::run_dir(
+                run,
+                format!(
+                    "has a controller (cluster {}) for {} {} {:?}, but the run is {} {} {:?}",
+                    c.cluster, c.task, c.variant, c.layout, config.task, mlp.variant, mlp.layout
+                ),
+            ));
+        }
+    }
+    Ok((manifest, ensemble))
 }
 
 /// Whether `run` has final scores for every set of `sets`.

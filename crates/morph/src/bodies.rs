@@ -128,6 +128,62 @@ impl FromStr for LatticeSpec {
     }
 }
 
+/// Where a body set comes from, as the command line gives it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Selection {
+    /// A CSV file (`--bodies FILE`).
+    File(std::path::PathBuf),
+    /// A lattice (`--lattice AXES`).
+    Lattice(LatticeSpec),
+    /// A sample (`--sample SPEC`).
+    Sample(SampleSpec),
+}
+
+impl Selection {
+    /// A name for the set's files: the file's stem (letters, digits, `-`, `_` kept, others
+    /// `_`), else `lattice` or `sample`.
+    pub fn default_name(&self) -> String {
+        match self {
+            Selection::File(p) => p
+                .file_stem()
+                .map(|s| {
+                    s.to_string_lossy()
+                        .chars()
+                        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+                        .take(64)
+                        .collect()
+                })
+                .filter(|s: &String| !s.is_empty())
+                .unwrap_or_else(|| "bodies".into()),
+            Selection::Lattice(_) => "lattice".into(),
+            Selection::Sample(_) => "sample".into(),
+        }
+    }
+}
+
+/// The position of `task`'s body space `name`.
+///
+/// # Errors
+/// [`Error::BadBody`] naming the task's spaces.
+pub fn space_index(task: Task, name: &str) -> Result<usize, Error> {
+    task.info()
+        .space(name)
+        .map(|(k, _)| k)
+        .map_err(|e| Error::BadBody(e.to_string()))
+}
+
+/// A body read from the command line (`--morph V1,V2,…`) placed in `task`'s space `space`
+/// and checked against it.
+///
+/// # Errors
+/// An unknown space, the wrong number of values, a value outside its range.
+pub fn place(task: Task, space: &str, body: Morphology) -> Result<Morphology, Error> {
+    let k = space_index(task, space)?;
+    let placed = body.placed(k)?;
+    placed.check(task)?;
+    Ok(placed)
+}
+
 /// A set of bodies of one task, all in one body space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodySet {
@@ -400,6 +456,20 @@ impl BodySet {
                 path: origin.to_string(),
             },
         )
+    }
+
+    /// The set `selection` of `task`'s space `space` (by name).
+    ///
+    /// # Errors
+    /// An unknown space; as [`read_csv`](Self::read_csv), [`lattice`](Self::lattice) and
+    /// [`sample`](Self::sample).
+    pub fn select(task: Task, space: &str, selection: &Selection) -> Result<Self, Error> {
+        let k = space_index(task, space)?;
+        match selection {
+            Selection::File(path) => Self::read_csv(task, k, path),
+            Selection::Lattice(spec) => Self::lattice(task, k, &spec.0),
+            Selection::Sample(spec) => Self::sample(task, k, *spec),
+        }
     }
 
     /// The space's registry entry.

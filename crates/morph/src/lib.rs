@@ -19,7 +19,7 @@ mod grid;
 pub mod mjcf;
 pub mod walker2d;
 
-pub use bodies::{BodySet, LatticeSpec, SampleSpec};
+pub use bodies::{BodySet, LatticeSpec, SampleSpec, Selection};
 pub use body::Morphology;
 pub use error::Error;
 pub use grid::{default_body, GridPoint, GridSpec, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
