@@ -430,28 +430,28 @@ pub fn evaluate_bodies(
         .collect::<Result<_, _>>()?;
     let n = points.len();
     let cols: Vec<String> = space.params.iter().map(|p| p.column_with_unit()).collect();
-    let num = |v: f64| v.to_string();
-    let mut long = format!("cluster,body,{},reward,steps,unstable\n", cols.join(","));
+    let header = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter()
+            .map(|s| s.to_string())
+            .chain(cols.iter().cloned())
+            .chain(tail.iter().map(|s| s.to_string()))
+            .collect()
+    };
+    use runfmt::Field::{Flag, Int, Num};
+    let body = |p: &GridPoint| p.morph.values().iter().map(|&v| Num(v)).collect::<Vec<_>>();
+    let mut long = Vec::with_capacity(ctrls.len() * n);
     let mut unstable = vec![0usize; ctrls.len()];
     for (k, c) in ctrls.iter().enumerate() {
         for (m, p) in points.iter().enumerate() {
             let ep = &episodes[k * n + m];
             unstable[k] += usize::from(ep.unstable);
-            let values: Vec<String> = p.morph.values().iter().map(|&v| num(v)).collect();
-            long.push_str(&format!(
-                "{},{m},{},{},{},{}\n",
-                c.cluster,
-                values.join(","),
-                num(ep.reward),
-                ep.steps,
-                ep.unstable
-            ));
+            let mut row = vec![Int(c.cluster as u64), Int(m as u64)];
+            row.extend(body(p));
+            row.extend([Num(ep.reward), Int(ep.steps as u64), Flag(ep.unstable)]);
+            long.push(row);
         }
     }
-    let mut scores = format!(
-        "body,{},first,nearest,best,nearest_cluster,unstable\n",
-        cols.join(",")
-    );
+    let mut scores = Vec::with_capacity(n);
     let mut sum = 0.0;
     for (m, p) in points.iter().enumerate() {
         let score = |k: usize| episodes[k * n + m].score();
@@ -467,17 +467,19 @@ pub fn evaluate_bodies(
         let best = (0..ctrls.len())
             .map(score)
             .fold(f64::NEG_INFINITY, f64::max);
-        let values: Vec<String> = p.morph.values().iter().map(|&v| num(v)).collect();
         let bad = (0..ctrls.len())
             .filter(|&k| episodes[k * n + m].unstable)
             .count();
-        scores.push_str(&format!(
-            "{m},{},{},{},{},{owner},{bad}\n",
-            values.join(","),
-            num(score(0)),
-            num(score(owner_k)),
-            num(best)
-        ));
+        let mut row = vec![Int(m as u64)];
+        row.extend(body(p));
+        row.extend([
+            Num(score(0)),
+            Num(score(owner_k)),
+            Num(best),
+            Int(owner as u64),
+            Int(bad as u64),
+        ]);
+        scores.push(row);
         sum += score(owner_k);
     }
     let dir = runfmt::atomic::real_dir(
@@ -496,10 +498,18 @@ pub fn evaluate_bodies(
     });
     let about = serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
     runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.json")), &about)?;
-    runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.csv")), long.as_bytes())?;
-    runfmt::atomic::write_atomic(
+    runfmt::write_table(
+        &dir.join(format!("bodies-{name}.csv")),
+        &header(&["cluster", "body"], &["reward", "steps", "unstable"]),
+        &long,
+    )?;
+    runfmt::write_table(
         &dir.join(format!("bodies-{name}-scores.csv")),
-        scores.as_bytes(),
+        &header(
+            &["body"],
+            &["first", "nearest", "best", "nearest_cluster", "unstable"],
+        ),
+        &scores,
     )?;
     Ok(Some(SetScore {
         set: label,

@@ -1,6 +1,7 @@
-//! `morph`: which bodies exist — the tasks' two-parameter morphology grids, the learning, local
-//! and global sets drawn from them, and the body descriptions (MJCF text, Box2D body specs)
-//! generated from a morphology's two leg parameters.
+//! `morph`: which bodies exist — bodies in any of a task's body spaces, the paper's
+//! two-parameter grids with the learning, local and global sets drawn from them, body sets
+//! beyond them (N-D lattices, CSV files, seeded samples), and the body descriptions (MJCF
+//! text, Box2D body specs) generated from a body's parameters.
 //!
 //! The tasks themselves (names, parameter names and units, grid presets, default bodies) are
 //! declared in the `registry` crate; this crate turns them into bodies.

@@ -1,5 +1,5 @@
-//! `registry`: what each task is — its name, body parameters and units, grid presets, default
-//! body, controller layout, episode length, thresholds and study defaults — declared once, in
+//! `registry`: what each task is — its name, body spaces (each parameter's unit, default,
+//! range, span and what it sets), grid presets, default body, controller layout, episode length, thresholds and study defaults — declared once, in
 //! one table ([`TABLE`]) — and the study's shared vocabulary ([`vocab`]: algorithms, schedules,
 //! why a cluster ended).
 //!

@@ -29,8 +29,8 @@ pub use manifest::{
 };
 pub use study::{PlannedGroup, PlannedRun, StudyPlan};
 pub use tables::{
-    read_csv, read_generations, read_set_csv, to_csv, write_csv, write_set_csv, EvalRow,
-    GenerationRow, GenerationsLog, ScoreRow,
+    read_csv, read_generations, read_set_csv, to_csv, write_csv, write_set_csv, write_table,
+    EvalRow, Field, GenerationRow, GenerationsLog, ScoreRow,
 };
 
 /// Version of the run-directory format this build writes and reads. Format 1 (JSON

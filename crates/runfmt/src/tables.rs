@@ -234,6 +234,41 @@ pub fn to_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<Vec<u8>, Error> {
         .map_err(|e| Error::invalid(path, format!("cannot write: {e}")))
 }
 
+/// One field of a table whose columns are known only at run time (a body set's parameters).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Field {
+    /// A count or index.
+    Int(u64),
+    /// A number, written as every other table writes it (`38.0`, `-inf`).
+    Num(f64),
+    /// A flag.
+    Flag(bool),
+}
+
+/// Write a table of `header` and `rows` atomically, fields formatted as every typed table's.
+///
+/// # Errors
+/// A row of another length than the header; the write failing.
+pub fn write_table(path: &Path, header: &[String], rows: &[Vec<Field>]) -> Result<(), Error> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    w.write_record(header)
+        .map_err(|e| Error::invalid(path, format!("cannot write the header: {e}")))?;
+    for r in rows {
+        if r.len() != header.len() {
+            return Err(Error::invalid(path, format!("a row of {} fields under {} columns", r.len(), header.len())));
+        }
+        w.serialize(r)
+            .map_err(|e| Error::invalid(path, format!("cannot write a row: {e}")))?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::invalid(path, format!("cannot write: {e}")))?;
+    atomic::write_atomic(path, &bytes)
+}
+
 /// The header line of a `T` table (so an empty file still says what it holds).
 fn header<T: Serialize + Default>(path: &Path) -> Result<Vec<u8>, Error> {
     let text = to_csv(path, &[T::default()])?;
