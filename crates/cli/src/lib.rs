@@ -290,7 +290,12 @@ fn spaces(a: args::SpacesArgs) -> Result<()> {
     };
     for t in tasks {
         for s in t.info().spaces {
-            outln!("{t} {}: {} ({} parameters)", s.name, s.about, s.params.len())?;
+            outln!(
+                "{t} {}: {} ({} parameters)",
+                s.name,
+                s.about,
+                s.params.len()
+            )?;
             for p in s.params {
                 outln!(
                     "    {:<30} {} default {}, range [{}, {}], span [{}, {}]: {}",

@@ -15,19 +15,47 @@ fn read(path: &Path) -> String {
 fn small_run(dir: &Path) {
     let run = dir.to_str().unwrap();
     gen(&[
-        "evolve", "--task", "cartpole", "--set-size", "4", "--generations", "6", "--threshold",
-        "1e9", "--seed", "3", "--threads", "1", "-q", "--out", run,
+        "evolve",
+        "--task",
+        "cartpole",
+        "--set-size",
+        "4",
+        "--generations",
+        "6",
+        "--threshold",
+        "1e9",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+        "-q",
+        "--out",
+        run,
     ])
     .unwrap();
-    gen(&["evaluate", run, "--set", "default,learning", "--threads", "1", "-q"]).unwrap();
+    gen(&[
+        "evaluate",
+        run,
+        "--set",
+        "default,learning",
+        "--threads",
+        "1",
+        "-q",
+    ])
+    .unwrap();
 }
 
 /// `column -> values` of a CSV with a header.
 fn column(csv: &str, name: &str) -> Vec<String> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name} in {header:?}"));
-    lines.map(|l| l.split(',').nth(k).unwrap().to_string()).collect()
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("{name} in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().to_string())
+        .collect()
 }
 
 #[test]
@@ -43,9 +71,23 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     )
     .unwrap();
     let r = run.to_str().unwrap();
-    gen(&["evaluate", r, "--bodies", file.to_str().unwrap(), "--threads", "2", "-q"]).unwrap();
+    gen(&[
+        "evaluate",
+        r,
+        "--bodies",
+        file.to_str().unwrap(),
+        "--threads",
+        "2",
+        "-q",
+    ])
+    .unwrap();
     let scores = read(&run.join("eval/bodies-my_bodies-scores.csv"));
-    assert!(scores.starts_with("body,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"), "{scores}");
+    assert!(
+        scores.starts_with(
+            "body,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
+        ),
+        "{scores}"
+    );
     assert_eq!(scores.lines().count(), 5);
     // Each body's scores equal the learning set's scores of the same cell, bit for bit.
     let learning = read(&run.join("eval/learning-scores.csv"));
@@ -54,21 +96,38 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     };
     let mut mine: Vec<_> = key(&scores, "pole_mass_kg", "pole_half_length_m")
         .into_iter()
-        .zip(column(&scores, "nearest").into_iter().zip(column(&scores, "best")))
+        .zip(
+            column(&scores, "nearest")
+                .into_iter()
+                .zip(column(&scores, "best")),
+        )
         .collect();
     let mut theirs: Vec<_> = key(&learning, "pole_mass_kg", "pole_half_length_m")
         .into_iter()
-        .zip(column(&learning, "nearest").into_iter().zip(column(&learning, "best")))
+        .zip(
+            column(&learning, "nearest")
+                .into_iter()
+                .zip(column(&learning, "best")),
+        )
         .collect();
     mine.sort();
     theirs.sort();
     assert_eq!(mine, theirs);
     let about: serde_json::Value =
         serde_json::from_str(&read(&run.join("eval/bodies-my_bodies.json"))).unwrap();
-    assert_eq!((about["task"].as_str(), about["space"].as_str(), about["bodies"].as_u64()), (Some("cartpole"), Some("paper"), Some(4)));
+    assert_eq!(
+        (
+            about["task"].as_str(),
+            about["space"].as_str(),
+            about["bodies"].as_u64()
+        ),
+        (Some("cartpole"), Some("paper"), Some(4))
+    );
     // every controller on every body
     let long = read(&run.join("eval/bodies-my_bodies.csv"));
-    assert!(long.starts_with("cluster,body,pole_mass_kg,pole_half_length_m,reward,steps,unstable\n"));
+    assert!(
+        long.starts_with("cluster,body,pole_mass_kg,pole_half_length_m,reward,steps,unstable\n")
+    );
 }
 
 #[test]
@@ -77,12 +136,32 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
     let run = tmp.path().join("run");
     small_run(&run);
     let r = run.to_str().unwrap();
-    gen(&["evaluate", r, "--lattice", "0.1:0.3:3,0.5:0.4:3", "--threads", "1", "-q"]).unwrap();
+    gen(&[
+        "evaluate",
+        r,
+        "--lattice",
+        "0.1:0.3:3,0.5:0.4:3",
+        "--threads",
+        "1",
+        "-q",
+    ])
+    .unwrap();
     let lattice = read(&run.join("eval/bodies-lattice-scores.csv"));
     assert_eq!(lattice.lines().count(), 10);
     assert_eq!(column(&lattice, "pole_mass_kg")[8], "0.7");
     for (name, threads) in [("a", "1"), ("b", "2")] {
-        gen(&["evaluate", r, "--sample", "lhs:7:11", "--name", name, "--threads", threads, "-q"]).unwrap();
+        gen(&[
+            "evaluate",
+            r,
+            "--sample",
+            "lhs:7:11",
+            "--name",
+            name,
+            "--threads",
+            threads,
+            "-q",
+        ])
+        .unwrap();
     }
     let a = read(&run.join("eval/bodies-a-scores.csv"));
     assert_eq!(a, read(&run.join("eval/bodies-b-scores.csv")));
@@ -96,27 +175,69 @@ fn bad_body_sets_are_refused_with_line_and_column_and_write_nothing() {
     small_run(&run);
     let r = run.to_str().unwrap();
     let cases: [(&str, &str); 5] = [
-        ("pole_mass,pole_length\n0.1,0.5\n", "line 1, column 2: unknown column `pole_length`"),
-        ("pole_mass\n0.1\n", "line 1: missing column `pole_half_length`"),
-        ("pole_mass,pole_half_length\n0.1,0.5\n0.1,NaN\n", "line 3, column 2: pole_half_length = NaN is outside its range"),
-        ("pole_mass,pole_half_length\n0.1,0.5\n0.1,0.5\n", "line 3: the body (0.1, 0.5) is already on line 2"),
+        (
+            "pole_mass,pole_length\n0.1,0.5\n",
+            "line 1, column 2: unknown column `pole_length`",
+        ),
+        (
+            "pole_mass\n0.1\n",
+            "line 1: missing column `pole_half_length`",
+        ),
+        (
+            "pole_mass,pole_half_length\n0.1,0.5\n0.1,NaN\n",
+            "line 3, column 2: pole_half_length = NaN is outside its range",
+        ),
+        (
+            "pole_mass,pole_half_length\n0.1,0.5\n0.1,0.5\n",
+            "line 3: the body (0.1, 0.5) is already on line 2",
+        ),
         ("pole_mass,pole_half_length\n", "holds no body"),
     ];
     for (k, (text, want)) in cases.iter().enumerate() {
         let file = tmp.path().join(format!("bad{k}.csv"));
         std::fs::write(&file, text).unwrap();
         let e = gen(&["evaluate", r, "--bodies", file.to_str().unwrap(), "-q"]).unwrap_err();
-        assert!(e.contains(want) && e.contains(&format!("bad{k}.csv")), "{text:?}: {e}");
+        assert!(
+            e.contains(want) && e.contains(&format!("bad{k}.csv")),
+            "{text:?}: {e}"
+        );
         assert!(!run.join(format!("eval/bodies-bad{k}-scores.csv")).exists());
     }
     let e = gen(&["evaluate", r, "--sample", "3:1", "--space", "per-leg", "-q"]).unwrap_err();
-    assert!(e.contains("cartpole has no body space `per-leg`: expected one of paper, cart-mass"), "{e}");
+    assert!(
+        e.contains("cartpole has no body space `per-leg`: expected one of paper, cart-mass"),
+        "{e}"
+    );
     let e = gen(&["evaluate", r, "--sample", "3:1", "--name", "../x", "-q"]).unwrap_err();
     assert!(e.contains("the body set name `../x`"), "{e}");
     let e = gen(&["evaluate", r, "--lattice", "0.1:0.1:2", "-q"]).unwrap_err();
-    assert!(e.contains("has 2 axes (pole_mass, pole_half_length), not 1"), "{e}");
-    let e = gen(&["rollout", "--task", "ant", "--morph", "0.2,0.4,0.2", "--space", "per-leg", "--zero"]).unwrap_err();
+    assert!(
+        e.contains("has 2 axes (pole_mass, pole_half_length), not 1"),
+        "{e}"
+    );
+    let e = gen(&[
+        "rollout",
+        "--task",
+        "ant",
+        "--morph",
+        "0.2,0.4,0.2",
+        "--space",
+        "per-leg",
+        "--zero",
+    ])
+    .unwrap_err();
     assert!(e.contains("space `per-leg` has 8 values"), "{e}");
-    let e = gen(&["rollout", "--task", "ant", "--morph", "0.2,0.4,0.2", "--zero"]).unwrap_err();
-    assert!(e.contains("a body of ant's space `paper` has 2 values (upper_leg, lower_leg), not 3"), "{e}");
+    let e = gen(&[
+        "rollout",
+        "--task",
+        "ant",
+        "--morph",
+        "0.2,0.4,0.2",
+        "--zero",
+    ])
+    .unwrap_err();
+    assert!(
+        e.contains("a body of ant's space `paper` has 2 values (upper_leg, lower_leg), not 3"),
+        "{e}"
+    );
 }

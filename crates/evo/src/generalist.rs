@@ -403,6 +403,7 @@ pub struct Evolution {
     config: RunConfig,
     dim: usize,
     cells: Vec<(usize, usize)>,
+    graph: Option<std::sync::Arc<crate::schedule::BodyGraph>>,
     s: EvolutionState,
 }
 
@@ -426,6 +427,7 @@ impl Evolution {
             config,
             dim,
             cells,
+            graph: None,
             s: EvolutionState {
                 generation: 0,
                 evaluations: 0,
@@ -458,6 +460,7 @@ impl Evolution {
             config,
             dim,
             cells,
+            graph: None,
             s: state,
         };
         run.check()?;
@@ -708,6 +711,33 @@ impl Evolution {
         )
         .with_order(self.config.incremental_order)
         .with_neighbourhood(self.config.walk_neighbourhood)
+        .with_graph(self.graph.clone())
+    }
+
+    /// Walk on `graph` (a body-set run: its cells are `(k, 0)`, `k` the body's row) instead of
+    /// the grid. Call it right after [`new`](Self::new) or [`from_state`](Self::from_state):
+    /// the neighbours are derived from the bodies, never saved in the state.
+    ///
+    /// # Errors
+    /// [`Error::Corrupt`] when the graph has another number of bodies than the cells.
+    pub fn with_graph(
+        mut self,
+        graph: Option<std::sync::Arc<crate::schedule::BodyGraph>>,
+    ) -> Result<Self, Error> {
+        if let Some(g) = &graph {
+            if g.len() != self.cells.len() {
+                return Err(Error::Corrupt(format!(
+                    "a body graph of {} bodies for {} learning bodies",
+                    g.len(),
+                    self.cells.len()
+                )));
+            }
+        }
+        if let Some(sch) = self.s.current.as_mut().and_then(|c| c.schedule.as_mut()) {
+            sch.set_graph(graph.clone());
+        }
+        self.graph = graph;
+        Ok(self)
     }
 
     /// Run one generation. Returns `None` when the run was already done.

@@ -18,7 +18,7 @@ pub use generalist::{
     GenerationRecord, Patience, RewardStats, RunConfig, RunEnd, SingleStagnation, SplitRule,
     StopReason, MAX_GENERATIONS, MAX_POPSIZE,
 };
-pub use schedule::{IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
+pub use schedule::{BodyGraph, IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 
 /// One episode to run: controller parameters on a cell of the learning set.
 #[derive(Clone, Copy, Debug)]

@@ -40,6 +40,87 @@ pub enum WalkNeighbourhood {
     UpTo,
 }
 
+/// The neighbours of a body set that is not a grid (a file of bodies, a sample, an N-D
+/// lattice): who is next to whom, and the bodies exactly 1 and 5 hops away, which the walks of
+/// step 1 and 5 move to. A body-set run's cells are `(k, 0)`, `k` the body's row; the graph is
+/// over the rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyGraph {
+    /// rings[0][k]: the bodies 1 hop from body k; rings[1][k]: exactly 5 hops.
+    rings: [Vec<Vec<usize>>; 2],
+}
+
+impl BodyGraph {
+    /// The graph of `adjacency` (body k's neighbours; made symmetric here).
+    ///
+    /// # Panics
+    /// When a neighbour index is out of range.
+    pub fn new(adjacency: &[Vec<usize>]) -> Self {
+        let n = adjacency.len();
+        let mut sym: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (k, near) in adjacency.iter().enumerate() {
+            for &j in near {
+                assert!(j < n, "neighbour {j} of body {k} beyond the {n} bodies");
+                if j != k {
+                    sym[k].push(j);
+                    sym[j].push(k);
+                }
+            }
+        }
+        for near in &mut sym {
+            near.sort_unstable();
+            near.dedup();
+        }
+        // Hop distances by breadth-first search from every body.
+        let mut ring1 = Vec::with_capacity(n);
+        let mut ring5 = Vec::with_capacity(n);
+        let mut hops = vec![usize::MAX; n];
+        let mut queue = std::collections::VecDeque::new();
+        for k in 0..n {
+            hops.fill(usize::MAX);
+            hops[k] = 0;
+            queue.clear();
+            queue.push_back(k);
+            while let Some(v) = queue.pop_front() {
+                if hops[v] == 5 {
+                    continue;
+                }
+                for &w in &sym[v] {
+                    if hops[w] == usize::MAX {
+                        hops[w] = hops[v] + 1;
+                        queue.push_back(w);
+                    }
+                }
+            }
+            ring1.push((0..n).filter(|&j| hops[j] == 1).collect());
+            ring5.push((0..n).filter(|&j| hops[j] == 5).collect());
+        }
+        BodyGraph {
+            rings: [ring1, ring5],
+        }
+    }
+
+    /// The bodies exactly `step` (1 or 5) hops from body `k`.
+    pub fn ring(&self, k: usize, step: usize) -> &[usize] {
+        let r = if step == 1 {
+            &self.rings[0]
+        } else {
+            &self.rings[1]
+        };
+        r.get(k).map_or(&[], Vec::as_slice)
+    }
+
+    /// Bodies in the graph.
+    pub fn len(&self) -> usize {
+        self.rings[0].len()
+    }
+
+    /// Whether it has no body.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 /// A schedule in progress over a set of grid cells. Serialisable, so a resumed run continues
 /// the same sequence.
 ///
@@ -55,6 +136,10 @@ pub struct Schedule {
     neighbourhood: WalkNeighbourhood,
     pos: Option<usize>,
     rng: ChaCha8Rng,
+    /// A body-set run's neighbours (derived from its bodies, so supplied again on resume,
+    /// never saved).
+    #[serde(skip)]
+    graph: Option<std::sync::Arc<BodyGraph>>,
 }
 
 impl Schedule {
@@ -75,7 +160,19 @@ impl Schedule {
             neighbourhood: WalkNeighbourhood::default(),
             pos: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
+            graph: None,
         }
+    }
+
+    /// Walk on `graph` instead of the grid: the cells are `(k, 0)`, `k` a row of the body set.
+    #[must_use]
+    pub fn with_graph(mut self, graph: Option<std::sync::Arc<BodyGraph>>) -> Self {
+        self.graph = graph;
+        self
+    }
+
+    pub(crate) fn set_graph(&mut self, graph: Option<std::sync::Arc<BodyGraph>>) {
+        self.graph = graph;
     }
 
     /// Visit M in `order` when incremental (default [`IncrementalOrder::Param2Fastest`], the order
@@ -132,7 +229,23 @@ impl Schedule {
         next
     }
 
+    /// A walk on the body graph: uniformly to one of the bodies of M exactly `step` hops away,
+    /// else (none in M) to a uniformly random body of M. No allocation per generation.
+    fn graph_walk(&mut self, graph: &BodyGraph, p: usize, step: usize) -> usize {
+        let ring = graph.ring(self.cells[p].0, step);
+        let in_m = |k: &usize| self.cells.iter().position(|c| c.0 == *k);
+        let count = ring.iter().filter_map(in_m).count();
+        if count == 0 {
+            return self.rng.gen_range(0..self.cells.len());
+        }
+        let pick = self.rng.gen_range(0..count);
+        ring.iter().filter_map(in_m).nth(pick).unwrap_or(p)
+    }
+
     fn walk(&mut self, p: usize, step: isize) -> usize {
+        if let Some(graph) = self.graph.clone() {
+            return self.graph_walk(&graph, p, step.unsigned_abs());
+        }
         let (i, j) = self.cells[p];
         // Up to (2·5 + 1)² − 1 = 120 candidates; no allocation per generation.
         let mut options = [0usize; 120];
@@ -174,6 +287,54 @@ mod tests {
 
     fn square(k: usize) -> Vec<(usize, usize)> {
         (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).collect()
+    }
+
+    #[test]
+    fn walks_on_a_body_graph_move_exactly_their_hops_inside_m() {
+        // A path 0 - 1 - 2 - ... - 9, given one way only.
+        let adjacency: Vec<Vec<usize>> = (0..10)
+            .map(|k| if k < 9 { vec![k + 1] } else { vec![] })
+            .collect();
+        let g = std::sync::Arc::new(BodyGraph::new(&adjacency));
+        assert_eq!(g.ring(4, 1), [3, 5]);
+        assert_eq!(g.ring(0, 5), [5]);
+        assert_eq!(g.ring(7, 5), [2]);
+        let cells: Vec<(usize, usize)> = (0..10).map(|k| (k, 0)).collect();
+        let mut s =
+            Schedule::new(ScheduleKind::Walk1, cells.clone(), 4).with_graph(Some(g.clone()));
+        let mut at = s.next_index();
+        for _ in 0..200 {
+            let next = s.next_index();
+            assert_eq!(cells[at].0.abs_diff(cells[next].0), 1, "{at} -> {next}");
+            at = next;
+        }
+        let mut s5 =
+            Schedule::new(ScheduleKind::Walk5, cells.clone(), 4).with_graph(Some(g.clone()));
+        let mut at = s5.next_index();
+        for _ in 0..200 {
+            let next = s5.next_index();
+            assert_eq!(cells[at].0.abs_diff(cells[next].0), 5, "{at} -> {next}");
+            at = next;
+        }
+        // M without body 5's neighbours: 5 jumps anywhere in M; the others keep to the graph.
+        let m: Vec<(usize, usize)> = [0, 1, 2, 5, 8, 9].iter().map(|&k| (k, 0)).collect();
+        let mut s = Schedule::new(ScheduleKind::Walk1, m.clone(), 2).with_graph(Some(g));
+        let mut at = s.next_index();
+        for _ in 0..300 {
+            let next = s.next_index();
+            if m[at].0 != 5 {
+                assert_eq!(
+                    m[at].0.abs_diff(m[next].0),
+                    1,
+                    "{:?} -> {:?}",
+                    m[at],
+                    m[next]
+                );
+            }
+            at = next;
+        }
+        // Without the graph the same cells walk as a 10 x 1 grid strip: the same moves here,
+        // but a grid walk of step 5 from (0, 0) could reach (5, 0) only.
     }
 
     #[test]

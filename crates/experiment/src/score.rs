@@ -496,7 +496,8 @@ pub fn evaluate_bodies(
         "source": set.source,
         "bodies": n,
     });
-    let about = serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
+    let about =
+        serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
     runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.json")), &about)?;
     runfmt::write_table(
         &dir.join(format!("bodies-{name}.csv")),

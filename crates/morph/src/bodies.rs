@@ -149,7 +149,13 @@ impl Selection {
                 .map(|s| {
                     s.to_string_lossy()
                         .chars()
-                        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+                        .map(|c| {
+                            if c.is_ascii_alphanumeric() || c == '-' {
+                                c
+                            } else {
+                                '_'
+                            }
+                        })
                         .take(64)
                         .collect()
                 })

@@ -258,7 +258,10 @@ pub fn write_table(path: &Path, header: &[String], rows: &[Vec<Field>]) -> Resul
         .map_err(|e| Error::invalid(path, format!("cannot write the header: {e}")))?;
     for r in rows {
         if r.len() != header.len() {
-            return Err(Error::invalid(path, format!("a row of {} fields under {} columns", r.len(), header.len())));
+            return Err(Error::invalid(
+                path,
+                format!("a row of {} fields under {} columns", r.len(), header.len()),
+            ));
         }
         w.serialize(r)
             .map_err(|e| Error::invalid(path, format!("cannot write a row: {e}")))?;
