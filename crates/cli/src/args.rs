@@ -149,6 +149,7 @@ impl ConfigFlags {
             incremental_order: self.incremental_order,
             walk_neighbourhood: self.walk_neighbourhood,
             box2d: self.box2d,
+            bodies: None,
         }
     }
 }
@@ -173,6 +174,13 @@ pub struct RunFlags {
 pub struct EvolveArgs {
     #[command(flatten)]
     pub config: ConfigFlags,
+    /// Learn on a body set instead of the grid's k×k block (--set-size is then its size;
+    /// walks move on the graph of each body's 2·d nearest bodies).
+    #[command(flatten)]
+    pub body_set: BodySetFlags,
+    /// Body space of --bodies, --lattice or --sample.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
     /// Output run directory (must not exist or be empty, unless --resume).
     #[arg(long)]
     pub out: PathBuf,

@@ -131,7 +131,16 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
         pool: None,
     };
     let pool = experiment::pool(a.run.threads)?;
-    let overrides = a.config.overrides();
+    let mut overrides = a.config.overrides();
+    overrides.bodies = a.body_set.selection().map(|sel| (a.space.clone(), sel));
+    if overrides.bodies.is_some() && a.config.set_size.is_some() {
+        return Err(Usage(
+            "--set-size and a body set (--bodies, --lattice, --sample) both say what the \
+             learning set is: give one"
+                .into(),
+        )
+        .into());
+    }
     let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
     let mut show = |e: evolve::Event<'_>| display.evolve(&e);
     let outcome = pool.install(|| {

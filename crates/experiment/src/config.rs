@@ -71,6 +71,11 @@ pub struct ExperimentConfig {
     pub run: RunConfig,
     /// Task fidelity switches.
     pub options: TaskOptions,
+    /// A body set as the learning set instead of the grid's k×k block (`--bodies`,
+    /// `--lattice`, `--sample`); `set_size` is then its number of bodies. Absent for the
+    /// paper's runs, whose configuration is unchanged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bodies: Option<crate::bodies::LearningBodies>,
 }
 
 impl ExperimentConfig {
@@ -90,6 +95,7 @@ impl ExperimentConfig {
                 ..RunConfig::default()
             },
             options: TaskOptions::default(),
+            bodies: None,
         }
     }
 
@@ -98,17 +104,32 @@ impl ExperimentConfig {
         GridSpec::new(self.task, self.grid)
     }
 
-    /// The learning set's grid cells, in grid order.
+    /// The learning set's grid cells, in grid order (a body-set run's: `(k, 0)`).
     ///
     /// # Errors
-    /// A set size that is not a square of 1..=18.
-    pub fn learning_cells(&self) -> Result<Vec<(usize, usize)>, morph::Error> {
-        Ok(self
-            .grid_spec()
-            .learning(self.set_size)?
-            .iter()
-            .map(|p| (p.i, p.j))
-            .collect())
+    /// A set size that is not a square of 1..=18; a body set that does not fit the task.
+    pub fn learning_cells(&self) -> Result<Vec<(usize, usize)>, Error> {
+        Ok(self.learning_points()?.iter().map(|p| (p.i, p.j)).collect())
+    }
+
+    /// The learning set's bodies at their cells: the grid's k×k block, or a body-set run's
+    /// bodies at `(k, 0)`.
+    ///
+    /// # Errors
+    /// As [`learning_cells`](Self::learning_cells).
+    pub fn learning_points(&self) -> Result<Vec<morph::GridPoint>, Error> {
+        match &self.bodies {
+            None => Ok(self.grid_spec().learning(self.set_size)?),
+            Some(b) => Ok(crate::bodies::points(&b.set(self.task)?)),
+        }
+    }
+
+    /// A body-set run's learning set, checked.
+    ///
+    /// # Errors
+    /// A body set that does not fit the task.
+    pub fn learning_bodies(&self) -> Result<Option<morph::BodySet>, Error> {
+        self.bodies.as_ref().map(|b| b.set(self.task)).transpose()
     }
 
     /// The controller network.
@@ -186,7 +207,21 @@ impl ExperimentConfig {
             origin: "the configuration".into(),
             message,
         };
-        GridSpec::side(self.set_size).map_err(|e| err(e.to_string()))?;
+        match &self.bodies {
+            None => {
+                GridSpec::side(self.set_size).map_err(|e| err(e.to_string()))?;
+            }
+            Some(b) => {
+                let set = b.set(self.task)?;
+                if set.bodies.len() != self.set_size {
+                    return Err(err(format!(
+                        "set_size is {} but the learning body set holds {} bodies",
+                        self.set_size,
+                        set.bodies.len()
+                    )));
+                }
+            }
+        }
         let b = self.options.biped.box2d;
         if self.task == registry::BIPED && !b.is_available() {
             return Err(err(format!(
@@ -312,6 +347,8 @@ pub struct Overrides {
     pub incremental_order: Option<IncrementalOrder>,
     /// `--walk-neighbourhood`.
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set.
+    pub bodies: Option<(String, morph::Selection)>,
     /// `--box2d` (the biped's physics).
     pub box2d: Option<box2d::Backend>,
 }
@@ -339,8 +376,22 @@ impl Overrides {
             },
         };
         self.apply(&mut cfg);
+        self.apply_bodies(&mut cfg)?;
         cfg.validate()?;
         Ok(cfg)
+    }
+
+    /// The body set of `--bodies`, `--lattice` or `--sample` as `cfg`'s learning set.
+    ///
+    /// # Errors
+    /// A body set that cannot be read or made for the configuration's task.
+    pub fn apply_bodies(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
+        if let Some((space, selection)) = &self.bodies {
+            let set = morph::BodySet::select(cfg.task, space, selection)?;
+            cfg.set_size = set.bodies.len();
+            cfg.bodies = Some(crate::bodies::LearningBodies::of(&set));
+        }
+        Ok(())
     }
 
     /// Lay the flags over `cfg`.
@@ -387,6 +438,13 @@ impl Overrides {
     pub fn contradictions(&self, stored: &ExperimentConfig) -> Vec<(String, String, String)> {
         let mut changed = stored.clone();
         self.apply(&mut changed);
+        if self.apply_bodies(&mut changed).is_err() {
+            return vec![(
+                "--bodies/--lattice/--sample".into(),
+                "the run's learning set".into(),
+                "a body set that cannot be made".into(),
+            )];
+        }
         let a = runfmt::ConfigDoc(serde_json::to_value(stored).unwrap_or_default());
         let b = runfmt::ConfigDoc(serde_json::to_value(&changed).unwrap_or_default());
         a.diff(&b)

@@ -267,7 +267,7 @@ pub fn start(
         check_fresh(out)?;
     }
     // Every body is built before anything is written: an impossible body leaves no run.
-    let learning = config.grid_spec().learning(config.set_size)?;
+    let learning = config.learning_points()?;
     let eval = in_pool(opts, || ParallelEvaluator::for_points(&config, &learning))?;
     std::fs::create_dir_all(out)
         .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
@@ -278,7 +278,8 @@ pub fn start(
         config.run.clone(),
         config.mlp().n_params(),
         config.learning_cells()?,
-    )?;
+    )?
+    .with_graph(body_graph(&config)?)?;
     let manifest = new_manifest(&config)?;
     manifest.write(out)?;
     let log = GenerationsLog::create(out, config.task)?;
@@ -361,12 +362,13 @@ pub fn resume(
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
     let cells = config.learning_cells()?;
     let evo = Evolution::from_state(config.run.clone(), config.mlp().n_params(), cells, cp.state)
+        .and_then(|e| e.with_graph(body_graph(&config).ok().flatten()))
         .map_err(|e| {
-        Error::run_dir(
-            out,
-            format!("has a checkpoint that does not fit its manifest: {e}"),
-        )
-    })?;
+            Error::run_dir(
+                out,
+                format!("has a checkpoint that does not fit its manifest: {e}"),
+            )
+        })?;
     if cp.generations_logged != evo.generation() {
         return Err(Error::run_dir(
             out,
@@ -420,6 +422,11 @@ fn refuse_contradictions(
             list.join("; ")
         ),
     ))
+}
+
+/// A body-set run's walk graph (none for the grid's runs).
+fn body_graph(config: &ExperimentConfig) -> Result<Option<std::sync::Arc<evo::BodyGraph>>, Error> {
+    Ok(config.learning_bodies()?.as_ref().map(crate::bodies::graph))
 }
 
 /// A new run's manifest.
@@ -487,7 +494,7 @@ impl Driver {
         opts: &EvolveOptions,
         observe: &mut dyn FnMut(Event<'_>),
     ) -> Result<Outcome, Error> {
-        let learning = self.config.grid_spec().learning(self.config.set_size)?;
+        let learning = self.config.learning_points()?;
         let eval = match self.eval.take() {
             Some(e) => e,
             None => in_pool(opts, || {
@@ -720,8 +727,10 @@ fn row(r: &GenerationRecord, learning: &[morph::GridPoint], wall_ms: f64) -> Gen
         cluster: r.cluster,
         i: cell.map(|p| p.i),
         j: cell.map(|p| p.j),
-        p1: cell.map(|p| p.morph[0]),
-        p2: cell.map(|p| p.morph[1]),
+        // The paper's two parameters; a body of another space has more (its row is `i`, its
+        // values in the configuration's `bodies`).
+        p1: cell.filter(|p| p.morph.is_paper()).map(|p| p.morph[0]),
+        p2: cell.filter(|p| p.morph.is_paper()).map(|p| p.morph[1]),
         pop_best: r.pop.best,
         pop_mean: r.pop.mean,
         pop_median: r.pop.median,

@@ -22,6 +22,7 @@
 //! Files are written through the `runfmt` crate (`docs/run-format.md`).
 #![warn(missing_docs)]
 
+pub mod bodies;
 pub mod config;
 mod error;
 pub mod evaluator;

@@ -185,8 +185,13 @@ pub fn evaluate_with(
         progress,
     };
     let mut out = Vec::new();
+    let learning = config.learning_bodies()?;
     for &set in sets {
-        match score_set(&scoring, set)? {
+        let scored = match &learning {
+            None => score_set(&scoring, set)?,
+            Some(bodies) => score_body_run_set(&scoring, bodies, set)?,
+        };
+        match scored {
             Some(s) => out.push(s),
             None => break,
         }
@@ -254,6 +259,37 @@ fn run_points(
         progress(at(total));
     }
     Ok(episodes)
+}
+
+/// A named set of a body-set run: its learning bodies (as `bodies-learning`) or the default
+/// body in their space (as `bodies-default`); it has no local or global grid set.
+fn score_body_run_set(
+    s: &Scoring<'_>,
+    learning: &morph::BodySet,
+    set: SetKind,
+) -> Result<Option<SetScore>, Error> {
+    match set {
+        SetKind::Learning => score_bodies(s, learning, "learning"),
+        SetKind::Default => {
+            let info = learning.task.info();
+            let space = learning.space_info();
+            let v = space.embed(&info.spaces[0], info.default_body);
+            let body = morph::Morphology::in_space(learning.space, &v[..space.params.len()])?;
+            let default = morph::BodySet {
+                bodies: vec![body],
+                ..learning.clone()
+            };
+            score_bodies(s, &default, "default")
+        }
+        SetKind::Local | SetKind::Global => Err(Error::run_dir(
+            s.run,
+            format!(
+                "learned on a body set ({}): it has no {set} grid set; score it on the sets \
+                 `learning` and `default`, or on bodies with --bodies, --lattice or --sample",
+                learning.source
+            ),
+        )),
+    }
 }
 
 /// Score `set`; `None` when the interrupt stopped it (nothing written).
@@ -398,6 +434,22 @@ pub fn evaluate_bodies(
         interrupt,
         progress,
     };
+    score_bodies(&scoring, set, name)
+}
+
+/// Score the ensemble on `set` as the body set `name` (see [`evaluate_bodies`]).
+fn score_bodies(
+    scoring: &Scoring<'_>,
+    set: &morph::BodySet,
+    name: &str,
+) -> Result<Option<SetScore>, Error> {
+    let Scoring {
+        run,
+        config,
+        ensemble,
+        provisional,
+        ..
+    } = *scoring;
     let points: Vec<GridPoint> = set
         .bodies
         .iter()
@@ -405,14 +457,16 @@ pub fn evaluate_bodies(
         .map(|(k, &morph)| GridPoint { i: k, j: 0, morph })
         .collect();
     let label = SetName::Bodies(name.to_string());
-    let Some(episodes) = run_points(&scoring, &label, &points)? else {
+    let Some(episodes) = run_points(scoring, &label, &points)? else {
         return Ok(None);
     };
     let ctrls = &ensemble.controllers;
     let space = set.space_info();
     let info = config.task.info();
     let grid = config.grid_spec();
-    // The learning bodies, in grid order, as symmetric points of the set's space.
+    let learning_set = config.learning_bodies()?;
+    // The learning bodies, in grid order, in the set's space: a paper body as its symmetric
+    // point, a body-set run's bodies as they are.
     let mut owned: Vec<((usize, usize), usize)> = ensemble
         .clusters
         .clusters
@@ -420,12 +474,34 @@ pub fn evaluate_bodies(
         .flat_map(|c| c.cells.iter().map(move |&m| (m, c.cluster)))
         .collect();
     owned.sort_unstable();
+    let in_space = |m: morph::Morphology, from: usize| -> Result<morph::Morphology, Error> {
+        if from == set.space {
+            Ok(m)
+        } else if from == 0 {
+            let v = space.embed(&info.spaces[0], [m[0], m[1]]);
+            Ok(morph::Morphology::in_space(
+                set.space,
+                &v[..space.params.len()],
+            )?)
+        } else {
+            Err(Error::run_dir(
+                run,
+                format!(
+                    "learned on bodies of space `{}`; bodies of space `{}` cannot be compared \
+                     with them: give bodies of space `{}` or `paper`",
+                    info.spaces[from].name, space.name, info.spaces[from].name
+                ),
+            ))
+        }
+    };
     let learning: Vec<(morph::Morphology, usize)> = owned
         .iter()
         .map(|&((i, j), c)| {
-            let m = grid.point(i, j).morph;
-            let v = space.embed(&info.spaces[0], [m[0], m[1]]);
-            morph::Morphology::in_space(set.space, &v[..space.params.len()]).map(|b| (b, c))
+            let (m, from) = match &learning_set {
+                Some(ls) => (ls.bodies[i], ls.space),
+                None => (grid.point(i, j).morph, 0),
+            };
+            in_space(m, from).map(|b| (b, c))
         })
         .collect::<Result<_, _>>()?;
     let n = points.len();
