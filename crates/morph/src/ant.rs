@@ -1,5 +1,6 @@
-//! The Ant body: gym 0.26.2's `ant.xml` rebuilt as a typed element tree with all four legs
-//! following the morphology (upper-leg capsule `fromto="0 0 0 ±u ±u 0"`, its child body at
+//! The Ant body: gym 0.26.2's `ant.xml` rebuilt as a typed element tree with each leg
+//! following its own upper and lower extent ([`AntLegs`]; the paper's two-parameter body moves
+//! all four together) (upper-leg capsule `fromto="0 0 0 ±u ±u 0"`, its child body at
 //! `pos="±u ±u 0"`, lower-leg capsule `0 0 0 ±l ±l 0`; reference report §4.3). Everything else is
 //! gym's file: hip sockets 0.2, capsule radius 0.08, density 5, gear 150, RK4 at 0.01 s.
 
@@ -83,23 +84,114 @@ impl AntLeg {
     }
 }
 
-/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` (both the x/y extent of
-/// the segment; its length is √2 times that). The default body is (0.2, 0.4).
+/// The names of gym's four Ant legs, in `ant.xml`'s body order (the order of [`AntLegs`]'s
+/// arrays and of the hinge joints in `qpos`; the actuators run `hip_4, ankle_4, hip_1, …`).
+pub const ANT_LEG_NAMES: [&str; 4] = [
+    "front_left_leg",
+    "front_right_leg",
+    "back_leg",
+    "right_back_leg",
+];
+
+/// Parameter names for error messages, naming the leg: `[upper, lower]` per leg.
+const ANT_PARAMETER_NAMES: [[&str; 2]; 4] = [
+    ["upper leg of front_left_leg", "lower leg of front_left_leg"],
+    [
+        "upper leg of front_right_leg",
+        "lower leg of front_right_leg",
+    ],
+    ["upper leg of back_leg", "lower leg of back_leg"],
+    ["upper leg of right_back_leg", "lower leg of right_back_leg"],
+];
+
+/// An Ant body leg by leg (our extension: the paper varies all four legs together). Each entry
+/// is the x/y extent of a segment (its length is √2 times that), indexed in `ant.xml`'s body
+/// order [`ANT_LEG_NAMES`]: front_left, front_right, back, right_back.
+///
+/// Leg `k`'s `upper[k]` sets its upper capsule `fromto="0 0 0 ±u ±u 0"` (`*_leg_geom`) and the
+/// `pos="±u ±u 0"` of the body below it; `lower[k]` sets its lower capsule
+/// `fromto="0 0 0 ±l ±l 0"` (`*_ankle_geom`). The hip sockets (`aux_*`, 0.2) and the torso are
+/// gym's whatever the legs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AntLegs {
+    /// Upper-leg x/y extent of each leg (m).
+    pub upper: [f64; 4],
+    /// Lower-leg x/y extent of each leg (m).
+    pub lower: [f64; 4],
+}
+
+impl AntLegs {
+    /// All four legs alike: the paper's two-parameter body (upper, lower).
+    pub fn symmetric(upper: f64, lower: f64) -> Self {
+        AntLegs {
+            upper: [upper; 4],
+            lower: [lower; 4],
+        }
+    }
+
+    /// `Some((upper, lower))` when all four legs are alike, i.e. the body is a point of the
+    /// paper's two-parameter space.
+    pub fn as_symmetric(&self) -> Option<(f64, f64)> {
+        let same = |a: &[f64; 4]| a.iter().all(|&x| x.to_bits() == a[0].to_bits());
+        (same(&self.upper) && same(&self.lower)).then_some((self.upper[0], self.lower[0]))
+    }
+
+    /// Check every leg: [`Error::BadParameter`] naming the leg and the segment.
+    ///
+    /// # Errors
+    /// A non-finite, non-positive or absurd (> [`MAX_PARAMETER`]) extent.
+    pub fn check(&self) -> Result<(), Error> {
+        for (k, names) in ANT_PARAMETER_NAMES.iter().enumerate() {
+            check(ANT, names[0], self.upper[k], MAX_PARAMETER)?;
+            check(ANT, names[1], self.lower[k], MAX_PARAMETER)?;
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for AntLegs {
+    /// `(u, l)` for a symmetric body (as [`Morphology`] prints), else
+    /// `upper [u1, u2, u3, u4] lower [l1, l2, l3, l4]`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.as_symmetric() {
+            Some((u, l)) => write!(f, "({u}, {l})"),
+            None => write!(f, "upper {:?} lower {:?}", self.upper, self.lower),
+        }
+    }
+}
+
+/// The Ant MJCF for upper-leg extent `m.p1` and lower-leg extent `m.p2` on all four legs (both
+/// the x/y extent of the segment; its length is √2 times that). The default body is (0.2, 0.4).
+/// The same text as [`ant_legs`] with [`AntLegs::symmetric`].
 ///
 /// # Errors
 /// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
 /// parameter or spec value.
 pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
-    let (u, l) = (m.p1, m.p2);
-    check(ANT, "upper leg", u, MAX_PARAMETER)?;
-    check(ANT, "lower leg", l, MAX_PARAMETER)?;
+    // The paper's parameter names first (a per-leg check would name the first leg).
+    check(ANT, "upper leg", m.p1, MAX_PARAMETER)?;
+    check(ANT, "lower leg", m.p2, MAX_PARAMETER)?;
+    ant_legs(&AntLegs::symmetric(m.p1, m.p2), spec)
+}
+
+/// The Ant MJCF with each leg's own upper and lower extents ([`AntLegs`]).
+///
+/// # Errors
+/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`]) leg
+/// extent (the message names the leg) or spec value.
+pub fn ant_legs(limbs: &AntLegs, spec: &AntSpec) -> Result<String, Error> {
+    limbs.check()?;
     check(ANT, "torso start height", spec.torso_z, 100.0)?;
     check_size(ANT, &spec.size)?;
     check_look(ANT, &spec.render)?;
     let x = spec.gym_extras;
     let r = spec.render.as_ref();
-    // Twice the reach from the torso's centre to a leg tip.
-    let extent = 2.0 * (0.25 + (0.2 + u + l) * std::f64::consts::SQRT_2 + 0.08);
+    // Twice the reach from the torso's centre to the farthest leg tip.
+    let reach = (0..4)
+        .map(|k| 0.2 + limbs.upper[k] + limbs.lower[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let extent = 2.0 * (0.25 + reach * std::f64::consts::SQRT_2 + 0.08);
 
     let legs = [
         AntLeg::new(
@@ -170,6 +262,8 @@ pub fn ant(m: Morphology, spec: &AntSpec) -> Result<String, Error> {
     } in legs
     {
         let aux = [0.2 * sx, 0.2 * sy];
+        // Each leg from its own extents (k is gym's 1-based leg number).
+        let (u, l) = (limbs.upper[k - 1], limbs.lower[k - 1]);
         let upper = [u * sx, u * sy];
         let lower = [l * sx, l * sy];
         let foot = El::new("body")

@@ -1,4 +1,5 @@
-//! Box2D body specs of the BipedalWalker generated from leg width and height.
+//! Box2D body specs of the BipedalWalker generated from leg width and height, the same for
+//! both legs (the paper's bodies) or per leg ([`BipedLegs`]).
 //!
 //! The numbers follow gym 0.26.2 `bipedal_walker.py` (BipedalWalker-v3) and the authors'
 //! `bipedal_walker_modified.py`: the morphology is the leg box size in pixels, `p1` = leg width
@@ -111,54 +112,123 @@ pub struct JointSpec {
     pub max_motor_torque: f64,
 }
 
-/// One leg's spawn pose: the upper and lower leg centres (m) and their common angle.
+/// A BipedalWalker body leg by leg, in pixels (our extension: the paper varies both legs
+/// together). Arrays are `[left, right]` = gym's creation order `for i in [-1, +1]`: the left
+/// leg is gym's first (`legs[0..2]`, `joints[0..2]`, observation slots 4–8, drawn behind the
+/// hull), the right leg its second (slots 9–13, drawn in front; the walker faces +x, so the
+/// viewer sees its right side).
+///
+/// Leg `s`'s `width[s]` = w px sets its upper box `(w/SCALE/2, ·)`, its lower box
+/// `(0.8·w/SCALE/2, ·)` and, under [`HipAnchor::Reference`], its own hip anchor
+/// `LEG_DOWN = −w/SCALE/SCALE`; `height[s]` = h px sets both boxes' half-height `h/SCALE/2`, the
+/// hip and knee anchors `(0, ±h/SCALE/2)` and the leg's spawn centres below its hip. The hull
+/// spawns at `TERRAIN_HEIGHT + 2·max(h/SCALE)`: the longer leg decides the standing height, as
+/// gym's `2·LEG_H` does for two equal legs, and the shorter one hangs above the pad.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LegPose {
-    /// Side: −1 for the first leg, +1 for the second (gym's `for i in [-1, +1]`).
+#[serde(deny_unknown_fields)]
+pub struct BipedLegs {
+    /// Leg widths `[left, right]` (px).
+    pub width: [f64; 2],
+    /// Leg heights `[left, right]` (px), each segment's.
+    pub height: [f64; 2],
+}
+
+const BIPED_PARAMETER_NAMES: [[&str; 2]; 2] = [
+    ["left leg width (px)", "right leg width (px)"],
+    ["left leg height (px)", "right leg height (px)"],
+];
+
+impl BipedLegs {
+    /// Both legs alike: the paper's two-parameter body (width, height).
+    pub fn symmetric(width: f64, height: f64) -> Self {
+        BipedLegs {
+            width: [width; 2],
+            height: [height; 2],
+        }
+    }
+
+    /// `Some((width, height))` when both legs are alike, i.e. the body is a point of the
+    /// paper's two-parameter space.
+    pub fn as_symmetric(&self) -> Option<(f64, f64)> {
+        let same = |a: &[f64; 2]| a[0].to_bits() == a[1].to_bits();
+        (same(&self.width) && same(&self.height)).then_some((self.width[0], self.height[0]))
+    }
+
+    /// Check both legs: [`Error::BadParameter`] naming the leg.
+    ///
+    /// # Errors
+    /// A non-finite width or height or one outside [`MIN_LEG_PX`]..=[`MAX_LEG_PX`].
+    pub fn check(&self) -> Result<(), Error> {
+        for (part, names) in [&self.width, &self.height]
+            .into_iter()
+            .zip(BIPED_PARAMETER_NAMES)
+        {
+            for s in 0..2 {
+                check(names[s], part[s])?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for BipedLegs {
+    /// `(w, h)` for a two-parameter body (as [`Morphology`] prints), else both legs.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.as_symmetric() {
+            Some((w, h)) => write!(f, "({w}, {h})"),
+            None => write!(f, "width {:?} height {:?} px", self.width, self.height),
+        }
+    }
+}
+
+/// One leg: its box sizes, joints and spawn pose. Lengths in metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LegSpec {
+    /// Side: −1 for the first (left) leg, +1 for the second (right) (gym's `for i in [-1, +1]`).
     pub side: f64,
-    /// Upper leg centre.
+    /// Upper leg width `LEG_W = w/SCALE`.
+    pub leg_w: f64,
+    /// Leg height `LEG_H = h/SCALE` (both segments).
+    pub leg_h: f64,
+    /// `LEG_DOWN`: this leg's hip anchor y on the hull (see [`HipAnchor`]).
+    pub leg_down: f64,
+    /// Upper leg box half-extents `(LEG_W/2, LEG_H/2)`.
+    pub upper_half: [f64; 2],
+    /// Lower leg box half-extents `(0.8·LEG_W/2, LEG_H/2)`.
+    pub lower_half: [f64; 2],
+    /// Upper leg centre at spawn.
     pub upper: [f64; 2],
-    /// Lower leg centre.
+    /// Lower leg centre at spawn.
     pub lower: [f64; 2],
-    /// Both segments' angle, `side · 0.05` rad.
+    /// Both segments' spawn angle, `side · 0.05` rad.
     pub angle: f64,
     /// Initial hip motor speed (gym: `motorSpeed = i`).
     pub hip_motor_speed: f64,
     /// Initial knee motor speed (gym: 1).
     pub knee_motor_speed: f64,
-}
-
-/// The BipedalWalker's Box2D bodies for one morphology. Plain data; lengths in metres.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BipedSpec {
-    /// The morphology it was made from (pixels).
-    pub morph: Morphology,
-    /// Which hip anchor rule was used.
-    pub hip_anchor: HipAnchor,
-    /// Upper leg width `LEG_W = w/SCALE`.
-    pub leg_w: f64,
-    /// Leg height `LEG_H = h/SCALE` (both segments).
-    pub leg_h: f64,
-    /// `LEG_DOWN`: the hip anchor's y on the hull (see [`HipAnchor`]).
-    pub leg_down: f64,
-    /// Hull polygon (body frame): [`HULL_POLY_PX`] / SCALE.
-    pub hull_vertices: [[f64; 2]; 5],
-    /// Hull material: density 5, friction 0.1.
-    pub hull_fixture: FixtureSpec,
-    /// Upper leg box half-extents `(LEG_W/2, LEG_H/2)`.
-    pub upper_half: [f64; 2],
-    /// Lower leg box half-extents `(0.8·LEG_W/2, LEG_H/2)`.
-    pub lower_half: [f64; 2],
-    /// Leg material: density 1, Box2D's default friction 0.2.
-    pub leg_fixture: FixtureSpec,
-    /// Hull spawn position `(TERRAIN_STEP·TERRAIN_STARTPAD/2, TERRAIN_HEIGHT + 2·LEG_H)`.
-    pub hull_position: [f64; 2],
-    /// The two legs, in gym's creation order.
-    pub legs: [LegPose; 2],
     /// Hip: hull `(0, LEG_DOWN)` to upper leg `(0, LEG_H/2)`, limits [−0.8, 1.1].
     pub hip: JointSpec,
     /// Knee: upper leg `(0, −LEG_H/2)` to lower leg `(0, LEG_H/2)`, limits [−1.6, −0.1].
     pub knee: JointSpec,
+}
+
+/// The BipedalWalker's Box2D bodies for one body. Plain data; lengths in metres.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BipedSpec {
+    /// The legs it was made from (pixels).
+    pub body: BipedLegs,
+    /// Which hip anchor rule was used.
+    pub hip_anchor: HipAnchor,
+    /// Hull polygon (body frame): [`HULL_POLY_PX`] / SCALE.
+    pub hull_vertices: [[f64; 2]; 5],
+    /// Hull material: density 5, friction 0.1.
+    pub hull_fixture: FixtureSpec,
+    /// Leg material: density 1, Box2D's default friction 0.2.
+    pub leg_fixture: FixtureSpec,
+    /// Hull spawn position `(TERRAIN_STEP·TERRAIN_STARTPAD/2, TERRAIN_HEIGHT + 2·max LEG_H)`.
+    pub hull_position: [f64; 2],
+    /// The two legs `[left, right]`, in gym's creation order.
+    pub legs: [LegSpec; 2],
 }
 
 fn check(name: &'static str, value: f64) -> Result<(), Error> {
@@ -175,7 +245,8 @@ fn check(name: &'static str, value: f64) -> Result<(), Error> {
 }
 
 impl BipedSpec {
-    /// The walker with legs `m.p1` px wide and `m.p2` px high.
+    /// The walker with both legs `m.p1` px wide and `m.p2` px high: [`BipedSpec::from_legs`]
+    /// with [`BipedLegs::symmetric`].
     ///
     /// # Errors
     /// [`Error::BadParameter`] when a parameter is non-finite or outside
@@ -183,14 +254,21 @@ impl BipedSpec {
     pub fn new(m: Morphology, hip_anchor: HipAnchor) -> Result<Self, Error> {
         check("leg width (px)", m.p1)?;
         check("leg height (px)", m.p2)?;
-        let leg_w = m.p1 / SCALE;
-        let leg_h = m.p2 / SCALE;
-        let leg_down = match hip_anchor {
-            HipAnchor::Reference => -leg_w / SCALE,
-            HipAnchor::Gym => -8.0 / SCALE,
-        };
+        Self::from_legs(&BipedLegs::symmetric(m.p1, m.p2), hip_anchor)
+    }
+
+    /// The walker with each leg's own width and height ([`BipedLegs`]). For two equal legs
+    /// every number is gym's (the same operations in the same order).
+    ///
+    /// # Errors
+    /// [`Error::BadParameter`] naming the leg whose width or height is non-finite or outside
+    /// [`MIN_LEG_PX`]..=[`MAX_LEG_PX`].
+    pub fn from_legs(body: &BipedLegs, hip_anchor: HipAnchor) -> Result<Self, Error> {
+        body.check()?;
+        let leg_w = body.width.map(|w| w / SCALE);
+        let leg_h = body.height.map(|h| h / SCALE);
         let init_x = TERRAIN_STEP * TERRAIN_STARTPAD as f64 / 2.0;
-        let init_y = TERRAIN_HEIGHT + 2.0 * leg_h;
+        let init_y = TERRAIN_HEIGHT + 2.0 * leg_h[0].max(leg_h[1]);
         let walker = |density: f64, friction: f64| FixtureSpec {
             density,
             friction,
@@ -198,48 +276,59 @@ impl BipedSpec {
             category_bits: WALKER_CATEGORY,
             mask_bits: WALKER_MASK,
         };
-        let leg = |side: f64| LegPose {
-            side,
-            upper: [init_x, init_y - leg_h / 2.0 - leg_down],
-            lower: [init_x, init_y - leg_h * 3.0 / 2.0 - leg_down],
-            angle: side * 0.05,
-            hip_motor_speed: side,
-            knee_motor_speed: 1.0,
+        let leg = |s: usize, side: f64| {
+            let (leg_w, leg_h) = (leg_w[s], leg_h[s]);
+            let leg_down = match hip_anchor {
+                HipAnchor::Reference => -leg_w / SCALE,
+                HipAnchor::Gym => -8.0 / SCALE,
+            };
+            LegSpec {
+                side,
+                leg_w,
+                leg_h,
+                leg_down,
+                upper_half: [leg_w / 2.0, leg_h / 2.0],
+                lower_half: [0.8 * leg_w / 2.0, leg_h / 2.0],
+                upper: [init_x, init_y - leg_h / 2.0 - leg_down],
+                lower: [init_x, init_y - leg_h * 3.0 / 2.0 - leg_down],
+                angle: side * 0.05,
+                hip_motor_speed: side,
+                knee_motor_speed: 1.0,
+                hip: JointSpec {
+                    anchor_parent: [0.0, leg_down],
+                    anchor_child: [0.0, leg_h / 2.0],
+                    lower_angle: -0.8,
+                    upper_angle: 1.1,
+                    max_motor_torque: 80.0,
+                },
+                knee: JointSpec {
+                    anchor_parent: [0.0, -leg_h / 2.0],
+                    anchor_child: [0.0, leg_h / 2.0],
+                    lower_angle: -1.6,
+                    upper_angle: -0.1,
+                    max_motor_torque: 80.0,
+                },
+            }
         };
         Ok(BipedSpec {
-            morph: m,
+            body: *body,
             hip_anchor,
-            leg_w,
-            leg_h,
-            leg_down,
             hull_vertices: HULL_POLY_PX.map(|[x, y]| [x / SCALE, y / SCALE]),
             hull_fixture: walker(5.0, 0.1),
-            upper_half: [leg_w / 2.0, leg_h / 2.0],
-            lower_half: [0.8 * leg_w / 2.0, leg_h / 2.0],
             leg_fixture: walker(1.0, 0.2),
             hull_position: [init_x, init_y],
-            legs: [leg(-1.0), leg(1.0)],
-            hip: JointSpec {
-                anchor_parent: [0.0, leg_down],
-                anchor_child: [0.0, leg_h / 2.0],
-                lower_angle: -0.8,
-                upper_angle: 1.1,
-                max_motor_torque: 80.0,
-            },
-            knee: JointSpec {
-                anchor_parent: [0.0, -leg_h / 2.0],
-                anchor_child: [0.0, leg_h / 2.0],
-                lower_angle: -1.6,
-                upper_angle: -0.1,
-                max_motor_torque: 80.0,
-            },
+            legs: [leg(0, -1.0), leg(1, 1.0)],
         })
     }
 
-    /// The lowest point of the spawned walker above [`TERRAIN_HEIGHT`] (m), ignoring the small
-    /// spawn tilt: `−LEG_DOWN` (positive: the feet spawn above the start pad).
+    /// The lowest foot of the spawned walker above [`TERRAIN_HEIGHT`] (m), ignoring the small
+    /// spawn tilt: `−LEG_DOWN` for two equal legs (positive: the feet spawn above the start
+    /// pad).
     pub fn foot_clearance(&self) -> f64 {
-        self.legs[0].lower[1] - self.lower_half[1] - TERRAIN_HEIGHT
+        self.legs
+            .iter()
+            .map(|l| l.lower[1] - l.lower_half[1] - TERRAIN_HEIGHT)
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -250,9 +339,9 @@ mod tests {
     #[test]
     fn gym_default_body_matches_gym_constants() {
         let s = BipedSpec::new(Morphology::new(8.0, 34.0), HipAnchor::Gym).unwrap();
-        assert_eq!(s.leg_w, 8.0 / 30.0);
-        assert_eq!(s.leg_h, 34.0 / 30.0);
-        assert_eq!(s.leg_down, -8.0 / 30.0);
+        assert_eq!(s.legs[0].leg_w, 8.0 / 30.0);
+        assert_eq!(s.legs[0].leg_h, 34.0 / 30.0);
+        assert_eq!(s.legs[0].leg_down, -8.0 / 30.0);
         assert_eq!(
             s.hull_position,
             [
@@ -261,10 +350,19 @@ mod tests {
             ]
         );
         assert_eq!(s.hull_vertices[2], [34.0 / 30.0, 1.0 / 30.0]);
-        assert_eq!(s.lower_half, [0.8 * (8.0 / 30.0) / 2.0, 17.0 / 30.0]);
-        assert_eq!(s.hip.anchor_parent, [0.0, -8.0 / 30.0]);
-        assert_eq!((s.hip.lower_angle, s.hip.upper_angle), (-0.8, 1.1));
-        assert_eq!((s.knee.lower_angle, s.knee.upper_angle), (-1.6, -0.1));
+        assert_eq!(
+            s.legs[0].lower_half,
+            [0.8 * (8.0 / 30.0) / 2.0, 17.0 / 30.0]
+        );
+        assert_eq!(s.legs[0].hip.anchor_parent, [0.0, -8.0 / 30.0]);
+        assert_eq!(
+            (s.legs[0].hip.lower_angle, s.legs[0].hip.upper_angle),
+            (-0.8, 1.1)
+        );
+        assert_eq!(
+            (s.legs[0].knee.lower_angle, s.legs[0].knee.upper_angle),
+            (-1.6, -0.1)
+        );
         assert_eq!(s.legs[0].angle, -0.05);
         assert!((s.foot_clearance() - 8.0 / 30.0).abs() < 1e-12);
     }
@@ -273,16 +371,18 @@ mod tests {
     fn reference_hip_anchor_is_the_authors_quirk() {
         let r = BipedSpec::new(Morphology::new(8.0, 34.0), HipAnchor::Reference).unwrap();
         let g = BipedSpec::new(Morphology::new(8.0, 34.0), HipAnchor::Gym).unwrap();
-        assert_eq!(r.leg_down, -(8.0 / 30.0) / 30.0);
-        assert!((r.leg_down + 8.0 / 900.0).abs() < 1e-15);
+        assert_eq!(r.legs[0].leg_down, -(8.0 / 30.0) / 30.0);
+        assert!((r.legs[0].leg_down + 8.0 / 900.0).abs() < 1e-15);
         // Only the hip anchor and the leg spawn heights change.
-        assert_eq!(r.upper_half, g.upper_half);
+        assert_eq!(r.legs[0].upper_half, g.legs[0].upper_half);
         assert_eq!(r.hull_position, g.hull_position);
         assert!(
-            (r.legs[0].upper[1] - g.legs[0].upper[1] - (g.leg_down - r.leg_down)).abs() < 1e-12
+            (r.legs[0].upper[1] - g.legs[0].upper[1] - (g.legs[0].leg_down - r.legs[0].leg_down))
+                .abs()
+                < 1e-12
         );
         let w20 = BipedSpec::new(Morphology::new(20.0, 34.0), HipAnchor::Reference).unwrap();
-        assert!((w20.leg_down + 20.0 / 900.0).abs() < 1e-15);
+        assert!((w20.legs[0].leg_down + 20.0 / 900.0).abs() < 1e-15);
     }
 
     #[test]

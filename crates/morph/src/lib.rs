@@ -1,6 +1,7 @@
 //! `morph`: which bodies exist — the tasks' two-parameter morphology grids, the learning, local
 //! and global sets drawn from them, and the body descriptions (MJCF text, Box2D body specs)
-//! generated from a morphology's two leg parameters.
+//! generated from a morphology's two leg parameters or limb by limb (`AntLegs`, `WalkerLimbs`,
+//! `BipedLegs`; at a symmetric point the same bodies bit for bit).
 //!
 //! The tasks themselves (names, parameter names and units, grid presets, default bodies) are
 //! declared in the `registry` crate; this crate turns them into bodies.

@@ -1,4 +1,5 @@
-//! MJCF text for Ant and Walker2d bodies generated from their two leg parameters: the shared
+//! MJCF text for Ant and Walker2d bodies generated from their leg parameters (the paper's two,
+//! or one set per limb): the shared
 //! writer (a typed element tree written with quick-xml, the number format, parameter checks,
 //! buffer sizes, gym's render-only blocks and the render look) and, re-exported here, the
 //! bodies, each in its own file (`ant.rs`, `walker2d.rs`).
@@ -7,16 +8,19 @@
 //! started from) with the leg segments following the morphology. Any positive parameter works,
 //! not only the authors' 18×18 files.
 //!
-//! - **Ant** ([`ant`]): on all four legs the upper-leg capsule runs `fromto="0 0 0 ±u ±u 0"` and
-//!   its child body sits at `pos="±u ±u 0"`; the lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"`
-//!   (reference report §4.3). Everything else is gym's file: hip sockets 0.2, capsule radius
+//! - **Ant** ([`ant`], per leg [`ant_legs`] with [`AntLegs`]): on each leg the upper-leg
+//!   capsule runs `fromto="0 0 0 ±u ±u 0"` and its child body sits at `pos="±u ±u 0"`; the
+//!   lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"` (reference report §4.3); the paper's
+//!   bodies have the same u and l on all four legs. Everything else is gym's file: hip sockets 0.2, capsule radius
 //!   0.08, density 5, gear 150, RK4 with timestep 0.01.
-//! - **Walker2d** ([`walker2d`]): local coordinates (MuJoCo ≥ 2.3.4 rejects gym's global ones)
-//!   with the thigh half-length `t` and leg half-length `l` placed as in the authors' files
-//!   (reference report §4.4): thigh geom `size="0.05 t" pos="0 0 -t"`, leg body
+//! - **Walker2d** ([`walker2d`], per limb [`walker2d_limbs`] with [`WalkerLimbs`]): local
+//!   coordinates (MuJoCo ≥ 2.3.4 rejects gym's global ones) with each leg's thigh half-length
+//!   `t`, leg half-length `l` and foot half-length `f` (gym's 0.1) placed as in the authors'
+//!   files (reference report §4.4): thigh geom `size="0.05 t" pos="0 0 -t"`, leg body
 //!   `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg geom `size="0.04 l"`, foot body
-//!   `pos="0.2 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` (feet stay 0.04 above
-//!   the floor), `rootz ref="1.25"` kept so that qpos z is relative to the start.
+//!   `pos="2f 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` of the longer leg (its
+//!   foot stays 0.04 above the floor), `rootz ref="1.25"` kept so that qpos z is relative to
+//!   the start.
 //!
 //! By default the render-only parts of gym's files (textures, materials, colours, light,
 //! camera, the unused `init_qpos` numeric) are left out and a `<size>` element shrinks MuJoCo's
@@ -352,8 +356,10 @@ pub(crate) fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) ->
     }
 }
 
-pub use crate::ant::{ant, AntSpec};
-pub use crate::walker2d::{walker2d, WalkerSpec};
+pub use crate::ant::{ant, ant_legs, AntLegs, AntSpec, ANT_LEG_NAMES};
+pub use crate::walker2d::{
+    walker2d, walker2d_limbs, WalkerLimbs, WalkerSpec, GYM_FOOT_HALF_LENGTH,
+};
 
 #[cfg(test)]
 mod tests {
@@ -461,45 +467,156 @@ mod tests {
         a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
     }
 
+    /// The Ant's links meet leg by leg: each hip socket ends where its aux body starts, each
+    /// lower-leg body sits at the end of its own upper capsule, with that leg's lengths.
+    fn check_ant_links(doc: &Node, legs: &AntLegs, what: &str) {
+        for (k, upper, lower) in [
+            (1, "left_leg_geom", "left_ankle_geom"),
+            (2, "right_leg_geom", "right_ankle_geom"),
+            (3, "back_leg_geom", "third_ankle_geom"),
+            (4, "rightback_leg_geom", "fourth_ankle_geom"),
+        ] {
+            let (u, l) = (legs.upper[k - 1], legs.lower[k - 1]);
+            let leg = doc.named("body", ANT_LEG_NAMES[k - 1]);
+            let aux = leg.child("body");
+            assert_eq!(aux.attr("name"), Some(format!("aux_{k}").as_str()));
+            let aux_geom = doc.named("geom", &format!("aux_{k}_geom")).nums("fromto");
+            // The hip socket ends where the aux body starts.
+            assert!(close(&aux_geom[3..], &aux.nums("pos")), "{what} leg {k}");
+            let up = aux.child("geom");
+            assert_eq!(up.attr("name"), Some(upper));
+            let up = up.nums("fromto");
+            let foot = aux.child("body");
+            // The lower leg body sits at the upper capsule's end …
+            assert!(close(&up[3..], &foot.nums("pos")), "{what} leg {k}");
+            assert!(
+                close(&[up[3].abs(), up[4].abs()], &[u, u]),
+                "{what} leg {k}"
+            );
+            let low = foot.child("geom");
+            assert_eq!(low.attr("name"), Some(lower));
+            let low = low.nums("fromto");
+            // … and both capsules start at their body's origin.
+            assert_eq!(&up[..3], &[0.0; 3]);
+            assert_eq!(&low[..3], &[0.0; 3]);
+            assert!(
+                close(&[low[3].abs(), low[4].abs()], &[l, l]),
+                "{what} leg {k}"
+            );
+            // Same diagonal direction for aux, upper and lower segment.
+            assert_eq!(up[3].signum(), aux_geom[3].signum());
+            assert_eq!(low[4].signum(), aux_geom[4].signum());
+        }
+    }
+
     #[test]
     fn ant_leg_links_meet_on_the_whole_global_grid() {
         let grid = GridSpec::new(ANT, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
-            let (u, l) = (p.morph.p1, p.morph.p2);
+            let legs = AntLegs::symmetric(p.morph.p1, p.morph.p2);
             let doc = parse(&ant(p.morph, &AntSpec::default()).unwrap());
-            for (k, upper, lower) in [
-                (1, "left_leg_geom", "left_ankle_geom"),
-                (2, "right_leg_geom", "right_ankle_geom"),
-                (3, "back_leg_geom", "third_ankle_geom"),
-                (4, "rightback_leg_geom", "fourth_ankle_geom"),
-            ] {
-                let aux = doc.named("body", &format!("aux_{k}"));
-                let aux_geom = doc.named("geom", &format!("aux_{k}_geom")).nums("fromto");
-                // The hip socket ends where the aux body starts.
-                assert!(close(&aux_geom[3..], &aux.nums("pos")), "{p:?} leg {k}");
-                let up = aux.child("geom");
-                assert_eq!(up.attr("name"), Some(upper));
-                let up = up.nums("fromto");
-                let foot = aux.child("body");
-                // The lower leg body sits at the upper capsule's end …
-                assert!(close(&up[3..], &foot.nums("pos")), "{p:?} leg {k}");
-                assert!(close(&[up[3].abs(), up[4].abs()], &[u, u]), "{p:?} leg {k}");
-                let low = foot.child("geom");
-                assert_eq!(low.attr("name"), Some(lower));
-                let low = low.nums("fromto");
-                // … and both capsules start at their body's origin.
-                assert_eq!(&up[..3], &[0.0; 3]);
-                assert_eq!(&low[..3], &[0.0; 3]);
-                assert!(
-                    close(&[low[3].abs(), low[4].abs()], &[l, l]),
-                    "{p:?} leg {k}"
-                );
-                // Same diagonal direction for aux, upper and lower segment.
-                assert_eq!(up[3].signum(), aux_geom[3].signum());
-                assert_eq!(low[4].signum(), aux_geom[4].signum());
+            check_ant_links(&doc, &legs, &format!("{p:?}"));
+        }
+    }
+
+    /// Per-limb bodies drawn from a task's global grid: limb `s` of body `n` takes its values
+    /// from a different cell than the other limbs (a fixed scramble, so every leg differs).
+    fn scrambled<const N: usize>(task: registry::Task, n: usize) -> ([f64; N], [f64; N]) {
+        let g = GridSpec::new(task, GridPreset::Reference);
+        let a = std::array::from_fn(|s| g.point((n * 7 + s * 5) % 18, 0).morph.p1);
+        let b = std::array::from_fn(|s| g.point(0, (n * 11 + s * 13 + 3) % 18).morph.p2);
+        (a, b)
+    }
+
+    #[test]
+    fn ant_leg_links_meet_on_unequal_legs() {
+        let plain = AntLegs::symmetric(0.2, 0.4);
+        for n in 0..40 {
+            let (upper, lower) = scrambled::<4>(ANT, n);
+            let legs = AntLegs { upper, lower };
+            let doc = parse(&ant_legs(&legs, &AntSpec::default()).unwrap());
+            check_ant_links(&doc, &legs, &format!("{legs}"));
+            if n == 1 {
+                // Checking against the wrong body fails: the check sees each leg.
+                let wrong = std::panic::catch_unwind(|| check_ant_links(&doc, &plain, "plain"));
+                assert!(wrong.is_err());
             }
         }
+        // One short leg: only its lower capsule changes, the other legs' text is unchanged.
+        let mut short = plain;
+        short.lower[2] = 0.1;
+        let a = ant_legs(&plain, &AntSpec::default()).unwrap();
+        let b = ant_legs(&short, &AntSpec::default()).unwrap();
+        let diff: Vec<(&str, &str)> = a.lines().zip(b.lines()).filter(|(x, y)| x != y).collect();
+        assert_eq!(diff.len(), 1, "{diff:?}");
+        assert!(diff[0]
+            .1
+            .contains("fromto=\"0 0 0 -0.1 -0.1 0\" name=\"third_ankle_geom\""));
+        let err = ant_legs(
+            &AntLegs {
+                upper: [0.2, 0.2, 0.2, -1.0],
+                ..plain
+            },
+            &AntSpec::default(),
+        );
+        assert!(err
+            .unwrap_err()
+            .to_string()
+            .contains("upper leg of right_back_leg = -1"),);
+    }
+
+    /// The Walker2d's links meet limb by limb, and the longer leg's foot stands at gym's
+    /// 0.04 above the floor while the shorter one hangs higher by the difference.
+    fn check_walker_links(doc: &Node, limbs: &WalkerLimbs, what: &str) {
+        let torso = doc.named("body", "torso");
+        let torso_z = torso.nums("pos")[2];
+        let mut lowest = f64::INFINITY;
+        for (s, side) in ["", "_left"].into_iter().enumerate() {
+            let (t, l, f) = (limbs.thigh[s], limbs.leg[s], limbs.foot[s]);
+            let thigh = doc.named("body", &format!("thigh{side}"));
+            let tg = thigh.child("geom");
+            let (tz, th) = (tg.nums("pos")[2], tg.nums("size")[1]);
+            assert!(close(&[th], &[t]), "{what}");
+            // The thigh hangs from the hip (its body origin) down to 2t.
+            assert!(close(&[tz + th], &[0.0]), "{what}");
+            let knee_in_thigh = tz - th;
+            let shin = thigh.child("body");
+            let sz = shin.nums("pos")[2];
+            let sg = shin.child("geom");
+            let (sgz, sh) = (sg.nums("pos")[2], sg.nums("size")[1]);
+            assert!(close(&[sh], &[l]), "{what}");
+            // The shin's top and the knee joint are at the thigh's bottom end.
+            assert!(close(&[sz + sgz + sh], &[knee_in_thigh]), "{what}");
+            assert!(close(
+                &[sz + shin.child("joint").nums("pos")[2]],
+                &[knee_in_thigh]
+            ));
+            // The foot capsule runs along the shin's bottom end, from the ankle 2f forward.
+            let foot = shin.child("body");
+            let fp = foot.nums("pos");
+            let fg = foot.child("geom").nums("fromto");
+            assert!(close(&[fp[2] + fg[2]], &[sgz - sh]), "{what}");
+            let ankle = foot.child("joint").nums("pos");
+            assert!(close(&[ankle[2]], &[fg[2]]), "{what}");
+            assert!(
+                close(&[fp[0] + ankle[0], fp[0] + fg[0]], &[0.0, 0.0]),
+                "{what}"
+            );
+            assert!(close(&[fg[3] - fg[0]], &[2.0 * f]), "{what}");
+            // This leg alone would stand with its foot at 0.04.
+            let foot_world = torso_z - 0.2 + sz + fp[2] + fg[2] - 0.06;
+            let own = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
+            assert!(
+                (foot_world - (0.04 + torso_z - own)).abs() < 1e-9,
+                "{what}: {foot_world}"
+            );
+            lowest = lowest.min(foot_world);
+        }
+        // The longer leg stands at gym's clearance.
+        assert!((lowest - 0.04).abs() < 1e-9, "{what}: {lowest}");
+        // qpos z stays relative: rootz keeps ref 1.25 whatever the torso height.
+        assert_eq!(doc.named("joint", "rootz").attr("ref"), Some("1.25"));
     }
 
     #[test]
@@ -507,45 +624,47 @@ mod tests {
         let grid = GridSpec::new(WALKER2D, GridPreset::Reference).global();
         assert_eq!(grid.len(), 324);
         for p in grid {
-            let (t, l) = (p.morph.p1, p.morph.p2);
+            let limbs = WalkerLimbs::symmetric(p.morph.p1, p.morph.p2);
             let doc = parse(&walker2d(p.morph, &WalkerSpec::default()).unwrap());
-            let torso = doc.named("body", "torso");
-            let torso_z = torso.nums("pos")[2];
-            for side in ["", "_left"] {
-                let thigh = doc.named("body", &format!("thigh{side}"));
-                let tg = thigh.child("geom");
-                let (tz, th) = (tg.nums("pos")[2], tg.nums("size")[1]);
-                assert!(close(&[th], &[t]), "{p:?}");
-                // The thigh hangs from the hip (its body origin) down to 2t.
-                assert!(close(&[tz + th], &[0.0]), "{p:?}");
-                let knee_in_thigh = tz - th;
-                let shin = thigh.child("body");
-                let sz = shin.nums("pos")[2];
-                let sg = shin.child("geom");
-                let (sgz, sh) = (sg.nums("pos")[2], sg.nums("size")[1]);
-                assert!(close(&[sh], &[l]), "{p:?}");
-                // The shin's top and the knee joint are at the thigh's bottom end.
-                assert!(close(&[sz + sgz + sh], &[knee_in_thigh]), "{p:?}");
-                assert!(close(
-                    &[sz + shin.child("joint").nums("pos")[2]],
-                    &[knee_in_thigh]
-                ));
-                // The foot capsule runs along the shin's bottom end.
-                let foot = shin.child("body");
-                let fz = foot.nums("pos")[2];
-                let fg = foot.child("geom").nums("fromto");
-                assert!(close(&[fz + fg[2]], &[sgz - sh]), "{p:?}");
-                assert!(
-                    close(&[foot.child("joint").nums("pos")[2]], &[fg[2]]),
-                    "{p:?}"
-                );
-                // Feet stay at gym's height above the floor: bottom of the capsule at 0.04.
-                let foot_world = torso_z - 0.2 + sz + fz + fg[2] - 0.06;
-                assert!((foot_world - 0.04).abs() < 1e-9, "{p:?}: {foot_world}");
-            }
-            // qpos z stays relative: rootz keeps ref 1.25 whatever the torso height.
-            assert_eq!(doc.named("joint", "rootz").attr("ref"), Some("1.25"));
+            check_walker_links(&doc, &limbs, &format!("{p:?}"));
         }
+    }
+
+    #[test]
+    fn walker_links_meet_on_unequal_legs() {
+        for n in 0..40 {
+            let (thigh, leg) = scrambled::<2>(WALKER2D, n);
+            let foot = [0.05 + 0.01 * (n % 7) as f64, 0.1 + 0.02 * (n % 5) as f64];
+            let limbs = WalkerLimbs { thigh, leg, foot };
+            let doc = parse(&walker2d_limbs(&limbs, &WalkerSpec::default()).unwrap());
+            check_walker_links(&doc, &limbs, &format!("{limbs}"));
+            let z = doc.named("body", "torso").nums("pos")[2];
+            assert_eq!(z, limbs.torso_z());
+        }
+        // The standing rule: a short left leg leaves the torso where the right leg puts it.
+        let short = WalkerLimbs {
+            thigh: [0.225, 0.1],
+            leg: [0.25, 0.1],
+            foot: [0.1, 0.1],
+        };
+        assert_eq!(short.torso_z(), 1.25);
+        let mirrored = WalkerLimbs {
+            thigh: [0.1, 0.225],
+            leg: [0.1, 0.25],
+            ..short
+        };
+        assert_eq!(mirrored.torso_z(), 1.25);
+        let err = walker2d_limbs(
+            &WalkerLimbs {
+                foot: [0.1, 0.0],
+                ..short
+            },
+            &WalkerSpec::default(),
+        );
+        assert!(err
+            .unwrap_err()
+            .to_string()
+            .contains("foot half-length of the left leg (body foot_left) = 0"));
     }
 
     #[test]

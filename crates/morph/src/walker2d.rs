@@ -1,9 +1,11 @@
 //! The Walker2d body: gym 0.26.2's `walker2d.xml` in local coordinates (MuJoCo ≥ 2.3.4 rejects
-//! gym's global ones) with the thigh half-length `t` and leg half-length `l` placed as in the
-//! authors' files (reference report §4.4): thigh geom `size="0.05 t" pos="0 0 -t"`, leg body
-//! `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg geom `size="0.04 l"`, foot body
-//! `pos="0.2 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` (feet stay 0.04 above the
-//! floor), `rootz ref="1.25"` kept so that qpos z is relative to the start.
+//! gym's global ones) with each leg's thigh half-length `t`, leg half-length `l` and foot
+//! half-length `f` ([`WalkerLimbs`]; the paper's two-parameter body has both legs alike and
+//! gym's f = 0.1) placed as in the authors' files (reference report §4.4): thigh geom
+//! `size="0.05 t" pos="0 0 -t"`, leg body `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg
+//! geom `size="0.04 l"`, foot body `pos="2f 0 -(l+0.1)"`, torso
+//! `z = 1.25 + 2(t−0.225) + 2(l−0.25)` of the longer leg (its foot stays 0.04 above the floor),
+//! `rootz ref="1.25"` kept so that qpos z is relative to the start.
 
 use serde::{Deserialize, Serialize};
 
@@ -57,16 +59,138 @@ impl WalkerSpec {
     }
 }
 
-/// The Walker2d MJCF for thigh half-length `m.p1` and leg (shin) half-length `m.p2`. The
-/// default body is (0.225, 0.25), gym's thigh 0.45 and shin 0.5 long.
+/// Gym's foot half-length (m): `walker2d.xml`'s foot capsules run 0.2 forward from the ankle.
+/// The paper's two-parameter bodies keep it.
+pub const GYM_FOOT_HALF_LENGTH: f64 = 0.1;
+
+/// Parameter names for error messages, naming the limb: `[right, left]` per part.
+const WALKER_PARAMETER_NAMES: [[&str; 2]; 3] = [
+    [
+        "thigh half-length of the right leg (body thigh)",
+        "thigh half-length of the left leg (body thigh_left)",
+    ],
+    [
+        "leg half-length of the right leg (body leg)",
+        "leg half-length of the left leg (body leg_left)",
+    ],
+    [
+        "foot half-length of the right leg (body foot)",
+        "foot half-length of the left leg (body foot_left)",
+    ],
+];
+
+/// A Walker2d body limb by limb (our extension: the paper varies both legs together), each
+/// array `[right, left]` as in `walker2d.xml` (bodies `thigh, leg, foot` and
+/// `thigh_left, leg_left, foot_left`). All lengths are half-lengths in metres.
+///
+/// - `thigh[s]` = t: thigh geom `size="0.05 t" pos="0 0 -t"`, and with it the leg body's
+///   `pos="0 0 -(2t+l)"`.
+/// - `leg[s]` = l: leg geom `size="0.04 l"`, knee joint `pos="0 0 l"`, leg body
+///   `pos="0 0 -(2t+l)"`, foot body `pos="2f 0 -(l+0.1)"`.
+/// - `foot[s]` = f: foot geom `fromto="-2f 0 0.1 0 0 0.1"` (from the ankle 2f forward), foot
+///   body `pos="2f 0 -(l+0.1)"`, ankle joint `pos="-2f 0 0.1"`. Gym's f is
+///   [`GYM_FOOT_HALF_LENGTH`].
+///
+/// **Standing height.** Each leg alone would put the torso at
+/// `z_s = 1.25 + 2(t_s−0.225) + 2(l_s−0.25)` (its foot 0.04 above the floor, gym's clearance);
+/// the torso starts at the larger `z_s`: the longer leg stands at gym's clearance and the
+/// shorter one hangs above the floor by the difference. `rootz ref="1.25"` is kept, so
+/// `qpos[1]` starts at 1.25 for every body.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkerLimbs {
+    /// Thigh half-lengths `[right, left]` (m).
+    pub thigh: [f64; 2],
+    /// Leg (shin) half-lengths `[right, left]` (m).
+    pub leg: [f64; 2],
+    /// Foot half-lengths `[right, left]` (m).
+    pub foot: [f64; 2],
+}
+
+impl WalkerLimbs {
+    /// Both legs alike with gym's feet: the paper's two-parameter body (thigh, leg).
+    pub fn symmetric(thigh: f64, leg: f64) -> Self {
+        WalkerLimbs {
+            thigh: [thigh; 2],
+            leg: [leg; 2],
+            foot: [GYM_FOOT_HALF_LENGTH; 2],
+        }
+    }
+
+    /// `Some((thigh, leg))` when both legs are alike and the feet are gym's, i.e. the body is
+    /// a point of the paper's two-parameter space.
+    pub fn as_symmetric(&self) -> Option<(f64, f64)> {
+        let same = |a: &[f64; 2]| a[0].to_bits() == a[1].to_bits();
+        let gym_feet = self
+            .foot
+            .iter()
+            .all(|f| f.to_bits() == GYM_FOOT_HALF_LENGTH.to_bits());
+        (same(&self.thigh) && same(&self.leg) && gym_feet).then_some((self.thigh[0], self.leg[0]))
+    }
+
+    /// The torso height of leg `s` alone: `1.25 + 2(t−0.225) + 2(l−0.25)`.
+    fn standing_z(&self, s: usize) -> f64 {
+        1.25 + 2.0 * (self.thigh[s] - 0.225) + 2.0 * (self.leg[s] - 0.25)
+    }
+
+    /// The torso's start height: the larger of the two legs' (see the type's docs).
+    pub fn torso_z(&self) -> f64 {
+        self.standing_z(0).max(self.standing_z(1))
+    }
+
+    /// Check every limb: [`Error::BadParameter`] naming the limb.
+    ///
+    /// # Errors
+    /// A non-finite, non-positive or absurd (> [`MAX_PARAMETER`]) half-length.
+    pub fn check(&self) -> Result<(), Error> {
+        for (part, names) in [&self.thigh, &self.leg, &self.foot]
+            .into_iter()
+            .zip(WALKER_PARAMETER_NAMES)
+        {
+            for s in 0..2 {
+                check(WALKER2D, names[s], part[s], MAX_PARAMETER)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for WalkerLimbs {
+    /// `(t, l)` for a two-parameter body (as [`Morphology`] prints), else every limb.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.as_symmetric() {
+            Some((t, l)) => write!(f, "({t}, {l})"),
+            None => write!(
+                f,
+                "thigh {:?} leg {:?} foot {:?}",
+                self.thigh, self.leg, self.foot
+            ),
+        }
+    }
+}
+
+/// The Walker2d MJCF for thigh half-length `m.p1` and leg (shin) half-length `m.p2` on both
+/// legs, with gym's feet. The default body is (0.225, 0.25), gym's thigh 0.45 and shin 0.5
+/// long. The same text as [`walker2d_limbs`] with [`WalkerLimbs::symmetric`].
 ///
 /// # Errors
 /// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
 /// parameter or spec value.
 pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
-    let (t, l) = (m.p1, m.p2);
-    check(WALKER2D, "thigh half-length", t, MAX_PARAMETER)?;
-    check(WALKER2D, "leg half-length", l, MAX_PARAMETER)?;
+    // The paper's parameter names first (a per-limb check would name the right leg).
+    check(WALKER2D, "thigh half-length", m.p1, MAX_PARAMETER)?;
+    check(WALKER2D, "leg half-length", m.p2, MAX_PARAMETER)?;
+    walker2d_limbs(&WalkerLimbs::symmetric(m.p1, m.p2), spec)
+}
+
+/// The Walker2d MJCF with each leg's own thigh, leg and foot half-lengths ([`WalkerLimbs`]);
+/// the torso starts at the longer leg's standing height.
+///
+/// # Errors
+/// [`Error::BadParameter`] for a non-finite, non-positive or absurd (> [`MAX_PARAMETER`])
+/// half-length (the message names the limb) or spec value.
+pub fn walker2d_limbs(limbs: &WalkerLimbs, spec: &WalkerSpec) -> Result<String, Error> {
+    limbs.check()?;
     check(
         WALKER2D,
         "left-foot friction",
@@ -77,11 +201,12 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
     check_look(WALKER2D, &spec.render)?;
     let x = spec.gym_extras;
     let r = spec.render.as_ref();
-    let torso_z = 1.25 + 2.0 * (t - 0.225) + 2.0 * (l - 0.25);
+    let torso_z = limbs.torso_z();
     // The standing height, torso top to floor.
     let extent = torso_z + 0.2;
 
-    let leg = |suffix: &str, foot_friction: f64, rgba: Option<&str>| {
+    let leg = |side: usize, suffix: &str, foot_friction: f64, rgba: Option<&str>| {
+        let (t, l, f) = (limbs.thigh[side], limbs.leg[side], limbs.foot[side]);
         let named = |part: &str| format!("{part}{suffix}");
         let colour = |g: El| match rgba {
             Some(c) if x || r.is_some() => g.a("rgba", c),
@@ -89,17 +214,17 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
         };
         let foot = El::new("body")
             .a("name", named("foot"))
-            .a("pos", v(&[0.2, 0.0, -(l + 0.1)]))
+            .a("pos", v(&[2.0 * f, 0.0, -(l + 0.1)]))
             .c(El::new("joint")
                 .a("axis", "0 -1 0")
                 .a("name", format!("{}_joint", named("foot")))
-                .a("pos", "-0.2 0 0.1")
+                .a("pos", v(&[-2.0 * f, 0.0, 0.1]))
                 .a("range", "-45 45")
                 .a("type", "hinge"))
             .c(colour(
                 El::new("geom")
                     .a("friction", v(&[foot_friction]))
-                    .a("fromto", "-0.2 0 0.1 0 0 0.1")
+                    .a("fromto", v(&[-2.0 * f, 0.0, 0.1, 0.0, 0.0, 0.1]))
                     .a("name", format!("{}_geom", named("foot")))
                     .a("size", "0.06")
                     .a("type", "capsule"),
@@ -184,8 +309,8 @@ pub fn walker2d(m: Morphology, spec: &WalkerSpec) -> Result<String, Error> {
             .a("name", "torso_geom")
             .a("size", "0.05")
             .a("type", "capsule"))
-        .c(leg("", 0.9, None))
-        .c(leg("_left", spec.left_foot_friction, Some(".7 .3 .6 1")));
+        .c(leg(0, "", 0.9, None))
+        .c(leg(1, "_left", spec.left_foot_friction, Some(".7 .3 .6 1")));
 
     let mut geom_default = El::new("geom")
         .a("conaffinity", "0")

@@ -322,8 +322,6 @@ pub fn biped(pm: &mut PixmapMut<'_>, env: &BipedEnv, clouds: &Clouds) -> Result<
         let [hw, hh] = half;
         [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)]
     };
-    let upper = boxed(spec.upper_half);
-    let lower = boxed(spec.lower_half);
     let placed = |b: &box2d::BodyState, v: &[(f64, f64)]| -> Vec<(f32, f32)> {
         let (sin, cos) = f64::from(b.angle).sin_cos();
         let (bx, by) = (f64::from(b.x), f64::from(b.y));
@@ -332,8 +330,9 @@ pub fn biped(pm: &mut PixmapMut<'_>, env: &BipedEnv, clouds: &Clouds) -> Result<
             .collect()
     };
     // Gymnasium's drawlist: upper and lower leg of side −1, then of side +1, then the hull.
-    for (k, pose) in spec.legs.iter().enumerate() {
-        let (fill, outline) = leg_colours(pose.side);
+    for (k, leg) in spec.legs.iter().enumerate() {
+        let (fill, outline) = leg_colours(leg.side);
+        let (upper, lower) = (boxed(leg.upper_half), boxed(leg.lower_half));
         for (body, shape) in [(&bodies[1 + 2 * k], &upper), (&bodies[2 + 2 * k], &lower)] {
             polygon(pm, &placed(body, shape), fill, Some((outline, edge_w)));
         }

@@ -18,7 +18,7 @@
 //!   and `qvel` + 0.1·N(0, 1).
 //! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
-use morph::mjcf::AntSpec;
+use morph::mjcf::{AntLegs, AntSpec};
 use morph::Morphology;
 use mujoco::{Data, Model};
 use rand::Rng;
@@ -26,7 +26,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::locomotion::{self, body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::locomotion::{
+    self, body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms,
+};
 use crate::Error;
 
 /// Observation length.
@@ -133,6 +135,14 @@ pub fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
     Ok(morph::mjcf::ant(m, &opts.spec)?)
 }
 
+/// The MJCF text of the per-leg Ant body `legs` under `opts`.
+///
+/// # Errors
+/// [`Error::Morph`] for an impossible leg (the message names it).
+pub fn legs_mjcf(legs: &AntLegs, opts: &AntOptions) -> Result<String, Error> {
+    Ok(morph::mjcf::ant_legs(legs, &opts.spec)?)
+}
+
 /// The Ant's part of the locomotion scaffold: the torso body whose x is rewarded.
 #[derive(Debug)]
 pub struct Ant {
@@ -148,6 +158,22 @@ impl Locomotion for Ant {
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
     type Options = AntOptions;
+    type Body = AntLegs;
+
+    fn symmetric(m: Morphology) -> AntLegs {
+        AntLegs::symmetric(m.p1, m.p2)
+    }
+
+    fn label(body: &AntLegs) -> Morphology {
+        let (u, l) = body
+            .as_symmetric()
+            .unwrap_or_else(|| (mean(&body.upper), mean(&body.lower)));
+        Morphology::new(u, l)
+    }
+
+    fn body_mjcf(body: &AntLegs, opts: &AntOptions) -> Result<String, Error> {
+        legs_mjcf(body, opts)
+    }
 
     fn mjcf(m: Morphology, opts: &AntOptions) -> Result<String, Error> {
         mjcf(m, opts)
@@ -204,6 +230,17 @@ impl Locomotion for Ant {
 
 /// The Ant compiled for one morphology, shared read-only between workers.
 pub type AntModel = LocomotionModel<Ant>;
+
+impl AntModel {
+    /// Generate and compile the per-leg body `legs` ([`LocomotionModel::from_body`]).
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible leg (the message names it), [`Error::Model`] when
+    /// MuJoCo rejects the body.
+    pub fn from_legs(legs: &AntLegs, opts: &AntOptions) -> Result<Self, Error> {
+        Self::from_body(legs, opts)
+    }
+}
 
 /// An Ant episode in progress.
 pub type AntEnv = LocomotionEnv<Ant>;

@@ -1,6 +1,7 @@
 //! BipedalWalker as in gym 0.26.2 `BipedalWalker-v3` (normal terrain) with the authors'
 //! changes: leg width and height from the morphology and their `LEG_DOWN = −LEG_W/SCALE` hip
-//! anchor ([`morph::biped::HipAnchor`]).
+//! anchor ([`morph::biped::HipAnchor`]). Each leg may have its own width and height
+//! ([`BipedModel::from_legs`], our extension).
 //!
 //! Physics: Box2D through the `box2d` crate on the backend [`BipedOptions::box2d`] names —
 //! pybox2d's Box2D 2.3.0 core (the default when built: the physics gym, gymnasium and the paper
@@ -21,8 +22,9 @@ use std::sync::Arc;
 
 use box2d::{Backend, BodyHandle, JointHandle, Material, Ray, RevoluteDef, World};
 use morph::biped::{
-    BipedSpec, FixtureSpec, HipAnchor, JointSpec, GROUND_CATEGORY, SCALE, TERRAIN_FRICTION,
-    TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP,
+    BipedLegs, BipedSpec, FixtureSpec, HipAnchor, JointSpec, GROUND_CATEGORY, SCALE,
+    TERRAIN_FRICTION, TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD,
+    TERRAIN_STEP,
 };
 use morph::Morphology;
 use rand::{Rng, SeedableRng};
@@ -313,11 +315,25 @@ impl BipedModel {
     /// [`morph::biped::MAX_LEG_PX`] px; [`Error::Model`] when this build lacks the chosen
     /// Box2D backend.
     pub fn new(m: Morphology, opts: &BipedOptions) -> Result<Self, Error> {
-        let spec = BipedSpec::new(m, opts.hip_anchor)?;
+        Self::from_spec(BipedSpec::new(m, opts.hip_anchor)?, opts)
+    }
+
+    /// The walker with each leg's own width and height in pixels ([`BipedLegs`], `[left,
+    /// right]`).
+    ///
+    /// # Errors
+    /// [`morph::Error::BadParameter`] naming the leg outside [`morph::biped::MIN_LEG_PX`] ..=
+    /// [`morph::biped::MAX_LEG_PX`] px; [`Error::Model`] when this build lacks the chosen
+    /// Box2D backend.
+    pub fn from_legs(legs: &BipedLegs, opts: &BipedOptions) -> Result<Self, Error> {
+        Self::from_spec(BipedSpec::from_legs(legs, opts.hip_anchor)?, opts)
+    }
+
+    fn from_spec(spec: BipedSpec, opts: &BipedOptions) -> Result<Self, Error> {
         if !opts.box2d.is_available() {
             return Err(Error::Model {
                 task: TASK,
-                morph: m.to_string(),
+                morph: spec.body.to_string(),
                 message: format!(
                     "{} (in a run configuration: \"options\": {{\"biped\": {{\"box2d\": \"debian\"}}}})",
                     box2d::Error::BackendUnavailable(opts.box2d)
@@ -338,6 +354,24 @@ impl BipedModel {
     /// The body spec.
     pub fn spec(&self) -> &BipedSpec {
         &self.spec
+    }
+
+    /// The per-leg body this model was built for.
+    pub fn legs(&self) -> &BipedLegs {
+        &self.spec.body
+    }
+
+    /// The two-parameter label of the body: the body itself when both legs are alike, else
+    /// the mean width and height.
+    pub fn morphology(&self) -> Morphology {
+        let b = &self.spec.body;
+        let (w, h) = b.as_symmetric().unwrap_or_else(|| {
+            (
+                crate::locomotion::mean(&b.width),
+                crate::locomotion::mean(&b.height),
+            )
+        });
+        Morphology::new(w, h)
     }
 
     /// The options it was built with.
@@ -562,22 +596,21 @@ impl BipedEnv {
         let leg_mat = material(&spec.leg_fixture);
         let mut legs = [hull; 4];
         let mut jh = [None; 4];
-        for (k, pose) in spec.legs.iter().enumerate() {
-            let angle = pose.angle as f32;
-            let upper = w.create_dynamic_body(pose.upper.map(|v| v as f32), angle, 0)?;
-            w.create_box_fixture(upper, spec.upper_half.map(|v| v as f32), &leg_mat)?;
+        for (k, leg) in spec.legs.iter().enumerate() {
+            let angle = leg.angle as f32;
+            let upper = w.create_dynamic_body(leg.upper.map(|v| v as f32), angle, 0)?;
+            w.create_box_fixture(upper, leg.upper_half.map(|v| v as f32), &leg_mat)?;
             jh[2 * k] = Some(w.create_revolute_joint(
                 hull,
                 upper,
-                &revolute(&spec.hip, pose.hip_motor_speed, 0.0, angle),
+                &revolute(&leg.hip, leg.hip_motor_speed, 0.0, angle),
             )?);
-            let lower =
-                w.create_dynamic_body(pose.lower.map(|v| v as f32), angle, LOWER_TAGS[k])?;
-            w.create_box_fixture(lower, spec.lower_half.map(|v| v as f32), &leg_mat)?;
+            let lower = w.create_dynamic_body(leg.lower.map(|v| v as f32), angle, LOWER_TAGS[k])?;
+            w.create_box_fixture(lower, leg.lower_half.map(|v| v as f32), &leg_mat)?;
             jh[2 * k + 1] = Some(w.create_revolute_joint(
                 upper,
                 lower,
-                &revolute(&spec.knee, pose.knee_motor_speed, angle, angle),
+                &revolute(&leg.knee, leg.knee_motor_speed, angle, angle),
             )?);
             legs[2 * k] = upper;
             legs[2 * k + 1] = lower;

@@ -1,6 +1,7 @@
 //! CartPole as in gym 0.26.2 `CartPoleEnv` with the authors' two changes: the pole's mass and
 //! half-length come from the morphology, and the single network output pushes right when
-//! positive, left otherwise.
+//! positive, left otherwise. The cart mass is a third body parameter ([`CartPoleBody`], our
+//! extension), gym's 1 kg unless set.
 //!
 //! Euler integration with τ = 0.02, force ±10, termination at |θ| > 12° or |x| > 2.4, reward +1
 //! per step including the terminating one. The observation is the state cast to `f32` (gym
@@ -14,7 +15,8 @@ use serde::{Deserialize, Serialize};
 use crate::{check_len, Env, Error, Reset, Step};
 
 const GRAVITY: f64 = 9.8;
-const MASS_CART: f64 = 1.0;
+/// Gym's cart mass (kg), the paper's fixed value.
+pub const GYM_MASS_CART: f64 = 1.0;
 const FORCE_MAG: f64 = 10.0;
 /// Seconds per step (Euler integration step).
 pub const TAU: f64 = 0.02;
@@ -34,39 +36,124 @@ pub const REFERENCE_START: [f64; 4] = [
 #[serde(default, deny_unknown_fields)]
 pub struct CartPoleOptions {}
 
-/// CartPole physics for one morphology.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CartPoleModel {
-    masspole: f64,
-    length: f64,
+/// A CartPole body: its three physical parameters (our extension: the paper varies the pole
+/// only and keeps gym's cart mass 1 kg).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartPoleBody {
+    /// Pole mass (kg), gym's `masspole`.
+    pub masspole: f64,
+    /// Pole half-length (m), gym's `length`.
+    pub length: f64,
+    /// Cart mass (kg), gym's `masscart`.
+    pub masscart: f64,
 }
 
-impl CartPoleModel {
-    /// Pole mass `m.p1` (kg) and half-length `m.p2` (m).
+impl CartPoleBody {
+    /// The paper's body: pole mass and half-length, gym's cart ([`GYM_MASS_CART`]).
+    pub fn paper(masspole: f64, length: f64) -> Self {
+        CartPoleBody {
+            masspole,
+            length,
+            masscart: GYM_MASS_CART,
+        }
+    }
+
+    /// Check every parameter: [`morph::Error::BadParameter`] naming it.
     ///
     /// # Errors
-    /// [`morph::Error::BadParameter`] for non-finite or non-positive values.
-    pub fn new(m: Morphology, _opts: &CartPoleOptions) -> Result<Self, Error> {
-        for (name, value) in [("pole mass", m.p1), ("pole half-length", m.p2)] {
+    /// A non-finite value or one outside (0, 1000].
+    pub fn check(&self) -> Result<(), morph::Error> {
+        for (name, value) in [
+            ("pole mass", self.masspole),
+            ("pole half-length", self.length),
+            ("cart mass", self.masscart),
+        ] {
             if !(value.is_finite() && value > 0.0 && value <= 1e3) {
                 return Err(morph::Error::BadParameter {
                     task: registry::CARTPOLE.name(),
                     name,
                     value,
                     reason: "must be a finite number in (0, 1000]".into(),
-                }
-                .into());
+                });
             }
         }
+        Ok(())
+    }
+}
+
+/// CartPole physics for one body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CartPoleModel {
+    masspole: f64,
+    length: f64,
+    masscart: f64,
+    /// gym's `total_mass = masspole + masscart`.
+    total_mass: f64,
+    /// gym's `polemass_length = masspole * length`.
+    polemass_length: f64,
+}
+
+impl CartPoleModel {
+    /// Pole mass `m.p1` (kg) and half-length `m.p2` (m) on gym's cart (1 kg).
+    ///
+    /// # Errors
+    /// [`morph::Error::BadParameter`] for non-finite or non-positive values.
+    pub fn new(m: Morphology, opts: &CartPoleOptions) -> Result<Self, Error> {
+        Self::from_body(&CartPoleBody::paper(m.p1, m.p2), opts)
+    }
+
+    /// Pole mass `m.p1` (kg) and half-length `m.p2` (m) on a cart of `masscart` kg.
+    ///
+    /// # Errors
+    /// [`morph::Error::BadParameter`] naming the non-finite or non-positive value.
+    pub fn with_cart_mass(
+        m: Morphology,
+        masscart: f64,
+        opts: &CartPoleOptions,
+    ) -> Result<Self, Error> {
+        Self::from_body(
+            &CartPoleBody {
+                masscart,
+                ..CartPoleBody::paper(m.p1, m.p2)
+            },
+            opts,
+        )
+    }
+
+    /// The physics of `body`, with gym's derived constants (`total_mass`, `polemass_length`,
+    /// computed once as gym's `__init__` does).
+    ///
+    /// # Errors
+    /// [`morph::Error::BadParameter`] naming the non-finite or non-positive value.
+    pub fn from_body(body: &CartPoleBody, _opts: &CartPoleOptions) -> Result<Self, Error> {
+        body.check()?;
+        let CartPoleBody {
+            masspole,
+            length,
+            masscart,
+        } = *body;
         Ok(CartPoleModel {
-            masspole: m.p1,
-            length: m.p2,
+            masspole,
+            length,
+            masscart,
+            total_mass: masspole + masscart,
+            polemass_length: masspole * length,
         })
     }
 
-    /// The body: pole mass and half-length.
+    /// The body: pole mass and half-length (the paper's two parameters).
     pub fn morphology(&self) -> Morphology {
         Morphology::new(self.masspole, self.length)
+    }
+
+    /// The body with all three parameters.
+    pub fn body(&self) -> CartPoleBody {
+        CartPoleBody {
+            masspole: self.masspole,
+            length: self.length,
+            masscart: self.masscart,
+        }
     }
 
     /// A fresh environment.
@@ -134,9 +221,13 @@ impl Env for CartPoleEnv {
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         check_len("cartpole", "action", 1, action.len())?;
         check_len("cartpole", "observation", 4, obs.len())?;
-        let CartPoleModel { masspole, length } = self.model;
-        let total_mass = masspole + MASS_CART;
-        let polemass_length = masspole * length;
+        let CartPoleModel {
+            masspole,
+            length,
+            total_mass,
+            polemass_length,
+            ..
+        } = self.model;
         let [x, x_dot, theta, theta_dot] = self.state;
         let force = if action[0] > 0.0 {
             FORCE_MAG
@@ -182,6 +273,36 @@ mod tests {
             let err = CartPoleModel::new(Morphology::new(p1, p2), &Default::default());
             assert!(err.is_err(), "({p1}, {p2}) accepted");
         }
+    }
+
+    #[test]
+    fn cart_mass_enters_as_gyms_formula_says() {
+        // From rest with the pole upright and a push of +10 N, gym's equations reduce to
+        // ẍ = 4F/(4(m_c + m_p) − 3m_p) and θ̈ = −3F/(l(4(m_c + m_p) − 3m_p)).
+        for (masscart, denominator) in [(2.0, 8.1), (1.0, 4.1)] {
+            let m = Morphology::new(0.1, 0.5);
+            let model = CartPoleModel::with_cart_mass(m, masscart, &Default::default()).unwrap();
+            let mut env = model.make_env();
+            env.state = [0.0; 4];
+            let mut obs = [0.0; 4];
+            env.step(&[1.0], &mut obs).unwrap();
+            let [x, x_dot, theta, theta_dot] = env.state();
+            let (xacc, thetaacc) = (40.0 / denominator, -30.0 / (0.5 * denominator));
+            assert_eq!((x, theta), (0.0, 0.0));
+            assert!((x_dot - TAU * xacc).abs() < 1e-14, "{masscart}: {x_dot}");
+            assert!(
+                (theta_dot - TAU * thetaacc).abs() < 1e-14,
+                "{masscart}: {theta_dot}"
+            );
+        }
+        // Gym's cart is the default.
+        let m = Morphology::new(0.3, 0.9);
+        let paper = CartPoleModel::new(m, &Default::default()).unwrap();
+        assert_eq!(paper.body().masscart, GYM_MASS_CART);
+        assert_eq!(
+            CartPoleModel::with_cart_mass(m, 1.0, &Default::default()).unwrap(),
+            paper
+        );
     }
 
     #[test]

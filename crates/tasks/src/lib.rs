@@ -328,7 +328,7 @@ impl Model for biped::BipedModel {
         registry::BIPED
     }
     fn morphology(&self) -> Morphology {
-        self.spec().morph
+        biped::BipedModel::morphology(self)
     }
     fn dt(&self) -> f64 {
         1.0 / biped::FPS

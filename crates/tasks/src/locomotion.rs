@@ -53,12 +53,37 @@ pub trait Locomotion: Sized + Send + Sync + 'static {
     const REFERENCE_QVEL: &'static [f64];
     /// The task's fidelity switches.
     type Options: Clone + std::fmt::Debug + Send + Sync + 'static;
+    /// The task's per-limb body description (`morph::mjcf::AntLegs`, `WalkerLimbs`); its
+    /// `Display` names the body in error messages.
+    type Body: Clone
+        + Copy
+        + std::fmt::Debug
+        + std::fmt::Display
+        + PartialEq
+        + Send
+        + Sync
+        + 'static;
 
+    /// The per-limb body of the paper's two-parameter point `m` (all legs alike).
+    fn symmetric(m: Morphology) -> Self::Body;
+    /// The two-parameter point a body is labelled with ([`LocomotionModel::morphology`]):
+    /// the point itself for a symmetric body, else the mean of each parameter over the legs
+    /// (a label, not the body: [`LocomotionModel::body`] is the body).
+    fn label(body: &Self::Body) -> Morphology;
     /// The body's MJCF text.
     ///
     /// # Errors
     /// [`Error::Morph`] for an impossible body.
-    fn mjcf(m: Morphology, opts: &Self::Options) -> Result<String, Error>;
+    fn body_mjcf(body: &Self::Body, opts: &Self::Options) -> Result<String, Error>;
+    /// The MJCF text of the paper's two-parameter point `m`: the same text as
+    /// [`Locomotion::body_mjcf`] of [`Locomotion::symmetric`], with errors that use the
+    /// paper's parameter names.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body.
+    fn mjcf(m: Morphology, opts: &Self::Options) -> Result<String, Error> {
+        Self::body_mjcf(&Self::symmetric(m), opts)
+    }
     /// What the task looks up once in a compiled model (e.g. a body id).
     ///
     /// # Errors
@@ -85,6 +110,7 @@ pub trait Locomotion: Sized + Send + Sync + 'static {
 #[derive(Debug)]
 pub struct LocomotionModel<L: Locomotion> {
     model: Arc<Model>,
+    body: L::Body,
     morph: Morphology,
     /// `qpos0`, gym's `init_qpos`.
     init_qpos: Vec<f64>,
@@ -104,22 +130,44 @@ pub(crate) fn body(model: &Model, name: &str) -> Result<usize, String> {
         .ok_or_else(|| format!("no body named `{name}`"))
 }
 
-fn model_error(task: Task, m: Morphology, message: String) -> Error {
+fn model_error(task: Task, body: &impl std::fmt::Display, message: String) -> Error {
     Error::Model {
         task: task.name(),
-        morph: m.to_string(),
+        morph: body.to_string(),
         message,
     }
 }
 
 impl<L: Locomotion> LocomotionModel<L> {
-    /// Generate and compile the body `m`, and check its dimensions.
+    /// Generate and compile the paper's two-parameter body `m` (all legs alike), and check its
+    /// dimensions: [`LocomotionModel::from_body`] of [`Locomotion::symmetric`].
     ///
     /// # Errors
     /// [`Error::Morph`] for an impossible body, [`Error::Model`] when MuJoCo rejects it.
     pub fn new(m: Morphology, opts: &L::Options) -> Result<Self, Error> {
         let xml = L::mjcf(m, opts)?;
-        let model = Model::from_xml_str(&xml)
+        Self::from_mjcf(&xml, L::symmetric(m), opts)
+    }
+
+    /// Generate and compile a per-limb body, and check its dimensions.
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible body (naming the limb), [`Error::Model`] when
+    /// MuJoCo rejects it.
+    pub fn from_body(body: &L::Body, opts: &L::Options) -> Result<Self, Error> {
+        let xml = L::body_mjcf(body, opts)?;
+        Self::from_mjcf(&xml, *body, opts)
+    }
+
+    /// Compile MJCF text said to describe `body` (e.g. a generated file edited by hand) and
+    /// check its dimensions and the bodies the task looks up. `body` is what
+    /// [`LocomotionModel::body`] reports; nothing checks that the text matches it.
+    ///
+    /// # Errors
+    /// [`Error::Model`] when MuJoCo rejects the text or it is not this task's model.
+    pub fn from_mjcf(xml: &str, body: L::Body, opts: &L::Options) -> Result<Self, Error> {
+        let m = &body;
+        let model = Model::from_xml_str(xml)
             .map(Arc::new)
             .map_err(|e| model_error(L::TASK, m, e.to_string()))?;
         let got = (model.nq(), model.nv(), model.nu());
@@ -136,7 +184,8 @@ impl<L: Locomotion> LocomotionModel<L> {
             init_qpos: model.qpos0().to_vec(),
             dt: model.timestep() * L::FRAME_SKIP as f64,
             model,
-            morph: m,
+            morph: L::label(&body),
+            body,
             opts: opts.clone(),
             task,
         })
@@ -166,9 +215,15 @@ impl<L: Locomotion> LocomotionModel<L> {
         &self.model
     }
 
-    /// The body this model was built for.
+    /// The two-parameter label of the body this model was built for: the body itself when
+    /// all legs are alike, else each parameter's mean over the legs ([`Locomotion::label`]).
     pub fn morphology(&self) -> Morphology {
         self.morph
+    }
+
+    /// The per-limb body this model was built for.
+    pub fn body(&self) -> &L::Body {
+        &self.body
     }
 
     /// Control period `timestep × frame_skip`.
@@ -250,6 +305,12 @@ impl<L: Locomotion> LocomotionEnv<L> {
     pub fn state_finite(&self) -> bool {
         state_finite(&self.data)
     }
+}
+
+/// The mean of a few values, for a per-limb body's two-parameter label
+/// ([`Locomotion::label`]).
+pub fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
 }
 
 /// Every `qpos` and `qvel` value of `data` is finite.

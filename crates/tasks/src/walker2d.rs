@@ -16,14 +16,14 @@
 //!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, U(±5e-3) on both.
 //! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
-use morph::mjcf::WalkerSpec;
+use morph::mjcf::{WalkerLimbs, WalkerSpec};
 use morph::Morphology;
 use mujoco::{Data, Model};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::locomotion::{body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
+use crate::locomotion::{body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
 use crate::Error;
 
 /// Observation length.
@@ -121,6 +121,14 @@ pub fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
     Ok(morph::mjcf::walker2d(m, &opts.spec)?)
 }
 
+/// The MJCF text of the per-limb Walker2d body `limbs` under `opts`.
+///
+/// # Errors
+/// [`Error::Morph`] for an impossible limb (the message names it).
+pub fn limbs_mjcf(limbs: &WalkerLimbs, opts: &WalkerOptions) -> Result<String, Error> {
+    Ok(morph::mjcf::walker2d_limbs(limbs, &opts.spec)?)
+}
+
 /// Walker2d's part of the locomotion scaffold (the rewarded coordinate is `qpos[0]`).
 #[derive(Debug)]
 pub struct Walker2d {
@@ -136,6 +144,23 @@ impl Locomotion for Walker2d {
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
     type Options = WalkerOptions;
+    type Body = WalkerLimbs;
+
+    fn symmetric(m: Morphology) -> WalkerLimbs {
+        WalkerLimbs::symmetric(m.p1, m.p2)
+    }
+
+    /// The mean thigh and leg half-lengths (the feet are not in the paper's space).
+    fn label(body: &WalkerLimbs) -> Morphology {
+        let (t, l) = body
+            .as_symmetric()
+            .unwrap_or_else(|| (mean(&body.thigh), mean(&body.leg)));
+        Morphology::new(t, l)
+    }
+
+    fn body_mjcf(body: &WalkerLimbs, opts: &WalkerOptions) -> Result<String, Error> {
+        limbs_mjcf(body, opts)
+    }
 
     fn mjcf(m: Morphology, opts: &WalkerOptions) -> Result<String, Error> {
         mjcf(m, opts)
@@ -197,6 +222,17 @@ impl Locomotion for Walker2d {
 
 /// The Walker2d compiled for one morphology, shared read-only between workers.
 pub type WalkerModel = LocomotionModel<Walker2d>;
+
+impl WalkerModel {
+    /// Generate and compile the per-limb body `limbs` ([`LocomotionModel::from_body`]).
+    ///
+    /// # Errors
+    /// [`Error::Morph`] for an impossible limb (the message names it), [`Error::Model`] when
+    /// MuJoCo rejects the body.
+    pub fn from_limbs(limbs: &WalkerLimbs, opts: &WalkerOptions) -> Result<Self, Error> {
+        Self::from_body(limbs, opts)
+    }
+}
 
 /// A Walker2d episode in progress.
 pub type WalkerEnv = LocomotionEnv<Walker2d>;

@@ -451,7 +451,7 @@ fn hip_anchor_switch_moves_the_hips_as_documented() {
                 let mut e = env_on(b, w, h, hip);
                 let mut obs = vec![0.0; 24];
                 e.reset(Reset::Reference, &mut obs).unwrap();
-                assert!((e.model().spec().leg_down - leg_down).abs() < 1e-15);
+                assert!((e.model().spec().legs[0].leg_down - leg_down).abs() < 1e-15);
                 // After the reset step the upper legs hang from the hip anchor (hull y +
                 // LEG_DOWN).
                 let s = e.body_states().unwrap();
