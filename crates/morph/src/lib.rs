@@ -1,7 +1,8 @@
 //! `morph`: which bodies exist — bodies in any of a task's body spaces, the paper's
 //! two-parameter grids with the learning, local and global sets drawn from them, body sets
 //! beyond them (N-D lattices, CSV files, seeded samples), and the body descriptions (MJCF
-//! text, Box2D body specs) generated from a body's parameters.
+//! text, Box2D body specs) generated from a body's parameters, limb by limb (`AntLegs`, `WalkerLimbs`, `BipedLegs`;
+//! at a symmetric point the paper's bodies bit for bit).
 //!
 //! The tasks themselves (names, parameter names and units, grid presets, default bodies) are
 //! declared in the `registry` crate; this crate turns them into bodies.

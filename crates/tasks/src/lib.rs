@@ -216,20 +216,24 @@ pub fn environment(task: Task) -> Result<&'static Environment, Error> {
 
 /// A task compiled for one morphology; cheap to clone and shared read-only across threads.
 #[derive(Clone)]
-pub struct TaskModel(Arc<dyn Model>);
+pub struct TaskModel(Arc<dyn Model>, Morphology);
 
 impl TaskModel {
     /// Wrap a model.
     pub fn new<M: Model + 'static>(model: M) -> Self {
-        TaskModel(Arc::new(model))
+        let m = model.morphology();
+        TaskModel(Arc::new(model), m)
     }
 
-    /// Compile `task` for morphology `m`.
+    /// Compile `task` for morphology `m` (a body of any of the task's spaces).
     ///
     /// # Errors
-    /// When the morphology is impossible or the simulator rejects the generated model.
+    /// When the morphology does not fit the task's space, is impossible, or the simulator
+    /// rejects the generated model.
     pub fn build(task: Task, m: Morphology, opts: &TaskOptions) -> Result<Self, Error> {
-        (environment(task)?.build)(m, opts)
+        m.check(task)?;
+        let model = (environment(task)?.build)(m, opts)?;
+        Ok(TaskModel(model.0, m))
     }
 
     /// The task this model belongs to.
@@ -239,7 +243,7 @@ impl TaskModel {
 
     /// The body it was built for.
     pub fn morphology(&self) -> Morphology {
-        self.0.morphology()
+        self.1
     }
 
     /// The control period: simulated seconds per environment step.
@@ -328,7 +332,7 @@ impl Model for biped::BipedModel {
         registry::BIPED
     }
     fn morphology(&self) -> Morphology {
-        self.spec().morph
+        biped::BipedModel::morphology(self)
     }
     fn dt(&self) -> f64 {
         1.0 / biped::FPS
