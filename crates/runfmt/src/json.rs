@@ -109,20 +109,29 @@ pub(crate) fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), Error> {
 /// # Errors
 /// When `value` does not serialise to JSON.
 pub fn canonical<T: Serialize>(value: &T) -> Result<String, serde_json::Error> {
-    fn sort(v: serde_json::Value) -> serde_json::Value {
+    Ok(canonical_value(&serde_json::to_value(value)?))
+}
+
+/// [`canonical`] of a JSON document, which always has one.
+pub fn canonical_value(value: &serde_json::Value) -> String {
+    fn sort(v: &serde_json::Value) -> serde_json::Value {
         match v {
             serde_json::Value::Object(m) => {
-                let mut entries: Vec<(String, serde_json::Value)> = m.into_iter().collect();
-                entries.sort_by(|a, b| a.0.cmp(&b.0));
-                serde_json::Value::Object(entries.into_iter().map(|(k, v)| (k, sort(v))).collect())
+                let mut entries: Vec<(&String, &serde_json::Value)> = m.iter().collect();
+                entries.sort_by(|a, b| a.0.cmp(b.0));
+                serde_json::Value::Object(
+                    entries
+                        .into_iter()
+                        .map(|(k, v)| (k.clone(), sort(v)))
+                        .collect(),
+                )
             }
-            serde_json::Value::Array(a) => {
-                serde_json::Value::Array(a.into_iter().map(sort).collect())
-            }
-            other => other,
+            serde_json::Value::Array(a) => serde_json::Value::Array(a.iter().map(sort).collect()),
+            other => other.clone(),
         }
     }
-    serde_json::to_string(&sort(serde_json::to_value(value)?))
+    // A `Value` always has a JSON text (its keys are strings): `Display` writes it compactly.
+    sort(value).to_string()
 }
 
 /// SHA-256 of the canonical JSON of `value`, hex (64 characters): the configuration hash of
@@ -131,7 +140,12 @@ pub fn canonical<T: Serialize>(value: &T) -> Result<String, serde_json::Error> {
 /// # Errors
 /// When `value` does not serialise to JSON.
 pub fn config_hash<T: Serialize>(value: &T) -> Result<String, serde_json::Error> {
-    Ok(hex(&Sha256::digest(canonical(value)?.as_bytes())))
+    Ok(config_hash_value(&serde_json::to_value(value)?))
+}
+
+/// [`config_hash`] of a JSON document, which always has one.
+pub fn config_hash_value(value: &serde_json::Value) -> String {
+    hex(&Sha256::digest(canonical_value(value).as_bytes()))
 }
 
 pub(crate) fn hex(bytes: &[u8]) -> String {

@@ -23,7 +23,7 @@ mod tables;
 pub use checkpoint::Checkpoint;
 pub use ensemble::{ClusterEntry, ClustersFile, ControllerFile, Ensemble};
 pub use error::Error;
-pub use json::{canonical, config_hash};
+pub use json::{canonical, canonical_value, config_hash, config_hash_value};
 pub use manifest::{
     ConfigDoc, EndReason, Failure, Interruption, Manifest, RunStop, Status, Summary, Versions,
 };

@@ -223,9 +223,10 @@ pub struct Manifest<C> {
 pub struct ConfigDoc(pub serde_json::Value);
 
 impl ConfigDoc {
-    /// [`crate::config_hash`] of the document.
+    /// [`crate::config_hash`] of the document as it stands (not normalised: two layouts of
+    /// one configuration hash differently; compare configurations through their typed form).
     pub fn hash(&self) -> String {
-        crate::config_hash(&self.0).unwrap_or_default()
+        crate::config_hash_value(&self.0)
     }
 
     /// The leaves where `self` and `other` differ, as `(key.path, self's value, other's)`,
@@ -270,23 +271,61 @@ impl ConfigDoc {
 impl<C: Serialize + DeserializeOwned> Manifest<C> {
     /// Read `RUN/manifest.json`.
     ///
+    /// The stored `config_hash` is checked against the configuration as it is written in the
+    /// file, before it is read as a `C`: a configuration written in an older layout (every
+    /// task's options, a field since given a default) still matches its hash, and `C` decides
+    /// how to read it.
+    ///
     /// # Errors
     /// [`Error::Missing`] when `run` is not a run directory, [`Error::Version`] for another
     /// format, [`Error::Malformed`] naming the key, [`Error::Invalid`] when the stored hash
     /// does not match the configuration.
     pub fn read(run: &Path) -> Result<Self, Error> {
         let path = run.join(paths::MANIFEST);
-        let m: Manifest<C> = json::read(&path, "not a run directory")?;
-        let hash = crate::config_hash(&m.config)
-            .map_err(|e| Error::invalid(&path, format!("config: {e}")))?;
-        if hash != m.config_hash {
+        let m: Manifest<ConfigDoc> = json::read(&path, "not a run directory")?;
+        if m.config.hash() != m.config_hash {
             return Err(Error::invalid(
                 &path,
                 "config_hash does not match the stored configuration (the file was edited)",
             ));
         }
         m.check_summary_fields(&path)?;
-        Ok(m)
+        m.map_config(|doc| {
+            serde_path_to_error::deserialize(doc.0).map_err(|e| {
+                let at = e.path().to_string();
+                let inner = e.into_inner();
+                if at.is_empty() || at == "." {
+                    Error::malformed(&path, format!("at `config`: {inner}"))
+                } else {
+                    Error::malformed(&path, format!("at `config.{at}`: {inner}"))
+                }
+            })
+        })
+    }
+
+    /// The same manifest with its configuration turned into another type by `f`.
+    ///
+    /// # Errors
+    /// `f`'s.
+    pub fn map_config<D, E>(self, f: impl FnOnce(C) -> Result<D, E>) -> Result<Manifest<D>, E> {
+        Ok(Manifest {
+            format: self.format,
+            status: self.status,
+            task: self.task,
+            algo: self.algo,
+            schedule: self.schedule,
+            set_size: self.set_size,
+            seed: self.seed,
+            generations: self.generations,
+            threshold: self.threshold,
+            grid: self.grid,
+            config: f(self.config)?,
+            config_hash: self.config_hash,
+            versions: self.versions,
+            summary: self.summary,
+            failure: self.failure,
+            interrupted: self.interrupted,
+        })
     }
 
     /// The manifest's top-level fields repeat parts of its configuration: each must agree
