@@ -5,6 +5,16 @@
 //! below (a typo is an error naming its full key path), fields left out take the task's
 //! defaults, and the result is validated. [`Overrides`] are the command-line flags laid over a
 //! file or the task defaults.
+//!
+//! **Identity.** A configuration holds its own task's options only: it is written with
+//! `"options": {"TASK": {...}}`, one entry. Reading accepts entries for other tasks (the layout
+//! of configurations written before, which carried every task's options): each is checked
+//! strictly and then dropped. Together with the defaults filled in for fields left out, this
+//! makes the typed configuration its own normal form: an old manifest and a new one of the same
+//! run read as equal [`ExperimentConfig`]s, and adding a task or an option with a default
+//! changes no earlier configuration. Whoever compares configurations (the resume check, the
+//! study's plan check, the report's pooling) compares this form ([`ExperimentConfig::identity`],
+//! [`ExperimentConfig::seedless`]), never the text a file happens to hold.
 
 use std::path::Path;
 
@@ -52,8 +62,11 @@ impl ResetPolicy {
 }
 
 /// Everything a run needs; saved whole as the manifest's `config`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+///
+/// Serialised with its own task's options only and read through
+/// [`from_value`](Self::from_value) (the task's defaults filled in, other tasks' options
+/// checked and dropped); see the module documentation.
+#[derive(Clone, Debug, PartialEq)]
 pub struct ExperimentConfig {
     /// Task.
     pub task: Task,
@@ -69,8 +82,109 @@ pub struct ExperimentConfig {
     pub n_step: usize,
     /// Optimiser and branching settings.
     pub run: RunConfig,
-    /// Task fidelity switches.
+    /// Task fidelity switches. Only `task`'s entry is part of the configuration: the others
+    /// are always their defaults (reading drops them, [`validate`](Self::validate) refuses
+    /// them set).
     pub options: TaskOptions,
+}
+
+/// The fields of a configuration as they are written: `options` holds the task's own entry.
+#[derive(Serialize)]
+struct Written<'a> {
+    task: Task,
+    set_size: usize,
+    grid: GridPreset,
+    network: NetworkVariant,
+    reset: ResetPolicy,
+    n_step: usize,
+    run: &'a RunConfig,
+    options: serde_json::Map<String, serde_json::Value>,
+}
+
+/// The fields of a configuration as they are read, strictly, once the task's defaults are laid
+/// under the document: `options` is checked on its own ([`own_options`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Read {
+    task: Task,
+    set_size: usize,
+    grid: GridPreset,
+    network: NetworkVariant,
+    reset: ResetPolicy,
+    n_step: usize,
+    run: RunConfig,
+    options: serde_json::Value,
+}
+
+impl Serialize for ExperimentConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let options = own_entry(self.task, &self.options).map_err(serde::ser::Error::custom)?;
+        Written {
+            task: self.task,
+            set_size: self.set_size,
+            grid: self.grid,
+            network: self.network,
+            reset: self.reset,
+            n_step: self.n_step,
+            run: &self.run,
+            options,
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ExperimentConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(d)?;
+        ExperimentConfig::from_value(value, None, "the configuration").map_err(|e| match e {
+            Error::Config { message, .. } => serde::de::Error::custom(message),
+            other => serde::de::Error::custom(other),
+        })
+    }
+}
+
+/// `options` as written for a run of `task`: the task's own entry alone (none when the task
+/// has no options entry).
+fn own_entry(
+    task: Task,
+    options: &TaskOptions,
+) -> Result<serde_json::Map<String, serde_json::Value>, serde_json::Error> {
+    let mut out = serde_json::Map::new();
+    if let serde_json::Value::Object(mut all) = serde_json::to_value(options)? {
+        if let Some(own) = all.remove(task.name()) {
+            out.insert(task.name().to_string(), own);
+        }
+    }
+    Ok(out)
+}
+
+/// Read the `options` of a configuration of `task`: every entry strictly (an unknown task or
+/// key is an error with its path below `options`), the task's own entry kept with its defaults
+/// filled in, every other task's entry dropped (its defaults instead).
+fn own_options(task: Task, given: serde_json::Value) -> Result<TaskOptions, String> {
+    let parsed: TaskOptions = serde_path_to_error::deserialize(given).map_err(|e| {
+        let at = e.path().to_string();
+        let inner = e.into_inner();
+        if at.is_empty() || at == "." {
+            format!("at `options`: {inner}")
+        } else {
+            format!("at `options.{at}`: {inner}")
+        }
+    })?;
+    keep_own(task, &parsed).map_err(|e| format!("at `options`: {e}"))
+}
+
+/// `options` with every task's entry but `task`'s at its defaults.
+///
+/// # Errors
+/// When a value has no JSON form (a NaN).
+fn keep_own(task: Task, options: &TaskOptions) -> Result<TaskOptions, serde_json::Error> {
+    let own = own_entry(task, options)?;
+    let mut all = serde_json::to_value(TaskOptions::default())?;
+    if let serde_json::Value::Object(m) = &mut all {
+        m.extend(own);
+    }
+    serde_json::from_value(all)
 }
 
 impl ExperimentConfig {
@@ -143,12 +257,28 @@ impl ExperimentConfig {
     /// # Errors
     /// [`Error::Config`] naming `source` and the key path of the first problem.
     pub fn from_json(text: &str, task: Option<Task>, source: &str) -> Result<Self, Error> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::Config {
+            origin: source.to_string(),
+            message: format!("is not valid JSON: {e}"),
+        })?;
+        Self::from_value(value, task, source)
+    }
+
+    /// [`from_file`](Self::from_file) on a JSON document (a manifest's or a plan's `config`,
+    /// in this build's layout or an earlier one): the task's defaults laid under it, every key
+    /// checked, other tasks' options checked and dropped. `source` names it in errors.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming `source` and the key path of the first problem.
+    pub fn from_value(
+        value: serde_json::Value,
+        task: Option<Task>,
+        source: &str,
+    ) -> Result<Self, Error> {
         let err = |message: String| Error::Config {
             origin: source.to_string(),
             message,
         };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| err(format!("is not valid JSON: {e}")))?;
         if !value.is_object() {
             return Err(err("must be a JSON object of configuration fields".into()));
         }
@@ -169,10 +299,55 @@ impl ExperimentConfig {
         let mut base = serde_json::to_value(Self::for_task(task))
             .map_err(|e| err(format!("internal: {e}")))?;
         merge(&mut base, value);
-        serde_path_to_error::deserialize(base).map_err(|e| {
+        let read: Read = serde_path_to_error::deserialize(base).map_err(|e| {
             let at = e.path().to_string();
             err(format!("at `{at}`: {}", e.into_inner()))
+        })?;
+        Ok(ExperimentConfig {
+            task: read.task,
+            set_size: read.set_size,
+            grid: read.grid,
+            network: read.network,
+            reset: read.reset,
+            n_step: read.n_step,
+            run: read.run,
+            options: own_options(read.task, read.options).map_err(err)?,
         })
+    }
+
+    /// The configuration as the JSON document it is written as (canonicalise it with
+    /// [`runfmt::canonical_value`]): what two runs are compared by.
+    ///
+    /// # Errors
+    /// [`Error::Config`] when a value has no JSON form (never for a validated configuration).
+    pub fn identity(&self) -> Result<serde_json::Value, Error> {
+        serde_json::to_value(self).map_err(|e| Error::Config {
+            origin: "the configuration".into(),
+            message: format!("cannot be written as JSON: {e}"),
+        })
+    }
+
+    /// [`identity`](Self::identity) without `run.seed`: equal for the runs of one
+    /// configuration that differ in their seed only (the report pools them).
+    ///
+    /// # Errors
+    /// As [`identity`](Self::identity).
+    pub fn seedless(&self) -> Result<serde_json::Value, Error> {
+        let mut v = self.identity()?;
+        if let Some(serde_json::Value::Object(run)) = v.get_mut("run") {
+            run.remove("seed");
+        }
+        Ok(v)
+    }
+
+    /// Set every other task's options to their defaults: a configuration holds only its own
+    /// task's (the others are not written, so they must not be set either).
+    pub fn drop_other_tasks_options(&mut self) {
+        // A value without a JSON form (a NaN) leaves the options as they are, for
+        // [`validate`](Self::validate) to name.
+        if let Ok(kept) = keep_own(self.task, &self.options) {
+            self.options = kept;
+        }
     }
 
     /// Check everything a run depends on, once, before anything is written: the learning-set
@@ -203,6 +378,28 @@ impl ExperimentConfig {
             )));
         }
         self.run.validate().map_err(|e| err(e.to_string()))?;
+        if let Ok(kept) = keep_own(self.task, &self.options) {
+            if kept != self.options {
+                let (set, default) = (
+                    serde_json::to_value(&self.options).ok(),
+                    serde_json::to_value(&kept).ok(),
+                );
+                let entry = |v: &Option<serde_json::Value>, t: &str| v.as_ref()?.get(t).cloned();
+                let names: Vec<String> = Task::all()
+                    .map(Task::name)
+                    .filter(|t| entry(&set, t) != entry(&default, t))
+                    .map(|t| format!("options.{t}"))
+                    .collect();
+                return Err(err(format!(
+                    "{} {} set on a {} run: a configuration holds only its own task's options \
+                     (options.{}); leave the others out",
+                    names.join(", "),
+                    if names.len() == 1 { "is" } else { "are" },
+                    self.task,
+                    self.task.name()
+                )));
+            }
+        }
         if !self.run.threshold.is_finite() {
             return Err(err(format!(
                 "run.threshold must be a finite reward, not {}; to run the whole budget \
@@ -379,7 +576,10 @@ impl Overrides {
         set(&mut r.stdev_init, self.stdev_init);
         set(&mut r.incremental_order, self.incremental_order);
         set(&mut r.walk_neighbourhood, self.walk_neighbourhood);
-        set(&mut cfg.options.biped.box2d, self.box2d);
+        if cfg.task == registry::BIPED {
+            set(&mut cfg.options.biped.box2d, self.box2d);
+        }
+        cfg.drop_other_tasks_options();
     }
 
     /// The flags that would change `stored` (for `--resume`, which refuses them), as
@@ -387,9 +587,12 @@ impl Overrides {
     pub fn contradictions(&self, stored: &ExperimentConfig) -> Vec<(String, String, String)> {
         let mut changed = stored.clone();
         self.apply(&mut changed);
-        let a = runfmt::ConfigDoc(serde_json::to_value(stored).unwrap_or_default());
-        let b = runfmt::ConfigDoc(serde_json::to_value(&changed).unwrap_or_default());
-        a.diff(&b)
+        match (stored.identity(), changed.identity()) {
+            (Ok(a), Ok(b)) => runfmt::ConfigDoc(a).diff(&runfmt::ConfigDoc(b)),
+            (Err(e), _) | (_, Err(e)) => {
+                vec![("config".into(), "(no JSON form)".into(), e.to_string())]
+            }
+        }
     }
 
     /// No flag is set.
@@ -424,6 +627,100 @@ mod tests {
             assert_eq!(back, cfg, "{task}");
             back.validate().unwrap();
         }
+    }
+
+    #[test]
+    fn a_configuration_is_written_with_its_own_tasks_options_only() {
+        for task in Task::all() {
+            let v = serde_json::to_value(ExperimentConfig::for_task(task)).unwrap();
+            let keys: Vec<&String> = v["options"].as_object().unwrap().keys().collect();
+            assert_eq!(keys, [task.name()], "{task}");
+        }
+        // The generic selection needs every task's options under the task's name.
+        let all = serde_json::to_value(TaskOptions::default()).unwrap();
+        for task in Task::all() {
+            assert!(
+                all.get(task.name()).is_some(),
+                "TaskOptions has no `{task}` entry"
+            );
+        }
+    }
+
+    #[test]
+    fn other_tasks_options_are_checked_then_dropped() {
+        // The layout written before: every task's options, some of them not the defaults.
+        let mut old = serde_json::to_value(ExperimentConfig::for_task(registry::WALKER2D)).unwrap();
+        let mut all = serde_json::to_value(TaskOptions::default()).unwrap();
+        all["ant"]["healthy_reward"] = serde_json::json!(7.0);
+        all["walker2d"]["healthy_reward"] = serde_json::json!(2.5);
+        old["options"] = all;
+        let cfg = parse(&old.to_string()).unwrap();
+        assert_eq!(cfg.options.ant, TaskOptions::default().ant);
+        assert_eq!(cfg.options.walker2d.healthy_reward, 2.5);
+        cfg.validate().unwrap();
+        let mut fresh = ExperimentConfig::for_task(registry::WALKER2D);
+        fresh.options.walker2d.healthy_reward = 2.5;
+        assert_eq!(cfg, fresh);
+        assert_eq!(cfg.seedless().unwrap(), fresh.seedless().unwrap());
+        // Checked before they are dropped: a typo in another task's entry is still an error.
+        old["options"]["ant"]["healthy_rewrd"] = serde_json::json!(1.0);
+        let e = parse(&old.to_string()).unwrap_err();
+        assert!(
+            e.contains("options.ant") && e.contains("healthy_rewrd"),
+            "{e}"
+        );
+        let e = parse(r#"{"task":"ant","options":{"hopper":{}}}"#).unwrap_err();
+        assert!(e.contains("options") && e.contains("hopper"), "{e}");
+    }
+
+    #[test]
+    fn fields_left_out_read_as_their_defaults_so_an_added_option_changes_no_identity() {
+        let full = ExperimentConfig::for_task(registry::ANT);
+        let mut doc = serde_json::to_value(&full).unwrap();
+        // As if `single_stagnation` and `healthy_reward` had been added after this was written.
+        doc["run"]
+            .as_object_mut()
+            .unwrap()
+            .remove("single_stagnation");
+        doc["options"]["ant"]
+            .as_object_mut()
+            .unwrap()
+            .remove("healthy_reward");
+        let back = ExperimentConfig::from_value(doc, None, "old").unwrap();
+        assert_eq!(back, full);
+        assert_eq!(back.identity().unwrap(), full.identity().unwrap());
+    }
+
+    #[test]
+    fn the_seed_alone_is_left_out_of_the_seedless_form() {
+        let a = ExperimentConfig::for_task(registry::CARTPOLE);
+        let mut b = a.clone();
+        b.run.seed = 9;
+        assert_ne!(a.identity().unwrap(), b.identity().unwrap());
+        assert_eq!(a.seedless().unwrap(), b.seedless().unwrap());
+        assert!(a.seedless().unwrap()["run"].get("seed").is_none());
+        b.run.popsize = Some(7);
+        assert_ne!(a.seedless().unwrap(), b.seedless().unwrap());
+    }
+
+    #[test]
+    fn another_tasks_options_set_in_code_or_by_a_flag_are_not_kept() {
+        let mut cfg = ExperimentConfig::for_task(registry::CARTPOLE);
+        cfg.options.ant.healthy_reward = 3.0;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("options.ant") && e.contains("own task"), "{e}");
+        cfg.drop_other_tasks_options();
+        cfg.validate().unwrap();
+        let flags = Overrides {
+            box2d: Some(box2d::Backend::Debian241),
+            ..Overrides::default()
+        };
+        let mut cartpole = ExperimentConfig::for_task(registry::CARTPOLE);
+        flags.apply(&mut cartpole);
+        assert_eq!(cartpole, ExperimentConfig::for_task(registry::CARTPOLE));
+        let mut biped = ExperimentConfig::for_task(registry::BIPED);
+        flags.apply(&mut biped);
+        assert_eq!(biped.options.biped.box2d, box2d::Backend::Debian241);
     }
 
     #[test]
@@ -496,13 +793,14 @@ mod tests {
             o.apply(&mut cfg);
             assert!(cfg.validate().is_err(), "{o:?}");
         }
-        let mut cfg = base.clone();
+        let mut cfg = ExperimentConfig::for_task(registry::ANT);
         cfg.options.ant.healthy_reward = f64::NAN;
         let e = cfg.validate().unwrap_err().to_string();
         assert!(e.contains("healthy_reward"), "{e}");
-        let mut cfg = base;
+        let mut cfg = ExperimentConfig::for_task(registry::WALKER2D);
         cfg.options.walker2d.healthy_z_range = [2.0, 1.0];
-        assert!(cfg.validate().is_err());
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("healthy_z_range"), "{e}");
     }
 
     #[test]

@@ -348,14 +348,21 @@ pub fn resume(
     let lock = RunLock::acquire(out)?;
     runfmt::atomic::remove_stale_temps(out)?;
     runfmt::atomic::remove_stale_temps(&out.join(runfmt::paths::CONTROLLERS))?;
-    let mut manifest: Manifest<ExperimentConfig> = Manifest::read(out)?;
+    // The manifest keeps its configuration as it was written (an older layout included) for
+    // the run's whole life: the checkpoint is bound to that text's hash (its header holds the
+    // manifest's `config_hash`), so an old run resumes, a checkpoint of another run is refused,
+    // and the flags are compared with the typed configuration read from it (the normal form
+    // every comparison uses), so a genuinely different configuration is refused.
+    let mut manifest: Manifest<runfmt::ConfigDoc> = Manifest::read(out)?;
     if manifest.status == Status::Done {
         return Err(Error::run_dir(
             out,
             "is already finished: nothing to resume",
         ));
     }
-    let config = manifest.config.clone();
+    let shown = out.join(runfmt::paths::MANIFEST).display().to_string();
+    let config =
+        ExperimentConfig::from_value(manifest.config.0.clone(), Some(manifest.task), &shown)?;
     refuse_contradictions(out, overrides, &config)?;
     config.validate()?;
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
@@ -423,7 +430,7 @@ fn refuse_contradictions(
 }
 
 /// A new run's manifest.
-fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<ExperimentConfig>, Error> {
+fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<runfmt::ConfigDoc>, Error> {
     let mut m = Manifest {
         format: runfmt::FORMAT,
         status: Status::Running,
@@ -435,7 +442,7 @@ fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<ExperimentConfig>,
         generations: config.run.generations,
         threshold: config.run.threshold,
         grid: config.grid_spec(),
-        config: config.clone(),
+        config: runfmt::ConfigDoc(config.identity()?),
         config_hash: String::new(),
         versions: versions(),
         summary: None,
@@ -471,7 +478,8 @@ fn check_fresh(out: &Path) -> Result<(), Error> {
 struct Driver {
     out: PathBuf,
     config: ExperimentConfig,
-    manifest: Manifest<ExperimentConfig>,
+    /// The manifest, its configuration as written (see [`resume`]).
+    manifest: Manifest<runfmt::ConfigDoc>,
     evo: Evolution,
     log: GenerationsLog,
     /// Counters of earlier invocations.

@@ -49,7 +49,9 @@ pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> Ru
     if !run.join(runfmt::paths::MANIFEST).is_file() {
         return RunState::Pending;
     }
-    let m: Manifest<runfmt::ConfigDoc> = match Manifest::read(run) {
+    // Read typed: the stored configuration in its normal form (an older layout reads as the
+    // same configuration), compared with the plan's.
+    let m: Manifest<ExperimentConfig> = match Manifest::read(run) {
         Ok(m) => m,
         Err(e) => {
             return RunState::Failed {
@@ -57,7 +59,7 @@ pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> Ru
             }
         }
     };
-    if runfmt::config_hash(planned).ok().as_deref() != Some(m.config_hash.as_str()) {
+    if m.config != *planned {
         return RunState::Failed {
             message: format!(
                 "{} holds a run of another configuration than the plan's (set size {}, seed \
