@@ -1,9 +1,14 @@
 //! Runs grouped by their whole configuration (seed aside), and the paper's three comparisons
 //! found among the groups from their configurations alone.
 //!
-//! A group is every run whose resolved configuration (the manifest's `config`) is the same once
-//! `run.seed` is removed: its canonical JSON is hashed ([`seedless_hash`]), so two runs are
-//! pooled only when nothing but their seed differs. Among a task's groups:
+//! A group is every run whose resolved configuration is the same once `run.seed` is removed:
+//! the manifest's `config` is read into its typed normal form
+//! ([`experiment::ExperimentConfig::seedless`]: the task's defaults filled in, other tasks'
+//! options dropped, the seed removed) and that document's canonical JSON is hashed, so two runs
+//! are pooled only when nothing but their seed differs, whichever layout their manifests were
+//! written in (a task or an option with a default added since changes no group). A run whose
+//! configuration cannot be read that way is left out of every group with the reason
+//! (`load_runs`). Among a task's groups:
 //! - a **set-size series** is the generalist groups with the incremental schedule and the
 //!   threshold stop that differ only in `set_size` (Table 1, panels (a)–(f));
 //! - an **equal-evaluation pair** is a generalist and a baseline group with the same
@@ -123,17 +128,6 @@ pub(crate) fn without(v: &Value, paths: &[&str]) -> Value {
     v
 }
 
-/// The configuration of a run without `run.seed`.
-pub(crate) fn seedless(config: &runfmt::ConfigDoc) -> Value {
-    without(&config.0, &["run.seed"])
-}
-
-/// SHA-256 of the canonical JSON of the configuration without `run.seed`: equal for runs that
-/// differ in their seed only.
-pub(crate) fn seedless_hash(config: &runfmt::ConfigDoc) -> String {
-    runfmt::config_hash(&seedless(config)).unwrap_or_default()
-}
-
 /// The dotted paths where `a` and `b` differ.
 pub(crate) fn diff_keys(a: &Value, b: &Value) -> Vec<String> {
     runfmt::ConfigDoc(a.clone())
@@ -159,7 +153,7 @@ pub(crate) fn diff_shown(a: &Value, b: &Value) -> Vec<(String, String, String)> 
 pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {
     let mut by: BTreeMap<(Task, String), Vec<RunMetrics>> = BTreeMap::new();
     for r in runs {
-        let key = (r.run.manifest.task, seedless_hash(&r.run.manifest.config));
+        let key = (r.run.manifest.task, runfmt::config_hash_value(&r.seedless));
         by.entry(key).or_default().push(r);
     }
     let mut groups: Vec<Group> = by
@@ -173,7 +167,7 @@ pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {
                     .then_with(|| a.id.cmp(&b.id))
             });
             let m = &runs[0].run.manifest;
-            let config = seedless(&m.config);
+            let config = runs[0].seedless.clone();
             Group {
                 id: String::new(),
                 task,
@@ -322,7 +316,7 @@ pub(crate) fn plan(groups: &[Group]) -> Vec<TaskPlan> {
 }
 
 fn canonical(v: &Value) -> String {
-    runfmt::canonical(v).unwrap_or_default()
+    runfmt::canonical_value(v)
 }
 
 fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
@@ -503,9 +497,5 @@ mod tests {
         assert_eq!(diff_keys(&v, &w), ["run.algo", "set_size"]);
         assert_eq!(show(get(&v, "run.algo")), "baseline");
         assert_eq!(show(get(&v, "run.x")), "–");
-        let a = runfmt::ConfigDoc(v.clone());
-        let mut b = v;
-        b["run"]["seed"] = json!(99);
-        assert_eq!(seedless_hash(&a), seedless_hash(&runfmt::ConfigDoc(b)));
     }
 }

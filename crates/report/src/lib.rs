@@ -1,8 +1,10 @@
 //! `report`: statistics, figures and tidy tables computed from run directories alone.
 //!
 //! [`build`] scans a directory tree for finished runs (`docs/run-format.md`), groups them by
-//! their whole configuration without the seed (never pooling runs of different
-//! configurations), finds the paper's comparisons among the groups from their configurations
+//! their whole configuration without the seed, read into its typed normal form
+//! ([`experiment::ExperimentConfig`]: defaults filled in, other tasks' options dropped), so that
+//! runs of different configurations are never pooled and a run whose configuration this build
+//! cannot read is left out with the reason, never merged; it finds the paper's comparisons among the groups from their configurations
 //! ([`groups`]: the set-size series, the baseline against the proposed method at equal
 //! evaluations, the training schedules at a fixed budget) and writes `report.md`, the paper's
 //! figures (§5) as PNG and SVG, each with its data as CSV, and the tidy tables `runs.csv` and
@@ -39,6 +41,8 @@ use std::fmt;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+
+use experiment::ExperimentConfig;
 
 pub use error::Error;
 pub use run::{read_run, read_run_with, Run};
@@ -198,10 +202,13 @@ pub(crate) struct RunMetrics {
     pub global_cells: Vec<(usize, usize, f64)>,
     /// The level a morphology counts as handled well at.
     pub threshold: f64,
+    /// The run's configuration in its normal form without `run.seed`
+    /// ([`experiment::ExperimentConfig::seedless`]): what runs are pooled by.
+    pub seedless: serde_json::Value,
 }
 
 impl RunMetrics {
-    fn new(id: String, run: Run, opts: &ReportOptions) -> Self {
+    fn new(id: String, run: Run, seedless: serde_json::Value, opts: &ReportOptions) -> Self {
         let threshold = opts
             .handled
             .unwrap_or_else(|| run.manifest.task.info().threshold);
@@ -234,6 +241,7 @@ impl RunMetrics {
             handled,
             global_cells,
             threshold,
+            seedless,
         }
     }
 }
@@ -298,11 +306,16 @@ pub(crate) fn load_runs(
     plan: Option<&runfmt::StudyPlan<runfmt::ConfigDoc>>,
     summary: &mut Summary,
 ) -> Result<Vec<RunMetrics>, Error> {
-    let planned: BTreeMap<PathBuf, (&[morph::SetKind], String)> = plan
+    type Planned<'a> = (&'a [morph::SetKind], Result<ExperimentConfig, String>);
+    let planned: BTreeMap<PathBuf, Planned<'_>> = plan
         .map(|p| {
             p.runs
                 .iter()
-                .map(|r| (input.join(&r.dir), (r.evaluate.as_slice(), r.config.hash())))
+                .map(|r| {
+                    let config =
+                        run::normal_form(&r.config, &format!("run {} of the plan", r.index));
+                    (input.join(&r.dir), (r.evaluate.as_slice(), config))
+                })
                 .collect()
         })
         .unwrap_or_default();
@@ -338,13 +351,46 @@ pub(crate) fn load_runs(
             }
             Err(e) => return Err(e),
         };
-        if let Some((sets, hash)) = planned.get(&dir) {
-            if run.manifest.config_hash != *hash {
+        // Runs are pooled by their configuration's normal form: one that this build cannot
+        // read is never merged into a group, it is left out with the reason.
+        let config = match run::normal_form(&run.manifest.config, "the configuration")
+            .and_then(|c| c.seedless().map(|s| (c, s)).map_err(|e| e.to_string()))
+        {
+            Ok(c) => c,
+            Err(e) => {
+                let reason = format!(
+                    "its configuration cannot be read by this build, so it is pooled with no \
+                     group: {e}"
+                );
+                if opts.strict {
+                    return Err(Error::Manifest {
+                        path: dir.join(runfmt::paths::MANIFEST),
+                        message: reason,
+                    });
+                }
                 summary.skipped.push(Skipped {
                     what: shown,
-                    reason: "holds a run of another configuration than the plan's slot (copied \
-                             in from elsewhere?): left out"
-                        .into(),
+                    reason,
+                });
+                continue;
+            }
+        };
+        if let Some((sets, planned)) = planned.get(&dir) {
+            let differs = match planned {
+                Ok(p) => (*p != config.0).then(|| {
+                    "holds a run of another configuration than the plan's slot (copied in from \
+                     elsewhere?): left out"
+                        .to_string()
+                }),
+                Err(e) => Some(format!(
+                    "the plan's configuration of this slot cannot be read by this build: {e}; \
+                     left out"
+                )),
+            };
+            if let Some(reason) = differs {
+                summary.skipped.push(Skipped {
+                    what: shown,
+                    reason,
                 });
                 continue;
             }
@@ -367,7 +413,7 @@ pub(crate) fn load_runs(
                 reason: n.clone(),
             });
         }
-        out.push(RunMetrics::new(shown, run, opts));
+        out.push(RunMetrics::new(shown, run, config.1, opts));
     }
     Ok(out)
 }
