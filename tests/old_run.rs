@@ -1,8 +1,9 @@
 //! Configuration identity (issue 18): a run's configuration holds its own task's options only,
 //! and every comparison of configurations (resume, the report's pooling) uses its typed normal
-//! form. `tests/fixtures/old-run/` holds two CartPole run directories written by the binary
-//! of commit 19626e1, whose configurations still carried every task's options (`record.sh`
-//! says how): they must still read, evaluate, resume and pool with fresh runs.
+//! form. `tests/fixtures/old-run/` holds two CartPole run directories and a study of one run
+//! written by the binary of commit 19626e1, whose configurations still carried every task's
+//! options (`record.sh` says how): they must still read, evaluate, resume, pool with fresh runs
+//! and count as their study's planned runs.
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -146,7 +147,15 @@ fn weights(run: &Path) -> Vec<(Vec<(usize, usize)>, Vec<u64>)> {
 
 #[test]
 fn the_fixtures_are_old_runs_with_every_tasks_options() {
-    for name in ["done", "interrupted"] {
+    let plan: Value = serde_json::from_str(&read(&fixture("study/study.json"))).unwrap();
+    assert_eq!(
+        plan["runs"][0]["config"]["options"]
+            .as_object()
+            .unwrap()
+            .len(),
+        4
+    );
+    for name in ["done", "interrupted", "study/run-0"] {
         let m = manifest_json(&fixture(name));
         let options: BTreeSet<&str> = m["config"]["options"]
             .as_object()
@@ -325,5 +334,72 @@ fn pooling_compares_the_typed_configuration_and_never_merges_an_unreadable_one()
     assert!(
         line.contains("cannot be read") && line.contains("pole_colour"),
         "{line}"
+    );
+}
+
+#[test]
+fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("study");
+    copy_tree(&fixture("study"), &study);
+    let s = study.to_str().unwrap();
+    let slot = study.join("run-0");
+    let plan_before = read(&study.join("study.json"));
+    let manifest_before = read(&slot.join("manifest.json"));
+    // Planning the same study again keeps the old plan: the same runs in the normal form.
+    let plan = |generations: &str| {
+        generalist(&[
+            "study",
+            "plan",
+            "cartpole",
+            "--only",
+            "sizes",
+            "--flat",
+            "--sizes",
+            "4",
+            "--runs",
+            "1",
+            "--generations",
+            generations,
+            "--out",
+            s,
+        ])
+    };
+    plan("8").unwrap();
+    assert_eq!(read(&study.join("study.json")), plan_before);
+    let e = plan("9").unwrap_err();
+    assert!(e.contains("another study plan"), "{e}");
+    // Its run is the plan's, done and scored: `study status` says so, `study run` leaves it
+    // as it is.
+    let typed: runfmt::StudyPlan<experiment::ExperimentConfig> =
+        runfmt::StudyPlan::read(&study).unwrap();
+    let planned = &typed.runs[0];
+    let state = experiment::study::run_state(&slot, &planned.evaluate, &planned.config);
+    assert!(
+        matches!(state, experiment::study::RunState::Done { .. }),
+        "{state:?}"
+    );
+    generalist(&["study", "run", s, "--all", "--threads", "1", "-q"]).unwrap();
+    assert_eq!(read(&slot.join("manifest.json")), manifest_before);
+    let (md, groups) = report(&study, &tmp.path().join("report"));
+    assert!(
+        md.contains("from 1 finished run(s) in 1 configuration group(s)"),
+        "{md}"
+    );
+    assert_eq!(groups.len(), 1, "{groups:?}");
+    // A slot holding a run of another configuration is refused, nothing changed.
+    edit_manifest(&slot, |m| m["config"]["run"]["popsize"] = Value::from(9));
+    let edited = read(&slot.join("manifest.json"));
+    let _ = generalist(&["study", "run", s, "--all", "--threads", "1", "-q"]);
+    assert_eq!(read(&slot.join("manifest.json")), edited);
+    let state = experiment::study::run_state(&slot, &planned.evaluate, &planned.config);
+    assert!(
+        matches!(&state, experiment::study::RunState::Failed { message } if message.contains("another configuration")),
+        "{state:?}"
+    );
+    let (md, groups) = report(&study, &tmp.path().join("report-2"));
+    assert!(
+        groups.is_empty() && md.contains("another configuration"),
+        "{md}"
     );
 }
