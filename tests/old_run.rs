@@ -129,8 +129,11 @@ fn report(root: &Path, out: &Path) -> (String, BTreeMap<String, String>) {
     (read(&out.join("report.md")), groups)
 }
 
+/// A cluster's cells and its controller's weights as bits.
+type Cluster = (Vec<(usize, usize)>, Vec<u64>);
+
 /// Every controller weight of a run, bit for bit, with its cluster's cells.
-fn weights(run: &Path) -> Vec<(Vec<(usize, usize)>, Vec<u64>)> {
+fn weights(run: &Path) -> Vec<Cluster> {
     let e = ensemble(run);
     e.clusters
         .clusters
