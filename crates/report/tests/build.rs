@@ -888,6 +888,101 @@ fn malformed_csv_names_file_and_line() {
     assert!(build(&tmp.path().join("nope"), &out, &strict).is_err());
 }
 
+/// Rewrite `dir`'s manifest with `edit` applied to its configuration and the hash to match.
+fn edit_config(dir: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
+    let mut m: runfmt::Manifest<ConfigDoc> = runfmt::Manifest::read(dir).unwrap();
+    edit(&mut m.config.0);
+    m.rehash().unwrap();
+    m.write(dir).unwrap();
+}
+
+#[test]
+fn runs_pool_by_the_typed_configuration_and_an_unreadable_one_is_never_merged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    write_run(&input, &Spec::default());
+    // Another task's options and the layout of every task's options: the same configuration.
+    let extra = write_run(
+        &input,
+        &Spec {
+            seed: 2,
+            ..Spec::default()
+        },
+    );
+    edit_config(&extra, |c| {
+        c["options"]["walker2d"] = serde_json::json!({"healthy_reward": 3.0});
+        c["options"]["cartpole"] = serde_json::json!({});
+    });
+    // A field left out takes the task's default: the same configuration.
+    let short = write_run(
+        &input,
+        &Spec {
+            seed: 3,
+            ..Spec::default()
+        },
+    );
+    edit_config(&short, |c| {
+        c["run"].as_object_mut().unwrap().remove("split");
+    });
+    let summary = build(&input, &out, &ReportOptions::default()).unwrap();
+    assert_eq!(
+        (summary.runs, summary.groups),
+        (3, 1),
+        "{:?}",
+        summary.skipped
+    );
+    // A real difference: another group.
+    let other = write_run(
+        &input,
+        &Spec {
+            seed: 4,
+            ..Spec::default()
+        },
+    );
+    edit_config(&other, |c| {
+        c["run"]["split"] = serde_json::json!("nonstrict")
+    });
+    let summary = build(&input, &out, &ReportOptions::default()).unwrap();
+    assert_eq!(
+        (summary.runs, summary.groups),
+        (4, 2),
+        "{:?}",
+        summary.skipped
+    );
+    // A configuration this build cannot read: left out with the reason, an error when strict.
+    let bad = write_run(
+        &input,
+        &Spec {
+            seed: 5,
+            ..Spec::default()
+        },
+    );
+    edit_config(&bad, |c| {
+        c["options"]["cartpole"] = serde_json::json!({"pole_colour": "red"})
+    });
+    let summary = build(&input, &out, &ReportOptions::default()).unwrap();
+    assert_eq!((summary.runs, summary.groups), (4, 2));
+    let why = summary
+        .skipped
+        .iter()
+        .find(|s| s.what.contains("run-5"))
+        .unwrap_or_else(|| panic!("{:?}", summary.skipped));
+    assert!(
+        why.reason.contains("pooled with no group") && why.reason.contains("pole_colour"),
+        "{}",
+        why.reason
+    );
+    let strict = ReportOptions {
+        strict: true,
+        ..ReportOptions::default()
+    };
+    let e = build(&input, &out, &strict).unwrap_err().to_string();
+    assert!(
+        e.contains("manifest.json") && e.contains("pole_colour"),
+        "{e}"
+    );
+}
+
 #[test]
 fn score_and_handled_level_options_change_the_numbers() {
     let tmp = tempfile::tempdir().unwrap();
