@@ -14,6 +14,7 @@ pub mod ant;
 pub mod biped;
 mod error;
 mod grid;
+pub mod hopper;
 pub mod mjcf;
 pub mod walker2d;
 

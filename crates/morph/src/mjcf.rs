@@ -1,4 +1,4 @@
-//! MJCF text for Ant and Walker2d bodies generated from their two leg parameters: the shared
+//! MJCF text for Ant, Walker2d and Hopper bodies generated from their leg parameters: the shared
 //! writer (a typed element tree written with quick-xml, the number format, parameter checks,
 //! buffer sizes, gym's render-only blocks and the render look) and, re-exported here, the
 //! bodies, each in its own file (`ant.rs`, `walker2d.rs`).
@@ -17,6 +17,9 @@
 //!   `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg geom `size="0.04 l"`, foot body
 //!   `pos="0.2 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` (feet stay 0.04 above
 //!   the floor), `rootz ref="1.25"` kept so that qpos z is relative to the start.
+//! - **Hopper** ([`hopper`], [`hopper_body`]): gym's `hopper.xml` in local coordinates with
+//!   the thigh, leg and foot lengths placed as gym places its 0.45, 0.5 and 0.39 (see
+//!   `hopper.rs`); the registry's space is (thigh, leg) with gym's foot.
 //!
 //! By default the render-only parts of gym's files (textures, materials, colours, light,
 //! camera, the unused `init_qpos` numeric) are left out and a `<size>` element shrinks MuJoCo's
@@ -353,6 +356,7 @@ pub(crate) fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) ->
 }
 
 pub use crate::ant::{ant, AntSpec};
+pub use crate::hopper::{hopper, hopper_body, HopperBody, HopperSpec};
 pub use crate::walker2d::{walker2d, WalkerSpec};
 
 #[cfg(test)]
@@ -362,7 +366,7 @@ mod tests {
     use crate::Morphology;
     use quick_xml::Reader;
     use registry::GridPreset;
-    use registry::{ANT, WALKER2D};
+    use registry::{ANT, HOPPER, WALKER2D};
 
     /// A parsed element: name, attributes, children.
     #[derive(Debug)]
@@ -704,6 +708,168 @@ mod tests {
         assert!(walker2d(Morphology::new(0.225, 0.25), &bad).is_err());
         // Any reasonable off-grid value works.
         assert!(ant(Morphology::new(0.123, 3.7), &AntSpec::default()).is_ok());
+    }
+
+    #[test]
+    fn hopper_links_meet_on_the_whole_global_grid() {
+        let grid = GridSpec::new(HOPPER, GridPreset::Reference).global();
+        assert_eq!(grid.len(), 324);
+        let mut bodies: Vec<HopperBody> = grid
+            .iter()
+            .map(|p| HopperBody::from_morphology(p.morph))
+            .collect();
+        // The foot the 3-D space will vary, at both ends of a plausible range.
+        bodies.push(HopperBody {
+            foot: 0.2,
+            ..HopperBody::GYM
+        });
+        bodies.push(HopperBody {
+            thigh: 1.3,
+            leg: 1.35,
+            foot: 1.2,
+        });
+        for b in bodies {
+            let doc = parse(&hopper_body(b, &HopperSpec::default()).unwrap());
+            let torso = doc.named("body", "torso");
+            let torso_z = torso.nums("pos")[2];
+            let tg = doc.named("geom", "torso_geom").nums("fromto");
+            let thigh = doc.named("body", "thigh");
+            let hip = thigh.nums("pos");
+            // The thigh hangs from the torso's bottom end, where the hip joint is.
+            assert!(close(&hip, &[0.0, 0.0, tg[5]]), "{b:?}");
+            assert!(close(&thigh.child("joint").nums("pos"), &[0.0; 3]), "{b:?}");
+            let t = thigh.child("geom").nums("fromto");
+            assert!(close(&t, &[0.0, 0.0, 0.0, 0.0, 0.0, -b.thigh]), "{b:?}");
+            // The shin's top and the knee joint are at the thigh's bottom end.
+            let shin = thigh.child("body");
+            let sp = shin.nums("pos");
+            let s = shin.child("geom").nums("fromto");
+            assert!(close(&[sp[2] + s[2]], &[t[5]]), "{b:?}");
+            assert!(close(
+                &[sp[2] + shin.child("joint").nums("pos")[2]],
+                &[t[5]]
+            ));
+            assert!(close(&[s[2] - s[5]], &[b.leg]), "{b:?}");
+            // The ankle joint and the foot capsule's axis are at the shin's bottom end.
+            let foot = shin.child("body");
+            let fp = foot.nums("pos");
+            let ankle = foot.child("joint").nums("pos");
+            assert!(
+                close(&[fp[0] + ankle[0], fp[2] + ankle[2]], &[0.0, s[5]]),
+                "{b:?}"
+            );
+            let f = foot.child("geom").nums("fromto");
+            assert!(close(&[f[2], f[5]], &[ankle[2], ankle[2]]), "{b:?}");
+            // Heel a third, toe two thirds of the foot, as gym's 0.13 and 0.26.
+            let (heel, toe) = (ankle[0] - f[0], f[3] - ankle[0]);
+            assert!(
+                close(&[heel, toe], &[b.foot / 3.0, 2.0 * b.foot / 3.0]),
+                "{b:?}"
+            );
+            // The foot starts at gym's height: bottom of the capsule 0.04 above the floor.
+            let foot_world = torso_z + hip[2] + sp[2] + fp[2] + f[2] - 0.06;
+            assert!((foot_world - 0.04).abs() < 1e-9, "{b:?}: {foot_world}");
+            // qpos z stays relative: rootz keeps ref 1.25 whatever the torso height.
+            assert_eq!(doc.named("joint", "rootz").attr("ref"), Some("1.25"));
+            assert_eq!(doc.count("motor"), 3 + 1); // 3 actuators + the <default> one
+        }
+    }
+
+    #[test]
+    fn hopper_default_snapshot() {
+        let xml = hopper(Morphology::new(0.45, 0.5), &HopperSpec::default()).unwrap();
+        assert_eq!(
+            xml,
+            hopper_body(HopperBody::GYM, &HopperSpec::default()).unwrap()
+        );
+        assert!(xml.starts_with("<mujoco model=\"hopper\">\n  <compiler angle=\"degree\""));
+        assert!(xml.contains("<size njmax=\"150\" nconmax=\"50\"/>"));
+        assert!(xml.contains("<body name=\"torso\" pos=\"0 0 1.25\">"));
+        assert!(xml.contains("fromto=\"0 0 0 0 0 -0.45\" name=\"thigh_geom\""));
+        assert!(xml.contains("<body name=\"leg\" pos=\"0 0 -0.7\">"));
+        assert!(xml.contains("<body name=\"foot\" pos=\"0.13 0 -0.35\">"));
+        assert!(xml.contains("pos=\"-0.13 0 0.1\" range=\"-45 45\""));
+        assert!(xml.contains(
+            "<geom friction=\"2.0\" fromto=\"-0.26 0 0.1 0.13 0 0.1\" name=\"foot_geom\""
+        ));
+        assert!(xml.contains("solimp=\".8 .8 .01\" solref=\".02 1\""));
+        assert!(!xml.contains("texture") && !xml.contains("rgba") && !xml.contains("camera"));
+        assert!(!xml.contains("global"));
+        let doc = parse(&xml);
+        assert_eq!(doc.count("motor"), 3 + 1); // 3 actuators + the <default> one
+        assert_eq!(doc.count("joint"), 6 + 1); // 3 root + 3 hinges + the <default> one
+        let gym = hopper(Morphology::new(0.45, 0.5), &HopperSpec::gym()).unwrap();
+        assert!(gym.contains("texture") && gym.contains("camera") && gym.contains("znear"));
+        assert!(!gym.contains("<size"));
+        // The largest global-grid hopper's torso starts 1.7 m higher, its qpos z still 1.25.
+        let big = parse(&hopper(Morphology::new(1.3, 1.35), &HopperSpec::default()).unwrap());
+        let z = big.named("body", "torso").nums("pos")[2];
+        assert!((z - 2.95).abs() < 1e-12, "{z}");
+        let look = HopperSpec {
+            render: Some(RenderLook {
+                width: 64,
+                height: 48,
+            }),
+            ..HopperSpec::default()
+        };
+        let doc = parse(&hopper(Morphology::new(0.45, 0.5), &look).unwrap());
+        let plain = parse(&xml);
+        assert_eq!(
+            doc.named("geom", "floor").attr("material"),
+            Some("render_floor")
+        );
+        for tag in ["body", "joint", "geom", "motor"] {
+            assert_eq!(doc.count(tag), plain.count(tag), "{tag}");
+        }
+    }
+
+    #[test]
+    fn impossible_hoppers_are_rejected() {
+        for (a, b) in [
+            (0.0, 0.5),
+            (-0.45, 0.5),
+            (0.45, f64::NAN),
+            (f64::INFINITY, 0.5),
+            (0.45, 10.5),
+        ] {
+            let m = Morphology::new(a, b);
+            assert!(
+                matches!(
+                    hopper(m, &HopperSpec::default()),
+                    Err(Error::BadParameter { task: "hopper", .. })
+                ),
+                "hopper {m}"
+            );
+        }
+        for foot in [0.0, -0.39, f64::NAN, 11.0] {
+            let b = HopperBody {
+                foot,
+                ..HopperBody::GYM
+            };
+            assert!(
+                matches!(
+                    hopper_body(b, &HopperSpec::default()),
+                    Err(Error::BadParameter {
+                        task: "hopper",
+                        name: "foot length",
+                        ..
+                    })
+                ),
+                "{b:?}"
+            );
+        }
+        let bad = HopperSpec {
+            size: Some(DataSize {
+                njmax: 0,
+                nconmax: 50,
+            }),
+            ..HopperSpec::default()
+        };
+        assert!(hopper(Morphology::new(0.45, 0.5), &bad).is_err());
+        assert!(hopper(Morphology::new(0.123, 3.7), &HopperSpec::default()).is_ok());
+        let h: HopperSpec = serde_json::from_str("{}").unwrap();
+        assert_eq!(h, HopperSpec::default());
+        assert!(serde_json::from_str::<HopperSpec>("{\"foot\": 1}").is_err());
     }
 
     #[test]

@@ -233,6 +233,58 @@ impl Model {
     pub fn jnt_range(&self) -> &[f64] {
         self.slice(self.raw().jnt_range, 2 * self.njnt())
     }
+    /// Body centres of mass in the body frame, 3 per body (nbody×3).
+    pub fn body_ipos(&self) -> &[f64] {
+        self.slice(self.raw().body_ipos, 3 * self.nbody())
+    }
+    /// Body inertial-frame orientations, 4 per body (nbody×4).
+    pub fn body_iquat(&self) -> &[f64] {
+        self.slice(self.raw().body_iquat, 4 * self.nbody())
+    }
+    /// Geom orientations in the body frame, 4 per geom.
+    pub fn geom_quat(&self) -> &[f64] {
+        self.slice(self.raw().geom_quat, 4 * self.ngeom())
+    }
+    /// Geom contact margins, 1 per geom.
+    pub fn geom_margin(&self) -> &[f64] {
+        self.slice(self.raw().geom_margin, self.ngeom())
+    }
+    /// Geom contact solver references (`solref`), 2 per geom.
+    pub fn geom_solref(&self) -> &[f64] {
+        self.slice(self.raw().geom_solref, 2 * self.ngeom())
+    }
+    /// Geom contact solver impedances (`solimp`), 5 per geom.
+    pub fn geom_solimp(&self) -> &[f64] {
+        self.slice(self.raw().geom_solimp, 5 * self.ngeom())
+    }
+    /// Geom contact dimensionalities (`condim`), 1 per geom.
+    pub fn geom_condim(&self) -> &[i32] {
+        self.slice(self.raw().geom_condim, self.ngeom())
+    }
+    /// Geom contact types (`contype` bit masks), 1 per geom.
+    pub fn geom_contype(&self) -> &[i32] {
+        self.slice(self.raw().geom_contype, self.ngeom())
+    }
+    /// Geom contact affinities (`conaffinity` bit masks), 1 per geom.
+    pub fn geom_conaffinity(&self) -> &[i32] {
+        self.slice(self.raw().geom_conaffinity, self.ngeom())
+    }
+    /// Joint axes in the body frame, 3 per joint.
+    pub fn jnt_axis(&self) -> &[f64] {
+        self.slice(self.raw().jnt_axis, 3 * self.njnt())
+    }
+    /// Joint limit flags, 1 per joint (1 when limited).
+    pub fn jnt_limited(&self) -> &[u8] {
+        self.slice(self.raw().jnt_limited, self.njnt())
+    }
+    /// Degree-of-freedom armatures, 1 per dof (nv).
+    pub fn dof_armature(&self) -> &[f64] {
+        self.slice(self.raw().dof_armature, self.nv())
+    }
+    /// Degree-of-freedom damping, 1 per dof (nv).
+    pub fn dof_damping(&self) -> &[f64] {
+        self.slice(self.raw().dof_damping, self.nv())
+    }
     /// Actuator control ranges, 2 per actuator.
     pub fn actuator_ctrlrange(&self) -> &[f64] {
         self.slice(self.raw().actuator_ctrlrange, 2 * self.nu())

@@ -366,6 +366,53 @@ pub const TABLE: &[TaskInfo] = &[
             reduced: (5, 100),
         },
     },
+    TaskInfo {
+        name: "hopper",
+        aliases: &[],
+        title: "Hopper",
+        gym_id: "Hopper-v4 (gym 0.26.2)",
+        simulator: "MuJoCo",
+        params: [
+            Param {
+                name: "thigh length",
+                column: "thigh_length",
+                unit: "m",
+            },
+            Param {
+                name: "leg length",
+                column: "leg_length",
+                unit: "m",
+            },
+        ],
+        // No paper numbers exist for Hopper: every preset is the reference grid, gym's body
+        // first, both lengths growing by 0.05 m a cell (to 1.3 and 1.35 m: see
+        // docs/fidelity.md, "Hopper").
+        grid_reference: GridAxes {
+            start: [0.45, 0.5],
+            step: [0.05, 0.05],
+        },
+        grid_paper: GridAxes {
+            start: [0.45, 0.5],
+            step: [0.05, 0.05],
+        },
+        grid_paper_swapped: GridAxes {
+            start: [0.45, 0.5],
+            step: [0.05, 0.05],
+        },
+        default_body: [0.45, 0.5],
+        network: [11, 10, 3],
+        n_step: 1000,
+        threshold: 1000.0,
+        stdev_init: 0.1,
+        study: StudyDefaults {
+            small_runs: 3,
+            small_generations: 100,
+            compares_schedules: false,
+            compare_small: (0, 0),
+            compare_paper: (0, 0),
+            reduced: (5, 100),
+        },
+    },
 ];
 
 /// A task: a handle on its [`TABLE`] entry. Ordered as the table (the paper's order);
@@ -419,6 +466,8 @@ pub const BIPED: Task = named("biped");
 pub const ANT: Task = named("ant");
 /// Walker2d.
 pub const WALKER2D: Task = named("walker2d");
+/// Hopper.
+pub const HOPPER: Task = named("hopper");
 
 impl Task {
     /// Every task, in table order.
@@ -535,28 +584,34 @@ mod tests {
             assert_eq!(json, format!("\"{}\"", info.name));
             assert_eq!(serde_json::from_str::<Task>(&json).unwrap(), t);
         }
-        let e = Task::parse("hopper").unwrap_err();
-        assert!(
-            e.to_string().contains("cartpole, biped, ant, walker2d"),
-            "{e}"
-        );
-        assert!(serde_json::from_str::<Task>("\"hopper\"").is_err());
+        let e = Task::parse("nosuchtask").unwrap_err();
+        let listed: Vec<&str> = TABLE.iter().map(|t| t.name).collect();
+        assert!(e.to_string().contains(&listed.join(", ")), "{e}");
+        assert!(e.to_string().contains("hopper"), "{e}");
+        assert!(serde_json::from_str::<Task>("\"nosuchtask\"").is_err());
     }
 
     #[test]
     fn the_paper_facts() {
-        let thresholds: Vec<f64> = Task::all().map(|t| t.info().threshold).collect();
-        assert_eq!(thresholds, [800.0, 280.0, 1800.0, 1800.0]);
-        let params: Vec<usize> = Task::all()
-            .map(|t| {
-                let [i, h, o] = t.info().network;
-                (i + 1) * h + (h + 1) * o
-            })
-            .collect();
-        assert_eq!(params, [121, 584, 728, 246]);
+        let params = |t: Task| {
+            let [i, h, o] = t.info().network;
+            (i + 1) * h + (h + 1) * o
+        };
+        // The paper's four tasks (§4.2), then Hopper (ours: docs/fidelity.md, "Hopper").
+        for (task, threshold, n_params) in [
+            (CARTPOLE, 800.0, 121),
+            (BIPED, 280.0, 584),
+            (ANT, 1800.0, 728),
+            (WALKER2D, 1800.0, 246),
+            (HOPPER, 1000.0, 153),
+        ] {
+            assert_eq!(task.info().threshold, threshold, "{task}");
+            assert_eq!(params(task), n_params, "{task}");
+        }
         assert_eq!(ANT.info().stdev_init, 0.01);
         assert_eq!(BIPED.info().n_step, 1600);
-        assert!(CARTPOLE < BIPED && BIPED < ANT && ANT < WALKER2D);
+        assert!(CARTPOLE < BIPED && BIPED < ANT && ANT < WALKER2D && WALKER2D < HOPPER);
+        assert_eq!(Task::all().count(), TABLE.len());
     }
 
     #[test]

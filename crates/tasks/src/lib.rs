@@ -1,5 +1,5 @@
-//! `tasks`: everything that turns a parameter vector and a morphology into a reward — the four
-//! environments (CartPole, BipedalWalker, Ant, Walker2d), the controller network, and the
+//! `tasks`: everything that turns a parameter vector and a morphology into a reward — the
+//! environments (CartPole, BipedalWalker, Ant, Walker2d, Hopper), the controller network, and the
 //! allocation-free episode loop.
 //!
 //! Every task is split in two: a *model* compiled once per morphology and shared read-only
@@ -17,6 +17,7 @@ pub mod biped;
 pub mod cartpole;
 mod episode;
 mod error;
+pub mod hopper;
 pub mod locomotion;
 pub mod mlp;
 pub mod walker2d;
@@ -154,6 +155,8 @@ pub struct TaskOptions {
     pub ant: ant::AntOptions,
     /// Walker2d switches.
     pub walker2d: walker2d::WalkerOptions,
+    /// Hopper switches.
+    pub hopper: hopper::HopperOptions,
 }
 
 /// Builds a task's model of a body under the task options.
@@ -200,6 +203,11 @@ pub const ENVIRONMENTS: &[Environment] = &[
         task: registry::WALKER2D,
         build: |m, o| Ok(TaskModel::new(walker2d::WalkerModel::new(m, &o.walker2d)?)),
         describe: Some(|m, o| walker2d::mjcf(m, &o.walker2d)),
+    },
+    Environment {
+        task: registry::HOPPER,
+        build: |m, o| Ok(TaskModel::new(hopper::HopperModel::new(m, &o.hopper)?)),
+        describe: Some(|m, o| hopper::mjcf(m, &o.hopper)),
     },
 ];
 

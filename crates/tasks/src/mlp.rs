@@ -136,10 +136,23 @@ mod tests {
 
     #[test]
     fn parameter_counts_match_the_paper() {
-        let counts: Vec<usize> = registry::Task::all()
-            .map(|t| Mlp::new(t.info().network, NetworkVariant::Reference).n_params())
-            .collect();
-        assert_eq!(counts, [121, 584, 728, 246]);
+        let count =
+            |t: registry::Task| Mlp::new(t.info().network, NetworkVariant::Reference).n_params();
+        // The paper's four tasks, then Hopper (11-10-3, as Walker2d's hidden layer).
+        for (t, n) in [
+            (registry::CARTPOLE, 121),
+            (registry::BIPED, 584),
+            (registry::ANT, 728),
+            (registry::WALKER2D, 246),
+            (registry::HOPPER, 153),
+        ] {
+            assert_eq!(count(t), n, "{t}");
+        }
+        // Every task's count is the registry's layout.
+        for t in registry::Task::all() {
+            let [i, h, o] = t.info().network;
+            assert_eq!(count(t), (i + 1) * h + (h + 1) * o, "{t}");
+        }
     }
 
     #[test]
