@@ -9,12 +9,15 @@ use common::generalist;
 #[test]
 fn every_task_renders_a_montage_headless_and_the_same_input_gives_the_same_bytes() {
     let tmp = tempfile::tempdir().unwrap();
-    for (task, a, b) in [
-        ("cartpole", "0.1,0.5", "0.5,1.0"),
-        ("biped", "8,34", "20,60"),
-        ("ant", "0.2,0.4", "0.6,0.9"),
-        ("walker2d", "0.225,0.25", "0.45,0.5"),
-    ] {
+    // Every registry task: its default body and one well inside its global grid.
+    for t in registry::Task::all() {
+        let task = t.name();
+        let [p1, p2] = t.info().default_body;
+        let far = morph::GridSpec::new(t, registry::GridPreset::Reference)
+            .point(9, 9)
+            .morph;
+        let (a, b) = (format!("{p1},{p2}"), format!("{},{}", far.p1, far.p2));
+        let (a, b) = (a.as_str(), b.as_str());
         let render = |name: &str| {
             let out = tmp.path().join(name);
             generalist(&[

@@ -1,4 +1,4 @@
-//! End-to-end on the simulated tasks: short runs of Biped (Box2D), Ant and Walker2d (MuJoCo)
+//! End-to-end on the simulated tasks: short runs of Biped (Box2D), Ant, Walker2d and Hopper (MuJoCo)
 //! give identical results with one and two threads, evaluate, and roll out.
 use std::fs;
 use std::path::Path;
@@ -65,17 +65,18 @@ fn same_with_one_and_two_threads(task: &str) {
 
     let trace = tmp.path().join("trace.csv");
     let controller = dirs[0].join("controllers/cluster-0.json");
-    let morph = match task {
-        "biped" => "10,40",
-        "ant" => "0.5,0.9",
-        _ => "0.3,0.4",
-    };
+    // An off-default body of the task's global grid, from the registry.
+    let t: Task = task.parse().unwrap();
+    let cell = morph::GridSpec::new(t, registry::GridPreset::Reference)
+        .point(2, 3)
+        .morph;
+    let morph = format!("{},{}", cell.p1, cell.p2);
     generalist(&[
         "rollout",
         "--task",
         task,
         "--morph",
-        morph,
+        &morph,
         "--controller",
         controller.to_str().unwrap(),
         "--max-steps",
@@ -85,12 +86,14 @@ fn same_with_one_and_two_threads(task: &str) {
     ])
     .unwrap();
     let text = fs::read_to_string(&trace).unwrap();
-    let [ni, _, no] = task.parse::<Task>().unwrap().info().network;
+    let [ni, _, no] = t.info().network;
     let header = text.lines().next().unwrap();
-    let pose = match task {
-        "ant" => 7,
-        _ => 3,
-    };
+    let [p1, p2] = t.info().default_body;
+    let pose = tasks::TaskModel::build(t, Morphology::new(p1, p2), &Default::default())
+        .unwrap()
+        .make_env()
+        .unwrap();
+    let pose = tasks::Env::pose_columns(&pose).len();
     assert_eq!(
         header.split(',').count(),
         3 + ni + no + pose,
@@ -115,6 +118,11 @@ fn walker2d_is_thread_count_independent() {
 }
 
 #[test]
+fn hopper_is_thread_count_independent() {
+    same_with_one_and_two_threads("hopper");
+}
+
+#[test]
 fn model_prints_the_generated_mjcf() {
     use experiment::rollout::describe;
     let xml = describe(registry::ANT, Morphology::new(0.5, 0.9)).unwrap();
@@ -123,6 +131,8 @@ fn model_prints_the_generated_mjcf() {
     assert!(xml.contains("0.9 0.9 0"), "lower leg extent missing");
     let w = describe(registry::WALKER2D, Morphology::new(0.3, 0.4)).unwrap();
     assert!(w.contains("walker") || w.contains("torso"));
+    let h = describe(registry::HOPPER, Morphology::new(0.6, 0.7)).unwrap();
+    assert!(h.contains("fromto=\"0 0 0 0 0 -0.6\" name=\"thigh_geom\""), "{h}");
     let err = describe(registry::CARTPOLE, Morphology::new(0.1, 0.5)).unwrap_err();
     assert!(format!("{err}").contains("has no model text"), "{err}");
     assert!(describe(registry::ANT, Morphology::new(-0.5, 0.9)).is_err());

@@ -6,6 +6,12 @@ the observation, then one step of the Gymnasium environment, resetting on termin
 `pip install gymnasium mujoco box2d`; a task whose package is missing is skipped.
 
 Prints one JSON object: task -> microseconds per step (the minimum over repeats).
+
+    python3 xtask/python/reference_bench.py [--tasks JSON] [STEPS]
+
+`--tasks` is what `cargo xtask bench --python` passes from the registry: an object
+`name -> [[inputs, hidden, outputs], gym id, simulator]`. MuJoCo tasks run with healthy reward
+0, as the authors configured Ant and Walker2d. Without it, the paper's four tasks.
 """
 import json
 import sys
@@ -13,8 +19,13 @@ import time
 
 import numpy as np
 
-LAYOUTS = {"cartpole": (4, 20, 1), "biped": (24, 20, 4), "ant": (27, 20, 8), "walker2d": (17, 10, 6)}
-IDS = {"cartpole": "CartPole-v1", "biped": "BipedalWalker-v3", "ant": "Ant-v4", "walker2d": "Walker2d-v4"}
+# The paper's four tasks, when no --tasks is given.
+TASKS = {
+    "cartpole": [[4, 20, 1], "CartPole-v1", "Euler integration in Rust"],
+    "biped": [[24, 20, 4], "BipedalWalker-v3", "Box2D"],
+    "ant": [[27, 20, 8], "Ant-v4", "MuJoCo"],
+    "walker2d": [[17, 10, 6], "Walker2d-v4", "MuJoCo"],
+}
 
 
 def controller(layout, rng):
@@ -32,23 +43,25 @@ def controller(layout, rng):
     return act
 
 
-def make(task):
+def make(spec):
     import gymnasium as gym
 
-    kwargs = {"healthy_reward": 0.0} if task in ("ant", "walker2d") else {}
-    return gym.make(IDS[task], **kwargs).unwrapped
+    _, gym_id, simulator = spec
+    kwargs = {"healthy_reward": 0.0} if simulator == "MuJoCo" else {}
+    return gym.make(gym_id, **kwargs).unwrapped
 
 
-def time_task(task, steps, repeats):
-    env = make(task)
-    act = controller(LAYOUTS[task], np.random.default_rng(1))
+def time_task(task, spec, steps, repeats):
+    env = make(spec)
+    act = controller(spec[0], np.random.default_rng(1))
+    discrete = hasattr(env.action_space, "n")
     best = float("inf")
     for _ in range(repeats):
         obs, _ = env.reset(seed=0)
         t0 = time.perf_counter()
         for _ in range(steps):
             a = act(obs)
-            if task == "cartpole":
+            if discrete:  # CartPole: the authors' threshold at 0
                 a = 1 if a[0] > 0 else 0
             obs, _, terminated, _, _ = env.step(a)
             if terminated:
@@ -58,11 +71,16 @@ def time_task(task, steps, repeats):
 
 
 def main():
-    steps = int(sys.argv[1]) if len(sys.argv) > 1 else 20000
+    args = sys.argv[1:]
+    tasks = TASKS
+    if args[:1] == ["--tasks"]:
+        tasks = json.loads(args[1])
+        args = args[2:]
+    steps = int(args[0]) if args else 20000
     out = {}
-    for task in LAYOUTS:
+    for task, spec in tasks.items():
         try:
-            out[task] = time_task(task, steps, 3)
+            out[task] = time_task(task, spec, steps, 3)
         except Exception as e:  # a missing optional package
             print(f"skipping {task}: {e}", file=sys.stderr)
     print(json.dumps(out))

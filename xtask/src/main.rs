@@ -256,7 +256,7 @@ fn bench(quick: bool, python: bool) -> Result<()> {
     println!();
     println!("| task | our env step | raw simulator loop | ours ÷ raw | Python reference step | reference ÷ ours |");
     println!("|---|---:|---:|---:|---:|---:|");
-    for task in ["cartpole", "biped", "ant", "walker2d"] {
+    for task in registry::Task::all().map(registry::Task::name) {
         let env = estimate(&dir.join(format!("step_{task}")).join("env"));
         let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
         let py = reference.get(task).map(|us| us * 1e3);
@@ -277,7 +277,15 @@ fn bench(quick: bool, python: bool) -> Result<()> {
     println!();
     println!("| xNES generation (ask + tell) | time |");
     println!("|---|---:|");
-    for d in [121, 246, 584, 728] {
+    let mut dims: Vec<usize> = registry::Task::all()
+        .map(|t| {
+            let [i, h, o] = t.info().network;
+            (i + 1) * h + (h + 1) * o
+        })
+        .collect();
+    dims.sort_unstable();
+    dims.dedup();
+    for d in dims {
         if let Some(t) = find_estimate(&dir, &format!("{d}")) {
             println!("| d = {d} | {} |", fmt_ns(t));
         }
@@ -355,8 +363,20 @@ fn study_throughput() -> Result<()> {
 /// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`), by task.
 fn python_reference() -> Result<std::collections::BTreeMap<String, f64>> {
     eprintln!("== python3 xtask/python/reference_bench.py");
+    // The tasks to time, from the registry: name -> [layout, gym id, simulator].
+    let tasks: serde_json::Map<String, serde_json::Value> = registry::Task::all()
+        .map(|t| {
+            let info = t.info();
+            let gym_id = info.gym_id.split_whitespace().next().unwrap_or(info.gym_id);
+            (
+                info.name.to_string(),
+                serde_json::json!([info.network, gym_id, info.simulator]),
+            )
+        })
+        .collect();
     let out = Command::new("python3")
-        .args(["-W", "ignore", "xtask/python/reference_bench.py"])
+        .args(["-W", "ignore", "xtask/python/reference_bench.py", "--tasks"])
+        .arg(serde_json::Value::Object(tasks).to_string())
         .current_dir(root())
         .output()
         .context("cannot run python3")?;

@@ -259,15 +259,16 @@ pub struct RenderArgs {
     /// Steps at most [default: the task's episode length, nStep + 1]
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Frames per second [default: CartPole and Biped 50, Ant 20, Walker2d 25]
+    /// Frames per second [default: the physics rate where it is at most 50 Hz, else every fifth
+    /// step: CartPole and Biped 50, Ant 20, Walker2d and Hopper 25]
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Width of one panel in pixels [default: 600 for CartPole and Biped, 480 for Ant and
-    /// Walker2d, as Gymnasium]
+    /// Width of one panel in pixels [default: 600 for CartPole and Biped, 480 for the MuJoCo
+    /// tasks, as Gymnasium]
     #[arg(long)]
     pub width: Option<u32>,
-    /// Height of one panel in pixels [default: 400 for CartPole and Biped, 480 for Ant and
-    /// Walker2d]
+    /// Height of one panel in pixels [default: 400 for CartPole and Biped, 480 for the MuJoCo
+    /// tasks]
     #[arg(long)]
     pub height: Option<u32>,
     /// No labels (parameters and running reward) on the panels.

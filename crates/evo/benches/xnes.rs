@@ -1,5 +1,6 @@
-//! One xNES generation (ask + cheap fitness + tell) at the paper's controller sizes:
-//! d = 121 (CartPole… sized), 246, 584 and 728 (Ant), each with the default λ.
+//! One xNES generation (ask + cheap fitness + tell) at every registry task's controller size:
+//! d = 121 (CartPole), 153 (Hopper), 246 (Walker2d), 584 (Biped) and 728 (Ant), each with the
+//! default λ.
 //!
 //! `cargo bench -p evo --bench xnes -- --warm-up-time 1 --measurement-time 3`
 
@@ -9,7 +10,16 @@ use std::hint::black_box;
 
 fn generation(c: &mut Criterion) {
     let mut group = c.benchmark_group("xnes_generation");
-    for d in [121usize, 246, 584, 728] {
+    // Every registry task's controller size (paper §4.2 layouts, plus any later task's).
+    let mut dims: Vec<usize> = registry::Task::all()
+        .map(|t| {
+            let [i, h, o] = t.info().network;
+            (i + 1) * h + (h + 1) * o
+        })
+        .collect();
+    dims.sort_unstable();
+    dims.dedup();
+    for d in dims {
         let mut opt = XnesOptions::new(d, 0.1)
             .seed(1)
             .build()

@@ -221,6 +221,15 @@ impl ExperimentConfig {
                 "options.walker2d.healthy_angle_range",
                 o.walker2d.healthy_angle_range,
             ),
+            ("options.hopper.healthy_z_range", o.hopper.healthy_z_range),
+            (
+                "options.hopper.healthy_angle_range",
+                o.hopper.healthy_angle_range,
+            ),
+            (
+                "options.hopper.healthy_state_range",
+                o.hopper.healthy_state_range,
+            ),
         ];
         for (name, [lo, hi]) in ranges {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -500,9 +509,23 @@ mod tests {
         cfg.options.ant.healthy_reward = f64::NAN;
         let e = cfg.validate().unwrap_err().to_string();
         assert!(e.contains("healthy_reward"), "{e}");
-        let mut cfg = base;
+        let mut cfg = base.clone();
         cfg.options.walker2d.healthy_z_range = [2.0, 1.0];
         assert!(cfg.validate().is_err());
+        let mut cfg = base.clone();
+        cfg.options.hopper.healthy_angle_range = [0.2, -0.2];
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("options.hopper.healthy_angle_range"), "{e}");
+        let mut cfg = base;
+        cfg.options.hopper.healthy_z_range = [0.7, f64::INFINITY];
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("options.hopper.healthy_z_range"), "{e}");
+        // The Hopper defaults (gym's unbounded z as f64::MAX) validate and round-trip.
+        let cfg = ExperimentConfig::for_task(registry::HOPPER);
+        cfg.validate().unwrap();
+        let back: ExperimentConfig =
+            serde_json::from_str(&serde_json::to_string(&cfg).unwrap()).unwrap();
+        assert_eq!(back.options.hopper, cfg.options.hopper);
     }
 
     #[test]

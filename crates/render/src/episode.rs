@@ -135,11 +135,11 @@ impl RenderRequest {
 }
 
 /// The physics rate where it is at most 50 Hz, else every fifth step: CartPole and Biped 50,
-/// Ant 20, Walker2d 25.
+/// Ant 20, Walker2d and Hopper 25.
 pub fn default_fps(task: Task) -> f64 {
     match task {
         registry::ANT => 20.0,
-        registry::WALKER2D => 25.0,
+        registry::WALKER2D | registry::HOPPER => 25.0,
         _ => 50.0,
     }
 }
@@ -147,7 +147,7 @@ pub fn default_fps(task: Task) -> f64 {
 /// Gymnasium's 600×400 for the 2-D tasks, 480×480 for the MuJoCo ones.
 pub fn default_size(task: Task) -> (u32, u32) {
     match task {
-        registry::ANT | registry::WALKER2D => (480, 480),
+        registry::ANT | registry::WALKER2D | registry::HOPPER => (480, 480),
         _ => (600, 400),
     }
 }
@@ -159,6 +159,7 @@ pub fn step_seconds(task: Task) -> f64 {
         registry::BIPED => 1.0 / tasks::biped::FPS,
         registry::ANT => 0.01 * tasks::ant::FRAME_SKIP as f64,
         registry::WALKER2D => 0.002 * tasks::walker2d::FRAME_SKIP as f64,
+        registry::HOPPER => 0.002 * tasks::hopper::FRAME_SKIP as f64,
         _ => {
             // Any other task: its default body's control period.
             let [p1, p2] = task.info().default_body;
@@ -350,21 +351,29 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
                 elevation: -25.0,
             }
         }
-        _ => {
+        registry::WALKER2D => {
             // Standing height: the torso top over the feet (see morph::mjcf::walker2d).
             let height = bodies
                 .iter()
                 .map(|m| 1.25 + 2.0 * (m.p1 - 0.225) + 2.0 * (m.p2 - 0.25) + 0.2)
                 .fold(0.0, f64::max);
-            // The centre of mass of a standing walker lies about a third of its height up:
-            // look WALKER_LIFT heights above it, near the middle of the body, from where half
-            // the picture's height spans WALKER_FIT heights (the model's vertical field of
-            // view at the look-at distance).
-            let half_fov = (f64::from(model.fovy()) / 2.0).to_radians();
+            side_view(body, model, height)
+        }
+        registry::HOPPER => {
+            // Standing height: the torso top over the floor (see morph::mjcf::hopper).
+            let height = bodies
+                .iter()
+                .map(|&m| morph::mjcf::HopperBody::from_morphology(m).torso_z() + 0.2)
+                .fold(0.0, f64::max);
+            side_view(body, model, height)
+        }
+        _ => {
+            // A task without its own framing: MuJoCo's own size of the (largest) model,
+            // `stat.extent`, seen from the side at MuJoCo's default free-camera distance.
             TrackingCamera {
                 body,
-                lift: WALKER_LIFT * height,
-                distance: WALKER_FIT * height / half_fov.tan(),
+                lift: 0.0,
+                distance: 1.5 * model.extent(),
                 azimuth: 90.0,
                 elevation: -15.0,
             }
@@ -372,10 +381,26 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
     }
 }
 
-/// Half the picture's height in standing heights of the tallest Walker2d body: the standing
-/// body fills about 60 % of the picture's height, its head below the labels.
+/// A side view of a planar body `height` tall standing on the floor (Walker2d, Hopper): the
+/// centre of mass of such a body lies about a third of its height up, so the camera looks
+/// WALKER_LIFT heights above it, near the middle of the body, from where half the picture's
+/// height spans WALKER_FIT heights (the model's vertical field of view at the look-at
+/// distance).
+fn side_view(body: usize, model: &mujoco::Model, height: f64) -> TrackingCamera {
+    let half_fov = (f64::from(model.fovy()) / 2.0).to_radians();
+    TrackingCamera {
+        body,
+        lift: WALKER_LIFT * height,
+        distance: WALKER_FIT * height / half_fov.tan(),
+        azimuth: 90.0,
+        elevation: -15.0,
+    }
+}
+
+/// Half the picture's height in standing heights of the tallest Walker2d or Hopper body: the
+/// standing body fills about 60 % of the picture's height, its head below the labels.
 const WALKER_FIT: f64 = 0.8;
-/// How far above the Walker2d's centre of mass the camera looks, in standing heights.
+/// How far above a Walker2d's or Hopper's centre of mass the camera looks, in standing heights.
 const WALKER_LIFT: f64 = 0.2;
 
 /// Short names of a task's two parameters, for labels.
@@ -384,7 +409,7 @@ fn short_names(task: Task) -> [&'static str; 2] {
         registry::CARTPOLE => ["mass", "half-length"],
         registry::BIPED => ["width", "height"],
         registry::ANT => ["upper", "lower"],
-        registry::WALKER2D => ["thigh", "leg"],
+        registry::WALKER2D | registry::HOPPER => ["thigh", "leg"],
         _ => task.info().params.map(|p| p.name),
     }
 }
@@ -471,6 +496,7 @@ fn render_options(req: &RenderRequest) -> TaskOptions {
     match req.task {
         registry::ANT => o.ant.spec.render = look,
         registry::WALKER2D => o.walker2d.spec.render = look,
+        registry::HOPPER => o.hopper.spec.render = look,
         _ => {}
     }
     o

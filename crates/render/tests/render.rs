@@ -21,8 +21,33 @@ fn other_body(task: Task) -> Morphology {
         registry::BIPED => Morphology::new(20.0, 60.0),
         registry::ANT => Morphology::new(0.6, 0.9),
         registry::WALKER2D => Morphology::new(0.45, 0.5),
-        _ => default_body(task),
+        // Any other task: a body well inside its global grid.
+        _ => {
+            morph::GridSpec::new(task, registry::GridPreset::Reference)
+                .point(9, 9)
+                .morph
+        }
     }
+}
+
+/// The registry's MuJoCo tasks (those whose model is a MuJoCo model).
+fn mujoco_tasks() -> Vec<Task> {
+    Task::all()
+        .filter(|&t| {
+            TaskModel::build(t, default_body(t), &TaskOptions::default())
+                .is_ok_and(|m| m.mujoco().is_some())
+        })
+        .collect()
+}
+
+/// `opts` with `spec.<key> = value` set on every MuJoCo task's options (each task's options
+/// are the `TaskOptions` field named as the task).
+fn with_spec(opts: &TaskOptions, key: &str, value: serde_json::Value) -> TaskOptions {
+    let mut v = serde_json::to_value(opts).unwrap();
+    for t in mujoco_tasks() {
+        v[t.name()]["spec"][key] = value.clone();
+    }
+    serde_json::from_value(v).unwrap()
 }
 
 /// A random controller: enough to make every body move.
@@ -124,15 +149,14 @@ fn the_render_look_leaves_the_physics_bit_identical() {
         width: 320,
         height: 240,
     });
-    for task in [registry::ANT, registry::WALKER2D] {
+    let tasks = mujoco_tasks();
+    assert!(tasks.len() >= 3, "{tasks:?}");
+    for task in tasks {
         let plain = TaskOptions::default();
-        let mut looked = TaskOptions::default();
-        looked.ant.spec.render = look;
-        looked.walker2d.spec.render = look;
+        let looked = with_spec(&plain, "render", serde_json::to_value(look).unwrap());
+        assert_ne!(looked, plain);
         // Gym's own render elements on top of the look, too.
-        let mut both = looked.clone();
-        both.ant.spec.gym_extras = true;
-        both.walker2d.spec.gym_extras = true;
+        let both = with_spec(&looked, "gym_extras", serde_json::Value::Bool(true));
         for (seed, body) in [
             (0, default_body(task)),
             (1, other_body(task)),
@@ -243,7 +267,7 @@ fn montage_panels_are_the_single_body_pictures() {
 
 #[test]
 fn mujoco_montage_has_one_distinct_panel_per_body() {
-    for task in [registry::ANT, registry::WALKER2D] {
+    for task in mujoco_tasks() {
         let (mlp, params) = controller(task, 5);
         let mut req = small(task, 6);
         req.labels = false;
@@ -531,25 +555,27 @@ fn the_tallest_cartpole_pole_ends_below_the_labels() {
 
 #[test]
 fn walkers_fill_their_frame_and_fit_below_the_labels() {
-    let task = registry::WALKER2D;
-    let (w, h) = render::default_size(task);
-    // The body's tan (the sky, floor and the pink feet are not).
-    let tan = |p: &[u8]| i32::from(p[0]) > i32::from(p[2]) + 60 && p[1] > 100;
-    for (body, share) in [
-        (default_body(task), 0.5),
-        (Morphology::new(0.65, 1.1), 0.45),
-    ] {
-        let f = still(task, &[body], false);
-        let (top, bottom) = rows(&f, w, tan).expect("the walker is drawn");
-        let fill = f64::from(bottom - top) / f64::from(h);
-        assert!(
-            fill >= share,
-            "{body}: the walker spans rows {top}..{bottom}, {:.0} % of {h}",
-            100.0 * fill
-        );
-        assert!(
-            top > render::label_band(h) && bottom < h - 1,
-            "{body}: rows {top}..{bottom} leave the frame below the label band"
-        );
+    // The planar side-view tasks: their default and their largest global-grid body.
+    for task in [registry::WALKER2D, registry::HOPPER] {
+        let (w, h) = render::default_size(task);
+        // The body's tan (the sky, floor and the pink feet are not).
+        let tan = |p: &[u8]| i32::from(p[0]) > i32::from(p[2]) + 60 && p[1] > 100;
+        let largest = morph::GridSpec::new(task, registry::GridPreset::Reference)
+            .point(17, 17)
+            .morph;
+        for (body, share) in [(default_body(task), 0.5), (largest, 0.45)] {
+            let f = still(task, &[body], false);
+            let (top, bottom) = rows(&f, w, tan).expect("the body is drawn");
+            let fill = f64::from(bottom - top) / f64::from(h);
+            assert!(
+                fill >= share,
+                "{task} {body}: the body spans rows {top}..{bottom}, {:.0} % of {h}",
+                100.0 * fill
+            );
+            assert!(
+                top > render::label_band(h) && bottom < h - 1,
+                "{task} {body}: rows {top}..{bottom} leave the frame below the label band"
+            );
+        }
     }
 }

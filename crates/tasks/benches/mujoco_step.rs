@@ -1,4 +1,4 @@
-//! MuJoCo step cost for Ant and Walker2d.
+//! MuJoCo step cost for every MuJoCo task of the registry (Ant, Walker2d, Hopper).
 //!
 //! - `step/<task>/env`: our `Env::step` plus a random-weight `Mlp` forward, resetting through
 //!   the env when the episode ends;
@@ -29,15 +29,10 @@ fn policy(task: Task) -> (Mlp, Vec<f64>) {
 }
 
 fn parts(model: &TaskModel) -> (Arc<mujoco::Model>, usize) {
-    let frame_skip = if model.task() == registry::ANT {
-        tasks::ant::FRAME_SKIP
-    } else {
-        tasks::walker2d::FRAME_SKIP
-    };
-    (
-        Arc::clone(model.mujoco().expect("MuJoCo tasks only")),
-        frame_skip,
-    )
+    let mj = Arc::clone(model.mujoco().expect("MuJoCo tasks only"));
+    // The control period is `timestep × frame_skip` for every locomotion task.
+    let frame_skip = (model.dt() / mj.timestep()).round() as usize;
+    (mj, frame_skip)
 }
 
 fn start_state(env: &TaskEnv) -> (Vec<f64>, Vec<f64>) {
@@ -146,8 +141,13 @@ fn bench_task(c: &mut Criterion, task: Task) {
 }
 
 fn bench(c: &mut Criterion) {
-    bench_task(c, registry::ANT);
-    bench_task(c, registry::WALKER2D);
+    // Every MuJoCo task of the registry.
+    for task in Task::all() {
+        let model = TaskModel::build(task, default_body(task), &TaskOptions::default()).unwrap();
+        if model.mujoco().is_some() {
+            bench_task(c, task);
+        }
+    }
 }
 
 criterion_group!(benches, bench);

@@ -10,7 +10,8 @@
 //!   cost on the unclamped action, as gym. `healthy_reward` is **0** by default, the way the
 //!   authors configured Ant and Walker2d (gym's default: 1, [`HopperOptions::gym`]).
 //! - Termination: not healthy, gym's rule: every value of `(qpos[2..], qvel)` (unclipped)
-//!   inside `(−100, 100)`, `0.7 < z`, `−0.2 < angle < 0.2` with `z = qpos[1]`,
+//!   inside `(−100, 100)`, `0.7 < z` (gym's `z < ∞` is written `z < f64::MAX`: JSON has no
+//!   ∞), `−0.2 < angle < 0.2` with `z = qpos[1]`,
 //!   `angle = qpos[2]`, all bounds exclusive. Because the generated body keeps
 //!   `rootz ref="1.25"`, `qpos[1]` starts at 1.25 for every body (as for Walker2d): the hopper
 //!   falls when its torso drops by more than 0.55.
@@ -71,7 +72,9 @@ pub struct HopperOptions {
     pub spec: HopperSpec,
     /// Healthy range of every value of `(qpos[2..], qvel)`, exclusive. gym: `(−100, 100)`.
     pub healthy_state_range: [f64; 2],
-    /// Healthy `qpos[1]` range, exclusive. gym: `(0.7, ∞)`.
+    /// Healthy `qpos[1]` range, exclusive. gym: `(0.7, ∞)`; ours `(0.7, f64::MAX)`, the same
+    /// rule for every finite state (a non-finite one is unstable anyway) that, unlike ∞, a
+    /// configuration file can hold (JSON has no infinity).
     pub healthy_z_range: [f64; 2],
     /// Healthy torso-angle range, exclusive. gym: `(−0.2, 0.2)`.
     pub healthy_angle_range: [f64; 2],
@@ -91,7 +94,7 @@ impl Default for HopperOptions {
         HopperOptions {
             spec: HopperSpec::default(),
             healthy_state_range: [-100.0, 100.0],
-            healthy_z_range: [0.7, f64::INFINITY],
+            healthy_z_range: [0.7, f64::MAX],
             healthy_angle_range: [-0.2, 0.2],
             healthy_reward: 0.0,
             ctrl_cost_weight: 1e-3,
@@ -253,7 +256,7 @@ mod tests {
                 ..base.clone()
             },
             HopperOptions {
-                healthy_z_range: [1.3, f64::INFINITY],
+                healthy_z_range: [1.3, f64::MAX],
                 ..base.clone()
             },
             HopperOptions {
