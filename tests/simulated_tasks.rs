@@ -132,7 +132,10 @@ fn model_prints_the_generated_mjcf() {
     let w = describe(registry::WALKER2D, Morphology::new(0.3, 0.4)).unwrap();
     assert!(w.contains("walker") || w.contains("torso"));
     let h = describe(registry::HOPPER, Morphology::new(0.6, 0.7)).unwrap();
-    assert!(h.contains("fromto=\"0 0 0 0 0 -0.6\" name=\"thigh_geom\""), "{h}");
+    assert!(
+        h.contains("fromto=\"0 0 0 0 0 -0.6\" name=\"thigh_geom\""),
+        "{h}"
+    );
     let err = describe(registry::CARTPOLE, Morphology::new(0.1, 0.5)).unwrap_err();
     assert!(format!("{err}").contains("has no model text"), "{err}");
     assert!(describe(registry::ANT, Morphology::new(-0.5, 0.9)).is_err());
