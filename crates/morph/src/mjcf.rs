@@ -4,8 +4,8 @@
 //! bodies, each in its own file (`ant.rs`, `walker2d.rs`).
 //!
 //! The generators rebuild gym 0.26.2's `ant.xml` and `walker2d.xml` (the files the authors
-//! started from) with the leg segments following the morphology. Any positive parameter works,
-//! not only the authors' 18×18 files.
+//! started from) and `hopper.xml` with the leg segments following the morphology. Any positive
+//! parameter works, not only the authors' 18×18 files.
 //!
 //! - **Ant** ([`ant`]): on all four legs the upper-leg capsule runs `fromto="0 0 0 ±u ±u 0"` and
 //!   its child body sits at `pos="±u ±u 0"`; the lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"`
