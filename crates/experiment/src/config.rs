@@ -458,6 +458,15 @@ impl ExperimentConfig {
                 "options.walker2d.healthy_angle_range",
                 o.walker2d.healthy_angle_range,
             ),
+            ("options.hopper.healthy_z_range", o.hopper.healthy_z_range),
+            (
+                "options.hopper.healthy_angle_range",
+                o.hopper.healthy_angle_range,
+            ),
+            (
+                "options.hopper.healthy_state_range",
+                o.hopper.healthy_state_range,
+            ),
         ];
         for (name, [lo, hi]) in ranges {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -864,6 +873,20 @@ mod tests {
         cfg.options.walker2d.healthy_z_range = [2.0, 1.0];
         let e = cfg.validate().unwrap_err().to_string();
         assert!(e.contains("healthy_z_range"), "{e}");
+        let mut cfg = ExperimentConfig::for_task(registry::HOPPER);
+        cfg.options.hopper.healthy_angle_range = [0.2, -0.2];
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("options.hopper.healthy_angle_range"), "{e}");
+        let mut cfg = ExperimentConfig::for_task(registry::HOPPER);
+        cfg.options.hopper.healthy_z_range = [0.7, f64::INFINITY];
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("options.hopper.healthy_z_range"), "{e}");
+        // The Hopper defaults (gym's unbounded z as f64::MAX) validate and round-trip.
+        let cfg = ExperimentConfig::for_task(registry::HOPPER);
+        cfg.validate().unwrap();
+        let back: ExperimentConfig =
+            serde_json::from_str(&serde_json::to_string(&cfg).unwrap()).unwrap();
+        assert_eq!(back.options.hopper, cfg.options.hopper);
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! `tasks`: everything that turns a parameter vector and a morphology into a reward — the four
-//! environments (CartPole, BipedalWalker, Ant, Walker2d), the controller network, and the
+//! `tasks`: everything that turns a parameter vector and a morphology into a reward — the
+//! environments (CartPole, BipedalWalker, Ant, Walker2d, Hopper), the controller network, and the
 //! allocation-free episode loop.
 //!
 //! Every task is split in two: a *model* compiled once per morphology and shared read-only
@@ -17,6 +17,7 @@ pub mod biped;
 pub mod cartpole;
 mod episode;
 mod error;
+pub mod hopper;
 pub mod locomotion;
 pub mod mlp;
 pub mod walker2d;
@@ -154,6 +155,15 @@ pub struct TaskOptions {
     pub ant: ant::AntOptions,
     /// Walker2d switches.
     pub walker2d: walker2d::WalkerOptions,
+    /// Hopper switches. Left out of serialised options while they are the defaults, so that
+    /// a run configuration written before Hopper existed reads back, serialises and hashes
+    /// (`runfmt::config_hash`) the same.
+    #[serde(skip_serializing_if = "is_default")]
+    pub hopper: hopper::HopperOptions,
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
 }
 
 /// Builds a task's model of a body under the task options.
@@ -200,6 +210,11 @@ pub const ENVIRONMENTS: &[Environment] = &[
         task: registry::WALKER2D,
         build: |m, o| Ok(TaskModel::new(walker2d::WalkerModel::new(m, &o.walker2d)?)),
         describe: Some(|m, o| walker2d::mjcf(m, &o.walker2d)),
+    },
+    Environment {
+        task: registry::HOPPER,
+        build: |m, o| Ok(TaskModel::new(hopper::HopperModel::new(m, &o.hopper)?)),
+        describe: Some(|m, o| hopper::mjcf(m, &o.hopper)),
     },
 ];
 
@@ -420,5 +435,18 @@ mod tests {
             assert_eq!((env.obs_dim(), env.act_dim()), (i, o), "{task}");
         }
         assert_eq!(ENVIRONMENTS.len(), registry::TABLE.len());
+    }
+
+    #[test]
+    fn options_written_before_hopper_read_and_write_the_same() {
+        let text = serde_json::to_string(&TaskOptions::default()).unwrap();
+        assert!(!text.contains("hopper"), "{text}");
+        let back: TaskOptions = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, TaskOptions::default());
+        let mut changed = TaskOptions::default();
+        changed.hopper.healthy_reward = 1.0;
+        let text = serde_json::to_string(&changed).unwrap();
+        assert!(text.contains("\"hopper\""), "{text}");
+        assert_eq!(serde_json::from_str::<TaskOptions>(&text).unwrap(), changed);
     }
 }
