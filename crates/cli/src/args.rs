@@ -219,7 +219,7 @@ pub struct EvaluateArgs {
     /// Body space of --bodies, --lattice or --sample.
     #[arg(long, default_value = "paper")]
     pub space: String,
-    /// Name of the body set's files [default: the file's stem, else `lattice` or `sample`]
+    /// Name of the body set's files [default: the file's stem, else lattice or sample]
     #[arg(long)]
     pub name: Option<String>,
     #[command(flatten)]
@@ -620,6 +620,15 @@ mod tests {
         ("slurm", "sbatch_arg"),
         ("slurm", "report_sbatch_arg"),
         ("slurm", "setup"),
+        ("evolve", "bodies"),
+        ("evolve", "lattice"),
+        ("evolve", "sample"),
+        ("evaluate", "bodies"),
+        ("evaluate", "lattice"),
+        ("evaluate", "sample"),
+        ("grid", "bodies"),
+        ("grid", "lattice"),
+        ("grid", "sample"),
     ];
 
     #[test]

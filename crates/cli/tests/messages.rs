@@ -42,7 +42,7 @@ fn a_command_line_that_does_not_parse_is_said_once_and_exits_2() {
         &["rollout", "--morph", "0.1", "--zero"][..],
         &["rollout", "--task", "cartpole", "--morph", "0.1", "--zero"],
         &["evolve", "--out", "x", "--no-such-flag"],
-        &["evolve", "--task", "hopper", "--out", "x"],
+        &["evolve", "--task", "swimmer", "--out", "x"],
         &["study", "run", "somewhere"],
         &["grid", "--task", "ant", "--set", "everything"],
     ] {

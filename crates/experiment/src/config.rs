@@ -741,8 +741,8 @@ mod tests {
             e.contains("options.ant") && e.contains("healthy_rewrd"),
             "{e}"
         );
-        let e = parse(r#"{"task":"ant","options":{"hopper":{}}}"#).unwrap_err();
-        assert!(e.contains("options") && e.contains("hopper"), "{e}");
+        let e = parse(r#"{"task":"ant","options":{"swimmer":{}}}"#).unwrap_err();
+        assert!(e.contains("options") && e.contains("swimmer"), "{e}");
     }
 
     #[test]

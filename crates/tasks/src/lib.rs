@@ -155,15 +155,8 @@ pub struct TaskOptions {
     pub ant: ant::AntOptions,
     /// Walker2d switches.
     pub walker2d: walker2d::WalkerOptions,
-    /// Hopper switches. Left out of serialised options while they are the defaults, so that
-    /// a run configuration written before Hopper existed reads back, serialises and hashes
-    /// (`runfmt::config_hash`) the same.
-    #[serde(skip_serializing_if = "is_default")]
+    /// Hopper switches.
     pub hopper: hopper::HopperOptions,
-}
-
-fn is_default<T: Default + PartialEq>(value: &T) -> bool {
-    *value == T::default()
 }
 
 /// Builds a task's model of a body under the task options.
@@ -435,18 +428,5 @@ mod tests {
             assert_eq!((env.obs_dim(), env.act_dim()), (i, o), "{task}");
         }
         assert_eq!(ENVIRONMENTS.len(), registry::TABLE.len());
-    }
-
-    #[test]
-    fn options_written_before_hopper_read_and_write_the_same() {
-        let text = serde_json::to_string(&TaskOptions::default()).unwrap();
-        assert!(!text.contains("hopper"), "{text}");
-        let back: TaskOptions = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, TaskOptions::default());
-        let mut changed = TaskOptions::default();
-        changed.hopper.healthy_reward = 1.0;
-        let text = serde_json::to_string(&changed).unwrap();
-        assert!(text.contains("\"hopper\""), "{text}");
-        assert_eq!(serde_json::from_str::<TaskOptions>(&text).unwrap(), changed);
     }
 }
