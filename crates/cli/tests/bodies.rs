@@ -241,3 +241,138 @@ fn bad_body_sets_are_refused_with_line_and_column_and_write_nothing() {
         "{e}"
     );
 }
+
+#[test]
+fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_report_with_the_reason()
+{
+    let tmp = tempfile::tempdir().unwrap();
+    let runs = tmp.path().join("runs");
+    let run = runs.join("cart");
+    let r = run.to_str().unwrap();
+    let go = |threads: &str, out: &str| {
+        gen(&[
+            "evolve",
+            "--task",
+            "cartpole",
+            "--space",
+            "cart-mass",
+            "--lattice",
+            "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
+            "--schedule",
+            "walk1",
+            "--generations",
+            "8",
+            "--threshold",
+            "1e9",
+            "--seed",
+            "4",
+            "--threads",
+            threads,
+            "-q",
+            "--out",
+            out,
+        ])
+    };
+    go("1", r).unwrap();
+    let twin = runs.join("twin");
+    go("2", twin.to_str().unwrap()).unwrap();
+    assert_eq!(
+        read(&run.join("generations.csv"))
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect::<Vec<_>>(),
+        read(&twin.join("generations.csv"))
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect::<Vec<_>>(),
+        "thread count changed the run"
+    );
+    let m: serde_json::Value = serde_json::from_str(&read(&run.join("manifest.json"))).unwrap();
+    assert_eq!(m["config"]["set_size"], 8);
+    assert_eq!(m["config"]["bodies"]["space"], "cart-mass");
+    assert_eq!(m["config"]["bodies"]["bodies"].as_array().unwrap().len(), 8);
+    // Walks move on the body graph: every cell is (k, 0), k a row of the set.
+    let cells = column(&read(&run.join("generations.csv")), "j");
+    assert!(cells.iter().all(|j| j == "0" || j.is_empty()), "{cells:?}");
+    // Its named sets are its learning bodies and the default body; no grid sets.
+    gen(&["evaluate", r, "--set", "learning,default", "-q"]).unwrap();
+    let learning = read(&run.join("eval/bodies-learning-scores.csv"));
+    assert!(
+        learning.starts_with("body,pole_mass_kg,pole_half_length_m,cart_mass_kg,"),
+        "{learning}"
+    );
+    assert_eq!(learning.lines().count(), 9);
+    assert_eq!(
+        read(&run.join("eval/bodies-default-scores.csv"))
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .take(4)
+            .collect::<Vec<_>>(),
+        ["0", "0.1", "0.5", "1.0"]
+    );
+    let e = gen(&["evaluate", r, "--set", "global", "-q"]).unwrap_err();
+    assert!(e.contains("it has no global grid set"), "{e}");
+    // An interrupted body-set run resumes to the uninterrupted result and refuses another
+    // body set.
+    let part = runs.join("part");
+    let p = part.to_str().unwrap();
+    let e = gen(&[
+        "evolve",
+        "--task",
+        "cartpole",
+        "--space",
+        "cart-mass",
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
+        "--schedule",
+        "walk1",
+        "--generations",
+        "8",
+        "--threshold",
+        "1e9",
+        "--seed",
+        "4",
+        "--threads",
+        "1",
+        "-q",
+        "--out",
+        p,
+        "--stop-after",
+        "3",
+    ]);
+    assert!(
+        e.is_ok() || e.as_ref().unwrap_err().contains("--resume"),
+        "{e:?}"
+    );
+    let e = gen(&[
+        "evolve",
+        "--resume",
+        "--out",
+        p,
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:3",
+        "--space",
+        "cart-mass",
+        "-q",
+    ])
+    .unwrap_err();
+    assert!(e.contains("bodies"), "{e}");
+    gen(&["evolve", "--resume", "--out", p, "-q", "--threads", "2"]).unwrap();
+    assert_eq!(
+        std::fs::read(part.join("clusters.json")).unwrap(),
+        std::fs::read(run.join("clusters.json")).unwrap()
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_generalist"))
+        .args(["report", runs.to_str().unwrap(), "--no-gallery"])
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    let report = std::fs::read_to_string(runs.join("report/report.md")).unwrap_or_default();
+    assert!(
+        (text + &report).contains("learned on a body set (8 bodies of space `cart-mass`"),
+        "{report}"
+    );
+}

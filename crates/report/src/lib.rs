@@ -375,6 +375,21 @@ pub(crate) fn load_runs(
                 continue;
             }
         };
+        // The report's figures and tests are over the paper's grid and its named sets; a run
+        // learned on a body set has neither local nor global scores to pool.
+        if let Some(b) = &config.0.bodies {
+            summary.skipped.push(Skipped {
+                what: shown,
+                reason: format!(
+                    "learned on a body set ({} bodies of space `{}`, {}): the report covers runs \
+                     on the paper's grid; its scores are in eval/bodies-*-scores.csv",
+                    b.bodies.len(),
+                    b.space,
+                    b.source
+                ),
+            });
+            continue;
+        }
         if let Some((sets, planned)) = planned.get(&dir) {
             let differs = match planned {
                 Ok(p) => (*p != config.0).then(|| {
