@@ -249,8 +249,8 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
     let runs = tmp.path().join("runs");
     let run = runs.join("cart");
     let r = run.to_str().unwrap();
-    let go = |threads: &str, out: &str| {
-        gen(&[
+    let go = |threads: &str, out: &str, extra: &[&str]| {
+        let mut args = vec![
             "evolve",
             "--task",
             "cartpole",
@@ -271,11 +271,13 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
             "-q",
             "--out",
             out,
-        ])
+        ];
+        args.extend_from_slice(extra);
+        gen(&args)
     };
-    go("1", r).unwrap();
+    go("1", r, &[]).unwrap();
     let twin = runs.join("twin");
-    go("2", twin.to_str().unwrap()).unwrap();
+    go("2", twin.to_str().unwrap(), &[]).unwrap();
     assert_eq!(
         read(&run.join("generations.csv"))
             .lines()
@@ -318,30 +320,7 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
     // body set.
     let part = runs.join("part");
     let p = part.to_str().unwrap();
-    let e = gen(&[
-        "evolve",
-        "--task",
-        "cartpole",
-        "--space",
-        "cart-mass",
-        "--lattice",
-        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
-        "--schedule",
-        "walk1",
-        "--generations",
-        "8",
-        "--threshold",
-        "1e9",
-        "--seed",
-        "4",
-        "--threads",
-        "1",
-        "-q",
-        "--out",
-        p,
-        "--stop-after",
-        "3",
-    ]);
+    let e = go("1", p, &["--stop-after", "3"]);
     assert!(
         e.is_ok() || e.as_ref().unwrap_err().contains("--resume"),
         "{e:?}"
