@@ -451,11 +451,35 @@ pub fn format_param(value: f64, decimals: usize) -> String {
         .unwrap_or_else(|| value.to_string())
 }
 
+/// The label of a body of a space with more parameters: the parameters that differ from the
+/// gym default body (all of them if none does), each with its column name and unit, e.g.
+/// `"front_left_lower_leg 0.1 m"`; at most four, then `…`.
+fn limb_label(task: Task, m: Morphology) -> String {
+    let Some(space) = task.info().spaces.get(m.space()) else {
+        return m.to_string();
+    };
+    let shown: Vec<String> = space
+        .params
+        .iter()
+        .zip(m.values())
+        .filter(|(p, v)| **v != p.default)
+        .map(|(p, v)| format!("{} {} {}", p.column, format_param(*v, 2), p.unit))
+        .collect();
+    match shown.len() {
+        0 => format!("{} (gym default)", space.name),
+        1..=4 => shown.join(" · "),
+        _ => format!("{} · …", shown[..4].join(" · ")),
+    }
+}
+
 /// The label of a body: short parameter names, values at the parameter's own precision
 /// ([`param_decimals`], [`format_param`]) and units from the registry, e.g.
 /// `"mass 0.1 kg · half-length 0.5 m"` (CartPole) or `"thigh 0.225 m · leg 0.25 m"`
 /// (Walker2d).
 pub fn body_label(task: Task, m: Morphology) -> String {
+    if !m.is_paper() {
+        return limb_label(task, m);
+    }
     let [a, b] = short_names(task);
     let [pa, pb] = task.info().params;
     let v = |value: f64, axis: usize| format_param(value, param_decimals(task, axis));
@@ -730,6 +754,17 @@ mod tests {
         // Faster than the physics: states repeat.
         assert_eq!(frame_step(1, 100.0, 0.02), 0);
         assert_eq!(frame_step(2, 100.0, 0.02), 1);
+    }
+
+    #[test]
+    fn a_per_limb_body_is_labelled_by_the_limbs_that_differ() {
+        let legs = |v: &[f64]| Morphology::in_space(1, v).unwrap();
+        let short = legs(&[0.2, 0.1, 0.2, 0.4, 0.2, 0.4, 0.2, 0.4]);
+        assert_eq!(body_label(registry::ANT, short), "front_left_lower_leg 0.10 m");
+        let back = legs(&[0.2, 0.4, 0.2, 0.4, 0.2, 0.4, 0.2, 0.1]);
+        assert_eq!(body_label(registry::ANT, back), "back_right_lower_leg 0.10 m");
+        let default = legs(&[0.2, 0.4, 0.2, 0.4, 0.2, 0.4, 0.2, 0.4]);
+        assert_eq!(body_label(registry::ANT, default), "per-leg (gym default)");
     }
 
     #[test]
