@@ -760,9 +760,15 @@ mod tests {
     fn a_per_limb_body_is_labelled_by_the_limbs_that_differ() {
         let legs = |v: &[f64]| Morphology::in_space(1, v).unwrap();
         let short = legs(&[0.2, 0.1, 0.2, 0.4, 0.2, 0.4, 0.2, 0.4]);
-        assert_eq!(body_label(registry::ANT, short), "front_left_lower_leg 0.10 m");
+        assert_eq!(
+            body_label(registry::ANT, short),
+            "front_left_lower_leg 0.10 m"
+        );
         let back = legs(&[0.2, 0.4, 0.2, 0.4, 0.2, 0.4, 0.2, 0.1]);
-        assert_eq!(body_label(registry::ANT, back), "back_right_lower_leg 0.10 m");
+        assert_eq!(
+            body_label(registry::ANT, back),
+            "back_right_lower_leg 0.10 m"
+        );
         let default = legs(&[0.2, 0.4, 0.2, 0.4, 0.2, 0.4, 0.2, 0.4]);
         assert_eq!(body_label(registry::ANT, default), "per-leg (gym default)");
     }
