@@ -368,8 +368,9 @@ pub fn resume(
     config.validate()?;
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
     let cells = config.learning_cells()?;
+    let graph = body_graph(&config)?;
     let evo = Evolution::from_state(config.run.clone(), config.mlp().n_params(), cells, cp.state)
-        .and_then(|e| e.with_graph(body_graph(&config).ok().flatten()))
+        .and_then(|e| e.with_graph(graph))
         .map_err(|e| {
             Error::run_dir(
                 out,
