@@ -12,7 +12,7 @@ fn every_task_renders_a_montage_headless_and_the_same_input_gives_the_same_bytes
     // Every registry task: its default body and one well inside its global grid.
     for t in registry::Task::all() {
         let task = t.name();
-        let [p1, p2] = t.info().default_body;
+        let [p1, p2] = t.info().default_body();
         let far = morph::GridSpec::new(t, registry::GridPreset::Reference)
             .point(9, 9)
             .morph;

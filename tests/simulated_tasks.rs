@@ -88,7 +88,7 @@ fn same_with_one_and_two_threads(task: &str) {
     let text = fs::read_to_string(&trace).unwrap();
     let [ni, _, no] = t.info().network;
     let header = text.lines().next().unwrap();
-    let [p1, p2] = t.info().default_body;
+    let [p1, p2] = t.info().default_body();
     let pose = tasks::TaskModel::build(t, Morphology::new(p1, p2), &Default::default())
         .unwrap()
         .make_env()

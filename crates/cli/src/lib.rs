@@ -497,7 +497,7 @@ fn grid(a: args::GridArgs) -> Result<()> {
         return Ok(());
     }
     let grid = GridSpec::new(a.task, a.grid);
-    let [n1, n2] = a.task.info().params;
+    let [n1, n2] = a.task.info().params();
     outln!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit())?;
     for p in grid.set(a.set, a.set_size)? {
         outln!("{},{},{},{}", p.i, p.j, p.morph[0], p.morph[1])?;

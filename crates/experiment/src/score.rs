@@ -98,7 +98,7 @@ pub fn nearest_owner(
         .flat_map(|c| c.cells.iter().map(move |&m| (m, c.cluster)))
         .collect();
     owned.sort_unstable();
-    let params = grid.task.info().params;
+    let params = grid.task.info().params();
     let same_unit = params[0].unit == params[1].unit;
     let d2 = |m: (usize, usize)| -> f64 {
         match metric {
@@ -273,7 +273,7 @@ fn score_body_run_set(
         SetKind::Default => {
             let info = learning.task.info();
             let space = learning.space_info();
-            let v = space.embed(&info.spaces[0], info.default_body);
+            let v = space.embed(&info.spaces[0], info.default_body());
             let body = morph::Morphology::in_space(learning.space, &v[..space.params.len()])?;
             let default = morph::BodySet {
                 bodies: vec![body],

@@ -17,7 +17,7 @@ const _: () = assert!(LOCAL_RADIUS == 6, "update the doc of SetKind::Local");
 
 /// The default body of `task` (its registry `default_body`: the gym default).
 pub fn default_body(task: Task) -> Morphology {
-    let [p1, p2] = task.info().default_body;
+    let [p1, p2] = task.info().default_body();
     Morphology::new(p1, p2)
 }
 
@@ -132,7 +132,7 @@ impl GridSpec {
     /// its nearest cell (the Biped's `paper` grid starts at a width of 22 px, beyond the
     /// default's 8).
     pub fn default_point(&self) -> GridPoint {
-        let [p1, p2] = self.task.info().default_body;
+        let [p1, p2] = self.task.info().default_body();
         let (i, j) = self.nearest_cell(Morphology::new(p1, p2));
         let cell = self.point(i, j);
         let close = |a: f64, b: f64, step: f64| (a - b).abs() <= 1e-9 * step.abs();
@@ -282,7 +282,7 @@ mod tests {
                     "{task} {preset}"
                 );
                 let d = g.default_point().morph;
-                assert_eq!([d[0], d[1]], task.info().default_body, "{task} {preset}");
+                assert_eq!([d[0], d[1]], task.info().default_body(), "{task} {preset}");
             }
         }
         let g = GridSpec::new(registry::CARTPOLE, GridPreset::Paper);

@@ -166,9 +166,6 @@ pub struct TaskInfo {
     pub gym_id: &'static str,
     /// What simulates it.
     pub simulator: &'static str,
-    /// Body parameter 1 (outer grid axis) and 2 (inner grid axis): the paper's space, the
-    /// first of `spaces`.
-    pub params: [Param; 2],
     /// Every body space of the task, the paper's ([`PAPER`]) first. Append new spaces at the
     /// end: a body's space is stored as its position here.
     pub spaces: &'static [BodySpace],
@@ -179,8 +176,6 @@ pub struct TaskInfo {
     /// The paper's start values read the other way round ([`GridPreset::PaperSwapped`]);
     /// the same as `grid_paper` where the text is not ambiguous.
     pub grid_paper_swapped: GridAxes,
-    /// The gym default body.
-    pub default_body: [f64; 2],
     /// Controller layout `[inputs, hidden, outputs]` (paper §4.2).
     pub network: [usize; 3],
     /// The reference code's `nStep`: an episode lasts at most `n_step + 1` steps.
@@ -199,6 +194,18 @@ impl TaskInfo {
     /// `range(nStep + 1)`).
     pub fn max_steps(&self) -> usize {
         self.n_step + 1
+    }
+
+    /// Body parameter 1 (outer grid axis) and 2 (inner grid axis): those of the paper's
+    /// space, the first of `spaces`.
+    pub fn params(&self) -> [Param; 2] {
+        let p = self.spaces[0].params;
+        [p[0], p[1]]
+    }
+
+    /// The gym default body in the paper's space: its parameters' defaults.
+    pub fn default_body(&self) -> [f64; 2] {
+        self.params().map(|p| p.default)
     }
 
     /// The body space named `name` (case-insensitive), with its position in `spaces`.
@@ -480,7 +487,6 @@ pub const TABLE: &[TaskInfo] = &[
         title: "CartPole",
         gym_id: "CartPole-v1 (gym 0.26.2)",
         simulator: "Euler integration in Rust",
-        params: [POLE_MASS, POLE_HALF_LENGTH],
         spaces: CARTPOLE_SPACES,
         grid_reference: GridAxes {
             start: [0.1, 0.5],
@@ -494,7 +500,6 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.1, 0.1],
             step: [0.1, 0.1],
         },
-        default_body: [0.1, 0.5],
         network: [4, 20, 1],
         n_step: 1000,
         threshold: 800.0,
@@ -514,7 +519,6 @@ pub const TABLE: &[TaskInfo] = &[
         title: "BipedalWalker",
         gym_id: "BipedalWalker-v3 (gym 0.26.2)",
         simulator: "Box2D",
-        params: [LEG_WIDTH, LEG_HEIGHT],
         spaces: BIPED_SPACES,
         grid_reference: GridAxes {
             start: [8.0, 34.0],
@@ -528,7 +532,6 @@ pub const TABLE: &[TaskInfo] = &[
             start: [5.0, 22.0],
             step: [1.0, 2.0],
         },
-        default_body: [8.0, 34.0],
         network: [24, 20, 4],
         n_step: 1600,
         threshold: 280.0,
@@ -548,7 +551,6 @@ pub const TABLE: &[TaskInfo] = &[
         title: "Ant",
         gym_id: "Ant-v4 (gym 0.26.2)",
         simulator: "MuJoCo",
-        params: [UPPER_LEG, LOWER_LEG],
         spaces: ANT_SPACES,
         grid_reference: GridAxes {
             start: [0.2, 0.4],
@@ -562,7 +564,6 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.2, 0.4],
             step: [0.1, 0.1],
         },
-        default_body: [0.2, 0.4],
         network: [27, 20, 8],
         n_step: 1000,
         threshold: 1800.0,
@@ -582,7 +583,6 @@ pub const TABLE: &[TaskInfo] = &[
         title: "Walker2d",
         gym_id: "Walker2d-v4 (gym 0.26.2)",
         simulator: "MuJoCo",
-        params: [THIGH_HALF_LENGTH, LEG_HALF_LENGTH],
         spaces: WALKER2D_SPACES,
         grid_reference: GridAxes {
             start: [0.225, 0.25],
@@ -596,7 +596,6 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.225, 0.25],
             step: [0.025, 0.05],
         },
-        default_body: [0.225, 0.25],
         network: [17, 10, 6],
         n_step: 1000,
         threshold: 1800.0,
@@ -616,7 +615,6 @@ pub const TABLE: &[TaskInfo] = &[
         title: "Hopper",
         gym_id: "Hopper-v4 (gym 0.26.2)",
         simulator: "MuJoCo",
-        params: [THIGH_LENGTH, LEG_LENGTH],
         spaces: HOPPER_SPACES,
         // No paper numbers exist for Hopper: every preset is the reference grid, gym's body
         // first, both lengths growing by 0.05 m a cell (to 1.3 and 1.35 m: see
@@ -633,7 +631,6 @@ pub const TABLE: &[TaskInfo] = &[
             start: [0.45, 0.5],
             step: [0.05, 0.05],
         },
-        default_body: [0.45, 0.5],
         network: [11, 10, 3],
         n_step: 1000,
         threshold: 1000.0,
@@ -863,9 +860,11 @@ mod tests {
         for t in Task::all() {
             let info = t.info();
             assert_eq!(info.spaces[0].name, PAPER, "{t}");
-            assert_eq!(info.spaces[0].params, &info.params[..], "{t}");
-            let defaults: Vec<f64> = info.spaces[0].default_body().collect();
-            assert_eq!(defaults, info.default_body, "{t}");
+            assert_eq!(
+                info.spaces[0].params.len(),
+                2,
+                "{t}: the paper's space is 2-D"
+            );
             let mut names = std::collections::HashSet::new();
             for space in info.spaces {
                 assert!(names.insert(space.name), "{t}: space {} twice", space.name);
@@ -885,7 +884,7 @@ mod tests {
                     assert!(a <= p.default && p.default <= b, "{t}: {}", p.name);
                     // A per-limb parameter is a paper quantity under another name: a symmetric
                     // point of its space is a body of the paper's space.
-                    if let Some(q) = info.params.iter().find(|q| q.quantity == p.quantity) {
+                    if let Some(q) = info.params().iter().find(|q| q.quantity == p.quantity) {
                         assert_eq!(
                             (q.unit, q.default, q.range, q.span),
                             (p.unit, p.default, p.range, p.span),
@@ -920,7 +919,7 @@ mod tests {
         // 18 cells per axis (morph::GLOBAL_SIDE): the last is 17 steps from the start.
         for t in Task::all() {
             let info = t.info();
-            for (k, p) in info.params.iter().enumerate() {
+            for (k, p) in info.params().iter().enumerate() {
                 let ends = GridPreset::ALL.map(|g| {
                     let axes = info.grid(g);
                     [axes.start[k], axes.start[k] + 17.0 * axes.step[k]]
@@ -941,8 +940,8 @@ mod tests {
     fn the_default_body_is_the_first_reference_cell() {
         for t in Task::all() {
             let info = t.info();
-            assert_eq!(info.default_body, info.grid_reference.start, "{t}");
-            for p in info.params {
+            assert_eq!(info.default_body(), info.grid_reference.start, "{t}");
+            for p in info.params() {
                 assert!(!p.column.contains(' ') && !p.unit.is_empty(), "{t}");
             }
         }

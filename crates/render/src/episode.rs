@@ -162,7 +162,7 @@ pub fn step_seconds(task: Task) -> f64 {
         registry::HOPPER => 0.002 * tasks::hopper::FRAME_SKIP as f64,
         _ => {
             // Any other task: its default body's control period.
-            let [p1, p2] = task.info().default_body;
+            let [p1, p2] = task.info().default_body();
             TaskModel::build(task, Morphology::new(p1, p2), &TaskOptions::default())
                 .map_or(0.02, |m| m.dt())
         }
@@ -415,7 +415,7 @@ fn short_names(task: Task) -> [&'static str; 2] {
         registry::BIPED => ["width", "height"],
         registry::ANT => ["upper", "lower"],
         registry::WALKER2D | registry::HOPPER => ["thigh", "leg"],
-        _ => task.info().params.map(|p| p.name),
+        _ => task.info().params().map(|p| p.name),
     }
 }
 
@@ -481,7 +481,7 @@ pub fn body_label(task: Task, m: Morphology) -> String {
         return limb_label(task, m);
     }
     let [a, b] = short_names(task);
-    let [pa, pb] = task.info().params;
+    let [pa, pb] = task.info().params();
     let v = |value: f64, axis: usize| format_param(value, param_decimals(task, axis));
     format!(
         "{a} {} {} · {b} {} {}",

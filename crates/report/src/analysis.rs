@@ -533,7 +533,7 @@ fn task(groups: &[Group], plan: &TaskPlan, opts: &ReportOptions) -> TaskReport {
     let level = level(plan.task, opts);
     TaskReport {
         task: plan.task,
-        params: [info.params[0].label(), info.params[1].label()],
+        params: [info.params()[0].label(), info.params()[1].label()],
         level,
         n_global,
         groups: groups_table(groups, plan),

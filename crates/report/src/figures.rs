@@ -150,7 +150,7 @@ pub(crate) fn heatmap_figure(
     let (Some(small), Some(large)) = (with_global.first(), with_global.last()) else {
         return Ok(Outcome::Skipped("no global-set scores".into()));
     };
-    let params = task.info().params;
+    let params = task.info().params();
     let mut t = Table::new(&[
         "panel".to_string(),
         "group".into(),

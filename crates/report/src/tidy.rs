@@ -153,7 +153,7 @@ pub(crate) fn schedule_name(g: &Group) -> String {
 fn param_columns(tasks: &[Task]) -> Vec<(Task, usize, String)> {
     let mut cols: Vec<(Task, usize, String)> = Vec::new();
     for &t in tasks {
-        for (k, p) in t.info().params.iter().enumerate() {
+        for (k, p) in t.info().params().iter().enumerate() {
             let name = p.column_with_unit();
             if !cols.iter().any(|c| c.2 == name) {
                 cols.push((t, k, name));
@@ -176,7 +176,7 @@ pub(crate) fn scores_table(groups: &[Group]) -> Table {
     header.extend(["first", "nearest", "best"].map(String::from));
     let mut t = Table::new(&header);
     for g in groups {
-        let mine = g.task.info().params.map(|p| p.column_with_unit());
+        let mine = g.task.info().params().map(|p| p.column_with_unit());
         for m in &g.runs {
             for rows in m.run.scores.iter().flatten() {
                 for r in rows {

@@ -161,7 +161,7 @@ fn read_rows_from<T: DeserializeOwned>(
 /// parameters: the fields `p1`, `p2`, written under the task's registry names with units
 /// (`pole_mass_kg`, `half_length_m`, …) — the names of the report's tables.
 fn body_columns(task: Task) -> [String; 2] {
-    task.info().params.map(|p| p.column_with_unit())
+    task.info().params().map(|p| p.column_with_unit())
 }
 
 /// Write an evaluation table of `task` (`eval/SET.csv`, `eval/SET-scores.csv`) atomically, the

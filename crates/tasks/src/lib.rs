@@ -419,7 +419,7 @@ mod tests {
         for task in Task::all() {
             let n = ENVIRONMENTS.iter().filter(|e| e.task == task).count();
             assert_eq!(n, 1, "{task}");
-            let [p1, p2] = task.info().default_body;
+            let [p1, p2] = task.info().default_body();
             let model = TaskModel::build(task, Morphology::new(p1, p2), &TaskOptions::default())
                 .unwrap_or_else(|e| panic!("{task}: {e}"));
             assert_eq!(model.task(), task);
