@@ -26,10 +26,10 @@
 use morph::mjcf::{HopperBody, HopperSpec};
 use morph::Morphology;
 use mujoco::{Data, Model};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::locomotion::planar;
 use crate::locomotion::{body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
 use crate::Error;
 
@@ -39,9 +39,6 @@ pub const OBS_DIM: usize = 11;
 pub const ACT_DIM: usize = 3;
 /// `mj_step`s per environment step.
 pub const FRAME_SKIP: usize = 4;
-/// Velocity observations are clipped to ±this.
-const QVEL_CLIP: f64 = 10.0;
-
 /// gym 0.26.2 `Hopper-v4` `reset(seed=0)`: the raw draws `np_random.uniform(-5e-3, 5e-3, 6)`
 /// added to `init_qpos` (`fixtures/gen_hopper_fixtures.py` records and checks them).
 pub const REFERENCE_QPOS_NOISE: [f64; 6] = [
@@ -182,9 +179,7 @@ impl Locomotion for Hopper {
     }
 
     fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
-        for x in qpos.iter_mut().chain(qvel.iter_mut()) {
-            *x += rng.gen_range(-5e-3..5e-3);
-        }
+        planar::seeded_noise(rng, qpos, qvel);
     }
 
     fn progress(&self, data: &Data) -> f64 {
@@ -192,25 +187,16 @@ impl Locomotion for Hopper {
     }
 
     fn observe(&self, data: &Data, obs: &mut [f64]) {
-        let (pos, vel) = obs.split_at_mut(5);
-        pos.copy_from_slice(&data.qpos()[1..]);
-        for (o, v) in vel.iter_mut().zip(data.qvel()) {
-            *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
-        }
+        planar::observe(data, obs);
     }
 
-    const POSE: &'static [&'static str] = &["torso_x", "torso_z", "torso_angle"];
+    const POSE: &'static [&'static str] = planar::POSE;
 
     /// The torso's `body_pos` plus the slide joints' displacements from their reference
     /// (`rootz` starts at 1.25 for every body, the torso at its own height), and the hinge
     /// `qpos[2]`.
     fn pose(&self, model: &Model, data: &Data, out: &mut [f64]) {
-        let q = data.qpos();
-        let q0 = model.qpos0();
-        let p = &model.body_pos()[3 * self.torso..3 * self.torso + 3];
-        out[0] = p[0] + q[0] - q0[0];
-        out[1] = p[2] + q[1] - q0[1];
-        out[2] = q[2];
+        planar::pose(self.torso, model, data, out);
     }
 
     fn healthy(&self, data: &Data, o: &HopperOptions) -> bool {
@@ -304,7 +290,7 @@ mod tests {
             let g = theirs.step(&[a; ACT_DIM], &mut [0.0; OBS_DIM]).unwrap();
             assert!((g.reward - s.reward - 1.0).abs() < 1e-12);
             peak = obs[5..].iter().fold(peak, |p, v| p.max(v.abs()));
-            assert!(obs[5..].iter().all(|v| v.abs() <= QVEL_CLIP));
+            assert!(obs[5..].iter().all(|v| v.abs() <= planar::QVEL_CLIP));
             if s.terminated {
                 break;
             }

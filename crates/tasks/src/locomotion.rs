@@ -383,3 +383,47 @@ impl<L: Locomotion> Env for LocomotionEnv<L> {
         Some(&self.data)
     }
 }
+
+/// What gym's planar walkers (Walker2d-v4, Hopper-v4) share: the root is a slide x, a slide z
+/// and a hinge, the observation is `qpos[1:]` and the clipped `qvel`, the seeded start adds
+/// U(±5e-3) to every coordinate.
+pub(crate) mod planar {
+    use mujoco::{Data, Model};
+    use rand::Rng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// gym's `np.clip(qvel, -10, 10)`.
+    pub(crate) const QVEL_CLIP: f64 = 10.0;
+
+    /// Pose columns: the torso's x and z and its angle.
+    pub(crate) const POSE: &[&str] = &["torso_x", "torso_z", "torso_angle"];
+
+    /// U(±5e-3) on every `qpos` and `qvel` coordinate.
+    pub(crate) fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
+        for x in qpos.iter_mut().chain(qvel.iter_mut()) {
+            *x += rng.gen_range(-5e-3..5e-3);
+        }
+    }
+
+    /// `qpos[1:]` then `qvel` clipped to ±[`QVEL_CLIP`].
+    pub(crate) fn observe(data: &Data, obs: &mut [f64]) {
+        let q = data.qpos();
+        let (pos, vel) = obs.split_at_mut(q.len() - 1);
+        pos.copy_from_slice(&q[1..]);
+        for (o, v) in vel.iter_mut().zip(data.qvel()) {
+            *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
+        }
+    }
+
+    /// The torso's `body_pos` plus the slide joints' displacements from their reference
+    /// (`qpos[0] − qpos0[0]`, `qpos[1] − qpos0[1]`: `rootz` starts at its `ref` for every body,
+    /// the torso at its own height), and the hinge `qpos[2]`.
+    pub(crate) fn pose(torso: usize, model: &Model, data: &Data, out: &mut [f64]) {
+        let q = data.qpos();
+        let q0 = model.qpos0();
+        let p = &model.body_pos()[3 * torso..3 * torso + 3];
+        out[0] = p[0] + q[0] - q0[0];
+        out[1] = p[2] + q[1] - q0[1];
+        out[2] = q[2];
+    }
+}

@@ -19,10 +19,10 @@
 use morph::mjcf::{WalkerLimbs, WalkerSpec};
 use morph::Morphology;
 use mujoco::{Data, Model};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::locomotion::planar;
 use crate::locomotion::{body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
 use crate::Error;
 
@@ -32,9 +32,6 @@ pub const OBS_DIM: usize = 17;
 pub const ACT_DIM: usize = 6;
 /// `mj_step`s per environment step.
 pub const FRAME_SKIP: usize = 4;
-/// Velocity observations are clipped to ±this.
-const QVEL_CLIP: f64 = 10.0;
-
 /// gym 0.26.2 `Walker2d-v4` `reset(seed=0)`: `qpos − init_qpos`, the raw draws
 /// `np_random.uniform(-5e-3, 5e-3, 9)` (reference report, Appendix A, at full precision).
 pub const REFERENCE_QPOS_NOISE: [f64; 9] = [
@@ -181,9 +178,7 @@ impl Locomotion for Walker2d {
     }
 
     fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
-        for x in qpos.iter_mut().chain(qvel.iter_mut()) {
-            *x += rng.gen_range(-5e-3..5e-3);
-        }
+        planar::seeded_noise(rng, qpos, qvel);
     }
 
     fn progress(&self, data: &Data) -> f64 {
@@ -191,25 +186,16 @@ impl Locomotion for Walker2d {
     }
 
     fn observe(&self, data: &Data, obs: &mut [f64]) {
-        let (pos, vel) = obs.split_at_mut(8);
-        pos.copy_from_slice(&data.qpos()[1..]);
-        for (o, v) in vel.iter_mut().zip(data.qvel()) {
-            *o = v.clamp(-QVEL_CLIP, QVEL_CLIP);
-        }
+        planar::observe(data, obs);
     }
 
-    const POSE: &'static [&'static str] = &["torso_x", "torso_z", "torso_angle"];
+    const POSE: &'static [&'static str] = planar::POSE;
 
     /// The torso's `body_pos` plus the slide joints' displacements from their reference
     /// (`qpos[0] − qpos0[0]`, `qpos[1] − qpos0[1]`: `rootz` starts at 1.25 for every body, the
     /// torso at its own height), and the hinge `qpos[2]`.
     fn pose(&self, model: &Model, data: &Data, out: &mut [f64]) {
-        let q = data.qpos();
-        let q0 = model.qpos0();
-        let p = &model.body_pos()[3 * self.torso..3 * self.torso + 3];
-        out[0] = p[0] + q[0] - q0[0];
-        out[1] = p[2] + q[1] - q0[1];
-        out[2] = q[2];
+        planar::pose(self.torso, model, data, out);
     }
 
     fn healthy(&self, data: &Data, o: &WalkerOptions) -> bool {
@@ -270,7 +256,7 @@ mod tests {
             let a = if t % 10 < 5 { 1.0 } else { -1.0 };
             let s = env.step(&[a; ACT_DIM], &mut obs).unwrap();
             peak = obs[8..].iter().fold(peak, |p, v| p.max(v.abs()));
-            assert!(obs[8..].iter().all(|v| v.abs() <= QVEL_CLIP));
+            assert!(obs[8..].iter().all(|v| v.abs() <= planar::QVEL_CLIP));
             if s.terminated {
                 break;
             }
