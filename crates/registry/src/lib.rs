@@ -153,6 +153,58 @@ pub struct StudyDefaults {
     pub reduced: (usize, usize),
 }
 
+/// How Gymnasium presents a task (the Python package's `gymnasium.Env` copies it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GymFacts {
+    /// The `max_episode_steps` Gymnasium registers it with (its `TimeLimit`).
+    pub max_episode_steps: usize,
+    /// The observation space.
+    pub obs: ObsSpace,
+    /// The action space.
+    pub action: GymAction,
+}
+
+/// A task's observation space in Gymnasium: a `Box`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObsSpace {
+    /// `float32` (Box2D and classic-control tasks) rather than `float64` (MuJoCo).
+    pub float32: bool,
+    /// The bound of each value, the space being `[-high, high]` (`None`: unbounded).
+    pub high: Option<&'static [f64]>,
+}
+
+/// A task's action space in Gymnasium.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GymAction {
+    /// `Discrete(n)`: action `k` is the controller output `values[k]`.
+    Discrete(&'static [f64]),
+    /// A `float32` `Box` with the same bounds for every action.
+    Box {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// A `float32` `Box` of the MuJoCo model's actuator control ranges.
+    CtrlRange,
+}
+
+/// Gymnasium's BipedalWalker observation bounds: hull angle, angular and linear velocities,
+/// then per leg hip angle and speed, knee angle and speed, contact; then 10 lidar fractions.
+const BIPED_OBS_HIGH: [f64; 24] = {
+    let pi = std::f64::consts::PI;
+    let mut h = [1.0; 24];
+    let head = [
+        pi, 5.0, 5.0, 5.0, pi, 5.0, pi, 5.0, 5.0, pi, 5.0, pi, 5.0, 5.0,
+    ];
+    let mut k = 0;
+    while k < head.len() {
+        h[k] = head[k];
+        k += 1;
+    }
+    h
+};
+
 /// Everything the project knows about a task that is not its physics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskInfo {
@@ -164,6 +216,8 @@ pub struct TaskInfo {
     pub title: &'static str,
     /// The Gymnasium / gym 0.26.2 task it behaves like.
     pub gym_id: &'static str,
+    /// How Gymnasium presents that task: its step limit and spaces (the Python package's envs).
+    pub gym: GymFacts,
     /// What simulates it.
     pub simulator: &'static str,
     /// Every body space of the task, the paper's ([`PAPER`]) first. Append new spaces at the
@@ -486,6 +540,19 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["cart"],
         title: "CartPole",
         gym_id: "CartPole-v1 (gym 0.26.2)",
+        gym: GymFacts {
+            max_episode_steps: 500,
+            obs: ObsSpace {
+                float32: true,
+                high: Some(&[
+                    4.8,
+                    f64::INFINITY,
+                    12.0 * 2.0 * std::f64::consts::PI / 360.0 * 2.0,
+                    f64::INFINITY,
+                ]),
+            },
+            action: GymAction::Discrete(&[-1.0, 1.0]),
+        },
         simulator: "Euler integration in Rust",
         spaces: CARTPOLE_SPACES,
         grid_reference: GridAxes {
@@ -518,6 +585,17 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["bipedalwalker", "bipedal"],
         title: "BipedalWalker",
         gym_id: "BipedalWalker-v3 (gym 0.26.2)",
+        gym: GymFacts {
+            max_episode_steps: 1600,
+            obs: ObsSpace {
+                float32: true,
+                high: Some(&BIPED_OBS_HIGH),
+            },
+            action: GymAction::Box {
+                low: -1.0,
+                high: 1.0,
+            },
+        },
         simulator: "Box2D",
         spaces: BIPED_SPACES,
         grid_reference: GridAxes {
@@ -550,6 +628,14 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &[],
         title: "Ant",
         gym_id: "Ant-v4 (gym 0.26.2)",
+        gym: GymFacts {
+            max_episode_steps: 1000,
+            obs: ObsSpace {
+                float32: false,
+                high: None,
+            },
+            action: GymAction::CtrlRange,
+        },
         simulator: "MuJoCo",
         spaces: ANT_SPACES,
         grid_reference: GridAxes {
@@ -582,6 +668,14 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["walker"],
         title: "Walker2d",
         gym_id: "Walker2d-v4 (gym 0.26.2)",
+        gym: GymFacts {
+            max_episode_steps: 1000,
+            obs: ObsSpace {
+                float32: false,
+                high: None,
+            },
+            action: GymAction::CtrlRange,
+        },
         simulator: "MuJoCo",
         spaces: WALKER2D_SPACES,
         grid_reference: GridAxes {
@@ -614,6 +708,14 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &[],
         title: "Hopper",
         gym_id: "Hopper-v4 (gym 0.26.2)",
+        gym: GymFacts {
+            max_episode_steps: 1000,
+            obs: ObsSpace {
+                float32: false,
+                high: None,
+            },
+            action: GymAction::CtrlRange,
+        },
         simulator: "MuJoCo",
         spaces: HOPPER_SPACES,
         // No paper numbers exist for Hopper: every preset is the reference grid, gym's body

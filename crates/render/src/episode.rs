@@ -517,12 +517,16 @@ struct Panel {
 
 /// The options a MuJoCo body is compiled with for rendering: the request's plus the render look.
 fn render_options(req: &RenderRequest) -> TaskOptions {
-    let mut o = req.options.clone();
-    let look = Some(RenderLook {
-        width: req.width,
-        height: req.height,
-    });
-    match req.task {
+    with_render_look(req.task, &req.options, req.width, req.height)
+}
+
+/// `opts` with the render look of a `width × height` view for `task` (MuJoCo's offscreen
+/// buffer, floor, light and colours in the MJCF; the physics is unchanged bit for bit). Build
+/// the model a [`Viewer`] draws from these options.
+pub fn with_render_look(task: Task, opts: &TaskOptions, width: u32, height: u32) -> TaskOptions {
+    let mut o = opts.clone();
+    let look = Some(RenderLook { width, height });
+    match task {
         registry::ANT => o.ant.spec.render = look,
         registry::WALKER2D => o.walker2d.spec.render = look,
         registry::HOPPER => o.hopper.spec.render = look,
@@ -717,6 +721,82 @@ fn blit(frame: &mut Frame, panel: &[u8], origin: (u32, u32), w: u32, h: u32) {
     for (y, src) in panel.chunks_exact(row).enumerate().take(h as usize) {
         let start = 4 * ((origin.1 as usize + y) * fw + origin.0 as usize);
         frame.rgba[start..start + row].copy_from_slice(src);
+    }
+}
+
+/// Draws the current state of one body's environment as one picture, as a Gymnasium env's
+/// `render()` does (the Python package's `render_mode="rgb_array"`): the same painters as
+/// [`render_to`], without labels, the MuJoCo camera framed for this body.
+pub struct Viewer {
+    painter: Painter,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+}
+
+impl Viewer {
+    /// A `width × height` view of `model`'s body. For a MuJoCo task the model must have been
+    /// built from [`with_render_look`] options of the same size.
+    ///
+    /// # Errors
+    /// [`Error::Request`] for an empty or huge size or a task without a painter; [`Error::Gl`]
+    /// when no offscreen OpenGL context can be made.
+    pub fn new(model: &TaskModel, width: u32, height: u32) -> Result<Viewer, Error> {
+        if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+            return Err(Error::request(
+                "size",
+                format!("{width}×{height}: give 1 to {MAX_SIDE} pixels each way"),
+            ));
+        }
+        let m = model.morphology();
+        let painter = match (model.mujoco(), model.task()) {
+            (Some(mj), task) => Painter::Mujoco(Box::new(MjView::new(
+                Arc::clone(mj),
+                width,
+                height,
+                camera(task, mj, &[m]),
+                crate::Effects::default(),
+            )?)),
+            (None, registry::CARTPOLE) => {
+                let top = TOP_MARGIN * f64::from(height);
+                Painter::CartPole {
+                    half_length: m[1],
+                    zoom: draw2d::cartpole_zoom(width, height, m[1], top),
+                }
+            }
+            (None, registry::BIPED) => Painter::Biped {
+                clouds: Box::new(Clouds::new(CLOUD_SEED)),
+            },
+            (None, other) => {
+                return Err(Error::request(
+                    "task",
+                    format!("{other} has no renderer (add a painter to render::episode)"),
+                ))
+            }
+        };
+        Ok(Viewer {
+            painter,
+            width,
+            height,
+            rgba: vec![0; 4 * width as usize * height as usize],
+        })
+    }
+
+    /// Width and height in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Draw `env`'s current state; the picture is `width × height × 4` RGBA bytes, rows from
+    /// the top.
+    ///
+    /// # Errors
+    /// [`Error::Request`] for an environment of another task than the viewer's; [`Error::Gl`]
+    /// when drawing fails.
+    pub fn draw(&mut self, env: &TaskEnv) -> Result<&[u8], Error> {
+        self.painter
+            .paint(env, self.width, self.height, &mut self.rgba)?;
+        Ok(&self.rgba)
     }
 }
 

@@ -65,8 +65,8 @@ pub mod text;
 
 pub use episode::{
     body_label, camera, default_fps, default_size, format_param, frame_count, frame_step, grid,
-    label_band, panel_origin, param_decimals, render, render_to, step_seconds, RenderRequest,
-    StopFlag, Summary, MAX_BODIES, MAX_SIDE,
+    label_band, panel_origin, param_decimals, render, render_to, step_seconds, with_render_look,
+    RenderRequest, StopFlag, Summary, Viewer, MAX_BODIES, MAX_SIDE,
 };
 pub use error::Error;
 pub use frame::Frame;

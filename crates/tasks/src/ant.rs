@@ -157,6 +157,17 @@ impl Locomotion for Ant {
     const FRAME_SKIP: usize = FRAME_SKIP;
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
+    const START_NOISE: [crate::StartDraw; 2] = [
+        crate::StartDraw::Uniform {
+            low: -0.1,
+            high: 0.1,
+            n: Self::QDIMS.0,
+        },
+        crate::StartDraw::Normal {
+            scale: 0.1,
+            n: Self::QDIMS.1,
+        },
+    ];
     type Options = AntOptions;
     type Body = AntLegs;
 

@@ -449,10 +449,39 @@ fn np_sign(a: f64) -> f64 {
     }
 }
 
+/// One random number the terrain generator draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TerrainDraw {
+    /// A velocity kick, `uniform(-1, 1)`.
+    Kick,
+    /// A new grass counter, an integer in `[TERRAIN_GRASS / 2, TERRAIN_GRASS)`.
+    Counter,
+}
+
 /// Gym's normal terrain (`_generate_terrain(hardcore=False)`): a random walk pulled towards
 /// `TERRAIN_HEIGHT`, flat for the start pad, and one flat point each time the grass counter
 /// restarts (gym's `oneshot` step).
 pub fn generate_terrain<R: Rng>(rng: &mut R, y_out: &mut [f64; TERRAIN_LENGTH]) {
+    let draw = |d: TerrainDraw| -> Result<f64, std::convert::Infallible> {
+        Ok(match d {
+            TerrainDraw::Kick => rng.gen_range(-1.0..1.0),
+            TerrainDraw::Counter => {
+                rng.gen_range(TERRAIN_GRASS as i64 / 2..TERRAIN_GRASS as i64) as f64
+            }
+        })
+    };
+    let Ok(()) = terrain_from(draw, y_out);
+}
+
+/// [`generate_terrain`] with the random numbers from `draw`, asked for in the order gym draws
+/// them (a counter is given as its integer value).
+///
+/// # Errors
+/// The first error of `draw`.
+pub fn terrain_from<E>(
+    mut draw: impl FnMut(TerrainDraw) -> Result<f64, E>,
+    y_out: &mut [f64; TERRAIN_LENGTH],
+) -> Result<(), E> {
     let mut velocity = 0.0_f64;
     let mut y = TERRAIN_HEIGHT;
     let mut counter = TERRAIN_STARTPAD as i64;
@@ -461,7 +490,7 @@ pub fn generate_terrain<R: Rng>(rng: &mut R, y_out: &mut [f64; TERRAIN_LENGTH]) 
         if !oneshot {
             velocity = 0.8 * velocity + 0.01 * np_sign(TERRAIN_HEIGHT - y);
             if i > TERRAIN_STARTPAD {
-                velocity += rng.gen_range(-1.0..1.0) / SCALE;
+                velocity += draw(TerrainDraw::Kick)? / SCALE;
             }
             y += velocity;
         }
@@ -469,10 +498,12 @@ pub fn generate_terrain<R: Rng>(rng: &mut R, y_out: &mut [f64; TERRAIN_LENGTH]) 
         *out = y;
         counter -= 1;
         if counter == 0 {
-            counter = rng.gen_range(TERRAIN_GRASS as i64 / 2..TERRAIN_GRASS as i64);
+            // A counter is an integer of [5, 10) (checked by the caller's `draw`).
+            counter = draw(TerrainDraw::Counter)? as i64;
             oneshot = true;
         }
     }
+    Ok(())
 }
 
 /// A BipedalWalker episode in progress: one Box2D world.
@@ -758,6 +789,91 @@ impl Env for BipedEnv {
             }
         };
         self.build(push).map_err(state_err)?;
+        self.prev_shaping = None;
+        let w = self.walker()?;
+        self.advance(&w, &[0.0; ACT_DIM], obs)?;
+        Ok(())
+    }
+
+    fn start_draws(&self) -> Vec<crate::StartDraw> {
+        vec![
+            crate::StartDraw::Terrain {
+                length: TERRAIN_LENGTH,
+                startpad: TERRAIN_STARTPAD,
+                grass: TERRAIN_GRASS,
+            },
+            // gym's clouds: TERRAIN_LENGTH / 20 of them, each one x and five (x, y) jitters.
+            crate::StartDraw::Skip {
+                n: TERRAIN_LENGTH / 20 * 11,
+            },
+            crate::StartDraw::Uniform {
+                low: -INITIAL_RANDOM,
+                high: INITIAL_RANDOM,
+                n: 1,
+            },
+        ]
+    }
+
+    fn reset_from(&mut self, draws: &[f64], obs: &mut [f64]) -> Result<(), Error> {
+        check_len(TASK, "observation", OBS_DIM, obs.len())?;
+        let bad = |message: String| Error::Draws {
+            task: TASK,
+            message,
+        };
+        let Some((&push, terrain)) = draws.split_last() else {
+            return Err(bad(
+                "none given: give the terrain's draws, then the hull push".into(),
+            ));
+        };
+        if !(push.is_finite() && (-INITIAL_RANDOM..INITIAL_RANDOM).contains(&push)) {
+            return Err(bad(format!(
+                "the hull push (the last value) is {push}: gym draws it from \
+                 [-{INITIAL_RANDOM}, {INITIAL_RANDOM})"
+            )));
+        }
+        let mut next = terrain.iter().copied().enumerate();
+        let grass = (TERRAIN_GRASS as i64 / 2) as f64..TERRAIN_GRASS as f64;
+        let mut heights = [0.0; TERRAIN_LENGTH];
+        terrain_from(
+            |d| {
+                let Some((k, v)) = next.next() else {
+                    return Err(bad(format!(
+                        "the terrain needs more than the {} values given before the push",
+                        terrain.len()
+                    )));
+                };
+                let fits = match d {
+                    TerrainDraw::Kick => (-1.0..1.0).contains(&v),
+                    TerrainDraw::Counter => grass.contains(&v) && v.fract() == 0.0,
+                };
+                if fits {
+                    Ok(v)
+                } else {
+                    Err(bad(format!(
+                        "value {k} is {v}, drawn as {}",
+                        match d {
+                            TerrainDraw::Kick => "a velocity kick in [-1, 1)".to_string(),
+                            TerrainDraw::Counter => format!(
+                                "a grass counter, an integer of [{}, {})",
+                                grass.start, grass.end
+                            ),
+                        }
+                    )))
+                }
+            },
+            &mut heights,
+        )?;
+        if let Some((k, _)) = next.next() {
+            return Err(bad(format!(
+                "the terrain took {k} values; {} given before the push",
+                terrain.len()
+            )));
+        }
+        self.terrain_y = match self.model.opts.terrain {
+            BipedTerrain::Reference => REFERENCE_TERRAIN_Y,
+            BipedTerrain::Seeded => heights,
+        };
+        self.build([push, 0.0]).map_err(state_err)?;
         self.prev_shaping = None;
         let w = self.walker()?;
         self.advance(&w, &[0.0; ACT_DIM], obs)?;

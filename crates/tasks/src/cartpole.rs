@@ -240,6 +240,22 @@ impl Env for CartPoleEnv {
         Ok(())
     }
 
+    fn start_draws(&self) -> Vec<crate::StartDraw> {
+        vec![crate::StartDraw::Uniform {
+            low: -0.05,
+            high: 0.05,
+            n: 4,
+        }]
+    }
+
+    fn reset_from(&mut self, draws: &[f64], obs: &mut [f64]) -> Result<(), Error> {
+        check_len("cartpole", "observation", 4, obs.len())?;
+        crate::check_draws("cartpole", 4, draws)?;
+        self.state.copy_from_slice(draws);
+        self.write_obs(obs);
+        Ok(())
+    }
+
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         check_len("cartpole", "action", 1, action.len())?;
         check_len("cartpole", "observation", 4, obs.len())?;

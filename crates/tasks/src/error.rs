@@ -53,4 +53,12 @@ pub enum Error {
         /// Parameters given.
         got: usize,
     },
+    /// The random draws given to [`crate::Env::reset_from`] are not the ones gym's `reset` makes.
+    #[error("{task}: the start draws do not fit gym's reset: {message}")]
+    Draws {
+        /// Task name.
+        task: &'static str,
+        /// What is wrong with them.
+        message: String,
+    },
 }

@@ -144,6 +144,7 @@ impl Locomotion for Hopper {
     const FRAME_SKIP: usize = FRAME_SKIP;
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
+    const START_NOISE: [crate::StartDraw; 2] = planar::start_noise(Self::QDIMS);
     type Options = HopperOptions;
     type Body = HopperBody;
 

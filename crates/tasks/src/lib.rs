@@ -61,6 +61,46 @@ impl std::str::FromStr for Reset {
     }
 }
 
+/// One group of the random numbers gym's `reset` draws from its generator, in order
+/// ([`Env::start_draws`]); [`Env::reset_from`] takes them as drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum StartDraw {
+    /// `np_random.uniform(low, high, size=n)`, given as drawn.
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound (exclusive).
+        high: f64,
+        /// How many.
+        n: usize,
+    },
+    /// `scale * np_random.standard_normal(n)`, given scaled.
+    Normal {
+        /// The factor gym multiplies the draws by.
+        scale: f64,
+        /// How many.
+        n: usize,
+    },
+    /// The draws of gym BipedalWalker's normal terrain (`_generate_terrain(hardcore=False)`),
+    /// given in the order made: a `uniform(-1, 1)` kick for every point after the start pad
+    /// that is not a grass restart, and an `integers(grass / 2, grass)` counter each time the
+    /// counter (`startpad` at first) runs out.
+    Terrain {
+        /// Terrain points.
+        length: usize,
+        /// Flat points at the start.
+        startpad: usize,
+        /// The grass counter's bound.
+        grass: usize,
+    },
+    /// `n` scalar `uniform` draws that only move the generator on (gym's clouds): not given.
+    Skip {
+        /// How many.
+        n: usize,
+    },
+}
+
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Step {
@@ -101,6 +141,27 @@ pub trait Env: AsAny + Send {
     /// # Errors
     /// When `obs` has the wrong length.
     fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error>;
+    /// Start an episode from the random numbers gym's own `reset` draws, in the order it draws
+    /// them, and write the first observation into `obs`. A caller that holds gym's generator
+    /// (numpy's `np_random`, in the Python package) so starts every episode exactly where gym
+    /// would, whatever the seed. What each task takes:
+    ///
+    /// - CartPole: the 4 state values (`uniform(-0.05, 0.05, 4)`).
+    /// - Ant, Walker2d, Hopper: the noise added to `qpos` (`nq` values), then to `qvel` (`nv`),
+    ///   as gym computes them (Ant: `uniform(-0.1, 0.1, nq)` and `0.1 * standard_normal(nv)`;
+    ///   the planar walkers `uniform(-5e-3, 5e-3, ·)` for both).
+    /// - BipedalWalker: the terrain generator's draws in order — each `uniform(-1, 1)` velocity
+    ///   kick and each grass counter `integers(5, 10)` as it is drawn — then the hull push
+    ///   `uniform(-INITIAL_RANDOM, INITIAL_RANDOM)` (the clouds' draws in between only move
+    ///   gym's generator on and are not given).
+    ///
+    /// # Errors
+    /// [`Error::Draws`] when the draws are too few, too many, or not values gym can draw;
+    /// [`Error::BufferLength`] for a wrong `obs`.
+    fn reset_from(&mut self, draws: &[f64], obs: &mut [f64]) -> Result<(), Error>;
+    /// The draws gym's `reset` makes for this environment, in order: what a caller holding
+    /// gym's generator draws and gives to [`Env::reset_from`].
+    fn start_draws(&self) -> Vec<StartDraw>;
     /// Apply `action`, advance one control step, write the next observation into `obs`.
     ///
     /// # Errors
@@ -157,6 +218,27 @@ pub struct TaskOptions {
     pub walker2d: walker2d::WalkerOptions,
     /// Hopper switches.
     pub hopper: hopper::HopperOptions,
+}
+
+impl TaskOptions {
+    /// Every task as Gymnasium's own env (CartPole-v1, BipedalWalker-v3, Ant-v4, Walker2d-v4,
+    /// Hopper-v4 with their default arguments) rather than the authors' variant: gym's MJCF
+    /// (Ant's torso at 0.75, Walker2d's left-foot friction 1.9), healthy reward 1 and gym's
+    /// healthy ranges, the Biped's hip anchor `−8/30` on generated terrain. The Python package's
+    /// envs use it by default (`docs/fidelity.md`, "Gymnasium variant").
+    pub fn gymnasium() -> Self {
+        TaskOptions {
+            cartpole: cartpole::CartPoleOptions::default(),
+            biped: biped::BipedOptions {
+                hip_anchor: morph::biped::HipAnchor::Gym,
+                terrain: biped::BipedTerrain::Seeded,
+                ..biped::BipedOptions::default()
+            },
+            ant: ant::AntOptions::gym(),
+            walker2d: walker2d::WalkerOptions::gym(),
+            hopper: hopper::HopperOptions::gym(),
+        }
+    }
 }
 
 /// Builds a task's model of a body under the task options.
@@ -306,6 +388,12 @@ impl Env for TaskEnv {
     fn reset(&mut self, reset: Reset, obs: &mut [f64]) -> Result<(), Error> {
         self.0.reset(reset, obs)
     }
+    fn reset_from(&mut self, draws: &[f64], obs: &mut [f64]) -> Result<(), Error> {
+        self.0.reset_from(draws, obs)
+    }
+    fn start_draws(&self) -> Vec<StartDraw> {
+        self.0.start_draws()
+    }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         self.0.step(action, obs)
     }
@@ -365,6 +453,23 @@ impl<L: locomotion::Locomotion> Model for locomotion::LocomotionModel<L> {
     }
     fn mujoco_model(&self) -> Option<&Arc<mujoco::Model>> {
         Some(self.mujoco())
+    }
+}
+
+/// [`Error::Draws`] of `task` unless `draws` has `expected` values, all finite.
+pub(crate) fn check_draws(task: &'static str, expected: usize, draws: &[f64]) -> Result<(), Error> {
+    if draws.len() != expected {
+        return Err(Error::Draws {
+            task,
+            message: format!("{} values given, {expected} expected", draws.len()),
+        });
+    }
+    match draws.iter().position(|d| !d.is_finite()) {
+        Some(k) => Err(Error::Draws {
+            task,
+            message: format!("value {k} is {}", draws[k]),
+        }),
+        None => Ok(()),
     }
 }
 

@@ -22,7 +22,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use registry::Task;
 
-use crate::{check_len, Env, Error, Reset, Step};
+use crate::{check_draws, check_len, Env, Error, Reset, Step};
 
 /// The reward terms every locomotion task shares.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,6 +94,8 @@ pub trait Locomotion: Sized + Send + Sync + 'static {
     fn prepare(model: &Model) -> Result<Self, String>;
     /// The shared reward terms of `opts`.
     fn terms(opts: &Self::Options) -> RewardTerms;
+    /// gym's reset draws: the noise added to `qpos`, then to `qvel` ([`crate::Env::start_draws`]).
+    const START_NOISE: [crate::StartDraw; 2];
     /// gym's reset distribution: add noise to `qpos` (already `qpos0`) and `qvel` (zeros).
     fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]);
     /// The coordinate whose change per second is rewarded.
@@ -348,6 +350,30 @@ impl<L: Locomotion> Env for LocomotionEnv<L> {
         Ok(())
     }
 
+    fn start_draws(&self) -> Vec<crate::StartDraw> {
+        L::START_NOISE.to_vec()
+    }
+
+    fn reset_from(&mut self, draws: &[f64], obs: &mut [f64]) -> Result<(), Error> {
+        check_len(L::TASK.name(), "observation", L::OBS_DIM, obs.len())?;
+        let nq = self.model.init_qpos.len();
+        let nv = self.data.qvel().len();
+        check_draws(L::TASK.name(), nq + nv, draws)?;
+        self.data.reset();
+        let (qpos, qvel) = self.data.state_mut();
+        // gym: `init_qpos + noise`, `init_qvel + noise` with `init_qvel` all zeros.
+        for ((q, q0), d) in qpos.iter_mut().zip(&self.model.init_qpos).zip(draws) {
+            *q = q0 + d;
+        }
+        for (v, d) in qvel.iter_mut().zip(&draws[nq..]) {
+            *v = 0.0 + d;
+        }
+        self.data.forward();
+        self.warnings = self.data.warnings();
+        self.model.task.observe(&self.data, obs);
+        Ok(())
+    }
+
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         check_len(L::TASK.name(), "action", L::ACT_DIM, action.len())?;
         check_len(L::TASK.name(), "observation", L::OBS_DIM, obs.len())?;
@@ -397,6 +423,22 @@ pub(crate) mod planar {
 
     /// Pose columns: the torso's x and z and its angle.
     pub(crate) const POSE: &[&str] = &["torso_x", "torso_z", "torso_angle"];
+
+    /// gym's draws for `(nq, nv)` coordinates: `uniform(-5e-3, 5e-3)` for each.
+    pub(crate) const fn start_noise((nq, nv): (usize, usize)) -> [crate::StartDraw; 2] {
+        [
+            crate::StartDraw::Uniform {
+                low: -5e-3,
+                high: 5e-3,
+                n: nq,
+            },
+            crate::StartDraw::Uniform {
+                low: -5e-3,
+                high: 5e-3,
+                n: nv,
+            },
+        ]
+    }
 
     /// U(±5e-3) on every `qpos` and `qvel` coordinate.
     pub(crate) fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {

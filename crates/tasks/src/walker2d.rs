@@ -140,6 +140,7 @@ impl Locomotion for Walker2d {
     const FRAME_SKIP: usize = FRAME_SKIP;
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
+    const START_NOISE: [crate::StartDraw; 2] = planar::start_noise(Self::QDIMS);
     type Options = WalkerOptions;
     type Body = WalkerLimbs;
 

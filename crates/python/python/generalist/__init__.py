@@ -1,0 +1,92 @@
+"""generalist: evolving generalist controllers that keep working when a robot's body changes
+(Triebold & Yaman, GECCO '24), natively.
+
+- :func:`make` — a Gymnasium env of a task on any body (also ``gymnasium.make("generalist/Ant-v0",
+  body=(0.3, 0.6))`` once this package is imported).
+- :func:`make_vec` — many bodies at once, stepped in native threads.
+- :class:`Evaluator` / :func:`evaluate` — whole episodes of a population on a list of bodies.
+- :class:`Controller` — a saved controller: ``act(obs)``, ``params``, ``network``.
+- :func:`evolve`, :func:`evaluate_run`, :func:`read_run`, :func:`read_study` — runs and
+  studies, their tables as pandas DataFrames.
+- :func:`spaces` — each task's body spaces and parameters; :func:`rollout` — one episode as
+  ``generalist rollout`` runs it.
+"""
+from __future__ import annotations
+
+import io
+from typing import Any, Dict, List, Optional, Sequence
+
+from . import _native
+from ._options import Options, to_json
+from .envs import ENV_IDS, TASKS, GeneralistEnv, make, register_all, task_info
+from .policy import Controller, Evaluator, evaluate
+from .runs import Run, Study, evaluate_run, evolve, read_run, read_study
+from .vector import GeneralistVectorEnv, make_vec
+
+__version__: str = _native.__version__
+
+register_all()
+
+
+def tasks() -> List[str]:
+    """The task names."""
+    return list(TASKS)
+
+
+def spaces(task: str) -> Dict[str, List[Dict[str, Any]]]:
+    """The body spaces of ``task``: each space's parameters (name, CSV column with unit, unit,
+    default, accepted range)."""
+    return {s["name"]: s["params"] for s in task_info(task)["spaces"]}
+
+
+def rollout(
+    controller: Controller,
+    body: Sequence[float],
+    *,
+    space: str = "paper",
+    options: Options = "paper",
+    reset: str = "reference",
+    max_steps: Optional[int] = None,
+) -> Dict[str, Any]:
+    """One episode of ``controller`` on ``body`` exactly as ``generalist rollout`` runs it:
+    ``reward``, ``steps``, ``terminated``, ``unstable`` and the per-step ``trace`` (a
+    DataFrame when pandas is installed, else the CSV text)."""
+    n = controller.network
+    reward, steps, terminated, unstable, trace = _native.rollout(
+        controller.task,
+        [float(v) for v in body],
+        [float(v) for v in controller.params],
+        space,
+        n["variant"],
+        to_json(options),
+        reset,
+        max_steps,
+    )
+    try:
+        import pandas
+
+        table: Any = pandas.read_csv(io.StringIO(trace))
+    except ImportError:
+        table = trace
+    return {"reward": reward, "steps": steps, "terminated": terminated, "unstable": unstable, "trace": table}
+
+
+__all__ = [
+    "ENV_IDS",
+    "Controller",
+    "Evaluator",
+    "GeneralistEnv",
+    "GeneralistVectorEnv",
+    "Run",
+    "Study",
+    "evaluate",
+    "evaluate_run",
+    "evolve",
+    "make",
+    "make_vec",
+    "read_run",
+    "read_study",
+    "rollout",
+    "spaces",
+    "tasks",
+]

@@ -1,0 +1,56 @@
+"""The random numbers Gymnasium's own ``reset`` draws, drawn from the env's ``np_random``.
+
+The native env says which draws its task's ``reset`` makes (``start_draws``): groups of
+``uniform``, ``normal`` (scaled standard normals), BipedalWalker's ``terrain`` generator, and
+``skip`` (draws that only move the generator on, such as the Biped's clouds). Drawing them here,
+with numpy's own generator in Gymnasium's order, starts every episode exactly where
+Gymnasium's env would start it for the same seed.
+"""
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, List
+
+import numpy as np
+
+
+def groups(spec_json: str) -> List[Dict[str, Any]]:
+    """The draw groups of a native env's ``start_draws()``."""
+    return json.loads(spec_json)
+
+
+def draw(rng: np.random.Generator, spec: List[Dict[str, Any]]) -> np.ndarray:
+    """Draw one episode's start from ``rng`` as Gymnasium's ``reset`` would."""
+    out: List[np.ndarray] = []
+    for g in spec:
+        kind = g["kind"]
+        if kind == "uniform":
+            out.append(np.asarray(rng.uniform(low=g["low"], high=g["high"], size=g["n"]), dtype=np.float64))
+        elif kind == "normal":
+            out.append(np.asarray(g["scale"] * rng.standard_normal(g["n"]), dtype=np.float64))
+        elif kind == "terrain":
+            out.append(_terrain(rng, g["length"], g["startpad"], g["grass"]))
+        elif kind == "skip":
+            for _ in range(g["n"]):
+                rng.uniform(0.0, 1.0)
+        else:  # pragma: no cover - a native module newer than this file
+            raise ValueError(f"unknown start draw kind {kind!r}: update the generalist package")
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+def _terrain(rng: np.random.Generator, length: int, startpad: int, grass: int) -> np.ndarray:
+    """The normal terrain's draws in the order made: a kick for every point after the start pad
+    that is not a grass restart, and a new counter each time the counter runs out."""
+    draws: List[float] = []
+    counter = startpad
+    oneshot = False
+    for i in range(length):
+        if not oneshot and i > startpad:
+            draws.append(float(rng.uniform(-1, 1)))
+        oneshot = False
+        counter -= 1
+        if counter == 0:
+            counter = int(rng.integers(grass // 2, grass))
+            draws.append(float(counter))
+            oneshot = True
+    return np.asarray(draws, dtype=np.float64)

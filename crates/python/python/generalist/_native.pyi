@@ -1,0 +1,107 @@
+"""Type stubs of the native module (use the ``generalist`` package, not this module)."""
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def tasks() -> List[Dict[str, Any]]: ...
+def options_json(preset: str) -> str: ...
+def run_options(path: str) -> str: ...
+def evolve(
+    out: str,
+    options: Dict[str, Any],
+    resume: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], None]] = None,
+    checkpoint_secs: float = 30.0,
+    stop_after: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]: ...
+def evaluate_run(run: str, sets: List[str], threads: Optional[int] = None) -> List[str]: ...
+def rollout(
+    task: str,
+    body: Sequence[float],
+    params: Sequence[float],
+    space: str = "paper",
+    network: str = "reference",
+    options: Optional[str] = None,
+    reset: str = "reference",
+    max_steps: Optional[int] = None,
+) -> Tuple[float, int, bool, bool, str]: ...
+
+class Env:
+    task: str
+    body: List[float]
+    space: str
+    obs_dim: int
+    act_dim: int
+    dt: float
+    pose_columns: List[str]
+    def __init__(
+        self,
+        task: str,
+        body: Sequence[float],
+        space: str = "paper",
+        options: Optional[str] = None,
+        render_size: Optional[Tuple[int, int]] = None,
+    ) -> None: ...
+    def spaces(self) -> Dict[str, Any]: ...
+    def start_draws(self) -> str: ...
+    def reset_from(self, draws: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def reset(self, mode: str) -> npt.NDArray[np.float64]: ...
+    def step(self, action: npt.NDArray[np.float64]) -> Tuple[npt.NDArray[np.float64], float, bool, bool]: ...
+    def pose(self) -> List[float]: ...
+    def render(self) -> npt.NDArray[np.uint8]: ...
+
+class VecEnv:
+    num_envs: int
+    obs_dim: int
+    act_dim: int
+    bodies: List[List[float]]
+    def __init__(
+        self,
+        task: str,
+        bodies: Sequence[Sequence[float]],
+        space: str = "paper",
+        options: Optional[str] = None,
+        threads: Optional[int] = None,
+    ) -> None: ...
+    def spaces(self) -> Dict[str, Any]: ...
+    def start_draws(self) -> str: ...
+    def reset_from(self, i: int, draws: npt.NDArray[np.float64]) -> None: ...
+    def reset(self, i: int, mode: str) -> None: ...
+    def observations(self) -> npt.NDArray[np.float64]: ...
+    def step(
+        self, actions: npt.NDArray[np.float64], skip: npt.NDArray[np.bool_]
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
+
+class Evaluator:
+    n_params: int
+    n_bodies: int
+    env_steps: int
+    unstable_episodes: int
+    def __init__(
+        self,
+        task: str,
+        bodies: Sequence[Sequence[float]],
+        space: str = "paper",
+        network: str = "reference",
+        reset: str = "reference",
+        seed: int = 0,
+        max_steps: Optional[int] = None,
+        options: Optional[str] = None,
+        threads: Optional[int] = None,
+    ) -> None: ...
+    def __call__(self, params: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+
+class Controller:
+    task: str
+    cluster: Optional[int]
+    params: npt.NDArray[np.float64]
+    network: Dict[str, Any]
+    @staticmethod
+    def load(path: str) -> "Controller": ...
+    @staticmethod
+    def from_params(task: str, params: npt.NDArray[np.float64], network: str = "reference") -> "Controller": ...
+    def act(self, obs: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...

@@ -1,0 +1,207 @@
+"""Gymnasium envs of the generalist tasks for any body, stepped by the native simulators."""
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Sequence, Tuple
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from . import _draws, _native
+from ._options import Options, is_gymnasium, to_json
+
+#: The facts of every task, from the registry (name, title, Gymnasium id and step limit,
+#: body spaces with their parameters, network, episode length, threshold).
+TASKS: Dict[str, Dict[str, Any]] = {t["name"]: t for t in _native.tasks()}
+
+#: The Gymnasium id of each task: ``generalist/<Gymnasium's name>-v0``.
+ENV_IDS: Dict[str, str] = {name: f"generalist/{t['gym_id'].split('-v')[0]}-v0" for name, t in TASKS.items()}
+
+RESETS = ("gymnasium", "reference")
+
+
+def task_info(task: str) -> Dict[str, Any]:
+    """The registry's facts of ``task``, by name or alias (``ValueError`` for an unknown one)."""
+    key = task.lower()
+    for name, t in TASKS.items():
+        if key == name or key in t["aliases"]:
+            return t
+    raise ValueError(f"unknown task {task!r}: give one of {', '.join(TASKS)}")
+
+
+def _gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Space, spaces.Space, Optional[np.ndarray]]:
+    dtype = np.float32 if d["obs_float32"] else np.float64
+    high = np.asarray(d["obs_high"], dtype=np.float64).astype(dtype)
+    obs = spaces.Box(-high, high, dtype=dtype)
+    a = d["action"]
+    if a["kind"] == "discrete":
+        values = np.asarray(a["values"], dtype=np.float64)
+        return obs, spaces.Discrete(len(values)), values
+    low = np.asarray(a["low"], dtype=np.float32)
+    hi = np.asarray(a["high"], dtype=np.float32)
+    return obs, spaces.Box(low, hi, dtype=np.float32), None
+
+
+class GeneralistEnv(gymnasium.Env):
+    """A generalist task on one body, as a Gymnasium env.
+
+    Args:
+        task: ``cartpole``, ``biped``, ``ant``, ``walker2d`` or ``hopper``.
+        body: the body's parameters in ``space`` (``generalist.spaces(task)`` lists them);
+            ``None`` is the task's default body.
+        space: the body space, ``paper`` (the paper's two parameters) or a per-limb space.
+        options: ``"gymnasium"`` (default: Gymnasium's own env, e.g. Ant-v4 with its healthy
+            reward), ``"paper"`` (the authors' variant that evolution runs), a run directory
+            (that run's options), or a dict of task options.
+        reset: ``"gymnasium"`` (default: each ``reset(seed=)`` draws the start from the env's
+            ``np_random`` exactly as Gymnasium does, so seeds give Gymnasium's starts) or
+            ``"reference"`` (every episode from the seed-0 start, as the authors evaluate).
+        render_mode: ``None`` or ``"rgb_array"``.
+        render_size: ``(width, height)`` of ``render()``'s pictures.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(
+        self,
+        task: str,
+        body: Optional[Sequence[float]] = None,
+        space: str = "paper",
+        options: Options = "gymnasium",
+        reset: str = "gymnasium",
+        render_mode: Optional[str] = None,
+        render_size: Tuple[int, int] = (600, 400),
+    ):
+        if reset not in RESETS:
+            raise ValueError(f"reset is {reset!r}: give one of {', '.join(RESETS)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode is {render_mode!r}: give None or 'rgb_array'")
+        info = task_info(task)
+        if body is None:
+            if space != "paper":
+                raise ValueError(f"give the body of space {space!r}: the default body is the paper space's")
+            body = info["default_body"]
+        self._native = _native.Env(
+            task,
+            [float(v) for v in body],
+            space,
+            to_json(options),
+            tuple(render_size) if render_mode == "rgb_array" else None,
+        )
+        self.task = info["name"]
+        self.info = info
+        self.render_mode = render_mode
+        self._reset_mode = reset
+        self._draws = _draws.groups(self._native.start_draws())
+        self.observation_space, self.action_space, self._discrete = _gym_spaces(self._native.spaces())
+        self._obs_dtype = self.observation_space.dtype
+        self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self._native.dt)))
+        self.gymnasium_variant = is_gymnasium(options)
+
+    @property
+    def body(self) -> Tuple[float, ...]:
+        """The body's parameters."""
+        return tuple(self._native.body)
+
+    @property
+    def space(self) -> str:
+        """The body space's name."""
+        return self._native.space
+
+    @property
+    def dt(self) -> float:
+        """Simulated seconds per step."""
+        return self._native.dt
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Start an episode; ``seed`` seeds ``np_random`` as in every Gymnasium env."""
+        super().reset(seed=seed)
+        if self._reset_mode == "reference":
+            obs = self._native.reset("reference")
+        else:
+            obs = self._native.reset_from(_draws.draw(self.np_random, self._draws))
+        return obs.astype(self._obs_dtype, copy=False), {}
+
+    def output_to_action(self, output: np.ndarray):
+        """The env action for a controller output (a discrete task: the action whose force has
+        the output's sign)."""
+        if self._discrete is None:
+            return np.asarray(output, dtype=np.float32)
+        return int(np.asarray(output).reshape(-1)[0] > 0)
+
+    def _native_action(self, action) -> np.ndarray:
+        if self._discrete is not None:
+            k = int(action)
+            if not 0 <= k < len(self._discrete):
+                raise ValueError(f"action {action!r} is not in {self.action_space}")
+            return self._discrete[k : k + 1]
+        return np.ascontiguousarray(action, dtype=np.float64).reshape(-1)
+
+    def step(self, action):
+        """One step: ``(obs, reward, terminated, truncated, info)``; an unstable simulation
+        ends the episode with ``info["unstable"] = True``."""
+        obs, reward, terminated, unstable = self._native.step(self._native_action(action))
+        info: Dict[str, Any] = {}
+        if unstable:
+            info["unstable"] = True
+            terminated = True
+        return obs.astype(self._obs_dtype, copy=False), float(reward), bool(terminated), False, info
+
+    def render(self):
+        """The current state as an ``(h, w, 3)`` uint8 picture (``render_mode="rgb_array"``)."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without render_mode: make the env with render_mode='rgb_array'")
+            return None
+        return self._native.render()
+
+    def pose(self) -> Dict[str, float]:
+        """The body's absolute pose now (e.g. the torso's position)."""
+        return dict(zip(self._native.pose_columns, self._native.pose()))
+
+
+def _default_steps(task: str, options: Options) -> int:
+    info = task_info(task)
+    return info["max_episode_steps"] if is_gymnasium(options) else info["max_steps"]
+
+
+def make(
+    task: str,
+    body: Optional[Sequence[float]] = None,
+    *,
+    space: str = "paper",
+    options: Options = "gymnasium",
+    reset: str = "gymnasium",
+    render_mode: Optional[str] = None,
+    render_size: Tuple[int, int] = (600, 400),
+    max_episode_steps: Optional[int] = None,
+) -> gymnasium.Env:
+    """A Gymnasium env of ``task`` on ``body`` (see :class:`GeneralistEnv`), made through
+    ``gymnasium.make`` with its usual wrappers. The step limit is Gymnasium's for the
+    ``gymnasium`` options (500 for CartPole, 1600 BipedalWalker, 1000 the MuJoCo tasks) and the
+    paper's episode length (``n_step + 1``) otherwise.
+    """
+    info = task_info(task)
+    steps = max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
+    return gymnasium.make(
+        ENV_IDS[info["name"]],
+        body=body,
+        space=space,
+        options=options,
+        reset=reset,
+        render_mode=render_mode,
+        render_size=render_size,
+        max_episode_steps=steps,
+    )
+
+
+def register_all() -> None:
+    """Register ``generalist/<Task>-v0`` for every task (done on ``import generalist``)."""
+    for name, env_id in ENV_IDS.items():
+        if env_id in gymnasium.registry:
+            continue
+        gymnasium.register(
+            id=env_id,
+            entry_point="generalist.envs:GeneralistEnv",
+            kwargs={"task": name},
+            max_episode_steps=TASKS[name]["max_episode_steps"],
+        )

@@ -1,0 +1,138 @@
+"""Controllers and whole-episode evaluation for evolution strategies."""
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._options import Options, to_json
+from .envs import task_info
+
+
+class Controller:
+    """A controller network with its weights, as the Rust code runs it.
+
+    ``Controller.load("RUN/controllers/cluster-0.json")`` reads a saved one;
+    ``Controller.from_params(task, params)`` makes one from a parameter vector.
+    """
+
+    def __init__(self, native: "_native.Controller"):
+        self._native = native
+
+    @classmethod
+    def load(cls, path: Union[str, "os.PathLike[str]"]) -> "Controller":
+        """The controller saved in ``path`` (``ValueError`` for a malformed file, ``OSError``
+        for one that cannot be read)."""
+        return cls(_native.Controller.load(os.fspath(path)))
+
+    @classmethod
+    def from_params(cls, task: str, params: Sequence[float], network: str = "reference") -> "Controller":
+        """A controller of ``task``'s network (``reference`` or ``paper`` variant) with
+        weights ``params``."""
+        return cls(_native.Controller.from_params(task, np.ascontiguousarray(params, dtype=np.float64), network))
+
+    @property
+    def task(self) -> str:
+        """The task it controls."""
+        return self._native.task
+
+    @property
+    def cluster(self) -> Optional[int]:
+        """The cluster it was saved for (None when made from parameters)."""
+        return self._native.cluster
+
+    @property
+    def params(self) -> np.ndarray:
+        """The weights (a copy)."""
+        return self._native.params
+
+    @property
+    def network(self) -> Dict[str, Any]:
+        """``layout`` ``[inputs, hidden, outputs]``, ``variant``, ``n_params`` and the
+        activation of each layer."""
+        return self._native.network
+
+    def forward(self, obs: np.ndarray) -> np.ndarray:
+        """The network's outputs for one observation (1-D) or a batch (2-D), float64."""
+        x = np.asarray(obs, dtype=np.float64)
+        single = x.ndim == 1
+        out = self._native.act(np.ascontiguousarray(x.reshape(1, -1) if single else x))
+        return out[0] if single else out
+
+    def act(self, obs: np.ndarray):
+        """The env action for ``obs`` (one, or a batch): the network's outputs, or for a
+        discrete task (CartPole) the action whose force has the output's sign."""
+        out = self.forward(obs)
+        if task_info(self.task)["discrete"]:
+            return (out[..., 0] > 0).astype(np.int64) if out.ndim > 1 else int(out[0] > 0)
+        return out
+
+    def __repr__(self) -> str:
+        n = self.network
+        return f"Controller(task={self.task!r}, layout={n['layout']}, variant={n['variant']!r})"
+
+
+class Evaluator:
+    """Whole episodes of many controllers on a fixed list of bodies, compiled once and run in
+    native threads without the GIL — what an EvoTorch ``Problem`` needs. Calling it with a
+    ``(popsize, n_params)`` array returns ``(popsize, n_bodies)`` rewards (−inf for an episode
+    whose simulation went unstable); the numbers do not depend on ``threads``.
+
+    ``options`` defaults to ``"paper"``: the authors' variant that ``generalist evolve`` runs.
+    """
+
+    def __init__(
+        self,
+        task: str,
+        bodies: Sequence[Sequence[float]],
+        *,
+        network: str = "reference",
+        space: str = "paper",
+        reset: str = "reference",
+        seed: int = 0,
+        max_steps: Optional[int] = None,
+        options: Options = "paper",
+        threads: Optional[int] = None,
+    ):
+        self.task = task_info(task)["name"]
+        self._native = _native.Evaluator(
+            task,
+            [[float(v) for v in b] for b in bodies],
+            space,
+            network,
+            reset,
+            seed,
+            max_steps,
+            to_json(options),
+            threads,
+        )
+
+    @property
+    def n_params(self) -> int:
+        """Parameters of one controller."""
+        return self._native.n_params
+
+    @property
+    def n_bodies(self) -> int:
+        """How many bodies."""
+        return self._native.n_bodies
+
+    @property
+    def env_steps(self) -> int:
+        """Environment steps run so far."""
+        return self._native.env_steps
+
+    def __call__(self, params: np.ndarray) -> np.ndarray:
+        p = np.ascontiguousarray(params, dtype=np.float64)
+        single = p.ndim == 1
+        out = self._native(p.reshape(1, -1) if single else p)
+        return out[0] if single else out
+
+
+def evaluate(params: np.ndarray, task: str, bodies: Sequence[Sequence[float]], **kwargs: Any) -> np.ndarray:
+    """Rewards of every row of ``params`` on every body: ``(popsize, n_bodies)``. Keyword
+    arguments as :class:`Evaluator` (make one Evaluator and call it repeatedly in a loop, so
+    the bodies are compiled once)."""
+    return Evaluator(task, bodies, **kwargs)(params)

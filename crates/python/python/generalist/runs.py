@@ -1,0 +1,229 @@
+"""Runs and studies from Python: evolve, score, and read their tables as DataFrames."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+from . import _native
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _progress_bar(progress: Union[bool, Callable[[Dict[str, Any]], None], None]):
+    """The callback for ``progress``: a tqdm bar (when tqdm is installed and ``progress`` is
+    True), the caller's own callable, or nothing. Returns ``(callback, close)``."""
+    if callable(progress):
+        return progress, lambda: None
+    if not progress:
+        return None, lambda: None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = None
+
+    def update(d: Dict[str, Any]) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(total=d["total"], unit=d["unit"], initial=0)
+        bar.n = d["done"]
+        bar.set_postfix(cluster=d["cluster"], best=f"{d['best']:.1f}", refresh=False)
+        bar.refresh()
+
+    def close() -> None:
+        if bar is not None:
+            bar.close()
+
+    return update, close
+
+
+def evolve(
+    task: Optional[str] = None,
+    *,
+    out: PathLike,
+    set_size: Optional[int] = None,
+    seed: Optional[int] = None,
+    resume: bool = False,
+    bodies: Union[PathLike, Sequence[Sequence[float]], None] = None,
+    space: str = "paper",
+    progress: Union[bool, Callable[[Dict[str, Any]], None]] = True,
+    threads: Optional[int] = None,
+    stop_after: Optional[int] = None,
+    checkpoint_secs: float = 30.0,
+    **options: Any,
+) -> Dict[str, Any]:
+    """Evolve a run into ``out`` with the Rust driver, as ``generalist evolve`` does.
+
+    ``options`` are the flags of ``generalist evolve --help`` with ``_`` for ``-``
+    (``schedule="random"``, ``generations=200``, ``algo="baseline"``, ``lattice="…"``, …).
+    ``bodies`` is a CSV file of bodies of ``space`` or a list of bodies: the learning set.
+    ``resume=True`` continues the interrupted run in ``out``. Progress goes to a tqdm bar when
+    tqdm is installed (or to ``progress(dict)`` if a callable). Ctrl-C writes a checkpoint and
+    raises ``KeyboardInterrupt``; run again with ``resume=True`` to continue. Returns the run's
+    summary (``status``, ``clusters``, ``generations``, ``evaluations``, …).
+    """
+    opts: Dict[str, Any] = dict(options)
+    if task is not None:
+        opts["task"] = task
+    if set_size is not None:
+        opts["set_size"] = set_size
+    if seed is not None:
+        opts["seed"] = seed
+    tmp = None
+    if bodies is not None:
+        opts["space"] = space
+        if isinstance(bodies, (str, os.PathLike)):
+            opts["bodies"] = os.fspath(bodies)
+        else:
+            tmp = _bodies_csv(task or "", space, bodies)
+            opts["bodies"] = tmp
+    elif space != "paper":
+        opts["space"] = space
+    callback, close = _progress_bar(progress)
+    try:
+        return _native.evolve(
+            os.fspath(out), opts, resume, callback, checkpoint_secs, stop_after, threads
+        )
+    finally:
+        close()
+        if tmp is not None:
+            os.unlink(tmp)
+
+
+def _bodies_csv(task: str, space: str, bodies: Sequence[Sequence[float]]) -> str:
+    """A temporary CSV of ``bodies`` with the space's column names."""
+    from .envs import task_info
+
+    info = task_info(task)
+    spaces = {s["name"]: s for s in info["spaces"]}
+    if space not in spaces:
+        raise ValueError(f"{info['name']} has no body space {space!r}: give one of {', '.join(spaces)}")
+    columns = [p["column"] for p in spaces[space]["params"]]
+    fd, path = tempfile.mkstemp(prefix="generalist-bodies-", suffix=".csv")
+    with os.fdopen(fd, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for b in bodies:
+            w.writerow([repr(float(v)) for v in b])
+    return path
+
+
+def evaluate_run(run: PathLike, sets: Sequence[str] = ("default", "local", "global"), threads: Optional[int] = None) -> List[str]:
+    """Score the run's saved controllers on the named sets, as ``generalist evaluate`` does
+    (writes ``RUN/eval/SET.csv`` and ``SET-scores.csv``). Returns the sets scored."""
+    return _native.evaluate_run(os.fspath(run), list(sets), threads)
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("read_run and read_study return pandas DataFrames: pip install pandas") from e
+    return pandas
+
+
+@dataclass
+class Run:
+    """One run directory's tables: ``runs`` (one row), ``generations`` (one row per
+    generation) and ``scores`` (one row per set × body), with the registry's column names and
+    units; ``manifest`` is its ``manifest.json``."""
+
+    path: Path
+    manifest: Dict[str, Any]
+    runs: Any
+    generations: Any
+    scores: Any
+    config: Dict[str, Any] = field(default_factory=dict)
+
+
+def _run_row(path: Path, m: Dict[str, Any]) -> Dict[str, Any]:
+    s = m.get("summary") or {}
+    stop = s.get("stop") or {}
+    return {
+        "run": path.name,
+        "task": m.get("task"),
+        "status": m.get("status"),
+        "algo": m.get("algo"),
+        "schedule": m.get("schedule"),
+        "set_size": m.get("set_size"),
+        "seed": m.get("seed"),
+        "generations_budget": m.get("generations"),
+        "threshold": m.get("threshold"),
+        "clusters": s.get("clusters"),
+        "generations": s.get("generations"),
+        "evaluations": s.get("evaluations"),
+        "generalist_mean": s.get("generalist_mean"),
+        "unstable_episodes": s.get("unstable_episodes"),
+        "env_steps": s.get("env_steps"),
+        "wall_s": s.get("wall_s"),
+        "stop_reason": stop.get("reason"),
+    }
+
+
+def read_run(run: PathLike) -> Run:
+    """The tables of the run in ``run`` as pandas DataFrames."""
+    pd = _pandas()
+    path = Path(run)
+    manifest_path = path / "manifest.json"
+    if not manifest_path.is_file():
+        raise FileNotFoundError(f"{path} is not a run directory (no manifest.json)")
+    try:
+        manifest = json.loads(manifest_path.read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{manifest_path} is not valid JSON: {e}") from e
+    gens_path = path / "generations.csv"
+    generations = pd.read_csv(gens_path) if gens_path.is_file() else pd.DataFrame()
+    frames = []
+    eval_dir = path / "eval"
+    if eval_dir.is_dir():
+        for f in sorted(eval_dir.glob("*-scores.csv")):
+            frames.append(pd.read_csv(f))
+    scores = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    runs = pd.DataFrame([_run_row(path, manifest)])
+    return Run(path, manifest, runs, generations, scores, manifest.get("config") or {})
+
+
+@dataclass
+class Study:
+    """A study's tables over all its runs that exist, each row with its ``run`` and
+    ``group``; ``plan`` is its ``study.json``, ``missing`` the planned runs not started."""
+
+    path: Path
+    plan: Dict[str, Any]
+    runs: Any
+    generations: Any
+    scores: Any
+    missing: List[str]
+
+
+def read_study(study: PathLike) -> Study:
+    """The tables of the study in ``study`` (a ``generalist study plan`` directory)."""
+    pd = _pandas()
+    path = Path(study)
+    plan_path = path / "study.json"
+    if not plan_path.is_file():
+        raise FileNotFoundError(f"{path} is not a study directory (no study.json)")
+    plan = json.loads(plan_path.read_text())
+    runs, gens, scores, missing = [], [], [], []
+    for r in plan.get("runs", []):
+        d = path / r["dir"]
+        if not (d / "manifest.json").is_file():
+            missing.append(r["dir"])
+            continue
+        one = read_run(d)
+        for frame, out in ((one.runs, runs), (one.generations, gens), (one.scores, scores)):
+            if len(frame):
+                frame = frame.copy()
+                frame["run"] = r["dir"]
+                frame.insert(0, "group", r["group"])
+                out.append(frame)
+
+    def cat(frames):
+        return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+    return Study(path, plan, cat(runs), cat(gens), cat(scores), missing)

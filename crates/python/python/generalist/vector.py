@@ -1,0 +1,130 @@
+"""Many bodies at once: a Gymnasium vector env stepped in native threads."""
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import gymnasium
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _draws, _native
+from ._options import Options, is_gymnasium, to_json
+from .envs import _default_steps, _gym_spaces, task_info
+
+
+class GeneralistVectorEnv(VectorEnv):
+    """One env per body of ``bodies``, all of ``task``, stepped together by native threads with
+    the GIL released: observations, actions and rewards are numpy arrays of all envs, and no
+    Python object is made per env per step.
+
+    Sub-env ``i`` is seeded with ``seed + i`` as Gymnasium's vector envs do, and resets itself
+    the step after its episode ends (``AutoresetMode.NEXT_STEP``: that step returns its first
+    observation, reward 0, and neither flag). Arguments as :class:`generalist.envs.GeneralistEnv`;
+    ``threads`` native threads step the envs (None: one per core, 1: none).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        task: str,
+        bodies: Sequence[Sequence[float]],
+        *,
+        space: str = "paper",
+        options: Options = "gymnasium",
+        reset: str = "gymnasium",
+        max_episode_steps: Optional[int] = None,
+        threads: Optional[int] = None,
+    ):
+        info = task_info(task)
+        if reset not in ("gymnasium", "reference"):
+            raise ValueError(f"reset is {reset!r}: give gymnasium or reference")
+        self._native = _native.VecEnv(
+            task, [[float(v) for v in b] for b in bodies], space, to_json(options), threads
+        )
+        self.task = info["name"]
+        self.num_envs = self._native.num_envs
+        self.single_observation_space, self.single_action_space, self._discrete = _gym_spaces(
+            self._native.spaces()
+        )
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._obs_dtype = self.single_observation_space.dtype
+        self._reset_mode = reset
+        self._draws = _draws.groups(self._native.start_draws())
+        self.max_episode_steps = (
+            max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
+        )
+        self._rngs: List[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self.gymnasium_variant = is_gymnasium(options)
+
+    @property
+    def bodies(self) -> List[List[float]]:
+        """The body of each env."""
+        return self._native.bodies
+
+    def _reset_one(self, i: int) -> None:
+        if self._reset_mode == "reference":
+            self._native.reset(i, "reference")
+        else:
+            self._native.reset_from(i, _draws.draw(self._rngs[i], self._draws))
+        self._steps[i] = 0
+
+    def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None):
+        """Reset every env; an int ``seed`` seeds env ``i`` with ``seed + i``."""
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        for i in range(self.num_envs):
+            self._reset_one(i)
+        self._autoreset[:] = False
+        return self._native.observations().astype(self._obs_dtype, copy=False), {}
+
+    def _native_actions(self, actions) -> np.ndarray:
+        if self._discrete is not None:
+            a = np.asarray(actions).reshape(self.num_envs)
+            if a.min(initial=0) < 0 or a.max(initial=0) >= len(self._discrete):
+                raise ValueError(f"actions {a} are not all in {self.single_action_space}")
+            return np.ascontiguousarray(self._discrete[a.astype(np.int64)].reshape(self.num_envs, 1))
+        return np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+
+    def step(self, actions):
+        """Step every env: ``(obs, rewards, terminations, truncations, infos)``."""
+        native = self._native_actions(actions)
+        skip = self._autoreset.copy()
+        for i in np.flatnonzero(skip):
+            self._reset_one(int(i))
+        obs, rewards, terminated, unstable = self._native.step(native, skip)
+        self._steps[~skip] += 1
+        truncated = (self._steps >= self.max_episode_steps) & ~terminated & ~skip
+        terminated = terminated | unstable
+        infos: Dict[str, Any] = {}
+        if unstable.any():
+            infos["unstable"] = unstable
+            infos["_unstable"] = unstable
+        self._autoreset = terminated | truncated
+        return obs.astype(self._obs_dtype, copy=False), rewards, terminated, truncated, infos
+
+    def output_to_action(self, outputs: np.ndarray) -> np.ndarray:
+        """Env actions for a batch of controller outputs (discrete tasks: by sign)."""
+        if self._discrete is None:
+            return np.asarray(outputs, dtype=np.float32)
+        return (np.asarray(outputs).reshape(self.num_envs, -1)[:, 0] > 0).astype(np.int64)
+
+
+def make_vec(
+    task: str,
+    bodies: Sequence[Sequence[float]],
+    **kwargs: Any,
+) -> GeneralistVectorEnv:
+    """A :class:`GeneralistVectorEnv` of ``task`` over ``bodies`` (one env each)."""
+    return GeneralistVectorEnv(task, bodies, **kwargs)
+
+
+__all__ = ["GeneralistVectorEnv", "make_vec"]

@@ -1,0 +1,34 @@
+//! `generalist-python`: the native module `generalist._native` under the Python package —
+//! task environments for any body (one, or many stepped in native threads), whole-population
+//! evaluation, saved controllers, and the evolve / evaluate / rollout drivers, each a thin
+//! binding over the library crates.
+//!
+//! Nothing here decides anything about a task: the facts come from `registry`, the physics
+//! from `tasks`, the runs from `experiment`. Every Rust error becomes a Python exception with
+//! its message (`ValueError` for bad input, `OSError` for files, `KeyboardInterrupt` for an
+//! interrupted run); no panic crosses into Python (PyO3 turns one into `PanicException`, and
+//! the bindings validate before they index).
+
+mod envs;
+mod errors;
+mod eval;
+mod runs;
+
+use pyo3::prelude::*;
+
+/// The native half of the `generalist` package (use the package, not this module).
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<envs::Env>()?;
+    m.add_class::<envs::VecEnv>()?;
+    m.add_class::<eval::Evaluator>()?;
+    m.add_class::<eval::Controller>()?;
+    m.add_function(wrap_pyfunction!(envs::task_facts, m)?)?;
+    m.add_function(wrap_pyfunction!(envs::options_json, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::run_evolve, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::evaluate_run, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::run_options, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,318 @@
+//! The run drivers: evolve (new or resumed, progress to a Python callback, Ctrl-C checkpoints
+//! and raises `KeyboardInterrupt`), scoring a run on named sets, one traced rollout, and a
+//! run's task options.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use clap::ValueEnum;
+use experiment::evolve::{Event, EvolveOptions};
+use experiment::{Interrupt, Outcome, Overrides};
+use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::envs::{body_of, options_of, task_of};
+use crate::errors::{experiment as exp_err, value};
+
+/// An enum option from its command-line name (the same names as `generalist evolve --help`).
+fn enum_of<T: ValueEnum>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
+    let s: String = v
+        .extract()
+        .map_err(|_| value(format!("option `{key}` takes a name, not {v}")))?;
+    T::from_str(&s, true).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|x| x.to_possible_value())
+            .map(|p| p.get_name().to_string())
+            .collect();
+        value(format!(
+            "option `{key}` is `{s}`: give one of {}",
+            names.join(", ")
+        ))
+    })
+}
+
+/// A number option.
+fn num_of<'a, 'py, T: FromPyObject<'a, 'py>>(key: &str, v: &'a Bound<'py, PyAny>) -> PyResult<T> {
+    v.extract().map_err(|_| {
+        value(format!(
+            "option `{key}` takes a number of the right kind, not {v}"
+        ))
+    })
+}
+
+/// The configuration flags of `generalist evolve` from keyword options (`set_size=16`,
+/// `schedule="random"`, …): the same names with `_` for `-`, the same values.
+fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
+    let mut o = Overrides::default();
+    let mut space = "paper".to_string();
+    let mut selection = None;
+    for (k, v) in opts.iter() {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            continue;
+        }
+        match key.as_str() {
+            "task" => o.task = Some(task_of(&v.extract::<String>()?)?),
+            "set_size" => o.set_size = Some(num_of(&key, &v)?),
+            "schedule" => o.schedule = Some(enum_of(&key, &v)?),
+            "algo" => o.algo = Some(enum_of(&key, &v)?),
+            "generations" => o.generations = Some(num_of(&key, &v)?),
+            "max_evaluations" => o.max_evaluations = Some(num_of(&key, &v)?),
+            "seed" => o.seed = Some(num_of(&key, &v)?),
+            "grid" => o.grid = Some(enum_of(&key, &v)?),
+            "network" => o.network = Some(enum_of(&key, &v)?),
+            "reset" => o.reset = Some(enum_of(&key, &v)?),
+            "threshold" => o.threshold = Some(num_of(&key, &v)?),
+            "stop_at_threshold" => o.stop_at_threshold = Some(num_of(&key, &v)?),
+            "patience" => o.patience = Some(num_of(&key, &v)?),
+            "single_stagnation" => o.single_stagnation = Some(enum_of(&key, &v)?),
+            "split" => o.split = Some(enum_of(&key, &v)?),
+            "refresh_after_split" => o.refresh_after_split = Some(num_of(&key, &v)?),
+            "popsize" => o.popsize = Some(num_of(&key, &v)?),
+            "stdev_init" => o.stdev_init = Some(num_of(&key, &v)?),
+            "incremental_order" => o.incremental_order = Some(enum_of(&key, &v)?),
+            "walk_neighbourhood" => o.walk_neighbourhood = Some(enum_of(&key, &v)?),
+            "box2d" => {
+                let s: String = v.extract()?;
+                o.box2d = Some(
+                    s.parse()
+                        .map_err(|e: String| value(format!("option `box2d`: {e}")))?,
+                );
+            }
+            "space" => space = v.extract()?,
+            "bodies" => selection = Some(morph::Selection::File(v.extract::<PathBuf>()?)),
+            "lattice" => {
+                let s: String = v.extract()?;
+                selection = Some(morph::Selection::Lattice(s.parse().map_err(value)?));
+            }
+            "sample" => {
+                let s: String = v.extract()?;
+                selection = Some(morph::Selection::Sample(s.parse().map_err(value)?));
+            }
+            other => {
+                return Err(value(format!(
+                "unknown option `{other}`: give the flags of `generalist evolve --help` with `_` \
+                     for `-` (set_size, schedule, generations, seed, …)"
+            )))
+            }
+        }
+    }
+    o.bodies = selection.map(|s| (space, s));
+    Ok(o)
+}
+
+/// Wall seconds as a duration, refusing what cannot be one.
+fn seconds(what: &str, s: f64) -> PyResult<Duration> {
+    Duration::try_from_secs_f64(s).map_err(|_| value(format!("{what} is {s}: give seconds ≥ 0")))
+}
+
+/// Evolve into `out` (new, or continued with `resume`), calling `progress(dict)` after every
+/// generation. Returns the summary dict; a Ctrl-C (or any signal Python raises on) checkpoints
+/// and raises `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(name = "evolve", signature = (out, options, resume = false, progress = None, checkpoint_secs = 30.0, stop_after = None, threads = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_evolve<'py>(
+    py: Python<'py>,
+    out: PathBuf,
+    options: &Bound<'py, PyDict>,
+    resume: bool,
+    progress: Option<Bound<'py, PyAny>>,
+    checkpoint_secs: f64,
+    stop_after: Option<usize>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let overrides = overrides_of(options)?;
+    let pool = match threads {
+        Some(t) => Some(std::sync::Arc::new(
+            experiment::pool(Some(t)).map_err(exp_err)?,
+        )),
+        None => None,
+    };
+    let interrupt = Interrupt::new();
+    let opts = EvolveOptions {
+        checkpoint_every: seconds("checkpoint_secs", checkpoint_secs)?,
+        stop_after,
+        interrupt: interrupt.clone(),
+        pool,
+    };
+    let config = if resume {
+        None
+    } else {
+        Some(overrides.resolve(None).map_err(exp_err)?)
+    };
+    let progress = progress.map(|p| p.unbind());
+    let mut raised: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        let mut observe = |e: Event<'_>| {
+            let Event::Generation {
+                record, work, wall, ..
+            } = e
+            else {
+                return;
+            };
+            Python::attach(|py| {
+                if let Err(err) = py.check_signals() {
+                    interrupt.raise();
+                    raised.get_or_insert(err);
+                    return;
+                }
+                let Some(cb) = &progress else { return };
+                let d = PyDict::new(py);
+                let r = (|| -> PyResult<()> {
+                    d.set_item("generation", record.generation)?;
+                    d.set_item("cluster", record.cluster)?;
+                    d.set_item("best", record.pop.best)?;
+                    d.set_item("generalist_mean", record.generalist.mean)?;
+                    d.set_item("evaluations", record.evaluations)?;
+                    d.set_item("done", work.done)?;
+                    d.set_item("total", work.total)?;
+                    d.set_item("unit", work.unit.name())?;
+                    d.set_item("wall_s", wall.as_secs_f64())?;
+                    cb.bind(py).call1((d,))?;
+                    Ok(())
+                })();
+                if let Err(err) = r {
+                    // An exception in the callback stops the run the same way, checkpointed.
+                    interrupt.raise();
+                    raised.get_or_insert(err);
+                }
+            });
+        };
+        match config {
+            Some(c) => experiment::evolve::start(c, &out, &opts, &mut observe),
+            None => experiment::evolve::resume(&out, &overrides, &opts, &mut observe),
+        }
+    });
+    let outcome = outcome.map_err(exp_err)?;
+    let d = PyDict::new(py);
+    d.set_item("out", out.clone())?;
+    match outcome {
+        Outcome::Done(s) => {
+            d.set_item("status", "done")?;
+            d.set_item("clusters", s.clusters)?;
+            d.set_item("generations", s.generations)?;
+            d.set_item("evaluations", s.evaluations)?;
+            d.set_item("wall_s", s.wall_s)?;
+            d.set_item("generalist_mean", s.generalist_mean)?;
+            d.set_item("unstable_episodes", s.unstable_episodes)?;
+            d.set_item("env_steps", s.env_steps)?;
+        }
+        Outcome::Paused { generation } => {
+            d.set_item("status", "paused")?;
+            d.set_item("generations", generation)?;
+        }
+        Outcome::Interrupted { generation, cause } => {
+            let msg = format!(
+                "the run in {} stopped ({cause}) at generation {generation}, checkpointed: continue \
+                 it with generalist.evolve(out=..., resume=True)",
+                out.display()
+            );
+            return Err(match raised {
+                Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => {
+                    PyKeyboardInterrupt::new_err(msg)
+                }
+                Some(e) => e,
+                None => PyKeyboardInterrupt::new_err(msg),
+            });
+        }
+    }
+    Ok(d)
+}
+
+/// Score the run in `run` on the named sets (`default`, `local`, `global`; a body-set run's
+/// `learning`, `default`), writing `RUN/eval/SET.csv` and `SET-scores.csv`. Returns the sets
+/// scored. Ctrl-C stops between sets, leaving finished sets written.
+#[pyfunction]
+#[pyo3(signature = (run, sets, threads = None))]
+pub(crate) fn evaluate_run(
+    py: Python<'_>,
+    run: PathBuf,
+    sets: Vec<String>,
+    threads: Option<usize>,
+) -> PyResult<Vec<String>> {
+    let kinds = sets
+        .iter()
+        .map(|s| {
+            morph::SetKind::from_str(s, true)
+                .map_err(|_| value(format!("unknown set `{s}`: give default, local or global")))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let pool = experiment::pool(threads).map_err(exp_err)?;
+    let interrupt = Interrupt::new();
+    let scored = py
+        .detach(|| {
+            pool.install(|| {
+                experiment::score::evaluate(
+                    &run,
+                    &kinds,
+                    Duration::from_secs(3600),
+                    &interrupt,
+                    &|_| {},
+                )
+            })
+        })
+        .map_err(exp_err)?;
+    Ok(scored.iter().map(|s| s.set.to_string()).collect())
+}
+
+/// One episode of a controller (`layout`, `variant`, `params`) on a body, as `generalist
+/// rollout` runs it: `(reward, steps, terminated, unstable, trace_csv)`.
+#[pyfunction]
+#[pyo3(signature = (task, body, params, space = "paper", network = "reference", options = None, reset = "reference", max_steps = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rollout(
+    py: Python<'_>,
+    task: &str,
+    body: Vec<f64>,
+    params: Vec<f64>,
+    space: &str,
+    network: &str,
+    options: Option<&str>,
+    reset: &str,
+    max_steps: Option<usize>,
+) -> PyResult<(f64, usize, bool, bool, String)> {
+    let t = task_of(task)?;
+    let body = body_of(t, space, &body)?;
+    let options = match options {
+        None => tasks::TaskOptions::default(),
+        Some(_) => options_of(options)?,
+    };
+    let mlp = tasks::Mlp::new(t.info().network, crate::eval::variant_of(network)?);
+    mlp.check(&params).map_err(value)?;
+    let controller = experiment::rollout::Controller { mlp, params };
+    let req = experiment::rollout::RolloutRequest {
+        task: t,
+        body,
+        options: &options,
+        controller: &controller,
+        reset: reset.parse().map_err(value)?,
+        max_steps: max_steps.unwrap_or(t.info().max_steps()),
+    };
+    let mut trace = Vec::new();
+    let ep = py
+        .detach(|| experiment::rollout::rollout(&req, Some(&mut trace), &Interrupt::new()))
+        .map_err(exp_err)?;
+    let text = String::from_utf8(trace).map_err(value)?;
+    Ok((ep.reward, ep.steps, ep.terminated, ep.unstable, text))
+}
+
+/// The task options a run (a run directory, or a controller file inside one) was evolved
+/// under, as JSON.
+#[pyfunction]
+pub(crate) fn run_options(path: PathBuf) -> PyResult<String> {
+    let controller = if path.join(runfmt::paths::MANIFEST).is_file() {
+        path.join("controllers").join("cluster-0.json")
+    } else if path.is_file() {
+        path.clone()
+    } else {
+        return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+            "{} is neither a run directory (no manifest.json) nor a controller file",
+            path.display()
+        )));
+    };
+    let o = experiment::rollout::options_for(Path::new(&controller)).map_err(exp_err)?;
+    serde_json::to_string(&o).map_err(value)
+}
