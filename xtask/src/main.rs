@@ -9,6 +9,7 @@
 
 mod deps;
 mod experiment;
+mod python;
 mod slurm;
 mod study;
 
@@ -38,6 +39,9 @@ enum Cmd {
         /// rest of the suite and before the cluster tests.
         #[arg(long)]
         slow: bool,
+        /// Leave out the Python package's suite (a wheel built into a venv under target/).
+        #[arg(long)]
+        no_python: bool,
         /// Extra arguments for `cargo test` (after `--`).
         #[arg(last = true)]
         args: Vec<String>,
@@ -83,8 +87,9 @@ fn real_main() -> Result<()> {
         Cmd::Test {
             no_cluster,
             slow,
+            no_python,
             args,
-        } => test(&args, no_cluster, slow),
+        } => test(&args, no_cluster, slow, no_python),
         Cmd::Deps => deps::ensure(),
         Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
@@ -177,7 +182,7 @@ pub fn target_dir() -> PathBuf {
 /// ignored too but need a cluster: they have their own step.
 const SLOW_TESTS: &[&str] = &["simulated_tasks"];
 
-fn test(rest: &[String], no_cluster: bool, slow: bool) -> Result<()> {
+fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Result<()> {
     deps::ensure()?;
     eprintln!("== cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -205,6 +210,12 @@ fn test(rest: &[String], no_cluster: bool, slow: bool) -> Result<()> {
         "--example",
         "own_learning_set",
     ]))?;
+    if no_python {
+        eprintln!("== the Python package's suite: left out (--no-python)");
+    } else {
+        eprintln!("== the Python package: wheel, venv, pytest");
+        python::test_suite()?;
+    }
     if slow {
         eprintln!("== the slow lane: tests ignored for their run time, in release");
         let mut cmd = cargo();

@@ -52,6 +52,8 @@ pub enum Source {
         /// Seed.
         seed: u64,
     },
+    /// Values given by a program (the Python package).
+    List,
 }
 
 /// How a sample spreads its bodies.
@@ -137,6 +139,8 @@ pub enum Selection {
     Lattice(LatticeSpec),
     /// A sample (`--sample SPEC`).
     Sample(SampleSpec),
+    /// Bodies given as values by a program (the Python package's `bodies=[…]`).
+    List(Vec<Vec<f64>>),
 }
 
 impl Selection {
@@ -163,6 +167,7 @@ impl Selection {
                 .unwrap_or_else(|| "bodies".into()),
             Selection::Lattice(_) => "lattice".into(),
             Selection::Sample(_) => "sample".into(),
+            Selection::List(_) => "bodies".into(),
         }
     }
 }
@@ -464,6 +469,30 @@ impl BodySet {
         )
     }
 
+    /// The bodies `rows` of `task`'s space `space`, each checked against the registry, none
+    /// repeated, at least one.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] naming the row (from 0) of a bad or repeated body, or an empty list.
+    pub fn from_values(task: Task, space: usize, rows: &[Vec<f64>]) -> Result<Self, Error> {
+        Self::lookup(task, space)?;
+        let mut bodies: Vec<Morphology> = Vec::with_capacity(rows.len());
+        for (k, values) in rows.iter().enumerate() {
+            let body = Morphology::checked(task, space, values)
+                .map_err(|e| Error::BadBodies(format!("body {k}: {e}")))?;
+            if let Some(j) = bodies.iter().position(|b| *b == body) {
+                return Err(Error::BadBodies(format!(
+                    "body {k} repeats body {j} ({body})"
+                )));
+            }
+            bodies.push(body);
+        }
+        if bodies.is_empty() {
+            return Err(Error::BadBodies("the list holds no body".into()));
+        }
+        Self::new(task, space, bodies, Source::List)
+    }
+
     /// The set `selection` of `task`'s space `space` (by name).
     ///
     /// # Errors
@@ -475,6 +504,7 @@ impl BodySet {
             Selection::File(path) => Self::read_csv(task, k, path),
             Selection::Lattice(spec) => Self::lattice(task, k, &spec.0),
             Selection::Sample(spec) => Self::sample(task, k, *spec),
+            Selection::List(rows) => Self::from_values(task, k, rows),
         }
     }
 
@@ -550,6 +580,7 @@ impl fmt::Display for Source {
                 write!(f, "lattice {}", a.join(","))
             }
             Source::File { path } => write!(f, "file {path}"),
+            Source::List => f.write_str("list given by a program"),
             Source::Sample { kind, n, seed } => {
                 let k = match kind {
                     SampleKind::Uniform => "uniform",

@@ -190,6 +190,22 @@ impl Controller {
         })
     }
 
+    /// Write it to `path` as a controller file (`generalist rollout --controller PATH` and
+    /// `generalist render` read it); written atomically.
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        runfmt::ControllerFile {
+            format: runfmt::FORMAT,
+            task: self.task,
+            layout: self.mlp.layout,
+            variant: self.mlp.variant.name().to_string(),
+            cluster: self.cluster.unwrap_or(0),
+            provisional: false,
+            params: self.params.clone(),
+        }
+        .write(&path)
+        .map_err(files)
+    }
+
     /// The task it controls.
     #[getter]
     fn task(&self) -> &'static str {

@@ -82,7 +82,12 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
                 );
             }
             "space" => space = v.extract()?,
-            "bodies" => selection = Some(morph::Selection::File(v.extract::<PathBuf>()?)),
+            "bodies" => selection = Some(match v.extract::<Vec<Vec<f64>>>() {
+                Ok(rows) => morph::Selection::List(rows),
+                Err(_) => morph::Selection::File(v.extract::<PathBuf>().map_err(|_| {
+                    value("option `bodies` takes a CSV file or a list of bodies (lists of numbers)")
+                })?),
+            }),
             "lattice" => {
                 let s: String = v.extract()?;
                 selection = Some(morph::Selection::Lattice(s.parse().map_err(value)?));

@@ -284,6 +284,27 @@ pub enum BipedTerrain {
     Seeded,
 }
 
+/// Which Box2D world an episode runs in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BipedWorld {
+    /// A new world for every episode: nothing of an earlier episode can reach this one (the
+    /// authors' evaluation makes a fresh env for each).
+    #[default]
+    Fresh,
+    /// Gym's own env: one world for the env's life, the previous walker and terrain destroyed
+    /// at each reset in gym's `_destroy` order (terrain from the last edge made, hull, legs). Box2D reuses the freed
+    /// proxy ids, which orders contacts differently, so the episodes after the first differ
+    /// from fresh-world ones; this matches Gymnasium's env reset after reset.
+    Reused,
+}
+
+impl BipedWorld {
+    fn is_fresh(&self) -> bool {
+        *self == BipedWorld::Fresh
+    }
+}
+
 /// BipedalWalker fidelity switches; the defaults are the authors' code.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -296,6 +317,10 @@ pub struct BipedOptions {
     /// (the system Box2D 2.4.1). Default: `pybox2d` when this build has it (box2d-sys found
     /// its source archive: `cargo xtask deps`), else `debian`.
     pub box2d: Backend,
+    /// One world per episode (default) or one per env as gym (not written when fresh, so
+    /// existing configurations read and hash as before).
+    #[serde(skip_serializing_if = "BipedWorld::is_fresh")]
+    pub world: BipedWorld,
 }
 
 /// The walker's body spec and precomputed constants for one morphology; shared read-only.
@@ -394,9 +419,13 @@ impl BipedModel {
             terrain_y: REFERENCE_TERRAIN_Y,
             rays: [Ray::default(); LIDAR_RAYS],
             fractions: [1.0; LIDAR_RAYS],
+            terrain: Vec::with_capacity(TERRAIN_LENGTH - 1),
+            reuse: false,
         };
         let mut obs = [0.0; OBS_DIM];
         env.reset(Reset::Reference, &mut obs)?;
+        // The env's first user reset starts in a new world, as a new gym env's does.
+        env.reuse = false;
         Ok(env)
     }
 }
@@ -519,6 +548,11 @@ pub struct BipedEnv {
     terrain_y: [f64; TERRAIN_LENGTH],
     rays: [Ray; LIDAR_RAYS],
     fractions: [f32; LIDAR_RAYS],
+    /// The terrain's edge bodies, in creation order ([`BipedWorld::Reused`] destroys them).
+    terrain: Vec<BodyHandle>,
+    /// The world holds an episode a user reset started, which the next reset of a
+    /// [`BipedWorld::Reused`] env destroys rather than replacing the world.
+    reuse: bool,
 }
 
 /// Handles of a built walker, copied out so stepping does not re-check `Option`s.
@@ -596,12 +630,25 @@ impl BipedEnv {
 
     /// Build terrain and walker in a fresh world, in gym's creation order.
     fn build(&mut self, push: [f64; 2]) -> Result<(), box2d::Error> {
-        self.hull = None;
-        self.legs = [None; 4];
+        let (hull, legs) = (self.hull.take(), std::mem::take(&mut self.legs));
         self.joints = [None; 4];
-        // A fresh world: the previous episode cannot leak into this one through Box2D's
-        // broad-phase tree, proxy ids or contact order.
-        self.world = World::new(self.model.opts.box2d, GRAVITY)?;
+        if self.model.opts.world == BipedWorld::Reused && self.reuse {
+            // gym's `_destroy`: the terrain (gym reverses its list after making it, so the
+            // last edge made goes first), the hull, the legs (their joints go with them).
+            for t in self.terrain.drain(..).rev() {
+                self.world.destroy_body(t)?;
+            }
+            for b in hull.into_iter().chain(legs.into_iter().flatten()) {
+                self.world.destroy_body(b)?;
+            }
+            self.world.clear_contacts();
+        } else {
+            // A fresh world: the previous episode cannot leak into this one through Box2D's
+            // broad-phase tree, proxy ids or contact order.
+            self.world = World::new(self.model.opts.box2d, GRAVITY)?;
+            self.terrain.clear();
+        }
+        self.reuse = true;
         let spec = &self.model.spec;
         let w = &mut self.world;
         let ground = Material {
@@ -617,7 +664,8 @@ impl BipedEnv {
                 ((i + 1) as f64 * TERRAIN_STEP) as f32,
                 self.terrain_y[i + 1] as f32,
             ];
-            w.create_static_edge(a, b, &ground)?;
+            let t = w.create_static_edge(a, b, &ground)?;
+            self.terrain.push(t);
         }
         let pos = spec.hull_position.map(|v| v as f32);
         let hull = w.create_dynamic_body(pos, 0.0, HULL_TAG)?;

@@ -224,7 +224,7 @@ impl TaskOptions {
     /// Every task as Gymnasium's own env (CartPole-v1, BipedalWalker-v3, Ant-v4, Walker2d-v4,
     /// Hopper-v4 with their default arguments) rather than the authors' variant: gym's MJCF
     /// (Ant's torso at 0.75, Walker2d's left-foot friction 1.9), healthy reward 1 and gym's
-    /// healthy ranges, the Biped's hip anchor `−8/30` on generated terrain. The Python package's
+    /// healthy ranges, the Biped's hip anchor `−8/30` on generated terrain in one world per env. The Python package's
     /// envs use it by default (`docs/fidelity.md`, "Gymnasium variant").
     pub fn gymnasium() -> Self {
         TaskOptions {
@@ -232,6 +232,7 @@ impl TaskOptions {
             biped: biped::BipedOptions {
                 hip_anchor: morph::biped::HipAnchor::Gym,
                 terrain: biped::BipedTerrain::Seeded,
+                world: biped::BipedWorld::Reused,
                 ..biped::BipedOptions::default()
             },
             ant: ant::AntOptions::gym(),

@@ -33,6 +33,11 @@ class Controller:
         weights ``params``."""
         return cls(_native.Controller.from_params(task, np.ascontiguousarray(params, dtype=np.float64), network))
 
+    def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
+        """Write it as a controller file that ``generalist rollout --controller`` and
+        ``generalist render`` read."""
+        self._native.save(os.fspath(path))
+
     @property
     def task(self) -> str:
         """The task it controls."""

@@ -1,10 +1,8 @@
 """Runs and studies from Python: evolve, score, and read their tables as DataFrames."""
 from __future__ import annotations
 
-import csv
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
@@ -74,14 +72,12 @@ def evolve(
         opts["set_size"] = set_size
     if seed is not None:
         opts["seed"] = seed
-    tmp = None
     if bodies is not None:
         opts["space"] = space
         if isinstance(bodies, (str, os.PathLike)):
             opts["bodies"] = os.fspath(bodies)
         else:
-            tmp = _bodies_csv(task or "", space, bodies)
-            opts["bodies"] = tmp
+            opts["bodies"] = [[float(v) for v in b] for b in bodies]
     elif space != "paper":
         opts["space"] = space
     callback, close = _progress_bar(progress)
@@ -91,26 +87,6 @@ def evolve(
         )
     finally:
         close()
-        if tmp is not None:
-            os.unlink(tmp)
-
-
-def _bodies_csv(task: str, space: str, bodies: Sequence[Sequence[float]]) -> str:
-    """A temporary CSV of ``bodies`` with the space's column names."""
-    from .envs import task_info
-
-    info = task_info(task)
-    spaces = {s["name"]: s for s in info["spaces"]}
-    if space not in spaces:
-        raise ValueError(f"{info['name']} has no body space {space!r}: give one of {', '.join(spaces)}")
-    columns = [p["column"] for p in spaces[space]["params"]]
-    fd, path = tempfile.mkstemp(prefix="generalist-bodies-", suffix=".csv")
-    with os.fdopen(fd, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(columns)
-        for b in bodies:
-            w.writerow([repr(float(v)) for v in b])
-    return path
 
 
 def evaluate_run(run: PathLike, sets: Sequence[str] = ("default", "local", "global"), threads: Optional[int] = None) -> List[str]:

@@ -1,0 +1,81 @@
+"""Every bad input is a Python exception with the Rust error's message, never a panic."""
+import json
+
+import numpy as np
+import pytest
+
+import generalist
+
+
+def test_bad_bodies_tasks_and_spaces_are_value_errors():
+    with pytest.raises(ValueError, match=r"upper leg = 50 \(must be a finite number in \[0.01, 10\] m\)"):
+        generalist.make("ant", (50.0, 0.4))
+    with pytest.raises(ValueError, match="2"):
+        generalist.make("ant", (0.2,))
+    with pytest.raises(ValueError, match="non-finite|finite"):
+        generalist.make("walker2d", (float("nan"), 0.4))
+    with pytest.raises(ValueError, match="unknown task"):
+        generalist.make("octopus")
+    with pytest.raises(ValueError, match="space"):
+        generalist.make("ant", (0.2, 0.4), space="tentacles")
+    with pytest.raises(ValueError, match="reset"):
+        generalist.make("ant", reset="sometimes")
+    with pytest.raises(ValueError, match="task options are not valid"):
+        generalist.make("ant", options={"ant": {"healthy_rewards": 1.0}})
+
+
+def test_bad_controller_files(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        generalist.Controller.load(tmp_path / "missing.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(ValueError, match="bad.json"):
+        generalist.Controller.load(bad)
+    c = generalist.Controller.from_params("cartpole", np.zeros(121))
+    c.save(tmp_path / "c.json")
+    doc = json.loads((tmp_path / "c.json").read_text())
+    doc["params"] = doc["params"][:-1]
+    (tmp_path / "short.json").write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="short.json"):
+        generalist.Controller.load(tmp_path / "short.json")
+    with pytest.raises(ValueError, match="parameters"):
+        generalist.Controller.from_params("ant", np.zeros(121))
+    with pytest.raises(ValueError, match="finite"):
+        generalist.Controller.from_params("cartpole", np.full(121, np.inf))
+
+
+def test_a_controller_of_another_task():
+    c = generalist.Controller.from_params("cartpole", np.zeros(121))
+    env = generalist.make("ant")
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match="27 values; the cartpole network reads 4"):
+        c.act(obs)
+
+
+def test_bad_run_options(tmp_path):
+    with pytest.raises(ValueError, match="unknown option `sched`"):
+        generalist.evolve("cartpole", out=tmp_path / "r", sched="random", progress=False)
+    with pytest.raises(ValueError, match="option `schedule` is `sideways`: give one of"):
+        generalist.evolve("cartpole", out=tmp_path / "r", schedule="sideways", progress=False)
+    with pytest.raises(ValueError, match="generations"):
+        generalist.evolve("cartpole", out=tmp_path / "r", generations=0, progress=False)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ValueError, match="not a directory"):
+        generalist.evolve("cartpole", out=tmp_path / "file", generations=2, progress=False)
+    with pytest.raises(ValueError, match="nothing to resume"):
+        generalist.evolve("cartpole", out=tmp_path / "none", resume=True, progress=False)
+    with pytest.raises(FileNotFoundError):
+        generalist.read_run(tmp_path)
+    with pytest.raises(FileNotFoundError):
+        generalist.read_study(tmp_path)
+    with pytest.raises(FileNotFoundError):
+        generalist.make("cartpole", options=tmp_path / "nowhere")
+
+
+def test_bad_draws_reach_python_as_value_errors():
+    env = generalist.make("biped").unwrapped
+    with pytest.raises(ValueError, match="hull push"):
+        env._native.reset_from(np.array([0.0, 0.0, 99.0]))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env._native.step(np.zeros(3))

@@ -1,0 +1,101 @@
+"""Runs from Python: evolve (resumable, Ctrl-C checkpoints), score, and the tables as
+DataFrames."""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pandas as pd
+import pytest
+
+import generalist
+
+
+def test_a_run_reads_as_tidy_tables(cartpole_run):
+    run = generalist.read_run(cartpole_run)
+    assert list(run.runs["status"]) == ["done"]
+    assert int(run.runs["clusters"].iloc[0]) >= 1
+    for col in ("generation", "cluster", "pole_mass_kg", "pole_half_length_m", "pop_best", "evaluations"):
+        assert col in run.generations.columns
+    assert len(run.generations) == int(run.runs["generations"].iloc[0])
+    assert set(run.scores["set"]) == {"default", "local"}
+    for col in ("pole_mass_kg", "pole_half_length_m", "first", "nearest", "best"):
+        assert col in run.scores.columns
+    assert run.manifest["task"] == "cartpole" and run.config["set_size"] == 4
+
+
+def without_wall(path):
+    return pd.read_csv(path).drop(columns=["wall_ms"])
+
+
+def test_a_paused_run_resumes_to_the_uninterrupted_result(tmp_path):
+    opts = dict(set_size=4, seed=5, generations=14, patience=4, progress=False)
+    whole = generalist.evolve("cartpole", out=tmp_path / "whole", **opts)
+    paused = generalist.evolve("cartpole", out=tmp_path / "part", stop_after=5, **opts)
+    assert paused["status"] == "paused" and paused["generations"] == 5
+    seen = []
+    done = generalist.evolve(out=tmp_path / "part", resume=True, progress=seen.append)
+    assert done["status"] == "done" and done["generations"] == whole["generations"]
+    assert seen and seen[0]["generation"] == 6 and {"best", "cluster", "done", "total", "unit"} <= set(seen[0])
+    pd.testing.assert_frame_equal(without_wall(tmp_path / "whole" / "generations.csv"),
+                                  without_wall(tmp_path / "part" / "generations.csv"))
+    a = generalist.Controller.load(tmp_path / "whole" / "controllers" / "cluster-0.json")
+    b = generalist.Controller.load(tmp_path / "part" / "controllers" / "cluster-0.json")
+    assert (a.params == b.params).all()
+
+
+def test_a_tqdm_progress_bar_runs(tmp_path, capsys):
+    pytest.importorskip("tqdm")
+    s = generalist.evolve("cartpole", out=tmp_path / "r", set_size=1, generations=3, progress=True)
+    assert s["status"] == "done"
+
+
+CHILD = textwrap.dedent("""
+    import sys, generalist
+    def show(d):
+        print("generation", d["generation"], flush=True)
+    try:
+        generalist.evolve("cartpole", out=sys.argv[1], set_size=4, generations=200000,
+                          stop_at_threshold=False, patience=100000, checkpoint_secs=0.0,
+                          progress=show)
+        print("FINISHED", flush=True)
+    except KeyboardInterrupt as e:
+        print("INTERRUPTED", e, flush=True)
+""")
+
+
+def test_ctrl_c_checkpoints_and_raises_keyboard_interrupt(tmp_path):
+    out = tmp_path / "run"
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(out)], stdout=subprocess.PIPE, text=True)
+    for line in child.stdout:
+        if line.startswith("generation") and int(line.split()[1]) >= 20:
+            break
+    child.send_signal(signal.SIGINT)
+    rest = child.stdout.read()
+    assert child.wait(timeout=60) == 0
+    assert "INTERRUPTED" in rest and "resume=True" in rest, rest[-500:]
+    assert (out / "checkpoint.bin").is_file()
+    more = generalist.evolve(out=out, resume=True, stop_after=3, progress=False)
+    assert more["status"] == "paused" and more["generations"] > 20
+
+
+def test_a_learning_set_given_as_a_list_of_bodies(tmp_path):
+    bodies = [(0.1, 0.5, 1.0), (0.1, 0.5, 2.0), (0.2, 0.6, 1.5)]
+    s = generalist.evolve("cartpole", out=tmp_path / "r", bodies=bodies, space="cart-mass",
+                          generations=6, progress=False)
+    assert s["status"] == "done"
+    run = generalist.read_run(tmp_path / "r")
+    learned = run.config["bodies"]
+    assert learned["space"] == "cart-mass" and learned["source"] == "list"
+    assert learned["bodies"] == [list(b) for b in bodies]
+    with pytest.raises(ValueError, match="body 1 repeats body 0"):
+        generalist.evolve("cartpole", out=tmp_path / "again", bodies=[bodies[0], bodies[0]],
+                          space="cart-mass", progress=False)
+
+
+def test_a_study_reads_as_tables(root):
+    study = generalist.read_study(root / "tests" / "fixtures" / "old-run" / "study")
+    assert len(study.runs) >= 1 and "group" in study.runs.columns
+    assert set(study.generations["run"]) == set(study.runs["run"])
+    assert "pole_mass_kg" in study.generations.columns

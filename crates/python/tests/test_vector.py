@@ -1,0 +1,99 @@
+"""`generalist.make_vec`: many bodies stepped in native threads, each env exactly the single
+env it stands for, with Gymnasium's next-step autoreset."""
+import gymnasium
+import numpy as np
+import pytest
+
+import generalist
+
+BODIES = {
+    "cartpole": [(0.1 + 0.1 * (k % 4), 0.5 + 0.1 * (k // 4)) for k in range(16)],
+    "walker2d": [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)],
+}
+
+
+def single_runs(task, bodies, seed, actions, max_steps):
+    """What 16 separate envs give under NEXT_STEP autoreset, stepped one by one in Python."""
+    envs = [generalist.make(task, b, max_episode_steps=max_steps) for b in bodies]
+    obs = [e.reset(seed=seed + i)[0] for i, e in enumerate(envs)]
+    done = [False] * len(envs)
+    out = [np.array(obs)]
+    rewards, terms, truncs = [], [], []
+    for a in actions:
+        row_o, row_r, row_t, row_u = [], [], [], []
+        for i, e in enumerate(envs):
+            if done[i]:
+                o, _ = e.reset()
+                r, t, u = 0.0, False, False
+            else:
+                o, r, t, u, _ = e.step(a[i])
+            done[i] = t or u
+            row_o.append(o)
+            row_r.append(r)
+            row_t.append(t)
+            row_u.append(u)
+        out.append(np.array(row_o))
+        rewards.append(row_r)
+        terms.append(row_t)
+        truncs.append(row_u)
+    return np.array(out), np.array(rewards), np.array(terms), np.array(truncs)
+
+
+def vector_runs(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    out, rewards, terms, truncs = [obs], [], [], []
+    for a in actions:
+        o, r, t, u, _ = env.step(a)
+        out.append(o)
+        rewards.append(r)
+        terms.append(t)
+        truncs.append(u)
+    return np.array(out), np.array(rewards), np.array(terms), np.array(truncs)
+
+
+@pytest.mark.parametrize("task", list(BODIES))
+@pytest.mark.parametrize("threads", [1, 2])
+def test_sixteen_bodies_step_as_sixteen_envs_with_next_step_autoreset(task, threads):
+    bodies = BODIES[task]
+    max_steps = 40
+    env = generalist.make_vec(task, bodies, threads=threads, max_episode_steps=max_steps)
+    assert isinstance(env, gymnasium.vector.VectorEnv)
+    assert env.num_envs == 16
+    assert env.observation_space.shape == (16,) + env.single_observation_space.shape
+    assert env.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+    rng = np.random.default_rng(5)
+    if task == "cartpole":
+        actions = rng.integers(0, 2, (120, 16))
+    else:
+        actions = rng.uniform(-1, 1, (120, 16, env.single_action_space.shape[0]))
+    got = vector_runs(env, 100, actions)
+    want = single_runs(task, bodies, 100, actions, max_steps)
+    for g, w, what in zip(got, want, ["observations", "rewards", "terminations", "truncations"]):
+        assert np.array_equal(g, w), f"{what} differ from 16 single envs"
+    assert got[2].any() or got[3].any(), "no episode ended: autoreset untested"
+    assert got[3].any(), "no episode was truncated"
+
+
+def test_the_thread_count_changes_nothing():
+    bodies = BODIES["walker2d"]
+    rng = np.random.default_rng(1)
+    actions = rng.uniform(-1, 1, (60, 16, 6))
+    a = vector_runs(generalist.make_vec("walker2d", bodies, threads=1), 3, actions)
+    b = vector_runs(generalist.make_vec("walker2d", bodies, threads=2), 3, actions)
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
+
+
+def test_the_vector_env_checks_what_it_is_given():
+    env = generalist.make_vec("cartpole", BODIES["cartpole"])
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not all in"):
+        env.step(np.full(16, 2))
+    walker = generalist.make_vec("walker2d", BODIES["walker2d"][:2])
+    walker.reset(seed=0)
+    with pytest.raises(ValueError):
+        walker.step(np.zeros((2, 5)))
+    with pytest.raises(ValueError, match="body 1"):
+        generalist.make_vec("walker2d", [(0.2, 0.2), (-1.0, 0.2)])
+    with pytest.raises(ValueError, match="at least one body"):
+        generalist.make_vec("walker2d", [])

@@ -1,0 +1,125 @@
+//! The Python package in a virtual environment under `target/`: created when missing, the
+//! test oracles installed from PyPI, the wheel built by maturin and installed, the pytest
+//! suite run against the workspace's `generalist` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{bail, Context, Result};
+
+use crate::{root, run};
+
+/// What the suite needs besides the package: the build tool, the test runner, the tables, and
+/// the oracles — Gymnasium's own envs (MuJoCo 2.3.3, the version the Rust tests' fixtures
+/// came from; the Box2D 2.3.10 wheel, pybox2d's core) — and tqdm for the progress bar test.
+const TEST_DEPS: &[&str] = &[
+    "maturin>=1.5,<2",
+    "patchelf",
+    "pytest>=7",
+    "numpy",
+    "pandas",
+    "gymnasium>=1.0,<2",
+    "box2d==2.3.10",
+    "pygame",
+    "mujoco==2.3.3",
+    "imageio",
+    "tqdm",
+];
+
+/// The virtual environment, `target/python-venv`, with [`TEST_DEPS`] installed.
+///
+/// # Errors
+/// No `python3` on `PATH`, or an install that fails.
+pub fn venv() -> Result<PathBuf> {
+    let dir = root().join("target").join("python-venv");
+    let python = dir.join("bin").join("python");
+    if !python.is_file() {
+        eprintln!("== python3 -m venv {}", dir.display());
+        run(Command::new("python3").arg("-m").arg("venv").arg(&dir)).context(
+            "the Python suite needs python3 with the venv module (Debian: python3-venv)",
+        )?;
+    }
+    eprintln!("== pip install the Python suite's packages");
+    run(Command::new(&python)
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+        ])
+        .args(TEST_DEPS))?;
+    Ok(dir)
+}
+
+/// Build the wheel of `crates/python` with cargo profile `profile` into `target/wheels` and
+/// install it into `venv`; returns the wheel.
+///
+/// # Errors
+/// A failed build or install.
+pub fn install_wheel(venv: &Path, profile: &str) -> Result<PathBuf> {
+    let out = root().join("target").join("wheels");
+    if out.is_dir() {
+        for e in std::fs::read_dir(&out)? {
+            let p = e?.path();
+            if p.extension().is_some_and(|x| x == "whl") {
+                std::fs::remove_file(&p)
+                    .with_context(|| format!("cannot remove {}", p.display()))?;
+            }
+        }
+    }
+    eprintln!("== maturin build --profile {profile}");
+    run(Command::new(venv.join("bin").join("maturin"))
+        .args(["build", "--quiet", "--profile", profile, "-m"])
+        .arg(root().join("crates").join("python").join("Cargo.toml"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--interpreter")
+        .arg(venv.join("bin").join("python"))
+        .env("VIRTUAL_ENV", venv)
+        .env("PATH", path_with(&venv.join("bin"))))?;
+    let wheel = std::fs::read_dir(&out)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "whl"))
+        .with_context(|| format!("maturin wrote no wheel into {}", out.display()))?;
+    run(Command::new(venv.join("bin").join("python"))
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+        ])
+        .args(["--force-reinstall", "--no-deps"])
+        .arg(&wheel))?;
+    Ok(wheel)
+}
+
+/// `PATH` with `dir` first.
+fn path_with(dir: &Path) -> std::ffi::OsString {
+    let mut paths = vec![dir.to_path_buf()];
+    if let Some(p) = std::env::var_os("PATH") {
+        paths.extend(std::env::split_paths(&p));
+    }
+    std::env::join_paths(paths).unwrap_or_default()
+}
+
+/// The pytest suite of `crates/python/tests` on a freshly built and installed wheel, against
+/// the workspace's debug `generalist` binary (`generalist rollout` is one oracle).
+///
+/// # Errors
+/// A failed set-up or a failing test.
+pub fn test_suite() -> Result<()> {
+    let venv = venv()?;
+    install_wheel(&venv, "dev")?;
+    run(crate::cargo().args(["build", "--quiet", "-p", "generalist-cli"]))?;
+    let bin = root().join("target").join("debug").join("generalist");
+    if !bin.is_file() {
+        bail!("no {} after cargo build -p generalist-cli", bin.display());
+    }
+    eprintln!("== pytest crates/python/tests");
+    run(Command::new(venv.join("bin").join("python"))
+        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .arg(root().join("crates").join("python").join("tests"))
+        .env("GENERALIST_BIN", &bin))
+}
