@@ -227,40 +227,87 @@ pub(crate) fn run_evolve<'py>(
     Ok(d)
 }
 
-/// Score the run in `run` on the named sets (`default`, `local`, `global`; a body-set run's
-/// `learning`, `default`), writing `RUN/eval/SET.csv` and `SET-scores.csv`. Returns the sets
-/// scored. Ctrl-C stops between sets, leaving finished sets written.
+/// One set's scoring as a dict: `set`, `morphologies`, `nearest_mean`, `unstable` (per
+/// controller), `provisional`.
+fn score_dict<'py>(
+    py: Python<'py>,
+    s: &experiment::score::SetScore,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("set", s.set.to_string())?;
+    d.set_item("morphologies", s.morphologies)?;
+    d.set_item("nearest_mean", s.nearest_mean)?;
+    d.set_item("unstable", s.unstable.clone())?;
+    d.set_item("provisional", s.provisional)?;
+    Ok(d)
+}
+
+/// Score the run in `run` on the named sets (`default`, `learning`, `local`, `global`; a
+/// body-set run has `learning` and `default`), writing `RUN/eval/SET.csv` and
+/// `SET-scores.csv`; or, with `bodies` (a CSV file or a list of bodies of `space`), on that body
+/// set, into `RUN/eval/bodies-NAME*.csv`. Returns one dict per set scored.
 #[pyfunction]
-#[pyo3(signature = (run, sets, threads = None))]
-pub(crate) fn evaluate_run(
-    py: Python<'_>,
+#[pyo3(signature = (run, sets, bodies = None, space = "paper", name = None, threads = None))]
+pub(crate) fn evaluate_run<'py>(
+    py: Python<'py>,
     run: PathBuf,
     sets: Vec<String>,
+    bodies: Option<Bound<'py, PyAny>>,
+    space: &str,
+    name: Option<String>,
     threads: Option<usize>,
-) -> PyResult<Vec<String>> {
-    let kinds = sets
-        .iter()
-        .map(|s| {
-            morph::SetKind::from_str(s, true)
-                .map_err(|_| value(format!("unknown set `{s}`: give default, local or global")))
-        })
-        .collect::<PyResult<Vec<_>>>()?;
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let pool = experiment::pool(threads).map_err(exp_err)?;
     let interrupt = Interrupt::new();
-    let scored = py
-        .detach(|| {
-            pool.install(|| {
-                experiment::score::evaluate(
-                    &run,
-                    &kinds,
-                    Duration::from_secs(3600),
-                    &interrupt,
-                    &|_| {},
-                )
+    let every = Duration::from_secs(3600);
+    let scored = match bodies {
+        Some(b) => {
+            let selection = match b.extract::<Vec<Vec<f64>>>() {
+                Ok(rows) => morph::Selection::List(rows),
+                Err(_) => morph::Selection::File(b.extract::<PathBuf>().map_err(|_| {
+                    value("bodies takes a CSV file or a list of bodies (lists of numbers)")
+                })?),
+            };
+            let manifest: runfmt::Manifest<runfmt::ConfigDoc> =
+                runfmt::Manifest::read(&run).map_err(crate::errors::files)?;
+            let set = morph::BodySet::select(manifest.task, space, &selection).map_err(value)?;
+            let name = name.unwrap_or_else(|| selection.default_name());
+            py.detach(|| {
+                pool.install(|| {
+                    experiment::score::evaluate_bodies(
+                        &run,
+                        &set,
+                        &name,
+                        every,
+                        &interrupt,
+                        &|_| {},
+                    )
+                })
             })
-        })
-        .map_err(exp_err)?;
-    Ok(scored.iter().map(|s| s.set.to_string()).collect())
+            .map_err(exp_err)?
+            .into_iter()
+            .collect::<Vec<_>>()
+        }
+        None => {
+            let kinds = sets
+                .iter()
+                .map(|s| {
+                    morph::SetKind::from_str(s, true).map_err(|_| {
+                        value(format!(
+                            "unknown set `{s}`: give default, learning, local or global"
+                        ))
+                    })
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            py.detach(|| {
+                pool.install(|| {
+                    experiment::score::evaluate(&run, &kinds, every, &interrupt, &|_| {})
+                })
+            })
+            .map_err(exp_err)?
+        }
+    };
+    scored.iter().map(|s| score_dict(py, s)).collect()
 }
 
 /// One episode of a controller (`layout`, `variant`, `params`) on a body, as `generalist

@@ -89,6 +89,13 @@ def test_a_learning_set_given_as_a_list_of_bodies(tmp_path):
     learned = run.config["bodies"]
     assert learned["space"] == "cart-mass" and learned["source"] == "list"
     assert learned["bodies"] == [list(b) for b in bodies]
+    scored = generalist.evaluate_run(tmp_path / "r", ["learning"])
+    assert [d["set"] for d in scored] == ["bodies-learning"] and scored[0]["morphologies"] == 3
+    other = generalist.evaluate_run(tmp_path / "r", bodies=[(0.3, 0.7, 1.0), (0.4, 0.8, 3.0)], space="cart-mass", name="heavy")
+    assert other[0]["set"] == "bodies-heavy" and other[0]["morphologies"] == 2
+    run = generalist.read_run(tmp_path / "r")
+    assert {"bodies-learning", "bodies-heavy"} <= set(run.scores["set"])
+    assert "cart_mass_kg" in run.scores.columns
     with pytest.raises(ValueError, match="body 1 repeats body 0"):
         generalist.evolve("cartpole", out=tmp_path / "again", bodies=[bodies[0], bodies[0]],
                           space="cart-mass", progress=False)

@@ -226,12 +226,21 @@ fn a_reused_biped_world_is_fresh_at_first_and_gyms_after() {
     let mut reused = env("biped", &reused_opts);
     let f: Vec<Vec<u64>> = (0..4).map(|_| biped_episode(&mut fresh)).collect();
     let r: Vec<Vec<u64>> = (0..4).map(|_| biped_episode(&mut reused)).collect();
-    assert!(f.windows(2).all(|w| w[0] == w[1]), "a fresh world repeats its episode");
-    assert_eq!(r[0], f[0], "the first episode of a reused world is a fresh world's");
+    assert!(
+        f.windows(2).all(|w| w[0] == w[1]),
+        "a fresh world repeats its episode"
+    );
+    assert_eq!(
+        r[0], f[0],
+        "the first episode of a reused world is a fresh world's"
+    );
     // gym destroys the last walker and terrain in the same world: Box2D reuses their proxy
     // ids, so later episodes of the same seed differ (crates/python's tests hold this equal
     // to Gymnasium's own env, reset after reset).
-    assert!(r.iter().any(|e| *e != f[0]), "reusing the world changed nothing");
+    assert!(
+        r.iter().any(|e| *e != f[0]),
+        "reusing the world changed nothing"
+    );
     // The default is not written into configurations, so theirs read and hash as before.
     let text = serde_json::to_string(&fresh_opts.biped).expect("json");
     assert!(!text.contains("world"), "{text}");

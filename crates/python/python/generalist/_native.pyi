@@ -18,7 +18,14 @@ def evolve(
     stop_after: Optional[int] = None,
     threads: Optional[int] = None,
 ) -> Dict[str, Any]: ...
-def evaluate_run(run: str, sets: List[str], threads: Optional[int] = None) -> List[str]: ...
+def evaluate_run(
+    run: str,
+    sets: List[str],
+    bodies: Any = None,
+    space: str = "paper",
+    name: Optional[str] = None,
+    threads: Optional[int] = None,
+) -> List[Dict[str, Any]]: ...
 def rollout(
     task: str,
     body: Sequence[float],

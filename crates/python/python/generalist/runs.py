@@ -89,10 +89,25 @@ def evolve(
         close()
 
 
-def evaluate_run(run: PathLike, sets: Sequence[str] = ("default", "local", "global"), threads: Optional[int] = None) -> List[str]:
-    """Score the run's saved controllers on the named sets, as ``generalist evaluate`` does
-    (writes ``RUN/eval/SET.csv`` and ``SET-scores.csv``). Returns the sets scored."""
-    return _native.evaluate_run(os.fspath(run), list(sets), threads)
+def evaluate_run(
+    run: PathLike,
+    sets: Sequence[str] = ("default", "local", "global"),
+    *,
+    bodies: Union[PathLike, Sequence[Sequence[float]], None] = None,
+    space: str = "paper",
+    name: Optional[str] = None,
+    threads: Optional[int] = None,
+) -> List[Dict[str, Any]]:
+    """Score the run's saved controllers as ``generalist evaluate`` does: on the named
+    ``sets`` (writes ``RUN/eval/SET.csv`` and ``SET-scores.csv``), or on ``bodies`` (a CSV
+    file or a list of bodies of ``space``; into ``RUN/eval/bodies-NAME*.csv``). Returns one
+    dict per set scored (``set``, ``morphologies``, ``nearest_mean``, ``unstable``,
+    ``provisional``); ``read_run`` reads the scores."""
+    if bodies is not None and not isinstance(bodies, (str, os.PathLike)):
+        bodies = [[float(v) for v in b] for b in bodies]
+    elif bodies is not None:
+        bodies = os.fspath(bodies)
+    return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads)
 
 
 def _pandas():
@@ -158,7 +173,11 @@ def read_run(run: PathLike) -> Run:
     eval_dir = path / "eval"
     if eval_dir.is_dir():
         for f in sorted(eval_dir.glob("*-scores.csv")):
-            frames.append(pd.read_csv(f))
+            frame = pd.read_csv(f)
+            if "set" not in frame.columns:
+                # A body set's scores: the set is the file's name (bodies-NAME).
+                frame.insert(0, "set", f.name[: -len("-scores.csv")])
+            frames.append(frame)
     scores = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     runs = pd.DataFrame([_run_row(path, manifest)])
     return Run(path, manifest, runs, generations, scores, manifest.get("config") or {})
