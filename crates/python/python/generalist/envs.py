@@ -126,7 +126,7 @@ class GeneralistEnv(gymnasium.Env):
         """The env action for a controller output (a discrete task: the action whose force has
         the output's sign)."""
         if self._discrete is None:
-            return np.asarray(output, dtype=np.float32)
+            return np.asarray(output, dtype=np.float64)
         return int(np.asarray(output).reshape(-1)[0] > 0)
 
     def _native_action(self, action) -> np.ndarray:

@@ -114,7 +114,7 @@ class GeneralistVectorEnv(VectorEnv):
     def output_to_action(self, outputs: np.ndarray) -> np.ndarray:
         """Env actions for a batch of controller outputs (discrete tasks: by sign)."""
         if self._discrete is None:
-            return np.asarray(outputs, dtype=np.float32)
+            return np.asarray(outputs, dtype=np.float64)
         return (np.asarray(outputs).reshape(self.num_envs, -1)[:, 0] > 0).astype(np.int64)
 
 
