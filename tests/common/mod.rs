@@ -15,7 +15,8 @@ pub fn generalist(args: &[&str]) -> Result<(), String> {
 }
 
 /// Read a file, naming it when that fails.
-pub fn read(p: &Path) -> String {
+pub fn read(p: impl AsRef<Path>) -> String {
+    let p = p.as_ref();
     fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 

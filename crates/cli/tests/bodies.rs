@@ -5,11 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::gen;
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use common::{gen, read};
 
 /// A finished 2×2 CartPole run of a few generations, scored on the default set.
 fn small_run(dir: &Path) {

@@ -4,6 +4,10 @@ use std::time::{Duration, Instant};
 
 use generalist_cli::run;
 
+mod common;
+
+use common::read;
+
 /// `CMD --task cartpole --morph 0.1,0.5 --zero EXTRA…`.
 fn zero_cartpole<'a>(cmd: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     let mut v = vec![cmd, "--task", "cartpole", "--morph", "0.1,0.5", "--zero"];
@@ -221,7 +225,7 @@ fn a_repeated_score_row_is_refused_naming_its_line() {
     ])
     .unwrap();
     let p = r.join("eval/local-scores.csv");
-    let text = std::fs::read_to_string(&p).unwrap();
+    let text = read(&p);
     let second = text.lines().nth(1).unwrap().to_string();
     std::fs::write(&p, format!("{text}{second}\n")).unwrap();
     let out = tmp.path().join("report");
@@ -233,7 +237,7 @@ fn a_repeated_score_row_is_refused_naming_its_line() {
         out.to_str().unwrap(),
     ])
     .unwrap();
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let md = read(out.join("report.md"));
     assert!(
         md.contains("local-scores.csv") && md.contains("a second time"),
         "{md}"

@@ -7,7 +7,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{gen, plan_sizes};
+use common::{gen, plan_sizes, read};
 
 const SPEC: &[&str] = &[
     "evolve",
@@ -39,7 +39,7 @@ fn unstarted_copy_of(done: &Path, to: &Path) {
     m.status = runfmt::Status::Running;
     m.summary = None;
     m.write(to).unwrap();
-    let log = fs::read_to_string(done.join("generations.csv")).unwrap();
+    let log = read(done.join("generations.csv"));
     let head: Vec<&str> = log.lines().take(3).collect();
     fs::write(to.join("generations.csv"), head.join("\n") + "\n").unwrap();
 }
@@ -149,7 +149,7 @@ fn run_files_with_data_appended_are_refused_by_name() {
 
 /// Replace `from` by `to` once in `path` (the file must contain it).
 fn edit(path: &Path, from: &str, to: &str) {
-    let text = fs::read_to_string(path).unwrap();
+    let text = read(path);
     assert!(text.contains(from), "{} lacks {from:?}", path.display());
     fs::write(path, text.replacen(from, to, 1)).unwrap();
 }
@@ -210,7 +210,7 @@ fn a_run_copied_into_another_slot_is_neither_done_nor_reported() {
     assert_eq!(s.counts(), (1, 0, 0, 1));
     let out = tmp.path().join("report");
     gen(&["report", d, "--out", out.to_str().unwrap()]).unwrap();
-    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    let md = read(out.join("report.md"));
     assert!(
         md.contains("another configuration than the plan's slot"),
         "{md}"

@@ -19,6 +19,8 @@ use std::time::{Duration, Instant};
 #[path = "../../../tests/common/mod.rs"]
 mod common;
 
+use common::read;
+
 const GENERALIST: &str = env!("CARGO_BIN_EXE_generalist");
 
 /// How long a test waits for its jobs (a loaded 2-core machine takes a few minutes).
@@ -350,7 +352,7 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
     for rel in run_dirs(&cluster) {
         assert_same_run(&local, &cluster, &rel);
     }
-    let report = |d: &Path| std::fs::read_to_string(d.join("report/report.md")).unwrap();
+    let report = |d: &Path| read(d.join("report/report.md"));
     assert!(
         report(&local) == report(&cluster),
         "the reports differ:\n{}",
@@ -359,11 +361,11 @@ fn a_study_as_a_job_array_equals_the_study_run_locally() {
     for k in 1..=6 {
         let out = cluster.join(format!("slurm/logs/array-{k}.out"));
         assert!(out.is_file(), "no {}", out.display());
-        let log = std::fs::read_to_string(&out).unwrap();
+        let log = read(&out);
         assert!(log.contains(&format!("study task {k},")), "{log}");
     }
     assert!(!cluster.join("slurm/logs/array-0.out").exists());
-    let report_log = std::fs::read_to_string(cluster.join("slurm/logs/report.err")).unwrap();
+    let report_log = read(cluster.join("slurm/logs/report.err"));
     assert!(report_log.contains("16 finished runs"), "{report_log}");
 }
 
@@ -430,7 +432,7 @@ fn a_study_submitted_again_runs_only_what_is_not_done() {
         "{note}"
     );
     assert_eq!(ids.len(), 2, "{ids:?}");
-    let array = std::fs::read_to_string(dir.join("slurm/array.sbatch")).unwrap();
+    let array = read(dir.join("slurm/array.sbatch"));
     assert!(array.contains("#SBATCH --array=0-1,3\n"), "{array}");
     wait_for_jobs(&ids, &dir);
     let log = logs(&dir);
@@ -519,7 +521,7 @@ fn a_run_signalled_by_slurm_is_requeued_and_ends_as_an_uninterrupted_run() {
     assert!(log.contains("checkpointed; requeueing it"), "{log}");
     assert!(log.contains("[0] Interrupted"), "{log}");
     assert!(log.contains("restart 1"), "{log}");
-    let manifest = std::fs::read_to_string(cluster.join(rel).join("manifest.json")).unwrap();
+    let manifest = read(cluster.join(rel).join("manifest.json"));
     assert!(manifest.contains("\"status\": \"done\""), "{manifest}");
     assert_same_run(&local, &cluster, rel);
 }

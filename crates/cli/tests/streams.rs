@@ -5,6 +5,10 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 
+mod common;
+
+use common::read;
+
 const BIN: &str = env!("CARGO_BIN_EXE_generalist");
 
 /// Commands that print more than one line on stdout.
@@ -115,7 +119,7 @@ fn a_run_whose_stderr_closes_or_fills_still_finishes() {
     let st = child.wait().unwrap();
     assert!(st.success(), "{st}");
     assert_eq!(status("closed"), runfmt::Status::Done);
-    let rows = std::fs::read_to_string(tmp.path().join("closed/generations.csv")).unwrap();
+    let rows = read(tmp.path().join("closed/generations.csv"));
     assert_eq!(rows.lines().count(), 1 + 40);
     // `2>/dev/full`.
     let full = std::fs::OpenOptions::new()

@@ -9,6 +9,10 @@ use std::time::{Duration, Instant};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
+use common::read;
+
 const BIN: &str = env!("CARGO_BIN_EXE_generalist");
 
 /// The `generalist` command in process (no signal handling), as a user sees its errors.
@@ -21,12 +25,12 @@ fn generalist(args: &[&str]) -> Result<generalist_cli::Exit, String> {
 /// Everything reproducible a run wrote: controllers, ensemble, log without wall times.
 fn outcome(run: &Path) -> String {
     let mut out = String::new();
-    let log = fs::read_to_string(run.join("generations.csv")).unwrap();
+    let log = read(run.join("generations.csv"));
     for line in log.lines() {
         out.push_str(line.rsplit_once(',').map_or(line, |(head, _)| head));
         out.push('\n');
     }
-    out.push_str(&fs::read_to_string(run.join("clusters.json")).unwrap());
+    out.push_str(&read(run.join("clusters.json")));
     let mut ctrls: Vec<PathBuf> = fs::read_dir(run.join("controllers"))
         .unwrap()
         .flatten()
@@ -34,7 +38,7 @@ fn outcome(run: &Path) -> String {
         .collect();
     ctrls.sort();
     for c in ctrls {
-        out.push_str(&fs::read_to_string(c).unwrap());
+        out.push_str(&read(c));
     }
     out
 }
@@ -105,7 +109,7 @@ fn stop_at_every_generation(spec: &[&str], dir: &Path) -> String {
 fn walker2d_stopped_at_every_generation_ends_as_the_uninterrupted_run() {
     let tmp = tempfile::tempdir().unwrap();
     let whole = uninterrupted(WALKER, tmp.path());
-    let clusters = fs::read_to_string(tmp.path().join("whole/clusters.json")).unwrap();
+    let clusters = read(tmp.path().join("whole/clusters.json"));
     assert!(
         clusters.matches("\"cluster\"").count() >= 2,
         "does not branch: {clusters}"
@@ -122,7 +126,7 @@ fn biped_stopped_at_every_generation_ends_as_the_uninterrupted_run() {
     let mut spec = BIPED.to_vec();
     spec.extend(["--config", c]);
     let whole = uninterrupted(&spec, tmp.path());
-    let clusters = fs::read_to_string(tmp.path().join("whole/clusters.json")).unwrap();
+    let clusters = read(tmp.path().join("whole/clusters.json"));
     assert!(
         clusters.matches("\"cluster\"").count() >= 2,
         "does not branch: {clusters}"

@@ -7,7 +7,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{gen, plan_sizes};
+use common::{gen, plan_sizes, read};
 
 fn evolve(out: &Path, generations: &str) -> Result<(), String> {
     gen(&[
@@ -46,7 +46,7 @@ fn the_lock_and_the_run_subdirectories_are_never_written_through_a_link() {
     symlink(&important, r.join(".lock")).unwrap();
     let e = gen(&["evolve", "--resume", "--out", r.to_str().unwrap(), "-q"]).unwrap_err();
     assert!(e.contains("symbolic link"), "{e}");
-    assert_eq!(fs::read_to_string(&important).unwrap(), "keep me");
+    assert_eq!(read(&important), "keep me");
 
     // controllers/ a link to an outside directory.
     let r = tmp.path().join("r2");
@@ -127,7 +127,7 @@ fn a_study_run_directory_that_is_a_link_is_refused_and_a_report_reads_no_link() 
     symlink(&secret, &scores).unwrap();
     let out = tmp.path().join("report");
     gen(&["report", d, "--out", out.to_str().unwrap()]).unwrap();
-    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    let md = read(out.join("report.md"));
     assert!(!md.contains("SECRET-LINE"), "{md}");
     assert!(md.contains("symbolic link"), "{md}");
 }

@@ -2,6 +2,12 @@
 #![allow(dead_code)]
 use std::path::Path;
 
+/// The text of `path`; a missing or unreadable file fails the test naming it.
+pub fn read(path: impl AsRef<Path>) -> String {
+    let path = path.as_ref();
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 /// Run `generalist ARGS` in process; the error as a user would read it.
 pub fn gen(args: &[&str]) -> Result<(), String> {
     let mut full = vec!["generalist"];
