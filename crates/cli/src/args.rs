@@ -238,6 +238,12 @@ pub struct BodySetFlags {
     /// axis outermost (e.g. 0.2:0.1:4,0.4:0.1:4).
     #[arg(long, value_name = "AXES", allow_hyphen_values = true)]
     pub lattice: Option<morph::LatticeSpec>,
+    /// The order --lattice's axes vary in, by parameter column, comma-separated: the first
+    /// outermost, the last fastest (the order the incremental schedule visits the bodies in);
+    /// every parameter once (e.g. pole_half_length,pole_mass). Recorded in the configuration
+    /// [default: the space's own order, its last parameter fastest]
+    #[arg(long, value_name = "NAMES", requires = "lattice")]
+    pub lattice_order: Option<morph::LatticeOrder>,
     /// A seeded sample inside the parameters' spans: N:SEED (uniform) or lhs:N:SEED (Latin
     /// hypercube).
     #[arg(long, value_name = "SPEC")]
@@ -249,7 +255,10 @@ impl BodySetFlags {
     pub fn selection(&self) -> Option<morph::Selection> {
         match (&self.bodies, &self.lattice, self.sample) {
             (Some(f), _, _) => Some(morph::Selection::File(f.clone())),
-            (_, Some(l), _) => Some(morph::Selection::Lattice(l.clone())),
+            (_, Some(l), _) => Some(morph::Selection::Lattice(
+                l.clone(),
+                self.lattice_order.clone(),
+            )),
             (_, _, Some(s)) => Some(morph::Selection::Sample(s)),
             _ => None,
         }

@@ -351,3 +351,96 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
         "{report}"
     );
 }
+
+#[test]
+fn a_lattice_order_is_the_order_the_incremental_schedule_visits_the_bodies_in() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The bodies each generation trained on, read from generations.csv, and the order the
+    // configuration records.
+    let visits = |name: &str, order: Option<&str>| {
+        let run = tmp.path().join(name);
+        let mut args = vec![
+            "evolve",
+            "--task",
+            "cartpole",
+            "--lattice",
+            "0.1:0.1:2,0.5:0.2:2",
+            "--generations",
+            "8",
+            "--patience",
+            "100",
+            "--threshold",
+            "1e9",
+            "--seed",
+            "2",
+            "--threads",
+            "1",
+            "-q",
+            "--out",
+            run.to_str().unwrap(),
+        ];
+        if let Some(o) = order {
+            args.extend(["--lattice-order", o]);
+        }
+        gen(&args).unwrap();
+        let log = read(run.join("generations.csv"));
+        let bodies: Vec<(String, String)> = column(&log, "pole_mass_kg")
+            .into_iter()
+            .zip(column(&log, "pole_half_length_m"))
+            .collect();
+        let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
+        (bodies, m["config"]["bodies"]["source"]["lattice"].clone())
+    };
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let (plain, source) = visits("plain", None);
+    // The space's order: the pole mass outermost, the half-length fastest; twice round.
+    let space_order = [
+        pair("0.1", "0.5"),
+        pair("0.1", "0.7"),
+        pair("0.2", "0.5"),
+        pair("0.2", "0.7"),
+    ];
+    assert_eq!(plain, [space_order.clone(), space_order].concat());
+    assert!(
+        source.get("order").is_none(),
+        "no order is written unless one is given: {source}"
+    );
+    let (swapped, source) = visits("swapped", Some("pole_half_length_m,pole_mass"));
+    let mass_fastest = [
+        pair("0.1", "0.5"),
+        pair("0.2", "0.5"),
+        pair("0.1", "0.7"),
+        pair("0.2", "0.7"),
+    ];
+    assert_eq!(swapped, [mass_fastest.clone(), mass_fastest].concat());
+    assert_eq!(
+        source["order"],
+        serde_json::json!(["pole_half_length", "pole_mass"])
+    );
+    // An order that leaves a parameter out is refused before anything is written.
+    let bad = tmp.path().join("bad");
+    let e = gen(&[
+        "evolve",
+        "--task",
+        "cartpole",
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2",
+        "--lattice-order",
+        "pole_mass",
+        "-q",
+        "--out",
+        bad.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    assert!(e.contains("leaves out pole_half_length"), "{e}");
+    assert!(!bad.join("manifest.json").exists());
+    let e = gen(&[
+        "grid",
+        "--task",
+        "cartpole",
+        "--lattice-order",
+        "pole_mass,pole_half_length",
+    ])
+    .unwrap_err();
+    assert!(e.contains("--lattice"), "{e}");
+}

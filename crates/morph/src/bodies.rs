@@ -33,10 +33,15 @@ pub struct Axis {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Source {
-    /// A lattice, one axis per parameter, the first axis outermost.
+    /// A lattice, one axis per parameter (in the space's order); the bodies in `order`.
     Lattice {
-        /// The axes.
+        /// The axes, one per parameter of the space, in its order.
         axes: Vec<Axis>,
+        /// The order the axes vary in, by parameter column: the first outermost, the last
+        /// fastest. Absent: the space's own order (its first parameter outermost, its last
+        /// fastest), as every lattice before the order was a choice.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        order: Option<Vec<String>>,
     },
     /// The rows of a CSV file.
     File {
@@ -96,6 +101,27 @@ impl FromStr for SampleSpec {
     }
 }
 
+/// `NAME,NAME,…`: the order a lattice's axes vary in, by parameter column (with or without the
+/// unit), the first outermost, the last fastest, as `--lattice-order` takes it. Checked against
+/// a space by [`BodySet::lattice_in_order`]: it names every parameter once.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LatticeOrder(pub Vec<String>);
+
+impl FromStr for LatticeOrder {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let names: Vec<String> = s.split(',').map(|n| n.trim().to_string()).collect();
+        if names.iter().any(String::is_empty) {
+            return Err(
+                "expected parameter columns, comma-separated, the last varying fastest (e.g. \
+                 pole_half_length,pole_mass)"
+                    .into(),
+            );
+        }
+        Ok(LatticeOrder(names))
+    }
+}
+
 /// `START:STEP:COUNT,START:STEP:COUNT,…`, one axis per parameter, as `--lattice` takes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LatticeSpec(pub Vec<Axis>);
@@ -133,8 +159,9 @@ impl FromStr for LatticeSpec {
 pub enum Selection {
     /// A CSV file (`--bodies FILE`).
     File(std::path::PathBuf),
-    /// A lattice (`--lattice AXES`).
-    Lattice(LatticeSpec),
+    /// A lattice (`--lattice AXES`), its axes varying in the order given (`--lattice-order`)
+    /// or the space's.
+    Lattice(LatticeSpec, Option<LatticeOrder>),
     /// A sample (`--sample SPEC`).
     Sample(SampleSpec),
 }
@@ -161,7 +188,7 @@ impl Selection {
                 })
                 .filter(|s: &String| !s.is_empty())
                 .unwrap_or_else(|| "bodies".into()),
-            Selection::Lattice(_) => "lattice".into(),
+            Selection::Lattice(..) => "lattice".into(),
             Selection::Sample(_) => "sample".into(),
         }
     }
@@ -228,13 +255,30 @@ impl BodySet {
         })
     }
 
-    /// The lattice of `axes` (one per parameter of the space; the first axis outermost),
-    /// every body checked against the registry.
+    /// The lattice of `axes` (one per parameter of the space; the first axis outermost, the
+    /// last fastest), every body checked against the registry.
     ///
     /// # Errors
     /// [`Error::BadBodies`] for the wrong number of axes or too many bodies; a body outside
     /// a parameter's range as [`Morphology::check`].
     pub fn lattice(task: Task, space: usize, axes: &[Axis]) -> Result<Self, Error> {
+        Self::lattice_in_order(task, space, axes, None)
+    }
+
+    /// The lattice of `axes` (one per parameter of the space, in the space's order), its
+    /// bodies listed with the axes varying in `order` — parameter columns, the first
+    /// outermost, the last fastest; `None` is the space's own order. The incremental
+    /// schedule visits a learning set's bodies in this order.
+    ///
+    /// # Errors
+    /// As [`lattice`](Self::lattice); an order that does not name every parameter of the
+    /// space exactly once.
+    pub fn lattice_in_order(
+        task: Task,
+        space: usize,
+        axes: &[Axis],
+        order: Option<&[String]>,
+    ) -> Result<Self, Error> {
         let info = Self::lookup(task, space)?;
         if axes.len() != info.params.len() {
             return Err(Error::BadBodies(format!(
@@ -245,6 +289,11 @@ impl BodySet {
                 axes.len()
             )));
         }
+        // perm[k]: the parameter of the k-th axis from the outside.
+        let perm: Vec<usize> = match order {
+            None => (0..axes.len()).collect(),
+            Some(names) => axis_order(task, info, names)?,
+        };
         let total = axes
             .iter()
             .try_fold(1usize, |n, a| n.checked_mul(a.count))
@@ -260,8 +309,8 @@ impl BodySet {
                 values[d] = crate::grid::clean(a.start + idx[d] as f64 * a.step);
             }
             bodies.push(Morphology::checked(task, space, &values)?);
-            // The last axis fastest.
-            for d in (0..axes.len()).rev() {
+            // The last axis of the order fastest.
+            for &d in perm.iter().rev() {
                 idx[d] += 1;
                 if idx[d] < axes[d].count {
                     break;
@@ -275,6 +324,12 @@ impl BodySet {
             bodies,
             Source::Lattice {
                 axes: axes.to_vec(),
+                // Recorded by the registry's column names, whichever spelling was given.
+                order: order.map(|_| {
+                    perm.iter()
+                        .map(|&p| info.params[p].column.to_string())
+                        .collect()
+                }),
             },
         )
     }
@@ -473,7 +528,9 @@ impl BodySet {
         let k = space_index(task, space)?;
         match selection {
             Selection::File(path) => Self::read_csv(task, k, path),
-            Selection::Lattice(spec) => Self::lattice(task, k, &spec.0),
+            Selection::Lattice(spec, order) => {
+                Self::lattice_in_order(task, k, &spec.0, order.as_ref().map(|o| o.0.as_slice()))
+            }
             Selection::Sample(spec) => Self::sample(task, k, *spec),
         }
     }
@@ -501,6 +558,36 @@ impl BodySet {
         }
         out
     }
+}
+
+/// The parameters of `space` in the order `names` gives them (outermost first).
+fn axis_order(task: Task, space: &BodySpace, names: &[String]) -> Result<Vec<usize>, Error> {
+    let bad = |what: String| {
+        Error::BadBodies(format!(
+            "the lattice order {what}: name each of {task}'s space `{}` parameters once ({}), \
+             the last varying fastest",
+            space.name,
+            columns(space)
+        ))
+    };
+    let mut perm = Vec::with_capacity(names.len());
+    for name in names {
+        let Some((p, _)) = space.param(name) else {
+            return Err(bad(format!("names `{name}`, which is not a parameter")));
+        };
+        if perm.contains(&p) {
+            return Err(bad(format!("names `{name}` twice")));
+        }
+        perm.push(p);
+    }
+    let missing: Vec<&str> = (0..space.params.len())
+        .filter(|p| !perm.contains(p))
+        .map(|p| space.params[p].column)
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(format!("leaves out {}", missing.join(", "))));
+    }
+    Ok(perm)
 }
 
 fn columns(space: &BodySpace) -> String {
@@ -542,12 +629,16 @@ pub fn nearest(space: &BodySpace, bodies: &[Morphology], of: usize, k: usize) ->
 impl fmt::Display for Source {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Source::Lattice { axes } => {
+            Source::Lattice { axes, order } => {
                 let a: Vec<String> = axes
                     .iter()
                     .map(|a| format!("{}:{}:{}", a.start, a.step, a.count))
                     .collect();
-                write!(f, "lattice {}", a.join(","))
+                write!(f, "lattice {}", a.join(","))?;
+                if let Some(order) = order {
+                    write!(f, " in the order {} (the last fastest)", order.join(", "))?;
+                }
+                Ok(())
             }
             Source::File { path } => write!(f, "file {path}"),
             Source::Sample { kind, n, seed } => {
@@ -617,6 +708,86 @@ mod tests {
             LatticeSpec::from_str("0.1:0.1").is_err()
                 && LatticeSpec::from_str("0.1:0.1:0").is_err()
         );
+    }
+
+    #[test]
+    fn a_lattice_order_chooses_which_axis_varies_fastest_and_is_recorded() {
+        let axes = LatticeSpec::from_str("0.1:0.1:2,0.5:0.2:2,1:1:2")
+            .unwrap()
+            .0;
+        let order = |s: &str| LatticeOrder::from_str(s).unwrap().0;
+        let plain = BodySet::lattice(CARTPOLE, 1, &axes).unwrap();
+        // The same order spelled out is the same bodies; it is recorded all the same.
+        let spelled = BodySet::lattice_in_order(
+            CARTPOLE,
+            1,
+            &axes,
+            Some(&order("pole_mass,pole_half_length,cart_mass")),
+        )
+        .unwrap();
+        assert_eq!(spelled.bodies, plain.bodies);
+        assert_eq!(
+            plain.source,
+            Source::Lattice {
+                axes: axes.clone(),
+                order: None
+            }
+        );
+        // The cart mass outermost, the pole mass fastest (column names with units are read).
+        let set = BodySet::lattice_in_order(
+            CARTPOLE,
+            1,
+            &axes,
+            Some(&order("cart_mass_kg, pole_half_length,pole_mass")),
+        )
+        .unwrap();
+        let v: Vec<Vec<f64>> = set.bodies.iter().map(|b| b.values().to_vec()).collect();
+        assert_eq!(
+            v,
+            [
+                [0.1, 0.5, 1.0],
+                [0.2, 0.5, 1.0],
+                [0.1, 0.7, 1.0],
+                [0.2, 0.7, 1.0],
+                [0.1, 0.5, 2.0],
+                [0.2, 0.5, 2.0],
+                [0.1, 0.7, 2.0],
+                [0.2, 0.7, 2.0],
+            ]
+        );
+        let mut sorted = set.bodies.clone();
+        sorted.sort_by(|a, b| a.values().partial_cmp(b.values()).unwrap());
+        assert_eq!(sorted, plain.bodies, "the same bodies in another order");
+        assert_eq!(
+            set.source.to_string(),
+            "lattice 0.1:0.1:2,0.5:0.2:2,1:1:2 in the order cart_mass, pole_half_length, \
+             pole_mass (the last fastest)"
+        );
+        // Absent from the written source unless given.
+        assert_eq!(
+            serde_json::to_string(&plain.source).unwrap(),
+            r#"{"lattice":{"axes":[{"start":0.1,"step":0.1,"count":2},{"start":0.5,"step":0.2,"count":2},{"start":1.0,"step":1.0,"count":2}]}}"#
+        );
+        for (bad, want) in [
+            ("pole_mass,cart_mass", "leaves out pole_half_length"),
+            ("pole_mass,pole_mass,cart_mass", "names `pole_mass` twice"),
+            (
+                "pole_mass,pole_length,cart_mass",
+                "names `pole_length`, which is not a parameter",
+            ),
+        ] {
+            let e = err(BodySet::lattice_in_order(
+                CARTPOLE,
+                1,
+                &axes,
+                Some(&order(bad)),
+            ));
+            assert!(
+                e.contains(want) && e.contains("(pole_mass, pole_half_length, cart_mass)"),
+                "{bad}: {e}"
+            );
+        }
+        assert!(LatticeOrder::from_str("pole_mass,,cart_mass").is_err());
     }
 
     #[test]

@@ -22,7 +22,7 @@ pub mod hopper;
 pub mod mjcf;
 pub mod walker2d;
 
-pub use bodies::{BodySet, LatticeSpec, SampleSpec, Selection};
+pub use bodies::{BodySet, LatticeOrder, LatticeSpec, SampleSpec, Selection};
 pub use body::Morphology;
 pub use error::Error;
 pub use grid::{default_body, GridPoint, GridSpec, SetKind, GLOBAL_SIDE, LOCAL_RADIUS};
