@@ -88,7 +88,10 @@ fn chosen_runs(input: &Path) -> Vec<(PathBuf, Manifest<ExperimentConfig>)> {
             continue;
         };
         let r = &m.config.run;
+        // A set-size series run: on the paper's grid (a run learned on a body set has no grid
+        // cells to draw its bodies from), the generalist, the threshold stop, no episode cap.
         let series = m.status == Status::Done
+            && m.config.bodies.is_none()
             && r.algo == evo::Algo::Generalist
             && r.stop_at_threshold
             && r.max_evaluations.is_none();
