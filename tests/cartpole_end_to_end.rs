@@ -39,10 +39,10 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
 
     generalist(&["evaluate", out, "--set", "default,local,global", "-q"]).unwrap();
     for (set, n) in [("default", 1), ("local", 10 * 10 - 16), ("global", 324)] {
-        let long = read(&run.join("eval").join(format!("{set}.csv")));
+        let long = read(run.join("eval").join(format!("{set}.csv")));
         let clusters_n = clusters.clusters.len();
         assert_eq!(long.lines().count(), 1 + n * clusters_n, "{set}");
-        let scores = read(&run.join("eval").join(format!("{set}-scores.csv")));
+        let scores = read(run.join("eval").join(format!("{set}-scores.csv")));
         assert_eq!(scores.lines().count(), 1 + n, "{set}");
         assert!(scores.starts_with(
             "set,i,j,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
@@ -50,7 +50,7 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
     }
     // The generalist was evolved on the learning set: the default body (a learning cell) is
     // handled well.
-    let default = read(&run.join("eval/default-scores.csv"));
+    let default = read(run.join("eval/default-scores.csv"));
     let reward: f64 = default
         .lines()
         .nth(1)
@@ -102,8 +102,8 @@ fn results_do_not_depend_on_the_thread_count() {
     let c = |d: &Path| fs::read(d.join("controllers/cluster-0.json")).unwrap();
     assert_eq!(c(&dirs[0]), c(&dirs[1]));
     assert_eq!(
-        read(&dirs[0].join("clusters.json")),
-        read(&dirs[1].join("clusters.json"))
+        read(dirs[0].join("clusters.json")),
+        read(dirs[1].join("clusters.json"))
     );
 }
 
@@ -158,12 +158,12 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         generations_without_wall(&parts)
     );
     assert_eq!(
-        read(&whole.join("clusters.json")),
-        read(&parts.join("clusters.json"))
+        read(whole.join("clusters.json")),
+        read(parts.join("clusters.json"))
     );
     for k in 0..ensemble(&whole).clusters.clusters.len() {
         let f = format!("controllers/cluster-{k}.json");
-        assert_eq!(read(&whole.join(&f)), read(&parts.join(&f)));
+        assert_eq!(read(whole.join(&f)), read(parts.join(&f)));
     }
     // A damaged checkpoint is refused and the run directory is left as it was.
     let broken = tmp.path().join("broken");
@@ -173,7 +173,7 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
     let cp = broken.join("checkpoint.bin");
     let text = fs::read(&cp).unwrap();
     fs::write(&cp, &text[..text.len() / 2]).unwrap();
-    let before = read(&broken.join("generations.csv"));
+    let before = read(broken.join("generations.csv"));
     let err = generalist(&[
         "evolve",
         "--resume",
@@ -186,7 +186,7 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         err.contains("checkpoint.bin") && err.contains("truncated"),
         "{err}"
     );
-    assert_eq!(read(&broken.join("generations.csv")), before);
+    assert_eq!(read(broken.join("generations.csv")), before);
     assert_eq!(fs::read(&cp).unwrap().len(), text.len() / 2);
 
     // Nothing left to resume.
@@ -219,7 +219,7 @@ fn the_baseline_runs_and_counts_every_episode() {
     let m = manifest(&run);
     // λ = 18 for 121 parameters; 4 morphologies; 3 generations.
     assert_eq!(m.summary.unwrap().evaluations, 18 * 4 * 3);
-    let rows = read(&run.join("generations.csv"));
+    let rows = read(run.join("generations.csv"));
     assert!(rows.lines().nth(1).unwrap().starts_with("1,0,,,"));
 }
 

@@ -50,7 +50,7 @@ fn copy_tree(from: &Path, to: &Path) {
 }
 
 fn manifest_json(run: &Path) -> Value {
-    serde_json::from_str(&read(&run.join("manifest.json"))).unwrap()
+    serde_json::from_str(&read(run.join("manifest.json"))).unwrap()
 }
 
 /// Write `run`'s manifest back with `edit` applied to its JSON, the hash made to match (so
@@ -115,7 +115,7 @@ fn report(root: &Path, out: &Path) -> (String, BTreeMap<String, String>) {
         out.to_str().unwrap(),
     ])
     .unwrap();
-    let text = read(&out.join("runs.csv"));
+    let text = read(out.join("runs.csv"));
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -126,7 +126,7 @@ fn report(root: &Path, out: &Path) -> (String, BTreeMap<String, String>) {
             (f[run].to_string(), f[group].to_string())
         })
         .collect();
-    (read(&out.join("report.md")), groups)
+    (read(out.join("report.md")), groups)
 }
 
 /// A cluster's cells and its controller's weights as bits.
@@ -150,7 +150,7 @@ fn weights(run: &Path) -> Vec<Cluster> {
 
 #[test]
 fn the_fixtures_are_old_runs_with_every_tasks_options() {
-    let plan: Value = serde_json::from_str(&read(&fixture("study/study.json"))).unwrap();
+    let plan: Value = serde_json::from_str(&read(fixture("study/study.json"))).unwrap();
     assert_eq!(
         plan["runs"][0]["config"]["options"]
             .as_object()
@@ -203,8 +203,8 @@ fn an_old_run_reads_evaluates_resumes_and_pools_with_fresh_runs() {
     for set in ["default", "local", "global"] {
         let name = format!("eval/{set}-scores.csv");
         assert_eq!(
-            read(&old.join(&name)),
-            read(&fixture("done").join(&name)),
+            read(old.join(&name)),
+            read(fixture("done").join(&name)),
             "{name}"
         );
     }
@@ -347,8 +347,8 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
     copy_tree(&fixture("study"), &study);
     let s = study.to_str().unwrap();
     let slot = study.join("run-0");
-    let plan_before = read(&study.join("study.json"));
-    let manifest_before = read(&slot.join("manifest.json"));
+    let plan_before = read(study.join("study.json"));
+    let manifest_before = read(slot.join("manifest.json"));
     // Planning the same study again keeps the old plan: the same runs in the normal form.
     let plan = |generations: &str| {
         generalist(&[
@@ -369,7 +369,7 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
         ])
     };
     plan("8").unwrap();
-    assert_eq!(read(&study.join("study.json")), plan_before);
+    assert_eq!(read(study.join("study.json")), plan_before);
     let e = plan("9").unwrap_err();
     assert!(e.contains("another study plan"), "{e}");
     // Its run is the plan's, done and scored: `study status` says so, `study run` leaves it
@@ -377,13 +377,18 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
     let typed: runfmt::StudyPlan<experiment::ExperimentConfig> =
         runfmt::StudyPlan::read(&study).unwrap();
     let planned = &typed.runs[0];
-    let state = experiment::study::run_state(&slot, &planned.evaluate, &planned.config);
+    let state = experiment::study::run_state(
+        &slot,
+        &planned.evaluate,
+        &planned.evaluate_bodies,
+        &planned.config,
+    );
     assert!(
         matches!(state, experiment::study::RunState::Done { .. }),
         "{state:?}"
     );
     generalist(&["study", "run", s, "--all", "--threads", "1", "-q"]).unwrap();
-    assert_eq!(read(&slot.join("manifest.json")), manifest_before);
+    assert_eq!(read(slot.join("manifest.json")), manifest_before);
     let (md, groups) = report(&study, &tmp.path().join("report"));
     assert!(
         md.contains("from 1 finished run(s) in 1 configuration group(s)"),
@@ -392,10 +397,15 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
     assert_eq!(groups.len(), 1, "{groups:?}");
     // A slot holding a run of another configuration is refused, nothing changed.
     edit_manifest(&slot, |m| m["config"]["run"]["popsize"] = Value::from(9));
-    let edited = read(&slot.join("manifest.json"));
+    let edited = read(slot.join("manifest.json"));
     let _ = generalist(&["study", "run", s, "--all", "--threads", "1", "-q"]);
-    assert_eq!(read(&slot.join("manifest.json")), edited);
-    let state = experiment::study::run_state(&slot, &planned.evaluate, &planned.config);
+    assert_eq!(read(slot.join("manifest.json")), edited);
+    let state = experiment::study::run_state(
+        &slot,
+        &planned.evaluate,
+        &planned.evaluate_bodies,
+        &planned.config,
+    );
     assert!(
         matches!(&state, experiment::study::RunState::Failed { message } if message.contains("another configuration")),
         "{state:?}"

@@ -32,7 +32,7 @@ pub fn ensemble(run: &Path) -> runfmt::Ensemble {
 
 /// `generations.csv` without its wall-time column (the only one that is not reproducible).
 pub fn generations_without_wall(run: &Path) -> String {
-    read(&run.join("generations.csv"))
+    read(run.join("generations.csv"))
         .lines()
         .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
         .collect::<Vec<_>>()

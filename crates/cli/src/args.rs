@@ -265,6 +265,53 @@ impl BodySetFlags {
     }
 }
 
+/// `NAME[@SPACE]=FILE|lattice:AXES|sample:SPEC`: a named body set, as `study plan
+/// --eval-bodies` takes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedBodies {
+    /// The set's name (its files are `eval/bodies-NAME*`).
+    pub name: String,
+    /// Its body space, when it names one.
+    pub space: Option<String>,
+    /// Where its bodies come from.
+    pub selection: morph::Selection,
+}
+
+impl std::str::FromStr for NamedBodies {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let Some((head, spec)) = s.split_once('=') else {
+            return Err(format!(
+                "`{s}`: expected NAME=FILE, NAME=lattice:AXES or NAME=sample:SPEC (NAME@SPACE=… \
+                 for another body space)"
+            ));
+        };
+        let (name, space) = match head.split_once('@') {
+            Some((n, sp)) => (n.trim(), Some(sp.trim().to_string())),
+            None => (head.trim(), None),
+        };
+        if !runfmt::paths::is_body_set_name(name) {
+            return Err(format!(
+                "`{name}`: a body set's name is 1 to 64 letters, digits, `-` or `_`"
+            ));
+        }
+        let selection = if let Some(axes) = spec.strip_prefix("lattice:") {
+            morph::Selection::Lattice(axes.parse()?, None)
+        } else if let Some(sample) = spec.strip_prefix("sample:") {
+            morph::Selection::Sample(sample.parse()?)
+        } else if spec.trim().is_empty() {
+            return Err(format!("`{s}`: no bodies after `=`"));
+        } else {
+            morph::Selection::File(PathBuf::from(spec))
+        };
+        Ok(NamedBodies {
+            name: name.to_string(),
+            space,
+            selection,
+        })
+    }
+}
+
 /// Which controller an episode runs, and how it starts.
 #[derive(Debug, Args)]
 pub struct EpisodeFlags {
@@ -484,9 +531,23 @@ pub struct PlanArgs {
     /// A JSON configuration file every run starts from.
     #[arg(long = "config")]
     pub config_file: Option<PathBuf>,
-    /// The sets every run is scored on (comma-separated), or `none`.
-    #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
-    pub evaluate: Vec<String>,
+    /// The sets every run is scored on (comma-separated), or `none` [default:
+    /// default,local,global; for a plan learned on a body set learning,default]
+    #[arg(long, value_delimiter = ',')]
+    pub evaluate: Option<Vec<String>>,
+    /// Learn every run on a body set instead of the grid's k×k blocks (the set-size series is
+    /// then one group of that set, the comparisons on it too).
+    #[command(flatten)]
+    pub body_set: BodySetFlags,
+    /// Body space of --bodies, --lattice or --sample, and of --eval-bodies sets that name none.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
+    /// A body set every run is also scored on (repeatable), into eval/bodies-NAME*.csv:
+    /// NAME=FILE (a CSV of bodies), NAME=lattice:AXES or NAME=sample:SPEC (as --lattice and
+    /// --sample); NAME@SPACE=… for a body space other than --space. The bodies are kept in
+    /// study.json.
+    #[arg(long, value_name = "NAME=BODIES", allow_hyphen_values = true)]
+    pub eval_bodies: Vec<NamedBodies>,
     /// A named variant: fixed flags for every run (paper-numbers: CartPole's threshold 1000
     /// and the paper's network; see docs/fidelity.md).
     #[arg(long)]
@@ -638,6 +699,10 @@ mod tests {
         ("grid", "bodies"),
         ("grid", "lattice"),
         ("grid", "sample"),
+        ("plan", "bodies"),
+        ("plan", "lattice"),
+        ("plan", "sample"),
+        ("plan", "eval_bodies"),
     ];
 
     #[test]

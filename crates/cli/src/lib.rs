@@ -593,10 +593,27 @@ fn plan(a: args::PlanArgs) -> Result<()> {
             text.strip_prefix("error: ").unwrap_or(text)
         )))
     })?;
-    let (overrides, seed) = study::extra_flags(a.task, extra.flags.overrides())?;
-    let evaluate = study::sets_to_score(&a.evaluate)?;
+    let (mut overrides, seed) = study::extra_flags(a.task, extra.flags.overrides())?;
+    overrides.bodies = a.body_set.selection().map(|sel| (a.space.clone(), sel));
+    let evaluate = a
+        .evaluate
+        .as_deref()
+        .map(study::sets_to_score)
+        .transpose()?;
+    let eval_bodies = a
+        .eval_bodies
+        .iter()
+        .map(|b| {
+            (
+                b.name.clone(),
+                b.space.clone().unwrap_or_else(|| a.space.clone()),
+                b.selection.clone(),
+            )
+        })
+        .collect();
     let spec = study::PlanSpec {
-        evaluate: Some(evaluate),
+        evaluate,
+        eval_bodies,
         budget: a.budget,
         runs: a.runs,
         generations: a.generations,
@@ -751,13 +768,13 @@ fn run_tables(runs: &[study::RunSummary]) -> Result<()> {
         return Ok(outln!("\nno run has a manifest yet")?);
     };
     let sets: Vec<morph::SetKind> = first.sets.iter().map(|s| s.0).collect();
+    let bodies: Vec<&str> = first.bodies.iter().map(|b| b.0.as_str()).collect();
+    let mut names: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    names.extend(bodies.iter().map(|b| format!("bodies-{b}")));
     outln!(
         "\nmean rewards (the paper plots fitness = −reward); on M: each learning cell by the \
          controller owning it; {}: the `nearest` score",
-        sets.iter()
-            .map(|s| s.to_string())
-            .collect::<Vec<_>>()
-            .join("/")
+        names.join("/")
     )?;
     let mut groups: Vec<&str> = runs.iter().map(|r| r.group.as_str()).collect();
     groups.dedup();
@@ -768,11 +785,11 @@ fn run_tables(runs: &[study::RunSummary]) -> Result<()> {
             "{:>5} {:>6} {:>9} {:>9} {:>11} {:>10}",
             "run", "seed", "clusters", "gens", "episodes", "on M"
         );
-        for s in &sets {
-            head.push_str(&format!(" {:>10}", s.to_string()));
+        for s in &names {
+            head.push_str(&format!(" {s:>10}"));
         }
         outln!("{head}")?;
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 4 + sets.len()];
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 4 + names.len()];
         for r in &rows {
             let mut vals = vec![
                 r.clusters.map_or(f64::NAN, |v| v as f64),
@@ -781,6 +798,13 @@ fn run_tables(runs: &[study::RunSummary]) -> Result<()> {
                 r.on_learning_set.unwrap_or(f64::NAN),
             ];
             vals.extend(sets.iter().map(|s| r.set_mean(*s).unwrap_or(f64::NAN)));
+            vals.extend(bodies.iter().map(|b| {
+                r.bodies
+                    .iter()
+                    .find(|x| x.0 == *b)
+                    .and_then(|x| x.1)
+                    .unwrap_or(f64::NAN)
+            }));
             outln!(
                 "{}",
                 table_row(&r.index.to_string(), &r.seed.to_string(), &vals)

@@ -77,7 +77,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
         "-q",
     ])
     .unwrap();
-    let scores = read(&run.join("eval/bodies-my_bodies-scores.csv"));
+    let scores = read(run.join("eval/bodies-my_bodies-scores.csv"));
     assert!(
         scores.starts_with(
             "body,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
@@ -86,7 +86,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     );
     assert_eq!(scores.lines().count(), 5);
     // Each body's scores equal the learning set's scores of the same cell, bit for bit.
-    let learning = read(&run.join("eval/learning-scores.csv"));
+    let learning = read(run.join("eval/learning-scores.csv"));
     let key = |csv: &str, a: &str, b: &str| -> Vec<(String, String)> {
         column(csv, a).into_iter().zip(column(csv, b)).collect()
     };
@@ -110,7 +110,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     theirs.sort();
     assert_eq!(mine, theirs);
     let about: serde_json::Value =
-        serde_json::from_str(&read(&run.join("eval/bodies-my_bodies.json"))).unwrap();
+        serde_json::from_str(&read(run.join("eval/bodies-my_bodies.json"))).unwrap();
     assert_eq!(
         (
             about["task"].as_str(),
@@ -120,7 +120,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
         (Some("cartpole"), Some("paper"), Some(4))
     );
     // every controller on every body
-    let long = read(&run.join("eval/bodies-my_bodies.csv"));
+    let long = read(run.join("eval/bodies-my_bodies.csv"));
     assert!(
         long.starts_with("cluster,body,pole_mass_kg,pole_half_length_m,reward,steps,unstable\n")
     );
@@ -142,7 +142,7 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         "-q",
     ])
     .unwrap();
-    let lattice = read(&run.join("eval/bodies-lattice-scores.csv"));
+    let lattice = read(run.join("eval/bodies-lattice-scores.csv"));
     assert_eq!(lattice.lines().count(), 10);
     assert_eq!(column(&lattice, "pole_mass_kg")[8], "0.7");
     for (name, threads) in [("a", "1"), ("b", "2")] {
@@ -159,8 +159,8 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         ])
         .unwrap();
     }
-    let a = read(&run.join("eval/bodies-a-scores.csv"));
-    assert_eq!(a, read(&run.join("eval/bodies-b-scores.csv")));
+    let a = read(run.join("eval/bodies-a-scores.csv"));
+    assert_eq!(a, read(run.join("eval/bodies-b-scores.csv")));
     assert_eq!(a.lines().count(), 8);
 }
 
@@ -275,33 +275,33 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
     let twin = runs.join("twin");
     go("2", twin.to_str().unwrap(), &[]).unwrap();
     assert_eq!(
-        read(&run.join("generations.csv"))
+        read(run.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
             .collect::<Vec<_>>(),
-        read(&twin.join("generations.csv"))
+        read(twin.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
             .collect::<Vec<_>>(),
         "thread count changed the run"
     );
-    let m: serde_json::Value = serde_json::from_str(&read(&run.join("manifest.json"))).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
     assert_eq!(m["config"]["set_size"], 8);
     assert_eq!(m["config"]["bodies"]["space"], "cart-mass");
     assert_eq!(m["config"]["bodies"]["bodies"].as_array().unwrap().len(), 8);
     // Walks move on the body graph: every cell is (k, 0), k a row of the set.
-    let cells = column(&read(&run.join("generations.csv")), "j");
+    let cells = column(&read(run.join("generations.csv")), "j");
     assert!(cells.iter().all(|j| j == "0" || j.is_empty()), "{cells:?}");
     // Its named sets are its learning bodies and the default body; no grid sets.
     gen(&["evaluate", r, "--set", "learning,default", "-q"]).unwrap();
-    let learning = read(&run.join("eval/bodies-learning-scores.csv"));
+    let learning = read(run.join("eval/bodies-learning-scores.csv"));
     assert!(
         learning.starts_with("body,pole_mass_kg,pole_half_length_m,cart_mass_kg,"),
         "{learning}"
     );
     assert_eq!(learning.lines().count(), 9);
     assert_eq!(
-        read(&run.join("eval/bodies-default-scores.csv"))
+        read(run.join("eval/bodies-default-scores.csv"))
             .lines()
             .nth(1)
             .unwrap()

@@ -401,12 +401,7 @@ pub fn evaluate_bodies(
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Option<SetScore>, Error> {
-    if name.is_empty()
-        || name.len() > 64
-        || !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
+    if !runfmt::paths::is_body_set_name(name) {
         return Err(Error::Config {
             origin: format!("the body set name `{name}`"),
             message: "use 1 to 64 letters, digits, `-` or `_`".into(),
@@ -558,7 +553,7 @@ fn score_bodies(
         scores.push(row);
         sum += score(owner_k);
     }
-    let dir = runfmt::atomic::real_dir(
+    runfmt::atomic::real_dir(
         run,
         Path::new(if provisional {
             runfmt::paths::PROVISIONAL_EVAL
@@ -566,26 +561,26 @@ fn score_bodies(
             runfmt::paths::EVAL
         }),
     )?;
-    let about = serde_json::json!({
-        "task": config.task,
-        "space": space.name,
-        "source": set.source,
-        "bodies": n,
-    });
+    let about = runfmt::BodySetAbout {
+        task: config.task,
+        space: space.name.to_string(),
+        source: set.source.clone(),
+        bodies: n,
+    };
     let about =
         serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
-    runfmt::atomic::write_atomic(&dir.join(format!("bodies-{name}.json")), &about)?;
+    runfmt::atomic::write_atomic(
+        &run.join(runfmt::paths::body_about(name, provisional)),
+        &about,
+    )?;
     runfmt::write_table(
-        &dir.join(format!("bodies-{name}.csv")),
+        &run.join(runfmt::paths::body_eval(name, provisional)),
         &header(&["cluster", "body"], &["reward", "steps", "unstable"]),
         &long,
     )?;
     runfmt::write_table(
-        &dir.join(format!("bodies-{name}-scores.csv")),
-        &header(
-            &["body"],
-            &["first", "nearest", "best", "nearest_cluster", "unstable"],
-        ),
+        &run.join(runfmt::paths::body_scores(name, provisional)),
+        &header(&["body"], &runfmt::SCORE_COLUMNS),
         &scores,
     )?;
     Ok(Some(SetScore {
@@ -618,10 +613,30 @@ fn load(run: &Path) -> Result<(Manifest<ExperimentConfig>, runfmt::Ensemble), Er
     Ok((manifest, ensemble))
 }
 
-/// Whether `run` has final scores for every set of `sets`.
-pub fn is_evaluated(run: &Path, sets: &[SetKind]) -> bool {
+/// The final scores file of the named set `set` of a run of `config`, relative to the run
+/// directory: `eval/SET-scores.csv`, or for a run learned on a body set (whose `learning` and
+/// `default` sets are body sets) `eval/bodies-SET-scores.csv`.
+pub fn scores_file(config: &ExperimentConfig, set: SetKind) -> String {
+    if config.bodies.is_some() {
+        runfmt::paths::body_scores(set.name(), false)
+    } else {
+        runfmt::paths::scores(set, false)
+    }
+}
+
+/// Whether `run`, a run of `config`, has final scores for every set of `sets` and every body
+/// set named in `bodies`.
+pub fn is_evaluated(
+    run: &Path,
+    config: &ExperimentConfig,
+    sets: &[SetKind],
+    bodies: &[String],
+) -> bool {
     sets.iter()
-        .all(|&s| run.join(runfmt::paths::scores(s, false)).is_file())
+        .all(|&s| run.join(scores_file(config, s)).is_file())
+        && bodies
+            .iter()
+            .all(|b| run.join(runfmt::paths::body_scores(b, false)).is_file())
 }
 
 #[cfg(test)]

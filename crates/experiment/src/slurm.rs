@@ -275,7 +275,14 @@ pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> 
     let states: Vec<RunState> = plan
         .runs
         .iter()
-        .map(|r| run_state(&dir.join(&r.dir), &r.evaluate, &r.config))
+        .map(|r| {
+            run_state(
+                &dir.join(&r.dir),
+                &r.evaluate,
+                &r.evaluate_bodies,
+                &r.config,
+            )
+        })
         .collect();
     let is_done = |k: usize| matches!(states[k], RunState::Done { .. });
     let tasks = runs.div_ceil(opts.runs_per_task);

@@ -817,6 +817,7 @@ fn a_study_directory_reports_its_finished_runs_and_how_many_are_in() {
             dir: d.strip_prefix(&input).unwrap().display().to_string(),
             group: format!("{} · size {} · {}", s.tag, s.size, s.schedule),
             evaluate: SetKind::TEST_SETS.to_vec(),
+            evaluate_bodies: Vec::new(),
             config: ConfigDoc(config(s)),
         })
         .collect();

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+mod bodies;
 pub mod checkpoint;
 mod ensemble;
 mod error;
@@ -20,6 +21,9 @@ pub mod paths;
 mod study;
 mod tables;
 
+pub use bodies::{
+    body_set_names, read_body_scores, BodyScoreRow, BodyScores, BodySetAbout, SCORE_COLUMNS,
+};
 pub use checkpoint::Checkpoint;
 pub use ensemble::{ClusterEntry, ClustersFile, ControllerFile, Ensemble};
 pub use error::Error;
@@ -27,7 +31,7 @@ pub use json::{canonical, canonical_value, config_hash, config_hash_value};
 pub use manifest::{
     ConfigDoc, EndReason, Failure, Interruption, Manifest, RunStop, Status, Summary, Versions,
 };
-pub use study::{PlannedGroup, PlannedRun, StudyPlan};
+pub use study::{PlannedBodies, PlannedGroup, PlannedRun, StudyPlan};
 pub use tables::{
     read_csv, read_generations, read_set_csv, to_csv, write_csv, write_set_csv, write_table,
     EvalRow, Field, GenerationRow, GenerationsLog, ScoreRow,

@@ -44,6 +44,35 @@ pub fn scores(set: SetKind, provisional: bool) -> String {
     format!("{dir}/{set}-scores.csv")
 }
 
+/// Whether `name` may name a body set's files (`eval/bodies-NAME…`): 1 to 64 ASCII letters,
+/// digits, `-` or `_`.
+pub fn is_body_set_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
+/// `eval/bodies-NAME-scores.csv` (or under `eval/provisional/`): the ensemble's scores on a
+/// body set, relative to the run directory.
+pub fn body_scores(name: &str, provisional: bool) -> String {
+    let dir = if provisional { PROVISIONAL_EVAL } else { EVAL };
+    format!("{dir}/bodies-{name}-scores.csv")
+}
+
+/// `eval/bodies-NAME.csv` (or under `eval/provisional/`): every controller on every body.
+pub fn body_eval(name: &str, provisional: bool) -> String {
+    let dir = if provisional { PROVISIONAL_EVAL } else { EVAL };
+    format!("{dir}/bodies-{name}.csv")
+}
+
+/// `eval/bodies-NAME.json` (or under `eval/provisional/`): the set's task, space and source.
+pub fn body_about(name: &str, provisional: bool) -> String {
+    let dir = if provisional { PROVISIONAL_EVAL } else { EVAL };
+    format!("{dir}/bodies-{name}.json")
+}
+
 /// `run/rel` for a relative path read from a run file, refusing anything that could leave the
 /// run directory: absolute paths, `..`, prefixes, and (after resolving symbolic links) targets
 /// outside it.

@@ -22,8 +22,64 @@ pub struct PlannedRun<C> {
     pub group: String,
     /// The sets it is scored on once evolved.
     pub evaluate: Vec<SetKind>,
+    /// The body sets (by name, of the plan's [`StudyPlan::bodies`]) it is scored on once
+    /// evolved, into `eval/bodies-NAME-scores.csv`; absent in plans without any.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub evaluate_bodies: Vec<String>,
     /// Its whole configuration (seed included).
     pub config: C,
+}
+
+/// A body set a study scores its runs on (`study plan --eval-bodies NAME=…`), with its
+/// bodies, so that a node needs no file but `study.json` to score it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannedBodies {
+    /// Its name: the runs' files are `eval/bodies-NAME*`.
+    pub name: String,
+    /// The body space, by name.
+    pub space: String,
+    /// Where the bodies came from.
+    pub source: morph::bodies::Source,
+    /// The bodies, one value per parameter of the space.
+    pub bodies: Vec<Vec<f64>>,
+}
+
+impl PlannedBodies {
+    /// The body set of `set`, named `name`.
+    pub fn of(name: &str, set: &morph::BodySet) -> Self {
+        PlannedBodies {
+            name: name.to_string(),
+            space: set.space_info().name.to_string(),
+            source: set.source.clone(),
+            bodies: set.bodies.iter().map(|b| b.values().to_vec()).collect(),
+        }
+    }
+
+    /// The body set again, every body checked against `task`'s registry.
+    ///
+    /// # Errors
+    /// An unknown space, a body that does not fit it, an empty set.
+    pub fn set(&self, task: Task) -> Result<morph::BodySet, morph::Error> {
+        let space = morph::bodies::space_index(task, &self.space)?;
+        let bodies = self
+            .bodies
+            .iter()
+            .map(|v| morph::Morphology::checked(task, space, v))
+            .collect::<Result<Vec<_>, _>>()?;
+        if bodies.is_empty() {
+            return Err(morph::Error::BadBodies(format!(
+                "the body set `{}` is empty",
+                self.name
+            )));
+        }
+        Ok(morph::BodySet {
+            task,
+            space,
+            bodies,
+            source: self.source.clone(),
+        })
+    }
 }
 
 /// One configuration group of a study as planned: its experiment and its budget, so that
@@ -96,6 +152,10 @@ pub struct StudyPlan<C> {
     /// `reduced`; `None` for the small and custom budgets).
     #[serde(default)]
     pub budget_fraction: Option<f64>,
+    /// The body sets its runs are scored on besides the named sets (`--eval-bodies`);
+    /// absent in plans without any.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<PlannedBodies>,
 }
 
 impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
@@ -110,6 +170,23 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
             &path,
             "not a study directory (make one with `generalist study plan`)",
         )?;
+        for (k, b) in plan.bodies.iter().enumerate() {
+            if !paths::is_body_set_name(&b.name) {
+                return Err(Error::invalid(
+                    &path,
+                    format!(
+                        "the body set name `{}` is not 1 to 64 letters, digits, `-` or `_`",
+                        b.name
+                    ),
+                ));
+            }
+            if plan.bodies[..k].iter().any(|c| c.name == b.name) {
+                return Err(Error::invalid(
+                    &path,
+                    format!("the body set `{}` twice", b.name),
+                ));
+            }
+        }
         let mut seen = std::collections::HashSet::new();
         for (k, r) in plan.runs.iter().enumerate() {
             if r.index != k {
@@ -130,6 +207,18 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
                         "run {k} is a run of {} but the plan's task is {}: the file was edited",
                         task.map_or_else(String::new, |t| t.to_string()),
                         plan.task
+                    ),
+                ));
+            }
+            if let Some(name) = r
+                .evaluate_bodies
+                .iter()
+                .find(|n| !plan.bodies.iter().any(|b| &b.name == *n))
+            {
+                return Err(Error::invalid(
+                    &path,
+                    format!(
+                        "run {k} is scored on the body set `{name}`, which the plan does not hold"
                     ),
                 ));
             }
@@ -175,7 +264,13 @@ impl<C: Serialize + DeserializeOwned> StudyPlan<C> {
             runs,
             groups: Vec::new(),
             budget_fraction: None,
+            bodies: Vec::new(),
         }
+    }
+
+    /// The body set `name` of the plan.
+    pub fn body_set(&self, name: &str) -> Option<&PlannedBodies> {
+        self.bodies.iter().find(|b| b.name == name)
     }
 
     /// The run directory of run `k`.

@@ -396,6 +396,7 @@ fn the_study_plan_round_trips_and_checks_its_runs() {
         dir: dir.into(),
         group: "size 1".into(),
         evaluate: SetKind::TEST_SETS.to_vec(),
+        evaluate_bodies: Vec::new(),
         config: ConfigDoc(serde_json::json!({"seed": k})),
     };
     let plan = StudyPlan::new(

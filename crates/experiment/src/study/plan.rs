@@ -187,8 +187,12 @@ pub struct PlanSpec {
     pub config_file: Option<PathBuf>,
     /// Seed of run 0 of each configuration (run r has `first_seed + r`).
     pub first_seed: u64,
-    /// The sets every run is scored on once evolved (`None`: [`STUDY_SETS`]).
+    /// The sets every run is scored on once evolved (`None`: [`STUDY_SETS`], or for a plan
+    /// learned on a body set its `learning` and `default` sets).
     pub evaluate: Option<Vec<SetKind>>,
+    /// Body sets every run is scored on besides (`--eval-bodies NAME=…`): name, body space,
+    /// where the bodies come from. Made once, at planning, and kept in `study.json`.
+    pub eval_bodies: Vec<(String, String, morph::Selection)>,
 }
 
 impl Default for PlanSpec {
@@ -210,6 +214,7 @@ impl Default for PlanSpec {
             config_file: None,
             first_seed: FIRST_SEED,
             evaluate: None,
+            eval_bodies: Vec::new(),
         }
     }
 }
@@ -384,8 +389,65 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             message: "names no experiment: give sizes, evaluations and/or schedules".into(),
         });
     }
-    let sizes = spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec());
-    let evaluate = spec.evaluate.clone().unwrap_or_else(|| STUDY_SETS.to_vec());
+    // A learning body set (`--bodies`, `--lattice`, `--sample`) is every group's learning set:
+    // its size is its number of bodies, and its runs have no local or global grid set.
+    let body_set = base
+        .bodies
+        .as_ref()
+        .map(|b| (b.space.clone(), base.set_size));
+    if body_set.is_some() && spec.sizes.is_some() {
+        return Err(Error::Config {
+            origin: "--sizes".into(),
+            message: "and a learning body set (--bodies, --lattice, --sample) both say what the \
+                      learning set is: give one"
+                .into(),
+        });
+    }
+    let sizes = match &body_set {
+        Some((_, n)) => vec![*n],
+        None => spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec()),
+    };
+    let evaluate = spec.evaluate.clone().unwrap_or_else(|| match body_set {
+        Some(_) => vec![SetKind::Learning, SetKind::Default],
+        None => STUDY_SETS.to_vec(),
+    });
+    if body_set.is_some() {
+        if let Some(s) = evaluate
+            .iter()
+            .find(|s| matches!(s, SetKind::Local | SetKind::Global))
+        {
+            return Err(Error::Config {
+                origin: "--evaluate".into(),
+                message: format!(
+                    "names the {s} set, which a run learned on a body set does not have (it has \
+                     no grid): give learning and/or default, and other bodies with --eval-bodies"
+                ),
+            });
+        }
+    }
+    let mut eval_bodies: Vec<runfmt::PlannedBodies> = Vec::new();
+    for (name, space, selection) in &spec.eval_bodies {
+        let bad = |message: String| Error::Config {
+            origin: format!("--eval-bodies {name}"),
+            message,
+        };
+        if !runfmt::paths::is_body_set_name(name) {
+            return Err(bad(
+                "name it with 1 to 64 letters, digits, `-` or `_`".into()
+            ));
+        }
+        if matches!(name.as_str(), "learning" | "default") {
+            return Err(bad(format!(
+                "`{name}` names a body-set run's own {name} set: choose another name"
+            )));
+        }
+        if eval_bodies.iter().any(|b| &b.name == name) {
+            return Err(bad("is given twice: give each body set its own name".into()));
+        }
+        let set = morph::BodySet::select(task, space, selection).map_err(|e| bad(e.to_string()))?;
+        eval_bodies.push(runfmt::PlannedBodies::of(name, &set));
+    }
+    let evaluate_bodies: Vec<String> = eval_bodies.iter().map(|b| b.name.clone()).collect();
     // The patience every run of the study uses: the set-size runs' ⌈6 % of their budget⌉,
     // or the fixed `--patience` when one is given.
     let patience = base.run.patience.generations(generations);
@@ -431,6 +493,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
                 },
                 group: label.to_string(),
                 evaluate: evaluate.clone(),
+                evaluate_bodies: evaluate_bodies.clone(),
                 config: cfg,
             });
         }
@@ -455,10 +518,20 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         let algo = spec.algo.unwrap_or(Algo::Generalist);
         let schedule = spec.schedule.unwrap_or(ScheduleKind::Incremental);
         for &size in &sizes {
+            let (dir, label) = match &body_set {
+                Some((space, n)) => (
+                    format!("bodies-{n}/{algo}-{schedule}"),
+                    format!("{n} bodies of {space} · {algo} · {schedule}"),
+                ),
+                None => (
+                    format!("size-{size}/{algo}-{schedule}"),
+                    format!("size {size} · {algo} · {schedule}"),
+                ),
+            };
             group(
                 Comparison::Sizes,
-                &format!("size-{size}/{algo}-{schedule}"),
-                &format!("size {size} · {algo} · {schedule}"),
+                &dir,
+                &label,
                 size,
                 algo,
                 schedule,
@@ -466,7 +539,11 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             )?;
         }
     }
-    let size = sizes.iter().copied().max().unwrap_or(64).max(64);
+    // The comparisons at the paper's |M| = 64, or on the learning body set.
+    let size = match &body_set {
+        Some((_, n)) => *n,
+        None => sizes.iter().copied().max().unwrap_or(64).max(64),
+    };
     let lambda = base
         .run
         .popsize
@@ -543,7 +620,8 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         || spec.schedule_fixed_budget
         || spec.only.is_some()
         || spec.algo.is_some()
-        || spec.schedule.is_some();
+        || spec.schedule.is_some()
+        || body_set.is_some();
     if spec.flat && groups.len() > 1 {
         return Err(Error::Config {
             origin: "--flat".into(),
@@ -557,6 +635,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let budget_name = if custom { "custom" } else { spec.budget.name() };
     let mut plan = StudyPlan::new(task, budget_name, planned);
     plan.groups = groups;
+    plan.bodies = eval_bodies;
     plan.budget_fraction =
         factor.or_else(|| (spec.budget == Budget::Paper && !custom).then_some(1.0));
     Ok(plan)
@@ -638,7 +717,7 @@ pub fn write_plan(dir: &Path, spec: &PlanSpec) -> Result<StudyPlan<ExperimentCon
     let new = plan(spec)?;
     if dir.join(runfmt::paths::STUDY).is_file() {
         let old: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
-        if old.runs != new.runs || old.task != new.task {
+        if old.runs != new.runs || old.task != new.task || old.bodies != new.bodies {
             return Err(Error::run_dir(
                 dir,
                 "already holds another study plan: choose another --out (nothing was changed)",

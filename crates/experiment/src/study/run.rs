@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use morph::SetKind;
-use runfmt::{Manifest, PlannedRun, Status, StudyPlan};
+use runfmt::{Manifest, PlannedBodies, PlannedRun, Status, StudyPlan};
 
 use crate::config::{ExperimentConfig, Overrides};
 use crate::evolve::{self, Event, EvolveOptions, Outcome};
@@ -230,14 +230,16 @@ pub enum StudyEvent<'a> {
     },
 }
 
-/// Make run `index` of `plan` (in study directory `dir`) evolved and scored, in the current
-/// rayon pool: skip what is done, resume what was interrupted, start what is absent.
+/// Make run `index` of `plan` (in study directory `dir`) evolved and scored on its named sets
+/// and on its body sets (of `bodies`, the plan's), in the current rayon pool: skip what is
+/// done, resume what was interrupted, start what is absent.
 ///
 /// # Errors
 /// Only errors about the plan itself; a run's own failure is [`RunResult::Failed`].
 pub fn ensure_run(
     dir: &Path,
     planned: &PlannedRun<ExperimentConfig>,
+    bodies: &[PlannedBodies],
     opts: &StudyRunOptions,
     observe: &(dyn Fn(StudyEvent<'_>) + Sync),
 ) -> RunResult {
@@ -259,7 +261,14 @@ pub fn ensure_run(
                     "holds a run of another configuration than the plan's: nothing was changed",
                 ));
             }
-            if m.status == Status::Done && score::is_evaluated(&run, &planned.evaluate) {
+            if m.status == Status::Done
+                && score::is_evaluated(
+                    &run,
+                    &planned.config,
+                    &planned.evaluate,
+                    &planned.evaluate_bodies,
+                )
+            {
                 return Ok(RunResult::Skipped);
             }
         }
@@ -302,18 +311,48 @@ pub fn ensure_run(
             .evaluate
             .iter()
             .copied()
-            .filter(|&s| !score::is_evaluated(&run, &[s]))
+            .filter(|&s| !score::is_evaluated(&run, &planned.config, &[s], &[]))
             .collect();
-        let score = || {
-            score::evaluate(&run, &missing, opts.progress_every, interrupt, &|p| {
-                observe(StudyEvent::Evaluate { index, progress: p })
+        let missing_bodies: Vec<(String, morph::BodySet)> = planned
+            .evaluate_bodies
+            .iter()
+            .filter(|&b| !score::is_evaluated(&run, &planned.config, &[], std::slice::from_ref(b)))
+            .map(|name| {
+                let b = bodies.iter().find(|b| &b.name == name).ok_or_else(|| {
+                    Error::run_dir(
+                        dir,
+                        format!("the plan holds no body set `{name}` to score run {index} on"),
+                    )
+                })?;
+                Ok((name.clone(), b.set(planned.config.task)?))
             })
+            .collect::<Result<_, Error>>()?;
+        let score = || -> Result<bool, Error> {
+            let observe = |p| observe(StudyEvent::Evaluate { index, progress: p });
+            let scored = score::evaluate(&run, &missing, opts.progress_every, interrupt, &observe)?;
+            if scored.len() < missing.len() {
+                return Ok(false);
+            }
+            for (name, set) in &missing_bodies {
+                let scored = score::evaluate_bodies(
+                    &run,
+                    set,
+                    name,
+                    opts.progress_every,
+                    interrupt,
+                    &observe,
+                )?;
+                if scored.is_none() {
+                    return Ok(false);
+                }
+            }
+            Ok(true)
         };
-        let scored = match &opts.evolve.pool {
+        let finished = match &opts.evolve.pool {
             Some(pool) => pool.install(score)?,
             None => score()?,
         };
-        if scored.len() < missing.len() {
+        if !finished {
             // Stopped by the interrupt: the sets not written are scored on the next call.
             return Ok(RunResult::Interrupted);
         }
@@ -399,7 +438,7 @@ pub fn run_study(
             .map(|k| {
                 (
                     k,
-                    pool.install(|| ensure_run(dir, &plan.runs[k], opts, observe)),
+                    pool.install(|| ensure_run(dir, &plan.runs[k], &plan.bodies, opts, observe)),
                 )
             })
             .collect());
@@ -428,7 +467,7 @@ pub fn run_study(
                 }
                 let at = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&k) = indices.get(at) else { break };
-                let r = ensure_run(dir, &plan.runs[k], &shared, observe);
+                let r = ensure_run(dir, &plan.runs[k], &plan.bodies, &shared, observe);
                 if let Ok(mut v) = results.lock() {
                     v.push((k, r));
                 }

@@ -42,10 +42,15 @@ pub enum RunState {
     },
 }
 
-/// Read the state of `run`, the directory of a planned run of configuration `planned`: a
-/// run of another configuration in the slot (a directory copied in from elsewhere) is
-/// [`RunState::Failed`], never done.
-pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> RunState {
+/// Read the state of `run`, the directory of a planned run of configuration `planned` to be
+/// scored on `sets` and the body sets named `bodies`: a run of another configuration in the
+/// slot (a directory copied in from elsewhere) is [`RunState::Failed`], never done.
+pub fn run_state(
+    run: &Path,
+    sets: &[SetKind],
+    bodies: &[String],
+    planned: &ExperimentConfig,
+) -> RunState {
     if !run.join(runfmt::paths::MANIFEST).is_file() {
         return RunState::Pending;
     }
@@ -76,7 +81,7 @@ pub fn run_state(run: &Path, sets: &[SetKind], planned: &ExperimentConfig) -> Ru
             .unwrap_or(0)
     };
     match m.status {
-        Status::Done if score::is_evaluated(run, sets) => RunState::Done {
+        Status::Done if score::is_evaluated(run, planned, sets, bodies) => RunState::Done {
             wall_s: m.summary.map_or(0.0, |s| s.wall_s),
         },
         Status::Done => RunState::Evolved,
@@ -134,14 +139,23 @@ struct RunCost {
     score_steps: u64,
 }
 
-fn run_cost(run: &Path, task: Task, sets: &[SetKind]) -> Option<RunCost> {
+fn run_cost(run: &Path, planned: &runfmt::PlannedRun<ExperimentConfig>) -> Option<RunCost> {
     let m: Manifest<runfmt::ConfigDoc> = Manifest::read(run).ok()?;
     let s = m.summary?;
+    let task = planned.config.task;
     let mut score_steps = 0u64;
-    for &set in sets {
-        let rows: Vec<runfmt::EvalRow> =
-            runfmt::read_set_csv(&run.join(runfmt::paths::eval(set, false)), task).ok()?;
-        score_steps += rows.iter().map(|r| r.steps as u64).sum::<u64>();
+    let body_run = planned.config.bodies.is_some();
+    for &set in &planned.evaluate {
+        if body_run {
+            score_steps += body_steps(&run.join(runfmt::paths::body_eval(set.name(), false)))?;
+        } else {
+            let rows: Vec<runfmt::EvalRow> =
+                runfmt::read_set_csv(&run.join(runfmt::paths::eval(set, false)), task).ok()?;
+            score_steps += rows.iter().map(|r| r.steps as u64).sum::<u64>();
+        }
+    }
+    for name in &planned.evaluate_bodies {
+        score_steps += body_steps(&run.join(runfmt::paths::body_eval(name, false)))?;
     }
     Some(RunCost {
         wall_s: s.wall_s,
@@ -149,6 +163,17 @@ fn run_cost(run: &Path, task: Task, sets: &[SetKind]) -> Option<RunCost> {
         evolve_episodes: s.evaluations,
         score_steps,
     })
+}
+
+/// The env steps of a body set's episodes: the `steps` column of `eval/bodies-NAME.csv`.
+fn body_steps(path: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines();
+    // Every field of the table is a number or a flag: no quoting to undo.
+    let k = lines.next()?.split(',').position(|h| h == "steps")?;
+    lines
+        .map(|l| l.split(',').nth(k)?.parse::<u64>().ok())
+        .sum::<Option<u64>>()
 }
 
 /// Episodes a run of `config` spends per generation (generalist: λ + |M|; baseline λ·|M|).
@@ -187,7 +212,12 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         .map(|r| {
             (
                 r.group.clone(),
-                run_state(&dir.join(&r.dir), &r.evaluate, &r.config),
+                run_state(
+                    &dir.join(&r.dir),
+                    &r.evaluate,
+                    &r.evaluate_bodies,
+                    &r.config,
+                ),
             )
         })
         .collect();
@@ -196,7 +226,7 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         .iter()
         .zip(&runs)
         .map(|(r, (_, s))| match s {
-            RunState::Done { .. } => run_cost(&dir.join(&r.dir), plan.task, &r.evaluate),
+            RunState::Done { .. } => run_cost(&dir.join(&r.dir), r),
             _ => None,
         })
         .collect();
@@ -286,6 +316,9 @@ pub struct RunSummary {
     /// Mean `nearest` reward on each set the plan scores it on, in the plan's order (`None`
     /// for a set not scored yet).
     pub sets: Vec<(SetKind, Option<f64>)>,
+    /// Mean `nearest` reward on each body set the plan scores it on (`--eval-bodies`), by
+    /// name, in the plan's order (`None` for a set not scored yet).
+    pub bodies: Vec<(String, Option<f64>)>,
 }
 
 impl RunSummary {
@@ -319,7 +352,19 @@ pub fn run_summaries(dir: &Path) -> Result<Vec<RunSummary>, Error> {
                 sets: planned
                     .evaluate
                     .iter()
-                    .map(|&set| (set, set_mean(&run, m.task, set)))
+                    .map(|&set| {
+                        let mean = if planned.config.bodies.is_some() {
+                            body_set_mean(&run, m.task, set.name())
+                        } else {
+                            set_mean(&run, m.task, set)
+                        };
+                        (set, mean)
+                    })
+                    .collect(),
+                bodies: planned
+                    .evaluate_bodies
+                    .iter()
+                    .map(|name| (name.clone(), body_set_mean(&run, m.task, name)))
                     .collect(),
             })
         })
@@ -342,6 +387,13 @@ fn set_mean(run: &Path, task: Task, set: SetKind) -> Option<f64> {
     let rows: Vec<runfmt::ScoreRow> =
         runfmt::read_set_csv(&run.join(runfmt::paths::scores(set, false)), task).ok()?;
     (!rows.is_empty()).then(|| rows.iter().map(|r| r.nearest).sum::<f64>() / rows.len() as f64)
+}
+
+/// Mean of the `nearest` column of `run`'s scores on the body set `name`.
+fn body_set_mean(run: &Path, task: Task, name: &str) -> Option<f64> {
+    let s = runfmt::read_body_scores(run, name, task).ok()?;
+    let n = s.rows.len();
+    (n > 0).then(|| s.rows.iter().map(|r| r.nearest).sum::<f64>() / n as f64)
 }
 
 /// The median of the finite values of `values` (`None` when there is none).
