@@ -464,6 +464,12 @@ pub struct ReportArgs {
     /// No gallery (animations of each cluster's controller for the largest learning set).
     #[arg(long)]
     pub no_gallery: bool,
+    /// The 2-D slice of a body set drawn as a heatmap: parameter X on x, Y on y (registry
+    /// columns), the parameters after @ held at their values, every other one at the set's
+    /// most common value; for the body sets whose space has X and Y [default: per set, the two
+    /// varying parameters whose slice holds the most bodies]
+    #[arg(long, value_name = "X,Y[@P=V,...]")]
+    pub slice: Option<report::SliceSpec>,
 }
 
 #[derive(Debug, Subcommand)]

@@ -514,6 +514,7 @@ fn report(a: args::ReportArgs) -> Result<()> {
     let opts = report::ReportOptions {
         score: a.score,
         handled: a.handled,
+        slice: a.slice.clone(),
         ..Default::default()
     };
     if let Some([x, y]) = a.compare.as_deref() {

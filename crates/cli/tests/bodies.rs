@@ -239,8 +239,7 @@ fn bad_body_sets_are_refused_with_line_and_column_and_write_nothing() {
 }
 
 #[test]
-fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_report_with_the_reason()
-{
+fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_reported_on_them() {
     let tmp = tempfile::tempdir().unwrap();
     let runs = tmp.path().join("runs");
     let run = runs.join("cart");
@@ -343,12 +342,30 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
         .args(["report", runs.to_str().unwrap(), "--no-gallery"])
         .output()
         .unwrap();
-    let text =
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
-    let report = std::fs::read_to_string(runs.join("report/report.md")).unwrap_or_default();
     assert!(
-        (text + &report).contains("learned on a body set (8 bodies of space `cart-mass`"),
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The report holds the run learned on the body set, with its bodies' parameter columns;
+    // the unscored runs (`twin`, `part`) are named as such.
+    let report = read(runs.join("report/report.md"));
+    assert!(
+        report.contains("#### `bodies-learning`: 8 bodies of space `cart-mass`"),
         "{report}"
+    );
+    assert!(report.contains("`part` ("), "{report}");
+    let scores = read(runs.join("report/scores.csv"));
+    assert!(
+        scores.lines().next().unwrap().contains(",cart_mass_kg,"),
+        "{scores}"
+    );
+    assert_eq!(
+        scores
+            .lines()
+            .filter(|l| l.contains(",bodies-learning,"))
+            .count(),
+        8
     );
 }
 

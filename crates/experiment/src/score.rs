@@ -277,6 +277,7 @@ fn score_body_run_set(
             let body = morph::Morphology::in_space(learning.space, &v[..space.params.len()])?;
             let default = morph::BodySet {
                 bodies: vec![body],
+                source: morph::bodies::Source::Default,
                 ..learning.clone()
             };
             score_bodies(s, &default, "default")

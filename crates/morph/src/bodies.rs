@@ -48,6 +48,9 @@ pub enum Source {
         /// The file as it was given.
         path: String,
     },
+    /// The task's default body (gym's) alone, in a space: a run learned on a body set is
+    /// scored on it as its `default` set.
+    Default,
     /// A seeded sample inside the parameters' spans.
     Sample {
         /// Uniform or Latin hypercube.
@@ -641,6 +644,7 @@ impl fmt::Display for Source {
                 Ok(())
             }
             Source::File { path } => write!(f, "file {path}"),
+            Source::Default => write!(f, "the default body"),
             Source::Sample { kind, n, seed } => {
                 let k = match kind {
                     SampleKind::Uniform => "uniform",

@@ -6,6 +6,7 @@
 
 use registry::Task;
 
+use crate::bodysets::{self, BodySetReport, Labels};
 use crate::figures;
 use crate::groups::{self, Group, Pair, Schedules, Series, TaskPlan};
 use crate::{stats, ReportOptions, RunMetrics};
@@ -212,6 +213,10 @@ pub(crate) struct Analysis {
     pub levels: Vec<(Task, f64)>,
     pub table_1: Option<Table1>,
     pub tasks: Vec<TaskReport>,
+    /// The label of every body set.
+    pub labels: Labels,
+    /// Whether any run learned on a body set or was scored on one.
+    pub any_bodies: bool,
 }
 
 /// Table 1: clusters (mean, std over runs) per set size, one row per set-size series.
@@ -245,6 +250,12 @@ pub(crate) struct TaskReport {
     pub series: Vec<SeriesReport>,
     pub pairs: Vec<PairReport>,
     pub schedules: Vec<ScheduleReport>,
+    /// Whether any of the task's runs was scored on a grid set.
+    pub has_grid: bool,
+    /// The body sets its runs were scored on.
+    pub body_sets: Vec<BodySetReport>,
+    /// Runs learned on a body set with no body-set scores: (run, group).
+    pub unscored: Vec<(String, String)>,
 }
 
 /// The task's groups: what differs between them, what they share, where each is used.
@@ -406,6 +417,10 @@ pub(crate) struct PairReport {
     pub unstable: Unstable,
     /// Global fitness: Â12 and the unadjusted p.
     pub global: Option<(f64, f64)>,
+    /// Whether the pair is on the paper's grid (its measures hold the grid sets).
+    pub grid: bool,
+    /// The body sets both sides were scored on, by label (their measures follow the grid's).
+    pub body_sets: Vec<(String, String)>,
 }
 
 /// What the paper's schedule ranking (incremental best, walk5 worst) comes to.
@@ -432,7 +447,7 @@ pub(crate) struct Ranking {
 /// One set of a schedule comparison.
 #[derive(Clone, Debug)]
 pub(crate) struct ScheduleSet {
-    pub name: &'static str,
+    pub name: String,
     /// Label, group, runs, median [IQR], mean [CI].
     pub rows: Vec<(String, String, usize, MedIqr, MeanCi)>,
     pub tests: Vec<PairTest>,
@@ -472,20 +487,29 @@ pub(crate) struct ScheduleReport {
     /// Group and its schedule label, in the comparison's order.
     pub labelled: Vec<(usize, String)>,
     pub unstable: Unstable,
-    /// Local, global.
+    /// Local and global (for groups on the grid), then the body sets every group was scored
+    /// on.
     pub sets: Vec<ScheduleSet>,
+    /// The body sets of `sets`: (label, key).
+    pub body_sets: Vec<(String, String)>,
 }
 
 /// Compute the whole report from `groups`.
 pub(crate) fn analyse(groups: &[Group], opts: &ReportOptions) -> Analysis {
     let plans = groups::plan(groups);
+    let labels = Labels::of_groups(groups);
     Analysis {
         levels: plans
             .iter()
             .map(|p| (p.task, level(p.task, opts)))
             .collect(),
         table_1: table_1(groups, &plans),
-        tasks: plans.iter().map(|p| task(groups, p, opts)).collect(),
+        tasks: plans
+            .iter()
+            .map(|p| task(groups, p, opts, &labels))
+            .collect(),
+        any_bodies: bodysets::any(groups),
+        labels,
     }
 }
 
@@ -527,10 +551,15 @@ fn table_1(groups: &[Group], plans: &[TaskPlan]) -> Option<Table1> {
     Some(Table1 { sizes, rows })
 }
 
-fn task(groups: &[Group], plan: &TaskPlan, opts: &ReportOptions) -> TaskReport {
+fn task(groups: &[Group], plan: &TaskPlan, opts: &ReportOptions, labels: &Labels) -> TaskReport {
     let info = plan.task.info();
     let n_global = global_cells(plan.groups.iter().map(|&k| &groups[k]));
     let level = level(plan.task, opts);
+    let has_grid = plan
+        .groups
+        .iter()
+        .flat_map(|&k| &groups[k].runs)
+        .any(|m| m.run.scores.iter().any(Option::is_some));
     TaskReport {
         task: plan.task,
         params: [info.params()[0].label(), info.params()[1].label()],
@@ -547,14 +576,17 @@ fn task(groups: &[Group], plan: &TaskPlan, opts: &ReportOptions) -> TaskReport {
             .pairs
             .iter()
             .enumerate()
-            .map(|(k, p)| pair(groups, plan, k, p, level))
+            .map(|(k, p)| pair(groups, plan, k, p, level, labels))
             .collect(),
         schedules: plan
             .schedules
             .iter()
             .enumerate()
-            .map(|(k, s)| schedules(groups, plan, k, s))
+            .map(|(k, s)| schedules(groups, plan, k, s, labels))
             .collect(),
+        has_grid,
+        body_sets: bodysets::reports(groups, &plan.groups, plan.task, labels, opts),
+        unscored: bodysets::unscored(groups, &plan.groups),
     }
 }
 
@@ -586,6 +618,7 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
     if let Some(&first) = plan.groups.first() {
         let g = &groups[first];
         let keys = [
+            "bodies",
             "grid",
             "network",
             "reset",
@@ -611,6 +644,7 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
                 let v = groups::get(&g.config, key);
                 if v.is_some() {
                     let text = match v {
+                        _ if key == "bodies" => g.value(key),
                         Some(serde_json::Value::Object(_)) => {
                             serde_json::to_string(&v).unwrap_or_default()
                         }
@@ -743,7 +777,14 @@ fn series(
     }
 }
 
-fn pair(groups: &[Group], plan: &TaskPlan, k: usize, pair: &Pair, level: f64) -> PairReport {
+fn pair(
+    groups: &[Group],
+    plan: &TaskPlan,
+    k: usize,
+    pair: &Pair,
+    level: f64,
+    labels: &Labels,
+) -> PairReport {
     let (p, b) = (&groups[pair.proposed], &groups[pair.baseline]);
     let (pe, be) = (evaluations(&p.runs), evaluations(&b.runs));
     let (gen_p, gen_b) = (
@@ -799,27 +840,48 @@ fn pair(groups: &[Group], plan: &TaskPlan, k: usize, pair: &Pair, level: f64) ->
     };
     let mut tests = Vec::new();
     let mut samples = Vec::new();
-    for (s, set) in SET_NAMES.iter().enumerate() {
-        let (xa, yb) = (
-            figures::set_values(&p.runs, s),
-            figures::set_values(&b.runs, s),
+    // A pair learned on body sets has no grid sets: its measures are its body sets'.
+    let grid = !(p.on_bodies() && b.on_bodies());
+    if grid {
+        for (s, set) in SET_NAMES.iter().enumerate() {
+            let (xa, yb) = (
+                figures::set_values(&p.runs, s),
+                figures::set_values(&b.runs, s),
+            );
+            tests.push(test(&format!("{set} fitness"), &xa, "", &yb));
+            samples.push((xa, yb));
+        }
+        let (ha, hb) = (
+            figures::handled_values(&p.runs),
+            figures::handled_values(&b.runs),
         );
-        tests.push(test(&format!("{set} fitness"), &xa, "", &yb));
+        tests.push(test(
+            &format!("handled well (≥ {})", crate::tidy::num(level)),
+            &ha,
+            "",
+            &hb,
+        ));
+        samples.push((ha, hb));
+    }
+    // Only the body sets both sides were scored on.
+    let body_sets: Vec<(String, String)> = bodysets::common_keys(&[p, b], labels)
+        .into_iter()
+        .map(|key| (labels.of(p.task, &key), key))
+        .collect();
+    for (label, key) in &body_sets {
+        let (xa, yb) = (
+            bodysets::set_values(&p.runs, key),
+            bodysets::set_values(&b.runs, key),
+        );
+        tests.push(test(&format!("{label} fitness"), &xa, "", &yb));
         samples.push((xa, yb));
     }
-    let (ha, hb) = (
-        figures::handled_values(&p.runs),
-        figures::handled_values(&b.runs),
-    );
-    tests.push(test(
-        &format!("handled well (≥ {})", crate::tidy::num(level)),
-        &ha,
-        "",
-        &hb,
-    ));
-    samples.push((ha, hb));
     holm_fill(&mut tests);
-    let global = tests[2].mwu.zip(tests[2].a12).map(|(m, a)| (a, m.p));
+    let global = if grid {
+        tests[2].mwu.zip(tests[2].a12).map(|(m, a)| (a, m.p))
+    } else {
+        None
+    };
     let measures = tests
         .into_iter()
         .zip(&samples)
@@ -852,10 +914,18 @@ fn pair(groups: &[Group], plan: &TaskPlan, k: usize, pair: &Pair, level: f64) ->
         measures,
         unstable: unstable(p.runs.iter().chain(&b.runs)),
         global,
+        grid,
+        body_sets,
     }
 }
 
-fn schedules(groups: &[Group], plan: &TaskPlan, k: usize, cmp: &Schedules) -> ScheduleReport {
+fn schedules(
+    groups: &[Group],
+    plan: &TaskPlan,
+    k: usize,
+    cmp: &Schedules,
+    labels: &Labels,
+) -> ScheduleReport {
     let members: Vec<&Group> = cmp.groups.iter().map(|&i| &groups[i]).collect();
     let all_runs = || members.iter().flat_map(|g| &g.runs);
     // A fixed budget only when the data show it: every run ran every generation it was given.
@@ -902,12 +972,35 @@ fn schedules(groups: &[Group], plan: &TaskPlan, k: usize, cmp: &Schedules) -> Sc
             (i, label)
         })
         .collect();
-    let sets = [(1usize, "local"), (2, "global")]
+    // Local and global for groups on the grid, then the body sets every group was scored on.
+    let grid = !members.iter().all(|g| g.on_bodies());
+    let body_sets: Vec<(String, String)> = bodysets::common_keys(&members, labels)
         .into_iter()
-        .map(|(s, name)| {
+        .map(|key| (labels.of(first.task, &key), key))
+        .collect();
+    type Values = Box<dyn Fn(&Group) -> Vec<f64>>;
+    let mut wanted: Vec<(String, Values)> = Vec::new();
+    if grid {
+        for (s, name) in [(1usize, "local"), (2, "global")] {
+            wanted.push((
+                name.to_string(),
+                Box::new(move |g| figures::set_values(&g.runs, s)),
+            ));
+        }
+    }
+    for (label, key) in &body_sets {
+        let key = key.clone();
+        wanted.push((
+            label.clone(),
+            Box::new(move |g| bodysets::set_values(&g.runs, &key)),
+        ));
+    }
+    let sets = wanted
+        .into_iter()
+        .map(|(name, values)| {
             let samples: Vec<(String, Vec<f64>)> = labelled
                 .iter()
-                .map(|(g, l)| (l.clone(), figures::set_values(&groups[*g].runs, s)))
+                .map(|(g, l)| (l.clone(), values(&groups[*g])))
                 .collect();
             let rows = labelled
                 .iter()
@@ -926,7 +1019,7 @@ fn schedules(groups: &[Group], plan: &TaskPlan, k: usize, cmp: &Schedules) -> Sc
                 name,
                 rows,
                 tests: pairwise(&samples),
-                ranking: ranking(groups, &labelled, s),
+                ranking: ranking(groups, &labelled, &*values),
             }
         })
         .collect();
@@ -946,17 +1039,23 @@ fn schedules(groups: &[Group], plan: &TaskPlan, k: usize, cmp: &Schedules) -> Sc
         labelled,
         unstable: unstable(all_runs()),
         sets,
+        body_sets,
     }
 }
 
-/// The schedules ranked by median fitness on set `s`, against the paper's ranking.
-fn ranking(groups: &[Group], labelled: &[(usize, String)], s: usize) -> Option<Ranking> {
+/// The schedules ranked by median fitness on one set (`values`: a group's runs' fitness on
+/// it), against the paper's ranking.
+fn ranking(
+    groups: &[Group],
+    labelled: &[(usize, String)],
+    values: &dyn Fn(&Group) -> Vec<f64>,
+) -> Option<Ranking> {
     use evo::ScheduleKind::{Incremental, Walk5};
     let mut ranked: Vec<(f64, &str, evo::ScheduleKind)> = labelled
         .iter()
         .filter_map(|(g, l)| {
             let g = &groups[*g];
-            stats::median(&figures::set_values(&g.runs, s)).map(|m| (m, l.as_str(), g.schedule))
+            stats::median(&values(g)).map(|m| (m, l.as_str(), g.schedule))
         })
         .collect();
     if ranked.len() < 2 {
@@ -976,15 +1075,15 @@ fn ranking(groups: &[Group], labelled: &[(usize, String)], s: usize) -> Option<R
     } else {
         Verdict::Unchecked
     };
-    let values = |k: evo::ScheduleKind| {
+    let of = |k: evo::ScheduleKind| {
         labelled
             .iter()
             .map(|(g, _)| &groups[*g])
             .find(|g| g.schedule == k)
-            .map(|g| figures::set_values(&g.runs, s))
+            .map(values)
             .unwrap_or_default()
     };
-    let apart = stats::mann_whitney_u(&values(Incremental), &values(Walk5)).map(|m| m.p);
+    let apart = stats::mann_whitney_u(&of(Incremental), &of(Walk5)).map(|m| m.p);
     Some(Ranking {
         order: ranked.iter().map(|r| r.1.to_string()).collect(),
         verdict,

@@ -1,7 +1,8 @@
 //! Two run sets side by side (`generalist report --compare A B`): every configuration group of
 //! A set against the group of B in the same role (task, algorithm, schedule, set size, threshold
 //! stop, evaluation budget or none), with medians, means with bootstrap intervals,
-//! Mann–Whitney U and Â12, and the configuration keys in which A and B differ.
+//! Mann–Whitney U and Â12, and the configuration keys in which A and B differ. Body sets are
+//! compared when both groups were scored on them (the same name and the same bodies).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 use evo::Algo;
 
 use crate::analysis::{self, holm_fill, test, PairTest};
+use crate::bodysets;
 use crate::groups::{self, Group};
 use crate::render::{self, f2, fp};
 use crate::tidy::{num, optf, Table};
@@ -164,9 +166,40 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
     let mut rows: Vec<(String, PairTest, Vec<f64>, Vec<f64>)> = Vec::new();
     for (label, x, y) in &pairs {
         let level = opts.handled.unwrap_or_else(|| x.task.info().threshold);
-        for (name, f) in measures(level) {
+        // Groups learned on body sets have no grid sets to compare.
+        let grid = !(x.on_bodies() && y.on_bodies());
+        for (k, (name, f)) in measures(level).into_iter().enumerate() {
+            if !grid && k < 4 {
+                continue;
+            }
             let (va, vb) = (f(&x.runs), f(&y.runs));
             rows.push((label.clone(), test(&name, &va, "", &vb), va, vb));
+        }
+        // The body sets both sides were scored on: the same name and the same bodies.
+        let common = bodysets::common_keys(&[x, y], &bodysets::Labels::default());
+        for key in &common {
+            let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
+            let twice = common
+                .iter()
+                .filter(|k| k.rsplit_once('#').map(|(n, _)| n) == Some(name))
+                .count()
+                > 1;
+            let set = if twice {
+                let hash = key.rsplit_once('#').map_or("", |(_, h)| h);
+                format!("bodies-{name}-h{}", hash.get(..7).unwrap_or(hash))
+            } else {
+                format!("bodies-{name}")
+            };
+            let (va, vb) = (
+                bodysets::set_values(&x.runs, key),
+                bodysets::set_values(&y.runs, key),
+            );
+            rows.push((
+                label.clone(),
+                test(&format!("{set} fitness"), &va, "", &vb),
+                va,
+                vb,
+            ));
         }
     }
     let mut tests: Vec<PairTest> = rows.iter().map(|r| r.1.clone()).collect();

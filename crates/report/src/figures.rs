@@ -6,13 +6,37 @@ use std::path::{Path, PathBuf};
 use morph::{GridSpec, GLOBAL_SIDE};
 use registry::Task;
 
+use crate::bodysets::{self, BodySetReport};
 use crate::groups::Group;
 use crate::plot::{
-    self, BoxPanel, Figure, HeatPanel, LegendEntry, LinePanel, Mark, Panel, Series, BASELINE,
-    POPULATION, PROPOSED,
+    self, BoxPanel, Figure, HeatPanel, LegendEntry, LinePanel, Mark, Panel, PointPanel, Series,
+    BASELINE, POPULATION, PROPOSED,
 };
 use crate::tidy::{self, num, optf, Table};
 use crate::{stats, Error, HeatmapStat, RunMetrics};
+
+/// A set a figure shows: one of the grid's (0 default, 1 local, 2 global) or a body set (by
+/// key).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum SetRef {
+    Grid(usize),
+    Body(String),
+}
+
+impl SetRef {
+    /// A run's fitness on the set.
+    pub fn of(&self, m: &RunMetrics) -> Option<f64> {
+        match self {
+            SetRef::Grid(k) => m.fitness[*k],
+            SetRef::Body(key) => m.body_sets.iter().find(|b| &b.key == key)?.mean,
+        }
+    }
+
+    /// The fitness of the runs that have it.
+    pub fn values(&self, runs: &[RunMetrics]) -> Vec<f64> {
+        runs.iter().filter_map(|m| self.of(m)).collect()
+    }
+}
 
 /// The y-axis label of every fitness axis (the captions say fitness = −reward, lower better).
 pub(crate) const FITNESS: &str = "fitness (−reward)";
@@ -286,6 +310,7 @@ pub(crate) fn trends_figure(g: &Group, n: usize, stem: &Path) -> Result<Outcome,
                         .map(|r| (r.generation as f64, -r.pop_best))
                         .collect(),
                     band: Vec::new(),
+                    ..Series::default()
                 },
                 Series {
                     colour: PROPOSED,
@@ -294,6 +319,7 @@ pub(crate) fn trends_figure(g: &Group, n: usize, stem: &Path) -> Result<Outcome,
                         .map(|r| (r.generation as f64, -r.generalist_mean))
                         .collect(),
                     band: Vec::new(),
+                    ..Series::default()
                 },
             ],
             vlines,
@@ -356,8 +382,10 @@ fn evaluation_curve(runs: &[RunMetrics], xs: &[f64]) -> Vec<(f64, f64, f64, f64,
 pub(crate) fn baseline_figure(
     proposed: &Group,
     baseline: &Group,
+    final_set: (&str, &SetRef),
     stem: &Path,
 ) -> Result<Outcome, Error> {
+    let (set_name, set) = final_set;
     let max_e = proposed
         .runs
         .iter()
@@ -404,6 +432,7 @@ pub(crate) fn baseline_figure(
                 colour,
                 points: curve.iter().map(|c| (c.0, c.1)).collect(),
                 band: curve.iter().map(|c| (c.0, c.2, c.3)).collect(),
+                ..Series::default()
             });
         }
         panels.push(Panel::Line(LinePanel {
@@ -422,7 +451,7 @@ pub(crate) fn baseline_figure(
                 g.id.clone(),
                 m.id.clone(),
                 tidy::opt(m.run.total_evaluations()),
-                optf(m.fitness[2]),
+                optf(set.of(m)),
                 String::new(),
                 String::new(),
                 String::new(),
@@ -430,11 +459,11 @@ pub(crate) fn baseline_figure(
         }
     }
     panels.push(Panel::Box(BoxPanel {
-        title: "(b) global set, final controllers".into(),
+        title: format!("(b) {set_name} set, final controllers"),
         x_label: "method".into(),
         y_label: FITNESS.into(),
         categories: vec!["proposed".into(), "baseline".into()],
-        values: vec![set_values(&proposed.runs, 2), set_values(&baseline.runs, 2)],
+        values: vec![set.values(&proposed.runs), set.values(&baseline.runs)],
         colours: vec![PROPOSED, BASELINE],
     }));
     let fig = Figure::Grid {
@@ -457,19 +486,30 @@ pub(crate) fn baseline_figure(
     save(&fig, &t, stem)
 }
 
-/// Local and global fitness per schedule at one set size and generation budget.
-pub(crate) fn schedules_figure(groups: &[(&Group, String)], stem: &Path) -> Result<Outcome, Error> {
+/// Fitness per schedule at one set size and generation budget, one panel per set (`sets`:
+/// title, the CSV column, each group's values): local and global for runs on the grid, the
+/// body sets every group was scored on.
+pub(crate) fn schedules_figure(
+    groups: &[(&Group, String)],
+    sets: &[(String, String, SetRef)],
+    stem: &Path,
+) -> Result<Outcome, Error> {
     let Some((first, _)) = groups.first() else {
         return Ok(Outcome::Skipped("no schedule groups".into()));
     };
+    if sets.is_empty() {
+        return Ok(Outcome::Skipped(
+            "no set that every schedule group was scored on".into(),
+        ));
+    }
     let cats: Vec<String> = groups.iter().map(|(_, l)| l.clone()).collect();
     let colours: Vec<_> = groups
         .iter()
         .map(|(g, _)| plot::schedule_colour(g.schedule))
         .collect();
-    let panels = [(1, "(a) local"), (2, "(b) global")]
+    let panels = sets
         .iter()
-        .map(|&(k, t)| {
+        .map(|(t, _, set)| {
             Panel::Box(BoxPanel {
                 title: format!(
                     "{t}, |M| = {}, {} generations",
@@ -478,7 +518,7 @@ pub(crate) fn schedules_figure(groups: &[(&Group, String)], stem: &Path) -> Resu
                 x_label: "schedule".into(),
                 y_label: FITNESS.into(),
                 categories: cats.clone(),
-                values: groups.iter().map(|(g, _)| set_values(&g.runs, k)).collect(),
+                values: groups.iter().map(|(g, _)| set.values(&g.runs)).collect(),
                 colours: colours.clone(),
             })
         })
@@ -490,13 +530,8 @@ pub(crate) fn schedules_figure(groups: &[(&Group, String)], stem: &Path) -> Resu
         legend: Vec::new(),
     };
     let mut cols: Vec<&str> = tidy::RUN_COLUMNS.to_vec();
-    cols.extend([
-        "schedule",
-        "label",
-        "generations",
-        "local_fitness",
-        "global_fitness",
-    ]);
+    cols.extend(["schedule", "label", "generations"]);
+    cols.extend(sets.iter().map(|s| s.1.as_str()));
     let mut t = Table::new(&cols);
     for (g, label) in groups {
         for m in &g.runs {
@@ -505,11 +540,232 @@ pub(crate) fn schedules_figure(groups: &[(&Group, String)], stem: &Path) -> Resu
                 g.schedule.name().to_string(),
                 label.clone(),
                 g.generations.to_string(),
-                optf(m.fitness[1]),
-                optf(m.fitness[2]),
             ]);
+            for (_, _, set) in sets {
+                row.push(optf(set.of(m)));
+            }
             t.push(row);
         }
     }
+    save(&fig, &t, stem)
+}
+
+/// A body set's marginals: one panel per parameter that varies in the set, fitness against
+/// the parameter's value with the others pooled — each run's mean over the bodies at that
+/// value (dots), the median over a group's runs (line) and their interquartile range (band),
+/// one colour per group.
+pub(crate) fn body_marginals_figure(
+    task: Task,
+    set: &BodySetReport,
+    groups: &[Group],
+    stem: &Path,
+) -> Result<Outcome, Error> {
+    if set.varying.is_empty() {
+        return Ok(Outcome::Skipped(
+            "no parameter varies in the set (one body, or all alike)".into(),
+        ));
+    }
+    let mut t = Table::new(&[
+        "parameter",
+        "value",
+        "bodies",
+        "group",
+        "run",
+        "seed",
+        "fitness",
+        "runs",
+        "median",
+        "q1",
+        "q3",
+    ]);
+    let info = task.info();
+    let space = &info.spaces[set.space];
+    let mut panels = Vec::new();
+    for (n, &p) in set.varying.iter().enumerate() {
+        let column = space.params[p].column_with_unit();
+        let mut series = Vec::new();
+        for (k, row) in set.rows.iter().enumerate() {
+            let g = &groups[row.group];
+            let m = bodysets::marginal(g, &set.key, p);
+            let colour = plot::group_colour(k);
+            let mut ser = Series {
+                colour,
+                markers: true,
+                ..Series::default()
+            };
+            // Each group's dots a little to the side of the others', so that they do not
+            // hide each other (the table has the exact values).
+            let span = m.values.last().map_or(0.0, |l| l.0) - m.values.first().map_or(0.0, |f| f.0);
+            let dodge = span * 0.012 * (k as f64 - (set.rows.len() as f64 - 1.0) / 2.0);
+            for (i, &(v, bodies)) in m.values.iter().enumerate() {
+                for (run, seed, means) in &m.runs {
+                    if let Some(f) = means[i] {
+                        ser.dots.push((v + dodge, f));
+                    }
+                    t.push(vec![
+                        column.clone(),
+                        num(v),
+                        bodies.to_string(),
+                        g.id.clone(),
+                        run.clone(),
+                        seed.to_string(),
+                        optf(means[i]),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                    ]);
+                }
+                let q = m.quartiles[i];
+                if let Some([q1, q2, q3]) = q {
+                    ser.points.push((v, q2));
+                    ser.band.push((v, q1, q3));
+                }
+                t.push(vec![
+                    column.clone(),
+                    num(v),
+                    bodies.to_string(),
+                    g.id.clone(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    m.runs
+                        .iter()
+                        .filter(|r| r.2[i].is_some())
+                        .count()
+                        .to_string(),
+                    optf(q.map(|q| q[1])),
+                    optf(q.map(|q| q[0])),
+                    optf(q.map(|q| q[2])),
+                ]);
+            }
+            // With one run the band and the dots are the line itself.
+            if m.runs.len() < 2 {
+                ser.dots.clear();
+                ser.band.clear();
+            }
+            series.push(ser);
+        }
+        panels.push(Panel::Line(LinePanel {
+            title: format!("({}) {}", (b'a' + n as u8) as char, space.params[p].name),
+            x_label: space.params[p].label(),
+            y_label: FITNESS.into(),
+            series,
+            vlines: Vec::new(),
+        }));
+    }
+    let legend = set
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| LegendEntry {
+            name: r.id.clone(),
+            colour: plot::group_colour(k),
+            mark: Mark::Band,
+        })
+        .collect();
+    let fig = Figure::Grid {
+        panels,
+        cols: 1,
+        panel_height: 460,
+        legend,
+    };
+    save(&fig, &t, stem)
+}
+
+/// Most groups a body set's slice figure shows (one panel each).
+pub(crate) const SLICE_PANELS: usize = 4;
+
+/// A body set's 2-D slice: for each group scored on it (up to [`SLICE_PANELS`]), the
+/// statistic over its runs of each body's fitness at the body's two values, the bodies of the
+/// slice only (the other varying parameters held, stated above the panels), the group's
+/// learning bodies on the slice outlined.
+pub(crate) fn body_slice_figure(
+    task: Task,
+    set: &BodySetReport,
+    groups: &[Group],
+    stat: HeatmapStat,
+    stem: &Path,
+) -> Result<Outcome, Error> {
+    let slice = match &set.slice {
+        Ok(s) => s,
+        Err(why) => return Ok(Outcome::Skipped(why.clone())),
+    };
+    let info = task.info();
+    let space = &info.spaces[set.space];
+    let mut header: Vec<String> = ["panel", "group", "body"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    header.extend(space.params.iter().map(|p| p.column_with_unit()));
+    header.extend(["statistic", "fitness", "runs", "learning"].map(String::from));
+    let mut t = Table::new(&header);
+    let mut panels = Vec::new();
+    for (k, row) in set.rows.iter().take(SLICE_PANELS).enumerate() {
+        let g = &groups[row.group];
+        let cells = bodysets::slice_cells(g, &set.key, &set.bodies, &slice.points, stat);
+        let label = ((b'a' + k as u8) as char).to_string();
+        let mut points = Vec::new();
+        let mut outline = Vec::new();
+        for (&b, &(v, n)) in slice.points.iter().zip(&cells) {
+            let body = &set.bodies[b];
+            let learned = row.learning.iter().any(|l| l == body);
+            let (x, y) = (body[slice.x], body[slice.y]);
+            points.push((x, y, v));
+            if learned {
+                outline.push((x, y));
+            }
+            let mut r = vec![label.clone(), g.id.clone(), b.to_string()];
+            r.extend(body.iter().map(|v| num(*v)));
+            r.extend([
+                stat.name().to_string(),
+                optf(v),
+                n.to_string(),
+                learned.to_string(),
+            ]);
+            t.push(r);
+        }
+        panels.push(PointPanel {
+            title: format!(
+                "({label}) {}, {} run{}",
+                g.id,
+                row.runs,
+                if row.runs == 1 { "" } else { "s" }
+            ),
+            x_name: space.params[slice.x].label(),
+            y_name: space.params[slice.y].label(),
+            points,
+            outline,
+        });
+    }
+    let mut note = vec![format!(
+        "{}: {} of its {} bodies on the slice; per body the {} over each group's runs",
+        set.label,
+        slice.points.len(),
+        set.bodies.len(),
+        stat.name()
+    )];
+    if !slice.held.is_empty() {
+        note.push(format!(
+            "held{}: {}",
+            if slice.from_flag {
+                " (--slice, else the set's most common value)"
+            } else {
+                " at the set's most common value"
+            },
+            bodysets::describe_held(space, &slice.held)
+        ));
+    }
+    if slice.fixed > 0 {
+        note.push(format!(
+            "{} other parameter(s) take one value in the set",
+            slice.fixed
+        ));
+    }
+    let fig = Figure::Points {
+        panels,
+        colorbar_label: FITNESS.into(),
+        note,
+    };
     save(&fig, &t, stem)
 }

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::analysis::Analysis;
-use crate::figures::{self, Outcome};
+use crate::figures::{self, Outcome, SetRef};
 use crate::groups::Group;
 use crate::{tidy, Error, ReportOptions, Skipped, Summary};
 
@@ -35,6 +35,8 @@ pub(crate) struct TaskFiles {
     pub pairs: Vec<FigureFiles>,
     /// Per schedule comparison.
     pub schedules: Vec<FigureFiles>,
+    /// Per body set of [`crate::analysis::TaskReport::body_sets`]: marginals, slice.
+    pub body_sets: Vec<[FigureFiles; 2]>,
 }
 
 /// Everything written.
@@ -45,6 +47,8 @@ pub(crate) struct Written {
     /// Rows of `runs.csv` and of `scores.csv`.
     pub runs_rows: usize,
     pub scores_rows: usize,
+    /// Rows of `body-sets.csv`, when it was written.
+    pub body_set_rows: Option<usize>,
 }
 
 /// The file-name suffix of the k-th comparison of a kind (`""`, `-2`, `-3`, …).
@@ -134,9 +138,16 @@ pub(crate) fn write(
         }
         for p in &task.pairs {
             let name = format!("{t}-baseline{}", suffix(p.k));
+            // Panel (b): the global set, or for a pair learned on a body set the first body
+            // set both were scored on.
+            let (set_name, set) = match (p.grid, p.body_sets.first()) {
+                (false, Some((label, key))) => (label.clone(), SetRef::Body(key.clone())),
+                _ => ("global".to_string(), SetRef::Grid(2)),
+            };
             let o = figures::baseline_figure(
                 &groups[p.proposed],
                 &groups[p.baseline],
+                (&set_name, &set),
                 &out.join(&name),
             )?;
             files.pairs.push(sink.figure(o, name));
@@ -148,18 +159,58 @@ pub(crate) fn write(
                 .iter()
                 .map(|(g, l)| (&groups[*g], l.clone()))
                 .collect();
-            let o = figures::schedules_figure(&labelled, &out.join(&name))?;
+            let mut sets: Vec<(String, String, SetRef)> = Vec::new();
+            let letter = |k: usize| (b'a' + k as u8) as char;
+            for s in &c.sets {
+                let k = sets.len();
+                let set = match s.name.as_str() {
+                    "local" => SetRef::Grid(1),
+                    "global" => SetRef::Grid(2),
+                    label => match c.body_sets.iter().find(|b| b.0 == label) {
+                        Some((_, key)) => SetRef::Body(key.clone()),
+                        None => continue,
+                    },
+                };
+                sets.push((
+                    format!("({}) {}", letter(k), s.name),
+                    format!("{}_fitness", s.name),
+                    set,
+                ));
+            }
+            let o = figures::schedules_figure(&labelled, &sets, &out.join(&name))?;
             files.schedules.push(sink.figure(o, name));
+        }
+        for b in &task.body_sets {
+            let name = |n: &str| format!("{t}-{}-{n}", b.label);
+            let m =
+                figures::body_marginals_figure(task.task, b, groups, &out.join(name("marginals")))?;
+            let m = sink.figure(m, name("marginals"));
+            let s = figures::body_slice_figure(
+                task.task,
+                b,
+                groups,
+                opts.heatmap_stat,
+                &out.join(name("slice")),
+            )?;
+            let s = sink.figure(s, name("slice"));
+            files.body_sets.push([m, s]);
         }
         written.tasks.push(files);
     }
-    let rt = tidy::runs_table(groups, opts.score);
-    let st = tidy::scores_table(groups);
+    let rt = tidy::runs_table(groups, opts.score, analysis.any_bodies);
+    let st = tidy::scores_table(groups, &analysis.labels);
     sink.summary.written.push(rt.write(&out.join("runs.csv"))?);
     sink.summary
         .written
         .push(st.write(&out.join("scores.csv"))?);
     written.runs_rows = rt.len();
     written.scores_rows = st.len();
+    if analysis.any_bodies {
+        let bt = tidy::body_sets_table(groups, &analysis.labels, opts.score);
+        sink.summary
+            .written
+            .push(bt.write(&out.join("body-sets.csv"))?);
+        written.body_set_rows = Some(bt.len());
+    }
     Ok(written)
 }

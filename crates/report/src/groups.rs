@@ -60,13 +60,14 @@ pub(crate) struct Group {
 impl Group {
     /// `size 16 · generalist · incremental` (the baseline has no schedule).
     pub fn label(&self) -> String {
+        let size = if self.on_bodies() {
+            format!("{} bodies", self.set_size)
+        } else {
+            format!("size {}", self.set_size)
+        };
         match self.algo {
-            Algo::Baseline => format!("size {} · baseline", self.set_size),
-            Algo::Generalist => format!(
-                "size {} · generalist · {}",
-                self.set_size,
-                self.schedule.name()
-            ),
+            Algo::Baseline => format!("{size} · baseline"),
+            Algo::Generalist => format!("{size} · generalist · {}", self.schedule.name()),
         }
     }
 
@@ -75,9 +76,15 @@ impl Group {
         self.hash.get(..10).unwrap_or(&self.hash)
     }
 
-    /// The value at a dotted path of the configuration, as text (strings unquoted).
+    /// The value at a dotted path of the configuration, as text (strings unquoted; the
+    /// learning body set as `8 bodies of cart-mass (lattice …)`, the grid's as `grid`).
     pub fn value(&self, path: &str) -> String {
-        show(get(&self.config, path))
+        show_at(&self.config, path)
+    }
+
+    /// Whether the group learned on a body set instead of the paper's grid.
+    pub fn on_bodies(&self) -> bool {
+        self.runs.first().is_some_and(|r| r.learning.is_some())
     }
 
     /// xNES population size: `run.popsize`, else the default for the task's network.
@@ -109,6 +116,31 @@ pub(crate) fn show(v: Option<&Value>) -> String {
     }
 }
 
+/// The value at `path` of `v` as text, as [`Group::value`] shows it.
+pub(crate) fn show_at(v: &Value, path: &str) -> String {
+    if path == "bodies" {
+        return describe_bodies(get(v, "bodies"));
+    }
+    show(get(v, path))
+}
+
+/// A learning body set (`bodies` of a configuration) in a few words.
+pub(crate) fn describe_bodies(b: Option<&Value>) -> String {
+    let Some(b) = b.filter(|b| !b.is_null()) else {
+        return "grid".into();
+    };
+    let n = b
+        .get("bodies")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let space = b.get("space").and_then(Value::as_str).unwrap_or("?");
+    let source = b
+        .get("source")
+        .and_then(|s| serde_json::from_value::<morph::bodies::Source>(s.clone()).ok())
+        .map_or_else(String::new, |s| format!(" ({s})"));
+    format!("{n} bodies of {space}{source}")
+}
+
 /// `v` without the leaves at `paths`.
 pub(crate) fn without(v: &Value, paths: &[&str]) -> Value {
     let mut v = v.clone();
@@ -128,13 +160,22 @@ pub(crate) fn without(v: &Value, paths: &[&str]) -> Value {
     v
 }
 
-/// The dotted paths where `a` and `b` differ.
+/// The dotted paths where `a` and `b` differ; the learning body set counts as one key,
+/// `bodies`, however many of its leaves differ.
 pub(crate) fn diff_keys(a: &Value, b: &Value) -> Vec<String> {
-    runfmt::ConfigDoc(a.clone())
+    let mut keys: Vec<String> = runfmt::ConfigDoc(a.clone())
         .diff(&runfmt::ConfigDoc(b.clone()))
         .into_iter()
-        .map(|d| d.0)
-        .collect()
+        .map(|d| {
+            if d.0.starts_with("bodies.") {
+                "bodies".to_string()
+            } else {
+                d.0
+            }
+        })
+        .collect();
+    keys.dedup();
+    keys
 }
 
 /// Where `a` and `b` differ: `(path, a's value, b's value)` with strings unquoted.
@@ -142,7 +183,7 @@ pub(crate) fn diff_shown(a: &Value, b: &Value) -> Vec<(String, String, String)> 
     diff_keys(a, b)
         .into_iter()
         .map(|k| {
-            let (x, y) = (show(get(a, &k)), show(get(b, &k)));
+            let (x, y) = (show_at(a, &k), show_at(b, &k));
             (k, x, y)
         })
         .collect()
@@ -213,7 +254,8 @@ pub(crate) fn group(runs: Vec<RunMetrics>) -> Vec<Group> {
 /// the baseline), the set size, and the budget: `e` and `run.max_evaluations` when the group
 /// has an evaluation budget, else `g` and `run.generations`; `-stop` marks an evaluation
 /// budget run with the threshold stop, `-nostop` a generation budget run without it (each the
-/// less usual of the two). So `inc-16-g400`, `base-16-e23040`, `walk5-64-g640-nostop`. Groups
+/// less usual of the two). So `inc-16-g400`, `base-16-e23040`, `walk5-64-g640-nostop`; a
+/// group learned on a body set of 8 bodies `inc-8bodies-g400`. Groups
 /// of a task that share this label (they differ in some other setting) each get `-h` and the
 /// first 7 characters of their configuration hash appended, the hash the groups table shows.
 pub(crate) fn label_of(g: &Group) -> String {
@@ -222,11 +264,17 @@ pub(crate) fn label_of(g: &Group) -> String {
         (Algo::Generalist, ScheduleKind::Incremental) => "inc",
         (Algo::Generalist, s) => s.name(),
     };
+    // A learning body set of n bodies is `nbodies` where a grid block has its size.
+    let size = if g.on_bodies() {
+        format!("{}bodies", g.set_size)
+    } else {
+        g.set_size.to_string()
+    };
     match (g.max_evaluations, g.stop_at_threshold) {
-        (Some(e), false) => format!("{method}-{}-e{e}", g.set_size),
-        (Some(e), true) => format!("{method}-{}-e{e}-stop", g.set_size),
-        (None, true) => format!("{method}-{}-g{}", g.set_size, g.generations),
-        (None, false) => format!("{method}-{}-g{}-nostop", g.set_size, g.generations),
+        (Some(e), false) => format!("{method}-{size}-e{e}"),
+        (Some(e), true) => format!("{method}-{size}-e{e}-stop"),
+        (None, true) => format!("{method}-{size}-g{}", g.generations),
+        (None, false) => format!("{method}-{size}-g{}-nostop", g.generations),
     }
 }
 
@@ -336,9 +384,12 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
     let mut series_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for &k in &mine {
         let g = &groups[k];
+        // The series is over the paper's grid: a group learned on a body set has no set size
+        // but its set's.
         if g.algo == Algo::Generalist
             && g.schedule == ScheduleKind::Incremental
             && g.stop_at_threshold
+            && !g.on_bodies()
         {
             series_by
                 .entry(canonical(&without(&g.config, &["set_size"])))
@@ -455,6 +506,11 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
 
 fn why_unused(g: &Group) -> String {
     match (g.algo, g.stop_at_threshold, g.max_evaluations) {
+        (Algo::Generalist, true, _) if g.on_bodies() => format!(
+            "learned on a body set ({}): the set-size series is over the paper's grid; its \
+             body sets are reported below",
+            g.value("bodies")
+        ),
         (Algo::Baseline, true, _) => "a baseline that stops at the threshold: the paper compares \
              the baseline with the proposed method under one episode budget (both with the same \
              run.max_evaluations and run.stop_at_threshold = false)"

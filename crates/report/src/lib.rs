@@ -20,11 +20,19 @@
 //!
 //! A study directory (one with `study.json`) can be reported at any moment: the report holds
 //! the runs that are finished and scored, and says how many of the planned runs that is.
+//!
+//! Body sets beyond the paper's grid (`eval/bodies-NAME-scores.csv`: a run learned on a body
+//! set, or any run scored with `generalist evaluate --bodies/--lattice/--sample`) are in the
+//! report too (the `bodysets` module): per task and set the groups scored on it, tests between them,
+//! marginal plots per parameter and a 2-D slice as a heatmap ([`SliceSpec`]); `scores.csv`
+//! carries every parameter column of the sets' spaces, `body-sets.csv` a row per run × set.
+//! A set is its name and its bodies: groups are compared only on the sets both were scored on.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod analysis;
+mod bodysets;
 pub mod compare;
 mod error;
 mod figures;
@@ -79,6 +87,15 @@ impl Score {
             Score::Best => row.best,
         }
     }
+
+    /// This score's reward in a body-set score row.
+    pub fn of_body(self, row: &runfmt::BodyScoreRow) -> f64 {
+        match self {
+            Score::First => row.first,
+            Score::Nearest => row.nearest,
+            Score::Best => row.best,
+        }
+    }
 }
 
 impl fmt::Display for Score {
@@ -121,6 +138,63 @@ impl HeatmapStat {
     }
 }
 
+/// The 2-D slice of a body set the report draws as a heatmap (`generalist report --slice
+/// X,Y[@P=V,…]`): parameter X on the x axis, Y on the y axis (registry column names, with or
+/// without the unit), the parameters named after `@` held at their values and every other
+/// parameter at the set's most common value. It applies to the body sets whose space has X and
+/// Y; the others keep the default slice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SliceSpec {
+    /// The parameter on the x axis.
+    pub x: String,
+    /// The parameter on the y axis.
+    pub y: String,
+    /// Parameters held at a value of one's choosing.
+    pub held: Vec<(String, f64)>,
+}
+
+impl FromStr for SliceSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let expected = || {
+            format!(
+                "`{s}`: expected X,Y or X,Y@P=V,Q=W (parameter columns, e.g. \
+                 front_left_lower_leg,back_right_lower_leg@front_right_lower_leg=0.4)"
+            )
+        };
+        let (axes, held) = match s.split_once('@') {
+            Some((a, h)) => (a, Some(h)),
+            None => (s, None),
+        };
+        let axes: Vec<&str> = axes.split(',').map(str::trim).collect();
+        let [x, y] = axes[..] else {
+            return Err(expected());
+        };
+        if x.is_empty() || y.is_empty() || x == y {
+            return Err(expected());
+        }
+        let held = match held {
+            None => Vec::new(),
+            Some(h) => h
+                .split(',')
+                .map(|kv| {
+                    let (k, v) = kv.split_once('=').ok_or_else(expected)?;
+                    let v: f64 = v.trim().parse().map_err(|_| expected())?;
+                    if k.trim().is_empty() || !v.is_finite() {
+                        return Err(expected());
+                    }
+                    Ok((k.trim().to_string(), v))
+                })
+                .collect::<Result<_, _>>()?,
+        };
+        Ok(SliceSpec {
+            x: x.to_string(),
+            y: y.to_string(),
+            held,
+        })
+    }
+}
+
 /// Options of [`build`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReportOptions {
@@ -135,6 +209,9 @@ pub struct ReportOptions {
     pub trend_runs: usize,
     /// Fail on a malformed run directory instead of skipping it with a note (default false).
     pub strict: bool,
+    /// The slice of body sets of more than two varying parameters drawn as a heatmap
+    /// (default: chosen per set, see `docs/fidelity.md`).
+    pub slice: Option<SliceSpec>,
 }
 
 impl Default for ReportOptions {
@@ -145,6 +222,7 @@ impl Default for ReportOptions {
             heatmap_stat: HeatmapStat::Median,
             trend_runs: 3,
             strict: false,
+            slice: None,
         }
     }
 }
@@ -205,10 +283,20 @@ pub(crate) struct RunMetrics {
     /// The run's configuration in its normal form without `run.seed`
     /// ([`experiment::ExperimentConfig::seedless`]): what runs are pooled by.
     pub seedless: serde_json::Value,
+    /// The body sets it was scored on, by name.
+    pub body_sets: Vec<bodysets::BodySetMetrics>,
+    /// Its learning bodies, for a run learned on a body set.
+    pub learning: Option<experiment::bodies::LearningBodies>,
 }
 
 impl RunMetrics {
-    fn new(id: String, run: Run, seedless: serde_json::Value, opts: &ReportOptions) -> Self {
+    fn new(
+        id: String,
+        run: Run,
+        config: &ExperimentConfig,
+        seedless: serde_json::Value,
+        opts: &ReportOptions,
+    ) -> Self {
         let threshold = opts
             .handled
             .unwrap_or_else(|| run.manifest.task.info().threshold);
@@ -233,6 +321,11 @@ impl RunMetrics {
             .map(|r| (r.i, r.j, -opts.score.of(r)))
             .filter(|c| c.2.is_finite())
             .collect();
+        let body_sets = run
+            .body_sets
+            .iter()
+            .map(|s| bodysets::BodySetMetrics::new(run.manifest.task, s, opts.score, threshold))
+            .collect();
         RunMetrics {
             id,
             run,
@@ -242,6 +335,8 @@ impl RunMetrics {
             global_cells,
             threshold,
             seedless,
+            body_sets,
+            learning: config.bodies.clone(),
         }
     }
 }
@@ -306,7 +401,11 @@ pub(crate) fn load_runs(
     plan: Option<&runfmt::StudyPlan<runfmt::ConfigDoc>>,
     summary: &mut Summary,
 ) -> Result<Vec<RunMetrics>, Error> {
-    type Planned<'a> = (&'a [morph::SetKind], Result<ExperimentConfig, String>);
+    type Planned<'a> = (
+        &'a [morph::SetKind],
+        &'a [String],
+        Result<ExperimentConfig, String>,
+    );
     let planned: BTreeMap<PathBuf, Planned<'_>> = plan
         .map(|p| {
             p.runs
@@ -314,7 +413,10 @@ pub(crate) fn load_runs(
                 .map(|r| {
                     let config =
                         run::normal_form(&r.config, &format!("run {} of the plan", r.index));
-                    (input.join(&r.dir), (r.evaluate.as_slice(), config))
+                    (
+                        input.join(&r.dir),
+                        (r.evaluate.as_slice(), r.evaluate_bodies.as_slice(), config),
+                    )
                 })
                 .collect()
         })
@@ -375,22 +477,7 @@ pub(crate) fn load_runs(
                 continue;
             }
         };
-        // The report's figures and tests are over the paper's grid and its named sets; a run
-        // learned on a body set has neither local nor global scores to pool.
-        if let Some(b) = &config.0.bodies {
-            summary.skipped.push(Skipped {
-                what: shown,
-                reason: format!(
-                    "learned on a body set ({} bodies of space `{}`, {}): the report covers runs \
-                     on the paper's grid; its scores are in eval/bodies-*-scores.csv",
-                    b.bodies.len(),
-                    b.space,
-                    b.source
-                ),
-            });
-            continue;
-        }
-        if let Some((sets, planned)) = planned.get(&dir) {
+        if let Some((sets, bodies, planned)) = planned.get(&dir) {
             let differs = match planned {
                 Ok(p) => (*p != config.0).then(|| {
                     "holds a run of another configuration than the plan's slot (copied in from \
@@ -409,11 +496,26 @@ pub(crate) fn load_runs(
                 });
                 continue;
             }
-            let missing: Vec<&str> = sets
+            let mut missing: Vec<String> = sets
                 .iter()
-                .filter(|s| !dir.join(runfmt::paths::scores(**s, false)).is_file())
-                .map(|s| s.name())
+                .filter(|s| {
+                    !dir.join(experiment::score::scores_file(&config.0, **s))
+                        .is_file()
+                })
+                .map(|s| {
+                    if config.0.bodies.is_some() {
+                        format!("bodies-{s}")
+                    } else {
+                        s.to_string()
+                    }
+                })
                 .collect();
+            missing.extend(
+                bodies
+                    .iter()
+                    .filter(|b| !dir.join(runfmt::paths::body_scores(b, false)).is_file())
+                    .map(|b| format!("bodies-{b}")),
+            );
             if !missing.is_empty() {
                 summary.skipped.push(Skipped {
                     what: shown,
@@ -428,7 +530,7 @@ pub(crate) fn load_runs(
                 reason: n.clone(),
             });
         }
-        out.push(RunMetrics::new(shown, run, config.1, opts));
+        out.push(RunMetrics::new(shown, run, &config.0, config.1, opts));
     }
     Ok(out)
 }

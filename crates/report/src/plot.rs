@@ -64,6 +64,22 @@ pub(crate) fn schedule_colour(s: ScheduleKind) -> RGBColor {
     }
 }
 
+/// One colour per group where a figure shows several groups (the body-set figures): the
+/// Okabe–Ito colours, in the order of the groups, repeating after eight.
+pub(crate) fn group_colour(k: usize) -> RGBColor {
+    const COLOURS: [RGBColor; 8] = [
+        PROPOSED,
+        BASELINE,
+        RANDOM,
+        WALK1,
+        WALK5,
+        RGBColor(86, 180, 233),
+        RGBColor(0, 0, 0),
+        RGBColor(240, 228, 66),
+    ];
+    COLOURS[k % COLOURS.len()]
+}
+
 type DrawResult = Result<(), String>;
 
 fn s<E: std::fmt::Display>(e: E) -> String {
@@ -107,6 +123,35 @@ pub(crate) struct Series {
     pub points: Vec<(f64, f64)>,
     /// Optional band (x, low, high) drawn translucent behind the line.
     pub band: Vec<(f64, f64, f64)>,
+    /// A filled circle on every point of the line (for lines over a few discrete values).
+    pub markers: bool,
+    /// Single values drawn as small open circles in the series' colour (e.g. each run's).
+    pub dots: Vec<(f64, f64)>,
+}
+
+impl Default for Series {
+    fn default() -> Self {
+        Series {
+            colour: PROPOSED,
+            points: Vec::new(),
+            band: Vec::new(),
+            markers: false,
+            dots: Vec::new(),
+        }
+    }
+}
+
+/// One panel of body-set scores over two parameters: a value per body at its (x, y), drawn as
+/// cells when the bodies fill most of a lattice of their values, else as coloured discs.
+#[derive(Clone, Debug)]
+pub(crate) struct PointPanel {
+    pub title: String,
+    pub x_name: String,
+    pub y_name: String,
+    /// (x, y, value; `None`: no finite value).
+    pub points: Vec<(f64, f64, Option<f64>)>,
+    /// Points to outline (the learning bodies on the slice).
+    pub outline: Vec<(f64, f64)>,
 }
 
 /// One line-chart panel.
@@ -165,6 +210,14 @@ pub(crate) enum Figure {
         panels: Vec<HeatPanel>,
         colorbar_label: String,
     },
+    /// Body-set panels over two parameters one above the other, one colour scale, a colour bar
+    /// on the right; `note` (lines of text, e.g. the values held) and the outline's legend
+    /// above them.
+    Points {
+        panels: Vec<PointPanel>,
+        colorbar_label: String,
+        note: Vec<String>,
+    },
 }
 
 const HEAT_ROW: u32 = 640;
@@ -190,6 +243,12 @@ impl Figure {
             Figure::Heat { panels, .. } => (
                 WIDTH,
                 HEAT_ROW * panels.len().max(1) as u32 + legend_height(&heat_legend()),
+            ),
+            Figure::Points { panels, note, .. } => (
+                WIDTH,
+                HEAT_ROW * panels.len().max(1) as u32
+                    + note_height(note)
+                    + points_legend(panels).map_or(0, |l| legend_height(&l)),
             ),
         }
     }
@@ -229,9 +288,81 @@ impl Figure {
                 draw_legend(&top, &legend)?;
                 draw_heat(&body, panels, colorbar_label)?;
             }
+            Figure::Points {
+                panels,
+                colorbar_label,
+                note,
+            } => {
+                let (top, body) = root.split_vertically(note_height(note));
+                draw_note(&top, note)?;
+                let body = match points_legend(panels) {
+                    Some(legend) => {
+                        let (top, body) = body.split_vertically(legend_height(&legend));
+                        draw_legend(&top, &legend)?;
+                        body
+                    }
+                    None => body,
+                };
+                draw_points(&body, panels, colorbar_label)?;
+            }
         }
         root.present().map_err(s)
     }
+}
+
+/// The lines of `note` wrapped at [`WIDTH`] (words kept whole).
+fn wrap(note: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    for para in note {
+        let mut line = String::new();
+        for word in para.split(' ') {
+            let next = if line.is_empty() {
+                word.to_string()
+            } else {
+                format!("{line} {word}")
+            };
+            if text_width(&next, TEXT) > WIDTH as i32 - 40 && !line.is_empty() {
+                out.push(std::mem::take(&mut line));
+                line = word.to_string();
+            } else {
+                line = next;
+            }
+        }
+        out.push(line);
+    }
+    out
+}
+
+fn note_height(note: &[String]) -> u32 {
+    if note.is_empty() {
+        0
+    } else {
+        wrap(note).len() as u32 * LINE as u32 + 24
+    }
+}
+
+fn draw_note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, note: &[String]) -> DrawResult {
+    let style = TextStyle::from((FONT, TEXT).into_font()).pos(Pos::new(HPos::Left, VPos::Top));
+    for (k, line) in wrap(note).iter().enumerate() {
+        area.draw(&Text::new(
+            line.clone(),
+            (20, 14 + k as i32 * LINE),
+            style.clone(),
+        ))
+        .map_err(s)?;
+    }
+    Ok(())
+}
+
+/// The legend of a points figure: the outline, when a panel has one.
+fn points_legend(panels: &[PointPanel]) -> Option<Vec<LegendEntry>> {
+    panels.iter().any(|p| !p.outline.is_empty()).then(|| {
+        vec![LegendEntry {
+            name: "learning body (the group trained on it)".into(),
+            colour: OUTLINE,
+            mark: Mark::Outline,
+        }]
+    })
 }
 
 fn heat_legend() -> Vec<LegendEntry> {
@@ -618,6 +749,7 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
             .iter()
             .map(|q| q.1)
             .chain(s.band.iter().flat_map(|b| [b.1, b.2]))
+            .chain(s.dots.iter().map(|q| q.1))
     }));
     let body = titled(area, &p.title)?;
     let mut chart = ChartBuilder::on(&body)
@@ -664,6 +796,18 @@ fn draw_lines<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) 
                 ser.points.iter().copied(),
                 c.stroke_width(4),
             ))
+            .map_err(s)?;
+        if ser.markers {
+            chart
+                .draw_series(ser.points.iter().map(|&q| Circle::new(q, 9, c.filled())))
+                .map_err(s)?;
+        }
+        chart
+            .draw_series(
+                ser.dots
+                    .iter()
+                    .map(|&q| Circle::new(q, 7, c.mix(0.8).stroke_width(2))),
+            )
             .map_err(s)?;
     }
     Ok(())
@@ -801,22 +945,11 @@ fn draw_heat<DB: DrawingBackend>(
 ) -> DrawResult {
     let (w, _) = root.dim_in_pixel();
     let (maps, bar) = root.split_horizontally(w.saturating_sub(BAR_W));
-    let (vmin, vmax) = {
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for v in panels.iter().flat_map(|p| p.cells.iter().flatten()) {
-            if v.is_finite() {
-                lo = lo.min(*v);
-                hi = hi.max(*v);
-            }
-        }
-        if !lo.is_finite() {
-            (0.0, 1.0)
-        } else if hi - lo < 1e-12 {
-            (lo - 0.5, hi + 0.5)
-        } else {
-            (lo, hi)
-        }
-    };
+    let (vmin, vmax) = colour_range(
+        panels
+            .iter()
+            .flat_map(|p| p.cells.iter().flatten().copied()),
+    );
     let areas = maps.split_evenly((panels.len().max(1), 1));
     for (p, a) in panels.iter().zip(areas.iter()) {
         let edge = |axis: usize, k: f64| p.start[axis] + (k - 0.5) * p.step[axis];
@@ -885,8 +1018,36 @@ fn draw_heat<DB: DrawingBackend>(
             )
             .map_err(s)?;
     }
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
+    draw_colour_bar(&bar, vmin, vmax, colorbar_label)
+}
+
+/// The lowest and highest finite value of `values`, widened when they are equal ((0, 1) when
+/// there is none): the ends of a colour scale.
+fn colour_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi - lo < 1e-12 {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// The colour bar from `vmin` to `vmax` in `bar`, labelled `label`.
+fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    vmin: f64,
+    vmax: f64,
+    label: &str,
+) -> DrawResult {
+    let mut cb = ChartBuilder::on(bar)
         .margin_top(70)
         .margin_bottom(120)
         .margin_right(10)
@@ -905,7 +1066,7 @@ fn draw_heat<DB: DrawingBackend>(
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc(colorbar_label)
+        .y_desc(label)
         .y_label_formatter(&bar_label)
         .label_style((FONT, TEXT))
         .axis_desc_style((FONT, TEXT))
@@ -922,6 +1083,196 @@ fn draw_heat<DB: DrawingBackend>(
     }))
     .map_err(s)?;
     Ok(())
+}
+
+/// Cell edges of the sorted distinct `values`: midway between neighbours, the outer edges as
+/// far out as the nearest inner one (a single value gets a cell of ±5 % of itself, or ±0.5).
+fn edges(values: &[f64]) -> Vec<f64> {
+    match values {
+        [] => Vec::new(),
+        [v] => {
+            let d = if v.abs() > 1e-9 { v.abs() * 0.05 } else { 0.5 };
+            vec![v - d, v + d]
+        }
+        _ => {
+            let n = values.len();
+            let mut e = vec![values[0] - (values[1] - values[0]) / 2.0];
+            e.extend(values.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+            e.push(values[n - 1] + (values[n - 1] - values[n - 2]) / 2.0);
+            e
+        }
+    }
+}
+
+/// At most `n` of the sorted `values`, evenly spaced, the first and last among them.
+fn thinned(values: &[f64], n: usize) -> Vec<f64> {
+    if values.len() <= n || n < 2 {
+        return values.to_vec();
+    }
+    let mut out: Vec<f64> = (0..n)
+        .map(|k| values[k * (values.len() - 1) / (n - 1)])
+        .collect();
+    out.dedup();
+    out
+}
+
+/// Round values (1, 2 or 5 × a power of ten apart, about five of them) inside `[lo, hi]`.
+fn round_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let range = hi - lo;
+    if !(range > 0.0 && range.is_finite()) {
+        return vec![lo];
+    }
+    let raw = range / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// The sorted distinct values of `v`.
+fn distinct_sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = v.collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// Body-set panels: cells over the bodies' own values when they fill at least half of the
+/// lattice those values span (and it has at most 900 cells), else a disc per body; one
+/// colour scale (bright = low fitness = good), grey for a body without a finite value.
+fn draw_points<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[PointPanel],
+    colorbar_label: &str,
+) -> DrawResult {
+    let (w, _) = root.dim_in_pixel();
+    let (maps, bar) = root.split_horizontally(w.saturating_sub(BAR_W));
+    let (vmin, vmax) = colour_range(
+        panels
+            .iter()
+            .flat_map(|p| p.points.iter().filter_map(|q| q.2)),
+    );
+    let areas = maps.split_evenly((panels.len().max(1), 1));
+    for (p, a) in panels.iter().zip(areas.iter()) {
+        let xs = distinct_sorted(p.points.iter().map(|q| q.0));
+        let ys = distinct_sorted(p.points.iter().map(|q| q.1));
+        let cells = p.points.len() * 2 >= xs.len() * ys.len() && xs.len() * ys.len() <= 900;
+        // Cells are ticked at the bodies' own values; discs at round values.
+        let ((xr, xt), (yr, yt)) = if cells {
+            let axis = |v: &[f64]| {
+                let e = edges(v);
+                ((e[0], e[e.len() - 1]), thinned(v, 7))
+            };
+            (axis(&xs), axis(&ys))
+        } else {
+            let axis = |v: &[f64]| {
+                let r = padded_range(v.iter().copied());
+                (r, round_ticks(r.0, r.1))
+            };
+            (axis(&xs), axis(&ys))
+        };
+        let body = titled(a, &p.title)?;
+        let mut chart = ChartBuilder::on(&body)
+            .x_label_area_size((2 * LINE + 14) as u32)
+            .y_label_area_size(Y_AREA)
+            .build_cartesian_2d(
+                BarAxis {
+                    lo: xr.0,
+                    hi: xr.1,
+                    ticks: xt,
+                },
+                BarAxis {
+                    lo: yr.0,
+                    hi: yr.1,
+                    ticks: yt,
+                },
+            )
+            .map_err(s)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&p.x_name)
+            .y_desc(&p.y_name)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style((FONT, TEXT))
+            .axis_desc_style((FONT, TEXT))
+            .draw()
+            .map_err(s)?;
+        let colour = |v: Option<f64>| match v {
+            Some(v) if v.is_finite() => fitness_colour(v, vmin, vmax),
+            Some(_) => magma(0.0),
+            None => MISSING,
+        };
+        if cells {
+            let (ex, ey) = (edges(&xs), edges(&ys));
+            let cell = |x: f64, y: f64| {
+                let i = xs.iter().position(|&v| v == x).unwrap_or(0);
+                let j = ys.iter().position(|&v| v == y).unwrap_or(0);
+                [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])]
+            };
+            chart
+                .draw_series(
+                    p.points
+                        .iter()
+                        .map(|&(x, y, v)| Rectangle::new(cell(x, y), colour(v).filled())),
+                )
+                .map_err(s)?;
+            // The outline of the learning bodies' cells: every side not shared with another
+            // outlined cell.
+            let idx = |o: &(f64, f64)| {
+                Some((
+                    xs.iter().position(|&v| v == o.0)?,
+                    ys.iter().position(|&v| v == o.1)?,
+                ))
+            };
+            let inside: Vec<(usize, usize)> = p.outline.iter().filter_map(idx).collect();
+            let has = |i: usize, j: usize| inside.contains(&(i, j));
+            let mut segs = Vec::new();
+            for &(i, j) in &inside {
+                let (xa, xb, ya, yb) = (ex[i], ex[i + 1], ey[j], ey[j + 1]);
+                if i == 0 || !has(i - 1, j) {
+                    segs.push(vec![(xa, ya), (xa, yb)]);
+                }
+                if !has(i + 1, j) {
+                    segs.push(vec![(xb, ya), (xb, yb)]);
+                }
+                if j == 0 || !has(i, j - 1) {
+                    segs.push(vec![(xa, ya), (xb, ya)]);
+                }
+                if !has(i, j + 1) {
+                    segs.push(vec![(xa, yb), (xb, yb)]);
+                }
+            }
+            chart
+                .draw_series(
+                    segs.into_iter()
+                        .map(|v| PathElement::new(v, OUTLINE.stroke_width(5))),
+                )
+                .map_err(s)?;
+        } else {
+            chart
+                .draw_series(p.points.iter().map(|&(x, y, v)| {
+                    EmptyElement::at((x, y))
+                        + Circle::new((0, 0), 16, colour(v).filled())
+                        + Circle::new((0, 0), 16, RGBColor(60, 60, 60).stroke_width(2))
+                }))
+                .map_err(s)?;
+            chart
+                .draw_series(
+                    p.outline
+                        .iter()
+                        .map(|&(x, y)| Circle::new((x, y), 23, OUTLINE.stroke_width(5))),
+                )
+                .map_err(s)?;
+        }
+    }
+    draw_colour_bar(&bar, vmin, vmax, colorbar_label)
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use crate::analysis::{
     Analysis, MeanCi, MedIqr, PairReport, PairTest, ScheduleReport, SeriesReport, TaskReport,
     Unstable, Verdict, SET_NAMES,
 };
+use crate::bodysets::{self, BodySetReport};
 use crate::files::{FigureFiles, TaskFiles, Written};
 use crate::{stats, tidy, ReportOptions, Summary};
 
@@ -245,6 +246,18 @@ pub(crate) fn report(
          - Beside every figure, `FIGURE.csv` holds the numbers it shows.\n",
         written.runs_rows, opts.score, written.scores_rows
     );
+    if let Some(n) = written.body_set_rows {
+        let _ = writeln!(
+            md,
+            "Body sets: `runs.csv` also gives each run's learning body space (`space`), its \
+             learning body set (`learning_bodies`, empty for the grid) and how many body sets \
+             it was scored on; `scores.csv` holds a row per body of every body set a run was \
+             scored on (`set` = `bodies-NAME`, `space`, the body's row as `i`, its values under \
+             the columns of its space); [body-sets.csv](body-sets.csv) one row per run × body \
+             set ({n} rows): the set, its space and bodies, the run's mean reward on it, bodies \
+             handled well and left out.\n"
+        );
+    }
 
     let skipped = &summary.skipped;
     if !skipped.is_empty() {
@@ -312,15 +325,24 @@ fn table_1(md: &mut String, a: &Analysis) {
 
 fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &ReportOptions) {
     let _ = writeln!(md, "## {}\n", t.task);
-    let _ = writeln!(
-        md,
-        "Body parameters: {} × {}. Handled well: reward ≥ {} on the global set of {} \
-         morphologies.\n",
-        t.params[0],
-        t.params[1],
-        tidy::num(t.level),
-        t.n_global,
-    );
+    if t.has_grid {
+        let _ = writeln!(
+            md,
+            "Body parameters: {} × {}. Handled well: reward ≥ {} on the global set of {} \
+             morphologies.\n",
+            t.params[0],
+            t.params[1],
+            tidy::num(t.level),
+            t.n_global,
+        );
+    } else {
+        let _ = writeln!(
+            md,
+            "No run of this task was scored on the paper's grid sets. Handled well: reward ≥ \
+             {} on a body set's bodies.\n",
+            tidy::num(t.level),
+        );
+    }
     groups_table(md, t);
     for (s, f) in t.series.iter().zip(&files.series) {
         series_section(md, t, s, f, opts);
@@ -338,6 +360,216 @@ fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &Repor
              table).\n"
         );
     }
+    body_sets_section(md, t, files, opts);
+}
+
+/// The task's body sets: per set, the groups scored on it, their tests, the marginals and the
+/// slice.
+fn body_sets_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &ReportOptions) {
+    if t.body_sets.is_empty() && t.unscored.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "### Body sets\n");
+    let _ = writeln!(
+        md,
+        "Bodies beyond the paper's grid: each run's scores on a body set \
+         (`eval/bodies-NAME-scores.csv`; a run learned on a body set has its learning and \
+         default bodies as `bodies-learning` and `bodies-default`). A body set is its name and \
+         its bodies: runs are pooled and groups compared on a set only when they were scored \
+         on the same bodies of the same space, and each table holds only the groups scored on \
+         it. A run's fitness on a set is the mean over the set's bodies of −reward (score \
+         `{}`); handled well: bodies with reward ≥ {}.\n",
+        opts.score,
+        tidy::num(t.level)
+    );
+    if !t.unscored.is_empty() {
+        let runs: Vec<String> = t
+            .unscored
+            .iter()
+            .map(|(r, g)| format!("`{r}` ({g})"))
+            .collect();
+        let _ = writeln!(
+            md,
+            "Learned on a body set but not scored on any ({}): in `runs.csv` only, in no table \
+             below; score them with `generalist evaluate RUN --set learning,default`.\n",
+            runs.join(", ")
+        );
+    }
+    for (b, f) in t.body_sets.iter().zip(&files.body_sets) {
+        body_set_section(md, t, b, f, opts);
+    }
+}
+
+fn body_set_section(
+    md: &mut String,
+    t: &TaskReport,
+    b: &BodySetReport,
+    files: &[FigureFiles; 2],
+    opts: &ReportOptions,
+) {
+    let info = t.task.info();
+    let space = &info.spaces[b.space];
+    let _ = writeln!(
+        md,
+        "#### `{}`: {} of space `{}`{}\n",
+        b.label,
+        match b.bodies.len() {
+            1 => "1 body".to_string(),
+            n => format!("{n} bodies"),
+        },
+        space.name,
+        b.source
+            .as_ref()
+            .map_or_else(String::new, |s| format!(" ({s})"))
+    );
+    let varying: Vec<String> = b
+        .varying
+        .iter()
+        .map(|&p| {
+            format!(
+                "{} ({} values)",
+                space.params[p].label(),
+                bodysets::distinct(&b.bodies, p).len()
+            )
+        })
+        .collect();
+    let fixed = space.params.len() - b.varying.len();
+    let _ = writeln!(
+        md,
+        "{}{}.\n",
+        if varying.is_empty() {
+            "No parameter varies in the set".to_string()
+        } else {
+            format!("Varying in the set: {}", varying.join(", "))
+        },
+        if fixed == 0 {
+            String::new()
+        } else {
+            format!(
+                "; {fixed} other parameter(s) of the space take one value in it ({})",
+                (0..space.params.len())
+                    .filter(|p| !b.varying.contains(p))
+                    .map(|p| format!(
+                        "{} {} {}",
+                        space.params[p].column,
+                        tidy::num(b.bodies[0][p]),
+                        space.params[p].unit
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
+    );
+    let n = b.bodies.len();
+    let _ = writeln!(
+        md,
+        "| group | runs scored | fitness median [IQR] | fitness mean [95 % CI] | handled well \
+         (of {n}) median [IQR] | handled well mean [95 % CI] | learned on these bodies |\n\
+         |---|---:|---:|---:|---:|---:|---|"
+    );
+    for r in &b.rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} of {} | {} | {} | {} | {} | {} |",
+            r.id,
+            r.runs,
+            r.of,
+            med_iqr(&r.fitness.0),
+            mean_ci(&r.fitness.1),
+            med_iqr(&r.handled),
+            mean_ci(&r.handled_mean),
+            if r.learned { "yes" } else { "no" }
+        );
+    }
+    md.push('\n');
+    if b.left_out > 0 {
+        let _ = writeln!(
+            md,
+            "Unstable episodes: {} body score(s) of {} run(s) were −∞ and are left out of \
+             those runs' means.\n",
+            b.left_out, b.left_out_runs
+        );
+    }
+    match &b.tests {
+        Some([fit, handled]) => {
+            let _ = writeln!(md, "Fitness between the groups scored on this set:\n");
+            pair_table(md, "group", fit);
+            if b.handled_varies {
+                let _ = writeln!(md, "Handled well (count; Â12 > 0.5: A handles more):\n");
+                pair_table(md, "group", handled);
+            } else {
+                let _ = writeln!(
+                    md,
+                    "Handled well: every run handled the same number of bodies (the table \
+                     above), nothing to test.\n"
+                );
+            }
+        }
+        None => {
+            let _ = writeln!(
+                md,
+                "One group was scored on this set: nothing to compare it with.\n"
+            );
+        }
+    }
+    let groups: Vec<&str> = b.rows.iter().map(|r| r.id.as_str()).collect();
+    figure(
+        md,
+        &files[0],
+        &format!(
+            "Marginals of `{}`: fitness (−reward, lower is better) against each parameter that \
+             varies in the set, the other parameters pooled: per run the mean over the set's \
+             bodies at that value (dots), the median over the group's runs (line) and their \
+             interquartile range (band; both only with two or more runs); one colour per group \
+             ({}).",
+            b.label,
+            groups.join(", ")
+        ),
+    );
+    if let Some(note) = &b.slice_note {
+        let _ = writeln!(md, "{note}.\n");
+    }
+    let slice_caption = match &b.slice {
+        Ok(s) => {
+            let held = if s.held.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; held {}: {}",
+                    if s.from_flag {
+                        "by --slice or else at the set's most common value"
+                    } else {
+                        "at the set's most common value"
+                    },
+                    bodysets::describe_held(space, &s.held)
+                )
+            };
+            let shown = if b.rows.len() > crate::figures::SLICE_PANELS {
+                format!(
+                    " (the first {} of the {} groups scored on it)",
+                    crate::figures::SLICE_PANELS,
+                    b.rows.len()
+                )
+            } else {
+                String::new()
+            };
+            format!(
+                "A 2-D slice of `{}`: {} on x, {} on y, the {} of its bodies that lie on it{held}; \
+                 per body the {} over the group's runs of its fitness, one panel per group{shown}, \
+                 one colour scale (bright = low fitness = good; grey: no finite score). Cells when \
+                 the bodies fill at least half the lattice of their values, else a disc per body; \
+                 cyan: the group's learning bodies on the slice. `--slice X,Y[@P=V,…]` draws \
+                 another.",
+                b.label,
+                space.params[s.x].label(),
+                space.params[s.y].label(),
+                s.points.len(),
+                opts.heatmap_stat.name()
+            )
+        }
+        Err(_) => String::new(),
+    };
+    figure(md, &files[1], &slice_caption);
 }
 
 /// The task's groups: what differs between them, what they have in common, where each is used.
@@ -723,6 +955,26 @@ fn pair_section(md: &mut String, p: &PairReport, file: &FigureFiles) {
     );
 }
 
+/// The sets of a schedules figure's panels: `Local (a) and global (b)`, `Local (a), global (b)
+/// and bodies-unseen (c)`.
+fn schedule_panels(c: &ScheduleReport) -> String {
+    let names: Vec<String> = c
+        .sets
+        .iter()
+        .enumerate()
+        .map(|(k, s)| format!("{} ({})", s.name, (b'a' + k as u8) as char))
+        .collect();
+    let text = match names.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    };
+    let mut chars = text.chars();
+    chars
+        .next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(chars).collect())
+}
+
 fn schedule_section(md: &mut String, c: &ScheduleReport, file: &FigureFiles) {
     let _ = writeln!(
         md,
@@ -844,9 +1096,10 @@ fn schedule_section(md: &mut String, c: &ScheduleReport, file: &FigureFiles) {
         md,
         file,
         &format!(
-            "Local (a) and global (b) fitness per training schedule at |M| = {}, {} ({}), the \
-             number of runs under each box; one colour per schedule, the incremental one in the \
-             proposed method's colour.",
+            "{} fitness per training schedule at |M| = {}, {} ({}), the number of runs under \
+             each box; one colour per schedule, the incremental one in the proposed method's \
+             colour.",
+            schedule_panels(c),
             c.set_size,
             if c.fixed {
                 format!("after all {} generations of every run", c.generations)

@@ -29,13 +29,26 @@ pub struct Run {
     /// `clusters.json`, if present.
     pub clusters: Option<ClustersFile>,
     /// Score rows of `default`, `local`, `global` (in [`EVAL_SETS`] order), `None` when the
-    /// file is missing.
+    /// file is missing (always, for a run learned on a body set: it has no grid sets).
     pub scores: [Option<Vec<ScoreRow>>; 3],
+    /// Its scores on body sets (`eval/bodies-NAME-scores.csv`, by name): for a run learned
+    /// on a body set its `learning` and `default` sets among them.
+    pub body_sets: Vec<runfmt::BodyScores>,
     /// Files that were missing.
     pub notes: Vec<String>,
 }
 
 impl Run {
+    /// Whether the run learned on a body set (its configuration has `bodies`) instead of the
+    /// paper's grid.
+    pub fn learned_on_bodies(&self) -> bool {
+        self.manifest
+            .config
+            .0
+            .get("bodies")
+            .is_some_and(|b| !b.is_null())
+    }
+
     /// The schedule name.
     pub fn schedule(&self) -> &'static str {
         self.manifest.schedule.name()
@@ -118,7 +131,13 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
         None
     };
     let mut scores: [Option<Vec<ScoreRow>>; 3] = [None, None, None];
-    for (slot, set) in scores.iter_mut().zip(EVAL_SETS) {
+    let on_bodies = manifest
+        .config
+        .0
+        .get("bodies")
+        .is_some_and(|b| !b.is_null());
+    // A run learned on a body set has no grid sets: its named sets are body sets.
+    for (slot, set) in scores.iter_mut().zip(EVAL_SETS).filter(|_| !on_bodies) {
         let p = dir.join(runfmt::paths::scores(set, false));
         if p.is_file() {
             let rows: Vec<ScoreRow> = runfmt::read_set_csv(&p, manifest.task)?;
@@ -142,12 +161,24 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
             notes.push(format!("eval/{set}-scores.csv missing"));
         }
     }
+    let mut body_sets = Vec::new();
+    for name in runfmt::body_set_names(dir)? {
+        body_sets.push(runfmt::read_body_scores(dir, &name, manifest.task)?);
+    }
+    if on_bodies && body_sets.is_empty() {
+        notes.push(
+            "learned on a body set, but has no body-set scores (eval/bodies-*-scores.csv): \
+             score it with `generalist evaluate RUN --set learning,default`"
+                .to_string(),
+        );
+    }
     Ok(Run {
         dir: dir.to_path_buf(),
         manifest,
         generations,
         clusters,
         scores,
+        body_sets,
         notes,
     })
 }

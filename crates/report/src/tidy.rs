@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use registry::Task;
 
+use crate::bodysets::Labels;
 use crate::groups::Group;
 use crate::{Error, RunMetrics, Score};
 
@@ -78,9 +79,11 @@ pub(crate) fn optf(v: Option<f64>) -> String {
     v.map_or_else(String::new, num)
 }
 
-/// `runs.csv`: one row per run.
-pub(crate) fn runs_table(groups: &[Group], score: Score) -> Table {
-    let mut t = Table::new(&[
+/// `runs.csv`: one row per run; with `bodies` (a run learned on a body set or scored on one
+/// is in the report) also the learning set's body space and source, and how many body sets
+/// the run was scored on.
+pub(crate) fn runs_table(groups: &[Group], score: Score, bodies: bool) -> Table {
+    let mut columns = vec![
         "run",
         "task",
         "group",
@@ -105,12 +108,16 @@ pub(crate) fn runs_table(groups: &[Group], score: Score) -> Table {
         "default_unstable",
         "local_unstable",
         "global_unstable",
-    ]);
+    ];
+    if bodies {
+        columns.extend(["space", "learning_bodies", "body_sets"]);
+    }
+    let mut t = Table::new(&columns);
     for g in groups {
         for m in &g.runs {
             let man = &m.run.manifest;
             let reward = |k: usize| optf(m.fitness[k].map(|f| -f));
-            t.push(vec![
+            let mut row = vec![
                 m.id.clone(),
                 g.task.name().into(),
                 g.id.clone(),
@@ -135,7 +142,55 @@ pub(crate) fn runs_table(groups: &[Group], score: Score) -> Table {
                 m.left_out[0].to_string(),
                 m.left_out[1].to_string(),
                 m.left_out[2].to_string(),
-            ]);
+            ];
+            if bodies {
+                let (space, learning) = match &m.learning {
+                    Some(l) => (l.space.clone(), crate::groups::show_at(&g.config, "bodies")),
+                    None => (registry::PAPER.to_string(), String::new()),
+                };
+                row.extend([space, learning, m.body_sets.len().to_string()]);
+            }
+            t.push(row);
+        }
+    }
+    t
+}
+
+/// `body-sets.csv`: one row per run × body set: the set's label and space, its bodies, the
+/// run's mean reward on it (score `score`), bodies handled well and bodies left out.
+pub(crate) fn body_sets_table(groups: &[Group], labels: &Labels, score: Score) -> Table {
+    let mut t = Table::new(&[
+        "run",
+        "task",
+        "group",
+        "seed",
+        "set",
+        "space",
+        "bodies",
+        "score",
+        "reward",
+        "handled_level",
+        "handled_well",
+        "unstable",
+    ]);
+    for g in groups {
+        for m in &g.runs {
+            for b in &m.body_sets {
+                t.push(vec![
+                    m.id.clone(),
+                    g.task.name().into(),
+                    g.id.clone(),
+                    m.run.manifest.seed.to_string(),
+                    labels.of(g.task, &b.key),
+                    g.task.info().spaces[b.space].name.to_string(),
+                    b.bodies.len().to_string(),
+                    score.name().into(),
+                    optf(b.mean.map(|f| -f)),
+                    num(m.threshold),
+                    b.handled.to_string(),
+                    b.left_out.to_string(),
+                ]);
+            }
         }
     }
     t
@@ -149,47 +204,81 @@ pub(crate) fn schedule_name(g: &Group) -> String {
     }
 }
 
-/// The body-parameter columns of `tasks`, in registry order, without repeats.
-fn param_columns(tasks: &[Task]) -> Vec<(Task, usize, String)> {
-    let mut cols: Vec<(Task, usize, String)> = Vec::new();
+/// The body-parameter columns of `tasks`, in registry order, without repeats: every task's
+/// paper parameters, then (with `spaces`) the other parameters of every space in `spaces`.
+fn param_columns(tasks: &[Task], spaces: &[(Task, usize)]) -> Vec<String> {
+    let mut cols: Vec<String> = Vec::new();
+    let mut add = |name: String| {
+        if !cols.contains(&name) {
+            cols.push(name);
+        }
+    };
     for &t in tasks {
-        for (k, p) in t.info().params().iter().enumerate() {
-            let name = p.column_with_unit();
-            if !cols.iter().any(|c| c.2 == name) {
-                cols.push((t, k, name));
-            }
+        for p in t.info().params() {
+            add(p.column_with_unit());
+        }
+    }
+    for &(t, s) in spaces {
+        for p in t.info().spaces[s].params {
+            add(p.column_with_unit());
         }
     }
     cols
 }
 
 /// `scores.csv`: one row per run × set × morphology, with the run's seed and the three scores.
-pub(crate) fn scores_table(groups: &[Group]) -> Table {
+/// A body set's rows name the set (`bodies-NAME`), its body's row as `i` (`j` empty) and its
+/// values under the registry's column names of its space; when there are such rows, a
+/// `space` column says each row's body space and the columns of the spaces beyond the paper's
+/// follow the paper's (a report without them has exactly the paper's columns).
+pub(crate) fn scores_table(groups: &[Group], labels: &Labels) -> Table {
     let mut tasks: Vec<Task> = groups.iter().map(|g| g.task).collect();
     tasks.dedup();
-    let params = param_columns(&tasks);
-    let mut header: Vec<String> = ["run", "task", "group", "seed", "set", "i", "j"]
+    let mut spaces: Vec<(Task, usize)> = groups
+        .iter()
+        .flat_map(|g| {
+            g.runs
+                .iter()
+                .flat_map(move |m| m.body_sets.iter().map(move |b| (g.task, b.space)))
+        })
+        .collect();
+    spaces.sort();
+    spaces.dedup();
+    let bodies = !spaces.is_empty();
+    let params = param_columns(&tasks, &spaces);
+    let mut header: Vec<String> = ["run", "task", "group", "seed", "set"]
         .iter()
         .map(|s| s.to_string())
         .collect();
-    header.extend(params.iter().map(|p| p.2.clone()));
+    if bodies {
+        header.push("space".into());
+    }
+    header.extend(["i", "j"].map(String::from));
+    header.extend(params.iter().cloned());
     header.extend(["first", "nearest", "best"].map(String::from));
     let mut t = Table::new(&header);
     for g in groups {
-        let mine = g.task.info().params().map(|p| p.column_with_unit());
+        let info = g.task.info();
+        let mine = info.params().map(|p| p.column_with_unit());
         for m in &g.runs {
+            let head = |set: String| {
+                let row = vec![
+                    m.id.clone(),
+                    g.task.name().into(),
+                    g.id.clone(),
+                    m.run.manifest.seed.to_string(),
+                    set,
+                ];
+                row
+            };
             for rows in m.run.scores.iter().flatten() {
                 for r in rows {
-                    let mut row = vec![
-                        m.id.clone(),
-                        g.task.name().into(),
-                        g.id.clone(),
-                        m.run.manifest.seed.to_string(),
-                        r.set.name().into(),
-                        r.i.to_string(),
-                        r.j.to_string(),
-                    ];
-                    for (_, _, name) in &params {
+                    let mut row = head(r.set.name().into());
+                    if bodies {
+                        row.push(registry::PAPER.into());
+                    }
+                    row.extend([r.i.to_string(), r.j.to_string()]);
+                    for name in &params {
                         row.push(if *name == mine[0] {
                             num(r.p1)
                         } else if *name == mine[1] {
@@ -197,6 +286,25 @@ pub(crate) fn scores_table(groups: &[Group]) -> Table {
                         } else {
                             String::new()
                         });
+                    }
+                    row.extend([num(r.first), num(r.nearest), num(r.best)]);
+                    t.push(row);
+                }
+            }
+            for (b, s) in m.body_sets.iter().zip(&m.run.body_sets) {
+                let space = &info.spaces[b.space];
+                let columns: Vec<String> =
+                    space.params.iter().map(|p| p.column_with_unit()).collect();
+                for r in &s.rows {
+                    let mut row = head(labels.of(g.task, &b.key));
+                    row.extend([space.name.to_string(), r.body.to_string(), String::new()]);
+                    for name in &params {
+                        row.push(
+                            columns
+                                .iter()
+                                .position(|c| c == name)
+                                .map_or_else(String::new, |k| num(r.values[k])),
+                        );
                     }
                     row.extend([num(r.first), num(r.nearest), num(r.best)]);
                     t.push(row);

@@ -1095,3 +1095,452 @@ fn unstable_scores_never_reach_a_mean_and_are_counted_apart() {
     let got: f64 = f[col("global_reward")].parse().unwrap();
     assert!((got - mean).abs() < 1e-9, "{got} vs {mean}");
 }
+
+/// CartPole's `cart-mass` lattice 0.1:0.1:2 × 0.5:0.2:2 × 1:1:2 (8 bodies), as a run's
+/// configuration stores it.
+fn cart_lattice() -> Vec<Vec<f64>> {
+    let mut v = Vec::new();
+    for m in [0.1, 0.2] {
+        for l in [0.5, 0.7] {
+            for c in [1.0, 2.0] {
+                v.push(vec![m, l, c]);
+            }
+        }
+    }
+    v
+}
+
+/// Make the run in `dir` one learned on `bodies` of CartPole's `space`: its configuration
+/// holds them (the set size their number), its grid scores are gone.
+fn learn_on_bodies(dir: &Path, space: &str, bodies: &[Vec<f64>]) {
+    let mut m: runfmt::Manifest<ConfigDoc> = runfmt::Manifest::read(dir).unwrap();
+    let c = &mut m.config.0;
+    c["set_size"] = serde_json::json!(bodies.len());
+    c["bodies"] = serde_json::json!({
+        "space": space,
+        "source": {"lattice": {"axes": [
+            {"start": 0.1, "step": 0.1, "count": 2},
+            {"start": 0.5, "step": 0.2, "count": 2},
+            {"start": 1.0, "step": 1.0, "count": 2}
+        ]}},
+        "bodies": bodies,
+    });
+    m.set_size = bodies.len();
+    m.rehash().unwrap();
+    m.write(dir).unwrap();
+    for set in SetKind::TEST_SETS {
+        let _ = fs::remove_file(dir.join(format!("eval/{set}-scores.csv")));
+    }
+}
+
+/// Write `dir`'s scores on the body set `name` of CartPole's `space`: every score the
+/// `reward` of the body.
+fn score_bodies(
+    dir: &Path,
+    name: &str,
+    space: &str,
+    bodies: &[Vec<f64>],
+    reward: impl Fn(&[f64]) -> f64,
+) {
+    use runfmt::Field::{Int, Num};
+    let info = registry::CARTPOLE.info();
+    let (k, sp) = info.space(space).unwrap();
+    let mut header = vec!["body".to_string()];
+    header.extend(sp.params.iter().map(|p| p.column_with_unit()));
+    header.extend(runfmt::SCORE_COLUMNS.iter().map(|c| c.to_string()));
+    let rows: Vec<Vec<runfmt::Field>> = bodies
+        .iter()
+        .enumerate()
+        .map(|(b, v)| {
+            let r = reward(v);
+            let mut row = vec![Int(b as u64)];
+            row.extend(v.iter().map(|&x| Num(x)));
+            row.extend([Num(r), Num(r), Num(r), Int(0), Int(0)]);
+            row
+        })
+        .collect();
+    fs::create_dir_all(dir.join("eval")).unwrap();
+    runfmt::write_table(
+        &dir.join(runfmt::paths::body_scores(name, false)),
+        &header,
+        &rows,
+    )
+    .unwrap();
+    let set = morph::BodySet::parse_csv(
+        registry::CARTPOLE,
+        k,
+        &format!(
+            "{}\n{}",
+            header[1..=bodies[0].len()].join(","),
+            bodies
+                .iter()
+                .map(|b| b.iter().map(f64::to_string).collect::<Vec<_>>().join(","))
+                .collect::<Vec<_>>()
+                .join("\n")
+        ),
+        &format!("{name}.csv"),
+    )
+    .unwrap();
+    let about = runfmt::BodySetAbout {
+        task: registry::CARTPOLE,
+        space: space.into(),
+        source: set.source,
+        bodies: bodies.len(),
+    };
+    fs::write(
+        dir.join(runfmt::paths::body_about(name, false)),
+        serde_json::to_vec(&about).unwrap(),
+    )
+    .unwrap();
+}
+
+/// A reward that depends on every parameter of a cart-mass body (and on the run's seed).
+fn cart_reward(seed: u64) -> impl Fn(&[f64]) -> f64 {
+    move |v: &[f64]| {
+        900.0 - 1000.0 * v[0] - 100.0 * v[1] - 30.0 * v.get(2).unwrap_or(&1.0) - seed as f64
+    }
+}
+
+/// Runs learned on a body set and runs scored on body sets, whose sets disagree: a run with
+/// no body-set scores, groups scored on different sets, two different sets of one name.
+fn body_study(root: &Path) -> Vec<PathBuf> {
+    let lattice = cart_lattice();
+    let unseen = vec![
+        vec![0.15, 0.6, 1.5],
+        vec![0.15, 0.6, 2.5],
+        vec![0.25, 0.6, 1.5],
+    ];
+    let other_unseen = vec![vec![0.3, 0.9], vec![0.4, 0.9], vec![0.3, 1.1]];
+    let mut dirs = Vec::new();
+    for seed in 1..=3u64 {
+        for schedule in ["incremental", "random"] {
+            let d = write_run(
+                root,
+                &Spec {
+                    tag: "bodies",
+                    schedule,
+                    size: 1,
+                    seed,
+                    ..Spec::default()
+                },
+            );
+            learn_on_bodies(&d, "cart-mass", &lattice);
+            score_bodies(&d, "learning", "cart-mass", &lattice, cart_reward(seed));
+            score_bodies(
+                &d,
+                "default",
+                "cart-mass",
+                &[vec![0.1, 0.5, 1.0]],
+                cart_reward(seed),
+            );
+            // The incremental runs are scored on `unseen`, the random ones on `other`.
+            if schedule == "incremental" {
+                score_bodies(&d, "unseen", "cart-mass", &unseen, cart_reward(seed));
+            } else {
+                score_bodies(&d, "other", "cart-mass", &unseen, cart_reward(seed + 5));
+            }
+            dirs.push(d);
+        }
+        // Runs on the grid, also scored on a set named `unseen` of other bodies (of the
+        // paper's space).
+        let d = write_run(
+            root,
+            &Spec {
+                tag: "grid",
+                seed,
+                ..Spec::default()
+            },
+        );
+        score_bodies(&d, "unseen", "paper", &other_unseen, cart_reward(seed));
+        dirs.push(d);
+    }
+    // A run of the incremental body-set group that was never scored.
+    let d = write_run(
+        root,
+        &Spec {
+            tag: "bodies",
+            size: 1,
+            seed: 4,
+            ..Spec::default()
+        },
+    );
+    learn_on_bodies(&d, "cart-mass", &lattice);
+    dirs.push(d);
+    dirs
+}
+
+/// The `####` section that starts with `heading`, up to the next heading.
+fn subsection<'a>(md: &'a str, heading: &str) -> &'a str {
+    let start = md
+        .find(heading)
+        .unwrap_or_else(|| panic!("no section {heading:?} in\n{md}"));
+    let rest = &md[start + heading.len()..];
+    let end = rest.find("\n#").map_or(rest.len(), |e| e + 1);
+    &rest[..end]
+}
+
+#[test]
+fn body_set_runs_are_reported_on_the_sets_they_were_scored_on_and_nothing_else() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    body_study(&input);
+    let summary = build(&input, &out, &ReportOptions::default()).unwrap();
+    keep(&out);
+    // Every run is in: 4 + 3 learned on the lattice, 3 on the grid.
+    assert_eq!(
+        (summary.runs, summary.groups),
+        (10, 3),
+        "{:?}",
+        summary.skipped
+    );
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        !md.contains("the report covers runs on the paper's grid"),
+        "{md}"
+    );
+    // The unscored run is named, and in no table.
+    assert!(
+        md.contains("Learned on a body set but not scored on any (`bodies/generalist-incremental-1/run-4` (inc-8bodies-g5000))"),
+        "{md}"
+    );
+    let learning = subsection(&md, "#### `bodies-learning`: 8 bodies of space `cart-mass`");
+    assert!(
+        learning.contains("| inc-8bodies-g5000 | 3 of 4 |"),
+        "{learning}"
+    );
+    assert!(
+        learning.contains("| random-8bodies-g5000 | 3 of 3 |"),
+        "{learning}"
+    );
+    assert!(
+        learning.contains("| yes |") && !learning.contains("| no |"),
+        "{learning}"
+    );
+    // Two sets named `unseen`: two sets, each with its own groups, never pooled.
+    let labels: Vec<&str> = md
+        .lines()
+        .filter_map(|l| l.strip_prefix("#### `bodies-unseen-h"))
+        .collect();
+    assert_eq!(labels.len(), 2, "{md}");
+    assert!(!md.contains("#### `bodies-unseen`:"), "{md}");
+    for l in &labels {
+        let s = subsection(&md, &format!("#### `bodies-unseen-h{l}"));
+        let groups = ["inc-8bodies-g5000", "inc-1-g5000"]
+            .iter()
+            .filter(|g| s.contains(&format!("| {g} |")))
+            .count();
+        assert_eq!(groups, 1, "{s}");
+        assert!(s.contains("One group was scored on this set"), "{s}");
+    }
+    let other = subsection(&md, "#### `bodies-other`");
+    assert!(
+        other.contains("| random-8bodies-g5000 | 3 of 3 |"),
+        "{other}"
+    );
+    assert!(!other.contains("inc-8bodies"), "{other}");
+    // The schedules of the lattice runs are compared on the sets both were scored on only.
+    let sched = section(&md, "### Training schedules");
+    assert!(
+        sched.contains("bodies-learning set:") && sched.contains("bodies-default set:"),
+        "{sched}"
+    );
+    for absent in [
+        "bodies-other set:",
+        "bodies-unseen",
+        "local set:",
+        "global set:",
+    ] {
+        assert!(!sched.contains(absent), "{absent}: {sched}");
+    }
+    // The groups table says what each group learned on; the lattice groups are in no
+    // set-size series, the grid group is.
+    let groups = section(&md, "### Configuration groups");
+    assert!(
+        groups.contains(
+            "| inc-8bodies-g5000 | 4 | 8 | generalist | incremental | 8 bodies of cart-mass \
+             (lattice 0.1:0.1:2,0.5:0.2:2,1:1:2) |"
+        ) && groups.contains("| inc-1-g5000 | 3 | 1 | generalist | incremental | grid |"),
+        "{groups}"
+    );
+    assert!(md.contains("### Set-size series: inc-1-g5000 "), "{md}");
+    // The tables: every parameter column, the sets named, the grid rows as before.
+    let scores = fs::read_to_string(out.join("scores.csv")).unwrap();
+    assert!(
+        scores.starts_with(
+            "run,task,group,seed,set,space,i,j,pole_mass_kg,pole_half_length_m,cart_mass_kg,\
+             first,nearest,best\n"
+        ),
+        "{}",
+        scores.lines().next().unwrap()
+    );
+    let rows = |set: &str| {
+        scores
+            .lines()
+            .filter(|l| l.split(',').nth(4) == Some(set))
+            .count()
+    };
+    assert_eq!(rows("bodies-learning"), 6 * 8);
+    assert_eq!(rows("bodies-other"), 3 * 3);
+    assert_eq!(rows("global"), 3 * 324);
+    let heavy = scores
+        .lines()
+        .find(|l| l.contains(",bodies-other,"))
+        .unwrap();
+    assert!(heavy.contains(",cart-mass,0,,0.15,0.6,1.5,"), "{heavy}");
+    let grid_row = scores.lines().find(|l| l.contains(",global,")).unwrap();
+    assert!(
+        grid_row.contains(",global,paper,0,0,0.1,0.5,,"),
+        "{grid_row}"
+    );
+    let runs = fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(
+        runs.lines()
+            .next()
+            .unwrap()
+            .ends_with(",space,learning_bodies,body_sets"),
+        "{runs}"
+    );
+    let run4 = runs.lines().find(|l| l.contains("run-4")).unwrap();
+    assert!(
+        run4.ends_with(
+            ",cart-mass,\"8 bodies of cart-mass (lattice 0.1:0.1:2,0.5:0.2:2,1:1:2)\",0"
+        ),
+        "{run4}"
+    );
+    let sets = fs::read_to_string(out.join("body-sets.csv")).unwrap();
+    assert_eq!(sets.lines().count(), 1 + 6 * 3 + 3);
+    // The figures of a 3-parameter set: marginals per parameter and a slice.
+    for f in [
+        "cartpole-bodies-learning-marginals",
+        "cartpole-bodies-learning-slice",
+        "cartpole-bodies-other-marginals",
+    ] {
+        for ext in ["png", "svg", "csv"] {
+            assert!(out.join(format!("{f}.{ext}")).is_file(), "{f}.{ext}");
+        }
+    }
+    // The default slice holds the third parameter at the set's most common value (a tie of
+    // 1.0 and 2.0 kg: the one nearest gym's 1.0), and says so in the figure.
+    let slice = fs::read_to_string(out.join("cartpole-bodies-learning-slice.csv")).unwrap();
+    let svg = fs::read_to_string(out.join("cartpole-bodies-learning-slice.svg")).unwrap();
+    let texts = svg_texts(&svg).join(" ");
+    assert!(
+        texts.contains("cart_mass = 1 kg") && texts.contains("most common value"),
+        "{texts}"
+    );
+    // 2 groups × 4 bodies on the slice.
+    assert_eq!(slice.lines().count(), 1 + 2 * 4, "{slice}");
+    let marg = fs::read_to_string(out.join("cartpole-bodies-learning-marginals.csv")).unwrap();
+    // Per parameter and value: the median over the group's runs of each run's mean.
+    let median = marg
+        .lines()
+        .find(|l| l.starts_with("cart_mass_kg,2,4,inc-8bodies-g5000,,"))
+        .unwrap();
+    // Runs 1–3 at cart mass 2: mean over (m, l) of 900 − 1000m − 100l − 60 − seed
+    // = 900 − 150 − 60 − 60 − seed; the median seed is 2: 628.
+    assert!(median.contains(",-628,"), "{median}");
+}
+
+#[test]
+fn a_slice_can_be_chosen_and_a_set_with_one_varying_parameter_has_none() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    body_study(&input);
+    let spec: report::SliceSpec = "cart_mass_kg,pole_mass@pole_half_length=0.7"
+        .parse()
+        .unwrap();
+    let opts = ReportOptions {
+        slice: Some(spec),
+        ..ReportOptions::default()
+    };
+    build(&input, &out, &opts).unwrap();
+    let slice = fs::read_to_string(out.join("cartpole-bodies-learning-slice.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(slice.as_bytes());
+    let head = rdr.headers().unwrap().clone();
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let half = col("pole_half_length_m");
+    for r in rdr.records() {
+        assert_eq!(&r.unwrap()[half], "0.7");
+    }
+    let svg = fs::read_to_string(out.join("cartpole-bodies-learning-slice.svg")).unwrap();
+    let texts = svg_texts(&svg).join(" ");
+    assert!(
+        texts.contains("cart mass (kg)") && texts.contains("pole_half_length = 0.7 m"),
+        "{texts}"
+    );
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    // A set whose bodies all have another half-length: no slice, and why.
+    assert!(
+        md.contains(
+            "Figure `cartpole-bodies-other-slice`: skipped — --slice holds pole_half_length = \
+             0.7, but every body of the set has pole_half_length = 0.6"
+        ),
+        "{md}"
+    );
+    // The paper-space set has neither parameter: the default slice, and the report says why.
+    assert!(
+        md.contains(
+            "--slice cart_mass_kg,pole_mass names parameters of another space than `paper`"
+        ),
+        "{md}"
+    );
+    // A set in which one parameter varies: marginals, no slice, with the reason.
+    let one = input.join("grid/generalist-incremental-1/run-1");
+    score_bodies(
+        &one,
+        "line",
+        "cart-mass",
+        &[vec![0.1, 0.5, 1.0], vec![0.1, 0.5, 2.0]],
+        cart_reward(1),
+    );
+    build(&input, &out, &ReportOptions::default()).unwrap();
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("Figure `cartpole-bodies-line-slice`: skipped — only one parameter varies in the set (cart_mass)"),
+        "{md}"
+    );
+    assert!(out.join("cartpole-bodies-line-marginals.png").is_file());
+    let bad: Result<report::SliceSpec, _> = "cart_mass".parse();
+    assert!(bad.is_err());
+    let bad: Result<report::SliceSpec, _> = "a,b@c".parse();
+    assert!(bad.is_err());
+}
+
+#[test]
+fn compare_puts_body_sets_side_by_side_only_when_both_were_scored_on_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let lattice = cart_lattice();
+    for seed in 1..=3u64 {
+        for (root, shift, unseen) in [
+            (&a, 0u64, vec![vec![0.15, 0.6, 1.5]]),
+            (&b, 9, vec![vec![0.25, 0.6, 1.5]]),
+        ] {
+            let d = write_run(
+                root,
+                &Spec {
+                    size: 1,
+                    seed,
+                    ..Spec::default()
+                },
+            );
+            learn_on_bodies(&d, "cart-mass", &lattice);
+            score_bodies(
+                &d,
+                "learning",
+                "cart-mass",
+                &lattice,
+                cart_reward(seed + shift),
+            );
+            score_bodies(&d, "unseen", "cart-mass", &unseen, cart_reward(seed));
+        }
+    }
+    let c = report::compare::compare(&a, &b, &tmp.path().join("cmp"), &ReportOptions::default())
+        .unwrap();
+    let md = &c.markdown;
+    assert_eq!(c.matched, 1, "{md}");
+    assert!(md.contains("| bodies-learning fitness | 3 | 3 |"), "{md}");
+    // `unseen` holds other bodies in B: not compared.
+    assert!(!md.contains("bodies-unseen"), "{md}");
+    assert!(!md.contains("global fitness"), "{md}");
+}

@@ -1,0 +1,657 @@
+//! Body sets beyond the paper's grid in the report: every run's scores on its body sets
+//! (`eval/bodies-NAME-scores.csv`: a run learned on a body set has its `learning` and
+//! `default` sets among them, any run those scored with `generalist evaluate --bodies`), the
+//! catalogue of the sets a task's runs were scored on, and each set's numbers: the groups
+//! scored on it with their fitness and tests, the marginals per parameter, and the 2-D slice
+//! drawn as a heatmap.
+//!
+//! A body set is its name *and* its bodies: two runs' `bodies-unseen` are the same set only
+//! when they hold the same bodies of the same space (in any order); otherwise each is a set of
+//! its own, labelled with a hash of its bodies, and never pooled or compared with the other.
+
+use std::collections::BTreeMap;
+
+use morph::bodies::Source;
+use registry::{BodySpace, Task};
+
+use crate::analysis::{mean_ci, med_iqr, pairwise, MeanCi, MedIqr, PairTest};
+use crate::groups::Group;
+use crate::{stats, ReportOptions, RunMetrics, Score, SliceSpec};
+
+/// One run's scores on one body set, for the chosen score and level.
+#[derive(Clone, Debug)]
+pub(crate) struct BodySetMetrics {
+    /// `NAME#HASH`: the same name, the same bodies in the same space.
+    pub key: String,
+    pub space: usize,
+    pub source: Option<Source>,
+    /// Each body's values, in the file's order.
+    pub bodies: Vec<Vec<f64>>,
+    /// Each body's fitness (−score; +∞ for an unstable episode).
+    pub fitness: Vec<f64>,
+    /// Mean fitness over the bodies whose score is finite.
+    pub mean: Option<f64>,
+    /// Bodies whose score was not finite.
+    pub left_out: usize,
+    /// Bodies with reward ≥ the level.
+    pub handled: usize,
+}
+
+impl BodySetMetrics {
+    pub fn new(task: Task, s: &runfmt::BodyScores, score: Score, level: f64) -> Self {
+        let mut sorted: Vec<&Vec<f64>> = s.rows.iter().map(|r| &r.values).collect();
+        sorted.sort_by(|a, b| cmp_body(a, b));
+        let space = task.info().spaces[s.space].name;
+        let hash = runfmt::config_hash_value(&serde_json::json!({
+            "space": space,
+            "bodies": sorted,
+        }));
+        let scores: Vec<f64> = s.rows.iter().map(|r| score.of_body(r)).collect();
+        let fitness: Vec<f64> = scores.iter().map(|v| -v).collect();
+        let finite: Vec<f64> = fitness.iter().copied().filter(|f| f.is_finite()).collect();
+        BodySetMetrics {
+            key: format!("{}#{hash}", s.name),
+            space: s.space,
+            source: s.source.clone(),
+            bodies: s.rows.iter().map(|r| r.values.clone()).collect(),
+            left_out: fitness.len() - finite.len(),
+            mean: stats::mean(&finite),
+            handled: scores.iter().filter(|&&v| v >= level).count(),
+            fitness,
+        }
+    }
+}
+
+/// The hash part of a key.
+fn hash_of(key: &str) -> &str {
+    key.rsplit_once('#').map_or(key, |(_, h)| h)
+}
+
+/// Each run's mean fitness on the body set `key`, over the runs scored on it.
+pub(crate) fn set_values(runs: &[RunMetrics], key: &str) -> Vec<f64> {
+    runs.iter()
+        .filter_map(|r| r.body_sets.iter().find(|b| b.key == key)?.mean)
+        .collect()
+}
+
+/// Each run's bodies of the set `key` handled well, over the runs scored on it.
+pub(crate) fn handled_values(runs: &[RunMetrics], key: &str) -> Vec<f64> {
+    runs.iter()
+        .filter_map(|r| r.body_sets.iter().find(|b| b.key == key))
+        .map(|b| b.handled as f64)
+        .collect()
+}
+
+/// The keys of the body sets every group of `groups` has runs scored on, in label order.
+pub(crate) fn common_keys(groups: &[&Group], labels: &Labels) -> Vec<String> {
+    let Some(first) = groups.first() else {
+        return Vec::new();
+    };
+    let mut keys: Vec<String> = keys_of(first)
+        .into_iter()
+        .filter(|k| groups[1..].iter().all(|g| keys_of(g).contains(k)))
+        .collect();
+    keys.sort_by_key(|k| label_order(&labels.of(first.task, k)));
+    keys
+}
+
+/// The report's order of body sets: the learning sets first, then the default body, then the
+/// others by label.
+pub(crate) fn label_order(label: &str) -> (usize, String) {
+    let rank = match label {
+        l if l.starts_with("bodies-learning") => 0,
+        l if l.starts_with("bodies-default") => 1,
+        _ => 2,
+    };
+    (rank, label.to_string())
+}
+
+/// The body-set keys a group's runs were scored on.
+fn keys_of(g: &Group) -> Vec<String> {
+    let mut keys: Vec<String> = g
+        .runs
+        .iter()
+        .flat_map(|r| r.body_sets.iter().map(|b| b.key.clone()))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys
+}
+
+/// The label of every body set in the report: `bodies-NAME`, or `bodies-NAME-hHASH` when a
+/// task's runs were scored on two different sets of one name.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Labels(BTreeMap<(Task, String), String>);
+
+impl Labels {
+    pub fn of_groups(groups: &[Group]) -> Self {
+        let mut keys: BTreeMap<(Task, String), ()> = BTreeMap::new();
+        for g in groups {
+            for k in keys_of(g) {
+                keys.insert((g.task, k), ());
+            }
+        }
+        let mut names: BTreeMap<(Task, String), usize> = BTreeMap::new();
+        for (task, key) in keys.keys() {
+            let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
+            *names.entry((*task, name.to_string())).or_default() += 1;
+        }
+        Labels(
+            keys.into_keys()
+                .map(|(task, key)| {
+                    let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
+                    let label = if names[&(task, name.to_string())] > 1 {
+                        format!("bodies-{name}-h{}", hash_of(&key).get(..7).unwrap_or(""))
+                    } else {
+                        format!("bodies-{name}")
+                    };
+                    ((task, key), label)
+                })
+                .collect(),
+        )
+    }
+
+    /// The label of `key` among `task`'s sets.
+    pub fn of(&self, task: Task, key: &str) -> String {
+        self.0
+            .get(&(task, key.to_string()))
+            .cloned()
+            .unwrap_or_else(|| format!("bodies-{key}"))
+    }
+}
+
+/// A 2-D slice of a body set: two parameters on the axes, the others held.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Slice {
+    /// The parameters on the x and y axes.
+    pub x: usize,
+    pub y: usize,
+    /// The varying parameters held, at their values.
+    pub held: Vec<(usize, f64)>,
+    /// How many parameters take one value in the set (held by the set itself).
+    pub fixed: usize,
+    /// The bodies on the slice, as rows of the set's first run's order.
+    pub points: Vec<usize>,
+    /// Chosen by `--slice` (else by the default rule).
+    pub from_flag: bool,
+}
+
+/// Where the bodies of one group's runs are, in the set's space: its learning bodies (a
+/// body-set run's own, or the paper's grid cells placed in the space), when they can be.
+fn learning_in_space(g: &Group, task: Task, space: usize) -> Vec<Vec<f64>> {
+    let info = task.info();
+    let target = &info.spaces[space];
+    let Some(m) = g.runs.first() else {
+        return Vec::new();
+    };
+    match &m.learning {
+        Some(l) if l.space == target.name => l.bodies.clone(),
+        Some(l) if l.space == info.spaces[0].name => l
+            .bodies
+            .iter()
+            .filter(|b| b.len() == 2)
+            .map(|b| target.embed(&info.spaces[0], [b[0], b[1]])[..target.params.len()].to_vec())
+            .collect(),
+        Some(_) => Vec::new(),
+        None => m
+            .run
+            .manifest
+            .grid
+            .learning(g.set_size)
+            .map(|pts| {
+                pts.iter()
+                    .map(|p| {
+                        target.embed(&info.spaces[0], [p.morph[0], p.morph[1]])
+                            [..target.params.len()]
+                            .to_vec()
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+    }
+}
+
+/// One body set of a task, with the groups scored on it.
+#[derive(Clone, Debug)]
+pub(crate) struct BodySetReport {
+    pub key: String,
+    pub label: String,
+    pub space: usize,
+    pub source: Option<String>,
+    /// The bodies, in the order of the first run scored on the set.
+    pub bodies: Vec<Vec<f64>>,
+    /// The parameters with two or more values in the set.
+    pub varying: Vec<usize>,
+    pub rows: Vec<BodySetRow>,
+    /// Between the groups (two or more): fitness, then handled well.
+    pub tests: Option<[Vec<PairTest>; 2]>,
+    /// Whether the runs' handled-well counts differ at all.
+    pub handled_varies: bool,
+    /// The slice drawn as a heatmap, or why there is none.
+    pub slice: Result<Slice, String>,
+    /// Why `--slice` did not apply to this set, when it was given.
+    pub slice_note: Option<String>,
+    /// Non-finite scores left out of the runs' means, and the runs with any.
+    pub left_out: usize,
+    pub left_out_runs: usize,
+}
+
+/// One group on one body set.
+#[derive(Clone, Debug)]
+pub(crate) struct BodySetRow {
+    pub group: usize,
+    pub id: String,
+    /// Runs of the group scored on the set, of its runs.
+    pub runs: usize,
+    pub of: usize,
+    pub fitness: (MedIqr, MeanCi),
+    pub handled: MedIqr,
+    pub handled_mean: MeanCi,
+    /// The group learned on exactly these bodies.
+    pub learned: bool,
+    /// Its learning bodies in the set's space (for the outline).
+    pub learning: Vec<Vec<f64>>,
+}
+
+/// The distinct values of parameter `p` over `bodies`, ascending.
+pub(crate) fn distinct(bodies: &[Vec<f64>], p: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = bodies.iter().map(|b| b[p]).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// The most common value of parameter `p` (ties: nearest `default`, then the smaller).
+fn mode(bodies: &[Vec<f64>], p: usize, default: f64) -> f64 {
+    let vals = distinct(bodies, p);
+    let count = |v: f64| bodies.iter().filter(|b| b[p] == v).count();
+    vals.iter()
+        .copied()
+        .max_by(|&a, &b| {
+            count(a)
+                .cmp(&count(b))
+                .then_with(|| (b - default).abs().total_cmp(&(a - default).abs()))
+                .then_with(|| b.total_cmp(&a))
+        })
+        .unwrap_or(default)
+}
+
+/// The bodies (rows of `bodies`) with every parameter of `held` at its value.
+fn on_slice(bodies: &[Vec<f64>], held: &[(usize, f64)]) -> Vec<usize> {
+    (0..bodies.len())
+        .filter(|&k| held.iter().all(|&(p, v)| bodies[k][p] == v))
+        .collect()
+}
+
+/// The slice of a set: by `spec` when its parameters are in the space, else the pair of
+/// varying parameters whose slice (the others at their modes) holds the most bodies (ties:
+/// the most distinct pairs of values, then the earlier parameters), the later of the two on x.
+/// Returns the slice or why there is none, and why `spec` did not apply.
+fn choose_slice(
+    space: &BodySpace,
+    bodies: &[Vec<f64>],
+    varying: &[usize],
+    modes: &[f64],
+    spec: Option<&SliceSpec>,
+) -> (Result<Slice, String>, Option<String>) {
+    let fixed = space.params.len() - varying.len();
+    let name = |p: usize| space.params[p].column;
+    if varying.len() < 2 {
+        let why = match varying {
+            [] => "no parameter varies in the set".to_string(),
+            [p] => format!(
+                "only one parameter varies in the set ({}): its marginal plot shows it",
+                name(*p)
+            ),
+            _ => unreachable!(),
+        };
+        return (Err(why), None);
+    }
+    let build = |x: usize, y: usize, given: &[(usize, f64)], from_flag: bool| {
+        let held: Vec<(usize, f64)> = varying
+            .iter()
+            .filter(|&&p| p != x && p != y)
+            .map(|&p| {
+                given
+                    .iter()
+                    .find(|g| g.0 == p)
+                    .copied()
+                    .unwrap_or((p, modes[p]))
+            })
+            .collect();
+        let points = on_slice(bodies, &held);
+        Slice {
+            x,
+            y,
+            held,
+            fixed,
+            points,
+            from_flag,
+        }
+    };
+    let mut note = None;
+    if let Some(s) = spec {
+        match (space.param(&s.x), space.param(&s.y)) {
+            (Some((x, _)), Some((y, _))) => {
+                for &(p, n) in &[(x, &s.x), (y, &s.y)] {
+                    if !varying.contains(&p) {
+                        return (
+                            Err(format!(
+                                "--slice puts {n} on an axis, but it takes one value in this set"
+                            )),
+                            None,
+                        );
+                    }
+                }
+                let mut given = Vec::new();
+                for (n, v) in &s.held {
+                    let Some((p, _)) = space.param(n) else {
+                        return (
+                            Err(format!(
+                                "--slice holds {n}, which is not a parameter of space `{}`",
+                                space.name
+                            )),
+                            None,
+                        );
+                    };
+                    if !varying.contains(&p) && modes[p] != *v {
+                        return (
+                            Err(format!(
+                                "--slice holds {n} = {}, but every body of the set has {} = {}",
+                                crate::tidy::num(*v),
+                                name(p),
+                                crate::tidy::num(modes[p])
+                            )),
+                            None,
+                        );
+                    }
+                    given.push((p, *v));
+                }
+                let slice = build(x, y, &given, true);
+                if slice.points.is_empty() {
+                    return (
+                        Err(format!(
+                            "no body of the set lies on the --slice {}",
+                            describe_held(space, &slice.held)
+                        )),
+                        None,
+                    );
+                }
+                return (Ok(slice), None);
+            }
+            _ => {
+                note = Some(format!(
+                    "--slice {},{} names parameters of another space than `{}`: the default \
+                     slice is drawn",
+                    s.x, s.y, space.name
+                ));
+            }
+        }
+    }
+    let mut best: Option<(usize, usize, Slice)> = None;
+    for (k, &a) in varying.iter().enumerate() {
+        for &b in &varying[k + 1..] {
+            let s = build(b, a, &[], false);
+            let mut pairs: Vec<(u64, u64)> = s
+                .points
+                .iter()
+                .map(|&r| (bodies[r][a].to_bits(), bodies[r][b].to_bits()))
+                .collect();
+            pairs.sort_unstable();
+            pairs.dedup();
+            let better = match &best {
+                None => true,
+                Some((n, d, _)) => (s.points.len(), pairs.len()) > (*n, *d),
+            };
+            if better {
+                best = Some((s.points.len(), pairs.len(), s));
+            }
+        }
+    }
+    match best {
+        Some((_, _, s)) => (Ok(s), note),
+        None => (Err("no two parameters vary in the set".into()), note),
+    }
+}
+
+/// `front_right_lower_leg = 0.4 m, …` for the held parameters.
+pub(crate) fn describe_held(space: &BodySpace, held: &[(usize, f64)]) -> String {
+    held.iter()
+        .map(|&(p, v)| {
+            let q = &space.params[p];
+            format!("{} = {} {}", q.column, crate::tidy::num(v), q.unit)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Every body set of `task`'s groups (`idx`), reported.
+pub(crate) fn reports(
+    groups: &[Group],
+    idx: &[usize],
+    task: Task,
+    labels: &Labels,
+    opts: &ReportOptions,
+) -> Vec<BodySetReport> {
+    let mut first_seen: BTreeMap<String, &BodySetMetrics> = BTreeMap::new();
+    for &g in idx {
+        for r in &groups[g].runs {
+            for b in &r.body_sets {
+                first_seen.entry(b.key.clone()).or_insert(b);
+            }
+        }
+    }
+    let info = task.info();
+    let mut out: Vec<BodySetReport> = first_seen
+        .into_iter()
+        .map(|(key, b)| {
+            let space = &info.spaces[b.space];
+            let d = space.params.len();
+            let varying: Vec<usize> = (0..d)
+                .filter(|&p| distinct(&b.bodies, p).len() > 1)
+                .collect();
+            let modes: Vec<f64> = (0..d)
+                .map(|p| mode(&b.bodies, p, space.params[p].default))
+                .collect();
+            let (slice, slice_note) =
+                choose_slice(space, &b.bodies, &varying, &modes, opts.slice.as_ref());
+            let mut sorted_set = b.bodies.clone();
+            sorted_set.sort_by(|a, b| cmp_body(a, b));
+            let rows: Vec<BodySetRow> = idx
+                .iter()
+                .filter_map(|&gi| {
+                    let g = &groups[gi];
+                    let fit = set_values(&g.runs, &key);
+                    let scored = g
+                        .runs
+                        .iter()
+                        .filter(|r| r.body_sets.iter().any(|s| s.key == key))
+                        .count();
+                    if scored == 0 {
+                        return None;
+                    }
+                    let h = handled_values(&g.runs, &key);
+                    let learned = g.runs[0].learning.as_ref().is_some_and(|l| {
+                        let mut own = l.bodies.clone();
+                        own.sort_by(|a, b| cmp_body(a, b));
+                        l.space == space.name && own == sorted_set
+                    });
+                    Some(BodySetRow {
+                        group: gi,
+                        id: g.id.clone(),
+                        runs: scored,
+                        of: g.runs.len(),
+                        fitness: (med_iqr(&fit), mean_ci(&fit)),
+                        handled: med_iqr(&h),
+                        handled_mean: mean_ci(&h),
+                        learned,
+                        learning: learning_in_space(g, task, b.space),
+                    })
+                })
+                .collect();
+            let tests = (rows.len() >= 2).then(|| {
+                let samples = |f: &dyn Fn(&Group) -> Vec<f64>| -> Vec<PairTest> {
+                    let s: Vec<(String, Vec<f64>)> = rows
+                        .iter()
+                        .map(|r| (r.id.clone(), f(&groups[r.group])))
+                        .collect();
+                    pairwise(&s)
+                };
+                [
+                    samples(&|g| set_values(&g.runs, &key)),
+                    samples(&|g| handled_values(&g.runs, &key)),
+                ]
+            });
+            let counts: Vec<f64> = rows
+                .iter()
+                .flat_map(|r| handled_values(&groups[r.group].runs, &key))
+                .collect();
+            let handled_varies = counts.windows(2).any(|w| w[0] != w[1]);
+            let (mut left_out, mut left_out_runs) = (0, 0);
+            for r in &rows {
+                for m in &groups[r.group].runs {
+                    if let Some(s) = m.body_sets.iter().find(|s| s.key == key) {
+                        left_out += s.left_out;
+                        left_out_runs += usize::from(s.left_out > 0);
+                    }
+                }
+            }
+            BodySetReport {
+                label: labels.of(task, &key),
+                key,
+                space: b.space,
+                source: b.source.as_ref().map(|s| s.to_string()),
+                bodies: b.bodies.clone(),
+                varying,
+                rows,
+                tests,
+                handled_varies,
+                slice,
+                slice_note,
+                left_out,
+                left_out_runs,
+            }
+        })
+        .collect();
+    out.sort_by_key(|r| label_order(&r.label));
+    out
+}
+
+/// Bodies in lexicographic order of their values.
+fn cmp_body(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| x.total_cmp(y))
+        .find(|o| o.is_ne())
+        .unwrap_or(std::cmp::Ordering::Equal)
+}
+
+/// For one group and one parameter of a set: each run's mean fitness over the bodies at each
+/// value of the parameter (the others pooled), and the median and quartiles over runs.
+pub(crate) struct Marginal {
+    /// (value, bodies at it).
+    pub values: Vec<(f64, usize)>,
+    /// Per run: (run id, seed, its mean per value, `None` where it has no finite score).
+    pub runs: Vec<(String, u64, Vec<Option<f64>>)>,
+    /// Per value: quartiles over runs.
+    pub quartiles: Vec<Option<[f64; 3]>>,
+}
+
+pub(crate) fn marginal(g: &Group, key: &str, p: usize) -> Marginal {
+    let sets: Vec<(&RunMetrics, &BodySetMetrics)> = g
+        .runs
+        .iter()
+        .filter_map(|r| Some((r, r.body_sets.iter().find(|b| b.key == key)?)))
+        .collect();
+    let values: Vec<(f64, usize)> = sets
+        .first()
+        .map(|(_, b)| {
+            distinct(&b.bodies, p)
+                .into_iter()
+                .map(|v| (v, b.bodies.iter().filter(|x| x[p] == v).count()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let runs: Vec<(String, u64, Vec<Option<f64>>)> = sets
+        .iter()
+        .map(|(r, b)| {
+            let means = values
+                .iter()
+                .map(|&(v, _)| {
+                    let at: Vec<f64> = b
+                        .bodies
+                        .iter()
+                        .zip(&b.fitness)
+                        .filter(|(x, f)| x[p] == v && f.is_finite())
+                        .map(|(_, f)| *f)
+                        .collect();
+                    stats::mean(&at)
+                })
+                .collect();
+            (r.id.clone(), r.run.manifest.seed, means)
+        })
+        .collect();
+    let quartiles = (0..values.len())
+        .map(|k| {
+            let v: Vec<f64> = runs.iter().filter_map(|r| r.2[k]).collect();
+            stats::quartiles(&v)
+        })
+        .collect();
+    Marginal {
+        values,
+        runs,
+        quartiles,
+    }
+}
+
+/// For one group: per body of the slice (rows of `bodies`), the statistic over the runs of the
+/// body's fitness, and the runs with a finite one.
+pub(crate) fn slice_cells(
+    g: &Group,
+    key: &str,
+    bodies: &[Vec<f64>],
+    points: &[usize],
+    stat: crate::HeatmapStat,
+) -> Vec<(Option<f64>, usize)> {
+    points
+        .iter()
+        .map(|&k| {
+            let body = &bodies[k];
+            let v: Vec<f64> = g
+                .runs
+                .iter()
+                .filter_map(|r| r.body_sets.iter().find(|b| b.key == key))
+                .filter_map(|b| {
+                    let at = b.bodies.iter().position(|x| x == body)?;
+                    Some(b.fitness[at]).filter(|f| f.is_finite())
+                })
+                .collect();
+            let s = match stat {
+                crate::HeatmapStat::Median => stats::median(&v),
+                crate::HeatmapStat::Mean => stats::mean(&v),
+            };
+            (s, v.len())
+        })
+        .collect()
+}
+
+/// The runs of learned-on-a-body-set groups of `idx` that have no body-set scores at all.
+pub(crate) fn unscored(groups: &[Group], idx: &[usize]) -> Vec<(String, String)> {
+    idx.iter()
+        .flat_map(|&g| {
+            groups[g]
+                .runs
+                .iter()
+                .filter(|r| r.learning.is_some() && r.body_sets.is_empty())
+                .map(move |r| (r.id.clone(), groups[g].id.clone()))
+        })
+        .collect()
+}
+
+/// Whether any of `groups` has body-set scores or learned on a body set.
+pub(crate) fn any(groups: &[Group]) -> bool {
+    groups
+        .iter()
+        .flat_map(|g| &g.runs)
+        .any(|r| r.learning.is_some() || !r.body_sets.is_empty())
+}
