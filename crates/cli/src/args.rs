@@ -234,8 +234,9 @@ pub struct BodySetFlags {
     /// body per line.
     #[arg(long, value_name = "FILE")]
     pub bodies: Option<PathBuf>,
-    /// A lattice, one START:STEP:COUNT per parameter of the space, comma-separated, the first
-    /// axis outermost (e.g. 0.2:0.1:4,0.4:0.1:4).
+    /// A lattice, one START:STEP:COUNT per parameter of the space in the space's order,
+    /// comma-separated (e.g. 0.2:0.1:4,0.4:0.1:4); the first axis outermost unless
+    /// --lattice-order says otherwise.
     #[arg(long, value_name = "AXES", allow_hyphen_values = true)]
     pub lattice: Option<morph::LatticeSpec>,
     /// The order --lattice's axes vary in, by parameter column, comma-separated: the first
