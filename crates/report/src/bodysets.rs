@@ -168,6 +168,9 @@ pub(crate) struct Slice {
     pub y: usize,
     /// The varying parameters held, at their values.
     pub held: Vec<(usize, f64)>,
+    /// The varying parameters neither on an axis nor held (each of their values is one body's):
+    /// every body is drawn at its x, y whatever their values.
+    pub projected: Vec<usize>,
     /// How many parameters take one value in the set (held by the set itself).
     pub fixed: usize,
     /// The bodies on the slice, as rows of the set's first run's order.
@@ -307,23 +310,34 @@ fn choose_slice(
         };
         return (Err(why), None);
     }
+    // A parameter whose every value is the set's only one of it (a sample's) cannot be held:
+    // its most common value is one body's. Such a parameter is projected instead: each body
+    // is drawn at its x, y whatever its value.
+    let once = |p: usize| bodies.iter().filter(|b| b[p] == modes[p]).count() < 2;
     let build = |x: usize, y: usize, given: &[(usize, f64)], from_flag: bool| {
-        let held: Vec<(usize, f64)> = varying
+        let others: Vec<usize> = varying
             .iter()
-            .filter(|&&p| p != x && p != y)
-            .map(|&p| {
-                given
-                    .iter()
-                    .find(|g| g.0 == p)
-                    .copied()
-                    .unwrap_or((p, modes[p]))
+            .copied()
+            .filter(|&p| p != x && p != y)
+            .collect();
+        let held: Vec<(usize, f64)> = others
+            .iter()
+            .filter_map(|&p| match given.iter().find(|g| g.0 == p) {
+                Some(&g) => Some(g),
+                None => (!once(p)).then_some((p, modes[p])),
             })
+            .collect();
+        let projected = others
+            .iter()
+            .copied()
+            .filter(|p| !held.iter().any(|h| h.0 == *p))
             .collect();
         let points = on_slice(bodies, &held);
         Slice {
             x,
             y,
             held,
+            projected,
             fixed,
             points,
             from_flag,

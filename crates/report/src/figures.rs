@@ -756,6 +756,17 @@ pub(crate) fn body_slice_figure(
             bodysets::describe_held(space, &slice.held)
         ));
     }
+    if !slice.projected.is_empty() {
+        let names: Vec<&str> = slice
+            .projected
+            .iter()
+            .map(|&p| space.params[p].column)
+            .collect();
+        note.push(format!(
+            "not held (each value is one body's): {}; every body at its x, y",
+            names.join(", ")
+        ));
+    }
     if slice.fixed > 0 {
         note.push(format!(
             "{} other parameter(s) take one value in the set",

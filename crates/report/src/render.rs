@@ -544,6 +544,19 @@ fn body_set_section(
                     bodysets::describe_held(space, &s.held)
                 )
             };
+            let held = if s.projected.is_empty() {
+                held
+            } else {
+                format!(
+                    "{held}; not held, as each of their values is one body's (every body drawn \
+                     at its x, y): {}",
+                    s.projected
+                        .iter()
+                        .map(|&p| space.params[p].column)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
             let shown = if b.rows.len() > crate::figures::SLICE_PANELS {
                 format!(
                     " (the first {} of the {} groups scored on it)",

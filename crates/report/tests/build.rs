@@ -1493,7 +1493,28 @@ fn a_slice_can_be_chosen_and_a_set_with_one_varying_parameter_has_none() {
         &[vec![0.1, 0.5, 1.0], vec![0.1, 0.5, 2.0]],
         cart_reward(1),
     );
+    // A sample: every value once, so nothing can be held at a common value: every body is
+    // drawn at its x, y, and the figure says the third parameter is not held.
+    let spread: Vec<Vec<f64>> = (0..5)
+        .map(|k| {
+            let k = k as f64;
+            vec![
+                0.1 + 0.03 * k,
+                0.5 + 0.07 * ((k * 3.0) % 5.0),
+                0.8 + 0.11 * k,
+            ]
+        })
+        .collect();
+    score_bodies(&one, "spread", "cart-mass", &spread, cart_reward(1));
     build(&input, &out, &ReportOptions::default()).unwrap();
+    let slice = fs::read_to_string(out.join("cartpole-bodies-spread-slice.csv")).unwrap();
+    assert_eq!(slice.lines().count(), 1 + 5, "{slice}");
+    let svg = fs::read_to_string(out.join("cartpole-bodies-spread-slice.svg")).unwrap();
+    let texts = svg_texts(&svg).join(" ");
+    assert!(
+        texts.contains("not held") && texts.contains("cart_mass"),
+        "{texts}"
+    );
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         md.contains("Figure `cartpole-bodies-line-slice`: skipped — only one parameter varies in the set (cart_mass)"),
