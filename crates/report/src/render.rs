@@ -942,8 +942,8 @@ fn pair_section(md: &mut String, p: &PairReport, file: &FigureFiles) {
             "Baseline against the proposed method {} ({} vs {}): {}. (a) Fitness on M of the \
              controller each method keeps, against the episodes run so far (`generations.csv`; \
              median and IQR over the runs that had got that far; each run is drawn up to its \
-             own last episode). (b) Global-set fitness of the final controllers, the number of \
-             runs under each box.",
+             own last episode). (b) {} fitness of the final controllers, the number of runs \
+             under each box.",
             if p.equal {
                 "at equal evaluations"
             } else {
@@ -963,6 +963,11 @@ fn pair_section(md: &mut String, p: &PairReport, file: &FigureFiles) {
                      baseline {mb:.0}",
                     p.budget
                 )
+            },
+            // The set panel (b) shows, as `files` chose it.
+            match (p.grid, p.body_sets.first()) {
+                (false, Some((label, _))) => format!("`{label}`"),
+                _ => "Global-set".to_string(),
             }
         ),
     );

@@ -1565,3 +1565,56 @@ fn compare_puts_body_sets_side_by_side_only_when_both_were_scored_on_them() {
     assert!(!md.contains("bodies-unseen"), "{md}");
     assert!(!md.contains("global fitness"), "{md}");
 }
+
+#[test]
+fn a_baseline_pair_learned_on_a_body_set_is_compared_on_its_body_sets() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+    let lattice = cart_lattice();
+    for seed in 1..=3u64 {
+        for (algo, shift) in [("generalist", 0), ("baseline", 20)] {
+            let d = write_run(
+                &input,
+                &Spec {
+                    tag: "compare-evaluations",
+                    algo,
+                    size: 1,
+                    seed,
+                    stop: false,
+                    max_evaluations: Some(BUDGET),
+                    generations: 10,
+                    evaluations: BUDGET,
+                    ..Spec::default()
+                },
+            );
+            learn_on_bodies(&d, "cart-mass", &lattice);
+            score_bodies(
+                &d,
+                "learning",
+                "cart-mass",
+                &lattice,
+                cart_reward(seed + shift),
+            );
+            // Only the generalist's runs are scored on `far`.
+            if algo == "generalist" {
+                score_bodies(&d, "far", "cart-mass", &lattice[..2], cart_reward(seed));
+            }
+        }
+    }
+    build(&input, &out, &ReportOptions::default()).unwrap();
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    let pair = section(&md, "### Baseline vs proposed");
+    assert!(pair.contains("| bodies-learning fitness |"), "{pair}");
+    for absent in ["global fitness", "local fitness", "bodies-far"] {
+        assert!(!pair.contains(absent), "{absent}: {pair}");
+    }
+    assert!(pair.contains("(b) `bodies-learning` fitness"), "{pair}");
+    let fig = fs::read_to_string(out.join("cartpole-baseline.svg")).unwrap();
+    assert!(
+        svg_texts(&fig)
+            .iter()
+            .any(|t| t.contains("(b) bodies-learning set")),
+        "{:?}",
+        svg_texts(&fig)
+    );
+}
