@@ -468,7 +468,7 @@ pub struct ReportArgs {
     /// The 2-D slice of a body set drawn as a heatmap: parameter X on x, Y on y (registry
     /// columns), the parameters after @ held at their values, every other one at the set's
     /// most common value; for the body sets whose space has X and Y [default: per set, the two
-    /// varying parameters whose slice holds the most bodies]
+    /// varying parameters whose slice shows the most bodies apart]
     #[arg(long, value_name = "X,Y[@P=V,...]")]
     pub slice: Option<report::SliceSpec>,
 }

@@ -287,8 +287,10 @@ fn on_slice(bodies: &[Vec<f64>], held: &[(usize, f64)]) -> Vec<usize> {
 }
 
 /// The slice of a set: by `spec` when its parameters are in the space, else the pair of
-/// varying parameters whose slice (the others at their modes) holds the most bodies (ties:
-/// the most distinct pairs of values, then the earlier parameters), the later of the two on x.
+/// varying parameters whose slice (the others at their modes, or projected when every value of
+/// theirs is one body's) shows the most distinct pairs of values (ties: the fewest bodies on
+/// top of another, then the most bodies, then the earlier parameters), the later of the two on
+/// x.
 /// Returns the slice or why there is none, and why `spec` did not apply.
 fn choose_slice(
     space: &BodySpace,
@@ -402,7 +404,9 @@ fn choose_slice(
             }
         }
     }
-    let mut best: Option<(usize, usize, Slice)> = None;
+    // The pair that shows the most bodies apart: the most distinct (x, y), then the fewest
+    // bodies drawn on top of another (a projected parameter's), then the most bodies.
+    let mut best: Option<((usize, std::cmp::Reverse<usize>, usize), Slice)> = None;
     for (k, &a) in varying.iter().enumerate() {
         for &b in &varying[k + 1..] {
             let s = build(b, a, &[], false);
@@ -413,17 +417,15 @@ fn choose_slice(
                 .collect();
             pairs.sort_unstable();
             pairs.dedup();
-            let better = match &best {
-                None => true,
-                Some((n, d, _)) => (s.points.len(), pairs.len()) > (*n, *d),
-            };
-            if better {
-                best = Some((s.points.len(), pairs.len(), s));
+            let n = s.points.len();
+            let score = (pairs.len(), std::cmp::Reverse(n - pairs.len()), n);
+            if best.as_ref().is_none_or(|(b, _)| score > *b) {
+                best = Some((score, s));
             }
         }
     }
     match best {
-        Some((_, _, s)) => (Ok(s), note),
+        Some((_, s)) => (Ok(s), note),
         None => (Err("no two parameters vary in the set".into()), note),
     }
 }
