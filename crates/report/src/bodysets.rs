@@ -396,10 +396,28 @@ fn choose_slice(
                 return (Ok(slice), None);
             }
             _ => {
+                let missing: Vec<String> = [&s.x, &s.y]
+                    .into_iter()
+                    .filter(|n| space.param(n).is_none())
+                    .map(|n| format!("`{n}`"))
+                    .collect();
                 note = Some(format!(
-                    "--slice {},{} names parameters of another space than `{}`: the default \
-                     slice is drawn",
-                    s.x, s.y, space.name
+                    "--slice {},{}: {} not a parameter of space `{}` ({}): the default slice is \
+                     drawn",
+                    s.x,
+                    s.y,
+                    if missing.len() == 1 {
+                        format!("{} is", missing[0])
+                    } else {
+                        format!("{} are", missing.join(" and "))
+                    },
+                    space.name,
+                    space
+                        .params
+                        .iter()
+                        .map(|p| p.column)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
             }
         }

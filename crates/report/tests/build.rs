@@ -1480,7 +1480,8 @@ fn a_slice_can_be_chosen_and_a_set_with_one_varying_parameter_has_none() {
     // The paper-space set has neither parameter: the default slice, and the report says why.
     assert!(
         md.contains(
-            "--slice cart_mass_kg,pole_mass names parameters of another space than `paper`"
+            "--slice cart_mass_kg,pole_mass: `cart_mass_kg` is not a parameter of space \
+             `paper` (pole_mass, pole_half_length): the default slice is drawn"
         ),
         "{md}"
     );
