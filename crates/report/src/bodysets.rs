@@ -424,7 +424,9 @@ fn choose_slice(
     }
     // The pair that shows the most bodies apart: the most distinct (x, y), then the fewest
     // bodies drawn on top of another (a projected parameter's), then the most bodies.
-    let mut best: Option<((usize, std::cmp::Reverse<usize>, usize), Slice)> = None;
+    // (distinct pairs, bodies on top of another reversed, bodies): larger is better.
+    type Rank = (usize, std::cmp::Reverse<usize>, usize);
+    let mut best: Option<(Rank, Slice)> = None;
     for (k, &a) in varying.iter().enumerate() {
         for &b in &varying[k + 1..] {
             let s = build(b, a, &[], false);
