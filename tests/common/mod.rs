@@ -15,7 +15,8 @@ pub fn generalist(args: &[&str]) -> Result<(), String> {
 }
 
 /// Read a file, naming it when that fails.
-pub fn read(p: &Path) -> String {
+pub fn read(p: impl AsRef<Path>) -> String {
+    let p = p.as_ref();
     fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
@@ -31,7 +32,7 @@ pub fn ensemble(run: &Path) -> runfmt::Ensemble {
 
 /// `generations.csv` without its wall-time column (the only one that is not reproducible).
 pub fn generations_without_wall(run: &Path) -> String {
-    read(&run.join("generations.csv"))
+    read(run.join("generations.csv"))
         .lines()
         .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
         .collect::<Vec<_>>()

@@ -234,10 +234,17 @@ pub struct BodySetFlags {
     /// body per line.
     #[arg(long, value_name = "FILE")]
     pub bodies: Option<PathBuf>,
-    /// A lattice, one START:STEP:COUNT per parameter of the space, comma-separated, the first
-    /// axis outermost (e.g. 0.2:0.1:4,0.4:0.1:4).
+    /// A lattice, one START:STEP:COUNT per parameter of the space in the space's order,
+    /// comma-separated (e.g. 0.2:0.1:4,0.4:0.1:4); the first axis outermost unless
+    /// --lattice-order says otherwise.
     #[arg(long, value_name = "AXES", allow_hyphen_values = true)]
     pub lattice: Option<morph::LatticeSpec>,
+    /// The order --lattice's axes vary in, by parameter column, comma-separated: the first
+    /// outermost, the last fastest (the order the incremental schedule visits the bodies in);
+    /// every parameter once (e.g. pole_half_length,pole_mass). Recorded in the configuration
+    /// [default: the space's own order, its last parameter fastest]
+    #[arg(long, value_name = "NAMES", requires = "lattice")]
+    pub lattice_order: Option<morph::LatticeOrder>,
     /// A seeded sample inside the parameters' spans: N:SEED (uniform) or lhs:N:SEED (Latin
     /// hypercube).
     #[arg(long, value_name = "SPEC")]
@@ -249,10 +256,60 @@ impl BodySetFlags {
     pub fn selection(&self) -> Option<morph::Selection> {
         match (&self.bodies, &self.lattice, self.sample) {
             (Some(f), _, _) => Some(morph::Selection::File(f.clone())),
-            (_, Some(l), _) => Some(morph::Selection::Lattice(l.clone())),
+            (_, Some(l), _) => Some(morph::Selection::Lattice(
+                l.clone(),
+                self.lattice_order.clone(),
+            )),
             (_, _, Some(s)) => Some(morph::Selection::Sample(s)),
             _ => None,
         }
+    }
+}
+
+/// `NAME[@SPACE]=FILE|lattice:AXES|sample:SPEC`: a named body set, as `study plan
+/// --eval-bodies` takes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedBodies {
+    /// The set's name (its files are `eval/bodies-NAME*`).
+    pub name: String,
+    /// Its body space, when it names one.
+    pub space: Option<String>,
+    /// Where its bodies come from.
+    pub selection: morph::Selection,
+}
+
+impl std::str::FromStr for NamedBodies {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let Some((head, spec)) = s.split_once('=') else {
+            return Err(format!(
+                "`{s}`: expected NAME=FILE, NAME=lattice:AXES or NAME=sample:SPEC (NAME@SPACE=… \
+                 for another body space)"
+            ));
+        };
+        let (name, space) = match head.split_once('@') {
+            Some((n, sp)) => (n.trim(), Some(sp.trim().to_string())),
+            None => (head.trim(), None),
+        };
+        if !runfmt::paths::is_body_set_name(name) {
+            return Err(format!(
+                "`{name}`: a body set's name is 1 to 64 letters, digits, `-` or `_`"
+            ));
+        }
+        let selection = if let Some(axes) = spec.strip_prefix("lattice:") {
+            morph::Selection::Lattice(axes.parse()?, None)
+        } else if let Some(sample) = spec.strip_prefix("sample:") {
+            morph::Selection::Sample(sample.parse()?)
+        } else if spec.trim().is_empty() {
+            return Err(format!("`{s}`: no bodies after `=`"));
+        } else {
+            morph::Selection::File(PathBuf::from(spec))
+        };
+        Ok(NamedBodies {
+            name: name.to_string(),
+            space,
+            selection,
+        })
     }
 }
 
@@ -408,6 +465,12 @@ pub struct ReportArgs {
     /// No gallery (animations of each cluster's controller for the largest learning set).
     #[arg(long)]
     pub no_gallery: bool,
+    /// The 2-D slice of a body set drawn as a heatmap: parameter X on x, Y on y (registry
+    /// columns), the parameters after @ held at their values, every other one at the set's
+    /// most common value; for the body sets whose space has X and Y [default: per set, the two
+    /// varying parameters whose slice shows the most bodies apart]
+    #[arg(long, value_name = "X,Y[@P=V,...]")]
+    pub slice: Option<report::SliceSpec>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -475,9 +538,23 @@ pub struct PlanArgs {
     /// A JSON configuration file every run starts from.
     #[arg(long = "config")]
     pub config_file: Option<PathBuf>,
-    /// The sets every run is scored on (comma-separated), or `none`.
-    #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
-    pub evaluate: Vec<String>,
+    /// The sets every run is scored on (comma-separated), or `none` [default:
+    /// default,local,global; for a plan learned on a body set learning,default]
+    #[arg(long, value_delimiter = ',')]
+    pub evaluate: Option<Vec<String>>,
+    /// Learn every run on a body set instead of the grid's k×k blocks (the set-size series is
+    /// then one group of that set, the comparisons on it too).
+    #[command(flatten)]
+    pub body_set: BodySetFlags,
+    /// Body space of --bodies, --lattice or --sample, and of --eval-bodies sets that name none.
+    #[arg(long, default_value = "paper")]
+    pub space: String,
+    /// A body set every run is also scored on (repeatable), into eval/bodies-NAME*.csv:
+    /// NAME=FILE (a CSV of bodies), NAME=lattice:AXES or NAME=sample:SPEC (as --lattice and
+    /// --sample); NAME@SPACE=… for a body space other than --space. The bodies are kept in
+    /// study.json.
+    #[arg(long, value_name = "NAME=BODIES", allow_hyphen_values = true)]
+    pub eval_bodies: Vec<NamedBodies>,
     /// A named variant: fixed flags for every run (paper-numbers: CartPole's threshold 1000
     /// and the paper's network; see docs/fidelity.md).
     #[arg(long)]
@@ -629,6 +706,10 @@ mod tests {
         ("grid", "bodies"),
         ("grid", "lattice"),
         ("grid", "sample"),
+        ("plan", "bodies"),
+        ("plan", "lattice"),
+        ("plan", "sample"),
+        ("plan", "eval_bodies"),
     ];
 
     #[test]

@@ -5,11 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::gen;
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use common::{gen, read};
 
 /// A finished 2×2 CartPole run of a few generations, scored on the default set.
 fn small_run(dir: &Path) {
@@ -81,7 +77,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
         "-q",
     ])
     .unwrap();
-    let scores = read(&run.join("eval/bodies-my_bodies-scores.csv"));
+    let scores = read(run.join("eval/bodies-my_bodies-scores.csv"));
     assert!(
         scores.starts_with(
             "body,pole_mass_kg,pole_half_length_m,first,nearest,best,nearest_cluster,unstable\n"
@@ -90,7 +86,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     );
     assert_eq!(scores.lines().count(), 5);
     // Each body's scores equal the learning set's scores of the same cell, bit for bit.
-    let learning = read(&run.join("eval/learning-scores.csv"));
+    let learning = read(run.join("eval/learning-scores.csv"));
     let key = |csv: &str, a: &str, b: &str| -> Vec<(String, String)> {
         column(csv, a).into_iter().zip(column(csv, b)).collect()
     };
@@ -114,7 +110,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
     theirs.sort();
     assert_eq!(mine, theirs);
     let about: serde_json::Value =
-        serde_json::from_str(&read(&run.join("eval/bodies-my_bodies.json"))).unwrap();
+        serde_json::from_str(&read(run.join("eval/bodies-my_bodies.json"))).unwrap();
     assert_eq!(
         (
             about["task"].as_str(),
@@ -124,7 +120,7 @@ fn a_csv_body_set_scores_like_the_named_sets_on_the_same_bodies() {
         (Some("cartpole"), Some("paper"), Some(4))
     );
     // every controller on every body
-    let long = read(&run.join("eval/bodies-my_bodies.csv"));
+    let long = read(run.join("eval/bodies-my_bodies.csv"));
     assert!(
         long.starts_with("cluster,body,pole_mass_kg,pole_half_length_m,reward,steps,unstable\n")
     );
@@ -146,7 +142,7 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         "-q",
     ])
     .unwrap();
-    let lattice = read(&run.join("eval/bodies-lattice-scores.csv"));
+    let lattice = read(run.join("eval/bodies-lattice-scores.csv"));
     assert_eq!(lattice.lines().count(), 10);
     assert_eq!(column(&lattice, "pole_mass_kg")[8], "0.7");
     for (name, threads) in [("a", "1"), ("b", "2")] {
@@ -163,8 +159,8 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         ])
         .unwrap();
     }
-    let a = read(&run.join("eval/bodies-a-scores.csv"));
-    assert_eq!(a, read(&run.join("eval/bodies-b-scores.csv")));
+    let a = read(run.join("eval/bodies-a-scores.csv"));
+    assert_eq!(a, read(run.join("eval/bodies-b-scores.csv")));
     assert_eq!(a.lines().count(), 8);
 }
 
@@ -243,8 +239,7 @@ fn bad_body_sets_are_refused_with_line_and_column_and_write_nothing() {
 }
 
 #[test]
-fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_report_with_the_reason()
-{
+fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_reported_on_them() {
     let tmp = tempfile::tempdir().unwrap();
     let runs = tmp.path().join("runs");
     let run = runs.join("cart");
@@ -279,33 +274,33 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
     let twin = runs.join("twin");
     go("2", twin.to_str().unwrap(), &[]).unwrap();
     assert_eq!(
-        read(&run.join("generations.csv"))
+        read(run.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
             .collect::<Vec<_>>(),
-        read(&twin.join("generations.csv"))
+        read(twin.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
             .collect::<Vec<_>>(),
         "thread count changed the run"
     );
-    let m: serde_json::Value = serde_json::from_str(&read(&run.join("manifest.json"))).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
     assert_eq!(m["config"]["set_size"], 8);
     assert_eq!(m["config"]["bodies"]["space"], "cart-mass");
     assert_eq!(m["config"]["bodies"]["bodies"].as_array().unwrap().len(), 8);
     // Walks move on the body graph: every cell is (k, 0), k a row of the set.
-    let cells = column(&read(&run.join("generations.csv")), "j");
+    let cells = column(&read(run.join("generations.csv")), "j");
     assert!(cells.iter().all(|j| j == "0" || j.is_empty()), "{cells:?}");
     // Its named sets are its learning bodies and the default body; no grid sets.
     gen(&["evaluate", r, "--set", "learning,default", "-q"]).unwrap();
-    let learning = read(&run.join("eval/bodies-learning-scores.csv"));
+    let learning = read(run.join("eval/bodies-learning-scores.csv"));
     assert!(
         learning.starts_with("body,pole_mass_kg,pole_half_length_m,cart_mass_kg,"),
         "{learning}"
     );
     assert_eq!(learning.lines().count(), 9);
     assert_eq!(
-        read(&run.join("eval/bodies-default-scores.csv"))
+        read(run.join("eval/bodies-default-scores.csv"))
             .lines()
             .nth(1)
             .unwrap()
@@ -347,11 +342,122 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_left_out_of_the_repor
         .args(["report", runs.to_str().unwrap(), "--no-gallery"])
         .output()
         .unwrap();
-    let text =
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
-    let report = std::fs::read_to_string(runs.join("report/report.md")).unwrap_or_default();
     assert!(
-        (text + &report).contains("learned on a body set (8 bodies of space `cart-mass`"),
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The report holds the run learned on the body set, with its bodies' parameter columns;
+    // the unscored runs (`twin`, `part`) are named as such.
+    let report = read(runs.join("report/report.md"));
+    assert!(
+        report.contains("#### `bodies-learning`: 8 bodies of space `cart-mass`"),
         "{report}"
     );
+    assert!(report.contains("`part` ("), "{report}");
+    let scores = read(runs.join("report/scores.csv"));
+    assert!(
+        scores.lines().next().unwrap().contains(",cart_mass_kg,"),
+        "{scores}"
+    );
+    assert_eq!(
+        scores
+            .lines()
+            .filter(|l| l.contains(",bodies-learning,"))
+            .count(),
+        8
+    );
+}
+
+#[test]
+fn a_lattice_order_is_the_order_the_incremental_schedule_visits_the_bodies_in() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The bodies each generation trained on, read from generations.csv, and the order the
+    // configuration records.
+    let visits = |name: &str, order: Option<&str>| {
+        let run = tmp.path().join(name);
+        let mut args = vec![
+            "evolve",
+            "--task",
+            "cartpole",
+            "--lattice",
+            "0.1:0.1:2,0.5:0.2:2",
+            "--generations",
+            "8",
+            "--patience",
+            "100",
+            "--threshold",
+            "1e9",
+            "--seed",
+            "2",
+            "--threads",
+            "1",
+            "-q",
+            "--out",
+            run.to_str().unwrap(),
+        ];
+        if let Some(o) = order {
+            args.extend(["--lattice-order", o]);
+        }
+        gen(&args).unwrap();
+        let log = read(run.join("generations.csv"));
+        let bodies: Vec<(String, String)> = column(&log, "pole_mass_kg")
+            .into_iter()
+            .zip(column(&log, "pole_half_length_m"))
+            .collect();
+        let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
+        (bodies, m["config"]["bodies"]["source"]["lattice"].clone())
+    };
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let (plain, source) = visits("plain", None);
+    // The space's order: the pole mass outermost, the half-length fastest; twice round.
+    let space_order = [
+        pair("0.1", "0.5"),
+        pair("0.1", "0.7"),
+        pair("0.2", "0.5"),
+        pair("0.2", "0.7"),
+    ];
+    assert_eq!(plain, [space_order.clone(), space_order].concat());
+    assert!(
+        source.get("order").is_none(),
+        "no order is written unless one is given: {source}"
+    );
+    let (swapped, source) = visits("swapped", Some("pole_half_length_m,pole_mass"));
+    let mass_fastest = [
+        pair("0.1", "0.5"),
+        pair("0.2", "0.5"),
+        pair("0.1", "0.7"),
+        pair("0.2", "0.7"),
+    ];
+    assert_eq!(swapped, [mass_fastest.clone(), mass_fastest].concat());
+    assert_eq!(
+        source["order"],
+        serde_json::json!(["pole_half_length", "pole_mass"])
+    );
+    // An order that leaves a parameter out is refused before anything is written.
+    let bad = tmp.path().join("bad");
+    let e = gen(&[
+        "evolve",
+        "--task",
+        "cartpole",
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2",
+        "--lattice-order",
+        "pole_mass",
+        "-q",
+        "--out",
+        bad.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    assert!(e.contains("leaves out pole_half_length"), "{e}");
+    assert!(!bad.join("manifest.json").exists());
+    let e = gen(&[
+        "grid",
+        "--task",
+        "cartpole",
+        "--lattice-order",
+        "pole_mass,pole_half_length",
+    ])
+    .unwrap_err();
+    assert!(e.contains("--lattice"), "{e}");
 }

@@ -48,6 +48,7 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
     let mut o = Overrides::default();
     let mut space = "paper".to_string();
     let mut selection = None;
+    let mut order = None;
     for (k, v) in opts.iter() {
         let key: String = k.extract()?;
         if v.is_none() {
@@ -90,7 +91,11 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             }),
             "lattice" => {
                 let s: String = v.extract()?;
-                selection = Some(morph::Selection::Lattice(s.parse().map_err(value)?));
+                selection = Some(morph::Selection::Lattice(s.parse().map_err(value)?, None));
+            }
+            "lattice_order" => {
+                let s: String = v.extract()?;
+                order = Some(s.parse::<morph::LatticeOrder>().map_err(value)?);
             }
             "sample" => {
                 let s: String = v.extract()?;
@@ -102,6 +107,12 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
                      for `-` (set_size, schedule, generations, seed, …)"
             )))
             }
+        }
+    }
+    if let Some(order) = order {
+        match &mut selection {
+            Some(morph::Selection::Lattice(_, o)) => *o = Some(order),
+            _ => return Err(value("option `lattice_order` orders a `lattice`: give one")),
         }
     }
     o.bodies = selection.map(|s| (space, s));

@@ -106,3 +106,14 @@ def test_a_study_reads_as_tables(root):
     assert len(study.runs) >= 1 and "group" in study.runs.columns
     assert set(study.generations["run"]) == set(study.runs["run"])
     assert "pole_mass_kg" in study.generations.columns
+
+
+def test_a_lattice_learning_set_in_a_chosen_axis_order(tmp_path):
+    s = generalist.evolve("cartpole", out=tmp_path / "r", lattice="0.1:0.1:2,0.5:0.1:2", lattice_order="pole_half_length,pole_mass",
+                          generations=4, progress=False)
+    assert s["status"] == "done"
+    config = generalist.read_run(tmp_path / "r").config
+    assert config["bodies"]["source"]["lattice"]["order"] == ["pole_half_length", "pole_mass"]
+    assert [b[0] for b in config["bodies"]["bodies"]] == [0.1, 0.2, 0.1, 0.2], "pole mass varies fastest"
+    with pytest.raises(ValueError, match="lattice_order"):
+        generalist.evolve("cartpole", out=tmp_path / "x", lattice_order="pole_mass,pole_half_length", progress=False)
