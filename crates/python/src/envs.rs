@@ -93,6 +93,7 @@ pub(crate) fn task_facts(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
                             pd.set_item("unit", p.unit)?;
                             pd.set_item("default", p.default)?;
                             pd.set_item("range", (p.range[0], p.range[1]))?;
+                            pd.set_item("span", (p.span[0], p.span[1]))?;
                             Ok(pd)
                         })
                         .collect::<PyResult<Vec<_>>>()?;

@@ -35,7 +35,8 @@ def tasks() -> List[str]:
 
 def spaces(task: str) -> Dict[str, List[Dict[str, Any]]]:
     """The body spaces of ``task``: each space's parameters (name, CSV column with unit, unit,
-    default, accepted range)."""
+    default, accepted ``range``, and ``span``: the paper's range of variation, which bodies are
+    sampled from)."""
     return {s["name"]: s["params"] for s in task_info(task)["spaces"]}
 
 
