@@ -119,6 +119,39 @@ impl Evaluator {
         py: Python<'py>,
         params: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (pop, flat) = self.rows(&params)?;
+        let scores = py.detach(|| self.run(&flat)).map_err(exp_err)?;
+        let out: Vec<f64> = scores.iter().map(|e| e.score()).collect();
+        PyArray1::from_vec(py, out).reshape([pop, self.bodies])
+    }
+
+    /// For the benchmarks (`crates/python/benches/bench_python.py`): run the episodes that
+    /// `self(params)` runs, `repeats` times, and return the seconds each took inside Rust —
+    /// `experiment::ParallelEvaluator::episodes` in this evaluator's pool, timed around that
+    /// call alone — so that the Python side of a call can be measured against the same work.
+    #[pyo3(signature = (params, repeats = 1))]
+    fn time_episodes(
+        &self,
+        py: Python<'_>,
+        params: PyReadonlyArray2<'_, f64>,
+        repeats: usize,
+    ) -> PyResult<Vec<f64>> {
+        let (_, flat) = self.rows(&params)?;
+        py.detach(|| {
+            (0..repeats)
+                .map(|_| {
+                    let t0 = std::time::Instant::now();
+                    self.run(&flat).map(|_| t0.elapsed().as_secs_f64())
+                })
+                .collect::<Result<Vec<f64>, _>>()
+        })
+        .map_err(exp_err)
+    }
+}
+
+impl Evaluator {
+    /// The population size of `params` and its rows, flat, checked against the network.
+    fn rows(&self, params: &PyReadonlyArray2<'_, f64>) -> PyResult<(usize, Vec<f64>)> {
         let [pop, np] = [params.shape()[0], params.shape()[1]];
         if np != self.mlp.n_params() {
             return Err(value(format!(
@@ -127,19 +160,17 @@ impl Evaluator {
                 self.mlp.n_params()
             )));
         }
-        let flat: Vec<f64> = params.as_slice().map_err(value)?.to_vec();
-        let (eval, pool, b) = (&self.eval, &self.pool, self.bodies);
-        let scores = py
-            .detach(|| {
-                let jobs: Vec<(&[f64], usize)> = flat
-                    .chunks(np.max(1))
-                    .flat_map(|p| (0..b).map(move |k| (p, k)))
-                    .collect();
-                pool.install(|| eval.episodes(&jobs))
-            })
-            .map_err(exp_err)?;
-        let out: Vec<f64> = scores.iter().map(|e| e.score()).collect();
-        PyArray1::from_vec(py, out).reshape([pop, b])
+        Ok((pop, params.as_slice().map_err(value)?.to_vec()))
+    }
+
+    /// Every row of `flat` on every body, in the pool (called without the GIL).
+    fn run(&self, flat: &[f64]) -> Result<Vec<tasks::Episode>, experiment::Error> {
+        let (np, b) = (self.mlp.n_params(), self.bodies);
+        let jobs: Vec<(&[f64], usize)> = flat
+            .chunks(np.max(1))
+            .flat_map(|p| (0..b).map(move |k| (p, k)))
+            .collect();
+        self.pool.install(|| self.eval.episodes(&jobs))
     }
 }
 
