@@ -2,6 +2,9 @@
 //! numpy arrays in and out; the Python classes in `generalist/envs.py` and
 //! `generalist/vector.py` make them Gymnasium envs.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
 use ::tasks::{Env as _, Reset, Step, TaskEnv, TaskModel, TaskOptions};
 use morph::Morphology;
 use numpy::{
@@ -361,7 +364,17 @@ pub(crate) struct VecEnv {
     obs_dim: usize,
     act_dim: usize,
     pool: Option<rayon::ThreadPool>,
+    /// The envs' own stepping time in the last step, in ns, summed over the envs (`u64::MAX`
+    /// before the first): below [`PARALLEL_MIN_WORK_NS`] the next step runs in the calling
+    /// thread, since handing it to the pool would cost more than it saves.
+    work_ns: u64,
 }
+
+/// Step work (summed over the envs) below which a vector step is not worth handing to the
+/// worker threads: waking them and waiting for them costs some 5–30 µs on two cores, more
+/// than half of such a step. CartPole's 16 envs take about 2 µs, a MuJoCo env alone 60 µs
+/// or more. Which thread steps an env never changes its numbers.
+const PARALLEL_MIN_WORK_NS: u64 = 50_000;
 
 impl VecEnv {
     fn check_index(&self, i: usize) -> PyResult<()> {
@@ -429,6 +442,7 @@ impl VecEnv {
             obs_dim,
             act_dim,
             pool,
+            work_ns: u64::MAX,
         })
     }
 
@@ -526,15 +540,21 @@ impl VecEnv {
             act,
             steps,
             pool,
+            work_ns,
             ..
         } = self;
+        let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
+        let work = AtomicU64::new(0);
         let result: Result<(), String> = py.detach(|| {
             let one = |(k, (((env, o), a), s)): EnvRow<'_>| {
+                let t0 = Instant::now();
                 *s = if skip[k] {
                     Step::default()
                 } else {
                     env.step(a, o).map_err(|e| format!("env {k}: {e}"))?
                 };
+                let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                work.fetch_add(ns, Ordering::Relaxed);
                 Ok(())
             };
             match pool {
@@ -558,6 +578,7 @@ impl VecEnv {
             }
         });
         result.map_err(value)?;
+        *work_ns = work.into_inner();
         let rewards: Vec<f64> = self.steps.iter().map(|s| s.reward).collect();
         let terminated: Vec<bool> = self.steps.iter().map(|s| s.terminated).collect();
         let unstable: Vec<bool> = self.steps.iter().map(|s| s.unstable).collect();
