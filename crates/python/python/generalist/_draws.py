@@ -35,6 +35,8 @@ def draw(rng: np.random.Generator, spec: List[Dict[str, Any]]) -> np.ndarray:
                 rng.uniform(0.0, 1.0)
         else:  # pragma: no cover - a native module newer than this file
             raise ValueError(f"unknown start draw kind {kind!r}: update the generalist package")
+    if len(out) == 1:
+        return out[0]
     return np.concatenate(out) if out else np.zeros(0)
 
 

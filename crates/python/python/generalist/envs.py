@@ -94,6 +94,9 @@ class GeneralistEnv(gymnasium.Env):
         self._reset_mode = reset
         self._draws = _draws.groups(self._native.start_draws())
         self.observation_space, self.action_space, self._discrete = _gym_spaces(self._native.spaces())
+        # The native action of each discrete action, made once (a step only picks one).
+        d = self._discrete
+        self._discrete_rows = None if d is None else [d[k : k + 1] for k in range(len(d))]
         self._obs_dtype = self.observation_space.dtype
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self._native.dt)))
         self.gymnasium_variant = is_gymnasium(options)
@@ -130,22 +133,23 @@ class GeneralistEnv(gymnasium.Env):
         return int(np.asarray(output).reshape(-1)[0] > 0)
 
     def _native_action(self, action) -> np.ndarray:
-        if self._discrete is not None:
+        rows = self._discrete_rows
+        if rows is not None:
             k = int(action)
-            if not 0 <= k < len(self._discrete):
+            if not 0 <= k < len(rows):
                 raise ValueError(f"action {action!r} is not in {self.action_space}")
-            return self._discrete[k : k + 1]
-        return np.ascontiguousarray(action, dtype=np.float64).reshape(-1)
+            return rows[k]
+        a = np.ascontiguousarray(action, dtype=np.float64)
+        return a if a.ndim == 1 else a.reshape(-1)
 
     def step(self, action):
         """One step: ``(obs, reward, terminated, truncated, info)``; an unstable simulation
         ends the episode with ``info["unstable"] = True``."""
+        # The native step returns a Python float and bool already.
         obs, reward, terminated, unstable = self._native.step(self._native_action(action))
-        info: Dict[str, Any] = {}
         if unstable:
-            info["unstable"] = True
-            terminated = True
-        return obs.astype(self._obs_dtype, copy=False), float(reward), bool(terminated), False, info
+            return obs.astype(self._obs_dtype, copy=False), reward, True, False, {"unstable": True}
+        return obs.astype(self._obs_dtype, copy=False), reward, terminated, False, {}
 
     def render(self):
         """The current state as an ``(h, w, 3)`` uint8 picture (``render_mode="rgb_array"``)."""
