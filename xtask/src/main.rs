@@ -10,6 +10,7 @@
 mod deps;
 mod experiment;
 mod python;
+mod python_bench;
 mod slurm;
 mod study;
 
@@ -72,6 +73,11 @@ enum Cmd {
         /// run on one thread and on all threads, in one run.
         #[arg(long)]
         study: bool,
+        /// Instead: the Python package against Gymnasium's own envs in one process (one env,
+        /// 16-body vector envs, whole-population evaluation, the Evaluator's Python overhead),
+        /// on a release wheel in the venv under target/ (`crates/python/benches/bench_python.py`).
+        #[arg(long)]
+        python_package: bool,
     },
 }
 
@@ -96,6 +102,11 @@ fn real_main() -> Result<()> {
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
         Cmd::Bench { study: true, .. } => study_throughput(),
+        Cmd::Bench {
+            python_package: true,
+            quick,
+            ..
+        } => python_bench::main(quick),
         Cmd::Bench { quick, python, .. } => bench(quick, python),
     }
 }
