@@ -186,6 +186,79 @@ def run_wheel(env: gymnasium.Env, actions, resets: List[int]) -> float:
     return since(t0)
 
 
+def native_mujoco() -> Any:
+    """The MuJoCo library the native module is linked with (Debian's 2.2.2, or its copy
+    bundled in the wheel), through ctypes; None when it is not loaded."""
+    import ctypes
+
+    with open("/proc/self/maps") as f:
+        paths = sorted({line.split()[-1] for line in f if "libmujoco" in line and "/mujoco/libmujoco" not in line})
+    if not paths:
+        return None
+    lib = ctypes.CDLL(paths[0])
+    lib.mj_loadXML.restype = ctypes.c_void_p
+    lib.mj_loadXML.argtypes = [ctypes.c_char_p, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int]
+    lib.mj_makeData.restype = ctypes.c_void_p
+    lib.mj_makeData.argtypes = [ctypes.c_void_p]
+    lib.mj_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    lib.mj_resetData.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    lib.mj_version.restype = ctypes.c_int
+    lib.path = paths[0]
+    return lib
+
+
+def bench_engines(env: gymnasium.Env, steps: int, repeats: int) -> Dict[str, Any]:
+    """The two MuJoCo builds alone on Gymnasium's own model file: ``mj_step`` from the
+    initial state with zero controls, the ``mujoco`` wheel against the library the native
+    module links (through ctypes, about half a µs a call)."""
+    import ctypes
+
+    import mujoco
+
+    lib = native_mujoco()
+    if lib is None:
+        return {}
+    xml = env.unwrapped.fullpath
+    err = ctypes.create_string_buffer(1000)
+    m = lib.mj_loadXML(xml.encode(), None, err, 1000)
+    if not m:
+        return {}
+    d = lib.mj_makeData(m)
+    wm = mujoco.MjModel.from_xml_path(xml)
+    wd = mujoco.MjData(wm)
+
+    def ours() -> Tuple[float, float]:
+        lib.mj_resetData(m, d)
+        step = lib.mj_step
+        t0 = now()
+        for _ in range(steps):
+            step(m, d)
+        return since(t0)
+
+    def wheel() -> Tuple[float, float]:
+        mujoco.mj_resetData(wm, wd)
+        step = mujoco.mj_step
+        t0 = now()
+        for _ in range(steps):
+            step(wm, wd)
+        return since(t0)
+
+    t: Dict[str, List[Tuple[float, float]]] = {"native_lib": [], "wheel": []}
+    for r in range(repeats):
+        for k, f in [("native_lib", ours), ("wheel", wheel)][:: 1 if r % 2 == 0 else -1]:
+            t[k].append(f())
+    us = {k: best([w for w, _ in v]) / steps * 1e6 for k, v in t.items()}
+    v = lib.mj_version()
+    return {
+        "mj_steps": steps,
+        "native_lib": f"{lib.path} (MuJoCo {v // 100}.{v // 10 % 10}.{v % 10})",
+        "wheel": f"mujoco {mujoco.__version__} wheel",
+        "native_lib_us": us["native_lib"],
+        "wheel_us": us["wheel"],
+        "native_lib_over_wheel": us["native_lib"] / us["wheel"],
+    }
+
+
 def bench_env(task: str, steps: int, repeats: int) -> Dict[str, Any]:
     ours = generalist.make(task)
     theirs = gymnasium.make(gym_id(task))
@@ -211,7 +284,9 @@ def bench_env(task: str, steps: int, repeats: int) -> Dict[str, Any]:
     theirs.close()
     us = {k: best([w for w, _ in v]) / steps * 1e6 for k, v in times.items()}
     cpu = {k: best([c for _, c in v]) / steps * 1e6 for k, v in times.items()}
+    engines = bench_engines(theirs, 2 * steps, repeats) if mujoco_task else {}
     return {
+        "engines": engines,
         "cpu_us": cpu,
         "speedup_cpu": cpu["gymnasium"] / cpu["generalist"],
         "steps": steps,
@@ -445,17 +520,24 @@ def tables(res: Dict[str, Any]) -> str:
             "(`_native.step`, no Python layer) and, for MuJoCo, Gymnasium's model stepped by the `mujoco` "
             "wheel directly — and the Python layers each side adds on top of it:",
             "",
-            "| task | ours: native step | ours: Python layers | gym: `mujoco` wheel alone | gym: Python layers | native ÷ wheel |",
-            "|---|---:|---:|---:|---:|---:|",
+            "| task | ours: native step | ours: Python layers | gym: `mujoco` wheel alone | gym: Python layers "
+            "| native ÷ wheel | MuJoCo builds alone, gym's model: ours ÷ wheel |",
+            "|---|---:|---:|---:|---:|---:|---:|",
         ]
         for t, r in env.items():
             w = r.get("wheel_us")
             wcol = "—" if w is None else f"{w:.2f}"
             glayers = "—" if w is None else f"{r['gymnasium_us'] - w:.2f}"
             ratio = "—" if w is None else f"{r['native_us'] / w:.2f}×"
+            e = r.get("engines") or {}
+            eng = "—" if not e else f"{e['native_lib_us']:.1f} ÷ {e['wheel_us']:.1f} µs = {e['native_lib_over_wheel']:.2f}×"
             lines.append(
-                f"| {t} | {r['native_us']:.2f} | {r['generalist_us'] - r['native_us']:.2f} | {wcol} | {glayers} | {ratio} |"
+                f"| {t} | {r['native_us']:.2f} | {r['generalist_us'] - r['native_us']:.2f} | {wcol} | {glayers} "
+                f"| {ratio} | {eng} |"
             )
+        libs = {(r["engines"]["native_lib"], r["engines"]["wheel"]) for r in env.values() if r.get("engines")}
+        for ours_lib, wheel in libs:
+            lines += ["", f"(MuJoCo builds: ours is {ours_lib}; Gymnasium's is the {wheel}; one `mj_step`, zero controls.)"]
         lines.append("")
     vec = res.get("vector", {})
     if vec:
