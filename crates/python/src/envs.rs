@@ -508,12 +508,16 @@ impl VecEnv {
 
     /// Step every env whose `skip` is false with its row of `actions`, in native threads
     /// without the GIL: `(obs, rewards, terminated, unstable)`, a skipped env's reward 0 and
-    /// flags false, its observation as it was.
+    /// flags false, its observation as it was — or, if `resets` names it, its first
+    /// observation: `resets` lists `(i, draws)` for skipped envs to start a new episode in the
+    /// same threads (from gym's `draws`, as `reset_from`; None: the reference start).
+    #[pyo3(signature = (actions, skip, resets = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
         skip: PyReadonlyArray1<'py, bool>,
+        resets: Option<Vec<(usize, Option<PyReadonlyArray1<'py, f64>>)>>,
     ) -> PyResult<StepArrays<'py>> {
         let n = self.envs.len();
         let shape = actions.shape();
@@ -529,6 +533,19 @@ impl VecEnv {
                 "skip has {} values for {n} envs",
                 skip.len()
             )));
+        }
+        // The episodes to start, by env: `Some(None)` the reference start, `Some(Some(d))`
+        // gym's draws `d`; only skipped envs (their step is the reset).
+        let mut starts: Vec<Option<Option<Vec<f64>>>> = vec![None; n];
+        for (i, draws) in resets.unwrap_or_default() {
+            self.check_index(i)?;
+            if !skip[i] {
+                return Err(value(format!("env {i} is reset but not skipped")));
+            }
+            starts[i] = Some(match draws {
+                Some(d) => Some(d.as_slice().map_err(value)?.to_vec()),
+                None => None,
+            });
         }
         // Copied under the GIL: no Python code can change them while the threads read them.
         self.act.copy_from_slice(actions.as_slice().map_err(value)?);
@@ -549,6 +566,12 @@ impl VecEnv {
             let one = |(k, (((env, o), a), s)): EnvRow<'_>| {
                 let t0 = Instant::now();
                 *s = if skip[k] {
+                    match &starts[k] {
+                        Some(Some(d)) => env.reset_from(d, o),
+                        Some(None) => env.reset(Reset::Reference, o),
+                        None => Ok(()),
+                    }
+                    .map_err(|e| format!("env {k}: {e}"))?;
                     Step::default()
                 } else {
                     env.step(a, o).map_err(|e| format!("env {k}: {e}"))?

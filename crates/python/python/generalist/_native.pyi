@@ -80,7 +80,10 @@ class VecEnv:
     def reset(self, i: int, mode: str) -> None: ...
     def observations(self) -> npt.NDArray[np.float64]: ...
     def step(
-        self, actions: npt.NDArray[np.float64], skip: npt.NDArray[np.bool_]
+        self,
+        actions: npt.NDArray[np.float64],
+        skip: npt.NDArray[np.bool_],
+        resets: Optional[Sequence[Tuple[int, Optional[npt.NDArray[np.float64]]]]] = None,
     ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
 
 class Evaluator:

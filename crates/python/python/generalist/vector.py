@@ -98,9 +98,16 @@ class GeneralistVectorEnv(VectorEnv):
         """Step every env: ``(obs, rewards, terminations, truncations, infos)``."""
         native = self._native_actions(actions)
         skip = self._autoreset.copy()
-        for i in np.flatnonzero(skip):
-            self._reset_one(int(i))
-        obs, rewards, terminated, unstable = self._native.step(native, skip)
+        resets = None
+        if skip.any():
+            # The envs whose episode ended start anew in this step, in the native threads
+            # beside the others' steps; their start draws are made here, in env order.
+            reference = self._reset_mode == "reference"
+            resets = [
+                (int(i), None if reference else _draws.draw(self._rngs[i], self._draws)) for i in np.flatnonzero(skip)
+            ]
+            self._steps[skip] = 0
+        obs, rewards, terminated, unstable = self._native.step(native, skip, resets)
         self._steps[~skip] += 1
         truncated = (self._steps >= self.max_episode_steps) & ~terminated & ~skip
         terminated = terminated | unstable
