@@ -31,8 +31,7 @@ def draw(rng: np.random.Generator, spec: List[Dict[str, Any]]) -> np.ndarray:
         elif kind == "terrain":
             out.append(_terrain(rng, g["length"], g["startpad"], g["grass"]))
         elif kind == "skip":
-            for _ in range(g["n"]):
-                rng.uniform(0.0, 1.0)
+            rng.uniform(0.0, 1.0, size=g["n"])  # as many doubles as n single draws
         else:  # pragma: no cover - a native module newer than this file
             raise ValueError(f"unknown start draw kind {kind!r}: update the generalist package")
     if len(out) == 1:
@@ -42,17 +41,23 @@ def draw(rng: np.random.Generator, spec: List[Dict[str, Any]]) -> np.ndarray:
 
 def _terrain(rng: np.random.Generator, length: int, startpad: int, grass: int) -> np.ndarray:
     """The normal terrain's draws in the order made: a kick for every point after the start pad
-    that is not a grass restart, and a new counter each time the counter runs out."""
-    draws: List[float] = []
-    counter = startpad
-    oneshot = False
-    for i in range(length):
-        if not oneshot and i > startpad:
-            draws.append(float(rng.uniform(-1, 1)))
-        oneshot = False
-        counter -= 1
-        if counter == 0:
-            counter = int(rng.integers(grass // 2, grass))
-            draws.append(float(counter))
-            oneshot = True
-    return np.asarray(draws, dtype=np.float64)
+    that is not a grass restart, and a new counter each time the counter runs out.
+
+    Drawn a run at a time: the kicks between two counters in one ``uniform(size=k)`` call,
+    which yields the same numbers as ``k`` single draws."""
+    draws: List[np.ndarray] = []
+    i, counter, oneshot = 0, startpad, False
+    while i < length:
+        # The points i .. end-1, the counter running out at end-1 (a counter that starts at 0
+        # never runs out: it only goes below).
+        end = length if counter <= 0 else min(i + counter, length)
+        first = max(i + 1 if oneshot else i, startpad + 1)
+        if end > first:
+            draws.append(rng.uniform(-1, 1, size=end - first))
+        if counter <= 0 or end - i < counter:  # the terrain ends first
+            break
+        counter = int(rng.integers(grass // 2, grass))
+        draws.append(np.array([float(counter)]))
+        oneshot = True
+        i = end
+    return np.concatenate(draws) if draws else np.zeros(0)
