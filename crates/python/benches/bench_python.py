@@ -332,9 +332,10 @@ def bench_vector(task: str, steps: int, repeats: int) -> Dict[str, Any]:
     for env in sides.values():
         run_vec(env, actions[: max(1, steps // 10)])
     names = list(sides)
-    for r in range(repeats):
+    for r in range(repeats + 2):  # the two last repeats: ours only (the thread ratio)
         for k in names if r % 2 == 0 else names[::-1]:
-            times[k].append(run_vec(sides[k], actions))
+            if r < repeats or k.startswith("generalist"):
+                times[k].append(run_vec(sides[k], actions))
     for env in sides.values():
         env.close()
     env_steps = steps * n
@@ -386,7 +387,7 @@ def timed_evaluator(ev: generalist.Evaluator, pop: np.ndarray) -> Tuple[Tuple[fl
     return since(t0), ev.env_steps - before
 
 
-def bench_evaluate(task: str, repeats: int, quick: bool) -> Dict[str, Any]:
+def bench_evaluate(task: str, repeats: int) -> Dict[str, Any]:
     popsize, max_steps = EVAL_WORK[task]
     n_params = generalist.Evaluator(task, default_bodies(task, 1)).n_params
     pop = np.random.default_rng(3).uniform(-0.5, 0.5, (popsize, n_params))
@@ -402,8 +403,12 @@ def bench_evaluate(task: str, repeats: int, quick: bool) -> Dict[str, Any]:
     agree = float(np.max(np.abs(ours - py_returns) / np.maximum(1.0, np.abs(py_returns))))
     times: Dict[str, List[Tuple[float, float]]] = {"python": [], "t1": [], "t2": []}
     steps: Dict[str, int] = {"python": py_steps}
-    for r in range(repeats):
+    # The Python loop is slow: fewer repeats of it; the Evaluator's calls are cheap, and more
+    # repeats of them steady the thread ratio on a shared machine.
+    for r in range(repeats + 4):
         order = ["python", "t1", "t2"] if r % 2 == 0 else ["t2", "t1", "python"]
+        if r >= repeats:
+            order.remove("python")
         for k in order:
             if k == "python":
                 t0 = now()
@@ -422,7 +427,7 @@ def bench_evaluate(task: str, repeats: int, quick: bool) -> Dict[str, Any]:
     gevs = {t: generalist.Evaluator(task, grid, options="gymnasium", max_steps=max_steps, threads=t) for t in (1, 2)}
     gtimes: Dict[int, List[Tuple[float, float]]] = {1: [], 2: []}
     gsteps = 0
-    for r in range(repeats):
+    for r in range(repeats + 4):
         for t in (1, 2) if r % 2 == 0 else (2, 1):
             dt, gsteps = timed_evaluator(gevs[t], pop)
             gtimes[t].append(dt)
@@ -642,7 +647,7 @@ def main(argv: Sequence[str] = ()) -> Dict[str, Any]:
         res["evaluate"] = {}
         for t in tasks:
             print(f"== evaluate {t}", file=sys.stderr, flush=True)
-            res["evaluate"][t] = bench_evaluate(t, max(2, repeats - 2), a.quick)
+            res["evaluate"][t] = bench_evaluate(t, max(2, repeats - 2))
     if "overhead" in only:
         res["overhead"] = {}
         for t in tasks:
