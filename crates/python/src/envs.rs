@@ -2,6 +2,9 @@
 //! numpy arrays in and out; the Python classes in `generalist/envs.py` and
 //! `generalist/vector.py` make them Gymnasium envs.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
 use ::tasks::{Env as _, Reset, Step, TaskEnv, TaskModel, TaskOptions};
 use morph::Morphology;
 use numpy::{
@@ -93,6 +96,7 @@ pub(crate) fn task_facts(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
                             pd.set_item("unit", p.unit)?;
                             pd.set_item("default", p.default)?;
                             pd.set_item("range", (p.range[0], p.range[1]))?;
+                            pd.set_item("span", (p.span[0], p.span[1]))?;
                             Ok(pd)
                         })
                         .collect::<PyResult<Vec<_>>>()?;
@@ -360,7 +364,17 @@ pub(crate) struct VecEnv {
     obs_dim: usize,
     act_dim: usize,
     pool: Option<rayon::ThreadPool>,
+    /// The envs' own stepping time in the last step, in ns, summed over the envs (`u64::MAX`
+    /// before the first): below [`PARALLEL_MIN_WORK_NS`] the next step runs in the calling
+    /// thread, since handing it to the pool would cost more than it saves.
+    work_ns: u64,
 }
+
+/// Step work (summed over the envs) below which a vector step is not worth handing to the
+/// worker threads: waking them and waiting for them costs some 5–30 µs on two cores, more
+/// than half of such a step. CartPole's 16 envs take about 2 µs, a MuJoCo env alone 60 µs
+/// or more. Which thread steps an env never changes its numbers.
+const PARALLEL_MIN_WORK_NS: u64 = 50_000;
 
 impl VecEnv {
     fn check_index(&self, i: usize) -> PyResult<()> {
@@ -428,6 +442,7 @@ impl VecEnv {
             obs_dim,
             act_dim,
             pool,
+            work_ns: u64::MAX,
         })
     }
 
@@ -493,12 +508,16 @@ impl VecEnv {
 
     /// Step every env whose `skip` is false with its row of `actions`, in native threads
     /// without the GIL: `(obs, rewards, terminated, unstable)`, a skipped env's reward 0 and
-    /// flags false, its observation as it was.
+    /// flags false, its observation as it was — or, if `resets` names it, its first
+    /// observation: `resets` lists `(i, draws)` for skipped envs to start a new episode in the
+    /// same threads (from gym's `draws`, as `reset_from`; None: the reference start).
+    #[pyo3(signature = (actions, skip, resets = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
         skip: PyReadonlyArray1<'py, bool>,
+        resets: Option<Vec<(usize, Option<PyReadonlyArray1<'py, f64>>)>>,
     ) -> PyResult<StepArrays<'py>> {
         let n = self.envs.len();
         let shape = actions.shape();
@@ -515,6 +534,19 @@ impl VecEnv {
                 skip.len()
             )));
         }
+        // The episodes to start, by env: `Some(None)` the reference start, `Some(Some(d))`
+        // gym's draws `d`; only skipped envs (their step is the reset).
+        let mut starts: Vec<Option<Option<Vec<f64>>>> = vec![None; n];
+        for (i, draws) in resets.unwrap_or_default() {
+            self.check_index(i)?;
+            if !skip[i] {
+                return Err(value(format!("env {i} is reset but not skipped")));
+            }
+            starts[i] = Some(match draws {
+                Some(d) => Some(d.as_slice().map_err(value)?.to_vec()),
+                None => None,
+            });
+        }
         // Copied under the GIL: no Python code can change them while the threads read them.
         self.act.copy_from_slice(actions.as_slice().map_err(value)?);
         let skip = skip.to_vec();
@@ -525,15 +557,27 @@ impl VecEnv {
             act,
             steps,
             pool,
+            work_ns,
             ..
         } = self;
+        let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
+        let work = AtomicU64::new(0);
         let result: Result<(), String> = py.detach(|| {
             let one = |(k, (((env, o), a), s)): EnvRow<'_>| {
+                let t0 = Instant::now();
                 *s = if skip[k] {
+                    match &starts[k] {
+                        Some(Some(d)) => env.reset_from(d, o),
+                        Some(None) => env.reset(Reset::Reference, o),
+                        None => Ok(()),
+                    }
+                    .map_err(|e| format!("env {k}: {e}"))?;
                     Step::default()
                 } else {
                     env.step(a, o).map_err(|e| format!("env {k}: {e}"))?
                 };
+                let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                work.fetch_add(ns, Ordering::Relaxed);
                 Ok(())
             };
             match pool {
@@ -557,6 +601,7 @@ impl VecEnv {
             }
         });
         result.map_err(value)?;
+        *work_ns = work.into_inner();
         let rewards: Vec<f64> = self.steps.iter().map(|s| s.reward).collect();
         let terminated: Vec<bool> = self.steps.iter().map(|s| s.terminated).collect();
         let unstable: Vec<bool> = self.steps.iter().map(|s| s.unstable).collect();
