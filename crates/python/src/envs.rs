@@ -28,6 +28,36 @@ pub(crate) fn body_of(task: Task, space: &str, values: &[f64]) -> PyResult<Morph
     Morphology::checked(task, k, values).map_err(value)
 }
 
+/// The bodies `rows` of `task`'s space `space`, checked (errors name the body by position) and
+/// compiled under `opts`, in `pool` when given, else in the calling thread.
+pub(crate) fn compile(
+    task: Task,
+    space: &str,
+    rows: &[Vec<f64>],
+    opts: &TaskOptions,
+    pool: Option<&rayon::ThreadPool>,
+) -> PyResult<Vec<TaskModel>> {
+    if rows.is_empty() {
+        return Err(value("give at least one body"));
+    }
+    let bodies = rows
+        .iter()
+        .enumerate()
+        .map(|(k, b)| body_of(task, space, b).map_err(|e| value(format!("body {k}: {e}"))))
+        .collect::<PyResult<Vec<_>>>()?;
+    let build_all = || {
+        bodies
+            .par_iter()
+            .map(|&m| TaskModel::build(task, m, opts).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, String>>()
+    };
+    match pool {
+        Some(p) => p.install(build_all),
+        None => build_all(),
+    }
+    .map_err(value)
+}
+
 /// Task options from JSON text: a preset's (`options_json`) or a run's (`run_options`), or
 /// a partial object laid over the authors' defaults.
 pub(crate) fn options_of(json: Option<&str>) -> PyResult<TaskOptions> {
@@ -403,30 +433,12 @@ impl VecEnv {
         threads: Option<usize>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
-        if bodies.is_empty() {
-            return Err(value("give at least one body"));
-        }
         let opts = options_of(options)?;
         let pool = match threads {
             Some(1) => None,
             n => Some(experiment::pool(n).map_err(crate::errors::experiment)?),
         };
-        let bodies = bodies
-            .iter()
-            .enumerate()
-            .map(|(k, b)| body_of(t, space, b).map_err(|e| value(format!("body {k}: {e}"))))
-            .collect::<PyResult<Vec<_>>>()?;
-        let build_all = || {
-            bodies
-                .par_iter()
-                .map(|&m| TaskModel::build(t, m, &opts).map_err(|e| e.to_string()))
-                .collect::<Result<Vec<_>, String>>()
-        };
-        let models = match &pool {
-            Some(p) => p.install(build_all),
-            None => build_all(),
-        }
-        .map_err(value)?;
+        let models = compile(t, space, &bodies, &opts, pool.as_ref())?;
         let envs = models
             .iter()
             .map(|m| m.make_env().map_err(task_err))

@@ -8,10 +8,9 @@ use numpy::{
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
-use tasks::{Mlp, NetworkVariant, TaskModel};
+use tasks::{Mlp, NetworkVariant};
 
-use crate::envs::{body_of, options_of, task_of};
+use crate::envs::{compile, options_of, task_of};
 use crate::errors::{experiment as exp_err, files, value};
 
 /// A network variant by name (`reference`: linear hidden layer, the authors' code; `paper`:
@@ -50,9 +49,6 @@ impl Evaluator {
         threads: Option<usize>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
-        if bodies.is_empty() {
-            return Err(value("give at least one body"));
-        }
         let reset = ResetPolicy::from_str(reset, true)
             .map_err(|_| value(format!("unknown reset `{reset}`: give reference or seeded")))?;
         let opts = match options {
@@ -68,19 +64,7 @@ impl Evaluator {
         }
         let mlp = Mlp::new(t.info().network, variant_of(network)?);
         let pool = experiment::pool(threads).map_err(exp_err)?;
-        let bodies = bodies
-            .iter()
-            .enumerate()
-            .map(|(k, b)| body_of(t, space, b).map_err(|e| value(format!("body {k}: {e}"))))
-            .collect::<PyResult<Vec<_>>>()?;
-        let models = pool
-            .install(|| {
-                bodies
-                    .par_iter()
-                    .map(|&m| TaskModel::build(t, m, &opts))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .map_err(value)?;
+        let models = compile(t, space, &bodies, &opts, Some(&pool))?;
         let n = models.len();
         let cells = (0..n).map(|k| (k, 0)).collect();
         Ok(Evaluator {
