@@ -84,7 +84,15 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
     ),
     (
         "cargo xtask",
-        &["--no-cluster", "--study", "--python", "--slow"],
+        &[
+            "--no-cluster",
+            "--study",
+            "--python",
+            "--python-package",
+            "--quick",
+            "--no-python",
+            "--slow",
+        ],
     ),
     ("pip", &["--no-deps", "--no-binary", "--dest", "--upgrade"]),
 ];
