@@ -994,23 +994,7 @@ fn draw_heat<DB: DrawingBackend>(
             )
             .map_err(s)?;
         // Outline the learning set: every cell side that borders a non-learning cell.
-        let inset = |i: usize, j: usize| p.outline.contains(&(i, j));
-        let mut segs = Vec::new();
-        for &(i, j) in &p.outline {
-            let [(xa, ya), (xb, yb)] = cell(i, j);
-            if i == 0 || !inset(i - 1, j) {
-                segs.push(vec![(xa, ya), (xa, yb)]);
-            }
-            if !inset(i + 1, j) {
-                segs.push(vec![(xb, ya), (xb, yb)]);
-            }
-            if j == 0 || !inset(i, j - 1) {
-                segs.push(vec![(xa, ya), (xb, ya)]);
-            }
-            if !inset(i, j + 1) {
-                segs.push(vec![(xa, yb), (xb, yb)]);
-            }
-        }
+        let segs = outline_segments(&p.outline, cell);
         chart
             .draw_series(
                 segs.into_iter()
@@ -1232,23 +1216,7 @@ fn draw_points<DB: DrawingBackend>(
                 ))
             };
             let inside: Vec<(usize, usize)> = p.outline.iter().filter_map(idx).collect();
-            let has = |i: usize, j: usize| inside.contains(&(i, j));
-            let mut segs = Vec::new();
-            for &(i, j) in &inside {
-                let (xa, xb, ya, yb) = (ex[i], ex[i + 1], ey[j], ey[j + 1]);
-                if i == 0 || !has(i - 1, j) {
-                    segs.push(vec![(xa, ya), (xa, yb)]);
-                }
-                if !has(i + 1, j) {
-                    segs.push(vec![(xb, ya), (xb, yb)]);
-                }
-                if j == 0 || !has(i, j - 1) {
-                    segs.push(vec![(xa, ya), (xb, ya)]);
-                }
-                if !has(i, j + 1) {
-                    segs.push(vec![(xa, yb), (xb, yb)]);
-                }
-            }
+            let segs = outline_segments(&inside, |i, j| [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])]);
             chart
                 .draw_series(
                     segs.into_iter()
@@ -1273,6 +1241,32 @@ fn draw_points<DB: DrawingBackend>(
         }
     }
     draw_colour_bar(&bar, vmin, vmax, colorbar_label)
+}
+
+/// The outline of a set of grid cells: every side of a cell that borders a cell outside the
+/// set, as a two-point path; `corners(i, j)` is cell `(i, j)`'s lower and upper corner.
+fn outline_segments(
+    cells: &[(usize, usize)],
+    corners: impl Fn(usize, usize) -> [(f64, f64); 2],
+) -> Vec<Vec<(f64, f64)>> {
+    let inside = |i: usize, j: usize| cells.contains(&(i, j));
+    let mut segs = Vec::new();
+    for &(i, j) in cells {
+        let [(xa, ya), (xb, yb)] = corners(i, j);
+        if i == 0 || !inside(i - 1, j) {
+            segs.push(vec![(xa, ya), (xa, yb)]);
+        }
+        if !inside(i + 1, j) {
+            segs.push(vec![(xb, ya), (xb, yb)]);
+        }
+        if j == 0 || !inside(i, j - 1) {
+            segs.push(vec![(xa, ya), (xb, ya)]);
+        }
+        if !inside(i, j + 1) {
+            segs.push(vec![(xa, yb), (xb, yb)]);
+        }
+    }
+    segs
 }
 
 #[cfg(test)]
