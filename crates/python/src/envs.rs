@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use ::tasks::{Env as _, Reset, Step, TaskEnv, TaskModel, TaskOptions};
+use ::tasks::{Env as _, Reset, StartDraw, Step, TaskEnv, TaskModel, TaskOptions};
 use morph::Morphology;
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use registry::{GymAction, Task};
 
 use crate::errors::{task as task_err, value};
+use crate::numpy_rng::{NumpyPcg64, Pcg64Parts};
 
 /// The task named `name` (a name or alias of the registry).
 pub(crate) fn task_of(name: &str) -> PyResult<Task> {
@@ -141,8 +142,9 @@ pub(crate) fn task_facts(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 }
 
 /// The Gymnasium spaces of `model`'s env, as a dict the Python side turns into
-/// `gymnasium.spaces`: `obs_float32`, `obs_high` (or None), `action` (`discrete` with the
-/// controller output of each action, or `box` with per-action bounds).
+/// `gymnasium.spaces`: `obs_float32`, `obs_low` and `obs_high` (infinite where unbounded),
+/// `action` (`discrete` with the controller output of each action, or `box` with per-action
+/// bounds).
 fn spaces<'py>(
     py: Python<'py>,
     model: &TaskModel,
@@ -152,10 +154,16 @@ fn spaces<'py>(
     let gym = model.task().info().gym;
     let d = PyDict::new(py);
     d.set_item("obs_float32", gym.obs.float32)?;
-    match gym.obs.high {
-        Some(h) if h.len() == obs_dim => d.set_item("obs_high", h.to_vec())?,
-        _ => d.set_item("obs_high", vec![f64::INFINITY; obs_dim])?,
-    }
+    let high = match gym.obs.high {
+        Some(h) if h.len() == obs_dim => h.to_vec(),
+        _ => vec![f64::INFINITY; obs_dim],
+    };
+    let low = match gym.obs.low {
+        Some(l) if l.len() == obs_dim => l.to_vec(),
+        _ => high.iter().map(|h| -h).collect(),
+    };
+    d.set_item("obs_high", high)?;
+    d.set_item("obs_low", low)?;
     let a = PyDict::new(py);
     match gym.action {
         GymAction::Discrete(values) => {
@@ -217,6 +225,9 @@ pub(crate) struct Env {
     model: TaskModel,
     env: TaskEnv,
     obs: Vec<f64>,
+    /// The task's start draws, and scratch for those `reset_drawn` makes.
+    groups: Vec<StartDraw>,
+    draws: Vec<f64>,
     space: String,
     #[cfg(feature = "render")]
     viewer: Option<(u32, u32, Option<render::Viewer>)>,
@@ -241,6 +252,8 @@ impl Env {
         let env = model.make_env().map_err(task_err)?;
         Ok(Env {
             obs: vec![0.0; env.obs_dim()],
+            groups: env.start_draws(),
+            draws: Vec::new(),
             env,
             model,
             space: space.to_string(),
@@ -292,7 +305,7 @@ impl Env {
 
     /// The draws gym's `reset` makes, as JSON (a list of groups).
     fn start_draws(&self) -> PyResult<String> {
-        serde_json::to_string(&self.env.start_draws()).map_err(value)
+        serde_json::to_string(&self.groups).map_err(value)
     }
 
     /// Start an episode from gym's draws; returns the first observation.
@@ -304,6 +317,35 @@ impl Env {
         let d = draws.as_slice().map_err(value)?;
         self.env.reset_from(d, &mut self.obs).map_err(task_err)?;
         Ok(PyArray1::from_slice(py, &self.obs))
+    }
+
+    /// Whether `reset_drawn` can draw this task's starts (no normal draws, which only numpy
+    /// makes).
+    #[getter]
+    fn native_draws(&self) -> bool {
+        NumpyPcg64::can_draw(&self.groups)
+    }
+
+    /// Start an episode from gym's draws made here from `generator`, the fields of the env's
+    /// numpy `PCG64` state (`(state, inc, has_uint32, uinteger)`): returns the first
+    /// observation and the generator's state after the draws, to set back into numpy.
+    fn reset_drawn<'py>(
+        &mut self,
+        py: Python<'py>,
+        generator: Pcg64Parts,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Pcg64Parts)> {
+        if !NumpyPcg64::can_draw(&self.groups) {
+            return Err(value(format!(
+                "{}'s start draws include numpy's normal draws: give them (reset_from)",
+                self.model.task()
+            )));
+        }
+        let mut rng = NumpyPcg64::from_parts(generator);
+        rng.draw_start(&self.groups, &mut self.draws);
+        self.env
+            .reset_from(&self.draws, &mut self.obs)
+            .map_err(task_err)?;
+        Ok((PyArray1::from_slice(py, &self.obs), rng.parts()))
     }
 
     /// Start an episode in `mode` (`reference` or `seeded:N`); returns the first observation.
@@ -368,31 +410,108 @@ impl Env {
     }
 }
 
-/// What `VecEnv.step` returns: observations, rewards, terminated and unstable flags.
+/// What `VecEnv.step` returns: observations, rewards, terminations (an unstable episode is
+/// one), truncations, and which episodes were unstable.
 type StepArrays<'py> = (
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
 );
 
-/// One env's part of a vector step: its index, env, observation row, action row and result.
-type EnvRow<'a> = (
-    usize,
-    (((&'a mut TaskEnv, &'a mut [f64]), &'a [f64]), &'a mut Step),
-);
+/// How a vector env's episodes start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum StartFrom {
+    /// The seed-0 state of the authors' code (`reset="reference"`).
+    Reference,
+    /// Gymnasium's draws from the env's `np_random`.
+    Gym,
+}
+
+/// One env of a vector env and its episode's bookkeeping (what Gymnasium's `TimeLimit` and
+/// next-step autoreset keep per env).
+struct Slot {
+    env: TaskEnv,
+    /// The env's `np_random`, when its start draws are made natively.
+    rng: Option<NumpyPcg64>,
+    /// The start draws of the episode being started (made here, or given by Python).
+    draws: Vec<f64>,
+    /// Python gave `draws` for the next start.
+    given: bool,
+    /// Steps taken in the current episode.
+    elapsed: u64,
+    /// The episode has ended: the env's next step starts a new one.
+    pending: bool,
+    /// What the env's last step reported (all zero for a step that started an episode).
+    step: Step,
+    /// The last step reached the step limit.
+    truncated: bool,
+}
+
+impl Slot {
+    /// Start a new episode, its first observation into `obs`.
+    fn start(
+        &mut self,
+        from: StartFrom,
+        groups: &[StartDraw],
+        obs: &mut [f64],
+    ) -> Result<(), String> {
+        let started = match from {
+            StartFrom::Reference => self.env.reset(Reset::Reference, obs),
+            StartFrom::Gym => {
+                if !self.given {
+                    let Some(rng) = self.rng.as_mut() else {
+                        return Err(
+                            "its start draws were not given, and it has no generator of \
+                                    its own to draw them"
+                                .into(),
+                        );
+                    };
+                    rng.draw_start(groups, &mut self.draws);
+                }
+                self.env.reset_from(&self.draws, obs)
+            }
+        };
+        self.given = false;
+        started.map_err(|e| e.to_string())?;
+        self.elapsed = 0;
+        self.pending = false;
+        self.step = Step::default();
+        self.truncated = false;
+        Ok(())
+    }
+
+    /// One step of the current episode; a step at the limit `max_steps` truncates it, as
+    /// Gymnasium's `TimeLimit` does (whether or not it also terminated).
+    fn advance(&mut self, action: &[f64], obs: &mut [f64], max_steps: u64) -> Result<(), String> {
+        self.step = self.env.step(action, obs).map_err(|e| e.to_string())?;
+        self.elapsed += 1;
+        self.truncated = self.elapsed >= max_steps;
+        self.pending = self.step.terminated || self.step.unstable || self.truncated;
+        Ok(())
+    }
+}
+
+/// One env's part of a vector step: its index, slot, observation row and action row.
+type EnvRow<'a> = (usize, ((&'a mut Slot, &'a mut [f64]), &'a [f64]));
 
 /// Many environments of one task, one per body, stepped together in native threads with the
-/// GIL released; observations, actions and rewards are numpy arrays of all of them.
+/// GIL released; observations, actions and rewards are numpy arrays of all of them. Each env
+/// keeps its own step count and restarts itself the step after its episode ends (Gymnasium's
+/// next-step autoreset), its start drawn in the worker threads from its own copy of numpy's
+/// generator (or, for a task whose draws only numpy makes, from draws Python gives).
 #[pyclass(unsendable, module = "generalist._native")]
 pub(crate) struct VecEnv {
     models: Vec<TaskModel>,
-    envs: Vec<TaskEnv>,
+    slots: Vec<Slot>,
     obs: Vec<f64>,
     act: Vec<f64>,
-    steps: Vec<Step>,
     obs_dim: usize,
     act_dim: usize,
+    groups: Vec<StartDraw>,
+    from: StartFrom,
+    max_steps: u64,
     pool: Option<rayon::ThreadPool>,
     /// The envs' own stepping time in the last step, in ns, summed over the envs (`u64::MAX`
     /// before the first): below [`PARALLEL_MIN_WORK_NS`] the next step runs in the calling
@@ -408,51 +527,163 @@ const PARALLEL_MIN_WORK_NS: u64 = 50_000;
 
 impl VecEnv {
     fn check_index(&self, i: usize) -> PyResult<()> {
-        if i < self.envs.len() {
+        if i < self.slots.len() {
             Ok(())
         } else {
             Err(value(format!(
                 "env {i} does not exist: there are {}",
-                self.envs.len()
+                self.slots.len()
             )))
         }
+    }
+
+    /// Take Python's start draws for the envs they name, each of which must be about to start
+    /// an episode.
+    fn take_draws(
+        &mut self,
+        draws: Option<Vec<(usize, PyReadonlyArray1<'_, f64>)>>,
+    ) -> PyResult<()> {
+        for (i, d) in draws.unwrap_or_default() {
+            self.check_index(i)?;
+            let slot = &mut self.slots[i];
+            if !slot.pending {
+                return Err(value(format!(
+                    "start draws were given for env {i}, whose episode goes on"
+                )));
+            }
+            slot.draws.clear();
+            slot.draws.extend_from_slice(d.as_slice().map_err(value)?);
+            slot.given = true;
+        }
+        Ok(())
+    }
+
+    /// Start or step every env (by its `pending` flag) with its row of `self.act`, in the pool
+    /// when the last step's work was worth it, without the GIL.
+    fn run(&mut self, py: Python<'_>) -> PyResult<()> {
+        let (d, a) = (self.obs_dim, self.act_dim);
+        let VecEnv {
+            slots,
+            obs,
+            act,
+            groups,
+            from,
+            max_steps,
+            pool,
+            work_ns,
+            ..
+        } = self;
+        let (groups, from, max_steps) = (&groups[..], *from, *max_steps);
+        let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
+        let work = AtomicU64::new(0);
+        let result: Result<(), String> = py.detach(|| {
+            let one = |(k, ((slot, o), a)): EnvRow<'_>| {
+                let t0 = Instant::now();
+                if slot.pending {
+                    slot.start(from, groups, o)
+                } else {
+                    slot.advance(a, o, max_steps)
+                }
+                .map_err(|e| format!("env {k}: {e}"))?;
+                let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                work.fetch_add(ns, Ordering::Relaxed);
+                Ok(())
+            };
+            match pool {
+                // One env a task: the threads take the next env as they finish, so an env
+                // that starts an episode (a Biped's new terrain and world) delays no other.
+                Some(p) => p.install(|| {
+                    slots
+                        .par_iter_mut()
+                        .zip(obs.par_chunks_mut(d))
+                        .zip(act.par_chunks(a))
+                        .enumerate()
+                        .with_max_len(1)
+                        .try_for_each(one)
+                }),
+                None => slots
+                    .iter_mut()
+                    .zip(obs.chunks_mut(d))
+                    .zip(act.chunks(a))
+                    .enumerate()
+                    .try_for_each(one),
+            }
+        });
+        result.map_err(value)?;
+        *work_ns = work.into_inner();
+        Ok(())
+    }
+
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        PyArray1::from_slice(py, &self.obs).reshape([self.slots.len(), self.obs_dim])
     }
 }
 
 #[pymethods]
 impl VecEnv {
-    /// `VecEnv(task, bodies, space="paper", options=None, threads=None)`: one env per body;
-    /// `threads` native threads step them (None: one per core; 1: no threads).
+    /// `VecEnv(task, bodies, space="paper", options=None, threads=None, max_episode_steps=1000,
+    /// reset="gymnasium")`: one env per body; `threads` native threads step them (None: one
+    /// per core; 1: no threads); an episode is truncated at `max_episode_steps`; `reset` is
+    /// `gymnasium` (Gymnasium's draws) or `reference` (the authors' seed-0 start).
     #[new]
-    #[pyo3(signature = (task, bodies, space = "paper", options = None, threads = None))]
+    #[pyo3(signature = (task, bodies, space = "paper", options = None, threads = None,
+                        max_episode_steps = 1000, reset = "gymnasium"))]
     fn new(
         task: &str,
         bodies: Vec<Vec<f64>>,
         space: &str,
         options: Option<&str>,
         threads: Option<usize>,
+        max_episode_steps: u64,
+        reset: &str,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
         let opts = options_of(options)?;
+        let from = match reset {
+            "gymnasium" => StartFrom::Gym,
+            "reference" => StartFrom::Reference,
+            other => {
+                return Err(value(format!(
+                    "reset is `{other}`: give gymnasium or reference"
+                )))
+            }
+        };
+        if max_episode_steps == 0 {
+            return Err(value("max_episode_steps is 0: give at least 1"));
+        }
         let pool = match threads {
             Some(1) => None,
             n => Some(experiment::pool(n).map_err(crate::errors::experiment)?),
         };
         let models = compile(t, space, &bodies, &opts, pool.as_ref())?;
-        let envs = models
+        let slots = models
             .iter()
-            .map(|m| m.make_env().map_err(task_err))
+            .map(|m| {
+                Ok(Slot {
+                    env: m.make_env().map_err(task_err)?,
+                    rng: None,
+                    draws: Vec::new(),
+                    given: false,
+                    elapsed: 0,
+                    pending: true,
+                    step: Step::default(),
+                    truncated: false,
+                })
+            })
             .collect::<PyResult<Vec<_>>>()?;
-        let (obs_dim, act_dim) = (envs[0].obs_dim(), envs[0].act_dim());
-        let n = envs.len();
+        let (obs_dim, act_dim) = (slots[0].env.obs_dim(), slots[0].env.act_dim());
+        let groups = slots[0].env.start_draws();
+        let n = slots.len();
         Ok(VecEnv {
             models,
-            envs,
+            slots,
             obs: vec![0.0; n * obs_dim],
             act: vec![0.0; n * act_dim],
-            steps: vec![Step::default(); n],
             obs_dim,
             act_dim,
+            groups,
+            from,
+            max_steps: max_episode_steps,
             pool,
             work_ns: u64::MAX,
         })
@@ -461,7 +692,7 @@ impl VecEnv {
     /// How many envs.
     #[getter]
     fn num_envs(&self) -> usize {
-        self.envs.len()
+        self.slots.len()
     }
     /// Observation length of each.
     #[getter]
@@ -489,49 +720,84 @@ impl VecEnv {
 
     /// The draws gym's `reset` makes for one env, as JSON.
     fn start_draws(&self) -> PyResult<String> {
-        serde_json::to_string(&self.envs[0].start_draws()).map_err(value)
+        serde_json::to_string(&self.groups).map_err(value)
     }
 
-    /// Start env `i`'s episode from gym's draws (its row of `observations()` is the first
-    /// observation).
-    fn reset_from(&mut self, i: usize, draws: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        self.check_index(i)?;
-        let d = draws.as_slice().map_err(value)?;
-        let obs = &mut self.obs[i * self.obs_dim..(i + 1) * self.obs_dim];
-        self.envs[i]
-            .reset_from(d, obs)
-            .map_err(|e| value(format!("env {i}: {e}")))
+    /// Whether the envs draw their starts themselves once given generators (`seed`): false
+    /// for a task whose draws only numpy makes; Python then gives them (`pending`).
+    #[getter]
+    fn native_draws(&self) -> bool {
+        self.from == StartFrom::Reference || NumpyPcg64::can_draw(&self.groups)
     }
 
-    /// Start env `i`'s episode in `mode` (`reference` or `seeded:N`).
-    fn reset(&mut self, i: usize, mode: &str) -> PyResult<()> {
-        self.check_index(i)?;
-        let r = reset_of(mode)?;
-        let obs = &mut self.obs[i * self.obs_dim..(i + 1) * self.obs_dim];
-        self.envs[i]
-            .reset(r, obs)
-            .map_err(|e| value(format!("env {i}: {e}")))
+    /// Give every env its generator: the fields of each env's numpy `PCG64` state
+    /// (`(state, inc, has_uint32, uinteger)`), or None for an env whose draws Python makes.
+    fn seed(&mut self, generators: Vec<Option<Pcg64Parts>>) -> PyResult<()> {
+        if generators.len() != self.slots.len() {
+            return Err(value(format!(
+                "{} generators for {} envs",
+                generators.len(),
+                self.slots.len()
+            )));
+        }
+        let native = self.native_draws();
+        for (slot, g) in self.slots.iter_mut().zip(generators) {
+            slot.rng = g.filter(|_| native).map(NumpyPcg64::from_parts);
+        }
+        Ok(())
     }
 
-    /// Every env's current observation, `(num_envs, obs_dim)`.
-    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        PyArray1::from_slice(py, &self.obs).reshape([self.envs.len(), self.obs_dim])
+    /// The envs' generators as they stand now (as `seed` takes them).
+    fn generators(&self) -> Vec<Option<Pcg64Parts>> {
+        self.slots
+            .iter()
+            .map(|s| s.rng.as_ref().map(NumpyPcg64::parts))
+            .collect()
     }
 
-    /// Step every env whose `skip` is false with its row of `actions`, in native threads
-    /// without the GIL: `(obs, rewards, terminated, unstable)`, a skipped env's reward 0 and
-    /// flags false, its observation as it was — or, if `resets` names it, its first
-    /// observation: `resets` lists `(i, draws)` for skipped envs to start a new episode in the
-    /// same threads (from gym's `draws`, as `reset_from`; None: the reference start).
-    #[pyo3(signature = (actions, skip, resets = None))]
+    /// The envs whose next step starts an episode from start draws Python must give (those
+    /// without a generator of their own).
+    fn pending(&self) -> Vec<usize> {
+        if self.from == StartFrom::Reference {
+            return Vec::new();
+        }
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.pending && s.rng.is_none())
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// Start a new episode in every env (from `draws`, `(i, draws)` pairs, for those Python
+    /// draws for); returns the first observations, `(num_envs, obs_dim)`.
+    #[pyo3(signature = (draws = None))]
+    fn reset_all<'py>(
+        &mut self,
+        py: Python<'py>,
+        draws: Option<Vec<(usize, PyReadonlyArray1<'py, f64>)>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        for s in &mut self.slots {
+            s.pending = true;
+            s.given = false;
+        }
+        self.take_draws(draws)?;
+        self.run(py)?;
+        self.observations(py)
+    }
+
+    /// Step every env with its row of `actions`, in native threads without the GIL — an env
+    /// whose episode ended in the last step starts a new one instead (reward 0, no flag, its
+    /// first observation; from `draws` if Python gives them, `(i, draws)` pairs): `(obs,
+    /// rewards, terminated, truncated, unstable)`.
+    #[pyo3(signature = (actions, draws = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
-        skip: PyReadonlyArray1<'py, bool>,
-        resets: Option<Vec<(usize, Option<PyReadonlyArray1<'py, f64>>)>>,
+        draws: Option<Vec<(usize, PyReadonlyArray1<'py, f64>)>>,
     ) -> PyResult<StepArrays<'py>> {
-        let n = self.envs.len();
+        let n = self.slots.len();
         let shape = actions.shape();
         if shape != [n, self.act_dim] {
             return Err(value(format!(
@@ -539,89 +805,17 @@ impl VecEnv {
                 self.act_dim
             )));
         }
-        let skip = skip.as_slice().map_err(value)?;
-        if skip.len() != n {
-            return Err(value(format!(
-                "skip has {} values for {n} envs",
-                skip.len()
-            )));
-        }
-        // The episodes to start, by env: `Some(None)` the reference start, `Some(Some(d))`
-        // gym's draws `d`; only skipped envs (their step is the reset).
-        let mut starts: Vec<Option<Option<Vec<f64>>>> = vec![None; n];
-        for (i, draws) in resets.unwrap_or_default() {
-            self.check_index(i)?;
-            if !skip[i] {
-                return Err(value(format!("env {i} is reset but not skipped")));
-            }
-            starts[i] = Some(match draws {
-                Some(d) => Some(d.as_slice().map_err(value)?.to_vec()),
-                None => None,
-            });
-        }
+        self.take_draws(draws)?;
         // Copied under the GIL: no Python code can change them while the threads read them.
         self.act.copy_from_slice(actions.as_slice().map_err(value)?);
-        let skip = skip.to_vec();
-        let (d, a) = (self.obs_dim, self.act_dim);
-        let VecEnv {
-            envs,
-            obs,
-            act,
-            steps,
-            pool,
-            work_ns,
-            ..
-        } = self;
-        let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
-        let work = AtomicU64::new(0);
-        let result: Result<(), String> = py.detach(|| {
-            let one = |(k, (((env, o), a), s)): EnvRow<'_>| {
-                let t0 = Instant::now();
-                *s = if skip[k] {
-                    match &starts[k] {
-                        Some(Some(d)) => env.reset_from(d, o),
-                        Some(None) => env.reset(Reset::Reference, o),
-                        None => Ok(()),
-                    }
-                    .map_err(|e| format!("env {k}: {e}"))?;
-                    Step::default()
-                } else {
-                    env.step(a, o).map_err(|e| format!("env {k}: {e}"))?
-                };
-                let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
-                work.fetch_add(ns, Ordering::Relaxed);
-                Ok(())
-            };
-            match pool {
-                Some(p) => p.install(|| {
-                    let chunk = n.div_ceil(p.current_num_threads()).max(1);
-                    envs.par_iter_mut()
-                        .zip(obs.par_chunks_mut(d))
-                        .zip(act.par_chunks(a))
-                        .zip(steps.par_iter_mut())
-                        .enumerate()
-                        .with_min_len(chunk)
-                        .try_for_each(one)
-                }),
-                None => envs
-                    .iter_mut()
-                    .zip(obs.chunks_mut(d))
-                    .zip(act.chunks(a))
-                    .zip(steps.iter_mut())
-                    .enumerate()
-                    .try_for_each(one),
-            }
-        });
-        result.map_err(value)?;
-        *work_ns = work.into_inner();
-        let rewards: Vec<f64> = self.steps.iter().map(|s| s.reward).collect();
-        let terminated: Vec<bool> = self.steps.iter().map(|s| s.terminated).collect();
-        let unstable: Vec<bool> = self.steps.iter().map(|s| s.unstable).collect();
+        self.run(py)?;
+        let s = &self.slots;
         Ok((
-            PyArray1::from_slice(py, &self.obs).reshape([n, d])?,
-            PyArray1::from_vec(py, rewards),
-            PyArray1::from_vec(py, terminated),
-            PyArray1::from_vec(py, unstable),
+            self.observations(py)?,
+            PyArray1::from_iter(py, s.iter().map(|s| s.step.reward)),
+            PyArray1::from_iter(py, s.iter().map(|s| s.step.terminated || s.step.unstable)),
+            PyArray1::from_iter(py, s.iter().map(|s| s.truncated)),
+            PyArray1::from_iter(py, s.iter().map(|s| s.step.unstable)),
         ))
     }
 }

@@ -12,6 +12,7 @@
 mod envs;
 mod errors;
 mod eval;
+mod numpy_rng;
 mod runs;
 
 use pyo3::prelude::*;

@@ -29,7 +29,7 @@ def test_every_task_is_a_gymnasium_env_that_passes_check_env(task):
     check_env(env.unwrapped, skip_render_check=True)
     assert env.spec.max_episode_steps == gymnasium.spec(GYM[task]).max_episode_steps
     theirs = gymnasium.make(GYM[task])
-    assert env.observation_space == theirs.observation_space or task == "biped"
+    assert env.observation_space == theirs.observation_space
     assert env.action_space == theirs.action_space
 
 

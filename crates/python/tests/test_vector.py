@@ -6,9 +6,15 @@ import pytest
 
 import generalist
 
+#: 16 bodies of each task, a 4 x 4 lattice inside the task's grid. CartPole, the Biped,
+#: Walker2d and Hopper draw their starts in the native threads; Ant's (numpy's normal noise)
+#: are drawn in Python and handed over.
 BODIES = {
     "cartpole": [(0.1 + 0.1 * (k % 4), 0.5 + 0.1 * (k // 4)) for k in range(16)],
+    "biped": [(8.0 + 2.0 * (k % 4), 34.0 + 4.0 * (k // 4)) for k in range(16)],
+    "ant": [(0.15 + 0.05 * (k % 4), 0.3 + 0.1 * (k // 4)) for k in range(16)],
     "walker2d": [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)],
+    "hopper": [(0.35 + 0.05 * (k % 4), 0.4 + 0.05 * (k // 4)) for k in range(16)],
 }
 
 
@@ -55,7 +61,7 @@ def vector_runs(env, seed, actions):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_sixteen_bodies_step_as_sixteen_envs_with_next_step_autoreset(task, threads):
     bodies = BODIES[task]
-    max_steps = 40
+    max_steps = 40 if task != "ant" else 15
     env = generalist.make_vec(task, bodies, threads=threads, max_episode_steps=max_steps)
     assert isinstance(env, gymnasium.vector.VectorEnv)
     assert env.num_envs == 16
@@ -97,3 +103,43 @@ def test_the_vector_env_checks_what_it_is_given():
         generalist.make_vec("walker2d", [(0.2, 0.2), (-1.0, 0.2)])
     with pytest.raises(ValueError, match="at least one body"):
         generalist.make_vec("walker2d", [])
+
+
+def test_an_episode_that_ends_at_the_step_limit_is_terminated_and_truncated():
+    """As Gymnasium's TimeLimit: the limit's step truncates whether or not the episode also
+    terminated there."""
+    bodies = BODIES["walker2d"][:4]
+    rng = np.random.default_rng(2)
+    actions = rng.uniform(-1, 1, (80, 4, 6))
+    free = vector_runs(generalist.make_vec("walker2d", bodies, max_episode_steps=1000), 9, actions)
+    first_end = int(np.flatnonzero(free[2][:, 0])[0]) + 1  # env 0's first episode's length
+    capped = generalist.make_vec("walker2d", bodies, max_episode_steps=first_end)
+    got = vector_runs(capped, 9, actions)
+    want = single_runs("walker2d", bodies, 9, actions, first_end)
+    for g, w in zip(got, want):
+        assert np.array_equal(g, w)
+    assert got[2][first_end - 1, 0] and got[3][first_end - 1, 0], "both flags at the limit"
+
+
+def test_the_generators_move_as_the_single_envs_do():
+    """After the same steps, each env's generator (held natively) is where a single env's
+    numpy generator is."""
+    bodies = BODIES["biped"][:3]
+    rng = np.random.default_rng(4)
+    actions = rng.uniform(-1, 1, (150, 3, 4))
+    env = generalist.make_vec("biped", bodies, max_episode_steps=30)
+    vector_runs(env, 21, actions)
+    singles = [generalist.make("biped", b, max_episode_steps=30) for b in bodies]
+    for i, e in enumerate(singles):
+        e.reset(seed=21 + i)
+    done = [False] * 3
+    for a in actions:
+        for i, e in enumerate(singles):
+            if done[i]:
+                e.reset()
+                done[i] = False
+            else:
+                _, _, t, u, _ = e.step(a[i])
+                done[i] = t or u
+    for i, e in enumerate(singles):
+        assert env._native.generators()[i] == generalist._draws.bit_state(e.unwrapped.np_random)

@@ -169,8 +169,11 @@ pub struct GymFacts {
 pub struct ObsSpace {
     /// `float32` (Box2D and classic-control tasks) rather than `float64` (MuJoCo).
     pub float32: bool,
-    /// The bound of each value, the space being `[-high, high]` (`None`: unbounded).
+    /// The upper bound of each value (`None`: unbounded).
     pub high: Option<&'static [f64]>,
+    /// The lower bound of each value where it is not `-high` (the Biped's foot contacts are
+    /// `[0, 5]`); `None`: `-high`.
+    pub low: Option<&'static [f64]>,
 }
 
 /// A task's action space in Gymnasium.
@@ -203,6 +206,22 @@ const BIPED_OBS_HIGH: [f64; 24] = {
         k += 1;
     }
     h
+};
+
+/// The lower bounds of [`BIPED_OBS_HIGH`]'s values: `-high`, but each leg's ground contact
+/// (values 8 and 13), which Gymnasium bounds below by 0.
+const BIPED_OBS_LOW: [f64; 24] = {
+    let mut l = [0.0; 24];
+    let mut k = 0;
+    while k < 24 {
+        l[k] = if k == 8 || k == 13 {
+            0.0
+        } else {
+            -BIPED_OBS_HIGH[k]
+        };
+        k += 1;
+    }
+    l
 };
 
 /// Everything the project knows about a task that is not its physics.
@@ -550,6 +569,7 @@ pub const TABLE: &[TaskInfo] = &[
                     12.0 * 2.0 * std::f64::consts::PI / 360.0 * 2.0,
                     f64::INFINITY,
                 ]),
+                low: None,
             },
             action: GymAction::Discrete(&[-1.0, 1.0]),
         },
@@ -590,6 +610,7 @@ pub const TABLE: &[TaskInfo] = &[
             obs: ObsSpace {
                 float32: true,
                 high: Some(&BIPED_OBS_HIGH),
+                low: Some(&BIPED_OBS_LOW),
             },
             action: GymAction::Box {
                 low: -1.0,
@@ -633,6 +654,7 @@ pub const TABLE: &[TaskInfo] = &[
             obs: ObsSpace {
                 float32: false,
                 high: None,
+                low: None,
             },
             action: GymAction::CtrlRange,
         },
@@ -673,6 +695,7 @@ pub const TABLE: &[TaskInfo] = &[
             obs: ObsSpace {
                 float32: false,
                 high: None,
+                low: None,
             },
             action: GymAction::CtrlRange,
         },
@@ -713,6 +736,7 @@ pub const TABLE: &[TaskInfo] = &[
             obs: ObsSpace {
                 float32: false,
                 high: None,
+                low: None,
             },
             action: GymAction::CtrlRange,
         },

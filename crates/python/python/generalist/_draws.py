@@ -2,16 +2,44 @@
 
 The native env says which draws its task's ``reset`` makes (``start_draws``): groups of
 ``uniform``, ``normal`` (scaled standard normals), BipedalWalker's ``terrain`` generator, and
-``skip`` (draws that only move the generator on, such as the Biped's clouds). Drawing them here,
-with numpy's own generator in Gymnasium's order, starts every episode exactly where
-Gymnasium's env would start it for the same seed.
+``skip`` (draws that only move the generator on, such as the Biped's clouds). Drawing them in Gymnasium's
+order from the env's own generator starts every episode exactly where Gymnasium's env would
+start it for the same seed.
+
+Where the generator is numpy's ``PCG64`` (Gymnasium's) and the task draws no normals, the
+native module makes the draws itself from the generator's state (``bit_state``), which it hands
+back to be set into the generator (``set_bit_state``): numpy's numbers, bit for bit, without a
+numpy call per draw — and in a vector env's worker threads. ``draw`` here is numpy's own way,
+used for the rest (Ant's normal velocity noise) and as the tests' oracle.
 """
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
+
+
+BitState = Tuple[int, int, bool, int]
+
+
+def bit_state(rng: np.random.Generator) -> Optional[BitState]:
+    """``rng``'s PCG64 state as the native module takes it (``(state, inc, has_uint32,
+    uinteger)``), or None for another bit generator."""
+    s = rng.bit_generator.state
+    if s.get("bit_generator") != "PCG64":
+        return None
+    return (s["state"]["state"], s["state"]["inc"], bool(s["has_uint32"]), int(s["uinteger"]))
+
+
+def set_bit_state(rng: np.random.Generator, state: BitState) -> None:
+    """Set a state the native module handed back into ``rng`` (a PCG64 generator)."""
+    rng.bit_generator.state = {
+        "bit_generator": "PCG64",
+        "state": {"state": state[0], "inc": state[1]},
+        "has_uint32": int(state[2]),
+        "uinteger": state[3],
+    }
 
 
 def groups(spec_json: str) -> List[Dict[str, Any]]:

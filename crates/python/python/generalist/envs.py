@@ -32,7 +32,8 @@ def task_info(task: str) -> Dict[str, Any]:
 def _gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Space, spaces.Space, Optional[np.ndarray]]:
     dtype = np.float32 if d["obs_float32"] else np.float64
     high = np.asarray(d["obs_high"], dtype=np.float64).astype(dtype)
-    obs = spaces.Box(-high, high, dtype=dtype)
+    low = np.asarray(d["obs_low"], dtype=np.float64).astype(dtype)
+    obs = spaces.Box(low, high, dtype=dtype)
     a = d["action"]
     if a["kind"] == "discrete":
         values = np.asarray(a["values"], dtype=np.float64)
@@ -93,6 +94,7 @@ class GeneralistEnv(gymnasium.Env):
         self.render_mode = render_mode
         self._reset_mode = reset
         self._draws = _draws.groups(self._native.start_draws())
+        self._native_draws = self._native.native_draws
         self.observation_space, self.action_space, self._discrete = _gym_spaces(self._native.spaces())
         # The native action of each discrete action, made once (a step only picks one).
         d = self._discrete
@@ -122,7 +124,12 @@ class GeneralistEnv(gymnasium.Env):
         if self._reset_mode == "reference":
             obs = self._native.reset("reference")
         else:
-            obs = self._native.reset_from(_draws.draw(self.np_random, self._draws))
+            state = _draws.bit_state(self.np_random) if self._native_draws else None
+            if state is None:
+                obs = self._native.reset_from(_draws.draw(self.np_random, self._draws))
+            else:
+                obs, state = self._native.reset_drawn(state)
+                _draws.set_bit_state(self.np_random, state)
         return obs.astype(self._obs_dtype, copy=False), {}
 
     def output_to_action(self, output: np.ndarray):

@@ -41,8 +41,17 @@ class GeneralistVectorEnv(VectorEnv):
         info = task_info(task)
         if reset not in ("gymnasium", "reference"):
             raise ValueError(f"reset is {reset!r}: give gymnasium or reference")
+        self.max_episode_steps = (
+            max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
+        )
         self._native = _native.VecEnv(
-            task, [[float(v) for v in b] for b in bodies], space, to_json(options), threads
+            task,
+            [[float(v) for v in b] for b in bodies],
+            space,
+            to_json(options),
+            threads,
+            self.max_episode_steps,
+            reset,
         )
         self.task = info["name"]
         self.num_envs = self._native.num_envs
@@ -54,12 +63,7 @@ class GeneralistVectorEnv(VectorEnv):
         self._obs_dtype = self.single_observation_space.dtype
         self._reset_mode = reset
         self._draws = _draws.groups(self._native.start_draws())
-        self.max_episode_steps = (
-            max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
-        )
-        self._rngs: List[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
-        self._steps = np.zeros(self.num_envs, dtype=np.int64)
-        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._seed([None] * self.num_envs)
         self.gymnasium_variant = is_gymnasium(options)
 
     @property
@@ -67,12 +71,19 @@ class GeneralistVectorEnv(VectorEnv):
         """The body of each env."""
         return self._native.bodies
 
-    def _reset_one(self, i: int) -> None:
+    def _seed(self, seeds: Sequence[Optional[int]]) -> None:
+        # Each env's np_random, made as Gymnasium makes it; where the native module can draw
+        # the task's starts, it takes the generators' states and the Python ones are dropped.
+        rngs = [seeding.np_random(s)[0] for s in seeds]
+        states = [_draws.bit_state(r) for r in rngs]
+        self._native.seed(states)
+        self._rngs = [r if g is None else None for r, g in zip(rngs, self._native.generators())]
+
+    def _python_draws(self, envs) -> List:
+        """Numpy's start draws for the envs the native module cannot draw for."""
         if self._reset_mode == "reference":
-            self._native.reset(i, "reference")
-        else:
-            self._native.reset_from(i, _draws.draw(self._rngs[i], self._draws))
-        self._steps[i] = 0
+            return []
+        return [(int(i), _draws.draw(self._rngs[i], self._draws)) for i in envs]
 
     def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None):
         """Reset every env; an int ``seed`` seeds env ``i`` with ``seed + i``."""
@@ -80,11 +91,10 @@ class GeneralistVectorEnv(VectorEnv):
             seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        for i in range(self.num_envs):
-            self._reset_one(i)
-        self._autoreset[:] = False
-        return self._native.observations().astype(self._obs_dtype, copy=False), {}
+            self._seed(seeds)
+        missing = [i for i, r in enumerate(self._rngs) if r is not None]
+        obs = self._native.reset_all(self._python_draws(missing) or None)
+        return obs.astype(self._obs_dtype, copy=False), {}
 
     def _native_actions(self, actions) -> np.ndarray:
         if self._discrete is not None:
@@ -95,27 +105,17 @@ class GeneralistVectorEnv(VectorEnv):
         return np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
 
     def step(self, actions):
-        """Step every env: ``(obs, rewards, terminations, truncations, infos)``."""
+        """Step every env: ``(obs, rewards, terminations, truncations, infos)``. An env whose
+        episode ended in the last step starts a new one instead, in the native threads beside
+        the others' steps (its start drawn there too, where the task allows)."""
         native = self._native_actions(actions)
-        skip = self._autoreset.copy()
-        resets = None
-        if skip.any():
-            # The envs whose episode ended start anew in this step, in the native threads
-            # beside the others' steps; their start draws are made here, in env order.
-            reference = self._reset_mode == "reference"
-            resets = [
-                (int(i), None if reference else _draws.draw(self._rngs[i], self._draws)) for i in np.flatnonzero(skip)
-            ]
-            self._steps[skip] = 0
-        obs, rewards, terminated, unstable = self._native.step(native, skip, resets)
-        self._steps[~skip] += 1
-        truncated = (self._steps >= self.max_episode_steps) & ~terminated & ~skip
-        terminated = terminated | unstable
+        pending = self._native.pending()
+        draws = self._python_draws(pending) if pending else None
+        obs, rewards, terminated, truncated, unstable = self._native.step(native, draws)
         infos: Dict[str, Any] = {}
         if unstable.any():
             infos["unstable"] = unstable
             infos["_unstable"] = unstable
-        self._autoreset = terminated | truncated
         return obs.astype(self._obs_dtype, copy=False), rewards, terminated, truncated, infos
 
     def output_to_action(self, outputs: np.ndarray) -> np.ndarray:
