@@ -193,11 +193,74 @@ pub fn target_dir() -> PathBuf {
 /// ignored too but need a cluster: they have their own step.
 const SLOW_TESTS: &[&str] = &["simulated_tasks"];
 
+/// The steps of a long command, each announced as it starts (`== name`) and timed: when it
+/// ends, every step's wall time so far is printed, so a slow run says where its time went.
+struct Steps {
+    done: Vec<(String, std::time::Duration)>,
+    current: Option<(String, std::time::Instant)>,
+}
+
+impl Steps {
+    fn new() -> Self {
+        Steps {
+            done: Vec::new(),
+            current: None,
+        }
+    }
+
+    /// End the current step and start `name`.
+    fn next(&mut self, name: &str) {
+        self.close();
+        eprintln!("== {name}");
+        self.current = Some((name.to_string(), std::time::Instant::now()));
+    }
+
+    fn close(&mut self) {
+        if let Some((name, t0)) = self.current.take() {
+            self.done.push((name, t0.elapsed()));
+        }
+    }
+
+    /// Print each step's wall time (also when the command failed part-way).
+    fn report(&mut self) {
+        self.close();
+        let total: std::time::Duration = self.done.iter().map(|(_, d)| *d).sum();
+        eprintln!("== wall time by step ({} in all):", minutes(total));
+        for (name, d) in &self.done {
+            eprintln!("   {:>9}  {name}", minutes(*d));
+        }
+    }
+}
+
+/// `d` as `M min S s` (or `S.s s` under a minute).
+fn minutes(d: std::time::Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 60.0 {
+        format!("{s:.1} s")
+    } else {
+        format!("{} min {:02} s", (s / 60.0).floor(), (s % 60.0).floor())
+    }
+}
+
 fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Result<()> {
+    let mut steps = Steps::new();
+    let result = test_steps(&mut steps, rest, no_cluster, slow, no_python);
+    steps.report();
+    result
+}
+
+fn test_steps(
+    steps: &mut Steps,
+    rest: &[String],
+    no_cluster: bool,
+    slow: bool,
+    no_python: bool,
+) -> Result<()> {
+    steps.next("the system packages and the Box2D 2.3 archive");
     deps::ensure()?;
-    eprintln!("== cargo fmt --check");
+    steps.next("cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
-    eprintln!("== cargo clippy -D warnings");
+    steps.next("cargo clippy -D warnings");
     run(cargo().args([
         "clippy",
         "--workspace",
@@ -206,13 +269,13 @@ fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Resul
         "-D",
         "warnings",
     ]))?;
-    eprintln!("== cargo test");
+    steps.next("cargo test");
     // The archive was fetched above: the pybox2d backend's tests must not skip.
     run(cargo()
         .env("GENERALIST_REQUIRE_PYBOX2D", "1")
         .args(["test", "--workspace"])
         .args(rest))?;
-    eprintln!("== the library example, run");
+    steps.next("the library example, run");
     run(cargo().args([
         "run",
         "--quiet",
@@ -224,11 +287,11 @@ fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Resul
     if no_python {
         eprintln!("== the Python package's suite: left out (--no-python)");
     } else {
-        eprintln!("== the Python package: wheel, venv, pytest");
+        steps.next("the Python package: wheel, venv, pytest");
         python::test_suite()?;
     }
     if slow {
-        eprintln!("== the slow lane: tests ignored for their run time, in release");
+        steps.next("the slow lane: tests ignored for their run time, in release");
         let mut cmd = cargo();
         cmd.env("GENERALIST_REQUIRE_PYBOX2D", "1")
             .args(["test", "--release", "--workspace"]);
@@ -241,7 +304,7 @@ fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Resul
         eprintln!("== the cluster tests: left out (--no-cluster)");
         return Ok(());
     }
-    eprintln!("== the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
+    steps.next("the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
     slurm::with_cluster(|conf| {
         // --workspace: the features of the suite above, so nothing is built again.
         run(cargo()
