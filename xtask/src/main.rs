@@ -276,14 +276,22 @@ fn test_steps(
         .args(["test", "--workspace"])
         .args(rest))?;
     steps.next("the library example, run");
+    // Built with the workspace's features, as `cargo test --workspace` built it (nothing is
+    // compiled again); `cargo run -p experiment` would resolve other features and rebuild half
+    // the workspace for it.
     run(cargo().args([
-        "run",
+        "build",
         "--quiet",
-        "-p",
-        "experiment",
+        "--workspace",
         "--example",
         "own_learning_set",
     ]))?;
+    run(&mut Command::new(
+        target_dir()
+            .join("debug")
+            .join("examples")
+            .join("own_learning_set"),
+    ))?;
     if no_python {
         eprintln!("== the Python package's suite: left out (--no-python)");
     } else {

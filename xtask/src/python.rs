@@ -112,10 +112,12 @@ fn path_with(dir: &Path) -> std::ffi::OsString {
 pub fn test_suite() -> Result<()> {
     let venv = venv()?;
     install_wheel(&venv, "dev")?;
-    run(crate::cargo().args(["build", "--quiet", "-p", "generalist-cli"]))?;
-    let bin = root().join("target").join("debug").join("generalist");
+    // The binary `cargo test --workspace` builds, with the workspace's features (`cargo build
+    // -p generalist-cli` would resolve others and build the CLI's crates a second time).
+    run(crate::cargo().args(["test", "--quiet", "--workspace", "--no-run"]))?;
+    let bin = crate::target_dir().join("debug").join("generalist");
     if !bin.is_file() {
-        bail!("no {} after cargo build -p generalist-cli", bin.display());
+        bail!("no {} after cargo test --workspace --no-run", bin.display());
     }
     eprintln!("== pytest crates/python/tests");
     run(Command::new(venv.join("bin").join("python"))

@@ -2,9 +2,9 @@
 
 The native env says which draws its task's ``reset`` makes (``start_draws``): groups of
 ``uniform``, ``normal`` (scaled standard normals), BipedalWalker's ``terrain`` generator, and
-``skip`` (draws that only move the generator on, such as the Biped's clouds). Drawing them in Gymnasium's
-order from the env's own generator starts every episode exactly where Gymnasium's env would
-start it for the same seed.
+``skip`` (draws that only move the generator on, such as the Biped's clouds). Drawing them in
+Gymnasium's order from the env's own generator starts every episode exactly where Gymnasium's
+env would start it for the same seed.
 
 Where the generator is numpy's ``PCG64`` (Gymnasium's) and the task draws no normals, the
 native module makes the draws itself from the generator's state (``bit_state``), which it hands
