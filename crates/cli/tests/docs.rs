@@ -44,6 +44,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
             "--nocapture",
             "--all",
             "--package",
+            "--no-run",
         ],
     ),
     (
