@@ -143,3 +143,19 @@ def test_the_generators_move_as_the_single_envs_do():
                 done[i] = t or u
     for i, e in enumerate(singles):
         assert env._native.generators()[i] == generalist._draws.bit_state(e.unwrapped.np_random)
+
+
+def test_an_unstable_env_ends_its_episode_and_starts_anew_alone():
+    """A NaN action makes one env's simulation unstable: that step terminates it and says so in
+    the infos, the next step starts it afresh (finite, reward 0), and the others step on."""
+    bodies = BODIES["walker2d"][:3]
+    env = generalist.make_vec("walker2d", bodies, threads=2)
+    env.reset(seed=5)
+    actions = np.zeros((3, 6))
+    actions[1, 0] = np.nan
+    _, rewards, terminated, truncated, infos = env.step(actions)
+    assert terminated.tolist() == [False, True, False] and not truncated.any()
+    assert infos["unstable"].tolist() == [False, True, False]
+    obs, rewards, terminated, truncated, infos = env.step(np.zeros((3, 6)))
+    assert np.isfinite(obs).all() and rewards[1] == 0.0
+    assert not terminated.any() and "unstable" not in infos
