@@ -445,8 +445,6 @@ struct Slot {
     pending: bool,
     /// What the env's last step reported (all zero for a step that started an episode).
     step: Step,
-    /// The last step reached the step limit.
-    truncated: bool,
 }
 
 impl Slot {
@@ -478,7 +476,6 @@ impl Slot {
         self.elapsed = 0;
         self.pending = false;
         self.step = Step::default();
-        self.truncated = false;
         Ok(())
     }
 
@@ -487,9 +484,14 @@ impl Slot {
     fn advance(&mut self, action: &[f64], obs: &mut [f64], max_steps: u64) -> Result<(), String> {
         self.step = self.env.step(action, obs).map_err(|e| e.to_string())?;
         self.elapsed += 1;
-        self.truncated = self.elapsed >= max_steps;
-        self.pending = self.step.terminated || self.step.unstable || self.truncated;
+        self.pending = self.step.terminated || self.step.unstable || self.truncated(max_steps);
         Ok(())
+    }
+
+    /// The last step reached the step limit (a step that started an episode never does:
+    /// `elapsed` is 0 and the limit at least 1).
+    fn truncated(&self, max_steps: u64) -> bool {
+        self.elapsed >= max_steps
     }
 }
 
@@ -667,7 +669,6 @@ impl VecEnv {
                     elapsed: 0,
                     pending: true,
                     step: Step::default(),
-                    truncated: false,
                 })
             })
             .collect::<PyResult<Vec<_>>>()?;
@@ -814,7 +815,7 @@ impl VecEnv {
             self.observations(py)?,
             PyArray1::from_iter(py, s.iter().map(|s| s.step.reward)),
             PyArray1::from_iter(py, s.iter().map(|s| s.step.terminated || s.step.unstable)),
-            PyArray1::from_iter(py, s.iter().map(|s| s.truncated)),
+            PyArray1::from_iter(py, s.iter().map(|s| s.truncated(self.max_steps))),
             PyArray1::from_iter(py, s.iter().map(|s| s.step.unstable)),
         ))
     }

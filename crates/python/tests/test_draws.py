@@ -46,14 +46,20 @@ def test_consecutive_resets_equal_gymnasiums_own(task):
 
 def test_the_biped_terrains_buffered_32_bit_draws_carry_over():
     """The Biped's grass counters are 32-bit draws: numpy keeps the unused half of a 64-bit
-    output for the next one, across resets. Some seed leaves a half buffered, and the next
-    reset uses it."""
-    env = generalist.make("biped")
+    output for the next one, across resets. Where a seed's first reset leaves a half buffered,
+    the next reset starts from it, as numpy's own draws do."""
+    native = generalist.make("biped")
+    python = generalist.make("biped")
+    python.unwrapped._native_draws = False
     buffered = 0
     for seed in range(40):
-        env.reset(seed=seed)
-        state = env.unwrapped.np_random.bit_generator.state
-        buffered += state["has_uint32"]
+        native.reset(seed=seed)
+        python.reset(seed=seed)
+        if not native.unwrapped.np_random.bit_generator.state["has_uint32"]:
+            continue
+        buffered += 1
+        assert np.array_equal(native.reset()[0], python.reset()[0]), f"seed {seed}"
+        assert native.unwrapped.np_random.bit_generator.state == python.unwrapped.np_random.bit_generator.state
     assert 0 < buffered < 40, "no seed (or every seed) left a half buffered: the case is untested"
 
 

@@ -61,7 +61,6 @@ class GeneralistVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._obs_dtype = self.single_observation_space.dtype
-        self._reset_mode = reset
         self._draws = _draws.groups(self._native.start_draws())
         self._seed([None] * self.num_envs)
         self.gymnasium_variant = is_gymnasium(options)
@@ -80,9 +79,8 @@ class GeneralistVectorEnv(VectorEnv):
         self._rngs = [r if g is None else None for r, g in zip(rngs, self._native.generators())]
 
     def _python_draws(self, envs) -> List:
-        """Numpy's start draws for the envs the native module cannot draw for."""
-        if self._reset_mode == "reference":
-            return []
+        """Numpy's start draws for the envs the native module cannot draw for (never under the
+        reference start, whose envs all hold their generators natively)."""
         return [(int(i), _draws.draw(self._rngs[i], self._draws)) for i in envs]
 
     def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None):
