@@ -118,7 +118,7 @@ fn a_small_study_gives_the_papers_comparisons() {
         "### Training schedules at a fixed budget: inc-4-g12-nostop, walk1-4-g12-nostop",
         "|M| = 4: every run ran all 12 generations",
         "Ranking by median global fitness (best first):",
-        "a baseline that stops at the threshold",
+        "a baseline without an evaluation budget (run.max_evaluations)",
     ] {
         assert!(md.contains(needle), "report.md lacks {needle:?}:\n{md}");
     }

@@ -18,6 +18,9 @@ pub enum Budget {
     Small,
     /// At most an hour on 2 cores: ≥ 5 runs per size, the comparisons scaled alike.
     Reduced,
+    /// Sized to decide the set-size claims: |M| = 1 against the largest set that fits, ≥ 10
+    /// runs each, runs that learn the task, patience ≥ 30 (docs/fidelity.md).
+    Medium,
     /// The paper's: 30 runs × 5000 generations.
     Paper,
 }
@@ -46,7 +49,7 @@ pub struct StudyArgs {
     /// Runs at once (default: one per core).
     #[arg(long)]
     parallel: Option<usize>,
-    /// The study directory (default results/TASK-study, `-reduced` for the reduced budget,
+    /// The study directory (default results/TASK-study, `-reduced` or `-medium` for those budgets,
     /// with the variant and the extra flags appended).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -82,6 +85,7 @@ pub fn main(a: StudyArgs) -> Result<()> {
             a.task,
             match a.budget {
                 Budget::Reduced => "-reduced",
+                Budget::Medium => "-medium",
                 Budget::Small | Budget::Paper => "",
             },
             a.variant
@@ -99,6 +103,7 @@ pub fn main(a: StudyArgs) -> Result<()> {
             match a.budget {
                 Budget::Small => "small",
                 Budget::Reduced => "reduced",
+                Budget::Medium => "medium",
                 Budget::Paper => "paper",
             },
         ]);

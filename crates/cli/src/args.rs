@@ -99,6 +99,16 @@ pub struct ConfigFlags {
     /// Recompute the generalist's mean and std after a split (the reference does not).
     #[arg(long)]
     pub refresh_after_split: bool,
+    /// When a candidate replaces the kept generalist (and the baseline's kept best): better
+    /// (a strictly greater mean on M; the reference code) or better-or-equal (also on a tie;
+    /// the authors' older code) [default: better]
+    #[arg(long)]
+    pub replace: Option<evo::ReplaceRule>,
+    /// When a stagnating cluster may branch: below-threshold (only while the kept
+    /// generalist's mean is below the threshold) or always (the reference code's stagnation
+    /// test) [default: below-threshold]
+    #[arg(long)]
+    pub branch_gate: Option<evo::BranchGate>,
     /// xNES population size, 2 to 10,000 [default: 4 + ⌊3 ln d⌋, d the controller's
     /// parameters]
     #[arg(long)]
@@ -144,6 +154,8 @@ impl ConfigFlags {
             single_stagnation: self.single_stagnation,
             split: self.split,
             refresh_after_split: self.refresh_after_split.then_some(true),
+            replace: self.replace,
+            branch_gate: self.branch_gate,
             popsize: self.popsize,
             stdev_init: self.stdev_init,
             incremental_order: self.incremental_order,
@@ -490,7 +502,9 @@ pub enum StudyCommand {
 pub struct PlanArgs {
     /// Task.
     pub task: Task,
-    /// Budget: small (a smoke test), reduced (at most an hour on 2 cores, ≥ 5 runs per size)
+    /// Budget: small (a smoke test), reduced (at most an hour on 2 cores, ≥ 5 runs per size),
+    /// medium (the set-size claims sized to decide: |M| = 1 vs 16, 10 runs each, runs that
+    /// learn, a fixed patience ≥ 30)
     /// or paper (30 runs × 5000 generations).
     #[arg(long, default_value = "small")]
     pub budget: experiment::study::Budget,
@@ -512,6 +526,11 @@ pub struct PlanArgs {
     /// generations: a fixed budget instead of the paper's threshold stop).
     #[arg(long)]
     pub schedule_fixed_budget: bool,
+    /// Run the baseline-vs-proposed comparison with the threshold stop: each method to its own
+    /// stop within the shared episode budget (the paper's Algorithm 1 loop, "while f̂ > max
+    /// fitness and evals < max evaluations"), instead of both spending the whole budget.
+    #[arg(long)]
+    pub compare_threshold_stop: bool,
     /// Plan only these experiments, comma-separated: sizes, evaluations, schedules [default:
     /// all three]
     #[arg(long, value_delimiter = ',')]
@@ -795,6 +814,8 @@ mod tests {
         assert_eq!(stated("network"), name(cfg.network));
         assert_eq!(stated("reset"), name(cfg.reset));
         assert_eq!(stated("split"), name(r.split));
+        assert_eq!(stated("replace"), name(r.replace));
+        assert_eq!(stated("branch-gate"), name(r.branch_gate));
         assert_eq!(stated("single-stagnation"), name(r.single_stagnation));
         assert_eq!(stated("incremental-order"), name(r.incremental_order));
         assert_eq!(stated("walk-neighbourhood"), name(r.walk_neighbourhood));

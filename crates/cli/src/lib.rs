@@ -625,6 +625,7 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         compare_evaluations: a.compare_evaluations,
         schedule_generations: a.schedule_generations,
         schedule_fixed_budget: a.schedule_fixed_budget,
+        compare_threshold_stop: a.compare_threshold_stop,
         only: a.only,
         overrides,
         variant: a.variant,

@@ -57,6 +57,48 @@ pub enum SplitRule {
     NonStrict,
 }
 
+/// When a generation's candidate replaces the kept generalist (or, for the baseline, the kept
+/// best controller): compared by mean reward on M.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum ReplaceRule {
+    /// Only when its mean is strictly greater (the reference code's HEAD with its signs put
+    /// right): once the kept controller scores the maximum on every body of M (CartPole's
+    /// 1001), nothing can replace it.
+    #[default]
+    Better,
+    /// Also on an equal mean (the authors' older minimisation code, `if new <= old`): the
+    /// newest of equally good controllers is kept.
+    #[cfg_attr(feature = "clap", value(name = "better-or-equal"))]
+    BetterOrEqual,
+}
+
+impl ReplaceRule {
+    /// Whether a candidate of mean `new` replaces a kept one of mean `kept`.
+    pub fn replaces(self, new: f64, kept: f64) -> bool {
+        match self {
+            ReplaceRule::Better => new > kept,
+            ReplaceRule::BetterOrEqual => new >= kept,
+        }
+    }
+}
+
+/// When a stagnating cluster may branch.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum BranchGate {
+    /// Only while the kept generalist's mean on M is below the threshold: a cluster that has
+    /// reached it is done, and with the threshold stop off it runs on unsplit.
+    #[default]
+    BelowThreshold,
+    /// Whatever the kept generalist's mean (the reference code's stagnation test, which
+    /// knows no threshold; the paper's Algorithm 1 tests stagnation inside a loop that has
+    /// already ended at the threshold).
+    Always,
+}
+
 /// What a cluster of one morphology does when its training reward stagnates for `h`
 /// generations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -108,6 +150,10 @@ pub struct RunConfig {
     pub single_stagnation: SingleStagnation,
     /// Outlier rule.
     pub split: SplitRule,
+    /// When a candidate replaces the kept generalist (both methods).
+    pub replace: ReplaceRule,
+    /// When a stagnating cluster may branch.
+    pub branch_gate: BranchGate,
     /// Recompute `f̂` and `σ` over the reduced M after a split (the reference keeps the stale
     /// values of the larger set; `false`).
     pub refresh_after_split: bool,
@@ -136,6 +182,8 @@ impl Default for RunConfig {
             patience: Patience::default(),
             single_stagnation: SingleStagnation::Stop,
             split: SplitRule::Strict,
+            replace: ReplaceRule::Better,
+            branch_gate: BranchGate::BelowThreshold,
             refresh_after_split: false,
             reevaluate_after_split: true,
             stdev_init: 0.1,
@@ -828,7 +876,10 @@ impl Evolution {
             self.run_jobs(eval, &jobs)?
         };
         let candidate = Kept::new(best_params, scores);
-        if c.kept.as_ref().is_none_or(|k| candidate.mean > k.mean) {
+        if c.kept
+            .as_ref()
+            .is_none_or(|k| self.config.replace.replaces(candidate.mean, k.mean))
+        {
             c.kept = Some(candidate);
         }
         // Branching: after `patience` generations without a better training reward. A cluster
@@ -836,9 +887,9 @@ impl Evolution {
         // the reference code's behaviour is asked for.
         if (c.members.len() > 1 || self.config.single_stagnation == SingleStagnation::Stop)
             && self.s.generation - c.improved_at >= c.patience
-            && c.kept
-                .as_ref()
-                .is_some_and(|k| k.mean < self.config.threshold)
+            && c.kept.as_ref().is_some_and(|k| {
+                self.config.branch_gate == BranchGate::Always || k.mean < self.config.threshold
+            })
         {
             self.split(c, eval)?;
         }
@@ -943,7 +994,10 @@ impl Evolution {
         );
         c.xnes.tell(&means)?;
         self.s.generation += 1;
-        if c.kept.as_ref().is_none_or(|k| candidate.mean > k.mean) {
+        if c.kept
+            .as_ref()
+            .is_none_or(|k| self.config.replace.replaces(candidate.mean, k.mean))
+        {
             c.kept = Some(candidate);
         }
         Ok(GenerationRecord {

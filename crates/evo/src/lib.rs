@@ -14,9 +14,9 @@ pub mod generalist;
 pub mod schedule;
 
 pub use generalist::{
-    split_mask, Algo, Budget, ClusterResult, CurrentCluster, Evolution, EvolutionState,
-    GenerationRecord, Patience, RewardStats, RunConfig, RunEnd, SingleStagnation, SplitRule,
-    StopReason, MAX_GENERATIONS, MAX_POPSIZE,
+    split_mask, Algo, BranchGate, Budget, ClusterResult, CurrentCluster, Evolution, EvolutionState,
+    GenerationRecord, Patience, ReplaceRule, RewardStats, RunConfig, RunEnd, SingleStagnation,
+    SplitRule, StopReason, MAX_GENERATIONS, MAX_POPSIZE,
 };
 pub use schedule::{BodyGraph, IncrementalOrder, Schedule, ScheduleKind, WalkNeighbourhood};
 

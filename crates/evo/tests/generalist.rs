@@ -1,8 +1,8 @@
 //! The generalist algorithm and the baseline on synthetic morphologies: a morphology m is a
 //! target point c_m and the reward of x on m is −‖x − c_m‖².
 use evo::{
-    split_mask, Algo, Evaluate, Evolution, Job, Patience, RunConfig, SingleStagnation, SplitRule,
-    StopReason,
+    split_mask, Algo, BranchGate, Evaluate, Evolution, Job, Patience, ReplaceRule, RunConfig,
+    SingleStagnation, SplitRule, StopReason,
 };
 
 struct Targets(Vec<Vec<f64>>);
@@ -376,4 +376,61 @@ fn unstable_morphologies_never_outrank_stable_ones_and_become_outliers() {
         SplitRule::Strict,
     );
     assert_eq!(mask, [false, true, false, true]);
+}
+
+/// A saturated landscape: every episode scores the maximum, 1001 (CartPole's full episode).
+struct Saturated;
+
+impl Evaluate for Saturated {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        vec![1001.0; jobs.len()]
+    }
+}
+
+#[test]
+fn at_the_maximum_only_the_non_strict_tie_rule_replaces_the_kept_controller() {
+    for algo in [Algo::Generalist, Algo::Baseline] {
+        let kept = |replace: ReplaceRule| {
+            let cfg = RunConfig {
+                algo,
+                replace,
+                stop_at_threshold: false,
+                ..config(5, 800.0)
+            };
+            let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
+            let mut first = None;
+            while run.step(&Saturated).unwrap().is_some() {
+                // The population best of generation 1 (the first candidate: ties go to it).
+                first.get_or_insert_with(|| run.current().unwrap().params.unwrap().to_vec());
+            }
+            (first.unwrap(), run.clusters()[0].params.clone())
+        };
+        let (first, strict) = kept(ReplaceRule::Better);
+        assert_eq!(
+            strict, first,
+            "{algo:?}: nothing beats 1001, generation 1's stays"
+        );
+        let (first, tie) = kept(ReplaceRule::BetterOrEqual);
+        assert_ne!(tie, first, "{algo:?}: an equal mean replaces it");
+    }
+}
+
+#[test]
+fn a_saturated_cluster_branches_only_when_the_gate_is_open() {
+    let end = |branch_gate: BranchGate| {
+        let cfg = RunConfig {
+            branch_gate,
+            stop_at_threshold: false,
+            patience: Patience::Fixed(3),
+            ..config(40, 800.0)
+        };
+        let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
+        let recs = run_to_end(&mut run, &Saturated);
+        (recs.len(), run.clusters()[0].stop)
+    };
+    // Below the threshold only: at 1001 ≥ 800 the cluster never branches and runs to the end.
+    assert_eq!(end(BranchGate::BelowThreshold), (40, StopReason::Budget));
+    // Always: the stagnation test runs; every score equal, nothing is an outlier, it ends
+    // three generations after generation 1's best.
+    assert_eq!(end(BranchGate::Always), (4, StopReason::NoOutliers));
 }

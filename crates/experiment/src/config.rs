@@ -550,6 +550,10 @@ pub struct Overrides {
     pub split: Option<SplitRule>,
     /// `--refresh-after-split` (`Some(true)`).
     pub refresh_after_split: Option<bool>,
+    /// `--replace`.
+    pub replace: Option<evo::ReplaceRule>,
+    /// `--branch-gate`.
+    pub branch_gate: Option<evo::BranchGate>,
     /// `--popsize`.
     pub popsize: Option<usize>,
     /// `--stdev-init`.
@@ -635,6 +639,8 @@ impl Overrides {
         set(&mut r.single_stagnation, self.single_stagnation);
         set(&mut r.split, self.split);
         set(&mut r.refresh_after_split, self.refresh_after_split);
+        set(&mut r.replace, self.replace);
+        set(&mut r.branch_gate, self.branch_gate);
         if self.popsize.is_some() {
             r.popsize = self.popsize;
         }

@@ -71,6 +71,8 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             "single_stagnation" => o.single_stagnation = Some(enum_of(&key, &v)?),
             "split" => o.split = Some(enum_of(&key, &v)?),
             "refresh_after_split" => o.refresh_after_split = Some(num_of(&key, &v)?),
+            "replace" => o.replace = Some(enum_of(&key, &v)?),
+            "branch_gate" => o.branch_gate = Some(enum_of(&key, &v)?),
             "popsize" => o.popsize = Some(num_of(&key, &v)?),
             "stdev_init" => o.stdev_init = Some(num_of(&key, &v)?),
             "incremental_order" => o.incremental_order = Some(enum_of(&key, &v)?),

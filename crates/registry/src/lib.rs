@@ -151,6 +151,28 @@ pub struct StudyDefaults {
     /// set-size runs), sized to run in at most an hour on 2 cores; the comparisons are the
     /// paper's scaled by the same factor, generations / 5000.
     pub reduced: (usize, usize),
+    /// The medium budget (`--budget medium`): sized so that the set-size claims can be
+    /// decided (`None` where the paper's budget is already cheap: CartPole).
+    pub medium: Option<MediumBudget>,
+}
+
+/// A study sized to decide the paper's set-size claims (`--budget medium`): the smallest
+/// against the largest learning set that fit, enough runs for a test, a generation budget at
+/// which the |M| = 1 runs learn the task (measured on the default body), and a fixed patience
+/// long enough that generations and clusters measure the method rather than the preset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MediumBudget {
+    /// Runs per set size.
+    pub runs: usize,
+    /// The learning-set sizes.
+    pub sizes: &'static [usize],
+    /// Generations of every run.
+    pub generations: usize,
+    /// The fixed branching patience in generations.
+    pub patience: usize,
+    /// The median default-body reward the |M| = 1 runs are sized to reach (the floor that
+    /// says they learned the task).
+    pub floor: u32,
 }
 
 /// How Gymnasium presents a task (the Python package's `gymnasium.Env` copies it).
@@ -598,6 +620,7 @@ pub const TABLE: &[TaskInfo] = &[
             compare_small: (20, 640),
             compare_paper: (200, 5000),
             reduced: (10, 1000),
+            medium: None,
         },
     },
     TaskInfo {
@@ -642,6 +665,7 @@ pub const TABLE: &[TaskInfo] = &[
             compare_small: (1, 64),
             compare_paper: (200, 5000),
             reduced: (5, 15),
+            medium: BIPED_MEDIUM,
         },
     },
     TaskInfo {
@@ -683,6 +707,7 @@ pub const TABLE: &[TaskInfo] = &[
             compare_small: (0, 0),
             compare_paper: (0, 0),
             reduced: (5, 2),
+            medium: ANT_MEDIUM,
         },
     },
     TaskInfo {
@@ -724,6 +749,7 @@ pub const TABLE: &[TaskInfo] = &[
             compare_small: (0, 0),
             compare_paper: (0, 0),
             reduced: (5, 100),
+            medium: WALKER2D_MEDIUM,
         },
     },
     TaskInfo {
@@ -768,9 +794,48 @@ pub const TABLE: &[TaskInfo] = &[
             compare_small: (0, 0),
             compare_paper: (0, 0),
             reduced: (5, 100),
+            medium: HOPPER_MEDIUM,
         },
     },
 ];
+
+/// The Biped's medium budget (`docs/fidelity.md`, "Medium-budget studies"): planned for a
+/// cluster; at ≈ 16 core-hours it does not fit 2 cores.
+const BIPED_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
+    runs: 10,
+    sizes: &[1, 16],
+    generations: 1000,
+    patience: 60,
+    floor: 100,
+});
+
+/// Ant's medium budget (`docs/fidelity.md`, "Medium-budget studies"): planned for a cluster;
+/// at ≈ 16 core-hours (every Ant episode runs all 1000 steps) it does not fit 2 cores.
+const ANT_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
+    runs: 10,
+    sizes: &[1, 16],
+    generations: 300,
+    patience: 60,
+    floor: 500,
+});
+
+/// Walker2d's medium budget (`docs/fidelity.md`, "Medium-budget studies").
+const WALKER2D_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
+    runs: 10,
+    sizes: &[1, 16],
+    generations: 300,
+    patience: 100,
+    floor: 1000,
+});
+
+/// Hopper's medium budget (`docs/fidelity.md`, "Medium-budget studies").
+const HOPPER_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
+    runs: 10,
+    sizes: &[1, 16],
+    generations: 600,
+    patience: 200,
+    floor: 1000,
+});
 
 /// A task: a handle on its [`TABLE`] entry. Ordered as the table (the paper's order);
 /// written and read as its name.

@@ -4,12 +4,13 @@
 //! Nothing here writes a file or a line of text: [`crate::files`] writes the figures and tables
 //! from these values, [`crate::render`] the Markdown.
 
+use evo::Algo;
 use registry::Task;
 
 use crate::bodysets::{self, BodySetReport, Labels};
 use crate::figures;
-use crate::groups::{self, Group, Pair, Schedules, Series, TaskPlan};
-use crate::{stats, ReportOptions, RunMetrics};
+use crate::groups::{self, Ends, Group, Pair, Schedules, Series, TaskPlan};
+use crate::{stats, verdict, ReportOptions, RunMetrics};
 
 /// The three test sets, in the order of [`RunMetrics::fitness`].
 pub(crate) const SET_NAMES: [&str; 3] = ["default", "local", "global"];
@@ -206,6 +207,63 @@ fn evaluations(runs: &[RunMetrics]) -> Vec<f64> {
         .collect()
 }
 
+/// One of the paper's claims, decided from the runs ([`verdict::decide`]).
+#[derive(Clone, Debug)]
+pub(crate) struct ClaimRow {
+    /// The claim, as the paper makes it.
+    pub claim: String,
+    /// The two sides' labels (A, then B: the claim says how B differs from A).
+    pub sides: [String; 2],
+    pub decision: verdict::Decision,
+}
+
+/// The claims of one comparison, with how each side's runs ended.
+#[derive(Clone, Debug)]
+pub(crate) struct Claims {
+    pub rows: Vec<ClaimRow>,
+    /// Each group's label and how its runs ended, in the comparison's order.
+    pub ends: Vec<(String, Ends)>,
+}
+
+impl Claims {
+    /// Whether the groups' runs ended in different ways: another share of them by the
+    /// budget, the threshold or stagnation.
+    pub fn ended_differently(&self) -> bool {
+        let shares = |e: &Ends| {
+            let n = (e.budget + e.threshold + e.stagnation + e.unknown).max(1) as f64;
+            [e.budget, e.threshold, e.stagnation, e.unknown].map(|k| k as f64 / n)
+        };
+        self.ends
+            .windows(2)
+            .any(|w| shares(&w[0].1) != shares(&w[1].1))
+    }
+}
+
+/// Decide `claim`: `measure` moves from `a`'s values to `b`'s as `expect` says.
+#[allow(clippy::too_many_arguments)]
+fn claim(
+    claim: &str,
+    expect: verdict::Expect,
+    measure: verdict::Measure,
+    (a, xa): (&Group, &[f64]),
+    (b, xb): (&Group, &[f64]),
+    names: [&str; 2],
+) -> ClaimRow {
+    let design = verdict::Design {
+        capped: [a.ends().all_budget(), b.ends().all_budget()],
+        patience: [
+            (a.algo == Algo::Generalist).then(|| a.patience()).flatten(),
+            (b.algo == Algo::Generalist).then(|| b.patience()).flatten(),
+        ],
+        names: [names[0].to_string(), names[1].to_string()],
+    };
+    ClaimRow {
+        claim: claim.to_string(),
+        sides: [names[0].to_string(), names[1].to_string()],
+        decision: verdict::decide(expect, measure, xa, xb, &design),
+    }
+}
+
 /// Everything the report says, computed.
 #[derive(Clone, Debug)]
 pub(crate) struct Analysis {
@@ -308,6 +366,8 @@ pub(crate) struct SeriesReport {
     /// and handled well.
     pub tests: Option<[Vec<PairTest>; 4]>,
     pub sizes: Vec<usize>,
+    /// The paper's claims from the smallest to the largest set size.
+    pub claims: Option<Claims>,
     /// Set sizes of the smallest and the largest group.
     pub small: usize,
     pub large: usize,
@@ -419,6 +479,8 @@ pub(crate) struct PairReport {
     pub global: Option<(f64, f64)>,
     /// Whether the pair is on the paper's grid (its measures hold the grid sets).
     pub grid: bool,
+    /// The paper's claim (the proposed method better than the baseline), per measure.
+    pub claims: Claims,
     /// The body sets both sides were scored on, by label (their measures follow the grid's).
     pub body_sets: Vec<(String, String)>,
 }
@@ -492,6 +554,9 @@ pub(crate) struct ScheduleReport {
     pub sets: Vec<ScheduleSet>,
     /// The body sets of `sets`: (label, key).
     pub body_sets: Vec<(String, String)>,
+    /// The paper's ranking as pairwise claims (incremental better than each other
+    /// schedule, walk5 worse than each other), on local and global.
+    pub claims: Claims,
 }
 
 /// Compute the whole report from `groups`.
@@ -631,6 +696,8 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
             "run.walk_neighbourhood",
             "run.patience",
             "run.split",
+            "run.replace",
+            "run.branch_gate",
             "run.refresh_after_split",
             "run.popsize",
             "run.stdev_init",
@@ -757,7 +824,61 @@ fn series(
         ]
     });
     let (small, large) = (gs[0], gs[gs.len() - 1]);
+    let claims = (small.set_size != large.set_size).then(|| {
+        use verdict::{Expect, Measure};
+        let names_owned = [
+            format!("size {}", small.set_size),
+            format!("size {}", large.set_size),
+        ];
+        let names = [names_owned[0].as_str(), names_owned[1].as_str()];
+        let mut rows = Vec::new();
+        let mut add = |text: &str, e, m, f: &dyn Fn(&Group) -> Vec<f64>| {
+            let (xa, xb) = (f(small), f(large));
+            rows.push(claim(text, e, m, (small, &xa), (large, &xb), names));
+        };
+        add(
+            "more bodies → more generations",
+            Expect::Larger,
+            Measure::Generations,
+            &|g| generations(&g.runs),
+        );
+        add(
+            "more bodies → more clusters",
+            Expect::Larger,
+            Measure::Clusters,
+            &|g| clusters(&g.runs),
+        );
+        add(
+            "more bodies → better global fitness",
+            Expect::Smaller,
+            Measure::Fitness,
+            &|g| figures::set_values(&g.runs, 2),
+        );
+        add(
+            "more bodies → better local fitness",
+            Expect::Smaller,
+            Measure::Fitness,
+            &|g| figures::set_values(&g.runs, 1),
+        );
+        add(
+            "fewer bodies → better default-body fitness (specialists)",
+            Expect::Larger,
+            Measure::Fitness,
+            &|g| figures::set_values(&g.runs, 0),
+        );
+        add(
+            "more bodies → more morphologies handled well",
+            Expect::Larger,
+            Measure::Handled,
+            &|g| figures::handled_values(&g.runs),
+        );
+        Claims {
+            rows,
+            ends: gs.iter().map(|g| (g.id.clone(), g.ends())).collect(),
+        }
+    });
     SeriesReport {
+        claims,
         k,
         nth: groups::nth(k, plan.series.len()),
         groups: series.groups.clone(),
@@ -876,6 +997,45 @@ fn pair(
         tests.push(test(&format!("{label} fitness"), &xa, "", &yb));
         samples.push((xa, yb));
     }
+    let claims = {
+        use verdict::{Expect, Measure};
+        let names = ["baseline", "proposed"];
+        let mut rows = Vec::new();
+        if grid {
+            for (s, set) in SET_NAMES.iter().enumerate() {
+                rows.push(claim(
+                    &format!("proposed → better {set} fitness"),
+                    Expect::Smaller,
+                    Measure::Fitness,
+                    (b, &figures::set_values(&b.runs, s)),
+                    (p, &figures::set_values(&p.runs, s)),
+                    names,
+                ));
+            }
+            rows.push(claim(
+                "proposed → more morphologies handled well",
+                Expect::Larger,
+                Measure::Handled,
+                (b, &figures::handled_values(&b.runs)),
+                (p, &figures::handled_values(&p.runs)),
+                names,
+            ));
+        }
+        for (label, key) in &body_sets {
+            rows.push(claim(
+                &format!("proposed → better {label} fitness"),
+                Expect::Smaller,
+                Measure::Fitness,
+                (b, &bodysets::set_values(&b.runs, key)),
+                (p, &bodysets::set_values(&p.runs, key)),
+                names,
+            ));
+        }
+        Claims {
+            rows,
+            ends: vec![(p.id.clone(), p.ends()), (b.id.clone(), b.ends())],
+        }
+    };
     holm_fill(&mut tests);
     let global = if grid {
         tests[2].mwu.zip(tests[2].a12).map(|(m, a)| (a, m.p))
@@ -916,6 +1076,7 @@ fn pair(
         global,
         grid,
         body_sets,
+        claims,
     }
 }
 
@@ -995,6 +1156,51 @@ fn schedules(
             Box::new(move |g| bodysets::set_values(&g.runs, &key)),
         ));
     }
+    let claims = {
+        use evo::ScheduleKind::{Incremental, Walk5};
+        use verdict::{Expect, Measure};
+        let mut rows = Vec::new();
+        let find = |k: evo::ScheduleKind| labelled.iter().find(|(g, _)| groups[*g].schedule == k);
+        for (set, values) in &wanted {
+            for (target, better) in [(Incremental, true), (Walk5, false)] {
+                let Some((t, tl)) = find(target) else {
+                    continue;
+                };
+                for (o, ol) in labelled
+                    .iter()
+                    .filter(|(g, _)| groups[*g].schedule != target)
+                {
+                    if !better && groups[*o].schedule == Incremental {
+                        // Already a claim of the incremental side.
+                        continue;
+                    }
+                    let (tg, og) = (&groups[*t], &groups[*o]);
+                    rows.push(claim(
+                        &format!(
+                            "{tl} {} than {ol} on {set}",
+                            if better { "better" } else { "worse" }
+                        ),
+                        if better {
+                            Expect::Smaller
+                        } else {
+                            Expect::Larger
+                        },
+                        Measure::Fitness,
+                        (og, &values(og)),
+                        (tg, &values(tg)),
+                        [ol.as_str(), tl.as_str()],
+                    ));
+                }
+            }
+        }
+        Claims {
+            rows,
+            ends: labelled
+                .iter()
+                .map(|(g, _)| (groups[*g].id.clone(), groups[*g].ends()))
+                .collect(),
+        }
+    };
     let sets = wanted
         .into_iter()
         .map(|(name, values)| {
@@ -1040,6 +1246,7 @@ fn schedules(
         unstable: unstable(all_runs()),
         sets,
         body_sets,
+        claims,
     }
 }
 

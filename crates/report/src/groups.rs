@@ -12,8 +12,10 @@
 //! - a **set-size series** is the generalist groups with the incremental schedule and the
 //!   threshold stop that differ only in `set_size` (Table 1, panels (a)–(f));
 //! - an **equal-evaluation pair** is a generalist and a baseline group with the same
-//!   `run.max_evaluations`, no threshold stop and the same set size, differing in nothing but
-//!   the algorithm, the schedule settings and the generation cap (§5.3);
+//!   `run.max_evaluations`, the same threshold-stop setting (without it both spend the budget;
+//!   with it each runs to its own stop within it, the paper's Algorithm 1 loop) and the same
+//!   set size, differing in nothing but the algorithm, the schedule settings, the generation
+//!   cap and the branching gate (which the baseline never uses) (§5.3);
 //! - a **schedule comparison** is two or more generalist groups without an evaluation budget,
 //!   with the same set size, generation budget and threshold-stop setting, differing only in
 //!   `run.schedule` and the schedule switches (§5.4); the report says "fixed budget" only when
@@ -87,6 +89,32 @@ impl Group {
         self.runs.first().is_some_and(|r| r.learning.is_some())
     }
 
+    /// The branching patience of the group's first cluster, in generations (`None` when the
+    /// configuration does not say).
+    pub fn patience(&self) -> Option<usize> {
+        let p: evo::Patience =
+            serde_json::from_value(get(&self.config, "run.patience")?.clone()).ok()?;
+        Some(p.generations(self.generations))
+    }
+
+    /// How the group's runs ended.
+    pub fn ends(&self) -> Ends {
+        let mut e = Ends::default();
+        for m in &self.runs {
+            match m.run.manifest.summary.as_ref().and_then(|s| s.stop) {
+                Some(s) => match s.reason {
+                    runfmt::EndReason::GenerationBudget | runfmt::EndReason::EpisodeBudget => {
+                        e.budget += 1
+                    }
+                    runfmt::EndReason::Threshold => e.threshold += 1,
+                    runfmt::EndReason::NoOutliers => e.stagnation += 1,
+                },
+                None => e.unknown += 1,
+            }
+        }
+        e
+    }
+
     /// xNES population size: `run.popsize`, else the default for the task's network.
     pub fn popsize(&self) -> usize {
         get(&self.config, "run.popsize")
@@ -98,6 +126,43 @@ impl Group {
                 },
                 |p| p as usize,
             )
+    }
+}
+
+/// How a group's runs ended (`manifest.json`'s `summary.stop`): by the budget (generations or
+/// episodes), at the threshold, by stagnation (a cluster's patience ran out with no outlier
+/// left), or not recorded (runs written before the reason was).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Ends {
+    pub budget: usize,
+    pub threshold: usize,
+    pub stagnation: usize,
+    pub unknown: usize,
+}
+
+impl Ends {
+    /// Every run ended by the budget (and there is at least one).
+    pub fn all_budget(&self) -> bool {
+        self.budget > 0 && self.threshold + self.stagnation + self.unknown == 0
+    }
+
+    /// `budget 7, stagnation 3` (the reasons with a run, in that order).
+    pub fn describe(&self) -> String {
+        let parts: Vec<String> = [
+            ("budget", self.budget),
+            ("threshold", self.threshold),
+            ("stagnation", self.stagnation),
+            ("not recorded", self.unknown),
+        ]
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(w, n)| format!("{w} {n}"))
+        .collect();
+        if parts.is_empty() {
+            "no runs".into()
+        } else {
+            parts.join(", ")
+        }
     }
 }
 
@@ -270,12 +335,23 @@ pub(crate) fn label_of(g: &Group) -> String {
     } else {
         g.set_size.to_string()
     };
-    match (g.max_evaluations, g.stop_at_threshold) {
-        (Some(e), false) => format!("{method}-{size}-e{e}"),
-        (Some(e), true) => format!("{method}-{size}-e{e}-stop"),
-        (None, true) => format!("{method}-{size}-g{}", g.generations),
-        (None, false) => format!("{method}-{size}-g{}-nostop", g.generations),
+    let budget = match (g.max_evaluations, g.stop_at_threshold) {
+        (Some(e), false) => format!("e{e}"),
+        (Some(e), true) => format!("e{e}-stop"),
+        (None, true) => format!("g{}", g.generations),
+        (None, false) => format!("g{}-nostop", g.generations),
+    };
+    // The Fig. 5 readings, named where they are not the defaults.
+    let mut reading = String::new();
+    if get(&g.config, "run.replace").and_then(Value::as_str) == Some("better_or_equal") {
+        reading.push_str("-ties");
     }
+    if g.algo == Algo::Generalist
+        && get(&g.config, "run.branch_gate").and_then(Value::as_str) == Some("always")
+    {
+        reading.push_str("-gate");
+    }
+    format!("{method}-{size}-{budget}{reading}")
 }
 
 /// The paper's order of the schedules.
@@ -389,6 +465,7 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
         if g.algo == Algo::Generalist
             && g.schedule == ScheduleKind::Incremental
             && g.stop_at_threshold
+            && g.max_evaluations.is_none()
             && !g.on_bodies()
         {
             series_by
@@ -412,25 +489,26 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
     });
 
     // Equal-evaluation pairs.
+    // What may differ between the two sides: the baseline has no schedule, no generation
+    // cap that binds, and never branches (so the proposed side's branching gate is its own).
     let pair_free = [
         "run.algo",
         "run.schedule",
         "run.incremental_order",
         "run.walk_neighbourhood",
         "run.generations",
+        "run.branch_gate",
     ];
     let mut pairs = Vec::new();
     for &b in &mine {
         let base = &groups[b];
-        let (Algo::Baseline, false, Some(budget)) =
-            (base.algo, base.stop_at_threshold, base.max_evaluations)
-        else {
+        let (Algo::Baseline, Some(budget)) = (base.algo, base.max_evaluations) else {
             continue;
         };
         for &p in &mine {
             let prop = &groups[p];
             if prop.algo == Algo::Generalist
-                && !prop.stop_at_threshold
+                && prop.stop_at_threshold == base.stop_at_threshold
                 && prop.max_evaluations == Some(budget)
                 && diff_keys(&prop.config, &base.config)
                     .iter()
@@ -511,25 +589,23 @@ fn why_unused(g: &Group) -> String {
              body sets are reported below",
             g.value("bodies")
         ),
-        (Algo::Baseline, true, _) => "a baseline that stops at the threshold: the paper compares \
-             the baseline with the proposed method under one episode budget (both with the same \
-             run.max_evaluations and run.stop_at_threshold = false)"
-            .into(),
-        (Algo::Baseline, false, None) => "a baseline without an evaluation budget \
+        (Algo::Baseline, _, None) => "a baseline without an evaluation budget \
              (run.max_evaluations): nothing to compare it with under one episode budget"
             .into(),
-        (Algo::Baseline, false, Some(b)) => format!(
-            "no generalist group with the same evaluation budget ({b}), no threshold stop and \
-             otherwise the same configuration"
+        (Algo::Baseline, stop, Some(b)) => format!(
+            "no generalist group with the same evaluation budget ({b}), the same threshold-stop \
+             setting ({}) and otherwise the same configuration",
+            if stop { "on" } else { "off" }
+        ),
+        (Algo::Generalist, stop, Some(b)) => format!(
+            "no baseline group with the same evaluation budget ({b}), the same threshold-stop \
+             setting ({}) and otherwise the same configuration",
+            if stop { "on" } else { "off" }
         ),
         (Algo::Generalist, true, _) => format!(
             "schedule {} with the threshold stop: the set-size series uses the incremental \
              schedule, and no other schedule has the same configuration to compare it with",
             g.schedule.name()
-        ),
-        (Algo::Generalist, false, Some(b)) => format!(
-            "no baseline group with the same evaluation budget ({b}) and otherwise the same \
-             configuration"
         ),
         (Algo::Generalist, false, None) => "the only schedule at its budget and configuration: \
              nothing to compare it with"

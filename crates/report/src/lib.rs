@@ -43,6 +43,7 @@ mod render;
 pub mod run;
 pub mod stats;
 mod tidy;
+pub mod verdict;
 
 use std::collections::BTreeMap;
 use std::fmt;

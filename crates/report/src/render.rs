@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use crate::analysis::{
-    Analysis, MeanCi, MedIqr, PairReport, PairTest, ScheduleReport, SeriesReport, TaskReport,
-    Unstable, Verdict, SET_NAMES,
+    Analysis, Claims, MeanCi, MedIqr, PairReport, PairTest, ScheduleReport, SeriesReport,
+    TaskReport, Unstable, Verdict, SET_NAMES,
 };
 use crate::bodysets::{self, BodySetReport};
 use crate::files::{FigureFiles, TaskFiles, Written};
@@ -213,7 +213,14 @@ pub(crate) fn report(
          - Means carry percentile-bootstrap 95 % intervals (10,000 resamples, SplitMix64 seeded \
          with {} for every interval, numpy's linear percentiles), medians their interquartile \
          range.\n\
-         - Standard deviations are sample standard deviations (n − 1).\n",
+         - Standard deviations are sample standard deviations (n − 1).\n\
+         - Verdicts on the paper's claims are computed, one per claim, from the two samples \
+         (unadjusted two-sided Mann–Whitney U at 0.05, the direction of Â12 = P(B > A) + \
+         ½·P(B = A)): *holds* (the paper's way, p < 0.05), *points the paper's way* (p ≥ 0.05), \
+         *points the other way* (p ≥ 0.05), *does not hold* (the other way, p < 0.05), or \
+         *cannot be decided* with the reason: a side with fewer than 2 runs, identical \
+         samples, nothing handled well on either side, and for generations and clusters every \
+         run of a side ended by the budget cap, or a patience below 30 generations.\n",
         levels.join(", "),
         if opts.handled.is_some() {
             "set by `--handled`"
@@ -346,12 +353,28 @@ fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &Repor
     groups_table(md, t);
     for (s, f) in t.series.iter().zip(&files.series) {
         series_section(md, t, s, f, opts);
+        if let Some(c) = &s.claims {
+            claims_section(
+                md,
+                &format!("set-size series{}, |M| = {} → {}", s.nth, s.small, s.large),
+                c,
+            );
+        }
     }
     for (p, f) in t.pairs.iter().zip(&files.pairs) {
         pair_section(md, p, f);
+        claims_section(
+            md,
+            &format!(
+                "baseline vs proposed{}, {} vs {}",
+                p.nth, p.baseline_id, p.proposed_id
+            ),
+            &p.claims,
+        );
     }
     for (s, f) in t.schedules.iter().zip(&files.schedules) {
         schedule_section(md, s, f);
+        claims_section(md, &format!("training schedules{}", s.nth), &s.claims);
     }
     if t.series.is_empty() && t.pairs.is_empty() && t.schedules.is_empty() {
         let _ = writeln!(
@@ -361,6 +384,59 @@ fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &Repor
         );
     }
     body_sets_section(md, t, files, opts);
+}
+
+/// The paper's claims of one comparison with their computed verdicts, and how the runs of
+/// each side ended. `docs/fidelity.md` copies these sections as they are (a test compares).
+fn claims_section(md: &mut String, what: &str, c: &Claims) {
+    if c.rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "#### Verdicts: {what}
+"
+    );
+    let _ = writeln!(
+        md,
+        "| the paper's claim | A | B | median A | median B | p | Â12 (B > A) | runs A / B | \
+         verdict |\n|---|---|---|---:|---:|---:|---:|---:|---|"
+    );
+    // A `|` in a cell would end it.
+    let cell = |s: &str| s.replace('|', "\\|");
+    for r in &c.rows {
+        let d = &r.decision;
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
+            cell(&r.claim),
+            cell(&r.sides[0]),
+            cell(&r.sides[1]),
+            f2(d.medians[0]),
+            f2(d.medians[1]),
+            d.p.map_or_else(|| "–".into(), fp),
+            f2(d.a12),
+            d.n[0],
+            d.n[1],
+            cell(&d.verdict.words()),
+        );
+    }
+    let ends: Vec<String> = c
+        .ends
+        .iter()
+        .map(|(id, e)| format!("{id}: {}", e.describe()))
+        .collect();
+    let _ = writeln!(
+        md,
+        "\nRuns ended by (budget, threshold, stagnation): {}.{}\n",
+        ends.join("; "),
+        if c.ended_differently() {
+            " The sides ended differently: their generations, clusters and evaluations measure \
+             different stops."
+        } else {
+            ""
+        }
+    );
 }
 
 /// The task's body sets: per set, the groups scored on it, their tests, the marginals and the

@@ -404,7 +404,7 @@ fn groups_by_configuration_and_finds_the_papers_comparisons() {
         assert!(groups.contains(key), "{key} not named:\n{groups}");
     }
     assert!(
-        groups.contains("a baseline that stops at the threshold"),
+        groups.contains("a baseline without an evaluation budget"),
         "the decoy baseline is in no comparison:\n{groups}"
     );
 
@@ -1617,5 +1617,107 @@ fn a_baseline_pair_learned_on_a_body_set_is_compared_on_its_body_sets() {
             .any(|t| t.contains("(b) bodies-learning set")),
         "{:?}",
         svg_texts(&fig)
+    );
+}
+
+/// The verdict cell of the claim row that starts with `claim` in `md`.
+fn verdict_of<'a>(md: &'a str, claim: &str) -> &'a str {
+    let line = md
+        .lines()
+        .find(|l| l.starts_with(&format!("| {claim} |")))
+        .unwrap_or_else(|| panic!("no claim {claim:?} in\n{md}"));
+    line.trim_end_matches('|')
+        .rsplit('|')
+        .next()
+        .map(str::trim)
+        .unwrap()
+}
+
+#[test]
+fn verdicts_are_computed_from_the_runs_and_follow_the_data_either_way() {
+    // Five runs at |M| = 1 and at |M| = 16; `slope16` decides which side has the better
+    // global fitness, `gens16` which used more generations, `stop16` how the 16 ended.
+    let report = |slope16: f64, gens16: u64, stop16: Option<runfmt::EndReason>| -> String {
+        let tmp = tempfile::tempdir().unwrap();
+        let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+        for seed in 1..=5u64 {
+            write_run(
+                &input,
+                &Spec {
+                    seed,
+                    generations: 40 + seed,
+                    ..Spec::default()
+                },
+            );
+            let dir = write_run(
+                &input,
+                &Spec {
+                    size: 16,
+                    seed,
+                    generations: gens16 + seed,
+                    slope: slope16,
+                    ..Spec::default()
+                },
+            );
+            if let Some(reason) = stop16 {
+                let mut m = runfmt::Manifest::<ConfigDoc>::read(&dir).unwrap();
+                if let Some(s) = m.summary.as_mut() {
+                    s.stop = Some(runfmt::RunStop {
+                        reason,
+                        cluster: 0,
+                        patience: 300,
+                        generation_budget: 5000,
+                        generations_left: 0,
+                        episode_budget: None,
+                        episodes_left: None,
+                    });
+                }
+                m.write(&dir).unwrap();
+            }
+        }
+        build(&input, &out, &ReportOptions::default()).unwrap();
+        fs::read_to_string(out.join("report.md")).unwrap()
+    };
+    let md = report(5.0, 80, None);
+    assert!(
+        md.contains("#### Verdicts: set-size series, |M| = 1 → 16"),
+        "{md}"
+    );
+    assert_eq!(
+        verdict_of(&md, "more bodies → better global fitness"),
+        "holds"
+    );
+    assert_eq!(verdict_of(&md, "more bodies → more generations"), "holds");
+    // Every run ended with one cluster on both sides.
+    assert_eq!(
+        verdict_of(&md, "more bodies → more clusters"),
+        "cannot be decided: the samples are identical (every run 1)"
+    );
+    assert!(md.contains("inc-16-g5000: not recorded 5"), "{md}");
+
+    // The other way round: |M| = 16 worse on the global set, fewer generations.
+    let md = report(400.0, 10, None);
+    assert_eq!(
+        verdict_of(&md, "more bodies → better global fitness"),
+        "does not hold"
+    );
+    assert_eq!(
+        verdict_of(&md, "more bodies → more generations"),
+        "does not hold"
+    );
+
+    // Runs that all ended by the budget cap: generations measure the cap.
+    let md = report(5.0, 80, Some(runfmt::EndReason::GenerationBudget));
+    assert_eq!(
+        verdict_of(&md, "more bodies → more generations"),
+        "cannot be decided: every run of size 16 ended by the budget cap (the count measures \
+         the cap)"
+    );
+    assert!(md.contains("inc-16-g5000: budget 5"), "{md}");
+    assert!(md.contains("The sides ended differently"), "{md}");
+    // Fitness claims are not touched by how the runs ended.
+    assert_eq!(
+        verdict_of(&md, "more bodies → better global fitness"),
+        "holds"
     );
 }

@@ -24,6 +24,11 @@ pub enum Budget {
     /// The registry's reduced budget: at most an hour on 2 cores, enough runs for a median
     /// (≥ 5 per size), the comparisons scaled from the paper's by the same factor.
     Reduced,
+    /// The registry's medium budget, sized to decide the set-size claims: the smallest
+    /// against the largest learning set that fit, ≥ 10 runs each, a generation budget at
+    /// which the |M| = 1 runs learn the task, a fixed patience ≥ 30 generations; the set
+    /// sizes only (≤ 6 core-hours where the task's cost allows, `docs/fidelity.md`).
+    Medium,
     /// The paper's: 30 runs of 5000 generations.
     Paper,
 }
@@ -34,6 +39,7 @@ impl Budget {
         match self {
             Budget::Small => "small",
             Budget::Reduced => "reduced",
+            Budget::Medium => "medium",
             Budget::Paper => "paper",
         }
     }
@@ -41,6 +47,9 @@ impl Budget {
 
 /// The most runs per configuration a plan accepts (the paper's 30 × 11 groups is 330 runs).
 pub const MAX_RUNS: usize = 10_000;
+
+/// The fewest baseline generations a scaled Fig. 5 budget gives (`--budget reduced`).
+pub const MIN_BASELINE_GENERATIONS: usize = 20;
 
 /// The paper's generation budget (§4.2).
 pub const PAPER_GENERATIONS: usize = 5000;
@@ -177,6 +186,10 @@ pub struct PlanSpec {
     /// its whole generation budget (a fixed-budget design; the paper's runs stop at the
     /// threshold).
     pub schedule_fixed_budget: bool,
+    /// Run the baseline-vs-proposed comparison with the threshold stop (each method to its
+    /// own stop within the episode budget: the paper's Algorithm 1 loop), instead of both
+    /// spending the whole budget.
+    pub compare_threshold_stop: bool,
     /// Which experiments to plan (`None`: every one the task has).
     pub only: Option<Vec<Comparison>>,
     /// Extra evolve flags laid over every run (a study variant), the task among them.
@@ -208,6 +221,7 @@ impl Default for PlanSpec {
             compare_evaluations: None,
             schedule_generations: None,
             schedule_fixed_budget: false,
+            compare_threshold_stop: false,
             only: None,
             overrides: Overrides::default(),
             variant: None,
@@ -335,9 +349,40 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         }
         (None, _) => spec.overrides.clone(),
     };
-    let base = overrides.resolve(spec.config_file.as_deref())?;
+    let mut base = overrides.resolve(spec.config_file.as_deref())?;
     let task = base.task;
     let info = task.info();
+    let medium = match spec.budget {
+        Budget::Medium => Some(info.study.medium.ok_or_else(|| Error::Config {
+            origin: "--budget medium".into(),
+            message: format!(
+                "is not defined for {task}: its paper budget already runs in minutes \
+                 (use --budget paper)"
+            ),
+        })?),
+        _ => None,
+    };
+    if let Some(m) = medium {
+        // The medium budget fixes the patience (a flag given for it wins, and is recorded).
+        if overrides.patience.is_none() {
+            base.run.patience = Patience::Fixed(m.patience);
+        }
+        if let Some(c) = spec
+            .only
+            .iter()
+            .flatten()
+            .find(|c| **c != Comparison::Sizes)
+        {
+            return Err(Error::Config {
+                origin: "--only".into(),
+                message: format!(
+                    "names the {} comparison, which --budget medium does not plan (it sizes \
+                     the set-size claims only): use --budget reduced or paper for it",
+                    c.name()
+                ),
+            });
+        }
+    }
     let (runs, generations, (cmp_base_gens, cmp_sched_gens), factor) = match spec.budget {
         Budget::Small => (
             info.study.small_runs,
@@ -350,7 +395,22 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             let f = gens as f64 / PAPER_GENERATIONS as f64;
             let (b, g) = info.study.compare_paper;
             let scale = |x: usize| ((x as f64 * f).round() as usize).max(1);
-            (runs, gens, (scale(b), scale(g)), Some(f))
+            // Fig. 5's baseline gets at least MIN_BASELINE_GENERATIONS generations however
+            // small the factor: one generation of it (the Biped's 200 · 15 / 5000) compares
+            // nothing.
+            (
+                runs,
+                gens,
+                (scale(b).max(MIN_BASELINE_GENERATIONS), scale(g)),
+                Some(f),
+            )
+        }
+        Budget::Medium => {
+            let m = medium.ok_or_else(|| Error::Config {
+                origin: "--budget medium".into(),
+                message: format!("is not defined for {task}"),
+            })?;
+            (m.runs, m.generations, (0, 0), None)
         }
         Budget::Paper => (30, PAPER_GENERATIONS, info.study.compare_paper, None),
     };
@@ -405,7 +465,10 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     }
     let sizes = match &body_set {
         Some((_, n)) => vec![*n],
-        None => spec.sizes.clone().unwrap_or_else(|| PAPER_SIZES.to_vec()),
+        None => spec.sizes.clone().unwrap_or_else(|| match medium {
+            Some(m) => m.sizes.to_vec(),
+            None => PAPER_SIZES.to_vec(),
+        }),
     };
     let evaluate = spec.evaluate.clone().unwrap_or_else(|| match body_set {
         Some(_) => vec![SetKind::Learning, SetKind::Default],
@@ -548,6 +611,14 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         .run
         .popsize
         .unwrap_or_else(|| evo::xnes::default_popsize(base.mlp().n_params()));
+    if spec.compare_threshold_stop && !only.contains(&Comparison::Evaluations) {
+        return Err(Error::Config {
+            origin: "--compare-threshold-stop".into(),
+            message: "shapes the baseline-vs-proposed comparison, which this plan does not \
+                      hold: add evaluations to --only, or drop the flag"
+                .into(),
+        });
+    }
     if only.contains(&Comparison::Evaluations) {
         let budget = spec
             .compare_evaluations
@@ -560,6 +631,12 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         }
         // Generations never bind: every generation spends at least λ episodes.
         let gens = (budget as usize).div_ceil(lambda).max(generations);
+        let stop = spec.compare_threshold_stop;
+        let design = if stop {
+            format!("one budget ({budget}), threshold stop")
+        } else {
+            format!("equal evaluations ({budget})")
+        };
         for (algo, name) in [
             (Algo::Generalist, "generalist-incremental"),
             (Algo::Baseline, "baseline"),
@@ -567,14 +644,14 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             group(
                 Comparison::Evaluations,
                 &format!("compare-evaluations/{name}"),
-                &format!("equal evaluations ({budget}) · {name}"),
+                &format!("{design} · {name}"),
                 size,
                 algo,
                 ScheduleKind::Incremental,
                 &|r| {
                     r.generations = gens;
                     r.max_evaluations = Some(budget);
-                    r.stop_at_threshold = false;
+                    r.stop_at_threshold = stop;
                     r.patience = Patience::Fixed(patience);
                 },
             )?;
@@ -618,6 +695,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         || spec.compare_evaluations.is_some()
         || spec.schedule_generations.is_some()
         || spec.schedule_fixed_budget
+        || spec.compare_threshold_stop
         || spec.only.is_some()
         || spec.algo.is_some()
         || spec.schedule.is_some()
@@ -1003,14 +1081,104 @@ mod tests {
             match g.comparison.as_str() {
                 "sizes" | "schedules" => assert_eq!(g.generations, gens, "{}", g.group),
                 _ => {
-                    let b = ((200.0 * f).round() as u64).max(1);
+                    // Scaled, but never below 20 baseline generations (the Biped's 0.6
+                    // would give one).
+                    let b = ((200.0 * f).round() as u64).max(MIN_BASELINE_GENERATIONS as u64);
                     assert_eq!(g.max_evaluations, Some(b * 23 * 64), "{}", g.group);
                 }
             }
         }
         let text = describe_groups(&p);
         assert!(text.contains("% of the paper's"), "{text}");
-        assert!(text.contains("≤ 1472 episodes") || f > 0.0075, "{text}");
+        assert!(text.contains("≤ 29440 episodes") || f > 0.02, "{text}");
+    }
+
+    #[test]
+    fn the_medium_budget_is_the_registrys_sizes_runs_generations_and_fixed_patience() {
+        for task in [
+            registry::WALKER2D,
+            registry::HOPPER,
+            registry::BIPED,
+            registry::ANT,
+        ] {
+            let m = task.info().study.medium.unwrap();
+            assert!(m.runs >= 10 && m.patience >= 30, "{task}");
+            let p = plan(&PlanSpec {
+                budget: Budget::Medium,
+                runs: None,
+                ..spec(task, None, Overrides::default())
+            })
+            .unwrap();
+            assert_eq!(p.budget, "medium");
+            let sizes: Vec<usize> = p.groups.iter().map(|g| g.set_size).collect();
+            assert_eq!(sizes, m.sizes, "{task}");
+            for g in &p.groups {
+                assert_eq!(g.comparison, "sizes");
+                assert_eq!((g.runs, g.generations), (m.runs, m.generations));
+                assert_eq!(g.patience, m.patience, "{task}: a fixed patience");
+                assert!(g.stop_at_threshold);
+            }
+            assert!(p
+                .runs
+                .iter()
+                .all(|r| r.config.run.patience == Patience::Fixed(m.patience)));
+        }
+        // A --patience given wins.
+        let p = plan(&PlanSpec {
+            budget: Budget::Medium,
+            ..spec(
+                registry::HOPPER,
+                None,
+                Overrides {
+                    patience: Some(40),
+                    ..Overrides::default()
+                },
+            )
+        })
+        .unwrap();
+        assert!(p.groups.iter().all(|g| g.patience == 40));
+        // CartPole has none, and a comparison is refused with the reason.
+        let e = plan(&PlanSpec {
+            budget: Budget::Medium,
+            ..spec(registry::CARTPOLE, None, Overrides::default())
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("not defined for cartpole"), "{e}");
+        let e = plan(&PlanSpec {
+            budget: Budget::Medium,
+            only: Some(vec![Comparison::Evaluations]),
+            ..spec(registry::BIPED, None, Overrides::default())
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("does not plan"), "{e}");
+    }
+
+    #[test]
+    fn fig_5_with_the_threshold_stop_is_planned_only_with_the_comparison() {
+        let p = plan(&PlanSpec {
+            budget: Budget::Paper,
+            runs: Some(2),
+            only: Some(vec![Comparison::Evaluations]),
+            compare_threshold_stop: true,
+            ..spec(registry::CARTPOLE, None, Overrides::default())
+        })
+        .unwrap();
+        assert_eq!(p.groups.len(), 2);
+        for g in &p.groups {
+            assert!(g.stop_at_threshold, "{}", g.group);
+            assert_eq!(g.max_evaluations, Some(200 * 18 * 64));
+        }
+        let e = plan(&PlanSpec {
+            budget: Budget::Paper,
+            only: Some(vec![Comparison::Sizes]),
+            compare_threshold_stop: true,
+            ..spec(registry::CARTPOLE, None, Overrides::default())
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--compare-threshold-stop"), "{e}");
     }
 
     #[test]
