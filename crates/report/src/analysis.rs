@@ -999,38 +999,36 @@ fn pair(
     }
     let claims = {
         use verdict::{Expect, Measure};
-        let names = ["baseline", "proposed"];
-        let mut rows = Vec::new();
-        if grid {
-            for (s, set) in SET_NAMES.iter().enumerate() {
-                rows.push(claim(
-                    &format!("proposed → better {set} fitness"),
-                    Expect::Smaller,
-                    Measure::Fitness,
-                    (b, &figures::set_values(&b.runs, s)),
-                    (p, &figures::set_values(&p.runs, s)),
-                    names,
-                ));
-            }
-            rows.push(claim(
-                "proposed → more morphologies handled well",
-                Expect::Larger,
-                Measure::Handled,
-                (b, &figures::handled_values(&b.runs)),
-                (p, &figures::handled_values(&p.runs)),
-                names,
-            ));
-        }
-        for (label, key) in &body_sets {
-            rows.push(claim(
-                &format!("proposed → better {label} fitness"),
-                Expect::Smaller,
-                Measure::Fitness,
-                (b, &bodysets::set_values(&b.runs, key)),
-                (p, &bodysets::set_values(&p.runs, key)),
-                names,
-            ));
-        }
+        // One claim per measure tested above: the proposed method better than the baseline.
+        let handled_first = tests.iter().position(|t| t.a.starts_with("handled well"));
+        let rows = tests
+            .iter()
+            .zip(&samples)
+            .enumerate()
+            .map(|(k, (t, (xp, xb)))| {
+                let (text, expect, measure) = if Some(k) == handled_first {
+                    (
+                        "proposed → more morphologies handled well".to_string(),
+                        Expect::Larger,
+                        Measure::Handled,
+                    )
+                } else {
+                    (
+                        format!("proposed → better {}", t.a),
+                        Expect::Smaller,
+                        Measure::Fitness,
+                    )
+                };
+                claim(
+                    &text,
+                    expect,
+                    measure,
+                    (b, xb),
+                    (p, xp),
+                    ["baseline", "proposed"],
+                )
+            })
+            .collect();
         Claims {
             rows,
             ends: vec![(p.id.clone(), p.ends()), (b.id.clone(), b.ends())],
