@@ -240,7 +240,6 @@ impl Claims {
 }
 
 /// Decide `claim`: `measure` moves from `a`'s values to `b`'s as `expect` says.
-#[allow(clippy::too_many_arguments)]
 fn claim(
     claim: &str,
     expect: verdict::Expect,
