@@ -489,7 +489,7 @@ fn grid(a: args::GridArgs) -> Result<()> {
             .iter()
             .map(|p| p.column_with_unit())
             .collect();
-        outln!("body,{}", cols.join(","))?;
+        outln!("{},{}", morph::bodies::INDEX_COLUMN, cols.join(","))?;
         for (k, b) in set.bodies.iter().enumerate() {
             let v: Vec<String> = b.values().iter().map(f64::to_string).collect();
             outln!("{k},{}", v.join(","))?;

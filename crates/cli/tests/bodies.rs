@@ -461,3 +461,34 @@ fn a_lattice_order_is_the_order_the_incremental_schedule_visits_the_bodies_in() 
     .unwrap_err();
     assert!(e.contains("--lattice"), "{e}");
 }
+
+#[test]
+fn what_grid_writes_for_a_body_set_the_bodies_flag_reads_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let grid = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_generalist"))
+            .arg("grid")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "grid {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let written = grid(&["--task", "ant", "--space", "per-leg", "--sample", "3:7"]);
+    assert!(written.starts_with("body,"), "{written}");
+    let file = tmp.path().join("bodies.csv");
+    std::fs::write(&file, &written).unwrap();
+    let read_back = grid(&[
+        "--task",
+        "ant",
+        "--space",
+        "per-leg",
+        "--bodies",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(read_back, written, "the same bodies, in the same order");
+}

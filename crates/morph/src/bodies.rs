@@ -18,6 +18,10 @@ use crate::{Error, Morphology};
 /// Most bodies a set may hold (a bound checked before anything is allocated).
 pub const MAX_BODIES: usize = 1_000_000;
 
+/// The index column `generalist grid` writes before a body set's parameters; a body file may
+/// hold it (its cells are row numbers, not body values).
+pub const INDEX_COLUMN: &str = "body";
+
 /// One axis of a lattice: `count` values from `start` in increments of `step`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
@@ -430,9 +434,21 @@ impl BodySet {
                 columns(info)
             )));
         };
-        // order[c] = the parameter of column c.
-        let mut order = Vec::new();
+        // order[c] = the parameter of column c; `None` for the index column `body` that
+        // `generalist grid` writes (a row label: read as a whole number, not as a body value).
+        let mut order: Vec<Option<usize>> = Vec::new();
         for (c, name) in header.split(',').map(str::trim).enumerate() {
+            if name == INDEX_COLUMN {
+                if order.contains(&None) {
+                    return Err(at(
+                        hline,
+                        Some(c + 1),
+                        format!("column `{name}` given twice"),
+                    ));
+                }
+                order.push(None);
+                continue;
+            }
             let Some((p, _)) = info.param(name) else {
                 return Err(at(
                     hline,
@@ -444,16 +460,16 @@ impl BodySet {
                     ),
                 ));
             };
-            if order.contains(&p) {
+            if order.contains(&Some(p)) {
                 return Err(at(
                     hline,
                     Some(c + 1),
                     format!("column `{name}` given twice"),
                 ));
             }
-            order.push(p);
+            order.push(Some(p));
         }
-        if let Some(missing) = (0..info.params.len()).find(|p| !order.contains(p)) {
+        if let Some(missing) = (0..info.params.len()).find(|p| !order.contains(&Some(*p))) {
             return Err(at(
                 hline,
                 None,
@@ -480,6 +496,19 @@ impl BodySet {
                 ));
             }
             for (c, (cell, &p)) in cells.iter().zip(&order).enumerate() {
+                let Some(p) = p else {
+                    if cell.parse::<u64>().is_err() {
+                        return Err(at(
+                            line,
+                            Some(c + 1),
+                            format!(
+                                "`{cell}` is not a row number (the `{INDEX_COLUMN}` column \
+                                 labels the rows with whole numbers; drop it or fix the cell)"
+                            ),
+                        ));
+                    }
+                    continue;
+                };
                 let param = &info.params[p];
                 let v: f64 = cell.parse().map_err(|_| {
                     at(
@@ -823,6 +852,32 @@ mod tests {
             );
         }
         assert!(LatticeOrder::from_str("pole_mass,,cart_mass").is_err());
+    }
+
+    #[test]
+    fn the_index_column_grid_writes_is_read_as_row_labels() {
+        let text = "body,pole_mass,pole_half_length,cart_mass\n0,0.1,0.5,1.0\n1,0.2,0.5,1.0\n";
+        let set = BodySet::parse_csv(CARTPOLE, 1, text, "g.csv").unwrap();
+        assert_eq!(set.bodies.len(), 2);
+        assert_eq!(set.bodies[1][0], 0.2);
+        // Anywhere in the header, and the bodies are the same.
+        let moved = "pole_mass,pole_half_length,cart_mass,body\n0.1,0.5,1.0,0\n0.2,0.5,1.0,1\n";
+        assert_eq!(
+            BodySet::parse_csv(CARTPOLE, 1, moved, "g.csv")
+                .unwrap()
+                .bodies,
+            set.bodies
+        );
+        let bad = |text: &str| err(BodySet::parse_csv(CARTPOLE, 1, text, "g.csv"));
+        let e = bad("body,pole_mass,pole_half_length,cart_mass\nx,0.1,0.5,1.0\n");
+        assert!(
+            e.contains("line 2, column 1") && e.contains("not a row number"),
+            "{e}"
+        );
+        let e = bad("body,pole_mass,body,pole_half_length,cart_mass\n0,0.1,0,0.5,1.0\n");
+        assert!(e.contains("column 3") && e.contains("given twice"), "{e}");
+        let e = bad("body,pole_mass,pole_half_length\n0,0.1,0.5\n");
+        assert!(e.contains("missing column `cart_mass"), "{e}");
     }
 
     #[test]
