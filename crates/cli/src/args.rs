@@ -228,9 +228,10 @@ pub struct EvaluateArgs {
     /// nearest body in units normalised by each parameter's span).
     #[command(flatten)]
     pub body_set: BodySetFlags,
-    /// Body space of --bodies, --lattice or --sample.
-    #[arg(long, default_value = "paper")]
-    pub space: String,
+    /// Body space of --bodies, --lattice or --sample [default: the space the file's columns
+    /// name, else the run's learning space, else paper]
+    #[arg(long)]
+    pub space: Option<String>,
     /// Name of the body set's files [default: the file's stem, else lattice or sample]
     #[arg(long)]
     pub name: Option<String>,

@@ -91,6 +91,10 @@ where
         Command::Evolve(a) => evolve(*a, interrupt),
         Command::Evaluate(a) => match a.body_set.selection() {
             Some(sel) => evaluate_bodies(&a, &sel, &interrupt),
+            None if a.space.is_some() => Err(anyhow::anyhow!(
+                "--space says which space a body set (--bodies, --lattice, --sample) is read \
+                 in; without one it means nothing: drop it, or give the body set"
+            )),
             None => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
         },
         Command::Spaces(a) => spaces(a).map(|()| Exit::Done),
@@ -250,7 +254,8 @@ fn evaluate_bodies(
 ) -> Result<Exit> {
     let run = &a.run_dir;
     let manifest: runfmt::Manifest<experiment::ExperimentConfig> = runfmt::Manifest::read(run)?;
-    let set = morph::BodySet::select(manifest.config.task, &a.space, sel)?;
+    let space = experiment::bodies::scoring_space(&manifest.config, a.space.as_deref(), sel)?;
+    let set = morph::BodySet::select(manifest.config.task, &space, sel)?;
     let name = a.name.clone().unwrap_or_else(|| sel.default_name());
     let pool = experiment::pool(a.run.threads)?;
     let display = Display::new(run.display().to_string(), a.run.quiet, a.run.log_every);

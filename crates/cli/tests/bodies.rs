@@ -492,3 +492,65 @@ fn what_grid_writes_for_a_body_set_the_bodies_flag_reads_back() {
     ]);
     assert_eq!(read_back, written, "the same bodies, in the same order");
 }
+
+#[test]
+fn evaluate_reads_a_body_set_in_the_space_its_file_or_its_run_names() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("cart");
+    let r = run.to_str().unwrap();
+    gen(&[
+        "evolve",
+        "--task",
+        "cartpole",
+        "--space",
+        "cart-mass",
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
+        "--generations",
+        "4",
+        "--threshold",
+        "1e9",
+        "--seed",
+        "4",
+        "--threads",
+        "1",
+        "-q",
+        "--out",
+        r,
+    ])
+    .unwrap();
+    // A file with the cart-mass space's columns, and no --space: read in that space.
+    let file = tmp.path().join("heavy.csv");
+    std::fs::write(
+        &file,
+        "body,pole_mass_kg,pole_half_length_m,cart_mass_kg\n0,0.1,0.5,2.0\n1,0.2,0.6,3.0\n",
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    gen(&["evaluate", r, "--bodies", f, "-q"]).unwrap();
+    let scores = read(run.join("eval/bodies-heavy-scores.csv"));
+    assert!(scores.contains(",cart_mass_kg,"), "{scores}");
+    assert_eq!(scores.lines().count(), 3, "{scores}");
+    // A lattice and no --space: the run's own learning space (three axes).
+    gen(&[
+        "evaluate",
+        r,
+        "--lattice",
+        "0.1:0.1:2,0.5:0.1:1,1.5:0.5:1",
+        "--name",
+        "near",
+        "-q",
+    ])
+    .unwrap();
+    assert!(read(run.join("eval/bodies-near-scores.csv")).contains(",cart_mass_kg,"));
+    // A --space the file's columns contradict is refused, naming both; nothing is written.
+    let e = gen(&[
+        "evaluate", r, "--bodies", f, "--space", "paper", "--name", "x", "-q",
+    ])
+    .unwrap_err();
+    assert!(e.contains("`paper`") && e.contains("`cart-mass`"), "{e}");
+    assert!(!run.join("eval/bodies-x-scores.csv").exists());
+    // --space without a body set means nothing.
+    let e = gen(&["evaluate", r, "--space", "cart-mass", "-q"]).unwrap_err();
+    assert!(e.contains("means nothing"), "{e}");
+}

@@ -13,6 +13,40 @@ use registry::Task;
 
 use crate::Error;
 
+/// The body space a body set is read in to score `config`'s run (`generalist evaluate RUN
+/// --bodies/--lattice/--sample`): the space `given`; else, for a file, the space its header's
+/// columns name; else the run's learning space, or the paper's. A `given` space that a file's
+/// columns contradict is refused, naming both.
+///
+/// # Errors
+/// [`Error::Config`] for the contradiction; a file that cannot be read.
+pub fn scoring_space(
+    config: &crate::ExperimentConfig,
+    given: Option<&str>,
+    selection: &morph::Selection,
+) -> Result<String, Error> {
+    let named = match selection {
+        morph::Selection::File(path) => BodySet::space_of_file(config.task, path)?,
+        _ => None,
+    };
+    match (given, named) {
+        (Some(g), Some(n)) if g != n => Err(Error::Config {
+            origin: "--space".into(),
+            message: format!(
+                "is `{g}`, but the file's columns are those of {}'s space `{n}`: drop --space \
+                 or give `{n}`",
+                config.task
+            ),
+        }),
+        (Some(g), _) => Ok(g.to_string()),
+        (None, Some(n)) => Ok(n.to_string()),
+        (None, None) => Ok(config
+            .bodies
+            .as_ref()
+            .map_or_else(|| registry::space::PAPER.to_string(), |b| b.space.clone())),
+    }
+}
+
 /// The learning bodies of a body-set run (the configuration's `bodies`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -597,6 +597,43 @@ impl BodySet {
         }
     }
 
+    /// The name of `task`'s body space whose columns a body file's header names exactly (the
+    /// `body` row-number column aside), read from the file's first line that is neither blank
+    /// nor a comment (within its first MiB); `None` when no space's columns are those.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] when the file cannot be read.
+    pub fn space_of_file(task: Task, path: &Path) -> Result<Option<&'static str>, Error> {
+        use std::io::{BufRead, Read};
+        let bad = |e: std::io::Error| {
+            Error::BadBodies(format!("{}: cannot be read: {e}", path.display()))
+        };
+        let file = std::fs::File::open(path).map_err(bad)?;
+        for line in std::io::BufReader::new(file.take(1 << 20)).lines() {
+            let line = line.map_err(bad)?;
+            let l = line.trim();
+            if !l.is_empty() && !l.starts_with('#') {
+                return Ok(Self::space_of_header(task, l));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The name of `task`'s body space whose columns `header` names exactly (any order, with
+    /// or without units, the `body` row-number column aside).
+    pub fn space_of_header(task: Task, header: &str) -> Option<&'static str> {
+        let names: Vec<&str> = header
+            .split(',')
+            .map(str::trim)
+            .filter(|n| *n != INDEX_COLUMN)
+            .collect();
+        task.info()
+            .spaces
+            .iter()
+            .find(|s| names.len() == s.params.len() && names.iter().all(|n| s.param(n).is_some()))
+            .map(|s| s.name)
+    }
+
     /// The space's registry entry.
     pub fn space_info(&self) -> &'static BodySpace {
         &self.task.info().spaces[self.space]
