@@ -15,6 +15,16 @@ use registry::{BodySpace, Task};
 
 use crate::{Error, Morphology};
 
+/// `v` as a person writes it: `1e308`, not its 309 digits (`2.5e-7` likewise); other values
+/// as Rust prints them.
+pub(crate) fn shown(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Most bodies a set may hold (a bound checked before anything is allocated).
 pub const MAX_BODIES: usize = 1_000_000;
 
@@ -417,6 +427,8 @@ impl BodySet {
     /// As [`read_csv`](Self::read_csv).
     pub fn parse_csv(task: Task, space: usize, text: &str, origin: &str) -> Result<Self, Error> {
         let info = Self::lookup(task, space)?;
+        // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let at = |line: usize, col: Option<usize>, what: String| {
             Error::BadBodies(match col {
                 Some(c) => format!("{origin}, line {line}, column {c}: {what}"),
@@ -523,8 +535,10 @@ impl BodySet {
                         line,
                         Some(c + 1),
                         format!(
-                            "{} = {v} is outside its range [{lo}, {hi}] {}",
-                            param.column, param.unit
+                            "{} = {} is outside its range [{lo}, {hi}] {}",
+                            param.column,
+                            shown(v),
+                            param.unit
                         ),
                     ));
                 }
@@ -889,6 +903,28 @@ mod tests {
             );
         }
         assert!(LatticeOrder::from_str("pole_mass,,cart_mass").is_err());
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_no_column_and_huge_values_read_as_written() {
+        let text = "\u{feff}pole_mass,pole_half_length,cart_mass\n0.1,0.5,1.0\n";
+        assert_eq!(
+            BodySet::parse_csv(CARTPOLE, 1, text, "bom.csv")
+                .unwrap()
+                .bodies
+                .len(),
+            1
+        );
+        let e = err(BodySet::parse_csv(
+            CARTPOLE,
+            1,
+            "pole_mass,pole_half_length,cart_mass\n1e308,0.5,1.0\n",
+            "big.csv",
+        ));
+        assert!(e.contains("pole_mass = 1e308 is outside"), "{e}");
+        assert_eq!(shown(2.5e-7), "2.5e-7");
+        assert_eq!(shown(0.25), "0.25");
+        assert_eq!(shown(2000.0), "2000");
     }
 
     #[test]
