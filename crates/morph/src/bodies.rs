@@ -323,6 +323,25 @@ impl BodySet {
             .ok_or_else(|| {
                 Error::BadBodies(format!("a lattice holds at most {MAX_BODIES} bodies"))
             })?;
+        // Every axis must give distinct values, or the lattice repeats bodies (a step of 0,
+        // or one below the precision the values are cleaned to).
+        for (a, param) in axes.iter().zip(info.params) {
+            let mut v: Vec<f64> = (0..a.count)
+                .map(|k| crate::grid::clean(a.start + k as f64 * a.step))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            if let Some(w) = v.windows(2).find(|w| w[0] == w[1]) {
+                return Err(Error::BadBodies(format!(
+                    "the lattice axis of {} (start {}, step {}, {} values) gives {} twice: \
+                     give a step that separates its values, or a count of 1",
+                    param.column,
+                    shown(a.start),
+                    shown(a.step),
+                    a.count,
+                    shown(w[0])
+                )));
+            }
+        }
         let mut bodies = Vec::with_capacity(total);
         let mut idx = vec![0usize; axes.len()];
         let mut values = vec![0.0; axes.len()];
@@ -903,6 +922,29 @@ mod tests {
             );
         }
         assert!(LatticeOrder::from_str("pole_mass,,cart_mass").is_err());
+    }
+
+    #[test]
+    fn a_lattice_axis_that_repeats_a_value_is_refused_before_any_body_is_made() {
+        for step in [0.0, 1e-17] {
+            let axes = [
+                Axis {
+                    start: 0.1,
+                    step,
+                    count: 3,
+                },
+                Axis {
+                    start: 0.5,
+                    step: 0.1,
+                    count: 1,
+                },
+            ];
+            let e = err(BodySet::lattice(CARTPOLE, 0, &axes));
+            assert!(
+                e.contains("pole_mass") && e.contains("twice"),
+                "{step}: {e}"
+            );
+        }
     }
 
     #[test]
