@@ -799,17 +799,18 @@ pub const TABLE: &[TaskInfo] = &[
     },
 ];
 
-/// The Biped's medium budget (`docs/fidelity.md`, "Medium-budget studies"): planned for a
-/// cluster; at ≈ 16 core-hours it does not fit 2 cores.
+/// The Biped's medium budget (`docs/fidelity.md`, "Locomotion studies that decide"): seed 1
+/// passes 100 at generation 170 after a 110-generation stall; planned for a cluster (≈ 20
+/// core-hours, it does not fit 2 cores).
 const BIPED_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     runs: 10,
     sizes: &[1, 16],
-    generations: 1000,
-    patience: 60,
+    generations: 500,
+    patience: 150,
     floor: 100,
 });
 
-/// Ant's medium budget (`docs/fidelity.md`, "Medium-budget studies"): planned for a cluster;
+/// Ant's medium budget (`docs/fidelity.md`, "Locomotion studies that decide"): planned for a cluster;
 /// at ≈ 16 core-hours (every Ant episode runs all 1000 steps) it does not fit 2 cores.
 const ANT_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     runs: 10,
@@ -819,7 +820,7 @@ const ANT_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     floor: 500,
 });
 
-/// Walker2d's medium budget (`docs/fidelity.md`, "Medium-budget studies").
+/// Walker2d's medium budget (`docs/fidelity.md`, "Locomotion studies that decide").
 const WALKER2D_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     runs: 10,
     sizes: &[1, 16],
@@ -828,7 +829,7 @@ const WALKER2D_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     floor: 1000,
 });
 
-/// Hopper's medium budget (`docs/fidelity.md`, "Medium-budget studies").
+/// Hopper's medium budget (`docs/fidelity.md`, "Locomotion studies that decide").
 const HOPPER_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     runs: 10,
     sizes: &[1, 16],
