@@ -42,6 +42,31 @@ fn small_run(dir: &Path) {
 }
 
 /// `column -> values` of a CSV with a header.
+/// Evolve a CartPole run into `out` on the 2×2×2 lattice of the `cart-mass` space (seed 4, no
+/// threshold stop within reach), with `extra` evolve flags.
+fn learn_cart_lattice(threads: &str, out: &str, extra: &[&str]) -> Result<(), String> {
+    let mut args = vec![
+        "evolve",
+        "--task",
+        "cartpole",
+        "--space",
+        "cart-mass",
+        "--lattice",
+        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
+        "--threshold",
+        "1e9",
+        "--seed",
+        "4",
+        "--threads",
+        threads,
+        "-q",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    gen(&args)
+}
+
 fn column(csv: &str, name: &str) -> Vec<String> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -245,30 +270,9 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_reported_on_them() {
     let run = runs.join("cart");
     let r = run.to_str().unwrap();
     let go = |threads: &str, out: &str, extra: &[&str]| {
-        let mut args = vec![
-            "evolve",
-            "--task",
-            "cartpole",
-            "--space",
-            "cart-mass",
-            "--lattice",
-            "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
-            "--schedule",
-            "walk1",
-            "--generations",
-            "8",
-            "--threshold",
-            "1e9",
-            "--seed",
-            "4",
-            "--threads",
-            threads,
-            "-q",
-            "--out",
-            out,
-        ];
+        let mut args = vec!["--schedule", "walk1", "--generations", "8"];
         args.extend_from_slice(extra);
-        gen(&args)
+        learn_cart_lattice(threads, out, &args)
     };
     go("1", r, &[]).unwrap();
     let twin = runs.join("twin");
@@ -498,27 +502,7 @@ fn evaluate_reads_a_body_set_in_the_space_its_file_or_its_run_names() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("cart");
     let r = run.to_str().unwrap();
-    gen(&[
-        "evolve",
-        "--task",
-        "cartpole",
-        "--space",
-        "cart-mass",
-        "--lattice",
-        "0.1:0.1:2,0.5:0.2:2,0.8:0.4:2",
-        "--generations",
-        "4",
-        "--threshold",
-        "1e9",
-        "--seed",
-        "4",
-        "--threads",
-        "1",
-        "-q",
-        "--out",
-        r,
-    ])
-    .unwrap();
+    learn_cart_lattice("1", r, &["--generations", "4"]).unwrap();
     // A file with the cart-mass space's columns, and no --space: read in that space.
     let file = tmp.path().join("heavy.csv");
     std::fs::write(
