@@ -3,7 +3,7 @@
 //!
 //! **Backends** ([`Backend`]): [`Backend::Pybox2d23`] is pybox2d's Box2D 2.3.0 core — the
 //! physics gym, gymnasium and the paper ran, bit for bit — compiled from its source archive when
-//! that was present at build time (`cargo xtask deps` fetches it); it is the default when built.
+//! that was present at build time (`cargo xtask deps` fetches it); it is the default.
 //! [`Backend::Debian241`] is the system Box2D 2.4.1, always built, whose joint solver differs.
 //! [`World::new`] picks the backend at run time; the API is the same for both.
 //!
@@ -28,113 +28,74 @@ use std::fmt;
 use std::ptr::NonNull;
 
 use box2d_sys as ffi;
-use serde::{Deserialize, Serialize};
 
 /// The raw shim bindings, for benchmarks that measure this layer's overhead.
 pub use box2d_sys as sys;
 
 pub use ffi::{B2ShimBodyState as BodyState, B2ShimJointState as JointState, B2ShimRay as Ray};
 
-/// Which Box2D build a [`World`] runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Backend {
-    /// pybox2d's Box2D 2.3.0 (the `box2d-py` 2.3.8 core, `b2_maxPolygonVertices` 16), compiled
-    /// by `box2d-sys` at `-O2 -ffp-contract=off`: the physics of gym, gymnasium and the paper.
-    /// Serialised as `"pybox2d"`.
-    #[serde(rename = "pybox2d")]
-    Pybox2d23,
-    /// Debian's system Box2D 2.4.1 (`libbox2d-dev`). Serialised as `"debian"`.
-    #[serde(rename = "debian")]
-    Debian241,
-}
+/// Which Box2D build a [`World`] runs on (the name a configuration holds; see
+/// [`BackendExt`] for what this build has).
+pub use registry::Box2dBackend as Backend;
 
-impl Backend {
-    /// Both backends, the paper's first.
-    pub const ALL: [Backend; 2] = [Backend::Pybox2d23, Backend::Debian241];
-
-    /// The backends this build has, the default first.
-    pub fn available() -> &'static [Backend] {
-        if ffi::PYBOX2D23.is_some() {
-            &Self::ALL
-        } else {
-            &Self::ALL[1..]
-        }
-    }
-
-    /// Whether this build has this backend ([`Backend::Debian241`] always; the 2.3 one when its
-    /// source archive was there at build time).
-    pub fn is_available(self) -> bool {
-        self.api().is_ok()
-    }
-
-    /// The configuration name: `pybox2d` or `debian`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Backend::Pybox2d23 => "pybox2d",
-            Backend::Debian241 => "debian",
-        }
-    }
-
+/// What this build knows of each [`Backend`]: whether it has it, its version, its raw table.
+pub trait BackendExt: Sized {
+    /// The backends this build has, the paper's first.
+    fn available() -> &'static [Backend];
+    /// Whether this build has this backend ([`Backend::Debian241`] always; the 2.3 one when
+    /// its source archive was there at build time).
+    fn is_available(&self) -> bool;
     /// The Box2D version, when built: e.g. `2.3.0 (pybox2d box2d-py 2.3.8 core)` or `2.4.1`.
-    pub fn version(self) -> Option<String> {
-        match self {
-            Backend::Pybox2d23 => ffi::PYBOX2D_VERSION.map(str::to_string),
-            Backend::Debian241 => Some(ffi::LIB_VERSION.to_string()),
-        }
-    }
-
-    fn api(self) -> Result<&'static ffi::Api, Error> {
-        match self {
-            Backend::Pybox2d23 => ffi::PYBOX2D23.ok_or(Error::BackendUnavailable(self)),
-            Backend::Debian241 => Ok(&ffi::DEBIAN241),
-        }
-    }
-
+    fn version(self) -> Option<String>;
     /// The raw function table of this backend, for benchmarks that bypass this layer.
     ///
     /// # Errors
     /// [`Error::BackendUnavailable`] when this build does not have it.
-    pub fn sys_api(self) -> Result<&'static ffi::Api, Error> {
-        self.api()
-    }
-
+    fn sys_api(self) -> Result<&'static ffi::Api, Error>;
     /// Initialise this backend's process-global contact registry (once, under a
     /// `std::call_once`; [`World::new`] does it too) and report whether it is ready. Safe to
     /// call from any thread.
     ///
     /// # Errors
     /// [`Error::BackendUnavailable`].
-    pub fn contact_registry_ready(self) -> Result<bool, Error> {
-        let api = self.api()?;
+    fn contact_registry_ready(self) -> Result<bool, Error>;
+}
+
+fn api(backend: Backend) -> Result<&'static ffi::Api, Error> {
+    match backend {
+        Backend::Pybox2d23 => ffi::PYBOX2D23.ok_or(Error::BackendUnavailable(backend)),
+        Backend::Debian241 => Ok(&ffi::DEBIAN241),
+    }
+}
+
+impl BackendExt for Backend {
+    fn available() -> &'static [Backend] {
+        if ffi::PYBOX2D23.is_some() {
+            &Backend::ALL
+        } else {
+            &Backend::ALL[1..]
+        }
+    }
+
+    fn is_available(&self) -> bool {
+        api(*self).is_ok()
+    }
+
+    fn version(self) -> Option<String> {
+        match self {
+            Backend::Pybox2d23 => ffi::PYBOX2D_VERSION.map(str::to_string),
+            Backend::Debian241 => Some(ffi::LIB_VERSION.to_string()),
+        }
+    }
+
+    fn sys_api(self) -> Result<&'static ffi::Api, Error> {
+        api(self)
+    }
+
+    fn contact_registry_ready(self) -> Result<bool, Error> {
+        let api = api(self)?;
         // SAFETY: no arguments; the shim initialises the registry under std::call_once.
         Ok(unsafe { (api.contact_registry_ready)() })
-    }
-}
-
-impl Default for Backend {
-    /// [`Backend::Pybox2d23`] when this build has it, else [`Backend::Debian241`].
-    fn default() -> Self {
-        Self::available()[0]
-    }
-}
-
-impl fmt::Display for Backend {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Backend {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "pybox2d" => Ok(Backend::Pybox2d23),
-            "debian" => Ok(Backend::Debian241),
-            _ => Err(format!(
-                "unknown Box2D backend `{s}`: expected `pybox2d` (pybox2d's Box2D 2.3, the \
-                 paper's) or `debian` (the system Box2D 2.4.1)"
-            )),
-        }
     }
 }
 
@@ -471,7 +432,7 @@ impl World {
     /// [`Error::BackendUnavailable`] when this build lacks `backend`, [`Error::BadArgument`]
     /// for a non-finite or absurd gravity, [`Error::OutOfMemory`].
     pub fn new(backend: Backend, gravity: [f32; 2]) -> Result<Self, Error> {
-        let api = backend.api()?;
+        let api = api(backend)?;
         for g in gravity {
             in_range("gravity", g, -MAX_FORCE, MAX_FORCE, "m/s²")?;
         }

@@ -4,7 +4,7 @@
 
 use std::io::Write;
 
-use crate::Backend;
+use crate::{Backend, BackendExt};
 
 /// How to get the backend, in every skip and failure message.
 const INSTALL: &str = "install with `cargo xtask deps`, which fetches its source archive, then \

@@ -128,11 +128,12 @@ pub struct ConfigFlags {
     /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
     /// [default: pybox2d when built]
     #[arg(long, value_parser = parse_backend)]
-    pub box2d: Option<box2d::Backend>,
+    pub box2d: Option<registry::Box2dBackend>,
 }
 
-fn parse_backend(s: &str) -> Result<box2d::Backend, String> {
-    s.parse::<box2d::Backend>().map_err(|e| e.to_string())
+fn parse_backend(s: &str) -> Result<registry::Box2dBackend, String> {
+    s.parse::<registry::Box2dBackend>()
+        .map_err(|e| e.to_string())
 }
 
 impl ConfigFlags {

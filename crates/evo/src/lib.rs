@@ -7,6 +7,8 @@
 #![warn(missing_docs)]
 
 pub mod expm;
+pub mod mlp;
+pub use mlp::{Mlp, NetworkVariant};
 pub mod xnes;
 pub use xnes::{Best, GenerationStats, Population, Termination, Xnes, XnesError, XnesOptions};
 

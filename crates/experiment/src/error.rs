@@ -74,3 +74,16 @@ impl Error {
         }
     }
 }
+
+impl From<config::Error> for Error {
+    fn from(e: config::Error) -> Self {
+        match e {
+            config::Error::Config { origin, message } => Error::Config { origin, message },
+            config::Error::Morph(e) => Error::Morph(e),
+            other => Error::Config {
+                origin: "the configuration".into(),
+                message: other.to_string(),
+            },
+        }
+    }
+}

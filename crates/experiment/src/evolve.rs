@@ -253,7 +253,7 @@ pub fn start(
     opts: &EvolveOptions,
     observe: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome, Error> {
-    config.validate()?;
+    crate::check_runnable(&config)?;
     if out.exists() {
         if !out.is_dir() {
             return Err(Error::run_dir(out, "exists and is not a directory"));
@@ -365,7 +365,7 @@ pub fn resume(
     let config =
         ExperimentConfig::from_value(manifest.config.0.clone(), Some(manifest.task), &shown)?;
     refuse_contradictions(out, overrides, &config)?;
-    config.validate()?;
+    crate::check_runnable(&config)?;
     let cp: Checkpoint<EvolutionState> = Checkpoint::read(out, &manifest.config_hash)?;
     let cells = config.learning_cells()?;
     let graph = body_graph(&config)?;

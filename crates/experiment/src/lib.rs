@@ -22,8 +22,12 @@
 //! Files are written through the `runfmt` crate (`docs/run-format.md`).
 #![warn(missing_docs)]
 
-pub mod bodies;
-pub mod config;
+/// Body sets as learning sets (the `config` crate's, re-exported).
+pub use ::config::bodies;
+/// The resolved configuration (the `config` crate's, re-exported).
+pub mod config {
+    pub use ::config::resolved::*;
+}
 mod error;
 pub mod evaluator;
 pub mod evolve;
@@ -34,7 +38,7 @@ pub mod signals;
 pub mod slurm;
 pub mod study;
 
-pub use config::{ExperimentConfig, Overrides, ResetPolicy};
+pub use ::config::{ExperimentConfig, Overrides, ResetPolicy};
 pub use error::Error;
 pub use evaluator::{compile_models, pool, ParallelEvaluator};
 pub use evolve::{EvolveOptions, Outcome};
@@ -55,4 +59,27 @@ pub fn versions() -> runfmt::Versions {
         mujoco: sims.mujoco,
         box2d: sims.box2d,
     }
+}
+
+/// Check that this build can run `config`: [`ExperimentConfig::validate`], and the simulators
+/// it asks for are in this build (the Biped's Box2D backend).
+///
+/// # Errors
+/// [`Error::Config`] naming what is missing and how to get it.
+pub fn check_runnable(config: &ExperimentConfig) -> Result<(), Error> {
+    use box2d::BackendExt;
+    config.validate()?;
+    let b = config.options.biped.box2d;
+    if config.task == registry::BIPED && !b.is_available() {
+        return Err(Error::Config {
+            origin: "the configuration".into(),
+            message: format!(
+                "options.biped.box2d is `{}`, which this build does not have (its sources were \
+                 missing when it was built: run `cargo xtask deps` and rebuild), or choose `{}`",
+                b.name(),
+                box2d::Backend::available()[0].name()
+            ),
+        });
+    }
+    Ok(())
 }

@@ -614,17 +614,6 @@ fn load(run: &Path) -> Result<(Manifest<ExperimentConfig>, runfmt::Ensemble), Er
     Ok((manifest, ensemble))
 }
 
-/// The final scores file of the named set `set` of a run of `config`, relative to the run
-/// directory: `eval/SET-scores.csv`, or for a run learned on a body set (whose `learning` and
-/// `default` sets are body sets) `eval/bodies-SET-scores.csv`.
-pub fn scores_file(config: &ExperimentConfig, set: SetKind) -> String {
-    if config.bodies.is_some() {
-        runfmt::paths::body_scores(set.name(), false)
-    } else {
-        runfmt::paths::scores(set, false)
-    }
-}
-
 /// Whether `run`, a run of `config`, has final scores for every set of `sets` and every body
 /// set named in `bodies`.
 pub fn is_evaluated(
@@ -634,7 +623,7 @@ pub fn is_evaluated(
     bodies: &[String],
 ) -> bool {
     sets.iter()
-        .all(|&s| run.join(scores_file(config, s)).is_file())
+        .all(|&s| run.join(config.scores_file(s)).is_file())
         && bodies
             .iter()
             .all(|b| run.join(runfmt::paths::body_scores(b, false)).is_file())

@@ -159,7 +159,7 @@ pub(crate) fn run_evolve<'py>(
     let config = if resume {
         None
     } else {
-        Some(overrides.resolve(None).map_err(exp_err)?)
+        Some(overrides.resolve(None).map_err(|e| exp_err(e.into()))?)
     };
     let progress = progress.map(|p| p.unbind());
     let mut raised: Option<PyErr> = None;

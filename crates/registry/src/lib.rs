@@ -21,7 +21,7 @@ pub mod space;
 pub mod vocab;
 use space::limb;
 pub use space::{BodySpace, MAX_PARAMS, PAPER};
-pub use vocab::{Algo, ScheduleKind, StopReason};
+pub use vocab::{Algo, Box2dBackend, ScheduleKind, StopReason};
 
 /// One body parameter of a task: what it is called, its unit, the values it accepts, the
 /// paper's range of variation for it, and what it sets in the model.

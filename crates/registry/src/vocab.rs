@@ -136,3 +136,52 @@ impl StopReason {
         }
     }
 }
+
+/// Which Box2D build the BipedalWalker runs on: a configuration's choice, named here so that
+/// configurations read and write it without linking Box2D (whether this build has a backend is
+/// the `box2d` crate's `BackendExt`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Box2dBackend {
+    /// pybox2d's Box2D 2.3.0 (the `box2d-py` 2.3.8 core, `b2_maxPolygonVertices` 16), compiled
+    /// by `box2d-sys` at `-O2 -ffp-contract=off`: the physics of gym, gymnasium and the paper,
+    /// and the default. Serialised as `"pybox2d"`.
+    #[default]
+    #[serde(rename = "pybox2d")]
+    Pybox2d23,
+    /// Debian's system Box2D 2.4.1 (`libbox2d-dev`). Serialised as `"debian"`.
+    #[serde(rename = "debian")]
+    Debian241,
+}
+
+impl Box2dBackend {
+    /// Both backends, the paper's first.
+    pub const ALL: [Box2dBackend; 2] = [Box2dBackend::Pybox2d23, Box2dBackend::Debian241];
+
+    /// The configuration name: `pybox2d` or `debian`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Box2dBackend::Pybox2d23 => "pybox2d",
+            Box2dBackend::Debian241 => "debian",
+        }
+    }
+}
+
+impl std::fmt::Display for Box2dBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Box2dBackend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "pybox2d" => Ok(Box2dBackend::Pybox2d23),
+            "debian" => Ok(Box2dBackend::Debian241),
+            _ => Err(format!(
+                "unknown Box2D backend `{s}`: expected `pybox2d` (pybox2d's Box2D 2.3, the \
+                 paper's) or `debian` (the system Box2D 2.4.1)"
+            )),
+        }
+    }
+}

@@ -230,7 +230,7 @@ struct Runner {
 impl Runner {
     fn new(model: &TaskModel, policy: &Mlp, params: &[f64]) -> Result<Runner, Error> {
         let env = model.make_env()?;
-        policy.check(params)?;
+        policy.check(params).map_err(tasks::Error::from)?;
         let [i, h, o] = policy.layout;
         if (i, o) != (env.obs_dim(), env.act_dim()) {
             return Err(Error::request(

@@ -3,7 +3,7 @@
 //!
 //! A group is every run whose resolved configuration is the same once `run.seed` is removed:
 //! the manifest's `config` is read into its typed normal form
-//! ([`experiment::ExperimentConfig::seedless`]: the task's defaults filled in, other tasks'
+//! ([`config::ExperimentConfig::seedless`]: the task's defaults filled in, other tasks'
 //! options dropped, the seed removed) and that document's canonical JSON is hashed, so two runs
 //! are pooled only when nothing but their seed differs, whichever layout their manifests were
 //! written in (a task or an option with a default added since changes no group). A run whose

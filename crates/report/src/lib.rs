@@ -2,7 +2,7 @@
 //!
 //! [`build`] scans a directory tree for finished runs (`docs/run-format.md`), groups them by
 //! their whole configuration without the seed, read into its typed normal form
-//! ([`experiment::ExperimentConfig`]: defaults filled in, other tasks' options dropped), so that
+//! ([`config::ExperimentConfig`]: defaults filled in, other tasks' options dropped), so that
 //! runs of different configurations are never pooled and a run whose configuration this build
 //! cannot read is left out with the reason, never merged; it finds the paper's comparisons among the groups from their configurations
 //! ([`groups`]: the set-size series, the baseline against the proposed method at equal
@@ -51,7 +51,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use experiment::ExperimentConfig;
+use config::ExperimentConfig;
 
 pub use error::Error;
 pub use run::{read_run, read_run_with, Run};
@@ -282,12 +282,12 @@ pub(crate) struct RunMetrics {
     /// The level a morphology counts as handled well at.
     pub threshold: f64,
     /// The run's configuration in its normal form without `run.seed`
-    /// ([`experiment::ExperimentConfig::seedless`]): what runs are pooled by.
+    /// ([`config::ExperimentConfig::seedless`]): what runs are pooled by.
     pub seedless: serde_json::Value,
     /// The body sets it was scored on, by name.
     pub body_sets: Vec<bodysets::BodySetMetrics>,
     /// Its learning bodies, for a run learned on a body set.
-    pub learning: Option<experiment::bodies::LearningBodies>,
+    pub learning: Option<config::bodies::LearningBodies>,
 }
 
 impl RunMetrics {
@@ -499,10 +499,7 @@ pub(crate) fn load_runs(
             }
             let mut missing: Vec<String> = sets
                 .iter()
-                .filter(|s| {
-                    !dir.join(experiment::score::scores_file(&config.0, **s))
-                        .is_file()
-                })
+                .filter(|s| !dir.join(config.0.scores_file(**s)).is_file())
                 .map(|s| {
                     if config.0.bodies.is_some() {
                         format!("bodies-{s}")

@@ -83,13 +83,12 @@ impl Run {
 
 /// A stored configuration (a manifest's or a plan's) read into its typed normal form: the
 /// task's defaults filled in, other tasks' options checked and dropped
-/// ([`experiment::ExperimentConfig::from_value`]); `what` names it in the error.
+/// ([`config::ExperimentConfig::from_value`]); `what` names it in the error.
 ///
 /// # Errors
 /// Why the configuration cannot be read by this build, as text.
-pub fn normal_form(config: &ConfigDoc, what: &str) -> Result<experiment::ExperimentConfig, String> {
-    experiment::ExperimentConfig::from_value(config.0.clone(), None, what)
-        .map_err(|e| e.to_string())
+pub fn normal_form(config: &ConfigDoc, what: &str) -> Result<config::ExperimentConfig, String> {
+    config::ExperimentConfig::from_value(config.0.clone(), None, what).map_err(|e| e.to_string())
 }
 
 /// Read `dir/manifest.json`.

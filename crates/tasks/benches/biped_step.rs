@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use box2d::{sys, Backend};
+use box2d::{sys, Backend, BackendExt};
 use criterion::{criterion_group, criterion_main, Criterion};
 use morph::Morphology;
 use tasks::biped::{BipedModel, BipedOptions, ACT_DIM, LIDAR_RANGE, OBS_DIM};

@@ -18,13 +18,13 @@
 //!   and `qvel` + 0.1·N(0, 1).
 //! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
-use morph::mjcf::{AntLegs, AntSpec};
+pub use config::options::AntOptions;
+use morph::mjcf::AntLegs;
 use morph::Morphology;
 use mujoco::{Data, Model};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use serde::{Deserialize, Serialize};
 
 use crate::locomotion::{
     self, body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms,
@@ -81,51 +81,6 @@ pub const REFERENCE_QVEL: [f64; 14] = [
     -0.09217253762584195,
     -0.045772582566733916,
 ];
-
-/// Ant fidelity switches; the defaults are the authors' settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct AntOptions {
-    /// How the body's MJCF is written (torso start height 2.0 as in the authors' files, gym's
-    /// 0.75; buffer sizes; render-only elements).
-    pub spec: AntSpec,
-    /// Healthy torso-z range, inclusive. Authors: `[0.2, 5.0]`; gym's default `[0.2, 1.0]`.
-    pub healthy_z_range: [f64; 2],
-    /// Reward per step while healthy. Authors: 0; gym's default 1.
-    pub healthy_reward: f64,
-    /// Weight of `Σa²`. Both: 0.5.
-    pub ctrl_cost_weight: f64,
-    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
-    /// `cacc`/`cfrc_*`, which the v4 observation without contact forces never reads, so the
-    /// trajectory is identical either way (tested); off by default.
-    pub rne_post_constraint: bool,
-}
-
-impl Default for AntOptions {
-    fn default() -> Self {
-        AntOptions {
-            spec: AntSpec::default(),
-            healthy_z_range: [0.2, 5.0],
-            healthy_reward: 0.0,
-            ctrl_cost_weight: 0.5,
-            rne_post_constraint: false,
-        }
-    }
-}
-
-impl AntOptions {
-    /// Gym 0.26.2's `Ant-v4` defaults: gym's file (torso at 0.75), healthy z `[0.2, 1.0]`,
-    /// healthy reward 1, `mj_rnePostConstraint` after each step.
-    pub fn gym() -> Self {
-        AntOptions {
-            spec: AntSpec::gym(),
-            healthy_z_range: [0.2, 1.0],
-            healthy_reward: 1.0,
-            ctrl_cost_weight: 0.5,
-            rne_post_constraint: true,
-        }
-    }
-}
 
 /// The MJCF text of the Ant body `m` under `opts` (what `generalist model --task ant` prints).
 ///

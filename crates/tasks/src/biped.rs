@@ -18,18 +18,17 @@
 //! both). Every reset builds a fresh Box2D world, as the authors' fresh-env-per-evaluation does,
 //! so an episode never depends on the ones before it.
 
+pub use config::options::{BipedOptions, BipedTerrain, BipedWorld};
 use std::sync::Arc;
 
-use box2d::{Backend, BodyHandle, JointHandle, Material, Ray, RevoluteDef, World};
+use box2d::{BackendExt, BodyHandle, JointHandle, Material, Ray, RevoluteDef, World};
 use morph::biped::{
-    BipedLegs, BipedSpec, FixtureSpec, HipAnchor, JointSpec, GROUND_CATEGORY, SCALE,
-    TERRAIN_FRICTION, TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD,
-    TERRAIN_STEP,
+    BipedLegs, BipedSpec, FixtureSpec, JointSpec, GROUND_CATEGORY, SCALE, TERRAIN_FRICTION,
+    TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP,
 };
 use morph::Morphology;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 use crate::{check_len, Env, Error, Reset, Step};
 
@@ -271,57 +270,6 @@ pub const REFERENCE_TERRAIN_Y: [f64; TERRAIN_LENGTH] = [
     3.3917840511188624,
     3.385954677118604,
 ];
-
-/// Which terrain a [`Reset::Seeded`] episode runs on. ([`Reset::Reference`] always uses
-/// [`REFERENCE_TERRAIN_Y`] and [`REFERENCE_PUSH`].)
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BipedTerrain {
-    /// Keep the seed-0 heights; only the hull push is drawn from the seed.
-    Reference,
-    /// Gym's normal-terrain generator (random-walk heights) driven by the seed.
-    #[default]
-    Seeded,
-}
-
-/// Which Box2D world an episode runs in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BipedWorld {
-    /// A new world for every episode: nothing of an earlier episode can reach this one (the
-    /// authors' evaluation makes a fresh env for each).
-    #[default]
-    Fresh,
-    /// Gym's own env: one world for the env's life, the previous walker and terrain destroyed
-    /// at each reset in gym's `_destroy` order (terrain from the last edge made, hull, legs). Box2D reuses the freed
-    /// proxy ids, which orders contacts differently, so the episodes after the first differ
-    /// from fresh-world ones; this matches Gymnasium's env reset after reset.
-    Reused,
-}
-
-impl BipedWorld {
-    fn is_fresh(&self) -> bool {
-        *self == BipedWorld::Fresh
-    }
-}
-
-/// BipedalWalker fidelity switches; the defaults are the authors' code.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct BipedOptions {
-    /// Hip anchor: the authors' `−w/900` quirk (default) or gym's `−8/30`.
-    pub hip_anchor: HipAnchor,
-    /// Terrain of seeded resets.
-    pub terrain: BipedTerrain,
-    /// Box2D build: `"pybox2d"` (pybox2d's Box2D 2.3.0, the paper's physics) or `"debian"`
-    /// (the system Box2D 2.4.1). Default: `pybox2d` when this build has it (box2d-sys found
-    /// its source archive: `cargo xtask deps`), else `debian`.
-    pub box2d: Backend,
-    /// One world per episode (default) or one per env as gym (not written when fresh, so
-    /// existing configurations read and hash as before).
-    #[serde(skip_serializing_if = "BipedWorld::is_fresh")]
-    pub world: BipedWorld,
-}
 
 /// The walker's body spec and precomputed constants for one morphology; shared read-only.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,6 +7,7 @@
 //! per step including the terminating one. The observation is the state cast to `f32` (gym
 //! returns a float32 array), widened back to `f64`.
 
+pub use config::options::CartPoleOptions;
 use morph::Morphology;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -30,11 +31,6 @@ pub const REFERENCE_START: [f64; 4] = [
     -0.045_902_647_606_380_53,
     -0.048_347_236_447_147_09,
 ];
-
-/// CartPole has no fidelity switches yet; the struct keeps the option set uniform.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CartPoleOptions {}
 
 /// A CartPole body: its three physical parameters (our extension: the paper varies the pole
 /// only and keeps gym's cart mass 1 kg).

@@ -62,3 +62,13 @@ pub enum Error {
         message: String,
     },
 }
+
+impl From<evo::mlp::ParamLength> for Error {
+    fn from(e: evo::mlp::ParamLength) -> Self {
+        Error::ParamLength {
+            layout: e.layout,
+            expected: e.expected,
+            got: e.got,
+        }
+    }
+}

@@ -23,11 +23,11 @@
 //! [`Reset::Reference`]: crate::Reset::Reference
 //! [`Reset::Seeded`]: crate::Reset::Seeded
 
-use morph::mjcf::{HopperBody, HopperSpec};
+pub use config::options::HopperOptions;
+use morph::mjcf::HopperBody;
 use morph::Morphology;
 use mujoco::{Data, Model};
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 use crate::locomotion::planar;
 use crate::locomotion::{body, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
@@ -59,59 +59,6 @@ pub const REFERENCE_QVEL: [f64; 6] = [
     0.003158535541215322,
     -0.00497261499829852,
 ];
-
-/// Hopper fidelity switches; the defaults are gym's `Hopper-v4` except the healthy reward,
-/// which is 0 as the authors set it for Ant and Walker2d (see `docs/fidelity.md`, "Hopper").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct HopperOptions {
-    /// How the body's MJCF is written (buffer sizes; render-only elements).
-    pub spec: HopperSpec,
-    /// Healthy range of every value of `(qpos[2..], qvel)`, exclusive. gym: `(−100, 100)`.
-    pub healthy_state_range: [f64; 2],
-    /// Healthy `qpos[1]` range, exclusive. gym: `(0.7, ∞)`; ours `(0.7, f64::MAX)`, the same
-    /// rule for every finite state (a non-finite one is unstable anyway) that, unlike ∞, a
-    /// configuration file can hold (JSON has no infinity).
-    pub healthy_z_range: [f64; 2],
-    /// Healthy torso-angle range, exclusive. gym: `(−0.2, 0.2)`.
-    pub healthy_angle_range: [f64; 2],
-    /// Reward per step while healthy. Ours (the authors' choice for Ant and Walker2d): 0;
-    /// gym's default 1.
-    pub healthy_reward: f64,
-    /// Weight of `Σa²`. gym: 1e-3.
-    pub ctrl_cost_weight: f64,
-    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
-    /// `cacc`/`cfrc_*`, which neither the observation nor the health rule reads, so the
-    /// trajectory is identical either way (tested); off by default.
-    pub rne_post_constraint: bool,
-}
-
-impl Default for HopperOptions {
-    fn default() -> Self {
-        HopperOptions {
-            spec: HopperSpec::default(),
-            healthy_state_range: [-100.0, 100.0],
-            healthy_z_range: [0.7, f64::MAX],
-            healthy_angle_range: [-0.2, 0.2],
-            healthy_reward: 0.0,
-            ctrl_cost_weight: 1e-3,
-            rne_post_constraint: false,
-        }
-    }
-}
-
-impl HopperOptions {
-    /// Gym 0.26.2's `Hopper-v4` defaults: gym's file, healthy reward 1,
-    /// `mj_rnePostConstraint` after each step.
-    pub fn gym() -> Self {
-        HopperOptions {
-            spec: HopperSpec::gym(),
-            healthy_reward: 1.0,
-            rne_post_constraint: true,
-            ..HopperOptions::default()
-        }
-    }
-}
 
 /// The MJCF text of the Hopper body `m` (thigh `m[0]`, leg `m[1]`, gym's foot) under `opts`
 /// (what `generalist model --task hopper` prints).

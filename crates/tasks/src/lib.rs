@@ -19,7 +19,10 @@ mod episode;
 mod error;
 pub mod hopper;
 pub mod locomotion;
-pub mod mlp;
+/// The controller network (the `evo` crate's, re-exported where the episodes use it).
+pub mod mlp {
+    pub use evo::mlp::*;
+}
 pub mod walker2d;
 
 use std::any::Any;
@@ -27,39 +30,12 @@ use std::sync::Arc;
 
 use morph::Morphology;
 use registry::Task;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
+pub use config::options::{Reset, TaskOptions};
 pub use episode::{run_episode, Episode, Scratch, TraceRow};
 pub use error::Error;
-pub use mlp::{Mlp, NetworkVariant};
-
-/// How an episode's initial state is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Reset {
-    /// The authors' code: every evaluation starts from gym's `reset(seed=0)` state (the seed-0
-    /// constants of the reference report, Appendix A), so fitness is deterministic.
-    Reference,
-    /// Gym's reset distribution, drawn from a ChaCha RNG seeded with this value.
-    Seeded(u64),
-}
-
-impl std::str::FromStr for Reset {
-    type Err = String;
-    /// `reference`, `seeded` (seed 0) or `seeded:SEED`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.split_once(':') {
-            None if s == "reference" => Ok(Reset::Reference),
-            None if s == "seeded" => Ok(Reset::Seeded(0)),
-            Some(("seeded", seed)) => seed
-                .parse()
-                .map(Reset::Seeded)
-                .map_err(|_| format!("bad seed `{seed}` in `{s}`")),
-            _ => Err(format!(
-                "unknown reset `{s}`: expected reference or seeded:SEED"
-            )),
-        }
-    }
-}
+pub use evo::mlp::{Mlp, NetworkVariant};
 
 /// One group of the random numbers gym's `reset` draws from its generator, in order
 /// ([`Env::start_draws`]); [`Env::reset_from`] takes them as drawn.
@@ -201,44 +177,6 @@ pub trait Model: AsAny + Send + Sync {
     /// The compiled MuJoCo model, for tasks simulated by MuJoCo.
     fn mujoco_model(&self) -> Option<&Arc<mujoco::Model>> {
         None
-    }
-}
-
-/// Fidelity switches of every task, each defaulting to what the authors' code does.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct TaskOptions {
-    /// CartPole switches.
-    pub cartpole: cartpole::CartPoleOptions,
-    /// BipedalWalker switches.
-    pub biped: biped::BipedOptions,
-    /// Ant switches.
-    pub ant: ant::AntOptions,
-    /// Walker2d switches.
-    pub walker2d: walker2d::WalkerOptions,
-    /// Hopper switches.
-    pub hopper: hopper::HopperOptions,
-}
-
-impl TaskOptions {
-    /// Every task as Gymnasium's own env (CartPole-v1, BipedalWalker-v3, Ant-v4, Walker2d-v4,
-    /// Hopper-v4 with their default arguments) rather than the authors' variant: gym's MJCF
-    /// (Ant's torso at 0.75, Walker2d's left-foot friction 1.9), healthy reward 1 and gym's
-    /// healthy ranges, the Biped's hip anchor `−8/30` on generated terrain in one world per env. The Python package's
-    /// envs use it by default (`docs/fidelity.md`, "Gymnasium variant").
-    pub fn gymnasium() -> Self {
-        TaskOptions {
-            cartpole: cartpole::CartPoleOptions::default(),
-            biped: biped::BipedOptions {
-                hip_anchor: morph::biped::HipAnchor::Gym,
-                terrain: biped::BipedTerrain::Seeded,
-                world: biped::BipedWorld::Reused,
-                ..biped::BipedOptions::default()
-            },
-            ant: ant::AntOptions::gym(),
-            walker2d: walker2d::WalkerOptions::gym(),
-            hopper: hopper::HopperOptions::gym(),
-        }
     }
 }
 
@@ -505,6 +443,7 @@ pub struct SimulatorVersions {
 
 /// Versions of the simulators this build links.
 pub fn simulator_versions() -> SimulatorVersions {
+    use box2d::BackendExt;
     let box2d = box2d::Backend::available()
         .iter()
         .map(|b| format!("{b}: {}", b.version().unwrap_or_else(|| "unknown".into())))

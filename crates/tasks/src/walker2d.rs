@@ -16,11 +16,11 @@
 //!   Appendix A); with [`Reset::Seeded`] it is gym's distribution, U(±5e-3) on both.
 //! - Instability: see `locomotion` (non-finite state or a MuJoCo warning ends the episode).
 
-use morph::mjcf::{WalkerLimbs, WalkerSpec};
+pub use config::options::WalkerOptions;
+use morph::mjcf::WalkerLimbs;
 use morph::Morphology;
 use mujoco::{Data, Model};
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 use crate::locomotion::planar;
 use crate::locomotion::{body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms};
@@ -59,55 +59,6 @@ pub const REFERENCE_QVEL: [f64; 9] = [
     0.003631789223498866,
     0.00041461220249091723,
 ];
-
-/// Walker2d fidelity switches; the defaults are the authors' settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct WalkerOptions {
-    /// How the body's MJCF is written (left-foot friction 0.9 as in the authors' files, gym's
-    /// 1.9; buffer sizes; render-only elements).
-    pub spec: WalkerSpec,
-    /// Healthy `qpos[1]` range, exclusive. Authors: `(0.8, 6.0)`; gym's default `(0.8, 2.0)`.
-    pub healthy_z_range: [f64; 2],
-    /// Healthy torso-angle range, exclusive. Both: `(−1, 1)`.
-    pub healthy_angle_range: [f64; 2],
-    /// Reward per step while healthy. Authors: 0; gym's default 1.
-    pub healthy_reward: f64,
-    /// Weight of `Σa²`. Both: 1e-3.
-    pub ctrl_cost_weight: f64,
-    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
-    /// `cacc`/`cfrc_*`, which the observation never reads, so the trajectory is identical
-    /// either way (tested); off by default.
-    pub rne_post_constraint: bool,
-}
-
-impl Default for WalkerOptions {
-    fn default() -> Self {
-        WalkerOptions {
-            spec: WalkerSpec::default(),
-            healthy_z_range: [0.8, 6.0],
-            healthy_angle_range: [-1.0, 1.0],
-            healthy_reward: 0.0,
-            ctrl_cost_weight: 1e-3,
-            rne_post_constraint: false,
-        }
-    }
-}
-
-impl WalkerOptions {
-    /// Gym 0.26.2's `Walker2d-v4` defaults: gym's file (left-foot friction 1.9), healthy z
-    /// `(0.8, 2.0)`, healthy reward 1, `mj_rnePostConstraint` after each step.
-    pub fn gym() -> Self {
-        WalkerOptions {
-            spec: WalkerSpec::gym(),
-            healthy_z_range: [0.8, 2.0],
-            healthy_angle_range: [-1.0, 1.0],
-            healthy_reward: 1.0,
-            ctrl_cost_weight: 1e-3,
-            rne_post_constraint: true,
-        }
-    }
-}
 
 /// The MJCF text of the Walker2d body `m` under `opts` (what `generalist model --task walker2d`
 /// prints).

@@ -11,7 +11,7 @@ use common::pybox2d_or_skip;
 
 use std::sync::Arc;
 
-use box2d::Backend;
+use box2d::{Backend, BackendExt};
 use morph::biped::HipAnchor;
 use morph::{GridSpec, Morphology, GLOBAL_SIDE};
 use registry::GridPreset;

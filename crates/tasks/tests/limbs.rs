@@ -11,7 +11,7 @@
 
 use std::sync::Arc;
 
-use box2d::Backend;
+use box2d::{Backend, BackendExt};
 use morph::biped::{BipedLegs, BipedSpec, HipAnchor, TERRAIN_HEIGHT};
 use morph::mjcf::{AntLegs, AntSpec, WalkerLimbs, WalkerSpec, ANT_LEG_NAMES};
 use morph::{GridSpec, Morphology};

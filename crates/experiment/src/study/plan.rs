@@ -535,7 +535,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             cfg.run.schedule = schedule;
             cfg.run.seed = spec.first_seed + r as u64;
             shape(&mut cfg.run);
-            cfg.validate()?;
+            crate::check_runnable(&cfg)?;
             first.get_or_insert_with(|| cfg.run.clone());
             // A group of another experiment with the same configuration (the schedule
             // comparison's incremental group is the size-64 group when their designs

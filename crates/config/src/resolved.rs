@@ -19,13 +19,14 @@
 use std::path::Path;
 
 use evo::{
-    Algo, IncrementalOrder, Patience, RunConfig, ScheduleKind, SplitRule, WalkNeighbourhood,
+    Algo, IncrementalOrder, Mlp, NetworkVariant, Patience, RunConfig, ScheduleKind, SplitRule,
+    WalkNeighbourhood,
 };
 use morph::GridSpec;
 use registry::{GridPreset, Task};
 use serde::{Deserialize, Serialize};
-use tasks::{Mlp, NetworkVariant, TaskOptions};
 
+use crate::options::{Reset, TaskOptions};
 use crate::Error;
 
 /// How episodes start during evolution and evaluation.
@@ -51,11 +52,11 @@ impl ResetPolicy {
     }
 
     /// The start of an episode on grid cell `(i, j)` of a run seeded with `seed`.
-    pub fn reset_for(self, seed: u64, (i, j): (usize, usize)) -> tasks::Reset {
+    pub fn reset_for(self, seed: u64, (i, j): (usize, usize)) -> Reset {
         match self {
-            ResetPolicy::Reference => tasks::Reset::Reference,
+            ResetPolicy::Reference => Reset::Reference,
             ResetPolicy::Seeded => {
-                tasks::Reset::Seeded(evo::split_seed(seed, ((i as u64) << 32) | j as u64))
+                Reset::Seeded(evo::split_seed(seed, ((i as u64) << 32) | j as u64))
             }
         }
     }
@@ -250,6 +251,17 @@ impl ExperimentConfig {
         self.bodies.as_ref().map(|b| b.set(self.task)).transpose()
     }
 
+    /// The final scores file of the named set `set` of a run of this configuration, relative
+    /// to the run directory: `eval/SET-scores.csv`, or for a run learned on a body set (whose
+    /// `learning` and `default` sets are body sets) `eval/bodies-SET-scores.csv`.
+    pub fn scores_file(&self, set: morph::SetKind) -> String {
+        if self.bodies.is_some() {
+            runfmt::paths::body_scores(set.name(), false)
+        } else {
+            runfmt::paths::scores(set, false)
+        }
+    }
+
     /// The controller network.
     pub fn mlp(&self) -> Mlp {
         Mlp::new(self.task.info().network, self.network)
@@ -401,15 +413,6 @@ impl ExperimentConfig {
                     )));
                 }
             }
-        }
-        let b = self.options.biped.box2d;
-        if self.task == registry::BIPED && !b.is_available() {
-            return Err(err(format!(
-                "options.biped.box2d is `{}`, which this build does not have (its sources were \
-                 missing when it was built: run `cargo xtask deps` and rebuild), or choose `{}`",
-                b.name(),
-                box2d::Backend::available()[0].name()
-            )));
         }
         if self.n_step == 0 || self.n_step > 10_000_000 {
             return Err(err(format!(
@@ -565,7 +568,7 @@ pub struct Overrides {
     /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set.
     pub bodies: Option<(String, morph::Selection)>,
     /// `--box2d` (the biped's physics).
-    pub box2d: Option<box2d::Backend>,
+    pub box2d: Option<registry::Box2dBackend>,
 }
 
 impl Overrides {
@@ -790,7 +793,7 @@ mod tests {
         cfg.drop_other_tasks_options();
         cfg.validate().unwrap();
         let flags = Overrides {
-            box2d: Some(box2d::Backend::Debian241),
+            box2d: Some(registry::Box2dBackend::Debian241),
             ..Overrides::default()
         };
         let mut cartpole = ExperimentConfig::for_task(registry::CARTPOLE);
@@ -798,7 +801,7 @@ mod tests {
         assert_eq!(cartpole, ExperimentConfig::for_task(registry::CARTPOLE));
         let mut biped = ExperimentConfig::for_task(registry::BIPED);
         flags.apply(&mut biped);
-        assert_eq!(biped.options.biped.box2d, box2d::Backend::Debian241);
+        assert_eq!(biped.options.biped.box2d, registry::Box2dBackend::Debian241);
     }
 
     #[test]

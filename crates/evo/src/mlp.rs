@@ -5,7 +5,20 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::Error;
+/// A parameter vector that does not fit the network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "the controller has {got} parameters but a {layout:?} network needs {expected}: is it \
+     from another task?"
+)]
+pub struct ParamLength {
+    /// `[inputs, hidden, outputs]`.
+    pub layout: [usize; 3],
+    /// Parameters the network needs.
+    pub expected: usize,
+    /// Parameters given.
+    pub got: usize,
+}
 
 /// Which forward pass the network computes (see `docs/fidelity.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -87,12 +100,12 @@ impl Mlp {
     /// Check that `params` fits this network.
     ///
     /// # Errors
-    /// [`Error::ParamLength`] when it does not.
-    pub fn check(&self, params: &[f64]) -> Result<(), Error> {
+    /// [`ParamLength`] when it does not.
+    pub fn check(&self, params: &[f64]) -> Result<(), ParamLength> {
         if params.len() == self.n_params() {
             Ok(())
         } else {
-            Err(Error::ParamLength {
+            Err(ParamLength {
                 layout: self.layout,
                 expected: self.n_params(),
                 got: params.len(),
@@ -186,7 +199,7 @@ mod tests {
         assert!(mlp.check(&vec![0.0; 121]).is_ok());
         assert!(matches!(
             mlp.check(&vec![0.0; 120]),
-            Err(Error::ParamLength {
+            Err(ParamLength {
                 expected: 121,
                 got: 120,
                 ..

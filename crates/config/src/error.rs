@@ -1,0 +1,18 @@
+//! What can go wrong reading or checking a configuration.
+
+/// A configuration that cannot be read or is invalid. Every message says what to do.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A configuration (file, flags or their combination) is invalid.
+    #[error("{origin} {message}")]
+    Config {
+        /// Where the configuration came from (a file name, "the command line").
+        origin: String,
+        /// What is wrong and what is accepted.
+        message: String,
+    },
+    /// A body set could not be formed.
+    #[error(transparent)]
+    Morph(#[from] morph::Error),
+}

@@ -1,0 +1,18 @@
+//! `config`: what a run is told to do, as data — the typed experiment configuration validated
+//! once ([`ExperimentConfig`]), the overrides every front end lays over it ([`Overrides`]),
+//! learning body sets ([`bodies`]) and every task's fidelity switches ([`options`]) — with no
+//! simulator linked, so that whoever only reads runs (the report, the run-file readers) needs
+//! neither MuJoCo nor Box2D.
+//!
+//! Whether this build can *run* a configuration (a Box2D backend compiled in, say) is the
+//! `experiment` crate's check, made where the simulators are.
+#![warn(missing_docs)]
+
+pub mod bodies;
+mod error;
+pub mod options;
+pub mod resolved;
+
+pub use error::Error;
+pub use options::{Reset, TaskOptions};
+pub use resolved::{ExperimentConfig, Overrides, ResetPolicy};

@@ -1,0 +1,83 @@
+//! The workspace's layering, as `cargo tree` sees it: configuration lies below the simulators,
+//! so the crates that only read runs link neither MuJoCo nor Box2D, and the command line names
+//! no simulator crate itself (issue 25).
+
+use std::process::Command;
+
+/// The packages `package` depends on for normal builds, direct or not (`cargo tree`'s names).
+fn tree(package: &str, depth: Option<usize>) -> Vec<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.args([
+        "tree",
+        "--offline",
+        "-e",
+        "normal",
+        "--prefix",
+        "none",
+        "-p",
+        package,
+    ]);
+    if let Some(d) = depth {
+        cmd.args(["--depth", &d.to_string()]);
+    }
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    let out = cmd.output().expect("cargo tree runs");
+    assert!(
+        out.status.success(),
+        "cargo tree -p {package} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert!(
+        names.first().map(String::as_str) == Some(package),
+        "cargo tree -p {package} printed no tree: {names:?}"
+    );
+    names
+}
+
+const SIMULATORS: [&str; 5] = [
+    "mujoco-sys",
+    "generalist-mujoco",
+    "box2d-sys",
+    "generalist-box2d",
+    "tasks",
+];
+
+#[test]
+fn readers_of_runs_link_no_simulator() {
+    for package in ["config", "runfmt", "report"] {
+        let deps = tree(package, None);
+        let linked: Vec<&str> = SIMULATORS
+            .iter()
+            .copied()
+            .filter(|s| deps.iter().any(|d| d == s))
+            .collect();
+        assert!(
+            linked.is_empty(),
+            "{package} links {linked:?}: configuration and run readers must stay below the \
+             simulators"
+        );
+    }
+    // The report's configuration comes from `config`, not from the experiment runner.
+    assert!(tree("report", Some(1)).iter().any(|d| d == "config"));
+}
+
+#[test]
+fn the_command_line_names_no_simulator_crate() {
+    let direct = tree("generalist-cli", Some(1));
+    for s in [
+        "mujoco-sys",
+        "generalist-mujoco",
+        "box2d-sys",
+        "generalist-box2d",
+    ] {
+        assert!(
+            !direct[1..].iter().any(|d| d == s),
+            "generalist-cli depends on {s} directly: go through `experiment`/`tasks`"
+        );
+    }
+}
