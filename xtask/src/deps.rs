@@ -11,14 +11,14 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 use sha2::{Digest, Sha256};
 
-/// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, libclang for bindgen,
-/// pkg-config for Box2D's and EGL's .pc files, and what headless rendering needs
-/// (`render::RENDER_PACKAGES`: libEGL to link, Mesa's EGL driver and software OpenGL to run).
-/// `ffmpeg` stays optional (only `.mp4`/`.webm` videos need it).
-pub const PACKAGES: [&str; 8] = [
+/// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, pkg-config for Box2D's and
+/// EGL's .pc files, and what headless rendering needs (`render::RENDER_PACKAGES`: libEGL to
+/// link, Mesa's EGL driver and software OpenGL to run). `ffmpeg` stays optional (only
+/// `.mp4`/`.webm` videos need it). No libclang: the MuJoCo bindings are committed; only
+/// regenerating them needs it (`cargo xtask bindings` installs `libclang-dev` itself).
+pub const PACKAGES: [&str; 7] = [
     "libmujoco-dev",
     "libbox2d-dev",
-    "libclang-dev",
     "pkg-config",
     "libegl-dev",
     "libegl1",
@@ -68,7 +68,7 @@ pub const SLURM_PACKAGES: [&str; 4] = ["slurmctld", "slurmd", "slurm-client", "m
 pub fn ensure() -> Result<()> {
     ensure_packages(
         &PACKAGES,
-        "MuJoCo 2.2.2, Box2D 2.4.1, libclang, pkg-config and EGL are",
+        "MuJoCo 2.2.2, Box2D 2.4.1, pkg-config and EGL are",
     )?;
     ensure_box2d_py()?;
     Ok(())
@@ -83,7 +83,7 @@ pub fn ensure_slurm() -> Result<()> {
 }
 
 /// Install whatever of `packages` is missing (as root), or say exactly what to run.
-fn ensure_packages(packages: &[&str], what: &str) -> Result<()> {
+pub fn ensure_packages(packages: &[&str], what: &str) -> Result<()> {
     if Command::new("dpkg-query")
         .arg("--version")
         .output()

@@ -1,12 +1,14 @@
 //! `cargo xtask`: the project's automation — install what is missing, test, run experiments
-//! and studies through the `generalist` binary, rebuild reports, benchmark, and start a
-//! single-node Slurm for the cluster tests.
+//! and studies through the `generalist` binary, rebuild reports, benchmark, start a
+//! single-node Slurm for the cluster tests, and regenerate or check the committed MuJoCo
+//! bindings.
 //!
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
 //! `runfmt`.
 #![forbid(unsafe_code)]
 
+mod bindings;
 mod deps;
 mod experiment;
 mod python;
@@ -30,8 +32,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Cmd {
-    /// Install missing system packages, then fmt check, clippy -D warnings, every test, then
-    /// the cluster tests on a single-node Slurm started for them.
+    /// Install missing system packages, then fmt check, the committed MuJoCo bindings against
+    /// the headers (when libclang is installed; skipped, saying so, when not), clippy -D
+    /// warnings, every test, then the cluster tests on a single-node Slurm started for them.
     Test {
         /// Leave out the cluster tests (they need root, and install Slurm when missing).
         #[arg(long)]
@@ -49,6 +52,10 @@ enum Cmd {
     },
     /// Install missing system packages (and fetch the Box2D 2.3 sources) only.
     Deps,
+    /// Regenerate mujoco-sys's committed MuJoCo bindings (crates/mujoco-sys/src/bindings.rs)
+    /// from the installed headers with bindgen, installing libclang-dev when missing; with
+    /// `--check`, fail if the committed file differs.
+    Bindings(bindings::BindingsArgs),
     /// A single-node Slurm cluster on localhost for the cluster tests (in target/slurm-cluster).
     Slurm {
         #[command(subcommand)]
@@ -97,6 +104,7 @@ fn real_main() -> Result<()> {
             args,
         } => test(&args, no_cluster, slow, no_python),
         Cmd::Deps => deps::ensure(),
+        Cmd::Bindings(a) => bindings::main(a),
         Cmd::Slurm { cmd } => slurm::main(cmd),
         Cmd::Experiment(a) => experiment::main(a),
         Cmd::Study(a) => study::main(a),
@@ -260,6 +268,18 @@ fn test_steps(
     deps::ensure()?;
     steps.next("cargo fmt --check");
     run(cargo().args(["fmt", "--all", "--check"]))?;
+    // Off the default install list (libclang is ~500 MB): checked where it is installed only.
+    match bindings::find_libclang() {
+        Ok(_) => {
+            steps.next("the committed MuJoCo bindings against the headers (bindings --check)");
+            bindings::check()?;
+        }
+        Err(why) => eprintln!(
+            "== the committed MuJoCo bindings against the headers: SKIPPED ({why}); to run \
+             this check install libclang-dev (`apt-get install libclang-dev`, or `cargo xtask \
+             bindings` as root), or run `cargo xtask bindings --check` where it is installed"
+        ),
+    }
     steps.next("cargo clippy -D warnings");
     run(cargo().args([
         "clippy",
