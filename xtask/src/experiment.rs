@@ -48,35 +48,14 @@ pub struct ExperimentArgs {
     extra: Vec<String>,
 }
 
-/// `-grid_paper_network_paper` for the extra flags `--grid paper --network paper`; empty for none.
-pub fn variant_suffix(extra: &[String]) -> String {
-    if extra.is_empty() {
-        return String::new();
-    }
-    let words: Vec<String> = extra
-        .iter()
-        .map(|a| {
-            a.trim_start_matches('-')
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '.' {
-                        c
-                    } else {
-                        '-'
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    format!("-{}", words.join("_"))
-}
-
 impl ExperimentArgs {
     fn base(&self) -> PathBuf {
         self.out.as_deref().map(crate::abs).unwrap_or_else(|| {
-            root()
-                .join("results")
-                .join(format!("{}{}", self.task, variant_suffix(&self.extra)))
+            root().join("results").join(format!(
+                "{}{}",
+                self.task,
+                config::study::flags_suffix(&self.extra)
+            ))
         })
     }
 

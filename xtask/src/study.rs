@@ -8,22 +8,9 @@ use std::time::Instant;
 use anyhow::Result;
 use registry::Task;
 
-use crate::experiment::variant_suffix;
 use crate::{root, run};
 
-/// Study budgets.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum Budget {
-    /// Minutes for CartPole, a smoke test for the others.
-    Small,
-    /// At most an hour on 2 cores: ≥ 5 runs per size, the comparisons scaled alike.
-    Reduced,
-    /// Sized to decide the set-size claims: |M| = 1 against the largest set that fits, ≥ 10
-    /// runs each, runs that learn the task, patience ≥ 30 (docs/fidelity.md).
-    Medium,
-    /// The paper's: 30 runs × 5000 generations.
-    Paper,
-}
+use config::study::Budget;
 
 /// `cargo xtask study`.
 #[derive(Debug, clap::Args)]
@@ -80,33 +67,18 @@ pub struct ReportArgs {
 pub fn main(a: StudyArgs) -> Result<()> {
     let bin = crate::binary()?;
     let dir = a.out.as_deref().map(crate::abs).unwrap_or_else(|| {
-        root().join("results").join(format!(
-            "{}-study{}{}{}",
+        root().join(config::study::default_dir(
             a.task,
-            match a.budget {
-                Budget::Reduced => "-reduced",
-                Budget::Medium => "-medium",
-                Budget::Small | Budget::Paper => "",
-            },
-            a.variant
-                .as_deref()
-                .map_or_else(String::new, |v| format!("-{v}")),
-            variant_suffix(&a.extra)
+            a.budget,
+            a.variant.as_deref(),
+            &a.extra,
         ))
     });
     let start = Instant::now();
     let mut plan = Command::new(&bin);
     plan.args(["study", "plan", a.task.name(), "--out"])
         .arg(&dir)
-        .args([
-            "--budget",
-            match a.budget {
-                Budget::Small => "small",
-                Budget::Reduced => "reduced",
-                Budget::Medium => "medium",
-                Budget::Paper => "paper",
-            },
-        ]);
+        .args(["--budget", a.budget.name()]);
     if let Some(r) = a.runs {
         plan.args(["--runs", &r.to_string()]);
     }

@@ -553,7 +553,8 @@ pub struct PlanArgs {
     /// Put the runs in DIR/run-R instead of DIR/GROUP/run-R (a plan of one group only).
     #[arg(long)]
     pub flat: bool,
-    /// The study directory [default: results/TASK-study]
+    /// The study directory [default: results/TASK-study, with -reduced or -medium for those
+    /// budgets, -VARIANT, and the extra flags' words]
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// A JSON configuration file every run starts from.

@@ -10,7 +10,7 @@ mod progress;
 pub mod reference;
 
 use std::ffi::OsString;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
@@ -137,14 +137,6 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     let pool = experiment::pool(a.run.threads)?;
     let mut overrides = a.config.overrides();
     overrides.bodies = a.body_set.selection().map(|sel| (a.space.clone(), sel));
-    if overrides.bodies.is_some() && a.config.set_size.is_some() {
-        return Err(Usage(
-            "--set-size and a body set (--bodies, --lattice, --sample) both say what the \
-             learning set is: give one"
-                .into(),
-        )
-        .into());
-    }
     let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
     let mut show = |e: evolve::Event<'_>| display.evolve(&e);
     let outcome = pool.install(|| {
@@ -579,11 +571,6 @@ fn report(a: args::ReportArgs) -> Result<()> {
     Ok(())
 }
 
-/// The default study directory of `task` (`results/TASK-study`).
-fn study_dir(task: Task) -> PathBuf {
-    PathBuf::from("results").join(format!("{task}-study"))
-}
-
 fn plan(a: args::PlanArgs) -> Result<()> {
     #[derive(Parser)]
     #[command(name = "--", no_binary_name = true)]
@@ -617,6 +604,9 @@ fn plan(a: args::PlanArgs) -> Result<()> {
             )
         })
         .collect();
+    let dir = a.out.clone().unwrap_or_else(|| {
+        study::default_dir(a.task, a.budget, a.variant.map(|v| v.name()), &a.extra)
+    });
     let spec = study::PlanSpec {
         evaluate,
         eval_bodies,
@@ -638,7 +628,6 @@ fn plan(a: args::PlanArgs) -> Result<()> {
         // `-- --seed S` is the seed of each group's first run (the others S + 1, S + 2, …).
         first_seed: seed.unwrap_or(study::FIRST_SEED),
     };
-    let dir = a.out.unwrap_or_else(|| study_dir(a.task));
     if a.dry_run {
         let plan = study::plan(&spec)?;
         outp!("{}", study::describe_groups(&plan))?;

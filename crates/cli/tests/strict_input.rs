@@ -42,6 +42,11 @@ fn non_finite_and_impossible_values_are_refused_before_anything_is_written() {
         (&["--generations", "0"][..], "budget"),
         (&["--popsize", "1"][..], "popsize"),
         (&["--threads", "0"][..], "--threads"),
+        (&["--box2d", "debian"][..], "a cartpole run has no Box2D"),
+        (
+            &["--sample", "3:1"][..],
+            "both say what the learning set is",
+        ),
     ] {
         let e = cartpole(&out, flags).unwrap_err();
         assert!(e.contains(says), "{flags:?}: {e}");

@@ -1,6 +1,7 @@
 //! `config`: what a run is told to do, as data — the typed experiment configuration validated
 //! once ([`ExperimentConfig`]), the overrides every front end lays over it ([`Overrides`]),
-//! learning body sets ([`bodies`]) and every task's fidelity switches ([`options`]) — with no
+//! learning body sets ([`bodies`]), study plans ([`study`]) and every task's fidelity
+//! switches ([`options`]) — with no
 //! simulator linked, so that whoever only reads runs (the report, the run-file readers) needs
 //! neither MuJoCo nor Box2D.
 //!
@@ -12,6 +13,7 @@ pub mod bodies;
 mod error;
 pub mod options;
 pub mod resolved;
+pub mod study;
 
 pub use error::Error;
 pub use options::{Reset, TaskOptions};

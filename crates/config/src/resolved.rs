@@ -593,10 +593,42 @@ impl Overrides {
                 }
             },
         };
+        self.check(self.task.unwrap_or(cfg.task))?;
         self.apply(&mut cfg);
         self.apply_bodies(&mut cfg)?;
         cfg.validate()?;
         Ok(cfg)
+    }
+
+    /// The rules about which of these flags combine on a run of `task`, in one place for every
+    /// front end (the command line, the Python package, study plans): a set size and a body
+    /// set both name the learning set; `--box2d` means nothing outside the BipedalWalker.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the flags and what to do.
+    pub fn check(&self, task: Task) -> Result<(), Error> {
+        let refuse = |message: String| {
+            Err(Error::Config {
+                origin: "the command line".into(),
+                message,
+            })
+        };
+        if self.bodies.is_some() && self.set_size.is_some() {
+            return refuse(
+                "--set-size and a body set (--bodies, --lattice, --sample) both say what the \
+                 learning set is: give one"
+                    .into(),
+            );
+        }
+        if let Some(b) = self.box2d {
+            if task != registry::BIPED {
+                return refuse(format!(
+                    "--box2d {b} chooses the BipedalWalker's Box2D build, but a {task} run has \
+                     no Box2D: drop it"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The body set of `--bodies`, `--lattice` or `--sample` as `cfg`'s learning set.
@@ -659,6 +691,13 @@ impl Overrides {
     /// The flags that would change `stored` (for `--resume`, which refuses them), as
     /// `(flag, stored value, given value)`.
     pub fn contradictions(&self, stored: &ExperimentConfig) -> Vec<(String, String, String)> {
+        if let (Some(b), false) = (self.box2d, stored.task == registry::BIPED) {
+            return vec![(
+                "--box2d".into(),
+                format!("none (a {} run has no Box2D)", stored.task),
+                b.name().into(),
+            )];
+        }
         let mut changed = stored.clone();
         self.apply(&mut changed);
         if self.apply_bodies(&mut changed).is_err() {
@@ -802,6 +841,44 @@ mod tests {
         let mut biped = ExperimentConfig::for_task(registry::BIPED);
         flags.apply(&mut biped);
         assert_eq!(biped.options.biped.box2d, registry::Box2dBackend::Debian241);
+    }
+
+    #[test]
+    fn flags_that_mean_nothing_together_or_here_are_refused_for_every_front_end() {
+        let box2d = Overrides {
+            task: Some(registry::ANT),
+            box2d: Some(registry::Box2dBackend::Debian241),
+            ..Overrides::default()
+        };
+        let e = box2d.resolve(None).unwrap_err().to_string();
+        assert!(e.contains("a ant run has no Box2D"), "{e}");
+        let on_resume = box2d.contradictions(&ExperimentConfig::for_task(registry::ANT));
+        assert_eq!(on_resume.len(), 1, "{on_resume:?}");
+        assert_eq!(on_resume[0].0, "--box2d");
+        let biped = Overrides {
+            task: Some(registry::BIPED),
+            ..box2d.clone()
+        };
+        assert_eq!(
+            biped.resolve(None).unwrap().options.biped.box2d,
+            registry::Box2dBackend::Debian241
+        );
+        let both = Overrides {
+            task: Some(registry::CARTPOLE),
+            set_size: Some(4),
+            bodies: Some((
+                "paper".into(),
+                morph::Selection::List(vec![vec![0.1, 0.5], vec![0.2, 0.5]]),
+            )),
+            ..Overrides::default()
+        };
+        let e = both.resolve(None).unwrap_err().to_string();
+        assert!(e.contains("both say what the learning set is"), "{e}");
+        let one = Overrides {
+            set_size: None,
+            ..both
+        };
+        assert_eq!(one.resolve(None).unwrap().set_size, 2);
     }
 
     #[test]

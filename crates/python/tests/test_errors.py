@@ -59,6 +59,14 @@ def test_bad_run_options(tmp_path):
         generalist.evolve("cartpole", out=tmp_path / "r", schedule="sideways", progress=False)
     with pytest.raises(ValueError, match="generations"):
         generalist.evolve("cartpole", out=tmp_path / "r", generations=0, progress=False)
+    # The flag rules are the configuration's own, the same as the command line's.
+    with pytest.raises(ValueError, match="both say what the learning set is"):
+        generalist.evolve(
+            "cartpole", out=tmp_path / "r", set_size=4, sample="3:1", progress=False
+        )
+    with pytest.raises(ValueError, match="a ant run has no Box2D"):
+        generalist.evolve("ant", out=tmp_path / "r", box2d="debian", progress=False)
+    assert not (tmp_path / "r").exists()
     (tmp_path / "file").write_text("x")
     with pytest.raises(ValueError, match="not a directory"):
         generalist.evolve("cartpole", out=tmp_path / "file", generations=2, progress=False)

@@ -21,6 +21,7 @@ mod plan;
 mod run;
 mod status;
 
+pub use config::study::{default_dir, flags_suffix};
 pub use plan::{
     describe_groups, extra_flags, plan, plan_warnings, sets_to_score, write_plan, Budget,
     Comparison, PlanSpec, Variant, FIRST_SEED, MAX_RUNS, PAPER_GENERATIONS, PAPER_SIZES,

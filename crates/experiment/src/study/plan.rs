@@ -14,36 +14,7 @@ use crate::Error;
 /// The paper's learning-set sizes.
 pub const PAPER_SIZES: [usize; 5] = [1, 16, 25, 49, 64];
 
-/// How big a study is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum Budget {
-    /// The registry's small budget: minutes for CartPole, a smoke test for the others.
-    #[default]
-    Small,
-    /// The registry's reduced budget: at most an hour on 2 cores, enough runs for a median
-    /// (≥ 5 per size), the comparisons scaled from the paper's by the same factor.
-    Reduced,
-    /// The registry's medium budget, sized to decide the set-size claims: the smallest
-    /// against the largest learning set that fit, ≥ 10 runs each, a generation budget at
-    /// which the |M| = 1 runs learn the task, a fixed patience ≥ 30 generations; the set
-    /// sizes only (≤ 6 core-hours where the task's cost allows, `docs/fidelity.md`).
-    Medium,
-    /// The paper's: 30 runs of 5000 generations.
-    Paper,
-}
-
-impl Budget {
-    /// Name in `study.json`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Budget::Small => "small",
-            Budget::Reduced => "reduced",
-            Budget::Medium => "medium",
-            Budget::Paper => "paper",
-        }
-    }
-}
+pub use config::study::Budget;
 
 /// The most runs per configuration a plan accepts (the paper's 30 × 11 groups is 330 runs).
 pub const MAX_RUNS: usize = 10_000;
