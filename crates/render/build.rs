@@ -1,8 +1,13 @@
-//! Links `libEGL`, through which the MuJoCo panels get an offscreen OpenGL context.
+//! Links `libEGL` (EGL 1.5), through which the MuJoCo panels get an offscreen OpenGL context.
 //!
-//! `libmujoco` links no OpenGL: it finds `eglGetProcAddress` in the process, so this crate links
-//! libEGL itself. Found with pkg-config (`egl.pc`, Debian package `libegl-dev`); set
-//! `EGL_LIB_DIR` to a directory holding `libEGL.so` to skip pkg-config.
+//! The EGL calls are `khronos-egl`'s, with its `static` feature: its entry points are resolved
+//! at link time, against the library linked here. Its own pkg-config probe is off
+//! (`no-pkg-config`): it would panic without saying what to install, and knows no
+//! `EGL_LIB_DIR`. `libmujoco` links no OpenGL either: it finds `eglGetProcAddress` in the
+//! process, which linking libEGL into the binary guarantees.
+//!
+//! Found with pkg-config (`egl.pc`, Debian package `libegl-dev`); set `EGL_LIB_DIR` to a
+//! directory holding `libEGL.so` to skip pkg-config.
 
 use std::env;
 
@@ -26,7 +31,8 @@ fn main() {
         return;
     }
     if let Err(e) = pkg_config::Config::new()
-        .atleast_version("1.4")
+        // eglGetPlatformDisplay is EGL 1.5 (libglvnd's libEGL has it).
+        .atleast_version("1.5")
         .probe("egl")
     {
         panic!(

@@ -1,101 +1,53 @@
 //! A headless OpenGL context: EGL on Mesa's surfaceless platform (software rendering through
 //! llvmpipe when there is no GPU), current on the thread that made it.
 //!
-//! The EGL entry points are declared by hand (EGL 1.4's stable C ABI, a dozen functions);
-//! `build.rs` links `libEGL`. `eglGetPlatformDisplayEXT` is an extension and is looked up with
-//! `eglGetProcAddress`.
+//! The EGL calls go through the `khronos-egl` crate's static API ([`egl::API`], feature
+//! `static`): its entry points are linked at build time, and `build.rs` links `libEGL` (through
+//! pkg-config, or `EGL_LIB_DIR`) with an install hint when it is missing. The display comes from
+//! EGL 1.5's `eglGetPlatformDisplay` on the `EGL_MESA_platform_surfaceless` platform.
+//!
+//! `libmujoco` links no OpenGL: its `mjr_*` functions find `eglGetProcAddress` in the process.
+//! Linking libEGL at build time (not `dlopen`ing it at run time, as the crate's `dynamic`
+//! feature would, with a handle local to the crate) makes it a dependency (`DT_NEEDED`) of
+//! every binary that calls this module, loaded before `main` with its symbols in the global
+//! scope; and a [`GlContext`] is current before any MuJoCo GL call
+//! ([`mujoco::visual::CurrentGl`]).
 
 use std::cell::RefCell;
-use std::ffi::{c_char, c_void, CStr};
 use std::marker::PhantomData;
 use std::rc::{Rc, Weak};
 use std::sync::OnceLock;
 
+use khronos_egl as egl;
+
 use crate::Error;
 
-type EglDisplay = *mut c_void;
-type EglConfig = *mut c_void;
-type EglContext = *mut c_void;
-type EglSurface = *mut c_void;
-type EglInt = i32;
-type EglBoolean = u32;
-type EglEnum = u32;
+/// `EGL_PLATFORM_SURFACELESS_MESA`, from the `EGL_MESA_platform_surfaceless` extension (not in
+/// the core API, so not among the crate's constants).
+const PLATFORM_SURFACELESS_MESA: egl::Enum = 0x31DD;
 
-const EGL_FALSE: EglBoolean = 0;
-const EGL_SUCCESS: EglInt = 0x3000;
-const EGL_NONE: EglInt = 0x3038;
-const EGL_EXTENSIONS: EglInt = 0x3055;
-const EGL_VENDOR: EglInt = 0x3053;
-const EGL_SURFACE_TYPE: EglInt = 0x3033;
-const EGL_PBUFFER_BIT: EglInt = 0x0001;
-const EGL_RENDERABLE_TYPE: EglInt = 0x3040;
-const EGL_OPENGL_BIT: EglInt = 0x0008;
-const EGL_RED_SIZE: EglInt = 0x3024;
-const EGL_GREEN_SIZE: EglInt = 0x3023;
-const EGL_BLUE_SIZE: EglInt = 0x3022;
-const EGL_DEPTH_SIZE: EglInt = 0x3025;
-const EGL_OPENGL_API: EglEnum = 0x30A2;
-const EGL_PLATFORM_SURFACELESS_MESA: EglEnum = 0x31DD;
-
-type GetPlatformDisplayExt = unsafe extern "C" fn(
-    platform: EglEnum,
-    native: *mut c_void,
-    attribs: *const EglInt,
-) -> EglDisplay;
-
-extern "C" {
-    fn eglGetProcAddress(name: *const c_char) -> *mut c_void;
-    fn eglGetError() -> EglInt;
-    fn eglQueryString(display: EglDisplay, name: EglInt) -> *const c_char;
-    fn eglInitialize(display: EglDisplay, major: *mut EglInt, minor: *mut EglInt) -> EglBoolean;
-    fn eglChooseConfig(
-        display: EglDisplay,
-        attribs: *const EglInt,
-        configs: *mut EglConfig,
-        size: EglInt,
-        count: *mut EglInt,
-    ) -> EglBoolean;
-    fn eglBindAPI(api: EglEnum) -> EglBoolean;
-    fn eglCreateContext(
-        display: EglDisplay,
-        config: EglConfig,
-        share: EglContext,
-        attribs: *const EglInt,
-    ) -> EglContext;
-    fn eglMakeCurrent(
-        display: EglDisplay,
-        draw: EglSurface,
-        read: EglSurface,
-        context: EglContext,
-    ) -> EglBoolean;
-    fn eglDestroyContext(display: EglDisplay, context: EglContext) -> EglBoolean;
-    fn eglReleaseThread() -> EglBoolean;
+/// An EGL error as the specification names it, with its code: `EGL_BAD_DISPLAY (0x3008)`.
+fn describe(e: egl::Error) -> String {
+    // The crate's variants are the specification's names in CamelCase: `BadDisplay`.
+    let mut name = String::from("EGL");
+    for c in format!("{e:?}").chars() {
+        if c.is_ascii_uppercase() {
+            name.push('_');
+        }
+        name.push(c.to_ascii_uppercase());
+    }
+    format!("{name} (0x{:04x})", e.native())
 }
 
-/// What EGL reported last on this thread, as text for error messages.
-fn last_error() -> String {
-    // SAFETY: eglGetError takes no arguments and only reads thread-local state.
-    let code = unsafe { eglGetError() };
-    let name = match code {
-        EGL_SUCCESS => "EGL_SUCCESS",
-        0x3001 => "EGL_NOT_INITIALIZED",
-        0x3002 => "EGL_BAD_ACCESS",
-        0x3003 => "EGL_BAD_ALLOC",
-        0x3004 => "EGL_BAD_ATTRIBUTE",
-        0x3005 => "EGL_BAD_CONFIG",
-        0x3006 => "EGL_BAD_CONTEXT",
-        0x3008 => "EGL_BAD_DISPLAY",
-        0x3009 => "EGL_BAD_MATCH",
-        0x300C => "EGL_BAD_PARAMETER",
-        _ => "unknown EGL error",
-    };
-    format!("{name} (0x{code:04x})")
+/// `what` failed with EGL's error `e`, as text for [`Error::Gl`].
+fn failed(what: &str, e: egl::Error) -> String {
+    format!("{what}: {}", describe(e))
 }
 
 /// The process's surfaceless EGL display, initialised once and never terminated: terminating a
 /// display that other threads' contexts still use would pull the rug from under them.
 #[derive(Clone, Copy)]
-struct Display(EglDisplay);
+struct Display(egl::Display);
 
 // SAFETY: an EGLDisplay is a process-wide handle that EGL allows any thread to use; the
 // pointer is only passed back to EGL.
@@ -107,18 +59,11 @@ fn display() -> Result<Display, Error> {
     static DISPLAY: OnceLock<Result<Display, String>> = OnceLock::new();
     DISPLAY
         .get_or_init(|| {
-            let fail = |what: &str| format!("{what}: {}", last_error());
-            // SAFETY: EGL_NO_DISPLAY query of client extensions: a static NUL-terminated string
-            // or null.
-            let ext = unsafe { eglQueryString(std::ptr::null_mut(), EGL_EXTENSIONS) };
-            let ext = if ext.is_null() {
-                String::new()
-            } else {
-                // SAFETY: non-null, NUL-terminated and static (owned by EGL).
-                unsafe { CStr::from_ptr(ext) }
-                    .to_string_lossy()
-                    .into_owned()
-            };
+            // The client extensions (EGL_NO_DISPLAY); none at all when EGL cannot list them.
+            let ext = egl::API
+                .query_string(None, egl::EXTENSIONS)
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
             if !ext.contains("EGL_MESA_platform_surfaceless") {
                 return Err(format!(
                     "EGL has no surfaceless platform (client extensions: `{ext}`): install \
@@ -126,30 +71,19 @@ fn display() -> Result<Display, Error> {
                      libgl1-mesa-dri)"
                 ));
             }
-            // SAFETY: the name is NUL-terminated; the result is null or the extension's entry
-            // point, whose signature is the one EGL_EXT_platform_base specifies.
-            let get = unsafe { eglGetProcAddress(c"eglGetPlatformDisplayEXT".as_ptr()) };
-            if get.is_null() {
-                return Err(fail("eglGetPlatformDisplayEXT is missing"));
-            }
-            // SAFETY: see above: a non-null pointer to a function of this type.
-            let get: GetPlatformDisplayExt = unsafe { std::mem::transmute(get) };
-            // SAFETY: surfaceless takes EGL_DEFAULT_DISPLAY (null) and no attributes.
+            // SAFETY: the surfaceless platform takes EGL_DEFAULT_DISPLAY (null) as its native
+            // display, and the attribute list is empty (ATTRIB_NONE alone).
             let dpy = unsafe {
-                get(
-                    EGL_PLATFORM_SURFACELESS_MESA,
-                    std::ptr::null_mut(),
-                    std::ptr::null(),
+                egl::API.get_platform_display(
+                    PLATFORM_SURFACELESS_MESA,
+                    egl::DEFAULT_DISPLAY,
+                    &[egl::ATTRIB_NONE],
                 )
-            };
-            if dpy.is_null() {
-                return Err(fail("eglGetPlatformDisplayEXT(SURFACELESS_MESA) failed"));
             }
-            let (mut major, mut minor) = (0, 0);
-            // SAFETY: a display from EGL and two valid out pointers.
-            if unsafe { eglInitialize(dpy, &mut major, &mut minor) } == EGL_FALSE {
-                return Err(fail("eglInitialize failed"));
-            }
+            .map_err(|e| failed("eglGetPlatformDisplay(SURFACELESS_MESA) failed", e))?;
+            egl::API
+                .initialize(dpy)
+                .map_err(|e| failed("eglInitialize failed", e))?;
             Ok(Display(dpy))
         })
         .clone()
@@ -162,8 +96,8 @@ fn display() -> Result<Display, Error> {
 /// There is at most one per thread: [`GlContext::current`] hands out the thread's context,
 /// making it on first use; it is destroyed when the last handle is dropped.
 pub struct GlContext {
-    display: EglDisplay,
-    context: EglContext,
+    display: egl::Display,
+    context: egl::Context,
     /// `*const ()` keeps the type `!Send + !Sync`.
     _thread: PhantomData<*const ()>,
 }
@@ -203,51 +137,45 @@ impl GlContext {
     /// Create a context on the surfaceless display and make it current on this thread.
     fn create() -> Result<GlContext, Error> {
         let Display(dpy) = display()?;
-        let fail = |what: &str| Error::Gl(format!("{what}: {}", last_error()));
         let attribs = [
-            EGL_SURFACE_TYPE,
-            EGL_PBUFFER_BIT,
-            EGL_RENDERABLE_TYPE,
-            EGL_OPENGL_BIT,
-            EGL_RED_SIZE,
+            egl::SURFACE_TYPE,
+            egl::PBUFFER_BIT,
+            egl::RENDERABLE_TYPE,
+            egl::OPENGL_BIT,
+            egl::RED_SIZE,
             8,
-            EGL_GREEN_SIZE,
+            egl::GREEN_SIZE,
             8,
-            EGL_BLUE_SIZE,
+            egl::BLUE_SIZE,
             8,
-            EGL_DEPTH_SIZE,
+            egl::DEPTH_SIZE,
             24,
-            EGL_NONE,
+            egl::NONE,
         ];
-        let mut config: EglConfig = std::ptr::null_mut();
-        let mut n = 0;
-        // SAFETY: the attribute list ends with EGL_NONE; one config slot and a count pointer.
-        let ok = unsafe { eglChooseConfig(dpy, attribs.as_ptr(), &mut config, 1, &mut n) };
-        if ok == EGL_FALSE || n < 1 {
-            return Err(Error::Gl(format!(
-                "no EGL config renders desktop OpenGL ({}); is Mesa's software renderer \
-                 installed (Debian: libgl1-mesa-dri)?",
-                last_error()
-            )));
-        }
-        // SAFETY: a plain enum argument.
-        if unsafe { eglBindAPI(EGL_OPENGL_API) } == EGL_FALSE {
-            return Err(fail("eglBindAPI(EGL_OPENGL_API) failed"));
-        }
-        let none = [EGL_NONE];
-        // SAFETY: display and config come from EGL; no share context; empty attribute list.
-        let context = unsafe { eglCreateContext(dpy, config, std::ptr::null_mut(), none.as_ptr()) };
-        if context.is_null() {
-            return Err(fail("eglCreateContext failed"));
-        }
-        // SAFETY: a context of this display; surfaceless contexts take EGL_NO_SURFACE for both.
-        let ok =
-            unsafe { eglMakeCurrent(dpy, std::ptr::null_mut(), std::ptr::null_mut(), context) };
-        if ok == EGL_FALSE {
-            let e = fail("eglMakeCurrent(EGL_NO_SURFACE) failed");
-            // SAFETY: the context was created above and is not current anywhere.
-            unsafe { eglDestroyContext(dpy, context) };
-            return Err(e);
+        let no_config = |why: String| {
+            Error::Gl(format!(
+                "no EGL config renders desktop OpenGL ({why}); is Mesa's software renderer \
+                 installed (Debian: libgl1-mesa-dri)?"
+            ))
+        };
+        let config = egl::API
+            .choose_first_config(dpy, &attribs)
+            .map_err(|e| no_config(describe(e)))?
+            .ok_or_else(|| no_config("none matches".into()))?;
+        egl::API
+            .bind_api(egl::OPENGL_API)
+            .map_err(|e| Error::Gl(failed("eglBindAPI(EGL_OPENGL_API) failed", e)))?;
+        // No share context; empty attribute list.
+        let context = egl::API
+            .create_context(dpy, config, None, &[egl::NONE])
+            .map_err(|e| Error::Gl(failed("eglCreateContext failed", e)))?;
+        // Surfaceless contexts take EGL_NO_SURFACE for both draw and read.
+        if let Err(e) = egl::API.make_current(dpy, None, None, Some(context)) {
+            let e = failed("eglMakeCurrent(EGL_NO_SURFACE) failed", e);
+            // The context was created above and is not current anywhere; the error to report is
+            // eglMakeCurrent's.
+            let _ = egl::API.destroy_context(dpy, context);
+            return Err(Error::Gl(e));
         }
         Ok(GlContext {
             display: dpy,
@@ -258,30 +186,64 @@ impl GlContext {
 
     /// The EGL vendor string (e.g. "Mesa Project"), for diagnostics.
     pub fn vendor(&self) -> String {
-        // SAFETY: an initialised display; the result is null or a static string.
-        let p = unsafe { eglQueryString(self.display, EGL_VENDOR) };
-        if p.is_null() {
-            String::new()
-        } else {
-            // SAFETY: non-null, NUL-terminated, owned by EGL.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
+        egl::API
+            .query_string(Some(self.display), egl::VENDOR)
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
     }
 }
 
 impl Drop for GlContext {
     fn drop(&mut self) {
-        // SAFETY: this thread made the context current (the type is !Send); release it, then
-        // destroy it. The display stays initialised for other contexts.
-        unsafe {
-            eglMakeCurrent(
-                self.display,
-                std::ptr::null_mut(),
-                std::ptr::null_mut(),
-                std::ptr::null_mut(),
-            );
-            eglDestroyContext(self.display, self.context);
-            eglReleaseThread();
-        }
+        // This thread made the context current (the type is !Send): release it, then destroy
+        // it, then EGL's state for this thread. The display stays initialised for other
+        // contexts. A failure here has no one to report to (as before: the results are
+        // dropped).
+        let _ = egl::API.make_current(self.display, None, None, None);
+        let _ = egl::API.destroy_context(self.display, self.context);
+        let _ = egl::API.release_thread();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn egl_errors_are_named_as_the_specification_names_them() {
+        assert_eq!(describe(egl::Error::BadDisplay), "EGL_BAD_DISPLAY (0x3008)");
+        assert_eq!(
+            describe(egl::Error::NotInitialized),
+            "EGL_NOT_INITIALIZED (0x3001)"
+        );
+        assert_eq!(
+            describe(egl::Error::BadCurrentSurface),
+            "EGL_BAD_CURRENT_SURFACE (0x3007)"
+        );
+        assert_eq!(
+            failed("eglInitialize failed", egl::Error::BadAlloc),
+            "eglInitialize failed: EGL_BAD_ALLOC (0x3003)"
+        );
+    }
+
+    /// One context per thread, current there while a handle lives, released when the last one
+    /// drops, and made again on the next use; another thread gets its own.
+    #[test]
+    fn each_thread_has_its_own_current_context() {
+        let a = GlContext::current().unwrap();
+        let b = GlContext::current().unwrap();
+        assert!(Rc::ptr_eq(&a, &b));
+        assert_eq!(egl::API.get_current_context(), Some(a.context));
+        assert!(!a.vendor().is_empty());
+        drop((a, b));
+        assert_eq!(egl::API.get_current_context(), None);
+        let c = GlContext::current().unwrap();
+        assert_eq!(egl::API.get_current_context(), Some(c.context));
+        let other = std::thread::spawn(|| {
+            let d = GlContext::current().unwrap();
+            egl::API.get_current_context() == Some(d.context)
+        });
+        assert!(other.join().unwrap());
+        assert_eq!(egl::API.get_current_context(), Some(c.context));
     }
 }

@@ -14,8 +14,9 @@
 //!   [`mjview`]). The bodies are compiled with a render look ([`morph::mjcf::RenderLook`]:
 //!   offscreen size, floor, light, colours) that leaves the physics bit-for-bit unchanged; a
 //!   camera tracks the torso; the MuJoCo calls go through the safe [`mujoco::visual`] layer,
-//!   and the only `unsafe` left here is the EGL context in [`gl`] (the crate denies
-//!   `unsafe_code` elsewhere); shadows, reflections and the skybox are off unless asked for.
+//!   and the only `unsafe` left here is the EGL context in [`gl`], whose EGL calls go through
+//!   the `khronos-egl` crate (the crate denies `unsafe_code` elsewhere); shadows, reflections
+//!   and the skybox are off unless asked for.
 //! - The 2-D tasks (CartPole, BipedalWalker) are drawn as Gymnasium's `render()` draws them,
 //!   rasterised with tiny-skia ([`draw2d`]).
 //! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
@@ -56,7 +57,9 @@ mod episode;
 mod error;
 mod frame;
 pub mod gallery;
-// EGL has no safe binding here: its calls are the crate's only unsafe code.
+// The EGL context (through `khronos-egl`): the crate's only unsafe code (the platform display
+// from a raw native-display pointer, and the promises that a context is current and a display
+// may be shared between threads).
 #[allow(unsafe_code)]
 pub mod gl;
 pub mod mjview;
