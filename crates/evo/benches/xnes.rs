@@ -11,12 +11,7 @@ use std::hint::black_box;
 fn generation(c: &mut Criterion) {
     let mut group = c.benchmark_group("xnes_generation");
     // Every registry task's controller size (paper §4.2 layouts, plus any later task's).
-    let mut dims: Vec<usize> = registry::Task::all()
-        .map(|t| {
-            let [i, h, o] = t.info().network;
-            (i + 1) * h + (h + 1) * o
-        })
-        .collect();
+    let mut dims: Vec<usize> = registry::Task::all().map(|t| t.info().n_params()).collect();
     dims.sort_unstable();
     dims.dedup();
     for d in dims {

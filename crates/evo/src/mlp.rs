@@ -83,8 +83,7 @@ impl Mlp {
 
     /// Number of parameters: `(in+1)·hid + (hid+1)·out` (121 / 584 / 728 / 246 for the tasks).
     pub fn n_params(&self) -> usize {
-        let [i, h, o] = self.layout;
-        (i + 1) * h + (h + 1) * o
+        registry::n_params(self.layout)
     }
 
     /// Weights drawn uniformly from `[-half_range, half_range)` with a ChaCha8 generator seeded
@@ -161,10 +160,15 @@ mod tests {
         ] {
             assert_eq!(count(t), n, "{t}");
         }
-        // Every task's count is the registry's layout.
+        // The count is the forward pass's: it reads exactly that many weights.
         for t in registry::Task::all() {
-            let [i, h, o] = t.info().network;
-            assert_eq!(count(t), (i + 1) * h + (h + 1) * o, "{t}");
+            let mlp = Mlp::new(t.info().network, NetworkVariant::Reference);
+            let [i, h, o] = mlp.layout;
+            let params: Vec<f64> = (0..count(t)).map(|k| k as f64 * 1e-3).collect();
+            let (mut hidden, mut out) = (vec![0.0; h], vec![0.0; o]);
+            mlp.forward(&params, &vec![0.5; i], &mut hidden, &mut out);
+            assert!(out.iter().all(|v| v.is_finite()), "{t}");
+            assert!(mlp.check(&params[1..]).is_err(), "{t}");
         }
     }
 

@@ -999,6 +999,21 @@ fn names() -> String {
     Task::all().map(Task::name).collect::<Vec<_>>().join(", ")
 }
 
+/// The parameters of a controller of `layout` `[inputs, hidden, outputs]`, a bias weight into
+/// every neuron: `(in+1)·hid + (hid+1)·out`. The one place the count is written; the network
+/// (`evo::Mlp`) and the benches ask here.
+pub const fn n_params(layout: [usize; 3]) -> usize {
+    let [i, h, o] = layout;
+    (i + 1) * h + (h + 1) * o
+}
+
+impl TaskInfo {
+    /// The parameters of this task's controller ([`n_params`] of [`TaskInfo::network`]).
+    pub const fn n_params(&self) -> usize {
+        n_params(self.network)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1026,10 +1041,7 @@ mod tests {
 
     #[test]
     fn the_paper_facts() {
-        let params = |t: Task| {
-            let [i, h, o] = t.info().network;
-            (i + 1) * h + (h + 1) * o
-        };
+        let params = |t: Task| t.info().n_params();
         // The paper's four tasks (§4.2), then Hopper (ours: docs/fidelity.md, "Hopper").
         for (task, threshold, n_params) in [
             (CARTPOLE, 800.0, 121),
