@@ -126,7 +126,7 @@ pub struct ConfigFlags {
     #[arg(long)]
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
     /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
-    /// [default: pybox2d when built]
+    /// [default: pybox2d]
     #[arg(long, value_parser = parse_backend)]
     pub box2d: Option<registry::Box2dBackend>,
 }

@@ -120,8 +120,8 @@ pub struct BipedOptions {
     /// Terrain of seeded resets.
     pub terrain: BipedTerrain,
     /// Box2D build: `"pybox2d"` (pybox2d's Box2D 2.3.0, the paper's physics) or `"debian"`
-    /// (the system Box2D 2.4.1). Default: `pybox2d` when this build has it (box2d-sys found
-    /// its source archive: `cargo xtask deps`), else `debian`.
+    /// (the system Box2D 2.4.1). Default: `pybox2d`; a build without its source archive
+    /// (`cargo xtask deps` fetches it) refuses to run it (`experiment::check_runnable`).
     pub box2d: Backend,
     /// One world per episode (default) or one per env as gym (not written when fresh, so
     /// existing configurations read and hash as before).

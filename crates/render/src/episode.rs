@@ -134,39 +134,27 @@ impl RenderRequest {
     }
 }
 
-/// The physics rate where it is at most 50 Hz, else every fifth step: CartPole and Biped 50,
-/// Ant 20, Walker2d and Hopper 25.
+/// A video's default frame rate for `task` (its `tasks::View`): the physics rate where it is
+/// at most 50 Hz, else a whole fraction of it (CartPole and Biped 50, Ant 20, Walker2d and
+/// Hopper 25). 25 for a task without an environment.
 pub fn default_fps(task: Task) -> f64 {
-    match task {
-        registry::ANT => 20.0,
-        registry::WALKER2D | registry::HOPPER => 25.0,
-        _ => 50.0,
-    }
+    view(task).map_or(25.0, |v| v.fps)
 }
 
-/// Gymnasium's 600×400 for the 2-D tasks, 480×480 for the MuJoCo ones.
+/// The default picture size of `task` (its `tasks::View`): Gymnasium's 600×400 for the 2-D
+/// tasks, 480×480 for the MuJoCo ones.
 pub fn default_size(task: Task) -> (u32, u32) {
-    match task {
-        registry::ANT | registry::WALKER2D | registry::HOPPER => (480, 480),
-        _ => (600, 400),
-    }
+    view(task).map_or((480, 480), |v| v.size)
 }
 
 /// Seconds of simulated time per environment step (the same for every body of a task).
 pub fn step_seconds(task: Task) -> f64 {
-    match task {
-        registry::CARTPOLE => tasks::cartpole::TAU,
-        registry::BIPED => 1.0 / tasks::biped::FPS,
-        registry::ANT => 0.01 * tasks::ant::FRAME_SKIP as f64,
-        registry::WALKER2D => 0.002 * tasks::walker2d::FRAME_SKIP as f64,
-        registry::HOPPER => 0.002 * tasks::hopper::FRAME_SKIP as f64,
-        _ => {
-            // Any other task: its default body's control period.
-            let [p1, p2] = task.info().default_body();
-            TaskModel::build(task, Morphology::new(p1, p2), &TaskOptions::default())
-                .map_or(0.02, |m| m.dt())
-        }
-    }
+    view(task).map_or(0.02, |v| v.step_seconds)
+}
+
+/// What the task's environment entry says about pictures of it.
+fn view(task: Task) -> Option<&'static tasks::View> {
+    tasks::environment(task).ok().map(|e| &e.view)
 }
 
 /// The control period of a compiled task model.
@@ -336,43 +324,17 @@ pub fn camera(task: Task, model: &mujoco::Model, bodies: &[Morphology]) -> Track
     let body = model
         .body_id("torso")
         .unwrap_or(usize::from(model.nbody() > 1));
-    match task {
-        registry::ANT => {
-            // Torso radius + hip socket + both leg segments along the diagonal + capsule radius.
-            let reach = bodies
-                .iter()
-                .map(|m| 0.25 + (0.2 + m[0] + m[1]) * std::f64::consts::SQRT_2 + 0.08)
-                .fold(0.0, f64::max);
-            TrackingCamera {
-                body,
-                lift: 0.0,
-                distance: 2.75 * reach,
-                azimuth: 90.0,
-                elevation: -25.0,
-            }
-        }
-        registry::WALKER2D => {
-            // Standing height: the torso top over the feet (see morph::mjcf::walker2d).
-            let height = bodies
-                .iter()
-                .map(|m| 1.25 + 2.0 * (m[0] - 0.225) + 2.0 * (m[1] - 0.25) + 0.2)
-                .fold(0.0, f64::max);
-            side_view(body, model, height)
-        }
-        registry::HOPPER => {
-            // Standing height: the torso top over the floor (see morph::mjcf::hopper).
-            let height = bodies
-                .iter()
-                .map(|&m| {
-                    morph::mjcf::HopperBody::of(m)
-                        .unwrap_or(morph::mjcf::HopperBody::GYM)
-                        .torso_z()
-                        + 0.2
-                })
-                .fold(0.0, f64::max);
-            side_view(body, model, height)
-        }
-        _ => {
+    let widest = |f: fn(Morphology) -> f64| bodies.iter().map(|&m| f(m)).fold(0.0, f64::max);
+    match view(task).map(|v| v.framing) {
+        Some(tasks::Framing::Reach(reach)) => TrackingCamera {
+            body,
+            lift: 0.0,
+            distance: 2.75 * widest(reach),
+            azimuth: 90.0,
+            elevation: -25.0,
+        },
+        Some(tasks::Framing::Standing(height)) => side_view(body, model, widest(height)),
+        Some(tasks::Framing::Flat) | None => {
             // A task without its own framing: MuJoCo's own size of the (largest) model,
             // `stat.extent`, seen from the side at MuJoCo's default free-camera distance.
             TrackingCamera {
@@ -410,13 +372,7 @@ const WALKER_LIFT: f64 = 0.2;
 
 /// Short names of a task's two parameters, for labels.
 fn short_names(task: Task) -> [&'static str; 2] {
-    match task {
-        registry::CARTPOLE => ["mass", "half-length"],
-        registry::BIPED => ["width", "height"],
-        registry::ANT => ["upper", "lower"],
-        registry::WALKER2D | registry::HOPPER => ["thigh", "leg"],
-        _ => task.info().params().map(|p| p.name),
-    }
+    view(task).map_or_else(|| task.info().params().map(|p| p.name), |v| v.short_names)
 }
 
 /// Most decimals a label prints before it falls back to the shortest round-trip form.
@@ -525,12 +481,8 @@ fn render_options(req: &RenderRequest) -> TaskOptions {
 /// the model a [`Viewer`] draws from these options.
 pub fn with_render_look(task: Task, opts: &TaskOptions, width: u32, height: u32) -> TaskOptions {
     let mut o = opts.clone();
-    let look = Some(RenderLook { width, height });
-    match task {
-        registry::ANT => o.ant.spec.render = look,
-        registry::WALKER2D => o.walker2d.spec.render = look,
-        registry::HOPPER => o.hopper.spec.render = look,
-        _ => {}
+    if let Some(set) = view(task).and_then(|v| v.render_look) {
+        set(&mut o, RenderLook { width, height });
     }
     o
 }

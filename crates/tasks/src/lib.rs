@@ -196,6 +196,39 @@ pub struct Environment {
     /// The body's model text, for tasks simulated from one (MJCF); `generalist model`
     /// prints it.
     pub describe: Option<DescribeFn>,
+    /// How pictures and videos show the task (the `render` crate asks here, never by name).
+    pub view: View,
+}
+
+/// How pictures and videos of a task are made: what the `render` crate needs to know of it.
+#[derive(Clone, Copy)]
+pub struct View {
+    /// Seconds of simulated time per environment step (the same for every body).
+    pub step_seconds: f64,
+    /// A video's default frame rate: the physics rate where it is at most 50 Hz, else a whole
+    /// fraction of it.
+    pub fps: f64,
+    /// The default picture size: Gymnasium's 600×400 for the 2-D tasks, 480×480 for MuJoCo's.
+    pub size: (u32, u32),
+    /// Short names of the paper's two body parameters, for labels.
+    pub short_names: [&'static str; 2],
+    /// How a MuJoCo task's tracking camera frames a set of bodies.
+    pub framing: Framing,
+    /// Lay a render look (offscreen buffer, floor, light, colours; the physics unchanged) into
+    /// the task's options; `None` for the tasks drawn in 2-D.
+    pub render_look: Option<fn(&mut TaskOptions, morph::mjcf::RenderLook)>,
+}
+
+/// How a MuJoCo task's tracking camera frames the largest of a set of bodies.
+#[derive(Clone, Copy)]
+pub enum Framing {
+    /// Drawn in 2-D, no camera.
+    Flat,
+    /// From an elevated diagonal, at 2.75 times the body's reach (`reach(m)`, from the torso's
+    /// centre to the far end of a leg): the Ant.
+    Reach(fn(Morphology) -> f64),
+    /// From the side, a planar body `height(m)` tall standing on the floor: Walker2d, Hopper.
+    Standing(fn(Morphology) -> f64),
 }
 
 /// Every task's environment, one line each (see `docs/adding-a-task.md`).
@@ -209,26 +242,76 @@ pub const ENVIRONMENTS: &[Environment] = &[
             )?))
         },
         describe: None,
+        view: View {
+            step_seconds: cartpole::TAU,
+            fps: 50.0,
+            size: (600, 400),
+            short_names: ["mass", "half-length"],
+            framing: Framing::Flat,
+            render_look: None,
+        },
     },
     Environment {
         task: registry::BIPED,
         build: |m, o| Ok(TaskModel::new(biped::BipedModel::new(m, &o.biped)?)),
         describe: None,
+        view: View {
+            step_seconds: 1.0 / biped::FPS,
+            fps: 50.0,
+            size: (600, 400),
+            short_names: ["width", "height"],
+            framing: Framing::Flat,
+            render_look: None,
+        },
     },
     Environment {
         task: registry::ANT,
         build: |m, o| Ok(TaskModel::new(ant::AntModel::new(m, &o.ant)?)),
         describe: Some(|m, o| ant::mjcf(m, &o.ant)),
+        view: View {
+            step_seconds: 0.01 * ant::FRAME_SKIP as f64,
+            fps: 20.0,
+            size: (480, 480),
+            short_names: ["upper", "lower"],
+            // Torso radius + hip socket + both leg segments along the diagonal + capsule radius.
+            framing: Framing::Reach(|m| {
+                0.25 + (0.2 + m[0] + m[1]) * std::f64::consts::SQRT_2 + 0.08
+            }),
+            render_look: Some(|o, look| o.ant.spec.render = Some(look)),
+        },
     },
     Environment {
         task: registry::WALKER2D,
         build: |m, o| Ok(TaskModel::new(walker2d::WalkerModel::new(m, &o.walker2d)?)),
         describe: Some(|m, o| walker2d::mjcf(m, &o.walker2d)),
+        view: View {
+            step_seconds: 0.002 * walker2d::FRAME_SKIP as f64,
+            fps: 25.0,
+            size: (480, 480),
+            short_names: ["thigh", "leg"],
+            // Standing height: the torso top over the feet (see morph::mjcf::walker2d).
+            framing: Framing::Standing(|m| 1.25 + 2.0 * (m[0] - 0.225) + 2.0 * (m[1] - 0.25) + 0.2),
+            render_look: Some(|o, look| o.walker2d.spec.render = Some(look)),
+        },
     },
     Environment {
         task: registry::HOPPER,
         build: |m, o| Ok(TaskModel::new(hopper::HopperModel::new(m, &o.hopper)?)),
         describe: Some(|m, o| hopper::mjcf(m, &o.hopper)),
+        view: View {
+            step_seconds: 0.002 * hopper::FRAME_SKIP as f64,
+            fps: 25.0,
+            size: (480, 480),
+            short_names: ["thigh", "leg"],
+            // Standing height: the torso top over the floor (see morph::mjcf::hopper).
+            framing: Framing::Standing(|m| {
+                morph::mjcf::HopperBody::of(m)
+                    .unwrap_or(morph::mjcf::HopperBody::GYM)
+                    .torso_z()
+                    + 0.2
+            }),
+            render_look: Some(|o, look| o.hopper.spec.render = Some(look)),
+        },
     },
 ];
 
