@@ -1,3 +1,5 @@
+//! Layer 6 (entry): two run sets side by side, `compare.md` and `compare.csv` ([`compare`]).
+//!
 //! Two run sets side by side (`generalist report --compare A B`): every configuration group of
 //! A set against the group of B in the same role (task, algorithm, schedule, set size, threshold
 //! stop, evaluation budget or none), with medians, means with bootstrap intervals,
@@ -10,12 +12,17 @@ use std::path::{Path, PathBuf};
 
 use evo::Algo;
 
-use crate::analysis::{self, holm_fill, test, PairTest};
-use crate::bodysets;
-use crate::groups::{self, Group};
-use crate::render::{self, f2, fp};
-use crate::tidy::{num, optf, Table};
-use crate::{figures, stats, Error, ReportOptions, RunMetrics, Summary};
+use crate::analysis::samples::{self, holm_fill, test, PairTest};
+use crate::document::render::{self, f2, fp};
+use crate::error::Error;
+use crate::options::ReportOptions;
+use crate::runs::groups::{self, Group};
+use crate::runs::load::load_runs;
+use crate::runs::metrics::{self, RunMetrics};
+use crate::stats;
+use crate::summary::{Skipped, Summary};
+use crate::tables::bodies;
+use crate::tables::tidy::{num, optf, Table};
 
 /// What [`compare`] found and wrote.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -29,7 +36,7 @@ pub struct Comparison {
     /// Files written.
     pub written: Vec<PathBuf>,
     /// Runs left out, with the reason.
-    pub skipped: Vec<crate::Skipped>,
+    pub skipped: Vec<Skipped>,
 }
 
 /// The role a group plays in a study.
@@ -70,7 +77,7 @@ fn load(dir: &Path, opts: &ReportOptions, summary: &mut Summary) -> Result<Vec<G
     } else {
         None
     };
-    let runs = crate::load_runs(dir, opts, plan.as_ref(), summary)?;
+    let runs = load_runs(dir, opts, plan.as_ref(), summary)?;
     Ok(groups::group(runs))
 }
 
@@ -80,11 +87,11 @@ type Measure = fn(&[RunMetrics]) -> Vec<f64>;
 /// The measures compared, with their values per run.
 fn measures(level: f64) -> Vec<(String, Measure)> {
     vec![
-        ("default fitness".into(), |r| figures::set_values(r, 0)),
-        ("local fitness".into(), |r| figures::set_values(r, 1)),
-        ("global fitness".into(), |r| figures::set_values(r, 2)),
+        ("default fitness".into(), |r| metrics::set_values(r, 0)),
+        ("local fitness".into(), |r| metrics::set_values(r, 1)),
+        ("global fitness".into(), |r| metrics::set_values(r, 2)),
         (format!("handled well (≥ {})", num(level)), |r| {
-            figures::handled_values(r)
+            metrics::handled_values(r)
         }),
         ("generations".into(), |r| {
             r.iter()
@@ -114,7 +121,7 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
     let mut cmp = Comparison::default();
     for (set, s) in [("A", sa), ("B", sb)] {
         for k in s.skipped {
-            cmp.skipped.push(crate::Skipped {
+            cmp.skipped.push(Skipped {
                 what: format!("{set}: {}", k.what),
                 reason: k.reason,
             });
@@ -176,7 +183,7 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
             rows.push((label.clone(), test(&name, &va, "", &vb), va, vb));
         }
         // The body sets both sides were scored on: the same name and the same bodies.
-        let common = bodysets::common_keys(&[x, y], &bodysets::Labels::default());
+        let common = bodies::common_keys(&[x, y], &bodies::Labels::default());
         for key in &common {
             let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
             let twice = common
@@ -191,8 +198,8 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
                 format!("bodies-{name}")
             };
             let (va, vb) = (
-                bodysets::set_values(&x.runs, key),
-                bodysets::set_values(&y.runs, key),
+                bodies::set_values(&x.runs, key),
+                bodies::set_values(&y.runs, key),
             );
             rows.push((
                 label.clone(),
@@ -266,10 +273,10 @@ pub fn compare(a: &Path, b: &Path, out: &Path, opts: &ReportOptions) -> Result<C
             t.a,
             t.na,
             t.nb,
-            render::med_iqr(&analysis::med_iqr(va)),
-            render::med_iqr(&analysis::med_iqr(vb)),
-            render::mean_ci(&analysis::mean_ci(va)),
-            render::mean_ci(&analysis::mean_ci(vb)),
+            render::med_iqr(&samples::med_iqr(va)),
+            render::med_iqr(&samples::med_iqr(vb)),
+            render::mean_ci(&samples::mean_ci(va)),
+            render::mean_ci(&samples::mean_ci(vb)),
             t.holm.map_or("–".into(), fp),
             f2(t.a12),
         );

@@ -1,3 +1,5 @@
+//! Layer 0 (base): the crate's [`Error`](enum@Error): what could not be read, written or drawn.
+
 use std::path::PathBuf;
 
 use thiserror::Error;

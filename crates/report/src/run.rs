@@ -1,4 +1,4 @@
-//! Reading one run directory (`docs/run-format.md`).
+//! Layer 0 (base): reading one run directory (`docs/run-format.md`).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use morph::SetKind;
 use runfmt::ConfigDoc;
 
-use crate::Error;
+use crate::error::Error;
 
 /// The manifest as the report reads it: the configuration as a document (to group and compare
 /// runs by), everything else typed.

@@ -1,4 +1,4 @@
-//! Nonparametric statistics for comparing independent runs.
+//! Layer 0 (base): nonparametric statistics for comparing independent runs.
 //!
 //! - [`mann_whitney_u`]: two-sided Mann–Whitney U test with the defaults of
 //!   `scipy.stats.mannwhitneyu(x, y, alternative='two-sided')` (`method='auto'`,

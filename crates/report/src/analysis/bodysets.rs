@@ -1,3 +1,5 @@
+//! Layer 3 (analysis): each body set's numbers: the groups scored on it, their tests, the slice.
+//!
 //! Body sets beyond the paper's grid in the report: every run's scores on its body sets
 //! (`eval/bodies-NAME-scores.csv`: a run learned on a body set has its `learning` and
 //! `default` sets among them, any run those scored with `generalist evaluate --bodies`), the
@@ -11,154 +13,14 @@
 
 use std::collections::BTreeMap;
 
-use morph::bodies::Source;
 use registry::{BodySpace, Task};
 
-use crate::analysis::{mean_ci, med_iqr, pairwise, MeanCi, MedIqr, PairTest};
-use crate::groups::Group;
-use crate::{stats, ReportOptions, RunMetrics, Score, SliceSpec};
-
-/// One run's scores on one body set, for the chosen score and level.
-#[derive(Clone, Debug)]
-pub(crate) struct BodySetMetrics {
-    /// `NAME#HASH`: the same name, the same bodies in the same space.
-    pub key: String,
-    pub space: usize,
-    pub source: Option<Source>,
-    /// Each body's values, in the file's order.
-    pub bodies: Vec<Vec<f64>>,
-    /// Each body's fitness (−score; +∞ for an unstable episode).
-    pub fitness: Vec<f64>,
-    /// Mean fitness over the bodies whose score is finite.
-    pub mean: Option<f64>,
-    /// Bodies whose score was not finite.
-    pub left_out: usize,
-    /// Bodies with reward ≥ the level.
-    pub handled: usize,
-}
-
-impl BodySetMetrics {
-    pub fn new(task: Task, s: &runfmt::BodyScores, score: Score, level: f64) -> Self {
-        let mut sorted: Vec<&Vec<f64>> = s.rows.iter().map(|r| &r.values).collect();
-        sorted.sort_by(|a, b| cmp_body(a, b));
-        let space = task.info().spaces[s.space].name;
-        let hash = runfmt::config_hash_value(&serde_json::json!({
-            "space": space,
-            "bodies": sorted,
-        }));
-        let scores: Vec<f64> = s.rows.iter().map(|r| score.of_body(r)).collect();
-        let fitness: Vec<f64> = scores.iter().map(|v| -v).collect();
-        let finite: Vec<f64> = fitness.iter().copied().filter(|f| f.is_finite()).collect();
-        BodySetMetrics {
-            key: format!("{}#{hash}", s.name),
-            space: s.space,
-            source: s.source.clone(),
-            bodies: s.rows.iter().map(|r| r.values.clone()).collect(),
-            left_out: fitness.len() - finite.len(),
-            mean: stats::mean(&finite),
-            handled: scores.iter().filter(|&&v| v >= level).count(),
-            fitness,
-        }
-    }
-}
-
-/// The hash part of a key.
-fn hash_of(key: &str) -> &str {
-    key.rsplit_once('#').map_or(key, |(_, h)| h)
-}
-
-/// Each run's mean fitness on the body set `key`, over the runs scored on it.
-pub(crate) fn set_values(runs: &[RunMetrics], key: &str) -> Vec<f64> {
-    runs.iter()
-        .filter_map(|r| r.body_sets.iter().find(|b| b.key == key)?.mean)
-        .collect()
-}
-
-/// Each run's bodies of the set `key` handled well, over the runs scored on it.
-pub(crate) fn handled_values(runs: &[RunMetrics], key: &str) -> Vec<f64> {
-    runs.iter()
-        .filter_map(|r| r.body_sets.iter().find(|b| b.key == key))
-        .map(|b| b.handled as f64)
-        .collect()
-}
-
-/// The keys of the body sets every group of `groups` has runs scored on, in label order.
-pub(crate) fn common_keys(groups: &[&Group], labels: &Labels) -> Vec<String> {
-    let Some(first) = groups.first() else {
-        return Vec::new();
-    };
-    let mut keys: Vec<String> = keys_of(first)
-        .into_iter()
-        .filter(|k| groups[1..].iter().all(|g| keys_of(g).contains(k)))
-        .collect();
-    keys.sort_by_key(|k| label_order(&labels.of(first.task, k)));
-    keys
-}
-
-/// The report's order of body sets: the learning sets first, then the default body, then the
-/// others by label.
-pub(crate) fn label_order(label: &str) -> (usize, String) {
-    let rank = match label {
-        l if l.starts_with("bodies-learning") => 0,
-        l if l.starts_with("bodies-default") => 1,
-        _ => 2,
-    };
-    (rank, label.to_string())
-}
-
-/// The body-set keys a group's runs were scored on.
-fn keys_of(g: &Group) -> Vec<String> {
-    let mut keys: Vec<String> = g
-        .runs
-        .iter()
-        .flat_map(|r| r.body_sets.iter().map(|b| b.key.clone()))
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys
-}
-
-/// The label of every body set in the report: `bodies-NAME`, or `bodies-NAME-hHASH` when a
-/// task's runs were scored on two different sets of one name.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Labels(BTreeMap<(Task, String), String>);
-
-impl Labels {
-    pub fn of_groups(groups: &[Group]) -> Self {
-        let mut keys: BTreeMap<(Task, String), ()> = BTreeMap::new();
-        for g in groups {
-            for k in keys_of(g) {
-                keys.insert((g.task, k), ());
-            }
-        }
-        let mut names: BTreeMap<(Task, String), usize> = BTreeMap::new();
-        for (task, key) in keys.keys() {
-            let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
-            *names.entry((*task, name.to_string())).or_default() += 1;
-        }
-        Labels(
-            keys.into_keys()
-                .map(|(task, key)| {
-                    let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
-                    let label = if names[&(task, name.to_string())] > 1 {
-                        format!("bodies-{name}-h{}", hash_of(&key).get(..7).unwrap_or(""))
-                    } else {
-                        format!("bodies-{name}")
-                    };
-                    ((task, key), label)
-                })
-                .collect(),
-        )
-    }
-
-    /// The label of `key` among `task`'s sets.
-    pub fn of(&self, task: Task, key: &str) -> String {
-        self.0
-            .get(&(task, key.to_string()))
-            .cloned()
-            .unwrap_or_else(|| format!("bodies-{key}"))
-    }
-}
+use crate::analysis::samples::{mean_ci, med_iqr, pairwise, MeanCi, MedIqr, PairTest};
+use crate::options::{ReportOptions, SliceSpec};
+use crate::runs::bodies::{cmp_body, BodySetMetrics};
+use crate::runs::groups::Group;
+use crate::tables::bodies::{distinct, handled_values, label_order, set_values, Labels};
+use crate::tables::tidy;
 
 /// A 2-D slice of a body set: two parameters on the axes, the others held.
 #[derive(Clone, Debug, PartialEq)]
@@ -254,14 +116,6 @@ pub(crate) struct BodySetRow {
     pub learned: bool,
     /// Its learning bodies in the set's space (for the outline).
     pub learning: Vec<Vec<f64>>,
-}
-
-/// The distinct values of parameter `p` over `bodies`, ascending.
-pub(crate) fn distinct(bodies: &[Vec<f64>], p: usize) -> Vec<f64> {
-    let mut v: Vec<f64> = bodies.iter().map(|b| b[p]).collect();
-    v.sort_by(f64::total_cmp);
-    v.dedup();
-    v
 }
 
 /// The most common value of parameter `p` (ties: nearest `default`, then the smaller).
@@ -374,9 +228,9 @@ fn choose_slice(
                         return (
                             Err(format!(
                                 "--slice holds {n} = {}, but every body of the set has {} = {}",
-                                crate::tidy::num(*v),
+                                tidy::num(*v),
                                 name(p),
-                                crate::tidy::num(modes[p])
+                                tidy::num(modes[p])
                             )),
                             None,
                         );
@@ -455,7 +309,7 @@ pub(crate) fn describe_held(space: &BodySpace, held: &[(usize, f64)]) -> String 
     held.iter()
         .map(|&(p, v)| {
             let q = &space.params[p];
-            format!("{} = {} {}", q.column, crate::tidy::num(v), q.unit)
+            format!("{} = {} {}", q.column, tidy::num(v), q.unit)
         })
         .collect::<Vec<_>>()
         .join(", ")
@@ -571,104 +425,6 @@ pub(crate) fn reports(
         .collect();
     out.sort_by_key(|r| label_order(&r.label));
     out
-}
-
-/// Bodies in lexicographic order of their values.
-fn cmp_body(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
-    a.iter()
-        .zip(b.iter())
-        .map(|(x, y)| x.total_cmp(y))
-        .find(|o| o.is_ne())
-        .unwrap_or(std::cmp::Ordering::Equal)
-}
-
-/// For one group and one parameter of a set: each run's mean fitness over the bodies at each
-/// value of the parameter (the others pooled), and the median and quartiles over runs.
-pub(crate) struct Marginal {
-    /// (value, bodies at it).
-    pub values: Vec<(f64, usize)>,
-    /// Per run: (run id, seed, its mean per value, `None` where it has no finite score).
-    pub runs: Vec<(String, u64, Vec<Option<f64>>)>,
-    /// Per value: quartiles over runs.
-    pub quartiles: Vec<Option<[f64; 3]>>,
-}
-
-pub(crate) fn marginal(g: &Group, key: &str, p: usize) -> Marginal {
-    let sets: Vec<(&RunMetrics, &BodySetMetrics)> = g
-        .runs
-        .iter()
-        .filter_map(|r| Some((r, r.body_sets.iter().find(|b| b.key == key)?)))
-        .collect();
-    let values: Vec<(f64, usize)> = sets
-        .first()
-        .map(|(_, b)| {
-            distinct(&b.bodies, p)
-                .into_iter()
-                .map(|v| (v, b.bodies.iter().filter(|x| x[p] == v).count()))
-                .collect()
-        })
-        .unwrap_or_default();
-    let runs: Vec<(String, u64, Vec<Option<f64>>)> = sets
-        .iter()
-        .map(|(r, b)| {
-            let means = values
-                .iter()
-                .map(|&(v, _)| {
-                    let at: Vec<f64> = b
-                        .bodies
-                        .iter()
-                        .zip(&b.fitness)
-                        .filter(|(x, f)| x[p] == v && f.is_finite())
-                        .map(|(_, f)| *f)
-                        .collect();
-                    stats::mean(&at)
-                })
-                .collect();
-            (r.id.clone(), r.run.manifest.seed, means)
-        })
-        .collect();
-    let quartiles = (0..values.len())
-        .map(|k| {
-            let v: Vec<f64> = runs.iter().filter_map(|r| r.2[k]).collect();
-            stats::quartiles(&v)
-        })
-        .collect();
-    Marginal {
-        values,
-        runs,
-        quartiles,
-    }
-}
-
-/// For one group: per body of the slice (rows of `bodies`), the statistic over the runs of the
-/// body's fitness, and the runs with a finite one.
-pub(crate) fn slice_cells(
-    g: &Group,
-    key: &str,
-    bodies: &[Vec<f64>],
-    points: &[usize],
-    stat: crate::HeatmapStat,
-) -> Vec<(Option<f64>, usize)> {
-    points
-        .iter()
-        .map(|&k| {
-            let body = &bodies[k];
-            let v: Vec<f64> = g
-                .runs
-                .iter()
-                .filter_map(|r| r.body_sets.iter().find(|b| b.key == key))
-                .filter_map(|b| {
-                    let at = b.bodies.iter().position(|x| x == body)?;
-                    Some(b.fitness[at]).filter(|f| f.is_finite())
-                })
-                .collect();
-            let s = match stat {
-                crate::HeatmapStat::Median => stats::median(&v),
-                crate::HeatmapStat::Mean => stats::mean(&v),
-            };
-            (s, v.len())
-        })
-        .collect()
 }
 
 /// The runs of learned-on-a-body-set groups of `idx` that have no body-set scores at all.

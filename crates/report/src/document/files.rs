@@ -1,14 +1,19 @@
+//! Layer 5 (document): the files of a report besides `report.md`: the figures and the tidy tables.
+//!
 //! The files of a report besides `report.md`: every figure (PNG, SVG and its data as CSV) and
 //! the tidy tables `runs.csv` and `scores.csv`, written from the groups and the computed
 //! [`Analysis`]; what was written (or why a figure was left out) goes into the [`Summary`] and
-//! back to [`crate::render`] as links.
+//! back to [`crate::document::render`] as links.
 
 use std::path::Path;
 
-use crate::analysis::Analysis;
-use crate::figures::{self, Outcome, SetRef};
-use crate::groups::Group;
-use crate::{tidy, Error, ReportOptions, Skipped, Summary};
+use crate::analysis::sections::Analysis;
+use crate::error::Error;
+use crate::figures::draw::{self, Outcome, SetRef};
+use crate::options::ReportOptions;
+use crate::runs::groups::Group;
+use crate::summary::{Skipped, Summary};
+use crate::tables::tidy;
 
 /// A figure as the report links it: its name and its files relative to the report, or why it
 /// was left out.
@@ -35,7 +40,7 @@ pub(crate) struct TaskFiles {
     pub pairs: Vec<FigureFiles>,
     /// Per schedule comparison.
     pub schedules: Vec<FigureFiles>,
-    /// Per body set of [`crate::analysis::TaskReport::body_sets`]: marginals, slice.
+    /// Per body set of [`crate::analysis::sections::TaskReport::body_sets`]: marginals, slice.
     pub body_sets: Vec<[FigureFiles; 2]>,
 }
 
@@ -126,13 +131,12 @@ pub(crate) fn write(
             let gs: Vec<&Group> = s.groups.iter().map(|&i| &groups[i]).collect();
             let name = |n: &str| format!("{t}-{n}{}", suffix(s.k));
             let stem = |n: &str| out.join(name(n));
-            let sets = figures::sets_figure(&gs, task.level, task.n_global, &stem("sets"))?;
+            let sets = draw::sets_figure(&gs, task.level, task.n_global, &stem("sets"))?;
             let sets = sink.figure(sets, name("sets"));
-            let heat =
-                figures::heatmap_figure(task.task, &gs, opts.heatmap_stat, &stem("heatmaps"))?;
+            let heat = draw::heatmap_figure(task.task, &gs, opts.heatmap_stat, &stem("heatmaps"))?;
             let heat = sink.figure(heat, name("heatmaps"));
             let large = gs[gs.len() - 1];
-            let trends = figures::trends_figure(large, opts.trend_runs, &stem("trends"))?;
+            let trends = draw::trends_figure(large, opts.trend_runs, &stem("trends"))?;
             let trends = sink.figure(trends, name("trends"));
             files.series.push([sets, heat, trends]);
         }
@@ -144,7 +148,7 @@ pub(crate) fn write(
                 (false, Some((label, key))) => (label.clone(), SetRef::Body(key.clone())),
                 _ => ("global".to_string(), SetRef::Grid(2)),
             };
-            let o = figures::baseline_figure(
+            let o = draw::baseline_figure(
                 &groups[p.proposed],
                 &groups[p.baseline],
                 (&set_name, &set),
@@ -177,15 +181,15 @@ pub(crate) fn write(
                     set,
                 ));
             }
-            let o = figures::schedules_figure(&labelled, &sets, &out.join(&name))?;
+            let o = draw::schedules_figure(&labelled, &sets, &out.join(&name))?;
             files.schedules.push(sink.figure(o, name));
         }
         for b in &task.body_sets {
             let name = |n: &str| format!("{t}-{}-{n}", b.label);
             let m =
-                figures::body_marginals_figure(task.task, b, groups, &out.join(name("marginals")))?;
+                draw::body_marginals_figure(task.task, b, groups, &out.join(name("marginals")))?;
             let m = sink.figure(m, name("marginals"));
-            let s = figures::body_slice_figure(
+            let s = draw::body_slice_figure(
                 task.task,
                 b,
                 groups,

@@ -1,60 +1,28 @@
-//! The report's numbers: for each task the groups table, and for each of the paper's
-//! comparisons its medians, means with their intervals, tests, and the claims the report makes
-//! (equal evaluations, a fixed budget, the paper's schedule ranking) checked against the runs.
-//! Nothing here writes a file or a line of text: [`crate::files`] writes the figures and tables
-//! from these values, [`crate::render`] the Markdown.
+//! Layer 3 (analysis): the report's numbers per task: groups, series, pairs, schedules, claims.
+//!
+//! For each task the groups table, and for each of the paper's comparisons its medians, means
+//! with their intervals, tests, and the claims the report makes (equal evaluations, a fixed
+//! budget, the paper's schedule ranking) checked against the runs.
+//! Nothing here writes a file or a line of text: [`crate::document::files`] writes the figures
+//! and tables from these values, [`crate::document::render`] the Markdown.
 
 use evo::Algo;
 use registry::Task;
 
-use crate::bodysets::{self, BodySetReport, Labels};
-use crate::figures;
-use crate::groups::{self, Ends, Group, Pair, Schedules, Series, TaskPlan};
-use crate::{stats, verdict, ReportOptions, RunMetrics};
+use crate::analysis::bodysets::{self, BodySetReport};
+use crate::analysis::samples::{
+    holm_fill, mean_ci, med_iqr, pairwise, test, MeanCi, MedIqr, PairTest,
+};
+use crate::analysis::verdict;
+use crate::options::ReportOptions;
+use crate::runs::groups::{self, Ends, Group, Pair, Schedules, Series, TaskPlan};
+use crate::runs::metrics::{self, RunMetrics};
+use crate::stats;
+use crate::tables::bodies::{self, Labels};
+use crate::tables::tidy;
 
 /// The three test sets, in the order of [`RunMetrics::fitness`].
 pub(crate) const SET_NAMES: [&str; 3] = ["default", "local", "global"];
-
-/// The finite values of `v`, and how many were not finite.
-fn finite(v: &[f64]) -> (Vec<f64>, usize) {
-    let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len() - f.len();
-    (f, n)
-}
-
-/// Median and quartiles of the finite values of a sample (a statistic never sees ±∞), and how
-/// many values were left out.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct MedIqr {
-    /// Q1, median, Q3; `None` for no finite value.
-    pub quartiles: Option<[f64; 3]>,
-    pub left_out: usize,
-}
-
-pub(crate) fn med_iqr(v: &[f64]) -> MedIqr {
-    let (v, left_out) = finite(v);
-    MedIqr {
-        quartiles: stats::quartiles(&v),
-        left_out,
-    }
-}
-
-/// The mean of the finite values of a sample with its percentile-bootstrap 95 % interval, and
-/// how many values were left out.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct MeanCi {
-    /// Mean and interval; `None` for no finite value.
-    pub mean: Option<(f64, [f64; 2])>,
-    pub left_out: usize,
-}
-
-pub(crate) fn mean_ci(v: &[f64]) -> MeanCi {
-    let (v, left_out) = finite(v);
-    MeanCi {
-        mean: stats::bootstrap_mean(&v),
-        left_out,
-    }
-}
 
 /// Mean and sample standard deviation, when both exist.
 fn mean_std(v: &[f64]) -> Option<(f64, f64)> {
@@ -108,56 +76,6 @@ fn median_run_handled(runs: &[RunMetrics]) -> Option<usize> {
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mid = v.len().checked_sub(1)? / 2;
     v.get(mid).map(|x| x.1)
-}
-
-/// One row of a pairwise test table.
-#[derive(Clone, Debug)]
-pub(crate) struct PairTest {
-    pub a: String,
-    pub b: String,
-    pub na: usize,
-    pub nb: usize,
-    pub mwu: Option<stats::MannWhitney>,
-    pub holm: Option<f64>,
-    pub a12: Option<f64>,
-}
-
-/// All pairs (in order) with MWU, Holm over the pairs that could be tested, and Â12.
-pub(crate) fn pairwise(samples: &[(String, Vec<f64>)]) -> Vec<PairTest> {
-    let mut rows = Vec::new();
-    for x in 0..samples.len() {
-        for y in x + 1..samples.len() {
-            let (a, xa) = &samples[x];
-            let (b, yb) = &samples[y];
-            rows.push(test(a, xa, b, yb));
-        }
-    }
-    holm_fill(&mut rows);
-    rows
-}
-
-pub(crate) fn test(a: &str, xa: &[f64], b: &str, yb: &[f64]) -> PairTest {
-    PairTest {
-        a: a.to_string(),
-        b: b.to_string(),
-        na: xa.len(),
-        nb: yb.len(),
-        mwu: stats::mann_whitney_u(xa, yb),
-        holm: None,
-        a12: stats::a12(xa, yb),
-    }
-}
-
-/// Holm-adjust the p-values of the rows that could be tested.
-pub(crate) fn holm_fill(rows: &mut [PairTest]) {
-    let tested: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].mwu.is_some()).collect();
-    let ps: Vec<f64> = tested
-        .iter()
-        .filter_map(|&k| rows[k].mwu.map(|m| m.p))
-        .collect();
-    for (&k, adj) in tested.iter().zip(stats::holm(&ps)) {
-        rows[k].holm = Some(adj);
-    }
 }
 
 /// The level at which a morphology of `task` counts as handled well.
@@ -671,7 +589,7 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
                 runs: g.runs.len(),
                 set_size: g.set_size,
                 algo: g.algo,
-                schedule: crate::tidy::schedule_name(g),
+                schedule: tidy::schedule_name(g),
                 values: columns.iter().map(|key| g.value(key)).collect(),
                 short_hash: g.short_hash().to_string(),
                 uses: plan.uses(k),
@@ -768,8 +686,8 @@ fn series(
         .collect();
     let change = match (gs.first(), gs.last()) {
         (Some(a), Some(b)) if a.set_size != b.set_size => {
-            let ha = figures::handled_values(&a.runs);
-            let hb = figures::handled_values(&b.runs);
+            let ha = metrics::handled_values(&a.runs);
+            let hb = metrics::handled_values(&b.runs);
             let share = |v: &[f64]| stats::mean(v).map(|m| 100.0 * m / n_global as f64);
             Some(SizeChange {
                 from: a.set_size,
@@ -793,10 +711,10 @@ fn series(
         .iter()
         .map(|g| {
             let set = |s: usize| {
-                let v = figures::set_values(&g.runs, s);
+                let v = metrics::set_values(&g.runs, s);
                 (med_iqr(&v), mean_ci(&v))
             };
-            let h = figures::handled_values(&g.runs);
+            let h = metrics::handled_values(&g.runs);
             FitnessRow {
                 set_size: g.set_size,
                 runs: g.runs.len(),
@@ -816,10 +734,10 @@ fn series(
             pairwise(&samples)
         };
         [
-            by_size(&|g| figures::set_values(&g.runs, 0)),
-            by_size(&|g| figures::set_values(&g.runs, 1)),
-            by_size(&|g| figures::set_values(&g.runs, 2)),
-            by_size(&|g| figures::handled_values(&g.runs)),
+            by_size(&|g| metrics::set_values(&g.runs, 0)),
+            by_size(&|g| metrics::set_values(&g.runs, 1)),
+            by_size(&|g| metrics::set_values(&g.runs, 2)),
+            by_size(&|g| metrics::handled_values(&g.runs)),
         ]
     });
     let (small, large) = (gs[0], gs[gs.len() - 1]);
@@ -851,25 +769,25 @@ fn series(
             "more bodies → better global fitness",
             Expect::Smaller,
             Measure::Fitness,
-            &|g| figures::set_values(&g.runs, 2),
+            &|g| metrics::set_values(&g.runs, 2),
         );
         add(
             "more bodies → better local fitness",
             Expect::Smaller,
             Measure::Fitness,
-            &|g| figures::set_values(&g.runs, 1),
+            &|g| metrics::set_values(&g.runs, 1),
         );
         add(
             "fewer bodies → better default-body fitness (specialists)",
             Expect::Larger,
             Measure::Fitness,
-            &|g| figures::set_values(&g.runs, 0),
+            &|g| metrics::set_values(&g.runs, 0),
         );
         add(
             "more bodies → more morphologies handled well",
             Expect::Larger,
             Measure::Handled,
-            &|g| figures::handled_values(&g.runs),
+            &|g| metrics::handled_values(&g.runs),
         );
         Claims {
             rows,
@@ -965,18 +883,18 @@ fn pair(
     if grid {
         for (s, set) in SET_NAMES.iter().enumerate() {
             let (xa, yb) = (
-                figures::set_values(&p.runs, s),
-                figures::set_values(&b.runs, s),
+                metrics::set_values(&p.runs, s),
+                metrics::set_values(&b.runs, s),
             );
             tests.push(test(&format!("{set} fitness"), &xa, "", &yb));
             samples.push((xa, yb));
         }
         let (ha, hb) = (
-            figures::handled_values(&p.runs),
-            figures::handled_values(&b.runs),
+            metrics::handled_values(&p.runs),
+            metrics::handled_values(&b.runs),
         );
         tests.push(test(
-            &format!("handled well (≥ {})", crate::tidy::num(level)),
+            &format!("handled well (≥ {})", tidy::num(level)),
             &ha,
             "",
             &hb,
@@ -984,14 +902,14 @@ fn pair(
         samples.push((ha, hb));
     }
     // Only the body sets both sides were scored on.
-    let body_sets: Vec<(String, String)> = bodysets::common_keys(&[p, b], labels)
+    let body_sets: Vec<(String, String)> = bodies::common_keys(&[p, b], labels)
         .into_iter()
         .map(|key| (labels.of(p.task, &key), key))
         .collect();
     for (label, key) in &body_sets {
         let (xa, yb) = (
-            bodysets::set_values(&p.runs, key),
-            bodysets::set_values(&b.runs, key),
+            bodies::set_values(&p.runs, key),
+            bodies::set_values(&b.runs, key),
         );
         tests.push(test(&format!("{label} fitness"), &xa, "", &yb));
         samples.push((xa, yb));
@@ -1132,7 +1050,7 @@ fn schedules(
         .collect();
     // Local and global for groups on the grid, then the body sets every group was scored on.
     let grid = !members.iter().all(|g| g.on_bodies());
-    let body_sets: Vec<(String, String)> = bodysets::common_keys(&members, labels)
+    let body_sets: Vec<(String, String)> = bodies::common_keys(&members, labels)
         .into_iter()
         .map(|key| (labels.of(first.task, &key), key))
         .collect();
@@ -1142,7 +1060,7 @@ fn schedules(
         for (s, name) in [(1usize, "local"), (2, "global")] {
             wanted.push((
                 name.to_string(),
-                Box::new(move |g| figures::set_values(&g.runs, s)),
+                Box::new(move |g| metrics::set_values(&g.runs, s)),
             ));
         }
     }
@@ -1150,7 +1068,7 @@ fn schedules(
         let key = key.clone();
         wanted.push((
             label.clone(),
-            Box::new(move |g| bodysets::set_values(&g.runs, &key)),
+            Box::new(move |g| bodies::set_values(&g.runs, &key)),
         ));
     }
     let claims = {

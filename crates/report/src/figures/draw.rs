@@ -1,19 +1,25 @@
-//! The paper's figures, each drawn from groups of runs, each written with the numbers it shows
-//! as a CSV beside it (`STEM.csv`).
+//! Layer 4 (figures): every figure drawn from groups of runs, each with its data as CSV beside it.
+//!
+//! The paper's figures and the body sets' figures, each drawn from groups of runs, each written
+//! with the numbers it shows as a CSV beside it (`STEM.csv`).
 
 use std::path::{Path, PathBuf};
 
 use morph::{GridSpec, GLOBAL_SIDE};
 use registry::Task;
 
-use crate::bodysets::{self, BodySetReport};
-use crate::groups::Group;
-use crate::plot::{
+use crate::analysis::bodysets::{self, BodySetReport};
+use crate::error::Error;
+use crate::figures::plot::{
     self, BoxPanel, Figure, HeatPanel, LegendEntry, LinePanel, Mark, Panel, PointPanel, Series,
     BASELINE, POPULATION, PROPOSED,
 };
-use crate::tidy::{self, num, optf, Table};
-use crate::{stats, Error, HeatmapStat, RunMetrics};
+use crate::options::HeatmapStat;
+use crate::runs::groups::Group;
+use crate::runs::metrics::{handled_values, set_values, RunMetrics};
+use crate::stats;
+use crate::tables::bodies;
+use crate::tables::tidy::{self, num, optf, Table};
 
 /// A set a figure shows: one of the grid's (0 default, 1 local, 2 global) or a body set (by
 /// key).
@@ -45,18 +51,6 @@ pub(crate) const FITNESS: &str = "fitness (−reward)";
 pub(crate) enum Outcome {
     Written(Vec<PathBuf>),
     Skipped(String),
-}
-
-/// A run's fitness on set `k` (0 default, 1 local, 2 global), over the runs that have it.
-pub(crate) fn set_values(runs: &[RunMetrics], k: usize) -> Vec<f64> {
-    runs.iter().filter_map(|r| r.fitness[k]).collect()
-}
-
-/// Global morphologies handled well, per run.
-pub(crate) fn handled_values(runs: &[RunMetrics]) -> Vec<f64> {
-    runs.iter()
-        .filter_map(|r| r.handled.map(|h| h as f64))
-        .collect()
 }
 
 /// Draw `fig` as `stem.png` and `stem.svg`, write `table` as `stem.csv`.
@@ -586,7 +580,7 @@ pub(crate) fn body_marginals_figure(
         let mut series = Vec::new();
         for (k, row) in set.rows.iter().enumerate() {
             let g = &groups[row.group];
-            let m = bodysets::marginal(g, &set.key, p);
+            let m = bodies::marginal(g, &set.key, p);
             let colour = plot::group_colour(k);
             let mut ser = Series {
                 colour,
@@ -703,7 +697,7 @@ pub(crate) fn body_slice_figure(
     let mut panels = Vec::new();
     for (k, row) in set.rows.iter().take(SLICE_PANELS).enumerate() {
         let g = &groups[row.group];
-        let cells = bodysets::slice_cells(g, &set.key, &set.bodies, &slice.points, stat);
+        let cells = bodies::slice_cells(g, &set.key, &set.bodies, &slice.points, stat);
         let label = ((b'a' + k as u8) as char).to_string();
         let mut points = Vec::new();
         let mut outline = Vec::new();

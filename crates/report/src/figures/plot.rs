@@ -1,4 +1,4 @@
-//! Drawing: box plots, heatmaps and line charts, each written as PNG and SVG.
+//! Layer 4 (figures): drawing: box plots, heatmaps and line charts, each written as PNG and SVG.
 //!
 //! Every figure is laid out for one column of a two-column paper: [`WIDTH`] pixels standing
 //! for 3.3 in, so the smallest text, [`TEXT`] (35.5 px em), prints at 8.5 pt and the titles at
@@ -17,10 +17,10 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
-use crate::Error;
+use crate::error::Error;
 
 const FONT: &str = "sans-serif";
-static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Width of every figure in pixels: one column, 3.3 in.
 pub(crate) const WIDTH: u32 = 1000;

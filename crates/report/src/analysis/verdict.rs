@@ -1,4 +1,4 @@
-//! Verdicts on the paper's claims, computed from two samples and never typed by hand.
+//! Layer 3 (analysis): verdicts on the paper's claims, computed from two samples, never by hand.
 //!
 //! A claim says which way a measure moves from side A to side B (say |M| = 1 → 64: "more
 //! generations", "lower global fitness"). [`decide`] takes the claim's direction, the two
@@ -91,7 +91,7 @@ impl fmt::Display for Undecided {
             Undecided::Identical { value } => write!(
                 f,
                 "the samples are identical (every run {})",
-                crate::tidy::num(*value)
+                crate::tables::tidy::num(*value)
             ),
             Undecided::Patience { patience } => write!(
                 f,

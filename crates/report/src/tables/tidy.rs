@@ -1,3 +1,5 @@
+//! Layer 2 (tables): the tidy tables (`runs.csv`, `scores.csv`, `body-sets.csv`) and their CSV.
+//!
 //! Tidy tables written beside the report: `runs.csv` (one row per run), `scores.csv` (one row
 //! per run × set × morphology) and the data behind every figure. Plain CSV: a header line, comma
 //! separated, fields quoted only when they must be, `.` decimals, empty for a missing value,
@@ -8,9 +10,11 @@ use std::path::{Path, PathBuf};
 
 use registry::Task;
 
-use crate::bodysets::Labels;
-use crate::groups::Group;
-use crate::{Error, RunMetrics, Score};
+use crate::error::Error;
+use crate::options::Score;
+use crate::runs::groups::Group;
+use crate::runs::metrics::RunMetrics;
+use crate::tables::bodies::Labels;
 
 /// A table with named columns.
 #[derive(Clone, Debug, Default)]
@@ -145,7 +149,10 @@ pub(crate) fn runs_table(groups: &[Group], score: Score, bodies: bool) -> Table 
             ];
             if bodies {
                 let (space, learning) = match &m.learning {
-                    Some(l) => (l.space.clone(), crate::groups::show_at(&g.config, "bodies")),
+                    Some(l) => (
+                        l.space.clone(),
+                        crate::runs::groups::show_at(&g.config, "bodies"),
+                    ),
                     None => (registry::PAPER.to_string(), String::new()),
                 };
                 row.extend([space, learning, m.body_sets.len().to_string()]);

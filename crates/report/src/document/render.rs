@@ -1,17 +1,23 @@
+//! Layer 5 (document): `report.md`, written from the computed analysis and the files' links alone.
+//!
 //! `report.md` from values already computed ([`crate::analysis`]) and files already written
-//! ([`crate::files`]): the groups, the paper's comparisons with their tests and intervals,
+//! ([`crate::document::files`]): the groups, the paper's comparisons with their tests and intervals,
 //! links to the figures and tables. Only text here: no statistic, no file.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use crate::analysis::{
-    Analysis, Claims, MeanCi, MedIqr, PairReport, PairTest, ScheduleReport, SeriesReport,
-    TaskReport, Unstable, Verdict, SET_NAMES,
+use crate::analysis::bodysets::{self, BodySetReport};
+use crate::analysis::samples::{MeanCi, MedIqr, PairTest};
+use crate::analysis::sections::{
+    Analysis, Claims, PairReport, ScheduleReport, SeriesReport, TaskReport, Unstable, Verdict,
+    SET_NAMES,
 };
-use crate::bodysets::{self, BodySetReport};
-use crate::files::{FigureFiles, TaskFiles, Written};
-use crate::{stats, tidy, ReportOptions, Summary};
+use crate::document::files::{FigureFiles, TaskFiles, Written};
+use crate::options::ReportOptions;
+use crate::stats;
+use crate::summary::Summary;
+use crate::tables::{bodies, tidy};
 
 pub(crate) fn f2(v: Option<f64>) -> String {
     v.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"))
@@ -505,7 +511,7 @@ fn body_set_section(
             format!(
                 "{} ({} values)",
                 space.params[p].label(),
-                bodysets::distinct(&b.bodies, p).len()
+                bodies::distinct(&b.bodies, p).len()
             )
         })
         .collect();
@@ -633,10 +639,10 @@ fn body_set_section(
                         .join(", ")
                 )
             };
-            let shown = if b.rows.len() > crate::figures::SLICE_PANELS {
+            let shown = if b.rows.len() > crate::figures::draw::SLICE_PANELS {
                 format!(
                     " (the first {} of the {} groups scored on it)",
-                    crate::figures::SLICE_PANELS,
+                    crate::figures::draw::SLICE_PANELS,
                     b.rows.len()
                 )
             } else {

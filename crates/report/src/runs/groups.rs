@@ -1,3 +1,5 @@
+//! Layer 1 (runs): runs pooled into groups by configuration; the paper's comparisons among them.
+//!
 //! Runs grouped by their whole configuration (seed aside), and the paper's three comparisons
 //! found among the groups from their configurations alone.
 //!
@@ -29,7 +31,7 @@ use evo::{Algo, ScheduleKind};
 use registry::Task;
 use serde_json::Value;
 
-use crate::RunMetrics;
+use crate::runs::metrics::RunMetrics;
 
 /// Configuration keys the schedule switches live under.
 pub(crate) const SCHEDULE_KEYS: [&str; 3] = [

@@ -1,0 +1,6 @@
+//! Layer 1 (runs): the runs under a directory with their numbers, pooled into groups.
+
+pub(crate) mod bodies;
+pub(crate) mod groups;
+pub(crate) mod load;
+pub(crate) mod metrics;
