@@ -7,6 +7,11 @@
 //! at each checkpoint `generations.csv` synced, then `checkpoint.bin`, then the provisional
 //! ensemble (`controllers/`, `clusters.json`). At the end the final ensemble, then the
 //! manifest (`done`), then the checkpoint is removed.
+//!
+//! The directory is opened once ([`RunDir::open`]: locked, stale temporaries swept, what it
+//! holds classified) and the work is done through that handle ([`start_in`], [`resume_in`]),
+//! so the lock is never let go between the look at the directory and the work; [`start`] and
+//! [`resume`] open it and do just that.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -19,7 +24,7 @@ use runfmt::{
 
 use crate::config::{ExperimentConfig, Overrides};
 use crate::evaluator::ParallelEvaluator;
-use crate::lock::RunLock;
+use crate::run_dir::{Holds, RunDir};
 use crate::signals::Interrupt;
 use crate::{versions, Error};
 
@@ -242,7 +247,8 @@ struct Counters {
     steps: u64,
 }
 
-/// Start a new run of `config` in `out` (absent or empty).
+/// Start a new run of `config` in `out` (absent or empty): [`start_in`] the directory opened
+/// once ([`RunDir::open`]), its lock held from the check to the end of the run.
 ///
 /// # Errors
 /// An invalid configuration, a directory that holds something, a locked directory, a body
@@ -253,75 +259,88 @@ pub fn start(
     opts: &EvolveOptions,
     observe: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome, Error> {
+    // The configuration is refused before the directory is looked at (or locked).
     config.validate()?;
-    if out.exists() {
-        if !out.is_dir() {
-            return Err(Error::run_dir(out, "exists and is not a directory"));
-        }
-        // A run that died before its first checkpoint (or whose first checkpoint a full disk
-        // refused) left nothing to continue: it begins again.
-        if is_unstarted(out) {
-            clear_unstarted(out)?;
-        }
-        // Refuse before touching anything (the lock file included).
-        check_fresh(out)?;
+    let mut dir = RunDir::open(out)?;
+    start_validated(&mut dir, config, opts, observe)
+}
+
+/// Start a new run of `config` in the opened directory `dir`, which must hold nothing or an
+/// unstarted run (which begins again); `dir` then holds the run as it stopped.
+///
+/// # Errors
+/// As [`start`].
+pub fn start_in(
+    dir: &mut RunDir,
+    config: ExperimentConfig,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
+    config.validate()?;
+    start_validated(dir, config, opts, observe)
+}
+
+/// [`start_in`] with `config` validated.
+fn start_validated(
+    dir: &mut RunDir,
+    config: ExperimentConfig,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
+    // A run that died before its first checkpoint (or whose first checkpoint a full disk
+    // refused) left nothing to continue: it begins again.
+    if dir.holds() == Holds::Unstarted {
+        dir.clear_run()?;
     }
+    // Refuse before anything is written.
+    refuse_unless_empty(dir)?;
     // Every body is built before anything is written: an impossible body leaves no run.
     let learning = config.learning_points()?;
     let eval = in_pool(opts, || ParallelEvaluator::for_points(&config, &learning))?;
-    std::fs::create_dir_all(out)
-        .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
-    let lock = RunLock::acquire(out)?;
-    runfmt::atomic::remove_stale_temps(out)?;
-    check_fresh(out)?;
-    let evo = Evolution::new(
-        config.run.clone(),
-        config.mlp().n_params(),
-        config.learning_cells()?,
-    )?
-    .with_graph(body_graph(&config)?)?;
-    let manifest = new_manifest(&config)?;
-    manifest.write(out)?;
-    let log = GenerationsLog::create(out, config.task)?;
-    let mut driver = Driver {
-        out: out.to_path_buf(),
-        config,
-        manifest,
-        evo,
-        log,
-        before: Counters::default(),
-        eval: Some(eval),
-        _lock: lock,
-    };
-    driver.checkpoint(&Counters::default(), &mut |_| {})?;
-    driver.run(opts, observe)
+    // An absent directory is made and locked only now; had another process made it in
+    // between, what it holds is refused as above.
+    dir.create()?;
+    refuse_unless_empty(dir)?;
+    let out = dir.path().to_path_buf();
+    let outcome = (|| {
+        let evo = Evolution::new(
+            config.run.clone(),
+            config.mlp().n_params(),
+            config.learning_cells()?,
+        )?
+        .with_graph(body_graph(&config)?)?;
+        let manifest = new_manifest(&config)?;
+        manifest.write(&out)?;
+        let log = GenerationsLog::create(&out, config.task)?;
+        let mut driver = Driver {
+            out: out.clone(),
+            config,
+            manifest,
+            evo,
+            log,
+            before: Counters::default(),
+            eval: Some(eval),
+        };
+        driver.checkpoint(&Counters::default(), &mut |_| {})?;
+        driver.run(opts, observe)
+    })();
+    worked(dir, &outcome);
+    outcome
 }
 
-/// Whether `out` holds a run that never reached its first checkpoint: a manifest that says
-/// `running` and no checkpoint (killed within its first moments, or its first checkpoint
-/// refused by a full disk).
-pub(crate) fn is_unstarted(out: &Path) -> bool {
-    !out.join(runfmt::paths::CHECKPOINT).exists()
-        && Manifest::<runfmt::ConfigDoc>::read(out).is_ok_and(|m| m.status == Status::Running)
-}
-
-/// Remove what a run that died before its first checkpoint left (its manifest, log and
-/// temporary files), under the run's lock.
-pub(crate) fn clear_unstarted(run: &Path) -> Result<(), Error> {
-    let _lock = RunLock::acquire(run)?;
-    for name in [runfmt::paths::MANIFEST, runfmt::paths::GENERATIONS] {
-        let p = run.join(name);
-        if p.exists() {
-            std::fs::remove_file(&p)
-                .map_err(|e| Error::io(format!("cannot remove {}", p.display()), e))?;
+/// Record in `dir` what a run's work left there.
+fn worked(dir: &mut RunDir, outcome: &Result<Outcome, Error>) {
+    match outcome {
+        Ok(Outcome::Done(_)) => dir.set_holds(Holds::Finished),
+        Ok(Outcome::Interrupted { .. } | Outcome::Paused { .. }) => {
+            dir.set_holds(Holds::Interrupted)
         }
+        Err(_) => dir.reclassify(),
     }
-    runfmt::atomic::remove_stale_temps(run)?;
-    Ok(())
 }
 
-/// Continue the interrupted run in `out`. Flags in `overrides` must agree with the stored
-/// configuration (the budget included: a run's budget is part of what it is).
+/// Continue the interrupted run in `out`: [`resume_in`] the directory opened once
+/// ([`RunDir::open`]), its lock held from the check to the end of the run.
 ///
 /// # Errors
 /// No run, a finished run, contradicting flags, a damaged checkpoint, a locked directory, and
@@ -332,23 +351,52 @@ pub fn resume(
     opts: &EvolveOptions,
     observe: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome, Error> {
-    if !out.join(runfmt::paths::MANIFEST).is_file() {
-        return Err(Error::run_dir(
-            out,
-            "is not a run directory (no manifest.json): nothing to resume",
-        ));
+    let mut dir = RunDir::open(out)?;
+    resume_in(&mut dir, overrides, opts, observe)
+}
+
+/// Continue the interrupted run in the opened directory `dir` (an unstarted one begins
+/// again). Flags in `overrides` must agree with the stored configuration (the budget
+/// included: a run's budget is part of what it is); `dir` then holds the run as it stopped.
+///
+/// # Errors
+/// As [`resume`].
+pub fn resume_in(
+    dir: &mut RunDir,
+    overrides: &Overrides,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
+    let out = dir.path().to_path_buf();
+    match dir.holds() {
+        Holds::Nothing | Holds::Other => {
+            return Err(Error::run_dir(
+                &out,
+                "is not a run directory (no manifest.json): nothing to resume",
+            ))
+        }
+        Holds::Unstarted => {
+            // Nothing to continue: begin the stored run again.
+            let stored: Manifest<ExperimentConfig> = Manifest::read(&out)?;
+            let config = stored.config;
+            refuse_contradictions(&out, overrides, &config)?;
+            dir.clear_run()?;
+            return start_in(dir, config, opts, observe);
+        }
+        Holds::Interrupted | Holds::Finished => {}
     }
-    if is_unstarted(out) {
-        // Nothing to continue: begin the stored run again.
-        let stored: Manifest<ExperimentConfig> = Manifest::read(out)?;
-        let config = stored.config;
-        refuse_contradictions(out, overrides, &config)?;
-        clear_unstarted(out)?;
-        return start(config, out, opts, observe);
-    }
-    let lock = RunLock::acquire(out)?;
-    runfmt::atomic::remove_stale_temps(out)?;
-    runfmt::atomic::remove_stale_temps(&out.join(runfmt::paths::CONTROLLERS))?;
+    let outcome = resume_locked(&out, overrides, opts, observe);
+    worked(dir, &outcome);
+    outcome
+}
+
+/// Continue the run in `out`, whose lock the caller holds.
+fn resume_locked(
+    out: &Path,
+    overrides: &Overrides,
+    opts: &EvolveOptions,
+    observe: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome, Error> {
     // The manifest keeps its configuration as it was written (an older layout included) for
     // the run's whole life: the checkpoint is bound to that text's hash (its header holds the
     // manifest's `config_hash`), so an old run resumes, a checkpoint of another run is refused,
@@ -402,7 +450,6 @@ pub fn resume(
             steps: cp.env_steps,
         },
         eval: None,
-        _lock: lock,
     };
     driver.run(opts, observe)
 }
@@ -438,7 +485,9 @@ fn body_graph(config: &ExperimentConfig) -> Result<Option<std::sync::Arc<evo::Bo
 }
 
 /// A new run's manifest.
-fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<runfmt::ConfigDoc>, Error> {
+pub(crate) fn new_manifest(
+    config: &ExperimentConfig,
+) -> Result<Manifest<runfmt::ConfigDoc>, Error> {
     let mut m = Manifest {
         format: runfmt::FORMAT,
         status: Status::Running,
@@ -461,26 +510,21 @@ fn new_manifest(config: &ExperimentConfig) -> Result<Manifest<runfmt::ConfigDoc>
     Ok(m)
 }
 
-/// `out` may take a new run: empty but for a lock file.
-fn check_fresh(out: &Path) -> Result<(), Error> {
-    let entries = std::fs::read_dir(out)
-        .map_err(|e| Error::io(format!("cannot list {}", out.display()), e))?;
-    for e in entries.flatten() {
-        if e.file_name() == runfmt::paths::LOCK {
-            continue;
-        }
-        if out.join(runfmt::paths::CHECKPOINT).exists() {
-            return Err(Error::run_dir(
-                out,
-                "holds an unfinished run: continue it with --resume, or choose another --out",
-            ));
-        }
-        return Err(Error::run_dir(
+/// `dir` may take a new run: it holds nothing.
+fn refuse_unless_empty(dir: &RunDir) -> Result<(), Error> {
+    let out = dir.path();
+    match dir.holds() {
+        Holds::Nothing => Ok(()),
+        Holds::Other if !out.is_dir() => Err(Error::run_dir(out, "exists and is not a directory")),
+        _ if out.join(runfmt::paths::CHECKPOINT).exists() => Err(Error::run_dir(
+            out,
+            "holds an unfinished run: continue it with --resume, or choose another --out",
+        )),
+        _ => Err(Error::run_dir(
             out,
             "is not empty: choose a new --out directory (nothing was changed)",
-        ));
+        )),
     }
-    Ok(())
 }
 
 struct Driver {
@@ -494,7 +538,6 @@ struct Driver {
     before: Counters,
     /// The evaluator, when it was built before the run started (its bodies checked).
     eval: Option<ParallelEvaluator>,
-    _lock: RunLock,
 }
 
 impl Driver {

@@ -29,6 +29,7 @@ pub mod evaluator;
 pub mod evolve;
 mod lock;
 pub mod rollout;
+pub mod run_dir;
 pub mod score;
 pub mod signals;
 pub mod slurm;
@@ -39,6 +40,7 @@ pub use error::Error;
 pub use evaluator::{compile_models, pool, ParallelEvaluator};
 pub use evolve::{EvolveOptions, Outcome};
 pub use lock::RunLock;
+pub use run_dir::{Holds, RunDir};
 pub use signals::{Ending, Interrupt, EXIT_RESUME};
 
 /// Versions of everything that produces a run, for its manifest: the package version, the

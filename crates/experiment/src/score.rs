@@ -21,6 +21,7 @@ use runfmt::{ClustersFile, EvalRow, Manifest, ScoreRow, Status};
 
 use crate::config::ExperimentConfig;
 use crate::evaluator::ParallelEvaluator;
+use crate::run_dir::RunDir;
 use crate::{Error, Interrupt};
 
 /// A set scored: one of the paper's named sets, or a body set (`--bodies`, `--lattice`,
@@ -130,6 +131,37 @@ pub fn nearest_owner(
         .map(|(_, c)| c)
 }
 
+/// [`evaluate_with`] on the opened run directory `dir`, under the lock its handle holds (a
+/// study scores its runs so: no other process can resume or start one while it is scored).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_in(
+    dir: &RunDir,
+    sets: &[SetKind],
+    metric: NearestMetric,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Vec<SetScore>, Error> {
+    evaluate_with(dir.path(), sets, metric, every, interrupt, progress)
+}
+
+/// [`evaluate_bodies`] on the opened run directory `dir`, under the lock its handle holds.
+///
+/// # Errors
+/// As [`evaluate_bodies`].
+pub fn evaluate_bodies_in(
+    dir: &RunDir,
+    set: &morph::BodySet,
+    name: &str,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Option<SetScore>, Error> {
+    evaluate_bodies(dir.path(), set, name, every, interrupt, progress)
+}
+
 /// Score every controller of the run in `run` on each of `sets` (in the current rayon pool);
 /// writes `eval/SET.csv` and `eval/SET-scores.csv` (under `eval/provisional/` while the run
 /// is unfinished). `progress` is called from a helper thread about every `every` while
@@ -138,6 +170,10 @@ pub fn nearest_owner(
 /// When `interrupt` is raised the scoring stops after the episodes under way (one per worker)
 /// and returns the sets finished before; the set it was in writes nothing, so calling it again
 /// scores that set and the rest.
+///
+/// The run's lock is not taken: a run is scored while it evolves (its provisional ensemble,
+/// written at each checkpoint). To score a run under its lock, open it ([`RunDir::open`]) and
+/// use [`evaluate_in`].
 ///
 /// # Errors
 /// A run directory without an ensemble, malformed files, a controller for another task or

@@ -7,12 +7,12 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use morph::SetKind;
-use runfmt::{Manifest, PlannedBodies, PlannedRun, Status, StudyPlan};
+use runfmt::{Manifest, PlannedBodies, PlannedRun, StudyPlan};
 
 use crate::config::{ExperimentConfig, Overrides};
 use crate::evolve::{self, Event, EvolveOptions, Outcome};
-use crate::lock::RunLock;
-use crate::score::{self, EvalProgress};
+use crate::run_dir::{Holds, RunDir};
+use crate::score::{self, EvalProgress, NearestMetric};
 use crate::Error;
 
 /// Which runs of a plan to run.
@@ -249,11 +249,13 @@ pub fn ensure_run(
         // The run's directory is a real directory inside the study: a symbolic link at any
         // level below the study directory is refused, not written through.
         runfmt::atomic::real_dir(dir, Path::new(&planned.dir))?;
-        let manifest = run.join(runfmt::paths::MANIFEST);
-        if manifest.is_file() {
-            if RunLock::is_held(&run) {
-                return Ok(RunResult::Busy);
-            }
+        // Opened once: the lock is held from this look at the run through its evolution and
+        // its scoring (another process's hold is `Busy`).
+        let mut rd = RunDir::open(&run)?;
+        if matches!(
+            rd.holds(),
+            Holds::Unstarted | Holds::Interrupted | Holds::Finished
+        ) {
             let m: Manifest<ExperimentConfig> = Manifest::read(&run)?;
             if m.config != planned.config {
                 return Err(Error::run_dir(
@@ -261,7 +263,7 @@ pub fn ensure_run(
                     "holds a run of another configuration than the plan's: nothing was changed",
                 ));
             }
-            if m.status == Status::Done
+            if rd.holds() == Holds::Finished
                 && score::is_evaluated(
                     &run,
                     &planned.config,
@@ -278,27 +280,33 @@ pub fn ensure_run(
             group: &planned.group,
         });
         let mut forward = |e: Event<'_>| observe(StudyEvent::Evolve { index, event: &e });
-        if run.exists() && !run.join(runfmt::paths::MANIFEST).is_file() && holds_files(&run)? {
+        if rd.holds() == Holds::Other {
             // Files without a manifest: nothing says what they are. Keep them aside and run
-            // the planned run afresh.
+            // the planned run afresh, in a new directory of the slot's name.
             set_aside(&run)?;
+            drop(rd);
+            rd = RunDir::open(&run)?;
         }
-        let done = run.join(runfmt::paths::MANIFEST).is_file()
-            && Manifest::<ExperimentConfig>::read(&run)?.status == Status::Done;
-        if !done {
-            let outcome = if run.join(runfmt::paths::CHECKPOINT).is_file() {
-                evolve::resume(&run, &Overrides::default(), &opts.evolve, &mut forward)?
-            } else {
-                if run.exists() {
-                    // Died before its first checkpoint: there is nothing to keep.
-                    evolve::clear_unstarted(&run)?;
+        match rd.holds() {
+            Holds::Finished => {}
+            Holds::Interrupted if run.join(runfmt::paths::CHECKPOINT).is_file() => {
+                let outcome =
+                    evolve::resume_in(&mut rd, &Overrides::default(), &opts.evolve, &mut forward)?;
+                if !matches!(outcome, Outcome::Done(_)) {
+                    return Ok(RunResult::Interrupted);
                 }
-                evolve::start(planned.config.clone(), &run, &opts.evolve, &mut forward)?
-            };
-            match outcome {
-                Outcome::Done(_) => {}
-                Outcome::Interrupted { .. } | Outcome::Paused { .. } => {
-                    return Ok(RunResult::Interrupted)
+            }
+            held => {
+                if held == Holds::Interrupted {
+                    // Not done and no checkpoint (a failed run whose checkpoint is gone):
+                    // nothing to continue either.
+                    rd.clear_run()?;
+                }
+                // Nothing, or a run that died before its first checkpoint: it begins (again).
+                let outcome =
+                    evolve::start_in(&mut rd, planned.config.clone(), &opts.evolve, &mut forward)?;
+                if !matches!(outcome, Outcome::Done(_)) {
+                    return Ok(RunResult::Interrupted);
                 }
             }
         }
@@ -329,13 +337,20 @@ pub fn ensure_run(
             .collect::<Result<_, Error>>()?;
         let score = || -> Result<bool, Error> {
             let observe = |p| observe(StudyEvent::Evaluate { index, progress: p });
-            let scored = score::evaluate(&run, &missing, opts.progress_every, interrupt, &observe)?;
+            let scored = score::evaluate_in(
+                &rd,
+                &missing,
+                NearestMetric::default(),
+                opts.progress_every,
+                interrupt,
+                &observe,
+            )?;
             if scored.len() < missing.len() {
                 return Ok(false);
             }
             for (name, set) in &missing_bodies {
-                let scored = score::evaluate_bodies(
-                    &run,
+                let scored = score::evaluate_bodies_in(
+                    &rd,
                     set,
                     name,
                     opts.progress_every,
@@ -376,15 +391,6 @@ pub fn ensure_run(
         stop,
     });
     result
-}
-
-/// Whether `run` holds anything but a lock file.
-fn holds_files(run: &Path) -> Result<bool, Error> {
-    let entries = std::fs::read_dir(run)
-        .map_err(|e| Error::io(format!("cannot list {}", run.display()), e))?;
-    Ok(entries
-        .flatten()
-        .any(|e| e.file_name() != runfmt::paths::LOCK))
 }
 
 /// Rename `run` to `run.orphaned` (or `.orphaned-2`, …): a planned run directory whose
