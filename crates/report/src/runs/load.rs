@@ -125,10 +125,7 @@ pub(crate) fn load_runs(
             }
             let mut missing: Vec<String> = sets
                 .iter()
-                .filter(|s| {
-                    !dir.join(config.0.scores_file(**s))
-                        .is_file()
-                })
+                .filter(|s| !dir.join(config.0.scores_file(**s)).is_file())
                 .map(|s| {
                     if config.0.bodies.is_some() {
                         format!("bodies-{s}")
