@@ -737,8 +737,11 @@ fn tidy_tables_load_with_one_read_csv() {
         "{by_run:?}"
     );
     assert_eq!(pairs(&scores, 3), by_run);
-    // The dialect, checked here whatever Python has: one header, the same number of fields on
-    // every line, unique column names, `i`/`j` for cells.
+    // The dialect `pandas.read_csv` reads in one call, checked here in Rust (the Python suite
+    // reads a report's tables with pandas itself: `crates/python/tests/test_report.py`): one
+    // header of unique names, rows in every table, the same number of fields on every line,
+    // `i`/`j` for cells, and whole numbers in them (what pandas reads as an int column; an
+    // empty cell would make it float).
     for (p, head) in &files {
         let cols: Vec<&str> = head.split(',').collect();
         let mut unique = cols.clone();
@@ -755,48 +758,64 @@ fn tidy_tables_load_with_one_read_csv() {
             "{}",
             p.display()
         );
+        let cells: Vec<usize> = ["i", "j"]
+            .iter()
+            .filter_map(|c| cols.iter().position(|h| h == c))
+            .collect();
         let mut rdr = csv::Reader::from_path(p).unwrap();
+        assert_eq!(rdr.headers().unwrap().len(), cols.len(), "{}", p.display());
+        let mut rows = 0;
         for r in rdr.records() {
-            assert_eq!(r.unwrap().len(), cols.len(), "{}", p.display());
+            let r = r.unwrap();
+            assert_eq!(r.len(), cols.len(), "{}", p.display());
+            for &k in &cells {
+                assert!(
+                    r[k].parse::<u64>().is_ok(),
+                    "{}: `{}` = {:?} on line {} is not a cell index",
+                    p.display(),
+                    cols[k],
+                    &r[k],
+                    rows + 2
+                );
+            }
+            rows += 1;
         }
+        assert!(rows > 0, "{}: no rows", p.display());
     }
-    // And with pandas where it is installed.
-    let has_pandas = std::process::Command::new("python3")
-        .args(["-c", "import pandas"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !has_pandas {
-        eprintln!("pandas is not importable: checked the CSV dialect in Rust only");
-        return;
-    }
-    let script = "import sys, pandas as pd\n\
-                  for p in sys.argv[1:]:\n\
-                  \x20   df = pd.read_csv(p)\n\
-                  \x20   assert len(df.columns) == len(set(df.columns)), p\n\
-                  \x20   assert len(df) > 0, p\n\
-                  \x20   if 'i' in df: assert str(df['i'].dtype).startswith('int'), p\n\
-                  df = pd.read_csv(sys.argv[1])\n";
-    let mut cmd = std::process::Command::new("python3");
-    cmd.arg("-c").arg(script);
-    for (p, _) in &files {
-        cmd.arg(p);
-    }
-    let o = cmd.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let check = "import sys, pandas as pd\n\
-                 r = pd.read_csv(sys.argv[1]); s = pd.read_csv(sys.argv[2])\n\
-                 assert r['config_hash'].nunique() == 10\n\
-                 assert r.groupby('group').size().max() == 3\n\
-                 g = s[(s.set == 'global')].groupby('run').size()\n\
-                 assert (g == 324).all(), g\n";
-    let o = std::process::Command::new("python3")
-        .arg("-c")
-        .arg(check)
-        .arg(out.join("runs.csv"))
-        .arg(out.join("scores.csv"))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // What the study holds, read from the tables: ten configurations of three seeds each, and
+    // every run scored on the 324 bodies of the global set.
+    let table = |name: &str| -> Vec<std::collections::HashMap<String, String>> {
+        let mut rdr = csv::Reader::from_path(out.join(name)).unwrap();
+        let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+        rdr.records()
+            .map(|r| {
+                header
+                    .iter()
+                    .cloned()
+                    .zip(r.unwrap().iter().map(String::from))
+                    .collect()
+            })
+            .collect()
+    };
+    let count_by = |rows: &[std::collections::HashMap<String, String>], col: &str| {
+        let mut n = std::collections::BTreeMap::<String, usize>::new();
+        for r in rows {
+            *n.entry(r[col].clone()).or_default() += 1;
+        }
+        n
+    };
+    let run_rows = table("runs.csv");
+    assert_eq!(count_by(&run_rows, "config_hash").len(), 10);
+    assert_eq!(count_by(&run_rows, "group").values().max(), Some(&3));
+    let score_rows = table("scores.csv");
+    let global: Vec<_> = score_rows
+        .iter()
+        .filter(|r| r["set"] == "global")
+        .cloned()
+        .collect();
+    let per_run = count_by(&global, "run");
+    assert_eq!(per_run.len(), 30, "{per_run:?}");
+    assert!(per_run.values().all(|&n| n == 324), "{per_run:?}");
 }
 
 #[test]
