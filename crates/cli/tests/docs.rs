@@ -164,11 +164,16 @@ fn every_flag_the_documentation_names_exists() {
     );
 }
 
+/// Checked against the committed `docs/cli.md`, not against `reference::markdown()`: the page
+/// the binary would generate is made from the same definitions as `long_flags()`, so a flag
+/// missing from the committed page would not be caught by comparing the two.
 #[test]
 fn every_flag_of_the_binary_is_in_the_reference() {
-    let reference = generalist_cli::reference::markdown();
+    let reference = std::fs::read_to_string(root().join("docs/cli.md")).unwrap();
     let documented = flags_in(&reference);
-    for f in generalist_cli::reference::long_flags() {
+    let flags = generalist_cli::reference::long_flags();
+    assert!(flags.len() > 20, "only {flags:?}");
+    for f in flags {
         assert!(documented.contains(&f), "{f} is not in docs/cli.md");
     }
     assert!(flags_in("see --out-dir, not-a--flag, https://x/--y").contains(&"--out-dir".into()));
