@@ -281,8 +281,36 @@ mod tests {
                     on_grid,
                     "{task} {preset}"
                 );
-                let d = g.default_point().morph;
-                assert_eq!([d[0], d[1]], task.info().default_body(), "{task} {preset}");
+                // Where the default point sits, checked against the registry's own axes (not
+                // against what `default_point` started from, which it returns when it finds no
+                // cell): on the grid, the cell at its indices holds the default body; off it,
+                // those indices are the nearest cell's, which holds another body.
+                let d = g.default_point();
+                let body = task.info().default_body();
+                let axes = task.info().grid(preset);
+                let value = |k: usize, n: usize| axes.start[k] + n as f64 * axes.step[k];
+                let off = |k: usize, n: usize| (value(k, n) - body[k]).abs() / axes.step[k].abs();
+                if on_grid {
+                    assert!(
+                        off(0, d.i) < 1e-9 && off(1, d.j) < 1e-9,
+                        "{task} {preset}: {d:?} is not the cell of the default body {body:?}"
+                    );
+                    assert_eq!(d, g.point(d.i, d.j), "{task} {preset}");
+                } else {
+                    assert_eq!([d.morph[0], d.morph[1]], body, "{task} {preset}");
+                    assert_ne!(d.morph, g.point(d.i, d.j).morph, "{task} {preset}");
+                    for (k, n) in [(0, d.i), (1, d.j)] {
+                        // The nearest index: half a step away at most, or the first one for a
+                        // value below the grid's start.
+                        let below = n == 0 && (body[k] - axes.start[k]) / axes.step[k] < 0.0;
+                        assert!(
+                            off(k, n) <= 0.5 || below,
+                            "{task} {preset}: index {n} of parameter {k} is not the nearest"
+                        );
+                        assert!(off(k, n + 1) >= 0.5, "{task} {preset}: {d:?}");
+                        assert!(n == 0 || off(k, n - 1) >= 0.5, "{task} {preset}: {d:?}");
+                    }
+                }
             }
         }
         let g = GridSpec::new(registry::CARTPOLE, GridPreset::Paper);
