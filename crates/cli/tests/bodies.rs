@@ -170,12 +170,15 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
     let lattice = read(run.join("eval/bodies-lattice-scores.csv"));
     assert_eq!(lattice.lines().count(), 10);
     assert_eq!(column(&lattice, "pole_mass_kg")[8], "0.7");
+    // One thread against two on the same sample. Enough bodies that the second worker takes
+    // part: with a handful of short CartPole episodes the first worker had run them all before
+    // the second one woke, and "two threads" ran on one.
     for (name, threads) in [("a", "1"), ("b", "2")] {
         gen(&[
             "evaluate",
             r,
             "--sample",
-            "lhs:7:11",
+            "lhs:400:11",
             "--name",
             name,
             "--threads",
@@ -185,8 +188,11 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         .unwrap();
     }
     let a = read(run.join("eval/bodies-a-scores.csv"));
-    assert_eq!(a, read(run.join("eval/bodies-b-scores.csv")));
-    assert_eq!(a.lines().count(), 8);
+    assert_eq!(a.lines().count(), 401);
+    assert!(
+        a == read(run.join("eval/bodies-b-scores.csv")),
+        "the thread count changed the scores"
+    );
 }
 
 #[test]
