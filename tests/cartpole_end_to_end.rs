@@ -27,7 +27,11 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
     let m = manifest(&run);
     assert_eq!(m.status, runfmt::Status::Done);
     assert_eq!(m.config.set_size, 16);
-    assert!(!m.versions.git.is_empty());
+    assert!(
+        !m.versions.git.is_empty() && m.versions.git != "unknown",
+        "{:?}",
+        m.versions
+    );
     let e = ensemble(&run);
     let clusters = &e.clusters;
     let c0 = &clusters.clusters[0];

@@ -62,9 +62,37 @@ fn an_edited_tracked_file_makes_the_build_dirty_and_reruns_the_script() {
 }
 
 /// The library records what the script computes now: the build ran again for every edit to a
-/// tracked file since the last build (this test was built after them).
+/// tracked file since the last build (this test was built after them). The crate is built from
+/// its git checkout, so that is a revision — `unknown` on both sides would compare equal and
+/// prove nothing — and it is the commit git itself says `HEAD` is.
 #[test]
 fn the_library_records_the_worktree_as_it_is() {
-    let now = build_facts::facts(Path::new(env!("CARGO_MANIFEST_DIR")));
-    assert_eq!(experiment::versions().git, now.git);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let now = build_facts::facts(dir);
+    let recorded = experiment::versions().git;
+    assert_eq!(recorded, now.git);
+    assert!(
+        !recorded.is_empty() && recorded != "unknown",
+        "the build recorded no revision: {recorded:?}"
+    );
+    let out = Command::new("git")
+        .arg("-C")
+        .arg(dir)
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .expect("git runs");
+    assert!(out.status.success(), "git rev-parse HEAD: {out:?}");
+    let head = String::from_utf8(out.stdout).unwrap();
+    // `git describe --always --abbrev=12`: the abbreviated hash alone, or `TAG-N-gHASH`.
+    let described = recorded.strip_suffix("-dirty").unwrap_or(&recorded);
+    let hash = described.rsplit_once("-g").map_or(described, |(_, h)| h);
+    assert!(
+        hash.len() >= 12 && head.trim().starts_with(hash),
+        "recorded {recorded:?}, HEAD is {}",
+        head.trim()
+    );
+    // The toolchain and profile the script read are real ones too.
+    let v = experiment::versions();
+    assert!(v.rustc.starts_with("rustc 1."), "{v:?}");
+    assert!(["debug", "release"].contains(&v.profile.as_str()), "{v:?}");
 }
