@@ -223,18 +223,57 @@ fn a_run_copied_into_another_slot_is_neither_done_nor_reported() {
 
 #[test]
 fn a_report_on_a_full_disk_fails_and_leaves_no_truncated_figure() {
+    // Needs root for its tmpfs (CI runs as root): without it the test fails, it never passes
+    // unrun.
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("runs/run-0");
     evolve(&r, &[]).unwrap();
     gen(&["evaluate", r.to_str().unwrap(), "-q"]).unwrap();
+    // The whole report, on a disk with room: what every file must be, byte for byte.
+    let whole = tmp.path().join("whole");
+    gen(&[
+        "report",
+        tmp.path().join("runs").to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+    ])
+    .unwrap();
+    let complete = files_under(&whole);
+    assert!(
+        complete.iter().any(|(n, _)| n.ends_with(".png"))
+            && complete.iter().any(|(n, _)| n.ends_with(".gif")),
+        "{:?}",
+        complete.iter().map(|(n, _)| n).collect::<Vec<_>>()
+    );
     // 96 kB: the first figure does not fit; 500 kB: the figures and tables fit (460 kB), the
     // gallery's animation does not.
     for size in ["96k", "500k"] {
-        full_disk_report(tmp.path(), size);
+        full_disk_report(tmp.path(), size, &complete);
     }
 }
 
-fn full_disk_report(tmp: &Path, size: &str) {
+/// Every file under `dir`: its path below `dir` and its bytes, sorted.
+fn files_under(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for f in fs::read_dir(&d).unwrap().flatten() {
+            let p = f.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(dir).unwrap().display().to_string();
+                out.push((name, fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// `generalist report` into a tmpfs of `size`: it fails for the full disk, and every file it
+/// leaves is whole — the same bytes as in the `complete` report — never truncated or empty.
+fn full_disk_report(tmp: &Path, size: &str, complete: &[(String, Vec<u8>)]) {
     let mnt = tmp.join(format!("small-{size}"));
     fs::create_dir(&mnt).unwrap();
     let ok = std::process::Command::new("mount")
@@ -259,21 +298,25 @@ fn full_disk_report(tmp: &Path, size: &str) {
     ])
     .unwrap_err();
     assert!(e.contains("No space left"), "{size}: {e}");
-    let mut stack = vec![out.clone()];
-    while let Some(d) = stack.pop() {
-        for f in fs::read_dir(&d).unwrap().flatten() {
-            let p = f.path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let name = f.file_name().to_string_lossy().into_owned();
-            let len = fs::metadata(&p).unwrap().len();
-            assert!(len > 0, "a 0-byte {name} was left");
-            assert!(
-                !name.contains("partial") && !name.ends_with(".tmp"),
-                "{name} left"
-            );
-        }
+    let left = files_under(&out);
+    for (name, bytes) in &left {
+        let whole = &complete
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{size}: {name} left, which a whole report has not"))
+            .1;
+        // `report.md` is written whole before the gallery is drawn, and again with it: where
+        // the gallery did not fit, it is the report without its gallery section.
+        let before_gallery = name == "report.md"
+            && whole.starts_with(bytes)
+            && whole[bytes.len()..].starts_with(b"\n## Gallery\n");
+        assert!(
+            bytes == whole || before_gallery,
+            "{size}: {name} left with {} bytes, not the whole report's {}",
+            bytes.len(),
+            whole.len()
+        );
     }
+    // The disk did fill up: some file of the whole report is missing.
+    assert!(left.len() < complete.len(), "{size}: {} files", left.len());
 }
