@@ -94,6 +94,15 @@ fn a_study_learns_on_a_lattice_and_scores_every_run_on_its_body_sets() {
     // A run that lost one body set's scores is not done: status, the Slurm array and the next
     // `study run` see it, which scores it again without evolving it again.
     let log = read(run0.join("generations.csv"));
+    // Generations 1, 2, …: two logs that hold nothing would compare equal below.
+    assert!(log.lines().count() > 1, "{log}");
+    assert!(
+        log.lines()
+            .skip(1)
+            .enumerate()
+            .all(|(k, l)| l.starts_with(&format!("{},", k + 1))),
+        "{log}"
+    );
     fs::remove_file(run0.join("eval/bodies-heavy-scores.csv")).unwrap();
     assert_eq!(counts(&dir), (1, 0, 1, 0));
     generalist(&["study", "slurm", d, "--binary", "generalist"]).unwrap();

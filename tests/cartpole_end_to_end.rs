@@ -165,7 +165,9 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         read(whole.join("clusters.json")),
         read(parts.join("clusters.json"))
     );
-    for k in 0..ensemble(&whole).clusters.clusters.len() {
+    let clusters = ensemble(&whole).clusters.clusters.len();
+    assert!(clusters >= 1);
+    for k in 0..clusters {
         let f = format!("controllers/cluster-{k}.json");
         assert_eq!(read(whole.join(&f)), read(parts.join(&f)));
     }

@@ -31,9 +31,32 @@ pub fn ensemble(run: &Path) -> runfmt::Ensemble {
 }
 
 /// `generations.csv` without its wall-time column (the only one that is not reproducible).
+/// Tests compare two of these; so that two logs that hold nothing never compare equal, the log
+/// must hold generations `1..=n` (n ≥ 1), each row with every column of the header.
 pub fn generations_without_wall(run: &Path) -> String {
-    read(run.join("generations.csv"))
-        .lines()
+    let text = read(run.join("generations.csv"));
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    assert!(
+        header.starts_with("generation,") && header.ends_with(",wall_ms"),
+        "{}: generations.csv header {header:?}",
+        run.display()
+    );
+    let width = header.split(',').count();
+    let mut rows = 0;
+    for (k, line) in lines.enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(
+            (fields.len(), fields[0]),
+            (width, (k + 1).to_string().as_str()),
+            "{}: row {} of generations.csv is {line:?}",
+            run.display(),
+            k + 1
+        );
+        rows += 1;
+    }
+    assert!(rows > 0, "{}: generations.csv has no rows", run.display());
+    text.lines()
         .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
         .collect::<Vec<_>>()
         .join("\n")

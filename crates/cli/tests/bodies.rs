@@ -283,17 +283,23 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_reported_on_them() {
     go("1", r, &[]).unwrap();
     let twin = runs.join("twin");
     go("2", twin.to_str().unwrap(), &[]).unwrap();
-    assert_eq!(
-        read(run.join("generations.csv"))
+    let without_wall = |dir: &Path| {
+        read(dir.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>(),
-        read(twin.join("generations.csv"))
-            .lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>(),
-        "thread count changed the run"
+            .collect::<Vec<_>>()
+    };
+    let log = without_wall(&run);
+    // The header and every generation, numbered from 1: two empty logs would compare equal.
+    assert!(log.len() > 1, "{log:?}");
+    assert!(
+        log[1..]
+            .iter()
+            .enumerate()
+            .all(|(k, l)| l.starts_with(&format!("{},", k + 1))),
+        "{log:?}"
     );
+    assert_eq!(log, without_wall(&twin), "thread count changed the run");
     let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
     assert_eq!(m["config"]["set_size"], 8);
     assert_eq!(m["config"]["bodies"]["space"], "cart-mass");
