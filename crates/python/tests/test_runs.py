@@ -6,6 +6,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -38,17 +39,24 @@ def test_a_paused_run_resumes_to_the_uninterrupted_result(tmp_path):
     done = generalist.evolve(out=tmp_path / "part", resume=True, progress=seen.append)
     assert done["status"] == "done" and done["generations"] == whole["generations"]
     assert seen and seen[0]["generation"] == 6 and {"best", "cluster", "done", "total", "unit"} <= set(seen[0])
-    pd.testing.assert_frame_equal(without_wall(tmp_path / "whole" / "generations.csv"),
-                                  without_wall(tmp_path / "part" / "generations.csv"))
+    # What was read is the whole run, on both sides: two empty tables (or parameter vectors)
+    # would compare equal.
+    logged = without_wall(tmp_path / "whole" / "generations.csv")
+    assert list(logged["generation"]) == list(range(1, whole["generations"] + 1))
+    pd.testing.assert_frame_equal(logged, without_wall(tmp_path / "part" / "generations.csv"))
     a = generalist.Controller.load(tmp_path / "whole" / "controllers" / "cluster-0.json")
     b = generalist.Controller.load(tmp_path / "part" / "controllers" / "cluster-0.json")
-    assert (a.params == b.params).all()
+    assert a.params.shape == (a.network["n_params"],) and a.network["n_params"] == 121
+    assert np.array_equal(a.params, b.params)
 
 
 def test_a_tqdm_progress_bar_runs(tmp_path, capsys):
-    pytest.importorskip("tqdm")
+    # tqdm is one of the suite's requirements: no skip without it, the bar must be drawn.
+    import tqdm  # noqa: F401
     s = generalist.evolve("cartpole", out=tmp_path / "r", set_size=1, generations=3, progress=True)
     assert s["status"] == "done"
+    err = capsys.readouterr().err
+    assert "cluster=0" in err and "best=" in err, err
 
 
 CHILD = textwrap.dedent("""
