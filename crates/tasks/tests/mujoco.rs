@@ -1,5 +1,7 @@
 //! The MuJoCo tasks against gym 0.26.2 (fixtures from `fixtures/gen_mujoco_fixtures.py`, run
-//! with mujoco 2.3.3), and their determinism, threading, error and trimming guarantees.
+//! with mujoco 2.3.3), and their determinism, threading, error and trimming guarantees. Hopper's
+//! model and episodes are checked against its own fixture in `tests/hopper.rs`; every other
+//! guarantee here holds for each of [`MUJOCO_TASKS`].
 
 use std::sync::Arc;
 
@@ -7,14 +9,45 @@ use morph::mjcf::{AntSpec, DataSize, WalkerSpec};
 use morph::{GridSpec, Morphology};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use registry::{GridPreset, Task, ANT, WALKER2D};
+use registry::{GridPreset, Task, ANT, HOPPER, WALKER2D};
 use serde_json::Value;
 use tasks::ant::{AntModel, AntOptions};
+use tasks::hopper::{HopperModel, HopperOptions};
 use tasks::walker2d::{WalkerModel, WalkerOptions};
 use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
 
 const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
 const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
+const HOPPER_DEFAULT: Morphology = Morphology::new(0.45, 0.5);
+
+/// Every MuJoCo task of the registry with its default body (the test below keeps the list
+/// whole).
+const MUJOCO_TASKS: [(Task, Morphology); 3] = [
+    (ANT, ANT_DEFAULT),
+    (WALKER2D, WALKER_DEFAULT),
+    (HOPPER, HOPPER_DEFAULT),
+];
+
+#[test]
+fn the_list_of_mujoco_tasks_is_the_registrys() {
+    let opts = TaskOptions::default();
+    let simulated_by_mujoco: Vec<Task> = Task::all()
+        .filter(|&t| {
+            TaskModel::build(t, morph::default_body(t), &opts)
+                .unwrap()
+                .mujoco()
+                .is_some()
+        })
+        .collect();
+    assert_eq!(
+        MUJOCO_TASKS.map(|(t, _)| t).to_vec(),
+        simulated_by_mujoco,
+        "add the new MuJoCo task to MUJOCO_TASKS"
+    );
+    for (task, m) in MUJOCO_TASKS {
+        assert_eq!(m, morph::default_body(task), "{task:?}");
+    }
+}
 
 /// Largest deviation from the python oracle (gym 0.26.2 + mujoco 2.3.3) allowed in the short
 /// rollouts, for observations and rewards alike. Measured with Debian's MuJoCo 2.2.2: 4.4e-16
@@ -119,7 +152,7 @@ fn compiled_models_match_gym_except_the_documented_differences() {
 #[test]
 fn every_global_cell_compiles_with_the_reference_masses() {
     let opts = TaskOptions::default();
-    for task in [ANT, WALKER2D] {
+    for (task, _) in MUJOCO_TASKS {
         for p in GridSpec::new(task, GridPreset::Reference).global() {
             let model = TaskModel::build(task, p.morph, &opts)
                 .unwrap_or_else(|e| panic!("{task:?} {}: {e}", p.morph));
@@ -142,6 +175,8 @@ fn every_global_cell_compiles_with_the_reference_masses() {
         (ANT, 0.9, 1.1, 1.7070),
         (WALKER2D, 0.225, 0.25, 23.6771),
         (WALKER2D, 0.4, 0.6, 36.2121),
+        (HOPPER, 0.45, 0.5, 15.8200),
+        (HOPPER, 1.3, 1.35, 26.7685),
     ] {
         let m = mass(task, p1, p2);
         assert!((m - expected).abs() < 5e-5, "{task:?} ({p1}, {p2}): {m}");
@@ -225,28 +260,56 @@ fn rollout(
     steps: usize,
     seed: u64,
 ) -> (Vec<f64>, (usize, usize, usize)) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut obs = vec![0.0; env.obs_dim()];
-    let mut act = vec![0.0; env.act_dim()];
-    let mut trace = Vec::new();
-    let (mut ncon, mut nefc, mut unstable) = (0, 0, 0);
-    env.reset(reset, &mut obs).unwrap();
-    for _ in 0..steps {
-        for a in act.iter_mut() {
-            *a = rng.gen_range(-1.0..1.0);
-        }
-        let s = env.step(&act, &mut obs).unwrap();
-        trace.extend_from_slice(&obs);
-        trace.push(s.reward);
-        let d = env.mujoco_data().expect("a MuJoCo task");
-        ncon = ncon.max(d.ncon());
-        nefc = nefc.max(d.nefc());
-        unstable += usize::from(s.unstable);
-        if s.terminated || s.unstable {
-            env.reset(reset, &mut obs).unwrap();
+    let mut r = Rollout::start(env, reset, seed);
+    r.steps(env, steps);
+    (r.trace, (r.ncon, r.nefc, r.unstable))
+}
+
+/// A [`rollout`] under way: it can go on with the same env in another thread.
+struct Rollout {
+    reset: Reset,
+    rng: ChaCha8Rng,
+    obs: Vec<f64>,
+    act: Vec<f64>,
+    trace: Vec<f64>,
+    ncon: usize,
+    nefc: usize,
+    unstable: usize,
+}
+
+impl Rollout {
+    fn start(env: &mut TaskEnv, reset: Reset, seed: u64) -> Self {
+        let mut obs = vec![0.0; env.obs_dim()];
+        env.reset(reset, &mut obs).unwrap();
+        Rollout {
+            reset,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            obs,
+            act: vec![0.0; env.act_dim()],
+            trace: Vec::new(),
+            ncon: 0,
+            nefc: 0,
+            unstable: 0,
         }
     }
-    (trace, (ncon, nefc, unstable))
+
+    fn steps(&mut self, env: &mut TaskEnv, steps: usize) {
+        for _ in 0..steps {
+            for a in self.act.iter_mut() {
+                *a = self.rng.gen_range(-1.0..1.0);
+            }
+            let s = env.step(&self.act, &mut self.obs).unwrap();
+            self.trace.extend_from_slice(&self.obs);
+            self.trace.push(s.reward);
+            let d = env.mujoco_data().expect("a MuJoCo task");
+            self.ncon = self.ncon.max(d.ncon());
+            self.nefc = self.nefc.max(d.nefc());
+            self.unstable += usize::from(s.unstable);
+            if s.terminated || s.unstable {
+                env.reset(self.reset, &mut self.obs).unwrap();
+            }
+        }
+    }
 }
 
 fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
@@ -256,7 +319,7 @@ fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
 #[test]
 fn two_resets_give_identical_rollouts() {
     let opts = TaskOptions::default();
-    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
+    for (task, m) in MUJOCO_TASKS {
         let mut env = env_of(task, m, &opts);
         for reset in [Reset::Reference, Reset::Seeded(11)] {
             let (a, _) = rollout(&mut env, reset, 300, 5);
@@ -272,7 +335,7 @@ fn two_resets_give_identical_rollouts() {
 #[test]
 fn threads_sharing_one_model_match_sequential_runs() {
     let opts = TaskOptions::default();
-    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
+    for (task, m) in MUJOCO_TASKS {
         let model = TaskModel::build(task, m, &opts).unwrap();
         let run = |seed: u64| {
             let mut env = model.make_env().unwrap();
@@ -304,7 +367,7 @@ fn errors_say_what_went_wrong() {
         mujoco::MjError::EmptyXml
     );
     let opts = TaskOptions::default();
-    for (task, m) in [(ANT, ANT_DEFAULT), (WALKER2D, WALKER_DEFAULT)] {
+    for (task, m) in MUJOCO_TASKS {
         let mut env = env_of(task, m, &opts);
         let mut obs = vec![0.0; env.obs_dim()];
         env.reset(Reset::Reference, &mut obs).unwrap();
@@ -350,11 +413,16 @@ fn trimming_and_rne_leave_trajectories_bit_identical() {
     full.walker2d.spec.size = None;
     full.walker2d.spec.gym_extras = true;
     full.walker2d.rne_post_constraint = true;
+    full.hopper.spec.size = None;
+    full.hopper.spec.gym_extras = true;
+    full.hopper.rne_post_constraint = true;
     for (task, m) in [
         (ANT, ANT_DEFAULT),
         (ANT, Morphology::new(1.9, 2.1)),
         (WALKER2D, WALKER_DEFAULT),
         (WALKER2D, Morphology::new(0.65, 1.1)),
+        (HOPPER, HOPPER_DEFAULT),
+        (HOPPER, Morphology::new(1.3, 1.35)),
     ] {
         let (a, (ncon, nefc, unstable)) =
             rollout(&mut env_of(task, m, &trimmed), Reset::Seeded(1), 1000, 9);
@@ -383,19 +451,60 @@ fn overflowing_buffers_count_as_unstable() {
 #[test]
 fn committed_default_models_are_the_generated_ones() {
     // models/*.xml are the default bodies as generated; regenerate them with
-    // `generalist model --task ant --morph 0.2,0.4 > models/ant.xml` (and walker2d 0.225,0.25).
+    // `generalist model --task ant --morph 0.2,0.4 > models/ant.xml` (and walker2d 0.225,0.25,
+    // hopper 0.45,0.5).
     let ant = tasks::ant::mjcf(ANT_DEFAULT, &AntOptions::default()).unwrap();
     assert_eq!(ant, include_str!("../../../models/ant.xml"));
     let walker = tasks::walker2d::mjcf(WALKER_DEFAULT, &WalkerOptions::default()).unwrap();
     assert_eq!(walker, include_str!("../../../models/walker2d.xml"));
+    let hopper = tasks::hopper::mjcf(HOPPER_DEFAULT, &HopperOptions::default()).unwrap();
+    assert_eq!(hopper, include_str!("../../../models/hopper.xml"));
 }
 
 #[test]
 fn models_are_shared_and_envs_move_between_threads() {
+    // The types allow it (checked when this compiles) ...
     fn send_sync<T: Send + Sync>() {}
     fn send<T: Send>() {}
     send_sync::<AntModel>();
     send_sync::<WalkerModel>();
+    send_sync::<HopperModel>();
     send::<tasks::ant::AntEnv>();
     send::<tasks::walker2d::WalkerEnv>();
+    send::<tasks::hopper::HopperEnv>();
+    send_sync::<TaskModel>();
+    send::<TaskEnv>();
+    // ... and it works: one model in use by two threads at once, and an episode whose env
+    // moves to another thread half-way and back, give what this thread alone gives.
+    let opts = TaskOptions::default();
+    for (task, m) in MUJOCO_TASKS {
+        let model = TaskModel::build(task, m, &opts).unwrap();
+        let (whole, _) = rollout(&mut model.make_env().unwrap(), Reset::Seeded(3), 400, 3);
+        assert_eq!(whole.len(), 400 * (model.make_env().unwrap().obs_dim() + 1));
+        let (moved, beside) = std::thread::scope(|s| {
+            // Another thread steps its own env of the same model meanwhile.
+            let beside =
+                s.spawn(|| rollout(&mut model.make_env().unwrap(), Reset::Seeded(3), 400, 3).0);
+            let mut env = model.make_env().unwrap();
+            let mut r = Rollout::start(&mut env, Reset::Seeded(3), 3);
+            r.steps(&mut env, 150);
+            let (mut env, mut r) = s
+                .spawn(move || {
+                    r.steps(&mut env, 150);
+                    (env, r)
+                })
+                .join()
+                .unwrap();
+            r.steps(&mut env, 100);
+            (r.trace, beside.join().unwrap())
+        });
+        assert!(
+            beside == whole,
+            "{task:?}: a second thread on the same model changed its rollout"
+        );
+        assert!(
+            moved == whole,
+            "{task:?}: an env moved to another thread and back ended elsewhere"
+        );
+    }
 }
