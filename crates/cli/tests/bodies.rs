@@ -496,6 +496,28 @@ fn what_grid_writes_for_a_body_set_the_bodies_flag_reads_back() {
     };
     let written = grid(&["--task", "ant", "--space", "per-leg", "--sample", "3:7"]);
     assert!(written.starts_with("body,"), "{written}");
+    // Three bodies of eight lengths each, numbered: a header alone would read back as itself.
+    let rows: Vec<Vec<&str>> = written
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{written}");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 1 + 8, "{written}");
+        assert_eq!(r[0], k.to_string(), "{written}");
+        assert!(
+            r[1..]
+                .iter()
+                .all(|v| v.parse::<f64>().is_ok_and(|x| x > 0.0)),
+            "{written}"
+        );
+    }
+    assert_ne!(
+        rows[0][1..],
+        rows[1][1..],
+        "the sample repeats a body: {written}"
+    );
     let file = tmp.path().join("bodies.csv");
     std::fs::write(&file, &written).unwrap();
     let read_back = grid(&[

@@ -206,6 +206,8 @@ fn same_input_same_bytes() {
         let bodies = [default_body(task)];
         let (a, _) = render::render(&req, &mlp, &params, &bodies).unwrap();
         let (b, _) = render::render(&req, &mlp, &params, &bodies).unwrap();
+        // Two renders of nothing would be equal too.
+        assert!(a.len() >= 2, "{task}: {} frames", a.len());
         assert_eq!(a, b, "{task}: frames differ between identical renders");
         for name in ["x.gif", "x.png"] {
             let bytes = |run: usize| {
