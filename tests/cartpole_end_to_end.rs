@@ -27,7 +27,11 @@ fn a_cartpole_run_reaches_the_threshold_and_scores_on_every_set() {
     let m = manifest(&run);
     assert_eq!(m.status, runfmt::Status::Done);
     assert_eq!(m.config.set_size, 16);
-    assert!(!m.versions.git.is_empty());
+    assert!(
+        !m.versions.git.is_empty() && m.versions.git != "unknown",
+        "{:?}",
+        m.versions
+    );
     let e = ensemble(&run);
     let clusters = &e.clusters;
     let c0 = &clusters.clusters[0];
@@ -161,7 +165,9 @@ fn a_resumed_run_ends_where_an_uninterrupted_one_does() {
         read(whole.join("clusters.json")),
         read(parts.join("clusters.json"))
     );
-    for k in 0..ensemble(&whole).clusters.clusters.len() {
+    let clusters = ensemble(&whole).clusters.clusters.len();
+    assert!(clusters >= 1);
+    for k in 0..clusters {
         let f = format!("controllers/cluster-{k}.json");
         assert_eq!(read(whole.join(&f)), read(parts.join(&f)));
     }

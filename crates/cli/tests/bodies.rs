@@ -170,12 +170,15 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
     let lattice = read(run.join("eval/bodies-lattice-scores.csv"));
     assert_eq!(lattice.lines().count(), 10);
     assert_eq!(column(&lattice, "pole_mass_kg")[8], "0.7");
+    // One thread against two on the same sample. Enough bodies that the second worker takes
+    // part: with a handful of short CartPole episodes the first worker had run them all before
+    // the second one woke, and "two threads" ran on one.
     for (name, threads) in [("a", "1"), ("b", "2")] {
         gen(&[
             "evaluate",
             r,
             "--sample",
-            "lhs:7:11",
+            "lhs:400:11",
             "--name",
             name,
             "--threads",
@@ -185,8 +188,11 @@ fn lattices_and_samples_are_scored_under_their_names_and_are_reproducible() {
         .unwrap();
     }
     let a = read(run.join("eval/bodies-a-scores.csv"));
-    assert_eq!(a, read(run.join("eval/bodies-b-scores.csv")));
-    assert_eq!(a.lines().count(), 8);
+    assert_eq!(a.lines().count(), 401);
+    assert!(
+        a == read(run.join("eval/bodies-b-scores.csv")),
+        "the thread count changed the scores"
+    );
 }
 
 #[test]
@@ -277,17 +283,23 @@ fn a_run_learned_on_a_body_set_is_scored_on_its_bodies_and_reported_on_them() {
     go("1", r, &[]).unwrap();
     let twin = runs.join("twin");
     go("2", twin.to_str().unwrap(), &[]).unwrap();
-    assert_eq!(
-        read(run.join("generations.csv"))
+    let without_wall = |dir: &Path| {
+        read(dir.join("generations.csv"))
             .lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>(),
-        read(twin.join("generations.csv"))
-            .lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>(),
-        "thread count changed the run"
+            .collect::<Vec<_>>()
+    };
+    let log = without_wall(&run);
+    // The header and every generation, numbered from 1: two empty logs would compare equal.
+    assert!(log.len() > 1, "{log:?}");
+    assert!(
+        log[1..]
+            .iter()
+            .enumerate()
+            .all(|(k, l)| l.starts_with(&format!("{},", k + 1))),
+        "{log:?}"
     );
+    assert_eq!(log, without_wall(&twin), "thread count changed the run");
     let m: serde_json::Value = serde_json::from_str(&read(run.join("manifest.json"))).unwrap();
     assert_eq!(m["config"]["set_size"], 8);
     assert_eq!(m["config"]["bodies"]["space"], "cart-mass");
@@ -484,6 +496,28 @@ fn what_grid_writes_for_a_body_set_the_bodies_flag_reads_back() {
     };
     let written = grid(&["--task", "ant", "--space", "per-leg", "--sample", "3:7"]);
     assert!(written.starts_with("body,"), "{written}");
+    // Three bodies of eight lengths each, numbered: a header alone would read back as itself.
+    let rows: Vec<Vec<&str>> = written
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{written}");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 1 + 8, "{written}");
+        assert_eq!(r[0], k.to_string(), "{written}");
+        assert!(
+            r[1..]
+                .iter()
+                .all(|v| v.parse::<f64>().is_ok_and(|x| x > 0.0)),
+            "{written}"
+        );
+    }
+    assert_ne!(
+        rows[0][1..],
+        rows[1][1..],
+        "the sample repeats a body: {written}"
+    );
     let file = tmp.path().join("bodies.csv");
     std::fs::write(&file, &written).unwrap();
     let read_back = grid(&[
