@@ -157,11 +157,6 @@ fn view(task: Task) -> Option<&'static tasks::View> {
     tasks::environment(task).ok().map(|e| &e.view)
 }
 
-/// The control period of a compiled task model.
-fn model_dt(model: &TaskModel) -> f64 {
-    model.dt()
-}
-
 /// Columns and rows of a montage of `n` panels: as square as possible, filled row by row.
 pub fn grid(n: usize) -> (usize, usize) {
     let n = n.max(1);
@@ -524,7 +519,9 @@ pub fn render_to(
         }
         episodes.push(r.ep);
     }
-    let dt = models.first().map_or(step_seconds(req.task), model_dt);
+    let dt = models
+        .first()
+        .map_or_else(|| step_seconds(req.task), |m| m.dt());
     let longest = episodes.iter().map(|e| e.steps).max().unwrap_or(0);
     let frames = frame_count(longest, req.fps, dt);
 
