@@ -5,7 +5,7 @@
 //!
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
-//! `runfmt`.
+//! `runfmt`. The suite's plan, the test cluster and the bench tables are the `testbed` crate's.
 #![forbid(unsafe_code)]
 
 mod bindings;
@@ -21,6 +21,8 @@ use std::process::Command;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use testbed::steps::Steps;
+use testbed::suite::{self, Action};
 
 /// The project's automation.
 #[derive(Debug, Parser)]
@@ -33,8 +35,9 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Cmd {
     /// Install missing system packages, then fmt check, the committed MuJoCo bindings against
-    /// the headers (when libclang is installed; skipped, saying so, when not), clippy -D
-    /// warnings, every test, then the cluster tests on a single-node Slurm started for them.
+    /// the headers (where libclang is installed; skipped, saying so, where not), clippy -D
+    /// warnings, every test, the library example, the Python suite, then the cluster tests on
+    /// a single-node Slurm started for them (`testbed::suite::plan`).
     Test {
         /// Leave out the cluster tests (they need root, and install Slurm when missing).
         #[arg(long)]
@@ -102,7 +105,12 @@ fn real_main() -> Result<()> {
             slow,
             no_python,
             args,
-        } => test(&args, no_cluster, slow, no_python),
+        } => test(&suite::Options {
+            slow,
+            no_python,
+            no_cluster,
+            cargo_test_args: args,
+        }),
         Cmd::Deps => deps::ensure(),
         Cmd::Bindings(a) => bindings::main(a),
         Cmd::Slurm { cmd } => slurm::main(cmd),
@@ -196,150 +204,46 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("target"))
 }
 
-/// The test targets holding tests that are `#[ignore]`d for their run time only (their reason
-/// says `cargo xtask test --slow`); `--slow` runs their ignored tests. The Slurm tests are
-/// ignored too but need a cluster: they have their own step.
-const SLOW_TESTS: &[&str] = &["simulated_tasks"];
-
-/// The steps of a long command, each announced as it starts (`== name`) and timed: when it
-/// ends, every step's wall time so far is printed, so a slow run says where its time went.
-struct Steps {
-    done: Vec<(String, std::time::Duration)>,
-    current: Option<(String, std::time::Instant)>,
-}
-
-impl Steps {
-    fn new() -> Self {
-        Steps {
-            done: Vec::new(),
-            current: None,
-        }
-    }
-
-    /// End the current step and start `name`.
-    fn next(&mut self, name: &str) {
-        self.close();
-        eprintln!("== {name}");
-        self.current = Some((name.to_string(), std::time::Instant::now()));
-    }
-
-    fn close(&mut self) {
-        if let Some((name, t0)) = self.current.take() {
-            self.done.push((name, t0.elapsed()));
-        }
-    }
-
-    /// Print each step's wall time (also when the command failed part-way).
-    fn report(&mut self) {
-        self.close();
-        let total: std::time::Duration = self.done.iter().map(|(_, d)| *d).sum();
-        eprintln!("== wall time by step ({} in all):", minutes(total));
-        for (name, d) in &self.done {
-            eprintln!("   {:>9}  {name}", minutes(*d));
-        }
-    }
-}
-
-/// `d` as `M min S s` (or `S.s s` under a minute).
-fn minutes(d: std::time::Duration) -> String {
-    let s = d.as_secs_f64();
-    if s < 60.0 {
-        format!("{s:.1} s")
-    } else {
-        format!("{} min {:02} s", (s / 60.0).floor(), (s % 60.0).floor())
-    }
-}
-
-fn test(rest: &[String], no_cluster: bool, slow: bool, no_python: bool) -> Result<()> {
+fn test(o: &suite::Options) -> Result<()> {
     let mut steps = Steps::new();
-    let result = test_steps(&mut steps, rest, no_cluster, slow, no_python);
-    steps.report();
+    let result = test_steps(&mut steps, o);
+    eprintln!("{}", steps.summary());
     result
 }
 
-fn test_steps(
-    steps: &mut Steps,
-    rest: &[String],
-    no_cluster: bool,
-    slow: bool,
-    no_python: bool,
-) -> Result<()> {
-    steps.next("the system packages and the Box2D 2.3 archive");
-    deps::ensure()?;
-    steps.next("cargo fmt --check");
-    run(cargo().args(["fmt", "--all", "--check"]))?;
-    // Off the default install list (libclang is ~500 MB): checked where it is installed only.
-    match bindings::find_libclang() {
-        Ok(_) => {
-            steps.next("the committed MuJoCo bindings against the headers (bindings --check)");
-            bindings::check()?;
+/// Carry out the steps of [`suite::plan`].
+fn test_steps(steps: &mut Steps, o: &suite::Options) -> Result<()> {
+    for step in suite::plan(o) {
+        if let [Action::LeftOut(why)] = step.actions[..] {
+            eprintln!("== {}: left out ({why})", step.name);
+            continue;
         }
-        Err(why) => eprintln!(
-            "== the committed MuJoCo bindings against the headers: SKIPPED ({why}); to run \
-             this check install libclang-dev (`apt-get install libclang-dev`, or `cargo xtask \
-             bindings` as root), or run `cargo xtask bindings --check` where it is installed"
-        ),
-    }
-    steps.next("cargo clippy -D warnings");
-    run(cargo().args([
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--",
-        "-D",
-        "warnings",
-    ]))?;
-    steps.next("cargo test");
-    // The archive was fetched above: the pybox2d backend's tests must not skip.
-    run(cargo()
-        .env("GENERALIST_REQUIRE_PYBOX2D", "1")
-        .args(["test", "--workspace"])
-        .args(rest))?;
-    steps.next("the library example, run");
-    // Built with the workspace's features, as `cargo test --workspace` built it (nothing is
-    // compiled again); `cargo run -p experiment` would resolve other features and rebuild half
-    // the workspace for it.
-    run(cargo().args([
-        "build",
-        "--quiet",
-        "--workspace",
-        "--example",
-        "own_learning_set",
-    ]))?;
-    run(&mut Command::new(
-        target_dir()
-            .join("debug")
-            .join("examples")
-            .join("own_learning_set"),
-    ))?;
-    if no_python {
-        eprintln!("== the Python package's suite: left out (--no-python)");
-    } else {
-        steps.next("the Python package: wheel, venv, pytest");
-        python::test_suite()?;
-    }
-    if slow {
-        steps.next("the slow lane: tests ignored for their run time, in release");
-        let mut cmd = cargo();
-        cmd.env("GENERALIST_REQUIRE_PYBOX2D", "1")
-            .args(["test", "--release", "--workspace"]);
-        for t in SLOW_TESTS {
-            cmd.args(["--test", t]);
+        steps.next(step.name);
+        for action in step.actions {
+            match action {
+                Action::Deps => deps::ensure()?,
+                Action::Cargo { args, env } => run(cargo().args(args).envs(env))?,
+                Action::Built(path) => run(&mut Command::new(
+                    target_dir().join(path.iter().collect::<PathBuf>()),
+                ))?,
+                Action::Bindings => match bindings::find_libclang() {
+                    Ok(_) => bindings::check()?,
+                    Err(why) => eprintln!(
+                        "== the committed MuJoCo bindings against the headers: SKIPPED ({why}); \
+                         to run this check install libclang-dev (`apt-get install libclang-dev`, \
+                         or `cargo xtask bindings` as root), or run `cargo xtask bindings \
+                         --check` where it is installed"
+                    ),
+                },
+                Action::Python => python::test_suite()?,
+                Action::OnCluster(args) => {
+                    slurm::with_cluster(|conf| run(cargo().args(args).env("SLURM_CONF", conf)))?
+                }
+                Action::LeftOut(_) => {}
+            }
         }
-        run(cmd.args(["--", "--ignored"]))?;
     }
-    if no_cluster {
-        eprintln!("== the cluster tests: left out (--no-cluster)");
-        return Ok(());
-    }
-    steps.next("the cluster tests, on a single-node Slurm (cargo xtask slurm up)");
-    slurm::with_cluster(|conf| {
-        // --workspace: the features of the suite above, so nothing is built again.
-        run(cargo()
-            .args(["test", "--workspace", "--test", "slurm"])
-            .args(["--", "--ignored", "--test-threads=1"])
-            .env("SLURM_CONF", conf))
-    })
+    Ok(())
 }
 
 fn bench(quick: bool, python: bool) -> Result<()> {
@@ -366,43 +270,10 @@ fn bench(quick: bool, python: bool) -> Result<()> {
         Default::default()
     };
     let dir = root().join("target").join("criterion");
-    println!();
-    println!("| task | our env step | raw simulator loop | ours ÷ raw | Python reference step | reference ÷ ours |");
-    println!("|---|---:|---:|---:|---:|---:|");
-    for task in registry::Task::all().map(registry::Task::name) {
-        let env = estimate(&dir.join(format!("step_{task}")).join("env"));
-        let raw = estimate(&dir.join(format!("step_{task}")).join("raw"));
-        let py = reference.get(task).map(|us| us * 1e3);
-        let (py_col, speedup) = match (py, env) {
-            (Some(p), Some(e)) => (fmt_ns(p), format!("{:.1}×", p / e)),
-            _ => ("—".into(), "—".into()),
-        };
-        match (env, raw) {
-            (Some(e), Some(r)) => println!(
-                "| {task} | {} | {} | {:.3}× | {py_col} | {speedup} |",
-                fmt_ns(e),
-                fmt_ns(r),
-                e / r
-            ),
-            _ => println!("| {task} | (missing) | (missing) | | {py_col} | |"),
-        }
-    }
-    println!();
-    println!("| xNES generation (ask + tell) | time |");
-    println!("|---|---:|");
-    let mut dims: Vec<usize> = registry::Task::all()
-        .map(|t| {
-            let [i, h, o] = t.info().network;
-            (i + 1) * h + (h + 1) * o
-        })
-        .collect();
-    dims.sort_unstable();
-    dims.dedup();
-    for d in dims {
-        if let Some(t) = find_estimate(&dir, &format!("{d}")) {
-            println!("| d = {d} | {} |", fmt_ns(t));
-        }
-    }
+    let tasks: Vec<&str> = registry::Task::all().map(registry::Task::name).collect();
+    println!("\n{}", testbed::bench::step_table(&dir, &tasks, &reference));
+    let dims = registry::Task::all().map(|t| t.info().n_params());
+    print!("{}", testbed::bench::xnes_table(&dir, dims));
     Ok(())
 }
 
@@ -503,103 +374,4 @@ fn python_reference() -> Result<std::collections::BTreeMap<String, f64>> {
     let line = stdout.lines().last().unwrap_or("{}");
     serde_json::from_str(line)
         .context("the Python reference bench printed no JSON object of numbers")
-}
-
-/// Criterion's estimate file: the fields read here.
-#[derive(serde::Deserialize)]
-struct Estimates {
-    mean: Estimate,
-}
-
-#[derive(serde::Deserialize)]
-struct Estimate {
-    point_estimate: f64,
-}
-
-/// Mean point estimate (ns) of a criterion benchmark directory.
-fn estimate(bench_dir: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(bench_dir.join("new").join("estimates.json")).ok()?;
-    serde_json::from_str::<Estimates>(&text)
-        .ok()
-        .map(|e| e.mean.point_estimate)
-}
-
-/// The xNES bench result for dimension `d`: criterion's `xnes_generation/lambdaΛ/d`.
-fn find_estimate(dir: &Path, d: &str) -> Option<f64> {
-    std::fs::read_dir(dir.join("xnes_generation"))
-        .ok()?
-        .flatten()
-        .find_map(|lambda| estimate(&lambda.path().join(d)))
-}
-
-fn fmt_ns(ns: f64) -> String {
-    if ns >= 1e6 {
-        format!("{:.3} ms", ns / 1e6)
-    } else if ns >= 1e3 {
-        format!("{:.2} µs", ns / 1e3)
-    } else {
-        format!("{ns:.1} ns")
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every `.rs` file under `dir`, recursively (no `target/`).
-    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() && p.file_name().is_some_and(|n| n != "target") {
-                rust_files(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                out.push(p);
-            }
-        }
-    }
-
-    /// Every ignored test says why, and `--slow` reaches each one ignored for its run time:
-    /// its reason names `cargo xtask test --slow` and its file is one of [`SLOW_TESTS`] (and
-    /// each of those has one); the others are the Slurm tests, run by their own step.
-    #[test]
-    fn the_slow_lane_runs_every_test_ignored_for_time() {
-        let mut files = Vec::new();
-        for dir in ["crates", "tests"] {
-            rust_files(&root().join(dir), &mut files);
-        }
-        let mut slow_targets = std::collections::BTreeSet::new();
-        for f in &files {
-            let text = std::fs::read_to_string(f).unwrap();
-            for line in text.lines().map(str::trim) {
-                if !line.starts_with("#[ignore") {
-                    continue;
-                }
-                let Some(reason) = line.strip_prefix("#[ignore = \"") else {
-                    panic!("{}: an ignore without a reason: {line}", f.display());
-                };
-                if reason.contains("cargo xtask test --slow") {
-                    let target = f.file_stem().unwrap().to_str().unwrap();
-                    assert!(
-                        f.parent().and_then(Path::file_name) == Some("tests".as_ref()),
-                        "{}: a slow test outside an integration-test target",
-                        f.display()
-                    );
-                    assert!(
-                        SLOW_TESTS.contains(&target),
-                        "{}: not in SLOW_TESTS",
-                        f.display()
-                    );
-                    slow_targets.insert(target.to_string());
-                } else {
-                    assert!(reason.contains("Slurm"), "{}: {line}", f.display());
-                }
-            }
-        }
-        let listed: std::collections::BTreeSet<String> =
-            SLOW_TESTS.iter().map(|s| s.to_string()).collect();
-        assert_eq!(slow_targets, listed);
-    }
 }

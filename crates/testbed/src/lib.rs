@@ -1,9 +1,14 @@
-//! `testbed`: what `cargo xtask` runs the suite on, apart from the commands it runs — a
-//! single-node Slurm cluster on localhost ([`slurm`]).
+//! `testbed`: what `cargo xtask` runs the suite and the benches on, apart from the commands it
+//! runs — the suite's steps as data ([`suite`]), a single-node Slurm cluster on localhost
+//! ([`slurm`]), the timed steps of a long command ([`steps`]), and criterion's results read
+//! back as the `BENCHMARKS.md` tables ([`bench`]).
 //!
 //! A dev tool: xtask links it, no product crate does. It links no simulator and installs
 //! nothing (xtask installs the Debian packages the cluster needs before starting it).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod slurm;
+pub mod steps;
+pub mod suite;

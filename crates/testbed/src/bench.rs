@@ -1,0 +1,98 @@
+//! Criterion's results read back as the tables of `BENCHMARKS.md`: each task's env step
+//! against its raw simulator loop (and, when timed, the Python reference stack), and one xNES
+//! generation by search dimension.
+//!
+//! Criterion writes each benchmark's estimates to
+//! `target/criterion/<group>/<function>/new/estimates.json`, with `/` in a group's name
+//! written as `_` (the step benches' `step/<task>` is `step_<task>`).
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Criterion's estimate file: the fields read here.
+#[derive(serde::Deserialize)]
+struct Estimates {
+    mean: Estimate,
+}
+
+#[derive(serde::Deserialize)]
+struct Estimate {
+    point_estimate: f64,
+}
+
+/// The mean point estimate (ns) of the criterion benchmark in `bench_dir`, if it has one.
+pub fn estimate(bench_dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(bench_dir.join("new").join("estimates.json")).ok()?;
+    serde_json::from_str::<Estimates>(&text)
+        .ok()
+        .map(|e| e.mean.point_estimate)
+}
+
+/// The xNES bench result for dimension `d`: criterion's `xnes_generation/lambdaΛ/d`, whatever
+/// the population size Λ.
+pub fn xnes_estimate(criterion: &Path, d: usize) -> Option<f64> {
+    let mut lambdas: Vec<_> = std::fs::read_dir(criterion.join("xnes_generation"))
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    lambdas.sort();
+    lambdas
+        .iter()
+        .find_map(|lambda| estimate(&lambda.join(d.to_string())))
+}
+
+/// `ns` nanoseconds with a unit that keeps three or four digits (`12.3 ns`, `4.56 µs`,
+/// `7.890 ms`).
+pub fn fmt_ns(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.3} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{ns:.1} ns")
+    }
+}
+
+/// The step-cost table (Markdown) of `tasks` from the results under `criterion`: each task's
+/// `step_<task>/env` against `step_<task>/raw`, and beside them `python_us[task]`, the
+/// Python reference's step in µs, where it was timed.
+pub fn step_table(criterion: &Path, tasks: &[&str], python_us: &BTreeMap<String, f64>) -> String {
+    let mut s = String::from(
+        "| task | our env step | raw simulator loop | ours ÷ raw | Python reference step | reference ÷ ours |\n\
+         |---|---:|---:|---:|---:|---:|\n",
+    );
+    for &task in tasks {
+        let env = estimate(&criterion.join(format!("step_{task}")).join("env"));
+        let raw = estimate(&criterion.join(format!("step_{task}")).join("raw"));
+        let py = python_us.get(task).map(|us| us * 1e3);
+        let (py_col, speedup) = match (py, env) {
+            (Some(p), Some(e)) => (fmt_ns(p), format!("{:.1}×", p / e)),
+            _ => ("—".into(), "—".into()),
+        };
+        s.push_str(&match (env, raw) {
+            (Some(e), Some(r)) => format!(
+                "| {task} | {} | {} | {:.3}× | {py_col} | {speedup} |\n",
+                fmt_ns(e),
+                fmt_ns(r),
+                e / r
+            ),
+            _ => format!("| {task} | (missing) | (missing) | | {py_col} | |\n"),
+        });
+    }
+    s
+}
+
+/// The xNES table (Markdown): one generation (ask + tell) for each of `dims` (sorted, each
+/// once) that has a result under `criterion`.
+pub fn xnes_table(criterion: &Path, dims: impl IntoIterator<Item = usize>) -> String {
+    let mut dims: Vec<usize> = dims.into_iter().collect();
+    dims.sort_unstable();
+    dims.dedup();
+    let mut s = String::from("| xNES generation (ask + tell) | time |\n|---|---:|\n");
+    for d in dims {
+        if let Some(t) = xnes_estimate(criterion, d) {
+            s.push_str(&format!("| d = {d} | {} |\n", fmt_ns(t)));
+        }
+    }
+    s
+}

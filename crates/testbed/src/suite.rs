@@ -1,0 +1,177 @@
+//! The steps of `cargo xtask test` as data: which steps run, in which order, with which cargo
+//! arguments, for the options given. xtask carries them out (it installs, builds the wheel,
+//! starts the cluster); `tests/suite.rs` checks the plan and that every ignored test of the
+//! workspace is reached by a step.
+
+/// The test targets holding tests `#[ignore]`d for their run time only (their reason says
+/// `cargo xtask test --slow`); the slow lane runs their ignored tests. The Slurm tests are
+/// ignored too but need a cluster: they have their own step.
+pub const SLOW_TESTS: &[&str] = &["simulated_tasks"];
+
+/// The test target of the cluster tests (`crates/cli/tests/slurm.rs`), run on a single-node
+/// Slurm started for them.
+pub const CLUSTER_TEST: &str = "slurm";
+
+/// The options of `cargo xtask test`.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Also the slow lane (after the rest, before the cluster tests).
+    pub slow: bool,
+    /// Leave out the Python package's suite.
+    pub no_python: bool,
+    /// Leave out the cluster tests.
+    pub no_cluster: bool,
+    /// Extra arguments for the main `cargo test`.
+    pub cargo_test_args: Vec<String>,
+}
+
+/// What a step does.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Action {
+    /// Install the missing system packages and fetch the Box2D 2.3 archive.
+    Deps,
+    /// Run `cargo` with these arguments and environment variables.
+    Cargo {
+        /// The arguments.
+        args: Vec<String>,
+        /// The environment variables set for it.
+        env: Vec<(&'static str, &'static str)>,
+    },
+    /// Run a program cargo built: its path under the target directory.
+    Built(&'static [&'static str]),
+    /// `bindings --check`, the committed MuJoCo bindings against the headers (skipped, saying
+    /// so, without libclang).
+    Bindings,
+    /// The Python package: a wheel built into a venv, then pytest.
+    Python,
+    /// Run `cargo` with these arguments on a single-node Slurm started for it (`SLURM_CONF`
+    /// set), and stop the cluster afterwards whatever they return.
+    OnCluster(Vec<String>),
+    /// Nothing: the step is left out, for this reason.
+    LeftOut(&'static str),
+}
+
+/// One step: its name (announced and timed) and what it does, in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Step {
+    /// What `cargo xtask test` announces.
+    pub name: &'static str,
+    /// What it runs, one after the other.
+    pub actions: Vec<Action>,
+}
+
+fn strings(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
+fn cargo(args: &[&str], env: &[(&'static str, &'static str)]) -> Action {
+    Action::Cargo {
+        args: strings(args),
+        env: env.to_vec(),
+    }
+}
+
+/// The steps of `cargo xtask test` with options `o`.
+pub fn plan(o: &Options) -> Vec<Step> {
+    // The archive is fetched by the first step: the pybox2d backend's tests must not skip.
+    let pybox2d = [("GENERALIST_REQUIRE_PYBOX2D", "1")];
+    let step = |name, actions| Step { name, actions };
+    let mut main_test = strings(&["test", "--workspace"]);
+    main_test.extend(o.cargo_test_args.iter().cloned());
+    let mut steps = vec![
+        step(
+            "the system packages and the Box2D 2.3 archive",
+            vec![Action::Deps],
+        ),
+        step(
+            "cargo fmt --check",
+            vec![cargo(&["fmt", "--all", "--check"], &[])],
+        ),
+        // libclang is off the default install list (~500 MB): checked where it is installed.
+        step(
+            "the committed MuJoCo bindings against the headers (bindings --check)",
+            vec![Action::Bindings],
+        ),
+        step(
+            "cargo clippy -D warnings",
+            vec![cargo(
+                &[
+                    "clippy",
+                    "--workspace",
+                    "--all-targets",
+                    "--",
+                    "-D",
+                    "warnings",
+                ],
+                &[],
+            )],
+        ),
+        step(
+            "cargo test",
+            vec![Action::Cargo {
+                args: main_test,
+                env: pybox2d.to_vec(),
+            }],
+        ),
+        // Built with the workspace's features, as `cargo test --workspace` built it (nothing
+        // is compiled again); `cargo run -p experiment` would resolve other features and
+        // rebuild half the workspace for it.
+        step(
+            "the library example, run",
+            vec![
+                cargo(
+                    &[
+                        "build",
+                        "--quiet",
+                        "--workspace",
+                        "--example",
+                        "own_learning_set",
+                    ],
+                    &[],
+                ),
+                Action::Built(&["debug", "examples", "own_learning_set"]),
+            ],
+        ),
+    ];
+    steps.push(match o.no_python {
+        true => step(
+            "the Python package's suite",
+            vec![Action::LeftOut("--no-python")],
+        ),
+        false => step(
+            "the Python package: wheel, venv, pytest",
+            vec![Action::Python],
+        ),
+    });
+    if o.slow {
+        let mut args = strings(&["test", "--release", "--workspace"]);
+        for t in SLOW_TESTS {
+            args.extend(strings(&["--test", t]));
+        }
+        args.extend(strings(&["--", "--ignored"]));
+        steps.push(step(
+            "the slow lane: tests ignored for their run time, in release",
+            vec![Action::Cargo {
+                args,
+                env: pybox2d.to_vec(),
+            }],
+        ));
+    }
+    steps.push(match o.no_cluster {
+        true => step("the cluster tests", vec![Action::LeftOut("--no-cluster")]),
+        // --workspace: the features of the suite above, so nothing is built again.
+        false => step(
+            "the cluster tests, on a single-node Slurm (cargo xtask slurm up)",
+            vec![Action::OnCluster(strings(&[
+                "test",
+                "--workspace",
+                "--test",
+                CLUSTER_TEST,
+                "--",
+                "--ignored",
+                "--test-threads=1",
+            ]))],
+        ),
+    });
+    steps
+}
