@@ -3,8 +3,8 @@
 //! The bindings were generated once by bindgen from Debian's `libmujoco-dev` 2.2.2 headers and
 //! are committed (`src/bindings.rs`), so a build needs no libclang; the build script still finds
 //! the installed `mujoco/mujoco.h` and refuses any header whose `mjVERSION_HEADER` is not 222.
-//! `cargo xtask bindings` regenerates them (through this crate's `bindgen` feature, which makes
-//! the build script write them to `OUT_DIR` and the crate compile those), and
+//! `cargo xtask bindings` regenerates them (through this crate's `mujoco-sys-bindings` binary,
+//! built with the `bindgen` feature; the library never uses bindgen), and
 //! `cargo xtask bindings --check` fails if the committed file differs from what the installed
 //! headers give. They cover the `mj_*` and `mju_*` functions, the abstract visualisation
 //! (`mjv_*`) and OpenGL rendering (`mjr_*`) functions, the `mj*` types and constants and the
@@ -26,8 +26,7 @@
 
 pub use bindings::*;
 
-/// The generated bindings (the committed file, or with the `bindgen` feature the build script's
-/// regenerated one). Their only unsafe blocks are the `Default` impls bindgen derives
+/// The generated bindings (the committed file). Their only unsafe blocks are the `Default` impls bindgen derives
 /// for the C structs, which zero the struct's bytes: sound because bindgen derives `Default`
 /// only for plain C data (integers, floats, raw pointers, arrays and unions of them, no
 /// references, `NonNull` or Rust enums), for which all-zero bytes are a valid value, the
@@ -35,10 +34,7 @@ pub use bindings::*;
 /// safety comments of their own.
 #[allow(clippy::undocumented_unsafe_blocks)]
 mod bindings {
-    #[cfg(not(mujoco_sys_regenerated))]
     include!("bindings.rs");
-    #[cfg(mujoco_sys_regenerated)]
-    include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
 }
 
 // The bindings are those of the header the build script accepted.

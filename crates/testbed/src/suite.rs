@@ -39,7 +39,7 @@ pub enum Action {
     },
     /// Run a program cargo built: its path under the target directory.
     Built(&'static [&'static str]),
-    /// `bindings --check`, the committed MuJoCo bindings against the headers (skipped, saying
+    /// The MuJoCo bindings' generator: its unit tests, then `bindings --check` (skipped, saying
     /// so, without libclang).
     Bindings,
     /// The Python package: a wheel built into a venv, then pytest.
@@ -89,7 +89,7 @@ pub fn plan(o: &Options) -> Vec<Step> {
         ),
         // libclang is off the default install list (~500 MB): checked where it is installed.
         step(
-            "the committed MuJoCo bindings against the headers (bindings --check)",
+            "the MuJoCo bindings: the generator's tests, then bindings --check",
             vec![Action::Bindings],
         ),
         step(

@@ -33,7 +33,7 @@ fn the_default_suite_runs_everything_but_the_slow_lane_in_order() {
         [
             "the system packages and the Box2D 2.3 archive",
             "cargo fmt --check",
-            "the committed MuJoCo bindings against the headers (bindings --check)",
+            "the MuJoCo bindings: the generator's tests, then bindings --check",
             "cargo clippy -D warnings",
             "cargo test",
             "the library example, run",
