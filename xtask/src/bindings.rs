@@ -1,14 +1,15 @@
 //! `cargo xtask bindings [--check]`: runs mujoco-sys's generator of its committed MuJoCo
-//! bindings (`crates/mujoco-sys/src/bin/mujoco-sys-bindings.rs`, built with the crate's
-//! `bindgen` feature), which regenerates them from the installed headers or, with `--check`,
-//! compares. The generator finds libclang itself (as bindgen loads it) and exits with
-//! [`NO_LIBCLANG`] without one: regenerating then installs `libclang-dev`, checking says so.
-use anyhow::{bail, Context, Result};
+//! bindings (`mujoco-sys-bindings`, behind the crate's `bindgen` feature), which writes them from
+//! the installed headers to a file. libclang is looked for first on the file system
+//! (`testbed::bindings::find_libclang`), so that without one nothing builds bindgen:
+//! regenerating then installs `libclang-dev`, checking says what to install and fails.
+use std::fs;
+use std::path::Path;
+
+use anyhow::{anyhow, Context, Result};
+use testbed::bindings::{self as tb, COMMITTED, GENERATOR, INSTALL_LIBCLANG};
 
 use crate::{cargo, deps, root, run, target_dir};
-
-/// The generator's exit status when it finds no libclang (its `NO_LIBCLANG`).
-const NO_LIBCLANG: i32 = 3;
 
 /// `cargo xtask bindings`.
 #[derive(Debug, clap::Args)]
@@ -21,65 +22,57 @@ pub struct BindingsArgs {
 
 pub fn main(a: BindingsArgs) -> Result<()> {
     if a.check {
-        if !check()? {
-            bail!("cannot check the committed MuJoCo bindings here: no libclang (above)");
-        }
-        return Ok(());
+        return check();
     }
     deps::ensure_packages(&["libmujoco-dev"], "MuJoCo 2.2.2's headers are")?;
-    if !generator(&[])? {
-        eprintln!("note: bindgen needs libclang: installing libclang-dev");
+    if let Err(why) = tb::find_libclang() {
+        eprintln!("note: {why}: bindgen needs it, installing libclang-dev");
         deps::ensure_packages(&["libclang-dev"], "libclang (bindgen's C parser) is")?;
-        if !generator(&[])? {
-            bail!(
-                "no libclang even after installing libclang-dev: set LIBCLANG_PATH to the \
-                 directory holding libclang.so"
-            );
-        }
+        tb::find_libclang().map_err(|why| {
+            anyhow!("{why}, even after installing libclang-dev: set LIBCLANG_PATH to the directory holding libclang.so")
+        })?;
+    }
+    let path = root().join(COMMITTED);
+    let old = fs::read_to_string(&path).unwrap_or_default();
+    generate(&path)?;
+    let new = read(&path)?;
+    match tb::difference(&old, &new) {
+        None => eprintln!("== {COMMITTED}: unchanged"),
+        Some(_) if old.is_empty() => eprintln!("== {COMMITTED}: written; commit it"),
+        Some(s) => eprintln!(
+            "== {COMMITTED}: rewritten ({s}); review with `git diff {COMMITTED}` and commit it"
+        ),
     }
     // The layout tests bindgen wrote are compile-time assertions: compile what was written.
     run(cargo().args(["check", "--quiet", "-p", "mujoco-sys"]))
         .context("the regenerated bindings do not compile")
 }
 
-/// Regenerate the bindings into the build directory and compare them with the committed file:
-/// `Ok(false)` when there is no libclang to do it with (the generator said so).
+/// Regenerate the bindings into the build directory and fail if the committed file differs.
 ///
 /// # Errors
-/// A generator that does not build or fails, or a difference (with its summary).
-pub fn check() -> Result<bool> {
-    let out = target_dir().join("mujoco-sys-bindings.rs");
-    generator(&["--check".as_ref(), "--out".as_ref(), out.as_os_str()])
+/// No libclang (saying what to install; nothing is built), a generator that does not build or
+/// fails, or a difference (with its summary).
+pub fn check() -> Result<()> {
+    tb::find_libclang().map_err(|why| {
+        anyhow!("cannot check the committed MuJoCo bindings here: {why}; {INSTALL_LIBCLANG}")
+    })?;
+    let fresh = target_dir().join("mujoco-sys-bindings.rs");
+    generate(&fresh)?;
+    tb::compare(&read(&root().join(COMMITTED))?, &read(&fresh)?, &fresh).map_err(|e| anyhow!(e))?;
+    eprintln!("== {COMMITTED} matches the bindings bindgen generates from the installed headers");
+    Ok(())
 }
 
-/// The generator, for `cargo test` and `cargo run`.
-const GENERATOR: [&str; 7] = [
-    "--quiet",
-    "-p",
-    "mujoco-sys",
-    "--features",
-    "bindgen",
-    "--bin",
-    "mujoco-sys-bindings",
-];
-
-/// The generator's own unit tests (they need no libclang).
-pub fn test_generator() -> Result<()> {
-    run(cargo().arg("test").args(GENERATOR))
+/// Run the generator, writing the bindings to `out`.
+fn generate(out: &Path) -> Result<()> {
+    run(cargo()
+        .args(["run", "--quiet"])
+        .args(GENERATOR)
+        .args(["--", "--out"])
+        .arg(out))
 }
 
-/// Run the generator with `args`: `Ok(true)` when it succeeded, `Ok(false)` when it found no
-/// libclang.
-fn generator(args: &[&std::ffi::OsStr]) -> Result<bool> {
-    let mut cmd = cargo();
-    cmd.arg("run").args(GENERATOR).arg("--").args(args);
-    let status = cmd
-        .current_dir(root())
-        .status()
-        .with_context(|| format!("cannot start {cmd:?}"))?;
-    match status.code() {
-        Some(0) => Ok(true),
-        Some(NO_LIBCLANG) => Ok(false),
-        _ => bail!("{cmd:?} failed ({status}): its error is above"),
-    }
+fn read(path: &Path) -> Result<String> {
+    fs::read_to_string(path).with_context(|| format!("read {}", path.display()))
 }

@@ -5,8 +5,8 @@
 //!
 //! It links no simulator (it must build before the system packages are installed): it shells
 //! out to cargo and to the `generalist` binary with typed values, and reads run files through
-//! `runfmt`. The suite's plan, the test cluster and the bench tables are the `testbed` crate's;
-//! the bindings' generator is mujoco-sys's (`mujoco-sys-bindings`).
+//! `runfmt`. The suite's plan, the test cluster, the bench tables and the bindings' comparison
+//! are the `testbed` crate's; the bindings' generator is mujoco-sys's (`mujoco-sys-bindings`).
 #![forbid(unsafe_code)]
 
 mod bindings;
@@ -35,11 +35,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Cmd {
-    /// Install missing system packages, then fmt check, the bindings generator's tests and the
-    /// committed MuJoCo bindings against the headers (where libclang is installed; skipped,
-    /// saying so, where not), clippy -D warnings, every test, the library example, the Python
-    /// suite, then the cluster tests on a single-node Slurm started for them
-    /// (`testbed::suite::plan`).
+    /// Install missing system packages, then fmt check, the committed MuJoCo bindings against
+    /// the headers (where libclang is installed; skipped, saying so and building nothing, where
+    /// not), clippy -D warnings, every test, the library example, the Python suite, then the
+    /// cluster tests on a single-node Slurm started for them (`testbed::suite::plan`).
     Test {
         /// Leave out the cluster tests (they need root, and install Slurm when missing).
         #[arg(long)]
@@ -112,6 +111,7 @@ fn real_main() -> Result<()> {
             no_python,
             no_cluster,
             cargo_test_args: args,
+            libclang: testbed::bindings::find_libclang(),
         }),
         Cmd::Deps => deps::ensure(),
         Cmd::Bindings(a) => bindings::main(a),
@@ -228,17 +228,8 @@ fn test_steps(steps: &mut Steps, o: &suite::Options) -> Result<()> {
                 Action::Built(path) => run(&mut Command::new(
                     target_dir().join(path.iter().collect::<PathBuf>()),
                 ))?,
-                Action::Bindings => {
-                    bindings::test_generator()?;
-                    if !bindings::check()? {
-                        eprintln!(
-                            "== the committed MuJoCo bindings against the headers: SKIPPED (no \
-                             libclang, above); install libclang-dev (`apt-get install \
-                             libclang-dev`, or `cargo xtask bindings` as root) to run it here, \
-                             or run `cargo xtask bindings --check` where it is installed"
-                        );
-                    }
-                }
+                Action::Bindings => bindings::check()?,
+                Action::Skipped(why) => eprintln!("== SKIPPED: {why}"),
                 Action::Python => python::test_suite()?,
                 Action::OnCluster(args) => {
                     slurm::with_cluster(|conf| run(cargo().args(args).env("SLURM_CONF", conf)))?

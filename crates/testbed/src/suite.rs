@@ -3,6 +3,10 @@
 //! starts the cluster); `tests/suite.rs` checks the plan and that every ignored test of the
 //! workspace is reached by a step.
 
+use std::path::PathBuf;
+
+use crate::bindings::{GENERATOR, INSTALL_LIBCLANG};
+
 /// The test targets holding tests `#[ignore]`d for their run time only (their reason says
 /// `cargo xtask test --slow`); the slow lane runs their ignored tests. The Slurm tests are
 /// ignored too but need a cluster: they have their own step.
@@ -12,8 +16,8 @@ pub const SLOW_TESTS: &[&str] = &["simulated_tasks"];
 /// Slurm started for them.
 pub const CLUSTER_TEST: &str = "slurm";
 
-/// The options of `cargo xtask test`.
-#[derive(Debug, Clone, Default)]
+/// The options of `cargo xtask test`, and what the plan depends on of the machine.
+#[derive(Debug, Clone)]
 pub struct Options {
     /// Also the slow lane (after the rest, before the cluster tests).
     pub slow: bool,
@@ -23,6 +27,22 @@ pub struct Options {
     pub no_cluster: bool,
     /// Extra arguments for the main `cargo test`.
     pub cargo_test_args: Vec<String>,
+    /// Where libclang is ([`crate::bindings::find_libclang`]), or why it is not found: the
+    /// bindings are checked only where it is (skipped, saying why, where not; default: not
+    /// looked for).
+    pub libclang: Result<PathBuf, String>,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            slow: false,
+            no_python: false,
+            no_cluster: false,
+            cargo_test_args: Vec::new(),
+            libclang: Err("not looked for".to_string()),
+        }
+    }
 }
 
 /// What a step does.
@@ -39,16 +59,19 @@ pub enum Action {
     },
     /// Run a program cargo built: its path under the target directory.
     Built(&'static [&'static str]),
-    /// The MuJoCo bindings' generator: its unit tests, then `bindings --check` (skipped, saying
-    /// so, without libclang).
+    /// `cargo xtask bindings --check`: the bindings' generator run into the target directory,
+    /// and what it wrote compared with the committed file (only where libclang is found).
     Bindings,
     /// The Python package: a wheel built into a venv, then pytest.
     Python,
     /// Run `cargo` with these arguments on a single-node Slurm started for it (`SLURM_CONF`
     /// set), and stop the cluster afterwards whatever they return.
     OnCluster(Vec<String>),
-    /// Nothing: the step is left out, for this reason.
+    /// Nothing: the step is left out, for this reason (an option).
     LeftOut(&'static str),
+    /// Nothing: the step cannot run on this machine, for this reason and with what to install
+    /// (announced as SKIPPED).
+    Skipped(String),
 }
 
 /// One step: its name (announced and timed) and what it does, in order.
@@ -87,10 +110,27 @@ pub fn plan(o: &Options) -> Vec<Step> {
             "cargo fmt --check",
             vec![cargo(&["fmt", "--all", "--check"], &[])],
         ),
-        // libclang is off the default install list (~500 MB): checked where it is installed.
+        // libclang is off the default install list (~500 MB): checked where it is installed,
+        // and where it is not, nothing builds bindgen (the generator) to learn so.
         step(
-            "the MuJoCo bindings: the generator's tests, then bindings --check",
-            vec![Action::Bindings],
+            "the committed MuJoCo bindings against the headers (bindings --check)",
+            match &o.libclang {
+                Ok(_) => {
+                    let mut test = strings(&["test", "--quiet"]);
+                    test.extend(strings(&GENERATOR));
+                    vec![
+                        Action::Cargo {
+                            args: test,
+                            env: vec![],
+                        },
+                        Action::Bindings,
+                    ]
+                }
+                Err(why) => vec![Action::Skipped(format!(
+                    "{why}; {INSTALL_LIBCLANG}; or run `cargo xtask bindings --check` where it is \
+                     installed"
+                ))],
+            },
         ),
         step(
             "cargo clippy -D warnings",

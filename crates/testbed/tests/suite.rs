@@ -25,6 +25,7 @@ fn cargo_args<'a>(
 fn the_default_suite_runs_everything_but_the_slow_lane_in_order() {
     let o = Options {
         cargo_test_args: vec!["-q".into()],
+        libclang: Ok("/usr/lib/llvm-14/lib/libclang.so".into()),
         ..Default::default()
     };
     let steps = plan(&o);
@@ -33,7 +34,7 @@ fn the_default_suite_runs_everything_but_the_slow_lane_in_order() {
         [
             "the system packages and the Box2D 2.3 archive",
             "cargo fmt --check",
-            "the MuJoCo bindings: the generator's tests, then bindings --check",
+            "the committed MuJoCo bindings against the headers (bindings --check)",
             "cargo clippy -D warnings",
             "cargo test",
             "the library example, run",
@@ -42,7 +43,14 @@ fn the_default_suite_runs_everything_but_the_slow_lane_in_order() {
         ]
     );
     assert_eq!(steps[0].actions, [Action::Deps]);
-    assert_eq!(steps[2].actions, [Action::Bindings]);
+    // With libclang: the generator's own tests, then the check.
+    let (args, env) = cargo_args(&steps, steps[2].name);
+    assert_eq!(
+        args.join(" "),
+        "test --quiet -p mujoco-sys --features bindgen --bin mujoco-sys-bindings"
+    );
+    assert!(env.is_empty());
+    assert_eq!(steps[2].actions[1..], [Action::Bindings]);
     let (args, env) = cargo_args(&steps, "cargo clippy -D warnings");
     assert_eq!(
         args.join(" "),
@@ -99,6 +107,38 @@ fn the_options_leave_out_python_and_the_cluster_and_add_the_slow_lane_before_it(
     assert_eq!(last.name, "the cluster tests");
     assert_eq!(last.actions, [Action::LeftOut("--no-cluster")]);
     assert!(!names(&steps).iter().any(|n| n.contains("slow lane")));
+}
+
+/// Without libclang the bindings step is skipped, saying why and what to install, and no step
+/// builds bindgen (the generator, behind mujoco-sys's `bindgen` feature) to learn so.
+#[test]
+fn without_libclang_the_bindings_are_skipped_saying_why_and_nothing_builds_bindgen() {
+    let why = "libclang is not installed where LIBCLANG_PATH=/t/empty points (…)";
+    for slow in [false, true] {
+        let steps = plan(&Options {
+            slow,
+            libclang: Err(why.into()),
+            ..Default::default()
+        });
+        let step = steps.iter().find(|s| s.name.contains("bindings")).unwrap();
+        let [Action::Skipped(reason)] = &step.actions[..] else {
+            panic!("{step:?}");
+        };
+        assert!(reason.starts_with(why), "{reason}");
+        assert!(reason.contains("apt-get install libclang-dev"), "{reason}");
+        for a in steps.iter().flat_map(|s| &s.actions) {
+            let args = match a {
+                Action::Cargo { args, .. } | Action::OnCluster(args) => args,
+                Action::Bindings => panic!("the check runs without libclang"),
+                _ => continue,
+            };
+            assert!(!args.iter().any(|a| a.contains("bindgen")), "{args:?}");
+        }
+    }
+    // Options::default has not looked: it does not claim libclang.
+    assert!(plan(&Options::default())
+        .iter()
+        .all(|s| !s.actions.contains(&Action::Bindings)));
 }
 
 /// Every `.rs` file under `dir`, recursively (no `target/`).
