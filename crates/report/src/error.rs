@@ -64,9 +64,42 @@ pub enum Error {
         /// The backend's message.
         message: String,
     },
+    /// The gallery's frame source drew no clip.
+    #[error(transparent)]
+    Frames(#[from] FrameError),
+}
+
+/// Why a frame source (the gallery's painter, `report::gallery::FrameSource`) drew no clip.
+///
+/// The source's own error is kept whole, with its message (which says what to do: install
+/// EGL, say); the kind tells the gallery whether the report can stand without the clip.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum FrameError {
+    /// The disk filled up while the clip was written: the report is not whole, and `generalist
+    /// report` must fail rather than leave it out (free space, or write the report elsewhere).
+    #[error("{0}")]
+    DiskFull(Box<dyn std::error::Error + Send + Sync>),
+    /// Anything else: no OpenGL context on this machine, a controller that does not fit its
+    /// task, a clip the source cannot draw. The report stands without the gallery and says why.
+    #[error("{0}")]
+    Failed(Box<dyn std::error::Error + Send + Sync>),
 }
 
 impl Error {
+    /// Whether the error is a full disk: an I/O error of that kind, or a frame source's
+    /// [`FrameError::DiskFull`].
+    pub fn is_disk_full(&self) -> bool {
+        match self {
+            Error::Io { source, .. } => source.kind() == std::io::ErrorKind::StorageFull,
+            Error::Files(runfmt::Error::Io { source, .. }) => {
+                source.kind() == std::io::ErrorKind::StorageFull
+            }
+            Error::Frames(FrameError::DiskFull(_)) => true,
+            _ => false,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),

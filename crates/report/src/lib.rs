@@ -1,4 +1,4 @@
-//! Layer 6 (entry): `report`, statistics, figures and tidy tables computed from run directories alone.
+//! Layer 6 (entry): `report`, statistics, figures, tidy tables and the gallery computed from run directories alone, the gallery's frames drawn by a source passed in.
 //!
 //! [`build`] scans a directory tree for finished runs (`docs/run-format.md`), groups them by
 //! their whole configuration without the seed, read into its typed normal form
@@ -11,7 +11,10 @@
 //! `scores.csv`. Every figure shows the paper's *fitness* = −reward (lower is better). [`stats`]
 //! holds the tests and intervals behind the tables (Mann–Whitney U, Holm, Vargha–Delaney Â12,
 //! numpy-style percentiles, percentile-bootstrap intervals). [`compare`] sets two run sets
-//! side by side (`generalist report --compare A B`).
+//! side by side (`generalist report --compare A B`). [`gallery`] chooses the runs, controllers
+//! and bodies the report's animations show, names their files and writes their section of
+//! `report.md`; the pictures themselves come from a [`gallery::FrameSource`] the front end
+//! passes in (the `render` crate's), since this crate links no simulator.
 //!
 //! A report is made in three steps, one layer each: `analysis` computes every number it
 //! states (comparisons, tests, medians, the claims checked against the runs), `document::files`
@@ -24,14 +27,17 @@
 //!    `summary` ([`Summary`]);
 //! 1. runs: `runs::metrics`, `runs::bodies` (each run's numbers for the chosen score), `runs::load`
 //!    (the runs under a directory), `runs::groups` (runs pooled into groups, the paper's
-//!    comparisons found among them);
+//!    comparisons found among them), `runs::gallery` (the runs, controllers and bodies the
+//!    gallery shows);
 //! 2. tables: `tables::tidy` (the tidy tables and their CSV), `tables::bodies` (the body sets as
 //!    data);
 //! 3. analysis: `analysis::samples` (summaries and tests), [`verdict`], `analysis::bodysets`,
 //!    `analysis::sections` (every number the report states, as data);
-//! 4. figures: `figures::plot` (drawing), `figures::draw` (each figure with its CSV);
-//! 5. document: `document::files` (the files written), `document::render` (`report.md`);
-//! 6. entry: this file ([`build`]) and [`compare`].
+//! 4. figures: `figures::plot` (drawing), `figures::draw` (each figure with its CSV),
+//!    `figures::gallery` (the gallery's animations, drawn by a [`gallery::FrameSource`]);
+//! 5. document: `document::files` (the files written), `document::render` (`report.md`),
+//!    `document::gallery` (its gallery section);
+//! 6. entry: this file ([`build`]), [`compare`] and [`gallery`] ([`gallery::add_to_report`]).
 //!
 //! A study directory (one with `study.json`) can be reported at any moment: the report holds
 //! the runs that are finished and scored, and says how many of the planned runs that is.
@@ -51,6 +57,7 @@ pub mod compare;
 mod document;
 mod error;
 mod figures;
+pub mod gallery;
 mod options;
 pub mod run;
 mod runs;

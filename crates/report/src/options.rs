@@ -1,4 +1,4 @@
-//! Layer 0 (base): what a report is asked for ([`ReportOptions`]): score, level, heatmap, slice.
+//! Layer 0 (base): what a report is asked for ([`ReportOptions`]: score, level, heatmap, slice; [`GalleryOptions`]).
 
 use std::fmt;
 use std::str::FromStr;
@@ -173,6 +173,32 @@ impl Default for ReportOptions {
             trend_runs: 3,
             strict: false,
             slice: None,
+        }
+    }
+}
+
+/// What the report's gallery shows and how big (`crate::gallery`): its episodes' length, its
+/// frame rate, its panels' size and how many of each cluster's own bodies it draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GalleryOptions {
+    /// Steps of each episode shown (default 150).
+    pub steps: usize,
+    /// Frames per second (default 10).
+    pub fps: f64,
+    /// One panel's width and height in pixels (default 160 × 120).
+    pub size: (u32, u32),
+    /// Owned bodies shown per cluster, besides the unseen one (default 3: the cluster's first,
+    /// middle and last learning cell in grid order).
+    pub own_bodies: usize,
+}
+
+impl Default for GalleryOptions {
+    fn default() -> Self {
+        GalleryOptions {
+            steps: 150,
+            fps: 10.0,
+            size: (160, 120),
+            own_bodies: 3,
         }
     }
 }

@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, &[&str])] = &[
     // Run directories read, options, statistics: nothing of the report.
     ("base", &["error", "run", "stats", "options", "summary"]),
-    // Runs with their numbers for the chosen score, loaded, pooled into groups.
+    // Runs with their numbers for the chosen score, loaded, pooled into groups; the runs,
+    // controllers and bodies the gallery shows.
     (
         "runs",
         &[
@@ -26,6 +27,7 @@ const LAYERS: &[(&str, &[&str])] = &[
             "runs::bodies",
             "runs::load",
             "runs::groups",
+            "runs::gallery",
         ],
     ),
     // Tidy tables and the body-set tables as data.
@@ -41,15 +43,29 @@ const LAYERS: &[(&str, &[&str])] = &[
             "analysis::sections",
         ],
     ),
-    // Drawing, and the figures drawn from the groups and the analysis.
-    ("figures", &["figures", "figures::plot", "figures::draw"]),
-    // The files written and `report.md`.
+    // Drawing, the figures drawn from the groups and the analysis, the gallery's animations
+    // (drawn by a frame source).
+    (
+        "figures",
+        &[
+            "figures",
+            "figures::plot",
+            "figures::draw",
+            "figures::gallery",
+        ],
+    ),
+    // The files written, `report.md` and its gallery section.
     (
         "document",
-        &["document", "document::files", "document::render"],
+        &[
+            "document",
+            "document::files",
+            "document::render",
+            "document::gallery",
+        ],
     ),
-    // `build` and `compare`.
-    ("entry", &["crate", "compare"]),
+    // `build`, `compare` and the gallery's entry (`add_to_report`).
+    ("entry", &["crate", "compare", "gallery"]),
 ];
 
 fn src() -> PathBuf {

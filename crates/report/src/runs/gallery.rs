@@ -1,0 +1,139 @@
+//! Layer 1 (runs): which runs, controllers and bodies the gallery shows, chosen from the run directories alone.
+//!
+//! Which run: among the finished generalist runs that stop at the threshold with no episode
+//! budget (the paper's set-size series), those of the largest set size; of those the lowest
+//! seed; one per task, in task order. Which bodies: up to
+//! [`GalleryOptions::own_bodies`] of each cluster's own learning cells (its first, middle and
+//! last in grid order, for three) and the global grid's far corner (17, 17), which no learning
+//! set reaches.
+
+use std::cmp::Reverse;
+use std::path::{Path, PathBuf};
+
+use config::{ExperimentConfig, TaskOptions};
+use morph::Morphology;
+use registry::Task;
+use runfmt::{ClustersFile, ControllerFile, Manifest, Status};
+
+use crate::error::Error;
+use crate::options::GalleryOptions;
+use crate::run;
+
+/// One clip the gallery shows: a cluster's controller on some of its own bodies and an unseen
+/// one.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Shot {
+    /// The task.
+    pub task: Task,
+    /// The run, relative to the gallery's input directory.
+    pub run: PathBuf,
+    /// The run's fidelity switches.
+    pub options: TaskOptions,
+    /// The run's learning-set size.
+    pub set_size: usize,
+    /// The cluster whose controller it shows.
+    pub cluster: usize,
+    /// That controller, as the run wrote it.
+    pub controller: ControllerFile,
+    /// The bodies, in panel order, with whether the cluster owns them (was trained on them).
+    pub bodies: Vec<(Morphology, bool)>,
+}
+
+/// The run each task's gallery shows (see the module docs), with its manifest, in task order.
+///
+/// # Errors
+/// [`Error::Io`] when a directory cannot be listed. A manifest that cannot be read is not a
+/// run of a series: it is passed over (the report says why it left it out).
+fn chosen_runs(input: &Path) -> Result<Vec<(PathBuf, Manifest<ExperimentConfig>)>, Error> {
+    let mut best: Vec<(PathBuf, Manifest<ExperimentConfig>)> = Vec::new();
+    for d in run::find_run_dirs(input)? {
+        let Ok(m) = Manifest::<ExperimentConfig>::read(&d) else {
+            continue;
+        };
+        let r = &m.config.run;
+        // A set-size series run: on the paper's grid (a run learned on a body set has no grid
+        // cells to draw its bodies from), the generalist, the threshold stop, no episode cap.
+        let series = m.status == Status::Done
+            && m.config.bodies.is_none()
+            && r.algo == evo::Algo::Generalist
+            && r.stop_at_threshold
+            && r.max_evaluations.is_none();
+        if !series {
+            continue;
+        }
+        match best.iter_mut().find(|(_, b)| b.task == m.task) {
+            Some(slot) => {
+                if (m.set_size, Reverse(m.seed)) > (slot.1.set_size, Reverse(slot.1.seed)) {
+                    *slot = (d, m);
+                }
+            }
+            None => best.push((d, m)),
+        }
+    }
+    best.sort_by_key(|(_, m)| m.task);
+    Ok(best)
+}
+
+/// Which of `n` owned cells (in grid order) a clip shows: all of them when there are at most
+/// `own`, else `own` spread evenly from the first to the last.
+pub(crate) fn picks(n: usize, own: usize) -> Vec<usize> {
+    let mut picks: Vec<usize> = match n {
+        0 => vec![],
+        n if n <= own => (0..n).collect(),
+        n => (0..own).map(|k| k * (n - 1) / (own - 1).max(1)).collect(),
+    };
+    picks.dedup();
+    picks
+}
+
+/// Every clip the gallery of the runs under `input` shows: per chosen run, one per cluster in
+/// cluster order.
+///
+/// # Errors
+/// A directory that cannot be listed, a chosen run whose `clusters.json` or controllers
+/// cannot be read.
+pub(crate) fn shots(input: &Path, opts: &GalleryOptions) -> Result<Vec<Shot>, Error> {
+    let mut out = Vec::new();
+    for (run, m) in chosen_runs(input)? {
+        let ensemble = ClustersFile::read_ensemble(&run)?;
+        let grid = m.config.grid_spec();
+        let unseen = grid
+            .point(morph::GLOBAL_SIDE - 1, morph::GLOBAL_SIDE - 1)
+            .morph;
+        let shown = run.strip_prefix(input).unwrap_or(&run).to_path_buf();
+        for (entry, ctrl) in ensemble.clusters.clusters.iter().zip(ensemble.controllers) {
+            let cells = &entry.cells;
+            let mut bodies: Vec<(Morphology, bool)> = picks(cells.len(), opts.own_bodies)
+                .into_iter()
+                .map(|k| (grid.point(cells[k].0, cells[k].1).morph, true))
+                .collect();
+            bodies.push((unseen, false));
+            out.push(Shot {
+                task: m.task,
+                run: shown.clone(),
+                options: m.config.options.clone(),
+                set_size: m.set_size,
+                cluster: entry.cluster,
+                controller: ctrl,
+                bodies,
+            });
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::picks;
+
+    #[test]
+    fn picks_spread_from_first_to_last() {
+        assert_eq!(picks(0, 3), Vec::<usize>::new());
+        assert_eq!(picks(2, 3), vec![0, 1]);
+        assert_eq!(picks(3, 3), vec![0, 1, 2]);
+        assert_eq!(picks(8, 3), vec![0, 3, 7]);
+        assert_eq!(picks(16, 3), vec![0, 7, 15]);
+        assert_eq!(picks(16, 1), vec![0]);
+        assert_eq!(picks(16, 0), Vec::<usize>::new());
+    }
+}
