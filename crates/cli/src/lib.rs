@@ -535,8 +535,9 @@ fn report(a: args::ReportArgs) -> Result<()> {
         .with_context(|| format!("cannot build the report from {}", dir.display()))?;
     #[cfg(feature = "render")]
     if !a.no_gallery {
-        let opts = render::gallery::GalleryOptions::default();
-        if let Some(e) = render::gallery::add_to_report(&dir, &out, &opts)? {
+        let opts = report::gallery::GalleryOptions::default();
+        let mut frames = render::Renderer;
+        if let Some(e) = report::gallery::add_to_report(&dir, &out, &opts, &mut frames)? {
             noteln!("note: no gallery: {e}");
         }
     }

@@ -85,9 +85,6 @@ pub enum Error {
         /// The encoder's message.
         message: String,
     },
-    /// A run file (manifest, clusters, controller, report) could not be read or written.
-    #[error(transparent)]
-    RunFiles(#[from] runfmt::Error),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

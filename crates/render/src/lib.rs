@@ -1,4 +1,4 @@
-//! `render`: draws a controller's episodes on one or several bodies, headless, and writes them as GIF, animated PNG, MP4/WebM or numbered PNG frames.
+//! `render`: renders frames — a controller's episodes on one or several bodies, headless — and writes them as GIF, animated PNG, MP4/WebM or numbered PNG frames.
 //!
 //! - [`render`] / [`render_to`]: the same controller (a [`tasks::Mlp`] and its parameters) on
 //!   each body of a list, stepped in lockstep; one body gives a plain video, several give a
@@ -21,8 +21,11 @@
 //!   rasterised with tiny-skia ([`draw2d`]).
 //! - Encoders ([`encode`]): `.gif`, `.png` (animated PNG), `.mp4` / `.webm` through an `ffmpeg`
 //!   process on `PATH`, or a directory of numbered PNGs. The same input gives the same bytes.
+//! - The report's frame source ([`Renderer`]): implements `report::gallery::FrameSource`, so
+//!   that `generalist report` can hand it to the gallery, which chooses what to show.
 //!
-//! What this crate does not do: run evolution, choose controllers or bodies, open windows.
+//! What this crate does not do: run evolution, choose runs, controllers or bodies (the report's
+//! gallery does, `report::gallery`), write reports, open windows.
 //!
 //! ```no_run
 //! use morph::Morphology;
@@ -51,12 +54,12 @@
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
 
+mod clips;
 pub mod draw2d;
 pub mod encode;
 mod episode;
 mod error;
 mod frame;
-pub mod gallery;
 // The EGL context (through `khronos-egl`): the crate's only unsafe code (the platform display
 // from a raw native-display pointer, and the promises that a context is current and a display
 // may be shared between threads).
@@ -66,6 +69,7 @@ pub mod mjview;
 pub mod quantize;
 pub mod text;
 
+pub use clips::Renderer;
 pub use episode::{
     body_label, camera, default_fps, default_size, format_param, frame_count, frame_step, grid,
     label_band, panel_origin, param_decimals, render, render_to, step_seconds, with_render_look,

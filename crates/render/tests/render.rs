@@ -581,3 +581,76 @@ fn walkers_fill_their_frame_and_fit_below_the_labels() {
         }
     }
 }
+
+/// The report gallery's frame source draws exactly the clip it is given: the same file as
+/// `render_to` with the clip's task, options, controller, bodies, reset, steps, fps, panel size
+/// and labels, and the same rewards; a controller it cannot build is a `Failed` clip, which the
+/// report survives.
+#[test]
+fn the_report_frame_source_draws_the_clip_it_is_given() {
+    use report::gallery::{Clip, FrameError, FrameSource};
+    let dir = tempfile::tempdir().unwrap();
+    let task = registry::CARTPOLE;
+    let (mlp, params) = controller(task, 4);
+    let controller = runfmt::ControllerFile {
+        format: runfmt::FORMAT,
+        task,
+        layout: task.info().network,
+        variant: "reference".into(),
+        cluster: 0,
+        provisional: false,
+        params: params.clone(),
+    };
+    let options = TaskOptions::default();
+    let bodies = [default_body(task), other_body(task)];
+    let clip = Clip {
+        task,
+        options: &options,
+        controller: &controller,
+        bodies: &bodies,
+        reset: Reset::Reference,
+        steps: 12,
+        fps: 25.0,
+        panel: (64, 48),
+        labels: false,
+    };
+    let drawn = dir.path().join("clip.gif");
+    let rewards = render::Renderer.draw(&clip, &drawn).unwrap();
+
+    let mut req = RenderRequest::new(task);
+    (req.max_steps, req.fps, req.width, req.height, req.labels) = (12, 25.0, 64, 48, false);
+    let by_hand = dir.path().join("by-hand.gif");
+    let mut sink = encode::sink_for_path(&by_hand).unwrap();
+    let s = render::render_to(&req, &mlp, &params, &bodies, sink.as_mut()).unwrap();
+    drop(sink);
+    assert_eq!(
+        rewards,
+        s.episodes.iter().map(|e| e.reward).collect::<Vec<_>>()
+    );
+    let (a, b) = (
+        std::fs::read(&drawn).unwrap(),
+        std::fs::read(&by_hand).unwrap(),
+    );
+    assert!(
+        a == b,
+        "the frame source drew another clip than the one asked for ({} bytes, by hand {})",
+        a.len(),
+        b.len()
+    );
+
+    let bad = runfmt::ControllerFile {
+        variant: "nonsense".into(),
+        ..controller.clone()
+    };
+    let e = render::Renderer
+        .draw(
+            &Clip {
+                controller: &bad,
+                ..clip
+            },
+            &dir.path().join("bad.gif"),
+        )
+        .unwrap_err();
+    assert!(matches!(e, FrameError::Failed(_)), "{e:?}");
+    assert!(e.to_string().contains("nonsense"), "{e}");
+}
