@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use evo::{Algo, ScheduleKind};
 use registry::Task;
 
@@ -66,6 +66,26 @@ impl ExperimentArgs {
             .join(format!("{}-{}", self.algo, self.schedule))
     }
 
+    /// The configuration every run gets, resolved by the `config` crate as the binary will
+    /// resolve it (the extra flags read as `generalist evolve` reads them, the rules about
+    /// which flags combine checked), so a mistake is reported before anything is built.
+    fn check(&self) -> Result<()> {
+        let (extra, seed) = crate::study::extra_overrides(self.task, &self.extra)?;
+        if seed.is_some() {
+            bail!("--seed after `--`: give the first run's seed as `--seed S` before `--`");
+        }
+        config::Overrides {
+            set_size: Some(self.set_size),
+            schedule: Some(self.schedule),
+            algo: Some(self.algo),
+            generations: self.generations,
+            seed: Some(self.seed),
+            ..extra
+        }
+        .resolve(None)?;
+        Ok(())
+    }
+
     /// `generalist study plan` of the configuration, written into [`Self::study_dir`].
     fn plan(&self, bin: &std::path::Path) -> Command {
         let mut cmd = Command::new(bin);
@@ -90,6 +110,7 @@ impl ExperimentArgs {
 }
 
 pub fn main(a: ExperimentArgs) -> Result<()> {
+    a.check()?;
     // An experiment draws nothing: the binary without rendering builds in less time.
     let bin = crate::binary_without_render()?;
     let start = Instant::now();

@@ -5,12 +5,29 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{anyhow, Result};
+use config::study::Budget;
+use config::Overrides;
 use registry::Task;
 
 use crate::{root, run};
 
-use config::study::Budget;
+/// The evolve flags after `--` of a plan of `task`, read and checked as `generalist study
+/// plan` reads and checks them (the `config` crate's flags and rules), before anything is
+/// built: the overrides for every run, and the first run's seed when `--seed` gave one.
+///
+/// # Errors
+/// Flags that do not parse, or that a plan sets for each of its groups.
+pub fn extra_overrides(task: Task, extra: &[String]) -> Result<(Overrides, Option<u64>)> {
+    let flags = config::flags::parse_extra(extra).map_err(|e| {
+        let text = e.render().to_string();
+        let text = text.trim_end();
+        // clap's text starts with its own "error: ", which anyhow's report adds.
+        let text = text.strip_prefix("error: ").unwrap_or(text);
+        anyhow!("in the extra evolve flags after `--`: {text}")
+    })?;
+    Ok(config::study::extra_flags(task, flags)?)
+}
 
 /// `cargo xtask study`.
 #[derive(Debug, clap::Args)]
@@ -65,6 +82,7 @@ pub struct ReportArgs {
 }
 
 pub fn main(a: StudyArgs) -> Result<()> {
+    extra_overrides(a.task, &a.extra)?;
     let bin = crate::binary()?;
     let dir = a.out.as_deref().map(crate::abs).unwrap_or_else(|| {
         root().join(config::study::default_dir(

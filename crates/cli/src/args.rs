@@ -2,8 +2,9 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use evo::{Algo, IncrementalOrder, ScheduleKind, SplitRule, WalkNeighbourhood};
-use experiment::ResetPolicy;
+use config::flags::{BodySetFlags, ConfigFlags};
+use config::NamedBodies;
+use evo::{Algo, ScheduleKind};
 use morph::{Morphology, SetKind};
 use registry::{GridPreset, Task};
 use tasks::NetworkVariant;
@@ -39,132 +40,6 @@ pub enum Command {
     /// Plan, run and follow a whole study (locally or as a Slurm job array).
     #[command(subcommand)]
     Study(StudyCommand),
-}
-
-/// Flags that set configuration fields (for `evolve`, and for every run of a study plan).
-#[derive(Debug, Args, Default, Clone)]
-pub struct ConfigFlags {
-    /// Task (required unless --config names one).
-    #[arg(long)]
-    pub task: Option<Task>,
-    /// Learning-set size, a square: 1, 16, 25, 49, 64, ... [default: 16]
-    #[arg(long)]
-    pub set_size: Option<usize>,
-    /// Training schedule [default: incremental]
-    #[arg(long)]
-    pub schedule: Option<ScheduleKind>,
-    /// Algorithm [default: generalist]
-    #[arg(long)]
-    pub algo: Option<Algo>,
-    /// Generation budget shared by all clusters, at most 10,000,000 [default: 5000, the
-    /// paper's]
-    #[arg(long)]
-    pub generations: Option<usize>,
-    /// Episode budget shared by all clusters: the run stops after the generation reaching it
-    /// [default: none]
-    #[arg(long)]
-    pub max_evaluations: Option<u64>,
-    /// Master seed of the run [default: 0]
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Grid start values: reference (authors' configs) or paper (paper text) [default:
-    /// reference]
-    #[arg(long)]
-    pub grid: Option<GridPreset>,
-    /// Network: reference (linear hidden layer) or paper (tanh everywhere) [default:
-    /// reference]
-    #[arg(long)]
-    pub network: Option<NetworkVariant>,
-    /// Episode start: reference (seed-0 state every episode) or seeded [default: reference]
-    #[arg(long)]
-    pub reset: Option<ResetPolicy>,
-    /// Reward at which a cluster stops [default: the task's threshold in the paper]
-    #[arg(long, allow_hyphen_values = true)]
-    pub threshold: Option<f64>,
-    /// Run the whole budget: do not stop a cluster at the threshold.
-    #[arg(long)]
-    pub no_threshold_stop: bool,
-    /// Branching patience in generations [default: ⌈6 % of the budget left when a cluster
-    /// starts⌉]
-    #[arg(long)]
-    pub patience: Option<usize>,
-    /// A cluster of one morphology on stagnation: stop (paper: σ = 0, no outlier, it ends) or
-    /// continue (reference code: no test, it runs to the threshold or the budget) [default:
-    /// stop]
-    #[arg(long)]
-    pub single_stagnation: Option<evo::SingleStagnation>,
-    /// Outlier rule: strict (reference code) or nonstrict (paper) [default: strict]
-    #[arg(long)]
-    pub split: Option<SplitRule>,
-    /// Recompute the generalist's mean and std after a split (the reference does not).
-    #[arg(long)]
-    pub refresh_after_split: bool,
-    /// When a candidate replaces the kept generalist (and the baseline's kept best): better
-    /// (a strictly greater mean on M; the reference code) or better-or-equal (also on a tie;
-    /// the authors' older code) [default: better]
-    #[arg(long)]
-    pub replace: Option<evo::ReplaceRule>,
-    /// When a stagnating cluster may branch: below-threshold (only while the kept
-    /// generalist's mean is below the threshold) or always (the reference code's stagnation
-    /// test) [default: below-threshold]
-    #[arg(long)]
-    pub branch_gate: Option<evo::BranchGate>,
-    /// xNES population size, 2 to 10,000 [default: 4 + ⌊3 ln d⌋, d the controller's
-    /// parameters]
-    #[arg(long)]
-    pub popsize: Option<usize>,
-    /// xNES initial standard deviation [default: 0.1; Ant 0.01]
-    #[arg(long)]
-    pub stdev_init: Option<f64>,
-    /// Incremental schedule's order: param2-fastest (reference code; the paper read with
-    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading)
-    /// [default: param2-fastest]
-    #[arg(long)]
-    pub incremental_order: Option<IncrementalOrder>,
-    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate)
-    /// [default: compass]
-    #[arg(long)]
-    pub walk_neighbourhood: Option<WalkNeighbourhood>,
-    /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
-    /// [default: pybox2d]
-    #[arg(long, value_parser = parse_backend)]
-    pub box2d: Option<registry::Box2dBackend>,
-}
-
-fn parse_backend(s: &str) -> Result<registry::Box2dBackend, String> {
-    s.parse::<registry::Box2dBackend>()
-        .map_err(|e| e.to_string())
-}
-
-impl ConfigFlags {
-    pub fn overrides(&self) -> experiment::Overrides {
-        experiment::Overrides {
-            task: self.task,
-            set_size: self.set_size,
-            schedule: self.schedule,
-            algo: self.algo,
-            generations: self.generations,
-            max_evaluations: self.max_evaluations,
-            seed: self.seed,
-            grid: self.grid,
-            network: self.network,
-            reset: self.reset,
-            threshold: self.threshold,
-            stop_at_threshold: self.no_threshold_stop.then_some(false),
-            patience: self.patience,
-            single_stagnation: self.single_stagnation,
-            split: self.split,
-            refresh_after_split: self.refresh_after_split.then_some(true),
-            replace: self.replace,
-            branch_gate: self.branch_gate,
-            popsize: self.popsize,
-            stdev_init: self.stdev_init,
-            incremental_order: self.incremental_order,
-            walk_neighbourhood: self.walk_neighbourhood,
-            box2d: self.box2d,
-            bodies: None,
-        }
-    }
 }
 
 /// Flags of every long-running command.
@@ -238,93 +113,6 @@ pub struct EvaluateArgs {
     pub name: Option<String>,
     #[command(flatten)]
     pub run: RunFlags,
-}
-
-/// A body set beyond the paper's grid, in one of the task's body spaces (`generalist spaces`).
-#[derive(Debug, Args, Default)]
-#[command(group(clap::ArgGroup::new("body_set").args(["bodies", "lattice", "sample"])))]
-pub struct BodySetFlags {
-    /// A CSV file of bodies: a header of the space's column names (`generalist spaces`), one
-    /// body per line.
-    #[arg(long, value_name = "FILE")]
-    pub bodies: Option<PathBuf>,
-    /// A lattice, one START:STEP:COUNT per parameter of the space in the space's order,
-    /// comma-separated (e.g. 0.2:0.1:4,0.4:0.1:4); the first axis outermost unless
-    /// --lattice-order says otherwise.
-    #[arg(long, value_name = "AXES", allow_hyphen_values = true)]
-    pub lattice: Option<morph::LatticeSpec>,
-    /// The order --lattice's axes vary in, by parameter column, comma-separated: the first
-    /// outermost, the last fastest (the order the incremental schedule visits the bodies in);
-    /// every parameter once (e.g. pole_half_length,pole_mass). Recorded in the configuration
-    /// [default: the space's own order, its last parameter fastest]
-    #[arg(long, value_name = "NAMES", requires = "lattice")]
-    pub lattice_order: Option<morph::LatticeOrder>,
-    /// A seeded sample inside the parameters' spans: N:SEED (uniform) or lhs:N:SEED (Latin
-    /// hypercube).
-    #[arg(long, value_name = "SPEC")]
-    pub sample: Option<morph::SampleSpec>,
-}
-
-impl BodySetFlags {
-    /// The body set asked for, if any.
-    pub fn selection(&self) -> Option<morph::Selection> {
-        match (&self.bodies, &self.lattice, self.sample) {
-            (Some(f), _, _) => Some(morph::Selection::File(f.clone())),
-            (_, Some(l), _) => Some(morph::Selection::Lattice(
-                l.clone(),
-                self.lattice_order.clone(),
-            )),
-            (_, _, Some(s)) => Some(morph::Selection::Sample(s)),
-            _ => None,
-        }
-    }
-}
-
-/// `NAME[@SPACE]=FILE|lattice:AXES|sample:SPEC`: a named body set, as `study plan
-/// --eval-bodies` takes it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NamedBodies {
-    /// The set's name (its files are `eval/bodies-NAME*`).
-    pub name: String,
-    /// Its body space, when it names one.
-    pub space: Option<String>,
-    /// Where its bodies come from.
-    pub selection: morph::Selection,
-}
-
-impl std::str::FromStr for NamedBodies {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let Some((head, spec)) = s.split_once('=') else {
-            return Err(format!(
-                "`{s}`: expected NAME=FILE, NAME=lattice:AXES or NAME=sample:SPEC (NAME@SPACE=… \
-                 for another body space)"
-            ));
-        };
-        let (name, space) = match head.split_once('@') {
-            Some((n, sp)) => (n.trim(), Some(sp.trim().to_string())),
-            None => (head.trim(), None),
-        };
-        if !runfmt::paths::is_body_set_name(name) {
-            return Err(format!(
-                "`{name}`: a body set's name is 1 to 64 letters, digits, `-` or `_`"
-            ));
-        }
-        let selection = if let Some(axes) = spec.strip_prefix("lattice:") {
-            morph::Selection::Lattice(axes.parse()?, None)
-        } else if let Some(sample) = spec.strip_prefix("sample:") {
-            morph::Selection::Sample(sample.parse()?)
-        } else if spec.trim().is_empty() {
-            return Err(format!("`{s}`: no bodies after `=`"));
-        } else {
-            morph::Selection::File(PathBuf::from(spec))
-        };
-        Ok(NamedBodies {
-            name: name.to_string(),
-            space,
-            selection,
-        })
-    }
 }
 
 /// Which controller an episode runs, and how it starts.

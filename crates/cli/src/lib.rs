@@ -45,6 +45,12 @@ impl std::error::Error for Usage {}
 /// Exit status of a command line that does not parse.
 pub const EXIT_USAGE: u8 = 2;
 
+/// The command tree with every command's flags and help, as the binary parses them (for the
+/// generated `docs/cli.md` and the tests of the help).
+pub fn command() -> clap::Command {
+    <args::Cli as clap::CommandFactory>::command()
+}
+
 /// Run the command line `args` (the first item is the program name) with no signal handling,
 /// as the tests do.
 ///
@@ -89,14 +95,14 @@ where
     };
     let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
-        Command::Evaluate(a) => match a.body_set.selection() {
-            Some(sel) => evaluate_bodies(&a, &sel, &interrupt),
-            None if a.space.is_some() => Err(anyhow::anyhow!(
-                "--space says which space a body set (--bodies, --lattice, --sample) is read \
-                 in; without one it means nothing: drop it, or give the body set"
-            )),
-            None => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
-        },
+        Command::Evaluate(a) => {
+            let selection = a.body_set.selection()?;
+            config::bodies::check_space(a.space.as_deref(), selection.as_ref())?;
+            match selection {
+                Some(sel) => evaluate_bodies(&a, &sel, &interrupt),
+                None => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
+            }
+        }
         Command::Spaces(a) => spaces(a).map(|()| Exit::Done),
         Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Done),
         Command::Grid(a) => grid(a).map(|()| Exit::Done),
@@ -136,7 +142,7 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     };
     let pool = experiment::pool(a.run.threads)?;
     let mut overrides = a.config.overrides();
-    overrides.bodies = a.body_set.selection().map(|sel| (a.space.clone(), sel));
+    overrides.bodies = a.body_set.source(&a.space)?;
     let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
     let mut show = |e: evolve::Event<'_>| display.evolve(&e);
     let outcome = pool.install(|| {
@@ -245,21 +251,19 @@ fn evaluate_bodies(
     interrupt: &Interrupt,
 ) -> Result<Exit> {
     let run = &a.run_dir;
-    let manifest: runfmt::Manifest<experiment::ExperimentConfig> = runfmt::Manifest::read(run)?;
-    let space = experiment::bodies::scoring_space(&manifest.config, a.space.as_deref(), sel)?;
-    let set = morph::BodySet::select(manifest.config.task, &space, sel)?;
-    let name = a.name.clone().unwrap_or_else(|| sel.default_name());
     let pool = experiment::pool(a.run.threads)?;
     let display = Display::new(run.display().to_string(), a.run.quiet, a.run.log_every);
     let every =
         Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
-    let score = pool.install(|| {
-        experiment::score::evaluate_bodies(run, &set, &name, every, interrupt, &|p| {
+    let scored = pool.install(|| {
+        let (space, name) = (a.space.as_deref(), a.name.as_deref());
+        experiment::score::evaluate_selection(run, sel, space, name, every, interrupt, &|p| {
             display.evaluate(p)
         })
     });
     display.finish();
-    let Some(s) = score? else {
+    let experiment::score::ScoredBodies { set, name, score } = scored?;
+    let Some(s) = score else {
         noteln!(
             "{}: interrupted before the body set {name} was scored; nothing written, score it again",
             run.display()
@@ -478,7 +482,7 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
 }
 
 fn grid(a: args::GridArgs) -> Result<()> {
-    if let Some(sel) = a.body_set.selection() {
+    if let Some(sel) = a.body_set.selection()? {
         let set = morph::BodySet::select(a.task, &a.space, &sel)?;
         let cols: Vec<String> = set
             .space_info()
@@ -572,13 +576,7 @@ fn report(a: args::ReportArgs) -> Result<()> {
 }
 
 fn plan(a: args::PlanArgs) -> Result<()> {
-    #[derive(Parser)]
-    #[command(name = "--", no_binary_name = true)]
-    struct Extra {
-        #[command(flatten)]
-        flags: args::ConfigFlags,
-    }
-    let extra = Extra::try_parse_from(&a.extra).map_err(|e| {
+    let extra = config::flags::parse_extra(&a.extra).map_err(|e| {
         let text = e.render().to_string();
         let text = text.trim_end();
         anyhow::Error::new(Usage(format!(
@@ -586,8 +584,8 @@ fn plan(a: args::PlanArgs) -> Result<()> {
             text.strip_prefix("error: ").unwrap_or(text)
         )))
     })?;
-    let (mut overrides, seed) = study::extra_flags(a.task, extra.flags.overrides())?;
-    overrides.bodies = a.body_set.selection().map(|sel| (a.space.clone(), sel));
+    let (mut overrides, seed) = study::extra_flags(a.task, extra)?;
+    overrides.bodies = a.body_set.source(&a.space)?;
     let evaluate = a
         .evaluate
         .as_deref()

@@ -12,6 +12,10 @@ pub enum Error {
         /// What is wrong and what is accepted.
         message: String,
     },
+    /// A value given for a flag or an option that does not read as one (the message says
+    /// what it should look like).
+    #[error("{0}")]
+    Syntax(String),
     /// A body set could not be formed.
     #[error(transparent)]
     Morph(#[from] morph::Error),

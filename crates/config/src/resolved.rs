@@ -62,6 +62,21 @@ impl ResetPolicy {
     }
 }
 
+impl std::str::FromStr for ResetPolicy {
+    type Err = registry::UnknownName;
+    /// `reference` or `seeded`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "reset policy",
+            s,
+            &[
+                ("reference", ResetPolicy::Reference),
+                ("seeded", ResetPolicy::Seeded),
+            ],
+        )
+    }
+}
+
 /// Everything a run needs; saved whole as the manifest's `config`.
 ///
 /// Serialised with its own task's options only and read through
@@ -565,8 +580,9 @@ pub struct Overrides {
     pub incremental_order: Option<IncrementalOrder>,
     /// `--walk-neighbourhood`.
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
-    /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set.
-    pub bodies: Option<(String, morph::Selection)>,
+    /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set
+    /// (its size is then the set's: with `set_size` too it is refused).
+    pub bodies: Option<crate::bodies::BodySource>,
     /// `--box2d` (the biped's physics).
     pub box2d: Option<registry::Box2dBackend>,
 }
@@ -593,9 +609,7 @@ impl Overrides {
                 }
             },
         };
-        self.check(self.task.unwrap_or(cfg.task))?;
-        self.apply(&mut cfg);
-        self.apply_bodies(&mut cfg)?;
+        self.lay_over(&mut cfg)?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -631,21 +645,32 @@ impl Overrides {
         Ok(())
     }
 
-    /// The body set of `--bodies`, `--lattice` or `--sample` as `cfg`'s learning set.
+    /// Lay the flags over `cfg` (not validated yet), once [`check`](Self::check) has found
+    /// that they combine on a run of the task they name (or `cfg`'s): nothing is overwritten
+    /// silently, so a set size and a body set are refused together rather than one replacing
+    /// the other.
     ///
     /// # Errors
-    /// A body set that cannot be read or made for the configuration's task.
-    pub fn apply_bodies(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
-        if let Some((space, selection)) = &self.bodies {
-            let set = morph::BodySet::select(cfg.task, space, selection)?;
+    /// As [`check`](Self::check); a body set that cannot be read or made for the task.
+    pub fn lay_over(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
+        self.check(self.task.unwrap_or(cfg.task))?;
+        self.apply(cfg);
+        self.make_bodies(cfg)
+    }
+
+    /// The body set as `cfg`'s learning set, its size the set's.
+    fn make_bodies(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
+        if let Some(b) = &self.bodies {
+            let set = morph::BodySet::select(cfg.task, &b.space, &b.selection)?;
             cfg.set_size = set.bodies.len();
             cfg.bodies = Some(crate::bodies::LearningBodies::of(&set));
         }
         Ok(())
     }
 
-    /// Lay the flags over `cfg`.
-    pub fn apply(&self, cfg: &mut ExperimentConfig) {
+    /// Lay the flags over `cfg`, every field given replacing the configuration's (the body
+    /// set aside: [`lay_over`](Self::lay_over) makes it, after the checks).
+    fn apply(&self, cfg: &mut ExperimentConfig) {
         if let Some(t) = self.task {
             if t != cfg.task {
                 *cfg = ExperimentConfig {
@@ -690,29 +715,30 @@ impl Overrides {
 
     /// The flags that would change `stored` (for `--resume`, which refuses them), as
     /// `(flag, stored value, given value)`.
-    pub fn contradictions(&self, stored: &ExperimentConfig) -> Vec<(String, String, String)> {
-        if let (Some(b), false) = (self.box2d, stored.task == registry::BIPED) {
-            return vec![(
-                "--box2d".into(),
-                format!("none (a {} run has no Box2D)", stored.task),
-                b.name().into(),
-            )];
-        }
+    ///
+    /// # Errors
+    /// Flags that do not combine on a run of `stored`'s task, as [`check`](Self::check) says
+    /// for a new run (the same rules, whichever way a run is started).
+    pub fn contradictions(
+        &self,
+        stored: &ExperimentConfig,
+    ) -> Result<Vec<(String, String, String)>, Error> {
+        self.check(self.task.unwrap_or(stored.task))?;
         let mut changed = stored.clone();
         self.apply(&mut changed);
-        if self.apply_bodies(&mut changed).is_err() {
-            return vec![(
+        if self.make_bodies(&mut changed).is_err() {
+            return Ok(vec![(
                 "--bodies/--lattice/--sample".into(),
                 "the run's learning set".into(),
                 "a body set that cannot be made".into(),
-            )];
+            )]);
         }
-        match (stored.identity(), changed.identity()) {
+        Ok(match (stored.identity(), changed.identity()) {
             (Ok(a), Ok(b)) => runfmt::ConfigDoc(a).diff(&runfmt::ConfigDoc(b)),
             (Err(e), _) | (_, Err(e)) => {
                 vec![("config".into(), "(no JSON form)".into(), e.to_string())]
             }
-        }
+        })
     }
 
     /// No flag is set.
@@ -852,9 +878,11 @@ mod tests {
         };
         let e = box2d.resolve(None).unwrap_err().to_string();
         assert!(e.contains("a ant run has no Box2D"), "{e}");
-        let on_resume = box2d.contradictions(&ExperimentConfig::for_task(registry::ANT));
-        assert_eq!(on_resume.len(), 1, "{on_resume:?}");
-        assert_eq!(on_resume[0].0, "--box2d");
+        let on_resume = box2d
+            .contradictions(&ExperimentConfig::for_task(registry::ANT))
+            .unwrap_err()
+            .to_string();
+        assert!(on_resume.contains("a ant run has no Box2D"), "{on_resume}");
         let biped = Overrides {
             task: Some(registry::BIPED),
             ..box2d.clone()
@@ -866,14 +894,22 @@ mod tests {
         let both = Overrides {
             task: Some(registry::CARTPOLE),
             set_size: Some(4),
-            bodies: Some((
-                "paper".into(),
-                morph::Selection::List(vec![vec![0.1, 0.5], vec![0.2, 0.5]]),
-            )),
+            bodies: Some(crate::bodies::BodySource {
+                space: "paper".into(),
+                selection: morph::Selection::List(vec![vec![0.1, 0.5], vec![0.2, 0.5]]),
+            }),
             ..Overrides::default()
         };
         let e = both.resolve(None).unwrap_err().to_string();
         assert!(e.contains("both say what the learning set is"), "{e}");
+        // Nor is one silently laid over the other on a resumed run, or by hand.
+        let stored = ExperimentConfig::for_task(registry::CARTPOLE);
+        let e = both.contradictions(&stored).unwrap_err().to_string();
+        assert!(e.contains("both say what the learning set is"), "{e}");
+        let mut cfg = stored.clone();
+        let e = both.lay_over(&mut cfg).unwrap_err().to_string();
+        assert!(e.contains("both say what the learning set is"), "{e}");
+        assert_eq!(cfg, stored, "a refused overlay changes nothing");
         let one = Overrides {
             set_size: None,
             ..both
@@ -983,19 +1019,23 @@ mod tests {
             seed: Some(stored.run.seed),
             ..Overrides::default()
         };
-        assert!(same.contradictions(&stored).is_empty());
+        assert!(same.contradictions(&stored).unwrap().is_empty());
         let other = Overrides {
             generations: Some(99),
             seed: Some(8),
             ..Overrides::default()
         };
-        let diff = other.contradictions(&stored);
+        let diff = other.contradictions(&stored).unwrap();
         let keys: Vec<&str> = diff.iter().map(|d| d.0.as_str()).collect();
         assert_eq!(keys, ["run.generations", "run.seed"]);
         let task = Overrides {
             task: Some(registry::ANT),
             ..Overrides::default()
         };
-        assert!(task.contradictions(&stored).iter().any(|d| d.0 == "task"));
+        assert!(task
+            .contradictions(&stored)
+            .unwrap()
+            .iter()
+            .any(|d| d.0 == "task"));
     }
 }

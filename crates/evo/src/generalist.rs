@@ -53,8 +53,24 @@ pub enum SplitRule {
     #[default]
     Strict,
     /// The paper's pseudocode: keep `m` if `reward(m) ≥ f̂ − σ` (fitness `≤ f̂ + σ`).
-    #[cfg_attr(feature = "clap", value(alias = "non-strict"))]
+    #[cfg_attr(feature = "clap", value(alias = "nonstrict"))]
     NonStrict,
+}
+
+impl std::str::FromStr for SplitRule {
+    type Err = registry::UnknownName;
+    /// `strict`, or `nonstrict` (also `non-strict`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "split rule",
+            s,
+            &[
+                ("strict", SplitRule::Strict),
+                ("nonstrict", SplitRule::NonStrict),
+                ("non-strict", SplitRule::NonStrict),
+            ],
+        )
+    }
 }
 
 /// When a generation's candidate replaces the kept generalist (or, for the baseline, the kept
@@ -84,6 +100,22 @@ impl ReplaceRule {
     }
 }
 
+impl std::str::FromStr for ReplaceRule {
+    type Err = registry::UnknownName;
+    /// `better` or `better-or-equal` (also `better_or_equal`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "replace rule",
+            s,
+            &[
+                ("better", ReplaceRule::Better),
+                ("better-or-equal", ReplaceRule::BetterOrEqual),
+                ("better_or_equal", ReplaceRule::BetterOrEqual),
+            ],
+        )
+    }
+}
+
 /// When a stagnating cluster may branch.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -99,6 +131,22 @@ pub enum BranchGate {
     Always,
 }
 
+impl std::str::FromStr for BranchGate {
+    type Err = registry::UnknownName;
+    /// `below-threshold` (also `below_threshold`) or `always`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "branch gate",
+            s,
+            &[
+                ("below-threshold", BranchGate::BelowThreshold),
+                ("below_threshold", BranchGate::BelowThreshold),
+                ("always", BranchGate::Always),
+            ],
+        )
+    }
+}
+
 /// What a cluster of one morphology does when its training reward stagnates for `h`
 /// generations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -112,6 +160,21 @@ pub enum SingleStagnation {
     /// The reference code: a set of one skips the stagnation test and runs on to the
     /// threshold or the budget.
     Continue,
+}
+
+impl std::str::FromStr for SingleStagnation {
+    type Err = registry::UnknownName;
+    /// `stop` or `continue`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "single-stagnation rule",
+            s,
+            &[
+                ("stop", SingleStagnation::Stop),
+                ("continue", SingleStagnation::Continue),
+            ],
+        )
+    }
 }
 
 /// The largest xNES population a run accepts: each generation holds λ parameter vectors and

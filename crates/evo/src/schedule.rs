@@ -26,6 +26,26 @@ pub enum IncrementalOrder {
     Param1Fastest,
 }
 
+impl std::str::FromStr for IncrementalOrder {
+    type Err = registry::UnknownName;
+    /// `param2-fastest` (also `param2_fastest`, `reference`) or `param1-fastest` (also
+    /// `param1_fastest`, `paper`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "incremental order",
+            s,
+            &[
+                ("param2-fastest", IncrementalOrder::Param2Fastest),
+                ("param2_fastest", IncrementalOrder::Param2Fastest),
+                ("reference", IncrementalOrder::Param2Fastest),
+                ("param1-fastest", IncrementalOrder::Param1Fastest),
+                ("param1_fastest", IncrementalOrder::Param1Fastest),
+                ("paper", IncrementalOrder::Param1Fastest),
+            ],
+        )
+    }
+}
+
 /// Which cells a random walk of step `s` may move to from cell (i, j).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -38,6 +58,22 @@ pub enum WalkNeighbourhood {
     /// Any move of up to `s` cells in each coordinate: (i + di, j + dj) with |di|, |dj| ≤ s,
     /// not both 0 (the 8-neighbourhood for `s` = 1, where both rules agree).
     UpTo,
+}
+
+impl std::str::FromStr for WalkNeighbourhood {
+    type Err = registry::UnknownName;
+    /// `compass` or `up-to` (also `up_to`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "walk neighbourhood",
+            s,
+            &[
+                ("compass", WalkNeighbourhood::Compass),
+                ("up-to", WalkNeighbourhood::UpTo),
+                ("up_to", WalkNeighbourhood::UpTo),
+            ],
+        )
+    }
 }
 
 /// The neighbours of a body set that is not a grid (a file of bodies, a sample, an N-D

@@ -12,6 +12,9 @@ pub enum Error {
         /// What is wrong and what is accepted.
         message: String,
     },
+    /// A value given for a flag or an option that does not read as one.
+    #[error("{0}")]
+    Syntax(String),
     /// A run file could not be read or written.
     #[error(transparent)]
     Files(#[from] runfmt::Error),
@@ -80,6 +83,7 @@ impl From<config::Error> for Error {
         match e {
             config::Error::Config { origin, message } => Error::Config { origin, message },
             config::Error::Morph(e) => Error::Morph(e),
+            config::Error::Syntax(m) => Error::Syntax(m),
             other => Error::Config {
                 origin: "the configuration".into(),
                 message: other.to_string(),

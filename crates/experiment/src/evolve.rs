@@ -460,7 +460,7 @@ fn refuse_contradictions(
     overrides: &Overrides,
     config: &ExperimentConfig,
 ) -> Result<(), Error> {
-    let differ = overrides.contradictions(config);
+    let differ = overrides.contradictions(config)?;
     if differ.is_empty() {
         return Ok(());
     }

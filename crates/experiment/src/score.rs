@@ -85,6 +85,21 @@ pub enum NearestMetric {
     Grid,
 }
 
+impl std::str::FromStr for NearestMetric {
+    type Err = registry::UnknownName;
+    /// `physical` or `grid`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "nearest metric",
+            s,
+            &[
+                ("physical", NearestMetric::Physical),
+                ("grid", NearestMetric::Grid),
+            ],
+        )
+    }
+}
+
 /// The cluster that owns the learning body nearest to `point` under `metric` (ties go to
 /// the earlier owned cell in grid order).
 pub fn nearest_owner(
@@ -145,6 +160,44 @@ pub fn evaluate_in(
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Vec<SetScore>, Error> {
     evaluate_with(dir.path(), sets, metric, every, interrupt, progress)
+}
+
+/// A body set scored by [`evaluate_selection`]: the set as it was made, the name its files
+/// carry, and its score (`None` when the interrupt stopped it: nothing written).
+#[derive(Clone, Debug)]
+pub struct ScoredBodies {
+    /// The bodies, in the space they were read in.
+    pub set: morph::BodySet,
+    /// The name of its files (`eval/bodies-NAME*`).
+    pub name: String,
+    /// What scoring it measured.
+    pub score: Option<SetScore>,
+}
+
+/// Score the run in `run` on a body set as a front end names it (`generalist evaluate RUN
+/// --bodies/--lattice/--sample [--space S] [--name N]`, Python's `evaluate_run(run,
+/// bodies=..., space=..., name=...)`): read in the space
+/// [`scoring_space`](config::bodies::scoring_space) says (`space`, else the file's columns',
+/// else the run's learning space or the paper's), named `name` or after its source, then
+/// [`evaluate_bodies`].
+///
+/// # Errors
+/// A space the file's columns contradict; a set that cannot be made; as [`evaluate_bodies`].
+pub fn evaluate_selection(
+    run: &Path,
+    selection: &morph::Selection,
+    space: Option<&str>,
+    name: Option<&str>,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<ScoredBodies, Error> {
+    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
+    let space = config::bodies::scoring_space(&manifest.config, space, selection)?;
+    let set = morph::BodySet::select(manifest.config.task, &space, selection)?;
+    let name = name.map_or_else(|| selection.default_name(), str::to_string);
+    let score = evaluate_bodies(run, &set, &name, every, interrupt, progress)?;
+    Ok(ScoredBodies { set, name, score })
 }
 
 /// [`evaluate_bodies`] on the opened run directory `dir`, under the lock its handle holds.
@@ -438,12 +491,7 @@ pub fn evaluate_bodies(
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Option<SetScore>, Error> {
-    if !runfmt::paths::is_body_set_name(name) {
-        return Err(Error::Config {
-            origin: format!("the body set name `{name}`"),
-            message: "use 1 to 64 letters, digits, `-` or `_`".into(),
-        });
-    }
+    config::bodies::check_name(name)?;
     let (manifest, ensemble) = load(run)?;
     let provisional = manifest.status != Status::Done;
     let config = &manifest.config;

@@ -187,6 +187,28 @@ pub enum Selection {
     List(Vec<Vec<f64>>),
 }
 
+impl FromStr for Selection {
+    type Err = Error;
+    /// `lattice:AXES` (as `--lattice`), `sample:SPEC` (as `--sample`), or else a CSV file's
+    /// path.
+    fn from_str(s: &str) -> Result<Self, Error> {
+        if let Some(axes) = s.strip_prefix("lattice:") {
+            Ok(Selection::Lattice(
+                axes.parse().map_err(Error::BadBodies)?,
+                None,
+            ))
+        } else if let Some(sample) = s.strip_prefix("sample:") {
+            Ok(Selection::Sample(sample.parse().map_err(Error::BadBodies)?))
+        } else if s.trim().is_empty() {
+            Err(Error::BadBodies(
+                "no bodies given: expected FILE, lattice:AXES or sample:SPEC".into(),
+            ))
+        } else {
+            Ok(Selection::File(std::path::PathBuf::from(s)))
+        }
+    }
+}
+
 impl Selection {
     /// A name for the set's files: the file's stem (letters, digits, `-`, `_` kept, others
     /// `_`), else `lattice` or `sample`.
@@ -1106,5 +1128,21 @@ mod tests {
         let bodies = [a, Morphology::new(0.2, 0.5), Morphology::new(0.1, 0.6), b];
         // 0.1 kg is 0.059 of the mass span, 0.1 m is 0.048 of the length span
         assert_eq!(nearest(space, &bodies, 0, 2), [2, 1]);
+    }
+
+    #[test]
+    fn a_body_set_spec_reads_as_a_lattice_a_sample_or_else_a_file() {
+        let lattice = Selection::from_str("lattice:0.1:0.1:2,0.5:0.1:2").unwrap();
+        assert!(matches!(&lattice, Selection::Lattice(l, None) if l.0.len() == 2));
+        let sample = Selection::from_str("sample:lhs:5:3").unwrap();
+        assert!(matches!(sample, Selection::Sample(s) if s.n == 5 && s.seed == 3));
+        let file = Selection::from_str("more/bodies.csv").unwrap();
+        assert_eq!(file, Selection::File("more/bodies.csv".into()));
+        let e = Selection::from_str("lattice:0.1:0.1")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("START:STEP:COUNT"), "{e}");
+        let e = Selection::from_str(" ").unwrap_err().to_string();
+        assert!(e.contains("no bodies given"), "{e}");
     }
 }

@@ -1,7 +1,6 @@
 //! Whole episodes for evolution strategies (`Evaluator`: a population × a list of bodies, the
 //! loop entirely native) and saved controllers (`Controller`).
 
-use clap::ValueEnum;
 use experiment::{ParallelEvaluator, ResetPolicy};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -49,8 +48,7 @@ impl Evaluator {
         threads: Option<usize>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
-        let reset = ResetPolicy::from_str(reset, true)
-            .map_err(|_| value(format!("unknown reset `{reset}`: give reference or seeded")))?;
+        let reset: ResetPolicy = reset.parse().map_err(value)?;
         let opts = match options {
             None => tasks::TaskOptions::default(),
             Some(_) => options_of(options)?,

@@ -3,9 +3,10 @@
 //! run's task options.
 
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 use std::time::Duration;
 
-use clap::ValueEnum;
+use experiment::bodies::BodyFlags;
 use experiment::evolve::{Event, EvolveOptions};
 use experiment::{Interrupt, Outcome, Overrides};
 use pyo3::exceptions::PyKeyboardInterrupt;
@@ -15,22 +16,17 @@ use pyo3::types::PyDict;
 use crate::envs::{body_of, options_of, task_of};
 use crate::errors::{experiment as exp_err, value};
 
-/// An enum option from its command-line name (the same names as `generalist evolve --help`).
-fn enum_of<T: ValueEnum>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
+/// A named choice (`schedule="random"`, `box2d="debian"`) through the library type's own
+/// `FromStr`: the same names as `generalist evolve --help`, and the library's message for a
+/// name it does not know.
+fn choice<T: FromStr>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
     let s: String = v
         .extract()
         .map_err(|_| value(format!("option `{key}` takes a name, not {v}")))?;
-    T::from_str(&s, true).map_err(|_| {
-        let names: Vec<String> = T::value_variants()
-            .iter()
-            .filter_map(|x| x.to_possible_value())
-            .map(|p| p.get_name().to_string())
-            .collect();
-        value(format!(
-            "option `{key}` is `{s}`: give one of {}",
-            names.join(", ")
-        ))
-    })
+    s.parse().map_err(|e| value(format!("option `{key}`: {e}")))
 }
 
 /// A number option.
@@ -42,13 +38,27 @@ fn num_of<'a, 'py, T: FromPyObject<'a, 'py>>(key: &str, v: &'a Bound<'py, PyAny>
     })
 }
 
+/// A body set given as `bodies=`: a CSV file, or a list of bodies (lists of numbers).
+fn bodies_of(key: &str, v: &Bound<'_, PyAny>) -> PyResult<morph::Selection> {
+    match v.extract::<Vec<Vec<f64>>>() {
+        Ok(rows) => Ok(morph::Selection::List(rows)),
+        Err(_) => Ok(morph::Selection::File(v.extract::<PathBuf>().map_err(
+            |_| {
+                value(format!(
+                    "option `{key}` takes a CSV file or a list of bodies (lists of numbers)"
+                ))
+            },
+        )?)),
+    }
+}
+
 /// The configuration flags of `generalist evolve` from keyword options (`set_size=16`,
-/// `schedule="random"`, …): the same names with `_` for `-`, the same values.
+/// `schedule="random"`, …): the same names with `_` for `-`, the same values, into the same
+/// [`Overrides`] — so the rules about which of them combine are the configuration's own.
 fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
     let mut o = Overrides::default();
-    let mut space = "paper".to_string();
-    let mut selection = None;
-    let mut order = None;
+    let mut space = registry::PAPER.to_string();
+    let mut body = BodyFlags::default();
     for (k, v) in opts.iter() {
         let key: String = k.extract()?;
         if v.is_none() {
@@ -57,52 +67,32 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
         match key.as_str() {
             "task" => o.task = Some(task_of(&v.extract::<String>()?)?),
             "set_size" => o.set_size = Some(num_of(&key, &v)?),
-            "schedule" => o.schedule = Some(enum_of(&key, &v)?),
-            "algo" => o.algo = Some(enum_of(&key, &v)?),
+            "schedule" => o.schedule = Some(choice(&key, &v)?),
+            "algo" => o.algo = Some(choice(&key, &v)?),
             "generations" => o.generations = Some(num_of(&key, &v)?),
             "max_evaluations" => o.max_evaluations = Some(num_of(&key, &v)?),
             "seed" => o.seed = Some(num_of(&key, &v)?),
-            "grid" => o.grid = Some(enum_of(&key, &v)?),
-            "network" => o.network = Some(enum_of(&key, &v)?),
-            "reset" => o.reset = Some(enum_of(&key, &v)?),
+            "grid" => o.grid = Some(choice(&key, &v)?),
+            "network" => o.network = Some(choice(&key, &v)?),
+            "reset" => o.reset = Some(choice(&key, &v)?),
             "threshold" => o.threshold = Some(num_of(&key, &v)?),
             "stop_at_threshold" => o.stop_at_threshold = Some(num_of(&key, &v)?),
             "patience" => o.patience = Some(num_of(&key, &v)?),
-            "single_stagnation" => o.single_stagnation = Some(enum_of(&key, &v)?),
-            "split" => o.split = Some(enum_of(&key, &v)?),
+            "single_stagnation" => o.single_stagnation = Some(choice(&key, &v)?),
+            "split" => o.split = Some(choice(&key, &v)?),
             "refresh_after_split" => o.refresh_after_split = Some(num_of(&key, &v)?),
-            "replace" => o.replace = Some(enum_of(&key, &v)?),
-            "branch_gate" => o.branch_gate = Some(enum_of(&key, &v)?),
+            "replace" => o.replace = Some(choice(&key, &v)?),
+            "branch_gate" => o.branch_gate = Some(choice(&key, &v)?),
             "popsize" => o.popsize = Some(num_of(&key, &v)?),
             "stdev_init" => o.stdev_init = Some(num_of(&key, &v)?),
-            "incremental_order" => o.incremental_order = Some(enum_of(&key, &v)?),
-            "walk_neighbourhood" => o.walk_neighbourhood = Some(enum_of(&key, &v)?),
-            "box2d" => {
-                let s: String = v.extract()?;
-                o.box2d = Some(
-                    s.parse()
-                        .map_err(|e: String| value(format!("option `box2d`: {e}")))?,
-                );
-            }
+            "incremental_order" => o.incremental_order = Some(choice(&key, &v)?),
+            "walk_neighbourhood" => o.walk_neighbourhood = Some(choice(&key, &v)?),
+            "box2d" => o.box2d = Some(choice(&key, &v)?),
             "space" => space = v.extract()?,
-            "bodies" => selection = Some(match v.extract::<Vec<Vec<f64>>>() {
-                Ok(rows) => morph::Selection::List(rows),
-                Err(_) => morph::Selection::File(v.extract::<PathBuf>().map_err(|_| {
-                    value("option `bodies` takes a CSV file or a list of bodies (lists of numbers)")
-                })?),
-            }),
-            "lattice" => {
-                let s: String = v.extract()?;
-                selection = Some(morph::Selection::Lattice(s.parse().map_err(value)?, None));
-            }
-            "lattice_order" => {
-                let s: String = v.extract()?;
-                order = Some(s.parse::<morph::LatticeOrder>().map_err(value)?);
-            }
-            "sample" => {
-                let s: String = v.extract()?;
-                selection = Some(morph::Selection::Sample(s.parse().map_err(value)?));
-            }
+            "bodies" => body.bodies = Some(bodies_of(&key, &v)?),
+            "lattice" => body.lattice = Some(choice(&key, &v)?),
+            "lattice_order" => body.lattice_order = Some(choice(&key, &v)?),
+            "sample" => body.sample = Some(choice(&key, &v)?),
             other => {
                 return Err(value(format!(
                 "unknown option `{other}`: give the flags of `generalist evolve --help` with `_` \
@@ -111,13 +101,7 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             }
         }
     }
-    if let Some(order) = order {
-        match &mut selection {
-            Some(morph::Selection::Lattice(_, o)) => *o = Some(order),
-            _ => return Err(value("option `lattice_order` orders a `lattice`: give one")),
-        }
-    }
-    o.bodies = selection.map(|s| (space, s));
+    o.bodies = body.source(&space).map_err(value)?;
     Ok(o)
 }
 
@@ -257,40 +241,34 @@ fn score_dict<'py>(
 
 /// Score the run in `run` on the named sets (`default`, `learning`, `local`, `global`; a
 /// body-set run has `learning` and `default`), writing `RUN/eval/SET.csv` and
-/// `SET-scores.csv`; or, with `bodies` (a CSV file or a list of bodies of `space`), on that body
-/// set, into `RUN/eval/bodies-NAME*.csv`. Returns one dict per set scored.
+/// `SET-scores.csv`; or, with `bodies` (a CSV file or a list of bodies of `space`, which
+/// defaults as `generalist evaluate --space` does), on that body set, into
+/// `RUN/eval/bodies-NAME*.csv`. Returns one dict per set scored.
 #[pyfunction]
-#[pyo3(signature = (run, sets, bodies = None, space = "paper", name = None, threads = None))]
+#[pyo3(signature = (run, sets, bodies = None, space = None, name = None, threads = None))]
 pub(crate) fn evaluate_run<'py>(
     py: Python<'py>,
     run: PathBuf,
     sets: Vec<String>,
     bodies: Option<Bound<'py, PyAny>>,
-    space: &str,
+    space: Option<String>,
     name: Option<String>,
     threads: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let pool = experiment::pool(threads).map_err(exp_err)?;
     let interrupt = Interrupt::new();
     let every = Duration::from_secs(3600);
-    let scored = match bodies {
-        Some(b) => {
-            let selection = match b.extract::<Vec<Vec<f64>>>() {
-                Ok(rows) => morph::Selection::List(rows),
-                Err(_) => morph::Selection::File(b.extract::<PathBuf>().map_err(|_| {
-                    value("bodies takes a CSV file or a list of bodies (lists of numbers)")
-                })?),
-            };
-            let manifest: runfmt::Manifest<runfmt::ConfigDoc> =
-                runfmt::Manifest::read(&run).map_err(crate::errors::files)?;
-            let set = morph::BodySet::select(manifest.task, space, &selection).map_err(value)?;
-            let name = name.unwrap_or_else(|| selection.default_name());
-            py.detach(|| {
+    let selection = bodies.map(|b| bodies_of("bodies", &b)).transpose()?;
+    experiment::bodies::check_space(space.as_deref(), selection.as_ref()).map_err(value)?;
+    let scored = match selection {
+        Some(selection) => py
+            .detach(|| {
                 pool.install(|| {
-                    experiment::score::evaluate_bodies(
+                    experiment::score::evaluate_selection(
                         &run,
-                        &set,
-                        &name,
+                        &selection,
+                        space.as_deref(),
+                        name.as_deref(),
                         every,
                         &interrupt,
                         &|_| {},
@@ -298,19 +276,13 @@ pub(crate) fn evaluate_run<'py>(
                 })
             })
             .map_err(exp_err)?
+            .score
             .into_iter()
-            .collect::<Vec<_>>()
-        }
+            .collect::<Vec<_>>(),
         None => {
             let kinds = sets
                 .iter()
-                .map(|s| {
-                    morph::SetKind::from_str(s, true).map_err(|_| {
-                        value(format!(
-                            "unknown set `{s}`: give default, learning, local or global"
-                        ))
-                    })
-                })
+                .map(|s| s.parse::<morph::SetKind>().map_err(value))
                 .collect::<PyResult<Vec<_>>>()?;
             py.detach(|| {
                 pool.install(|| {

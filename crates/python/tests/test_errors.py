@@ -55,7 +55,8 @@ def test_a_controller_of_another_task():
 def test_bad_run_options(tmp_path):
     with pytest.raises(ValueError, match="unknown option `sched`"):
         generalist.evolve("cartpole", out=tmp_path / "r", sched="random", progress=False)
-    with pytest.raises(ValueError, match="option `schedule` is `sideways`: give one of"):
+    # The library's own message for a name it does not know, as the command line's.
+    with pytest.raises(ValueError, match="option `schedule`: unknown schedule `sideways`: expected incremental"):
         generalist.evolve("cartpole", out=tmp_path / "r", schedule="sideways", progress=False)
     with pytest.raises(ValueError, match="generations"):
         generalist.evolve("cartpole", out=tmp_path / "r", generations=0, progress=False)
@@ -66,6 +67,11 @@ def test_bad_run_options(tmp_path):
         )
     with pytest.raises(ValueError, match="a ant run has no Box2D"):
         generalist.evolve("ant", out=tmp_path / "r", box2d="debian", progress=False)
+    # One body set at a time: neither source silently replaces the other.
+    with pytest.raises(ValueError, match="each name the body set: give one of them"):
+        generalist.evolve(
+            "cartpole", out=tmp_path / "r", bodies=[(0.1, 0.5)], sample="3:1", progress=False
+        )
     assert not (tmp_path / "r").exists()
     (tmp_path / "file").write_text("x")
     with pytest.raises(ValueError, match="not a directory"):

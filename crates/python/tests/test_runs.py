@@ -101,6 +101,11 @@ def test_a_learning_set_given_as_a_list_of_bodies(tmp_path):
     assert [d["set"] for d in scored] == ["bodies-learning"] and scored[0]["morphologies"] == 3
     other = generalist.evaluate_run(tmp_path / "r", bodies=[(0.3, 0.7, 1.0), (0.4, 0.8, 3.0)], space="cart-mass", name="heavy")
     assert other[0]["set"] == "bodies-heavy" and other[0]["morphologies"] == 2
+    # `space` defaults as `--space` does (the run's learning space) and means nothing alone.
+    again = generalist.evaluate_run(tmp_path / "r", bodies=[(0.3, 0.7, 1.0)], name="one")
+    assert again[0]["set"] == "bodies-one" and again[0]["morphologies"] == 1
+    with pytest.raises(ValueError, match="without one it means nothing"):
+        generalist.evaluate_run(tmp_path / "r", ["learning"], space="cart-mass")
     run = generalist.read_run(tmp_path / "r")
     assert {"bodies-learning", "bodies-heavy"} <= set(run.scores["set"])
     assert "cart_mass_kg" in run.scores.columns

@@ -17,8 +17,10 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub mod names;
 pub mod space;
 pub mod vocab;
+pub use names::{parse_name, UnknownName};
 use space::limb;
 pub use space::{BodySpace, MAX_PARAMS, PAPER};
 pub use vocab::{Algo, Box2dBackend, ScheduleKind, StopReason};

@@ -55,6 +55,15 @@ impl Comparison {
     }
 }
 
+impl std::str::FromStr for Comparison {
+    type Err = registry::UnknownName;
+    /// `sizes`, `evaluations` or `schedules`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let names = Comparison::ALL.map(|c| (c.name(), c));
+        registry::parse_name("comparison", s, &names)
+    }
+}
+
 /// A named study variant: fixed [`Overrides`] laid over every run of the plan, so that a
 /// configuration the docs quote is one command (`generalist study plan TASK --variant NAME`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -125,6 +134,18 @@ impl Variant {
 impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Variant {
+    type Err = registry::UnknownName;
+    /// `paper-numbers`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        registry::parse_name(
+            "study variant",
+            s,
+            &[("paper-numbers", Variant::PaperNumbers)],
+        )
     }
 }
 
@@ -236,65 +257,6 @@ pub fn sets_to_score<S: AsRef<str>>(names: &[S]) -> Result<Vec<SetKind>, Error> 
                 .map_err(|e| bad(e.to_string()))
         })
         .collect()
-}
-
-/// The extra evolve flags of a plan of `task` (`study plan TASK -- FLAGS`), checked: they
-/// may not name another task, nor set what the plan sets for each group (set size, budgets,
-/// algorithm, schedule, the threshold stop). Returns the flags for every run (the task set,
-/// the seed taken out) and the first run's seed, when `--seed` gave one.
-///
-/// # Errors
-/// [`Error::Config`] naming the flag and what to use instead.
-pub fn extra_flags(task: Task, mut flags: Overrides) -> Result<(Overrides, Option<u64>), Error> {
-    let refuse = |flag: &str, message: String| Error::Config {
-        origin: format!("{flag} after `--`"),
-        message,
-    };
-    if flags.task.is_some_and(|t| t != task) {
-        return Err(refuse("--task", format!("names another task than {task}")));
-    }
-    for (given, flag, instead) in [
-        (flags.set_size.is_some(), "--set-size", "--sizes"),
-        (
-            flags.generations.is_some(),
-            "--generations",
-            "--generations before `--` (set-size runs), --schedule-generations or \
-             --compare-evaluations",
-        ),
-        (
-            flags.max_evaluations.is_some(),
-            "--max-evaluations",
-            "--compare-evaluations",
-        ),
-        (
-            flags.algo.is_some(),
-            "--algo",
-            "--algo before `--` (set-size runs) or --only",
-        ),
-        (
-            flags.schedule.is_some(),
-            "--schedule",
-            "--schedule before `--` (set-size runs) or --only",
-        ),
-        (
-            flags.stop_at_threshold == Some(false),
-            "--no-threshold-stop",
-            "--schedule-fixed-budget",
-        ),
-    ] {
-        if given {
-            return Err(refuse(
-                flag,
-                format!(
-                    "cannot apply: the plan sets it for each of its groups; use {instead} \
-                     (nothing was written)"
-                ),
-            ));
-        }
-    }
-    let seed = flags.seed.take();
-    flags.task = Some(task);
-    Ok((flags, seed))
 }
 
 /// Plan the study of `spec`.
@@ -465,11 +427,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             origin: format!("--eval-bodies {name}"),
             message,
         };
-        if !runfmt::paths::is_body_set_name(name) {
-            return Err(bad(
-                "name it with 1 to 64 letters, digits, `-` or `_`".into()
-            ));
-        }
+        config::bodies::check_name(name)?;
         if matches!(name.as_str(), "learning" | "default") {
             return Err(bad(format!(
                 "`{name}` names a body-set run's own {name} set: choose another name"
@@ -834,83 +792,6 @@ mod tests {
         let e = sets_to_score(&["none", "local"]).unwrap_err().to_string();
         assert!(e.contains("`none` alone"), "{e}");
         assert!(sets_to_score(&["everything"]).is_err());
-    }
-
-    #[test]
-    fn extra_flags_may_not_name_another_task_or_what_the_plan_sets() {
-        let cp = registry::CARTPOLE;
-        let (flags, seed) = extra_flags(
-            cp,
-            Overrides {
-                seed: Some(9),
-                popsize: Some(12),
-                ..Overrides::default()
-            },
-        )
-        .unwrap();
-        assert_eq!(
-            (flags.task, flags.seed, flags.popsize, seed),
-            (Some(cp), None, Some(12), Some(9))
-        );
-        let refused = |o: Overrides| extra_flags(cp, o).unwrap_err().to_string();
-        let e = refused(Overrides {
-            task: Some(registry::ANT),
-            ..Overrides::default()
-        });
-        assert!(
-            e.contains("--task after `--` names another task than cartpole"),
-            "{e}"
-        );
-        for (o, flag) in [
-            (
-                Overrides {
-                    set_size: Some(4),
-                    ..Overrides::default()
-                },
-                "--set-size",
-            ),
-            (
-                Overrides {
-                    generations: Some(4),
-                    ..Overrides::default()
-                },
-                "--generations",
-            ),
-            (
-                Overrides {
-                    max_evaluations: Some(4),
-                    ..Overrides::default()
-                },
-                "--max-evaluations",
-            ),
-            (
-                Overrides {
-                    algo: Some(Algo::Baseline),
-                    ..Overrides::default()
-                },
-                "--algo",
-            ),
-            (
-                Overrides {
-                    schedule: Some(ScheduleKind::Random),
-                    ..Overrides::default()
-                },
-                "--schedule",
-            ),
-            (
-                Overrides {
-                    stop_at_threshold: Some(false),
-                    ..Overrides::default()
-                },
-                "--no-threshold-stop",
-            ),
-        ] {
-            let e = refused(o);
-            assert!(
-                e.starts_with(&format!("{flag} after `--` cannot apply")),
-                "{e}"
-            );
-        }
     }
 
     fn spec(task: Task, variant: Option<Variant>, flags: Overrides) -> PlanSpec {

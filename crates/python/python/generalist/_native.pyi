@@ -25,7 +25,7 @@ def evaluate_run(
     run: str,
     sets: List[str],
     bodies: Any = None,
-    space: str = "paper",
+    space: Optional[str] = None,
     name: Optional[str] = None,
     threads: Optional[int] = None,
 ) -> List[Dict[str, Any]]: ...

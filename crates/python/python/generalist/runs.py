@@ -94,13 +94,15 @@ def evaluate_run(
     sets: Sequence[str] = ("default", "local", "global"),
     *,
     bodies: Union[PathLike, Sequence[Sequence[float]], None] = None,
-    space: str = "paper",
+    space: Optional[str] = None,
     name: Optional[str] = None,
     threads: Optional[int] = None,
 ) -> List[Dict[str, Any]]:
     """Score the run's saved controllers as ``generalist evaluate`` does: on the named
     ``sets`` (writes ``RUN/eval/SET.csv`` and ``SET-scores.csv``), or on ``bodies`` (a CSV
-    file or a list of bodies of ``space``; into ``RUN/eval/bodies-NAME*.csv``). Returns one
+    file or a list of bodies of ``space``; into ``RUN/eval/bodies-NAME*.csv``). ``space``
+    defaults as ``--space`` does: the file's columns' space, else the run's learning space,
+    else ``paper``; without ``bodies`` it is refused. Returns one
     dict per set scored (``set``, ``morphologies``, ``nearest_mean``, ``unstable``,
     ``provisional``); ``read_run`` reads the scores."""
     if bodies is not None and not isinstance(bodies, (str, os.PathLike)):
