@@ -1,5 +1,5 @@
-//! End-to-end on the simulated tasks: short runs of Biped (Box2D), Ant, Walker2d and Hopper (MuJoCo)
-//! give identical results with one and two threads, evaluate, and roll out.
+//! End-to-end on every task of the registry: short runs give identical results with one and two
+//! threads, evaluate, and roll out.
 use std::fs;
 use std::path::Path;
 
@@ -103,23 +103,11 @@ fn same_with_one_and_two_threads(task: &str) {
 }
 
 #[test]
-fn biped_is_thread_count_independent() {
-    same_with_one_and_two_threads("biped");
-}
-
-#[test]
-fn ant_is_thread_count_independent() {
-    same_with_one_and_two_threads("ant");
-}
-
-#[test]
-fn walker2d_is_thread_count_independent() {
-    same_with_one_and_two_threads("walker2d");
-}
-
-#[test]
-fn hopper_is_thread_count_independent() {
-    same_with_one_and_two_threads("hopper");
+fn every_task_is_thread_count_independent() {
+    // One after another (a new task is covered without a line of its own).
+    for task in Task::all() {
+        same_with_one_and_two_threads(task.name());
+    }
 }
 
 #[test]

@@ -389,8 +389,8 @@ pub struct RenderArgs {
     /// Steps at most [default: the task's episode length, nStep + 1]
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Frames per second [default: the physics rate where it is at most 50 Hz, else every fifth
-    /// step: CartPole and Biped 50, Ant 20, Walker2d and Hopper 25]
+    /// Frames per second [default: the task's physics rate where it is at most 50 Hz, else every
+    /// fifth step]
     #[arg(long)]
     pub fps: Option<f64>,
     /// Width of one panel in pixels [default: 600 for CartPole and Biped, 480 for the MuJoCo

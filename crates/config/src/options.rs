@@ -35,48 +35,99 @@ impl std::str::FromStr for Reset {
     }
 }
 
-/// Fidelity switches of every task, each defaulting to what the authors' code does.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct TaskOptions {
-    /// CartPole switches.
-    pub cartpole: CartPoleOptions,
-    /// BipedalWalker switches.
-    pub biped: BipedOptions,
-    /// Ant switches.
-    pub ant: AntOptions,
-    /// Walker2d switches.
-    pub walker2d: WalkerOptions,
-    /// Hopper switches.
-    pub hopper: HopperOptions,
+/// What every task's options struct is: its defaults (the authors' code, [`Default`]),
+/// Gymnasium's own env ([`TaskSwitches::gym`]) and the range checks of its numbers.
+pub trait TaskSwitches: Default {
+    /// Gymnasium's own env with its default arguments (the Python package's envs use it).
+    fn gym() -> Self;
+    /// Check the options' ranges: `Err((field, what it accepts))` for the first bad one
+    /// (`ExperimentConfig::validate` names it `options.TASK.FIELD`). Non-finite numbers need
+    /// no check here: the configuration's JSON round trip refuses them.
+    ///
+    /// # Errors
+    /// The field and what it must be.
+    fn validate(&self) -> Result<(), (&'static str, String)> {
+        Ok(())
+    }
 }
 
-impl TaskOptions {
-    /// Every task as Gymnasium's own env (CartPole-v1, BipedalWalker-v3, Ant-v4, Walker2d-v4,
-    /// Hopper-v4 with their default arguments) rather than the authors' variant: gym's MJCF
-    /// (Ant's torso at 0.75, Walker2d's left-foot friction 1.9), healthy reward 1 and gym's
-    /// healthy ranges, the Biped's hip anchor `−8/30` on generated terrain in one world per env. The Python package's
-    /// envs use it by default (`docs/fidelity.md`, "Gymnasium variant").
-    pub fn gymnasium() -> Self {
-        TaskOptions {
-            cartpole: CartPoleOptions::default(),
-            biped: BipedOptions {
-                hip_anchor: HipAnchor::Gym,
-                terrain: BipedTerrain::Seeded,
-                world: BipedWorld::Reused,
-                ..BipedOptions::default()
-            },
-            ant: AntOptions::gym(),
-            walker2d: WalkerOptions::gym(),
-            hopper: HopperOptions::gym(),
-        }
+/// `Err((field, message))` unless `range` is two finite numbers `[lo, hi]` with `lo < hi`.
+fn check_range(field: &'static str, [lo, hi]: [f64; 2]) -> Result<(), (&'static str, String)> {
+    if lo.is_finite() && hi.is_finite() && lo < hi {
+        Ok(())
+    } else {
+        Err((
+            field,
+            format!("must be two finite numbers [lo, hi] with lo < hi, not [{lo}, {hi}]"),
+        ))
     }
+}
+
+/// Declares [`TaskOptions`], one field per task named as the registry names the task, and
+/// what is done with every field: Gymnasium's options ([`TaskOptions::gymnasium`]) and the
+/// range checks ([`TaskOptions::validate`]). A task's entry is its one line here.
+macro_rules! task_options {
+    ($($(#[$doc:meta])* $task:ident: $options:ty,)+) => {
+        /// Fidelity switches of every task, each defaulting to what the authors' code does.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct TaskOptions {
+            $($(#[$doc])* pub $task: $options,)+
+        }
+
+        impl TaskOptions {
+            /// Every task as Gymnasium's own env (CartPole-v1, BipedalWalker-v3, the MuJoCo
+            /// tasks' v4 with their default arguments) rather than the authors' variant: each
+            /// task's [`TaskSwitches::gym`] — gym's MJCF (Ant's torso at 0.75, Walker2d's
+            /// left-foot friction 1.9), healthy reward 1 and gym's healthy ranges, the Biped's
+            /// hip anchor `−8/30` on generated terrain in one world per env. The Python
+            /// package's envs use it by default (`docs/fidelity.md`, "Gymnasium variant").
+            pub fn gymnasium() -> Self {
+                TaskOptions {
+                    $($task: <$options as TaskSwitches>::gym(),)+
+                }
+            }
+
+            /// Check every task's option ranges ([`TaskSwitches::validate`]), in field order.
+            ///
+            /// # Errors
+            /// `Err((path, message))` for the first bad one, its path `options.TASK.FIELD`.
+            pub fn validate(&self) -> Result<(), (String, String)> {
+                $(
+                    self.$task
+                        .validate()
+                        .map_err(|(field, m)| (format!("options.{}.{field}", stringify!($task)), m))?;
+                )+
+                Ok(())
+            }
+        }
+    };
+}
+
+task_options! {
+    /// CartPole switches.
+    cartpole: CartPoleOptions,
+    /// BipedalWalker switches.
+    biped: BipedOptions,
+    /// Ant switches.
+    ant: AntOptions,
+    /// Walker2d switches.
+    walker2d: WalkerOptions,
+    /// Hopper switches.
+    hopper: HopperOptions,
 }
 
 /// CartPole has no fidelity switches yet; the struct keeps the option set uniform.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CartPoleOptions {}
+
+impl TaskSwitches for CartPoleOptions {
+    /// CartPole-v1 is the authors' CartPole.
+    fn gym() -> Self {
+        CartPoleOptions {}
+    }
+}
 
 /// Which terrain a [`Reset::Seeded`] episode runs on. ([`Reset::Reference`] always uses
 /// [`REFERENCE_TERRAIN_Y`] and [`REFERENCE_PUSH`].)
@@ -129,6 +180,18 @@ pub struct BipedOptions {
     pub world: BipedWorld,
 }
 
+impl TaskSwitches for BipedOptions {
+    /// Gym's `BipedalWalker-v3`: the hip anchor `−8/30`, generated terrain, one world per env.
+    fn gym() -> Self {
+        BipedOptions {
+            hip_anchor: HipAnchor::Gym,
+            terrain: BipedTerrain::Seeded,
+            world: BipedWorld::Reused,
+            ..BipedOptions::default()
+        }
+    }
+}
+
 /// Ant fidelity switches; the defaults are the authors' settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -157,6 +220,16 @@ impl Default for AntOptions {
             ctrl_cost_weight: 0.5,
             rne_post_constraint: false,
         }
+    }
+}
+
+impl TaskSwitches for AntOptions {
+    fn gym() -> Self {
+        AntOptions::gym()
+    }
+
+    fn validate(&self) -> Result<(), (&'static str, String)> {
+        check_range("healthy_z_range", self.healthy_z_range)
     }
 }
 
@@ -205,6 +278,17 @@ impl Default for WalkerOptions {
             ctrl_cost_weight: 1e-3,
             rne_post_constraint: false,
         }
+    }
+}
+
+impl TaskSwitches for WalkerOptions {
+    fn gym() -> Self {
+        WalkerOptions::gym()
+    }
+
+    fn validate(&self) -> Result<(), (&'static str, String)> {
+        check_range("healthy_z_range", self.healthy_z_range)?;
+        check_range("healthy_angle_range", self.healthy_angle_range)
     }
 }
 
@@ -260,6 +344,18 @@ impl Default for HopperOptions {
             ctrl_cost_weight: 1e-3,
             rne_post_constraint: false,
         }
+    }
+}
+
+impl TaskSwitches for HopperOptions {
+    fn gym() -> Self {
+        HopperOptions::gym()
+    }
+
+    fn validate(&self) -> Result<(), (&'static str, String)> {
+        check_range("healthy_z_range", self.healthy_z_range)?;
+        check_range("healthy_angle_range", self.healthy_angle_range)?;
+        check_range("healthy_state_range", self.healthy_state_range)
     }
 }
 

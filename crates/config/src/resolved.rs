@@ -450,33 +450,8 @@ impl ExperimentConfig {
                 self.run.threshold
             )));
         }
-        let o = &self.options;
-        let ranges = [
-            ("options.ant.healthy_z_range", o.ant.healthy_z_range),
-            (
-                "options.walker2d.healthy_z_range",
-                o.walker2d.healthy_z_range,
-            ),
-            (
-                "options.walker2d.healthy_angle_range",
-                o.walker2d.healthy_angle_range,
-            ),
-            ("options.hopper.healthy_z_range", o.hopper.healthy_z_range),
-            (
-                "options.hopper.healthy_angle_range",
-                o.hopper.healthy_angle_range,
-            ),
-            (
-                "options.hopper.healthy_state_range",
-                o.hopper.healthy_state_range,
-            ),
-        ];
-        for (name, [lo, hi]) in ranges {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(err(format!(
-                    "{name} must be two finite numbers [lo, hi] with lo < hi, not [{lo}, {hi}]"
-                )));
-            }
+        if let Err((name, message)) = self.options.validate() {
+            return Err(err(format!("{name} {message}")));
         }
         // Every remaining number: a non-finite value becomes `null` in JSON and cannot be read
         // back, so the round trip names it.

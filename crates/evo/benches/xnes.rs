@@ -1,5 +1,5 @@
-//! One xNES generation (ask + cheap fitness + tell) at every registry task's controller size:
-//! d = 121 (CartPole), 153 (Hopper), 246 (Walker2d), 584 (Biped) and 728 (Ant), each with the
+//! One xNES generation (ask + cheap fitness + tell) at every registry task's controller size
+//! (`registry::TaskInfo::n_params`, from d = 121 for CartPole to 728 for Ant), each with the
 //! default λ.
 //!
 //! `cargo bench -p evo --bench xnes -- --warm-up-time 1 --measurement-time 3`

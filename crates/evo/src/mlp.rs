@@ -81,7 +81,7 @@ impl Mlp {
         Mlp { layout, variant }
     }
 
-    /// Number of parameters: `(in+1)·hid + (hid+1)·out` (121 / 584 / 728 / 246 for the tasks).
+    /// Number of parameters: `(in+1)·hid + (hid+1)·out` (121 for the paper's CartPole; every task's in `registry::TaskInfo::n_params`).
     pub fn n_params(&self) -> usize {
         registry::n_params(self.layout)
     }
@@ -150,16 +150,17 @@ mod tests {
     fn parameter_counts_match_the_paper() {
         let count =
             |t: registry::Task| Mlp::new(t.info().network, NetworkVariant::Reference).n_params();
-        // The paper's four tasks, then Hopper (11-10-3, as Walker2d's hidden layer).
-        for (t, n) in [
-            (registry::CARTPOLE, 121),
-            (registry::BIPED, 584),
-            (registry::ANT, 728),
-            (registry::WALKER2D, 246),
-            (registry::HOPPER, 153),
-        ] {
-            assert_eq!(count(t), n, "{t}");
-        }
+        // The count is the registry's formula, whose numbers `registry`'s `the_paper_facts`
+        // pins for every task; here the formula itself: the paper's 4-20-1 CartPole and
+        // 24-20-4 Biped have 121 and 584 weights.
+        assert_eq!(
+            Mlp::new([4, 20, 1], NetworkVariant::Reference).n_params(),
+            121
+        );
+        assert_eq!(
+            Mlp::new([24, 20, 4], NetworkVariant::Reference).n_params(),
+            584
+        );
         // The count is the forward pass's: it reads exactly that many weights.
         for t in registry::Task::all() {
             let mlp = Mlp::new(t.info().network, NetworkVariant::Reference);

@@ -25,8 +25,8 @@ use serde::{Deserialize, Serialize};
 use registry::HOPPER;
 
 use crate::mjcf::{
-    c_render_head, check, check_look, check_size, gym_assets, gym_light, render_light, size_el, v,
-    DataSize, El, RenderLook, MAX_PARAMETER,
+    c_render_head, check, check_look, check_size, gym_assets, gym_light, planar_root, render_light,
+    size_el, v, DataSize, El, RenderLook, MAX_PARAMETER,
 };
 use crate::{Error, Morphology};
 
@@ -212,50 +212,29 @@ pub fn hopper_body(b: HopperBody, spec: &HopperSpec) -> Result<String, Error> {
             .a("size", "0.05")
             .a("type", "capsule"))
         .c(leg_body);
-    let slide = |name: &str, axis: &str| {
-        let j = El::new("joint")
-            .a("armature", "0")
-            .a("axis", axis)
-            .a("damping", "0")
-            .a("limited", "false")
-            .a("name", name)
-            // The world origin, as in gym's global-coordinate file (no effect on a slide).
-            .a("pos", v(&[0.0, 0.0, -torso_z]));
-        let j = if name == "rootz" {
-            j.a("ref", "1.25")
-        } else {
-            j
-        };
-        j.a("stiffness", "0").a("type", "slide")
-    };
-    let torso = El::new("body")
-        .a("name", "torso")
-        .a("pos", v(&[0.0, 0.0, torso_z]))
-        .c_if(x, || {
-            El::new("camera")
-                .a("name", "track")
-                .a("mode", "trackcom")
-                .a("pos", "0 -3 -0.25")
-                .a("xyaxes", "1 0 0 0 0 1")
-        })
-        .c(slide("rootx", "1 0 0"))
-        .c(slide("rootz", "0 0 1"))
-        .c(El::new("joint")
-            .a("armature", "0")
-            .a("axis", "0 1 0")
-            .a("damping", "0")
-            .a("limited", "false")
-            .a("name", "rooty")
-            .a("pos", "0 0 0")
-            .a("stiffness", "0")
-            .a("type", "hinge"))
-        .c(El::new("geom")
-            .a("friction", "0.9")
-            .a("fromto", "0 0 0.2 0 0 -0.2")
-            .a("name", "torso_geom")
-            .a("size", "0.05")
-            .a("type", "capsule"))
-        .c(thigh_body);
+    // The world origin, as in gym's global-coordinate file (no effect on a slide); `rootz`
+    // keeps gym's 1.25 as its reference, so that qpos z is relative to the start.
+    let torso = planar_root(
+        El::new("body")
+            .a("name", "torso")
+            .a("pos", v(&[0.0, 0.0, torso_z]))
+            .c_if(x, || {
+                El::new("camera")
+                    .a("name", "track")
+                    .a("mode", "trackcom")
+                    .a("pos", "0 -3 -0.25")
+                    .a("xyaxes", "1 0 0 0 0 1")
+            }),
+        [0.0, 0.0, -torso_z],
+        Some("1.25"),
+    )
+    .c(El::new("geom")
+        .a("friction", "0.9")
+        .a("fromto", "0 0 0.2 0 0 -0.2")
+        .a("name", "torso_geom")
+        .a("size", "0.05")
+        .a("type", "capsule"))
+    .c(thigh_body);
 
     let mut geom_default = El::new("geom")
         .a("conaffinity", "1")

@@ -1,29 +1,12 @@
-//! MJCF text for Ant, Walker2d and Hopper bodies generated from their leg parameters (the
-//! paper's two, or one set per limb): the shared
-//! writer (a typed element tree written with quick-xml, the number format, parameter checks,
-//! buffer sizes, gym's render-only blocks and the render look) and, re-exported here, the
-//! bodies, each in its own file (`ant.rs`, `walker2d.rs`).
+//! MJCF text for the MuJoCo bodies generated from their limb parameters (the paper's two, or
+//! one set per limb): the shared writer (a typed element tree written with quick-xml, the
+//! number format, parameter checks, buffer sizes, gym's planar root, gym's render-only blocks
+//! and the render look) and, re-exported here, the bodies, each in its own file (`ant.rs`,
+//! `walker2d.rs`, …), whose module docs say how it places the limbs.
 //!
-//! The generators rebuild gym 0.26.2's `ant.xml` and `walker2d.xml` (the files the authors
-//! started from) and `hopper.xml` with the leg segments following the morphology. Any positive
-//! parameter works, not only the authors' 18×18 files.
-//!
-//! - **Ant** ([`ant`], per leg [`ant_legs`] with [`AntLegs`]): on each leg the upper-leg
-//!   capsule runs `fromto="0 0 0 ±u ±u 0"` and its child body sits at `pos="±u ±u 0"`; the
-//!   lower-leg capsule runs `fromto="0 0 0 ±l ±l 0"` (reference report §4.3); the paper's
-//!   bodies have the same u and l on all four legs. Everything else is gym's file: hip sockets 0.2, capsule radius
-//!   0.08, density 5, gear 150, RK4 with timestep 0.01.
-//! - **Walker2d** ([`walker2d`], per limb [`walker2d_limbs`] with [`WalkerLimbs`]): local
-//!   coordinates (MuJoCo ≥ 2.3.4 rejects gym's global ones) with each leg's thigh half-length
-//!   `t`, leg half-length `l` and foot half-length `f` (gym's 0.1) placed as in the authors'
-//!   files (reference report §4.4): thigh geom `size="0.05 t" pos="0 0 -t"`, leg body
-//!   `pos="0 0 -(2t+l)"`, knee joint `pos="0 0 l"`, leg geom `size="0.04 l"`, foot body
-//!   `pos="2f 0 -(l+0.1)"`, torso `z = 1.25 + 2(t−0.225) + 2(l−0.25)` of the longer leg (its
-//!   foot stays 0.04 above the floor), `rootz ref="1.25"` kept so that qpos z is relative to
-//!   the start.
-//! - **Hopper** ([`hopper`], [`hopper_body`]): gym's `hopper.xml` in local coordinates with
-//!   the thigh, leg and foot lengths placed as gym places its 0.45, 0.5 and 0.39 (see
-//!   `hopper.rs`); the registry's spaces are (thigh, leg) with gym's foot, and (thigh, leg, foot).
+//! The generators rebuild gym 0.26.2's files (for Ant and Walker2d the files the authors
+//! started from) with the limb segments following the morphology. Any positive parameter
+//! works, not only the authors' 18×18 files.
 //!
 //! By default the render-only parts of gym's files (textures, materials, colours, light,
 //! camera, the unused `init_qpos` numeric) are left out and a `<size>` element shrinks MuJoCo's
@@ -343,6 +326,38 @@ pub(crate) fn floor(extras: bool, render: bool) -> El {
     }
 }
 
+/// Gym's root of a planar body appended to `torso`: the slides `rootx` and `rootz` at
+/// `slide_pos` (`rootz` with `ref = rootz_ref` where given) and the hinge `rooty` at the body's
+/// origin, all unlimited, without armature, damping or stiffness.
+pub(crate) fn planar_root(torso: El, slide_pos: [f64; 3], rootz_ref: Option<&str>) -> El {
+    let slide = |name: &'static str, axis: &'static str| {
+        let j = El::new("joint")
+            .a("armature", "0")
+            .a("axis", axis)
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("name", name)
+            .a("pos", v(&slide_pos));
+        let j = match rootz_ref {
+            Some(r) if name == "rootz" => j.a("ref", r),
+            _ => j,
+        };
+        j.a("stiffness", "0").a("type", "slide")
+    };
+    torso
+        .c(slide("rootx", "1 0 0"))
+        .c(slide("rootz", "0 0 1"))
+        .c(El::new("joint")
+            .a("armature", "0")
+            .a("axis", "0 1 0")
+            .a("damping", "0")
+            .a("limited", "false")
+            .a("name", "rooty")
+            .a("pos", "0 0 0")
+            .a("stiffness", "0")
+            .a("type", "hinge"))
+}
+
 /// Append the render look's `<statistic>`, `<visual>` and `<asset>` to the root element.
 ///
 /// `extent` (m) is the body's size: MuJoCo scales the camera's near and far planes and the
@@ -365,38 +380,35 @@ pub use crate::walker2d::{
     walker2d, walker2d_limbs, WalkerLimbs, WalkerSpec, GYM_FOOT_HALF_LENGTH,
 };
 
+/// A small MJCF reader for the body builders' tests (every body file's own tests use it).
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::GridSpec;
-    use crate::Morphology;
+pub(crate) mod testxml {
+    use quick_xml::events::{BytesStart, Event};
     use quick_xml::Reader;
-    use registry::GridPreset;
-    use registry::{ANT, HOPPER, WALKER2D};
 
     /// A parsed element: name, attributes, children.
     #[derive(Debug)]
-    struct Node {
-        name: String,
-        attrs: Vec<(String, String)>,
-        children: Vec<Node>,
+    pub(crate) struct Node {
+        pub(crate) name: String,
+        pub(crate) attrs: Vec<(String, String)>,
+        pub(crate) children: Vec<Node>,
     }
 
     impl Node {
-        fn attr(&self, k: &str) -> Option<&str> {
+        pub(crate) fn attr(&self, k: &str) -> Option<&str> {
             self.attrs
                 .iter()
                 .find(|(a, _)| a == k)
                 .map(|(_, v)| v.as_str())
         }
-        fn nums(&self, k: &str) -> Vec<f64> {
+        pub(crate) fn nums(&self, k: &str) -> Vec<f64> {
             self.attr(k)
                 .unwrap_or_else(|| panic!("<{}> has no {k}", self.name))
                 .split_whitespace()
                 .map(|x| x.parse().unwrap())
                 .collect()
         }
-        fn child(&self, name: &str) -> &Node {
+        pub(crate) fn child(&self, name: &str) -> &Node {
             self.children
                 .iter()
                 .find(|c| c.name == name)
@@ -410,7 +422,7 @@ mod tests {
                 c.find(tag, name, out);
             }
         }
-        fn named(&self, tag: &str, name: &str) -> &Node {
+        pub(crate) fn named(&self, tag: &str, name: &str) -> &Node {
             let mut out = Vec::new();
             self.find(tag, name, &mut out);
             assert_eq!(
@@ -421,13 +433,13 @@ mod tests {
             );
             out[0]
         }
-        fn count(&self, tag: &str) -> usize {
+        pub(crate) fn count(&self, tag: &str) -> usize {
             usize::from(self.name == tag)
                 + self.children.iter().map(|c| c.count(tag)).sum::<usize>()
         }
     }
 
-    fn parse(xml: &str) -> Node {
+    pub(crate) fn parse(xml: &str) -> Node {
         let mut r = Reader::from_str(xml);
         let mut stack: Vec<Node> = vec![Node {
             name: "#doc".into(),
@@ -467,9 +479,20 @@ mod tests {
         stack.pop().unwrap().children.pop().unwrap()
     }
 
-    fn close(a: &[f64], b: &[f64]) -> bool {
+    pub(crate) fn close(a: &[f64], b: &[f64]) -> bool {
         a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GridSpec;
+    use crate::Morphology;
+    use registry::GridPreset;
+    use registry::{ANT, HOPPER, WALKER2D};
+
+    use super::testxml::{close, parse, Node};
 
     /// The Ant's links meet leg by leg: each hip socket ends where its aux body starts, each
     /// lower-leg body sits at the end of its own upper capsule, with that leg's lengths.

@@ -285,6 +285,22 @@ impl Model {
     pub fn dof_damping(&self) -> &[f64] {
         self.slice(self.raw().dof_damping, self.nv())
     }
+    /// Joint stiffnesses (the springs towards `qpos_spring`), 1 per joint.
+    pub fn jnt_stiffness(&self) -> &[f64] {
+        self.slice(self.raw().jnt_stiffness, self.njnt())
+    }
+    /// Joint-limit solver references (`solreflimit`), 2 per joint.
+    pub fn jnt_solref(&self) -> &[f64] {
+        self.slice(self.raw().jnt_solref, 2 * self.njnt())
+    }
+    /// Joint-limit solver impedances (`solimplimit`), 5 per joint.
+    pub fn jnt_solimp(&self) -> &[f64] {
+        self.slice(self.raw().jnt_solimp, 5 * self.njnt())
+    }
+    /// Gravity (`opt.gravity`).
+    pub fn gravity(&self) -> [f64; 3] {
+        self.raw().opt.gravity
+    }
     /// Actuator control ranges, 2 per actuator.
     pub fn actuator_ctrlrange(&self) -> &[f64] {
         self.slice(self.raw().actuator_ctrlrange, 2 * self.nu())

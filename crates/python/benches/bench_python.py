@@ -57,8 +57,10 @@ gymnasium.logger.min_level = 40  # no deprecation notes for the -v4 MuJoCo envs
 
 import generalist  # noqa: E402
 
-TASKS = ["cartpole", "biped", "ant", "walker2d", "hopper"]
+TASKS = generalist.tasks()
 
+#: The work of each measurement, by task, sized to take a few seconds; a task without its own
+#: row takes Walker2d's (a planar MuJoCo body's step cost).
 #: Steps of one env per repeat (full run; --quick divides by 4).
 ENV_STEPS = {"cartpole": 40_000, "biped": 4_000, "ant": 2_000, "walker2d": 4_000, "hopper": 4_000}
 #: Vector steps of 16 envs per repeat.
@@ -67,6 +69,12 @@ VEC_STEPS = {"cartpole": 2_000, "biped": 200, "ant": 100, "walker2d": 250, "hopp
 EVAL_WORK = {"cartpole": (32, 500), "biped": (4, 200), "ant": (2, 200), "walker2d": (4, 200), "hopper": (4, 200)}
 #: (population, step cap) of the overhead measurement (paper options, 16 different bodies).
 OVERHEAD_WORK = {"cartpole": (16, None), "biped": (16, 100), "ant": (8, 50), "walker2d": (16, 100), "hopper": (16, 100)}
+
+
+def work(table: Dict[str, Any], task: str) -> Any:
+    """`task`'s row of a work table (Walker2d's for a task without one)."""
+    return table.get(task, table["walker2d"])
+
 
 N_BODIES = 16
 
@@ -388,7 +396,7 @@ def timed_evaluator(ev: generalist.Evaluator, pop: np.ndarray) -> Tuple[Tuple[fl
 
 
 def bench_evaluate(task: str, repeats: int) -> Dict[str, Any]:
-    popsize, max_steps = EVAL_WORK[task]
+    popsize, max_steps = work(EVAL_WORK, task)
     n_params = generalist.Evaluator(task, default_bodies(task, 1)).n_params
     pop = np.random.default_rng(3).uniform(-0.5, 0.5, (popsize, n_params))
     bodies = default_bodies(task)
@@ -459,7 +467,7 @@ def bench_evaluate(task: str, repeats: int) -> Dict[str, Any]:
 
 
 def bench_overhead(task: str, repeats: int) -> Dict[str, Any]:
-    popsize, max_steps = OVERHEAD_WORK[task]
+    popsize, max_steps = work(OVERHEAD_WORK, task)
     bodies = grid_bodies(task)
     out: Dict[str, Any] = {"population": popsize, "bodies": len(bodies), "max_steps": max_steps}
     for threads in (1, 2):
@@ -610,7 +618,7 @@ def tables(res: Dict[str, Any]) -> str:
 
 def main(argv: Sequence[str] = ()) -> Dict[str, Any]:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--tasks", default=",".join(TASKS), help="comma-separated tasks (default: all five)")
+    p.add_argument("--tasks", default=",".join(TASKS), help="comma-separated tasks (default: every task)")
     p.add_argument("--only", default="env,vector,evaluate,overhead", help="which measurements (comma-separated)")
     p.add_argument("--quick", action="store_true", help="a quarter of the steps, fewer repeats")
     p.add_argument("--repeats", type=int, default=None, help="interleaved repeats (default 5; 3 with --quick)")
@@ -637,12 +645,12 @@ def main(argv: Sequence[str] = ()) -> Dict[str, Any]:
         res["env"] = {}
         for t in tasks:
             print(f"== env {t}", file=sys.stderr, flush=True)
-            res["env"][t] = bench_env(t, ENV_STEPS[t] // scale, repeats)
+            res["env"][t] = bench_env(t, work(ENV_STEPS, t) // scale, repeats)
     if "vector" in only:
         res["vector"] = {}
         for t in tasks:
             print(f"== vector {t}", file=sys.stderr, flush=True)
-            res["vector"][t] = bench_vector(t, max(10, VEC_STEPS[t] // scale), repeats)
+            res["vector"][t] = bench_vector(t, max(10, work(VEC_STEPS, t) // scale), repeats)
     if "evaluate" in only:
         res["evaluate"] = {}
         for t in tasks:

@@ -43,7 +43,7 @@ import generalist  # noqa: E402
 
 #: ``generalist evolve``'s initial standard deviation of the search, by task (the registry's
 #: ``stdev_init``).
-STDEV_INIT = {"cartpole": 0.1, "biped": 0.1, "ant": 0.01, "walker2d": 0.1, "hopper": 0.1}
+STDEV_INIT = {name: t["stdev_init"] for name, t in generalist.TASKS.items()}
 
 
 def training_bodies(task: str, per_axis: int) -> List[List[float]]:
@@ -184,7 +184,7 @@ def episode(controller: generalist.Controller, task: str, body: Sequence[float])
 
 def main(argv: Optional[Sequence[str]] = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--task", default="cartpole", help="cartpole, biped, ant, walker2d or hopper")
+    p.add_argument("--task", default="cartpole", help=", ".join(generalist.tasks()))
     p.add_argument("--generations", type=int, default=200, help="at most this many (default 200)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--bodies", type=int, default=16, help="training bodies: a k × k grid, k = ⌈√N⌉ (default 16)")

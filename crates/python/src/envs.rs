@@ -93,7 +93,7 @@ fn reset_of(mode: &str) -> PyResult<Reset> {
 }
 
 /// Every task of the registry, as dicts of its facts (name, title, gym id and step limit,
-/// spaces, network, episode length, threshold).
+/// spaces, network, episode length, threshold, xNES σ₀, simulator).
 #[pyfunction]
 #[pyo3(name = "tasks")]
 pub(crate) fn task_facts(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
@@ -110,6 +110,8 @@ pub(crate) fn task_facts(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             d.set_item("max_steps", i.max_steps())?;
             d.set_item("network", i.network.to_vec())?;
             d.set_item("threshold", i.threshold)?;
+            d.set_item("stdev_init", i.stdev_init)?;
+            d.set_item("simulator", i.simulator)?;
             d.set_item("default_body", i.default_body().to_vec())?;
             let spaces = i
                 .spaces

@@ -7,10 +7,11 @@ import pytest
 import generalist
 from generalist import _draws
 
-#: The tasks whose draws the native module makes (Ant's normal noise is numpy's).
-NATIVE = ["cartpole", "biped", "walker2d", "hopper"]
-GYM = {"cartpole": "CartPole-v1", "biped": "BipedalWalker-v3", "walker2d": "Walker2d-v4", "hopper": "Hopper-v4"}
-TOL = {"cartpole": 0.0, "biped": 0.0, "walker2d": 1e-9, "hopper": 1e-9}
+#: The tasks whose draws the native module makes (not those with normal noise, e.g. Ant's:
+#: numpy's), with their Gymnasium envs and tolerances (as `test_envs.py`'s).
+NATIVE = [name for name in generalist.tasks() if generalist.make(name).unwrapped._native_draws]
+GYM = {name: generalist.TASKS[name]["gym_id"] for name in NATIVE}
+TOL = {name: 1e-9 if generalist.TASKS[name]["simulator"] == "MuJoCo" else 0.0 for name in NATIVE}
 
 
 def starts(env, seed, n):

@@ -10,17 +10,12 @@ from gymnasium.utils.env_checker import check_env
 
 import generalist
 
-GYM = {
-    "cartpole": "CartPole-v1",
-    "biped": "BipedalWalker-v3",
-    "ant": "Ant-v4",
-    "walker2d": "Walker2d-v4",
-    "hopper": "Hopper-v4",
-}
+#: Every task of the package with the Gymnasium env it stands for (the registry's).
+GYM = {name: t["gym_id"] for name, t in generalist.TASKS.items()}
 #: Largest deviation from Gymnasium allowed, as in the Rust tests: CartPole and the Biped (on
 #: pybox2d's Box2D 2.3, the same code as the box2d wheel) are bit for bit; MuJoCo 2.2.2 against
 #: the wheel's 2.3.3 differs at 1e-16..1e-13 and is held to 1e-9.
-TOL = {"cartpole": 0.0, "biped": 0.0, "ant": 1e-9, "walker2d": 1e-9, "hopper": 1e-9}
+TOL = {name: 1e-9 if t["simulator"] == "MuJoCo" else 0.0 for name, t in generalist.TASKS.items()}
 
 
 @pytest.mark.parametrize("task", list(GYM))

@@ -6,16 +6,16 @@ import pytest
 
 import generalist
 
-#: 16 bodies of each task, a 4 x 4 lattice inside the task's grid. CartPole, the Biped,
-#: Walker2d and Hopper draw their starts in the native threads; Ant's (numpy's normal noise)
-#: are drawn in Python and handed over.
-BODIES = {
-    "cartpole": [(0.1 + 0.1 * (k % 4), 0.5 + 0.1 * (k // 4)) for k in range(16)],
-    "biped": [(8.0 + 2.0 * (k % 4), 34.0 + 4.0 * (k // 4)) for k in range(16)],
-    "ant": [(0.15 + 0.05 * (k % 4), 0.3 + 0.1 * (k // 4)) for k in range(16)],
-    "walker2d": [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)],
-    "hopper": [(0.35 + 0.05 * (k % 4), 0.4 + 0.05 * (k // 4)) for k in range(16)],
-}
+def lattice(task):
+    """16 bodies of `task`, a 4 x 4 lattice in the first eighth of its paper space's span."""
+    p1, p2 = (p["span"] for p in generalist.spaces(task)["paper"])
+    at = lambda span, i: span[0] + (span[1] - span[0]) * 0.04 * i
+    return [(at(p1, k % 4), at(p2, k // 4)) for k in range(16)]
+
+
+#: 16 bodies of each task. Those without normal noise draw their starts in the native
+#: threads; the others' (numpy's normal noise, e.g. Ant's) are drawn in Python and handed over.
+BODIES = {task: lattice(task) for task in generalist.tasks()}
 
 
 def single_runs(task, bodies, seed, actions, max_steps):

@@ -257,6 +257,8 @@ pub struct TaskInfo {
     pub title: &'static str,
     /// The Gymnasium / gym 0.26.2 task it behaves like.
     pub gym_id: &'static str,
+    /// What the task is, in one line (the `--task` help: [`TaskInfo::help`]).
+    pub about: &'static str,
     /// How Gymnasium presents that task: its step limit and spaces (the Python package's envs).
     pub gym: GymFacts,
     /// What simulates it.
@@ -323,6 +325,12 @@ impl TaskInfo {
                     .collect::<Vec<_>>()
                     .join(", "),
             })
+    }
+
+    /// The `--task` help line: title, gym task and what it is, e.g. `Hopper: Hopper-v4 (gym
+    /// 0.26.2), hop forward on one leg in the plane (not in the paper)`.
+    pub fn help(&self) -> String {
+        format!("{}: {}, {}", self.title, self.gym_id, self.about)
     }
 
     /// The grid axes of `preset`.
@@ -581,6 +589,7 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["cart"],
         title: "CartPole",
         gym_id: "CartPole-v1 (gym 0.26.2)",
+        about: "balance a pole on a cart",
         gym: GymFacts {
             max_episode_steps: 500,
             obs: ObsSpace {
@@ -628,6 +637,7 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["bipedalwalker", "bipedal"],
         title: "BipedalWalker",
         gym_id: "BipedalWalker-v3 (gym 0.26.2)",
+        about: "walk over rough ground on two legs",
         gym: GymFacts {
             max_episode_steps: 1600,
             obs: ObsSpace {
@@ -673,6 +683,7 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &[],
         title: "Ant",
         gym_id: "Ant-v4 (gym 0.26.2)",
+        about: "walk forward on four legs",
         gym: GymFacts {
             max_episode_steps: 1000,
             obs: ObsSpace {
@@ -715,6 +726,7 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &["walker"],
         title: "Walker2d",
         gym_id: "Walker2d-v4 (gym 0.26.2)",
+        about: "walk forward on two legs in the plane",
         gym: GymFacts {
             max_episode_steps: 1000,
             obs: ObsSpace {
@@ -757,6 +769,7 @@ pub const TABLE: &[TaskInfo] = &[
         aliases: &[],
         title: "Hopper",
         gym_id: "Hopper-v4 (gym 0.26.2)",
+        about: "hop forward on one leg in the plane (not in the paper)",
         gym: GymFacts {
             max_episode_steps: 1000,
             obs: ObsSpace {
@@ -968,7 +981,7 @@ impl clap::ValueEnum for Task {
         Some(
             clap::builder::PossibleValue::new(info.name)
                 .aliases(info.aliases.iter().copied())
-                .help(info.title),
+                .help(info.help()),
         )
     }
 }

@@ -135,8 +135,8 @@ impl RenderRequest {
 }
 
 /// A video's default frame rate for `task` (its `tasks::View`): the physics rate where it is
-/// at most 50 Hz, else a whole fraction of it (CartPole and Biped 50, Ant 20, Walker2d and
-/// Hopper 25). 25 for a task without an environment.
+/// at most 50 Hz, else a whole fraction of it (CartPole 50, Walker2d 25). 25 for a task
+/// without an environment.
 pub fn default_fps(task: Task) -> f64 {
     view(task).map_or(25.0, |v| v.fps)
 }

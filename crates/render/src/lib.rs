@@ -9,7 +9,7 @@
 //!   stands back as far as the largest body needs. The physics runs at its own rate;
 //!   [`RenderRequest::fps`] picks the steps that become frames. An episode that ends early keeps its last frame until the
 //!   longest one ends.
-//! - The MuJoCo tasks (Ant, Walker2d, Hopper) are drawn by MuJoCo itself, offscreen, through an EGL
+//! - The MuJoCo tasks are drawn by MuJoCo itself, offscreen, through an EGL
 //!   context on Mesa's surfaceless platform — no display, no window system ([`gl`],
 //!   [`mjview`]). The bodies are compiled with a render look ([`morph::mjcf::RenderLook`]:
 //!   offscreen size, floor, light, colours) that leaves the physics bit-for-bit unchanged; a

@@ -557,8 +557,17 @@ fn the_tallest_cartpole_pole_ends_below_the_labels() {
 
 #[test]
 fn walkers_fill_their_frame_and_fit_below_the_labels() {
-    // The planar side-view tasks: their default and their largest global-grid body.
-    for task in [registry::WALKER2D, registry::HOPPER] {
+    // The side-view tasks (those their `tasks::View` frames standing): their default and their
+    // largest global-grid body.
+    let side_view = |t: &Task| {
+        matches!(
+            tasks::environment(*t).map(|e| e.view.framing),
+            Ok(tasks::Framing::Standing(_))
+        )
+    };
+    let tasks: Vec<Task> = Task::all().filter(side_view).collect();
+    assert!(tasks.contains(&registry::WALKER2D) && tasks.contains(&registry::HOPPER));
+    for task in tasks {
         let (w, h) = render::default_size(task);
         // The body's tan (the sky, floor and the pink feet are not).
         let tan = |p: &[u8]| i32::from(p[0]) > i32::from(p[2]) + 60 && p[1] > 100;

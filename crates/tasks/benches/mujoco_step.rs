@@ -1,4 +1,4 @@
-//! MuJoCo step cost for every MuJoCo task of the registry (Ant, Walker2d, Hopper).
+//! MuJoCo step cost for every MuJoCo task of the registry.
 //!
 //! - `step/<task>/env`: our `Env::step` plus a random-weight `Mlp` forward, resetting through
 //!   the env when the episode ends;

@@ -22,9 +22,7 @@ pub use config::options::AntOptions;
 use morph::mjcf::AntLegs;
 use morph::Morphology;
 use mujoco::{Data, Model};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 
 use crate::locomotion::{
     self, body, mean, Locomotion, LocomotionEnv, LocomotionModel, RewardTerms,
@@ -112,17 +110,7 @@ impl Locomotion for Ant {
     const FRAME_SKIP: usize = FRAME_SKIP;
     const REFERENCE_QPOS_NOISE: &'static [f64] = &REFERENCE_QPOS_NOISE;
     const REFERENCE_QVEL: &'static [f64] = &REFERENCE_QVEL;
-    const START_NOISE: [crate::StartDraw; 2] = [
-        crate::StartDraw::Uniform {
-            low: -0.1,
-            high: 0.1,
-            n: Self::QDIMS.0,
-        },
-        crate::StartDraw::Normal {
-            scale: 0.1,
-            n: Self::QDIMS.1,
-        },
-    ];
+    const START_NOISE: [crate::StartDraw; 2] = locomotion::uniform_normal_draws(Self::QDIMS, 0.1);
     type Options = AntOptions;
     type Body = AntLegs;
 
@@ -153,6 +141,7 @@ impl Locomotion for Ant {
 
     fn terms(o: &AntOptions) -> RewardTerms {
         RewardTerms {
+            forward_reward_weight: 1.0,
             healthy_reward: o.healthy_reward,
             ctrl_cost_weight: o.ctrl_cost_weight,
             rne_post_constraint: o.rne_post_constraint,
@@ -160,12 +149,7 @@ impl Locomotion for Ant {
     }
 
     fn seeded_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64]) {
-        for q in qpos.iter_mut() {
-            *q += rng.gen_range(-0.1..0.1);
-        }
-        for v in qvel.iter_mut() {
-            *v += 0.1 * rng.sample::<f64, _>(StandardNormal);
-        }
+        locomotion::uniform_normal_noise(rng, qpos, qvel, 0.1);
     }
 
     fn progress(&self, data: &Data) -> f64 {

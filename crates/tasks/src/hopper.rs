@@ -120,6 +120,7 @@ impl Locomotion for Hopper {
 
     fn terms(o: &HopperOptions) -> RewardTerms {
         RewardTerms {
+            forward_reward_weight: 1.0,
             healthy_reward: o.healthy_reward,
             ctrl_cost_weight: o.ctrl_cost_weight,
             rne_post_constraint: o.rne_post_constraint,

@@ -1,6 +1,6 @@
 //! `tasks`: everything that turns a parameter vector and a morphology into a reward — the
-//! environments (CartPole, BipedalWalker, Ant, Walker2d, Hopper), the controller network, and the
-//! allocation-free episode loop.
+//! environments of every task of the `registry` (one module each), the controller network,
+//! and the allocation-free episode loop.
 //!
 //! Every task is split in two: a *model* compiled once per morphology and shared read-only
 //! between threads ([`TaskModel`]), and an *environment* holding one simulator state, made
@@ -123,9 +123,10 @@ pub trait Env: AsAny + Send {
     /// would, whatever the seed. What each task takes:
     ///
     /// - CartPole: the 4 state values (`uniform(-0.05, 0.05, 4)`).
-    /// - Ant, Walker2d, Hopper: the noise added to `qpos` (`nq` values), then to `qvel` (`nv`),
-    ///   as gym computes them (Ant: `uniform(-0.1, 0.1, nq)` and `0.1 * standard_normal(nv)`;
-    ///   the planar walkers `uniform(-5e-3, 5e-3, ·)` for both).
+    /// - The MuJoCo tasks: the noise added to `qpos` (`nq` values), then to `qvel` (`nv`), as
+    ///   gym computes them (each task's [`start_draws`](Env::start_draws); e.g. Ant:
+    ///   `uniform(-0.1, 0.1, nq)` and `0.1 * standard_normal(nv)`; the planar walkers
+    ///   `uniform(-5e-3, 5e-3, ·)` for both).
     /// - BipedalWalker: the terrain generator's draws in order — each `uniform(-1, 1)` velocity
     ///   kick and each grass counter `integers(5, 10)` as it is drawn — then the hull push
     ///   `uniform(-INITIAL_RANDOM, INITIAL_RANDOM)` (the clouds' draws in between only move
@@ -227,7 +228,8 @@ pub enum Framing {
     /// From an elevated diagonal, at 2.75 times the body's reach (`reach(m)`, from the torso's
     /// centre to the far end of a leg): the Ant.
     Reach(fn(Morphology) -> f64),
-    /// From the side, a planar body `height(m)` tall standing on the floor: Walker2d, Hopper.
+    /// From the side, a planar body `height(m)` tall standing on the floor (the planar
+    /// walkers).
     Standing(fn(Morphology) -> f64),
 }
 

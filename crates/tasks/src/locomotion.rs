@@ -1,11 +1,11 @@
-//! The MuJoCo locomotion scaffold both MuJoCo tasks run on: compile a generated body once,
+//! The MuJoCo locomotion scaffold every MuJoCo task runs on: compile a generated body once,
 //! one simulation state per environment with its instability check, the frame-skip step, the
-//! gym reset rules and the `Ant-v4`/`Walker2d-v4` reward shape
-//! `(x_after − x_before)/dt + healthy_reward − w·Σa²` with termination when unhealthy.
+//! gym reset rules and the reward shape of gym's v4 locomotion tasks
+//! `w·(x_after − x_before)/dt + healthy_reward − c·Σa²` with termination when unhealthy.
 //!
 //! A task supplies what differs through [`Locomotion`]: its MJCF, dimensions, frame skip,
 //! seed-0 reset draws and seeded reset distribution, the coordinate whose progress is
-//! rewarded, its observation and its health rule (`ant.rs`, `walker2d.rs`).
+//! rewarded, its observation and its health rule (`ant.rs`, `walker2d.rs`, …).
 //!
 //! **Instability rule.** A step is reported `unstable` when, after its frame-skip, any `qpos` or
 //! `qvel` value is non-finite, when the action holds a non-finite value (nothing is simulated
@@ -27,6 +27,9 @@ use crate::{check_draws, check_len, Env, Error, Reset, Step};
 /// The reward terms every locomotion task shares.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RewardTerms {
+    /// Weight `w` of the forward velocity (gym's `forward_reward_weight`; 1 for every task
+    /// so far, and `1.0 · v` is `v` bit for bit).
+    pub forward_reward_weight: f64,
     /// Reward per step while healthy.
     pub healthy_reward: f64,
     /// Weight of `Σa²` (the unclamped action, as gym).
@@ -314,6 +317,32 @@ impl<L: Locomotion> LocomotionEnv<L> {
     }
 }
 
+/// gym's `reset_noise_scale` draws of Ant-v4 and HalfCheetah-v4-like tasks for `(nq, nv)`
+/// coordinates: `uniform(-scale, scale, nq)` for `qpos`, then `scale · standard_normal(nv)`
+/// for `qvel` ([`Locomotion::START_NOISE`]).
+pub const fn uniform_normal_draws((nq, nv): (usize, usize), scale: f64) -> [crate::StartDraw; 2] {
+    [
+        crate::StartDraw::Uniform {
+            low: -scale,
+            high: scale,
+            n: nq,
+        },
+        crate::StartDraw::Normal { scale, n: nv },
+    ]
+}
+
+/// The seeded counterpart of [`uniform_normal_draws`] ([`Locomotion::seeded_noise`]): U(±scale)
+/// on every `qpos` coordinate, then `scale · N(0, 1)` on every `qvel` one, in that order.
+pub fn uniform_normal_noise(rng: &mut ChaCha8Rng, qpos: &mut [f64], qvel: &mut [f64], scale: f64) {
+    use rand::Rng;
+    for q in qpos.iter_mut() {
+        *q += rng.gen_range(-scale..scale);
+    }
+    for v in qvel.iter_mut() {
+        *v += scale * rng.sample::<f64, _>(rand_distr::StandardNormal);
+    }
+}
+
 /// The mean of a few values, for a per-limb body's two-parameter label
 /// ([`Locomotion::label`]).
 pub fn mean(values: &[f64]) -> f64 {
@@ -391,7 +420,9 @@ impl<L: Locomotion> Env for LocomotionEnv<L> {
         let healthy = model.task.healthy(&self.data, &model.opts);
         model.task.observe(&self.data, obs);
         Ok(Step {
-            reward: (after - before) / model.dt + terms.healthy_reward - ctrl_cost,
+            reward: terms.forward_reward_weight * ((after - before) / model.dt)
+                + terms.healthy_reward
+                - ctrl_cost,
             terminated: !healthy,
             unstable: !stable,
         })
@@ -410,9 +441,9 @@ impl<L: Locomotion> Env for LocomotionEnv<L> {
     }
 }
 
-/// What gym's planar walkers (Walker2d-v4, Hopper-v4) share: the root is a slide x, a slide z
-/// and a hinge, the observation is `qpos[1:]` and the clipped `qvel`, the seeded start adds
-/// U(±5e-3) to every coordinate.
+/// What gym's planar bodies share: the root is a slide x, a slide z and a hinge (the pose);
+/// the planar walkers (Walker2d-v4, Hopper-v4) also observe `qpos[1:]` and the clipped `qvel`
+/// and start with U(±5e-3) on every coordinate.
 pub(crate) mod planar {
     use mujoco::{Data, Model};
     use rand::Rng;

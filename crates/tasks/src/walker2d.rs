@@ -123,6 +123,7 @@ impl Locomotion for Walker2d {
 
     fn terms(o: &WalkerOptions) -> RewardTerms {
         RewardTerms {
+            forward_reward_weight: 1.0,
             healthy_reward: o.healthy_reward,
             ctrl_cost_weight: o.ctrl_cost_weight,
             rne_post_constraint: o.rne_post_constraint,

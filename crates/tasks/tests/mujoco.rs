@@ -1,7 +1,8 @@
 //! The MuJoCo tasks against gym 0.26.2 (fixtures from `fixtures/gen_mujoco_fixtures.py`, run
-//! with mujoco 2.3.3), and their determinism, threading, error and trimming guarantees. Hopper's
-//! model and episodes are checked against its own fixture in `tests/hopper.rs`; every other
-//! guarantee here holds for each of [`MUJOCO_TASKS`].
+//! with mujoco 2.3.3), and their determinism, threading, error and trimming guarantees. The
+//! tasks added after the paper's check their models and episodes against their own fixtures
+//! (`tests/hopper.rs`, …); every other guarantee here holds for each of the registry's MuJoCo
+//! tasks ([`mujoco_tasks`]).
 
 use std::sync::Arc;
 
@@ -20,32 +21,30 @@ const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
 const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
 const HOPPER_DEFAULT: Morphology = Morphology::new(0.45, 0.5);
 
-/// Every MuJoCo task of the registry with its default body (the test below keeps the list
-/// whole).
-const MUJOCO_TASKS: [(Task, Morphology); 3] = [
-    (ANT, ANT_DEFAULT),
-    (WALKER2D, WALKER_DEFAULT),
-    (HOPPER, HOPPER_DEFAULT),
-];
+/// Every MuJoCo task of the registry (`simulator: "MuJoCo"`) with its default body: a new
+/// MuJoCo task is held to every guarantee below without being named here.
+fn mujoco_tasks() -> Vec<(Task, Morphology)> {
+    Task::all()
+        .filter(|t| t.info().simulator == "MuJoCo")
+        .map(|t| (t, morph::default_body(t)))
+        .collect()
+}
 
 #[test]
-fn the_list_of_mujoco_tasks_is_the_registrys() {
+fn the_mujoco_tasks_are_the_registrys_tasks_with_a_mujoco_model() {
     let opts = TaskOptions::default();
-    let simulated_by_mujoco: Vec<Task> = Task::all()
+    let simulated_by_mujoco: Vec<(Task, Morphology)> = Task::all()
         .filter(|&t| {
             TaskModel::build(t, morph::default_body(t), &opts)
                 .unwrap()
                 .mujoco()
                 .is_some()
         })
+        .map(|t| (t, morph::default_body(t)))
         .collect();
-    assert_eq!(
-        MUJOCO_TASKS.map(|(t, _)| t).to_vec(),
-        simulated_by_mujoco,
-        "add the new MuJoCo task to MUJOCO_TASKS"
-    );
-    for (task, m) in MUJOCO_TASKS {
-        assert_eq!(m, morph::default_body(task), "{task:?}");
+    assert_eq!(mujoco_tasks(), simulated_by_mujoco);
+    for t in [ANT, WALKER2D, HOPPER] {
+        assert!(mujoco_tasks().iter().any(|&(m, _)| m == t), "{t:?}");
     }
 }
 
@@ -152,7 +151,7 @@ fn compiled_models_match_gym_except_the_documented_differences() {
 #[test]
 fn every_global_cell_compiles_with_the_reference_masses() {
     let opts = TaskOptions::default();
-    for (task, _) in MUJOCO_TASKS {
+    for (task, _) in mujoco_tasks() {
         for p in GridSpec::new(task, GridPreset::Reference).global() {
             let model = TaskModel::build(task, p.morph, &opts)
                 .unwrap_or_else(|e| panic!("{task:?} {}: {e}", p.morph));
@@ -319,7 +318,7 @@ fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
 #[test]
 fn two_resets_give_identical_rollouts() {
     let opts = TaskOptions::default();
-    for (task, m) in MUJOCO_TASKS {
+    for (task, m) in mujoco_tasks() {
         let mut env = env_of(task, m, &opts);
         for reset in [Reset::Reference, Reset::Seeded(11)] {
             let (a, _) = rollout(&mut env, reset, 300, 5);
@@ -335,7 +334,7 @@ fn two_resets_give_identical_rollouts() {
 #[test]
 fn threads_sharing_one_model_match_sequential_runs() {
     let opts = TaskOptions::default();
-    for (task, m) in MUJOCO_TASKS {
+    for (task, m) in mujoco_tasks() {
         let model = TaskModel::build(task, m, &opts).unwrap();
         let run = |seed: u64| {
             let mut env = model.make_env().unwrap();
@@ -367,7 +366,7 @@ fn errors_say_what_went_wrong() {
         mujoco::MjError::EmptyXml
     );
     let opts = TaskOptions::default();
-    for (task, m) in MUJOCO_TASKS {
+    for (task, m) in mujoco_tasks() {
         let mut env = env_of(task, m, &opts);
         let mut obs = vec![0.0; env.obs_dim()];
         env.reset(Reset::Reference, &mut obs).unwrap();
@@ -477,7 +476,7 @@ fn models_are_shared_and_envs_move_between_threads() {
     // ... and it works: one model in use by two threads at once, and an episode whose env
     // moves to another thread half-way and back, give what this thread alone gives.
     let opts = TaskOptions::default();
-    for (task, m) in MUJOCO_TASKS {
+    for (task, m) in mujoco_tasks() {
         let model = TaskModel::build(task, m, &opts).unwrap();
         let (whole, _) = rollout(&mut model.make_env().unwrap(), Reset::Seeded(3), 400, 3);
         assert_eq!(whole.len(), 400 * (model.make_env().unwrap().obs_dim() + 1));

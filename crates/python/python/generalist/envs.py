@@ -11,7 +11,7 @@ from . import _draws, _native
 from ._options import Options, is_gymnasium, to_json
 
 #: The facts of every task, from the registry (name, title, Gymnasium id and step limit,
-#: body spaces with their parameters, network, episode length, threshold).
+#: body spaces with their parameters, network, episode length, threshold, xNES σ₀, simulator).
 TASKS: Dict[str, Dict[str, Any]] = {t["name"]: t for t in _native.tasks()}
 
 #: The Gymnasium id of each task: ``generalist/<Gymnasium's name>-v0``.
@@ -47,7 +47,7 @@ class GeneralistEnv(gymnasium.Env):
     """A generalist task on one body, as a Gymnasium env.
 
     Args:
-        task: ``cartpole``, ``biped``, ``ant``, ``walker2d`` or ``hopper``.
+        task: a task's name or alias (``generalist.tasks()`` lists the names).
         body: the body's parameters in ``space`` (``generalist.spaces(task)`` lists them);
             ``None`` is the task's default body.
         space: the body space, ``paper`` (the paper's two parameters) or a per-limb space.
