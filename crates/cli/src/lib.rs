@@ -1,28 +1,30 @@
-//! `generalist_cli`: the `generalist` command — argument parsing, progress display and calls
-//! into the `experiment` and `report` libraries, nothing more.
+//! `generalist_cli`: the `generalist` command — its command tree, calls into the libraries
+//! (`experiment`, `report`, `render`) and what it prints, nothing more. The flag sets that
+//! fill a library type, the rules about which flags combine and the progress display are the
+//! libraries' (`config::flags`, `experiment::flags`, `experiment::progress`), the same for
+//! every front end.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 #[macro_use]
 pub mod streams;
 mod args;
-mod progress;
 pub mod reference;
 
 use std::ffi::OsString;
-use std::path::Path;
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use experiment::evolve::{self, EvolveOptions, Outcome};
-use experiment::study::{self, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
+use experiment::evolve::{self, EvolveOptions};
+use experiment::flags::{PlanFlags, SlurmFlags, StatusFlags, StudyRunFlags};
+use experiment::progress::Display;
+use experiment::study::{self, StudyEvent, StudyRunOptions, Tally};
 use experiment::Interrupt;
-use morph::GridSpec;
+use morph::{BodySet, GridSpec};
 use registry::Task;
 
 use args::{Command, StudyCommand};
-use progress::{hms, Display};
 
 /// How a command ended: the library's rule ([`experiment::Ending`]), whose
 /// [`code`](experiment::Ending::code) is the exit status. A command that failed returns its
@@ -76,14 +78,7 @@ where
 {
     let cli = match args::Cli::try_parse_from(args) {
         Ok(cli) => cli,
-        Err(e) if e.use_stderr() => {
-            // clap's text starts with its own "error: "; the binary adds one.
-            let text = e.render().to_string();
-            let text = text.trim_end();
-            return Err(anyhow::Error::new(Usage(
-                text.strip_prefix("error: ").unwrap_or(text).to_string(),
-            )));
-        }
+        Err(e) if e.use_stderr() => return Err(usage("", &e)),
         Err(e) => {
             // --help and --version
             // A reader that closed early (`--help | head -1`) had what it wanted.
@@ -95,14 +90,7 @@ where
     };
     let ended = match cli.command {
         Command::Evolve(a) => evolve(*a, interrupt),
-        Command::Evaluate(a) => {
-            let selection = a.body_set.selection()?;
-            config::bodies::check_space(a.space.as_deref(), selection.as_ref())?;
-            match selection {
-                Some(sel) => evaluate_bodies(&a, &sel, &interrupt),
-                None => evaluate(&a.run_dir, &a.set, a.nearest, &a.run, &interrupt),
-            }
-        }
+        Command::Evaluate(a) => evaluate(a, &interrupt),
         Command::Spaces(a) => spaces(a).map(|()| Exit::Done),
         Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Done),
         Command::Grid(a) => grid(a).map(|()| Exit::Done),
@@ -123,6 +111,15 @@ where
         Err(e) if e.downcast_ref::<streams::Closed>().is_some() => Ok(Exit::Done),
         other => other,
     }
+}
+
+/// clap's error `e` as a [`Usage`] error, after `context`; clap's text starts with its own
+/// "error: ", which the binary adds.
+fn usage(context: &str, e: &clap::Error) -> anyhow::Error {
+    let text = e.render().to_string();
+    let text = text.trim_end();
+    let text = text.strip_prefix("error: ").unwrap_or(text);
+    anyhow::Error::new(Usage(format!("{context}{text}")))
 }
 
 fn secs(s: f64, flag: &str) -> Result<Duration> {
@@ -154,191 +151,57 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
         }
     });
     display.finish();
-    let out = a.out.display();
     let outcome = outcome?;
-    match &outcome {
-        Outcome::Done(s) => {
-            let unstable = if s.unstable_episodes > 0 {
-                format!(
-                    ", {} unstable episodes (scored −∞, see docs/fidelity.md)",
-                    s.unstable_episodes
-                )
-            } else {
-                String::new()
-            };
-            let stopped = s.stop.as_ref().map_or_else(String::new, |stop| {
-                format!("; stopped: {}", stop.describe())
-            });
-            noteln!(
-                "{out}: {} cluster(s), {} generations, {} episodes, {} env steps, generalist \
-                 mean reward {:.2}{unstable} ({:.1} s){stopped}",
-                s.clusters,
-                s.generations,
-                s.evaluations,
-                s.env_steps,
-                s.generalist_mean,
-                s.wall_s
-            );
-        }
-        Outcome::Paused { generation } => {
-            noteln!("{out}: stopped at generation {generation}; continue with --resume");
-        }
-        Outcome::Interrupted { generation, cause } => {
-            noteln!(
-                "{out}: stopped by {cause} at generation {generation}, checkpoint written; \
-                 continue with `generalist evolve --resume --out {out}`"
-            );
-        }
-    }
+    noteln!("{}", outcome.describe(&a.out));
     Ok(outcome.ending())
 }
 
-fn evaluate(
-    run: &Path,
-    sets: &[morph::SetKind],
-    nearest: experiment::score::NearestMetric,
-    flags: &args::RunFlags,
-    interrupt: &Interrupt,
-) -> Result<Exit> {
+fn evaluate(a: args::EvaluateArgs, interrupt: &Interrupt) -> Result<Exit> {
+    use experiment::score;
+    let selection = a.body_set.selection()?;
+    config::bodies::check_space(a.space.as_deref(), selection.as_ref())?;
+    let (run, flags) = (&a.run_dir, &a.run);
     let pool = experiment::pool(flags.threads)?;
     let display = Display::new(run.display().to_string(), flags.quiet, flags.log_every);
     let every =
         Duration::from_secs_f64(flags.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
-    let scores = pool.install(|| {
-        experiment::score::evaluate_with(run, sets, nearest, every, interrupt, &|p| {
-            display.evaluate(p)
-        })
-    });
-    display.finish();
-    let scores = scores?;
-    let done = scores.len();
-    for s in scores {
-        let unstable: usize = s.unstable.iter().sum();
-        noteln!(
-            "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
-            run.display(),
-            s.set,
-            if s.provisional {
-                " (provisional ensemble: the run is not finished; written to eval/provisional/)"
-            } else {
-                ""
-            },
-            s.morphologies,
-            s.nearest_mean,
-            if unstable > 0 {
-                format!(", unstable episodes per controller {:?}", s.unstable)
-            } else {
-                String::new()
+    let show = |p| display.evaluate(p);
+    let (space, name) = (a.space.as_deref(), a.name.as_deref());
+    let said = pool.install(|| -> Result<_, experiment::Error> {
+        Ok(match &selection {
+            Some(sel) => {
+                let s = score::evaluate_selection(run, sel, space, name, every, interrupt, &show)?;
+                (vec![s.describe(run)], s.score.is_some())
             }
-        );
-    }
-    if done < sets.len() {
-        let left: Vec<String> = sets[done..].iter().map(|s| s.to_string()).collect();
-        noteln!(
-            "{}: interrupted before the {} set(s) were scored; the sets above are written, \
-             score the rest with `--set` again",
-            run.display(),
-            left.join(", ")
-        );
-        return Ok(Exit::Resume);
-    }
-    Ok(Exit::Done)
-}
-
-fn evaluate_bodies(
-    a: &args::EvaluateArgs,
-    sel: &morph::Selection,
-    interrupt: &Interrupt,
-) -> Result<Exit> {
-    let run = &a.run_dir;
-    let pool = experiment::pool(a.run.threads)?;
-    let display = Display::new(run.display().to_string(), a.run.quiet, a.run.log_every);
-    let every =
-        Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)).min(Duration::from_secs(1));
-    let scored = pool.install(|| {
-        let (space, name) = (a.space.as_deref(), a.name.as_deref());
-        experiment::score::evaluate_selection(run, sel, space, name, every, interrupt, &|p| {
-            display.evaluate(p)
+            None => {
+                let scores = score::evaluate_with(run, &a.set, a.nearest, every, interrupt, &show)?;
+                score::describe_sets(run, &a.set, &scores)
+            }
         })
     });
     display.finish();
-    let experiment::score::ScoredBodies { set, name, score } = scored?;
-    let Some(s) = score else {
-        noteln!(
-            "{}: interrupted before the body set {name} was scored; nothing written, score it again",
-            run.display()
-        );
-        return Ok(Exit::Resume);
-    };
-    let unstable: usize = s.unstable.iter().sum();
-    noteln!(
-        "{}: {} ({} bodies of space `{}`, {}){}, mean nearest score {:.2}{}",
-        run.display(),
-        s.set,
-        s.morphologies,
-        set.space_info().name,
-        set.source,
-        if s.provisional {
-            " (provisional ensemble: written to eval/provisional/)"
-        } else {
-            ""
-        },
-        s.nearest_mean,
-        if unstable > 0 {
-            format!(", unstable episodes per controller {:?}", s.unstable)
-        } else {
-            String::new()
-        }
-    );
-    Ok(Exit::Done)
+    let (lines, complete) = said?;
+    for line in lines {
+        noteln!("{line}");
+    }
+    Ok(if complete { Exit::Done } else { Exit::Resume })
 }
 
 fn spaces(a: args::SpacesArgs) -> Result<()> {
-    let tasks: Vec<Task> = match a.task {
-        Some(t) => vec![t],
-        None => registry::Task::all().collect(),
-    };
-    for t in tasks {
-        for s in t.info().spaces {
-            outln!(
-                "{t} {}: {} ({} parameters)",
-                s.name,
-                s.about,
-                s.params.len()
-            )?;
-            for p in s.params {
-                outln!(
-                    "    {:<30} {} default {}, range [{}, {}], span [{}, {}]: {}",
-                    p.column,
-                    p.unit,
-                    p.default,
-                    p.range[0],
-                    p.range[1],
-                    p.span[0],
-                    p.span[1],
-                    p.maps
-                )?;
-            }
-        }
+    for t in a.task.map_or_else(|| Task::all().collect(), |t| vec![t]) {
+        outp!("{}", t.spaces_listing())?;
     }
     Ok(())
 }
 
-/// The controller of `--controller FILE` or `--zero`, and the task options it runs under
-/// (its run's, when the file is in a run directory).
+/// The controller of `--controller FILE` or `--zero`, and the task options it runs under.
 fn controller_arg(
     task: Task,
     e: &args::EpisodeFlags,
 ) -> Result<(experiment::rollout::Controller, tasks::TaskOptions)> {
-    use experiment::rollout::{options_for, Controller};
-    match (&e.controller, e.zero) {
-        (Some(path), false) => Ok((Controller::load(path, task)?, options_for(path)?)),
-        (None, true) => Ok((
-            Controller::zero(task, e.network),
-            tasks::TaskOptions::default(),
-        )),
-        _ => bail!("give exactly one of --controller FILE or --zero"),
-    }
+    let file = e.controller.as_deref();
+    let chosen = experiment::rollout::Controller::chosen(task, file, e.zero, e.network);
+    Ok(chosen?)
 }
 
 fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
@@ -352,38 +215,9 @@ fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
         reset: a.episode.reset,
         max_steps,
     };
-    let run = |trace: Option<&mut dyn std::io::Write>| {
-        experiment::rollout::rollout(&req, trace, interrupt)
-    };
     let ep = match &a.trace {
-        None => run(None)?,
-        Some(path) => {
-            // Streamed into a temporary file beside the trace, renamed into place when the
-            // episode has ended; removed if it fails.
-            let tmp = path.with_file_name(format!(
-                ".{}.partial",
-                path.file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            ));
-            let file = std::fs::File::create(&tmp)
-                .with_context(|| format!("cannot create {}", tmp.display()))?;
-            let mut w = std::io::BufWriter::new(file);
-            let written = run(Some(&mut w))
-                .map_err(anyhow::Error::from)
-                .and_then(|ep| {
-                    use std::io::Write as _;
-                    w.flush()
-                        .with_context(|| format!("cannot write {}", tmp.display()))?;
-                    std::fs::rename(&tmp, path)
-                        .with_context(|| format!("cannot write {}", path.display()))?;
-                    Ok(ep)
-                });
-            if written.is_err() {
-                let _ = std::fs::remove_file(&tmp);
-            }
-            written?
-        }
+        None => experiment::rollout::rollout(&req, None, interrupt)?,
+        Some(path) => experiment::rollout::rollout_to_file(&req, path, interrupt)?,
     };
     outln!(
         "return {} over {} steps ({})",
@@ -441,21 +275,23 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
             skybox: true,
         };
     }
-    let (target, mut sink): (&Path, Box<dyn render::encode::FrameSink>) = match (&a.out, &a.frames)
-    {
-        (Some(out), None) => {
-            if render::encode::VideoFormat::from_path(out)? == render::encode::VideoFormat::Frames {
-                bail!(
+    let (target, mut sink): (&std::path::Path, Box<dyn render::encode::FrameSink>) =
+        match (&a.out, &a.frames) {
+            (Some(out), None) => {
+                if render::encode::VideoFormat::from_path(out)?
+                    == render::encode::VideoFormat::Frames
+                {
+                    bail!(
                     "--out {}: give a file ending in .gif, .png, .mp4 or .webm; for a directory \
                      of frames use --frames DIR",
                     out.display()
                 );
+                }
+                (out, render::encode::sink_for_path(out)?)
             }
-            (out, render::encode::sink_for_path(out)?)
-        }
-        (None, Some(dir)) => (dir, Box::new(render::encode::FramesDir::new(dir))),
-        _ => bail!("give exactly one of --out FILE or --frames DIR"),
-    };
+            (None, Some(dir)) => (dir, Box::new(render::encode::FramesDir::new(dir))),
+            _ => bail!("give exactly one of --out FILE or --frames DIR"),
+        };
     let s = render::render_to(
         &req,
         &controller.mlp,
@@ -482,28 +318,11 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
 }
 
 fn grid(a: args::GridArgs) -> Result<()> {
-    if let Some(sel) = a.body_set.selection()? {
-        let set = morph::BodySet::select(a.task, &a.space, &sel)?;
-        let cols: Vec<String> = set
-            .space_info()
-            .params
-            .iter()
-            .map(|p| p.column_with_unit())
-            .collect();
-        outln!("{},{}", morph::bodies::INDEX_COLUMN, cols.join(","))?;
-        for (k, b) in set.bodies.iter().enumerate() {
-            let v: Vec<String> = b.values().iter().map(f64::to_string).collect();
-            outln!("{k},{}", v.join(","))?;
-        }
-        return Ok(());
-    }
-    let grid = GridSpec::new(a.task, a.grid);
-    let [n1, n2] = a.task.info().params();
-    outln!("i,j,{},{}", n1.column_with_unit(), n2.column_with_unit())?;
-    for p in grid.set(a.set, a.set_size)? {
-        outln!("{},{},{},{}", p.i, p.j, p.morph[0], p.morph[1])?;
-    }
-    Ok(())
+    let csv = match a.body_set.selection()? {
+        Some(sel) => BodySet::select(a.task, &a.space, &sel)?.to_indexed_csv(),
+        None => GridSpec::new(a.task, a.grid).set_csv(a.set, a.set_size)?,
+    };
+    outp!("{csv}")
 }
 
 fn report(a: args::ReportArgs) -> Result<()> {
@@ -575,57 +394,10 @@ fn report(a: args::ReportArgs) -> Result<()> {
     Ok(())
 }
 
-fn plan(a: args::PlanArgs) -> Result<()> {
-    let extra = config::flags::parse_extra(&a.extra).map_err(|e| {
-        let text = e.render().to_string();
-        let text = text.trim_end();
-        anyhow::Error::new(Usage(format!(
-            "in the extra evolve flags after `--`: {}",
-            text.strip_prefix("error: ").unwrap_or(text)
-        )))
-    })?;
-    let (mut overrides, seed) = study::extra_flags(a.task, extra)?;
-    overrides.bodies = a.body_set.source(&a.space)?;
-    let evaluate = a
-        .evaluate
-        .as_deref()
-        .map(study::sets_to_score)
-        .transpose()?;
-    let eval_bodies = a
-        .eval_bodies
-        .iter()
-        .map(|b| {
-            (
-                b.name.clone(),
-                b.space.clone().unwrap_or_else(|| a.space.clone()),
-                b.selection.clone(),
-            )
-        })
-        .collect();
-    let dir = a.out.clone().unwrap_or_else(|| {
-        study::default_dir(a.task, a.budget, a.variant.map(|v| v.name()), &a.extra)
-    });
-    let spec = study::PlanSpec {
-        evaluate,
-        eval_bodies,
-        budget: a.budget,
-        runs: a.runs,
-        generations: a.generations,
-        sizes: a.sizes,
-        algo: a.algo,
-        schedule: a.schedule,
-        flat: a.flat,
-        compare_evaluations: a.compare_evaluations,
-        schedule_generations: a.schedule_generations,
-        schedule_fixed_budget: a.schedule_fixed_budget,
-        compare_threshold_stop: a.compare_threshold_stop,
-        only: a.only,
-        overrides,
-        variant: a.variant,
-        config_file: a.config_file,
-        // `-- --seed S` is the seed of each group's first run (the others S + 1, S + 2, …).
-        first_seed: seed.unwrap_or(study::FIRST_SEED),
-    };
+fn plan(a: PlanFlags) -> Result<()> {
+    let extra = config::flags::parse_extra(&a.extra)
+        .map_err(|e| usage("in the extra evolve flags after `--`: ", &e))?;
+    let (dir, spec) = a.spec(extra)?;
     if a.dry_run {
         let plan = study::plan(&spec)?;
         outp!("{}", study::describe_groups(&plan))?;
@@ -656,13 +428,7 @@ fn plan(a: args::PlanArgs) -> Result<()> {
     Ok(())
 }
 
-fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
-    let select = match (a.index, a.shard, a.all) {
-        (Some(i), None, false) => Select::Index(i),
-        (None, Some(shard), false) => shard,
-        (None, None, true) => Select::All,
-        _ => bail!("give exactly one of --index I, --shard I/N or --all"),
-    };
+fn study_run(a: StudyRunFlags, interrupt: Interrupt) -> Result<Exit> {
     let opts = StudyRunOptions {
         parallel: a.parallel,
         threads: a.run.threads,
@@ -674,218 +440,39 @@ fn study_run(a: args::StudyRunArgs, interrupt: Interrupt) -> Result<Exit> {
         },
         progress_every: Duration::from_secs_f64(a.run.log_every.clamp(0.1, 1e6)),
     };
-    let quiet = a.run.quiet;
-    let shown = |i: usize| format!("[{i}]");
-    let show = |e: StudyEvent<'_>| match e {
-        StudyEvent::RunStarted { index, dir, group } if !quiet => {
-            noteln!("{} {group}: {}", shown(index), dir.display())
+    let select = a.select()?;
+    let show = |e: StudyEvent<'_>| {
+        if let Some(line) = e.describe(a.run.quiet) {
+            noteln!("{line}");
         }
-        StudyEvent::RunEnded {
-            index,
-            result,
-            stop,
-        } => match stop {
-            Some(stop) if matches!(result, RunResult::Completed) => {
-                noteln!("{} {result}: stopped: {}", shown(index), stop.describe())
-            }
-            _ => noteln!("{} {result}", shown(index)),
-        },
-        _ => {}
     };
     let results = study::run_study(&a.dir, select, &opts, &show)?;
     let tally = Tally::of(&results);
     noteln!("{}: {tally}", a.dir.display());
-    match tally.ending() {
-        Exit::Failed => {
-            let (k, e) = results
-                .iter()
-                .find_map(|(k, r)| match r {
-                    RunResult::Failed(e) => Some((k, e.as_str())),
-                    _ => None,
-                })
-                .unwrap_or((&0, "?"));
-            bail!(
-                "{} runs failed (first: run {k}: {e}); run the same command again to retry them",
-                tally.failed
-            )
-        }
-        ending => Ok(ending),
+    match tally.failure(&results) {
+        Some(failed) => bail!("{failed}"),
+        None => Ok(tally.ending()),
     }
 }
 
-fn status(a: args::StatusArgs) -> Result<()> {
+fn status(a: StatusFlags) -> Result<()> {
     let parallel = a
         .parallel
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let s = study::status(&a.dir, parallel)?;
-    let (done, running, pending, failed) = s.counts();
-    outln!(
-        "{}: {} runs of {}: {done} done, {running} running, {pending} pending, {failed} failed",
-        a.dir.display(),
-        s.runs.len(),
-        s.task
-    )?;
-    for g in &s.groups {
-        // A group whose runs are another group's counts that group's runs.
-        let label = g.same_runs_as.as_deref().unwrap_or(&g.group);
-        let done = s
-            .runs
-            .iter()
-            .filter(|(n, st)| n == label && matches!(st, study::RunState::Done { .. }))
-            .count();
-        outln!(
-            "  {done:>3}/{:<3} {} [{}]: {}",
-            g.runs,
-            g.group,
-            g.comparison,
-            g.budget_line()
-        )?;
-    }
-    for (k, (group, state)) in s.runs.iter().enumerate() {
-        if let study::RunState::Failed { message } = state {
-            outln!("  run {k} ({group}) failed: {message}")?;
-        }
-    }
-    match s.eta {
-        Some(eta) => outln!("ETA ≈ {} with {parallel} runs at a time", hms(eta))?,
-        None => outln!("ETA: unknown until a run has finished")?,
-    }
+    outln!("{}", s.describe(&a.dir, parallel))?;
     if a.runs {
-        run_tables(&study::run_summaries(&a.dir)?)?;
+        outln!("{}", study::run_tables(&study::run_summaries(&a.dir)?))?;
     }
     Ok(())
 }
 
-/// `study status --runs`: one table per group, a row per run, then the medians.
-fn run_tables(runs: &[study::RunSummary]) -> Result<()> {
-    let Some(first) = runs.first() else {
-        return Ok(outln!("\nno run has a manifest yet")?);
-    };
-    let sets: Vec<morph::SetKind> = first.sets.iter().map(|s| s.0).collect();
-    let bodies: Vec<&str> = first.bodies.iter().map(|b| b.0.as_str()).collect();
-    let mut names: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    names.extend(bodies.iter().map(|b| format!("bodies-{b}")));
-    outln!(
-        "\nmean rewards (the paper plots fitness = −reward); on M: each learning cell by the \
-         controller owning it; {}: the `nearest` score",
-        names.join("/")
-    )?;
-    let mut groups: Vec<&str> = runs.iter().map(|r| r.group.as_str()).collect();
-    groups.dedup();
-    for group in groups {
-        let rows: Vec<&study::RunSummary> = runs.iter().filter(|r| r.group == group).collect();
-        outln!("\n{group}")?;
-        let mut head = format!(
-            "{:>5} {:>6} {:>9} {:>9} {:>11} {:>10}",
-            "run", "seed", "clusters", "gens", "episodes", "on M"
-        );
-        for s in &names {
-            head.push_str(&format!(" {s:>10}"));
-        }
-        outln!("{head}")?;
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 4 + names.len()];
-        for r in &rows {
-            let mut vals = vec![
-                r.clusters.map_or(f64::NAN, |v| v as f64),
-                r.generations.map_or(f64::NAN, |v| v as f64),
-                r.episodes.map_or(f64::NAN, |v| v as f64),
-                r.on_learning_set.unwrap_or(f64::NAN),
-            ];
-            vals.extend(sets.iter().map(|s| r.set_mean(*s).unwrap_or(f64::NAN)));
-            vals.extend(bodies.iter().map(|b| {
-                r.bodies
-                    .iter()
-                    .find(|x| x.0 == *b)
-                    .and_then(|x| x.1)
-                    .unwrap_or(f64::NAN)
-            }));
-            outln!(
-                "{}",
-                table_row(&r.index.to_string(), &r.seed.to_string(), &vals)
-            )?;
-            for (c, v) in cols.iter_mut().zip(vals) {
-                c.push(v);
-            }
-        }
-        let med: Vec<f64> = cols
-            .iter()
-            .map(|c| study::median(c).unwrap_or(f64::NAN))
-            .collect();
-        outln!("{}", table_row("med", "", &med))?;
-    }
-    Ok(())
-}
-
-fn table_row(run: &str, seed: &str, v: &[f64]) -> String {
-    let mut line = format!("{run:>5} {seed:>6} {:>9} {:>9} {:>11}", v[0], v[1], v[2]);
-    for x in &v[3..] {
-        line.push_str(&format!(" {x:>10.2}"));
-    }
-    line
-}
-
-fn study_slurm(a: args::SlurmArgs) -> Result<()> {
+fn study_slurm(a: SlurmFlags) -> Result<()> {
     use experiment::slurm;
-    let binary = match a.binary {
-        Some(b) => b,
-        None => std::env::current_exe()
-            .and_then(std::fs::canonicalize)
-            .context("cannot find this executable's path: give --binary")?,
-    };
-    let opts = slurm::SlurmOptions {
-        partition: a.partition,
-        time: a.time,
-        cpus_per_task: a.cpus_per_task,
-        max_parallel: a.max_parallel,
-        account: a.account,
-        mem: a.mem,
-        runs_per_task: a.runs_per_task,
-        binary,
-        sbatch_args: a.sbatch_arg,
-        report_sbatch_args: a.report_sbatch_arg,
-        setup: a.setup,
-        report_time: a.report_time,
-        report_mem: a.report_mem,
-    };
+    let opts = a.options()?;
     let scripts = slurm::write_scripts(&a.dir, &opts)?;
-    let logs = a.dir.join(slurm::SLURM_DIR).join("logs");
-    let left = scripts.runs - scripts.done;
-    if left == 0 {
-        noteln!(
-            "{}: all {} runs are already done: no job array, only the report job; logs in {}",
-            a.dir.display(),
-            scripts.runs,
-            logs.display()
-        );
-    } else {
-        let per = if opts.runs_per_task == 1 {
-            String::new()
-        } else {
-            format!(" of up to {} runs", opts.runs_per_task)
-        };
-        let verb = if a.submit { "submitting" } else { "writing" };
-        let done = if scripts.done == 0 {
-            format!("{} runs", scripts.runs)
-        } else {
-            format!(
-                "{} of {} runs already done; {verb} {left}",
-                scripts.done, scripts.runs
-            )
-        };
-        noteln!(
-            "{}: {done} as {} array task(s){per} in {} job array(s), then the report; logs in {}",
-            a.dir.display(),
-            scripts.tasks,
-            scripts.arrays.len(),
-            logs.display()
-        );
-    }
-    if scripts.running > 0 {
-        noteln!(
-            "warning: {} runs are running now (a job of an earlier submission?): their new tasks \
-             will find them busy and end; `squeue -u $USER` shows what is queued",
-            scripts.running
-        );
+    for line in scripts.summary(&a.dir, opts.runs_per_task, a.submit) {
+        noteln!("{line}");
     }
     if !a.submit {
         noteln!("submit with --submit, or by hand:\n{}", scripts.commands());

@@ -237,6 +237,44 @@ impl Outcome {
             Outcome::Done(_) | Outcome::Paused { .. } => crate::Ending::Done,
         }
     }
+
+    /// How `generalist evolve` reports it for the run in `out`: what the run did, or how to
+    /// continue it.
+    pub fn describe(&self, out: &Path) -> String {
+        let out = out.display();
+        match self {
+            Outcome::Done(s) => {
+                let unstable = if s.unstable_episodes > 0 {
+                    format!(
+                        ", {} unstable episodes (scored −∞, see docs/fidelity.md)",
+                        s.unstable_episodes
+                    )
+                } else {
+                    String::new()
+                };
+                let stopped = s.stop.as_ref().map_or_else(String::new, |stop| {
+                    format!("; stopped: {}", stop.describe())
+                });
+                format!(
+                    "{out}: {} cluster(s), {} generations, {} episodes, {} env steps, generalist \
+                     mean reward {:.2}{unstable} ({:.1} s){stopped}",
+                    s.clusters,
+                    s.generations,
+                    s.evaluations,
+                    s.env_steps,
+                    s.generalist_mean,
+                    s.wall_s
+                )
+            }
+            Outcome::Paused { generation } => {
+                format!("{out}: stopped at generation {generation}; continue with --resume")
+            }
+            Outcome::Interrupted { generation, cause } => format!(
+                "{out}: stopped by {cause} at generation {generation}, checkpoint written; \
+                 continue with `generalist evolve --resume --out {out}`"
+            ),
+        }
+    }
 }
 
 /// The counters a checkpoint carries besides the optimiser state.

@@ -31,7 +31,11 @@ pub mod config {
 mod error;
 pub mod evaluator;
 pub mod evolve;
+#[cfg(feature = "clap")]
+pub mod flags;
 mod lock;
+#[cfg(feature = "progress")]
+pub mod progress;
 pub mod rollout;
 pub mod run_dir;
 pub mod score;

@@ -43,6 +43,29 @@ impl Controller {
         })
     }
 
+    /// The controller an episode runs, as `rollout` and `render` name it: the saved one in
+    /// `file` with the task options of its run (see [`options_for`]), or with `zero` the
+    /// all-zero network of `variant` under the default options.
+    ///
+    /// # Errors
+    /// Both or neither given; as [`load`](Self::load) and [`options_for`].
+    pub fn chosen(
+        task: Task,
+        file: Option<&Path>,
+        zero: bool,
+        variant: NetworkVariant,
+    ) -> Result<(Self, TaskOptions), Error> {
+        match (file, zero) {
+            (Some(path), false) => Ok((Self::load(path, task)?, options_for(path)?)),
+            (None, true) => Ok((Self::zero(task, variant), TaskOptions::default())),
+            _ => Err(Error::Config {
+                origin: "the episode".into(),
+                message: "runs one controller: give exactly one of --controller FILE or --zero"
+                    .into(),
+            }),
+        }
+    }
+
     /// The all-zero network of `task`.
     pub fn zero(task: Task, variant: NetworkVariant) -> Self {
         let mlp = Mlp::new(task.info().network, variant);
@@ -195,6 +218,40 @@ pub fn rollout(
         return stopped();
     }
     Ok(episode)
+}
+
+/// [`rollout`] with its trace streamed into the file `path`: into a temporary file beside
+/// it, renamed into place when the episode has ended, removed if it fails (a trace is never
+/// left half written).
+///
+/// # Errors
+/// As [`rollout`]; a file that cannot be created, written or renamed.
+pub fn rollout_to_file(
+    req: &RolloutRequest<'_>,
+    path: &Path,
+    interrupt: &crate::Interrupt,
+) -> Result<Episode, Error> {
+    let tmp = path.with_file_name(format!(
+        ".{}.partial",
+        path.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    ));
+    let file = std::fs::File::create(&tmp)
+        .map_err(|e| Error::io(format!("cannot create {}", tmp.display()), e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let written = rollout(req, Some(&mut w), interrupt).and_then(|ep| {
+        use std::io::Write as _;
+        w.flush()
+            .map_err(|e| Error::io(format!("cannot write {}", tmp.display()), e))?;
+        std::fs::rename(&tmp, path)
+            .map_err(|e| Error::io(format!("cannot write {}", path.display()), e))?;
+        Ok(ep)
+    });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// The text description of `body` (MJCF for the MuJoCo tasks) under the default options.

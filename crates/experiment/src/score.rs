@@ -58,6 +58,51 @@ pub struct SetScore {
     pub provisional: bool,
 }
 
+impl SetScore {
+    /// How `generalist evaluate` reports the scoring of a named set of the run in `run`.
+    pub fn describe(&self, run: &Path) -> String {
+        format!(
+            "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
+            run.display(),
+            self.set,
+            if self.provisional {
+                " (provisional ensemble: the run is not finished; written to eval/provisional/)"
+            } else {
+                ""
+            },
+            self.morphologies,
+            self.nearest_mean,
+            self.unstable_note()
+        )
+    }
+
+    fn unstable_note(&self) -> String {
+        if self.unstable.iter().sum::<usize>() > 0 {
+            format!(", unstable episodes per controller {:?}", self.unstable)
+        } else {
+            String::new()
+        }
+    }
+}
+
+/// What `generalist evaluate` says of the named sets `asked` of the run in `run` once
+/// `scores` are in (the sets scored, in order): a line a set, then, when the interrupt stopped
+/// the scoring first, the sets left; and whether every set was scored.
+pub fn describe_sets(run: &Path, asked: &[SetKind], scores: &[SetScore]) -> (Vec<String>, bool) {
+    let mut lines: Vec<String> = scores.iter().map(|s| s.describe(run)).collect();
+    let done = scores.len();
+    if done < asked.len() {
+        let left: Vec<String> = asked[done..].iter().map(|s| s.to_string()).collect();
+        lines.push(format!(
+            "{}: interrupted before the {} set(s) were scored; the sets above are written, \
+             score the rest with `--set` again",
+            run.display(),
+            left.join(", ")
+        ));
+    }
+    (lines, done >= asked.len())
+}
+
 /// Progress of a scoring: episodes done and in all.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EvalProgress {
@@ -172,6 +217,36 @@ pub struct ScoredBodies {
     pub name: String,
     /// What scoring it measured.
     pub score: Option<SetScore>,
+}
+
+impl ScoredBodies {
+    /// How `generalist evaluate --bodies/--lattice/--sample` reports it for the run in `run`:
+    /// the set and its score, or that it was interrupted before it was scored.
+    pub fn describe(&self, run: &Path) -> String {
+        let Some(s) = &self.score else {
+            return format!(
+                "{}: interrupted before the body set {} was scored; nothing written, score it \
+                 again",
+                run.display(),
+                self.name
+            );
+        };
+        format!(
+            "{}: {} ({} bodies of space `{}`, {}){}, mean nearest score {:.2}{}",
+            run.display(),
+            s.set,
+            s.morphologies,
+            self.set.space_info().name,
+            self.set.source,
+            if s.provisional {
+                " (provisional ensemble: written to eval/provisional/)"
+            } else {
+                ""
+            },
+            s.nearest_mean,
+            s.unstable_note()
+        )
+    }
 }
 
 /// Score the run in `run` on a body set as a front end names it (`generalist evaluate RUN

@@ -241,6 +241,56 @@ impl Scripts {
     }
 }
 
+impl Scripts {
+    /// What `generalist study slurm DIR` says of the scripts it wrote for the study in `dir`
+    /// (logs in `DIR/slurm/logs`), `runs_per_task` runs a task, about to be submitted or not:
+    /// what the arrays hold, then a warning when runs are running now.
+    pub fn summary(&self, dir: &Path, runs_per_task: usize, submit: bool) -> Vec<String> {
+        let logs = dir.join(SLURM_DIR).join("logs");
+        let left = self.runs - self.done;
+        let mut lines = Vec::new();
+        if left == 0 {
+            lines.push(format!(
+                "{}: all {} runs are already done: no job array, only the report job; logs in {}",
+                dir.display(),
+                self.runs,
+                logs.display()
+            ));
+        } else {
+            let per = if runs_per_task == 1 {
+                String::new()
+            } else {
+                format!(" of up to {runs_per_task} runs")
+            };
+            let verb = if submit { "submitting" } else { "writing" };
+            let done = if self.done == 0 {
+                format!("{} runs", self.runs)
+            } else {
+                format!(
+                    "{} of {} runs already done; {verb} {left}",
+                    self.done, self.runs
+                )
+            };
+            lines.push(format!(
+                "{}: {done} as {} array task(s){per} in {} job array(s), then the report; logs \
+                 in {}",
+                dir.display(),
+                self.tasks,
+                self.arrays.len(),
+                logs.display()
+            ));
+        }
+        if self.running > 0 {
+            lines.push(format!(
+                "warning: {} runs are running now (a job of an earlier submission?): their new \
+                 tasks will find them busy and end; `squeue -u $USER` shows what is queued",
+                self.running
+            ));
+        }
+        lines
+    }
+}
+
 /// Job ids of a submission.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Submitted {

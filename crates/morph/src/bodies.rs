@@ -712,6 +712,22 @@ impl BodySet {
         }
         out
     }
+
+    /// The set as `generalist grid --bodies/--lattice/--sample` lists it: [`to_csv`]'s, each
+    /// row led by its number in an [`INDEX_COLUMN`] column (a body file may hold it).
+    ///
+    /// [`to_csv`]: Self::to_csv
+    pub fn to_indexed_csv(&self) -> String {
+        let mut out = format!("{INDEX_COLUMN},");
+        for (k, line) in self.to_csv().lines().enumerate() {
+            if k > 0 {
+                out.push_str(&format!("{},", k - 1));
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+        out
+    }
 }
 
 /// The parameters of `space` in the order `names` gives them (outermost first).

@@ -209,6 +209,20 @@ impl GridSpec {
         }
     }
 
+    /// The set `kind` (for learning-set size `size`) as `generalist grid` lists it: a CSV of
+    /// each cell's indices `i,j` and its two parameters, their units in the header.
+    ///
+    /// # Errors
+    /// As [`set`](Self::set).
+    pub fn set_csv(&self, kind: SetKind, size: usize) -> Result<String, Error> {
+        let [n1, n2] = self.task.info().params();
+        let mut out = format!("i,j,{},{}\n", n1.column_with_unit(), n2.column_with_unit());
+        for p in self.set(kind, size)? {
+            out.push_str(&format!("{},{},{},{}\n", p.i, p.j, p.morph[0], p.morph[1]));
+        }
+        Ok(out)
+    }
+
     fn block(&self, is: std::ops::Range<usize>, js: std::ops::Range<usize>) -> Vec<GridPoint> {
         is.flat_map(|i| js.clone().map(move |j| (i, j)))
             .map(|(i, j)| self.point(i, j))

@@ -925,6 +925,35 @@ impl Task {
             .find(|t| t.name() == lower || t.info().aliases.contains(&lower.as_str()))
             .ok_or_else(|| Error::UnknownTask(s.to_string()))
     }
+
+    /// The task's body spaces as `generalist spaces` lists them: a line per space (its name,
+    /// what it varies, how many parameters), then an indented line per parameter (its column,
+    /// unit, default, accepted range, the paper's span and what it sets in the model).
+    pub fn spaces_listing(self) -> String {
+        let mut out = String::new();
+        for s in self.info().spaces {
+            out.push_str(&format!(
+                "{self} {}: {} ({} parameters)\n",
+                s.name,
+                s.about,
+                s.params.len()
+            ));
+            for p in s.params {
+                out.push_str(&format!(
+                    "    {:<30} {} default {}, range [{}, {}], span [{}, {}]: {}\n",
+                    p.column,
+                    p.unit,
+                    p.default,
+                    p.range[0],
+                    p.range[1],
+                    p.span[0],
+                    p.span[1],
+                    p.maps
+                ));
+            }
+        }
+        out
+    }
 }
 
 impl fmt::Debug for Task {

@@ -27,4 +27,6 @@ pub use plan::{
     Variant, FIRST_SEED, MAX_RUNS, PAPER_GENERATIONS, PAPER_SIZES, STUDY_SETS,
 };
 pub use run::{ensure_run, run_study, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
-pub use status::{median, run_state, run_summaries, status, RunState, RunSummary, StudyStatus};
+pub use status::{
+    hms, median, run_state, run_summaries, run_tables, status, RunState, RunSummary, StudyStatus,
+};

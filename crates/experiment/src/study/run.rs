@@ -64,6 +64,25 @@ fn shard_ok(i: usize, n: usize) -> Result<(), String> {
     Ok(())
 }
 
+impl Select {
+    /// The runs `study run` is told to run: exactly one of `--index I`, `--shard I/N` or
+    /// `--all`.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for none of them, or more than one.
+    pub fn of_flags(index: Option<usize>, shard: Option<Select>, all: bool) -> Result<Self, Error> {
+        match (index, shard, all) {
+            (Some(i), None, false) => Ok(Select::Index(i)),
+            (None, Some(shard), false) => Ok(shard),
+            (None, None, true) => Ok(Select::All),
+            _ => Err(Error::Config {
+                origin: "study run".into(),
+                message: "takes exactly one of --index I, --shard I/N or --all".into(),
+            }),
+        }
+    }
+}
+
 /// A shard `I/N` as typed on the command line (`--shard 1/4`), counted from 1.
 impl std::str::FromStr for Select {
     type Err = String;
@@ -126,6 +145,27 @@ impl Tally {
         } else {
             crate::Ending::Done
         }
+    }
+}
+
+impl Tally {
+    /// What `study run` says when runs of `results` failed (how many, the first one's error,
+    /// how to retry); `None` when none did.
+    pub fn failure(&self, results: &[(usize, RunResult)]) -> Option<String> {
+        if self.failed == 0 {
+            return None;
+        }
+        let (k, e) = results
+            .iter()
+            .find_map(|(k, r)| match r {
+                RunResult::Failed(e) => Some((k, e.as_str())),
+                _ => None,
+            })
+            .unwrap_or((&0, "?"));
+        Some(format!(
+            "{} runs failed (first: run {k}: {e}); run the same command again to retry them",
+            self.failed
+        ))
     }
 }
 
@@ -228,6 +268,29 @@ pub enum StudyEvent<'a> {
         /// Why its evolution stopped, for a run that is done (from its manifest).
         stop: Option<runfmt::RunStop>,
     },
+}
+
+impl StudyEvent<'_> {
+    /// The line `study run` prints for the event, if any: a run starting (unless `quiet`) or
+    /// ending (how, and why a finished run stopped).
+    pub fn describe(&self, quiet: bool) -> Option<String> {
+        match self {
+            StudyEvent::RunStarted { index, dir, group } if !quiet => {
+                Some(format!("[{index}] {group}: {}", dir.display()))
+            }
+            StudyEvent::RunEnded {
+                index,
+                result,
+                stop,
+            } => Some(match stop {
+                Some(stop) if matches!(result, RunResult::Completed) => {
+                    format!("[{index}] {result}: stopped: {}", stop.describe())
+                }
+                _ => format!("[{index}] {result}"),
+            }),
+            _ => None,
+        }
+    }
 }
 
 /// Make run `index` of `plan` (in study directory `dir`) evolved and scored on its named sets

@@ -411,6 +411,120 @@ pub fn median(values: &[f64]) -> Option<f64> {
     })
 }
 
+/// `1h02m03s`, `4m05s`, `6s`.
+pub fn hms(d: Duration) -> String {
+    let s = d.as_secs();
+    match (s / 3600, s / 60 % 60, s % 60) {
+        (0, 0, s) => format!("{s}s"),
+        (0, m, s) => format!("{m}m{s:02}s"),
+        (h, m, s) => format!("{h}h{m:02}m{s:02}s"),
+    }
+}
+
+impl StudyStatus {
+    /// The status as `generalist study status DIR` prints it: the counts, a line per group
+    /// (its finished runs and budget), the failed runs, and the ETA with `parallel` runs at a
+    /// time; one line each, no trailing newline.
+    pub fn describe(&self, dir: &Path, parallel: usize) -> String {
+        let (done, running, pending, failed) = self.counts();
+        let mut lines = vec![format!(
+            "{}: {} runs of {}: {done} done, {running} running, {pending} pending, {failed} failed",
+            dir.display(),
+            self.runs.len(),
+            self.task
+        )];
+        for g in &self.groups {
+            // A group whose runs are another group's counts that group's runs.
+            let label = g.same_runs_as.as_deref().unwrap_or(&g.group);
+            let done = self
+                .runs
+                .iter()
+                .filter(|(n, st)| n == label && matches!(st, RunState::Done { .. }))
+                .count();
+            lines.push(format!(
+                "  {done:>3}/{:<3} {} [{}]: {}",
+                g.runs,
+                g.group,
+                g.comparison,
+                g.budget_line()
+            ));
+        }
+        for (k, (group, state)) in self.runs.iter().enumerate() {
+            if let RunState::Failed { message } = state {
+                lines.push(format!("  run {k} ({group}) failed: {message}"));
+            }
+        }
+        lines.push(match self.eta {
+            Some(eta) => format!("ETA ≈ {} with {parallel} runs at a time", hms(eta)),
+            None => "ETA: unknown until a run has finished".to_string(),
+        });
+        lines.join("\n")
+    }
+}
+
+/// `study status --runs`: one table per group, a row per run (its clusters, generations,
+/// episodes and mean rewards on its learning set and each scored set), then the medians;
+/// starting with an empty line, no trailing newline.
+pub fn run_tables(runs: &[RunSummary]) -> String {
+    let Some(first) = runs.first() else {
+        return "\nno run has a manifest yet".to_string();
+    };
+    let sets: Vec<SetKind> = first.sets.iter().map(|s| s.0).collect();
+    let bodies: Vec<&str> = first.bodies.iter().map(|b| b.0.as_str()).collect();
+    let mut names: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    names.extend(bodies.iter().map(|b| format!("bodies-{b}")));
+    let mut out = vec![format!(
+        "\nmean rewards (the paper plots fitness = −reward); on M: each learning cell by the \
+         controller owning it; {}: the `nearest` score",
+        names.join("/")
+    )];
+    let mut groups: Vec<&str> = runs.iter().map(|r| r.group.as_str()).collect();
+    groups.dedup();
+    for group in groups {
+        out.push(format!("\n{group}"));
+        let mut head = format!(
+            "{:>5} {:>6} {:>9} {:>9} {:>11} {:>10}",
+            "run", "seed", "clusters", "gens", "episodes", "on M"
+        );
+        for s in &names {
+            head.push_str(&format!(" {s:>10}"));
+        }
+        out.push(head);
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 4 + names.len()];
+        for r in runs.iter().filter(|r| r.group == group) {
+            let mut vals = vec![
+                r.clusters.map_or(f64::NAN, |v| v as f64),
+                r.generations.map_or(f64::NAN, |v| v as f64),
+                r.episodes.map_or(f64::NAN, |v| v as f64),
+                r.on_learning_set.unwrap_or(f64::NAN),
+            ];
+            vals.extend(sets.iter().map(|s| r.set_mean(*s).unwrap_or(f64::NAN)));
+            vals.extend(bodies.iter().map(|b| {
+                r.bodies
+                    .iter()
+                    .find(|x| x.0 == *b)
+                    .and_then(|x| x.1)
+                    .unwrap_or(f64::NAN)
+            }));
+            out.push(table_row(&r.index.to_string(), &r.seed.to_string(), &vals));
+            for (c, v) in cols.iter_mut().zip(vals) {
+                c.push(v);
+            }
+        }
+        let med: Vec<f64> = cols.iter().map(|c| median(c).unwrap_or(f64::NAN)).collect();
+        out.push(table_row("med", "", &med));
+    }
+    out.join("\n")
+}
+
+fn table_row(run: &str, seed: &str, v: &[f64]) -> String {
+    let mut line = format!("{run:>5} {seed:>6} {:>9} {:>9} {:>11}", v[0], v[1], v[2]);
+    for x in &v[3..] {
+        line.push_str(&format!(" {x:>10.2}"));
+    }
+    line
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

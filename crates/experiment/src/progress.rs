@@ -1,12 +1,23 @@
-//! Progress on stderr: a bar with an ETA in a terminal; outside one (nohup, a batch
-//! scheduler), a log line every few seconds.
-use std::io::IsTerminal;
+//! The progress of a run or a scoring on stderr (feature `progress`): a bar with an ETA in a
+//! terminal; outside one (nohup, a batch scheduler), a log line every few seconds. The
+//! command line shows the events of [`evolve`](crate::evolve) and [`score`](crate::score)
+//! through it.
+use std::io::{IsTerminal, Write as _};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use experiment::evolve::{Event, Work, WorkUnit};
-use experiment::score::EvalProgress;
+use crate::evolve::{Event, Work, WorkUnit};
+use crate::score::EvalProgress;
+use crate::study::hms;
 
+/// A line on stderr, best effort: a closed or full stderr drops it.
+macro_rules! noteln {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stderr().lock(), $($t)*);
+    }};
+}
+
+/// How progress is shown.
 enum Mode {
     Quiet,
     Bar(indicatif::ProgressBar),
@@ -18,16 +29,6 @@ pub struct Display {
     label: String,
     mode: Mutex<Mode>,
     start: Instant,
-}
-
-/// `1h02m03s`, `4m05s`, `6s`.
-pub fn hms(d: Duration) -> String {
-    let s = d.as_secs();
-    match (s / 3600, s / 60 % 60, s % 60) {
-        (0, 0, s) => format!("{s}s"),
-        (0, m, s) => format!("{m}m{s:02}s"),
-        (h, m, s) => format!("{h}h{m:02}m{s:02}s"),
-    }
 }
 
 impl Display {
