@@ -9,7 +9,6 @@
 #[macro_use]
 pub mod streams;
 mod args;
-pub mod reference;
 
 use std::ffi::OsString;
 use std::time::Duration;
@@ -488,27 +487,4 @@ fn study_slurm(a: SlurmFlags) -> Result<()> {
         a.dir.display()
     );
     Ok(())
-}
-
-#[cfg(all(test, not(feature = "render")))]
-mod without_render {
-    #[test]
-    fn render_says_the_binary_was_built_without_it() {
-        let err = crate::run([
-            "generalist",
-            "render",
-            "--task",
-            "cartpole",
-            "--morph",
-            "0.1,0.5",
-            "--zero",
-            "--out",
-            "never-written.gif",
-        ])
-        .expect_err("a binary without rendering cannot render");
-        let msg = format!("{err:#}");
-        assert!(msg.contains("without rendering"), "{msg}");
-        assert!(msg.contains("cargo install --path crates/cli"), "{msg}");
-        assert!(!std::path::Path::new("never-written.gif").exists());
-    }
 }

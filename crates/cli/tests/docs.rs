@@ -7,10 +7,57 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The command-line reference in Markdown: one section per command, its long help verbatim.
+fn markdown() -> String {
+    let mut root = generalist_cli::command();
+    root.build();
+    let mut out = String::from(
+        "# Command-line reference\n\n\
+         Every command's `--help`, as `generalist` prints it. Generated from the binary's own \
+         definitions: `UPDATE_DOCS=1 cargo test -p generalist-cli --test docs` rewrites this \
+         file; the same test without `UPDATE_DOCS` fails when it is out of date.\n",
+    );
+    let mut todo = vec![root];
+    while let Some(mut cmd) = todo.pop() {
+        let name = cmd.get_bin_name().unwrap_or(cmd.get_name()).to_string();
+        let help = cmd.render_long_help().to_string();
+        out.push_str(&format!(
+            "\n## `{name}`\n\n```text\n{}\n```\n",
+            help.trim_end()
+        ));
+        let mut subs: Vec<clap::Command> = cmd.get_subcommands().cloned().collect();
+        subs.reverse();
+        todo.extend(subs);
+    }
+    out
+}
+
+/// Every long flag any command takes (`--help` and `--version` included).
+fn long_flags() -> Vec<String> {
+    let mut root = generalist_cli::command();
+    root.build();
+    let mut flags = vec!["--help".to_string(), "--version".to_string()];
+    let mut todo = vec![root];
+    while let Some(cmd) = todo.pop() {
+        for a in cmd.get_arguments() {
+            if let Some(l) = a.get_long() {
+                flags.push(format!("--{l}"));
+            }
+            for alias in a.get_all_aliases().unwrap_or_default() {
+                flags.push(format!("--{alias}"));
+            }
+        }
+        todo.extend(cmd.get_subcommands().cloned());
+    }
+    flags.sort();
+    flags.dedup();
+    flags
+}
+
 #[test]
 fn the_command_line_reference_is_the_binary_s_help() {
     let path = root().join("docs/cli.md");
-    let now = generalist_cli::reference::markdown();
+    let now = markdown();
     if std::env::var_os("UPDATE_DOCS").is_some() {
         std::fs::write(&path, &now).unwrap();
         panic!("docs/cli.md rewritten; run the test again without UPDATE_DOCS");
@@ -123,7 +170,7 @@ fn flags_in(text: &str) -> Vec<String> {
 
 #[test]
 fn every_flag_the_documentation_names_exists() {
-    let mut ours = generalist_cli::reference::long_flags();
+    let mut ours = long_flags();
     // The Python bench's own flags, read from its argparse calls.
     let bench =
         std::fs::read_to_string(root().join("crates/python/benches/bench_python.py")).unwrap();
@@ -171,7 +218,7 @@ fn every_flag_the_documentation_names_exists() {
 fn every_flag_of_the_binary_is_in_the_reference() {
     let reference = std::fs::read_to_string(root().join("docs/cli.md")).unwrap();
     let documented = flags_in(&reference);
-    let flags = generalist_cli::reference::long_flags();
+    let flags = long_flags();
     assert!(flags.len() > 20, "only {flags:?}");
     for f in flags {
         assert!(documented.contains(&f), "{f} is not in docs/cli.md");
