@@ -1,6 +1,5 @@
 //! `cargo xtask study` (plan a task's whole study, run every run, then the report) and
-//! `cargo xtask report`: thin wrappers over `generalist study plan|run` and
-//! `generalist report`.
+//! `cargo xtask report`: thin wrappers over `generalist study plan|run` and `generalist report`.
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
