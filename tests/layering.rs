@@ -81,3 +81,35 @@ fn the_command_line_names_no_simulator_crate() {
         );
     }
 }
+
+/// Lines of the `.rs` files directly in `dir` (a front end's source).
+fn source_lines(dir: &str) -> usize {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    entries
+        .map(|e| e.expect("a readable directory entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
+        .map(|p| {
+            std::fs::read_to_string(&p)
+                .expect("readable source")
+                .lines()
+                .count()
+        })
+        .sum()
+}
+
+/// The front ends hold wiring only: parsing and printing over the libraries, within the bounds
+/// issue 25 set (domain rules live in the libraries, which is what keeps these small).
+#[test]
+fn the_front_ends_stay_wiring() {
+    let cli = source_lines("crates/cli/src");
+    let xtask = source_lines("xtask/src");
+    assert!(
+        cli <= 900,
+        "crates/cli/src has {cli} lines, over 900: move the logic into a library"
+    );
+    assert!(
+        xtask <= 1200,
+        "xtask/src has {xtask} lines, over 1,200: move the logic into a library"
+    );
+}
