@@ -31,6 +31,9 @@ struct Spec<'a> {
     budget_generations: usize,
     /// Global-set morphologies (the first ones) whose episodes went unstable (scored −∞).
     unstable_global: usize,
+    task: registry::Task,
+    /// The reward on the learning set (the default body's), before the seed's small offset.
+    base: f64,
 }
 
 impl Default for Spec<'_> {
@@ -51,6 +54,8 @@ impl Default for Spec<'_> {
             max_evaluations: None,
             budget_generations: 5000,
             unstable_global: 0,
+            task: registry::CARTPOLE,
+            base: 1001.0,
         }
     }
 }
@@ -58,7 +63,7 @@ impl Default for Spec<'_> {
 /// A configuration shaped like `experiment::ExperimentConfig`'s JSON.
 fn config(s: &Spec) -> serde_json::Value {
     serde_json::json!({
-        "task": "cartpole",
+        "task": s.task.name(),
         "set_size": s.size,
         "grid": "reference",
         "network": "reference",
@@ -91,7 +96,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
         s.tag, s.algo, s.schedule, s.size, s.seed
     ));
     fs::create_dir_all(dir.join("eval")).unwrap();
-    let grid = GridSpec::new(registry::CARTPOLE, GridPreset::Reference);
+    let grid = GridSpec::new(s.task, GridPreset::Reference);
     let algo: evo::Algo = s.algo.parse().unwrap();
     let schedule: evo::ScheduleKind = s.schedule.parse().unwrap_or_default();
     let mut manifest = runfmt::Manifest {
@@ -101,7 +106,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
         } else {
             runfmt::Status::Running
         },
-        task: registry::CARTPOLE,
+        task: s.task,
         algo,
         schedule,
         set_size: s.size,
@@ -198,7 +203,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
                 let nearest = if unstable {
                     f64::NEG_INFINITY
                 } else {
-                    1001.0 - s.slope * dist - 3.0 * s.seed as f64
+                    s.base - s.slope * dist - 3.0 * s.seed as f64
                 };
                 runfmt::ScoreRow {
                     set,
@@ -1739,4 +1744,49 @@ fn verdicts_are_computed_from_the_runs_and_follow_the_data_either_way() {
         verdict_of(&md, "more bodies → better global fitness"),
         "holds"
     );
+}
+
+#[test]
+fn the_set_size_series_says_whether_its_one_body_runs_reach_the_tasks_learning_floor() {
+    // Walker2d's floor (`registry::MediumBudget`) is a median default-body reward of 1,000.
+    let floor = registry::WALKER2D.info().study.medium.unwrap().floor;
+    assert_eq!(floor, 1000);
+    let report = |task: registry::Task, base: f64| -> String {
+        let tmp = tempfile::tempdir().unwrap();
+        let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+        for seed in 1..=3u64 {
+            for size in [1, 16] {
+                write_run(
+                    &input,
+                    &Spec {
+                        task,
+                        size,
+                        seed,
+                        base,
+                        ..Spec::default()
+                    },
+                );
+            }
+        }
+        build(&input, &out, &ReportOptions::default()).unwrap();
+        fs::read_to_string(out.join("report.md")).unwrap()
+    };
+    // The seeds' rewards on the default body are base − 3, − 6, − 9: median base − 6.
+    let md = report(registry::WALKER2D, 1306.0);
+    assert!(
+        md.contains(
+            "Learning floor (the task's `--budget medium` floor): the inc-1-g5000 runs' median \
+             default-body reward is 1300.00 against 1000: met, they learned the task."
+        ),
+        "{md}"
+    );
+    let md = report(registry::WALKER2D, 1005.0);
+    assert!(
+        md.contains("median default-body reward is 999.00 against 1000: not met: they have not"),
+        "{md}"
+    );
+    // CartPole has no medium budget, hence no floor.
+    let md = report(registry::CARTPOLE, 1001.0);
+    assert!(md.contains("#### Verdicts: set-size series"), "{md}");
+    assert!(!md.contains("Learning floor"), "{md}");
 }

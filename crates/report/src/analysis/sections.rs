@@ -141,6 +141,45 @@ pub(crate) struct Claims {
     pub rows: Vec<ClaimRow>,
     /// Each group's label and how its runs ended, in the comparison's order.
     pub ends: Vec<(String, Ends)>,
+    /// Whether the |M| = 1 side learned the task, for a set-size series that has one and a
+    /// task with a medium budget's floor.
+    pub floor: Option<FloorCheck>,
+}
+
+/// The |M| = 1 runs' median default-body reward against the task's learning floor
+/// (`registry::MediumBudget::floor`): below it the claims compare controllers that have not
+/// learned the task.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FloorCheck {
+    /// The size-1 group's label.
+    pub group: String,
+    /// Its runs' median default-body reward.
+    pub median: f64,
+    /// The floor.
+    pub floor: u32,
+}
+
+impl FloorCheck {
+    /// The floor check of `g` (a size-1 group), when its task has a floor and its runs were
+    /// scored on the default body.
+    fn of(g: &Group) -> Option<Self> {
+        if g.set_size != 1 {
+            return None;
+        }
+        let floor = g.task.info().study.medium?.floor;
+        // Fitness is −reward.
+        let median = -stats::median(&metrics::set_values(&g.runs, 0))?;
+        Some(FloorCheck {
+            group: g.id.clone(),
+            median,
+            floor,
+        })
+    }
+
+    /// Whether the median reaches the floor.
+    pub fn met(&self) -> bool {
+        self.median >= f64::from(self.floor)
+    }
 }
 
 impl Claims {
@@ -792,6 +831,7 @@ fn series(
         Claims {
             rows,
             ends: gs.iter().map(|g| (g.id.clone(), g.ends())).collect(),
+            floor: FloorCheck::of(small),
         }
     });
     SeriesReport {
@@ -949,6 +989,7 @@ fn pair(
         Claims {
             rows,
             ends: vec![(p.id.clone(), p.ends()), (b.id.clone(), b.ends())],
+            floor: None,
         }
     };
     holm_fill(&mut tests);
@@ -1114,6 +1155,7 @@ fn schedules(
                 .iter()
                 .map(|(g, _)| (groups[*g].id.clone(), groups[*g].ends()))
                 .collect(),
+            floor: None,
         }
     };
     let sets = wanted

@@ -427,6 +427,22 @@ fn claims_section(md: &mut String, what: &str, c: &Claims) {
             cell(&d.verdict.words()),
         );
     }
+    if let Some(f) = &c.floor {
+        let _ = writeln!(
+            md,
+            "\nLearning floor (the task's `--budget medium` floor): the {} runs' median \
+             default-body reward is {} against {}: {}.",
+            f.group,
+            f2(Some(f.median)),
+            f.floor,
+            if f.met() {
+                "met, they learned the task"
+            } else {
+                "not met: they have not learned the task, so these claims compare controllers \
+                 that do not do it"
+            }
+        );
+    }
     let ends: Vec<String> = c
         .ends
         .iter()
