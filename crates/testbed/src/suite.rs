@@ -10,7 +10,7 @@ use crate::bindings::{GENERATOR, INSTALL_LIBCLANG};
 /// The test targets holding tests `#[ignore]`d for their run time only (their reason says
 /// `cargo xtask test --slow`); the slow lane runs their ignored tests. The Slurm tests are
 /// ignored too but need a cluster: they have their own step.
-pub const SLOW_TESTS: &[&str] = &["simulated_tasks"];
+pub const SLOW_TESTS: &[&str] = &["simulated_tasks", "committed_studies"];
 
 /// The test target of the cluster tests (`crates/cli/tests/slurm.rs`), run on a single-node
 /// Slurm started for them.
