@@ -161,7 +161,7 @@ fn the_cheap_committed_studies_re_run_cell_for_cell_from_their_plans() {
 }
 
 #[test]
-#[ignore = "slow lane: re-runs a Hopper and a Walker2d run (minutes)"]
+#[ignore = "slow: re-runs a Hopper and a Walker2d run (minutes); cargo xtask test --slow"]
 fn every_committed_study_re_runs_cell_for_cell_from_its_plan() {
     rerun_each(None);
 }
