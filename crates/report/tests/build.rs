@@ -711,9 +711,11 @@ fn tidy_tables_load_with_one_read_csv() {
         "run,task,group,config_hash,algo,schedule,set_size,seed,stop_at_threshold,\
          max_evaluations,threshold,clusters,generations,evaluations,score,default_reward,\
          local_reward,global_reward,handled_level,handled_well,global_cells,default_unstable,\
-         local_unstable,global_unstable\n"
+         local_unstable,global_unstable,stop\n"
     ));
     assert_eq!(runs.lines().count(), 1 + 30);
+    // These runs record no stop: the column is empty (a recorded one is checked below).
+    assert!(runs.lines().skip(1).all(|l| l.ends_with(',')), "{runs}");
     assert!(
         runs.contains("\nsizes/generalist-incremental-1/run-1,cartpole,inc-1-g5000,"),
         "{runs}"
@@ -1700,7 +1702,9 @@ fn verdicts_are_computed_from_the_runs_and_follow_the_data_either_way() {
             }
         }
         build(&input, &out, &ReportOptions::default()).unwrap();
-        fs::read_to_string(out.join("report.md")).unwrap()
+        let md = fs::read_to_string(out.join("report.md")).unwrap();
+        let runs = fs::read_to_string(out.join("runs.csv")).unwrap();
+        format!("{md}\n---runs.csv---\n{runs}")
     };
     let md = report(5.0, 80, None);
     assert!(
@@ -1738,6 +1742,16 @@ fn verdicts_are_computed_from_the_runs_and_follow_the_data_either_way() {
          the cap)"
     );
     assert!(md.contains("inc-16-g5000: budget 5"), "{md}");
+    // runs.csv says why each run ended.
+    let stops: Vec<&str> = md
+        .split("\n---runs.csv---\n")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains(",inc-16-g5000,"))
+        .map(|l| l.rsplit(',').next().unwrap())
+        .collect();
+    assert_eq!(stops, ["generation_budget"; 5]);
     assert!(md.contains("The sides ended differently"), "{md}");
     // Fitness claims are not touched by how the runs ended.
     assert_eq!(

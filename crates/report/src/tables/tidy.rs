@@ -112,6 +112,7 @@ pub(crate) fn runs_table(groups: &[Group], score: Score, bodies: bool) -> Table 
         "default_unstable",
         "local_unstable",
         "global_unstable",
+        "stop",
     ];
     if bodies {
         columns.extend(["space", "learning_bodies", "body_sets"]);
@@ -146,6 +147,11 @@ pub(crate) fn runs_table(groups: &[Group], score: Score, bodies: bool) -> Table 
                 m.left_out[0].to_string(),
                 m.left_out[1].to_string(),
                 m.left_out[2].to_string(),
+                // Why the run ended (`summary.stop.reason`; empty where not recorded).
+                man.summary
+                    .as_ref()
+                    .and_then(|s| s.stop)
+                    .map_or_else(String::new, |s| s.reason.name().into()),
             ];
             if bodies {
                 let (space, learning) = match &m.learning {
