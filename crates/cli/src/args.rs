@@ -97,6 +97,10 @@ pub struct EvaluateArgs {
     /// Name of the body set's files [default: the file's stem, else lattice or sample]
     #[arg(long)]
     pub name: Option<String>,
+    /// Replace the results of a name that holds another body set (scored before, the run's
+    /// own learning or default set, or a study's planned set)
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub run: RunFlags,
 }

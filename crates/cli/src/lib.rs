@@ -92,7 +92,7 @@ where
         Command::Evaluate(a) => evaluate(a, &interrupt),
         Command::Spaces(a) => spaces(a).map(|()| Exit::Done),
         Command::Rollout(a) => rollout(a, &interrupt).map(|()| Exit::Done),
-        Command::Grid(a) => grid(a).map(|()| Exit::Done),
+        Command::Grid(a) => grid(a, &interrupt).map(|()| Exit::Done),
         Command::Model(a) => {
             let body = morph::bodies::place(a.task, &a.space, a.morph)?;
             outp!("{}", experiment::rollout::describe(a.task, body)?)?;
@@ -145,7 +145,10 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
         if a.resume {
             evolve::resume(&a.out, &overrides, &opts, &mut show)
         } else {
-            let config = overrides.resolve(a.config_file.as_deref())?;
+            let read = || overrides.resolve(a.config_file.as_deref());
+            let config = opts
+                .interrupt
+                .reading("the configuration and its body set", read)?;
             evolve::start(config, &a.out, &opts, &mut show)
         }
     });
@@ -169,11 +172,13 @@ fn evaluate(a: args::EvaluateArgs, interrupt: &Interrupt) -> Result<Exit> {
     let said = pool.install(|| -> Result<_, experiment::Error> {
         Ok(match &selection {
             Some(sel) => {
-                let s = score::evaluate_selection(run, sel, space, name, every, interrupt, &show)?;
+                let s = score::evaluate_selection(
+                    run, sel, space, name, a.force, every, interrupt, &show,
+                )?;
                 (vec![s.describe(run)], s.score.is_some())
             }
             None => {
-                let scores = score::evaluate_with(run, &a.set, a.nearest, every, interrupt, &show)?;
+                let scores = score::evaluate_sets(run, &a.set, a.nearest, every, interrupt, &show)?;
                 score::describe_sets(run, &a.set, &scores)
             }
         })
@@ -316,9 +321,11 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
     Ok(())
 }
 
-fn grid(a: args::GridArgs) -> Result<()> {
+fn grid(a: args::GridArgs, interrupt: &Interrupt) -> Result<()> {
     let csv = match a.body_set.selection()? {
-        Some(sel) => BodySet::select(a.task, &a.space, &sel)?.to_indexed_csv(),
+        Some(sel) => interrupt
+            .reading("the body set", || BodySet::select(a.task, &a.space, &sel))?
+            .to_indexed_csv(),
         None => GridSpec::new(a.task, a.grid).set_csv(a.set, a.set_size)?,
     };
     outp!("{csv}")

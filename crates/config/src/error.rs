@@ -19,4 +19,7 @@ pub enum Error {
     /// A body set could not be formed.
     #[error(transparent)]
     Morph(#[from] morph::Error),
+    /// A run file could not be read (see [`crate::run_files`]).
+    #[error(transparent)]
+    Files(#[from] runfmt::Error),
 }

@@ -15,6 +15,7 @@ mod error;
 pub mod flags;
 pub mod options;
 pub mod resolved;
+pub mod run_files;
 pub mod study;
 
 pub use bodies::{BodyFlags, BodySource, NamedBodies};

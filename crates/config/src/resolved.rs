@@ -297,9 +297,16 @@ impl ExperimentConfig {
     /// [`Error::Config`] naming the file and the key path of the first problem.
     pub fn from_file(path: &Path, task: Option<Task>) -> Result<Self, Error> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Config {
+        let bytes =
+            runfmt::atomic::read_at_most(path, "", runfmt::MAX_JSON_BYTES).map_err(|e| {
+                Error::Config {
+                    origin: shown.clone(),
+                    message: format!("cannot be read: {e}"),
+                }
+            })?;
+        let text = String::from_utf8(bytes).map_err(|_| Error::Config {
             origin: shown.clone(),
-            message: format!("cannot be read: {e}"),
+            message: "is not UTF-8 text: give a JSON file of configuration fields".into(),
         })?;
         Self::from_json(&text, task, &shown)
     }

@@ -28,7 +28,7 @@ pub enum Error {
     #[error(transparent)]
     Morph(#[from] morph::Error),
     /// Another process holds the run directory.
-    #[error("{dir} is in use by process {pid} (another evolve or resume of this run): wait for it to finish or stop it first")]
+    #[error("{dir} is in use by process {pid}, which holds its lock (another evolve, resume or evaluate of this run): wait for it to finish or stop it first")]
     Locked {
         /// The run directory.
         dir: PathBuf,
@@ -84,6 +84,7 @@ impl From<config::Error> for Error {
             config::Error::Config { origin, message } => Error::Config { origin, message },
             config::Error::Morph(e) => Error::Morph(e),
             config::Error::Syntax(m) => Error::Syntax(m),
+            config::Error::Files(e) => Error::Files(e),
             other => Error::Config {
                 origin: "the configuration".into(),
                 message: other.to_string(),

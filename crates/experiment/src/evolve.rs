@@ -616,6 +616,8 @@ impl Driver {
         };
         let mut last_checkpoint = Instant::now();
         let mut here = 0usize;
+        // A second stop signal from here on says the last checkpoint stays valid.
+        let _checkpointing = opts.interrupt.checkpointing();
         loop {
             if self.evo.is_done() {
                 break;

@@ -86,7 +86,7 @@ pub fn options_for(controller: &Path) -> Result<TaskOptions, Error> {
     let run = controller.parent().and_then(Path::parent);
     match run {
         Some(run) if run.join(runfmt::paths::MANIFEST).is_file() => {
-            let m: runfmt::Manifest<crate::ExperimentConfig> = runfmt::Manifest::read(run)?;
+            let m = config::run_files::read_manifest(run)?;
             Ok(m.config.options)
         }
         _ => Ok(TaskOptions::default()),

@@ -250,29 +250,62 @@ impl ScoredBodies {
 }
 
 /// Score the run in `run` on a body set as a front end names it (`generalist evaluate RUN
-/// --bodies/--lattice/--sample [--space S] [--name N]`, Python's `evaluate_run(run,
-/// bodies=..., space=..., name=...)`): read in the space
-/// [`scoring_space`](config::bodies::scoring_space) says (`space`, else the file's columns',
-/// else the run's learning space or the paper's), named `name` or after its source, then
-/// [`evaluate_bodies`].
+/// --bodies/--lattice/--sample [--space S] [--name N] [--force]`, Python's `evaluate_run(run,
+/// bodies=..., space=..., name=..., force=...)`), under the run's lock ([`RunDir::open`]: a
+/// second evaluation, an evolve or a resume of the run meanwhile is refused): read in the
+/// space [`scoring_space`](config::bodies::scoring_space) says (`space`, else the file's
+/// columns', else the run's learning space or the paper's), named `name` or after its source,
+/// then scored as [`evaluate_bodies`] does. A name that holds another set (the run's own
+/// `learning` or `default` set, a set scored before under it, a study's planned set) is
+/// refused unless `force` ([`check_body_set_name`]).
 ///
 /// # Errors
-/// A space the file's columns contradict; a set that cannot be made; as [`evaluate_bodies`].
+/// A locked run; a space the file's columns contradict; a set that cannot be made; a name
+/// that holds another set; as [`evaluate_bodies`].
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate_selection(
     run: &Path,
     selection: &morph::Selection,
     space: Option<&str>,
     name: Option<&str>,
+    force: bool,
     every: Duration,
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<ScoredBodies, Error> {
-    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
-    let space = config::bodies::scoring_space(&manifest.config, space, selection)?;
-    let set = morph::BodySet::select(manifest.config.task, &space, selection)?;
+    let dir = RunDir::open(run)?;
+    let manifest: Manifest<ExperimentConfig> = config::run_files::read_manifest(dir.path())?;
+    // The first stop signal while the bodies are read (a huge file, a pipe with no writer)
+    // ends the command at once: nothing is written before they are scored.
+    let set = interrupt.reading("the body set", || -> Result<_, Error> {
+        let space = config::bodies::scoring_space(&manifest.config, space, selection)?;
+        Ok(morph::BodySet::select(
+            manifest.config.task,
+            &space,
+            selection,
+        )?)
+    })?;
     let name = name.map_or_else(|| selection.default_name(), str::to_string);
-    let score = evaluate_bodies(run, &set, &name, every, interrupt, progress)?;
+    let score = bodies_checked(dir.path(), &set, &name, force, every, interrupt, progress)?;
     Ok(ScoredBodies { set, name, score })
+}
+
+/// [`evaluate_with`] under the run's lock ([`RunDir::open`], then [`evaluate_in`]): what
+/// `generalist evaluate RUN --set …` and Python's `evaluate_run(run, sets)` do, so that two
+/// evaluations of one run (or an evaluation and an evolve) never interleave.
+///
+/// # Errors
+/// [`Error::Locked`] when another process holds the run; as [`evaluate`].
+pub fn evaluate_sets(
+    run: &Path,
+    sets: &[SetKind],
+    metric: NearestMetric,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Vec<SetScore>, Error> {
+    let dir = RunDir::open(run)?;
+    evaluate_in(&dir, sets, metric, every, interrupt, progress)
 }
 
 /// [`evaluate_bodies`] on the opened run directory `dir`, under the lock its handle holds.
@@ -434,18 +467,7 @@ fn score_body_run_set(
 ) -> Result<Option<SetScore>, Error> {
     match set {
         SetKind::Learning => score_bodies(s, learning, "learning"),
-        SetKind::Default => {
-            let info = learning.task.info();
-            let space = learning.space_info();
-            let v = space.embed(&info.spaces[0], info.default_body());
-            let body = morph::Morphology::in_space(learning.space, &v[..space.params.len()])?;
-            let default = morph::BodySet {
-                bodies: vec![body],
-                source: morph::bodies::Source::Default,
-                ..learning.clone()
-            };
-            score_bodies(s, &default, "default")
-        }
+        SetKind::Default => score_bodies(s, &default_set(learning)?, "default"),
         SetKind::Local | SetKind::Global => Err(Error::run_dir(
             s.run,
             format!(
@@ -455,6 +477,145 @@ fn score_body_run_set(
             ),
         )),
     }
+}
+
+/// The default body (gym's) in the space of the body set `learning`: a body-set run's
+/// `default` set.
+fn default_set(learning: &morph::BodySet) -> Result<morph::BodySet, Error> {
+    let info = learning.task.info();
+    let space = learning.space_info();
+    let v = space.embed(&info.spaces[0], info.default_body());
+    let body = morph::Morphology::in_space(learning.space, &v[..space.params.len()])?;
+    Ok(morph::BodySet {
+        bodies: vec![body],
+        source: morph::bodies::Source::Default,
+        ..learning.clone()
+    })
+}
+
+/// Whether the bodies `values` of the space `space` (by position among the task's) are
+/// those of `set`, in its order.
+fn same_bodies<'a>(
+    set: &morph::BodySet,
+    space: usize,
+    mut values: impl ExactSizeIterator<Item = &'a [f64]>,
+) -> bool {
+    space == set.space
+        && values.len() == set.bodies.len()
+        && set.bodies.iter().all(|b| values.next() == Some(b.values()))
+}
+
+/// Refuse to score `set` as the body set `name` of the run in `run` (of `config`) when the
+/// name already holds another set, so that no result is replaced silently: for a run learned
+/// on a body set, its own sets `learning` and `default`; the set scored before under the name
+/// (`eval/bodies-NAME-scores.csv`, or under `eval/provisional/` while `provisional`); the body
+/// set a study plans under the name for this run (`study.json` in a directory above it).
+/// Scoring the same set again under its name is not refused (it writes the same files).
+///
+/// # Errors
+/// [`Error::RunDir`] naming what the name holds and saying to give another name, or to
+/// `--force` the replacement; a scores file or study plan that cannot be read.
+pub fn check_body_set_name(
+    run: &Path,
+    config: &ExperimentConfig,
+    set: &morph::BodySet,
+    name: &str,
+    provisional: bool,
+) -> Result<(), Error> {
+    let refuse = |holds: String| {
+        Error::run_dir(
+            run,
+            format!(
+                "already has the body set name `{name}` for {holds}, not the {} bodies given: \
+                 give another --name, or --force to replace its results",
+                set.bodies.len()
+            ),
+        )
+    };
+    let values = |s: &morph::BodySet| -> Vec<Vec<f64>> {
+        s.bodies.iter().map(|b| b.values().to_vec()).collect()
+    };
+    if let Some(learning) = config.learning_bodies()? {
+        let own = match name {
+            "learning" => Some(learning),
+            "default" => Some(default_set(&learning)?),
+            _ => None,
+        };
+        if let Some(own) = own {
+            if !same_bodies(set, own.space, values(&own).iter().map(Vec::as_slice)) {
+                return Err(refuse(format!(
+                    "its own {name} set ({} bodies: `generalist evaluate RUN --set {name}` \
+                     scores it)",
+                    own.bodies.len()
+                )));
+            }
+        }
+    }
+    let scores = run.join(runfmt::paths::body_scores(name, provisional));
+    if fs_exists(&scores) {
+        let held = runfmt::read_body_scores_at(run, name, config.task, provisional)?;
+        if !same_bodies(
+            set,
+            held.space,
+            held.rows.iter().map(|r| r.values.as_slice()),
+        ) {
+            return Err(refuse(format!(
+                "a set scored before ({} bodies of space `{}` in {})",
+                held.rows.len(),
+                config.task.info().spaces[held.space].name,
+                scores.display()
+            )));
+        }
+    }
+    if let Some((study, planned)) = planned_bodies(run, name)? {
+        let planned_set = planned.set(config.task)?;
+        if !same_bodies(
+            set,
+            planned_set.space,
+            values(&planned_set).iter().map(Vec::as_slice),
+        ) {
+            return Err(refuse(format!(
+                "the body set the study in {} plans for it ({} bodies of space `{}`)",
+                study.display(),
+                planned_set.bodies.len(),
+                planned.space
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `p` exists (a symbolic link included: reading it is what refuses it).
+fn fs_exists(p: &Path) -> bool {
+    std::fs::symlink_metadata(p).is_ok()
+}
+
+/// The study directory above the run in `run` (at most four levels up) whose plan lists the
+/// run, and the body set it plans under `name` for it, if any.
+fn planned_bodies(
+    run: &Path,
+    name: &str,
+) -> Result<Option<(std::path::PathBuf, runfmt::PlannedBodies)>, Error> {
+    let Ok(real) = run.canonicalize() else {
+        return Ok(None);
+    };
+    for study in real.ancestors().skip(1).take(4) {
+        if !study.join(runfmt::paths::STUDY).is_file() {
+            continue;
+        }
+        let plan: runfmt::StudyPlan<runfmt::ConfigDoc> = runfmt::StudyPlan::read(study)?;
+        let mine = plan
+            .runs
+            .iter()
+            .find(|r| study.join(&r.dir).canonicalize().is_ok_and(|d| d == real));
+        let Some(mine) = mine else { continue };
+        if !mine.evaluate_bodies.iter().any(|b| b == name) {
+            return Ok(None);
+        }
+        let planned = plan.bodies.iter().find(|b| b.name == name).cloned();
+        return Ok(planned.map(|b| (study.to_path_buf(), b)));
+    }
+    Ok(None)
 }
 
 /// Score `set`; `None` when the interrupt stopped it (nothing written).
@@ -557,11 +718,25 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
 /// stopped it (nothing written).
 ///
 /// # Errors
-/// As [`evaluate`]; a set of another task; a name that is not a plain word.
+/// As [`evaluate`]; a set of another task; a name that is not a plain word; a name that
+/// holds another set ([`check_body_set_name`]).
 pub fn evaluate_bodies(
     run: &Path,
     set: &morph::BodySet,
     name: &str,
+    every: Duration,
+    interrupt: &Interrupt,
+    progress: &(dyn Fn(EvalProgress) + Sync),
+) -> Result<Option<SetScore>, Error> {
+    bodies_checked(run, set, name, false, every, interrupt, progress)
+}
+
+/// [`evaluate_bodies`], the name's set checked unless `force` ([`check_body_set_name`]).
+fn bodies_checked(
+    run: &Path,
+    set: &morph::BodySet,
+    name: &str,
+    force: bool,
     every: Duration,
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
@@ -578,6 +753,9 @@ pub fn evaluate_bodies(
                 config.task, set.task, config.task
             ),
         ));
+    }
+    if !force {
+        check_body_set_name(run, config, set, name, provisional)?;
     }
     let scoring = Scoring {
         run,
@@ -643,8 +821,12 @@ fn score_bodies(
                 run,
                 format!(
                     "learned on bodies of space `{}`; bodies of space `{}` cannot be compared \
-                     with them: give bodies of space `{}` or `paper`",
-                    info.spaces[from].name, space.name, info.spaces[from].name
+                     with them (only the paper's bodies are placed in another space): give \
+                     bodies of space `{}` (--space {})",
+                    info.spaces[from].name,
+                    space.name,
+                    info.spaces[from].name,
+                    info.spaces[from].name
                 ),
             ))
         }
@@ -755,8 +937,10 @@ fn score_bodies(
 /// The run's manifest and ensemble, every controller checked against the run's task and
 /// network.
 fn load(run: &Path) -> Result<(Manifest<ExperimentConfig>, runfmt::Ensemble), Error> {
-    let manifest: Manifest<ExperimentConfig> = Manifest::read(run)?;
-    let ensemble = ClustersFile::read_ensemble(run)?;
+    // The one strict reader: the configuration within bounds, every cell of the ensemble
+    // one of the learning set's.
+    let manifest = config::run_files::read_manifest(run)?;
+    let ensemble = config::run_files::read_ensemble(run, &manifest.config)?;
     let config = &manifest.config;
     let mlp = config.mlp();
     for c in &ensemble.controllers {

@@ -7,7 +7,7 @@
 //! so, with status [`EXIT_SECOND_SIGNAL`] (the last checkpoint stays valid); a SIGUSR2 followed
 //! by one SIGTERM does not.
 
-use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicPtr, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGUSR2};
@@ -45,9 +45,49 @@ impl Ending {
 /// report an interrupted command).
 pub const EXIT_SECOND_SIGNAL: i32 = 130;
 
-/// What the process says when a second stop signal ends it at once.
+/// What the process says when a second stop signal ends it at once while it evolves a run
+/// ([`Interrupt::checkpointing`]).
 const SECOND_SIGNAL: &str = "\ngeneralist: a second stop signal: stopped at once, without a new \
     checkpoint; the last checkpoint stays valid (continue with --resume)\n";
+
+/// What it says when a second stop signal ends any other command at once.
+const SECOND_SIGNAL_ELSEWHERE: &str =
+    "\ngeneralist: a second stop signal: stopped at once; what was written before stays\n";
+
+/// Whether a run is being evolved (a checkpoint is what a stop writes): which message a second
+/// signal prints.
+static CHECKPOINTING: AtomicBool = AtomicBool::new(false);
+
+/// Whether input is being read ([`Interrupt::reading`]): a stop signal then ends the process
+/// at once (a read can block on a pipe with no writer, and nothing is written before it
+/// ends), saying [`READING_MESSAGE`].
+static READING: AtomicBool = AtomicBool::new(false);
+
+/// What a stop signal while reading says: a leaked, never freed buffer (set before
+/// [`READING`] is raised, so a handler that sees the flag sees the message).
+static READING_MESSAGE: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
+static READING_LEN: AtomicUsize = AtomicUsize::new(0);
+
+/// While it lives, a stop signal ends the process at once (see [`Interrupt::reading`]).
+#[derive(Debug)]
+pub struct Reading(());
+
+impl Drop for Reading {
+    fn drop(&mut self) {
+        READING.store(false, Ordering::SeqCst);
+    }
+}
+
+/// While it lives, a second stop signal says the last checkpoint stays valid (see
+/// [`Interrupt::checkpointing`]).
+#[derive(Debug)]
+pub struct Checkpointing(bool);
+
+impl Drop for Checkpointing {
+    fn drop(&mut self) {
+        CHECKPOINTING.store(self.0, Ordering::SeqCst);
+    }
+}
 
 /// A flag raised by a stop signal, and which signal raised it first.
 #[derive(Clone, Debug, Default)]
@@ -83,11 +123,23 @@ impl Interrupt {
             // second of these signals.
             let h = Arc::clone(&hard);
             // SAFETY: the action runs in a signal handler and does only async-signal-safe
-            // things: an atomic load, write(2) of a static buffer to stderr, and _exit(2).
+            // things: atomic loads, write(2) to stderr of a static buffer or of the leaked
+            // (never freed, never changed once published) reading message, and _exit(2).
             let id = unsafe {
                 signal_hook::low_level::register(sig, move || {
+                    if READING.load(Ordering::SeqCst) {
+                        let ptr = READING_MESSAGE.load(Ordering::SeqCst);
+                        if !ptr.is_null() {
+                            libc::write(2, ptr.cast(), READING_LEN.load(Ordering::SeqCst));
+                        }
+                        libc::_exit(EXIT_SECOND_SIGNAL);
+                    }
                     if h.load(Ordering::SeqCst) {
-                        let msg = SECOND_SIGNAL.as_bytes();
+                        let msg = if CHECKPOINTING.load(Ordering::SeqCst) {
+                            SECOND_SIGNAL.as_bytes()
+                        } else {
+                            SECOND_SIGNAL_ELSEWHERE.as_bytes()
+                        };
                         libc::write(2, msg.as_ptr().cast(), msg.len());
                         libc::_exit(EXIT_SECOND_SIGNAL);
                     }
@@ -141,5 +193,37 @@ impl Interrupt {
     /// Ask for a stop.
     pub fn raise(&self) {
         self.flag.store(true, Ordering::Relaxed);
+    }
+
+    /// Run `read` (reading a command's input: a body file, which may be huge or a pipe with
+    /// no writer) so that the first stop signal ends the process at once, saying
+    /// `generalist: stopped by SIGNAL while reading WHAT; nothing was written` (with the
+    /// handlers of [`from_signals`](Self::from_signals); without them a signal does nothing
+    /// here). Status [`EXIT_SECOND_SIGNAL`].
+    pub fn reading<T>(&self, what: &str, read: impl FnOnce() -> T) -> T {
+        let _guard = self.reading_guard(what);
+        read()
+    }
+
+    /// The guard of [`reading`](Self::reading).
+    pub fn reading_guard(&self, what: &str) -> Reading {
+        let msg: &'static [u8] = Box::leak(
+            format!(
+                "\ngeneralist: stopped by a signal while reading {what}; nothing was written\n"
+            )
+            .into_bytes()
+            .into_boxed_slice(),
+        );
+        READING.store(false, Ordering::SeqCst);
+        READING_LEN.store(msg.len(), Ordering::SeqCst);
+        READING_MESSAGE.store(msg.as_ptr().cast_mut(), Ordering::SeqCst);
+        READING.store(true, Ordering::SeqCst);
+        Reading(())
+    }
+
+    /// While the guard lives, a second stop signal says that the last checkpoint stays
+    /// valid (the evolve driver holds it); otherwise it says only that the command stopped.
+    pub fn checkpointing(&self) -> Checkpointing {
+        Checkpointing(CHECKPOINTING.swap(true, Ordering::SeqCst))
     }
 }

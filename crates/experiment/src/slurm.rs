@@ -435,10 +435,10 @@ fn read_setup(path: &Path) -> Result<(String, String), Error> {
         path: path.to_path_buf(),
         message,
     };
-    let bytes = std::fs::read(path).map_err(|e| {
+    let bytes = runfmt::atomic::read_at_most(path, "", 1 << 20).map_err(|e| {
         bad(format!(
-            "cannot read it ({e}): give a readable file of shell lines, such as `module load \
-             gcc`"
+            "cannot read it ({e}): give a readable file of shell lines (at most 1 MiB), such \
+             as `module load gcc`"
         ))
     })?;
     let text = String::from_utf8(bytes)

@@ -3,6 +3,7 @@
 //! between bodies in normalised physical units (each parameter divided by the width of its
 //! span) and the nearest neighbours they define.
 
+use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
@@ -27,6 +28,13 @@ pub(crate) fn shown(v: f64) -> String {
 
 /// Most bodies a set may hold (a bound checked before anything is allocated).
 pub const MAX_BODIES: usize = 1_000_000;
+
+/// Most bytes a body file is read for ([`BodySet::read_csv`]): [`MAX_BODIES`] lines of a
+/// thousand characters.
+pub const MAX_BODY_FILE_BYTES: u64 = 1 << 30;
+
+/// The longest line a body file may have ([`BodySet::read_csv`]).
+pub const MAX_LINE_BYTES: usize = 64 << 10;
 
 /// The index column `generalist grid` writes before a body set's parameters; a body file may
 /// hold it (its cells are row numbers, not body values).
@@ -455,11 +463,59 @@ impl BodySet {
     /// # Errors
     /// [`Error::BadBodies`] naming the file, line and column: an unknown, repeated or missing
     /// column, a row of the wrong length, a value that is not a number, non-finite or outside
-    /// its parameter's range, a body repeated from an earlier line, no body at all.
+    /// its parameter's range, a body repeated from an earlier line, no body at all; a file
+    /// over a bound.
+    ///
+    /// The file is read a line at a time, bounded: at most [`MAX_BODY_FILE_BYTES`] in all,
+    /// [`MAX_LINE_BYTES`] a line and [`MAX_BODIES`] bodies, so an endless stream
+    /// (`/dev/zero`) is refused at once instead of read into memory; a repeated body is found
+    /// by hashing, in time linear in the file.
     pub fn read_csv(task: Task, space: usize, path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::BadBodies(format!("{}: cannot be read: {e}", path.display())))?;
-        Self::parse_csv(task, space, &text, &path.display().to_string())
+        use std::io::{BufRead, Read};
+        let origin = path.display().to_string();
+        let bad = |e: std::io::Error| Error::BadBodies(format!("{origin}: cannot be read: {e}"));
+        if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+            return Err(Error::BadBodies(format!(
+                "{origin}: is a directory: give a CSV file of bodies"
+            )));
+        }
+        let file = std::fs::File::open(path).map_err(bad)?;
+        let mut reader = std::io::BufReader::new(file);
+        let mut total = 0u64;
+        let mut line_no = 0usize;
+        let mut buf = Vec::new();
+        let lines = std::iter::from_fn(|| {
+            buf.clear();
+            line_no += 1;
+            let limit = (MAX_LINE_BYTES as u64 + 1).min(MAX_BODY_FILE_BYTES + 1 - total);
+            let n = match (&mut reader).take(limit).read_until(b'\n', &mut buf) {
+                Ok(0) => return None,
+                Ok(n) => n,
+                Err(e) => return Some(Err(bad(e))),
+            };
+            total += n as u64;
+            if !buf.ends_with(b"\n") && n as u64 == limit {
+                return Some(Err(Error::BadBodies(if total > MAX_BODY_FILE_BYTES {
+                    format!(
+                        "{origin}: more than {} bytes: a body file holds at most {MAX_BODIES} \
+                         bodies of a line each; give a smaller file",
+                        MAX_BODY_FILE_BYTES
+                    )
+                } else {
+                    format!(
+                        "{origin}, line {line_no}: longer than {MAX_LINE_BYTES} bytes: not a \
+                         CSV file of bodies (one body a line)"
+                    )
+                })));
+            }
+            Some(match std::str::from_utf8(&buf) {
+                Ok(l) => Ok((line_no, l.to_string())),
+                Err(_) => Err(Error::BadBodies(format!(
+                    "{origin}, line {line_no}: not UTF-8 text: give a CSV file of numbers"
+                ))),
+            })
+        });
+        Self::parse_lines(task, space, lines, &origin)
     }
 
     /// [`read_csv`](Self::read_csv) on text; `origin` names it in errors.
@@ -467,21 +523,45 @@ impl BodySet {
     /// # Errors
     /// As [`read_csv`](Self::read_csv).
     pub fn parse_csv(task: Task, space: usize, text: &str, origin: &str) -> Result<Self, Error> {
+        let lines = text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| Ok((k + 1, l.to_string())));
+        Self::parse_lines(task, space, lines, origin)
+    }
+
+    /// The body file whose numbered lines `lines` gives (see [`read_csv`](Self::read_csv)).
+    fn parse_lines(
+        task: Task,
+        space: usize,
+        lines: impl Iterator<Item = Result<(usize, String), Error>>,
+        origin: &str,
+    ) -> Result<Self, Error> {
         let info = Self::lookup(task, space)?;
-        // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let at = |line: usize, col: Option<usize>, what: String| {
             Error::BadBodies(match col {
                 Some(c) => format!("{origin}, line {line}, column {c}: {what}"),
                 None => format!("{origin}, line {line}: {what}"),
             })
         };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(k, l)| (k + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let Some((hline, header)) = lines.next() else {
+        // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column.
+        let mut lines = lines
+            .map(|l| {
+                l.map(|(k, text)| {
+                    let t = text.trim_end_matches(['\n', '\r']);
+                    let t = if k == 1 {
+                        t.strip_prefix('\u{feff}').unwrap_or(t)
+                    } else {
+                        t
+                    };
+                    (k, t.trim().to_string())
+                })
+            })
+            .filter(|l| {
+                l.as_ref()
+                    .map_or(true, |(_, t)| !t.is_empty() && !t.starts_with('#'))
+            });
+        let Some((hline, header)) = lines.next().transpose()? else {
             return Err(Error::BadBodies(format!(
                 "{origin}: no header: the first line names the columns ({})",
                 columns(info)
@@ -507,7 +587,8 @@ impl BodySet {
                     hline,
                     Some(c + 1),
                     format!(
-                        "unknown column `{name}`: {task}'s space `{}` has {}",
+                        "unknown column `{name}`{}: {task}'s space `{}` has {}",
+                        invisible(name),
                         info.name,
                         columns(info)
                     ),
@@ -530,9 +611,12 @@ impl BodySet {
             ));
         }
         let mut bodies: Vec<Morphology> = Vec::new();
-        let mut first_line: Vec<usize> = Vec::new();
+        // Each body's line, by its values: the repeat check is a lookup, linear in the file.
+        let mut first_line: HashMap<Vec<u64>, usize> = HashMap::new();
         let mut values = vec![0.0; info.params.len()];
-        for (line, row) in lines {
+        for l in lines {
+            let (line, row) = l?;
+            let row = row.as_str();
             if bodies.len() == MAX_BODIES {
                 return Err(at(line, None, format!("more than {MAX_BODIES} bodies")));
             }
@@ -567,7 +651,11 @@ impl BodySet {
                     at(
                         line,
                         Some(c + 1),
-                        format!("`{cell}` is not a number ({})", param.column),
+                        format!(
+                            "`{cell}`{} is not a number ({})",
+                            invisible(cell),
+                            param.column
+                        ),
                     )
                 })?;
                 let [lo, hi] = param.range;
@@ -586,15 +674,14 @@ impl BodySet {
                 values[p] = v;
             }
             let body = Morphology::checked(task, space, &values)?;
-            if let Some(k) = bodies.iter().position(|b| *b == body) {
+            if let Some(k) = first_line.insert(body_key(&body), line) {
                 return Err(at(
                     line,
                     None,
-                    format!("the body {body} is already on line {}", first_line[k]),
+                    format!("the body {body} is already on line {k}"),
                 ));
             }
             bodies.push(body);
-            first_line.push(line);
         }
         if bodies.is_empty() {
             return Err(Error::BadBodies(format!(
@@ -618,11 +705,18 @@ impl BodySet {
     /// [`Error::BadBodies`] naming the row (from 0) of a bad or repeated body, or an empty list.
     pub fn from_values(task: Task, space: usize, rows: &[Vec<f64>]) -> Result<Self, Error> {
         Self::lookup(task, space)?;
+        if rows.len() > MAX_BODIES {
+            return Err(Error::BadBodies(format!(
+                "{} bodies: a body set holds at most {MAX_BODIES}",
+                rows.len()
+            )));
+        }
         let mut bodies: Vec<Morphology> = Vec::with_capacity(rows.len());
+        let mut seen: HashMap<Vec<u64>, usize> = HashMap::with_capacity(rows.len());
         for (k, values) in rows.iter().enumerate() {
             let body = Morphology::checked(task, space, values)
                 .map_err(|e| Error::BadBodies(format!("body {k}: {e}")))?;
-            if let Some(j) = bodies.iter().position(|b| *b == body) {
+            if let Some(j) = seen.insert(body_key(&body), k) {
                 return Err(Error::BadBodies(format!(
                     "body {k} repeats body {j} ({body})"
                 )));
@@ -677,6 +771,7 @@ impl BodySet {
     /// The name of `task`'s body space whose columns `header` names exactly (any order, with
     /// or without units, the `body` row-number column aside).
     pub fn space_of_header(task: Task, header: &str) -> Option<&'static str> {
+        let header = header.strip_prefix('\u{feff}').unwrap_or(header);
         let names: Vec<&str> = header
             .split(',')
             .map(str::trim)
@@ -728,6 +823,32 @@ impl BodySet {
         }
         out
     }
+}
+
+/// What a person cannot see in the text `cell` of a body file, said: a byte-order mark (which
+/// some editors write at the start of a file, and which joining files moves inside one) or
+/// another invisible character; empty when it holds none.
+fn invisible(cell: &str) -> String {
+    if cell.contains('\u{feff}') {
+        " (it holds a byte-order mark, U+FEFF, which editors do not show: save the file as \
+         UTF-8 without a BOM, or remove it)"
+            .to_string()
+    } else if let Some(c) = cell
+        .chars()
+        .find(|c| c.is_control() || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2060}'))
+    {
+        format!(
+            " (it holds the invisible character U+{:04X}: remove it)",
+            u32::from(c)
+        )
+    } else {
+        String::new()
+    }
+}
+
+/// A body's values as a hash key: equal bodies (`0.0` and `-0.0` alike) have equal keys.
+fn body_key(b: &Morphology) -> Vec<u64> {
+    b.values().iter().map(|&v| (v + 0.0).to_bits()).collect()
 }
 
 /// The parameters of `space` in the order `names` gives them (outermost first).

@@ -5,7 +5,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum Error {
     /// A body parameter that no body can have (non-finite, zero, negative, absurdly large).
-    #[error("impossible {task} morphology: {name} = {value} ({reason})")]
+    #[error("impossible {task} morphology: {name} = {} ({reason})", crate::bodies::shown(*value))]
     BadParameter {
         /// Task name.
         task: &'static str,
@@ -31,6 +31,9 @@ pub enum Error {
     /// An unknown set name.
     #[error("unknown morphology set `{0}`: expected default, learning, local or global")]
     UnknownSet(String),
+    /// A render size no offscreen buffer can have (the message names the size and the bound).
+    #[error("{0}")]
+    BadRenderSize(String),
     /// Writing XML failed (should not happen with in-memory buffers).
     #[error("could not write MJCF: {0}")]
     Xml(String),

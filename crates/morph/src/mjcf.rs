@@ -217,16 +217,18 @@ pub(crate) fn size_el(size: &DataSize) -> El {
         .a("nconmax", size.nconmax.to_string())
 }
 
+/// The widest and tallest picture a model is rendered at (its offscreen buffer).
+pub const MAX_RENDER_PIXELS: u32 = 16_384;
+
 pub(crate) fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
     if let Some(l) = look {
-        for (name, value) in [("offscreen width", l.width), ("offscreen height", l.height)] {
-            if value == 0 || value > 16_384 {
-                return Err(Error::BadParameter {
-                    task: task.name(),
-                    name,
-                    value: f64::from(value),
-                    reason: "must be in 1..=16384 pixels".into(),
-                });
+        for (name, value) in [("width", l.width), ("height", l.height)] {
+            if value == 0 || value > MAX_RENDER_PIXELS {
+                return Err(Error::BadRenderSize(format!(
+                    "cannot render {task} at {}×{} pixels: the {name} must be 1 to \
+                     {MAX_RENDER_PIXELS} pixels; give a smaller --width or --height",
+                    l.width, l.height
+                )));
             }
         }
     }

@@ -245,7 +245,8 @@ fn score_dict<'py>(
 /// defaults as `generalist evaluate --space` does), on that body set, into
 /// `RUN/eval/bodies-NAME*.csv`. Returns one dict per set scored.
 #[pyfunction]
-#[pyo3(signature = (run, sets, bodies = None, space = None, name = None, threads = None))]
+#[pyo3(signature = (run, sets, bodies = None, space = None, name = None, threads = None, force = false))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate_run<'py>(
     py: Python<'py>,
     run: PathBuf,
@@ -254,6 +255,7 @@ pub(crate) fn evaluate_run<'py>(
     space: Option<String>,
     name: Option<String>,
     threads: Option<usize>,
+    force: bool,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let pool = experiment::pool(threads).map_err(exp_err)?;
     let interrupt = Interrupt::new();
@@ -269,6 +271,7 @@ pub(crate) fn evaluate_run<'py>(
                         &selection,
                         space.as_deref(),
                         name.as_deref(),
+                        force,
                         every,
                         &interrupt,
                         &|_| {},
@@ -286,7 +289,14 @@ pub(crate) fn evaluate_run<'py>(
                 .collect::<PyResult<Vec<_>>>()?;
             py.detach(|| {
                 pool.install(|| {
-                    experiment::score::evaluate(&run, &kinds, every, &interrupt, &|_| {})
+                    experiment::score::evaluate_sets(
+                        &run,
+                        &kinds,
+                        experiment::score::NearestMetric::default(),
+                        every,
+                        &interrupt,
+                        &|_| {},
+                    )
                 })
             })
             .map_err(exp_err)?

@@ -45,6 +45,10 @@ pub enum Error {
     /// A run file could not be read.
     #[error(transparent)]
     Files(#[from] runfmt::Error),
+    /// A run's stored configuration or ensemble is out of bounds (the one strict reader,
+    /// `config::run_files`).
+    #[error(transparent)]
+    Run(#[from] config::Error),
     /// The input path is not a directory.
     #[error("{0}: not a directory")]
     NotADirectory(PathBuf),

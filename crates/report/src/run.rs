@@ -96,7 +96,7 @@ pub fn normal_form(config: &ConfigDoc, what: &str) -> Result<config::ExperimentC
 /// # Errors
 /// [`Error::Files`] naming the file and the problem.
 pub fn read_manifest(dir: &Path) -> Result<Manifest, Error> {
-    Ok(Manifest::read(dir)?)
+    Ok(config::run_files::read_manifest_doc(dir)?)
 }
 
 /// Read a whole run directory. Missing data files are noted in [`Run::notes`], not errors.
@@ -124,7 +124,12 @@ pub fn read_run_with(dir: &Path, manifest: Manifest) -> Result<Run, Error> {
     };
     let cl_path = dir.join(runfmt::paths::CLUSTERS);
     let clusters = if cl_path.is_file() {
-        Some(ClustersFile::read(dir)?)
+        // Every cell checked against the learning set (a configuration this build cannot
+        // read is left out of every group, with its reason, where runs are pooled).
+        match config::run_files::typed(dir, &manifest) {
+            Ok(typed) => Some(config::run_files::read_clusters(dir, &typed)?),
+            Err(_) => Some(ClustersFile::read(dir)?),
+        }
     } else {
         notes.push("clusters.json missing".to_string());
         None

@@ -124,11 +124,25 @@ pub fn remove_stale_temps(dir: &Path) -> Result<Vec<PathBuf>, Error> {
     Ok(removed)
 }
 
-/// Read a whole file, naming it in the error.
+/// The largest run file read (a table of every controller on a million bodies fits): anything
+/// larger, or a stream without end, is refused before it is read whole.
+pub const MAX_RUN_FILE_BYTES: u64 = 4 << 30;
+
+/// Read a whole run file, naming it in the error: a regular file (never through a symbolic
+/// link), at most [`MAX_RUN_FILE_BYTES`].
 ///
 /// # Errors
-/// [`Error::Missing`] (with `hint`) when absent, [`Error::Io`] otherwise.
+/// [`Error::Missing`] (with `hint`) when absent, [`Error::Invalid`] for a link or a file over
+/// the bound, [`Error::Io`] otherwise.
 pub fn read(path: &Path, hint: &str) -> Result<Vec<u8>, Error> {
+    read_run_file(path, hint, MAX_RUN_FILE_BYTES)
+}
+
+/// [`read`] with the bound `max` bytes.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_run_file(path: &Path, hint: &str, max: u64) -> Result<Vec<u8>, Error> {
     // A run file is a regular file: a symbolic link (to /etc/passwd, say) is not read.
     if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
         return Err(Error::invalid(
@@ -137,18 +151,55 @@ pub fn read(path: &Path, hint: &str) -> Result<Vec<u8>, Error> {
              directory",
         ));
     }
-    match fs::read(path) {
-        Ok(b) => Ok(b),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Error::Missing {
-            path: path.to_path_buf(),
-            hint: if hint.is_empty() {
-                String::new()
-            } else {
-                format!(": {hint}")
-            },
-        }),
-        Err(e) => Err(Error::io(path, e)),
+    read_at_most(path, hint, max)
+}
+
+/// Read the file `path` (a run file, or one a user gave: a configuration, a setup script), at
+/// most `max` bytes: the bound is checked while reading, so a stream without end
+/// (`/dev/zero`) or a huge file is refused after `max` bytes, not read into memory whole.
+///
+/// # Errors
+/// [`Error::Missing`] (with `hint`) when absent; [`Error::Invalid`] for more than `max`
+/// bytes, naming the bound; [`Error::Io`] otherwise (a directory, say).
+pub fn read_at_most(path: &Path, hint: &str, max: u64) -> Result<Vec<u8>, Error> {
+    use std::io::Read;
+    let file = match fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(Error::Missing {
+                path: path.to_path_buf(),
+                hint: if hint.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {hint}")
+                },
+            })
+        }
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    // (A directory fails to be read, with the system's reason.)
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if meta.is_file() && meta.len() > max {
+        return Err(too_large(path, max));
     }
+    let mut bytes = Vec::new();
+    file.take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > max {
+        return Err(too_large(path, max));
+    }
+    Ok(bytes)
+}
+
+fn too_large(path: &Path, max: u64) -> Error {
+    Error::invalid(
+        path,
+        format!(
+            "holds more than {max} bytes, the most such a file is read for (or is a stream \
+             without end, like /dev/zero): give the file itself"
+        ),
+    )
 }
 
 #[cfg(test)]

@@ -97,8 +97,22 @@ pub fn body_set_names(run: &Path) -> Result<Vec<String>, Error> {
 /// another length, a value that is not a number, a body listed twice, a description of
 /// another task or an unknown space.
 pub fn read_body_scores(run: &Path, name: &str, task: Task) -> Result<BodyScores, Error> {
-    let path = run.join(paths::body_scores(name, false));
-    let about_path = run.join(paths::body_about(name, false));
+    read_body_scores_at(run, name, task, false)
+}
+
+/// [`read_body_scores`] of the final scores, or (`provisional`) of those under
+/// `eval/provisional/`.
+///
+/// # Errors
+/// As [`read_body_scores`].
+pub fn read_body_scores_at(
+    run: &Path,
+    name: &str,
+    task: Task,
+    provisional: bool,
+) -> Result<BodyScores, Error> {
+    let path = run.join(paths::body_scores(name, provisional));
+    let about_path = run.join(paths::body_about(name, provisional));
     let about: Option<BodySetAbout> = if about_path.is_file() {
         let bytes = atomic::read(&about_path, "")?;
         let a: BodySetAbout = serde_json::from_slice(&bytes)

@@ -87,7 +87,7 @@ pub(crate) fn read<T: DeserializeOwned>(path: &Path, hint: &str) -> Result<T, Er
             ));
         }
     }
-    let bytes = atomic::read(path, hint)?;
+    let bytes = atomic::read_run_file(path, hint, MAX_JSON_BYTES)?;
     parse(path, &bytes)
 }
 

@@ -22,12 +22,13 @@ mod study;
 mod tables;
 
 pub use bodies::{
-    body_set_names, read_body_scores, BodyScoreRow, BodyScores, BodySetAbout, SCORE_COLUMNS,
+    body_set_names, read_body_scores, read_body_scores_at, BodyScoreRow, BodyScores, BodySetAbout,
+    SCORE_COLUMNS,
 };
 pub use checkpoint::Checkpoint;
 pub use ensemble::{ClusterEntry, ClustersFile, ControllerFile, Ensemble};
 pub use error::Error;
-pub use json::{canonical, canonical_value, config_hash, config_hash_value};
+pub use json::{canonical, canonical_value, config_hash, config_hash_value, MAX_JSON_BYTES};
 pub use manifest::{
     ConfigDoc, EndReason, Failure, Interruption, Manifest, RunStop, Status, Summary, Versions,
 };

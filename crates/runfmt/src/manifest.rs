@@ -279,10 +279,14 @@ impl<C: Serialize + DeserializeOwned> Manifest<C> {
     /// # Errors
     /// [`Error::Missing`] when `run` is not a run directory, [`Error::Version`] for another
     /// format, [`Error::Malformed`] naming the key, [`Error::Invalid`] when the stored hash
-    /// does not match the configuration.
+    /// does not match the configuration or the run directory holds a symbolic link
+    /// ([`paths::refuse_links`]).
     pub fn read(run: &Path) -> Result<Self, Error> {
         let path = run.join(paths::MANIFEST);
         let m: Manifest<ConfigDoc> = json::read(&path, "not a run directory")?;
+        // No file of the run is read through a symbolic link (every reader of a run reads its
+        // manifest first).
+        paths::refuse_links(run)?;
         if m.config.hash() != m.config_hash {
             return Err(Error::invalid(
                 &path,

@@ -100,6 +100,60 @@ pub fn inside(run: &Path, rel: &str, file: &Path) -> Result<PathBuf, Error> {
     Ok(joined)
 }
 
+/// Most entries [`refuse_links`] looks at in a run directory (its files, `controllers/`,
+/// `eval/`, and below): a run holds a few per cluster and per set scored.
+pub const MAX_RUN_ENTRIES: usize = 1_000_000;
+
+/// Refuse a run directory that holds a symbolic link anywhere below it (its files,
+/// `controllers/`, `eval/`, `eval/provisional/`, whatever else is in it, at most four levels
+/// down): a run is read only from its own regular files, never through a link to another
+/// run's files or to a file outside it. The directory `run` itself may be reached through a
+/// link.
+///
+/// # Errors
+/// [`Error::Invalid`] naming the link and saying to replace it with the file; [`Error::Io`]
+/// when a directory cannot be listed; [`Error::Invalid`] for more than [`MAX_RUN_ENTRIES`].
+pub fn refuse_links(run: &Path) -> Result<(), Error> {
+    let mut stack = vec![(run.to_path_buf(), 0usize)];
+    let mut seen = 0usize;
+    while let Some((dir, depth)) = stack.pop() {
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if depth == 0 && e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(Error::io(&dir, e)),
+        };
+        for e in entries {
+            let e = e.map_err(|e| Error::io(&dir, e))?;
+            seen += 1;
+            if seen > MAX_RUN_ENTRIES {
+                return Err(Error::invalid(
+                    run,
+                    format!(
+                        "holds more than {MAX_RUN_ENTRIES} files: not a run directory (a run \
+                         holds a few files per cluster and per set scored)"
+                    ),
+                ));
+            }
+            let Ok(t) = e.file_type() else { continue };
+            if t.is_symlink() {
+                return Err(Error::invalid(
+                    e.path(),
+                    format!(
+                        "is a symbolic link inside the run directory {}: a run is read only \
+                         from its own regular files; replace the link with the file it points \
+                         to, or remove it",
+                        run.display()
+                    ),
+                ));
+            }
+            if t.is_dir() && depth < 4 {
+                stack.push((e.path(), depth + 1));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -344,10 +344,10 @@ impl GenerationsLog {
     /// [`Error::Malformed`] if fewer than `keep` rows are there, [`Error::Io`].
     pub fn resume(run: &Path, keep: usize, task: Task) -> Result<Self, Error> {
         let path = run.join(paths::GENERATIONS);
-        let bytes = match std::fs::read(&path) {
+        let bytes = match atomic::read(&path, "") {
             Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => return Err(Error::io(&path, e)),
+            Err(e) if e.is_missing() => Vec::new(),
+            Err(e) => return Err(e),
         };
         // The header and the first `keep` rows; what follows (rows of generations that will
         // run again, or half a line written when the process died) is dropped unread.

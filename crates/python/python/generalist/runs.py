@@ -97,6 +97,7 @@ def evaluate_run(
     space: Optional[str] = None,
     name: Optional[str] = None,
     threads: Optional[int] = None,
+    force: bool = False,
 ) -> List[Dict[str, Any]]:
     """Score the run's saved controllers as ``generalist evaluate`` does: on the named
     ``sets`` (writes ``RUN/eval/SET.csv`` and ``SET-scores.csv``), or on ``bodies`` (a CSV
@@ -104,12 +105,14 @@ def evaluate_run(
     defaults as ``--space`` does: the file's columns' space, else the run's learning space,
     else ``paper``; without ``bodies`` it is refused. Returns one
     dict per set scored (``set``, ``morphologies``, ``nearest_mean``, ``unstable``,
-    ``provisional``); ``read_run`` reads the scores."""
+    ``provisional``); ``read_run`` reads the scores. A ``name`` that holds another body set
+    (scored before, the run's own ``learning`` or ``default`` set, a study's planned set) is
+    refused unless ``force``; the run's lock is held while it is scored."""
     if bodies is not None and not isinstance(bodies, (str, os.PathLike)):
         bodies = [[float(v) for v in b] for b in bodies]
     elif bodies is not None:
         bodies = os.fspath(bodies)
-    return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads)
+    return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads, bool(force))
 
 
 def _pandas():

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use config::{ExperimentConfig, TaskOptions};
 use morph::Morphology;
 use registry::Task;
-use runfmt::{ClustersFile, ControllerFile, Manifest, Status};
+use runfmt::{ControllerFile, Manifest, Status};
 
 use crate::error::Error;
 use crate::options::GalleryOptions;
@@ -47,7 +47,7 @@ pub(crate) struct Shot {
 fn chosen_runs(input: &Path) -> Result<Vec<(PathBuf, Manifest<ExperimentConfig>)>, Error> {
     let mut best: Vec<(PathBuf, Manifest<ExperimentConfig>)> = Vec::new();
     for d in run::find_run_dirs(input)? {
-        let Ok(m) = Manifest::<ExperimentConfig>::read(&d) else {
+        let Ok(m) = config::run_files::read_manifest(&d) else {
             continue;
         };
         let r = &m.config.run;
@@ -95,7 +95,7 @@ pub(crate) fn picks(n: usize, own: usize) -> Vec<usize> {
 pub(crate) fn shots(input: &Path, opts: &GalleryOptions) -> Result<Vec<Shot>, Error> {
     let mut out = Vec::new();
     for (run, m) in chosen_runs(input)? {
-        let ensemble = ClustersFile::read_ensemble(&run)?;
+        let ensemble = config::run_files::read_ensemble(&run, &m.config)?;
         let grid = m.config.grid_spec();
         let unseen = grid
             .point(morph::GLOBAL_SIDE - 1, morph::GLOBAL_SIDE - 1)
