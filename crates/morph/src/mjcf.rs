@@ -489,6 +489,26 @@ pub(crate) mod testxml {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_render_size_out_of_bounds_is_named_as_the_render_size() {
+        let look = |width, height| Some(RenderLook { width, height });
+        assert!(check_look(registry::HOPPER, &look(640, 480)).is_ok());
+        for (w, h, bad) in [(100_000, 480, "width"), (640, 0, "height")] {
+            let e = check_look(registry::HOPPER, &look(w, h)).unwrap_err();
+            let text = e.to_string();
+            assert!(matches!(e, Error::BadRenderSize(_)), "{text}");
+            assert!(
+                text.contains(&format!("{w}×{h} pixels"))
+                    && text.contains(&format!("the {bad} must be 1 to 16384"))
+                    && !text.contains("morphology"),
+                "{text}"
+            );
+        }
+        // A parameter out of range, as a person writes it.
+        let e = check(registry::HOPPER, "thigh length", 1e308, 10.0).unwrap_err();
+        assert!(e.to_string().contains("= 1e308 "), "{e}");
+    }
     use crate::GridSpec;
     use crate::Morphology;
     use registry::GridPreset;

@@ -36,3 +36,13 @@ pub(crate) fn experiment(e: experiment::Error) -> PyErr {
 pub(crate) fn task(e: tasks::Error) -> PyErr {
     value(e)
 }
+
+/// A run that the report would leave out (`read_run`'s strict reading), by kind.
+pub(crate) fn run(e: report::Error) -> PyErr {
+    match e {
+        report::Error::Files(f) => files(f),
+        report::Error::Run(config::Error::Files(f)) => files(f),
+        report::Error::Io { .. } => PyOSError::new_err(e.to_string()),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}

@@ -29,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(envs::options_json, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_evolve, m)?)?;
     m.add_function(wrap_pyfunction!(runs::evaluate_run, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_options, m)?)?;
     Ok(())

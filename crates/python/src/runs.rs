@@ -363,3 +363,15 @@ pub(crate) fn run_options(path: PathBuf) -> PyResult<String> {
     let o = experiment::rollout::options_for(Path::new(&controller)).map_err(exp_err)?;
     serde_json::to_string(&o).map_err(value)
 }
+
+/// Read the run in `run` as `generalist report` does, refusing what it would leave out: a
+/// manifest that does not match its hash or holds a configuration out of bounds (or one this
+/// build cannot read), a symbolic link anywhere in the run directory, a `clusters.json` cell
+/// outside the learning set, a junk row of `generations.csv` or of a scores table (named by
+/// line and column). `read_run` calls it before it reads the tables with pandas.
+#[pyfunction]
+pub(crate) fn check_run(run: PathBuf) -> PyResult<()> {
+    let r = report::read_run(&run).map_err(crate::errors::run)?;
+    config::run_files::typed(&run, &r.manifest).map_err(|e| crate::errors::run(e.into()))?;
+    Ok(())
+}

@@ -130,3 +130,46 @@ def test_a_lattice_learning_set_in_a_chosen_axis_order(tmp_path):
     assert [b[0] for b in config["bodies"]["bodies"]] == [0.1, 0.2, 0.1, 0.2], "pole mass varies fastest"
     with pytest.raises(ValueError, match="lattice_order"):
         generalist.evolve("cartpole", out=tmp_path / "x", lattice_order="pole_mass,pole_half_length", progress=False)
+
+
+def test_read_run_refuses_what_the_report_leaves_out(cartpole_run, tmp_path):
+    import json
+    import shutil
+
+    def copy(name):
+        d = tmp_path / name
+        shutil.copytree(cartpole_run, d)
+        return d
+
+    # A budget edited without the hash, a seed that is no number.
+    for name, edit in (("budget", lambda c: c["run"].update(generations=10**6)),
+                       ("seed", lambda c: c["run"].update(seed="abc"))):
+        d = copy(name)
+        m = json.loads((d / "manifest.json").read_text())
+        edit(m["config"])
+        (d / "manifest.json").write_text(json.dumps(m))
+        with pytest.raises(ValueError, match="manifest.json"):
+            generalist.read_run(d)
+    # Junk rows: refused naming the file and the line, not read as NaN.
+    d = copy("junk")
+    with open(d / "generations.csv", "a") as f:
+        f.write("junk,row\n")
+    with pytest.raises(ValueError, match=r"generations.csv.*line"):
+        generalist.read_run(d)
+    d = copy("junkscores")
+    p = d / "eval" / "default-scores.csv"
+    lines = p.read_text().splitlines()
+    cells = lines[1].split(",")
+    cells[1] = "abc"
+    lines[1] = ",".join(cells)
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"default-scores.csv.*line 2, column"):
+        generalist.read_run(d)
+    # eval/ through a symbolic link: not read.
+    d = copy("link")
+    shutil.rmtree(d / "eval")
+    os.symlink(cartpole_run / "eval", d / "eval")
+    with pytest.raises(ValueError, match="symbolic link"):
+        generalist.read_run(d)
+    # The run itself still reads.
+    assert len(generalist.read_run(cartpole_run).scores) > 0

@@ -162,12 +162,17 @@ def _run_row(path: Path, m: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def read_run(run: PathLike) -> Run:
-    """The tables of the run in ``run`` as pandas DataFrames."""
+    """The tables of the run in ``run`` as pandas DataFrames. The run is first read as
+    ``generalist report`` reads it, and refused as the report would leave it out: a manifest
+    edited (its hash, or a configuration out of bounds), a symbolic link in the run
+    directory, a ``clusters.json`` cell outside the learning set, a junk row (``ValueError``
+    naming the file, line and column)."""
     pd = _pandas()
     path = Path(run)
     manifest_path = path / "manifest.json"
     if not manifest_path.is_file():
         raise FileNotFoundError(f"{path} is not a run directory (no manifest.json)")
+    _native.check_run(os.fspath(path))
     try:
         manifest = json.loads(manifest_path.read_text())
     except json.JSONDecodeError as e:
