@@ -56,7 +56,9 @@ pub fn run_state(
     }
     // Read typed: the stored configuration in its normal form (an older layout reads as the
     // same configuration), compared with the plan's.
-    let m: Manifest<ExperimentConfig> = match Manifest::read(run) {
+    // The one strict reader: an edited manifest (its configuration out of bounds) is a
+    // failed run, with the reason.
+    let m: Manifest<ExperimentConfig> = match config::run_files::read_manifest(run) {
         Ok(m) => m,
         Err(e) => {
             return RunState::Failed {
