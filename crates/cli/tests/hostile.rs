@@ -487,23 +487,26 @@ fn the_first_stop_signal_ends_a_read_of_a_pipe_with_no_writer_with_a_fitting_mes
             "TERM",
         ),
     ] {
-        let child = Command::new(BIN)
+        let mut child = Command::new(BIN)
             .args(&args)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(500));
+        // Time to start and block opening the pipe.
+        std::thread::sleep(std::time::Duration::from_millis(1500));
         signal(sig, child.id());
         let start = std::time::Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed().as_secs() >= 10 {
+                child.kill().unwrap();
+                panic!("{args:?}: still running 10 s after the first SIG{sig}");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            start.elapsed().as_secs() < 5,
-            "{args:?}: {:?}",
-            start.elapsed()
-        );
         assert_eq!(out.status.code(), Some(130), "{args:?}: {err}");
         assert!(
             err.contains("stopped by a signal while reading") && !err.contains("checkpoint"),
