@@ -217,16 +217,18 @@ pub(crate) fn size_el(size: &DataSize) -> El {
         .a("nconmax", size.nconmax.to_string())
 }
 
+/// The widest and tallest picture a model is rendered at (its offscreen buffer).
+pub const MAX_RENDER_PIXELS: u32 = 16_384;
+
 pub(crate) fn check_look(task: Task, look: &Option<RenderLook>) -> Result<(), Error> {
     if let Some(l) = look {
-        for (name, value) in [("offscreen width", l.width), ("offscreen height", l.height)] {
-            if value == 0 || value > 16_384 {
-                return Err(Error::BadParameter {
-                    task: task.name(),
-                    name,
-                    value: f64::from(value),
-                    reason: "must be in 1..=16384 pixels".into(),
-                });
+        for (name, value) in [("width", l.width), ("height", l.height)] {
+            if value == 0 || value > MAX_RENDER_PIXELS {
+                return Err(Error::BadRenderSize(format!(
+                    "cannot render {task} at {}×{} pixels: the {name} must be 1 to \
+                     {MAX_RENDER_PIXELS} pixels; give a smaller --width or --height",
+                    l.width, l.height
+                )));
             }
         }
     }
@@ -487,6 +489,26 @@ pub(crate) mod testxml {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_render_size_out_of_bounds_is_named_as_the_render_size() {
+        let look = |width, height| Some(RenderLook { width, height });
+        assert!(check_look(registry::HOPPER, &look(640, 480)).is_ok());
+        for (w, h, bad) in [(100_000, 480, "width"), (640, 0, "height")] {
+            let e = check_look(registry::HOPPER, &look(w, h)).unwrap_err();
+            let text = e.to_string();
+            assert!(matches!(e, Error::BadRenderSize(_)), "{text}");
+            assert!(
+                text.contains(&format!("{w}×{h} pixels"))
+                    && text.contains(&format!("the {bad} must be 1 to 16384"))
+                    && !text.contains("morphology"),
+                "{text}"
+            );
+        }
+        // A parameter out of range, as a person writes it.
+        let e = check(registry::HOPPER, "thigh length", 1e308, 10.0).unwrap_err();
+        assert!(e.to_string().contains("= 1e308 "), "{e}");
+    }
     use crate::GridSpec;
     use crate::Morphology;
     use registry::GridPreset;

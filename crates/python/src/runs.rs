@@ -245,7 +245,8 @@ fn score_dict<'py>(
 /// defaults as `generalist evaluate --space` does), on that body set, into
 /// `RUN/eval/bodies-NAME*.csv`. Returns one dict per set scored.
 #[pyfunction]
-#[pyo3(signature = (run, sets, bodies = None, space = None, name = None, threads = None))]
+#[pyo3(signature = (run, sets, bodies = None, space = None, name = None, threads = None, force = false))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate_run<'py>(
     py: Python<'py>,
     run: PathBuf,
@@ -254,6 +255,7 @@ pub(crate) fn evaluate_run<'py>(
     space: Option<String>,
     name: Option<String>,
     threads: Option<usize>,
+    force: bool,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let pool = experiment::pool(threads).map_err(exp_err)?;
     let interrupt = Interrupt::new();
@@ -269,6 +271,7 @@ pub(crate) fn evaluate_run<'py>(
                         &selection,
                         space.as_deref(),
                         name.as_deref(),
+                        force,
                         every,
                         &interrupt,
                         &|_| {},
@@ -286,7 +289,14 @@ pub(crate) fn evaluate_run<'py>(
                 .collect::<PyResult<Vec<_>>>()?;
             py.detach(|| {
                 pool.install(|| {
-                    experiment::score::evaluate(&run, &kinds, every, &interrupt, &|_| {})
+                    experiment::score::evaluate_sets(
+                        &run,
+                        &kinds,
+                        experiment::score::NearestMetric::default(),
+                        every,
+                        &interrupt,
+                        &|_| {},
+                    )
                 })
             })
             .map_err(exp_err)?
@@ -352,4 +362,16 @@ pub(crate) fn run_options(path: PathBuf) -> PyResult<String> {
     };
     let o = experiment::rollout::options_for(Path::new(&controller)).map_err(exp_err)?;
     serde_json::to_string(&o).map_err(value)
+}
+
+/// Read the run in `run` as `generalist report` does, refusing what it would leave out: a
+/// manifest that does not match its hash or holds a configuration out of bounds (or one this
+/// build cannot read), a symbolic link anywhere in the run directory, a `clusters.json` cell
+/// outside the learning set, a junk row of `generations.csv` or of a scores table (named by
+/// line and column). `read_run` calls it before it reads the tables with pandas.
+#[pyfunction]
+pub(crate) fn check_run(run: PathBuf) -> PyResult<()> {
+    let r = report::read_run(&run).map_err(crate::errors::run)?;
+    config::run_files::typed(&run, &r.manifest).map_err(|e| crate::errors::run(e.into()))?;
+    Ok(())
 }
