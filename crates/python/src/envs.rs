@@ -15,7 +15,7 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use registry::{GymAction, Task};
 
-use crate::errors::{task as task_err, value};
+use crate::errors::{body as body_err, morph as morph_err, task as task_err, value};
 use crate::numpy_rng::{NumpyPcg64, Pcg64Parts};
 
 /// The task named `name` (a name or alias of the registry).
@@ -26,7 +26,7 @@ pub(crate) fn task_of(name: &str) -> PyResult<Task> {
 /// The body `values` of `task`'s space `space`, checked against the registry's ranges.
 pub(crate) fn body_of(task: Task, space: &str, values: &[f64]) -> PyResult<Morphology> {
     let (k, _) = task.info().space(space).map_err(value)?;
-    Morphology::checked(task, k, values).map_err(value)
+    Morphology::checked(task, k, values).map_err(morph_err)
 }
 
 /// The bodies `rows` of `task`'s space `space`, checked (errors name the body by position) and
@@ -41,22 +41,25 @@ pub(crate) fn compile(
     if rows.is_empty() {
         return Err(value("give at least one body"));
     }
+    let (k, _) = task.info().space(space).map_err(value)?;
     let bodies = rows
         .iter()
         .enumerate()
-        .map(|(k, b)| body_of(task, space, b).map_err(|e| value(format!("body {k}: {e}"))))
+        .map(|(i, b)| {
+            Morphology::checked(task, k, b).map_err(|e| body_err(format!("body {i}: {e}")))
+        })
         .collect::<PyResult<Vec<_>>>()?;
     let build_all = || {
         bodies
             .par_iter()
-            .map(|&m| TaskModel::build(task, m, opts).map_err(|e| e.to_string()))
-            .collect::<Result<Vec<_>, String>>()
+            .map(|&m| TaskModel::build(task, m, opts))
+            .collect::<Result<Vec<_>, ::tasks::Error>>()
     };
     match pool {
         Some(p) => p.install(build_all),
         None => build_all(),
     }
-    .map_err(value)
+    .map_err(task_err)
 }
 
 /// Task options from JSON text: a preset's (`options_json`) or a run's (`run_options`), or

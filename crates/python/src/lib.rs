@@ -5,9 +5,10 @@
 //!
 //! Nothing here decides anything about a task: the facts come from `registry`, the physics
 //! from `tasks`, the runs from `experiment`. Every Rust error becomes a Python exception with
-//! its message (`ValueError` for bad input, `OSError` for files, `KeyboardInterrupt` for an
-//! interrupted run); no panic crosses into Python (PyO3 turns one into `PanicException`, and
-//! the bindings validate before they index).
+//! its message, one of the package's classes (`generalist/errors.py`: each a
+//! `generalist.Error` and the built-in a Gymnasium user expects); no panic crosses into
+//! Python (PyO3 turns one into `PanicException`, and the bindings validate before they
+//! index).
 
 mod envs;
 mod errors;

@@ -93,3 +93,97 @@ def test_bad_draws_reach_python_as_value_errors():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env._native.step(np.zeros(3))
+
+
+def test_every_exception_class_is_a_generalist_error_and_the_builtin_users_catch():
+    builtins = {
+        "ArgumentError": ValueError,
+        "ArgumentTypeError": TypeError,
+        "BodyError": ValueError,
+        "ActionError": ValueError,
+        "FileFormatError": ValueError,
+        "MissingFileError": FileNotFoundError,
+        "FileAccessError": OSError,
+        "RunDirError": ValueError,
+        "RunLockedError": RuntimeError,
+        "SimulationError": RuntimeError,
+        "ClosedError": RuntimeError,
+    }
+    for name, builtin in builtins.items():
+        cls = getattr(generalist, name)
+        assert issubclass(cls, generalist.Error) and issubclass(cls, builtin), name
+    assert sorted(generalist.errors.__all__) == sorted(list(builtins) + ["Error"])
+
+
+@pytest.mark.parametrize("arg", ["threads", "seed", "max_steps"])
+def test_evaluator_numbers_are_checked_in_pythons_words(arg):
+    with pytest.raises(generalist.ArgumentError, match=f"^{arg} is -1: give an integer ≥ "):
+        generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: -1})
+    with pytest.raises(generalist.ArgumentTypeError, match=f"^{arg} is 2.5"):
+        generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: 2.5})
+    with pytest.raises(generalist.ArgumentTypeError, match=f"^{arg} is True"):
+        generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: True})
+
+
+def test_evaluator_parameters_are_checked():
+    ev = generalist.Evaluator("cartpole", [(0.1, 0.5)], max_steps=5)
+    with pytest.raises(generalist.ArgumentError, match=r"shape \(2, 3, 121\)"):
+        ev(np.zeros((2, 3, 121)))
+    for bad in (np.nan, np.inf, -np.inf):
+        p = np.zeros((2, 121))
+        p[1, 7] = bad
+        with pytest.raises(generalist.ArgumentError, match="not finite"):
+            ev(p)
+    with pytest.raises(generalist.ArgumentError, match="complex values: give real numbers"):
+        ev(np.zeros(121, dtype=complex))
+    with pytest.raises(generalist.ArgumentError, match="121 columns|parameters"):
+        ev(np.zeros((2, 120)))
+
+
+def test_messages_name_the_python_arguments_not_the_command_lines_flags(tmp_path):
+    # The library's --threads message, as threads.
+    with pytest.raises(generalist.ArgumentError, match=r"^threads is 100000: give 1 to") as e:
+        generalist.Evaluator("cartpole", [(0.1, 0.5)], threads=100000)
+    assert "--" not in str(e.value)
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "x").write_text("x")
+    with pytest.raises(generalist.RunDirError, match="choose a new out directory") as e:
+        generalist.evolve("cartpole", out=tmp_path / "full", generations=2, progress=False)
+    assert "--" not in str(e.value) and isinstance(e.value, ValueError)
+    with pytest.raises(generalist.RunDirError, match="nothing to resume"):
+        generalist.evolve("cartpole", out=tmp_path / "none", resume=True, progress=False)
+
+
+def test_file_errors_are_the_packages(tmp_path):
+    with pytest.raises(generalist.MissingFileError):
+        generalist.Controller.load(tmp_path / "missing.json")
+    (tmp_path / "bad.json").write_text("{not json")
+    with pytest.raises(generalist.FileFormatError, match="bad.json"):
+        generalist.Controller.load(tmp_path / "bad.json")
+    with pytest.raises(generalist.MissingFileError):
+        generalist.make("cartpole", options=tmp_path / "nowhere")
+    with pytest.raises(generalist.ArgumentTypeError):
+        generalist.make("cartpole", options=3)
+
+
+def test_closed_envs_refuse_to_step():
+    env = generalist.make("cartpole")
+    env.reset(seed=0)
+    env.close()
+    with pytest.raises(generalist.ClosedError):
+        env.step(0)
+    with pytest.raises(generalist.ClosedError):
+        env.reset()
+    venv = generalist.make_vec("cartpole", [(0.1, 0.5)] * 2)
+    venv.reset(seed=0)
+    venv.close()
+    with pytest.raises(generalist.ClosedError):
+        venv.step(np.array([0, 1]))
+
+
+@pytest.mark.parametrize("steps", [-1, 0])
+def test_the_step_limit_is_positive(steps):
+    with pytest.raises(generalist.ArgumentError, match="max_episode_steps"):
+        generalist.make("cartpole", max_episode_steps=steps)
+    with pytest.raises(generalist.ArgumentError, match="max_episode_steps"):
+        generalist.make_vec("cartpole", [(0.1, 0.5)], max_episode_steps=steps)

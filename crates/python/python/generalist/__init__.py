@@ -10,15 +10,32 @@
   studies, their tables as pandas DataFrames.
 - :func:`spaces` — each task's body spaces and parameters; :func:`rollout` — one episode as
   ``generalist rollout`` runs it.
+- :class:`Error` — what every error of the package is (``generalist.errors`` has the classes,
+  each also the built-in a Gymnasium user catches: ``ValueError``, ``TypeError``,
+  ``FileNotFoundError``, ``OSError``, ``RuntimeError``).
 """
 from __future__ import annotations
 
 import io
 from typing import Any, Dict, List, Optional, Sequence
 
-from . import _native
+from . import _checks, _native
 from ._options import Options, to_json
-from .envs import ENV_IDS, TASKS, GeneralistEnv, make, register_all, task_info
+from .errors import (
+    ActionError,
+    ArgumentError,
+    ArgumentTypeError,
+    BodyError,
+    ClosedError,
+    Error,
+    FileAccessError,
+    FileFormatError,
+    MissingFileError,
+    RunDirError,
+    RunLockedError,
+    SimulationError,
+)
+from .envs import ENV_IDS, TASKS, Body, GeneralistEnv, make, register_all, task_info
 from .policy import Controller, Evaluator, evaluate
 from .runs import Run, Study, evaluate_run, evolve, read_run, read_study
 from .vector import GeneralistVectorEnv, make_vec
@@ -42,7 +59,7 @@ def spaces(task: str) -> Dict[str, List[Dict[str, Any]]]:
 
 def rollout(
     controller: Controller,
-    body: Sequence[float],
+    body: Body,
     *,
     space: str = "paper",
     options: Options = "paper",
@@ -55,13 +72,13 @@ def rollout(
     n = controller.network
     reward, steps, terminated, unstable, trace = _native.rollout(
         controller.task,
-        [float(v) for v in body],
+        _checks.body(task_info(controller.task), space, body),
         [float(v) for v in controller.params],
         space,
         n["variant"],
         to_json(options),
         reset,
-        max_steps,
+        _checks.count("max_steps", max_steps, least=1),
     )
     try:
         import pandas
@@ -74,6 +91,18 @@ def rollout(
 
 __all__ = [
     "ENV_IDS",
+    "ActionError",
+    "ArgumentError",
+    "ArgumentTypeError",
+    "BodyError",
+    "ClosedError",
+    "Error",
+    "FileAccessError",
+    "FileFormatError",
+    "MissingFileError",
+    "RunDirError",
+    "RunLockedError",
+    "SimulationError",
     "Controller",
     "Evaluator",
     "GeneralistEnv",

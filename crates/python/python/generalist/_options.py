@@ -6,6 +6,7 @@ import os
 from typing import Any, Mapping, Union
 
 from . import _native
+from .errors import ArgumentTypeError, Error, MissingFileError
 
 #: What ``options=`` accepts: ``"gymnasium"`` (Gymnasium's own envs), ``"paper"`` (the
 #: authors' variant, what evolution runs by default), a run directory or controller file (the
@@ -21,8 +22,13 @@ def to_json(options: Options) -> str:
     if isinstance(options, str) and options in ("gymnasium", "paper", "reference"):
         return _native.options_json(options)
     if isinstance(options, (str, os.PathLike)):
-        return _native.run_options(os.fspath(options))
-    raise TypeError(
+        try:
+            return _native.run_options(os.fspath(options))
+        except FileNotFoundError as e:
+            if isinstance(e, Error):
+                raise
+            raise MissingFileError(str(e)) from None
+    raise ArgumentTypeError(
         f"options is {type(options).__name__}: give 'gymnasium', 'paper', a run directory or a dict"
     )
 

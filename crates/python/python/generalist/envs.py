@@ -1,14 +1,21 @@
 """Gymnasium envs of the generalist tasks for any body, stepped by the native simulators."""
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from . import _draws, _native
+from . import _checks, _draws, _native
 from ._options import Options, is_gymnasium, to_json
+from .errors import ArgumentError, ClosedError
+
+#: Gymnasium's CartPole-v1 warning for a step after its episode terminated, word for word.
+STEP_AFTER_TERMINATED = (
+    "You are calling 'step()' even though this environment has already returned terminated = True. "
+    "You should always call 'reset()' once you receive 'terminated = True' -- any further steps are undefined behavior."
+)
 
 #: The facts of every task, from the registry (name, title, Gymnasium id and step limit,
 #: body spaces with their parameters, network, episode length, threshold, xNES σ₀, simulator).
@@ -19,14 +26,20 @@ ENV_IDS: Dict[str, str] = {name: f"generalist/{t['gym_id'].split('-v')[0]}-v0" f
 
 RESETS = ("gymnasium", "reference")
 
+#: A body: its values in the space's order (a sequence or 1-D array), or a dict keyed by the
+#: space's column names; None for the task's default body.
+Body = Union[Sequence[float], np.ndarray, Mapping[str, float], None]
+
 
 def task_info(task: str) -> Dict[str, Any]:
-    """The registry's facts of ``task``, by name or alias (``ValueError`` for an unknown one)."""
-    key = task.lower()
+    """The registry's facts of ``task``, by name or alias (``generalist.ArgumentError``, a ``ValueError``, for an unknown one)."""
+    key = task.lower() if isinstance(task, str) else None
     for name, t in TASKS.items():
         if key == name or key in t["aliases"]:
             return t
-    raise ValueError(f"unknown task {task!r}: give one of {', '.join(TASKS)}")
+    if not isinstance(task, str):
+        raise ArgumentError(f"task is {task!r}: give a task's name, one of {', '.join(TASKS)}")
+    raise ArgumentError(f"unknown task {task!r}: give one of {', '.join(TASKS)}")
 
 
 def _gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Space, spaces.Space, Optional[np.ndarray]]:
@@ -48,8 +61,10 @@ class GeneralistEnv(gymnasium.Env):
 
     Args:
         task: a task's name or alias (``generalist.tasks()`` lists the names).
-        body: the body's parameters in ``space`` (``generalist.spaces(task)`` lists them);
-            ``None`` is the task's default body.
+        body: the body's parameters in ``space`` (``generalist.spaces(task)`` lists them): a
+            tuple, list or 1-D array in the space's order, or a dict keyed by the space's
+            column names (``{"upper_leg_m": 0.3, "lower_leg_m": 0.6}``); ``None`` is the
+            task's default body.
         space: the body space, ``paper`` (the paper's two parameters) or a per-limb space.
         options: ``"gymnasium"`` (default: Gymnasium's own env, e.g. Ant-v4 with its healthy
             reward), ``"paper"`` (the authors' variant that evolution runs), a run directory
@@ -66,7 +81,7 @@ class GeneralistEnv(gymnasium.Env):
     def __init__(
         self,
         task: str,
-        body: Optional[Sequence[float]] = None,
+        body: Body = None,
         space: str = "paper",
         options: Options = "gymnasium",
         reset: str = "gymnasium",
@@ -74,17 +89,17 @@ class GeneralistEnv(gymnasium.Env):
         render_size: Tuple[int, int] = (600, 400),
     ):
         if reset not in RESETS:
-            raise ValueError(f"reset is {reset!r}: give one of {', '.join(RESETS)}")
+            raise ArgumentError(f"reset is {reset!r}: give one of {', '.join(RESETS)}")
         if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode is {render_mode!r}: give None or 'rgb_array'")
+            raise ArgumentError(f"render_mode is {render_mode!r}: give None or 'rgb_array'")
         info = task_info(task)
         if body is None:
             if space != "paper":
-                raise ValueError(f"give the body of space {space!r}: the default body is the paper space's")
+                raise ArgumentError(f"give the body of space {space!r}: the default body is the paper space's")
             body = info["default_body"]
         self._native = _native.Env(
             task,
-            [float(v) for v in body],
+            _checks.body(info, space, body),
             space,
             to_json(options),
             tuple(render_size) if render_mode == "rgb_array" else None,
@@ -102,6 +117,9 @@ class GeneralistEnv(gymnasium.Env):
         self._obs_dtype = self.observation_space.dtype
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self._native.dt)))
         self.gymnasium_variant = is_gymnasium(options)
+        # Gymnasium's CartPole-v1 bookkeeping of steps after termination (None: not terminated).
+        self._steps_beyond_terminated: Optional[int] = None
+        self._closed = False
 
     @property
     def body(self) -> Tuple[float, ...]:
@@ -120,7 +138,9 @@ class GeneralistEnv(gymnasium.Env):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         """Start an episode; ``seed`` seeds ``np_random`` as in every Gymnasium env."""
+        self._check_open()
         super().reset(seed=seed)
+        self._steps_beyond_terminated = None
         if self._reset_mode == "reference":
             obs = self._native.reset("reference")
         else:
@@ -140,23 +160,41 @@ class GeneralistEnv(gymnasium.Env):
         return int(np.asarray(output).reshape(-1)[0] > 0)
 
     def _native_action(self, action) -> np.ndarray:
+        a = _checks.action(self.action_space, action)
         rows = self._discrete_rows
-        if rows is not None:
-            k = int(action)
-            if not 0 <= k < len(rows):
-                raise ValueError(f"action {action!r} is not in {self.action_space}")
-            return rows[k]
-        a = np.ascontiguousarray(action, dtype=np.float64)
-        return a if a.ndim == 1 else a.reshape(-1)
+        return a if rows is None else rows[a]
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ClosedError(f"this {self.task} env is closed: make a new one")
 
     def step(self, action):
         """One step: ``(obs, reward, terminated, truncated, info)``; an unstable simulation
-        ends the episode with ``info["unstable"] = True``."""
+        ends the episode with ``info["unstable"] = True``. A step after the episode
+        terminated warns, as Gymnasium's CartPole-v1 does (and CartPole's reward is then 0.0,
+        as there)."""
+        self._check_open()
         # The native step returns a Python float and bool already.
         obs, reward, terminated, unstable = self._native.step(self._native_action(action))
-        if unstable:
-            return obs.astype(self._obs_dtype, copy=False), reward, True, False, {"unstable": True}
-        return obs.astype(self._obs_dtype, copy=False), reward, terminated, False, {}
+        terminated = terminated or unstable
+        if terminated:
+            # CartPole-v1's rule: the terminating step keeps its reward; each later step that is
+            # still terminated warns (the first of them) and, on CartPole, earns 0.
+            if self._steps_beyond_terminated is None:
+                self._steps_beyond_terminated = 0
+            else:
+                if self._steps_beyond_terminated == 0:
+                    gymnasium.logger.warn(STEP_AFTER_TERMINATED)
+                self._steps_beyond_terminated += 1
+                if self.task == "cartpole":
+                    reward = 0.0
+        info = {"unstable": True} if unstable else {}
+        return obs.astype(self._obs_dtype, copy=False), reward, terminated, False, info
+
+    def close(self) -> None:
+        """Close the env: any later ``step`` or ``reset`` raises ``generalist.ClosedError``."""
+        self._closed = True
+        super().close()
 
     def render(self):
         """The current state as an ``(h, w, 3)`` uint8 picture (``render_mode="rgb_array"``)."""
@@ -177,7 +215,7 @@ def _default_steps(task: str, options: Options) -> int:
 
 def make(
     task: str,
-    body: Optional[Sequence[float]] = None,
+    body: Body = None,
     *,
     space: str = "paper",
     options: Options = "gymnasium",
@@ -192,6 +230,7 @@ def make(
     paper's episode length (``n_step + 1``) otherwise.
     """
     info = task_info(task)
+    _checks.count("max_episode_steps", max_episode_steps, least=1)
     steps = max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
     return gymnasium.make(
         ENV_IDS[info["name"]],

@@ -6,9 +6,10 @@ from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _native
+from . import _checks, _native
+from .errors import ArgumentError
 from ._options import Options, to_json
-from .envs import task_info
+from .envs import Body, task_info
 
 
 class Controller:
@@ -23,15 +24,18 @@ class Controller:
 
     @classmethod
     def load(cls, path: Union[str, "os.PathLike[str]"]) -> "Controller":
-        """The controller saved in ``path`` (``ValueError`` for a malformed file, ``OSError``
-        for one that cannot be read)."""
+        """The controller saved in ``path`` (``generalist.FileFormatError``, a ``ValueError``,
+        for a malformed file; ``MissingFileError``, a ``FileNotFoundError``, for none)."""
         return cls(_native.Controller.load(os.fspath(path)))
 
     @classmethod
     def from_params(cls, task: str, params: Sequence[float], network: str = "reference") -> "Controller":
         """A controller of ``task``'s network (``reference`` or ``paper`` variant) with
         weights ``params``."""
-        return cls(_native.Controller.from_params(task, np.ascontiguousarray(params, dtype=np.float64), network))
+        p = _checks.params(params)
+        if p.ndim != 1:
+            raise ArgumentError(f"params have shape {p.shape}: give one parameter vector (1-D)")
+        return cls(_native.Controller.from_params(task, p, network))
 
     def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Write it as a controller file that ``generalist rollout --controller`` and
@@ -91,7 +95,7 @@ class Evaluator:
     def __init__(
         self,
         task: str,
-        bodies: Sequence[Sequence[float]],
+        bodies: Sequence[Body],
         *,
         network: str = "reference",
         space: str = "paper",
@@ -101,17 +105,18 @@ class Evaluator:
         options: Options = "paper",
         threads: Optional[int] = None,
     ):
-        self.task = task_info(task)["name"]
+        info = task_info(task)
+        self.task = info["name"]
         self._native = _native.Evaluator(
             task,
-            [[float(v) for v in b] for b in bodies],
+            _checks.bodies(info, space, bodies),
             space,
             network,
             reset,
-            seed,
-            max_steps,
+            _checks.count("seed", seed, optional=False),
+            _checks.count("max_steps", max_steps, least=1),
             to_json(options),
-            threads,
+            _checks.count("threads", threads, least=1),
         )
 
     @property
@@ -129,14 +134,22 @@ class Evaluator:
         """Environment steps run so far."""
         return self._native.env_steps
 
+    @property
+    def unstable_episodes(self) -> int:
+        """Episodes cut short by an unstable simulation so far (each scored −inf)."""
+        return self._native.unstable_episodes
+
     def __call__(self, params: np.ndarray) -> np.ndarray:
-        p = np.ascontiguousarray(params, dtype=np.float64)
+        """The rewards of ``params`` (one vector: ``(n_bodies,)``; ``(popsize, n_params)``:
+        ``(popsize, n_bodies)``). Ctrl-C stops it within a few hundredths of a second after
+        the episodes under way (``KeyboardInterrupt``; no score is returned)."""
+        p = _checks.params(params)
         single = p.ndim == 1
         out = self._native(p.reshape(1, -1) if single else p)
         return out[0] if single else out
 
 
-def evaluate(params: np.ndarray, task: str, bodies: Sequence[Sequence[float]], **kwargs: Any) -> np.ndarray:
+def evaluate(params: np.ndarray, task: str, bodies: Sequence[Body], **kwargs: Any) -> np.ndarray:
     """Rewards of every row of ``params`` on every body: ``(popsize, n_bodies)``. Keyword
     arguments as :class:`Evaluator` (make one Evaluator and call it repeatedly in a loop, so
     the bodies are compiled once)."""

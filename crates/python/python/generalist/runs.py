@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
-from . import _native
+from . import _checks, _native
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -81,6 +81,8 @@ def evolve(
     elif space != "paper":
         opts["space"] = space
     callback, close = _progress_bar(progress)
+    stop_after = _checks.count("stop_after", stop_after, least=1)
+    threads = _checks.count("threads", threads, least=1)
     try:
         return _native.evolve(
             os.fspath(out), opts, resume, callback, checkpoint_secs, stop_after, threads
@@ -109,6 +111,7 @@ def evaluate_run(
         bodies = [[float(v) for v in b] for b in bodies]
     elif bodies is not None:
         bodies = os.fspath(bodies)
+    threads = _checks.count("threads", threads, least=1)
     return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads)
 
 

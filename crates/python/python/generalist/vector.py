@@ -9,9 +9,10 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from . import _draws, _native
+from . import _checks, _draws, _native
 from ._options import Options, is_gymnasium, to_json
-from .envs import _default_steps, _gym_spaces, task_info
+from .envs import Body, _default_steps, _gym_spaces, task_info
+from .errors import ArgumentError, ClosedError
 
 
 class GeneralistVectorEnv(VectorEnv):
@@ -30,7 +31,7 @@ class GeneralistVectorEnv(VectorEnv):
     def __init__(
         self,
         task: str,
-        bodies: Sequence[Sequence[float]],
+        bodies: Sequence[Body],
         *,
         space: str = "paper",
         options: Options = "gymnasium",
@@ -40,13 +41,15 @@ class GeneralistVectorEnv(VectorEnv):
     ):
         info = task_info(task)
         if reset not in ("gymnasium", "reference"):
-            raise ValueError(f"reset is {reset!r}: give gymnasium or reference")
+            raise ArgumentError(f"reset is {reset!r}: give gymnasium or reference")
+        _checks.count("max_episode_steps", max_episode_steps, least=1)
+        _checks.count("threads", threads, least=1)
         self.max_episode_steps = (
             max_episode_steps if max_episode_steps is not None else _default_steps(info["name"], options)
         )
         self._native = _native.VecEnv(
             task,
-            [[float(v) for v in b] for b in bodies],
+            _checks.bodies(info, space, bodies),
             space,
             to_json(options),
             threads,
@@ -85,27 +88,32 @@ class GeneralistVectorEnv(VectorEnv):
 
     def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None):
         """Reset every env; an int ``seed`` seeds env ``i`` with ``seed + i``."""
+        self._check_open()
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
             if len(seeds) != self.num_envs:
-                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
+                raise ArgumentError(f"{len(seeds)} seeds for {self.num_envs} envs")
             self._seed(seeds)
         missing = [i for i, r in enumerate(self._rngs) if r is not None]
         obs = self._native.reset_all(self._python_draws(missing) or None)
         return obs.astype(self._obs_dtype, copy=False), {}
 
     def _native_actions(self, actions) -> np.ndarray:
+        a = _checks.actions(self.single_action_space, self.num_envs, actions)
         if self._discrete is not None:
-            a = np.asarray(actions).reshape(self.num_envs)
-            if a.min(initial=0) < 0 or a.max(initial=0) >= len(self._discrete):
-                raise ValueError(f"actions {a} are not all in {self.single_action_space}")
-            return np.ascontiguousarray(self._discrete[a.astype(np.int64)].reshape(self.num_envs, 1))
-        return np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+            return np.ascontiguousarray(self._discrete[a].reshape(self.num_envs, 1))
+        return a
+
+    def _check_open(self) -> None:
+        if self.closed:
+            raise ClosedError(f"this vector env of {self.num_envs} {self.task} envs is closed: make a new one")
 
     def step(self, actions):
         """Step every env: ``(obs, rewards, terminations, truncations, infos)``. An env whose
         episode ended in the last step starts a new one instead, in the native threads beside
-        the others' steps (its start drawn there too, where the task allows)."""
+        the others' steps (its start drawn there too, where the task allows). ``actions`` has
+        exactly the shape of ``action_space`` (``(num_envs,)`` integers for CartPole)."""
+        self._check_open()
         native = self._native_actions(actions)
         pending = self._native.pending()
         draws = self._python_draws(pending) if pending else None
@@ -125,7 +133,7 @@ class GeneralistVectorEnv(VectorEnv):
 
 def make_vec(
     task: str,
-    bodies: Sequence[Sequence[float]],
+    bodies: Sequence[Body],
     **kwargs: Any,
 ) -> GeneralistVectorEnv:
     """A :class:`GeneralistVectorEnv` of ``task`` over ``bodies`` (one env each)."""

@@ -1,0 +1,128 @@
+"""What every public call checks before the native module sees it, in one place: counts
+(``threads``, ``seed``, ``max_steps``, …), bodies (tuples, arrays, or dicts keyed by the
+registry's column names), parameter arrays, and actions — exactly as Gymnasium checks them:
+a continuous action of exactly ``action_space.shape`` (never reshaped), a discrete one that
+``action_space.contains`` (CartPole-v1's own check)."""
+from __future__ import annotations
+
+import numbers
+from typing import Any, List, Mapping, Optional
+
+import numpy as np
+from gymnasium import spaces
+
+from .errors import ActionError, ArgumentError, ArgumentTypeError, BodyError
+
+
+def count(name: str, value: Any, *, least: int = 0, optional: bool = True) -> Optional[int]:
+    """``value`` as an int of at least ``least`` (None passes when ``optional``): a bool, a
+    float or a string is refused as what it is, a negative number as out of range."""
+    if value is None and optional:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        kind = "None or an integer" if optional else "an integer"
+        raise ArgumentTypeError(f"{name} is {value!r} ({type(value).__name__}): give {kind}")
+    v = int(value)
+    if v < least:
+        raise ArgumentError(f"{name} is {v}: give an integer ≥ {least}" + (" or None" if optional else ""))
+    return v
+
+
+def _real(what: str, x: Any, error: type) -> np.ndarray:
+    """``x`` as a float64 array, refusing what is not real numbers (strings, complex numbers,
+    objects) rather than casting it."""
+    if isinstance(x, (str, bytes)):
+        raise error(f"{what} is the string {x!r}: give numbers")
+    try:
+        a = np.asarray(x)
+    except (ValueError, TypeError) as e:  # ragged nesting
+        raise error(f"{what} is not an array of numbers: {e}") from None
+    if a.dtype.kind == "c":
+        raise error(f"{what} has complex values: give real numbers")
+    if a.dtype.kind not in "iuf":
+        raise error(f"{what} has values of type {a.dtype} ({a.ravel()[:1].tolist()}…): give numbers")
+    return a.astype(np.float64, copy=False)
+
+
+def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") -> List[float]:
+    """The values of body ``b`` of ``info``'s task in ``space``, in the space's order: a
+    sequence or 1-D array of numbers, or a dict keyed by the space's column names (all of
+    them, no other). Lengths and ranges are the native module's to check."""
+    params = next((s["params"] for s in info["spaces"] if s["name"] == space), None)
+    if isinstance(b, Mapping):
+        if params is None:
+            raise ArgumentError(f"{info['name']} has no body space {space!r}")
+        columns = [p["column"] for p in params]
+        wrong = [k for k in b if k not in columns]
+        missing = [c for c in columns if c not in b]
+        if wrong or missing:
+            says = f"unknown keys {wrong}" if wrong else f"no value for {missing}"
+            raise BodyError(
+                f"{what} as a dict has {says}: the {space} space of {info['name']} has the keys "
+                f"{', '.join(columns)}"
+            )
+        b = [b[c] for c in columns]
+    a = _real(what, b, BodyError)
+    if a.ndim != 1:
+        raise BodyError(f"{what} has shape {a.shape}: give one value per parameter (a 1-D sequence)")
+    if not np.isfinite(a).all():
+        raise BodyError(f"{what} has a value that is not finite ({a.tolist()}): give finite numbers")
+    return a.tolist()
+
+
+def bodies(info: Mapping[str, Any], space: str, bs: Any) -> List[List[float]]:
+    """Every body of ``bs`` (a sequence of bodies, or a 2-D array), checked as :func:`body`
+    and named by position."""
+    if isinstance(bs, (str, bytes, Mapping)):
+        raise BodyError(f"bodies is {type(bs).__name__}: give a sequence of bodies")
+    return [body(info, space, b, f"body {k}") for k, b in enumerate(bs)]
+
+
+def params(x: Any) -> np.ndarray:
+    """Controller parameters for ``Evaluator``: a 1-D vector or a 2-D ``(popsize, n_params)``
+    array of finite real numbers, as a contiguous float64 array."""
+    a = _real("params", x, ArgumentError)
+    if a.ndim not in (1, 2):
+        raise ArgumentError(
+            f"params have shape {a.shape}: give one parameter vector (1-D) or a (popsize, n_params) array"
+        )
+    if not np.isfinite(a).all():
+        raise ArgumentError("params have values that are not finite (NaN or ±inf): give finite weights")
+    return np.ascontiguousarray(a)
+
+
+def action(space: spaces.Space, a: Any) -> Any:
+    """The action ``a`` of one env, checked against ``space``: for ``Discrete``, the int of an
+    action the space contains (Gymnasium's own ``contains``: a Python int, numpy integer or 0-d
+    integer array in range; 0.7, "1", numpy bools refused); for ``Box``, a float64 array of
+    exactly ``space.shape``."""
+    if isinstance(space, spaces.Discrete):
+        if not space.contains(a):
+            raise ActionError(f"{a!r} ({type(a).__name__}) is not an action of {space}: give an int in [0, {space.n})")
+        return int(a)
+    x = _real("the action", a, ActionError)
+    if x.shape != space.shape:
+        raise ActionError(f"the action has shape {x.shape}: {space} takes shape {space.shape}")
+    return np.ascontiguousarray(x)
+
+
+def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
+    """The actions of ``n`` envs of ``single``'s space, checked as :func:`action` checks one:
+    shape exactly ``(n, *single.shape)`` (``(n,)`` for ``Discrete``, integers in range)."""
+    if isinstance(single, spaces.Discrete):
+        x = np.asarray(a)
+        if x.shape != (n,) or x.dtype.kind not in "iu":
+            raise ActionError(
+                f"the actions have shape {x.shape} and type {x.dtype}: give ({n},) integers, one per env"
+            )
+        if x.size and (x.min() < 0 or x.max() >= single.n):
+            raise ActionError(f"the actions {x.tolist()} are not all in {single}")
+        return x.astype(np.int64, copy=False)
+    x = _real("the actions", a, ActionError)
+    want = (n,) + tuple(single.shape)
+    if x.shape != want:
+        raise ActionError(f"the actions have shape {x.shape}: give {want}, one row per env")
+    return np.ascontiguousarray(x)
+
+
+__all__ = ["action", "actions", "bodies", "body", "count", "params"]
