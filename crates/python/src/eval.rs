@@ -1,7 +1,7 @@
 //! Whole episodes for evolution strategies (`Evaluator`: a population × a list of bodies, the
 //! loop entirely native) and saved controllers (`Controller`).
 
-use experiment::{ParallelEvaluator, ResetPolicy};
+use experiment::{Interrupt, ParallelEvaluator, ResetPolicy};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -11,6 +11,7 @@ use tasks::{Mlp, NetworkVariant};
 
 use crate::envs::{compile, options_of, task_of};
 use crate::errors::{experiment as exp_err, files, value};
+use crate::signals::interruptible;
 
 /// A network variant by name (`reference`: linear hidden layer, the authors' code; `paper`:
 /// tanh everywhere).
@@ -102,7 +103,7 @@ impl Evaluator {
         params: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (pop, flat) = self.rows(&params)?;
-        let scores = py.detach(|| self.run(&flat)).map_err(exp_err)?;
+        let scores = interruptible(py, |stop| self.run(&flat, stop))?.map_err(exp_err)?;
         let out: Vec<f64> = scores.iter().map(|e| e.score()).collect();
         PyArray1::from_vec(py, out).reshape([pop, self.bodies])
     }
@@ -119,14 +120,14 @@ impl Evaluator {
         repeats: usize,
     ) -> PyResult<Vec<f64>> {
         let (_, flat) = self.rows(&params)?;
-        py.detach(|| {
+        interruptible(py, |stop| {
             (0..repeats)
                 .map(|_| {
                     let t0 = std::time::Instant::now();
-                    self.run(&flat).map(|_| t0.elapsed().as_secs_f64())
+                    self.run(&flat, stop).map(|_| t0.elapsed().as_secs_f64())
                 })
                 .collect::<Result<Vec<f64>, _>>()
-        })
+        })?
         .map_err(exp_err)
     }
 }
@@ -145,14 +146,23 @@ impl Evaluator {
         Ok((pop, params.as_slice().map_err(value)?.to_vec()))
     }
 
-    /// Every row of `flat` on every body, in the pool (called without the GIL).
-    fn run(&self, flat: &[f64]) -> Result<Vec<tasks::Episode>, experiment::Error> {
+    /// Every row of `flat` on every body, in the pool (called without the GIL); no episode
+    /// starts once `stop` is raised, and the result is then empty (the caller raises the
+    /// signal's exception instead).
+    fn run(
+        &self,
+        flat: &[f64],
+        stop: &Interrupt,
+    ) -> Result<Vec<tasks::Episode>, experiment::Error> {
         let (np, b) = (self.mlp.n_params(), self.bodies);
         let jobs: Vec<(&[f64], usize)> = flat
             .chunks(np.max(1))
             .flat_map(|p| (0..b).map(move |k| (p, k)))
             .collect();
-        self.pool.install(|| self.eval.episodes(&jobs))
+        let done = self
+            .pool
+            .install(|| self.eval.episodes_unless(&jobs, stop))?;
+        Ok(done.unwrap_or_default())
     }
 }
 

@@ -6,15 +6,16 @@
 //! Nothing here decides anything about a task: the facts come from `registry`, the physics
 //! from `tasks`, the runs from `experiment`. Every Rust error becomes a Python exception with
 //! its message, one of the package's classes (`generalist/errors.py`: each a
-//! `generalist.Error` and the built-in a Gymnasium user expects); no panic crosses into
-//! Python (PyO3 turns one into `PanicException`, and the bindings validate before they
-//! index).
+//! `generalist.Error` and the built-in a Gymnasium user expects); a long native call raises
+//! `KeyboardInterrupt` on Ctrl-C (`signals`); no panic crosses into Python (PyO3 turns one
+//! into `PanicException`, and the bindings validate before they index).
 
 mod envs;
 mod errors;
 mod eval;
 mod numpy_rng;
 mod runs;
+mod signals;
 
 use pyo3::prelude::*;
 
