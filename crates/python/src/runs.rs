@@ -15,6 +15,7 @@ use pyo3::types::PyDict;
 
 use crate::envs::{body_of, options_of, task_of};
 use crate::errors::{experiment as exp_err, value};
+use crate::signals::interruptible;
 
 /// A named choice (`schedule="random"`, `box2d="debian"`) through the library type's own
 /// `FromStr`: the same names as `generalist evolve --help`, and the library's message for a
@@ -256,39 +257,37 @@ pub(crate) fn evaluate_run<'py>(
     threads: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let pool = experiment::pool(threads).map_err(exp_err)?;
-    let interrupt = Interrupt::new();
     let every = Duration::from_secs(3600);
     let selection = bodies.map(|b| bodies_of("bodies", &b)).transpose()?;
     experiment::bodies::check_space(space.as_deref(), selection.as_ref()).map_err(value)?;
     let scored = match selection {
-        Some(selection) => py
-            .detach(|| {
-                pool.install(|| {
-                    experiment::score::evaluate_selection(
-                        &run,
-                        &selection,
-                        space.as_deref(),
-                        name.as_deref(),
-                        every,
-                        &interrupt,
-                        &|_| {},
-                    )
-                })
+        Some(selection) => interruptible(py, |interrupt| {
+            pool.install(|| {
+                experiment::score::evaluate_selection(
+                    &run,
+                    &selection,
+                    space.as_deref(),
+                    name.as_deref(),
+                    every,
+                    interrupt,
+                    &|_| {},
+                )
             })
-            .map_err(exp_err)?
-            .score
-            .into_iter()
-            .collect::<Vec<_>>(),
+        })?
+        .map_err(exp_err)?
+        .score
+        .into_iter()
+        .collect::<Vec<_>>(),
         None => {
             let kinds = sets
                 .iter()
                 .map(|s| s.parse::<morph::SetKind>().map_err(value))
                 .collect::<PyResult<Vec<_>>>()?;
-            py.detach(|| {
+            interruptible(py, |interrupt| {
                 pool.install(|| {
-                    experiment::score::evaluate(&run, &kinds, every, &interrupt, &|_| {})
+                    experiment::score::evaluate(&run, &kinds, every, interrupt, &|_| {})
                 })
-            })
+            })?
             .map_err(exp_err)?
         }
     };
@@ -329,9 +328,10 @@ pub(crate) fn rollout(
         max_steps: max_steps.unwrap_or(t.info().max_steps()),
     };
     let mut trace = Vec::new();
-    let ep = py
-        .detach(|| experiment::rollout::rollout(&req, Some(&mut trace), &Interrupt::new()))
-        .map_err(exp_err)?;
+    let ep = interruptible(py, |interrupt| {
+        experiment::rollout::rollout(&req, Some(&mut trace), interrupt)
+    })?
+    .map_err(exp_err)?;
     let text = String::from_utf8(trace).map_err(value)?;
     Ok((ep.reward, ep.steps, ep.terminated, ep.unstable, text))
 }

@@ -1,43 +1,70 @@
 """Ctrl-C during a long native call: a real SIGINT to a process in the middle of an
-`Evaluator` call raises `KeyboardInterrupt` there within a fraction of a second, not when the
-call would have returned."""
+`Evaluator` call, a `rollout` or an `evaluate_run` raises `KeyboardInterrupt` there within a
+fraction of a second, not when the call would have returned, and leaves nothing half-written."""
 import os
+import shutil
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 
 import pytest
 
-#: A child that makes an Evaluator of 16 Walker2d bodies, says so, and calls it on a population
-#: whose episodes take far longer than the test waits (thousands of 1000-step episodes).
-CHILD = textwrap.dedent(
-    """
-    import os, sys, time
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    import numpy as np
-    import generalist
+#: A child that sets up a call (``SETUP``), says so, and makes it (``CALL``): each takes far
+#: longer than the test waits. ``sys.argv[1]`` is a run directory for ``evaluate_run``.
+CHILD = """
+import os, sys, time
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np
+import generalist
+{setup}
+print("calling", flush=True)
+t0 = time.monotonic()
+try:
+    {call}
+except KeyboardInterrupt:
+    print(f"interrupted {{time.monotonic():.6f}}", flush=True)
+    sys.exit(3)
+print(f"returned after {{time.monotonic() - t0:.1f}} s", flush=True)
+"""
 
-    bodies = [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)]
-    ev = generalist.Evaluator("walker2d", bodies, threads=2, max_steps=1000)
-    params = np.random.default_rng(0).normal(0, 0.01, (400, ev.n_params))
-    print("calling", flush=True)
-    t0 = time.monotonic()
-    try:
-        ev(params)
-    except KeyboardInterrupt:
-        print(f"interrupted {time.monotonic():.6f}", flush=True)
-        sys.exit(3)
-    print(f"returned after {time.monotonic() - t0:.1f} s", flush=True)
-    """
-)
+CALLS = {
+    # Thousands of 1000-step Walker2d episodes on 16 bodies.
+    "Evaluator": (
+        """
+bodies = [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)]
+ev = generalist.Evaluator("walker2d", bodies, threads=2, max_steps=1000)
+params = np.random.default_rng(0).normal(0, 0.01, (400, ev.n_params))
+""",
+        "ev(params)",
+    ),
+    # One Ant episode of 200,000 steps (a still Ant stays healthy): about two minutes.
+    "rollout": (
+        """
+c = generalist.Controller.from_params("ant", np.zeros(generalist.Evaluator("ant", [(0.2, 0.4)]).n_params))
+""",
+        "generalist.rollout(c, (0.2, 0.4), max_steps=200_000)",
+    ),
+    # The run's controllers on 40,000 CartPole bodies.
+    "evaluate_run": (
+        """
+bodies = [(0.05 + 0.45 * i / 199, 0.25 + 0.5 * j / 199) for i in range(200) for j in range(200)]
+""",
+        "generalist.evaluate_run(sys.argv[1], bodies=bodies, name='many', threads=2)",
+    ),
+}
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
-def test_sigint_interrupts_a_long_evaluator_call_within_a_fraction_of_a_second():
+@pytest.mark.parametrize("call", list(CALLS))
+def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call, cartpole_run, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(cartpole_run, run)
+    before = sorted(p.relative_to(run) for p in run.rglob("*"))
+    setup, line = CALLS[call]
+    code = CHILD.format(setup=setup, call=line)
     child = subprocess.Popen(
-        [sys.executable, "-c", CHILD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", code, str(run)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     try:
         assert child.stdout.readline().strip() == "calling", child.stderr.read()
@@ -52,6 +79,8 @@ def test_sigint_interrupts_a_long_evaluator_call_within_a_fraction_of_a_second()
     assert child.returncode == 3, f"no KeyboardInterrupt from the call: {out!r} {err!r}"
     caught = float(out.split()[1])  # time.monotonic is system-wide on Linux
     delay = caught - sent
-    print(f"SIGINT to KeyboardInterrupt: {delay * 1000:.0f} ms")
+    print(f"{call}: SIGINT to KeyboardInterrupt: {delay * 1000:.0f} ms")
     # The poll is every 20 ms; the rest is the episodes under way (one per worker thread).
     assert delay < 0.5, f"KeyboardInterrupt came {delay:.2f} s after SIGINT"
+    # Nothing half-written: the interrupted body set left no file in the run.
+    assert sorted(p.relative_to(run) for p in run.rglob("*")) == before
