@@ -187,3 +187,23 @@ def test_the_step_limit_is_positive(steps):
         generalist.make("cartpole", max_episode_steps=steps)
     with pytest.raises(generalist.ArgumentError, match="max_episode_steps"):
         generalist.make_vec("cartpole", [(0.1, 0.5)], max_episode_steps=steps)
+
+
+def test_arguments_of_the_wrong_kind_are_the_packages_type_errors():
+    c = generalist.Controller.from_params("cartpole", np.zeros(121))
+    calls = [
+        lambda: generalist.make(3),
+        lambda: generalist.make("ant", (0.2, 0.4), space=3),
+        lambda: generalist.make_vec("ant", [(0.2, 0.4)], space=None),
+        lambda: generalist.Evaluator("cartpole", [(0.1, 0.5)], network=1),
+        lambda: generalist.Evaluator("cartpole", [(0.1, 0.5)], reset=None),
+        lambda: generalist.Evaluator("cartpole", [(0.1, 0.5)], seed="0"),
+        lambda: generalist.Controller.from_params("cartpole", np.zeros(121), network=2),
+        lambda: generalist.rollout(c, (0.1, 0.5), reset=0),
+        lambda: generalist.rollout(c, (0.1, 0.5), max_steps=1.5),
+    ]
+    for k, call in enumerate(calls):
+        with pytest.raises(generalist.ArgumentTypeError):
+            call()
+    with pytest.raises(generalist.ArgumentError, match=r"obs has shape \(1, 1, 4\)"):
+        c.act(np.zeros((1, 1, 4)))

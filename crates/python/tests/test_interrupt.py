@@ -52,6 +52,16 @@ bodies = [(0.05 + 0.45 * i / 199, 0.25 + 0.5 * j / 199) for i in range(200) for 
 """,
         "generalist.evaluate_run(sys.argv[1], bodies=bodies, name='many', threads=2)",
     ),
+    # Vector steps are short: Python checks for signals between them.
+    "vector steps": (
+        """
+bodies = [(0.2 + 0.05 * (k % 4), 0.2 + 0.05 * (k // 4)) for k in range(16)]
+env = generalist.make_vec("walker2d", bodies, threads=2)
+env.reset(seed=0)
+zeros = np.zeros((16, 6))
+""",
+        "while True: env.step(zeros)",
+    ),
 }
 
 

@@ -77,7 +77,7 @@ def rollout(
         space,
         n["variant"],
         to_json(options),
-        reset,
+        _checks.text("reset", reset),
         _checks.count("max_steps", max_steps, least=1),
     )
     try:

@@ -28,6 +28,13 @@ def count(name: str, value: Any, *, least: int = 0, optional: bool = True) -> Op
     return v
 
 
+def text(name: str, value: Any) -> str:
+    """``value``, a name (``space``, ``network``, ``reset``), refused as what it is otherwise."""
+    if not isinstance(value, str):
+        raise ArgumentTypeError(f"{name} is {value!r} ({type(value).__name__}): give a name (a string)")
+    return value
+
+
 def _real(what: str, x: Any, error: type) -> np.ndarray:
     """``x`` as a float64 array, refusing what is not real numbers (strings, complex numbers,
     objects) rather than casting it."""
@@ -48,6 +55,7 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
     """The values of body ``b`` of ``info``'s task in ``space``, in the space's order: a
     sequence or 1-D array of numbers, or a dict keyed by the space's column names (all of
     them, no other). Lengths and ranges are the native module's to check."""
+    text("space", space)
     params = next((s["params"] for s in info["spaces"] if s["name"] == space), None)
     if isinstance(b, Mapping):
         if params is None:
@@ -73,9 +81,16 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
 def bodies(info: Mapping[str, Any], space: str, bs: Any) -> List[List[float]]:
     """Every body of ``bs`` (a sequence of bodies, or a 2-D array), checked as :func:`body`
     and named by position."""
+    text("space", space)
     if isinstance(bs, (str, bytes, Mapping)):
         raise BodyError(f"bodies is {type(bs).__name__}: give a sequence of bodies")
     return [body(info, space, b, f"body {k}") for k, b in enumerate(bs)]
+
+
+def array(name: str, x: Any) -> np.ndarray:
+    """``x`` as a float64 array of real numbers (``ArgumentError`` for strings, complex numbers,
+    objects)."""
+    return _real(name, x, ArgumentError)
 
 
 def params(x: Any) -> np.ndarray:
@@ -125,4 +140,4 @@ def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
     return np.ascontiguousarray(x)
 
 
-__all__ = ["action", "actions", "bodies", "body", "count", "params"]
+__all__ = ["action", "actions", "bodies", "body", "array", "count", "params", "text"]

@@ -9,7 +9,7 @@ from gymnasium import spaces
 
 from . import _checks, _draws, _native
 from ._options import Options, is_gymnasium, to_json
-from .errors import ArgumentError, ClosedError
+from .errors import ArgumentError, ArgumentTypeError, ClosedError
 
 #: Gymnasium's CartPole-v1 warning for a step after its episode terminated, word for word.
 STEP_AFTER_TERMINATED = (
@@ -38,7 +38,7 @@ def task_info(task: str) -> Dict[str, Any]:
         if key == name or key in t["aliases"]:
             return t
     if not isinstance(task, str):
-        raise ArgumentError(f"task is {task!r}: give a task's name, one of {', '.join(TASKS)}")
+        raise ArgumentTypeError(f"task is {task!r}: give a task's name, one of {', '.join(TASKS)}")
     raise ArgumentError(f"unknown task {task!r}: give one of {', '.join(TASKS)}")
 
 

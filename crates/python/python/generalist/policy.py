@@ -35,7 +35,7 @@ class Controller:
         p = _checks.params(params)
         if p.ndim != 1:
             raise ArgumentError(f"params have shape {p.shape}: give one parameter vector (1-D)")
-        return cls(_native.Controller.from_params(task, p, network))
+        return cls(_native.Controller.from_params(task, p, _checks.text("network", network)))
 
     def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Write it as a controller file that ``generalist rollout --controller`` and
@@ -65,7 +65,9 @@ class Controller:
 
     def forward(self, obs: np.ndarray) -> np.ndarray:
         """The network's outputs for one observation (1-D) or a batch (2-D), float64."""
-        x = np.asarray(obs, dtype=np.float64)
+        x = _checks.array("obs", obs)
+        if x.ndim not in (1, 2):
+            raise ArgumentError(f"obs has shape {x.shape}: give one observation (1-D) or a batch (2-D)")
         single = x.ndim == 1
         out = self._native.act(np.ascontiguousarray(x.reshape(1, -1) if single else x))
         return out[0] if single else out
@@ -111,8 +113,8 @@ class Evaluator:
             task,
             _checks.bodies(info, space, bodies),
             space,
-            network,
-            reset,
+            _checks.text("network", network),
+            _checks.text("reset", reset),
             _checks.count("seed", seed, optional=False),
             _checks.count("max_steps", max_steps, least=1),
             to_json(options),
