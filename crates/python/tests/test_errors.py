@@ -123,6 +123,9 @@ def test_evaluator_numbers_are_checked_in_pythons_words(arg):
         generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: 2.5})
     with pytest.raises(generalist.ArgumentTypeError, match=f"^{arg} is True"):
         generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: True})
+    # Past a 64-bit count: the package's error, not pyo3's OverflowError.
+    with pytest.raises(generalist.ArgumentError, match=f"^{arg} is {2**64}: give at most"):
+        generalist.Evaluator("cartpole", [(0.1, 0.5)], **{arg: 2**64})
 
 
 def test_evaluator_parameters_are_checked():
@@ -201,6 +204,8 @@ def test_arguments_of_the_wrong_kind_are_the_packages_type_errors():
         lambda: generalist.Controller.from_params("cartpole", np.zeros(121), network=2),
         lambda: generalist.rollout(c, (0.1, 0.5), reset=0),
         lambda: generalist.rollout(c, (0.1, 0.5), max_steps=1.5),
+        lambda: generalist.evolve(3, out="never", progress=False),
+        lambda: generalist.evolve("cartpole", out="never", bodies=[(0.1, 0.5)], space=1, progress=False),
     ]
     for k, call in enumerate(calls):
         with pytest.raises(generalist.ArgumentTypeError):

@@ -14,9 +14,14 @@ from gymnasium import spaces
 from .errors import ActionError, ArgumentError, ArgumentTypeError, BodyError
 
 
-def count(name: str, value: Any, *, least: int = 0, optional: bool = True) -> Optional[int]:
-    """``value`` as an int of at least ``least`` (None passes when ``optional``): a bool, a
-    float or a string is refused as what it is, a negative number as out of range."""
+#: The largest count the native module takes (a 64-bit unsigned integer).
+MOST = 2**64 - 1
+
+
+def count(name: str, value: Any, *, least: int = 0, most: int = MOST, optional: bool = True) -> Optional[int]:
+    """``value`` as an int in ``[least, most]`` (None passes when ``optional``): a bool, a
+    float or a string is refused as what it is, a number out of range as such (never
+    pyo3's ``OverflowError``)."""
     if value is None and optional:
         return None
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
@@ -25,6 +30,8 @@ def count(name: str, value: Any, *, least: int = 0, optional: bool = True) -> Op
     v = int(value)
     if v < least:
         raise ArgumentError(f"{name} is {v}: give an integer ≥ {least}" + (" or None" if optional else ""))
+    if v > most:
+        raise ArgumentError(f"{name} is {v}: give at most {most}")
     return v
 
 

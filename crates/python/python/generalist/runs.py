@@ -67,7 +67,8 @@ def evolve(
     """
     opts: Dict[str, Any] = dict(options)
     if task is not None:
-        opts["task"] = task
+        opts["task"] = _checks.text("task", task)
+    _checks.text("space", space)
     if set_size is not None:
         opts["set_size"] = set_size
     if seed is not None:
