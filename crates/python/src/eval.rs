@@ -103,7 +103,8 @@ impl Evaluator {
         params: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (pop, flat) = self.rows(&params)?;
-        let scores = interruptible(py, |stop| self.run(&flat, stop))?.map_err(exp_err)?;
+        let scores =
+            interruptible(py, Some(&self.pool), |stop| self.run(&flat, stop))?.map_err(exp_err)?;
         let out: Vec<f64> = scores.iter().map(|e| e.score()).collect();
         PyArray1::from_vec(py, out).reshape([pop, self.bodies])
     }
@@ -120,7 +121,7 @@ impl Evaluator {
         repeats: usize,
     ) -> PyResult<Vec<f64>> {
         let (_, flat) = self.rows(&params)?;
-        interruptible(py, |stop| {
+        interruptible(py, Some(&self.pool), |stop| {
             (0..repeats)
                 .map(|_| {
                     let t0 = std::time::Instant::now();

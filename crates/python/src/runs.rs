@@ -261,7 +261,7 @@ pub(crate) fn evaluate_run<'py>(
     let selection = bodies.map(|b| bodies_of("bodies", &b)).transpose()?;
     experiment::bodies::check_space(space.as_deref(), selection.as_ref()).map_err(value)?;
     let scored = match selection {
-        Some(selection) => interruptible(py, |interrupt| {
+        Some(selection) => interruptible(py, Some(&pool), |interrupt| {
             pool.install(|| {
                 experiment::score::evaluate_selection(
                     &run,
@@ -283,7 +283,7 @@ pub(crate) fn evaluate_run<'py>(
                 .iter()
                 .map(|s| s.parse::<morph::SetKind>().map_err(value))
                 .collect::<PyResult<Vec<_>>>()?;
-            interruptible(py, |interrupt| {
+            interruptible(py, Some(&pool), |interrupt| {
                 pool.install(|| {
                     experiment::score::evaluate(&run, &kinds, every, interrupt, &|_| {})
                 })
@@ -328,7 +328,7 @@ pub(crate) fn rollout(
         max_steps: max_steps.unwrap_or(t.info().max_steps()),
     };
     let mut trace = Vec::new();
-    let ep = interruptible(py, |interrupt| {
+    let ep = interruptible(py, None, |interrupt| {
         experiment::rollout::rollout(&req, Some(&mut trace), interrupt)
     })?
     .map_err(exp_err)?;

@@ -2,13 +2,14 @@
 `Evaluator` call, a `rollout` or an `evaluate_run` raises `KeyboardInterrupt` there within a
 fraction of a second, not when the call would have returned, and leaves nothing half-written."""
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
+
+import generalist
 
 #: A child that sets up a call (``SETUP``), says so, and makes it (``CALL``): each takes far
 #: longer than the test waits. ``sys.argv[1]`` is a run directory for ``evaluate_run``.
@@ -45,12 +46,12 @@ c = generalist.Controller.from_params("ant", np.zeros(generalist.Evaluator("ant"
 """,
         "generalist.rollout(c, (0.2, 0.4), max_steps=200_000)",
     ),
-    # The run's controllers on 40,000 CartPole bodies.
+    # A one-generation Walker2d run's controller on 2,000 bodies in one thread (some 8 s).
     "evaluate_run": (
         """
-bodies = [(0.05 + 0.45 * i / 199, 0.25 + 0.5 * j / 199) for i in range(200) for j in range(200)]
+bodies = [(0.2 + 0.5 * i / 49, 0.2 + 0.5 * j / 39) for i in range(50) for j in range(40)]
 """,
-        "generalist.evaluate_run(sys.argv[1], bodies=bodies, name='many', threads=2)",
+        "generalist.evaluate_run(sys.argv[1], bodies=bodies, name='many', threads=1)",
     ),
     # Vector steps are short: Python checks for signals between them.
     "vector steps": (
@@ -67,9 +68,11 @@ zeros = np.zeros((16, 6))
 
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
 @pytest.mark.parametrize("call", list(CALLS))
-def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call, cartpole_run, tmp_path):
+def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call, tmp_path):
     run = tmp_path / "run"
-    shutil.copytree(cartpole_run, run)
+    generalist.evolve(
+        "walker2d", out=run, set_size=1, seed=1, generations=1, popsize=4, progress=False, threads=1
+    )
     before = sorted(p.relative_to(run) for p in run.rglob("*"))
     setup, line = CALLS[call]
     code = CHILD.format(setup=setup, call=line)
@@ -78,7 +81,7 @@ def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call
     )
     try:
         assert child.stdout.readline().strip() == "calling", child.stderr.read()
-        time.sleep(1.5)  # well inside the call: its episodes are under way
+        time.sleep(1.2)  # inside the call, its episodes under way
         assert child.poll() is None, "the call ended before the signal: make it longer"
         sent = time.monotonic()
         os.kill(child.pid, signal.SIGINT)
