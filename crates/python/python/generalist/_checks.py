@@ -119,9 +119,15 @@ def action(space: spaces.Space, a: Any) -> Any:
     integer array in range; 0.7, "1", numpy bools refused); for ``Box``, a float64 array of
     exactly ``space.shape``."""
     if isinstance(space, spaces.Discrete):
+        # A plain int in range is what contains accepts without its numpy work (a step's
+        # cost on CartPole is some 4 µs; contains alone is 2.7).
+        if type(a) is int and space.start <= a < space.start + space.n:
+            return a - int(space.start)
         if not space.contains(a):
             raise ActionError(f"{a!r} ({type(a).__name__}) is not an action of {space}: give an int in [0, {space.n})")
-        return int(a)
+        return int(a) - int(space.start)
+    if type(a) is np.ndarray and a.dtype == np.float64 and a.shape == space.shape:
+        return np.ascontiguousarray(a)
     x = _real("the action", a, ActionError)
     if x.shape != space.shape:
         raise ActionError(f"the action has shape {x.shape}: {space} takes shape {space.shape}")
