@@ -170,3 +170,15 @@ def test_bad_bodies_are_body_errors_that_say_what_is_accepted():
         generalist.make("ant", [[0.3, 0.6]])
     with pytest.raises(generalist.BodyError, match="upper leg = 50"):
         generalist.make("ant", (50.0, 0.4))
+
+
+def test_the_run_drivers_check_their_bodies_too(cartpole_run, tmp_path):
+    with pytest.raises(generalist.BodyError, match="complex values"):
+        generalist.evolve("cartpole", out=tmp_path / "r", bodies=[(0.1 + 1j, 0.5)], progress=False)
+    with pytest.raises(generalist.BodyError, match="pole_mass_kg, pole_half_length_m"):
+        generalist.evolve("cartpole", out=tmp_path / "r", bodies=[{"mass": 0.1}], progress=False)
+    assert not (tmp_path / "r").exists()
+    with pytest.raises(generalist.BodyError, match="body 1 has a value that is not finite"):
+        generalist.evaluate_run(cartpole_run, bodies=[(0.1, 0.5), (float("nan"), 0.5)])
+    with pytest.raises(generalist.BodyError, match="body 0 has complex values"):
+        generalist.evaluate_run(cartpole_run, bodies=[(0.1j, 0.5)])

@@ -85,6 +85,24 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
     return a.tolist()
 
 
+def rows(bs: Any) -> List[List[float]]:
+    """Bodies for a call whose task is not known here (a run's): each a sequence or 1-D array
+    of finite real numbers (the native module checks them against the task)."""
+    if isinstance(bs, (str, bytes, Mapping)):
+        raise BodyError(f"bodies is {type(bs).__name__}: give a sequence of bodies")
+    out = []
+    for k, b in enumerate(bs):
+        if isinstance(b, Mapping):
+            raise BodyError(f"body {k} is a dict: give its values in the space's order here")
+        a = _real(f"body {k}", b, BodyError)
+        if a.ndim != 1:
+            raise BodyError(f"body {k} has shape {a.shape}: give one value per parameter (a 1-D sequence)")
+        if not np.isfinite(a).all():
+            raise BodyError(f"body {k} has a value that is not finite ({a.tolist()}): give finite numbers")
+        out.append(a.tolist())
+    return out
+
+
 def bodies(info: Mapping[str, Any], space: str, bs: Any) -> List[List[float]]:
     """Every body of ``bs`` (a sequence of bodies, or a 2-D array), checked as :func:`body`
     and named by position."""
@@ -153,4 +171,4 @@ def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
     return np.ascontiguousarray(x)
 
 
-__all__ = ["action", "actions", "bodies", "body", "array", "count", "params", "text"]
+__all__ = ["action", "actions", "bodies", "body", "array", "count", "params", "rows", "text"]

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _checks, _native
+from .envs import task_info
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -78,7 +79,9 @@ def evolve(
         if isinstance(bodies, (str, os.PathLike)):
             opts["bodies"] = os.fspath(bodies)
         else:
-            opts["bodies"] = [[float(v) for v in b] for b in bodies]
+            opts["bodies"] = (
+                _checks.bodies(task_info(task), space, bodies) if task is not None else _checks.rows(bodies)
+            )
     elif space != "paper":
         opts["space"] = space
     callback, close = _progress_bar(progress)
@@ -109,7 +112,7 @@ def evaluate_run(
     dict per set scored (``set``, ``morphologies``, ``nearest_mean``, ``unstable``,
     ``provisional``); ``read_run`` reads the scores."""
     if bodies is not None and not isinstance(bodies, (str, os.PathLike)):
-        bodies = [[float(v) for v in b] for b in bodies]
+        bodies = _checks.rows(bodies)
     elif bodies is not None:
         bodies = os.fspath(bodies)
     threads = _checks.count("threads", threads, least=1)
