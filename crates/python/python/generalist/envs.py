@@ -32,7 +32,8 @@ Body = Union[Sequence[float], np.ndarray, Mapping[str, float], None]
 
 
 def task_info(task: str) -> Dict[str, Any]:
-    """The registry's facts of ``task``, by name or alias (``generalist.ArgumentError``, a ``ValueError``, for an unknown one)."""
+    """The registry's facts of ``task``, by name or alias (``generalist.ArgumentError``, a
+    ``ValueError``, for an unknown one; ``ArgumentTypeError`` for a task that is no name)."""
     key = task.lower() if isinstance(task, str) else None
     for name, t in TASKS.items():
         if key == name or key in t["aliases"]:
