@@ -148,13 +148,13 @@ def test_read_run_refuses_what_the_report_leaves_out(cartpole_run, tmp_path):
         m = json.loads((d / "manifest.json").read_text())
         edit(m["config"])
         (d / "manifest.json").write_text(json.dumps(m))
-        with pytest.raises(ValueError, match="manifest.json"):
+        with pytest.raises(generalist.FileFormatError, match="manifest.json"):
             generalist.read_run(d)
     # Junk rows: refused naming the file and the line, not read as NaN.
     d = copy("junk")
     with open(d / "generations.csv", "a") as f:
         f.write("junk,row\n")
-    with pytest.raises(ValueError, match=r"generations.csv.*line"):
+    with pytest.raises(generalist.FileFormatError, match=r"generations.csv.*line"):
         generalist.read_run(d)
     d = copy("junkscores")
     p = d / "eval" / "default-scores.csv"
@@ -163,13 +163,13 @@ def test_read_run_refuses_what_the_report_leaves_out(cartpole_run, tmp_path):
     cells[1] = "abc"
     lines[1] = ",".join(cells)
     p.write_text("\n".join(lines) + "\n")
-    with pytest.raises(ValueError, match=r"default-scores.csv.*line 2, column"):
+    with pytest.raises(generalist.FileFormatError, match=r"default-scores.csv.*line 2, column"):
         generalist.read_run(d)
     # eval/ through a symbolic link: not read.
     d = copy("link")
     shutil.rmtree(d / "eval")
     os.symlink(cartpole_run / "eval", d / "eval")
-    with pytest.raises(ValueError, match="symbolic link"):
+    with pytest.raises(generalist.FileFormatError, match="symbolic link"):
         generalist.read_run(d)
     # The run itself still reads.
     assert len(generalist.read_run(cartpole_run).scores) > 0

@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
-from . import _native
+from . import _checks, _native
+from .envs import task_info
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -67,7 +68,8 @@ def evolve(
     """
     opts: Dict[str, Any] = dict(options)
     if task is not None:
-        opts["task"] = task
+        opts["task"] = _checks.text("task", task)
+    _checks.text("space", space)
     if set_size is not None:
         opts["set_size"] = set_size
     if seed is not None:
@@ -77,10 +79,14 @@ def evolve(
         if isinstance(bodies, (str, os.PathLike)):
             opts["bodies"] = os.fspath(bodies)
         else:
-            opts["bodies"] = [[float(v) for v in b] for b in bodies]
+            opts["bodies"] = (
+                _checks.bodies(task_info(task), space, bodies) if task is not None else _checks.rows(bodies)
+            )
     elif space != "paper":
         opts["space"] = space
     callback, close = _progress_bar(progress)
+    stop_after = _checks.count("stop_after", stop_after, least=1)
+    threads = _checks.count("threads", threads, least=1)
     try:
         return _native.evolve(
             os.fspath(out), opts, resume, callback, checkpoint_secs, stop_after, threads
@@ -109,9 +115,10 @@ def evaluate_run(
     (scored before, the run's own ``learning`` or ``default`` set, a study's planned set) is
     refused unless ``force``; the run's lock is held while it is scored."""
     if bodies is not None and not isinstance(bodies, (str, os.PathLike)):
-        bodies = [[float(v) for v in b] for b in bodies]
+        bodies = _checks.rows(bodies)
     elif bodies is not None:
         bodies = os.fspath(bodies)
+    threads = _checks.count("threads", threads, least=1)
     return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads, bool(force))
 
 
