@@ -48,13 +48,14 @@ pub enum Command {
 pub struct EvolveArgs {
     #[command(flatten)]
     pub config: ConfigFlags,
-    /// Learn on a body set instead of the grid's k×k block (--set-size is then its size;
-    /// walks move on the graph of each body's 2·d nearest bodies).
+    /// Learn on a body set instead of the grid's k×k block (--set-size is then its size; a
+    /// lattice walks along its axes as the grid does, other sets on the graph of each body's
+    /// --graph-neighbours nearest bodies).
     #[command(flatten)]
     pub body_set: BodySetFlags,
-    /// Body space of --bodies, --lattice or --sample.
-    #[arg(long, default_value = "paper")]
-    pub space: String,
+    /// Body space of --bodies, --lattice or --sample [default: paper]
+    #[arg(long)]
+    pub space: Option<String>,
     /// Output run directory (must not exist or be empty, unless --resume).
     #[arg(long)]
     pub out: PathBuf,

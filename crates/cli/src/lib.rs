@@ -138,7 +138,10 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     };
     let pool = experiment::pool(a.run.threads)?;
     let mut overrides = a.config.overrides();
-    overrides.bodies = a.body_set.source(&a.space)?;
+    config::bodies::check_space(a.space.as_deref(), a.body_set.selection()?.as_ref())?;
+    overrides.bodies = a
+        .body_set
+        .source(a.space.as_deref().unwrap_or(registry::PAPER))?;
     let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
     let mut show = |e: evolve::Event<'_>| display.evolve(&e);
     let outcome = pool.install(|| {

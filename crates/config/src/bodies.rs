@@ -1,7 +1,7 @@
 //! A run whose learning set is a body set (`--bodies`, `--lattice`, `--sample`) instead of the
 //! paper's grid: the bodies travel inside the configuration, so the run directory alone says
-//! what it learned on; its cells are `(k, 0)`, `k` a body's row, and its walks move on the
-//! graph of each body's nearest bodies.
+//! what it learned on; its cells are `(k, 0)`, `k` a body's row, and its walks move on a
+//! lattice's axes as the grid's do, or on the graph of each body's nearest bodies.
 
 use std::str::FromStr;
 use std::sync::Arc;
@@ -206,15 +206,38 @@ pub struct LearningBodies {
     /// The bodies, one value per parameter of the space, in the set's order (the
     /// incremental schedule's).
     pub bodies: Vec<Vec<f64>>,
+    /// The walks' graph of a set that is not a lattice (a file, a sample, a list): each body
+    /// joined to its `neighbours` nearest, both ways (`--graph-neighbours`; written for every
+    /// such set, [`graph_degree`] when not given; read as that when absent, as every such set
+    /// walked before it was a choice). Absent for a lattice, which walks on its own axes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbours: Option<usize>,
 }
 
 impl LearningBodies {
     /// The learning bodies of `set`.
     pub fn of(set: &BodySet) -> Self {
-        LearningBodies {
+        let mut learning = LearningBodies {
             space: set.space_info().name.to_string(),
             source: set.source.clone(),
             bodies: set.bodies.iter().map(|b| b.values().to_vec()).collect(),
+            neighbours: None,
+        };
+        learning.fill_in();
+        learning
+    }
+
+    /// Whether the set is a lattice (it walks on its axes, not on a graph of neighbours).
+    pub fn is_lattice(&self) -> bool {
+        matches!(self.source, Source::Lattice { .. })
+    }
+
+    /// The normal form: a set that is not a lattice states its graph's `neighbours`
+    /// ([`graph_degree`] of its space when absent, as before it was a choice).
+    pub(crate) fn fill_in(&mut self) {
+        if !self.is_lattice() && self.neighbours.is_none() {
+            let params = self.bodies.first().map_or(0, Vec::len);
+            self.neighbours = Some(graph_degree(params));
         }
     }
 
@@ -252,21 +275,31 @@ impl LearningBodies {
     }
 }
 
-/// How many nearest bodies each body is joined to in the walks' graph: 2 per parameter (a
-/// lattice's axis neighbours when its normalised steps are equal).
+/// How many nearest bodies each body of a set that is not a lattice is joined to in the
+/// walks' graph unless `--graph-neighbours` says: 2 per parameter (as many as a body inside a
+/// lattice has axis neighbours).
 pub fn graph_degree(params: usize) -> usize {
     2 * params
 }
 
-/// The walks' graph of `set`: each body joined to its [`graph_degree`] nearest bodies in
-/// span-normalised units.
-pub fn graph(set: &BodySet) -> Arc<evo::BodyGraph> {
+/// The walks' graph of `learning` (its bodies `set`): a lattice's own axes (its walks and
+/// incremental orders are the grid's, [`evo::BodyGraph::lattice`]); any other set's bodies each
+/// joined to its `neighbours` nearest in span-normalised units, both ways.
+///
+/// # Errors
+/// A lattice whose bodies are not its axes' (an edited configuration).
+pub fn graph(learning: &LearningBodies, set: &BodySet) -> Result<Arc<evo::BodyGraph>, Error> {
+    if let Some((coords, listing)) = set.lattice_indices()? {
+        return Ok(Arc::new(evo::BodyGraph::lattice(coords, listing)));
+    }
     let space = set.space_info();
-    let k = graph_degree(space.params.len());
+    let k = learning
+        .neighbours
+        .unwrap_or_else(|| graph_degree(space.params.len()));
     let adjacency: Vec<Vec<usize>> = (0..set.bodies.len())
         .map(|b| nearest(space, &set.bodies, b, k))
         .collect();
-    Arc::new(evo::BodyGraph::new(&adjacency))
+    Ok(Arc::new(evo::BodyGraph::new(&adjacency)))
 }
 
 /// The learning set as grid points: body `k` at cell `(k, 0)`.

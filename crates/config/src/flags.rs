@@ -100,6 +100,11 @@ pub struct ConfigFlags {
     /// [default: compass]
     #[arg(long)]
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// The walks' graph of a --bodies file or a --sample: each body joined to its K nearest
+    /// (span-normalised units), both ways; refused on the grid and on a lattice, which walk on
+    /// their axes [default: 2 per parameter of the space]
+    #[arg(long, value_name = "K")]
+    pub graph_neighbours: Option<usize>,
     /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
     /// [default: pybox2d]
     #[arg(long)]
@@ -132,6 +137,7 @@ impl ConfigFlags {
             stdev_init: self.stdev_init,
             incremental_order: self.incremental_order,
             walk_neighbourhood: self.walk_neighbourhood,
+            graph_neighbours: self.graph_neighbours,
             box2d: self.box2d,
             bodies: None,
         }

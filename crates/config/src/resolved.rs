@@ -364,7 +364,10 @@ impl ExperimentConfig {
             n_step: read.n_step,
             run: read.run,
             options: own_options(read.task, read.options).map_err(err)?,
-            bodies: read.bodies,
+            bodies: read.bodies.map(|mut b| {
+                b.fill_in();
+                b
+            }),
         })
     }
 
@@ -419,6 +422,23 @@ impl ExperimentConfig {
                 GridSpec::side(self.set_size).map_err(|e| err(e.to_string()))?;
             }
             Some(b) => {
+                match (b.is_lattice(), b.neighbours) {
+                    (true, Some(_)) => {
+                        return Err(err(
+                            "bodies.neighbours is set for a lattice, which walks on its own \
+                             axes: leave it out"
+                                .into(),
+                        ))
+                    }
+                    (false, Some(0)) => {
+                        return Err(err(
+                            "bodies.neighbours is 0: each body needs at least 1 neighbour \
+                             for the walks to move"
+                                .into(),
+                        ))
+                    }
+                    _ => {}
+                }
                 let set = b.set(self.task)?;
                 if set.bodies.len() != self.set_size {
                     return Err(err(format!(
@@ -555,6 +575,8 @@ pub struct Overrides {
     pub incremental_order: Option<IncrementalOrder>,
     /// `--walk-neighbourhood`.
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// `--graph-neighbours`: the walks' graph of a body set that is not a lattice.
+    pub graph_neighbours: Option<usize>,
     /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set
     /// (its size is then the set's: with `set_size` too it is refused).
     pub bodies: Option<crate::bodies::BodySource>,
@@ -629,8 +651,12 @@ impl Overrides {
     /// As [`check`](Self::check); a body set that cannot be read or made for the task.
     pub fn lay_over(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
         self.check(self.task.unwrap_or(cfg.task))?;
-        self.apply(cfg);
-        self.make_bodies(cfg)
+        let mut out = cfg.clone();
+        self.apply(&mut out);
+        self.make_bodies(&mut out)?;
+        self.check_meaning(&out)?;
+        *cfg = out;
+        Ok(())
     }
 
     /// The body set as `cfg`'s learning set, its size the set's.
@@ -639,6 +665,73 @@ impl Overrides {
             let set = morph::BodySet::select(cfg.task, &b.space, &b.selection)?;
             cfg.set_size = set.bodies.len();
             cfg.bodies = Some(crate::bodies::LearningBodies::of(&set));
+        }
+        if let (Some(k), Some(b)) = (self.graph_neighbours, cfg.bodies.as_mut()) {
+            if !b.is_lattice() {
+                b.neighbours = Some(k);
+            }
+        }
+        Ok(())
+    }
+
+    /// The rule that no flag is accepted and ignored, on the configuration `cfg` these flags
+    /// made: a flag that means nothing for the run's learning set is refused, saying why. On
+    /// the paper's grid and on a lattice every schedule flag means what it says (a lattice
+    /// walks and is visited as the grid is); a body set from a file, a sample or a list has no
+    /// axes (`--incremental-order` means nothing) and walks on a graph of neighbours
+    /// (`--graph-neighbours`, which means nothing on the grid or a lattice); a body set uses
+    /// no grid (`--grid`). (`--set-size` with a body set and `--box2d` off the Biped are
+    /// [`check`](Self::check)'s.)
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the flag, why it means nothing, and to drop it.
+    fn check_meaning(&self, cfg: &ExperimentConfig) -> Result<(), Error> {
+        let refuse = |message: String| {
+            Err(Error::Config {
+                origin: "the command line".into(),
+                message,
+            })
+        };
+        let learning = cfg.bodies.as_ref();
+        if let Some(k) = self.graph_neighbours {
+            match learning {
+                None => {
+                    return refuse(format!(
+                        "--graph-neighbours {k} sets the walks' graph of a body set from a file \
+                         or a sample (--bodies, --sample); a run on the paper's grid walks on \
+                         the grid: drop it"
+                    ))
+                }
+                Some(b) if b.is_lattice() => {
+                    return refuse(format!(
+                        "--graph-neighbours {k} sets the walks' graph of a body set from a file \
+                         or a sample; a lattice walks along its own axes, as the grid does: \
+                         drop it"
+                    ))
+                }
+                _ => {}
+            }
+        }
+        if let (Some(_), Some(b)) = (self.incremental_order, learning) {
+            let set = match b.source {
+                morph::bodies::Source::File { .. } => "a file's bodies",
+                morph::bodies::Source::Sample { .. } => "a sample's bodies",
+                _ => "a list's bodies",
+            };
+            if !b.is_lattice() {
+                return refuse(format!(
+                    "--incremental-order says which axis of the grid or of a lattice varies \
+                     fastest; {set} have no axes, and the incremental schedule visits them in \
+                     the set's order: drop it (or give the bodies as a --lattice)"
+                ));
+            }
+        }
+        if let (Some(g), Some(_)) = (self.grid, learning) {
+            return refuse(format!(
+                "--grid {g} chooses the start values of the paper's grid; a run learned on a \
+                 body set uses no grid (its learning bodies are the set's, and it has no local \
+                 or global grid set): drop it"
+            ));
         }
         Ok(())
     }
@@ -701,7 +794,11 @@ impl Overrides {
         self.check(self.task.unwrap_or(stored.task))?;
         let mut changed = stored.clone();
         self.apply(&mut changed);
-        if self.make_bodies(&mut changed).is_err() {
+        let made = self.make_bodies(&mut changed);
+        if made.is_ok() {
+            self.check_meaning(&changed)?;
+        }
+        if made.is_err() {
             return Ok(vec![(
                 "--bodies/--lattice/--sample".into(),
                 "the run's learning set".into(),
@@ -890,6 +987,79 @@ mod tests {
             ..both
         };
         assert_eq!(one.resolve(None).unwrap().set_size, 2);
+    }
+
+    #[test]
+    fn a_body_sets_graph_is_stated_and_flags_it_ignores_are_refused_on_resume_too() {
+        let list = |rows: Vec<Vec<f64>>| crate::bodies::BodySource {
+            space: "paper".into(),
+            selection: morph::Selection::List(rows),
+        };
+        let four = vec![
+            vec![0.1, 0.5],
+            vec![0.2, 0.5],
+            vec![0.1, 0.6],
+            vec![0.2, 0.6],
+        ];
+        let flags = Overrides {
+            task: Some(registry::CARTPOLE),
+            bodies: Some(list(four.clone())),
+            ..Overrides::default()
+        };
+        // Stated in the configuration: 2 per parameter unless given.
+        let cfg = flags.resolve(None).unwrap();
+        assert_eq!(cfg.bodies.as_ref().unwrap().neighbours, Some(4));
+        let three = Overrides {
+            graph_neighbours: Some(3),
+            ..flags.clone()
+        };
+        let cfg3 = three.resolve(None).unwrap();
+        assert_eq!(cfg3.bodies.as_ref().unwrap().neighbours, Some(3));
+        // A configuration written before it was stated reads as the degree it walked on.
+        let mut old = cfg.identity().unwrap();
+        old["bodies"].as_object_mut().unwrap().remove("neighbours");
+        let back = ExperimentConfig::from_value(old, None, "old").unwrap();
+        assert_eq!(back, cfg);
+        // On a resumed run the stored body set decides what a flag means.
+        let grid = ExperimentConfig::for_task(registry::CARTPOLE);
+        let k = Overrides {
+            graph_neighbours: Some(3),
+            ..Overrides::default()
+        };
+        let e = k.contradictions(&grid).unwrap_err().to_string();
+        assert!(e.contains("walks on the grid"), "{e}");
+        assert_eq!(
+            k.contradictions(&cfg).unwrap(),
+            [(
+                "bodies.neighbours".to_string(),
+                "4".to_string(),
+                "3".to_string()
+            )]
+        );
+        let order = Overrides {
+            incremental_order: Some(IncrementalOrder::Param1Fastest),
+            ..Overrides::default()
+        };
+        let e = order.contradictions(&cfg).unwrap_err().to_string();
+        assert!(e.contains("a list's bodies have no axes"), "{e}");
+        let mut refused = cfg.clone();
+        assert!(order.lay_over(&mut refused).is_err());
+        assert_eq!(refused, cfg, "a refused overlay changes nothing");
+        // A configuration that gives a lattice neighbours is refused.
+        let mut lattice = Overrides {
+            task: Some(registry::CARTPOLE),
+            bodies: Some(crate::bodies::BodySource {
+                space: "paper".into(),
+                selection: "lattice:0.1:0.1:2,0.5:0.1:2".parse().unwrap(),
+            }),
+            ..Overrides::default()
+        }
+        .resolve(None)
+        .unwrap();
+        assert_eq!(lattice.bodies.as_ref().unwrap().neighbours, None);
+        lattice.bodies.as_mut().unwrap().neighbours = Some(2);
+        let e = lattice.validate().unwrap_err().to_string();
+        assert!(e.contains("walks on its own axes"), "{e}");
     }
 
     #[test]

@@ -820,9 +820,9 @@ impl Evolution {
             members.iter().map(|&m| self.cells[m]).collect(),
             seed,
         )
+        .with_graph(self.graph.clone())
         .with_order(self.config.incremental_order)
         .with_neighbourhood(self.config.walk_neighbourhood)
-        .with_graph(self.graph.clone())
     }
 
     /// Walk on `graph` (a body-set run: its cells are `(k, 0)`, `k` the body's row) instead of
@@ -846,6 +846,11 @@ impl Evolution {
         }
         if let Some(sch) = self.s.current.as_mut().and_then(|c| c.schedule.as_mut()) {
             sch.set_graph(graph.clone());
+            // A schedule that has not drawn yet (a new run's first) takes the graph's
+            // incremental order; one in progress keeps the order it was saved with.
+            if !sch.started() {
+                *sch = sch.clone().with_order(self.config.incremental_order);
+            }
         }
         self.graph = graph;
         Ok(self)

@@ -76,15 +76,40 @@ impl std::str::FromStr for WalkNeighbourhood {
     }
 }
 
-/// The neighbours of a body set that is not a grid (a file of bodies, a sample, an N-D
-/// lattice): who is next to whom, and the bodies exactly 1 and 5 hops away, which the walks of
-/// step 1 and 5 move to. A body-set run's cells are `(k, 0)`, `k` the body's row; the graph is
-/// over the rows.
+/// The neighbours of a body set that is not the paper's grid, over its rows (a body-set run's
+/// cells are `(k, 0)`, `k` the body's row).
+///
+/// - A **lattice** (`--lattice`) walks as the grid does, on its own indices: a walk of step `s`
+///   moves as [`WalkNeighbourhood`] says, generalised to N axes (compass: `s` lattice steps
+///   along each moved axis, any non-empty set of axes moved; up-to: up to `s` steps along every
+///   axis), and the incremental schedule's [`IncrementalOrder`] names which end of the axis
+///   order varies fastest. A lattice equal to the paper's k×k learning grid walks as
+///   `--set-size k²` does, draw for draw.
+/// - **Any other set** (a file, a sample, a program's list) walks on a graph: each body joined
+///   to its `k` nearest, both ways. A walk of step `s` moves to a body exactly `s` hops away
+///   (compass) or 1 to `s` hops away (up-to).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyGraph {
-    /// rings[0][k]: the bodies 1 hop from body k; rings[1][k]: exactly 5 hops.
-    rings: [Vec<Vec<usize>>; 2],
+    kind: GraphKind,
 }
+
+#[derive(Clone, Debug, PartialEq)]
+enum GraphKind {
+    Lattice {
+        /// coords[k]: body k's index along each axis, in the space's order.
+        coords: Vec<Vec<usize>>,
+        /// The axes in the order the bodies are listed in: the first outermost, the last
+        /// fastest.
+        listing: Vec<usize>,
+    },
+    Hops {
+        /// within[k]: the bodies 1 to [`MAX_HOPS`] hops from body k, by row, with their hops.
+        within: Vec<Vec<(usize, u8)>>,
+    },
+}
+
+/// The longest walk step (the paper's walks: 1 and 5).
+const MAX_HOPS: u8 = 5;
 
 impl BodyGraph {
     /// The graph of `adjacency` (body k's neighbours; made symmetric here).
@@ -108,52 +133,175 @@ impl BodyGraph {
             near.dedup();
         }
         // Hop distances by breadth-first search from every body.
-        let mut ring1 = Vec::with_capacity(n);
-        let mut ring5 = Vec::with_capacity(n);
-        let mut hops = vec![usize::MAX; n];
+        let mut within = Vec::with_capacity(n);
+        let mut hops = vec![u8::MAX; n];
         let mut queue = std::collections::VecDeque::new();
         for k in 0..n {
-            hops.fill(usize::MAX);
+            hops.fill(u8::MAX);
             hops[k] = 0;
             queue.clear();
             queue.push_back(k);
             while let Some(v) = queue.pop_front() {
-                if hops[v] == 5 {
+                if hops[v] == MAX_HOPS {
                     continue;
                 }
                 for &w in &sym[v] {
-                    if hops[w] == usize::MAX {
+                    if hops[w] == u8::MAX {
                         hops[w] = hops[v] + 1;
                         queue.push_back(w);
                     }
                 }
             }
-            ring1.push((0..n).filter(|&j| hops[j] == 1).collect());
-            ring5.push((0..n).filter(|&j| hops[j] == 5).collect());
+            within.push(
+                (0..n)
+                    .filter(|&j| (1..=MAX_HOPS).contains(&hops[j]))
+                    .map(|j| (j, hops[j]))
+                    .collect(),
+            );
         }
         BodyGraph {
-            rings: [ring1, ring5],
+            kind: GraphKind::Hops { within },
         }
     }
 
-    /// The bodies exactly `step` (1 or 5) hops from body `k`.
-    pub fn ring(&self, k: usize, step: usize) -> &[usize] {
-        let r = if step == 1 {
-            &self.rings[0]
-        } else {
-            &self.rings[1]
-        };
-        r.get(k).map_or(&[], Vec::as_slice)
+    /// The lattice whose body k sits at `coords[k]` (an index along each axis, in the space's
+    /// order), its bodies listed with the axes varying in `listing` (the first outermost, the
+    /// last fastest).
+    ///
+    /// # Panics
+    /// When a body's coordinates or `listing` do not have one entry per axis.
+    pub fn lattice(coords: Vec<Vec<usize>>, listing: Vec<usize>) -> Self {
+        let d = listing.len();
+        let mut sorted = listing.clone();
+        sorted.sort_unstable();
+        assert!(
+            sorted.iter().copied().eq(0..d),
+            "the listing {listing:?} is not an order of {d} axes"
+        );
+        assert!(
+            coords.iter().all(|c| c.len() == d),
+            "a body's coordinates are not {d} indices"
+        );
+        BodyGraph {
+            kind: GraphKind::Lattice { coords, listing },
+        }
+    }
+
+    /// Whether it is a lattice (its walks and incremental orders are the grid's).
+    pub fn is_lattice(&self) -> bool {
+        matches!(self.kind, GraphKind::Lattice { .. })
+    }
+
+    /// The bodies exactly `step` hops from body `k` (a graph's; a lattice's: its bodies a
+    /// compass move of `step` away, in the grid's order of moves).
+    pub fn ring(&self, k: usize, step: usize) -> Vec<usize> {
+        let all: Vec<usize> = (0..self.len()).collect();
+        let mut out = Vec::new();
+        self.candidates(k, step, WalkNeighbourhood::Compass, &all, |_, b| {
+            out.push(b);
+        });
+        out
     }
 
     /// Bodies in the graph.
     pub fn len(&self) -> usize {
-        self.rings[0].len()
+        match &self.kind {
+            GraphKind::Lattice { coords, .. } => coords.len(),
+            GraphKind::Hops { within } => within.len(),
+        }
     }
 
     /// Whether it has no body.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Call `found(position, body)` for every body of `members` (rows, by position) a walk of
+    /// `step` may move to from body `from`, in the order the walk draws from: a lattice's in
+    /// the grid's order of moves (the first axis outermost, the lower index first), a graph's
+    /// by row.
+    fn candidates(
+        &self,
+        from: usize,
+        step: usize,
+        neighbourhood: WalkNeighbourhood,
+        members: &[usize],
+        mut found: impl FnMut(usize, usize),
+    ) {
+        match &self.kind {
+            GraphKind::Lattice { coords, .. } => {
+                let Some(at) = coords.get(from) else { return };
+                let fits = |c: &[usize]| {
+                    let mut moved = false;
+                    for (&a, &b) in at.iter().zip(c) {
+                        let d = a.abs_diff(b);
+                        let ok = match neighbourhood {
+                            WalkNeighbourhood::Compass => d == 0 || d == step,
+                            WalkNeighbourhood::UpTo => d <= step,
+                        };
+                        if !ok {
+                            return false;
+                        }
+                        moved |= d != 0;
+                    }
+                    moved
+                };
+                let mut hits: Vec<(&[usize], usize, usize)> = members
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(q, &b)| {
+                        let c = coords.get(b)?;
+                        fits(c).then_some((c.as_slice(), q, b))
+                    })
+                    .collect();
+                hits.sort_unstable_by(|x, y| x.0.cmp(y.0));
+                for (_, q, b) in hits {
+                    found(q, b);
+                }
+            }
+            GraphKind::Hops { within } => {
+                let Some(near) = within.get(from) else { return };
+                let reach = |h: u8| match neighbourhood {
+                    WalkNeighbourhood::Compass => usize::from(h) == step,
+                    WalkNeighbourhood::UpTo => usize::from(h) <= step,
+                };
+                for &(b, h) in near {
+                    if reach(h) {
+                        if let Some(q) = members.iter().position(|&m| m == b) {
+                            found(q, b);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The incremental schedule's visiting order of `members` (rows, by position): a
+    /// lattice's listing for [`IncrementalOrder::Param2Fastest`] (the last axis of its order
+    /// fastest, as the grid's parameter 2) and the listing's axes reversed for
+    /// [`IncrementalOrder::Param1Fastest`] (its first axis fastest); a graph's, the rows' order.
+    fn incremental(&self, members: &[usize], order: IncrementalOrder) -> Vec<usize> {
+        let mut idx: Vec<usize> = (0..members.len()).collect();
+        if let (GraphKind::Lattice { coords, listing }, IncrementalOrder::Param1Fastest) =
+            (&self.kind, order)
+        {
+            let key = |q: usize| -> Vec<usize> {
+                coords
+                    .get(members[q])
+                    .map(|c| listing.iter().rev().map(|&a| c[a]).collect())
+                    .unwrap_or_default()
+            };
+            idx.sort_by_key(|&q| key(q));
+        } else if let GraphKind::Lattice { coords, listing } = &self.kind {
+            let key = |q: usize| -> Vec<usize> {
+                coords
+                    .get(members[q])
+                    .map(|c| listing.iter().map(|&a| c[a]).collect())
+                    .unwrap_or_default()
+            };
+            idx.sort_by_key(|&q| key(q));
+        }
+        idx
     }
 }
 
@@ -214,7 +362,14 @@ impl Schedule {
     /// Visit M in `order` when incremental (default [`IncrementalOrder::Param2Fastest`], the order
     /// `cells` were given in).
     #[must_use]
+    /// On a body graph (give it first, [`with_graph`](Self::with_graph)) the order is the
+    /// graph's: a lattice's listing, or its axes reversed ([`BodyGraph`]).
     pub fn with_order(mut self, order: IncrementalOrder) -> Self {
+        if let Some(graph) = &self.graph {
+            let rows: Vec<usize> = self.cells.iter().map(|c| c.0).collect();
+            self.order = graph.incremental(&rows, order);
+            return self;
+        }
         let mut idx: Vec<usize> = (0..self.cells.len()).collect();
         if order == IncrementalOrder::Param1Fastest {
             idx.sort_by_key(|&k| (self.cells[k].1, self.cells[k].0));
@@ -228,6 +383,11 @@ impl Schedule {
     pub fn with_neighbourhood(mut self, neighbourhood: WalkNeighbourhood) -> Self {
         self.neighbourhood = neighbourhood;
         self
+    }
+
+    /// Whether it has drawn a body yet.
+    pub(crate) fn started(&self) -> bool {
+        self.pos.is_some()
     }
 
     /// Check a deserialised schedule (a damaged checkpoint must not panic later).
@@ -265,17 +425,19 @@ impl Schedule {
         next
     }
 
-    /// A walk on the body graph: uniformly to one of the bodies of M exactly `step` hops away,
-    /// else (none in M) to a uniformly random body of M. No allocation per generation.
+    /// A walk on the body graph: uniformly to one of the bodies of M its neighbourhood
+    /// allows (in the order [`BodyGraph`] lists them, so a lattice draws as the grid does), else
+    /// (none in M) to a uniformly random body of M.
     fn graph_walk(&mut self, graph: &BodyGraph, p: usize, step: usize) -> usize {
-        let ring = graph.ring(self.cells[p].0, step);
-        let in_m = |k: &usize| self.cells.iter().position(|c| c.0 == *k);
-        let count = ring.iter().filter_map(in_m).count();
-        if count == 0 {
+        let rows: Vec<usize> = self.cells.iter().map(|c| c.0).collect();
+        let mut hits = Vec::new();
+        graph.candidates(self.cells[p].0, step, self.neighbourhood, &rows, |q, _| {
+            hits.push(q);
+        });
+        if hits.is_empty() {
             return self.rng.gen_range(0..self.cells.len());
         }
-        let pick = self.rng.gen_range(0..count);
-        ring.iter().filter_map(in_m).nth(pick).unwrap_or(p)
+        hits[self.rng.gen_range(0..hits.len())]
     }
 
     fn walk(&mut self, p: usize, step: isize) -> usize {
@@ -371,6 +533,151 @@ mod tests {
         }
         // Without the graph the same cells walk as a 10 x 1 grid strip: the same moves here,
         // but a grid walk of step 5 from (0, 0) could reach (5, 0) only.
+    }
+
+    /// The k×k lattice as a body graph: body `i·k + j` at (i, j), the first axis outermost.
+    fn lattice(k: usize) -> std::sync::Arc<BodyGraph> {
+        let coords = square(k).into_iter().map(|(i, j)| vec![i, j]).collect();
+        std::sync::Arc::new(BodyGraph::lattice(coords, vec![0, 1]))
+    }
+
+    #[test]
+    fn a_lattice_equal_to_the_grid_schedules_draw_for_draw_as_the_grid() {
+        for k in 1..=8 {
+            let cells = square(k);
+            let rows: Vec<(usize, usize)> = (0..k * k).map(|b| (b, 0)).collect();
+            for kind in [
+                ScheduleKind::Incremental,
+                ScheduleKind::Random,
+                ScheduleKind::Walk1,
+                ScheduleKind::Walk5,
+            ] {
+                for n in [WalkNeighbourhood::Compass, WalkNeighbourhood::UpTo] {
+                    for o in [
+                        IncrementalOrder::Param2Fastest,
+                        IncrementalOrder::Param1Fastest,
+                    ] {
+                        let mut grid = Schedule::new(kind, cells.clone(), 7)
+                            .with_order(o)
+                            .with_neighbourhood(n);
+                        let mut lat = Schedule::new(kind, rows.clone(), 7)
+                            .with_graph(Some(lattice(k)))
+                            .with_order(o)
+                            .with_neighbourhood(n);
+                        let a: Vec<usize> = (0..400).map(|_| grid.next_index()).collect();
+                        let b: Vec<usize> = (0..400).map(|_| lat.next_index()).collect();
+                        assert_eq!(a, b, "k = {k}, {kind:?}, {n:?}, {o:?}");
+                    }
+                }
+            }
+        }
+        // Also on a part of the lattice (a cluster after branching): an L of cells.
+        let part = [0usize, 1, 2, 8, 16, 24, 25, 40, 45];
+        let cells: Vec<(usize, usize)> = part.iter().map(|&b| (b / 8, b % 8)).collect();
+        let rows: Vec<(usize, usize)> = part.iter().map(|&b| (b, 0)).collect();
+        for kind in [ScheduleKind::Walk1, ScheduleKind::Walk5] {
+            for n in [WalkNeighbourhood::Compass, WalkNeighbourhood::UpTo] {
+                let mut grid = Schedule::new(kind, cells.clone(), 3).with_neighbourhood(n);
+                let mut lat = Schedule::new(kind, rows.clone(), 3)
+                    .with_graph(Some(lattice(8)))
+                    .with_neighbourhood(n);
+                let a: Vec<usize> = (0..400).map(|_| grid.next_index()).collect();
+                let b: Vec<usize> = (0..400).map(|_| lat.next_index()).collect();
+                assert_eq!(a, b, "{kind:?}, {n:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_lattice_of_three_axes_walks_and_is_visited_along_its_axes() {
+        // 6 × 2 × 7, listed with axis 2 outermost, then 0, then 1 fastest.
+        let listing = vec![2, 0, 1];
+        let mut coords = Vec::new();
+        for c in 0..7 {
+            for a in 0..6 {
+                for b in 0..2 {
+                    coords.push(vec![a, b, c]);
+                }
+            }
+        }
+        let n = coords.len();
+        let g = std::sync::Arc::new(BodyGraph::lattice(coords.clone(), listing));
+        let rows: Vec<(usize, usize)> = (0..n).map(|b| (b, 0)).collect();
+        for (kind, step) in [(ScheduleKind::Walk1, 1), (ScheduleKind::Walk5, 5)] {
+            for nb in [WalkNeighbourhood::Compass, WalkNeighbourhood::UpTo] {
+                let mut s = Schedule::new(kind, rows.clone(), 1)
+                    .with_graph(Some(g.clone()))
+                    .with_neighbourhood(nb);
+                let mut at = s.next_index();
+                let mut longest = 0;
+                for _ in 0..2000 {
+                    let next = s.next_index();
+                    let d: Vec<usize> = (0..3)
+                        .map(|x| coords[at][x].abs_diff(coords[next][x]))
+                        .collect();
+                    let ok = match nb {
+                        WalkNeighbourhood::Compass => d.iter().all(|&x| x == 0 || x == step),
+                        WalkNeighbourhood::UpTo => d.iter().all(|&x| x <= step),
+                    };
+                    // A compass move needs room for `step` along a moved axis; a body with
+                    // none jumps (axis 1 has 2 values: it never moves 5).
+                    let counts = [6, 2, 7];
+                    let room =
+                        (0..3).any(|x| coords[at][x] + step < counts[x] || coords[at][x] >= step);
+                    let jumped = nb == WalkNeighbourhood::Compass && !room;
+                    assert!(
+                        ok || jumped,
+                        "{kind:?} {nb:?}: {:?} -> {:?}",
+                        coords[at],
+                        coords[next]
+                    );
+                    assert!(d.iter().any(|&x| x > 0) || jumped);
+                    longest = longest.max(*d.iter().max().unwrap());
+                    at = next;
+                }
+                assert_eq!(longest, step, "{kind:?} {nb:?}");
+            }
+        }
+        // Incremental: the listing (axis 1 fastest, then 0, then 2), or its axes reversed
+        // (axis 2 fastest, then 0, then 1).
+        let visit = |o| {
+            let mut s = Schedule::new(ScheduleKind::Incremental, rows.clone(), 0)
+                .with_graph(Some(g.clone()))
+                .with_order(o);
+            (0..n)
+                .map(|_| coords[s.next_index()].clone())
+                .collect::<Vec<_>>()
+        };
+        let listed = visit(IncrementalOrder::Param2Fastest);
+        assert_eq!(listed, coords);
+        let reversed = visit(IncrementalOrder::Param1Fastest);
+        assert_eq!(
+            &reversed[..3],
+            [vec![0, 0, 0], vec![0, 0, 1], vec![0, 0, 2]]
+        );
+        assert_eq!(reversed[7], vec![1, 0, 0]);
+        assert_eq!(reversed[7 * 6], vec![0, 1, 0]);
+    }
+
+    #[test]
+    fn on_a_graph_compass_walks_move_exactly_their_hops_and_up_to_walks_at_most() {
+        // A path 0 - 1 - ... - 11.
+        let adjacency: Vec<Vec<usize>> = (0..12).map(|k| vec![(k + 1).min(11)]).collect();
+        let g = std::sync::Arc::new(BodyGraph::new(&adjacency));
+        let cells: Vec<(usize, usize)> = (0..12).map(|k| (k, 0)).collect();
+        let mut s = Schedule::new(ScheduleKind::Walk5, cells.clone(), 8)
+            .with_graph(Some(g))
+            .with_neighbourhood(WalkNeighbourhood::UpTo);
+        let mut at = s.next_index();
+        let mut hops = std::collections::BTreeSet::new();
+        for _ in 0..2000 {
+            let next = s.next_index();
+            let d = cells[at].0.abs_diff(cells[next].0);
+            assert!((1..=5).contains(&d), "{at} -> {next}");
+            hops.insert(d);
+            at = next;
+        }
+        assert_eq!(hops.into_iter().collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
     }
 
     #[test]

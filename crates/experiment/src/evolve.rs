@@ -519,7 +519,10 @@ fn refuse_contradictions(
 
 /// A body-set run's walk graph (none for the grid's runs).
 fn body_graph(config: &ExperimentConfig) -> Result<Option<std::sync::Arc<evo::BodyGraph>>, Error> {
-    Ok(config.learning_bodies()?.as_ref().map(crate::bodies::graph))
+    match (&config.bodies, config.learning_bodies()?) {
+        (Some(learning), Some(set)) => Ok(Some(crate::bodies::graph(learning, &set)?)),
+        _ => Ok(None),
+    }
 }
 
 /// A new run's manifest.

@@ -261,6 +261,10 @@ pub fn place(task: Task, space: &str, body: Morphology) -> Result<Morphology, Er
     Ok(placed)
 }
 
+/// A lattice's bodies as indices along its axes (one per parameter, in the space's order), and
+/// its axes in the order its bodies are listed (the first outermost, the last fastest).
+pub type LatticeIndices = (Vec<Vec<usize>>, Vec<usize>);
+
 /// A set of bodies of one task, all in one body space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodySet {
@@ -550,13 +554,18 @@ impl BodySet {
             }
             for (c, (cell, &p)) in cells.iter().zip(&order).enumerate() {
                 let Some(p) = p else {
-                    if cell.parse::<u64>().is_err() {
+                    // The rows as `generalist grid` numbers them: 0, 1, 2, … in order, so a
+                    // file whose rows were reordered or cut after numbering is not read as if
+                    // its numbers meant something.
+                    let row = bodies.len();
+                    if cell.parse::<usize>() != Ok(row) {
                         return Err(at(
                             line,
                             Some(c + 1),
                             format!(
-                                "`{cell}` is not a row number (the `{INDEX_COLUMN}` column \
-                                 labels the rows with whole numbers; drop it or fix the cell)"
+                                "`{cell}` is not this row's number {row} (the `{INDEX_COLUMN}` \
+                                 column numbers the bodies 0, 1, 2, … in order, as `generalist \
+                                 grid` writes it; drop the column or renumber the rows)"
                             ),
                         ));
                     }
@@ -687,6 +696,57 @@ impl BodySet {
             .iter()
             .find(|s| names.len() == s.params.len() && names.iter().all(|n| s.param(n).is_some()))
             .map(|s| s.name)
+    }
+
+    /// A lattice's bodies as indices along its axes (one per parameter, in the space's order),
+    /// with the axes in the order its bodies are listed (the first outermost, the last
+    /// fastest); `None` for a set that is not a lattice.
+    ///
+    /// # Errors
+    /// [`Error::BadBodies`] when the bodies are not the lattice's, in its order (an edited
+    /// configuration), or its order does not name the space's parameters.
+    pub fn lattice_indices(&self) -> Result<Option<LatticeIndices>, Error> {
+        let Source::Lattice { axes, order } = &self.source else {
+            return Ok(None);
+        };
+        let info = self.space_info();
+        let perm: Vec<usize> = match order {
+            None => (0..axes.len()).collect(),
+            Some(names) => axis_order(self.task, info, names)?,
+        };
+        let total = axes.iter().try_fold(1usize, |n, a| n.checked_mul(a.count));
+        if axes.len() != info.params.len() || total != Some(self.bodies.len()) {
+            return Err(Error::BadBodies(format!(
+                "the {} bodies are not the lattice {}: make the set again from its axes",
+                self.bodies.len(),
+                self.source
+            )));
+        }
+        let mut idx = vec![0usize; axes.len()];
+        let mut out = Vec::with_capacity(self.bodies.len());
+        for (k, body) in self.bodies.iter().enumerate() {
+            let fits = axes
+                .iter()
+                .zip(&idx)
+                .zip(body.values())
+                .all(|((a, &i), &v)| crate::grid::clean(a.start + i as f64 * a.step) == v);
+            if !fits {
+                return Err(Error::BadBodies(format!(
+                    "body {k} ({body}) is not the lattice's body at {idx:?} of {}: make the \
+                     set again from its axes",
+                    self.source
+                )));
+            }
+            out.push(idx.clone());
+            for &d in perm.iter().rev() {
+                idx[d] += 1;
+                if idx[d] < axes[d].count {
+                    break;
+                }
+                idx[d] = 0;
+            }
+        }
+        Ok(Some((out, perm)))
     }
 
     /// The space's registry entry.
@@ -1024,8 +1084,48 @@ mod tests {
         let bad = |text: &str| err(BodySet::parse_csv(CARTPOLE, 1, text, "g.csv"));
         let e = bad("body,pole_mass,pole_half_length,cart_mass\nx,0.1,0.5,1.0\n");
         assert!(
-            e.contains("line 2, column 1") && e.contains("not a row number"),
+            e.contains("line 2, column 1") && e.contains("not this row's number 0"),
             "{e}"
+        );
+        // The numbers are the rows' own, 0, 1, 2, … in order: rows reordered, cut or
+        // renumbered after `grid` wrote them are refused, naming the line.
+        for (rows, line, says) in [
+            (
+                "1,0.1,0.5,1.0\n0,0.2,0.5,1.0\n",
+                2,
+                "`1` is not this row's number 0",
+            ),
+            (
+                "0,0.1,0.5,1.0\n2,0.2,0.5,1.0\n",
+                3,
+                "`2` is not this row's number 1",
+            ),
+            (
+                "0,0.1,0.5,1.0\n1.0,0.2,0.5,1.0\n",
+                3,
+                "`1.0` is not this row's number 1",
+            ),
+            (
+                "0,0.1,0.5,1.0\n-1,0.2,0.5,1.0\n",
+                3,
+                "`-1` is not this row's number 1",
+            ),
+        ] {
+            let e = bad(&format!(
+                "body,pole_mass,pole_half_length,cart_mass\n{rows}"
+            ));
+            assert!(
+                e.contains(&format!("line {line}, column 1")) && e.contains(says),
+                "{rows}: {e}"
+            );
+        }
+        // Comments and blank lines are not rows.
+        let spaced = "body,pole_mass,pole_half_length,cart_mass\n# two bodies\n0,0.1,0.5,1.0\n\n1,0.2,0.5,1.0\n";
+        assert_eq!(
+            BodySet::parse_csv(CARTPOLE, 1, spaced, "g.csv")
+                .unwrap()
+                .bodies,
+            set.bodies
         );
         let e = bad("body,pole_mass,body,pole_half_length,cart_mass\n0,0.1,0,0.5,1.0\n");
         assert!(e.contains("column 3") && e.contains("given twice"), "{e}");
