@@ -90,6 +90,21 @@ fn a_study_learns_on_a_lattice_and_scores_every_run_on_its_body_sets() {
         .all(|r| r.bodies.len() == 2 && r.bodies.iter().all(|b| b.1.is_some())));
     assert!(rows.iter().all(|r| r.sets.iter().all(|s| s.1.is_some())));
     generalist(&["study", "status", d, "--runs"]).unwrap();
+    // The nearest-body rule the runs were scored by: in their configuration, the body sets'
+    // files and the status.
+    assert!(study
+        .runs
+        .iter()
+        .all(|r| r.config.nearest == experiment::score::NearestMetric::Span));
+    let about = read(run0.join("eval/bodies-heavy.json"));
+    assert!(about.contains(r#""nearest": "span""#), "{about}");
+    let status = experiment::study::status(&dir, 1)
+        .unwrap()
+        .describe(&dir, 1);
+    assert!(
+        status.contains("nearest body (the ensemble's `nearest` score): span units"),
+        "{status}"
+    );
 
     // A run that lost one body set's scores is not done: status, the Slurm array and the next
     // `study run` see it, which scores it again without evolving it again.
@@ -117,6 +132,7 @@ fn a_study_learns_on_a_lattice_and_scores_every_run_on_its_body_sets() {
     generalist(&["report", d, "--no-gallery"]).unwrap();
     let md = read(dir.join("report/report.md"));
     assert!(md.contains("2 of 2 planned runs"), "{md}");
+    assert!(md.contains("`nearest` = span"), "{md}");
     for set in [
         "bodies-learning",
         "bodies-default",

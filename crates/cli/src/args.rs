@@ -84,11 +84,12 @@ pub struct EvaluateArgs {
     #[arg(long, value_delimiter = ',', default_values = ["default", "local", "global"])]
     pub set: Vec<SetKind>,
     /// How the ensemble's `nearest` score finds the learning body nearest to a morphology:
-    /// physical (parameter distance in the task's units) or grid (distance in grid indices).
-    #[arg(long, default_value = "physical")]
-    pub nearest: experiment::score::NearestMetric,
-    /// Score a body set instead of the named sets (into eval/bodies-NAME*.csv; the ensemble's
-    /// nearest body in units normalised by each parameter's span).
+    /// physical (parameter distance in the task's units), grid (distance in grid indices) or
+    /// span (each parameter divided by its span); body sets: span only [default: the run's
+    /// own rule, the `nearest` of its configuration]
+    #[arg(long)]
+    pub nearest: Option<experiment::score::NearestMetric>,
+    /// Score a body set instead of the named sets (into eval/bodies-NAME*.csv).
     #[command(flatten)]
     pub body_set: BodySetFlags,
     /// Body space of --bodies, --lattice or --sample [default: the space the file's columns

@@ -172,6 +172,7 @@ fn evaluate(a: args::EvaluateArgs, interrupt: &Interrupt) -> Result<Exit> {
     let said = pool.install(|| -> Result<_, experiment::Error> {
         Ok(match &selection {
             Some(sel) => {
+                score::NearestMetric::for_scoring(a.nearest, true)?;
                 let s = score::evaluate_selection(run, sel, space, name, every, interrupt, &show)?;
                 (vec![s.describe(run)], s.score.is_some())
             }

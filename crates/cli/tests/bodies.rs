@@ -572,3 +572,41 @@ fn evaluate_reads_a_body_set_in_the_space_its_file_or_its_run_names() {
     let e = gen(&["evaluate", r, "--space", "cart-mass", "-q"]).unwrap_err();
     assert!(e.contains("means nothing"), "{e}");
 }
+
+#[test]
+fn the_nearest_rule_is_named_and_a_grid_reading_is_refused_on_body_sets() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    small_run(&run);
+    let r = run.to_str().unwrap();
+    // A body set is scored by span units, and its file says so.
+    gen(&["evaluate", r, "--sample", "3:1", "-q"]).unwrap();
+    let about: serde_json::Value =
+        serde_json::from_str(&read(run.join("eval/bodies-sample.json"))).unwrap();
+    assert_eq!(about["nearest"], "span", "{about}");
+    gen(&["evaluate", r, "--sample", "3:1", "--nearest", "span", "-q"]).unwrap();
+    // The grid's readings mean nothing there: refused, and nothing is written.
+    for m in ["grid", "physical"] {
+        let e = gen(&[
+            "evaluate",
+            r,
+            "--sample",
+            "3:2",
+            "--name",
+            m,
+            "--nearest",
+            m,
+            "-q",
+        ])
+        .unwrap_err();
+        assert!(
+            e.contains(&format!("--nearest {m}")) && e.contains("give span"),
+            "{e}"
+        );
+        assert!(!run.join(format!("eval/bodies-{m}-scores.csv")).exists());
+    }
+    // On the grid's sets all three readings are taken.
+    for m in ["grid", "physical", "span"] {
+        gen(&["evaluate", r, "--set", "local", "--nearest", m, "-q"]).unwrap();
+    }
+}

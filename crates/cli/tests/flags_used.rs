@@ -98,6 +98,7 @@ fn case(flag: &str, s: Source, csv: &Path) -> (Vec<String>, Expect) {
                 Csv | Sample => Config,
             },
         ),
+        "nearest" => ("grid", if body { Refused("give span") } else { Config }),
         "box2d" => ("debian", Refused("has no Box2D")),
         "bodies" | "lattice" | "sample" => {
             let own = matches!(

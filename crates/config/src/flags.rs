@@ -105,6 +105,11 @@ pub struct ConfigFlags {
     /// their axes [default: 2 per parameter of the space]
     #[arg(long, value_name = "K")]
     pub graph_neighbours: Option<usize>,
+    /// The ensemble's `nearest` score, recorded for the run's scoring: the learning body
+    /// nearest in physical units, grid indices or span units (each parameter divided by its
+    /// span; body sets: span only) [default: physical on the grid, span on body sets]
+    #[arg(long)]
+    pub nearest: Option<crate::NearestMetric>,
     /// The biped's Box2D: pybox2d (2.3, the paper's physics) or debian (the system's 2.4.1)
     /// [default: pybox2d]
     #[arg(long)]
@@ -138,6 +143,7 @@ impl ConfigFlags {
             incremental_order: self.incremental_order,
             walk_neighbourhood: self.walk_neighbourhood,
             graph_neighbours: self.graph_neighbours,
+            nearest: self.nearest,
             box2d: self.box2d,
             bodies: None,
         }

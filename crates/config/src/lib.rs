@@ -13,11 +13,13 @@ pub mod bodies;
 mod error;
 #[cfg(feature = "clap")]
 pub mod flags;
+pub mod nearest;
 pub mod options;
 pub mod resolved;
 pub mod study;
 
 pub use bodies::{BodyFlags, BodySource, NamedBodies};
 pub use error::Error;
+pub use nearest::NearestMetric;
 pub use options::{Reset, TaskOptions};
 pub use resolved::{ExperimentConfig, Overrides, ResetPolicy};

@@ -106,6 +106,13 @@ pub struct ExperimentConfig {
     /// `--lattice`, `--sample`); `set_size` is then its number of bodies. Absent for the
     /// paper's runs, whose configuration is unchanged.
     pub bodies: Option<crate::bodies::LearningBodies>,
+    /// The rule by which the ensemble's `nearest` score picks the learning body nearest to a
+    /// body ([`crate::NearestMetric`]): [`default_nearest`](Self::default_nearest) (physical
+    /// units on the grid, span units on body sets) unless `--nearest` chose another. Written
+    /// as `nearest` only when chosen, so every configuration of the default rule (each one
+    /// written before the rule was named) keeps its identity and hash; read as the default
+    /// when absent.
+    pub nearest: crate::NearestMetric,
 }
 
 /// The fields of a configuration as they are written: `options` holds the task's own entry.
@@ -121,6 +128,8 @@ struct Written<'a> {
     options: serde_json::Map<String, serde_json::Value>,
     #[serde(skip_serializing_if = "Option::is_none")]
     bodies: &'a Option<crate::bodies::LearningBodies>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nearest: Option<crate::NearestMetric>,
 }
 
 /// The fields of a configuration as they are read, strictly, once the task's defaults are laid
@@ -138,6 +147,8 @@ struct Read {
     options: serde_json::Value,
     #[serde(default)]
     bodies: Option<crate::bodies::LearningBodies>,
+    #[serde(default)]
+    nearest: Option<crate::NearestMetric>,
 }
 
 impl Serialize for ExperimentConfig {
@@ -153,6 +164,8 @@ impl Serialize for ExperimentConfig {
             run: &self.run,
             options,
             bodies: &self.bodies,
+            nearest: (self.nearest != Self::default_nearest(self.bodies.is_some()))
+                .then_some(self.nearest),
         }
         .serialize(s)
     }
@@ -230,6 +243,17 @@ impl ExperimentConfig {
             },
             options: TaskOptions::default(),
             bodies: None,
+            nearest: crate::NearestMetric::Physical,
+        }
+    }
+
+    /// The nearest-body rule of a run that chose none: span units on a body set (the one
+    /// reading defined there), physical units on the paper's grid.
+    pub fn default_nearest(body_set: bool) -> crate::NearestMetric {
+        if body_set {
+            crate::NearestMetric::Span
+        } else {
+            crate::NearestMetric::Physical
         }
     }
 
@@ -348,6 +372,8 @@ impl ExperimentConfig {
             (Some(t), _) | (None, Some(t)) => t,
             (None, None) => return Err(err("names no \"task\" (and no --task was given)".into())),
         };
+        // Whether the document names its rule (the defaults laid under it name physical).
+        let named = value.get("nearest").is_some();
         let mut base = serde_json::to_value(Self::for_task(task))
             .map_err(|e| err(format!("internal: {e}")))?;
         merge(&mut base, value);
@@ -364,6 +390,10 @@ impl ExperimentConfig {
             n_step: read.n_step,
             run: read.run,
             options: own_options(read.task, read.options).map_err(err)?,
+            nearest: match (named, read.nearest) {
+                (true, Some(m)) => m,
+                _ => Self::default_nearest(read.bodies.is_some()),
+            },
             bodies: read.bodies.map(|mut b| {
                 b.fill_in();
                 b
@@ -449,6 +479,7 @@ impl ExperimentConfig {
                 }
             }
         }
+        crate::NearestMetric::for_scoring(Some(self.nearest), self.bodies.is_some())?;
         if self.n_step == 0 || self.n_step > 10_000_000 {
             return Err(err(format!(
                 "n_step must be in 1..=10000000, not {}",
@@ -577,6 +608,8 @@ pub struct Overrides {
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
     /// `--graph-neighbours`: the walks' graph of a body set that is not a lattice.
     pub graph_neighbours: Option<usize>,
+    /// `--nearest`: the ensemble's nearest-body rule.
+    pub nearest: Option<crate::NearestMetric>,
     /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set
     /// (its size is then the set's: with `set_size` too it is refused).
     pub bodies: Option<crate::bodies::BodySource>,
@@ -665,6 +698,9 @@ impl Overrides {
             let set = morph::BodySet::select(cfg.task, &b.space, &b.selection)?;
             cfg.set_size = set.bodies.len();
             cfg.bodies = Some(crate::bodies::LearningBodies::of(&set));
+            if self.nearest.is_none() {
+                cfg.nearest = ExperimentConfig::default_nearest(true);
+            }
         }
         if let (Some(k), Some(b)) = (self.graph_neighbours, cfg.bodies.as_mut()) {
             if !b.is_lattice() {
@@ -775,6 +811,7 @@ impl Overrides {
         set(&mut r.stdev_init, self.stdev_init);
         set(&mut r.incremental_order, self.incremental_order);
         set(&mut r.walk_neighbourhood, self.walk_neighbourhood);
+        set(&mut cfg.nearest, self.nearest);
         if cfg.task == registry::BIPED {
             set(&mut cfg.options.biped.box2d, self.box2d);
         }
@@ -1045,6 +1082,32 @@ mod tests {
         let mut refused = cfg.clone();
         assert!(order.lay_over(&mut refused).is_err());
         assert_eq!(refused, cfg, "a refused overlay changes nothing");
+        // The nearest-body rule: span on a body set, named in its configuration, and read as
+        // span from one written before it was named; physical on the grid; another reading on
+        // a body set is refused, here as from a file.
+        assert_eq!(cfg.nearest, crate::NearestMetric::Span);
+        assert!(cfg.identity().unwrap().get("nearest").is_none());
+        let mut chosen = grid.clone();
+        chosen.nearest = crate::NearestMetric::Span;
+        assert_eq!(chosen.identity().unwrap()["nearest"], "span");
+        let back = ExperimentConfig::from_value(chosen.identity().unwrap(), None, "x").unwrap();
+        assert_eq!(back, chosen);
+        let mut old = cfg.identity().unwrap();
+        old.as_object_mut().unwrap().remove("nearest");
+        assert_eq!(ExperimentConfig::from_value(old, None, "old").unwrap(), cfg);
+        let mut old = grid.identity().unwrap();
+        old.as_object_mut().unwrap().remove("nearest");
+        let back = ExperimentConfig::from_value(old, None, "old").unwrap();
+        assert_eq!(back.nearest, crate::NearestMetric::Physical);
+        let physical = Overrides {
+            nearest: Some(crate::NearestMetric::Physical),
+            ..flags.clone()
+        };
+        let e = physical.resolve(None).unwrap_err().to_string();
+        assert!(
+            e.contains("--nearest physical") && e.contains("give span"),
+            "{e}"
+        );
         // A configuration that gives a lattice neighbours is refused.
         let mut lattice = Overrides {
             task: Some(registry::CARTPOLE),

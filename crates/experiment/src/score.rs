@@ -4,8 +4,10 @@
 //!
 //! - **first**: the first cluster's controller alone;
 //! - **nearest**: the controller owning the learning body nearest to the morphology — what
-//!   the ensemble does when deployed. Distance in physical units ([`NearestMetric`]; ties to
-//!   the earlier owned cell in grid order);
+//!   the ensemble does when deployed. One rule, [`NearestMetric`] (ties to the earlier owned
+//!   cell in grid order): physical units on the grid's sets unless `--nearest` chooses grid
+//!   indices or span-normalised units; span-normalised units on body sets, the one reading
+//!   defined for every body space ([`NearestMetric::for_scoring`]);
 //! - **best**: the best controller of the ensemble (an upper bound).
 //!
 //! An episode's score is its reward, or −∞ when the simulation went unstable
@@ -52,6 +54,8 @@ pub struct SetScore {
     pub morphologies: usize,
     /// Mean of the `nearest` score over them (−∞ if one of its episodes was unstable).
     pub nearest_mean: f64,
+    /// The rule that chose each body's nearest learning body.
+    pub nearest: NearestMetric,
     /// Episodes that went unstable, per controller (cluster order).
     pub unstable: Vec<usize>,
     /// Scored with a provisional ensemble (the run is not finished).
@@ -62,7 +66,7 @@ impl SetScore {
     /// How `generalist evaluate` reports the scoring of a named set of the run in `run`.
     pub fn describe(&self, run: &Path) -> String {
         format!(
-            "{}: {} set{}, {} morphologies, mean nearest score {:.2}{}",
+            "{}: {} set{}, {} morphologies, mean nearest score {:.2} (nearest by {} units){}",
             run.display(),
             self.set,
             if self.provisional {
@@ -72,6 +76,7 @@ impl SetScore {
             },
             self.morphologies,
             self.nearest_mean,
+            self.nearest,
             self.unstable_note()
         )
     }
@@ -114,36 +119,9 @@ pub struct EvalProgress {
     pub total: u64,
 }
 
-/// How the ensemble measures which learning body is nearest to an unseen one.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum NearestMetric {
-    /// Euclidean distance between the bodies' parameters in physical units. Two parameters
-    /// in the same unit are compared as they are (a Biped cell is 1 px wider or 2 px taller
-    /// than its neighbours: the width neighbour is nearer); parameters in different units
-    /// (CartPole's kg and m) are each divided by their grid step, so one step counts one on
-    /// either axis.
-    #[default]
-    Physical,
-    /// Euclidean distance in grid indices, whatever the steps (the metric before it was a
-    /// choice).
-    Grid,
-}
-
-impl std::str::FromStr for NearestMetric {
-    type Err = registry::UnknownName;
-    /// `physical` or `grid`.
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        registry::parse_name(
-            "nearest metric",
-            s,
-            &[
-                ("physical", NearestMetric::Physical),
-                ("grid", NearestMetric::Grid),
-            ],
-        )
-    }
-}
+/// How the ensemble measures which learning body is nearest to an unseen one: the
+/// configuration's one rule (`config::NearestMetric`, recorded as the run's `nearest`).
+pub use config::NearestMetric;
 
 /// The cluster that owns the learning body nearest to `point` under `metric` (ties go to
 /// the earlier owned cell in grid order).
@@ -179,6 +157,10 @@ pub fn nearest_owner(
                 let d2 = (cell[1] - point.morph[1]) / s2;
                 d1 * d1 + d2 * d2
             }
+            NearestMetric::Span => {
+                let cell = grid.point(m.0, m.1).morph;
+                morph::bodies::distance2(&grid.task.info().spaces[0], &cell, &point.morph)
+            }
         }
     };
     owned
@@ -199,7 +181,7 @@ pub fn nearest_owner(
 pub fn evaluate_in(
     dir: &RunDir,
     sets: &[SetKind],
-    metric: NearestMetric,
+    metric: Option<NearestMetric>,
     every: Duration,
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
@@ -313,24 +295,18 @@ pub fn evaluate(
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
 ) -> Result<Vec<SetScore>, Error> {
-    evaluate_with(
-        run,
-        sets,
-        NearestMetric::default(),
-        every,
-        interrupt,
-        progress,
-    )
+    evaluate_with(run, sets, None, every, interrupt, progress)
 }
 
-/// [`evaluate`] with the ensemble's `nearest` score under `metric`.
+/// [`evaluate`] with the ensemble's `nearest` score under `metric` (`None`: the run's default,
+/// [`NearestMetric::for_scoring`]).
 ///
 /// # Errors
-/// As [`evaluate`].
+/// As [`evaluate`]; a metric that does not apply to the run's sets.
 pub fn evaluate_with(
     run: &Path,
     sets: &[SetKind],
-    metric: NearestMetric,
+    metric: Option<NearestMetric>,
     every: Duration,
     interrupt: &Interrupt,
     progress: &(dyn Fn(EvalProgress) + Sync),
@@ -338,6 +314,11 @@ pub fn evaluate_with(
     let (manifest, ensemble) = load(run)?;
     let provisional = manifest.status != Status::Done;
     let config = &manifest.config;
+    // The run's own rule, unless `--nearest` chooses another for this scoring.
+    let metric = match metric {
+        Some(m) => NearestMetric::for_scoring(Some(m), config.bodies.is_some())?,
+        None => config.nearest,
+    };
     let scoring = Scoring {
         run,
         config,
@@ -541,6 +522,7 @@ fn score_set(s: &Scoring<'_>, set: SetKind) -> Result<Option<SetScore>, Error> {
         set: SetName::Named(set),
         morphologies: n,
         nearest_mean: sum / n as f64,
+        nearest: metric,
         unstable,
         provisional,
     }))
@@ -582,7 +564,7 @@ pub fn evaluate_bodies(
     let scoring = Scoring {
         run,
         config,
-        metric: NearestMetric::Physical,
+        metric: NearestMetric::Span,
         ensemble: &ensemble,
         provisional,
         every,
@@ -603,6 +585,7 @@ fn score_bodies(
         config,
         ensemble,
         provisional,
+        metric,
         ..
     } = *scoring;
     let points: Vec<GridPoint> = set
@@ -726,6 +709,7 @@ fn score_bodies(
         space: space.name.to_string(),
         source: set.source.clone(),
         bodies: n,
+        nearest: metric.name().into(),
     };
     let about =
         serde_json::to_vec_pretty(&about).map_err(|e| Error::run_dir(run, e.to_string()))?;
@@ -747,6 +731,7 @@ fn score_bodies(
         set: label,
         morphologies: n,
         nearest_mean: sum / n as f64,
+        nearest: metric,
         unstable,
         provisional,
     }))
@@ -859,5 +844,37 @@ mod tests {
             nearest_owner(&f, &grid, &d, NearestMetric::Physical),
             Some(0)
         );
+    }
+
+    #[test]
+    fn span_units_are_a_third_reading_on_the_grid_and_the_only_one_on_body_sets() {
+        // Biped owners (0, 2) and (3, 0), body (0, 0): 4 px of height against 3 px of width
+        // (physical: (3, 0)); but the height's span is 63 px and the width's 34 px, so in span
+        // units 4/63 < 3/34 (span: (0, 2)).
+        let f = clusters(&[&[(0, 2)], &[(3, 0)]]);
+        let grid = morph::GridSpec::new(registry::BIPED, GridPreset::Reference);
+        let p = grid.point(0, 0);
+        assert_eq!(
+            nearest_owner(&f, &grid, &p, NearestMetric::Physical),
+            Some(1)
+        );
+        assert_eq!(nearest_owner(&f, &grid, &p, NearestMetric::Span), Some(0));
+        // The rule that scores a run's sets: physical on the grid unless chosen, span on body
+        // sets, where the grid's readings are refused.
+        use NearestMetric::{Grid, Physical, Span};
+        let rule =
+            |given, bodies| NearestMetric::for_scoring(given, bodies).map_err(|e| e.to_string());
+        assert_eq!(rule(None, false), Ok(Physical));
+        assert_eq!(rule(Some(Grid), false), Ok(Grid));
+        assert_eq!(rule(Some(Span), false), Ok(Span));
+        assert_eq!(rule(None, true), Ok(Span));
+        assert_eq!(rule(Some(Span), true), Ok(Span));
+        for m in [Grid, Physical] {
+            let e = rule(Some(m), true).unwrap_err();
+            assert!(
+                e.starts_with(&format!("--nearest {m}")) && e.contains("give span"),
+                "{e}"
+            );
+        }
     }
 }

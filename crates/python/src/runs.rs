@@ -88,6 +88,7 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             "incremental_order" => o.incremental_order = Some(choice(&key, &v)?),
             "walk_neighbourhood" => o.walk_neighbourhood = Some(choice(&key, &v)?),
             "graph_neighbours" => o.graph_neighbours = Some(num_of(&key, &v)?),
+            "nearest" => o.nearest = Some(choice(&key, &v)?),
             "box2d" => o.box2d = Some(choice(&key, &v)?),
             "space" => space = v.extract()?,
             "bodies" => body.bodies = Some(bodies_of(&key, &v)?),

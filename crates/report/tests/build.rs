@@ -1205,6 +1205,7 @@ fn score_bodies(
         space: space.into(),
         source: set.source,
         bodies: bodies.len(),
+        nearest: "span".into(),
     };
     fs::write(
         dir.join(runfmt::paths::body_about(name, false)),

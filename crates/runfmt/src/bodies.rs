@@ -26,6 +26,15 @@ pub struct BodySetAbout {
     pub source: Source,
     /// How many bodies.
     pub bodies: usize,
+    /// The rule that chose each body's nearest learning body (`experiment::score::
+    /// NearestMetric`: `span`, each parameter divided by its span; files written before it was
+    /// named read as it, the rule they were scored by).
+    #[serde(default = "span")]
+    pub nearest: String,
+}
+
+fn span() -> String {
+    "span".into()
 }
 
 /// One body of a body-set scores table.

@@ -12,7 +12,7 @@ use runfmt::{Manifest, PlannedBodies, PlannedRun, StudyPlan};
 use crate::config::{ExperimentConfig, Overrides};
 use crate::evolve::{self, Event, EvolveOptions, Outcome};
 use crate::run_dir::{Holds, RunDir};
-use crate::score::{self, EvalProgress, NearestMetric};
+use crate::score::{self, EvalProgress};
 use crate::Error;
 
 /// Which runs of a plan to run.
@@ -403,7 +403,7 @@ pub fn ensure_run(
             let scored = score::evaluate_in(
                 &rd,
                 &missing,
-                NearestMetric::default(),
+                None,
                 opts.progress_every,
                 interrupt,
                 &observe,

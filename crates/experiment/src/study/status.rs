@@ -110,6 +110,9 @@ pub struct StudyStatus {
     pub eta: Option<Duration>,
     /// The groups and their budgets as planned (empty for plans that did not record them).
     pub groups: Vec<PlannedGroup>,
+    /// The nearest-body rules the planned runs' `nearest` scores are computed by (their
+    /// configurations' `nearest`), each once, in plan order.
+    pub nearest: Vec<config::NearestMetric>,
 }
 
 impl StudyStatus {
@@ -287,11 +290,18 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         let longest = left.iter().copied().fold(0.0, f64::max);
         Duration::from_secs_f64((total / parallel.max(1) as f64).max(longest))
     });
+    let mut nearest = Vec::new();
+    for r in &plan.runs {
+        if !nearest.contains(&r.config.nearest) {
+            nearest.push(r.config.nearest);
+        }
+    }
     Ok(StudyStatus {
         task: plan.task,
         runs,
         eta,
         groups: plan.groups.clone(),
+        nearest,
     })
 }
 
@@ -447,6 +457,13 @@ impl StudyStatus {
                 g.group,
                 g.comparison,
                 g.budget_line()
+            ));
+        }
+        if !self.nearest.is_empty() {
+            let rules: Vec<&str> = self.nearest.iter().map(|m| m.name()).collect();
+            lines.push(format!(
+                "  nearest body (the ensemble's `nearest` score): {} units",
+                rules.join(", ")
             ));
         }
         for (k, (group, state)) in self.runs.iter().enumerate() {

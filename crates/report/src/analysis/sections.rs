@@ -618,6 +618,7 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
             "run.refresh_after_split",
             "run.popsize",
             "run.stdev_init",
+            "nearest",
         ];
         for key in keys {
             if !plan
@@ -626,7 +627,18 @@ fn groups_table(groups: &[Group], plan: &TaskPlan) -> GroupsTable {
                 .any(|v| v == key || v.starts_with(&format!("{key}.")))
             {
                 let v = groups::get(&g.config, key);
-                if v.is_some() {
+                if key == "nearest" {
+                    // Written only when chosen: the default rule of the group's learning set.
+                    let rule = match v {
+                        Some(v) => groups::show(Some(v)),
+                        None => config::ExperimentConfig::default_nearest(
+                            groups::get(&g.config, "bodies").is_some(),
+                        )
+                        .name()
+                        .to_string(),
+                    };
+                    common.push((key.to_string(), rule));
+                } else if v.is_some() {
                     let text = match v {
                         _ if key == "bodies" => g.value(key),
                         Some(serde_json::Value::Object(_)) => {
