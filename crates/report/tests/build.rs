@@ -1450,6 +1450,14 @@ fn body_set_runs_are_reported_on_the_sets_they_were_scored_on_and_nothing_else()
     );
     // 2 groups × 4 bodies on the slice.
     assert_eq!(slice.lines().count(), 1 + 2 * 4, "{slice}");
+    // Each marginal panel says how many bodies stand behind each value (2 × 2 × 2: 4).
+    let msvg = fs::read_to_string(out.join("cartpole-bodies-learning-marginals.svg")).unwrap();
+    let mtexts = svg_texts(&msvg).join(" ");
+    assert_eq!(
+        mtexts.matches("4 bodies at each value").count(),
+        3,
+        "{mtexts}"
+    );
     let marg = fs::read_to_string(out.join("cartpole-bodies-learning-marginals.csv")).unwrap();
     // Per parameter and value: the median over the group's runs of each run's mean.
     let median = marg

@@ -640,8 +640,18 @@ pub(crate) fn body_marginals_figure(
             }
             series.push(ser);
         }
+        let counts = set
+            .rows
+            .first()
+            .map(|r| bodies::marginal(&groups[r.group], &set.key, p).values)
+            .unwrap_or_default();
         panels.push(Panel::Line(LinePanel {
-            title: format!("({}) {}", (b'a' + n as u8) as char, space.params[p].name),
+            title: format!(
+                "({}) {}: {}",
+                (b'a' + n as u8) as char,
+                space.params[p].name,
+                bodies_per_value(&counts)
+            ),
             x_label: space.params[p].label(),
             y_label: FITNESS.into(),
             series,
@@ -665,6 +675,29 @@ pub(crate) fn body_marginals_figure(
         legend,
     };
     save(&fig, &t, stem)
+}
+
+/// How many bodies stand behind each value of a marginal, for its panel's title: one number
+/// when every value has as many, else each value's (the first and last few of a long list;
+/// the figure's table has every count).
+fn bodies_per_value(counts: &[(f64, usize)]) -> String {
+    let Some(&(_, first)) = counts.first() else {
+        return "no bodies".into();
+    };
+    let plural = |n: usize| if n == 1 { "body" } else { "bodies" };
+    if counts.iter().all(|&(_, c)| c == first) {
+        return format!("{first} {} at each value", plural(first));
+    }
+    let each = |&(v, c): &(f64, usize)| format!("{}: {c}", num(v));
+    let listed: Vec<String> = if counts.len() <= 8 {
+        counts.iter().map(each).collect()
+    } else {
+        let mut l: Vec<String> = counts[..3].iter().map(each).collect();
+        l.push("…".into());
+        l.extend(counts[counts.len() - 3..].iter().map(each));
+        l
+    };
+    format!("bodies per value {}", listed.join(", "))
 }
 
 /// Most groups a body set's slice figure shows (one panel each).
@@ -773,4 +806,28 @@ pub(crate) fn body_slice_figure(
         note,
     };
     save(&fig, &t, stem)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bodies_per_value;
+
+    #[test]
+    fn a_marginal_panel_counts_the_bodies_behind_each_value() {
+        assert_eq!(
+            bodies_per_value(&[(0.1, 4), (0.2, 4)]),
+            "4 bodies at each value"
+        );
+        assert_eq!(bodies_per_value(&[(0.1, 1)]), "1 body at each value");
+        assert_eq!(
+            bodies_per_value(&[(0.1, 3), (0.2, 5)]),
+            "bodies per value 0.1: 3, 0.2: 5"
+        );
+        let long: Vec<(f64, usize)> = (1..=10).map(|k| (k as f64, k)).collect();
+        assert_eq!(
+            bodies_per_value(&long),
+            "bodies per value 1: 1, 2: 2, 3: 3, …, 8: 8, 9: 9, 10: 10"
+        );
+        assert_eq!(bodies_per_value(&[]), "no bodies");
+    }
 }
