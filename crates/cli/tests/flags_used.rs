@@ -218,6 +218,17 @@ fn every_evolve_flag_is_used_or_refused_on_every_body_source() {
         let plain = tmp.path().join(format!("{s:?}-plain"));
         run(&base("", &plain)).unwrap_or_else(|e| panic!("{s:?}: {e}"));
         let plain_config = config(&plain);
+        // Every run's manifest names its nearest-body rule: physical on the grid, span on a
+        // body set.
+        let m: Value =
+            serde_json::from_str(&std::fs::read_to_string(plain.join("manifest.json")).unwrap())
+                .unwrap();
+        let rule = if s == Source::Grid {
+            "physical"
+        } else {
+            "span"
+        };
+        assert_eq!(m["nearest"], rule, "{s:?}");
         for flag in &flags {
             let (value, expect) = case(flag, s, &csv);
             let out = tmp.path().join(format!("{s:?}-{flag}"));

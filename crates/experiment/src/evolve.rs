@@ -540,6 +540,7 @@ pub(crate) fn new_manifest(
         generations: config.run.generations,
         threshold: config.run.threshold,
         grid: config.grid_spec(),
+        nearest: Some(config.nearest.name().to_string()),
         config: runfmt::ConfigDoc(config.identity()?),
         config_hash: String::new(),
         versions: versions(),

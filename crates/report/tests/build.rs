@@ -109,6 +109,7 @@ fn write_run(root: &Path, s: &Spec) -> PathBuf {
         generations: s.budget_generations,
         threshold: s.threshold,
         grid,
+        nearest: None,
         config: ConfigDoc(config(s)),
         config_hash: String::new(),
         versions: runfmt::Versions {

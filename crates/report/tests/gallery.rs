@@ -79,6 +79,7 @@ fn write_run(root: &Path, name: &str, s: &Spec) -> PathBuf {
         generations: config.run.generations,
         threshold: config.run.threshold,
         grid: config.grid_spec(),
+        nearest: None,
         config,
         config_hash: String::new(),
         versions: runfmt::Versions {

@@ -199,6 +199,12 @@ pub struct Manifest<C> {
     pub threshold: f64,
     /// The grid the cells index.
     pub grid: GridSpec,
+    /// The rule by which the ensemble's `nearest` score picks a body's nearest learning body
+    /// (`physical`, `grid` or `span`: the configuration's `nearest`, or its learning set's
+    /// default when the configuration leaves it out). Written by every run since the rule was
+    /// named; absent in older manifests.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nearest: Option<String>,
     /// The whole resolved configuration: a valid `--config` file.
     pub config: C,
     /// SHA-256 of the configuration's canonical JSON ([`crate::config_hash`]).
@@ -319,6 +325,7 @@ impl<C: Serialize + DeserializeOwned> Manifest<C> {
             generations: self.generations,
             threshold: self.threshold,
             grid: self.grid,
+            nearest: self.nearest,
             config: f(self.config)?,
             config_hash: self.config_hash,
             versions: self.versions,
@@ -363,6 +370,9 @@ impl<C: Serialize + DeserializeOwned> Manifest<C> {
             serde_json::Value::from(self.set_size),
         );
         same("seed", "run.seed", serde_json::Value::from(self.seed));
+        if let Some(n) = &self.nearest {
+            same("nearest", "nearest", serde_json::Value::from(n.as_str()));
+        }
         same(
             "generations",
             "run.generations",

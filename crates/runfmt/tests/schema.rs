@@ -25,6 +25,7 @@ fn manifest() -> Manifest<ConfigDoc> {
         generations: 5000,
         threshold: 1800.0,
         grid: GridSpec::new(registry::WALKER2D, GridPreset::Reference),
+        nearest: Some("physical".into()),
         config: ConfigDoc(serde_json::json!({"task": "walker2d", "run": {"seed": 9}})),
         config_hash: String::new(),
         versions: Versions {
