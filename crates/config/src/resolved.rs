@@ -106,6 +106,13 @@ pub struct ExperimentConfig {
     /// `--lattice`, `--sample`); `set_size` is then its number of bodies. Absent for the
     /// paper's runs, whose configuration is unchanged.
     pub bodies: Option<crate::bodies::LearningBodies>,
+    /// The rule by which the ensemble's `nearest` score picks the learning body nearest to a
+    /// body ([`crate::NearestMetric`]): [`default_nearest`](Self::default_nearest) (physical
+    /// units on the grid, span units on body sets) unless `--nearest` chose another. Written
+    /// as `nearest` only when chosen, so every configuration of the default rule (each one
+    /// written before the rule was named) keeps its identity and hash; read as the default
+    /// when absent.
+    pub nearest: crate::NearestMetric,
 }
 
 /// The fields of a configuration as they are written: `options` holds the task's own entry.
@@ -121,6 +128,8 @@ struct Written<'a> {
     options: serde_json::Map<String, serde_json::Value>,
     #[serde(skip_serializing_if = "Option::is_none")]
     bodies: &'a Option<crate::bodies::LearningBodies>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nearest: Option<crate::NearestMetric>,
 }
 
 /// The fields of a configuration as they are read, strictly, once the task's defaults are laid
@@ -138,6 +147,8 @@ struct Read {
     options: serde_json::Value,
     #[serde(default)]
     bodies: Option<crate::bodies::LearningBodies>,
+    #[serde(default)]
+    nearest: Option<crate::NearestMetric>,
 }
 
 impl Serialize for ExperimentConfig {
@@ -153,6 +164,8 @@ impl Serialize for ExperimentConfig {
             run: &self.run,
             options,
             bodies: &self.bodies,
+            nearest: (self.nearest != Self::default_nearest(self.bodies.is_some()))
+                .then_some(self.nearest),
         }
         .serialize(s)
     }
@@ -230,6 +243,17 @@ impl ExperimentConfig {
             },
             options: TaskOptions::default(),
             bodies: None,
+            nearest: crate::NearestMetric::Physical,
+        }
+    }
+
+    /// The nearest-body rule of a run that chose none: span units on a body set (the one
+    /// reading defined there), physical units on the paper's grid.
+    pub fn default_nearest(body_set: bool) -> crate::NearestMetric {
+        if body_set {
+            crate::NearestMetric::Span
+        } else {
+            crate::NearestMetric::Physical
         }
     }
 
@@ -355,6 +379,8 @@ impl ExperimentConfig {
             (Some(t), _) | (None, Some(t)) => t,
             (None, None) => return Err(err("names no \"task\" (and no --task was given)".into())),
         };
+        // Whether the document names its rule (the defaults laid under it name physical).
+        let named = value.get("nearest").is_some();
         let mut base = serde_json::to_value(Self::for_task(task))
             .map_err(|e| err(format!("internal: {e}")))?;
         merge(&mut base, value);
@@ -371,7 +397,14 @@ impl ExperimentConfig {
             n_step: read.n_step,
             run: read.run,
             options: own_options(read.task, read.options).map_err(err)?,
-            bodies: read.bodies,
+            nearest: match (named, read.nearest) {
+                (true, Some(m)) => m,
+                _ => Self::default_nearest(read.bodies.is_some()),
+            },
+            bodies: read.bodies.map(|mut b| {
+                b.fill_in();
+                b
+            }),
         })
     }
 
@@ -426,6 +459,23 @@ impl ExperimentConfig {
                 GridSpec::side(self.set_size).map_err(|e| err(e.to_string()))?;
             }
             Some(b) => {
+                match (b.is_lattice(), b.neighbours) {
+                    (true, Some(_)) => {
+                        return Err(err(
+                            "bodies.neighbours is set for a lattice, which walks on its own \
+                             axes: leave it out"
+                                .into(),
+                        ))
+                    }
+                    (false, Some(0)) => {
+                        return Err(err(
+                            "bodies.neighbours is 0: each body needs at least 1 neighbour \
+                             for the walks to move"
+                                .into(),
+                        ))
+                    }
+                    _ => {}
+                }
                 let set = b.set(self.task)?;
                 if set.bodies.len() != self.set_size {
                     return Err(err(format!(
@@ -436,6 +486,7 @@ impl ExperimentConfig {
                 }
             }
         }
+        crate::NearestMetric::for_scoring(Some(self.nearest), self.bodies.is_some())?;
         if self.n_step == 0 || self.n_step > 10_000_000 {
             return Err(err(format!(
                 "n_step must be in 1..=10000000, not {}",
@@ -562,6 +613,10 @@ pub struct Overrides {
     pub incremental_order: Option<IncrementalOrder>,
     /// `--walk-neighbourhood`.
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
+    /// `--graph-neighbours`: the walks' graph of a body set that is not a lattice.
+    pub graph_neighbours: Option<usize>,
+    /// `--nearest`: the ensemble's nearest-body rule.
+    pub nearest: Option<crate::NearestMetric>,
     /// `--bodies`, `--lattice` or `--sample` with `--space`: a body set as the learning set
     /// (its size is then the set's: with `set_size` too it is refused).
     pub bodies: Option<crate::bodies::BodySource>,
@@ -636,8 +691,12 @@ impl Overrides {
     /// As [`check`](Self::check); a body set that cannot be read or made for the task.
     pub fn lay_over(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
         self.check(self.task.unwrap_or(cfg.task))?;
-        self.apply(cfg);
-        self.make_bodies(cfg)
+        let mut out = cfg.clone();
+        self.apply(&mut out);
+        self.make_bodies(&mut out)?;
+        self.check_meaning(&out)?;
+        *cfg = out;
+        Ok(())
     }
 
     /// The body set as `cfg`'s learning set, its size the set's.
@@ -646,6 +705,76 @@ impl Overrides {
             let set = morph::BodySet::select(cfg.task, &b.space, &b.selection)?;
             cfg.set_size = set.bodies.len();
             cfg.bodies = Some(crate::bodies::LearningBodies::of(&set));
+            if self.nearest.is_none() {
+                cfg.nearest = ExperimentConfig::default_nearest(true);
+            }
+        }
+        if let (Some(k), Some(b)) = (self.graph_neighbours, cfg.bodies.as_mut()) {
+            if !b.is_lattice() {
+                b.neighbours = Some(k);
+            }
+        }
+        Ok(())
+    }
+
+    /// The rule that no flag is accepted and ignored, on the configuration `cfg` these flags
+    /// made: a flag that means nothing for the run's learning set is refused, saying why. On
+    /// the paper's grid and on a lattice every schedule flag means what it says (a lattice
+    /// walks and is visited as the grid is); a body set from a file, a sample or a list has no
+    /// axes (`--incremental-order` means nothing) and walks on a graph of neighbours
+    /// (`--graph-neighbours`, which means nothing on the grid or a lattice); a body set uses
+    /// no grid (`--grid`). (`--set-size` with a body set and `--box2d` off the Biped are
+    /// [`check`](Self::check)'s.)
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the flag, why it means nothing, and to drop it.
+    fn check_meaning(&self, cfg: &ExperimentConfig) -> Result<(), Error> {
+        let refuse = |message: String| {
+            Err(Error::Config {
+                origin: "the command line".into(),
+                message,
+            })
+        };
+        let learning = cfg.bodies.as_ref();
+        if let Some(k) = self.graph_neighbours {
+            match learning {
+                None => {
+                    return refuse(format!(
+                        "--graph-neighbours {k} sets the walks' graph of a body set from a file \
+                         or a sample (--bodies, --sample); a run on the paper's grid walks on \
+                         the grid: drop it"
+                    ))
+                }
+                Some(b) if b.is_lattice() => {
+                    return refuse(format!(
+                        "--graph-neighbours {k} sets the walks' graph of a body set from a file \
+                         or a sample; a lattice walks along its own axes, as the grid does: \
+                         drop it"
+                    ))
+                }
+                _ => {}
+            }
+        }
+        if let (Some(_), Some(b)) = (self.incremental_order, learning) {
+            let set = match b.source {
+                morph::bodies::Source::File { .. } => "a file's bodies",
+                morph::bodies::Source::Sample { .. } => "a sample's bodies",
+                _ => "a list's bodies",
+            };
+            if !b.is_lattice() {
+                return refuse(format!(
+                    "--incremental-order says which axis of the grid or of a lattice varies \
+                     fastest; {set} have no axes, and the incremental schedule visits them in \
+                     the set's order: drop it (or give the bodies as a --lattice)"
+                ));
+            }
+        }
+        if let (Some(g), Some(_)) = (self.grid, learning) {
+            return refuse(format!(
+                "--grid {g} chooses the start values of the paper's grid; a run learned on a \
+                 body set uses no grid (its learning bodies are the set's, and it has no local \
+                 or global grid set): drop it"
+            ));
         }
         Ok(())
     }
@@ -689,6 +818,7 @@ impl Overrides {
         set(&mut r.stdev_init, self.stdev_init);
         set(&mut r.incremental_order, self.incremental_order);
         set(&mut r.walk_neighbourhood, self.walk_neighbourhood);
+        set(&mut cfg.nearest, self.nearest);
         if cfg.task == registry::BIPED {
             set(&mut cfg.options.biped.box2d, self.box2d);
         }
@@ -708,7 +838,11 @@ impl Overrides {
         self.check(self.task.unwrap_or(stored.task))?;
         let mut changed = stored.clone();
         self.apply(&mut changed);
-        if self.make_bodies(&mut changed).is_err() {
+        let made = self.make_bodies(&mut changed);
+        if made.is_ok() {
+            self.check_meaning(&changed)?;
+        }
+        if made.is_err() {
             return Ok(vec![(
                 "--bodies/--lattice/--sample".into(),
                 "the run's learning set".into(),
@@ -897,6 +1031,105 @@ mod tests {
             ..both
         };
         assert_eq!(one.resolve(None).unwrap().set_size, 2);
+    }
+
+    #[test]
+    fn a_body_sets_graph_is_stated_and_flags_it_ignores_are_refused_on_resume_too() {
+        let list = |rows: Vec<Vec<f64>>| crate::bodies::BodySource {
+            space: "paper".into(),
+            selection: morph::Selection::List(rows),
+        };
+        let four = vec![
+            vec![0.1, 0.5],
+            vec![0.2, 0.5],
+            vec![0.1, 0.6],
+            vec![0.2, 0.6],
+        ];
+        let flags = Overrides {
+            task: Some(registry::CARTPOLE),
+            bodies: Some(list(four.clone())),
+            ..Overrides::default()
+        };
+        // Stated in the configuration: 2 per parameter unless given.
+        let cfg = flags.resolve(None).unwrap();
+        assert_eq!(cfg.bodies.as_ref().unwrap().neighbours, Some(4));
+        let three = Overrides {
+            graph_neighbours: Some(3),
+            ..flags.clone()
+        };
+        let cfg3 = three.resolve(None).unwrap();
+        assert_eq!(cfg3.bodies.as_ref().unwrap().neighbours, Some(3));
+        // A configuration written before it was stated reads as the degree it walked on.
+        let mut old = cfg.identity().unwrap();
+        old["bodies"].as_object_mut().unwrap().remove("neighbours");
+        let back = ExperimentConfig::from_value(old, None, "old").unwrap();
+        assert_eq!(back, cfg);
+        // On a resumed run the stored body set decides what a flag means.
+        let grid = ExperimentConfig::for_task(registry::CARTPOLE);
+        let k = Overrides {
+            graph_neighbours: Some(3),
+            ..Overrides::default()
+        };
+        let e = k.contradictions(&grid).unwrap_err().to_string();
+        assert!(e.contains("walks on the grid"), "{e}");
+        assert_eq!(
+            k.contradictions(&cfg).unwrap(),
+            [(
+                "bodies.neighbours".to_string(),
+                "4".to_string(),
+                "3".to_string()
+            )]
+        );
+        let order = Overrides {
+            incremental_order: Some(IncrementalOrder::Param1Fastest),
+            ..Overrides::default()
+        };
+        let e = order.contradictions(&cfg).unwrap_err().to_string();
+        assert!(e.contains("a list's bodies have no axes"), "{e}");
+        let mut refused = cfg.clone();
+        assert!(order.lay_over(&mut refused).is_err());
+        assert_eq!(refused, cfg, "a refused overlay changes nothing");
+        // The nearest-body rule: span on a body set, named in its configuration, and read as
+        // span from one written before it was named; physical on the grid; another reading on
+        // a body set is refused, here as from a file.
+        assert_eq!(cfg.nearest, crate::NearestMetric::Span);
+        assert!(cfg.identity().unwrap().get("nearest").is_none());
+        let mut chosen = grid.clone();
+        chosen.nearest = crate::NearestMetric::Span;
+        assert_eq!(chosen.identity().unwrap()["nearest"], "span");
+        let back = ExperimentConfig::from_value(chosen.identity().unwrap(), None, "x").unwrap();
+        assert_eq!(back, chosen);
+        let mut old = cfg.identity().unwrap();
+        old.as_object_mut().unwrap().remove("nearest");
+        assert_eq!(ExperimentConfig::from_value(old, None, "old").unwrap(), cfg);
+        let mut old = grid.identity().unwrap();
+        old.as_object_mut().unwrap().remove("nearest");
+        let back = ExperimentConfig::from_value(old, None, "old").unwrap();
+        assert_eq!(back.nearest, crate::NearestMetric::Physical);
+        let physical = Overrides {
+            nearest: Some(crate::NearestMetric::Physical),
+            ..flags.clone()
+        };
+        let e = physical.resolve(None).unwrap_err().to_string();
+        assert!(
+            e.contains("--nearest physical") && e.contains("give span"),
+            "{e}"
+        );
+        // A configuration that gives a lattice neighbours is refused.
+        let mut lattice = Overrides {
+            task: Some(registry::CARTPOLE),
+            bodies: Some(crate::bodies::BodySource {
+                space: "paper".into(),
+                selection: "lattice:0.1:0.1:2,0.5:0.1:2".parse().unwrap(),
+            }),
+            ..Overrides::default()
+        }
+        .resolve(None)
+        .unwrap();
+        assert_eq!(lattice.bodies.as_ref().unwrap().neighbours, None);
+        lattice.bodies.as_mut().unwrap().neighbours = Some(2);
+        let e = lattice.validate().unwrap_err().to_string();
+        assert!(e.contains("walks on its own axes"), "{e}");
     }
 
     #[test]

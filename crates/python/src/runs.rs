@@ -88,6 +88,8 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             "stdev_init" => o.stdev_init = Some(num_of(&key, &v)?),
             "incremental_order" => o.incremental_order = Some(choice(&key, &v)?),
             "walk_neighbourhood" => o.walk_neighbourhood = Some(choice(&key, &v)?),
+            "graph_neighbours" => o.graph_neighbours = Some(num_of(&key, &v)?),
+            "nearest" => o.nearest = Some(choice(&key, &v)?),
             "box2d" => o.box2d = Some(choice(&key, &v)?),
             "space" => space = v.extract()?,
             "bodies" => body.bodies = Some(bodies_of(&key, &v)?),
@@ -288,14 +290,7 @@ pub(crate) fn evaluate_run<'py>(
                 .collect::<PyResult<Vec<_>>>()?;
             interruptible(py, Some(&pool), |interrupt| {
                 pool.install(|| {
-                    experiment::score::evaluate_sets(
-                        &run,
-                        &kinds,
-                        experiment::score::NearestMetric::default(),
-                        every,
-                        interrupt,
-                        &|_| {},
-                    )
+                    experiment::score::evaluate_sets(&run, &kinds, None, every, interrupt, &|_| {})
                 })
             })?
             .map_err(exp_err)?
