@@ -137,7 +137,9 @@ fn a_cartpole_lattice_equal_to_the_grid_runs_as_the_grid() {
 #[test]
 fn a_hopper_lattice_equal_to_the_grid_runs_as_the_grid() {
     let tmp = tempfile::tempdir().unwrap();
-    for k in 1..=8 {
+    // CartPole walks every size; a MuJoCo task the smallest with a centre, edges and corners
+    // (3 × 3) and the paper's largest (8 × 8), which keeps the test under a minute.
+    for k in [3, 8] {
         for s in SCHEDULES {
             let mut flags = vec!["--generations", "4", "--patience", "1", "--seed", "5"];
             flags.extend_from_slice(s);
