@@ -563,3 +563,30 @@ fn messages_name_what_went_wrong_as_a_person_writes_it() {
         "{e}"
     );
 }
+
+/// A learning set of 20,000 sampled bodies evolves in memory linear in their number: under a
+/// 2 GiB address-space limit (the walks' graph and the duplicate check were quadratic: 1 GB
+/// at 8,000 bodies, an aborted allocation at 20,000).
+#[test]
+fn a_large_sampled_learning_set_evolves_in_linear_memory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("big");
+    let script = format!(
+        "ulimit -v 2097152 && exec '{BIN}' evolve --task cartpole --sample 20000:1 \
+         --generations 1 --threads 2 -q --out '{}'",
+        out.display()
+    );
+    let o = Command::new("sh")
+        .args(["-c", &script])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{:?}: {}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let m: serde_json::Value = serde_json::from_str(&read(out.join("manifest.json"))).unwrap();
+    assert_eq!(m["status"], "done", "{m}");
+}

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use morph::bodies::{distance2, nearest, Source};
+use morph::bodies::{distance2, Source};
 use morph::{BodySet, GridPoint, LatticeOrder, LatticeSpec, Morphology, SampleSpec, Selection};
 use registry::Task;
 
@@ -258,13 +258,11 @@ impl LearningBodies {
                 message: "the learning body set is empty".into(),
             });
         }
-        for (a, b) in bodies.iter().enumerate() {
-            if let Some(c) = bodies[..a].iter().position(|x| x == b) {
-                return Err(Error::Config {
-                    origin: "bodies".into(),
-                    message: format!("body {a} repeats body {c}: {b}"),
-                });
-            }
+        if let Some((a, c)) = morph::bodies::first_repeat(&bodies) {
+            return Err(Error::Config {
+                origin: "bodies".into(),
+                message: format!("body {a} repeats body {c}: {}", bodies[a]),
+            });
         }
         Ok(BodySet {
             task,
@@ -296,9 +294,7 @@ pub fn graph(learning: &LearningBodies, set: &BodySet) -> Result<Arc<evo::BodyGr
     let k = learning
         .neighbours
         .unwrap_or_else(|| graph_degree(space.params.len()));
-    let adjacency: Vec<Vec<usize>> = (0..set.bodies.len())
-        .map(|b| nearest(space, &set.bodies, b, k))
-        .collect();
+    let adjacency = morph::bodies::nearest_each(space, &set.bodies, k);
     Ok(Arc::new(evo::BodyGraph::new(&adjacency)))
 }
 

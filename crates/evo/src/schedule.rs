@@ -132,32 +132,35 @@ impl BodyGraph {
             near.sort_unstable();
             near.dedup();
         }
-        // Hop distances by breadth-first search from every body.
+        // Hop distances by breadth-first search from every body, each search touching only
+        // the bodies it reaches (so the whole is linear in n for a graph of bounded degree).
         let mut within = Vec::with_capacity(n);
         let mut hops = vec![u8::MAX; n];
-        let mut queue = std::collections::VecDeque::new();
+        let mut reached: Vec<usize> = Vec::new();
         for k in 0..n {
-            hops.fill(u8::MAX);
+            reached.clear();
             hops[k] = 0;
-            queue.clear();
-            queue.push_back(k);
-            while let Some(v) = queue.pop_front() {
+            reached.push(k);
+            let mut head = 0;
+            while head < reached.len() {
+                let v = reached[head];
+                head += 1;
                 if hops[v] == MAX_HOPS {
                     continue;
                 }
                 for &w in &sym[v] {
                     if hops[w] == u8::MAX {
                         hops[w] = hops[v] + 1;
-                        queue.push_back(w);
+                        reached.push(w);
                     }
                 }
             }
-            within.push(
-                (0..n)
-                    .filter(|&j| (1..=MAX_HOPS).contains(&hops[j]))
-                    .map(|j| (j, hops[j]))
-                    .collect(),
-            );
+            let mut ball: Vec<(usize, u8)> = reached[1..].iter().map(|&j| (j, hops[j])).collect();
+            ball.sort_unstable();
+            within.push(ball);
+            for &j in &reached {
+                hops[j] = u8::MAX;
+            }
         }
         BodyGraph {
             kind: GraphKind::Hops { within },

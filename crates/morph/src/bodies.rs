@@ -911,6 +911,16 @@ fn body_key(b: &Morphology) -> Vec<u64> {
     b.values().iter().map(|&v| (v + 0.0).to_bits()).collect()
 }
 
+/// The first body of `bodies` that repeats an earlier one, with the earlier one's index:
+/// `(k, j)`, `j < k`, in linear time (by hashing).
+pub fn first_repeat(bodies: &[Morphology]) -> Option<(usize, usize)> {
+    let mut seen: HashMap<Vec<u64>, usize> = HashMap::with_capacity(bodies.len());
+    bodies
+        .iter()
+        .enumerate()
+        .find_map(|(k, b)| seen.insert(body_key(b), k).map(|j| (k, j)))
+}
+
 /// The parameters of `space` in the order `names` gives them (outermost first).
 fn axis_order(task: Task, space: &BodySpace, names: &[String]) -> Result<Vec<usize>, Error> {
     let bad = |what: String| {
@@ -973,8 +983,85 @@ pub fn nearest(space: &BodySpace, bodies: &[Morphology], of: usize, k: usize) ->
         .filter(|&(j, _)| j != of)
         .map(|(j, b)| (distance2(space, &bodies[of], b), j))
         .collect();
-    others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    others.into_iter().take(k).map(|(_, j)| j).collect()
+    others.sort_by(closer);
+    // A fresh vector: collecting from `others` in place would keep its capacity (n entries
+    // for each body's k).
+    let mut out = Vec::with_capacity(k.min(others.len()));
+    out.extend(others.iter().take(k).map(|&(_, j)| j));
+    out
+}
+
+/// The order of [`nearest`]: by squared distance, ties to the earlier body.
+fn closer(a: &(f64, usize), b: &(f64, usize)) -> std::cmp::Ordering {
+    a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+}
+
+/// [`nearest`] of every body at once, in n·log n time and linear memory (a k-d tree over the
+/// span-normalised parameters): `nearest_each(space, bodies, k)[b] == nearest(space, bodies,
+/// b, k)` for every `b`, ties included, since a subtree is skipped only when the distance to
+/// its splitting plane — one term of [`distance2`], computed as it computes it — is strictly
+/// beyond the k-th nearest found so far.
+pub fn nearest_each(space: &BodySpace, bodies: &[Morphology], k: usize) -> Vec<Vec<usize>> {
+    let n = bodies.len();
+    let k = k.min(n.saturating_sub(1));
+    if k == 0 {
+        return vec![Vec::new(); n];
+    }
+    let widths: Vec<f64> = space.params.iter().map(|p| p.span[1] - p.span[0]).collect();
+    let d = widths.len().max(1);
+    let value = |j: usize, axis: usize| bodies[j].values()[axis];
+    // The tree, implicit in `order`: the range lo..hi splits at its middle on axis depth % d.
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut stack = vec![(0, n, 0)];
+    while let Some((lo, hi, depth)) = stack.pop() {
+        if hi - lo <= 1 {
+            continue;
+        }
+        let (mid, axis) = ((lo + hi) / 2, depth % d);
+        order[lo..hi]
+            .select_nth_unstable_by(mid - lo, |&a, &b| value(a, axis).total_cmp(&value(b, axis)));
+        stack.push((lo, mid, depth + 1));
+        stack.push((mid + 1, hi, depth + 1));
+    }
+    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    // Subtrees to visit: (lo, hi, depth, a lower bound on the squared distance of its bodies).
+    let mut todo: Vec<(usize, usize, usize, f64)> = Vec::new();
+    (0..n)
+        .map(|q| {
+            best.clear();
+            todo.clear();
+            todo.push((0, n, 0, 0.0));
+            while let Some((lo, hi, depth, bound)) = todo.pop() {
+                // Skipped only when strictly beyond the k-th nearest: a body at equal
+                // distance with a smaller index may still be in there.
+                if lo >= hi || (best.len() == k && bound > best[k - 1].0) {
+                    continue;
+                }
+                let (mid, axis) = ((lo + hi) / 2, depth % d);
+                let p = order[mid];
+                if p != q {
+                    let c = (distance2(space, &bodies[q], &bodies[p]), p);
+                    if best.len() < k || closer(&c, &best[k - 1]).is_lt() {
+                        let at = best.partition_point(|b| closer(b, &c).is_lt());
+                        best.insert(at, c);
+                        best.truncate(k);
+                    }
+                }
+                let (x, split) = (value(q, axis), value(p, axis));
+                let (near, far) = if x < split {
+                    ((lo, mid), (mid + 1, hi))
+                } else {
+                    ((mid + 1, hi), (lo, mid))
+                };
+                // The far side's bodies are at least this far from the plane, as distance2
+                // computes one parameter's term (a sum of such terms is no smaller).
+                let t = (x - split) / widths.get(axis).copied().unwrap_or(1.0);
+                todo.push((far.0, far.1, depth + 1, bound.max(t * t)));
+                todo.push((near.0, near.1, depth + 1, bound));
+            }
+            best.iter().map(|&(_, j)| j).collect()
+        })
+        .collect()
 }
 
 impl fmt::Display for Source {
@@ -1350,6 +1437,64 @@ mod tests {
         }
         for bad in ["0:1", "x:1", "lhs:5", "cube:5:1"] {
             assert!(SampleSpec::from_str(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_tree_finds_every_bodys_nearest_as_the_brute_force_does_ties_included() {
+        // Random bodies, and lattices with many equal distances (ties go to the earlier body),
+        // with repeated values on an axis, in two and in eight parameters.
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let cart = &CARTPOLE.info().spaces[0];
+        let ant = &ANT.info().spaces[1];
+        let in_space = |space: &BodySpace, i: usize, u: &[f64]| {
+            let v: Vec<f64> = space
+                .params
+                .iter()
+                .zip(u)
+                .map(|(p, x)| p.span[0] + x * (p.span[1] - p.span[0]))
+                .collect();
+            Morphology::in_space(i, &v).unwrap()
+        };
+        let mut sets: Vec<(&BodySpace, Vec<Morphology>)> = Vec::new();
+        for n in [1, 2, 3, 17, 300] {
+            sets.push((
+                cart,
+                (0..n)
+                    .map(|_| in_space(cart, 0, &[next(), next()]))
+                    .collect(),
+            ));
+            let d = ant.params.len();
+            sets.push((
+                ant,
+                (0..n)
+                    .map(|_| in_space(ant, 1, &(0..d).map(|_| next()).collect::<Vec<_>>()))
+                    .collect(),
+            ));
+        }
+        let lattice: Vec<Morphology> = (0..12 * 9)
+            .map(|k| in_space(cart, 0, &[(k / 9) as f64 / 11.0, (k % 9) as f64 / 8.0]))
+            .collect();
+        sets.push((cart, lattice));
+        let stripes: Vec<Morphology> = (0..200)
+            .map(|k| in_space(cart, 0, &[(k % 3) as f64 / 2.0, next()]))
+            .collect();
+        sets.push((cart, stripes));
+        for (space, bodies) in &sets {
+            for k in [0, 1, 2, 4, 7, 16] {
+                let each = nearest_each(space, bodies, k);
+                assert_eq!(each.len(), bodies.len());
+                for (b, got) in each.iter().enumerate() {
+                    let want = nearest(space, bodies, b, k);
+                    assert_eq!(got, &want, "{} bodies, k = {k}, body {b}", bodies.len());
+                }
+            }
         }
     }
 
