@@ -77,7 +77,17 @@ fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
             "network" => o.network = Some(choice(&key, &v)?),
             "reset" => o.reset = Some(choice(&key, &v)?),
             "threshold" => o.threshold = Some(num_of(&key, &v)?),
-            "stop_at_threshold" => o.stop_at_threshold = Some(num_of(&key, &v)?),
+            // `--no-threshold-stop` as the CLI spells it, and the configuration's own name.
+            "no_threshold_stop" | "stop_at_threshold" => {
+                let b: bool = num_of(&key, &v)?;
+                let stop = if key == "no_threshold_stop" { !b } else { b };
+                if o.stop_at_threshold.is_some_and(|s| s != stop) {
+                    return Err(value(
+                        "no_threshold_stop and stop_at_threshold contradict each other: give one",
+                    ));
+                }
+                o.stop_at_threshold = Some(stop);
+            }
             "patience" => o.patience = Some(num_of(&key, &v)?),
             "single_stagnation" => o.single_stagnation = Some(choice(&key, &v)?),
             "split" => o.split = Some(choice(&key, &v)?),

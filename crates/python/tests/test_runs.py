@@ -173,3 +173,34 @@ def test_read_run_refuses_what_the_report_leaves_out(cartpole_run, tmp_path):
         generalist.read_run(d)
     # The run itself still reads.
     assert len(generalist.read_run(cartpole_run).scores) > 0
+
+
+# The flags of `generalist evolve` that are the front end's own: where the run goes and how
+# it shows progress (Python's `out`, `resume`, `threads`, `stop_after`, `checkpoint_secs`,
+# `progress` arguments), or a configuration file (Python gives the options themselves).
+FRONT_END_FLAGS = {"out", "resume", "threads", "stop_after", "checkpoint_secs", "quiet",
+                   "log_every", "config", "help"}
+
+
+def test_every_evolve_flag_is_a_keyword_of_evolve(generalist_bin, tmp_path):
+    import re
+    text = subprocess.run([str(generalist_bin), "evolve", "--help"], capture_output=True,
+                          text=True, check=True).stdout
+    flags = {f.replace("-", "_") for f in re.findall(r"^\s+(?:-\w, )?--([a-z0-9-]+)", text, re.M)}
+    assert {"set_size", "no_threshold_stop", "generations"} <= flags, flags
+    for flag in sorted(flags - FRONT_END_FLAGS - {"task"}):  # task: the first argument
+        # A value of the wrong kind: the option is known (its value is refused), never
+        # "unknown option".
+        with pytest.raises(generalist.Error) as e:
+            generalist.evolve("cartpole", out=tmp_path / flag, progress=False,
+                              **{flag: object()})
+        assert "unknown option" not in str(e.value), (flag, str(e.value))
+    # The README's spelling works as written, and means what the flag means.
+    summary = generalist.evolve("cartpole", out=tmp_path / "nostop", set_size=4, generations=3,
+                                no_threshold_stop=True, progress=False)
+    assert summary["status"] == "done"
+    m = generalist.read_run(tmp_path / "nostop").manifest
+    assert m["config"]["run"]["stop_at_threshold"] is False
+    with pytest.raises(generalist.ArgumentError, match="contradict"):
+        generalist.evolve("cartpole", out=tmp_path / "both", no_threshold_stop=True,
+                          stop_at_threshold=True, progress=False)

@@ -88,8 +88,7 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
 def rows(bs: Any) -> List[List[float]]:
     """Bodies for a call whose task is not known here (a run's): each a sequence or 1-D array
     of finite real numbers (the native module checks them against the task)."""
-    if isinstance(bs, (str, bytes, Mapping)):
-        raise BodyError(f"bodies is {type(bs).__name__}: give a sequence of bodies")
+    _sequence_of_bodies(bs)
     out = []
     for k, b in enumerate(bs):
         if isinstance(b, Mapping):
@@ -107,9 +106,20 @@ def bodies(info: Mapping[str, Any], space: str, bs: Any) -> List[List[float]]:
     """Every body of ``bs`` (a sequence of bodies, or a 2-D array), checked as :func:`body`
     and named by position."""
     text("space", space)
+    _sequence_of_bodies(bs)
+    return [body(info, space, b, f"body {k}") for k, b in enumerate(bs)]
+
+
+def _sequence_of_bodies(bs: Any) -> None:
+    """Refuse what cannot be a sequence of bodies: text, a dict, or nothing to iterate."""
     if isinstance(bs, (str, bytes, Mapping)):
         raise BodyError(f"bodies is {type(bs).__name__}: give a sequence of bodies")
-    return [body(info, space, b, f"body {k}") for k, b in enumerate(bs)]
+    try:
+        iter(bs)
+    except TypeError:
+        raise ArgumentTypeError(
+            f"bodies is {type(bs).__name__}: give a sequence of bodies or a CSV file"
+        ) from None
 
 
 def array(name: str, x: Any) -> np.ndarray:
