@@ -103,8 +103,9 @@ enum GraphKind {
         listing: Vec<usize>,
     },
     Hops {
-        /// within[k]: the bodies 1 to [`MAX_HOPS`] hops from body k, by row, with their hops.
-        within: Vec<Vec<(usize, u8)>>,
+        /// within[k]: the bodies 1 to [`MAX_HOPS`] hops from body k, by row, with their hops
+        /// (rows as `u32`: the balls are most of a large body set's memory).
+        within: Vec<Vec<(u32, u8)>>,
     },
 }
 
@@ -115,7 +116,8 @@ impl BodyGraph {
     /// The graph of `adjacency` (body k's neighbours; made symmetric here).
     ///
     /// # Panics
-    /// When a neighbour index is out of range.
+    /// When a neighbour index is out of range, or there are more than `u32::MAX` bodies (a
+    /// body set holds at most 10⁶).
     pub fn new(adjacency: &[Vec<usize>]) -> Self {
         let n = adjacency.len();
         let mut sym: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -155,7 +157,10 @@ impl BodyGraph {
                     }
                 }
             }
-            let mut ball: Vec<(usize, u8)> = reached[1..].iter().map(|&j| (j, hops[j])).collect();
+            let mut ball: Vec<(u32, u8)> = reached[1..]
+                .iter()
+                .map(|&j| (u32::try_from(j).expect("at most u32::MAX bodies"), hops[j]))
+                .collect();
             ball.sort_unstable();
             within.push(ball);
             for &j in &reached {
@@ -269,6 +274,7 @@ impl BodyGraph {
                     WalkNeighbourhood::UpTo => usize::from(h) <= step,
                 };
                 for &(b, h) in near {
+                    let b = b as usize;
                     if reach(h) {
                         if let Some(q) = members.iter().position(|&m| m == b) {
                             found(q, b);
