@@ -3,7 +3,7 @@
 //! without the simulators (the `tasks` crate reads these to build its models).
 
 use morph::biped::HipAnchor;
-use morph::mjcf::{AntSpec, HopperSpec, WalkerSpec};
+use morph::mjcf::{AntSpec, HalfCheetahSpec, HopperSpec, WalkerSpec};
 use registry::Box2dBackend as Backend;
 use serde::{Deserialize, Serialize};
 
@@ -115,6 +115,8 @@ task_options! {
     walker2d: WalkerOptions,
     /// Hopper switches.
     hopper: HopperOptions,
+    /// HalfCheetah switches.
+    halfcheetah: HalfCheetahOptions,
 }
 
 /// CartPole has no fidelity switches yet; the struct keeps the option set uniform.
@@ -368,6 +370,53 @@ impl HopperOptions {
             healthy_reward: 1.0,
             rne_post_constraint: true,
             ..HopperOptions::default()
+        }
+    }
+}
+
+/// HalfCheetah fidelity switches; the defaults are gym's `HalfCheetah-v4` (its weights, no
+/// health rule) on a body of gym's density rather than gym's fixed total mass (the same body
+/// for gym's morphology; see `docs/fidelity.md`, "HalfCheetah").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HalfCheetahOptions {
+    /// How the body's MJCF is written (the mass rule; buffer sizes; render-only elements).
+    pub spec: HalfCheetahSpec,
+    /// Weight of the forward velocity. gym: 1.
+    pub forward_reward_weight: f64,
+    /// Weight of `Σa²`. gym: 0.1.
+    pub ctrl_cost_weight: f64,
+    /// Call `mj_rnePostConstraint` after the frame-skip, as gym does. It only fills
+    /// `cacc`/`cfrc_*`, which the observation never reads, so the trajectory is identical
+    /// either way (tested); off by default.
+    pub rne_post_constraint: bool,
+}
+
+impl Default for HalfCheetahOptions {
+    fn default() -> Self {
+        HalfCheetahOptions {
+            spec: HalfCheetahSpec::default(),
+            forward_reward_weight: 1.0,
+            ctrl_cost_weight: 0.1,
+            rne_post_constraint: false,
+        }
+    }
+}
+
+impl TaskSwitches for HalfCheetahOptions {
+    fn gym() -> Self {
+        HalfCheetahOptions::gym()
+    }
+}
+
+impl HalfCheetahOptions {
+    /// Gym 0.26.2's `HalfCheetah-v4` defaults: gym's file (the total mass fixed at 14 kg),
+    /// `mj_rnePostConstraint` after each step.
+    pub fn gym() -> Self {
+        HalfCheetahOptions {
+            spec: HalfCheetahSpec::gym(),
+            rne_post_constraint: true,
+            ..HalfCheetahOptions::default()
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod bodies;
 mod body;
 mod error;
 mod grid;
+pub mod halfcheetah;
 pub mod hopper;
 pub mod mjcf;
 pub mod walker2d;

@@ -375,6 +375,7 @@ pub(crate) fn c_render_head(root: El, look: Option<&RenderLook>, extent: f64) ->
 }
 
 pub use crate::ant::{ant, ant_legs, AntLegs, AntSpec, ANT_LEG_NAMES};
+pub use crate::halfcheetah::{halfcheetah, halfcheetah_limbs, CheetahLimbs, HalfCheetahSpec};
 pub use crate::hopper::{hopper, hopper_body, HopperBody, HopperSpec};
 pub use crate::walker2d::{
     walker2d, walker2d_limbs, WalkerLimbs, WalkerSpec, GYM_FOOT_HALF_LENGTH,

@@ -584,6 +584,64 @@ const HOPPER_SPACES: &[BodySpace] = &[
     },
 ];
 
+const THIGH_SCALE: Param = Param {
+    name: "thigh scale",
+    column: "thigh_scale",
+    unit: "x",
+    default: 1.0,
+    range: [0.01, 10.0],
+    span: [1.0, 2.7],
+    maps: "both thighs' capsule length, times gym's (`bthigh` 0.29 m, `fthigh` 0.266 m; the shin hangs from its end)",
+    quantity: "thigh_scale",
+};
+const SHIN_SCALE: Param = Param {
+    name: "shin scale",
+    column: "shin_scale",
+    unit: "x",
+    default: 1.0,
+    range: [0.01, 10.0],
+    span: [1.0, 2.7],
+    maps: "both shins' capsule length, times gym's (`bshin` 0.3 m, `fshin` 0.212 m; the foot hangs from its end)",
+    quantity: "shin_scale",
+};
+const FOOT_SCALE: Param = Param {
+    name: "foot scale",
+    column: "foot_scale",
+    unit: "x",
+    default: 1.0,
+    range: [0.01, 10.0],
+    span: [0.5, 2.0],
+    maps: "the foot capsule's length, times gym's (`bfoot` 0.188 m, `ffoot` 0.14 m; gym's in the two-parameter space; the span is ours)",
+    quantity: "foot_scale",
+};
+/// A per-segment copy of a HalfCheetah factor: `limb` with what this one segment's factor
+/// sets (the paper parameter's `maps` speaks of both legs).
+const fn segment(p: Param, name: &'static str, column: &'static str, maps: &'static str) -> Param {
+    Param {
+        maps,
+        ..limb(p, name, column)
+    }
+}
+const HALFCHEETAH_SPACES: &[BodySpace] = &[
+    BodySpace {
+        name: PAPER,
+        about: "thigh × shin scale, both legs alike, gym's feet (the paper-style grid; the paper has no HalfCheetah)",
+        params: &[THIGH_SCALE, SHIN_SCALE],
+    },
+    BodySpace {
+        name: "per-segment",
+        about: "each segment's own scale, in half_cheetah.xml's order: back thigh, shin, foot, then the front leg's",
+        params: &[
+            segment(THIGH_SCALE, "back thigh scale", "bthigh_scale", "the back thigh's capsule length, times gym's (`bthigh`, 0.29 m)"),
+            segment(SHIN_SCALE, "back shin scale", "bshin_scale", "the back shin's capsule length, times gym's (`bshin`, 0.3 m)"),
+            segment(FOOT_SCALE, "back foot scale", "bfoot_scale", "the back foot's capsule length, times gym's (`bfoot`, 0.188 m)"),
+            segment(THIGH_SCALE, "front thigh scale", "fthigh_scale", "the front thigh's capsule length, times gym's (`fthigh`, 0.266 m)"),
+            segment(SHIN_SCALE, "front shin scale", "fshin_scale", "the front shin's capsule length, times gym's (`fshin`, 0.212 m)"),
+            segment(FOOT_SCALE, "front foot scale", "ffoot_scale", "the front foot's capsule length, times gym's (`ffoot`, 0.14 m)"),
+        ],
+    },
+];
+
 /// Every task, in the paper's order. One entry per task; nothing else lists them.
 pub const TABLE: &[TaskInfo] = &[
     TaskInfo {
@@ -812,6 +870,52 @@ pub const TABLE: &[TaskInfo] = &[
             medium: HOPPER_MEDIUM,
         },
     },
+    TaskInfo {
+        name: "halfcheetah",
+        aliases: &["cheetah"],
+        title: "HalfCheetah",
+        gym_id: "HalfCheetah-v4 (gym 0.26.2)",
+        about: "run forward on two legs in the plane (not in the paper)",
+        gym: GymFacts {
+            max_episode_steps: 1000,
+            obs: ObsSpace {
+                float32: false,
+                high: None,
+                low: None,
+            },
+            action: GymAction::CtrlRange,
+        },
+        simulator: "MuJoCo",
+        spaces: HALFCHEETAH_SPACES,
+        // No paper numbers exist for HalfCheetah: every preset is the reference grid, gym's
+        // body first, both factors growing by 0.1 a cell (to 2.7 times gym's segments: see
+        // docs/fidelity.md, "HalfCheetah").
+        grid_reference: GridAxes {
+            start: [1.0, 1.0],
+            step: [0.1, 0.1],
+        },
+        grid_paper: GridAxes {
+            start: [1.0, 1.0],
+            step: [0.1, 0.1],
+        },
+        grid_paper_swapped: GridAxes {
+            start: [1.0, 1.0],
+            step: [0.1, 0.1],
+        },
+        network: [17, 10, 6],
+        n_step: 1000,
+        threshold: 1500.0,
+        stdev_init: 0.1,
+        study: StudyDefaults {
+            small_runs: 3,
+            small_generations: 40,
+            compares_schedules: false,
+            compare_small: (0, 0),
+            compare_paper: (0, 0),
+            reduced: (5, 50),
+            medium: HALFCHEETAH_MEDIUM,
+        },
+    },
 ];
 
 /// The Biped's medium budget (`docs/fidelity.md`, "Locomotion studies that decide"): seed 1
@@ -849,6 +953,17 @@ const HOPPER_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
     runs: 10,
     sizes: &[1, 16],
     generations: 600,
+    patience: 200,
+    floor: 1000,
+});
+
+/// HalfCheetah's medium budget (`docs/fidelity.md`, "Locomotion studies that decide"): seeds
+/// 1–3 pass 1000 by generation 12 and the threshold at generations 6, 31 and 192, seed 3 after
+/// a stall of 156 generations at 1468 (hence h = 200).
+const HALFCHEETAH_MEDIUM: Option<MediumBudget> = Some(MediumBudget {
+    runs: 10,
+    sizes: &[1, 16],
+    generations: 400,
     patience: 200,
     floor: 1000,
 });
@@ -906,6 +1021,8 @@ pub const ANT: Task = named("ant");
 pub const WALKER2D: Task = named("walker2d");
 /// Hopper.
 pub const HOPPER: Task = named("hopper");
+/// HalfCheetah.
+pub const HALFCHEETAH: Task = named("halfcheetah");
 
 impl Task {
     /// Every task, in table order.
@@ -1086,13 +1203,15 @@ mod tests {
     #[test]
     fn the_paper_facts() {
         let params = |t: Task| t.info().n_params();
-        // The paper's four tasks (§4.2), then Hopper (ours: docs/fidelity.md, "Hopper").
+        // The paper's four tasks (§4.2), then Hopper and HalfCheetah (ours: docs/fidelity.md,
+        // "Hopper", "HalfCheetah").
         for (task, threshold, n_params) in [
             (CARTPOLE, 800.0, 121),
             (BIPED, 280.0, 584),
             (ANT, 1800.0, 728),
             (WALKER2D, 1800.0, 246),
             (HOPPER, 1000.0, 153),
+            (HALFCHEETAH, 1500.0, 246),
         ] {
             assert_eq!(task.info().threshold, threshold, "{task}");
             assert_eq!(params(task), n_params, "{task}");
@@ -1100,6 +1219,7 @@ mod tests {
         assert_eq!(ANT.info().stdev_init, 0.01);
         assert_eq!(BIPED.info().n_step, 1600);
         assert!(CARTPOLE < BIPED && BIPED < ANT && ANT < WALKER2D && WALKER2D < HOPPER);
+        assert!(HOPPER < HALFCHEETAH);
         assert_eq!(Task::all().count(), TABLE.len());
     }
 

@@ -17,6 +17,7 @@ pub mod biped;
 pub mod cartpole;
 mod episode;
 mod error;
+pub mod halfcheetah;
 pub mod hopper;
 pub mod locomotion;
 /// The controller network (the `evo` crate's, re-exported where the episodes use it).
@@ -313,6 +314,29 @@ pub const ENVIRONMENTS: &[Environment] = &[
                     + 0.2
             }),
             render_look: Some(|o, look| o.hopper.spec.render = Some(look)),
+        },
+    },
+    Environment {
+        task: registry::HALFCHEETAH,
+        build: |m, o| {
+            Ok(TaskModel::new(halfcheetah::HalfCheetahModel::new(
+                m,
+                &o.halfcheetah,
+            )?))
+        },
+        describe: Some(|m, o| halfcheetah::mjcf(m, &o.halfcheetah)),
+        view: View {
+            step_seconds: 0.01 * halfcheetah::FRAME_SKIP as f64,
+            fps: 20.0,
+            size: (480, 480),
+            short_names: ["thigh", "shin"],
+            // From the side, framed to hold the standing height or, for this long body, three
+            // quarters of its length, whichever is more (see morph::halfcheetah).
+            framing: Framing::Standing(|m| {
+                let b = morph::halfcheetah::limbs_of(m).unwrap_or(morph::mjcf::CheetahLimbs::GYM);
+                b.standing_height().max(0.75 * b.length())
+            }),
+            render_look: Some(|o, look| o.halfcheetah.spec.render = Some(look)),
         },
     },
 ];
