@@ -69,6 +69,13 @@ fn manifest_without_versions_and_wall(run: &Path) -> serde_json::Value {
         "{}: no wall_s",
         run.display()
     );
+    // A manifest written before the nearest-body rule was recorded has no `nearest`: the
+    // rule is its configuration's (as read), which a fresh manifest names.
+    if !o.contains_key("nearest") {
+        let typed: runfmt::Manifest<experiment::ExperimentConfig> =
+            runfmt::Manifest::read(run).unwrap();
+        o.insert("nearest".into(), typed.config.nearest.name().into());
+    }
     m
 }
 
