@@ -8,14 +8,15 @@ use std::sync::Arc;
 
 use morph::mjcf::{AntSpec, DataSize, WalkerSpec};
 use morph::{GridSpec, Morphology};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use registry::{GridPreset, Task, ANT, HOPPER, WALKER2D};
 use serde_json::Value;
 use tasks::ant::{AntModel, AntOptions};
 use tasks::hopper::{HopperModel, HopperOptions};
 use tasks::walker2d::{WalkerModel, WalkerOptions};
 use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
+
+mod common;
+use common::{compile, env_of, max_abs_diff, nums, rollout, Rollout};
 
 const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
 const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
@@ -58,26 +59,6 @@ const ORACLE_TOL: f64 = 1e-9;
 fn fixture() -> Value {
     let text = include_str!("fixtures/mujoco_gym.json");
     serde_json::from_str(text).expect("fixture parses")
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
-fn compile(xml: &str) -> mujoco::Model {
-    mujoco::Model::from_xml_str(xml).expect("compiles")
 }
 
 /// The compiled-model arrays compared with gym's.
@@ -249,70 +230,6 @@ fn reset_and_rollouts_match_the_gym_oracle() {
             "{task}"
         );
     }
-}
-
-/// Roll out `steps` random actions (seeded), resetting on termination; returns every
-/// observation and reward, plus (peak ncon, peak nefc, unstable steps).
-fn rollout(
-    env: &mut TaskEnv,
-    reset: Reset,
-    steps: usize,
-    seed: u64,
-) -> (Vec<f64>, (usize, usize, usize)) {
-    let mut r = Rollout::start(env, reset, seed);
-    r.steps(env, steps);
-    (r.trace, (r.ncon, r.nefc, r.unstable))
-}
-
-/// A [`rollout`] under way: it can go on with the same env in another thread.
-struct Rollout {
-    reset: Reset,
-    rng: ChaCha8Rng,
-    obs: Vec<f64>,
-    act: Vec<f64>,
-    trace: Vec<f64>,
-    ncon: usize,
-    nefc: usize,
-    unstable: usize,
-}
-
-impl Rollout {
-    fn start(env: &mut TaskEnv, reset: Reset, seed: u64) -> Self {
-        let mut obs = vec![0.0; env.obs_dim()];
-        env.reset(reset, &mut obs).unwrap();
-        Rollout {
-            reset,
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            obs,
-            act: vec![0.0; env.act_dim()],
-            trace: Vec::new(),
-            ncon: 0,
-            nefc: 0,
-            unstable: 0,
-        }
-    }
-
-    fn steps(&mut self, env: &mut TaskEnv, steps: usize) {
-        for _ in 0..steps {
-            for a in self.act.iter_mut() {
-                *a = self.rng.gen_range(-1.0..1.0);
-            }
-            let s = env.step(&self.act, &mut self.obs).unwrap();
-            self.trace.extend_from_slice(&self.obs);
-            self.trace.push(s.reward);
-            let d = env.mujoco_data().expect("a MuJoCo task");
-            self.ncon = self.ncon.max(d.ncon());
-            self.nefc = self.nefc.max(d.nefc());
-            self.unstable += usize::from(s.unstable);
-            if s.terminated || s.unstable {
-                env.reset(self.reset, &mut self.obs).unwrap();
-            }
-        }
-    }
-}
-
-fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
-    TaskModel::build(task, m, opts).unwrap().make_env().unwrap()
 }
 
 #[test]
