@@ -174,7 +174,8 @@ fn env_of(m: Morphology, opts: &TaskOptions) -> TaskEnv {
 
 #[test]
 fn resets_and_threads_give_identical_rollouts() {
-    check_resets_and_threads(HALFCHEETAH, DEFAULT);
+    check_two_resets(HALFCHEETAH, DEFAULT);
+    check_threads(HALFCHEETAH, DEFAULT);
 }
 
 #[test]

@@ -125,7 +125,8 @@ fn every_global_cell_compiles_and_stands() {
 
 #[test]
 fn resets_and_threads_give_identical_rollouts() {
-    check_resets_and_threads(HOPPER, DEFAULT);
+    check_two_resets(HOPPER, DEFAULT);
+    check_threads(HOPPER, DEFAULT);
 }
 
 #[test]

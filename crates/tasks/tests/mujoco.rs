@@ -16,7 +16,9 @@ use tasks::walker2d::{WalkerModel, WalkerOptions};
 use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
 
 mod common;
-use common::{compile, env_of, max_abs_diff, nums, rollout, Rollout};
+use common::{
+    check_threads, check_two_resets, compile, env_of, max_abs_diff, nums, rollout, Rollout,
+};
 
 const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
 const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
@@ -234,38 +236,15 @@ fn reset_and_rollouts_match_the_gym_oracle() {
 
 #[test]
 fn two_resets_give_identical_rollouts() {
-    let opts = TaskOptions::default();
     for (task, m) in mujoco_tasks() {
-        let mut env = env_of(task, m, &opts);
-        for reset in [Reset::Reference, Reset::Seeded(11)] {
-            let (a, _) = rollout(&mut env, reset, 300, 5);
-            let (b, _) = rollout(&mut env, reset, 300, 5);
-            assert!(a == b, "{task:?} {reset:?}: rollouts differ");
-        }
-        let (a, _) = rollout(&mut env, Reset::Seeded(11), 50, 5);
-        let (b, _) = rollout(&mut env, Reset::Seeded(12), 50, 5);
-        assert!(a != b, "{task:?}: the seed is ignored");
+        check_two_resets(task, m);
     }
 }
 
 #[test]
 fn threads_sharing_one_model_match_sequential_runs() {
-    let opts = TaskOptions::default();
     for (task, m) in mujoco_tasks() {
-        let model = TaskModel::build(task, m, &opts).unwrap();
-        let run = |seed: u64| {
-            let mut env = model.make_env().unwrap();
-            rollout(&mut env, Reset::Seeded(seed), 400, seed).0
-        };
-        let sequential: Vec<_> = (0..2).map(run).collect();
-        let parallel: Vec<_> = std::thread::scope(|s| {
-            let handles: Vec<_> = (0..2).map(|i| s.spawn(move || run(i))).collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
-        });
-        assert!(
-            sequential == parallel,
-            "{task:?}: threads changed the result"
-        );
+        check_threads(task, m);
     }
 }
 

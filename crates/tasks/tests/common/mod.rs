@@ -218,20 +218,23 @@ impl Rollout {
 }
 
 /// Two resets of one env give identical rollouts (under the reference reset and a seeded one),
-/// the seed matters, and threads sharing one model match sequential runs.
-pub fn check_resets_and_threads(task: Task, default: Morphology) {
+/// and the seed matters.
+pub fn check_two_resets(task: Task, m: Morphology) {
     let opts = TaskOptions::default();
-    let mut env = env_of(task, default, &opts);
+    let mut env = env_of(task, m, &opts);
     for reset in [Reset::Reference, Reset::Seeded(11)] {
         let (a, _) = rollout(&mut env, reset, 300, 5);
         let (b, _) = rollout(&mut env, reset, 300, 5);
-        assert!(a == b, "{reset:?}: rollouts differ");
+        assert!(a == b, "{task:?} {reset:?}: rollouts differ");
     }
     let (a, _) = rollout(&mut env, Reset::Seeded(11), 50, 5);
     let (b, _) = rollout(&mut env, Reset::Seeded(12), 50, 5);
-    assert!(a != b, "the seed is ignored");
+    assert!(a != b, "{task:?}: the seed is ignored");
+}
 
-    let model = TaskModel::build(task, default, &opts).unwrap();
+/// Threads sharing one model match sequential runs.
+pub fn check_threads(task: Task, m: Morphology) {
+    let model = TaskModel::build(task, m, &TaskOptions::default()).unwrap();
     let run = |seed: u64| {
         let mut env = model.make_env().unwrap();
         rollout(&mut env, Reset::Seeded(seed), 400, seed).0
@@ -241,7 +244,10 @@ pub fn check_resets_and_threads(task: Task, default: Morphology) {
         let handles: Vec<_> = (0..2).map(|i| s.spawn(move || run(i))).collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    assert!(sequential == parallel, "threads changed the result");
+    assert!(
+        sequential == parallel,
+        "{task:?}: threads changed the result"
+    );
 }
 
 /// For each of `bodies`: the default (trimmed) options and `full` (untrimmed, with
