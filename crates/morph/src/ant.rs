@@ -10,7 +10,7 @@ use registry::ANT;
 
 use crate::mjcf::{
     c_render_head, check, check_look, check_size, floor, gym_assets, gym_light, render_light,
-    size_el, v, DataSize, El, RenderLook, MAX_PARAMETER,
+    size_el, torso_body, v, DataSize, El, RenderLook, MAX_PARAMETER,
 };
 use crate::{Error, Morphology};
 
@@ -252,16 +252,7 @@ pub fn ant_legs(limbs: &AntLegs, spec: &AntSpec) -> Result<String, Error> {
             .a("size", "0.08")
             .a("type", "capsule")
     };
-    let mut torso = El::new("body")
-        .a("name", "torso")
-        .a("pos", v(&[0.0, 0.0, spec.torso_z]))
-        .c_if(x, || {
-            El::new("camera")
-                .a("name", "track")
-                .a("mode", "trackcom")
-                .a("pos", "0 -3 0.3")
-                .a("xyaxes", "1 0 0 0 0 1")
-        })
+    let mut torso = torso_body(spec.torso_z, "0 -3 0.3", x)
         .c(El::new("geom")
             .a("name", "torso_geom")
             .a("pos", "0 0 0")

@@ -31,7 +31,7 @@ use registry::HALFCHEETAH;
 
 use crate::mjcf::{
     c_render_head, check, check_look, check_size, floor, gym_assets, gym_light, planar_root,
-    render_light, size_el, v, DataSize, El, RenderLook, MAX_PARAMETER,
+    render_light, size_el, torso_body, v, DataSize, El, RenderLook, MAX_PARAMETER,
 };
 use crate::{Error, Morphology};
 
@@ -471,33 +471,20 @@ pub fn halfcheetah_limbs(limbs: &CheetahLimbs, spec: &HalfCheetahSpec) -> Result
         child.unwrap_or_else(|| El::new("body"))
     };
 
-    let torso = planar_root(
-        El::new("body")
+    let torso = planar_root(torso_body(torso_z, "0 -3 0.3", x), [0.0; 3], None)
+        .c(El::new("geom")
+            .a("fromto", "-.5 0 0 .5 0 0")
             .a("name", "torso")
-            .a("pos", v(&[0.0, 0.0, torso_z]))
-            .c_if(x, || {
-                El::new("camera")
-                    .a("name", "track")
-                    .a("mode", "trackcom")
-                    .a("pos", "0 -3 0.3")
-                    .a("xyaxes", "1 0 0 0 0 1")
-            }),
-        [0.0; 3],
-        None,
-    )
-    .c(El::new("geom")
-        .a("fromto", "-.5 0 0 .5 0 0")
-        .a("name", "torso")
-        .a("size", v(&[RADIUS]))
-        .a("type", "capsule"))
-    .c(El::new("geom")
-        .a("axisangle", "0 1 0 .87")
-        .a("name", "head")
-        .a("pos", v(&HEAD.0))
-        .a("size", v(&[RADIUS, HEAD.1]))
-        .a("type", "capsule"))
-    .c(leg(0))
-    .c(leg(3));
+            .a("size", v(&[RADIUS]))
+            .a("type", "capsule"))
+        .c(El::new("geom")
+            .a("axisangle", "0 1 0 .87")
+            .a("name", "head")
+            .a("pos", v(&HEAD.0))
+            .a("size", v(&[RADIUS, HEAD.1]))
+            .a("type", "capsule"))
+        .c(leg(0))
+        .c(leg(3));
 
     let mut compiler = El::new("compiler")
         .a("angle", "radian")
@@ -563,7 +550,7 @@ pub fn halfcheetah_limbs(limbs: &CheetahLimbs, spec: &HalfCheetahSpec) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mjcf::testxml::{close, parse, Node};
+    use crate::mjcf::testxml::{assert_look_keeps_the_body, close, parse, Node};
     use crate::GridSpec;
     use registry::GridPreset;
 
@@ -749,14 +736,7 @@ mod tests {
             ..HalfCheetahSpec::default()
         };
         let doc = parse(&halfcheetah(Morphology::new(1.0, 1.0), &look).unwrap());
-        let plain = parse(&xml);
-        assert_eq!(
-            doc.named("geom", "floor").attr("material"),
-            Some("render_floor")
-        );
-        for tag in ["body", "joint", "geom", "motor"] {
-            assert_eq!(doc.count(tag), plain.count(tag), "{tag}");
-        }
+        assert_look_keeps_the_body(&doc, &parse(&xml));
     }
 
     #[test]

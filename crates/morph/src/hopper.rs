@@ -26,7 +26,7 @@ use registry::HOPPER;
 
 use crate::mjcf::{
     c_render_head, check, check_look, check_size, gym_assets, gym_light, planar_root, render_light,
-    size_el, v, DataSize, El, RenderLook, MAX_PARAMETER,
+    size_el, torso_body, v, DataSize, El, RenderLook, MAX_PARAMETER,
 };
 use crate::{Error, Morphology};
 
@@ -215,16 +215,7 @@ pub fn hopper_body(b: HopperBody, spec: &HopperSpec) -> Result<String, Error> {
     // The world origin, as in gym's global-coordinate file (no effect on a slide); `rootz`
     // keeps gym's 1.25 as its reference, so that qpos z is relative to the start.
     let torso = planar_root(
-        El::new("body")
-            .a("name", "torso")
-            .a("pos", v(&[0.0, 0.0, torso_z]))
-            .c_if(x, || {
-                El::new("camera")
-                    .a("name", "track")
-                    .a("mode", "trackcom")
-                    .a("pos", "0 -3 -0.25")
-                    .a("xyaxes", "1 0 0 0 0 1")
-            }),
+        torso_body(torso_z, "0 -3 -0.25", x),
         [0.0, 0.0, -torso_z],
         Some("1.25"),
     )

@@ -328,6 +328,22 @@ pub(crate) fn floor(extras: bool, render: bool) -> El {
     }
 }
 
+/// Gym's `torso` body at height `z` above the world origin, with gym's tracking camera
+/// (`trackcom`, looking along +y from `camera_pos`) where `gym_extras` asks for the render-only
+/// elements. Its geoms, joints and limbs are the caller's.
+pub(crate) fn torso_body(z: f64, camera_pos: &str, gym_extras: bool) -> El {
+    El::new("body")
+        .a("name", "torso")
+        .a("pos", v(&[0.0, 0.0, z]))
+        .c_if(gym_extras, || {
+            El::new("camera")
+                .a("name", "track")
+                .a("mode", "trackcom")
+                .a("pos", camera_pos)
+                .a("xyaxes", "1 0 0 0 0 1")
+        })
+}
+
 /// Gym's root of a planar body appended to `torso`: the slides `rootx` and `rootz` at
 /// `slide_pos` (`rootz` with `ref = rootz_ref` where given) and the hinge `rooty` at the body's
 /// origin, all unlimited, without armature, damping or stiffness.
@@ -482,6 +498,18 @@ pub(crate) mod testxml {
         stack.pop().unwrap().children.pop().unwrap()
     }
 
+    /// `doc`, a body written with a render look, lays the look's floor and has the same bodies,
+    /// joints, geoms and actuators as `plain`, the same body without the look.
+    pub(crate) fn assert_look_keeps_the_body(doc: &Node, plain: &Node) {
+        assert_eq!(
+            doc.named("geom", "floor").attr("material"),
+            Some("render_floor")
+        );
+        for tag in ["body", "joint", "geom", "motor"] {
+            assert_eq!(doc.count(tag), plain.count(tag), "{tag}");
+        }
+    }
+
     pub(crate) fn close(a: &[f64], b: &[f64]) -> bool {
         a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
     }
@@ -515,7 +543,7 @@ mod tests {
     use registry::GridPreset;
     use registry::{ANT, HOPPER, WALKER2D};
 
-    use super::testxml::{close, parse, Node};
+    use super::testxml::{assert_look_keeps_the_body, close, parse, Node};
 
     /// The Ant's links meet leg by leg: each hip socket ends where its aux body starts, each
     /// lower-leg body sits at the end of its own upper capsule, with that leg's lengths.
@@ -978,14 +1006,7 @@ mod tests {
             ..HopperSpec::default()
         };
         let doc = parse(&hopper(Morphology::new(0.45, 0.5), &look).unwrap());
-        let plain = parse(&xml);
-        assert_eq!(
-            doc.named("geom", "floor").attr("material"),
-            Some("render_floor")
-        );
-        for tag in ["body", "joint", "geom", "motor"] {
-            assert_eq!(doc.count(tag), plain.count(tag), "{tag}");
-        }
+        assert_look_keeps_the_body(&doc, &parse(&xml));
     }
 
     #[test]
