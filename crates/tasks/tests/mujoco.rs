@@ -17,7 +17,8 @@ use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
 
 mod common;
 use common::{
-    check_threads, check_two_resets, compile, env_of, max_abs_diff, nums, rollout, Rollout,
+    action, check_threads, check_two_resets, compile, env_of, max_abs_diff, nums, replay_oracle,
+    rollout, Rollout,
 };
 
 const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
@@ -165,34 +166,16 @@ fn every_global_cell_compiles_with_the_reference_masses() {
     }
 }
 
-/// The fixed test action of the fixture generator.
-fn action(t: usize, n: usize, amp: f64, out: &mut [f64]) {
-    for (i, a) in out.iter_mut().enumerate().take(n) {
-        *a = amp * (0.07 * t as f64 * (i + 1) as f64 + i as f64).sin();
-    }
-}
-
 fn check_against_oracle(mut env: TaskEnv, fx: &Value) -> f64 {
-    let (no, na) = (env.obs_dim(), env.act_dim());
-    let mut obs = vec![0.0; no];
-    env.reset(Reset::Reference, &mut obs).unwrap();
-    let reset_obs = nums(&fx["reset_obs"]);
-    assert!(
-        max_abs_diff(&obs, &reset_obs) < 1e-15,
-        "{obs:?} vs {reset_obs:?}"
-    );
-    let mut worst = 0.0_f64;
-    let mut act = vec![0.0; na];
-    for ro in fx["rollouts"].as_array().unwrap() {
-        let amp = ro["amplitude"].as_f64().unwrap();
+    replay_oracle(&mut env, fx, |env, ro, amp, obs, act| {
         let rewards = nums(&ro["reward"]);
         let steps = ro["obs"].as_array().unwrap();
-        env.reset(Reset::Reference, &mut obs).unwrap();
+        let mut worst = 0.0_f64;
         for (t, expected) in steps.iter().enumerate() {
-            action(t, na, amp, &mut act);
-            let s = env.step(&act, &mut obs).unwrap();
+            action(t, amp, act);
+            let s = env.step(act, obs).unwrap();
             assert!(!s.unstable);
-            let d = max_abs_diff(&obs, &nums(expected)).max((s.reward - rewards[t]).abs());
+            let d = max_abs_diff(obs, &nums(expected)).max((s.reward - rewards[t]).abs());
             worst = worst.max(d);
             assert!(d <= ORACLE_TOL, "amp {amp} step {t}: deviation {d}");
             assert_eq!(
@@ -201,8 +184,8 @@ fn check_against_oracle(mut env: TaskEnv, fx: &Value) -> f64 {
                 "step {t}"
             );
         }
-    }
-    worst
+        worst
+    })
 }
 
 #[test]
