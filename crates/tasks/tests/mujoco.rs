@@ -8,14 +8,18 @@ use std::sync::Arc;
 
 use morph::mjcf::{AntSpec, DataSize, WalkerSpec};
 use morph::{GridSpec, Morphology};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use registry::{GridPreset, Task, ANT, HOPPER, WALKER2D};
 use serde_json::Value;
 use tasks::ant::{AntModel, AntOptions};
 use tasks::hopper::{HopperModel, HopperOptions};
 use tasks::walker2d::{WalkerModel, WalkerOptions};
 use tasks::{Env, Error, Reset, TaskEnv, TaskModel, TaskOptions};
+
+mod common;
+use common::{
+    action, check_threads, check_two_resets, compile, env_of, max_abs_diff, nums, replay_oracle,
+    rollout, Rollout,
+};
 
 const ANT_DEFAULT: Morphology = Morphology::new(0.2, 0.4);
 const WALKER_DEFAULT: Morphology = Morphology::new(0.225, 0.25);
@@ -58,26 +62,6 @@ const ORACLE_TOL: f64 = 1e-9;
 fn fixture() -> Value {
     let text = include_str!("fixtures/mujoco_gym.json");
     serde_json::from_str(text).expect("fixture parses")
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
-fn compile(xml: &str) -> mujoco::Model {
-    mujoco::Model::from_xml_str(xml).expect("compiles")
 }
 
 /// The compiled-model arrays compared with gym's.
@@ -182,34 +166,16 @@ fn every_global_cell_compiles_with_the_reference_masses() {
     }
 }
 
-/// The fixed test action of the fixture generator.
-fn action(t: usize, n: usize, amp: f64, out: &mut [f64]) {
-    for (i, a) in out.iter_mut().enumerate().take(n) {
-        *a = amp * (0.07 * t as f64 * (i + 1) as f64 + i as f64).sin();
-    }
-}
-
 fn check_against_oracle(mut env: TaskEnv, fx: &Value) -> f64 {
-    let (no, na) = (env.obs_dim(), env.act_dim());
-    let mut obs = vec![0.0; no];
-    env.reset(Reset::Reference, &mut obs).unwrap();
-    let reset_obs = nums(&fx["reset_obs"]);
-    assert!(
-        max_abs_diff(&obs, &reset_obs) < 1e-15,
-        "{obs:?} vs {reset_obs:?}"
-    );
-    let mut worst = 0.0_f64;
-    let mut act = vec![0.0; na];
-    for ro in fx["rollouts"].as_array().unwrap() {
-        let amp = ro["amplitude"].as_f64().unwrap();
+    replay_oracle(&mut env, fx, |env, ro, amp, obs, act| {
         let rewards = nums(&ro["reward"]);
         let steps = ro["obs"].as_array().unwrap();
-        env.reset(Reset::Reference, &mut obs).unwrap();
+        let mut worst = 0.0_f64;
         for (t, expected) in steps.iter().enumerate() {
-            action(t, na, amp, &mut act);
-            let s = env.step(&act, &mut obs).unwrap();
+            action(t, amp, act);
+            let s = env.step(act, obs).unwrap();
             assert!(!s.unstable);
-            let d = max_abs_diff(&obs, &nums(expected)).max((s.reward - rewards[t]).abs());
+            let d = max_abs_diff(obs, &nums(expected)).max((s.reward - rewards[t]).abs());
             worst = worst.max(d);
             assert!(d <= ORACLE_TOL, "amp {amp} step {t}: deviation {d}");
             assert_eq!(
@@ -218,8 +184,8 @@ fn check_against_oracle(mut env: TaskEnv, fx: &Value) -> f64 {
                 "step {t}"
             );
         }
-    }
-    worst
+        worst
+    })
 }
 
 #[test]
@@ -251,104 +217,17 @@ fn reset_and_rollouts_match_the_gym_oracle() {
     }
 }
 
-/// Roll out `steps` random actions (seeded), resetting on termination; returns every
-/// observation and reward, plus (peak ncon, peak nefc, unstable steps).
-fn rollout(
-    env: &mut TaskEnv,
-    reset: Reset,
-    steps: usize,
-    seed: u64,
-) -> (Vec<f64>, (usize, usize, usize)) {
-    let mut r = Rollout::start(env, reset, seed);
-    r.steps(env, steps);
-    (r.trace, (r.ncon, r.nefc, r.unstable))
-}
-
-/// A [`rollout`] under way: it can go on with the same env in another thread.
-struct Rollout {
-    reset: Reset,
-    rng: ChaCha8Rng,
-    obs: Vec<f64>,
-    act: Vec<f64>,
-    trace: Vec<f64>,
-    ncon: usize,
-    nefc: usize,
-    unstable: usize,
-}
-
-impl Rollout {
-    fn start(env: &mut TaskEnv, reset: Reset, seed: u64) -> Self {
-        let mut obs = vec![0.0; env.obs_dim()];
-        env.reset(reset, &mut obs).unwrap();
-        Rollout {
-            reset,
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            obs,
-            act: vec![0.0; env.act_dim()],
-            trace: Vec::new(),
-            ncon: 0,
-            nefc: 0,
-            unstable: 0,
-        }
-    }
-
-    fn steps(&mut self, env: &mut TaskEnv, steps: usize) {
-        for _ in 0..steps {
-            for a in self.act.iter_mut() {
-                *a = self.rng.gen_range(-1.0..1.0);
-            }
-            let s = env.step(&self.act, &mut self.obs).unwrap();
-            self.trace.extend_from_slice(&self.obs);
-            self.trace.push(s.reward);
-            let d = env.mujoco_data().expect("a MuJoCo task");
-            self.ncon = self.ncon.max(d.ncon());
-            self.nefc = self.nefc.max(d.nefc());
-            self.unstable += usize::from(s.unstable);
-            if s.terminated || s.unstable {
-                env.reset(self.reset, &mut self.obs).unwrap();
-            }
-        }
-    }
-}
-
-fn env_of(task: Task, m: Morphology, opts: &TaskOptions) -> TaskEnv {
-    TaskModel::build(task, m, opts).unwrap().make_env().unwrap()
-}
-
 #[test]
 fn two_resets_give_identical_rollouts() {
-    let opts = TaskOptions::default();
     for (task, m) in mujoco_tasks() {
-        let mut env = env_of(task, m, &opts);
-        for reset in [Reset::Reference, Reset::Seeded(11)] {
-            let (a, _) = rollout(&mut env, reset, 300, 5);
-            let (b, _) = rollout(&mut env, reset, 300, 5);
-            assert!(a == b, "{task:?} {reset:?}: rollouts differ");
-        }
-        let (a, _) = rollout(&mut env, Reset::Seeded(11), 50, 5);
-        let (b, _) = rollout(&mut env, Reset::Seeded(12), 50, 5);
-        assert!(a != b, "{task:?}: the seed is ignored");
+        check_two_resets(task, m);
     }
 }
 
 #[test]
 fn threads_sharing_one_model_match_sequential_runs() {
-    let opts = TaskOptions::default();
     for (task, m) in mujoco_tasks() {
-        let model = TaskModel::build(task, m, &opts).unwrap();
-        let run = |seed: u64| {
-            let mut env = model.make_env().unwrap();
-            rollout(&mut env, Reset::Seeded(seed), 400, seed).0
-        };
-        let sequential: Vec<_> = (0..2).map(run).collect();
-        let parallel: Vec<_> = std::thread::scope(|s| {
-            let handles: Vec<_> = (0..2).map(|i| s.spawn(move || run(i))).collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
-        });
-        assert!(
-            sequential == parallel,
-            "{task:?}: threads changed the result"
-        );
+        check_threads(task, m);
     }
 }
 
