@@ -14,7 +14,10 @@ import generalist
 #: A child that sets up a call (``SETUP``), says so, and makes it (``CALL``): each takes far
 #: longer than the test waits. ``sys.argv[1]`` is a run directory for ``evaluate_run``.
 CHILD = """
-import os, sys, time
+import os, signal, sys, time
+# Python raises KeyboardInterrupt only where SIGINT was not ignored when it started; a suite
+# run in the background of a shell without job control starts with it ignored.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 import generalist

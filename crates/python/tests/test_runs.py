@@ -60,7 +60,9 @@ def test_a_tqdm_progress_bar_runs(tmp_path, capsys):
 
 
 CHILD = textwrap.dedent("""
-    import sys, generalist
+    import signal, sys, generalist
+    # As in test_interrupt.py: KeyboardInterrupt even where SIGINT was inherited ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     def show(d):
         print("generation", d["generation"], flush=True)
     try:
