@@ -19,7 +19,7 @@ from __future__ import annotations
 import io
 from typing import Any, Dict, List, Optional, Sequence
 
-from . import _checks, _native
+from . import _checks, _native, errors
 from ._options import Options, to_json
 from .errors import (
     ActionError,
@@ -91,18 +91,6 @@ def rollout(
 
 __all__ = [
     "ENV_IDS",
-    "ActionError",
-    "ArgumentError",
-    "ArgumentTypeError",
-    "BodyError",
-    "ClosedError",
-    "Error",
-    "FileAccessError",
-    "FileFormatError",
-    "MissingFileError",
-    "RunDirError",
-    "RunLockedError",
-    "SimulationError",
     "Controller",
     "Evaluator",
     "GeneralistEnv",
@@ -120,3 +108,5 @@ __all__ = [
     "spaces",
     "tasks",
 ]
+# The exception classes, as errors.py lists them.
+__all__ += errors.__all__
