@@ -1004,11 +1004,11 @@ fn closer(a: &(f64, usize), b: &(f64, usize)) -> std::cmp::Ordering {
 pub fn nearest_each(space: &BodySpace, bodies: &[Morphology], k: usize) -> Vec<Vec<usize>> {
     let n = bodies.len();
     let k = k.min(n.saturating_sub(1));
-    if k == 0 {
+    if k == 0 || space.params.is_empty() {
         return vec![Vec::new(); n];
     }
     let widths: Vec<f64> = space.params.iter().map(|p| p.span[1] - p.span[0]).collect();
-    let d = widths.len().max(1);
+    let d = widths.len();
     let value = |j: usize, axis: usize| bodies[j].values()[axis];
     // The tree, implicit in `order`: the range lo..hi splits at its middle on axis depth % d.
     let mut order: Vec<usize> = (0..n).collect();
@@ -1055,7 +1055,7 @@ pub fn nearest_each(space: &BodySpace, bodies: &[Morphology], k: usize) -> Vec<V
                 };
                 // The far side's bodies are at least this far from the plane, as distance2
                 // computes one parameter's term (a sum of such terms is no smaller).
-                let t = (x - split) / widths.get(axis).copied().unwrap_or(1.0);
+                let t = (x - split) / widths[axis];
                 todo.push((far.0, far.1, depth + 1, bound.max(t * t)));
                 todo.push((near.0, near.1, depth + 1, bound));
             }

@@ -268,23 +268,31 @@ impl CheetahLimbs {
     /// The lowest point of the body below the torso's centre at the start pose (every joint at
     /// 0), in metres: the deepest capsule end less its radius, torso and head included.
     pub fn depth(&self) -> f64 {
-        let mut lowest = -RADIUS; // the torso capsule
         let (hc, hh, ht) = HEAD;
-        lowest = lowest.min(hc[2] - hh * ht.cos().abs() - RADIUS);
+        // The torso capsule, the head, then every segment.
+        let lowest = self.placed_segments().fold(
+            (-RADIUS).min(hc[2] - hh * ht.cos().abs() - RADIUS),
+            |lowest, (seg, at, half)| lowest.min(at[2] - half * seg.theta.cos().abs() - RADIUS),
+        );
+        -lowest
+    }
+
+    /// Every segment at the start pose, back leg first: the segment, its centre in the torso's
+    /// frame and its half-length, each scaled by its factor.
+    fn placed_segments(&self) -> impl Iterator<Item = (&'static Segment, [f64; 3], f64)> {
         let factors = self.factors();
-        for (leg, hip) in HIPS.iter().enumerate() {
+        HIPS.iter().enumerate().flat_map(move |(leg, hip)| {
             let mut origin = *hip;
-            for k in 3 * leg..3 * leg + 3 {
+            (3 * leg..3 * leg + 3).map(move |k| {
                 let seg = &SEGMENTS[k];
                 let (centre, half, child) = seg.scaled(factors[k]);
-                let dz = half * seg.theta.cos().abs();
-                lowest = lowest.min(origin[2] + centre[2] - dz - RADIUS);
+                let at = add(origin, centre);
                 if let Some(p) = child {
                     origin = add(origin, p);
                 }
-            }
-        }
-        -lowest
+                (seg, at, half)
+            })
+        })
     }
 
     /// The torso's start height: gym's 0.7, raised (or lowered) by how much deeper (or
@@ -304,20 +312,11 @@ impl CheetahLimbs {
     pub fn length(&self) -> f64 {
         let (hc, hh, ht) = HEAD;
         let front = hc[0] + hh * ht.sin().abs() + RADIUS;
-        let mut rear = -0.5 - RADIUS;
-        let factors = self.factors();
-        for (leg, hip) in HIPS.iter().enumerate() {
-            let mut origin = *hip;
-            for k in 3 * leg..3 * leg + 3 {
-                let seg = &SEGMENTS[k];
-                let (centre, half, child) = seg.scaled(factors[k]);
-                let dx = half * seg.theta.sin().abs();
-                rear = rear.min(origin[0] + centre[0] - dx - RADIUS);
-                if let Some(p) = child {
-                    origin = add(origin, p);
-                }
-            }
-        }
+        let rear = self
+            .placed_segments()
+            .fold(-0.5 - RADIUS, |rear, (seg, at, half)| {
+                rear.min(at[0] - half * seg.theta.sin().abs() - RADIUS)
+            });
         front - rear
     }
 }
