@@ -205,3 +205,69 @@ fn a_body_set_plan_that_cannot_be_run_is_refused_and_writes_nothing() {
     ]);
     assert!(e.contains("given twice"), "{e}");
 }
+
+#[test]
+fn a_study_compares_learning_sets_planned_run_and_reported_as_a_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    let d = dir.to_str().unwrap();
+    let plan = [
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "2",
+        "--generations",
+        "4",
+        "--learn",
+        "one=lattice:0.1:0:1,0.5:0:1",
+        "--learn",
+        "four=lattice:0.1:0.1:2,0.5:0.2:2",
+        "--eval-bodies",
+        "far@cart-mass=sample:3:7",
+        "--out",
+        d,
+    ];
+    generalist(&plan).unwrap();
+    // Planning the same again is a no-op; another set of learning sets is refused.
+    generalist(&plan).unwrap();
+    let mut other = plan.to_vec();
+    other[8] = "one=lattice:0.2:0:1,0.5:0:1";
+    let e = generalist(&other).unwrap_err();
+    assert!(e.contains("already holds another study plan"), "{e}");
+    let study: runfmt::StudyPlan<experiment::ExperimentConfig> =
+        runfmt::StudyPlan::read(&dir).unwrap();
+    let groups: Vec<&str> = study.groups.iter().map(|g| g.group.as_str()).collect();
+    assert_eq!(
+        groups,
+        [
+            "one: 1 body of paper · generalist · incremental",
+            "four: 4 bodies of paper · generalist · incremental"
+        ]
+    );
+    assert_eq!(study.runs.len(), 4);
+    generalist(&["study", "run", d, "--all", "--threads", "1", "-q"]).unwrap();
+    assert_eq!(counts(&dir), (4, 0, 0, 0));
+    for r in &study.runs {
+        assert!(dir
+            .join(&r.dir)
+            .join("eval/bodies-far-scores.csv")
+            .is_file());
+    }
+    generalist(&["study", "slurm", d, "--binary", "generalist"]).unwrap();
+    generalist(&["report", d, "--no-gallery"]).unwrap();
+    let md = read(dir.join("report/report.md"));
+    assert!(
+        md.contains("### Learning-set series: inc-one-1bodies-g4, inc-four-4bodies-g4 "),
+        "{md}"
+    );
+    assert!(
+        md.contains("#### Verdicts: learning-set series, inc-one-1bodies-g4 → inc-four-4bodies-g4"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| more bodies → better fitness on `bodies-far` |"),
+        "{md}"
+    );
+    assert!(md.contains("#### `bodies-learning-four`: 4 bodies"), "{md}");
+}

@@ -212,6 +212,11 @@ pub struct LearningBodies {
     /// walked before it was a choice). Absent for a lattice, which walks on its own axes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neighbours: Option<usize>,
+    /// The set's name in a study that compares learning sets (`study plan --learn
+    /// NAME=BODIES`): the report labels the runs' group by it. Absent for a run given its
+    /// bodies directly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
 }
 
 impl LearningBodies {
@@ -222,6 +227,7 @@ impl LearningBodies {
             source: set.source.clone(),
             bodies: set.bodies.iter().map(|b| b.values().to_vec()).collect(),
             neighbours: None,
+            name: None,
         };
         learning.fill_in();
         learning
@@ -246,6 +252,9 @@ impl LearningBodies {
     /// # Errors
     /// An unknown space, a body that does not fit it, an empty or repeated set.
     pub fn set(&self, task: Task) -> Result<BodySet, Error> {
+        if let Some(name) = &self.name {
+            check_name(name)?;
+        }
         let k = morph::bodies::space_index(task, &self.space)?;
         let bodies: Vec<Morphology> = self
             .bodies

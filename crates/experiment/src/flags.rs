@@ -104,7 +104,8 @@ pub struct PlanFlags {
     /// then one group of that set, the comparisons on it too).
     #[command(flatten)]
     pub body_set: BodySetFlags,
-    /// Body space of --bodies, --lattice or --sample, and of --eval-bodies sets that name none.
+    /// Body space of --bodies, --lattice or --sample, and of --learn and --eval-bodies sets
+    /// that name none.
     #[arg(long, default_value = "paper")]
     pub space: String,
     /// A body set every run is also scored on (repeatable), into eval/bodies-NAME*.csv:
@@ -113,6 +114,12 @@ pub struct PlanFlags {
     /// study.json.
     #[arg(long, value_name = "NAME=BODIES", allow_hyphen_values = true)]
     pub eval_bodies: Vec<NamedBodies>,
+    /// A learning set to compare (repeatable, two or more): each is a group of the study,
+    /// its runs learned on it and scored on the same sets (--evaluate, --eval-bodies).
+    /// NAME=FILE, NAME=lattice:AXES or NAME=sample:SPEC as --eval-bodies; NAME@SPACE=… for a
+    /// body space other than --space. Instead of --bodies, --lattice, --sample and --sizes.
+    #[arg(long, value_name = "NAME=BODIES", allow_hyphen_values = true)]
+    pub learn: Vec<NamedBodies>,
     /// A named variant: fixed flags for every run (paper-numbers: CartPole's threshold 1000
     /// and the paper's network; see docs/fidelity.md).
     #[arg(long)]
@@ -232,14 +239,16 @@ impl PlanFlags {
             .as_deref()
             .map(crate::study::sets_to_score)
             .transpose()?;
-        let eval_bodies = self
-            .eval_bodies
-            .iter()
-            .map(|b| {
-                let space = b.space.clone().unwrap_or_else(|| self.space.clone());
-                (b.name.clone(), space, b.selection.clone())
-            })
-            .collect();
+        let named = |sets: &[NamedBodies]| -> Vec<(String, String, morph::Selection)> {
+            sets.iter()
+                .map(|b| {
+                    let space = b.space.clone().unwrap_or_else(|| self.space.clone());
+                    (b.name.clone(), space, b.selection.clone())
+                })
+                .collect()
+        };
+        let eval_bodies = named(&self.eval_bodies);
+        let learn = named(&self.learn);
         let dir = self.out.clone().unwrap_or_else(|| {
             let variant = self.variant.map(|v| v.name());
             crate::study::default_dir(self.task, self.budget, variant, &self.extra)
@@ -247,6 +256,7 @@ impl PlanFlags {
         let spec = PlanSpec {
             evaluate,
             eval_bodies,
+            learn,
             budget: self.budget,
             runs: self.runs,
             generations: self.generations,

@@ -1814,3 +1814,92 @@ fn the_set_size_series_says_whether_its_one_body_runs_reach_the_tasks_learning_f
     assert!(md.contains("#### Verdicts: set-size series"), "{md}");
     assert!(!md.contains("Learning floor"), "{md}");
 }
+
+#[test]
+fn a_learning_set_series_compares_its_sets_on_the_bodies_they_share_and_follows_the_data() {
+    // Five runs learned on `few` (2 bodies) and five on `many` (the 8-body lattice), all
+    // scored on `unseen` and the default body; `gain` is what `many` gains on `unseen`.
+    let few = vec![vec![0.1, 0.5, 1.0], vec![0.2, 0.5, 1.0]];
+    let many = cart_lattice();
+    let unseen = vec![vec![0.15, 0.6, 1.5], vec![0.25, 0.6, 1.5]];
+    let report = |gain: f64| -> String {
+        let tmp = tempfile::tempdir().unwrap();
+        let (input, out) = (tmp.path().join("runs"), tmp.path().join("out"));
+        for seed in 1..=5u64 {
+            for (name, bodies, plus, gens) in [("few", &few, 0.0, 20), ("many", &many, gain, 60)] {
+                let d = write_run(
+                    &input,
+                    &Spec {
+                        tag: name,
+                        seed,
+                        generations: gens + seed,
+                        ..Spec::default()
+                    },
+                );
+                learn_on_bodies(&d, "cart-mass", bodies);
+                edit_config(&d, |c| c["bodies"]["name"] = serde_json::json!(name));
+                let reward = cart_reward(seed);
+                score_bodies(&d, "learning", "cart-mass", bodies, &reward);
+                score_bodies(&d, "default", "cart-mass", &[vec![0.1, 0.5, 1.0]], &reward);
+                score_bodies(&d, "unseen", "cart-mass", &unseen, |v: &[f64]| {
+                    reward(v) + plus
+                });
+            }
+        }
+        build(&input, &out, &ReportOptions::default()).unwrap();
+        fs::read_to_string(out.join("report.md")).unwrap()
+    };
+    let md = report(50.0);
+    let series = section(&md, "### Learning-set series: ");
+    assert!(
+        series.starts_with("inc-few-2bodies-g5000, inc-many-8bodies-g5000 "),
+        "{series}"
+    );
+    assert!(
+        series.contains("(`bodies-default`, `bodies-unseen`)"),
+        "the sets both groups were scored on, not their learning sets: {series}"
+    );
+    assert!(
+        series.contains("Fitness on `bodies-unseen` between the groups:"),
+        "{series}"
+    );
+    assert!(
+        md.contains(
+            "#### Verdicts: learning-set series, inc-few-2bodies-g5000 → inc-many-8bodies-g5000"
+        ),
+        "{md}"
+    );
+    assert_eq!(
+        verdict_of(&md, "more bodies → better fitness on `bodies-unseen`"),
+        "holds"
+    );
+    assert_eq!(verdict_of(&md, "more bodies → more generations"), "holds");
+    // Both sides scored alike on the default body.
+    assert!(
+        verdict_of(
+            &md,
+            "fewer bodies → better default-body fitness (specialists)"
+        )
+        .starts_with("cannot be decided"),
+        "{md}"
+    );
+    // The groups' own learning sets are labelled by their names and compared with nothing.
+    assert!(md.contains("#### `bodies-learning-many`: 8 bodies"), "{md}");
+    assert!(
+        !md.contains("more bodies → better fitness on `bodies-learning"),
+        "{md}"
+    );
+    // The groups table names the sets and puts both in the series.
+    let groups = section(&md, "### Configuration groups");
+    assert!(
+        groups.contains("`few`: 2 bodies of cart-mass") && groups.contains("learning-set series"),
+        "{groups}"
+    );
+
+    // The data the other way: `many` worse on `unseen`.
+    let md = report(-50.0);
+    assert_eq!(
+        verdict_of(&md, "more bodies → better fitness on `bodies-unseen`"),
+        "does not hold"
+    );
+}

@@ -60,10 +60,46 @@ fn cluster_cells(task: Task, size: usize, clusters: usize) -> Vec<Vec<(usize, us
 /// A run directory with a typed manifest, `clusters.json` and its controllers (and nothing a
 /// gallery does not read).
 fn write_run(root: &Path, name: &str, s: &Spec) -> PathBuf {
+    let cells = cluster_cells(s.task, s.size, s.clusters);
+    write_run_on(root, name, s, None, cells)
+}
+
+/// A run learned on `set` (its cells `(k, 0)`, split into `clusters` even chunks).
+fn write_body_run(root: &Path, name: &str, s: &Spec, set: &morph::BodySet) -> PathBuf {
+    let n = set.bodies.len();
+    let cells: Vec<(usize, usize)> = (0..n).map(|k| (k, 0)).collect();
+    let chunks = cells
+        .chunks(n.div_ceil(s.clusters))
+        .map(<[_]>::to_vec)
+        .collect();
+    let spec = Spec {
+        size: n,
+        ..s.clone()
+    };
+    write_run_on(
+        root,
+        name,
+        &spec,
+        Some(config::bodies::LearningBodies::of(set)),
+        chunks,
+    )
+}
+
+fn write_run_on(
+    root: &Path,
+    name: &str,
+    s: &Spec,
+    learning: Option<config::bodies::LearningBodies>,
+    cells: Vec<Vec<(usize, usize)>>,
+) -> PathBuf {
     let dir = root.join(name);
     fs::create_dir_all(dir.join("controllers")).unwrap();
     let mut config = ExperimentConfig::for_task(s.task);
     config.set_size = s.size;
+    if learning.is_some() {
+        config.bodies = learning;
+        config.nearest = config::NearestMetric::Span;
+    }
     config.run.algo = s.algo;
     config.run.seed = s.seed;
     config.run.stop_at_threshold = s.stop_at_threshold;
@@ -109,10 +145,7 @@ fn write_run(root: &Path, name: &str, s: &Spec) -> PathBuf {
     let [i, h, o] = layout;
     let n = (i + 1) * h + (h + 1) * o;
     let mut entries = Vec::new();
-    for (c, cells) in cluster_cells(s.task, s.size, s.clusters)
-        .into_iter()
-        .enumerate()
-    {
+    for (c, cells) in cells.into_iter().enumerate() {
         let file = format!("controllers/cluster-{c}.json");
         ControllerFile {
             format: runfmt::FORMAT,
@@ -381,9 +414,11 @@ fn the_gallery_shows_each_tasks_largest_series_run_lowest_seed_each_cluster_on_o
     );
     assert!(
         md.starts_with(
-            "## Gallery\n\nFor the largest learning set of each task: each cluster's controller \
-             on up to three of the bodies it was trained on and on one it never saw (the global \
-             grid's far corner), the first 150 steps from the reference start.\n\n"
+            "## Gallery\n\nFor the largest learning set of each task (on the paper's grid when \
+             a run learned on it, else on a body set): each cluster's controller on up to three \
+             of the bodies it was trained on and on one it never saw (the global grid's far \
+             corner; for a body-set run that corner placed in the run's body space), the first \
+             150 steps from the reference start.\n\n"
         ),
         "{md}"
     );
@@ -503,7 +538,75 @@ fn without_a_series_run_the_section_says_so_and_nothing_is_drawn() {
     assert!(fake.seen.is_empty());
     assert_eq!(
         md,
-        "# Report\n\n## Gallery\n\nNo finished run of a set-size series to show.\n"
+        "# Report\n\n## Gallery\n\nNo finished run of a set-size or learning-set series to \
+         show.\n"
     );
     assert!(!dir.join("gallery").exists());
+}
+
+#[test]
+fn a_task_learned_on_body_sets_only_shows_its_largest_set_per_limb_bodies_included_and_the_grid_wins_elsewhere(
+) {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("runs");
+    let ant = registry::ANT;
+    let set = |axes: &str| {
+        let spec: morph::LatticeSpec = axes.parse().unwrap();
+        morph::BodySet::select(ant, "per-leg", &morph::Selection::Lattice(spec, None)).unwrap()
+    };
+    let rest = "0.2:0:1,0.4:0:1,0.2:0:1,0.4:0:1,0.2:0:1,0.4:0:1";
+    let four = set(&format!("0.2:0:1,0.1:0.1:4,{rest}"));
+    let two = set(&format!("0.2:0:1,0.1:0.1:2,{rest}"));
+    write_body_run(&input, "ant/four/run-1", &Spec::series(ant, 4, 1, 2), &four);
+    write_body_run(&input, "ant/two/run-1", &Spec::series(ant, 2, 1, 1), &two);
+    // CartPole has a grid series run and a larger body-set run: the grid's is shown.
+    let cart = registry::CARTPOLE;
+    write_run(
+        &input,
+        "cartpole/size-4/run-1",
+        &Spec::series(cart, 4, 1, 1),
+    );
+    let nine: morph::LatticeSpec = "0.1:0.2:3,0.5:0.3:3".parse().unwrap();
+    let nine =
+        morph::BodySet::select(cart, "paper", &morph::Selection::Lattice(nine, None)).unwrap();
+    write_body_run(
+        &input,
+        "cartpole/nine/run-1",
+        &Spec::series(cart, 9, 1, 1),
+        &nine,
+    );
+
+    let out = tmp.path().join("gallery");
+    let mut fake = Fake::new(Answer::Draw);
+    let items = gallery::gallery(&input, &out, &GalleryOptions::default(), &mut fake).unwrap();
+    let runs: Vec<(Task, &Path)> = items.iter().map(|i| (i.task, i.run.as_path())).collect();
+    assert_eq!(
+        runs,
+        [
+            (cart, Path::new("cartpole/size-4/run-1")),
+            (ant, Path::new("ant/four/run-1")),
+            (ant, Path::new("ant/four/run-1")),
+        ]
+    );
+    // Each Ant cluster on its own two learning bodies (per-leg), then the grid's far corner
+    // placed in the per-leg space: every leg's upper and lower segment at the corner's values.
+    let grid = GridSpec::new(ant, registry::GridPreset::Reference);
+    let corner = grid.point(17, 17).morph;
+    let (u, l) = (corner.values()[0], corner.values()[1]);
+    let unseen = Morphology::checked(ant, four.space, &[u, l, u, l, u, l, u, l]).unwrap();
+    let ant_seen: Vec<&Seen> = fake.seen.iter().filter(|s| s.task == ant).collect();
+    assert_eq!(ant_seen.len(), 2);
+    for (c, seen) in ant_seen.iter().enumerate() {
+        let own = &four.bodies[2 * c..2 * c + 2];
+        assert_eq!(seen.bodies, [own[0], own[1], unseen], "cluster {c}");
+    }
+    let md = gallery::markdown(&items, "gallery", 150);
+    assert!(
+        md.contains(
+            "- ant learned on 4 bodies of per-leg (lattice 0.2:0:1,0.1:0.1:4,0.2:0:1,0.4:0:1,\
+             0.2:0:1,0.4:0:1,0.2:0:1,0.4:0:1), cluster 0 (`ant/four/run-1`)"
+        ),
+        "{md}"
+    );
+    assert!(md.contains("- cartpole |M| = 4, cluster 0"), "{md}");
 }

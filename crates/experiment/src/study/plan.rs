@@ -198,6 +198,10 @@ pub struct PlanSpec {
     /// Body sets every run is scored on besides (`--eval-bodies NAME=…`): name, body space,
     /// where the bodies come from. Made once, at planning, and kept in `study.json`.
     pub eval_bodies: Vec<(String, String, morph::Selection)>,
+    /// Learning sets to compare (`--learn NAME=BODIES`, repeatable): name, body space, where
+    /// the bodies come from. Each is a group of the set-size series (the body-set analogue of
+    /// the paper's set sizes), its runs scored on the same sets.
+    pub learn: Vec<(String, String, morph::Selection)>,
 }
 
 impl Default for PlanSpec {
@@ -221,6 +225,7 @@ impl Default for PlanSpec {
             first_seed: FIRST_SEED,
             evaluate: None,
             eval_bodies: Vec::new(),
+            learn: Vec::new(),
         }
     }
 }
@@ -359,7 +364,8 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     }
     let compares = info.study.compares_schedules && cmp_base_gens > 0;
     let only = spec.only.clone().unwrap_or_else(|| {
-        if compares {
+        // A study of learning sets compares the sets (the set-size series) only.
+        if compares && spec.learn.is_empty() {
             Comparison::ALL.to_vec()
         } else {
             vec![Comparison::Sizes]
@@ -396,18 +402,24 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
                 .into(),
         });
     }
+    let learning = learning_sets(spec, &overrides, &base, body_set.is_some(), &only)?;
     let sizes = match &body_set {
         Some((_, n)) => vec![*n],
+        None if !learning.is_empty() => Vec::new(),
         None => spec.sizes.clone().unwrap_or_else(|| match medium {
             Some(m) => m.sizes.to_vec(),
             None => PAPER_SIZES.to_vec(),
         }),
     };
-    let evaluate = spec.evaluate.clone().unwrap_or_else(|| match body_set {
-        Some(_) => vec![SetKind::Learning, SetKind::Default],
-        None => STUDY_SETS.to_vec(),
+    let on_bodies = body_set.is_some() || !learning.is_empty();
+    let evaluate = spec.evaluate.clone().unwrap_or_else(|| {
+        if on_bodies {
+            vec![SetKind::Learning, SetKind::Default]
+        } else {
+            STUDY_SETS.to_vec()
+        }
     });
-    if body_set.is_some() {
+    if on_bodies {
         if let Some(s) = evaluate
             .iter()
             .find(|s| matches!(s, SetKind::Local | SetKind::Global))
@@ -447,7 +459,8 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let mut groups = Vec::new();
     // `runs` runs of one group: `base` with set size `size`, algorithm `algo`, schedule
     // `schedule`, as `shape` adjusts it, seeds first_seed, first_seed + 1, ...
-    let mut group = |comparison: Comparison,
+    let mut group = |base: &ExperimentConfig,
+                     comparison: Comparison,
                      dir: &str,
                      label: &str,
                      size: usize,
@@ -521,10 +534,28 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
                 ),
             };
             group(
+                &base,
                 Comparison::Sizes,
                 &dir,
                 &label,
                 size,
+                algo,
+                schedule,
+                &|r| r.generations = generations,
+            )?;
+        }
+        for (name, cfg) in &learning {
+            let n = cfg.set_size;
+            group(
+                cfg,
+                Comparison::Sizes,
+                &format!("learn-{name}/{algo}-{schedule}"),
+                &format!(
+                    "{name}: {n} {} of {} · {algo} · {schedule}",
+                    if n == 1 { "body" } else { "bodies" },
+                    space_of(cfg)
+                ),
+                n,
                 algo,
                 schedule,
                 &|r| r.generations = generations,
@@ -571,6 +602,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             (Algo::Baseline, "baseline"),
         ] {
             group(
+                &base,
                 Comparison::Evaluations,
                 &format!("compare-evaluations/{name}"),
                 &format!("{design} · {name}"),
@@ -602,6 +634,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         let same_design = gens == generations && stop;
         for schedule in ScheduleKind::ALL {
             group(
+                &base,
                 Comparison::Schedules,
                 &format!("compare-schedules/generalist-{schedule}"),
                 &format!("schedules ({gens} generations) · {schedule}"),
@@ -628,7 +661,7 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         || spec.only.is_some()
         || spec.algo.is_some()
         || spec.schedule.is_some()
-        || body_set.is_some();
+        || on_bodies;
     if spec.flat && groups.len() > 1 {
         return Err(Error::Config {
             origin: "--flat".into(),
@@ -646,6 +679,96 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     plan.budget_fraction =
         factor.or_else(|| (spec.budget == Budget::Paper && !custom).then_some(1.0));
     Ok(plan)
+}
+
+/// The body space a body-set configuration learns in.
+fn space_of(cfg: &ExperimentConfig) -> &str {
+    cfg.bodies
+        .as_ref()
+        .map_or(registry::space::PAPER, |b| &b.space)
+}
+
+/// The learning sets of a study that compares them (`--learn NAME=BODIES`): each set's name and
+/// the configuration of its runs — `base` (the flags, the budget's patience) with the set as its
+/// learning set, named. None without `--learn`.
+///
+/// # Errors
+/// [`Error::Config`] when a learning body set (`--bodies`, …) or `--sizes` is also given, a
+/// comparison other than the set-size series is asked for, a name is bad or repeated, two sets
+/// hold the same bodies, or a set cannot be made.
+fn learning_sets(
+    spec: &PlanSpec,
+    overrides: &Overrides,
+    base: &ExperimentConfig,
+    body_set: bool,
+    only: &[Comparison],
+) -> Result<Vec<(String, ExperimentConfig)>, Error> {
+    if spec.learn.is_empty() {
+        return Ok(Vec::new());
+    }
+    let bad = |origin: &str, message: String| Error::Config {
+        origin: origin.into(),
+        message,
+    };
+    if body_set {
+        return Err(bad(
+            "--learn",
+            "and a learning body set (--bodies, --lattice, --sample) both say what the learning              set is: give every set to compare as --learn NAME=BODIES"
+                .into(),
+        ));
+    }
+    if spec.sizes.is_some() {
+        return Err(bad(
+            "--sizes",
+            "and --learn both say what the learning sets are: give one (--sizes for the \
+             paper's grid blocks, --learn for body sets)"
+                .into(),
+        ));
+    }
+    if let Some(c) = only.iter().find(|c| **c != Comparison::Sizes) {
+        return Err(bad(
+            "--only",
+            format!(
+                "names the {} comparison, which a study of learning sets (--learn) does not                  plan (it compares the sets, as the set-size series compares sizes): drop it",
+                c.name()
+            ),
+        ));
+    }
+    let mut out: Vec<(String, ExperimentConfig)> = Vec::new();
+    for (name, space, selection) in &spec.learn {
+        let origin = format!("--learn {name}");
+        config::bodies::check_name(name)?;
+        if out.iter().any(|(n, _)| n == name) {
+            return Err(bad(
+                &origin,
+                "is given twice: give each learning set its own name".into(),
+            ));
+        }
+        let mut o = overrides.clone();
+        o.bodies = Some(config::BodySource {
+            space: space.clone(),
+            selection: selection.clone(),
+        });
+        let mut cfg = o
+            .resolve(spec.config_file.as_deref())
+            .map_err(|e| bad(&origin, e.to_string()))?;
+        cfg.run.patience = base.run.patience;
+        let same = |c: &ExperimentConfig| match (&c.bodies, &cfg.bodies) {
+            (Some(a), Some(b)) => a.space == b.space && a.bodies == b.bodies,
+            _ => false,
+        };
+        if let Some((other, _)) = out.iter().find(|(_, c)| same(c)) {
+            return Err(bad(
+                &origin,
+                format!("holds the same bodies as `{other}`: give each set other bodies"),
+            ));
+        }
+        if let Some(b) = cfg.bodies.as_mut() {
+            b.name = Some(name.clone());
+        }
+        out.push((name.clone(), cfg));
+    }
+    Ok(out)
 }
 
 /// What a plan should warn about: generalist groups whose branching patience is under
@@ -1071,6 +1194,109 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("--flat") && e.contains("one group"), "{e}");
+    }
+
+    fn lattice(axes: &str) -> morph::Selection {
+        morph::Selection::Lattice(axes.parse().unwrap(), None)
+    }
+
+    fn learn_spec(sets: &[(&str, &str)]) -> PlanSpec {
+        PlanSpec {
+            runs: Some(2),
+            generations: Some(7),
+            learn: sets
+                .iter()
+                .map(|(n, axes)| (n.to_string(), "paper".to_string(), lattice(axes)))
+                .collect(),
+            eval_bodies: vec![(
+                "far".into(),
+                "cart-mass".into(),
+                "sample:5:2".parse().unwrap(),
+            )],
+            overrides: Overrides {
+                task: Some(registry::CARTPOLE),
+                ..Overrides::default()
+            },
+            ..PlanSpec::default()
+        }
+    }
+
+    #[test]
+    fn a_study_of_learning_sets_plans_one_named_group_per_set_scored_on_the_same_sets() {
+        let p = plan(&learn_spec(&[
+            ("one", "0.1:0:1,0.5:0:1"),
+            ("nine", "0.1:0.2:3,0.5:0.3:3"),
+        ]))
+        .unwrap();
+        // Only the set-size series, even for CartPole (whose default plan has all three).
+        assert_eq!(p.groups.len(), 2);
+        assert!(p.groups.iter().all(|g| g.comparison == "sizes"));
+        assert_eq!(
+            p.groups.iter().map(|g| g.set_size).collect::<Vec<_>>(),
+            [1, 9]
+        );
+        assert_eq!(
+            p.groups[0].group,
+            "one: 1 body of paper · generalist · incremental"
+        );
+        let dirs: Vec<&str> = p.runs.iter().map(|r| r.dir.as_str()).collect();
+        assert_eq!(
+            dirs,
+            [
+                "learn-one/generalist-incremental/run-0",
+                "learn-one/generalist-incremental/run-1",
+                "learn-nine/generalist-incremental/run-0",
+                "learn-nine/generalist-incremental/run-1",
+            ]
+        );
+        for r in &p.runs {
+            let b = r.config.bodies.as_ref().unwrap();
+            assert_eq!(b.bodies.len(), r.config.set_size);
+            assert_eq!(b.name.as_deref(), Some(&r.dir[6..r.dir.find('/').unwrap()]));
+            assert_eq!(r.config.run.generations, 7);
+            // Every run is scored on its own learning set, the default body and `far`.
+            assert_eq!(r.evaluate, [SetKind::Learning, SetKind::Default]);
+            assert_eq!(r.evaluate_bodies, ["far"]);
+        }
+        assert_eq!(p.runs[0].config.run.seed, p.runs[2].config.run.seed);
+        assert_eq!(p.budget, "custom");
+    }
+
+    #[test]
+    fn a_study_of_learning_sets_refuses_what_would_make_its_groups_ambiguous() {
+        let two = [("one", "0.1:0:1,0.5:0:1"), ("nine", "0.1:0.2:3,0.5:0.3:3")];
+        let err = |spec: PlanSpec| plan(&spec).unwrap_err().to_string();
+        let e = err(learn_spec(&[two[0], ("one", "0.2:0:1,0.5:0:1")]));
+        assert!(
+            e.contains("--learn one") && e.contains("given twice"),
+            "{e}"
+        );
+        let e = err(learn_spec(&[two[0], ("same", "0.1:0:1,0.5:0:1")]));
+        assert!(e.contains("same bodies as `one`"), "{e}");
+        let e = err(learn_spec(&[("bad name", "0.1:0:1,0.5:0:1")]));
+        assert!(e.contains("bad name"), "{e}");
+        let e = err(PlanSpec {
+            sizes: Some(vec![1, 4]),
+            ..learn_spec(&two)
+        });
+        assert!(e.contains("--sizes") && e.contains("--learn"), "{e}");
+        let e = err(PlanSpec {
+            only: Some(vec![Comparison::Sizes, Comparison::Schedules]),
+            ..learn_spec(&two)
+        });
+        assert!(e.contains("schedules comparison"), "{e}");
+        let mut with_body_set = learn_spec(&two);
+        with_body_set.overrides.bodies = Some(config::BodySource {
+            space: "paper".into(),
+            selection: lattice("0.1:0.1:2,0.5:0.1:2"),
+        });
+        let e = err(with_body_set);
+        assert!(e.contains("--learn") && e.contains("both say"), "{e}");
+        let e = err(PlanSpec {
+            evaluate: Some(vec![SetKind::Global]),
+            ..learn_spec(&two)
+        });
+        assert!(e.contains("global set"), "{e}");
     }
 
     #[test]

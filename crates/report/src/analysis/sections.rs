@@ -162,13 +162,13 @@ pub(crate) struct FloorCheck {
 impl FloorCheck {
     /// The floor check of `g` (a size-1 group), when its task has a floor and its runs were
     /// scored on the default body.
-    fn of(g: &Group) -> Option<Self> {
+    fn of(g: &Group, default_fitness: &[f64]) -> Option<Self> {
         if g.set_size != 1 {
             return None;
         }
         let floor = g.task.info().study.medium?.floor;
         // Fitness is −reward.
-        let median = -stats::median(&metrics::set_values(&g.runs, 0))?;
+        let median = -stats::median(default_fitness)?;
         Some(FloorCheck {
             group: g.id.clone(),
             median,
@@ -262,6 +262,7 @@ pub(crate) struct TaskReport {
     pub n_global: usize,
     pub groups: GroupsTable,
     pub series: Vec<SeriesReport>,
+    pub body_series: Vec<BodySeriesReport>,
     pub pairs: Vec<PairReport>,
     pub schedules: Vec<ScheduleReport>,
     /// Whether any of the task's runs was scored on a grid set.
@@ -330,6 +331,42 @@ pub(crate) struct SeriesReport {
     /// The largest group's label and how many of its runs the trends figure shows.
     pub large_id: String,
     pub trend_runs: usize,
+}
+
+/// A learning-set series: groups learned on different body sets, otherwise alike (`study plan
+/// --learn`), by ascending number of learning bodies; compared on the body sets every one of
+/// them was scored on.
+#[derive(Clone, Debug)]
+pub(crate) struct BodySeriesReport {
+    /// Its number in the heading (empty when it is the task's only one).
+    pub nth: String,
+    pub ids: String,
+    pub rows: Vec<BodySeriesRow>,
+    /// The body sets (key, label) that runs of every group of the series were scored on: the
+    /// sets the groups are compared on.
+    pub shared: Vec<(String, String)>,
+    /// Each shared set's pairwise fitness tests between the groups (two or more groups).
+    pub tests: Vec<Vec<PairTest>>,
+    /// The claims from the fewest to the most learning bodies, when their numbers differ.
+    pub claims: Option<Claims>,
+    pub small: String,
+    pub large: String,
+}
+
+/// One group of a learning-set series.
+#[derive(Clone, Debug)]
+pub(crate) struct BodySeriesRow {
+    pub id: String,
+    /// The learning set: its name in the study, its space and where its bodies came from.
+    pub set: String,
+    pub bodies: usize,
+    pub runs: usize,
+    pub clusters: Option<(f64, f64)>,
+    pub generations_median: MedIqr,
+    pub generations_mean: MeanCi,
+    pub evaluations_mean: MeanCi,
+    /// Fitness on each shared set, in [`BodySeriesReport::shared`]'s order.
+    pub fitness: Vec<(MedIqr, MeanCi)>,
 }
 
 #[derive(Clone, Debug)]
@@ -605,6 +642,12 @@ fn task(groups: &[Group], plan: &TaskPlan, opts: &ReportOptions, labels: &Labels
             .enumerate()
             .map(|(k, s)| schedules(groups, plan, k, s, labels))
             .collect(),
+        body_series: plan
+            .body_series
+            .iter()
+            .enumerate()
+            .map(|(k, s)| body_series(groups, plan, k, s, labels))
+            .collect(),
         has_grid,
         body_sets: bodysets::reports(groups, &plan.groups, plan.task, labels, opts),
         unscored: bodysets::unscored(groups, &plan.groups),
@@ -843,7 +886,7 @@ fn series(
         Claims {
             rows,
             ends: gs.iter().map(|g| (g.id.clone(), g.ends())).collect(),
-            floor: FloorCheck::of(small),
+            floor: FloorCheck::of(small, &metrics::set_values(&small.runs, 0)),
         }
     });
     SeriesReport {
@@ -864,6 +907,121 @@ fn series(
         large: large.set_size,
         large_id: large.id.clone(),
         trend_runs: opts.trend_runs.min(large.runs.len()),
+    }
+}
+
+fn body_series(
+    groups: &[Group],
+    plan: &TaskPlan,
+    k: usize,
+    series: &Series,
+    labels: &Labels,
+) -> BodySeriesReport {
+    let gs: Vec<&Group> = series.groups.iter().map(|&i| &groups[i]).collect();
+    // The sets every group has runs scored on, in the report's order of body sets.
+    let shared: Vec<(String, String)> = bodies::common_keys(&gs, labels)
+        .into_iter()
+        .map(|key| {
+            let label = labels.of(plan.task, &key);
+            (key, label)
+        })
+        .collect();
+    let rows = gs
+        .iter()
+        .map(|g| BodySeriesRow {
+            id: g.id.clone(),
+            set: groups::describe_bodies(groups::get(&g.config, "bodies")),
+            bodies: g.set_size,
+            runs: g.runs.len(),
+            clusters: mean_std(&clusters(&g.runs)),
+            generations_median: med_iqr(&generations(&g.runs)),
+            generations_mean: mean_ci(&generations(&g.runs)),
+            evaluations_mean: mean_ci(&evaluations(&g.runs)),
+            fitness: shared
+                .iter()
+                .map(|(key, _)| {
+                    let v = bodies::set_values(&g.runs, key);
+                    (med_iqr(&v), mean_ci(&v))
+                })
+                .collect(),
+        })
+        .collect();
+    let tests = if gs.len() >= 2 {
+        shared
+            .iter()
+            .map(|(key, _)| {
+                let samples: Vec<(String, Vec<f64>)> = gs
+                    .iter()
+                    .map(|g| (g.id.clone(), bodies::set_values(&g.runs, key)))
+                    .collect();
+                pairwise(&samples)
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (small, large) = (gs[0], gs[gs.len() - 1]);
+    let claims = (small.set_size != large.set_size).then(|| {
+        use verdict::{Expect, Measure};
+        let names = [small.id.as_str(), large.id.as_str()];
+        let mut rows = Vec::new();
+        let mut add = |text: &str, e, m, f: &dyn Fn(&Group) -> Vec<f64>| {
+            let (xa, xb) = (f(small), f(large));
+            rows.push(claim(text, e, m, (small, &xa), (large, &xb), names));
+        };
+        add(
+            "more bodies → more generations",
+            Expect::Larger,
+            Measure::Generations,
+            &|g| generations(&g.runs),
+        );
+        add(
+            "more bodies → more clusters",
+            Expect::Larger,
+            Measure::Clusters,
+            &|g| clusters(&g.runs),
+        );
+        let mut default_fitness = Vec::new();
+        for (key, label) in &shared {
+            let fit = |g: &Group| bodies::set_values(&g.runs, key);
+            if bodies::is_default(key) {
+                default_fitness = fit(small);
+                add(
+                    "fewer bodies → better default-body fitness (specialists)",
+                    Expect::Larger,
+                    Measure::Fitness,
+                    &fit,
+                );
+                continue;
+            }
+            add(
+                &format!("more bodies → better fitness on `{label}`"),
+                Expect::Smaller,
+                Measure::Fitness,
+                &fit,
+            );
+            add(
+                &format!("more bodies → more of `{label}` handled well"),
+                Expect::Larger,
+                Measure::Handled,
+                &|g| bodies::handled_values(&g.runs, key),
+            );
+        }
+        Claims {
+            rows,
+            ends: gs.iter().map(|g| (g.id.clone(), g.ends())).collect(),
+            floor: FloorCheck::of(small, &default_fitness),
+        }
+    });
+    BodySeriesReport {
+        nth: groups::nth(k, plan.body_series.len()),
+        ids: ids(groups, &series.groups),
+        rows,
+        shared,
+        tests,
+        claims,
+        small: small.id.clone(),
+        large: large.id.clone(),
     }
 }
 

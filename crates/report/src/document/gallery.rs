@@ -9,14 +9,16 @@ use crate::figures::gallery::GalleryItem;
 pub(crate) fn section(items: &[GalleryItem], prefix: &str, steps: usize) -> String {
     let mut md = String::from("## Gallery\n\n");
     if items.is_empty() {
-        md.push_str("No finished run of a set-size series to show.\n");
+        md.push_str("No finished run of a set-size or learning-set series to show.\n");
         return md;
     }
     let _ = writeln!(
         md,
-        "For the largest learning set of each task: each cluster's controller on up to three \
-         of the bodies it was trained on and on one it never saw (the global grid's far corner), \
-         the first {steps} steps from the reference start.\n"
+        "For the largest learning set of each task (on the paper's grid when a run learned on \
+         it, else on a body set): each cluster's controller on up to three of the bodies it was \
+         trained on and on one it never saw (the global grid's far corner; for a body-set run \
+         that corner placed in the run's body space), the first {steps} steps from the \
+         reference start.\n"
     );
     for it in items {
         let bodies: Vec<String> = it
@@ -30,11 +32,14 @@ pub(crate) fn section(items: &[GalleryItem], prefix: &str, steps: usize) -> Stri
                 )
             })
             .collect();
+        let set = match &it.learning {
+            Some(l) => format!("learned on {l}"),
+            None => format!("|M| = {}", it.set_size),
+        };
         let _ = writeln!(
             md,
-            "- {} |M| = {}, cluster {} (`{}`): {}\n\n  ![{} cluster {}]({prefix}/{})\n",
+            "- {} {set}, cluster {} (`{}`): {}\n\n  ![{} cluster {}]({prefix}/{})\n",
             it.task,
-            it.set_size,
             it.cluster,
             it.run.display(),
             bodies.join("; "),

@@ -10,8 +10,8 @@ use std::fmt::Write as _;
 use crate::analysis::bodysets::{self, BodySetReport};
 use crate::analysis::samples::{MeanCi, MedIqr, PairTest};
 use crate::analysis::sections::{
-    Analysis, Claims, PairReport, ScheduleReport, SeriesReport, TaskReport, Unstable, Verdict,
-    SET_NAMES,
+    Analysis, BodySeriesReport, Claims, PairReport, ScheduleReport, SeriesReport, TaskReport,
+    Unstable, Verdict, SET_NAMES,
 };
 use crate::document::files::{FigureFiles, TaskFiles, Written};
 use crate::options::ReportOptions;
@@ -382,7 +382,21 @@ fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &Repor
         schedule_section(md, s, f);
         claims_section(md, &format!("training schedules{}", s.nth), &s.claims);
     }
-    if t.series.is_empty() && t.pairs.is_empty() && t.schedules.is_empty() {
+    for s in &t.body_series {
+        body_series_section(md, s);
+        if let Some(c) = &s.claims {
+            claims_section(
+                md,
+                &format!("learning-set series{}, {} → {}", s.nth, s.small, s.large),
+                c,
+            );
+        }
+    }
+    if t.series.is_empty()
+        && t.body_series.is_empty()
+        && t.pairs.is_empty()
+        && t.schedules.is_empty()
+    {
         let _ = writeln!(
             md,
             "None of this task's groups forms one of the paper's comparisons (see the groups \
@@ -390,6 +404,79 @@ fn task_section(md: &mut String, t: &TaskReport, files: &TaskFiles, opts: &Repor
         );
     }
     body_sets_section(md, t, files, opts);
+}
+
+/// A learning-set series: its groups, their runs' ends, their fitness on the sets they share,
+/// and the tests between them.
+fn body_series_section(md: &mut String, s: &BodySeriesReport) {
+    let _ = writeln!(
+        md,
+        "### Learning-set series{}: {} (generalist, incremental schedule, threshold stop)\n",
+        s.nth, s.ids
+    );
+    let _ = writeln!(
+        md,
+        "The groups differ only in their learning body set (`bodies`, and `set_size` its \
+         number of bodies): the body-set analogue of the set-size series. They are compared on \
+         the body sets every group's runs were scored on{}; fitness is a run's mean over a \
+         set's bodies of −reward (lower is better).\n",
+        if s.shared.is_empty() {
+            " — there are none, so only their generations and clusters are compared".to_string()
+        } else {
+            format!(
+                " ({})",
+                s.shared
+                    .iter()
+                    .map(|(_, l)| format!("`{l}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
+    );
+    let _ = write!(
+        md,
+        "| bodies | group | learning set | runs | clusters (mean ± std) | generations median \
+         [IQR] | generations mean [95 % CI] | evaluations mean [95 % CI] |"
+    );
+    for (_, l) in &s.shared {
+        let _ = write!(md, " `{l}` fitness median [IQR] |");
+    }
+    let _ = write!(md, "\n|---:|---|---|---:|---:|---:|---:|---:|");
+    for _ in &s.shared {
+        md.push_str("---:|");
+    }
+    md.push('\n');
+    let cell = |s: &str| s.replace('|', "\\|");
+    for r in &s.rows {
+        let _ = write!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.bodies,
+            r.id,
+            cell(&r.set),
+            r.runs,
+            mean_std(r.clusters),
+            med_iqr(&r.generations_median),
+            mean_ci(&r.generations_mean),
+            mean_ci(&r.evaluations_mean),
+        );
+        for f in &r.fitness {
+            let _ = write!(md, " {} |", med_iqr(&f.0));
+        }
+        md.push('\n');
+    }
+    md.push('\n');
+    for ((_, l), tests) in s.shared.iter().zip(&s.tests) {
+        let _ = writeln!(md, "Fitness on `{l}` between the groups:\n");
+        pair_table(md, "group", tests);
+    }
+    if s.claims.is_none() {
+        let _ = writeln!(
+            md,
+            "Every group learned on as many bodies: no claim of the form \"more bodies → …\" \
+             to decide.\n"
+        );
+    }
 }
 
 /// The paper's claims of one comparison with their computed verdicts, and how the runs of

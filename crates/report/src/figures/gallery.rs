@@ -68,6 +68,8 @@ pub struct GalleryItem {
     pub cluster: usize,
     /// The learning-set size of the run.
     pub set_size: usize,
+    /// A body-set run's learning set in a few words (`None` on the paper's grid).
+    pub learning: Option<String>,
     /// The file, relative to the gallery's output directory.
     pub file: PathBuf,
     /// The bodies, with whether the cluster owns them (was trained on them).
@@ -127,6 +129,7 @@ pub(crate) fn draw(
             run: shot.run.clone(),
             cluster: shot.cluster,
             set_size: shot.set_size,
+            learning: shot.learning.clone(),
             file,
             bodies: shot.bodies.clone(),
             rewards,

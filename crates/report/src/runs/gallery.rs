@@ -1,11 +1,14 @@
 //! Layer 1 (runs): which runs, controllers and bodies the gallery shows, chosen from the run directories alone.
 //!
 //! Which run: among the finished generalist runs that stop at the threshold with no episode
-//! budget (the paper's set-size series), those of the largest set size; of those the lowest
-//! seed; one per task, in task order. Which bodies: up to
+//! budget (the paper's set-size series, or a learning-set series of runs learned on body
+//! sets), those on the paper's grid before those on body sets, then those of the largest set
+//! size; of those the lowest seed; one per task, in task order. Which bodies: up to
 //! [`GalleryOptions::own_bodies`] of each cluster's own learning cells (its first, middle and
-//! last in grid order, for three) and the global grid's far corner (17, 17), which no learning
-//! set reaches.
+//! last in grid order, for three; a body-set run's cells are its learning bodies, in any body
+//! space, per-limb ones included) and the global grid's far corner (17, 17), which no learning
+//! set reaches (for a body-set run placed in its space: the corner's two values on every
+//! segment they size, the other parameters at their defaults).
 
 use std::cmp::Reverse;
 use std::path::{Path, PathBuf};
@@ -31,6 +34,8 @@ pub(crate) struct Shot {
     pub options: TaskOptions,
     /// The run's learning-set size.
     pub set_size: usize,
+    /// A body-set run's learning set in a few words (`None` on the paper's grid).
+    pub learning: Option<String>,
     /// The cluster whose controller it shows.
     pub cluster: usize,
     /// That controller, as the run wrote it.
@@ -51,10 +56,8 @@ fn chosen_runs(input: &Path) -> Result<Vec<(PathBuf, Manifest<ExperimentConfig>)
             continue;
         };
         let r = &m.config.run;
-        // A set-size series run: on the paper's grid (a run learned on a body set has no grid
-        // cells to draw its bodies from), the generalist, the threshold stop, no episode cap.
+        // A series run: the generalist, the threshold stop, no episode cap.
         let series = m.status == Status::Done
-            && m.config.bodies.is_none()
             && r.algo == evo::Algo::Generalist
             && r.stop_at_threshold
             && r.max_evaluations.is_none();
@@ -63,7 +66,10 @@ fn chosen_runs(input: &Path) -> Result<Vec<(PathBuf, Manifest<ExperimentConfig>)
         }
         match best.iter_mut().find(|(_, b)| b.task == m.task) {
             Some(slot) => {
-                if (m.set_size, Reverse(m.seed)) > (slot.1.set_size, Reverse(slot.1.seed)) {
+                let rank = |m: &Manifest<ExperimentConfig>| {
+                    (m.config.bodies.is_none(), m.set_size, Reverse(m.seed))
+                };
+                if rank(&m) > rank(&slot.1) {
                     *slot = (d, m);
                 }
             }
@@ -97,15 +103,31 @@ pub(crate) fn shots(input: &Path, opts: &GalleryOptions) -> Result<Vec<Shot>, Er
     for (run, m) in chosen_runs(input)? {
         let ensemble = config::run_files::read_ensemble(&run, &m.config)?;
         let grid = m.config.grid_spec();
-        let unseen = grid
+        let corner = grid
             .point(morph::GLOBAL_SIDE - 1, morph::GLOBAL_SIDE - 1)
             .morph;
+        let learning = m.config.learning_bodies()?;
+        // A cell's body: the grid's, or a body-set run's body of that row.
+        let body = |(i, j): (usize, usize)| match &learning {
+            Some(set) => set.bodies[i],
+            None => grid.point(i, j).morph,
+        };
+        let unseen = match &learning {
+            Some(set) => {
+                let info = m.task.info();
+                let space = set.space_info();
+                let values = space.embed(&info.spaces[0], [corner.values()[0], corner.values()[1]]);
+                Morphology::checked(m.task, set.space, &values[..space.params.len()])
+                    .map_err(config::Error::from)?
+            }
+            None => corner,
+        };
         let shown = run.strip_prefix(input).unwrap_or(&run).to_path_buf();
         for (entry, ctrl) in ensemble.clusters.clusters.iter().zip(ensemble.controllers) {
             let cells = &entry.cells;
             let mut bodies: Vec<(Morphology, bool)> = picks(cells.len(), opts.own_bodies)
                 .into_iter()
-                .map(|k| (grid.point(cells[k].0, cells[k].1).morph, true))
+                .map(|k| (body(cells[k]), true))
                 .collect();
             bodies.push((unseen, false));
             out.push(Shot {
@@ -113,6 +135,10 @@ pub(crate) fn shots(input: &Path, opts: &GalleryOptions) -> Result<Vec<Shot>, Er
                 run: shown.clone(),
                 options: m.config.options.clone(),
                 set_size: m.set_size,
+                learning: learning.as_ref().map(|_| {
+                    let v = serde_json::to_value(&m.config.bodies).unwrap_or_default();
+                    crate::runs::groups::describe_bodies(Some(&v))
+                }),
                 cluster: entry.cluster,
                 controller: ctrl,
                 bodies,

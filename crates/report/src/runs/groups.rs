@@ -13,6 +13,9 @@
 //! (`load_runs`). Among a task's groups:
 //! - a **set-size series** is the generalist groups with the incremental schedule and the
 //!   threshold stop that differ only in `set_size` (Table 1, panels (a)–(f));
+//! - a **learning-set series** is the same for groups learned on body sets that differ only in
+//!   `bodies` and `set_size` (a study of `--learn` sets), compared from the fewest to the most
+//!   learning bodies on the body sets every group was scored on;
 //! - an **equal-evaluation pair** is a generalist and a baseline group with the same
 //!   `run.max_evaluations`, the same threshold-stop setting (without it both spend the budget;
 //!   with it each runs to its own stop within it, the paper's Algorithm 1 loop) and the same
@@ -65,7 +68,14 @@ impl Group {
     /// `size 16 · generalist · incremental` (the baseline has no schedule).
     pub fn label(&self) -> String {
         let size = if self.on_bodies() {
-            format!("{} bodies", self.set_size)
+            let n = match self.set_size {
+                1 => "1 body".to_string(),
+                n => format!("{n} bodies"),
+            };
+            match self.set_name() {
+                Some(name) => format!("{name}: {n}"),
+                None => n,
+            }
         } else {
             format!("size {}", self.set_size)
         };
@@ -84,6 +94,12 @@ impl Group {
     /// learning body set as `8 bodies of cart-mass (lattice …)`, the grid's as `grid`).
     pub fn value(&self, path: &str) -> String {
         show_at(&self.config, path)
+    }
+
+    /// The name of its learning body set in a study that compares learning sets
+    /// (`bodies.name`), if it has one.
+    pub fn set_name(&self) -> Option<&str> {
+        get(&self.config, "bodies.name").and_then(Value::as_str)
     }
 
     /// Whether the group learned on a body set instead of the paper's grid.
@@ -205,7 +221,16 @@ pub(crate) fn describe_bodies(b: Option<&Value>) -> String {
         .get("source")
         .and_then(|s| serde_json::from_value::<morph::bodies::Source>(s.clone()).ok())
         .map_or_else(String::new, |s| format!(" ({s})"));
-    format!("{n} bodies of {space}{source}")
+    let name = b
+        .get("name")
+        .and_then(Value::as_str)
+        .map_or_else(String::new, |n| format!("`{n}`: "));
+    let count = if n == 1 {
+        "1 body".to_string()
+    } else {
+        format!("{n} bodies")
+    };
+    format!("{name}{count} of {space}{source}")
 }
 
 /// `v` without the leaves at `paths`.
@@ -333,7 +358,10 @@ pub(crate) fn label_of(g: &Group) -> String {
     };
     // A learning body set of n bodies is `nbodies` where a grid block has its size.
     let size = if g.on_bodies() {
-        format!("{}bodies", g.set_size)
+        match g.set_name() {
+            Some(name) => format!("{name}-{}bodies", g.set_size),
+            None => format!("{}bodies", g.set_size),
+        }
     } else {
         g.set_size.to_string()
     };
@@ -395,6 +423,9 @@ pub(crate) struct TaskPlan {
     /// Configuration keys that differ between the task's groups.
     pub varying: Vec<String>,
     pub series: Vec<Series>,
+    /// Learning-set series: generalist groups learned on body sets that differ only in their
+    /// learning set (`study plan --learn`), by ascending number of bodies.
+    pub body_series: Vec<Series>,
     pub pairs: Vec<Pair>,
     pub schedules: Vec<Schedules>,
     /// Groups in no comparison, with the reason.
@@ -408,6 +439,14 @@ impl TaskPlan {
         for (k, s) in self.series.iter().enumerate() {
             if s.groups.contains(&g) {
                 out.push(format!("set-size series{}", nth(k, self.series.len())));
+            }
+        }
+        for (k, s) in self.body_series.iter().enumerate() {
+            if s.groups.contains(&g) {
+                out.push(format!(
+                    "learning-set series{}",
+                    nth(k, self.body_series.len())
+                ));
             }
         }
         for (k, p) in self.pairs.iter().enumerate() {
@@ -458,24 +497,41 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
     varying.sort();
     varying.dedup();
 
-    // Set-size series: keyed by the configuration without the set size.
+    // Set-size series: keyed by the configuration without the set size; learning-set series
+    // (groups learned on body sets) by the configuration without the set size and the bodies.
     let mut series_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    let mut body_series_by: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for &k in &mine {
         let g = &groups[k];
-        // The series is over the paper's grid: a group learned on a body set has no set size
-        // but its set's.
         if g.algo == Algo::Generalist
             && g.schedule == ScheduleKind::Incremental
             && g.stop_at_threshold
             && g.max_evaluations.is_none()
-            && !g.on_bodies()
         {
-            series_by
-                .entry(canonical(&without(&g.config, &["set_size"])))
-                .or_default()
-                .push(k);
+            if g.on_bodies() {
+                body_series_by
+                    .entry(canonical(&without(&g.config, &["set_size", "bodies"])))
+                    .or_default()
+                    .push(k);
+            } else {
+                series_by
+                    .entry(canonical(&without(&g.config, &["set_size"])))
+                    .or_default()
+                    .push(k);
+            }
         }
     }
+    let mut body_series: Vec<Series> = body_series_by
+        .into_values()
+        .filter(|v| v.len() >= 2)
+        .map(|mut v| {
+            v.sort_by(|&a, &b| {
+                (groups[a].set_size, &groups[a].id).cmp(&(groups[b].set_size, &groups[b].id))
+            });
+            Series { groups: v }
+        })
+        .collect();
+    body_series.sort_by(|a, b| a.groups.cmp(&b.groups));
     let mut series: Vec<Series> = series_by
         .into_values()
         .map(|mut v| {
@@ -572,6 +628,7 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
         groups: mine.clone(),
         varying,
         series,
+        body_series,
         pairs,
         schedules,
         unused: Vec::new(),
@@ -586,11 +643,16 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
 
 fn why_unused(g: &Group) -> String {
     match (g.algo, g.stop_at_threshold, g.max_evaluations) {
-        (Algo::Generalist, true, _) if g.on_bodies() => format!(
-            "learned on a body set ({}): the set-size series is over the paper's grid; its \
-             body sets are reported below",
-            g.value("bodies")
-        ),
+        (Algo::Generalist, true, None)
+            if g.on_bodies() && g.schedule == ScheduleKind::Incremental =>
+        {
+            format!(
+                "learned on a body set ({}) that no other group of the same configuration \
+                 learned instead (`study plan --learn` plans such groups): nothing to compare \
+                 its learning set with; its body sets are reported below",
+                g.value("bodies")
+            )
+        }
         (Algo::Baseline, _, None) => "a baseline without an evaluation budget \
              (run.max_evaluations): nothing to compare it with under one episode budget"
             .into(),

@@ -43,6 +43,11 @@ pub(crate) fn common_keys(groups: &[&Group], labels: &Labels) -> Vec<String> {
     keys
 }
 
+/// Whether `key` is a body-set run's `default` set (the task's default body).
+pub(crate) fn is_default(key: &str) -> bool {
+    key.starts_with("default#")
+}
+
 /// The report's order of body sets: the learning sets first, then the default body, then the
 /// others by label.
 pub(crate) fn label_order(label: &str) -> (usize, String) {
@@ -66,37 +71,42 @@ fn keys_of(g: &Group) -> Vec<String> {
     keys
 }
 
-/// The label of every body set in the report: `bodies-NAME`, or `bodies-NAME-hHASH` when a
-/// task's runs were scored on two different sets of one name.
+/// The label of every body set in the report: `bodies-NAME` (a learning set named in a study
+/// that compares learning sets `bodies-learning-SETNAME`), or that with `-hHASH` when a task's
+/// runs were scored on two different sets of one label.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Labels(BTreeMap<(Task, String), String>);
 
 impl Labels {
     pub fn of_groups(groups: &[Group]) -> Self {
-        let mut keys: BTreeMap<(Task, String), ()> = BTreeMap::new();
+        // Each key's name: the file's, or for a named learning set `learning-SETNAME`.
+        let mut keys: BTreeMap<(Task, String), String> = BTreeMap::new();
         for g in groups {
             for k in keys_of(g) {
-                keys.insert((g.task, k), ());
+                let file = k.rsplit_once('#').map_or(k.as_str(), |(n, _)| n);
+                let name = match g.set_name() {
+                    Some(set) if file == "learning" => format!("learning-{set}"),
+                    _ => file.to_string(),
+                };
+                keys.entry((g.task, k)).or_insert(name);
             }
         }
-        let mut names: BTreeMap<(Task, String), usize> = BTreeMap::new();
-        for (task, key) in keys.keys() {
-            let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
-            *names.entry((*task, name.to_string())).or_default() += 1;
+        let mut names: BTreeMap<(Task, &str), usize> = BTreeMap::new();
+        for ((task, _), name) in &keys {
+            *names.entry((*task, name.as_str())).or_default() += 1;
         }
-        Labels(
-            keys.into_keys()
-                .map(|(task, key)| {
-                    let name = key.rsplit_once('#').map_or(key.as_str(), |(n, _)| n);
-                    let label = if names[&(task, name.to_string())] > 1 {
-                        format!("bodies-{name}-h{}", hash_of(&key).get(..7).unwrap_or(""))
-                    } else {
-                        format!("bodies-{name}")
-                    };
-                    ((task, key), label)
-                })
-                .collect(),
-        )
+        let labels = keys
+            .iter()
+            .map(|((task, key), name)| {
+                let label = if names[&(*task, name.as_str())] > 1 {
+                    format!("bodies-{name}-h{}", hash_of(key).get(..7).unwrap_or(""))
+                } else {
+                    format!("bodies-{name}")
+                };
+                ((*task, key.clone()), label)
+            })
+            .collect();
+        Labels(labels)
     }
 
     /// The label of `key` among `task`'s sets.
