@@ -484,8 +484,31 @@ fn set_aside(run: &Path) -> Result<PathBuf, Error> {
     }
 }
 
+/// The most episode steps a run of `cfg` can take: its episode budget, or its generations of
+/// λ population episodes and |M| scoring episodes, each at most the task's step limit.
+pub fn step_bound(cfg: &ExperimentConfig) -> u64 {
+    let lambda =
+        cfg.run
+            .popsize
+            .unwrap_or_else(|| evo::xnes::default_popsize(cfg.mlp().n_params())) as u64;
+    let per_generation = lambda + cfg.set_size as u64;
+    let episodes = (cfg.run.generations as u64).saturating_mul(per_generation);
+    let episodes = cfg
+        .run
+        .max_evaluations
+        .map_or(episodes, |e| episodes.min(e));
+    episodes.saturating_mul(cfg.n_step as u64)
+}
+
+/// `indices` with the runs that may take longest ([`step_bound`]) first, ties in plan order:
+/// the runs left at the end of a study are its short ones, so its cores stay busy to the end.
+fn longest_first(plan: &StudyPlan<ExperimentConfig>, mut indices: Vec<usize>) -> Vec<usize> {
+    indices.sort_by_key(|&k| std::cmp::Reverse(step_bound(&plan.runs[k].config)));
+    indices
+}
+
 /// Run the selected runs of the study in `dir`. A selection of several runs goes `parallel`
-/// runs at a time, all handing their episodes to one shared pool of `threads` workers (so
+/// runs at a time, the longest first ([`step_bound`]), all handing their episodes to one shared pool of `threads` workers (so
 /// every core stays busy through the short, uneven episodes that leave a single run's pool
 /// idle at its synchronisation points, and the last run left gets every core); results do
 /// not depend on it.
@@ -519,6 +542,7 @@ pub fn run_study(
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let workers = opts.parallel.unwrap_or(threads).max(1).min(indices.len());
+    let indices = longest_first(&plan, indices);
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     let shared = StudyRunOptions {
@@ -551,6 +575,33 @@ pub fn run_study(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_runs_that_may_take_longest_start_first_ties_in_plan_order() {
+        let plan = crate::study::plan(&crate::study::PlanSpec {
+            runs: Some(2),
+            sizes: Some(vec![1, 16, 4]),
+            only: Some(vec![crate::study::Comparison::Sizes]),
+            overrides: crate::config::Overrides {
+                task: Some(registry::CARTPOLE),
+                ..Default::default()
+            },
+            ..Default::default()
+        })
+        .unwrap();
+        let sizes = |v: Vec<usize>| -> Vec<usize> {
+            v.iter().map(|&k| plan.runs[k].config.set_size).collect()
+        };
+        let order = longest_first(&plan, (0..plan.runs.len()).collect());
+        assert_eq!(sizes(order.clone()), [16, 16, 4, 4, 1, 1]);
+        assert_eq!(order, [2, 3, 4, 5, 0, 1]);
+        let cfg = &plan.runs[2].config;
+        let lambda = evo::xnes::default_popsize(cfg.mlp().n_params()) as u64;
+        assert_eq!(
+            step_bound(cfg),
+            cfg.run.generations as u64 * (lambda + 16) * cfg.n_step as u64
+        );
+    }
 
     #[test]
     fn a_shard_parses_and_a_tally_counts_every_outcome() {
