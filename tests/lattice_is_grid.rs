@@ -101,8 +101,9 @@ fn compare(task: registry::Task, k: usize, flags: &[&str], tmp: &Path) {
     std::fs::remove_dir_all(lat).unwrap();
 }
 
-/// Every schedule, each reading of each switch.
-const SCHEDULES: [&[&str]; 7] = [
+/// Every schedule, each reading of each switch (walk1 has one: its moves of one step are the
+/// same under both readings of `--walk-neighbourhood`, which is refused there).
+const SCHEDULES: [&[&str]; 6] = [
     &[
         "--schedule",
         "incremental",
@@ -116,8 +117,7 @@ const SCHEDULES: [&[&str]; 7] = [
         "param1-fastest",
     ],
     &["--schedule", "random"],
-    &["--schedule", "walk1", "--walk-neighbourhood", "compass"],
-    &["--schedule", "walk1", "--walk-neighbourhood", "up-to"],
+    &["--schedule", "walk1"],
     &["--schedule", "walk5", "--walk-neighbourhood", "compass"],
     &["--schedule", "walk5", "--walk-neighbourhood", "up-to"],
 ];

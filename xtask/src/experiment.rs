@@ -76,7 +76,9 @@ impl ExperimentArgs {
         }
         config::Overrides {
             set_size: Some(self.set_size),
-            schedule: Some(self.schedule),
+            // The baseline has no schedule: its runs say none (the group's directory names
+            // the default's), so no flag means nothing.
+            schedule: (self.algo == Algo::Generalist).then_some(self.schedule),
             algo: Some(self.algo),
             generations: self.generations,
             seed: Some(self.seed),

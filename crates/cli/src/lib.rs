@@ -128,6 +128,39 @@ fn secs(s: f64, flag: &str) -> Result<Duration> {
     Ok(Duration::from_secs_f64(s))
 }
 
+/// The configuration `generalist evolve ARGS` (`args` from the program name on, without
+/// `--resume`) would start, resolved and checked as `evolve` resolves it, without writing or
+/// evolving anything: a flag that is refused, or means nothing for the run, is refused here
+/// with the same message.
+///
+/// # Errors
+/// A command line that is not an `evolve` one or does not parse; whatever the configuration's
+/// rules refuse.
+pub fn evolve_config<I, T>(args: I) -> Result<config::ExperimentConfig>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = args::Cli::try_parse_from(args).map_err(|e| usage("", &e))?;
+    let Command::Evolve(a) = cli.command else {
+        bail!("not an `evolve` command line");
+    };
+    if a.resume {
+        bail!("--resume continues a stored configuration: there is none to resolve");
+    }
+    Ok(evolve_overrides(&a)?.resolve(a.config_file.as_deref())?)
+}
+
+/// The overrides of `generalist evolve`'s flags, its body set included.
+fn evolve_overrides(a: &args::EvolveArgs) -> Result<config::Overrides> {
+    let mut overrides = a.config.overrides();
+    config::bodies::check_space(a.space.as_deref(), a.body_set.selection()?.as_ref())?;
+    overrides.bodies = a
+        .body_set
+        .source(a.space.as_deref().unwrap_or(registry::PAPER))?;
+    Ok(overrides)
+}
+
 fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
     secs(a.run.log_every, "--log-every")?;
     let opts = EvolveOptions {
@@ -137,11 +170,7 @@ fn evolve(a: args::EvolveArgs, interrupt: Interrupt) -> Result<Exit> {
         pool: None,
     };
     let pool = experiment::pool(a.run.threads)?;
-    let mut overrides = a.config.overrides();
-    config::bodies::check_space(a.space.as_deref(), a.body_set.selection()?.as_ref())?;
-    overrides.bodies = a
-        .body_set
-        .source(a.space.as_deref().unwrap_or(registry::PAPER))?;
+    let overrides = evolve_overrides(&a)?;
     let display = Display::new(a.out.display().to_string(), a.run.quiet, a.run.log_every);
     let mut show = |e: evolve::Event<'_>| display.evolve(&e);
     let outcome = pool.install(|| {

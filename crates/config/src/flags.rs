@@ -25,7 +25,7 @@ pub struct ConfigFlags {
     /// Learning-set size, a square: 1, 16, 25, 49, 64, ... [default: 16]
     #[arg(long)]
     pub set_size: Option<usize>,
-    /// Training schedule [default: incremental]
+    /// Training schedule of the generalist (the baseline has none) [default: incremental]
     #[arg(long)]
     pub schedule: Option<ScheduleKind>,
     /// Algorithm [default: generalist]
@@ -53,13 +53,15 @@ pub struct ConfigFlags {
     /// Episode start: reference (seed-0 state every episode) or seeded [default: reference]
     #[arg(long)]
     pub reset: Option<ResetPolicy>,
-    /// Reward at which a cluster stops [default: the task's threshold in the paper]
+    /// Reward at which a cluster stops, and below which the generalist may branch (refused
+    /// where neither reads it) [default: the task's threshold in the paper]
     #[arg(long, allow_hyphen_values = true)]
     pub threshold: Option<f64>,
     /// Run the whole budget: do not stop a cluster at the threshold.
     #[arg(long)]
     pub no_threshold_stop: bool,
-    /// Branching patience in generations [default: ⌈6 % of the budget left when a cluster
+    /// Branching patience in generations (the generalist's; the baseline never branches)
+    /// [default: ⌈6 % of the budget left when a cluster
     /// starts⌉]
     #[arg(long)]
     pub patience: Option<usize>,
@@ -68,10 +70,12 @@ pub struct ConfigFlags {
     /// stop]
     #[arg(long)]
     pub single_stagnation: Option<evo::SingleStagnation>,
-    /// Outlier rule: strict (reference code) or nonstrict (paper) [default: strict]
+    /// Outlier rule of the generalist's branching: strict (reference code) or nonstrict
+    /// (paper) [default: strict]
     #[arg(long)]
     pub split: Option<SplitRule>,
-    /// Recompute the generalist's mean and std after a split (the reference does not).
+    /// Recompute the generalist's mean and std after a split (the reference does not; the
+    /// baseline never splits).
     #[arg(long)]
     pub refresh_after_split: bool,
     /// When a candidate replaces the kept generalist (and the baseline's kept best): better
@@ -79,7 +83,7 @@ pub struct ConfigFlags {
     /// the authors' older code) [default: better]
     #[arg(long)]
     pub replace: Option<evo::ReplaceRule>,
-    /// When a stagnating cluster may branch: below-threshold (only while the kept
+    /// When a stagnating cluster of the generalist may branch: below-threshold (only while the kept
     /// generalist's mean is below the threshold) or always (the reference code's stagnation
     /// test) [default: below-threshold]
     #[arg(long)]
@@ -92,17 +96,17 @@ pub struct ConfigFlags {
     #[arg(long)]
     pub stdev_init: Option<f64>,
     /// Incremental schedule's order: param2-fastest (reference code; the paper read with
-    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading)
-    /// [default: param2-fastest]
+    /// Fig. 1's axes, x = the Biped's leg length) or param1-fastest (the other reading);
+    /// refused under another schedule [default: param2-fastest]
     #[arg(long)]
     pub incremental_order: Option<IncrementalOrder>,
-    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate)
-    /// [default: compass]
+    /// Random walks' moves: compass (exactly s cells) or up-to (up to s in each coordinate);
+    /// walk5's only (for walk1 both are the same moves) [default: compass]
     #[arg(long)]
     pub walk_neighbourhood: Option<WalkNeighbourhood>,
     /// The walks' graph of a --bodies file or a --sample: each body joined to its K nearest
-    /// (span-normalised units), both ways; refused on the grid and on a lattice, which walk on
-    /// their axes [default: 2 per parameter of the space]
+    /// (span-normalised units), both ways, for walk1 and walk5; refused on the grid and on a
+    /// lattice, which walk on their axes [default: 2 per parameter of the space]
     #[arg(long, value_name = "K")]
     pub graph_neighbours: Option<usize>,
     /// The ensemble's `nearest` score, recorded for the run's scoring: the learning body

@@ -13,6 +13,7 @@ pub mod bodies;
 mod error;
 #[cfg(feature = "clap")]
 pub mod flags;
+pub mod meaning;
 pub mod nearest;
 pub mod options;
 pub mod resolved;

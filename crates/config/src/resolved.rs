@@ -566,6 +566,9 @@ fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
     }
 }
 
+/// Where the flags of one run come from, as their errors say.
+const ORIGIN: &str = "the command line";
+
 /// Command-line flags laid over a configuration: every field `None` leaves it as it is.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overrides {
@@ -631,7 +634,15 @@ impl Overrides {
     /// # Errors
     /// [`Error::Config`] for a missing task, a bad file or an invalid result.
     pub fn resolve(&self, file: Option<&Path>) -> Result<ExperimentConfig, Error> {
-        let mut cfg = match file {
+        let mut cfg = self.read(file)?;
+        self.lay_over(&mut cfg)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// `file` (read strictly) or the task's defaults, no flag laid over it yet.
+    fn read(&self, file: Option<&Path>) -> Result<ExperimentConfig, Error> {
+        Ok(match file {
             Some(path) => ExperimentConfig::from_file(path, self.task)?,
             None => match self.task {
                 Some(t) => ExperimentConfig::for_task(t),
@@ -645,8 +656,19 @@ impl Overrides {
                     })
                 }
             },
-        };
-        self.lay_over(&mut cfg)?;
+        })
+    }
+
+    /// The configuration a study plan lays its groups over: as [`resolve`](Self::resolve),
+    /// but without the rule that a flag means something for the run's algorithm and schedule,
+    /// which the groups set afterwards (the plan checks it over all its runs,
+    /// [`check_used_by`](Self::check_used_by): a flag one planned run uses is accepted).
+    ///
+    /// # Errors
+    /// As [`resolve`](Self::resolve).
+    pub fn resolve_base(&self, file: Option<&Path>) -> Result<ExperimentConfig, Error> {
+        let mut cfg = self.read(file)?;
+        self.lay_over_base(&mut cfg)?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -687,9 +709,22 @@ impl Overrides {
     /// silently, so a set size and a body set are refused together rather than one replacing
     /// the other.
     ///
+    /// A flag that means nothing for the result's learning set, algorithm or schedule is
+    /// refused ([`check_used_by`](Self::check_used_by)), `cfg` left as it was.
+    ///
     /// # Errors
-    /// As [`check`](Self::check); a body set that cannot be read or made for the task.
+    /// As [`check`](Self::check); a body set that cannot be read or made for the task; a flag
+    /// that means nothing for the run.
     pub fn lay_over(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
+        let mut out = cfg.clone();
+        self.lay_over_base(&mut out)?;
+        self.check_used_by(ORIGIN, [&out])?;
+        *cfg = out;
+        Ok(())
+    }
+
+    /// [`lay_over`](Self::lay_over) without the algorithm and schedule rule (a plan's base).
+    fn lay_over_base(&self, cfg: &mut ExperimentConfig) -> Result<(), Error> {
         self.check(self.task.unwrap_or(cfg.task))?;
         let mut out = cfg.clone();
         self.apply(&mut out);
@@ -841,6 +876,7 @@ impl Overrides {
         let made = self.make_bodies(&mut changed);
         if made.is_ok() {
             self.check_meaning(&changed)?;
+            self.check_used_by(ORIGIN, [&changed])?;
         }
         if made.is_err() {
             return Ok(vec![(
@@ -1045,9 +1081,11 @@ mod tests {
             vec![0.1, 0.6],
             vec![0.2, 0.6],
         ];
+        // A walk's graph (the incremental schedule walks on none).
         let flags = Overrides {
             task: Some(registry::CARTPOLE),
             bodies: Some(list(four.clone())),
+            schedule: Some(ScheduleKind::Walk1),
             ..Overrides::default()
         };
         // Stated in the configuration: 2 per parameter unless given.

@@ -206,3 +206,16 @@ def test_every_evolve_flag_is_a_keyword_of_evolve(generalist_bin, tmp_path):
     with pytest.raises(generalist.ArgumentError, match="contradict"):
         generalist.evolve("cartpole", out=tmp_path / "both", no_threshold_stop=True,
                           stop_at_threshold=True, progress=False)
+
+
+def test_a_keyword_that_means_nothing_for_the_algorithm_or_schedule_is_refused(tmp_path):
+    # The rule of `generalist evolve`'s flags, in the keywords' words.
+    with pytest.raises(ValueError, match="with schedule walk1 it means nothing: drop it, or use schedule incremental"):
+        generalist.evolve("cartpole", out=tmp_path / "order", schedule="walk1", incremental_order="param1-fastest",
+                          progress=False)
+    with pytest.raises(ValueError, match="patience .* with algo baseline it means nothing"):
+        generalist.evolve("cartpole", out=tmp_path / "baseline", algo="baseline", patience=5, progress=False)
+    assert not (tmp_path / "order").exists() and not (tmp_path / "baseline").exists()
+    s = generalist.evolve("cartpole", out=tmp_path / "walk5", schedule="walk5", walk_neighbourhood="up-to",
+                          generations=2, progress=False)
+    assert s["status"] == "done"

@@ -277,12 +277,14 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let overrides = match (spec.variant, spec.overrides.task) {
         (Some(v), Some(task)) => v.lay_over(task, &spec.overrides)?,
         (Some(v), None) => {
-            let task = spec.overrides.resolve(spec.config_file.as_deref())?.task;
+            let task = spec.overrides.resolve_base(spec.config_file.as_deref())?.task;
             v.lay_over(task, &spec.overrides)?
         }
         (None, _) => spec.overrides.clone(),
     };
-    let mut base = overrides.resolve(spec.config_file.as_deref())?;
+    // The groups set the algorithm and the schedule: a flag is checked against them once
+    // they are planned (below), not against the base's.
+    let mut base = overrides.resolve_base(spec.config_file.as_deref())?;
     let task = base.task;
     let info = task.info();
     let medium = match spec.budget {
@@ -639,6 +641,11 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
             ),
         });
     }
+    // A flag after `--` that means nothing for every planned run's algorithm and schedule
+    // (`-- --walk-neighbourhood up-to` in a plan with no walk5 run) is refused; one that some
+    // group uses is laid over every run, recorded and unread in the others, as a
+    // configuration file's value would be.
+    overrides.check_used_by("the flags after `--`:", planned.iter().map(|p| &p.config))?;
     let budget_name = if custom { "custom" } else { spec.budget.name() };
     let mut plan = StudyPlan::new(task, budget_name, planned);
     plan.groups = groups;
