@@ -387,11 +387,7 @@ fn every_evolve_flag_is_used_or_refused_on_every_body_source_algorithm_and_sched
                                 run(&a).unwrap_or_else(|e| panic!("{what}: {e}"));
                                 trained_on(&dir)
                             };
-                            assert_ne!(
-                                trained(true),
-                                trained(false),
-                                "{what}: recorded, not used"
-                            );
+                            assert_ne!(trained(true), trained(false), "{what}: recorded, not used");
                         }
                     }
                     Expect::Control => {
@@ -426,7 +422,11 @@ fn every_evolve_flag_is_used_or_refused_on_every_body_source_algorithm_and_sched
     }
     // Every flag on every source, algorithm and schedule: given, or the flag that names the
     // source or the kind itself (and --help).
-    assert_eq!(n + itself, SOURCES.len() * KINDS.len() * flags.len(), "{flags:?}");
+    assert_eq!(
+        n + itself,
+        SOURCES.len() * KINDS.len() * flags.len(),
+        "{flags:?}"
+    );
     assert!(refused >= 150, "{refused}");
 }
 
@@ -452,7 +452,10 @@ fn the_threshold_is_refused_where_nothing_reads_it() {
         "100",
     ]))
     .unwrap_err();
-    assert!(e.contains("--threshold") && e.contains("nothing reads it"), "{e}");
+    assert!(
+        e.contains("--threshold") && e.contains("nothing reads it"),
+        "{e}"
+    );
     let e = resolved(&args(&[
         "--no-threshold-stop",
         "--branch-gate",
@@ -478,9 +481,19 @@ fn the_threshold_is_refused_where_nothing_reads_it() {
     let c = resolved(&args(&["--config", f, "--algo", "baseline"])).unwrap();
     assert_eq!(c["run"]["patience"]["fixed"], 5, "{c}");
     // The file's algorithm decides what a flag means.
-    let e = resolved(&args(&["--config", f, "--algo", "baseline", "--split", "nonstrict"]))
-        .unwrap_err();
-    assert!(e.contains("--split") && e.contains("--algo baseline"), "{e}");
+    let e = resolved(&args(&[
+        "--config",
+        f,
+        "--algo",
+        "baseline",
+        "--split",
+        "nonstrict",
+    ]))
+    .unwrap_err();
+    assert!(
+        e.contains("--split") && e.contains("--algo baseline"),
+        "{e}"
+    );
 }
 
 /// A study lays the flags after `--` over groups of several algorithms and schedules: a flag
@@ -491,9 +504,16 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
     let tmp = tempfile::tempdir().unwrap();
     let plan = |name: &str, flags: &[&str]| -> Result<Value, String> {
         let out = tmp.path().join(name);
-        let mut a: Vec<String> = ["generalist", "study", "plan", "cartpole", "--budget", "small"]
-            .map(String::from)
-            .into();
+        let mut a: Vec<String> = [
+            "generalist",
+            "study",
+            "plan",
+            "cartpole",
+            "--budget",
+            "small",
+        ]
+        .map(String::from)
+        .into();
         a.extend(["--runs".into(), "1".into(), "--out".into()]);
         a.push(out.display().to_string());
         a.extend(flags.iter().map(|s| s.to_string()));
@@ -514,7 +534,10 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
     let p = plan("walks", &["--", "--walk-neighbourhood", "up-to"]).unwrap();
     let all = runs(&p);
     assert!(all.iter().any(|r| r["schedule"] == "walk5"));
-    assert!(all.iter().all(|r| r["walk_neighbourhood"] == "up_to"), "{all:?}");
+    assert!(
+        all.iter().all(|r| r["walk_neighbourhood"] == "up_to"),
+        "{all:?}"
+    );
     // The set-size runs only: none walks.
     let e = plan(
         "sizes",
@@ -531,7 +554,13 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
     // Groups of several kinds, none of them walk5: the plan's kinds are named.
     let e = plan(
         "evaluations",
-        &["--only", "evaluations", "--", "--walk-neighbourhood", "up-to"],
+        &[
+            "--only",
+            "evaluations",
+            "--",
+            "--walk-neighbourhood",
+            "up-to",
+        ],
     )
     .unwrap_err();
     assert!(
@@ -540,13 +569,28 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
     );
     // The baseline-vs-proposed comparison: the generalist group branches, so --patience is
     // used; baseline set-size runs alone never branch.
-    plan("patience", &["--only", "evaluations", "--", "--patience", "7"]).unwrap();
+    plan(
+        "patience",
+        &["--only", "evaluations", "--", "--patience", "7"],
+    )
+    .unwrap();
     let e = plan(
         "baseline",
-        &["--only", "sizes", "--algo", "baseline", "--", "--patience", "7"],
+        &[
+            "--only",
+            "sizes",
+            "--algo",
+            "baseline",
+            "--",
+            "--patience",
+            "7",
+        ],
     )
     .unwrap_err();
-    assert!(e.contains("--patience") && e.contains("--algo baseline"), "{e}");
+    assert!(
+        e.contains("--patience") && e.contains("--algo baseline"),
+        "{e}"
+    );
     // One group of several runs says it as a run would.
     let e = plan(
         "walk1",
@@ -564,7 +608,9 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
     )
     .unwrap_err();
     assert!(
-        e.contains("with --schedule walk1 it means nothing: drop it, or use --schedule incremental"),
+        e.contains(
+            "with --schedule walk1 it means nothing: drop it, or use --schedule incremental"
+        ),
         "{e}"
     );
 }

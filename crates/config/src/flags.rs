@@ -3,8 +3,10 @@
 //! plan` (its `-- FLAGS` for every run), `cargo xtask experiment|study -- FLAGS` — declared
 //! once, with their help, next to the defaults they state.
 //!
-//! What the flags mean together is not decided here: [`Overrides::check`] and
-//! [`BodyFlags::selection`] hold those rules for every front end, the Python package included.
+//! What the flags mean together is not decided here: [`Overrides::check`],
+//! [`Overrides::check_used_by`] (no flag that means nothing for the run's algorithm or
+//! schedule) and [`BodyFlags::selection`] hold those rules for every front end, the Python
+//! package included.
 
 use std::path::PathBuf;
 

@@ -1,5 +1,6 @@
 //! `config`: what a run is told to do, as data — the typed experiment configuration validated
-//! once ([`ExperimentConfig`]), the overrides every front end lays over it ([`Overrides`]),
+//! once ([`ExperimentConfig`]), the overrides every front end lays over it ([`Overrides`],
+//! refused where they mean nothing for the run: [`meaning`]),
 //! learning body sets ([`bodies`]), study plans ([`study`]) and every task's fidelity
 //! switches ([`options`]) — with no
 //! simulator linked, so that whoever only reads runs (the report, the run-file readers) needs

@@ -113,24 +113,26 @@ impl Overrides {
                 .into(),
             instead: format!("use --algo generalist{instead}"),
         };
-        let on_schedule = |flag: &'static str, does: &'static str, why: String, instead: &str| {
-            Unused {
+        let on_schedule =
+            |flag: &'static str, does: &'static str, why: String, instead: &str| Unused {
                 flag,
                 does,
                 why,
                 instead: instead.into(),
-            }
-        };
-        let walks_not = |s: ScheduleKind| {
-            format!("with --schedule {s}, which does not walk, it means nothing")
-        };
+            };
+        let walks_not =
+            |s: ScheduleKind| format!("with --schedule {s}, which does not walk, it means nothing");
         let mut out = Vec::new();
         if schedule.is_some() && baseline {
             out.push(on_baseline("--schedule", SCHEDULE, ""));
         }
         if incremental_order.is_some() {
             if baseline {
-                out.push(on_baseline("--incremental-order", ORDER, " (--schedule incremental)"));
+                out.push(on_baseline(
+                    "--incremental-order",
+                    ORDER,
+                    " (--schedule incremental)",
+                ));
             } else if r.schedule != ScheduleKind::Incremental {
                 out.push(on_schedule(
                     "--incremental-order",
@@ -142,7 +144,11 @@ impl Overrides {
         }
         if walk_neighbourhood.is_some() {
             if baseline {
-                out.push(on_baseline("--walk-neighbourhood", MOVES, " --schedule walk5"));
+                out.push(on_baseline(
+                    "--walk-neighbourhood",
+                    MOVES,
+                    " --schedule walk5",
+                ));
             } else {
                 let why = match r.schedule {
                     ScheduleKind::Walk5 => None,
@@ -185,7 +191,11 @@ impl Overrides {
                 (patience.is_some(), "--patience", PATIENCE),
                 (single_stagnation.is_some(), "--single-stagnation", SINGLE),
                 (split.is_some(), "--split", SPLIT),
-                (refresh_after_split.is_some(), "--refresh-after-split", REFRESH),
+                (
+                    refresh_after_split.is_some(),
+                    "--refresh-after-split",
+                    REFRESH,
+                ),
                 (branch_gate.is_some(), "--branch-gate", GATE),
             ] {
                 if given {
@@ -377,7 +387,10 @@ mod tests {
         let w5 = run(Algo::Generalist, ScheduleKind::Walk5);
         let base = run(Algo::Baseline, ScheduleKind::Incremental);
         moves.check_used_by("x", [&inc, &w5, &base]).unwrap();
-        let e = moves.check_used_by("x", [&inc, &base]).unwrap_err().to_string();
+        let e = moves
+            .check_used_by("x", [&inc, &base])
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("no run of this plan reads it (it plans generalist · incremental, baseline"),
             "{e}"

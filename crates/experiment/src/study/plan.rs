@@ -277,7 +277,10 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
     let overrides = match (spec.variant, spec.overrides.task) {
         (Some(v), Some(task)) => v.lay_over(task, &spec.overrides)?,
         (Some(v), None) => {
-            let task = spec.overrides.resolve_base(spec.config_file.as_deref())?.task;
+            let task = spec
+                .overrides
+                .resolve_base(spec.config_file.as_deref())?
+                .task;
             v.lay_over(task, &spec.overrides)?
         }
         (None, _) => spec.overrides.clone(),
