@@ -126,7 +126,9 @@ const SCHEDULES: [&[&str]; 6] = [
 fn a_cartpole_lattice_equal_to_the_grid_runs_as_the_grid() {
     let tmp = tempfile::tempdir().unwrap();
     for k in 1..=8 {
-        for s in SCHEDULES {
+        // One body: every schedule trains on it, and the schedule flags are refused.
+        let schedules: &[&[&str]] = if k == 1 { &[&[]] } else { &SCHEDULES };
+        for s in schedules {
             let mut flags = vec!["--generations", "8", "--patience", "2", "--seed", "3"];
             flags.extend_from_slice(s);
             compare(registry::CARTPOLE, k, &flags, tmp.path());

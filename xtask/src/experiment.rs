@@ -25,9 +25,9 @@ pub struct ExperimentArgs {
     /// Runs (seeds S, S+1, …).
     #[arg(long, default_value_t = 1)]
     runs: usize,
-    /// Training schedule.
-    #[arg(long, default_value = "incremental")]
-    schedule: ScheduleKind,
+    /// Training schedule [default: incremental]
+    #[arg(long)]
+    schedule: Option<ScheduleKind>,
     /// Algorithm.
     #[arg(long, default_value = "generalist")]
     algo: Algo,
@@ -49,6 +49,11 @@ pub struct ExperimentArgs {
 }
 
 impl ExperimentArgs {
+    /// The schedule of the runs (the default's when none is given).
+    fn schedule(&self) -> ScheduleKind {
+        self.schedule.unwrap_or_default()
+    }
+
     fn base(&self) -> PathBuf {
         self.out.as_deref().map(crate::abs).unwrap_or_else(|| {
             root().join("results").join(format!(
@@ -63,7 +68,7 @@ impl ExperimentArgs {
     fn study_dir(&self) -> PathBuf {
         self.base()
             .join(format!("size-{}", self.set_size))
-            .join(format!("{}-{}", self.algo, self.schedule))
+            .join(format!("{}-{}", self.algo, self.schedule()))
     }
 
     /// The configuration every run gets, resolved by the `config` crate as the binary will
@@ -76,9 +81,9 @@ impl ExperimentArgs {
         }
         config::Overrides {
             set_size: Some(self.set_size),
-            // The baseline has no schedule: its runs say none (the group's directory names
-            // the default's), so no flag means nothing.
-            schedule: (self.algo == Algo::Generalist).then_some(self.schedule),
+            // Given only when given: a schedule means nothing for the baseline or on one body,
+            // and is refused there as `evolve` refuses it.
+            schedule: self.schedule,
             algo: Some(self.algo),
             generations: self.generations,
             seed: Some(self.seed),
@@ -98,7 +103,7 @@ impl ExperimentArgs {
             .args(["--sizes", &self.set_size.to_string()])
             .args(["--runs", &self.runs.to_string()])
             .args(["--algo", self.algo.name()])
-            .args(["--schedule", self.schedule.name()])
+            .args(["--schedule", self.schedule().name()])
             .arg("--out")
             .arg(self.study_dir());
         if let Some(g) = self.generations {

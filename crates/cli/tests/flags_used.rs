@@ -591,6 +591,24 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
         e.contains("--patience") && e.contains("--algo baseline"),
         "{e}"
     );
+    // A plan of one learning body only: nothing to split off.
+    let e = plan(
+        "one",
+        &[
+            "--only",
+            "sizes",
+            "--sizes",
+            "1",
+            "--",
+            "--split",
+            "nonstrict",
+        ],
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("--split") && e.contains("one learning body"),
+        "{e}"
+    );
     // One group of several runs says it as a run would.
     let e = plan(
         "walk1",
@@ -613,4 +631,76 @@ fn a_study_accepts_a_flag_one_of_its_groups_uses_and_refuses_one_none_uses() {
         ),
         "{e}"
     );
+}
+
+/// On one learning body, whatever names it, every schedule trains on that body and a cluster
+/// of one body has no outlier: the schedule flags and the split's are refused, and with
+/// `--single-stagnation continue` (that cluster never branches) the patience and the gate.
+#[test]
+fn one_learning_body_refuses_the_schedule_and_split_flags() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("one.csv");
+    std::fs::write(&csv, "pole_mass,pole_half_length\n0.1,0.5\n").unwrap();
+    let out = tmp.path().join("never-written").display().to_string();
+    let ones: [&[&str]; 4] = [
+        &["--set-size", "1"],
+        &["--lattice", "0.1:0.1:1,0.5:0.1:1"],
+        &["--bodies", csv.to_str().unwrap()],
+        &["--sample", "1:3"],
+    ];
+    for one in ones {
+        let args = |extra: &[&str]| -> Vec<String> {
+            ["--task", "cartpole", "--generations", "2", "--out", &out]
+                .iter()
+                .chain(one)
+                .chain(extra)
+                .map(|s| s.to_string())
+                .collect()
+        };
+        let plain = resolved(&args(&[])).unwrap_or_else(|e| panic!("{one:?}: {e}"));
+        assert_eq!(plain["set_size"], 1, "{one:?}");
+        for flag in [
+            &["--schedule", "walk1"][..],
+            &["--walk-neighbourhood", "up-to"],
+            &["--split", "nonstrict"],
+            &["--refresh-after-split"],
+            &["--single-stagnation", "continue", "--patience", "3"],
+            &["--single-stagnation", "continue", "--branch-gate", "always"],
+        ] {
+            let e = resolved(&args(flag)).expect_err(&format!("{one:?} {flag:?}: accepted"));
+            assert!(
+                e.contains("with one learning body") && e.contains("learn on more bodies"),
+                "{one:?} {flag:?}: {e}"
+            );
+        }
+        // What one body reads: its stagnation rule, the patience and the gate of a cluster
+        // that branches (and ends: it has no outlier).
+        for flag in [
+            &["--single-stagnation", "continue"][..],
+            &["--patience", "3"],
+            &["--branch-gate", "always"],
+        ] {
+            let c = resolved(&args(flag)).unwrap_or_else(|e| panic!("{one:?} {flag:?}: {e}"));
+            assert_ne!(c, plain, "{one:?} {flag:?}");
+        }
+    }
+    // The baseline's reason comes first: it has no schedule on any number of bodies.
+    let e = resolved(
+        &[
+            "--task",
+            "cartpole",
+            "--out",
+            &out,
+            "--set-size",
+            "1",
+            "--algo",
+            "baseline",
+        ]
+        .iter()
+        .chain(&["--schedule", "walk1"])
+        .map(|s| s.to_string())
+        .collect::<Vec<_>>(),
+    )
+    .unwrap_err();
+    assert!(e.contains("with --algo baseline it means nothing"), "{e}");
 }

@@ -17,6 +17,10 @@
 //!   hop on a body graph): it means something for **walk5** only;
 //! - `--graph-neighbours` makes the graph the **walks** (walk1, walk5) move on; the
 //!   incremental schedule visits a body set in its order and `random` draws uniformly;
+//! - on **one learning body** (`--set-size 1`, or a body set of one) every schedule trains on
+//!   that body and a cluster of one body has no outlier: the schedule flags, `--split` and
+//!   `--refresh-after-split` mean nothing, and with `--single-stagnation continue` (that
+//!   cluster never branches) neither do `--patience` and `--branch-gate`;
 //! - `--threshold` is read by the threshold stop and by `--branch-gate below-threshold`: with
 //!   `--no-threshold-stop` on the baseline or with `--branch-gate always`, nothing reads it.
 //!
@@ -25,7 +29,7 @@
 //! ([`Overrides::check_used_by`] over the plan's runs).
 
 use crate::{Error, ExperimentConfig, Overrides};
-use evo::{Algo, BranchGate, ScheduleKind};
+use evo::{Algo, BranchGate, ScheduleKind, SingleStagnation};
 
 /// A flag given that a configuration does not use: what the flag does, why this
 /// configuration does not read it, and what to do instead of dropping it.
@@ -122,9 +126,27 @@ impl Overrides {
             };
         let walks_not =
             |s: ScheduleKind| format!("with --schedule {s}, which does not walk, it means nothing");
+        // The generalist on one learning body: every schedule trains on it, and a cluster of
+        // one body has no outlier to split off.
+        let one = !baseline && cfg.set_size == 1;
+        let on_one = |flag: &'static str, does: &'static str, why: &str| Unused {
+            flag,
+            does,
+            why: format!(
+                "with one learning body (--set-size 1, or a body set of one) it means nothing: \
+                 {why}"
+            ),
+            instead: "learn on more bodies".into(),
+        };
+        const ALL_ALIKE: &str = "every schedule trains on that body";
+        const NO_OUTLIER: &str = "a cluster of one body has no outlier to split off";
         let mut out = Vec::new();
-        if schedule.is_some() && baseline {
-            out.push(on_baseline("--schedule", SCHEDULE, ""));
+        if schedule.is_some() {
+            if baseline {
+                out.push(on_baseline("--schedule", SCHEDULE, ""));
+            } else if one {
+                out.push(on_one("--schedule", SCHEDULE, ALL_ALIKE));
+            }
         }
         if incremental_order.is_some() {
             if baseline {
@@ -133,6 +155,8 @@ impl Overrides {
                     ORDER,
                     " (--schedule incremental)",
                 ));
+            } else if one {
+                out.push(on_one("--incremental-order", ORDER, ALL_ALIKE));
             } else if r.schedule != ScheduleKind::Incremental {
                 out.push(on_schedule(
                     "--incremental-order",
@@ -149,6 +173,8 @@ impl Overrides {
                     MOVES,
                     " --schedule walk5",
                 ));
+            } else if one {
+                out.push(on_one("--walk-neighbourhood", MOVES, ALL_ALIKE));
             } else {
                 let why = match r.schedule {
                     ScheduleKind::Walk5 => None,
@@ -177,6 +203,8 @@ impl Overrides {
                     GRAPH,
                     " --schedule walk1 or walk5",
                 ));
+            } else if one {
+                out.push(on_one("--graph-neighbours", GRAPH, ALL_ALIKE));
             } else if matches!(r.schedule, ScheduleKind::Incremental | ScheduleKind::Random) {
                 out.push(on_schedule(
                     "--graph-neighbours",
@@ -200,6 +228,37 @@ impl Overrides {
             ] {
                 if given {
                     out.push(on_baseline(flag, does, ""));
+                }
+            }
+        }
+        if one {
+            for (given, flag, does) in [
+                (split.is_some(), "--split", SPLIT),
+                (
+                    refresh_after_split.is_some(),
+                    "--refresh-after-split",
+                    REFRESH,
+                ),
+            ] {
+                if given {
+                    out.push(on_one(flag, does, NO_OUTLIER));
+                }
+            }
+            if r.single_stagnation == SingleStagnation::Continue {
+                for (given, flag, does) in [
+                    (patience.is_some(), "--patience", PATIENCE),
+                    (branch_gate.is_some(), "--branch-gate", GATE),
+                ] {
+                    if given {
+                        out.push(Unused {
+                            flag,
+                            does,
+                            why: "with one learning body and --single-stagnation continue it \
+                                  means nothing: that cluster never branches"
+                                .into(),
+                            instead: "use --single-stagnation stop, or learn on more bodies".into(),
+                        });
+                    }
                 }
             }
         }
@@ -238,13 +297,21 @@ impl Overrides {
         origin: &str,
         runs: impl IntoIterator<Item = &'a ExperimentConfig>,
     ) -> Result<(), Error> {
-        let mut runs = runs.into_iter();
-        let Some(first) = runs.next() else {
+        let runs: Vec<&ExperimentConfig> = runs.into_iter().collect();
+        // The reason told is the first run's of the largest learning set, the generalist's
+        // before the baseline's (a plan's sizes 1 to 64 say what the flag means on many
+        // bodies, not on one; the generalist's reason names the schedule to use).
+        let key = |c: &ExperimentConfig| (c.set_size, c.run.algo == Algo::Generalist);
+        let Some(told) = runs
+            .iter()
+            .copied()
+            .reduce(|a, b| if key(b) > key(a) { b } else { a })
+        else {
             return Ok(());
         };
-        let mut unused = self.unused_by(first);
-        let mut kinds = vec![kind(first)];
-        for cfg in runs {
+        let mut unused = self.unused_by(told);
+        let mut kinds: Vec<String> = Vec::new();
+        for cfg in &runs {
             let here = self.unused_by(cfg);
             unused.retain(|u| here.iter().any(|h| h.flag == u.flag));
             let k = kind(cfg);
@@ -364,6 +431,43 @@ mod tests {
         for s in ScheduleKind::ALL {
             assert_eq!(all.unused_by(&run(Algo::Generalist, s)), [], "{s}");
         }
+    }
+
+    #[test]
+    fn one_learning_body_has_no_schedule_and_no_outlier() {
+        let all = Overrides {
+            schedule: Some(ScheduleKind::Walk1),
+            incremental_order: Some(IncrementalOrder::Param1Fastest),
+            walk_neighbourhood: Some(WalkNeighbourhood::UpTo),
+            graph_neighbours: Some(2),
+            split: Some(evo::SplitRule::NonStrict),
+            refresh_after_split: Some(true),
+            patience: Some(5),
+            branch_gate: Some(BranchGate::Always),
+            ..Overrides::default()
+        };
+        let flagged = |cfg: &ExperimentConfig| -> Vec<&str> {
+            all.unused_by(cfg).iter().map(|u| u.flag).collect()
+        };
+        let mut one = run(Algo::Generalist, ScheduleKind::Walk5);
+        one.set_size = 1;
+        let six = [
+            "--schedule",
+            "--incremental-order",
+            "--walk-neighbourhood",
+            "--graph-neighbours",
+            "--split",
+            "--refresh-after-split",
+        ];
+        assert_eq!(flagged(&one), six);
+        assert!(all.unused_by(&one)[0].why.contains("one learning body"));
+        // A cluster of one body that never branches has no use for its patience or gate.
+        one.run.single_stagnation = evo::SingleStagnation::Continue;
+        assert_eq!(flagged(&one)[6..], ["--patience", "--branch-gate"]);
+        // Sixteen bodies walk5: only walk5's moves, and the others as their schedule says.
+        let mut many = run(Algo::Generalist, ScheduleKind::Walk5);
+        many.run.single_stagnation = evo::SingleStagnation::Continue;
+        assert_eq!(flagged(&many), ["--incremental-order"]);
     }
 
     #[test]
