@@ -101,8 +101,9 @@ fn compare(task: registry::Task, k: usize, flags: &[&str], tmp: &Path) {
     std::fs::remove_dir_all(lat).unwrap();
 }
 
-/// Every schedule, each reading of each switch.
-const SCHEDULES: [&[&str]; 7] = [
+/// Every schedule, each reading of each switch (walk1 has one: its moves of one step are the
+/// same under both readings of `--walk-neighbourhood`, which is refused there).
+const SCHEDULES: [&[&str]; 6] = [
     &[
         "--schedule",
         "incremental",
@@ -116,8 +117,7 @@ const SCHEDULES: [&[&str]; 7] = [
         "param1-fastest",
     ],
     &["--schedule", "random"],
-    &["--schedule", "walk1", "--walk-neighbourhood", "compass"],
-    &["--schedule", "walk1", "--walk-neighbourhood", "up-to"],
+    &["--schedule", "walk1"],
     &["--schedule", "walk5", "--walk-neighbourhood", "compass"],
     &["--schedule", "walk5", "--walk-neighbourhood", "up-to"],
 ];
@@ -126,7 +126,9 @@ const SCHEDULES: [&[&str]; 7] = [
 fn a_cartpole_lattice_equal_to_the_grid_runs_as_the_grid() {
     let tmp = tempfile::tempdir().unwrap();
     for k in 1..=8 {
-        for s in SCHEDULES {
+        // One body: every schedule trains on it, and the schedule flags are refused.
+        let schedules: &[&[&str]] = if k == 1 { &[&[]] } else { &SCHEDULES };
+        for s in schedules {
             let mut flags = vec!["--generations", "8", "--patience", "2", "--seed", "3"];
             flags.extend_from_slice(s);
             compare(registry::CARTPOLE, k, &flags, tmp.path());
