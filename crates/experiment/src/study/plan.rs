@@ -760,7 +760,7 @@ fn learning_sets(
             selection: selection.clone(),
         });
         let mut cfg = o
-            .resolve(spec.config_file.as_deref())
+            .resolve_base(spec.config_file.as_deref())
             .map_err(|e| bad(&origin, e.to_string()))?;
         cfg.run.patience = base.run.patience;
         let same = |c: &ExperimentConfig| match (&c.bodies, &cfg.bodies) {
