@@ -103,9 +103,12 @@ impl ExperimentArgs {
             .args(["--sizes", &self.set_size.to_string()])
             .args(["--runs", &self.runs.to_string()])
             .args(["--algo", self.algo.name()])
-            .args(["--schedule", self.schedule().name()])
             .arg("--out")
             .arg(self.study_dir());
+        // Given only when given, as for `evolve`: the baseline has no schedule.
+        if let Some(s) = self.schedule {
+            cmd.args(["--schedule", s.name()]);
+        }
         if let Some(g) = self.generations {
             cmd.args(["--generations", &g.to_string()]);
         }

@@ -524,6 +524,16 @@ pub fn plan(spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
         }
         Ok(())
     };
+    if let (Some(Algo::Baseline), Some(s)) = (spec.algo, spec.schedule) {
+        return Err(Error::Config {
+            origin: "--schedule".into(),
+            message: format!(
+                "{s} chooses the generalist's training schedule; the baseline (--algo \
+                 baseline) trains every candidate on the whole learning set and has none: drop \
+                 it, or plan the generalist"
+            ),
+        });
+    }
     if only.contains(&Comparison::Sizes) {
         let algo = spec.algo.unwrap_or(Algo::Generalist);
         let schedule = spec.schedule.unwrap_or(ScheduleKind::Incremental);
@@ -1172,7 +1182,7 @@ mod tests {
             runs: Some(3),
             sizes: Some(vec![64]),
             only: Some(vec![Comparison::Sizes]),
-            algo: Some(Algo::Baseline),
+            algo: Some(Algo::Generalist),
             schedule: Some(ScheduleKind::Walk5),
             flat: true,
             first_seed: 4,
@@ -1182,9 +1192,20 @@ mod tests {
         let dirs: Vec<&str> = p.runs.iter().map(|r| r.dir.as_str()).collect();
         assert_eq!(dirs, ["run-0", "run-1", "run-2"]);
         assert_eq!(p.groups.len(), 1);
-        assert_eq!(p.groups[0].group, "size 64 · baseline · walk5");
+        assert_eq!(p.groups[0].group, "size 64 · generalist · walk5");
+        // A schedule for the baseline's runs means nothing: refused, not planned.
+        let e = plan(&PlanSpec {
+            algo: Some(Algo::Baseline),
+            ..one.clone()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("--schedule walk5") && e.contains("has none"),
+            "{e}"
+        );
         for (k, r) in p.runs.iter().enumerate() {
-            assert_eq!(r.config.run.algo, Algo::Baseline);
+            assert_eq!(r.config.run.algo, Algo::Generalist);
             assert_eq!(r.config.run.schedule, ScheduleKind::Walk5);
             assert_eq!((r.config.set_size, r.config.run.seed), (64, 4 + k as u64));
         }
@@ -1195,7 +1216,7 @@ mod tests {
             ..one.clone()
         })
         .unwrap();
-        assert_eq!(nested.runs[0].dir, "size-64/baseline-walk5/run-0");
+        assert_eq!(nested.runs[0].dir, "size-64/generalist-walk5/run-0");
         // Flat needs one group.
         let e = plan(&PlanSpec {
             sizes: Some(vec![16, 64]),
