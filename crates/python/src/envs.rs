@@ -200,13 +200,9 @@ fn spaces<'py>(
     Ok(d)
 }
 
-/// Build `task`'s model for `body` under `options`, for a view of `render` pixels if given.
-fn build(
-    task: Task,
-    body: Morphology,
-    options: &TaskOptions,
-    render: Option<(u32, u32)>,
-) -> PyResult<TaskModel> {
+/// `options` for a view of `render` pixels if given (the MuJoCo models' offscreen buffer and
+/// look; the simulation is the same).
+fn look(task: Task, options: &TaskOptions, render: Option<(u32, u32)>) -> PyResult<TaskOptions> {
     #[cfg(feature = "render")]
     let opts = match render {
         Some((w, h)) => render::with_render_look(task, options, w, h),
@@ -214,6 +210,7 @@ fn build(
     };
     #[cfg(not(feature = "render"))]
     let opts = {
+        let _ = task;
         if render.is_some() {
             return Err(value(
                 "this build of generalist has no renderer (built without the `render` feature)",
@@ -221,7 +218,76 @@ fn build(
         }
         options.clone()
     };
-    TaskModel::build(task, body, &opts).map_err(task_err)
+    Ok(opts)
+}
+
+/// Build `task`'s model for `body` under `options`, for a view of `render` pixels if given.
+fn build(
+    task: Task,
+    body: Morphology,
+    options: &TaskOptions,
+    render: Option<(u32, u32)>,
+) -> PyResult<TaskModel> {
+    TaskModel::build(task, body, &look(task, options, render)?).map_err(task_err)
+}
+
+/// A `w × h` view of one env: made at its first picture, dropped with its model.
+#[cfg(feature = "render")]
+type View = Option<render::Viewer>;
+#[cfg(not(feature = "render"))]
+type View = ();
+
+/// `env`'s current state drawn as an `(h, w, 3)` uint8 array, by `view` (made now if it is not
+/// yet), or the reason there is no picture.
+fn frame<'py>(
+    py: Python<'py>,
+    view: &mut View,
+    size: Option<(u32, u32)>,
+    model: &TaskModel,
+    env: &TaskEnv,
+) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+    #[cfg(feature = "render")]
+    {
+        let Some((w, h)) = size else {
+            return Err(value(
+                "render() needs the env made with render_mode=\"rgb_array\"",
+            ));
+        };
+        if view.is_none() {
+            *view = Some(render::Viewer::new(model, w, h).map_err(value)?);
+        }
+        let v = view.as_mut().ok_or_else(|| value("no viewer"))?;
+        let rgba = v.draw(env).map_err(value)?;
+        let rgb: Vec<u8> = rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        PyArray1::from_vec(py, rgb).reshape([h as usize, w as usize, 3])
+    }
+    #[cfg(not(feature = "render"))]
+    {
+        let _ = (py, view, size, model, env);
+        Err(value(
+            "this build of generalist has no renderer (built without the `render` feature)",
+        ))
+    }
+}
+
+/// Whether two observations are the same bit for bit (NaN included).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// What a replayed env must come back to, or a `SimulationError` saying it did not.
+fn check_replay(what: &str, got: &[f64], want: &[f64]) -> PyResult<()> {
+    if same_bits(got, want) {
+        Ok(())
+    } else {
+        Err(crate::errors::SimulationError::new_err(format!(
+            "{what}: replaying its episode gave another state than the one saved (a build \
+             whose simulator differs from the one that saved it?)"
+        )))
+    }
 }
 
 /// One environment of one body: `reset_from` (gym's draws), `reset` (our modes), `step`.
@@ -234,8 +300,13 @@ pub(crate) struct Env {
     groups: Vec<StartDraw>,
     draws: Vec<f64>,
     space: String,
-    #[cfg(feature = "render")]
-    viewer: Option<(u32, u32, Option<render::Viewer>)>,
+    size: Option<(u32, u32)>,
+    view: View,
+    /// How the episode under way started (`drawn`: from `draws`; else a reset mode), None
+    /// before the first reset; and its actions since, one row after another: enough to make
+    /// the env again where it is (`snapshot`, `restore`).
+    start: Option<String>,
+    history: Vec<f64>,
 }
 
 #[pymethods]
@@ -262,8 +333,10 @@ impl Env {
             env,
             model,
             space: space.to_string(),
-            #[cfg(feature = "render")]
-            viewer: render_size.map(|(w, h)| (w, h, None)),
+            size: render_size,
+            view: View::default(),
+            start: None,
+            history: Vec::new(),
         })
     }
 
@@ -321,6 +394,9 @@ impl Env {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = draws.as_slice().map_err(value)?;
         self.env.reset_from(d, &mut self.obs).map_err(task_err)?;
+        self.started("drawn");
+        self.draws.clear();
+        self.draws.extend_from_slice(d);
         Ok(PyArray1::from_slice(py, &self.obs))
     }
 
@@ -350,6 +426,7 @@ impl Env {
         self.env
             .reset_from(&self.draws, &mut self.obs)
             .map_err(task_err)?;
+        self.started("drawn");
         Ok((PyArray1::from_slice(py, &self.obs), rng.parts()))
     }
 
@@ -358,6 +435,7 @@ impl Env {
         self.env
             .reset(reset_of(mode)?, &mut self.obs)
             .map_err(task_err)?;
+        self.started(mode);
         Ok(PyArray1::from_slice(py, &self.obs))
     }
 
@@ -369,6 +447,9 @@ impl Env {
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool)> {
         let a = action.as_slice().map_err(value)?;
         let s = self.env.step(a, &mut self.obs).map_err(task_err)?;
+        if self.start.is_some() {
+            self.history.extend_from_slice(a);
+        }
         Ok((
             PyArray1::from_slice(py, &self.obs),
             s.reward,
@@ -386,32 +467,61 @@ impl Env {
 
     /// The current state drawn as an `(h, w, 3)` uint8 array.
     fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
-        #[cfg(feature = "render")]
-        {
-            let Some((w, h, viewer)) = self.viewer.as_mut() else {
-                return Err(value(
-                    "render() needs the env made with render_mode=\"rgb_array\"",
-                ));
-            };
-            if viewer.is_none() {
-                *viewer = Some(render::Viewer::new(&self.model, *w, *h).map_err(value)?);
-            }
-            let v = viewer.as_mut().ok_or_else(|| value("no viewer"))?;
-            let rgba = v.draw(&self.env).map_err(value)?;
-            let rgb: Vec<u8> = rgba
-                .chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect();
-            let (w, h) = (*w as usize, *h as usize);
-            PyArray1::from_vec(py, rgb).reshape([h, w, 3])
+        frame(py, &mut self.view, self.size, &self.model, &self.env)
+    }
+
+    /// What makes this env again where it is: `(start, draws, actions, obs)` — how the episode
+    /// under way started (None before the first reset), its start draws, its actions since
+    /// (`steps × act_dim` values), and the observation now.
+    #[allow(clippy::type_complexity)]
+    fn snapshot(&self) -> (Option<String>, Vec<f64>, Vec<f64>, Vec<f64>) {
+        (
+            self.start.clone(),
+            self.draws.clone(),
+            self.history.clone(),
+            self.obs.clone(),
+        )
+    }
+
+    /// Make this env (just made, of the same task, body and options) where `snapshot` found
+    /// the one it was taken of, by starting its episode again and replaying its actions; a
+    /// `SimulationError` if it does not come back to the saved observation.
+    fn restore(
+        &mut self,
+        start: Option<String>,
+        draws: Vec<f64>,
+        actions: Vec<f64>,
+        obs: Vec<f64>,
+    ) -> PyResult<()> {
+        let Some(mode) = start else {
+            return Ok(());
+        };
+        if mode == "drawn" {
+            self.env
+                .reset_from(&draws, &mut self.obs)
+                .map_err(task_err)?;
+        } else {
+            self.env
+                .reset(reset_of(&mode)?, &mut self.obs)
+                .map_err(task_err)?;
         }
-        #[cfg(not(feature = "render"))]
-        {
-            let _ = py;
-            Err(value(
-                "this build of generalist has no renderer (built without the `render` feature)",
-            ))
+        let a = self.env.act_dim().max(1);
+        for row in actions.chunks(a) {
+            self.env.step(row, &mut self.obs).map_err(task_err)?;
         }
+        check_replay(self.model.task().name(), &self.obs, &obs)?;
+        self.start = Some(mode);
+        self.draws = draws;
+        self.history = actions;
+        Ok(())
+    }
+}
+
+impl Env {
+    /// An episode started (`how`: `drawn` or the reset mode): its history starts empty.
+    fn started(&mut self, how: &str) {
+        self.start = Some(how.to_string());
+        self.history.clear();
     }
 }
 
@@ -434,26 +544,73 @@ enum StartFrom {
     Gym,
 }
 
+/// When an env whose episode ended starts the next: Gymnasium's `AutoresetMode`s, by their
+/// values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Autoreset {
+    /// `NextStep`: the env's next step starts it (reward 0, neither flag).
+    NextStep,
+    /// `SameStep`: the step that ended it starts the next, the last observation kept aside.
+    SameStep,
+    /// `Disabled`: only a reset starts it; a step before that is refused.
+    Disabled,
+}
+
+impl Autoreset {
+    fn parse(mode: &str) -> PyResult<Autoreset> {
+        match mode {
+            "NextStep" => Ok(Autoreset::NextStep),
+            "SameStep" => Ok(Autoreset::SameStep),
+            "Disabled" => Ok(Autoreset::Disabled),
+            other => Err(value(format!(
+                "autoreset_mode is `{other}`: give NextStep, SameStep or Disabled"
+            ))),
+        }
+    }
+}
+
 /// One env of a vector env and its episode's bookkeeping (what Gymnasium's `TimeLimit` and
-/// next-step autoreset keep per env).
+/// the vector env's autoreset keep per env).
 struct Slot {
     env: TaskEnv,
     /// The env's `np_random`, when its start draws are made natively.
     rng: Option<NumpyPcg64>,
-    /// The start draws of the episode being started (made here, or given by Python).
+    /// The start draws of the episode under way or being started (made here, or given by
+    /// Python).
     draws: Vec<f64>,
     /// Python gave `draws` for the next start.
     given: bool,
-    /// Steps taken in the current episode.
-    elapsed: u64,
-    /// The episode has ended: the env's next step starts a new one.
+    /// An episode has started since the env was made (or its body changed).
+    started: bool,
+    /// The actions of the episode under way, one row after another (what `restore` replays).
+    history: Vec<f64>,
+    /// The env must be reset before it steps: never reset, or a new body.
+    needs_reset: bool,
+    /// The episode has ended: the env's next step (or reset) starts a new one.
     pending: bool,
-    /// What the env's last step reported (all zero for a step that started an episode).
+    /// What the env's last step reported (all zero for a step that started an episode), and
+    /// whether it reached the step limit.
     step: Step,
+    truncated: bool,
 }
 
 impl Slot {
-    /// Start a new episode, its first observation into `obs`.
+    fn new(env: TaskEnv) -> Slot {
+        Slot {
+            env,
+            rng: None,
+            draws: Vec::new(),
+            given: false,
+            started: false,
+            history: Vec::new(),
+            needs_reset: true,
+            pending: true,
+            step: Step::default(),
+            truncated: false,
+        }
+    }
+
+    /// Start a new episode, its first observation into `obs` (the last step's report kept).
     fn start(
         &mut self,
         from: StartFrom,
@@ -478,47 +635,85 @@ impl Slot {
         };
         self.given = false;
         started.map_err(|e| e.to_string())?;
-        self.elapsed = 0;
+        self.history.clear();
+        self.started = true;
+        self.needs_reset = false;
         self.pending = false;
-        self.step = Step::default();
         Ok(())
+    }
+
+    /// Whether the env can start its next episode itself (Python need not give draws).
+    fn draws_itself(&self, from: StartFrom) -> bool {
+        from == StartFrom::Reference || self.rng.is_some()
     }
 
     /// One step of the current episode; a step at the limit `max_steps` truncates it, as
     /// Gymnasium's `TimeLimit` does (whether or not it also terminated).
     fn advance(&mut self, action: &[f64], obs: &mut [f64], max_steps: u64) -> Result<(), String> {
         self.step = self.env.step(action, obs).map_err(|e| e.to_string())?;
-        self.elapsed += 1;
-        self.pending = self.step.terminated || self.step.unstable || self.truncated(max_steps);
+        self.history.extend_from_slice(action);
+        let elapsed = (self.history.len() / action.len().max(1)) as u64;
+        self.truncated = elapsed >= max_steps;
+        self.pending = self.step.terminated || self.step.unstable || self.truncated;
         Ok(())
     }
 
-    /// The last step reached the step limit (a step that started an episode never does:
-    /// `elapsed` is 0 and the limit at least 1).
-    fn truncated(&self, max_steps: u64) -> bool {
-        self.elapsed >= max_steps
+    /// Start again the episode `draws` started and replay `actions` (as `advance` took them).
+    fn replay(
+        &mut self,
+        from: StartFrom,
+        draws: &[f64],
+        actions: &[f64],
+        act_dim: usize,
+        obs: &mut [f64],
+        max_steps: u64,
+    ) -> Result<(), String> {
+        self.draws.clear();
+        self.draws.extend_from_slice(draws);
+        self.given = true;
+        self.start(from, &[], obs)?;
+        for row in actions.chunks(act_dim.max(1)) {
+            self.advance(row, obs, max_steps)?;
+        }
+        Ok(())
     }
 }
 
-/// One env's part of a vector step: its index, slot, observation row and action row.
-type EnvRow<'a> = (usize, ((&'a mut Slot, &'a mut [f64]), &'a [f64]));
+/// What one env's `snapshot` holds: whether an episode started, whether it must be reset,
+/// its start draws, its actions since, its generator now, its observation now.
+type SlotState = (bool, bool, Vec<f64>, Vec<f64>, Option<Pcg64Parts>, Vec<f64>);
+
+/// One env's part of a vector step: its index, slot, observation row, final-observation row
+/// and action row.
+type EnvRow<'a> = (
+    usize,
+    (((&'a mut Slot, &'a mut [f64]), &'a mut [f64]), &'a [f64]),
+);
 
 /// Many environments of one task, one per body, stepped together in native threads with the
 /// GIL released; observations, actions and rewards are numpy arrays of all of them. Each env
-/// keeps its own step count and restarts itself the step after its episode ends (Gymnasium's
-/// next-step autoreset), its start drawn in the worker threads from its own copy of numpy's
-/// generator (or, for a task whose draws only numpy makes, from draws Python gives).
+/// keeps its own step count and restarts itself as Gymnasium's `AutoresetMode` says (the next
+/// step, the same step, or never), its start drawn in the worker threads from its own copy of
+/// numpy's generator (or, for a task whose draws only numpy makes, from draws Python gives).
 #[pyclass(unsendable, module = "generalist._native")]
 pub(crate) struct VecEnv {
     models: Vec<TaskModel>,
     slots: Vec<Slot>,
     obs: Vec<f64>,
+    /// Under `SameStep`, the last observation of each episode the last step ended.
+    finals: Vec<f64>,
     act: Vec<f64>,
     obs_dim: usize,
     act_dim: usize,
     groups: Vec<StartDraw>,
     from: StartFrom,
+    autoreset: Autoreset,
     max_steps: u64,
+    space: String,
+    /// The task options the models were built with (with the render look, if any).
+    opts: TaskOptions,
+    size: Option<(u32, u32)>,
+    views: Vec<View>,
     pool: Option<rayon::ThreadPool>,
     /// The envs' own stepping time in the last step, in ns, summed over the envs (`u64::MAX`
     /// before the first): below [`PARALLEL_MIN_WORK_NS`] the next step runs in the calling
@@ -565,31 +760,62 @@ impl VecEnv {
         Ok(())
     }
 
-    /// Start or step every env (by its `pending` flag) with its row of `self.act`, in the pool
-    /// when the last step's work was worth it, without the GIL.
-    fn run(&mut self, py: Python<'_>) -> PyResult<()> {
+    /// The envs `which` says, as a mask (None: all).
+    fn mask(&self, which: Option<Vec<bool>>) -> PyResult<Vec<bool>> {
+        let n = self.slots.len();
+        match which {
+            None => Ok(vec![true; n]),
+            Some(m) if m.len() == n => Ok(m),
+            Some(m) => Err(value(format!("a mask of {} for {n} envs", m.len()))),
+        }
+    }
+
+    /// Start or step the envs of `mask` (by each one's `pending` flag) with its row of
+    /// `self.act`, in the pool when the last step's work was worth it, without the GIL; under
+    /// `SameStep` (when `step`), an env whose episode ends keeps its last observation in
+    /// `finals` and starts the next at once if it draws its starts itself.
+    fn run(&mut self, py: Python<'_>, mask: &[bool], step: bool) -> PyResult<()> {
         let (d, a) = (self.obs_dim, self.act_dim);
         let VecEnv {
             slots,
             obs,
+            finals,
             act,
             groups,
             from,
+            autoreset,
             max_steps,
             pool,
             work_ns,
             ..
         } = self;
         let (groups, from, max_steps) = (&groups[..], *from, *max_steps);
+        let same_step = step && *autoreset == Autoreset::SameStep;
         let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
         let work = AtomicU64::new(0);
         let result: Result<(), String> = py.detach(|| {
-            let one = |(k, ((slot, o), a)): EnvRow<'_>| {
+            let one = |(k, (((slot, o), f), a)): EnvRow<'_>| {
+                if !mask[k] {
+                    return Ok(());
+                }
                 let t0 = Instant::now();
                 if slot.pending {
-                    slot.start(from, groups, o)
+                    slot.start(from, groups, o).map(|()| {
+                        slot.step = Step::default();
+                        slot.truncated = false;
+                    })
                 } else {
-                    slot.advance(a, o, max_steps)
+                    slot.advance(a, o, max_steps).and_then(|()| {
+                        if !(same_step && slot.pending) {
+                            return Ok(());
+                        }
+                        f.copy_from_slice(o);
+                        if slot.draws_itself(from) {
+                            slot.start(from, groups, o)
+                        } else {
+                            Ok(())
+                        }
+                    })
                 }
                 .map_err(|e| format!("env {k}: {e}"))?;
                 let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
@@ -603,6 +829,7 @@ impl VecEnv {
                     slots
                         .par_iter_mut()
                         .zip(obs.par_chunks_mut(d))
+                        .zip(finals.par_chunks_mut(d))
                         .zip(act.par_chunks(a))
                         .enumerate()
                         .with_max_len(1)
@@ -611,6 +838,7 @@ impl VecEnv {
                 None => slots
                     .iter_mut()
                     .zip(obs.chunks_mut(d))
+                    .zip(finals.chunks_mut(d))
                     .zip(act.chunks(a))
                     .enumerate()
                     .try_for_each(one),
@@ -624,17 +852,45 @@ impl VecEnv {
     fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         PyArray1::from_slice(py, &self.obs).reshape([self.slots.len(), self.obs_dim])
     }
+
+    /// A `ResetNeededError` if an env may not step now: never reset, a new body, or (with
+    /// autoreset disabled) an episode that ended.
+    fn check_steppable(&self) -> PyResult<()> {
+        let held: Vec<usize> = (0..self.slots.len())
+            .filter(|&i| {
+                let s = &self.slots[i];
+                s.needs_reset || (self.autoreset == Autoreset::Disabled && s.pending)
+            })
+            .collect();
+        if held.is_empty() {
+            return Ok(());
+        }
+        let why = if self.autoreset == Autoreset::Disabled {
+            "whose episodes ended (autoreset is disabled), or that were never reset or have a \
+             new body"
+        } else {
+            "never reset since they were made or given a new body"
+        };
+        Err(crate::errors::ResetNeededError::new_err(format!(
+            "envs {held:?} cannot step: {why}; reset them first (reset(), or reset(options=\
+             {{\"reset_mask\": mask}}) for some)"
+        )))
+    }
 }
 
 #[pymethods]
 impl VecEnv {
     /// `VecEnv(task, bodies, space="paper", options=None, threads=None, max_episode_steps=1000,
-    /// reset="gymnasium")`: one env per body; `threads` native threads step them (None: one
-    /// per core; 1: no threads); an episode is truncated at `max_episode_steps`; `reset` is
-    /// `gymnasium` (Gymnasium's draws) or `reference` (the authors' seed-0 start).
+    /// reset="gymnasium", autoreset="NextStep", render_size=None)`: one env per body; `threads`
+    /// native threads step them (None: one per core; 1: no threads); an episode is truncated
+    /// at `max_episode_steps`; `reset` is `gymnasium` (Gymnasium's draws) or `reference` (the
+    /// authors' seed-0 start); `autoreset` an `AutoresetMode`'s value; `render_size=(w, h)`
+    /// makes `render` work.
     #[new]
     #[pyo3(signature = (task, bodies, space = "paper", options = None, threads = None,
-                        max_episode_steps = 1000, reset = "gymnasium"))]
+                        max_episode_steps = 1000, reset = "gymnasium", autoreset = "NextStep",
+                        render_size = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         task: &str,
         bodies: Vec<Vec<f64>>,
@@ -643,9 +899,11 @@ impl VecEnv {
         threads: Option<usize>,
         max_episode_steps: u64,
         reset: &str,
+        autoreset: &str,
+        render_size: Option<(u32, u32)>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
-        let opts = options_of(options)?;
+        let opts = look(t, &options_of(options)?, render_size)?;
         let from = match reset {
             "gymnasium" => StartFrom::Gym,
             "reference" => StartFrom::Reference,
@@ -655,6 +913,7 @@ impl VecEnv {
                 )))
             }
         };
+        let autoreset = Autoreset::parse(autoreset)?;
         if max_episode_steps == 0 {
             return Err(value("max_episode_steps is 0: give at least 1"));
         }
@@ -665,31 +924,27 @@ impl VecEnv {
         let models = compile(t, space, &bodies, &opts, pool.as_ref())?;
         let slots = models
             .iter()
-            .map(|m| {
-                Ok(Slot {
-                    env: m.make_env().map_err(task_err)?,
-                    rng: None,
-                    draws: Vec::new(),
-                    given: false,
-                    elapsed: 0,
-                    pending: true,
-                    step: Step::default(),
-                })
-            })
+            .map(|m| Ok(Slot::new(m.make_env().map_err(task_err)?)))
             .collect::<PyResult<Vec<_>>>()?;
         let (obs_dim, act_dim) = (slots[0].env.obs_dim(), slots[0].env.act_dim());
         let groups = slots[0].env.start_draws();
         let n = slots.len();
         Ok(VecEnv {
+            views: (0..n).map(|_| View::default()).collect(),
             models,
             slots,
             obs: vec![0.0; n * obs_dim],
+            finals: vec![0.0; n * obs_dim],
             act: vec![0.0; n * act_dim],
             obs_dim,
             act_dim,
             groups,
             from,
+            autoreset,
             max_steps: max_episode_steps,
+            space: space.to_string(),
+            opts,
+            size: render_size,
             pool,
             work_ns: u64::MAX,
         })
@@ -710,6 +965,16 @@ impl VecEnv {
     fn act_dim(&self) -> usize {
         self.act_dim
     }
+    /// Simulated seconds per step (the same in every env).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.models[0].dt()
+    }
+    /// Names of the pose values ([`VecEnv::pose`]).
+    #[getter]
+    fn pose_columns(&self) -> Vec<&'static str> {
+        self.slots[0].env.pose_columns().to_vec()
+    }
     /// The bodies, one list of values per env.
     #[getter]
     fn bodies(&self) -> Vec<Vec<f64>> {
@@ -717,6 +982,42 @@ impl VecEnv {
             .iter()
             .map(|m| m.morphology().values().to_vec())
             .collect()
+    }
+
+    /// Give the envs `which` the bodies `rows` (of the vector env's space), all checked and
+    /// built before any env changes; each must then be reset before it steps again.
+    fn set_bodies(&mut self, which: Vec<usize>, rows: Vec<Vec<f64>>) -> PyResult<()> {
+        if which.len() != rows.len() {
+            return Err(value(format!(
+                "{} bodies for {} envs",
+                rows.len(),
+                which.len()
+            )));
+        }
+        for &i in &which {
+            self.check_index(i)?;
+        }
+        let t = self.models[0].task();
+        let (k, _) = t.info().space(&self.space).map_err(value)?;
+        let built = which
+            .iter()
+            .zip(&rows)
+            .map(|(&i, b)| {
+                let m = Morphology::checked(t, k, b)
+                    .map_err(|e| body_err(format!("the body of env {i}: {e}")))?;
+                let model = TaskModel::build(t, m, &self.opts).map_err(task_err)?;
+                let env = model.make_env().map_err(task_err)?;
+                Ok((model, env))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        for (&i, (model, env)) in which.iter().zip(built) {
+            self.models[i] = model;
+            let rng = self.slots[i].rng.take();
+            self.slots[i] = Slot::new(env);
+            self.slots[i].rng = rng;
+            self.views[i] = View::default();
+        }
+        Ok(())
     }
 
     /// The Gymnasium spaces of one env, as a dict (all envs have the same).
@@ -761,41 +1062,69 @@ impl VecEnv {
             .collect()
     }
 
-    /// The envs whose next step starts an episode from start draws Python must give (those
-    /// without a generator of their own).
+    /// The envs whose next start (the next step's, or under `SameStep` the one the last step
+    /// owes) needs start draws Python must give (those without a generator of their own).
     fn pending(&self) -> Vec<usize> {
-        if self.from == StartFrom::Reference {
-            return Vec::new();
-        }
         self.slots
             .iter()
             .enumerate()
-            .filter(|(_, s)| s.pending && s.rng.is_none())
+            .filter(|(_, s)| s.pending && !s.draws_itself(self.from))
             .map(|(i, _)| i)
             .collect()
     }
 
-    /// Start a new episode in every env (from `draws`, `(i, draws)` pairs, for those Python
-    /// draws for); returns the first observations, `(num_envs, obs_dim)`.
-    #[pyo3(signature = (draws = None))]
-    fn reset_all<'py>(
+    /// Start a new episode in every env of `mask` (None: all; from `draws`, `(i, draws)`
+    /// pairs, for those Python draws for); returns the observations of all envs, `(num_envs,
+    /// obs_dim)` (those outside the mask as they were).
+    #[pyo3(signature = (draws = None, mask = None))]
+    fn reset<'py>(
         &mut self,
         py: Python<'py>,
         draws: Option<Vec<(usize, PyReadonlyArray1<'py, f64>)>>,
+        mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        for s in &mut self.slots {
-            s.pending = true;
-            s.given = false;
+        let mask = self.mask(mask)?;
+        for (s, &m) in self.slots.iter_mut().zip(&mask) {
+            if m {
+                s.pending = true;
+                s.given = false;
+            }
         }
         self.take_draws(draws)?;
-        self.run(py)?;
+        self.run(py, &mask, false)?;
         self.observations(py)
     }
 
-    /// Step every env with its row of `actions`, in native threads without the GIL — an env
-    /// whose episode ended in the last step starts a new one instead (reward 0, no flag, its
-    /// first observation; from `draws` if Python gives them, `(i, draws)` pairs): `(obs,
-    /// rewards, terminated, truncated, unstable)`.
+    /// Under `SameStep`, start the envs whose episodes the last step ended and that could not
+    /// start their next one themselves, from `draws` (`(i, draws)` pairs); returns all
+    /// observations.
+    fn start_pending<'py>(
+        &mut self,
+        py: Python<'py>,
+        draws: Vec<(usize, PyReadonlyArray1<'py, f64>)>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut mask = vec![false; self.slots.len()];
+        for (i, _) in &draws {
+            self.check_index(*i)?;
+            mask[*i] = true;
+        }
+        self.take_draws(Some(draws))?;
+        self.run(py, &mask, false)?;
+        self.observations(py)
+    }
+
+    /// Under `SameStep`, the last observation of each episode the last step ended (other rows
+    /// are stale), `(num_envs, obs_dim)`.
+    fn final_observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        PyArray1::from_slice(py, &self.finals).reshape([self.slots.len(), self.obs_dim])
+    }
+
+    /// Step every env with its row of `actions`, in native threads without the GIL — under
+    /// `NextStep` an env whose episode ended in the last step starts a new one instead (reward
+    /// 0, no flag, its first observation; from `draws` if Python gives them, `(i, draws)`
+    /// pairs), under `SameStep` an env whose episode ends starts the next at once (Python
+    /// gives the draws of those it `pending` names, `start_pending`), and under `Disabled` an
+    /// ended episode is refused: `(obs, rewards, terminated, truncated, unstable)`.
     #[pyo3(signature = (actions, draws = None))]
     fn step<'py>(
         &mut self,
@@ -811,17 +1140,121 @@ impl VecEnv {
                 self.act_dim
             )));
         }
+        self.check_steppable()?;
         self.take_draws(draws)?;
         // Copied under the GIL: no Python code can change them while the threads read them.
         self.act.copy_from_slice(actions.as_slice().map_err(value)?);
-        self.run(py)?;
+        self.run(py, &vec![true; n], true)?;
         let s = &self.slots;
         Ok((
             self.observations(py)?,
             PyArray1::from_iter(py, s.iter().map(|s| s.step.reward)),
             PyArray1::from_iter(py, s.iter().map(|s| s.step.terminated || s.step.unstable)),
-            PyArray1::from_iter(py, s.iter().map(|s| s.truncated(self.max_steps))),
+            PyArray1::from_iter(py, s.iter().map(|s| s.truncated)),
             PyArray1::from_iter(py, s.iter().map(|s| s.step.unstable)),
         ))
+    }
+
+    /// Env `i`'s current state drawn as an `(h, w, 3)` uint8 array.
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        i: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        self.check_index(i)?;
+        frame(
+            py,
+            &mut self.views[i],
+            self.size,
+            &self.models[i],
+            &self.slots[i].env,
+        )
+    }
+
+    /// Env `i`'s body's absolute pose now (`pose_columns` names the values).
+    fn pose(&self, i: usize) -> PyResult<Vec<f64>> {
+        self.check_index(i)?;
+        let env = &self.slots[i].env;
+        let mut p = vec![0.0; env.pose_columns().len()];
+        env.pose(&mut p);
+        Ok(p)
+    }
+
+    /// What makes these envs again where they are, one `(started, needs_reset, draws,
+    /// actions, generator, obs)` per env: whether an episode started, whether the env must be
+    /// reset before it steps, the start draws and actions since of its episode, its generator
+    /// now, its observation now.
+    fn snapshot(&self) -> Vec<SlotState> {
+        let d = self.obs_dim;
+        self.slots
+            .iter()
+            .zip(self.obs.chunks(d))
+            .map(|(s, o)| {
+                (
+                    s.started,
+                    s.needs_reset,
+                    s.draws.clone(),
+                    s.history.clone(),
+                    s.rng.as_ref().map(NumpyPcg64::parts),
+                    o.to_vec(),
+                )
+            })
+            .collect()
+    }
+
+    /// Make these envs (just made, of the same task, bodies and options) where `snapshot`
+    /// found the ones it was taken of: each env's episode started again from its draws and
+    /// its actions replayed (in the worker threads), its generator set; a `SimulationError` if
+    /// an env does not come back to its saved observation.
+    fn restore(&mut self, py: Python<'_>, states: Vec<SlotState>) -> PyResult<()> {
+        if states.len() != self.slots.len() {
+            return Err(value(format!(
+                "a snapshot of {} envs for {} envs",
+                states.len(),
+                self.slots.len()
+            )));
+        }
+        let (d, a, from, max_steps) = (self.obs_dim, self.act_dim, self.from, self.max_steps);
+        let VecEnv {
+            slots, obs, pool, ..
+        } = self;
+        let result: Result<(), String> = py.detach(|| {
+            let one = |(k, ((slot, o), st)): (usize, ((&mut Slot, &mut [f64]), &SlotState))| {
+                let (started, needs_reset, draws, actions, rng, saved) = st;
+                if *started {
+                    slot.replay(from, draws, actions, a, o, max_steps)
+                        .map_err(|e| format!("env {k}: {e}"))?;
+                    if !same_bits(o, saved) {
+                        return Err(format!(
+                            "env {k}: replaying its episode gave another state than the one \
+                             saved (a build whose simulator differs from the one that saved it?)"
+                        ));
+                    }
+                } else {
+                    o.copy_from_slice(saved);
+                }
+                slot.needs_reset = *needs_reset;
+                slot.rng = rng.map(NumpyPcg64::from_parts);
+                Ok(())
+            };
+            match pool {
+                Some(p) => p.install(|| {
+                    slots
+                        .par_iter_mut()
+                        .zip(obs.par_chunks_mut(d))
+                        .zip(states.par_iter())
+                        .enumerate()
+                        .with_max_len(1)
+                        .try_for_each(one)
+                }),
+                None => slots
+                    .iter_mut()
+                    .zip(obs.chunks_mut(d))
+                    .zip(states.iter())
+                    .enumerate()
+                    .try_for_each(one),
+            }
+        });
+        result.map_err(crate::errors::SimulationError::new_err)
     }
 }

@@ -16,6 +16,7 @@ pyo3::import_exception!(generalist.errors, FileAccessError);
 pyo3::import_exception!(generalist.errors, RunDirError);
 pyo3::import_exception!(generalist.errors, RunLockedError);
 pyo3::import_exception!(generalist.errors, SimulationError);
+pyo3::import_exception!(generalist.errors, ResetNeededError);
 
 /// `message` with each command-line flag as the Python argument it is: `--resume` is
 /// `resume=True`, `--max-steps` is `max_steps`, `--out` is `out`.

@@ -108,6 +108,8 @@ def test_every_exception_class_is_a_generalist_error_and_the_builtin_users_catch
         "RunLockedError": RuntimeError,
         "SimulationError": RuntimeError,
         "ClosedError": RuntimeError,
+        "ResetNeededError": RuntimeError,
+        "EnvAttributeError": AttributeError,
     }
     for name, builtin in builtins.items():
         cls = getattr(generalist, name)

@@ -181,4 +181,30 @@ def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
     return np.ascontiguousarray(x)
 
 
-__all__ = ["action", "actions", "bodies", "body", "array", "count", "params", "rows", "text"]
+def reset_mask(options: Any, n: int) -> Optional[np.ndarray]:
+    """The ``reset_mask`` of a vector env's ``reset(options=...)`` (None: reset every env), as
+    Gymnasium's ``SyncVectorEnv`` checks it: a numpy bool array of shape ``(n,)`` with at least
+    one True (``ArgumentTypeError`` for another type or dtype, ``ArgumentError`` for another
+    shape or no True). Any other option is refused: these envs take none."""
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ArgumentTypeError(f"options is {type(options).__name__}: give None or a dict")
+    unknown = [k for k in options if k != "reset_mask"]
+    if unknown:
+        raise ArgumentError(f"unknown reset options {unknown}: a vector env's reset takes only reset_mask")
+    if "reset_mask" not in options:
+        return None
+    m = options["reset_mask"]
+    if not isinstance(m, np.ndarray):
+        raise ArgumentTypeError(f"reset_mask is {type(m).__name__}: give a numpy array of {n} bools")
+    if m.shape != (n,):
+        raise ArgumentError(f"reset_mask has shape {m.shape}: give shape ({n},), one bool per env")
+    if m.dtype != np.bool_:
+        raise ArgumentTypeError(f"reset_mask has dtype {m.dtype}: give dtype=np.bool_")
+    if not m.any():
+        raise ArgumentError("reset_mask has no True value: mark at least one env to reset")
+    return m
+
+
+__all__ = ["action", "actions", "bodies", "body", "array", "count", "params", "reset_mask", "rows", "text"]

@@ -9,7 +9,7 @@ from gymnasium import spaces
 
 from . import _checks, _draws, _native
 from ._options import Options, is_gymnasium, to_json
-from .errors import ArgumentError, ArgumentTypeError, ClosedError
+from .errors import ArgumentError, ArgumentTypeError, ClosedError, ResetNeededError
 
 #: Gymnasium's CartPole-v1 warning for a step after its episode terminated, word for word.
 STEP_AFTER_TERMINATED = (
@@ -25,6 +25,9 @@ TASKS: Dict[str, Dict[str, Any]] = {t["name"]: t for t in _native.tasks()}
 ENV_IDS: Dict[str, str] = {name: f"generalist/{t['gym_id'].split('-v')[0]}-v0" for name, t in TASKS.items()}
 
 RESETS = ("gymnasium", "reference")
+
+#: The render modes of the envs (single and vector).
+RENDER_MODES = ("rgb_array",)
 
 #: A body: its values in the space's order (a sequence or 1-D array), or a dict keyed by the
 #: space's column names; None for the task's default body.
@@ -75,9 +78,13 @@ class GeneralistEnv(gymnasium.Env):
             ``"reference"`` (every episode from the seed-0 start, as the authors evaluate).
         render_mode: ``None`` or ``"rgb_array"``.
         render_size: ``(width, height)`` of ``render()``'s pictures.
+
+    ``body`` can be set (``env.body = (0.3, 0.6)``, or a vector env's ``set_attr("body",
+    ...)``): the env is made anew for it and must be reset before it steps. The env pickles
+    and deep-copies (see :meth:`__getstate__`).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 50}
 
     def __init__(
         self,
@@ -91,20 +98,21 @@ class GeneralistEnv(gymnasium.Env):
     ):
         if reset not in RESETS:
             raise ArgumentError(f"reset is {reset!r}: give one of {', '.join(RESETS)}")
-        if render_mode not in (None, "rgb_array"):
+        if render_mode is not None and render_mode not in RENDER_MODES:
             raise ArgumentError(f"render_mode is {render_mode!r}: give None or 'rgb_array'")
         info = task_info(task)
         if body is None:
             if space != "paper":
                 raise ArgumentError(f"give the body of space {space!r}: the default body is the paper space's")
             body = info["default_body"]
-        self._native = _native.Env(
-            task,
-            _checks.body(info, space, body),
-            space,
-            to_json(options),
-            tuple(render_size) if render_mode == "rgb_array" else None,
+        #: What makes the native env (a pickled env is made again from it, and a new body).
+        self._args: Dict[str, Any] = dict(
+            task=info["name"],
+            space=space,
+            options=to_json(options),
+            render_size=tuple(render_size) if render_mode is not None else None,
         )
+        self._native = self._make(_checks.body(info, space, body))
         self.task = info["name"]
         self.info = info
         self.render_mode = render_mode
@@ -121,11 +129,43 @@ class GeneralistEnv(gymnasium.Env):
         # Gymnasium's CartPole-v1 bookkeeping of steps after termination (None: not terminated).
         self._steps_beyond_terminated: Optional[int] = None
         self._closed = False
+        # A new body: the env must be reset before it steps.
+        self._needs_reset = False
+
+    def _make(self, body: Sequence[float]) -> _native.Env:
+        a = self._args
+        return _native.Env(a["task"], body, a["space"], a["options"], a["render_size"])
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """What a pickle or deep copy carries: the task, body, space, options, reset and render
+        modes, ``np_random`` and the episode under way, as its start draws and its actions
+        since. Unpickling makes the native env again and replays the episode, so the copy is
+        where the original is — mid-episode too — and the next reset/step sequence gives what
+        the original's gives; one that does not come back to the saved observation raises
+        ``generalist.SimulationError``, never a different env. The renderer is made anew at
+        the next ``render()``."""
+        state = {k: v for k, v in self.__dict__.items() if k != "_native"}
+        state["_body"] = self._native.body
+        state["_snapshot"] = self._native.snapshot()
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        body, snapshot = state.pop("_body"), state.pop("_snapshot")
+        self.__dict__.update(state)
+        self._native = self._make(body)
+        self._native.restore(*snapshot)
 
     @property
     def body(self) -> Tuple[float, ...]:
-        """The body's parameters."""
+        """The body's parameters; setting it makes the env anew for the new body (checked as
+        ``make`` checks one), to be reset before it steps."""
         return tuple(self._native.body)
+
+    @body.setter
+    def body(self, value: Body) -> None:
+        self._check_open()
+        self._native = self._make(_checks.body(self.info, self.space, value))
+        self._needs_reset = True
 
     @property
     def space(self) -> str:
@@ -142,6 +182,7 @@ class GeneralistEnv(gymnasium.Env):
         self._check_open()
         super().reset(seed=seed)
         self._steps_beyond_terminated = None
+        self._needs_reset = False
         if self._reset_mode == "reference":
             obs = self._native.reset("reference")
         else:
@@ -175,6 +216,8 @@ class GeneralistEnv(gymnasium.Env):
         terminated warns, as Gymnasium's CartPole-v1 does (and CartPole's reward is then 0.0,
         as there)."""
         self._check_open()
+        if self._needs_reset:
+            raise ResetNeededError(f"this {self.task} env has a new body: reset it before it steps")
         # The native step returns a Python float and bool already.
         obs, reward, terminated, unstable = self._native.step(self._native_action(action))
         terminated = terminated or unstable
@@ -253,6 +296,7 @@ def register_all() -> None:
         gymnasium.register(
             id=env_id,
             entry_point="generalist.envs:GeneralistEnv",
+            vector_entry_point="generalist.vector:vector_entry_point",
             kwargs={"task": name},
             max_episode_steps=TASKS[name]["max_episode_steps"],
         )

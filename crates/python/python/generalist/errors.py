@@ -59,16 +59,29 @@ class ClosedError(Error, RuntimeError):
     """An env used after ``close()``."""
 
 
+class ResetNeededError(Error, RuntimeError):
+    """An env stepped when it must be reset first: a vector env never reset, an env given a
+    new body, or (autoreset disabled) a vector env's episode that ended (Gymnasium's
+    ``ResetNeeded``)."""
+
+
+class EnvAttributeError(Error, AttributeError):
+    """An attribute a vector env's envs do not have (``get_attr``, ``call``), or one that
+    cannot be set (``set_attr``)."""
+
+
 __all__ = [
     "ActionError",
     "ArgumentError",
     "ArgumentTypeError",
     "BodyError",
     "ClosedError",
+    "EnvAttributeError",
     "Error",
     "FileAccessError",
     "FileFormatError",
     "MissingFileError",
+    "ResetNeededError",
     "RunDirError",
     "RunLockedError",
     "SimulationError",
