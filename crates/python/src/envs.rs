@@ -278,6 +278,24 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
+/// Whether an env of `task` that has started `episodes` episodes since it was made can be made
+/// again by replaying only the episode under way: always, but for the Biped after its first
+/// episode — its Box2D world lives on from episode to episode (as Gymnasium's does, bodies
+/// destroyed and made anew in it), and keeps in its broad phase and contacts what earlier
+/// episodes left, which changes later steps; a fresh world replaying the last episode would
+/// step differently.
+fn replayable(task: Task, episodes: u64) -> Result<(), String> {
+    if task != registry::BIPED || episodes <= 1 {
+        return Ok(());
+    }
+    Err(format!(
+        "this {task} env cannot be pickled or copied: it has started {episodes} episodes, and \
+         its Box2D world keeps state of the earlier ones (as Gymnasium's BipedalWalker does) that \
+         replaying the episode under way cannot make again; copy it before its second reset, \
+         or make a new env"
+    ))
+}
+
 /// What a replayed env must come back to, or a `SimulationError` saying it did not.
 fn check_replay(what: &str, got: &[f64], want: &[f64]) -> PyResult<()> {
     if same_bits(got, want) {
@@ -307,6 +325,8 @@ pub(crate) struct Env {
     /// the env again where it is (`snapshot`, `restore`).
     start: Option<String>,
     history: Vec<f64>,
+    /// Episodes started since the env was made.
+    episodes: u64,
 }
 
 #[pymethods]
@@ -337,6 +357,7 @@ impl Env {
             view: View::default(),
             start: None,
             history: Vec::new(),
+            episodes: 0,
         })
     }
 
@@ -472,15 +493,18 @@ impl Env {
 
     /// What makes this env again where it is: `(start, draws, actions, obs)` — how the episode
     /// under way started (None before the first reset), its start draws, its actions since
-    /// (`steps × act_dim` values), and the observation now.
+    /// (`steps × act_dim` values), and the observation now. A `SimulationError` for an env
+    /// that replaying cannot make again (a Biped after its first episode).
     #[allow(clippy::type_complexity)]
-    fn snapshot(&self) -> (Option<String>, Vec<f64>, Vec<f64>, Vec<f64>) {
-        (
+    fn snapshot(&self) -> PyResult<(Option<String>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+        replayable(self.model.task(), self.episodes)
+            .map_err(crate::errors::SimulationError::new_err)?;
+        Ok((
             self.start.clone(),
             self.draws.clone(),
             self.history.clone(),
             self.obs.clone(),
-        )
+        ))
     }
 
     /// Make this env (just made, of the same task, body and options) where `snapshot` found
@@ -513,6 +537,7 @@ impl Env {
         self.start = Some(mode);
         self.draws = draws;
         self.history = actions;
+        self.episodes = 1;
         Ok(())
     }
 }
@@ -522,6 +547,7 @@ impl Env {
     fn started(&mut self, how: &str) {
         self.start = Some(how.to_string());
         self.history.clear();
+        self.episodes += 1;
     }
 }
 
@@ -584,6 +610,8 @@ struct Slot {
     started: bool,
     /// The actions of the episode under way, one row after another (what `restore` replays).
     history: Vec<f64>,
+    /// Episodes started since the env was made.
+    episodes: u64,
     /// The env must be reset before it steps: never reset, or a new body.
     needs_reset: bool,
     /// The episode has ended: the env's next step (or reset) starts a new one.
@@ -603,6 +631,7 @@ impl Slot {
             given: false,
             started: false,
             history: Vec::new(),
+            episodes: 0,
             needs_reset: true,
             pending: true,
             step: Step::default(),
@@ -637,6 +666,7 @@ impl Slot {
         started.map_err(|e| e.to_string())?;
         self.history.clear();
         self.started = true;
+        self.episodes += 1;
         self.needs_reset = false;
         self.pending = false;
         Ok(())
@@ -1184,9 +1214,15 @@ impl VecEnv {
     /// actions, generator, obs)` per env: whether an episode started, whether the env must be
     /// reset before it steps, the start draws and actions since of its episode, its generator
     /// now, its observation now.
-    fn snapshot(&self) -> Vec<SlotState> {
+    fn snapshot(&self) -> PyResult<Vec<SlotState>> {
         let d = self.obs_dim;
-        self.slots
+        let task = self.models[0].task();
+        for (i, s) in self.slots.iter().enumerate() {
+            replayable(task, s.episodes)
+                .map_err(|e| crate::errors::SimulationError::new_err(format!("env {i}: {e}")))?;
+        }
+        Ok(self
+            .slots
             .iter()
             .zip(self.obs.chunks(d))
             .map(|(s, o)| {
@@ -1199,7 +1235,7 @@ impl VecEnv {
                     o.to_vec(),
                 )
             })
-            .collect()
+            .collect())
     }
 
     /// Make these envs (just made, of the same task, bodies and options) where `snapshot`

@@ -143,7 +143,10 @@ class GeneralistEnv(gymnasium.Env):
         where the original is — mid-episode too — and the next reset/step sequence gives what
         the original's gives; one that does not come back to the saved observation raises
         ``generalist.SimulationError``, never a different env. The renderer is made anew at
-        the next ``render()``."""
+        the next ``render()``. A BipedalWalker env is copied only
+        in its first episode since it was made (``SimulationError`` after its second reset):
+        its Box2D world lives on from episode to episode as Gymnasium's does, keeping state of
+        the earlier episodes that no replay of the last one makes again."""
         state = {k: v for k, v in self.__dict__.items() if k != "_native"}
         state["_body"] = self._native.body
         state["_snapshot"] = self._native.snapshot()

@@ -130,7 +130,10 @@ class GeneralistVectorEnv(VectorEnv):
         env is where it was — its step count, observation and simulator state — and the next
         reset/step sequence gives what the original's gives; an env that does not come back to
         its saved observation raises ``generalist.SimulationError``, never a different env.
-        The renderer is made anew at the next ``render()``."""
+        The renderer is made anew at the next ``render()``. A BipedalWalker env is copied only
+        in its first episode since it was made (``SimulationError`` after its second reset):
+        its Box2D world lives on from episode to episode as Gymnasium's does, keeping state of
+        the earlier episodes that no replay of the last one makes again."""
         state = {k: v for k, v in self.__dict__.items() if k != "_native"}
         state["_args"] = dict(self._args, bodies=self._native.bodies)
         state["_snapshot"] = self._native.snapshot()
