@@ -29,6 +29,9 @@ RESETS = ("gymnasium", "reference")
 #: The render modes of the envs (single and vector).
 RENDER_MODES = ("rgb_array",)
 
+#: The warning of a ``render()`` without a render mode (the env then gives None).
+NO_RENDER_MODE = "render() called without render_mode: make the env with render_mode='rgb_array'"
+
 #: A body: its values in the space's order (a sequence or 1-D array), or a dict keyed by the
 #: space's column names; None for the task's default body.
 Body = Union[Sequence[float], np.ndarray, Mapping[str, float], None]
@@ -246,7 +249,7 @@ class GeneralistEnv(gymnasium.Env):
     def render(self):
         """The current state as an ``(h, w, 3)`` uint8 picture (``render_mode="rgb_array"``)."""
         if self.render_mode is None:
-            gymnasium.logger.warn("render() called without render_mode: make the env with render_mode='rgb_array'")
+            gymnasium.logger.warn(NO_RENDER_MODE)
             return None
         return self._native.render()
 

@@ -11,7 +11,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import _checks, _draws, _native
 from ._options import Options, is_gymnasium, to_json
-from .envs import RENDER_MODES, Body, _default_steps, _gym_spaces, task_info
+from .envs import NO_RENDER_MODE, RENDER_MODES, Body, _default_steps, _gym_spaces, task_info
 from .errors import ArgumentError, ArgumentTypeError, ClosedError, EnvAttributeError
 
 
@@ -254,7 +254,7 @@ class GeneralistVectorEnv(VectorEnv):
         without a render mode, a tuple of None and a warning, as the single envs give)."""
         self._check_open()
         if self.render_mode is None:
-            gymnasium.logger.warn("render() called without render_mode: make the env with render_mode='rgb_array'")
+            gymnasium.logger.warn(NO_RENDER_MODE)
             return tuple(None for _ in range(self.num_envs))
         return tuple(self._native.render(i) for i in range(self.num_envs))
 
@@ -314,7 +314,7 @@ def _pose(env: GeneralistVectorEnv, i: int) -> Callable[[], Dict[str, float]]:
 def _render(env: GeneralistVectorEnv, i: int) -> Callable[[], Any]:
     def render() -> Any:
         if env.render_mode is None:
-            gymnasium.logger.warn("render() called without render_mode: make the env with render_mode='rgb_array'")
+            gymnasium.logger.warn(NO_RENDER_MODE)
             return None
         return env._native.render(i)
 
