@@ -322,3 +322,23 @@ def test_gymnasium_make_vec_async_runs_the_single_envs_in_processes():
             assert np.array_equal(env.step(a)[0], native.step(a)[0])
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("task", ["ant", "hopper"])
+def test_an_int_seed_with_a_reset_mask_seeds_the_masked_envs_as_sync_vector_env(task):
+    """`seed=s` with a mask: env i (masked) is seeded s + i, the others keep their generators
+    and their episodes."""
+    bodies = four_bodies(task)
+    native = generalist.make_vec(task, bodies, max_episode_steps=STEPS)
+    oracle = sync(task, bodies, AutoresetMode.NEXT_STEP)
+    native.reset(seed=0)
+    oracle.reset(seed=0)
+    acts = actions_of(native, np.random.default_rng(6), 20)
+    for t, a in enumerate(acts):
+        if t in (4, 11):
+            mask = np.array([t == 4, True, False, t == 11])
+            o1, _ = native.reset(seed=40 + t, options={"reset_mask": mask})
+            o2, _ = oracle.reset(seed=40 + t, options={"reset_mask": mask.copy()})
+            assert same(o1, o2)
+        for g, w in zip(native.step(a)[:4], oracle.step(a)[:4]):
+            assert same(g, w), f"step {t}"
