@@ -203,7 +203,7 @@ impl BodyGraph {
     /// The bodies exactly `step` hops from body `k` (a graph's; a lattice's: its bodies a
     /// compass move of `step` away, in the grid's order of moves).
     pub fn ring(&self, k: usize, step: usize) -> Vec<usize> {
-        let all: Vec<usize> = (0..self.len()).collect();
+        let all = Members::new((0..self.len()).collect(), self.len());
         let mut out = Vec::new();
         self.candidates(k, step, WalkNeighbourhood::Compass, &all, |_, b| {
             out.push(b);
@@ -224,16 +224,15 @@ impl BodyGraph {
         self.len() == 0
     }
 
-    /// Call `found(position, body)` for every body of `members` (rows, by position) a walk of
-    /// `step` may move to from body `from`, in the order the walk draws from: a lattice's in
-    /// the grid's order of moves (the first axis outermost, the lower index first), a graph's
-    /// by row.
+    /// Call `found(position, body)` for every body of `members` a walk of `step` may move to
+    /// from body `from`, in the order the walk draws from: a lattice's in the grid's order of
+    /// moves (the first axis outermost, the lower index first), a graph's by row.
     fn candidates(
         &self,
         from: usize,
         step: usize,
         neighbourhood: WalkNeighbourhood,
-        members: &[usize],
+        members: &Members,
         mut found: impl FnMut(usize, usize),
     ) {
         match &self.kind {
@@ -255,6 +254,7 @@ impl BodyGraph {
                     moved
                 };
                 let mut hits: Vec<(&[usize], usize, usize)> = members
+                    .rows
                     .iter()
                     .enumerate()
                     .filter_map(|(q, &b)| {
@@ -276,7 +276,7 @@ impl BodyGraph {
                 for &(b, h) in near {
                     let b = b as usize;
                     if reach(h) {
-                        if let Some(q) = members.iter().position(|&m| m == b) {
+                        if let Some(q) = members.position(b) {
                             found(q, b);
                         }
                     }
@@ -314,6 +314,48 @@ impl BodyGraph {
     }
 }
 
+/// The members of M on a body graph: their rows, by position, and each body's position among
+/// them (built once per schedule, so a walk's step looks a neighbour up in O(1) instead of
+/// searching M: linear, not quadratic, in the body count over a run).
+#[derive(Clone, Debug, Default)]
+struct Members {
+    /// rows[q]: the body (row) of member q.
+    rows: Vec<usize>,
+    /// at[b]: the first position of body b among `rows`, [`Members::OUTSIDE`] for a body
+    /// outside M.
+    at: Vec<u32>,
+}
+
+impl Members {
+    /// `at` of a body outside M.
+    const OUTSIDE: u32 = u32::MAX;
+
+    /// The members `rows` of a graph of `n` bodies (a row at or beyond `n` has no position:
+    /// the graph names no such body).
+    ///
+    /// # Panics
+    /// With `u32::MAX` members or more (a body set holds at most 10⁶).
+    fn new(rows: Vec<usize>, n: usize) -> Self {
+        let mut at = vec![Self::OUTSIDE; n];
+        for (q, &b) in rows.iter().enumerate() {
+            if let Some(slot) = at.get_mut(b) {
+                if *slot == Self::OUTSIDE {
+                    *slot = u32::try_from(q).expect("fewer than u32::MAX members of M");
+                }
+            }
+        }
+        Members { rows, at }
+    }
+
+    /// Body `b`'s first position among the members, if it is one.
+    fn position(&self, b: usize) -> Option<usize> {
+        match self.at.get(b) {
+            Some(&q) if q != Self::OUTSIDE => Some(q as usize),
+            _ => None,
+        }
+    }
+}
+
 /// A schedule in progress over a set of grid cells. Serialisable, so a resumed run continues
 /// the same sequence.
 ///
@@ -333,6 +375,9 @@ pub struct Schedule {
     /// never saved).
     #[serde(skip)]
     graph: Option<std::sync::Arc<BodyGraph>>,
+    /// The cells' rows on `graph` and their index (built with the graph, never saved).
+    #[serde(skip)]
+    members: Members,
 }
 
 impl Schedule {
@@ -354,17 +399,22 @@ impl Schedule {
             pos: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
             graph: None,
+            members: Members::default(),
         }
     }
 
     /// Walk on `graph` instead of the grid: the cells are `(k, 0)`, `k` a row of the body set.
     #[must_use]
     pub fn with_graph(mut self, graph: Option<std::sync::Arc<BodyGraph>>) -> Self {
-        self.graph = graph;
+        self.set_graph(graph);
         self
     }
 
     pub(crate) fn set_graph(&mut self, graph: Option<std::sync::Arc<BodyGraph>>) {
+        self.members = match &graph {
+            Some(g) => Members::new(self.cells.iter().map(|c| c.0).collect(), g.len()),
+            None => Members::default(),
+        };
         self.graph = graph;
     }
 
@@ -375,8 +425,7 @@ impl Schedule {
     /// graph's: a lattice's listing, or its axes reversed ([`BodyGraph`]).
     pub fn with_order(mut self, order: IncrementalOrder) -> Self {
         if let Some(graph) = &self.graph {
-            let rows: Vec<usize> = self.cells.iter().map(|c| c.0).collect();
-            self.order = graph.incremental(&rows, order);
+            self.order = graph.incremental(&self.members.rows, order);
             return self;
         }
         let mut idx: Vec<usize> = (0..self.cells.len()).collect();
@@ -438,9 +487,9 @@ impl Schedule {
     /// allows (in the order [`BodyGraph`] lists them, so a lattice draws as the grid does), else
     /// (none in M) to a uniformly random body of M.
     fn graph_walk(&mut self, graph: &BodyGraph, p: usize, step: usize) -> usize {
-        let rows: Vec<usize> = self.cells.iter().map(|c| c.0).collect();
         let mut hits = Vec::new();
-        graph.candidates(self.cells[p].0, step, self.neighbourhood, &rows, |q, _| {
+        let from = self.cells[p].0;
+        graph.candidates(from, step, self.neighbourhood, &self.members, |q, _| {
             hits.push(q);
         });
         if hits.is_empty() {
@@ -491,6 +540,23 @@ impl Schedule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`graph_walks_draw_the_pinned_sequences`]' draws, recorded before the walks looked
+    /// members up by an index (the index must not change a draw).
+    const PINNED: [[usize; 24]; 4] = [
+        [
+            9, 1, 3, 23, 21, 19, 2, 19, 2, 0, 26, 11, 12, 9, 10, 9, 10, 8, 6, 15, 16, 5, 16, 18,
+        ],
+        [
+            9, 1, 3, 23, 21, 19, 2, 19, 2, 0, 26, 11, 12, 9, 10, 9, 10, 8, 6, 15, 16, 5, 16, 18,
+        ],
+        [
+            9, 2, 10, 5, 23, 26, 3, 9, 26, 10, 1, 23, 3, 4, 0, 16, 9, 10, 6, 5, 11, 3, 13, 17,
+        ],
+        [
+            9, 2, 11, 15, 5, 23, 5, 10, 26, 3, 9, 26, 10, 1, 4, 5, 0, 10, 16, 8, 11, 26, 6, 12,
+        ],
+    ];
 
     fn square(k: usize) -> Vec<(usize, usize)> {
         (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).collect()
@@ -858,5 +924,55 @@ mod tests {
         let sa: Vec<usize> = (0..50).map(|_| a.next_index()).collect();
         let sb: Vec<usize> = (0..50).map(|_| b.next_index()).collect();
         assert_eq!(sa, sb);
+    }
+
+    /// A graph with cycles and a subset M, for pinned draw sequences: body k joined to
+    /// k + 1, k + 3 and (k · 7) mod n.
+    fn tangled(n: usize) -> std::sync::Arc<BodyGraph> {
+        let adjacency: Vec<Vec<usize>> = (0..n)
+            .map(|k| vec![(k + 1) % n, (k + 3) % n, (k * 7) % n])
+            .collect();
+        std::sync::Arc::new(BodyGraph::new(&adjacency))
+    }
+
+    #[test]
+    fn graph_walks_draw_the_pinned_sequences() {
+        let g = tangled(40);
+        let m: Vec<(usize, usize)> = (0..40).filter(|k| k % 3 != 1).map(|k| (k, 0)).collect();
+        let mut seen = Vec::new();
+        for kind in [ScheduleKind::Walk1, ScheduleKind::Walk5] {
+            for hood in [WalkNeighbourhood::Compass, WalkNeighbourhood::UpTo] {
+                let mut s = Schedule::new(kind, m.clone(), 11)
+                    .with_graph(Some(g.clone()))
+                    .with_neighbourhood(hood);
+                seen.push((0..24).map(|_| s.next_index()).collect::<Vec<_>>());
+            }
+        }
+        assert_eq!(seen, PINNED);
+    }
+
+    #[test]
+    fn a_graph_walk_draw_costs_its_neighbourhood_not_the_size_of_m() {
+        // A path of 300,000 bodies, all in M: a step looked each neighbour up among M's
+        // 300,000 members (O(ball · |M|) per generation); with the index, O(ball).
+        let n = 300_000;
+        let adjacency: Vec<Vec<usize>> = (0..n)
+            .map(|k| if k + 1 < n { vec![k + 1] } else { vec![] })
+            .collect();
+        let g = std::sync::Arc::new(BodyGraph::new(&adjacency));
+        let cells: Vec<(usize, usize)> = (0..n).map(|k| (k, 0)).collect();
+        let mut s = Schedule::new(ScheduleKind::Walk5, cells, 3).with_graph(Some(g));
+        let start = std::time::Instant::now();
+        let mut at = s.next_index();
+        for _ in 0..10_000 {
+            let next = s.next_index();
+            assert!(
+                at.abs_diff(next) == 5 || at < 5 || at + 5 >= n,
+                "{at} -> {next}"
+            );
+            at = next;
+        }
+        let took = start.elapsed();
+        assert!(took.as_millis() < 500, "10,000 draws took {took:?}");
     }
 }
