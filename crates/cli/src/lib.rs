@@ -100,7 +100,7 @@ where
         }
         Command::Render(a) => render(a, &interrupt).map(|()| Exit::Done),
         Command::Report(a) => report(a).map(|()| Exit::Done),
-        Command::Study(StudyCommand::Plan(a)) => plan(a).map(|()| Exit::Done),
+        Command::Study(StudyCommand::Plan(a)) => plan(a, &interrupt).map(|()| Exit::Done),
         Command::Study(StudyCommand::Run(a)) => study_run(a, interrupt),
         Command::Study(StudyCommand::Status(a)) => status(a).map(|()| Exit::Done),
         Command::Study(StudyCommand::Slurm(a)) => study_slurm(a).map(|()| Exit::Done),
@@ -202,18 +202,23 @@ fn spaces(a: args::SpacesArgs) -> Result<()> {
     Ok(())
 }
 
-/// The controller of `--controller FILE` or `--zero`, and the task options it runs under.
+/// The controller of `--controller FILE` or `--zero`, and the task options it runs under
+/// (the first stop signal while the file is read ends the command: it may be a pipe with no
+/// writer).
 fn controller_arg(
     task: Task,
     e: &args::EpisodeFlags,
+    interrupt: &Interrupt,
 ) -> Result<(experiment::rollout::Controller, tasks::TaskOptions)> {
     let file = e.controller.as_deref();
-    let chosen = experiment::rollout::Controller::chosen(task, file, e.zero, e.network);
+    let chosen = interrupt.reading("the controller", || {
+        experiment::rollout::Controller::chosen(task, file, e.zero, e.network)
+    });
     Ok(chosen?)
 }
 
 fn rollout(a: args::RolloutArgs, interrupt: &Interrupt) -> Result<()> {
-    let (controller, options) = controller_arg(a.task, &a.episode)?;
+    let (controller, options) = controller_arg(a.task, &a.episode, interrupt)?;
     let max_steps = a.max_steps.unwrap_or(a.task.info().max_steps());
     let req = experiment::rollout::RolloutRequest {
         task: a.task,
@@ -261,7 +266,7 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
         .map(|&b| morph::bodies::place(a.task, &a.space, b))
         .collect::<Result<_, _>>()?;
     let bodies = &bodies;
-    let (controller, options) = controller_arg(a.task, &a.episode)?;
+    let (controller, options) = controller_arg(a.task, &a.episode, interrupt)?;
     let mut req = render::RenderRequest::new(a.task);
     // The first SIGTERM, SIGINT or SIGHUP stops it: the partial output is removed.
     req.stop = Some(render::StopFlag(interrupt.flag()));
@@ -405,12 +410,15 @@ fn report(a: args::ReportArgs) -> Result<()> {
     Ok(())
 }
 
-fn plan(a: PlanFlags) -> Result<()> {
+fn plan(a: PlanFlags, interrupt: &Interrupt) -> Result<()> {
     let extra = config::flags::parse_extra(&a.extra)
         .map_err(|e| usage("in the extra evolve flags after `--`: ", &e))?;
     let (dir, spec) = a.spec(extra)?;
+    // The first stop signal while the body sets are read (a huge file, a pipe with no
+    // writer) ends the command at once: the plan is written only after.
+    let planned = interrupt.reading("the study's body sets", || study::plan(&spec))?;
     if a.dry_run {
-        let plan = study::plan(&spec)?;
+        let plan = planned;
         outp!("{}", study::describe_groups(&plan))?;
         for w in study::plan_warnings(&plan) {
             noteln!("warning: {w}");
@@ -423,7 +431,7 @@ fn plan(a: PlanFlags) -> Result<()> {
         )?;
         return Ok(());
     }
-    let plan = study::write_plan(&dir, &spec)?;
+    let plan = study::write_planned(&dir, planned)?;
     notep!("{}", study::describe_groups(&plan));
     for w in study::plan_warnings(&plan) {
         noteln!("warning: {w}");

@@ -487,34 +487,95 @@ fn the_first_stop_signal_ends_a_read_of_a_pipe_with_no_writer_with_a_fitting_mes
             "TERM",
         ),
     ] {
-        let mut child = Command::new(BIN)
-            .args(&args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Time to start and block opening the pipe.
-        std::thread::sleep(std::time::Duration::from_millis(1500));
-        signal(sig, child.id());
-        let start = std::time::Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            if start.elapsed().as_secs() >= 10 {
-                child.kill().unwrap();
-                panic!("{args:?}: still running 10 s after the first SIG{sig}");
-            }
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-        let out = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(130), "{args:?}: {err}");
-        assert!(
-            err.contains("stopped by a signal while reading") && !err.contains("checkpoint"),
-            "{args:?}: {err}"
-        );
+        stops_at_the_first_signal(&args, sig, "stopped by a signal while reading");
     }
     assert!(!tmp.path().join("e").exists());
     assert!(!run.join("eval").exists());
+}
+
+/// Run `generalist ARGS` (blocked reading a pipe with no writer), send it one `sig` and check
+/// that it ends within 10 s, with status 130, saying `said` and nothing about a checkpoint.
+fn stops_at_the_first_signal(args: &[&str], sig: &str, said: &str) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Time to start and block opening the pipe.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    signal(sig, child.id());
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() >= 10 {
+            child.kill().unwrap();
+            panic!("{args:?}: still running 10 s after the first SIG{sig}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{args:?}: {err}");
+    assert!(
+        err.contains(said) && err.contains("nothing was written") && !err.contains("checkpoint"),
+        "{args:?}: {err}"
+    );
+}
+
+#[test]
+fn the_first_stop_signal_ends_a_read_of_a_controller_or_a_planned_body_set_from_a_pipe() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fifo = tmp.path().join("fifo");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let f = fifo.to_str().unwrap();
+    let trace = tmp.path().join("trace.csv");
+    let study = tmp.path().join("s");
+    let far = format!("far={f}");
+    for sig in ["TERM", "INT"] {
+        stops_at_the_first_signal(
+            &[
+                "rollout",
+                "--task",
+                "cartpole",
+                "--morph",
+                "0.1,0.5",
+                "--controller",
+                f,
+                "--trace",
+                trace.to_str().unwrap(),
+            ],
+            sig,
+            "stopped by a signal while reading the controller",
+        );
+        stops_at_the_first_signal(
+            &[
+                "study",
+                "plan",
+                "cartpole",
+                "--runs",
+                "1",
+                "--sizes",
+                "1",
+                "--only",
+                "sizes",
+                "--evaluate",
+                "default",
+                "--eval-bodies",
+                &far,
+                "--out",
+                study.to_str().unwrap(),
+            ],
+            sig,
+            "stopped by a signal while reading the study's body sets",
+        );
+    }
+    assert!(!trace.exists());
+    assert!(!study.exists());
 }
 
 #[test]

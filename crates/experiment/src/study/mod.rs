@@ -23,8 +23,9 @@ mod status;
 
 pub use config::study::{default_dir, extra_flags, flags_suffix};
 pub use plan::{
-    describe_groups, plan, plan_warnings, sets_to_score, write_plan, Budget, Comparison, PlanSpec,
-    Variant, FIRST_SEED, MAX_RUNS, PAPER_GENERATIONS, PAPER_SIZES, STUDY_SETS,
+    describe_groups, plan, plan_warnings, sets_to_score, write_plan, write_planned, Budget,
+    Comparison, PlanSpec, Variant, FIRST_SEED, MAX_RUNS, PAPER_GENERATIONS, PAPER_SIZES,
+    STUDY_SETS,
 };
 pub use run::{ensure_run, run_study, RunResult, Select, StudyEvent, StudyRunOptions, Tally};
 pub use status::{

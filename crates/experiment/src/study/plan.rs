@@ -721,7 +721,19 @@ where
 /// # Errors
 /// As [`plan`], or a different plan already in `dir`.
 pub fn write_plan(dir: &Path, spec: &PlanSpec) -> Result<StudyPlan<ExperimentConfig>, Error> {
-    let new = plan(spec)?;
+    write_planned(dir, plan(spec)?)
+}
+
+/// Write `new`, a plan made by [`plan`], into `dir/study.json`, as [`write_plan`] does (a
+/// front end that reads the plan's body sets under a stop signal's watch plans first, then
+/// writes).
+///
+/// # Errors
+/// A different plan already in `dir`; a plan that cannot be written.
+pub fn write_planned(
+    dir: &Path,
+    new: StudyPlan<ExperimentConfig>,
+) -> Result<StudyPlan<ExperimentConfig>, Error> {
     if dir.join(runfmt::paths::STUDY).is_file() {
         let old: StudyPlan<ExperimentConfig> = StudyPlan::read(dir)?;
         if old.runs != new.runs || old.task != new.task || old.bodies != new.bodies {
