@@ -1064,6 +1064,33 @@ pub fn nearest_each(space: &BodySpace, bodies: &[Morphology], k: usize) -> Vec<V
         .collect()
 }
 
+impl Source {
+    /// The flags that select these bodies again (`--sample N:SEED`, `--lattice AXES` with its
+    /// `--lattice-order`, `--bodies FILE`), as `evolve` and `evaluate` take them; `None` for
+    /// sets no flag gives (the default body, a program's list).
+    pub fn flags(&self) -> Option<String> {
+        match self {
+            Source::Lattice { axes, order } => {
+                let a: Vec<String> = axes
+                    .iter()
+                    .map(|a| format!("{}:{}:{}", a.start, a.step, a.count))
+                    .collect();
+                let mut flags = format!("--lattice {}", a.join(","));
+                if let Some(order) = order {
+                    flags.push_str(&format!(" --lattice-order {}", order.join(",")));
+                }
+                Some(flags)
+            }
+            Source::File { path } => Some(format!("--bodies {path}")),
+            Source::Sample { kind, n, seed } => Some(match kind {
+                SampleKind::Uniform => format!("--sample {n}:{seed}"),
+                SampleKind::Latin => format!("--sample lhs:{n}:{seed}"),
+            }),
+            Source::Default | Source::List => None,
+        }
+    }
+}
+
 impl fmt::Display for Source {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -1099,6 +1126,31 @@ mod tests {
 
     fn err(r: Result<BodySet, Error>) -> String {
         r.unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_sources_flags_select_the_same_bodies_again() {
+        let sample = Source::Sample {
+            kind: SampleKind::Latin,
+            n: 7,
+            seed: 3,
+        };
+        assert_eq!(sample.flags().as_deref(), Some("--sample lhs:7:3"));
+        let spec: SampleSpec = "lhs:7:3".parse().unwrap();
+        assert_eq!((spec.kind, spec.n, spec.seed), (SampleKind::Latin, 7, 3));
+        let axes = LatticeSpec::from_str("0.1:0.1:3, 0.5:0.05:2").unwrap().0;
+        let lattice = Source::Lattice {
+            axes: axes.clone(),
+            order: Some(vec!["pole_half_length".into(), "pole_mass".into()]),
+        };
+        let flags = lattice.flags().unwrap();
+        assert_eq!(
+            flags,
+            "--lattice 0.1:0.1:3,0.5:0.05:2 --lattice-order pole_half_length,pole_mass"
+        );
+        let again = LatticeSpec::from_str(flags.split(' ').nth(1).unwrap()).unwrap();
+        assert_eq!(again.0, axes);
+        assert_eq!(Source::Default.flags(), None);
     }
 
     #[test]
