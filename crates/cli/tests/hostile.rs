@@ -155,6 +155,115 @@ fn a_studys_planned_body_set_is_not_replaced_by_another() {
     assert!(run.join("eval/bodies-far-scores.csv").is_file());
 }
 
+/// `generalist ARGS` as a process: its exit code, stdout and stderr.
+fn outputs(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_studys_planned_body_set_replaced_by_a_forced_evaluation_is_neither_done_nor_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("s");
+    let s = study.to_str().unwrap();
+    gen(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--sizes",
+        "1",
+        "--only",
+        "sizes",
+        "--evaluate",
+        "default",
+        "--eval-bodies",
+        "far=sample:4:9",
+        "--out",
+        s,
+    ])
+    .unwrap();
+    gen(&["study", "run", s, "--all", "-q"]).unwrap();
+    let plan: serde_json::Value = serde_json::from_str(&read(study.join("study.json"))).unwrap();
+    let run = study.join(plan["runs"][0]["dir"].as_str().unwrap());
+    let r = run.to_str().unwrap();
+    let planned_scores = read(run.join("eval/bodies-far-scores.csv"));
+    // Another set forced under the planned name.
+    evaluate(&run, &["--sample", "3:9", "--name", "far", "--force"]).unwrap();
+    let forced = snapshot(&run);
+    let (code, out, err) = outputs(&["study", "status", s, "--runs"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        out.contains("0 done") && out.contains("1 failed"),
+        "counted as done: {out}"
+    );
+    assert!(
+        out.contains("is not scored on its planned body set")
+            && out.contains("not of the body set `far`")
+            && out.contains("3 bodies")
+            && out.contains("4 bodies"),
+        "{out}"
+    );
+    assert!(
+        out.contains("bodies-far holds the scores of other bodies"),
+        "{out}"
+    );
+    // `study run` refuses it, naming the run, the set and the fixes, and changes nothing.
+    let (code, _, err) = outputs(&["study", "run", s, "--all", "-q"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(r)
+            && err.contains("`far`")
+            && err.contains("generalist study run")
+            && err.contains("--sample 4:9 --name far --force"),
+        "{err}"
+    );
+    assert_eq!(
+        snapshot(&run),
+        forced,
+        "study run replaced the forced scores"
+    );
+    // Fix 1: the planned bodies scored again under the name, as the message says.
+    evaluate(
+        &run,
+        &[
+            "--space", "paper", "--sample", "4:9", "--name", "far", "--force",
+        ],
+    )
+    .unwrap();
+    assert_eq!(read(run.join("eval/bodies-far-scores.csv")), planned_scores);
+    let (code, out, err) = outputs(&["study", "run", s, "--all"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("1 skipped"), "{out}{err}");
+    // Fix 2: the forced set moved aside under another name; `study run` scores the planned
+    // set, and the other stays.
+    evaluate(&run, &["--sample", "3:9", "--name", "far", "--force"]).unwrap();
+    let other = read(run.join("eval/bodies-far-scores.csv"));
+    for (from, to) in [
+        ("bodies-far.json", "bodies-mine.json"),
+        ("bodies-far.csv", "bodies-mine.csv"),
+        ("bodies-far-scores.csv", "bodies-mine-scores.csv"),
+    ] {
+        fs::rename(run.join("eval").join(from), run.join("eval").join(to)).unwrap();
+    }
+    let (code, _, err) = outputs(&["study", "run", s, "--all"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("1 completed"), "{err}");
+    assert_eq!(read(run.join("eval/bodies-far-scores.csv")), planned_scores);
+    assert_eq!(read(run.join("eval/bodies-mine-scores.csv")), other);
+    let (_, out, _) = outputs(&["study", "status", s]);
+    assert!(out.contains("1 done"), "{out}");
+}
+
 #[test]
 fn evaluate_takes_the_runs_lock() {
     let tmp = tempfile::tempdir().unwrap();

@@ -566,6 +566,107 @@ pub fn check_body_set_name(
     Ok(())
 }
 
+/// Whether the run in `run`, of `task`, has final scores on the body set `planned` a study
+/// plans for it: `Ok(true)` when `eval/bodies-NAME-scores.csv` holds the planned bodies (the
+/// same space, the same values in the same order), `Ok(false)` when the run has no final
+/// scores under the name (the set is still to be scored). The one check of `study run` and
+/// `study status` ([`check_planned_bodies`]).
+///
+/// # Errors
+/// [`Error::RunDir`] when the scores under the name are of other bodies (`evaluate --name
+/// NAME --force` replaced the planned set), naming the run, the set and how to score the
+/// planned set there again without losing the other one; a scores file that cannot be read;
+/// a planned set that does not fit the task.
+pub fn holds_planned_bodies(
+    run: &Path,
+    task: registry::Task,
+    planned: &runfmt::PlannedBodies,
+) -> Result<bool, Error> {
+    let name = planned.name.as_str();
+    let scores = run.join(runfmt::paths::body_scores(name, false));
+    if !fs_exists(&scores) {
+        return Ok(false);
+    }
+    let held = runfmt::read_body_scores(run, name, task)?;
+    let set = planned.set(task)?;
+    if same_bodies(
+        &set,
+        held.space,
+        held.rows.iter().map(|r| r.values.as_slice()),
+    ) {
+        return Ok(true);
+    }
+    let spaces = &task.info().spaces;
+    let held_from = held
+        .source
+        .as_ref()
+        .map_or_else(String::new, |s| format!(" ({s})"));
+    let [about, eval, scores] = [
+        runfmt::paths::body_about(name, false),
+        runfmt::paths::body_eval(name, false),
+        runfmt::paths::body_scores(name, false),
+    ];
+    let other = |p: &str| p.replace(&format!("bodies-{name}"), "bodies-OTHER");
+    let rescore = planned.source.flags().map_or_else(String::new, |flags| {
+        format!(
+            "run `generalist evaluate {} --space {} {flags} --name {name} --force` (this \
+             replaces those scores), or ",
+            run.display(),
+            planned.space
+        )
+    });
+    Err(Error::run_dir(
+        run,
+        format!(
+            "holds in {scores} the scores of {} bodies of space `{}`{held_from}, not of the \
+             body set `{name}` the study plans for it ({} bodies of space `{}`, {}; a forced \
+             `generalist evaluate --name {name}` replaced it): the study does not count them \
+             and `study run` leaves them as they are. To score the planned set there, \
+             {rescore}move {about}, {eval} and {scores} to {}, {} and {} (they stay the run's \
+             body set OTHER) and run `generalist study run` again",
+            held.rows.len(),
+            spaces[held.space].name,
+            set.bodies.len(),
+            planned.space,
+            planned.source,
+            other(&about),
+            other(&eval),
+            other(&scores),
+        ),
+    ))
+}
+
+/// Check every body set of `names` a study plans for the run in `run` (of `task`; the sets
+/// themselves in `plan_bodies`, the plan's): each is either unscored or scored on the planned
+/// bodies ([`holds_planned_bodies`]).
+///
+/// # Errors
+/// As [`holds_planned_bodies`], for the first set that holds other bodies; a name the plan
+/// holds no set of.
+pub fn check_planned_bodies(
+    run: &Path,
+    task: registry::Task,
+    names: &[String],
+    plan_bodies: &[runfmt::PlannedBodies],
+) -> Result<(), Error> {
+    for name in names {
+        let planned = plan_bodies
+            .iter()
+            .find(|b| &b.name == name)
+            .ok_or_else(|| {
+                Error::run_dir(
+                    run,
+                    format!(
+                        "is to be scored on the body set `{name}`, which its study plan \
+                         does not hold: plan the study again (`generalist study plan`)"
+                    ),
+                )
+            })?;
+        holds_planned_bodies(run, task, planned)?;
+    }
+    Ok(())
+}
+
 /// Whether `p` exists (a symbolic link included: reading it is what refuses it).
 fn fs_exists(p: &Path) -> bool {
     std::fs::symlink_metadata(p).is_ok()

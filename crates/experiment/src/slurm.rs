@@ -331,6 +331,7 @@ pub fn write_scripts(dir: &Path, opts: &SlurmOptions) -> Result<Scripts, Error> 
                 &r.evaluate,
                 &r.evaluate_bodies,
                 &r.config,
+                &plan.bodies,
             )
         })
         .collect();

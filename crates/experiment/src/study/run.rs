@@ -326,6 +326,15 @@ pub fn ensure_run(
                     "holds a run of another configuration than the plan's: nothing was changed",
                 ));
             }
+            // A planned body set whose scores are of other bodies (`evaluate --name NAME
+            // --force` replaced it) is neither done nor replaced here: refused, saying how
+            // to settle it ([`score::holds_planned_bodies`]).
+            score::check_planned_bodies(
+                &run,
+                planned.config.task,
+                &planned.evaluate_bodies,
+                bodies,
+            )?;
             if rd.holds() == Holds::Finished
                 && score::is_evaluated(
                     &run,

@@ -40,16 +40,26 @@ pub enum RunState {
         /// The error.
         message: String,
     },
+    /// Evolved, but a body set the plan scores it on holds the scores of other bodies (a
+    /// forced `evaluate --name NAME` replaced the planned set): not done, and `study run`
+    /// refuses it until that is settled ([`score::holds_planned_bodies`]).
+    NotPlanned {
+        /// Which set, what it holds and how to score the planned set there.
+        message: String,
+    },
 }
 
 /// Read the state of `run`, the directory of a planned run of configuration `planned` to be
-/// scored on `sets` and the body sets named `bodies`: a run of another configuration in the
-/// slot (a directory copied in from elsewhere) is [`RunState::Failed`], never done.
+/// scored on `sets` and the body sets named `bodies` (of `plan_bodies`, the plan's): a run of
+/// another configuration in the slot (a directory copied in from elsewhere) is
+/// [`RunState::Failed`], never done; a run whose scores under a planned body set's name are
+/// of other bodies is [`RunState::NotPlanned`].
 pub fn run_state(
     run: &Path,
     sets: &[SetKind],
     bodies: &[String],
     planned: &ExperimentConfig,
+    plan_bodies: &[runfmt::PlannedBodies],
 ) -> RunState {
     if !run.join(runfmt::paths::MANIFEST).is_file() {
         return RunState::Pending;
@@ -82,6 +92,13 @@ pub fn run_state(
             .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
             .unwrap_or(0)
     };
+    if m.status == Status::Done {
+        if let Err(e) = score::check_planned_bodies(run, planned.task, bodies, plan_bodies) {
+            return RunState::NotPlanned {
+                message: e.to_string(),
+            };
+        }
+    }
     match m.status {
         Status::Done if score::is_evaluated(run, planned, sets, bodies) => RunState::Done {
             wall_s: m.summary.map_or(0.0, |s| s.wall_s),
@@ -119,14 +136,14 @@ pub struct StudyStatus {
 
 impl StudyStatus {
     /// How many runs are in each state: (done, running, pending incl. interrupted and
-    /// evolved, failed).
+    /// evolved, failed incl. not scored on a planned body set: `study run` refuses those).
     pub fn counts(&self) -> (usize, usize, usize, usize) {
         let mut c = (0, 0, 0, 0);
         for (_, s) in &self.runs {
             match s {
                 RunState::Done { .. } => c.0 += 1,
                 RunState::Running { .. } => c.1 += 1,
-                RunState::Failed { .. } => c.3 += 1,
+                RunState::Failed { .. } | RunState::NotPlanned { .. } => c.3 += 1,
                 _ => c.2 += 1,
             }
         }
@@ -222,6 +239,7 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
                     &r.evaluate,
                     &r.evaluate_bodies,
                     &r.config,
+                    &plan.bodies,
                 ),
             )
         })
@@ -255,7 +273,10 @@ pub fn status(dir: &Path, parallel: usize) -> Result<StudyStatus, Error> {
         let mut left = Vec::new();
         for (k, planned) in plan.runs.iter().enumerate() {
             let state = &runs[k].1;
-            if matches!(state, RunState::Done { .. } | RunState::Failed { .. }) {
+            if matches!(
+                state,
+                RunState::Done { .. } | RunState::Failed { .. } | RunState::NotPlanned { .. }
+            ) {
                 continue;
             }
             let same: Vec<&RunCost> = done
@@ -329,8 +350,12 @@ pub struct RunSummary {
     /// for a set not scored yet).
     pub sets: Vec<(SetKind, Option<f64>)>,
     /// Mean `nearest` reward on each body set the plan scores it on (`--eval-bodies`), by
-    /// name, in the plan's order (`None` for a set not scored yet).
+    /// name, in the plan's order (`None` for a set not scored yet, or scored on other bodies
+    /// than the plan's).
     pub bodies: Vec<(String, Option<f64>)>,
+    /// The body sets of `bodies` whose scores are of other bodies than the plan's (a forced
+    /// `evaluate --name NAME` replaced them; their means are left out), by name.
+    pub not_planned: Vec<String>,
 }
 
 impl RunSummary {
@@ -376,11 +401,32 @@ pub fn run_summaries(dir: &Path) -> Result<Vec<RunSummary>, Error> {
                 bodies: planned
                     .evaluate_bodies
                     .iter()
-                    .map(|name| (name.clone(), body_set_mean(&run, m.task, name)))
+                    .map(|name| {
+                        let mean = body_set_mean(&run, m.task, name)
+                            .filter(|_| !is_not_planned(&run, m.task, name, &plan.bodies));
+                        (name.clone(), mean)
+                    })
+                    .collect(),
+                not_planned: planned
+                    .evaluate_bodies
+                    .iter()
+                    .filter(|name| is_not_planned(&run, m.task, name, &plan.bodies))
+                    .cloned()
                     .collect(),
             })
         })
         .collect())
+}
+
+/// Whether `run`'s scores under the planned body set `name` (of `plan_bodies`) are not of
+/// its planned bodies ([`score::check_planned_bodies`]; unreadable ones included).
+fn is_not_planned(
+    run: &Path,
+    task: Task,
+    name: &str,
+    plan_bodies: &[runfmt::PlannedBodies],
+) -> bool {
+    score::check_planned_bodies(run, task, &[name.to_string()], plan_bodies).is_err()
 }
 
 /// Mean reward of the ensemble in `run` on its learning set, each cell by its controller.
@@ -469,8 +515,14 @@ impl StudyStatus {
             ));
         }
         for (k, (group, state)) in self.runs.iter().enumerate() {
-            if let RunState::Failed { message } = state {
-                lines.push(format!("  run {k} ({group}) failed: {message}"));
+            match state {
+                RunState::Failed { message } => {
+                    lines.push(format!("  run {k} ({group}) failed: {message}"));
+                }
+                RunState::NotPlanned { message } => lines.push(format!(
+                    "  run {k} ({group}) is not scored on its planned body set: {message}"
+                )),
+                _ => {}
             }
         }
         lines.push(match self.eta {
@@ -532,6 +584,16 @@ pub fn run_tables(runs: &[RunSummary]) -> String {
         }
         let med: Vec<f64> = cols.iter().map(|c| median(c).unwrap_or(f64::NAN)).collect();
         out.push(table_row("med", "", &med));
+        for r in runs.iter().filter(|r| r.group == group) {
+            for name in &r.not_planned {
+                out.push(format!(
+                    "  run {}: bodies-{name} holds the scores of other bodies than the planned \
+                     set `{name}`, left out (NaN); `generalist study status` says how to score \
+                     the planned set",
+                    r.index
+                ));
+            }
+        }
     }
     out.join("\n")
 }
