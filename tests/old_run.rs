@@ -382,6 +382,7 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
         &planned.evaluate,
         &planned.evaluate_bodies,
         &planned.config,
+        &typed.bodies,
     );
     assert!(
         matches!(state, experiment::study::RunState::Done { .. }),
@@ -405,6 +406,7 @@ fn a_study_planned_and_run_by_the_old_binary_is_done_for_the_new_one() {
         &planned.evaluate,
         &planned.evaluate_bodies,
         &planned.config,
+        &typed.bodies,
     );
     assert!(
         matches!(&state, experiment::study::RunState::Failed { message } if message.contains("another configuration")),

@@ -202,9 +202,7 @@ fn spaces(a: args::SpacesArgs) -> Result<()> {
     Ok(())
 }
 
-/// The controller of `--controller FILE` or `--zero`, and the task options it runs under
-/// (the first stop signal while the file is read ends the command: it may be a pipe with no
-/// writer).
+/// `--controller FILE` (a stop signal ends its read) or `--zero`, and the options it runs under.
 fn controller_arg(
     task: Task,
     e: &args::EpisodeFlags,
@@ -414,11 +412,9 @@ fn plan(a: PlanFlags, interrupt: &Interrupt) -> Result<()> {
     let extra = config::flags::parse_extra(&a.extra)
         .map_err(|e| usage("in the extra evolve flags after `--`: ", &e))?;
     let (dir, spec) = a.spec(extra)?;
-    // The first stop signal while the body sets are read (a huge file, a pipe with no
-    // writer) ends the command at once: the plan is written only after.
-    let planned = interrupt.reading("the study's body sets", || study::plan(&spec))?;
+    // A stop signal while the body sets are read ends it at once; the plan is written after.
+    let plan = interrupt.reading("the study's body sets", || study::plan(&spec))?;
     if a.dry_run {
-        let plan = planned;
         outp!("{}", study::describe_groups(&plan))?;
         for w in study::plan_warnings(&plan) {
             noteln!("warning: {w}");
@@ -431,7 +427,7 @@ fn plan(a: PlanFlags, interrupt: &Interrupt) -> Result<()> {
         )?;
         return Ok(());
     }
-    let plan = study::write_planned(&dir, planned)?;
+    let plan = study::write_planned(&dir, plan)?;
     notep!("{}", study::describe_groups(&plan));
     for w in study::plan_warnings(&plan) {
         noteln!("warning: {w}");
