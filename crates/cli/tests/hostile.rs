@@ -155,6 +155,115 @@ fn a_studys_planned_body_set_is_not_replaced_by_another() {
     assert!(run.join("eval/bodies-far-scores.csv").is_file());
 }
 
+/// `generalist ARGS` as a process: its exit code, stdout and stderr.
+fn outputs(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_studys_planned_body_set_replaced_by_a_forced_evaluation_is_neither_done_nor_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("s");
+    let s = study.to_str().unwrap();
+    gen(&[
+        "study",
+        "plan",
+        "cartpole",
+        "--runs",
+        "1",
+        "--sizes",
+        "1",
+        "--only",
+        "sizes",
+        "--evaluate",
+        "default",
+        "--eval-bodies",
+        "far=sample:4:9",
+        "--out",
+        s,
+    ])
+    .unwrap();
+    gen(&["study", "run", s, "--all", "-q"]).unwrap();
+    let plan: serde_json::Value = serde_json::from_str(&read(study.join("study.json"))).unwrap();
+    let run = study.join(plan["runs"][0]["dir"].as_str().unwrap());
+    let r = run.to_str().unwrap();
+    let planned_scores = read(run.join("eval/bodies-far-scores.csv"));
+    // Another set forced under the planned name.
+    evaluate(&run, &["--sample", "3:9", "--name", "far", "--force"]).unwrap();
+    let forced = snapshot(&run);
+    let (code, out, err) = outputs(&["study", "status", s, "--runs"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        out.contains("0 done") && out.contains("1 failed"),
+        "counted as done: {out}"
+    );
+    assert!(
+        out.contains("is not scored on its planned body set")
+            && out.contains("not of the body set `far`")
+            && out.contains("3 bodies")
+            && out.contains("4 bodies"),
+        "{out}"
+    );
+    assert!(
+        out.contains("bodies-far holds the scores of other bodies"),
+        "{out}"
+    );
+    // `study run` refuses it, naming the run, the set and the fixes, and changes nothing.
+    let (code, _, err) = outputs(&["study", "run", s, "--all", "-q"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(r)
+            && err.contains("`far`")
+            && err.contains("generalist study run")
+            && err.contains("--sample 4:9 --name far --force"),
+        "{err}"
+    );
+    assert_eq!(
+        snapshot(&run),
+        forced,
+        "study run replaced the forced scores"
+    );
+    // Fix 1: the planned bodies scored again under the name, as the message says.
+    evaluate(
+        &run,
+        &[
+            "--space", "paper", "--sample", "4:9", "--name", "far", "--force",
+        ],
+    )
+    .unwrap();
+    assert_eq!(read(run.join("eval/bodies-far-scores.csv")), planned_scores);
+    let (code, out, err) = outputs(&["study", "run", s, "--all"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("1 skipped"), "{out}{err}");
+    // Fix 2: the forced set moved aside under another name; `study run` scores the planned
+    // set, and the other stays.
+    evaluate(&run, &["--sample", "3:9", "--name", "far", "--force"]).unwrap();
+    let other = read(run.join("eval/bodies-far-scores.csv"));
+    for (from, to) in [
+        ("bodies-far.json", "bodies-mine.json"),
+        ("bodies-far.csv", "bodies-mine.csv"),
+        ("bodies-far-scores.csv", "bodies-mine-scores.csv"),
+    ] {
+        fs::rename(run.join("eval").join(from), run.join("eval").join(to)).unwrap();
+    }
+    let (code, _, err) = outputs(&["study", "run", s, "--all"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("1 completed"), "{err}");
+    assert_eq!(read(run.join("eval/bodies-far-scores.csv")), planned_scores);
+    assert_eq!(read(run.join("eval/bodies-mine-scores.csv")), other);
+    let (_, out, _) = outputs(&["study", "status", s]);
+    assert!(out.contains("1 done"), "{out}");
+}
+
 #[test]
 fn evaluate_takes_the_runs_lock() {
     let tmp = tempfile::tempdir().unwrap();
@@ -487,34 +596,95 @@ fn the_first_stop_signal_ends_a_read_of_a_pipe_with_no_writer_with_a_fitting_mes
             "TERM",
         ),
     ] {
-        let mut child = Command::new(BIN)
-            .args(&args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Time to start and block opening the pipe.
-        std::thread::sleep(std::time::Duration::from_millis(1500));
-        signal(sig, child.id());
-        let start = std::time::Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            if start.elapsed().as_secs() >= 10 {
-                child.kill().unwrap();
-                panic!("{args:?}: still running 10 s after the first SIG{sig}");
-            }
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-        let out = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(130), "{args:?}: {err}");
-        assert!(
-            err.contains("stopped by a signal while reading") && !err.contains("checkpoint"),
-            "{args:?}: {err}"
-        );
+        stops_at_the_first_signal(&args, sig, "stopped by a signal while reading");
     }
     assert!(!tmp.path().join("e").exists());
     assert!(!run.join("eval").exists());
+}
+
+/// Run `generalist ARGS` (blocked reading a pipe with no writer), send it one `sig` and check
+/// that it ends within 10 s, with status 130, saying `said` and nothing about a checkpoint.
+fn stops_at_the_first_signal(args: &[&str], sig: &str, said: &str) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Time to start and block opening the pipe.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    signal(sig, child.id());
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() >= 10 {
+            child.kill().unwrap();
+            panic!("{args:?}: still running 10 s after the first SIG{sig}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{args:?}: {err}");
+    assert!(
+        err.contains(said) && err.contains("nothing was written") && !err.contains("checkpoint"),
+        "{args:?}: {err}"
+    );
+}
+
+#[test]
+fn the_first_stop_signal_ends_a_read_of_a_controller_or_a_planned_body_set_from_a_pipe() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fifo = tmp.path().join("fifo");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let f = fifo.to_str().unwrap();
+    let trace = tmp.path().join("trace.csv");
+    let study = tmp.path().join("s");
+    let far = format!("far={f}");
+    for sig in ["TERM", "INT"] {
+        stops_at_the_first_signal(
+            &[
+                "rollout",
+                "--task",
+                "cartpole",
+                "--morph",
+                "0.1,0.5",
+                "--controller",
+                f,
+                "--trace",
+                trace.to_str().unwrap(),
+            ],
+            sig,
+            "stopped by a signal while reading the controller",
+        );
+        stops_at_the_first_signal(
+            &[
+                "study",
+                "plan",
+                "cartpole",
+                "--runs",
+                "1",
+                "--sizes",
+                "1",
+                "--only",
+                "sizes",
+                "--evaluate",
+                "default",
+                "--eval-bodies",
+                &far,
+                "--out",
+                study.to_str().unwrap(),
+            ],
+            sig,
+            "stopped by a signal while reading the study's body sets",
+        );
+    }
+    assert!(!trace.exists());
+    assert!(!study.exists());
 }
 
 #[test]
