@@ -16,6 +16,7 @@ mod eval;
 mod numpy_rng;
 mod runs;
 mod signals;
+mod study;
 
 use pyo3::prelude::*;
 
@@ -34,5 +35,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_options, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_run, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_status, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_report, m)?)?;
     Ok(())
 }

@@ -56,7 +56,7 @@ fn bodies_of(key: &str, v: &Bound<'_, PyAny>) -> PyResult<morph::Selection> {
 /// The configuration flags of `generalist evolve` from keyword options (`set_size=16`,
 /// `schedule="random"`, …): the same names with `_` for `-`, the same values, into the same
 /// [`Overrides`] — so the rules about which of them combine are the configuration's own.
-fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
+pub(crate) fn overrides_of(opts: &Bound<'_, PyDict>) -> PyResult<Overrides> {
     let mut o = Overrides::default();
     let mut space = registry::PAPER.to_string();
     let mut body = BodyFlags::default();

@@ -1,5 +1,5 @@
 """Ctrl-C during a long native call: a real SIGINT to a process in the middle of an
-`Evaluator` call, a `rollout` or an `evaluate_run` raises `KeyboardInterrupt` there within a
+`Evaluator` call, a `rollout`, an `evaluate_run` or a `study.run` raises `KeyboardInterrupt` there within a
 fraction of a second, not when the call would have returned, and leaves nothing half-written."""
 import os
 import signal
@@ -56,6 +56,15 @@ bodies = [(0.2 + 0.5 * i / 49, 0.2 + 0.5 * j / 39) for i in range(50) for j in r
 """,
         "generalist.evaluate_run(sys.argv[1], bodies=bodies, name='many', threads=1)",
     ),
+    # A study's one long Walker2d run (5000 generations, no stagnation stop before 4000).
+    "study run": (
+        """
+study = sys.argv[1] + "-study"
+generalist.study.plan("walker2d", out=study, runs=1, generations=5000, sizes=[1],
+                      extra={"popsize": 8, "patience": 4000})
+""",
+        "generalist.study.run(study, threads=1, checkpoint_secs=0.1)",
+    ),
     # Vector steps are short: Python checks for signals between them.
     "vector steps": (
         """
@@ -100,3 +109,7 @@ def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call
     assert delay < 0.5, f"KeyboardInterrupt came {delay:.2f} s after SIGINT"
     # Nothing half-written: the interrupted body set left no file in the run.
     assert sorted(p.relative_to(run) for p in run.rglob("*")) == before
+    if call == "study run":
+        # The study's run was checkpointed: the study says so, and goes on from there.
+        state = generalist.study.status(tmp_path / "run-study")["runs"][0]
+        assert state["state"] == "interrupted" and state["generation"] >= 1, state

@@ -8,6 +8,8 @@
 - :class:`Controller` — a saved controller: ``act(obs)``, ``params``, ``network``.
 - :func:`evolve`, :func:`evaluate_run`, :func:`read_run`, :func:`read_study` — runs and
   studies, their tables as pandas DataFrames.
+- :mod:`generalist.study` — studies: ``study.plan``, ``study.run``, ``study.status``,
+  ``study.report``, as ``generalist study plan|run|status`` and ``generalist report``.
 - :func:`spaces` — each task's body spaces and parameters; :func:`rollout` — one episode as
   ``generalist rollout`` runs it.
 - :class:`Error` — what every error of the package is (``generalist.errors`` has the classes,
@@ -19,7 +21,7 @@ from __future__ import annotations
 import io
 from typing import Any, Dict, List, Optional, Sequence
 
-from . import _checks, _native, errors
+from . import _checks, _native, errors, study
 from ._options import Options, to_json
 from .errors import (
     ActionError,
@@ -108,6 +110,7 @@ __all__ = [
     "read_study",
     "rollout",
     "spaces",
+    "study",
     "tasks",
 ]
 # The exception classes, as errors.py lists them.
