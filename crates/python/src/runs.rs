@@ -20,7 +20,7 @@ use crate::signals::interruptible;
 /// A named choice (`schedule="random"`, `box2d="debian"`) through the library type's own
 /// `FromStr`: the same names as `generalist evolve --help`, and the library's message for a
 /// name it does not know.
-fn choice<T: FromStr>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T>
+pub(crate) fn choice<T: FromStr>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T>
 where
     T::Err: std::fmt::Display,
 {
@@ -31,7 +31,10 @@ where
 }
 
 /// A number option.
-fn num_of<'a, 'py, T: FromPyObject<'a, 'py>>(key: &str, v: &'a Bound<'py, PyAny>) -> PyResult<T> {
+pub(crate) fn num_of<'a, 'py, T: FromPyObject<'a, 'py>>(
+    key: &str,
+    v: &'a Bound<'py, PyAny>,
+) -> PyResult<T> {
     v.extract().map_err(|_| {
         value(format!(
             "option `{key}` takes a number of the right kind, not {v}"

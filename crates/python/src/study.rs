@@ -14,25 +14,8 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::envs::task_of;
 use crate::errors::{experiment as exp_err, run as report_err, value};
-use crate::runs::overrides_of;
+use crate::runs::{choice as parsed, num_of as num, overrides_of};
 use crate::signals::interruptible;
-
-/// A named choice through the library type's own `FromStr`.
-fn parsed<T: FromStr>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T>
-where
-    T::Err: std::fmt::Display,
-{
-    let s: String = v
-        .extract()
-        .map_err(|_| value(format!("`{key}` takes a name, not {v}")))?;
-    s.parse().map_err(|e| value(format!("`{key}`: {e}")))
-}
-
-/// A number (or a list of numbers) of the right kind.
-fn num<'a, 'py, T: FromPyObject<'a, 'py>>(key: &str, v: &'a Bound<'py, PyAny>) -> PyResult<T> {
-    v.extract()
-        .map_err(|_| value(format!("`{key}` takes a number of the right kind, not {v}")))
-}
 
 /// Named body sets (`learn=`, `eval_bodies=`): a dict of `NAME` (or `NAME@SPACE`) to a CSV
 /// file, `"lattice:AXES"`, `"sample:SPEC"` or a list of bodies, each as `--learn NAME=…`

@@ -196,6 +196,27 @@ impl Claims {
     }
 }
 
+/// The claims on how the runs went that every series makes, from `small` to `large`: more
+/// generations, more clusters.
+fn course_claims(small: &Group, large: &Group, names: [&str; 2]) -> Vec<ClaimRow> {
+    use verdict::{Expect, Measure};
+    let course: [(&str, Measure, fn(&[RunMetrics]) -> Vec<f64>); 2] = [
+        (
+            "more bodies → more generations",
+            Measure::Generations,
+            generations,
+        ),
+        ("more bodies → more clusters", Measure::Clusters, clusters),
+    ];
+    course
+        .into_iter()
+        .map(|(text, m, f)| {
+            let (xa, xb) = (f(&small.runs), f(&large.runs));
+            claim(text, Expect::Larger, m, (small, &xa), (large, &xb), names)
+        })
+        .collect()
+}
+
 /// Decide `claim`: `measure` moves from `a`'s values to `b`'s as `expect` says.
 fn claim(
     claim: &str,
@@ -842,23 +863,11 @@ fn series(
             format!("size {}", large.set_size),
         ];
         let names = [names_owned[0].as_str(), names_owned[1].as_str()];
-        let mut rows = Vec::new();
+        let mut rows = course_claims(small, large, names);
         let mut add = |text: &str, e, m, f: &dyn Fn(&Group) -> Vec<f64>| {
             let (xa, xb) = (f(small), f(large));
             rows.push(claim(text, e, m, (small, &xa), (large, &xb), names));
         };
-        add(
-            "more bodies → more generations",
-            Expect::Larger,
-            Measure::Generations,
-            &|g| generations(&g.runs),
-        );
-        add(
-            "more bodies → more clusters",
-            Expect::Larger,
-            Measure::Clusters,
-            &|g| clusters(&g.runs),
-        );
         add(
             "more bodies → better global fitness",
             Expect::Smaller,
@@ -964,23 +973,11 @@ fn body_series(
     let claims = (small.set_size != large.set_size).then(|| {
         use verdict::{Expect, Measure};
         let names = [small.id.as_str(), large.id.as_str()];
-        let mut rows = Vec::new();
+        let mut rows = course_claims(small, large, names);
         let mut add = |text: &str, e, m, f: &dyn Fn(&Group) -> Vec<f64>| {
             let (xa, xb) = (f(small), f(large));
             rows.push(claim(text, e, m, (small, &xa), (large, &xb), names));
         };
-        add(
-            "more bodies → more generations",
-            Expect::Larger,
-            Measure::Generations,
-            &|g| generations(&g.runs),
-        );
-        add(
-            "more bodies → more clusters",
-            Expect::Larger,
-            Measure::Clusters,
-            &|g| clusters(&g.runs),
-        );
         let mut default_fitness = Vec::new();
         for (key, label) in &shared {
             let fit = |g: &Group| bodies::set_values(&g.runs, key);
