@@ -11,7 +11,9 @@ use crate::{root, run};
 
 /// What the suite needs besides the package: the build tool, the test runner, the tables, and
 /// the oracles — Gymnasium's own envs (MuJoCo 2.3.3, the version the Rust tests' fixtures
-/// came from; the Box2D 2.3.10 wheel, pybox2d's core) — and tqdm for the progress bar test.
+/// came from; the Box2D 2.3.10 wheel, pybox2d's core) — tqdm for the progress bar test, and
+/// the type checkers of `tests/test_types.py` (mypy with its stubtest; basedpyright, which
+/// brings its own Node.js as a wheel, nothing downloaded at run time).
 const TEST_DEPS: &[&str] = &[
     "maturin>=1.5,<2",
     "patchelf",
@@ -24,6 +26,8 @@ const TEST_DEPS: &[&str] = &[
     "mujoco==2.3.3",
     "imageio",
     "tqdm",
+    "mypy>=1.11",
+    "basedpyright>=1.20",
 ];
 
 /// The virtual environment, `target/python-venv`, with [`TEST_DEPS`] installed.

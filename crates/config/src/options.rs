@@ -88,6 +88,38 @@ macro_rules! task_options {
                 }
             }
 
+            /// Task options from a JSON value, as a configuration's `options` is read: a
+            /// (partial) object of task entries laid over the authors' defaults, every
+            /// entry and key read strictly (an unknown task or key, a value of the wrong
+            /// kind), then every range checked ([`validate`](Self::validate)). The Python
+            /// package's `options=` dicts are read through this, the rule the CLI's
+            /// configurations follow.
+            ///
+            /// # Errors
+            /// What is wrong and where, its path below `options` (`options.ant.healthy_reward`).
+            pub fn from_json(given: serde_json::Value) -> Result<Self, String> {
+                let parsed = Self::read_json(given)?;
+                parsed.validate().map_err(|(path, m)| format!("{path} {m}"))?;
+                Ok(parsed)
+            }
+
+            /// The reading half of [`from_json`](Self::from_json), without the range checks
+            /// (a configuration checks them with the rest of itself).
+            ///
+            /// # Errors
+            /// What is wrong and where, its path below `options`.
+            pub fn read_json(given: serde_json::Value) -> Result<Self, String> {
+                serde_path_to_error::deserialize(given).map_err(|e| {
+                    let at = e.path().to_string();
+                    let inner = e.into_inner();
+                    if at.is_empty() || at == "." {
+                        format!("at `options`: {inner}")
+                    } else {
+                        format!("at `options.{at}`: {inner}")
+                    }
+                })
+            }
+
             /// Check every task's option ranges ([`TaskSwitches::validate`]), in field order.
             ///
             /// # Errors
@@ -418,5 +450,52 @@ impl HalfCheetahOptions {
             rne_post_constraint: true,
             ..HalfCheetahOptions::default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn from_json_lays_a_partial_object_over_the_defaults() {
+        let o = TaskOptions::from_json(json!({"ant": {"healthy_reward": 1.0}})).unwrap();
+        assert_eq!(o.ant.healthy_reward, 1.0);
+        assert_eq!(o.ant.healthy_z_range, AntOptions::default().healthy_z_range);
+        assert_eq!(o.walker2d, TaskOptions::default().walker2d);
+        assert_eq!(
+            TaskOptions::from_json(json!({})).unwrap(),
+            TaskOptions::default()
+        );
+        let gym = serde_json::to_value(TaskOptions::gymnasium()).unwrap();
+        assert_eq!(
+            TaskOptions::from_json(gym).unwrap(),
+            TaskOptions::gymnasium()
+        );
+    }
+
+    #[test]
+    fn from_json_names_what_is_wrong_and_where() {
+        let e = TaskOptions::from_json(json!({"ant": {"healthy_rewards": 1.0}})).unwrap_err();
+        assert!(
+            e.starts_with("at `options.ant.healthy_rewards`: unknown field"),
+            "{e}"
+        );
+        let e = TaskOptions::from_json(json!({"octopus": {}})).unwrap_err();
+        assert!(e.starts_with("at `options.octopus`: unknown field"), "{e}");
+        let e = TaskOptions::from_json(json!({"ant": {"healthy_reward": "x"}})).unwrap_err();
+        assert!(
+            e.starts_with("at `options.ant.healthy_reward`: invalid type"),
+            "{e}"
+        );
+        let bad_range = json!({"ant": {"healthy_z_range": [1.0, 0.5]}});
+        let e = TaskOptions::from_json(bad_range.clone()).unwrap_err();
+        assert!(
+            e.starts_with("options.ant.healthy_z_range must be two finite numbers"),
+            "{e}"
+        );
+        // Reading alone leaves the ranges to the configuration's own check.
+        assert!(TaskOptions::read_json(bad_range).is_ok());
     }
 }

@@ -200,15 +200,7 @@ fn own_entry(
 /// key is an error with its path below `options`), the task's own entry kept with its defaults
 /// filled in, every other task's entry dropped (its defaults instead).
 fn own_options(task: Task, given: serde_json::Value) -> Result<TaskOptions, String> {
-    let parsed: TaskOptions = serde_path_to_error::deserialize(given).map_err(|e| {
-        let at = e.path().to_string();
-        let inner = e.into_inner();
-        if at.is_empty() || at == "." {
-            format!("at `options`: {inner}")
-        } else {
-            format!("at `options.{at}`: {inner}")
-        }
-    })?;
+    let parsed = TaskOptions::read_json(given)?;
     keep_own(task, &parsed).map_err(|e| format!("at `options`: {e}"))
 }
 

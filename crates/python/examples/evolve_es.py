@@ -21,14 +21,18 @@ At the end the best controller is saved as a params ``.npy``, loaded back with
 trained on, beside the Evaluator's return for that body. On CartPole the defaults finish in
 seconds on two cores (EvoTorch's own start-up, a few seconds, included).
 """
+# EvoTorch is optional (and untyped): its part is checked as far as it can be without it.
+# mypy: disallow-subclassing-any=False
+# pyright: reportMissingImports=false, reportUntypedBaseClass=false
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import math
 import os
 import time
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple
 
 # One BLAS thread: numpy's (and torch's) BLAS worker threads spin after each matrix product
 # and take the cores from the Evaluator's native threads — on two cores this made every
@@ -73,7 +77,8 @@ def unseen_body(task: str, bodies: Sequence[Sequence[float]], seed: int) -> List
 def generalist_fitness(rewards: np.ndarray) -> np.ndarray:
     """Mean return over the bodies; an episode that went unstable (−inf) counts as a very bad
     one, so rankings stay defined."""
-    return np.nan_to_num(rewards, neginf=-1e9).mean(axis=1)
+    mean: np.ndarray = np.nan_to_num(rewards, neginf=-1e9).mean(axis=1)
+    return mean
 
 
 # ---------------------------------------------------------------------------------------
@@ -130,7 +135,7 @@ def xnes_evotorch(
     """EvoTorch's XNES on an EvoTorch ``Problem`` whose batch evaluation is one Evaluator
     call."""
     import torch
-    from evotorch import Problem, SolutionBatch
+    from evotorch import Problem
     from evotorch.algorithms import XNES
 
     torch.manual_seed(seed)
@@ -144,7 +149,7 @@ def xnes_evotorch(
             self.generation = 0
             self.done = False
 
-        def _evaluate_batch(self, solutions: SolutionBatch) -> None:
+        def _evaluate_batch(self, solutions: Any) -> None:  # an evotorch.SolutionBatch
             x = solutions.values.detach().cpu().numpy()
             f = fitness(np.ascontiguousarray(x, dtype=np.float64))
             self.done = report(self.generation, f)
@@ -183,7 +188,7 @@ def episode(controller: generalist.Controller, task: str, body: Sequence[float])
 
 
 def main(argv: Optional[Sequence[str]] = None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     p.add_argument("--task", default="cartpole", help=", ".join(generalist.tasks()))
     p.add_argument("--generations", type=int, default=200, help="at most this many (default 200)")
     p.add_argument("--seed", type=int, default=1)
@@ -205,7 +210,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     es = a.es
     if es == "auto":
         try:
-            import evotorch  # noqa: F401
+            importlib.import_module("evotorch")
 
             es = "evotorch"
         except ImportError:

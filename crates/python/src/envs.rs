@@ -17,6 +17,7 @@ use registry::{GymAction, Task};
 
 use crate::errors::{body as body_err, morph as morph_err, task as task_err, value};
 use crate::numpy_rng::{NumpyPcg64, Pcg64Parts};
+use crate::options::options_of;
 
 /// The task named `name` (a name or alias of the registry).
 pub(crate) fn task_of(name: &str) -> PyResult<Task> {
@@ -60,33 +61,6 @@ pub(crate) fn compile(
         None => build_all(),
     }
     .map_err(task_err)
-}
-
-/// Task options from JSON text: a preset's (`options_json`) or a run's (`run_options`), or
-/// a partial object laid over the authors' defaults.
-pub(crate) fn options_of(json: Option<&str>) -> PyResult<TaskOptions> {
-    match json {
-        None => Ok(TaskOptions::gymnasium()),
-        Some(text) => serde_json::from_str(text)
-            .map_err(|e| value(format!("the task options are not valid: {e}"))),
-    }
-}
-
-/// The task options of a preset as JSON: `gymnasium` (Gymnasium's own envs) or `paper` (the
-/// authors' variant, what evolution runs by default).
-#[pyfunction]
-pub(crate) fn options_json(preset: &str) -> PyResult<String> {
-    let o = match preset {
-        "gymnasium" => TaskOptions::gymnasium(),
-        "paper" | "reference" => TaskOptions::default(),
-        other => {
-            return Err(value(format!(
-                "unknown options preset `{other}`: give gymnasium or paper, a run directory, \
-                 or a dict of task options"
-            )))
-        }
-    };
-    serde_json::to_string(&o).map_err(value)
 }
 
 /// The reset `mode`: `reference` (the seed-0 state of the authors' code) or `seeded:N` (our
@@ -331,15 +305,15 @@ pub(crate) struct Env {
 
 #[pymethods]
 impl Env {
-    /// `Env(task, body, space="paper", options=None, render_size=None)`: `options` is JSON
-    /// task options (None: Gymnasium's own); `render_size=(w, h)` makes `render()` work.
+    /// `Env(task, body, space="paper", options=None, render_size=None)`: `options` is a dict
+    /// of task options (None: Gymnasium's own); `render_size=(w, h)` makes `render()` work.
     #[new]
     #[pyo3(signature = (task, body, space = "paper", options = None, render_size = None))]
     fn new(
         task: &str,
         body: Vec<f64>,
         space: &str,
-        options: Option<&str>,
+        options: Option<&Bound<'_, PyDict>>,
         render_size: Option<(u32, u32)>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;
@@ -911,7 +885,8 @@ impl VecEnv {
 #[pymethods]
 impl VecEnv {
     /// `VecEnv(task, bodies, space="paper", options=None, threads=None, max_episode_steps=1000,
-    /// reset="gymnasium", autoreset="NextStep", render_size=None)`: one env per body; `threads`
+    /// reset="gymnasium", autoreset="NextStep", render_size=None)`: one env per body, under
+    /// the dict of task options `options` (None: Gymnasium's own); `threads`
     /// native threads step them (None: one per core; 1: no threads); an episode is truncated
     /// at `max_episode_steps`; `reset` is `gymnasium` (Gymnasium's draws) or `reference` (the
     /// authors' seed-0 start); `autoreset` an `AutoresetMode`'s value; `render_size=(w, h)`
@@ -925,7 +900,7 @@ impl VecEnv {
         task: &str,
         bodies: Vec<Vec<f64>>,
         space: &str,
-        options: Option<&str>,
+        options: Option<&Bound<'_, PyDict>>,
         threads: Option<usize>,
         max_episode_steps: u64,
         reset: &str,

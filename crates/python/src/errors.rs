@@ -9,6 +9,7 @@
 use pyo3::PyErr;
 
 pyo3::import_exception!(generalist.errors, ArgumentError);
+pyo3::import_exception!(generalist.errors, ArgumentTypeError);
 pyo3::import_exception!(generalist.errors, BodyError);
 pyo3::import_exception!(generalist.errors, FileFormatError);
 pyo3::import_exception!(generalist.errors, MissingFileError);

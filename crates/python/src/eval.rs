@@ -9,8 +9,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tasks::{Mlp, NetworkVariant};
 
-use crate::envs::{compile, options_of, task_of};
+use crate::envs::{compile, task_of};
 use crate::errors::{experiment as exp_err, files, value};
+use crate::options::options_of;
 use crate::signals::interruptible;
 
 /// A network variant by name (`reference`: linear hidden layer, the authors' code; `paper`:
@@ -32,7 +33,7 @@ pub(crate) struct Evaluator {
 #[pymethods]
 impl Evaluator {
     /// `Evaluator(task, bodies, space="paper", network="reference", reset="reference", seed=0,
-    /// max_steps=None, options=None, threads=None)`. `options` is JSON task options (None: the
+    /// max_steps=None, options=None, threads=None)`. `options` is a dict of task options (None: the
     /// authors' variant, as evolution runs); `max_steps` defaults to the task's episode length.
     #[new]
     #[pyo3(signature = (task, bodies, space = "paper", network = "reference", reset = "reference", seed = 0, max_steps = None, options = None, threads = None))]
@@ -45,7 +46,7 @@ impl Evaluator {
         reset: &str,
         seed: u64,
         max_steps: Option<usize>,
-        options: Option<&str>,
+        options: Option<&Bound<'_, PyDict>>,
         threads: Option<usize>,
     ) -> PyResult<Self> {
         let t = task_of(task)?;

@@ -14,6 +14,7 @@ mod envs;
 mod errors;
 mod eval;
 mod numpy_rng;
+mod options;
 mod runs;
 mod signals;
 
@@ -28,11 +29,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<eval::Evaluator>()?;
     m.add_class::<eval::Controller>()?;
     m.add_function(wrap_pyfunction!(envs::task_facts, m)?)?;
-    m.add_function(wrap_pyfunction!(envs::options_json, m)?)?;
+    m.add_function(wrap_pyfunction!(options::task_options, m)?)?;
+    m.add_function(wrap_pyfunction!(options::check_options, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_evolve, m)?)?;
     m.add_function(wrap_pyfunction!(runs::evaluate_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::rollout, m)?)?;
-    m.add_function(wrap_pyfunction!(runs::run_options, m)?)?;
+    m.add_function(wrap_pyfunction!(options::run_options, m)?)?;
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! and raises `KeyboardInterrupt`), scoring a run on named sets, one traced rollout, and a
 //! run's task options.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::str::FromStr;
 use std::time::Duration;
 
@@ -13,8 +13,9 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::envs::{body_of, options_of, task_of};
+use crate::envs::{body_of, task_of};
 use crate::errors::{experiment as exp_err, value};
+use crate::options::options_of;
 use crate::signals::interruptible;
 
 /// A named choice (`schedule="random"`, `box2d="debian"`) through the library type's own
@@ -321,7 +322,7 @@ pub(crate) fn rollout(
     params: Vec<f64>,
     space: &str,
     network: &str,
-    options: Option<&str>,
+    options: Option<&Bound<'_, PyDict>>,
     reset: &str,
     max_steps: Option<usize>,
 ) -> PyResult<(f64, usize, bool, bool, String)> {
@@ -349,24 +350,6 @@ pub(crate) fn rollout(
     .map_err(exp_err)?;
     let text = String::from_utf8(trace).map_err(value)?;
     Ok((ep.reward, ep.steps, ep.terminated, ep.unstable, text))
-}
-
-/// The task options a run (a run directory, or a controller file inside one) was evolved
-/// under, as JSON.
-#[pyfunction]
-pub(crate) fn run_options(path: PathBuf) -> PyResult<String> {
-    let controller = if path.join(runfmt::paths::MANIFEST).is_file() {
-        path.join("controllers").join("cluster-0.json")
-    } else if path.is_file() {
-        path.clone()
-    } else {
-        return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-            "{} is neither a run directory (no manifest.json) nor a controller file",
-            path.display()
-        )));
-    };
-    let o = experiment::rollout::options_for(Path::new(&controller)).map_err(exp_err)?;
-    serde_json::to_string(&o).map_err(value)
 }
 
 /// Read the run in `run` as `generalist report` does, refusing what it would leave out: a

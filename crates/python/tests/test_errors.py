@@ -20,7 +20,7 @@ def test_bad_bodies_tasks_and_spaces_are_value_errors():
         generalist.make("ant", (0.2, 0.4), space="tentacles")
     with pytest.raises(ValueError, match="reset"):
         generalist.make("ant", reset="sometimes")
-    with pytest.raises(ValueError, match="task options are not valid"):
+    with pytest.raises(ValueError, match="options.ant.healthy_rewards.*unknown field"):
         generalist.make("ant", options={"ant": {"healthy_rewards": 1.0}})
 
 

@@ -9,18 +9,20 @@
 - :func:`evolve`, :func:`evaluate_run`, :func:`read_run`, :func:`read_study` — runs and
   studies, their tables as pandas DataFrames.
 - :func:`spaces` — each task's body spaces and parameters; :func:`rollout` — one episode as
-  ``generalist rollout`` runs it.
+  ``generalist rollout`` runs it; :func:`task_options` — the task options that an
+  ``options=`` gives, as a dict, checked as a configuration's are.
 - :class:`Error` — what every error of the package is (``generalist.errors`` has the classes,
   each also the built-in a Gymnasium user catches: ``ValueError``, ``TypeError``,
   ``FileNotFoundError``, ``OSError``, ``RuntimeError``).
 """
 from __future__ import annotations
 
+import importlib
 import io
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional
 
 from . import _checks, _native, errors
-from ._options import Options, to_json
+from ._options import Options, resolve, task_options
 from .errors import (
     ActionError,
     ArgumentError,
@@ -39,7 +41,7 @@ from .errors import (
 )
 from .envs import ENV_IDS, TASKS, Body, GeneralistEnv, make, register_all, task_info
 from .policy import Controller, Evaluator, evaluate
-from .runs import Run, Study, evaluate_run, evolve, read_run, read_study
+from .runs import EvolveFlags, Run, Study, evaluate_run, evolve, read_run, read_study
 from .vector import GeneralistVectorEnv, make_vec
 
 __version__: str = _native.__version__
@@ -78,25 +80,29 @@ def rollout(
         [float(v) for v in controller.params],
         space,
         n["variant"],
-        to_json(options),
+        resolve(options),
         _checks.text("reset", reset),
         _checks.count("max_steps", max_steps, least=1),
     )
     try:
-        import pandas
-
-        table: Any = pandas.read_csv(io.StringIO(trace))
+        pandas: Any = importlib.import_module("pandas")
     except ImportError:
-        table = trace
+        table: Any = trace
+    else:
+        table = pandas.read_csv(io.StringIO(trace))
     return {"reward": reward, "steps": steps, "terminated": terminated, "unstable": unstable, "trace": table}
 
 
 __all__ = [
     "ENV_IDS",
+    "TASKS",
+    "Body",
     "Controller",
     "Evaluator",
+    "EvolveFlags",
     "GeneralistEnv",
     "GeneralistVectorEnv",
+    "Options",
     "Run",
     "Study",
     "evaluate",
@@ -108,6 +114,8 @@ __all__ = [
     "read_study",
     "rollout",
     "spaces",
+    "task_info",
+    "task_options",
     "tasks",
 ]
 # The exception classes, as errors.py lists them.

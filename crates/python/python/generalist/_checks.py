@@ -6,18 +6,26 @@ a continuous action of exactly ``action_space.shape`` (never reshaped), a discre
 from __future__ import annotations
 
 import numbers
-from typing import Any, List, Mapping, Optional
+from typing import Any, List, Literal, Mapping, Optional, Type, overload
 
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 
 from .errors import ActionError, ArgumentError, ArgumentTypeError, BodyError
 
 
+#: A float64 array.
+Floats = npt.NDArray[np.float64]
+
 #: The largest count the native module takes (a 64-bit unsigned integer).
 MOST = 2**64 - 1
 
 
+@overload
+def count(name: str, value: Any, *, least: int = 0, most: int = MOST, optional: Literal[False]) -> int: ...
+@overload
+def count(name: str, value: Any, *, least: int = 0, most: int = MOST, optional: bool = True) -> Optional[int]: ...
 def count(name: str, value: Any, *, least: int = 0, most: int = MOST, optional: bool = True) -> Optional[int]:
     """``value`` as an int in ``[least, most]`` (None passes when ``optional``): a bool, a
     float or a string is refused as what it is, a number out of range as such (never
@@ -42,7 +50,7 @@ def text(name: str, value: Any) -> str:
     return value
 
 
-def _real(what: str, x: Any, error: type) -> np.ndarray:
+def _real(what: str, x: Any, error: Type[Exception]) -> Floats:
     """``x`` as a float64 array, refusing what is not real numbers (strings, complex numbers,
     objects) rather than casting it."""
     if isinstance(x, (str, bytes)):
@@ -67,8 +75,9 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
     if isinstance(b, Mapping):
         if params is None:
             raise ArgumentError(f"{info['name']} has no body space {space!r}")
-        columns = [p["column"] for p in params]
-        wrong = [k for k in b if k not in columns]
+        columns: List[str] = [p["column"] for p in params]
+        keys: List[Any] = list(b)
+        wrong = [k for k in keys if k not in columns]
         missing = [c for c in columns if c not in b]
         if wrong or missing:
             says = f"unknown keys {wrong}" if wrong else f"no value for {missing}"
@@ -82,14 +91,14 @@ def body(info: Mapping[str, Any], space: str, b: Any, what: str = "the body") ->
         raise BodyError(f"{what} has shape {a.shape}: give one value per parameter (a 1-D sequence)")
     if not np.isfinite(a).all():
         raise BodyError(f"{what} has a value that is not finite ({a.tolist()}): give finite numbers")
-    return a.tolist()
+    return [float(v) for v in a]
 
 
 def rows(bs: Any) -> List[List[float]]:
     """Bodies for a call whose task is not known here (a run's): each a sequence or 1-D array
     of finite real numbers (the native module checks them against the task)."""
     _sequence_of_bodies(bs)
-    out = []
+    out: List[List[float]] = []
     for k, b in enumerate(bs):
         if isinstance(b, Mapping):
             raise BodyError(f"body {k} is a dict: give its values in the space's order here")
@@ -98,7 +107,7 @@ def rows(bs: Any) -> List[List[float]]:
             raise BodyError(f"body {k} has shape {a.shape}: give one value per parameter (a 1-D sequence)")
         if not np.isfinite(a).all():
             raise BodyError(f"body {k} has a value that is not finite ({a.tolist()}): give finite numbers")
-        out.append(a.tolist())
+        out.append([float(v) for v in a])
     return out
 
 
@@ -122,13 +131,13 @@ def _sequence_of_bodies(bs: Any) -> None:
         ) from None
 
 
-def array(name: str, x: Any) -> np.ndarray:
+def array(name: str, x: Any) -> Floats:
     """``x`` as a float64 array of real numbers (``ArgumentError`` for strings, complex numbers,
     objects)."""
     return _real(name, x, ArgumentError)
 
 
-def params(x: Any) -> np.ndarray:
+def params(x: Any) -> Floats:
     """Controller parameters for ``Evaluator``: a 1-D vector or a 2-D ``(popsize, n_params)``
     array of finite real numbers, as a contiguous float64 array."""
     a = _real("params", x, ArgumentError)
@@ -141,7 +150,7 @@ def params(x: Any) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def action(space: spaces.Space, a: Any) -> Any:
+def action(space: spaces.Space[Any], a: Any) -> Any:
     """The action ``a`` of one env, checked against ``space``: for ``Discrete``, the int of an
     action the space contains (Gymnasium's own ``contains``: a Python int, numpy integer or 0-d
     integer array in range; 0.7, "1", numpy bools refused); for ``Box``, a float64 array of
@@ -162,7 +171,7 @@ def action(space: spaces.Space, a: Any) -> Any:
     return np.ascontiguousarray(x)
 
 
-def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
+def actions(single: spaces.Space[Any], n: int, a: Any) -> npt.NDArray[Any]:
     """The actions of ``n`` envs of ``single``'s space, checked as :func:`action` checks one:
     shape exactly ``(n, *single.shape)`` (``(n,)`` for ``Discrete``, integers in range)."""
     if isinstance(single, spaces.Discrete):
@@ -175,13 +184,13 @@ def actions(single: spaces.Space, n: int, a: Any) -> np.ndarray:
             raise ActionError(f"the actions {x.tolist()} are not all in {single}")
         return x.astype(np.int64, copy=False)
     x = _real("the actions", a, ActionError)
-    want = (n,) + tuple(single.shape)
+    want = (n,) + tuple(single.shape or ())
     if x.shape != want:
         raise ActionError(f"the actions have shape {x.shape}: give {want}, one row per env")
     return np.ascontiguousarray(x)
 
 
-def reset_mask(options: Any, n: int) -> Optional[np.ndarray]:
+def reset_mask(options: Any, n: int) -> Optional[npt.NDArray[np.bool_]]:
     """The ``reset_mask`` of a vector env's ``reset(options=...)`` (None: reset every env), as
     Gymnasium's ``SyncVectorEnv`` checks it: a numpy bool array of shape ``(n,)`` with at least
     one True (``ArgumentTypeError`` for another type or dtype, ``ArgumentError`` for another
@@ -190,12 +199,13 @@ def reset_mask(options: Any, n: int) -> Optional[np.ndarray]:
         return None
     if not isinstance(options, Mapping):
         raise ArgumentTypeError(f"options is {type(options).__name__}: give None or a dict")
-    unknown = [k for k in options if k != "reset_mask"]
+    given: Mapping[Any, Any] = options
+    unknown = [k for k in given if k != "reset_mask"]
     if unknown:
         raise ArgumentError(f"unknown reset options {unknown}: a vector env's reset takes only reset_mask")
-    if "reset_mask" not in options:
+    if "reset_mask" not in given:
         return None
-    m = options["reset_mask"]
+    m: Any = given["reset_mask"]
     if not isinstance(m, np.ndarray):
         raise ArgumentTypeError(f"reset_mask is {type(m).__name__}: give a numpy array of {n} bools")
     if m.shape != (n,):

@@ -44,7 +44,8 @@ def set_bit_state(rng: np.random.Generator, state: BitState) -> None:
 
 def groups(spec_json: str) -> List[Dict[str, Any]]:
     """The draw groups of a native env's ``start_draws()``."""
-    return json.loads(spec_json)
+    out: List[Dict[str, Any]] = json.loads(spec_json)
+    return out
 
 
 def draw(rng: np.random.Generator, spec: List[Dict[str, Any]]) -> np.ndarray:

@@ -1,17 +1,38 @@
 """Type stubs of the native module (use the ``generalist`` package, not this module)."""
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "__version__",
+    "Env",
+    "VecEnv",
+    "Evaluator",
+    "Controller",
+    "tasks",
+    "task_options",
+    "check_options",
+    "evolve",
+    "evaluate_run",
+    "check_run",
+    "rollout",
+    "run_options",
+]
+
 __version__: str
 
 #: A numpy PCG64 state: (state, inc, has_uint32, uinteger).
-BitState = Tuple[int, int, bool, int]
+_BitState = Tuple[int, int, bool, int]
 
 def tasks() -> List[Dict[str, Any]]: ...
-def options_json(preset: str) -> str: ...
-def run_options(path: str) -> str: ...
+#: Every task's options, keyed by task (``{"ant": {"healthy_reward": 1.0, ...}, ...}``).
+_TaskOptions = Dict[str, Dict[str, Any]]
+
+def task_options(preset: str) -> _TaskOptions: ...
+def check_options(options: Dict[str, Any]) -> _TaskOptions: ...
+def run_options(path: str) -> _TaskOptions: ...
+def check_run(run: str) -> None: ...
 def evolve(
     out: str,
     options: Dict[str, Any],
@@ -28,6 +49,7 @@ def evaluate_run(
     space: Optional[str] = None,
     name: Optional[str] = None,
     threads: Optional[int] = None,
+    force: bool = False,
 ) -> List[Dict[str, Any]]: ...
 def rollout(
     task: str,
@@ -35,11 +57,12 @@ def rollout(
     params: Sequence[float],
     space: str = "paper",
     network: str = "reference",
-    options: Optional[str] = None,
+    options: Optional[Dict[str, Any]] = None,
     reset: str = "reference",
     max_steps: Optional[int] = None,
 ) -> Tuple[float, int, bool, bool, str]: ...
 
+@final
 class Env:
     task: str
     body: List[float]
@@ -48,19 +71,19 @@ class Env:
     act_dim: int
     dt: float
     pose_columns: List[str]
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         body: Sequence[float],
         space: str = "paper",
-        options: Optional[str] = None,
+        options: Optional[Dict[str, Any]] = None,
         render_size: Optional[Tuple[int, int]] = None,
-    ) -> None: ...
+    ) -> "Env": ...
     def spaces(self) -> Dict[str, Any]: ...
     def start_draws(self) -> str: ...
     native_draws: bool
     def reset_from(self, draws: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
-    def reset_drawn(self, generator: BitState) -> Tuple[npt.NDArray[np.float64], BitState]: ...
+    def reset_drawn(self, generator: _BitState) -> Tuple[npt.NDArray[np.float64], _BitState]: ...
     def reset(self, mode: str) -> npt.NDArray[np.float64]: ...
     def step(self, action: npt.NDArray[np.float64]) -> Tuple[npt.NDArray[np.float64], float, bool, bool]: ...
     def pose(self) -> List[float]: ...
@@ -71,33 +94,34 @@ class Env:
     ) -> None: ...
 
 #: One env of a VecEnv's snapshot: (started, needs_reset, draws, actions, generator, obs).
-SlotState = Tuple[bool, bool, List[float], List[float], Optional[BitState], List[float]]
+_SlotState = Tuple[bool, bool, List[float], List[float], Optional[_BitState], List[float]]
 
+@final
 class VecEnv:
     num_envs: int
     obs_dim: int
     act_dim: int
     bodies: List[List[float]]
     native_draws: bool
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         bodies: Sequence[Sequence[float]],
         space: str = "paper",
-        options: Optional[str] = None,
+        options: Optional[Dict[str, Any]] = None,
         threads: Optional[int] = None,
         max_episode_steps: int = 1000,
         reset: str = "gymnasium",
         autoreset: str = "NextStep",
         render_size: Optional[Tuple[int, int]] = None,
-    ) -> None: ...
+    ) -> "VecEnv": ...
     dt: float
     pose_columns: List[str]
     def set_bodies(self, which: Sequence[int], rows: Sequence[Sequence[float]]) -> None: ...
     def spaces(self) -> Dict[str, Any]: ...
     def start_draws(self) -> str: ...
-    def seed(self, generators: Sequence[Optional[BitState]]) -> None: ...
-    def generators(self) -> List[Optional[BitState]]: ...
+    def seed(self, generators: Sequence[Optional[_BitState]]) -> None: ...
+    def generators(self) -> List[Optional[_BitState]]: ...
     def pending(self) -> List[int]: ...
     def reset(
         self,
@@ -119,16 +143,17 @@ class VecEnv:
     ]: ...
     def render(self, i: int) -> npt.NDArray[np.uint8]: ...
     def pose(self, i: int) -> List[float]: ...
-    def snapshot(self) -> List[SlotState]: ...
-    def restore(self, states: Sequence[SlotState]) -> None: ...
+    def snapshot(self) -> List[_SlotState]: ...
+    def restore(self, states: Sequence[_SlotState]) -> None: ...
 
+@final
 class Evaluator:
     n_params: int
     n_bodies: int
     env_steps: int
     unstable_episodes: int
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         bodies: Sequence[Sequence[float]],
         space: str = "paper",
@@ -136,12 +161,13 @@ class Evaluator:
         reset: str = "reference",
         seed: int = 0,
         max_steps: Optional[int] = None,
-        options: Optional[str] = None,
+        options: Optional[Dict[str, Any]] = None,
         threads: Optional[int] = None,
-    ) -> None: ...
+    ) -> "Evaluator": ...
     def __call__(self, params: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
     def time_episodes(self, params: npt.NDArray[np.float64], repeats: int = 1) -> List[float]: ...
 
+@final
 class Controller:
     task: str
     cluster: Optional[int]

@@ -1,14 +1,15 @@
 """Gymnasium envs of the generalist tasks for any body, stepped by the native simulators."""
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union, cast
 
 import gymnasium
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 
 from . import _checks, _draws, _native
-from ._options import Options, is_gymnasium, to_json
+from ._options import Options, is_gymnasium, resolve
 from .errors import ArgumentError, ArgumentTypeError, ClosedError, ResetNeededError
 
 #: Gymnasium's CartPole-v1 warning for a step after its episode terminated, word for word.
@@ -34,25 +35,31 @@ NO_RENDER_MODE = "render() called without render_mode: make the env with render_
 
 #: A body: its values in the space's order (a sequence or 1-D array), or a dict keyed by the
 #: space's column names; None for the task's default body.
-Body = Union[Sequence[float], np.ndarray, Mapping[str, float], None]
+Body = Union[Sequence[float], npt.NDArray[Any], Mapping[str, float], None]
+
+#: An observation (float64, or float32 where Gymnasium's env gives float32).
+Obs = npt.NDArray[Any]
 
 
 def task_info(task: str) -> Dict[str, Any]:
     """The registry's facts of ``task``, by name or alias (``generalist.ArgumentError``, a
     ``ValueError``, for an unknown one; ``ArgumentTypeError`` for a task that is no name)."""
-    key = task.lower() if isinstance(task, str) else None
+    # An untyped caller may give anything: checked, not trusted.
+    key = task.lower() if isinstance(task, str) else None  # pyright: ignore[reportUnnecessaryIsInstance]
     for name, t in TASKS.items():
         if key == name or key in t["aliases"]:
             return t
-    if not isinstance(task, str):
+    if not isinstance(task, str):  # pyright: ignore[reportUnnecessaryIsInstance]
         raise ArgumentTypeError(f"task is {task!r}: give a task's name, one of {', '.join(TASKS)}")
     raise ArgumentError(f"unknown task {task!r}: give one of {', '.join(TASKS)}")
 
 
-def _gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Space, spaces.Space, Optional[np.ndarray]]:
-    dtype = np.float32 if d["obs_float32"] else np.float64
-    high = np.asarray(d["obs_high"], dtype=np.float64).astype(dtype)
-    low = np.asarray(d["obs_low"], dtype=np.float64).astype(dtype)
+def gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Box, spaces.Space[Any], Optional[npt.NDArray[np.float64]]]:
+    """The observation and action spaces of the native env's ``spaces()``, and the native
+    action of each discrete action (None for a continuous task)."""
+    dtype: Any = np.float32 if d["obs_float32"] else np.float64
+    high: Any = np.asarray(d["obs_high"], dtype=np.float64).astype(dtype)
+    low: Any = np.asarray(d["obs_low"], dtype=np.float64).astype(dtype)
     obs = spaces.Box(low, high, dtype=dtype)
     a = d["action"]
     if a["kind"] == "discrete":
@@ -63,7 +70,7 @@ def _gym_spaces(d: Dict[str, Any]) -> Tuple[spaces.Space, spaces.Space, Optional
     return obs, spaces.Box(low, hi, dtype=np.float32), None
 
 
-class GeneralistEnv(gymnasium.Env):
+class GeneralistEnv(gymnasium.Env[Obs, Any]):
     """A generalist task on one body, as a Gymnasium env.
 
     Args:
@@ -98,7 +105,7 @@ class GeneralistEnv(gymnasium.Env):
         reset: str = "gymnasium",
         render_mode: Optional[str] = None,
         render_size: Tuple[int, int] = (600, 400),
-    ):
+    ) -> None:
         if reset not in RESETS:
             raise ArgumentError(f"reset is {reset!r}: give one of {', '.join(RESETS)}")
         if render_mode is not None and render_mode not in RENDER_MODES:
@@ -112,7 +119,7 @@ class GeneralistEnv(gymnasium.Env):
         self._args: Dict[str, Any] = dict(
             task=info["name"],
             space=space,
-            options=to_json(options),
+            options=resolve(options),
             render_size=tuple(render_size) if render_mode is not None else None,
         )
         self._native = self._make(_checks.body(info, space, body))
@@ -122,7 +129,7 @@ class GeneralistEnv(gymnasium.Env):
         self._reset_mode = reset
         self._draws = _draws.groups(self._native.start_draws())
         self._native_draws = self._native.native_draws
-        self.observation_space, self.action_space, self._discrete = _gym_spaces(self._native.spaces())
+        self.observation_space, self.action_space, self._discrete = gym_spaces(self._native.spaces())
         # The native action of each discrete action, made once (a step only picks one).
         d = self._discrete
         self._discrete_rows = None if d is None else [d[k : k + 1] for k in range(len(d))]
@@ -183,7 +190,7 @@ class GeneralistEnv(gymnasium.Env):
         """Simulated seconds per step."""
         return self._native.dt
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[Obs, Dict[str, Any]]:
         """Start an episode; ``seed`` seeds ``np_random`` as in every Gymnasium env."""
         self._check_open()
         super().reset(seed=seed)
@@ -200,23 +207,23 @@ class GeneralistEnv(gymnasium.Env):
                 _draws.set_bit_state(self.np_random, state)
         return obs.astype(self._obs_dtype, copy=False), {}
 
-    def output_to_action(self, output: np.ndarray):
+    def output_to_action(self, output: npt.ArrayLike) -> Union[int, npt.NDArray[np.float64]]:
         """The env action for a controller output (a discrete task: the action whose force has
         the output's sign)."""
         if self._discrete is None:
             return np.asarray(output, dtype=np.float64)
         return int(np.asarray(output).reshape(-1)[0] > 0)
 
-    def _native_action(self, action) -> np.ndarray:
-        a = _checks.action(self.action_space, action)
+    def _native_action(self, action: Any) -> npt.NDArray[np.float64]:
+        a: Any = _checks.action(self.action_space, action)
         rows = self._discrete_rows
-        return a if rows is None else rows[a]
+        return cast("npt.NDArray[np.float64]", a) if rows is None else rows[a]
 
     def _check_open(self) -> None:
         if self._closed:
             raise ClosedError(f"this {self.task} env is closed: make a new one")
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[Obs, float, bool, bool, Dict[str, Any]]:
         """One step: ``(obs, reward, terminated, truncated, info)``; an unstable simulation
         ends the episode with ``info["unstable"] = True``. A step after the episode
         terminated warns, as Gymnasium's CartPole-v1 does (and CartPole's reward is then 0.0,
@@ -238,7 +245,7 @@ class GeneralistEnv(gymnasium.Env):
                 self._steps_beyond_terminated += 1
                 if self.task == "cartpole":
                     reward = 0.0
-        info = {"unstable": True} if unstable else {}
+        info: Dict[str, Any] = {"unstable": True} if unstable else {}
         return obs.astype(self._obs_dtype, copy=False), reward, terminated, False, info
 
     def close(self) -> None:
@@ -246,7 +253,7 @@ class GeneralistEnv(gymnasium.Env):
         self._closed = True
         super().close()
 
-    def render(self):
+    def render(self) -> Optional[npt.NDArray[np.uint8]]:
         """The current state as an ``(h, w, 3)`` uint8 picture (``render_mode="rgb_array"``)."""
         if self.render_mode is None:
             gymnasium.logger.warn(NO_RENDER_MODE)
@@ -260,7 +267,7 @@ class GeneralistEnv(gymnasium.Env):
 
 def _default_steps(task: str, options: Options) -> int:
     info = task_info(task)
-    return info["max_episode_steps"] if is_gymnasium(options) else info["max_steps"]
+    return int(info["max_episode_steps"] if is_gymnasium(options) else info["max_steps"])
 
 
 def make(

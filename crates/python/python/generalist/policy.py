@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _native
 from .errors import ArgumentError
-from ._options import Options, to_json
+from ._options import Options, resolve
 from .envs import Body, task_info
 
 
@@ -19,7 +20,7 @@ class Controller:
     ``Controller.from_params(task, params)`` makes one from a parameter vector.
     """
 
-    def __init__(self, native: "_native.Controller"):
+    def __init__(self, native: "_native.Controller") -> None:
         self._native = native
 
     @classmethod
@@ -29,7 +30,9 @@ class Controller:
         return cls(_native.Controller.load(os.fspath(path)))
 
     @classmethod
-    def from_params(cls, task: str, params: Sequence[float], network: str = "reference") -> "Controller":
+    def from_params(
+        cls, task: str, params: Union[Sequence[float], npt.NDArray[Any]], network: str = "reference"
+    ) -> "Controller":
         """A controller of ``task``'s network (``reference`` or ``paper`` variant) with
         weights ``params``."""
         p = _checks.params(params)
@@ -53,7 +56,7 @@ class Controller:
         return self._native.cluster
 
     @property
-    def params(self) -> np.ndarray:
+    def params(self) -> npt.NDArray[np.float64]:
         """The weights (a copy)."""
         return self._native.params
 
@@ -63,7 +66,7 @@ class Controller:
         activation of each layer."""
         return self._native.network
 
-    def forward(self, obs: np.ndarray) -> np.ndarray:
+    def forward(self, obs: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The network's outputs for one observation (1-D) or a batch (2-D), float64."""
         x = _checks.array("obs", obs)
         if x.ndim not in (1, 2):
@@ -72,7 +75,7 @@ class Controller:
         out = self._native.act(np.ascontiguousarray(x.reshape(1, -1) if single else x))
         return out[0] if single else out
 
-    def act(self, obs: np.ndarray):
+    def act(self, obs: npt.ArrayLike) -> Union[int, npt.NDArray[Any]]:
         """The env action for ``obs`` (one, or a batch): the network's outputs, or for a
         discrete task (CartPole) the action whose force has the output's sign."""
         out = self.forward(obs)
@@ -106,7 +109,7 @@ class Evaluator:
         max_steps: Optional[int] = None,
         options: Options = "paper",
         threads: Optional[int] = None,
-    ):
+    ) -> None:
         info = task_info(task)
         self.task = info["name"]
         self._native = _native.Evaluator(
@@ -117,7 +120,7 @@ class Evaluator:
             _checks.text("reset", reset),
             _checks.count("seed", seed, optional=False),
             _checks.count("max_steps", max_steps, least=1),
-            to_json(options),
+            resolve(options),
             _checks.count("threads", threads, least=1),
         )
 
@@ -141,7 +144,7 @@ class Evaluator:
         """Episodes cut short by an unstable simulation so far (each scored −inf)."""
         return self._native.unstable_episodes
 
-    def __call__(self, params: np.ndarray) -> np.ndarray:
+    def __call__(self, params: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The rewards of ``params`` (one vector: ``(n_bodies,)``; ``(popsize, n_params)``:
         ``(popsize, n_bodies)``). Ctrl-C stops it within a few hundredths of a second after
         the episodes under way (``KeyboardInterrupt``; no score is returned)."""
@@ -150,9 +153,40 @@ class Evaluator:
         out = self._native(p.reshape(1, -1) if single else p)
         return out[0] if single else out
 
+    def time_episodes(self, params: npt.ArrayLike, repeats: int = 1) -> List[float]:
+        """Run the episodes that ``self(params)`` runs, ``repeats`` times, and return the
+        seconds each run took inside the native code alone (what a call costs beyond the
+        simulation: ``benches/bench_python.py`` measures it)."""
+        p = _checks.params(params)
+        n = _checks.count("repeats", repeats, least=1, optional=False)
+        return self._native.time_episodes(p.reshape(1, -1) if p.ndim == 1 else p, n)
 
-def evaluate(params: np.ndarray, task: str, bodies: Sequence[Body], **kwargs: Any) -> np.ndarray:
+
+def evaluate(
+    params: npt.ArrayLike,
+    task: str,
+    bodies: Sequence[Body],
+    *,
+    network: str = "reference",
+    space: str = "paper",
+    reset: str = "reference",
+    seed: int = 0,
+    max_steps: Optional[int] = None,
+    options: Options = "paper",
+    threads: Optional[int] = None,
+) -> npt.NDArray[np.float64]:
     """Rewards of every row of ``params`` on every body: ``(popsize, n_bodies)``. Keyword
     arguments as :class:`Evaluator` (make one Evaluator and call it repeatedly in a loop, so
     the bodies are compiled once)."""
-    return Evaluator(task, bodies, **kwargs)(params)
+    evaluator = Evaluator(
+        task,
+        bodies,
+        network=network,
+        space=space,
+        reset=reset,
+        seed=seed,
+        max_steps=max_steps,
+        options=options,
+        threads=threads,
+    )
+    return evaluator(params)

@@ -1,19 +1,62 @@
 """Runs and studies from Python: evolve, score, and read their tables as DataFrames."""
 from __future__ import annotations
 
+import importlib
 import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 from . import _checks, _native
 from .envs import task_info
 
+if TYPE_CHECKING:
+    from typing_extensions import TypedDict, Unpack
+else:
+    from typing import TypedDict
+
 PathLike = Union[str, "os.PathLike[str]"]
 
+#: What ``evolve`` calls after every generation: a dict of ``total``, ``done``, ``unit``,
+#: ``cluster``, ``best``.
+Progress = Callable[[Dict[str, Any]], None]
 
-def _progress_bar(progress: Union[bool, Callable[[Dict[str, Any]], None], None]):
+
+class EvolveFlags(TypedDict, total=False):
+    """The configuration flags ``evolve`` takes by keyword: ``generalist evolve --help``'s,
+    with ``_`` for ``-`` and the same values (names as strings, numbers as numbers). Each is
+    read and checked by the Rust configuration, as the command line's flags are."""
+
+    schedule: str
+    algo: str
+    generations: int
+    max_evaluations: int
+    grid: str
+    network: str
+    reset: str
+    threshold: float
+    no_threshold_stop: bool
+    stop_at_threshold: bool
+    patience: int
+    single_stagnation: str
+    split: str
+    refresh_after_split: bool
+    replace: str
+    branch_gate: str
+    popsize: int
+    stdev_init: float
+    incremental_order: str
+    walk_neighbourhood: str
+    graph_neighbours: int
+    nearest: str
+    box2d: str
+    lattice: str
+    lattice_order: str
+    sample: str
+
+
+def _progress_bar(progress: Union[bool, Progress, None]) -> Tuple[Optional[Progress], Callable[[], None]]:
     """The callback for ``progress``: a tqdm bar (when tqdm is installed and ``progress`` is
     True), the caller's own callable, or nothing. Returns ``(callback, close)``."""
     if callable(progress):
@@ -21,10 +64,10 @@ def _progress_bar(progress: Union[bool, Callable[[Dict[str, Any]], None], None])
     if not progress:
         return None, lambda: None
     try:
-        from tqdm.auto import tqdm
+        tqdm: Any = importlib.import_module("tqdm.auto").tqdm
     except ImportError:
         return None, lambda: None
-    bar = None
+    bar: Any = None
 
     def update(d: Dict[str, Any]) -> None:
         nonlocal bar
@@ -50,23 +93,24 @@ def evolve(
     resume: bool = False,
     bodies: Union[PathLike, Sequence[Sequence[float]], None] = None,
     space: str = "paper",
-    progress: Union[bool, Callable[[Dict[str, Any]], None]] = True,
+    progress: Union[bool, Progress] = True,
     threads: Optional[int] = None,
     stop_after: Optional[int] = None,
     checkpoint_secs: float = 30.0,
-    **options: Any,
+    **flags: Unpack[EvolveFlags],
 ) -> Dict[str, Any]:
     """Evolve a run into ``out`` with the Rust driver, as ``generalist evolve`` does.
 
-    ``options`` are the flags of ``generalist evolve --help`` with ``_`` for ``-``
-    (``schedule="random"``, ``generations=200``, ``algo="baseline"``, ``lattice="…"``, …).
+    ``flags`` are the flags of ``generalist evolve --help`` with ``_`` for ``-``
+    (:class:`EvolveFlags`: ``schedule="random"``, ``generations=200``, ``algo="baseline"``,
+    ``lattice="…"``, …).
     ``bodies`` is a CSV file of bodies of ``space`` or a list of bodies: the learning set.
     ``resume=True`` continues the interrupted run in ``out``. Progress goes to a tqdm bar when
     tqdm is installed (or to ``progress(dict)`` if a callable). Ctrl-C writes a checkpoint and
     raises ``KeyboardInterrupt``; run again with ``resume=True`` to continue. Returns the run's
     summary (``status``, ``clusters``, ``generations``, ``evaluations``, …).
     """
-    opts: Dict[str, Any] = dict(options)
+    opts: Dict[str, Any] = dict(flags)
     if task is not None:
         opts["task"] = _checks.text("task", task)
     _checks.text("space", space)
@@ -122,12 +166,13 @@ def evaluate_run(
     return _native.evaluate_run(os.fspath(run), list(sets), bodies, space, name, threads, bool(force))
 
 
-def _pandas():
+def _pandas() -> Any:
+    """pandas, untyped here: it is optional (``generalist[tables]``), and its tables are
+    ``Any`` in these signatures."""
     try:
-        import pandas
+        return importlib.import_module("pandas")
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("read_run and read_study return pandas DataFrames: pip install pandas") from e
-    return pandas
 
 
 @dataclass
@@ -186,7 +231,7 @@ def read_run(run: PathLike) -> Run:
         raise ValueError(f"{manifest_path} is not valid JSON: {e}") from e
     gens_path = path / "generations.csv"
     generations = pd.read_csv(gens_path) if gens_path.is_file() else pd.DataFrame()
-    frames = []
+    frames: List[Any] = []
     eval_dir = path / "eval"
     if eval_dir.is_dir():
         for f in sorted(eval_dir.glob("*-scores.csv")):
@@ -221,7 +266,10 @@ def read_study(study: PathLike) -> Study:
     if not plan_path.is_file():
         raise FileNotFoundError(f"{path} is not a study directory (no study.json)")
     plan = json.loads(plan_path.read_text())
-    runs, gens, scores, missing = [], [], [], []
+    runs: List[Any] = []
+    gens: List[Any] = []
+    scores: List[Any] = []
+    missing: List[str] = []
     for r in plan.get("runs", []):
         d = path / r["dir"]
         if not (d / "manifest.json").is_file():
@@ -235,7 +283,7 @@ def read_study(study: PathLike) -> Study:
                 frame.insert(0, "group", r["group"])
                 out.append(frame)
 
-    def cat(frames):
+    def cat(frames: List[Any]) -> Any:
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
     return Study(path, plan, cat(runs), cat(gens), cat(scores), missing)

@@ -1,17 +1,21 @@
 """Many bodies at once: a Gymnasium vector env stepped in native threads."""
+# The attribute table below (ENV_ATTRIBUTES) reads the vector env's native half for each env,
+# as the class's own methods do.
+# pyright: reportPrivateUsage=false
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, cast
 
 import gymnasium
 import numpy as np
+import numpy.typing as npt
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _checks, _draws, _native
-from ._options import Options, is_gymnasium, to_json
-from .envs import NO_RENDER_MODE, RENDER_MODES, Body, _default_steps, _gym_spaces, task_info
+from ._options import Options, is_gymnasium, resolve
+from .envs import NO_RENDER_MODE, RENDER_MODES, Body, _default_steps, gym_spaces, task_info
 from .errors import ArgumentError, ArgumentTypeError, ClosedError, EnvAttributeError
 
 
@@ -26,7 +30,7 @@ def _autoreset(mode: Union[AutoresetMode, str]) -> AutoresetMode:
         ) from None
 
 
-class GeneralistVectorEnv(VectorEnv):
+class GeneralistVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]):
     """One env per body of ``bodies``, all of ``task``, stepped together by native threads with
     the GIL released: observations, actions and rewards are numpy arrays of all envs, and no
     Python object is made per env per step.
@@ -61,7 +65,7 @@ class GeneralistVectorEnv(VectorEnv):
         autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
         render_mode: Optional[str] = None,
         render_size: Tuple[int, int] = (600, 400),
-    ):
+    ) -> None:
         info = task_info(task)
         if reset not in ("gymnasium", "reference"):
             raise ArgumentError(f"reset is {reset!r}: give gymnasium or reference")
@@ -75,7 +79,7 @@ class GeneralistVectorEnv(VectorEnv):
             task=info["name"],
             bodies=_checks.bodies(info, space, bodies),
             space=space,
-            options=to_json(options),
+            options=resolve(options),
             threads=threads,
             max_episode_steps=steps,
             reset=reset,
@@ -106,7 +110,7 @@ class GeneralistVectorEnv(VectorEnv):
         self.max_episode_steps = a["max_episode_steps"]
         self.autoreset_mode = AutoresetMode(a["autoreset"])
         self.num_envs = self._native.num_envs
-        self.single_observation_space, self.single_action_space, self._discrete = _gym_spaces(
+        self.single_observation_space, self.single_action_space, self._discrete = gym_spaces(
             self._native.spaces()
         )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -187,14 +191,15 @@ class GeneralistVectorEnv(VectorEnv):
         self._check_open()
         mask = _checks.reset_mask(options, self.num_envs)
         n = self.num_envs
-        if seed is None:
+        given: object = seed
+        if given is None:
             seeds: List[Optional[int]] = [None] * n
-        elif isinstance(seed, int) and not isinstance(seed, bool):
-            seeds = [seed + i for i in range(n)]
-        elif isinstance(seed, (str, bytes)) or not hasattr(seed, "__len__"):
+        elif isinstance(given, int) and not isinstance(given, bool):
+            seeds = [given + i for i in range(n)]
+        elif isinstance(given, (str, bytes)) or not hasattr(given, "__len__"):
             raise ArgumentTypeError(f"seed is {seed!r}: give None, an int or one seed per env")
         else:
-            seeds = list(seed)
+            seeds = list(cast("Sequence[Optional[int]]", given))
             if len(seeds) != n:
                 raise ArgumentError(f"{len(seeds)} seeds for {n} envs")
         which = range(n) if mask is None else [int(i) for i in np.flatnonzero(mask)]
@@ -388,7 +393,6 @@ def vector_entry_point(
     makes (Gymnasium's default ``vectorization_mode`` when an id has one) — ``num_envs`` envs,
     all of ``body`` (None: the task's default body), or one per body of ``bodies``."""
     n = _checks.count("num_envs", num_envs, least=1, optional=False)
-    assert n is not None
     if bodies is not None:
         if body is not None:
             raise ArgumentError("give body (one for every env) or bodies (one per env), not both")
