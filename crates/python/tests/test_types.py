@@ -45,7 +45,8 @@ needs_pyright = pytest.mark.skipif(
 
 
 def _run(args, cwd=PACKAGE):
-    env = dict(os.environ, MYPYPATH=str(SOURCE))
+    # The source's package first; no mypy cache written into the source tree.
+    env = dict(os.environ, MYPYPATH=str(SOURCE), MYPY_CACHE_DIR=os.devnull)
     return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
 
 
@@ -83,11 +84,15 @@ def examples():
 
 
 @needs_mypy
-def test_the_stub_matches_the_compiled_module():
+def test_the_stub_matches_the_compiled_module(tmp_path):
     """mypy's stubtest: every name of the module is in the stub and every stub name in the
     module, each function's and method's parameters (names, kinds, defaults, from pyo3's
-    ``__text_signature__``) as the Rust signatures declare them."""
-    r = _run([sys.executable, "-m", "mypy.stubtest", "generalist._native", "--mypy-config-file", str(CONFIG)])
+    ``__text_signature__``) as the Rust signatures declare them. (Run in ``tmp_path``: it
+    writes its cache where it runs.)"""
+    r = _run(
+        [sys.executable, "-m", "mypy.stubtest", "generalist._native", "--mypy-config-file", str(CONFIG)],
+        cwd=tmp_path,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
 
 
