@@ -105,8 +105,10 @@ def test_sigint_interrupts_a_long_native_call_within_a_fraction_of_a_second(call
     caught = float(out.split()[1])  # time.monotonic is system-wide on Linux
     delay = caught - sent
     print(f"{call}: SIGINT to KeyboardInterrupt: {delay * 1000:.0f} ms")
-    # The poll is every 20 ms; the rest is the episodes under way (one per worker thread).
-    assert delay < 0.5, f"KeyboardInterrupt came {delay:.2f} s after SIGINT"
+    # The poll is every 20 ms; the rest is the episodes under way (one per worker thread),
+    # 10–90 ms on a quiet machine. The bound leaves room for a loaded one (513 ms seen with a
+    # study and two builds on the 2 cores): a call that ignored the signal would take seconds.
+    assert delay < 1.0, f"KeyboardInterrupt came {delay:.2f} s after SIGINT"
     # Nothing half-written: the interrupted body set left no file in the run.
     assert sorted(p.relative_to(run) for p in run.rglob("*")) == before
     if call == "study run":

@@ -33,7 +33,7 @@ Bodies = Union[str, "os.PathLike[str]", Sequence[Sequence[float]]]
 def _sets(name: str, sets: Optional[Mapping[str, Bodies]]) -> Optional[Dict[str, Any]]:
     if sets is None:
         return None
-    if not isinstance(sets, Mapping):
+    if not isinstance(sets, Mapping):  # pyright: ignore[reportUnnecessaryIsInstance]
         raise ArgumentTypeError(
             f"{name} takes a dict of set names (NAME or NAME@SPACE) to bodies, not "
             f"{type(sets).__name__}"
@@ -152,8 +152,8 @@ def status(study: PathLike, *, parallel: int = 1) -> Dict[str, Any]:
     ``running``, ``interrupted``, ``evolved``, ``done``, ``failed`` or ``not_planned`` — with
     ``generation``, ``wall_s`` or ``message`` where they apply) and ``text`` (the status as the
     command prints it, its time left for ``parallel`` runs at once)."""
-    parallel = _checks.count("parallel", parallel, least=1)
-    return _native.study_status(os.fspath(study), parallel if parallel is not None else 1)
+    checked = _checks.count("parallel", parallel, least=1, optional=False)
+    return _native.study_status(os.fspath(study), checked)
 
 
 def report(study: PathLike, *, out: Optional[PathLike] = None) -> Path:
