@@ -11,16 +11,15 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 use sha2::{Digest, Sha256};
 
-/// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, pkg-config for Box2D's and
-/// EGL's .pc files, and what headless rendering needs (`render::RENDER_PACKAGES`: libEGL to
-/// link, Mesa's EGL driver and software OpenGL to run). `ffmpeg` stays optional (only
+/// Debian packages: MuJoCo 2.2.2 and Box2D 2.4.1 with headers, pkg-config for Box2D's .pc
+/// file, and what headless rendering needs at run time (`render::RENDER_PACKAGES`: libEGL,
+/// loaded on the first render, Mesa's EGL driver and software OpenGL). `ffmpeg` stays optional (only
 /// `.mp4`/`.webm` videos need it). No libclang: the MuJoCo bindings are committed; only
 /// regenerating them needs it (`cargo xtask bindings` installs `libclang-dev` itself).
-pub const PACKAGES: [&str; 7] = [
+pub const PACKAGES: [&str; 6] = [
     "libmujoco-dev",
     "libbox2d-dev",
     "pkg-config",
-    "libegl-dev",
     "libegl1",
     "libegl-mesa0",
     "libgl1-mesa-dri",

@@ -16,6 +16,7 @@ mod python;
 mod python_bench;
 mod slurm;
 mod study;
+mod wheel;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -43,8 +44,9 @@ enum Cmd {
         /// Leave out the cluster tests (they need root, and install Slurm when missing).
         #[arg(long)]
         no_cluster: bool,
-        /// Also run the slow lane: the tests ignored for their run time (in release), after the
-        /// rest of the suite and before the cluster tests.
+        /// Also run the slow lane: the tests ignored for their run time (in release), then
+        /// (unless --no-python) `cargo xtask wheel --check` (the repaired release wheel in a
+        /// fresh venv), after the rest of the suite and before the cluster tests.
         #[arg(long)]
         slow: bool,
         /// Leave out the Python package's suite (a wheel built into a venv under target/).
@@ -71,6 +73,11 @@ enum Cmd {
     Study(study::StudyArgs),
     /// Rebuild the report of a study or a directory of runs from existing runs.
     Report(study::ReportArgs),
+    /// The release wheel of the Python package with MuJoCo 2.2.2 and Box2D inside it
+    /// (maturin, then `auditwheel repair`): a manylinux wheel that installs without Rust or apt.
+    /// With `--check`, also install it into a fresh venv, check that it loads no library from
+    /// outside it but glibc's, and run the Python suite against it.
+    Wheel(wheel::WheelArgs),
     /// Criterion benches: every task's step cost beside its raw simulator loop.
     Bench {
         /// Shorter measurements.
@@ -119,6 +126,7 @@ fn real_main() -> Result<()> {
         Cmd::Experiment(a) => experiment::main(a),
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
+        Cmd::Wheel(a) => wheel::main(a),
         Cmd::Bench { study: true, .. } => study_throughput(),
         Cmd::Bench {
             python_package: true,
@@ -231,6 +239,7 @@ fn test_steps(steps: &mut Steps, o: &suite::Options) -> Result<()> {
                 Action::Bindings => bindings::check()?,
                 Action::Skipped(why) => eprintln!("== SKIPPED: {why}"),
                 Action::Python => python::test_suite()?,
+                Action::Wheel => wheel::check_lane()?,
                 Action::OnCluster(args) => {
                     slurm::with_cluster(|conf| run(cargo().args(args).env("SLURM_CONF", conf)))?
                 }

@@ -12,7 +12,7 @@ use crate::{root, run};
 /// What the suite needs besides the package: the build tool, the test runner, the tables, and
 /// the oracles — Gymnasium's own envs (MuJoCo 2.3.3, the version the Rust tests' fixtures
 /// came from; the Box2D 2.3.10 wheel, pybox2d's core) — and tqdm for the progress bar test.
-const TEST_DEPS: &[&str] = &[
+pub(crate) const TEST_DEPS: &[&str] = &[
     "maturin>=1.5,<2",
     "patchelf",
     "pytest>=7",
@@ -96,7 +96,7 @@ pub fn install_wheel(venv: &Path, profile: &str) -> Result<PathBuf> {
 }
 
 /// `PATH` with `dir` first.
-fn path_with(dir: &Path) -> std::ffi::OsString {
+pub(crate) fn path_with(dir: &Path) -> std::ffi::OsString {
     let mut paths = vec![dir.to_path_buf()];
     if let Some(p) = std::env::var_os("PATH") {
         paths.extend(std::env::split_paths(&p));

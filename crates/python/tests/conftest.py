@@ -1,5 +1,6 @@
 """Shared fixtures: a small CartPole run evolved once per session, the repository root, and
-the `generalist` binary (GENERALIST_BIN, set by `cargo xtask test`)."""
+the `generalist` binary (GENERALIST_BIN, set by `cargo xtask test`; the tests that need it
+skip, saying so, where there is none)."""
 import os
 import shutil
 import warnings
@@ -41,4 +42,8 @@ def generalist_bin() -> Path:
     for p in (ROOT / "target" / "debug" / "generalist", shutil.which("generalist")):
         if p and Path(p).is_file():
             return Path(p)
-    pytest.fail("no generalist binary: build it (cargo build -p generalist-cli) or set GENERALIST_BIN")
+    pytest.skip(
+        "no generalist binary (the command-line oracle of this test): set GENERALIST_BIN to one, "
+        "or build it with `cargo build -p generalist-cli` (target/debug/generalist); "
+        "`cargo xtask test` and `cargo xtask wheel --check` set it"
+    )

@@ -1,16 +1,17 @@
 //! A headless OpenGL context: EGL on Mesa's surfaceless platform (software rendering through
 //! llvmpipe when there is no GPU), current on the thread that made it.
 //!
-//! The EGL calls go through the `khronos-egl` crate's static API ([`egl::API`], feature
-//! `static`): its entry points are linked at build time, and `build.rs` links `libEGL` (through
-//! pkg-config, or `EGL_LIB_DIR`) with an install hint when it is missing. The display comes from
-//! EGL 1.5's `eglGetPlatformDisplay` on the `EGL_MESA_platform_surfaceless` platform.
+//! The EGL calls go through the `khronos-egl` crate's dynamic API: the system's `libEGL.so.1`
+//! (libglvnd's dispatcher, Debian `libegl1`) is loaded on the first render ([`api`]), with an
+//! install hint when it is missing, so nothing that links this crate needs libEGL to start,
+//! build or import: the Python wheel carries MuJoCo and Box2D but not the GL stack, which is
+//! the machine's (its driver could not be carried anyway). The display comes from EGL 1.5's
+//! `eglGetPlatformDisplay` on the `EGL_MESA_platform_surfaceless` platform.
 //!
-//! `libmujoco` links no OpenGL: its `mjr_*` functions find `eglGetProcAddress` in the process.
-//! Linking libEGL at build time (not `dlopen`ing it at run time, as the crate's `dynamic`
-//! feature would, with a handle local to the crate) makes it a dependency (`DT_NEEDED`) of
-//! every binary that calls this module, loaded before `main` with its symbols in the global
-//! scope; and a [`GlContext`] is current before any MuJoCo GL call
+//! `libmujoco` links no OpenGL: its `mjr_*` functions look through the process's loaded objects
+//! (`dl_iterate_phdr`) for one named `libEGL.so*` and take `eglGetProcAddress` from it, which
+//! finds the library loaded here (a local handle is enough, as it is for a library a Python
+//! extension module links); and a [`GlContext`] is current before any MuJoCo GL call
 //! ([`mujoco::visual::CurrentGl`]).
 
 use std::cell::RefCell;
@@ -21,6 +22,36 @@ use std::sync::OnceLock;
 use khronos_egl as egl;
 
 use crate::Error;
+
+/// The EGL 1.5 API of the library loaded at run time.
+type Egl = egl::DynamicInstance<egl::EGL1_5>;
+
+/// The file [`api`] loads: libglvnd's EGL, whatever the vendor behind it. Its name must start
+/// with `libEGL.so`: that is how libmujoco recognises it among the loaded objects.
+const LIBEGL: &str = "libEGL.so.1";
+
+/// The process's EGL, loaded once on first use.
+///
+/// # Errors
+/// [`Error::Gl`] when `libEGL.so.1` cannot be loaded or lacks an EGL 1.5 entry point, saying
+/// what to install.
+pub fn api() -> Result<&'static Egl, Error> {
+    static API: OnceLock<Result<Egl, String>> = OnceLock::new();
+    API.get_or_init(|| {
+        // SAFETY: LIBEGL is the system's EGL library; loading it runs only its own
+        // initialisers, and `load_required_from_filename` resolves every EGL 1.5 entry point
+        // (failing if one is missing) before any is called through the returned instance.
+        unsafe { Egl::load_required_from_filename(LIBEGL) }.map_err(|e| {
+            format!(
+                "cannot load {LIBEGL} ({e}): rendering needs the system's EGL with Mesa's \
+                 driver and software renderer (Debian: apt-get install libegl1 libegl-mesa0 \
+                 libgl1-mesa-dri)"
+            )
+        })
+    })
+    .as_ref()
+    .map_err(|e| Error::Gl(e.clone()))
+}
 
 /// `EGL_PLATFORM_SURFACELESS_MESA`, from the `EGL_MESA_platform_surfaceless` extension (not in
 /// the core API, so not among the crate's constants).
@@ -59,8 +90,9 @@ fn display() -> Result<Display, Error> {
     static DISPLAY: OnceLock<Result<Display, String>> = OnceLock::new();
     DISPLAY
         .get_or_init(|| {
+            let api = api().map_err(|e| e.to_string())?;
             // The client extensions (EGL_NO_DISPLAY); none at all when EGL cannot list them.
-            let ext = egl::API
+            let ext = api
                 .query_string(None, egl::EXTENSIONS)
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
@@ -74,15 +106,14 @@ fn display() -> Result<Display, Error> {
             // SAFETY: the surfaceless platform takes EGL_DEFAULT_DISPLAY (null) as its native
             // display, and the attribute list is empty (ATTRIB_NONE alone).
             let dpy = unsafe {
-                egl::API.get_platform_display(
+                api.get_platform_display(
                     PLATFORM_SURFACELESS_MESA,
                     egl::DEFAULT_DISPLAY,
                     &[egl::ATTRIB_NONE],
                 )
             }
             .map_err(|e| failed("eglGetPlatformDisplay(SURFACELESS_MESA) failed", e))?;
-            egl::API
-                .initialize(dpy)
+            api.initialize(dpy)
                 .map_err(|e| failed("eglInitialize failed", e))?;
             Ok(Display(dpy))
         })
@@ -137,6 +168,7 @@ impl GlContext {
     /// Create a context on the surfaceless display and make it current on this thread.
     fn create() -> Result<GlContext, Error> {
         let Display(dpy) = display()?;
+        let api = api()?;
         let attribs = [
             egl::SURFACE_TYPE,
             egl::PBUFFER_BIT,
@@ -158,23 +190,22 @@ impl GlContext {
                  installed (Debian: libgl1-mesa-dri)?"
             ))
         };
-        let config = egl::API
+        let config = api
             .choose_first_config(dpy, &attribs)
             .map_err(|e| no_config(describe(e)))?
             .ok_or_else(|| no_config("none matches".into()))?;
-        egl::API
-            .bind_api(egl::OPENGL_API)
+        api.bind_api(egl::OPENGL_API)
             .map_err(|e| Error::Gl(failed("eglBindAPI(EGL_OPENGL_API) failed", e)))?;
         // No share context; empty attribute list.
-        let context = egl::API
+        let context = api
             .create_context(dpy, config, None, &[egl::NONE])
             .map_err(|e| Error::Gl(failed("eglCreateContext failed", e)))?;
         // Surfaceless contexts take EGL_NO_SURFACE for both draw and read.
-        if let Err(e) = egl::API.make_current(dpy, None, None, Some(context)) {
+        if let Err(e) = api.make_current(dpy, None, None, Some(context)) {
             let e = failed("eglMakeCurrent(EGL_NO_SURFACE) failed", e);
             // The context was created above and is not current anywhere; the error to report is
             // eglMakeCurrent's.
-            let _ = egl::API.destroy_context(dpy, context);
+            let _ = api.destroy_context(dpy, context);
             return Err(Error::Gl(e));
         }
         Ok(GlContext {
@@ -186,8 +217,9 @@ impl GlContext {
 
     /// The EGL vendor string (e.g. "Mesa Project"), for diagnostics.
     pub fn vendor(&self) -> String {
-        egl::API
-            .query_string(Some(self.display), egl::VENDOR)
+        api()
+            .ok()
+            .and_then(|api| api.query_string(Some(self.display), egl::VENDOR).ok())
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     }
@@ -199,9 +231,12 @@ impl Drop for GlContext {
         // it, then EGL's state for this thread. The display stays initialised for other
         // contexts. A failure here has no one to report to (as before: the results are
         // dropped).
-        let _ = egl::API.make_current(self.display, None, None, None);
-        let _ = egl::API.destroy_context(self.display, self.context);
-        let _ = egl::API.release_thread();
+        // A context exists, so EGL was loaded.
+        if let Ok(api) = api() {
+            let _ = api.make_current(self.display, None, None, None);
+            let _ = api.destroy_context(self.display, self.context);
+            let _ = api.release_thread();
+        }
     }
 }
 
@@ -233,17 +268,17 @@ mod tests {
         let a = GlContext::current().unwrap();
         let b = GlContext::current().unwrap();
         assert!(Rc::ptr_eq(&a, &b));
-        assert_eq!(egl::API.get_current_context(), Some(a.context));
+        assert_eq!(api().unwrap().get_current_context(), Some(a.context));
         assert!(!a.vendor().is_empty());
         drop((a, b));
-        assert_eq!(egl::API.get_current_context(), None);
+        assert_eq!(api().unwrap().get_current_context(), None);
         let c = GlContext::current().unwrap();
-        assert_eq!(egl::API.get_current_context(), Some(c.context));
+        assert_eq!(api().unwrap().get_current_context(), Some(c.context));
         let other = std::thread::spawn(|| {
             let d = GlContext::current().unwrap();
-            egl::API.get_current_context() == Some(d.context)
+            api().unwrap().get_current_context() == Some(d.context)
         });
         assert!(other.join().unwrap());
-        assert_eq!(egl::API.get_current_context(), Some(c.context));
+        assert_eq!(api().unwrap().get_current_context(), Some(c.context));
     }
 }

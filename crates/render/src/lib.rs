@@ -47,10 +47,10 @@
 //!
 //! # System packages
 //!
-//! [`RENDER_PACKAGES`] lists what Debian needs: `libegl-dev` to link (the build script fails
-//! naming it when `libEGL` cannot be found), `libegl1`, `libegl-mesa0` and `libgl1-mesa-dri`
-//! at run time. `ffmpeg` is optional: only `.mp4` / `.webm` need it, and they say so when it is
-//! missing.
+//! [`RENDER_PACKAGES`] lists what Debian needs at run time: `libegl1`, `libegl-mesa0` and
+//! `libgl1-mesa-dri` (`libEGL.so.1` is loaded on the first render, which fails naming them when
+//! it cannot be; nothing links it at build time). `ffmpeg` is optional: only `.mp4` / `.webm`
+//! need it, and they say so when it is missing.
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
 
@@ -82,14 +82,13 @@ pub use mjview::Effects;
 /// Debian packages rendering needs:
 ///
 /// ```text
-/// libegl-dev       build: links libEGL (pkg-config egl)
-/// libegl1          run:   the EGL dispatch library (libglvnd)
+/// libegl1          run:   the EGL dispatch library (libglvnd), loaded on the first render
 /// libegl-mesa0     run:   Mesa's EGL driver with the surfaceless platform
 /// libgl1-mesa-dri  run:   Mesa's OpenGL drivers, llvmpipe software rendering among them
 /// ```
 ///
 /// Optional, for `.mp4` / `.webm` only: `ffmpeg`.
-pub const RENDER_PACKAGES: [&str; 4] = ["libegl-dev", "libegl1", "libegl-mesa0", "libgl1-mesa-dri"];
+pub const RENDER_PACKAGES: [&str; 3] = ["libegl1", "libegl-mesa0", "libgl1-mesa-dri"];
 
 /// Optional Debian packages: `ffmpeg` for `.mp4` and `.webm`.
 pub const OPTIONAL_PACKAGES: [&str; 1] = ["ffmpeg"];

@@ -64,6 +64,10 @@ pub enum Action {
     Bindings,
     /// The Python package: a wheel built into a venv, then pytest.
     Python,
+    /// `cargo xtask wheel --check`: the release wheel repaired by auditwheel, installed into a
+    /// fresh venv, checked to load no library from outside it but glibc's (and the unrepaired
+    /// wheel checked to fail that), then the Python suite on it (in the slow lane).
+    Wheel,
     /// Run `cargo` with these arguments on a single-node Slurm started for it (`SLURM_CONF`
     /// set), and stop the cluster afterwards whatever they return.
     OnCluster(Vec<String>),
@@ -195,6 +199,12 @@ pub fn plan(o: &Options) -> Vec<Step> {
                 args,
                 env: pybox2d.to_vec(),
             }],
+        ));
+    }
+    if o.slow && !o.no_python {
+        steps.push(step(
+            "the wheel: repaired, in a fresh venv, no system library, the Python suite",
+            vec![Action::Wheel],
         ));
     }
     steps.push(match o.no_cluster {

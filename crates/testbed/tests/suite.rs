@@ -99,6 +99,20 @@ fn the_options_leave_out_python_and_the_cluster_and_add_the_slow_lane_before_it(
     assert_eq!(args, expected);
     assert_eq!(env, [("GENERALIST_REQUIRE_PYBOX2D", "1")]);
     assert!(matches!(steps[n - 1].actions[0], Action::OnCluster(_)));
+    // With Python: the wheel's lane after the slow lane, before the cluster tests.
+    let steps = plan(&Options {
+        slow: true,
+        ..Default::default()
+    });
+    let n = steps.len();
+    assert_eq!(
+        steps[n - 3].name,
+        "the slow lane: tests ignored for their run time, in release"
+    );
+    assert_eq!(steps[n - 2].actions, [Action::Wheel]);
+    assert!(!names(&plan(&Options::default()))
+        .iter()
+        .any(|n| n.contains("wheel: repaired")));
     let steps = plan(&Options {
         no_cluster: true,
         ..Default::default()
