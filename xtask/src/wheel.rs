@@ -207,7 +207,11 @@ pub fn check(built: &Built, times: &mut Vec<(&'static str, f64)>) -> Result<()> 
             built.unrepaired.display()
         );
     }
-    let failed: Vec<&str> = text.lines().filter(|l| l.starts_with("FAILED")).collect();
+    let failed: Vec<String> = text
+        .lines()
+        .filter(|l| l.starts_with("FAILED"))
+        .map(|l| l.chars().take(300).collect())
+        .collect();
     eprintln!(
         "== it fails, as it must ({} failed):\n{}",
         failed.len(),

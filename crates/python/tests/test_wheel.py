@@ -2,7 +2,9 @@
 ``import generalist`` runs and an env of every task steps (and renders), resolve to files of the
 installed wheel (``generalist.libs/``, put there by ``auditwheel repair``), or to glibc and the two
 C++ runtime libraries every manylinux policy takes from the system — never to the system's
-MuJoCo, Box2D or any other library of the -dev packages the Rust build links.
+MuJoCo, Box2D or any other library of the -dev packages the Rust build links; and, as root, the
+same process still runs with the system's copies of those libraries covered by empty files in a
+private mount namespace, as on a machine without the -dev packages.
 
 Run by ``cargo xtask wheel --check`` (which sets GENERALIST_WHEEL_CHECK=1) on the repaired wheel
 installed into a fresh venv, after checking that the same tests fail on the unrepaired wheel;
@@ -11,10 +13,12 @@ links the system's libraries, as it is meant to.
 """
 from __future__ import annotations
 
+import glob
 import importlib.metadata
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -109,6 +113,15 @@ def stem(name: str) -> str:
     return re.sub(r"-[0-9a-f]{8}$", "", base)
 
 
+# Where a system's copies of the bundled libraries would be (Debian's multiarch directory first).
+LIB_DIRS = ["/usr/lib/x86_64-linux-gnu", "/lib/x86_64-linux-gnu", "/usr/lib64", "/usr/lib",
+            "/usr/local/lib"]
+
+
+def clean_env() -> Dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k not in ("LD_LIBRARY_PATH", "LD_PRELOAD")}
+
+
 @pytest.fixture(scope="module")
 def probe() -> Dict[str, object]:
     out = subprocess.run(
@@ -116,7 +129,7 @@ def probe() -> Dict[str, object]:
         capture_output=True,
         text=True,
         timeout=600,
-        env={k: v for k, v in os.environ.items() if k not in ("LD_LIBRARY_PATH", "LD_PRELOAD")},
+        env=clean_env(),
     )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -199,3 +212,40 @@ def test_no_system_copy_of_a_bundled_library_is_ever_mapped_even_when_rendering(
         f"libraries mapped from outside the wheel although it bundles them: {doubled}; repair the "
         "wheel with `auditwheel repair` (`cargo xtask wheel`)"
     )
+
+
+def test_with_the_systems_copies_hidden_every_task_still_steps_and_renders():
+    """The machine without the -dev packages' libraries, as a user's would be: in a private
+    mount namespace, each system copy of a library the wheel bundles (and of MuJoCo and Box2D)
+    is covered with an empty file, and the probe (import, a step of every task, a frame) must
+    still run. An unrepaired wheel cannot even be imported there."""
+    if os.geteuid() != 0 or shutil.which("unshare") is None:
+        pytest.skip("hiding the system's libraries needs root and unshare (util-linux)")
+    stems = {stem(p.name) for p in bundled()} | {"libmujoco", "libbox2d"}
+    hidden = sorted(
+        {
+            os.path.realpath(f)
+            for d in LIB_DIRS
+            for s in stems
+            for f in glob.glob(f"{d}/{s}.so*")
+            if os.path.isfile(f)
+        }
+    )
+    if not hidden:
+        pytest.skip(f"this machine has no system copy of {sorted(stems)} to hide")
+    script = 'for f in "$@"; do mount --bind /dev/null "$f" || exit 97; done; exec "$PY" -c "$CODE" --render'
+    out = subprocess.run(
+        ["unshare", "--mount", "--propagation", "private", "sh", "-c", script, "sh", *hidden],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**clean_env(), "PY": sys.executable, "CODE": PROBE},
+    )
+    if out.returncode == 97 or "unshare failed" in out.stderr:
+        pytest.skip(f"no private mount namespace here: {out.stderr.strip()[:300]}")
+    assert out.returncode == 0, (
+        f"with the system's {', '.join(Path(h).name for h in hidden)} hidden, a library outside "
+        f"the wheel is missing: {out.stderr.strip()[-800:]}"
+    )
+    rendered = json.loads(out.stdout.strip().splitlines()[-1])["rendered"]
+    assert isinstance(rendered, list) or "no EGL" in str(rendered), rendered
