@@ -14,7 +14,7 @@ use crate::{root, run};
 /// came from; the Box2D 2.3.10 wheel, pybox2d's core) — tqdm for the progress bar test, and
 /// the type checkers of `tests/test_types.py` (mypy with its stubtest; basedpyright, which
 /// brings its own Node.js as a wheel, nothing downloaded at run time).
-const TEST_DEPS: &[&str] = &[
+pub(crate) const TEST_DEPS: &[&str] = &[
     "maturin>=1.5,<2",
     "patchelf",
     "pytest>=7",
@@ -100,7 +100,7 @@ pub fn install_wheel(venv: &Path, profile: &str) -> Result<PathBuf> {
 }
 
 /// `PATH` with `dir` first.
-fn path_with(dir: &Path) -> std::ffi::OsString {
+pub(crate) fn path_with(dir: &Path) -> std::ffi::OsString {
     let mut paths = vec![dir.to_path_buf()];
     if let Some(p) = std::env::var_os("PATH") {
         paths.extend(std::env::split_paths(&p));
