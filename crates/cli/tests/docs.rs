@@ -92,6 +92,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
             "--all",
             "--package",
             "--no-run",
+            "--lib",
         ],
     ),
     (
@@ -143,6 +144,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
         ],
     ),
     ("pip", &["--no-deps", "--no-binary", "--dest", "--upgrade"]),
+    ("mypy / basedpyright", &["--strict", "--pythonpath"]),
 ];
 
 /// Every `--flag` in `text`, outside URLs.
