@@ -196,11 +196,14 @@ impl Claims {
     }
 }
 
+/// One value per run of a group's runs.
+type PerRun = fn(&[RunMetrics]) -> Vec<f64>;
+
 /// The claims on how the runs went that every series makes, from `small` to `large`: more
 /// generations, more clusters.
 fn course_claims(small: &Group, large: &Group, names: [&str; 2]) -> Vec<ClaimRow> {
     use verdict::{Expect, Measure};
-    let course: [(&str, Measure, fn(&[RunMetrics]) -> Vec<f64>); 2] = [
+    let course: [(&str, Measure, PerRun); 2] = [
         (
             "more bodies → more generations",
             Measure::Generations,
