@@ -240,24 +240,24 @@ fn a_report_never_claims_equal_evaluations_or_a_fixed_budget_its_runs_contradict
     let root = tmp.path().join("runs");
     // The proposed method capped at 5 generations (5 · (18 + 4) = 110 episodes) against a
     // baseline that spends the whole 576-episode budget: one budget, unequal evaluations.
-    for (algo, gens) in [("generalist", "5"), ("baseline", "100")] {
-        evolve_group(
-            &root.join(format!("pair/{algo}")),
-            &[
-                "--set-size",
-                "4",
-                "--algo",
-                algo,
-                "--max-evaluations",
-                "576",
-                "--no-threshold-stop",
-                "--generations",
-                gens,
-                "--patience",
-                "100",
-            ],
-            &["1", "2"],
-        );
+    // (The patience only for the generalist: the baseline never branches and refuses it.)
+    for (algo, gens, patience) in [
+        ("generalist", "5", &["--patience", "100"][..]),
+        ("baseline", "100", &[][..]),
+    ] {
+        let mut flags = vec![
+            "--set-size",
+            "4",
+            "--algo",
+            algo,
+            "--max-evaluations",
+            "576",
+            "--no-threshold-stop",
+            "--generations",
+            gens,
+        ];
+        flags.extend_from_slice(patience);
+        evolve_group(&root.join(format!("pair/{algo}")), &flags, &["1", "2"]);
     }
     // Schedules with the threshold stop: the runs stop when they reach 800, long before 400
     // generations — not a fixed budget.

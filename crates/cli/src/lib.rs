@@ -315,23 +315,8 @@ fn render(a: args::RenderArgs, interrupt: &Interrupt) -> Result<()> {
             skybox: true,
         };
     }
-    let (target, mut sink): (&std::path::Path, Box<dyn render::encode::FrameSink>) =
-        match (&a.out, &a.frames) {
-            (Some(out), None) => {
-                if render::encode::VideoFormat::from_path(out)?
-                    == render::encode::VideoFormat::Frames
-                {
-                    bail!(
-                    "--out {}: give a file ending in .gif, .png, .mp4 or .webm; for a directory \
-                     of frames use --frames DIR",
-                    out.display()
-                );
-                }
-                (out, render::encode::sink_for_path(out)?)
-            }
-            (None, Some(dir)) => (dir, Box::new(render::encode::FramesDir::new(dir))),
-            _ => bail!("give exactly one of --out FILE or --frames DIR"),
-        };
+    let (target, mut sink) =
+        render::encode::sink_for_target(a.out.as_deref(), a.frames.as_deref())?;
     let s = render::render_to(
         &req,
         &controller.mlp,
@@ -410,30 +395,9 @@ fn report(a: args::ReportArgs) -> Result<()> {
     if !a.no_gallery {
         noteln!("note: no gallery: {NO_RENDER}");
     }
-    if summary.skipped.len() <= 20 {
-        for s in &summary.skipped {
-            noteln!("note: {}: {}", s.what, s.reason);
-        }
-    } else {
-        noteln!(
-            "note: {} runs or files left out (listed in report.md)",
-            summary.skipped.len()
-        );
+    for line in summary.notes(&out) {
+        noteln!("{line}");
     }
-    if let Some(p) = &summary.study {
-        noteln!(
-            "study: {} of {} planned runs finished and in the report",
-            p.reported,
-            p.planned
-        );
-    }
-    noteln!(
-        "{} finished runs in {} groups; {} files written; report at {}",
-        summary.runs,
-        summary.groups,
-        summary.written.len(),
-        out.join("report.md").display()
-    );
     Ok(())
 }
 

@@ -51,6 +51,7 @@ const OPT_IN: &[(&str, &str)] = &[
     ("plan", "lattice"),
     ("plan", "sample"),
     ("plan", "eval_bodies"),
+    ("plan", "learn"),
 ];
 
 #[test]

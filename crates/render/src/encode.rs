@@ -122,6 +122,38 @@ pub fn sink_for_path(path: &Path) -> Result<Box<dyn FrameSink>, Error> {
     VideoFormat::from_path(path)?.sink(path)
 }
 
+/// Where a render goes, as a front end names it: a video file `out` (its format from its
+/// extension) or a directory of frames `frames`, exactly one of them; the target and its sink.
+///
+/// # Errors
+/// [`Error::Request`] for neither or both, or a frames "extension" given as a video file; as
+/// [`sink_for_path`].
+pub fn sink_for_target<'a>(
+    out: Option<&'a Path>,
+    frames: Option<&'a Path>,
+) -> Result<(&'a Path, Box<dyn FrameSink>), Error> {
+    match (out, frames) {
+        (Some(out), None) => {
+            if VideoFormat::from_path(out)? == VideoFormat::Frames {
+                return Err(Error::Request {
+                    what: "--out",
+                    reason: format!(
+                        "{}: give a file ending in .gif, .png, .mp4 or .webm; for a directory of \
+                         frames use --frames DIR",
+                        out.display()
+                    ),
+                });
+            }
+            Ok((out, sink_for_path(out)?))
+        }
+        (None, Some(dir)) => Ok((dir, Box::new(FramesDir::new(dir)))),
+        _ => Err(Error::Request {
+            what: "the output:",
+            reason: "give exactly one of --out FILE or --frames DIR".into(),
+        }),
+    }
+}
+
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
     move |source| Error::Io {
         path: path.to_path_buf(),

@@ -678,8 +678,8 @@ pub(crate) fn body_marginals_figure(
 }
 
 /// How many bodies stand behind each value of a marginal, for its panel's title: one number
-/// when every value has as many, else each value's (the first and last few of a long list;
-/// the figure's table has every count).
+/// when every value has as many, else each value's (`bodies 0.1: 1, 0.4: 5`; the first and
+/// last two of a long list: the figure's table has every count).
 fn bodies_per_value(counts: &[(f64, usize)]) -> String {
     let Some(&(_, first)) = counts.first() else {
         return "no bodies".into();
@@ -689,15 +689,16 @@ fn bodies_per_value(counts: &[(f64, usize)]) -> String {
         return format!("{first} {} at each value", plural(first));
     }
     let each = |&(v, c): &(f64, usize)| format!("{}: {c}", num(v));
-    let listed: Vec<String> = if counts.len() <= 8 {
+    // Short enough for a panel's title line: the first and last two of a long list.
+    let listed: Vec<String> = if counts.len() <= 4 {
         counts.iter().map(each).collect()
     } else {
-        let mut l: Vec<String> = counts[..3].iter().map(each).collect();
+        let mut l: Vec<String> = counts[..2].iter().map(each).collect();
         l.push("…".into());
-        l.extend(counts[counts.len() - 3..].iter().map(each));
+        l.extend(counts[counts.len() - 2..].iter().map(each));
         l
     };
-    format!("bodies per value {}", listed.join(", "))
+    format!("bodies {}", listed.join(", "))
 }
 
 /// Most groups a body set's slice figure shows (one panel each).
@@ -821,12 +822,12 @@ mod tests {
         assert_eq!(bodies_per_value(&[(0.1, 1)]), "1 body at each value");
         assert_eq!(
             bodies_per_value(&[(0.1, 3), (0.2, 5)]),
-            "bodies per value 0.1: 3, 0.2: 5"
+            "bodies 0.1: 3, 0.2: 5"
         );
         let long: Vec<(f64, usize)> = (1..=10).map(|k| (k as f64, k)).collect();
         assert_eq!(
             bodies_per_value(&long),
-            "bodies per value 1: 1, 2: 2, 3: 3, …, 8: 8, 9: 9, 10: 10"
+            "bodies 1: 1, 2: 2, …, 9: 9, 10: 10"
         );
         assert_eq!(bodies_per_value(&[]), "no bodies");
     }

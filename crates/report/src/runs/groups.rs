@@ -20,7 +20,8 @@
 //!   `run.max_evaluations`, the same threshold-stop setting (without it both spend the budget;
 //!   with it each runs to its own stop within it, the paper's Algorithm 1 loop) and the same
 //!   set size, differing in nothing but the algorithm, the schedule settings, the generation
-//!   cap and the branching gate (which the baseline never uses) (§5.3);
+//!   cap and the branching settings (gate, patience, split, single stagnation; the baseline
+//!   never uses them) (§5.3);
 //! - a **schedule comparison** is two or more generalist groups without an evaluation budget,
 //!   with the same set size, generation budget and threshold-stop setting, differing only in
 //!   `run.schedule` and the schedule switches (§5.4); the report says "fixed budget" only when
@@ -548,7 +549,8 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
 
     // Equal-evaluation pairs.
     // What may differ between the two sides: the baseline has no schedule, no generation
-    // cap that binds, and never branches (so the proposed side's branching gate is its own).
+    // cap that binds, and never branches (so the proposed side's branching settings are its
+    // own; the baseline refuses them as flags: `config::meaning`).
     let pair_free = [
         "run.algo",
         "run.schedule",
@@ -556,6 +558,10 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
         "run.walk_neighbourhood",
         "run.generations",
         "run.branch_gate",
+        "run.patience",
+        "run.single_stagnation",
+        "run.split",
+        "run.refresh_after_split",
     ];
     let mut pairs = Vec::new();
     for &b in &mine {
