@@ -574,9 +574,12 @@ fn plan_task(groups: &[Group], task: Task) -> TaskPlan {
             if prop.algo == Algo::Generalist
                 && prop.stop_at_threshold == base.stop_at_threshold
                 && prop.max_evaluations == Some(budget)
-                && diff_keys(&prop.config, &base.config)
-                    .iter()
-                    .all(|k| pair_free.contains(&k.as_str()))
+                && diff_keys(&prop.config, &base.config).iter().all(|k| {
+                    // A setting's leaves too (`run.patience.fixed`).
+                    pair_free
+                        .iter()
+                        .any(|f| k == f || k.strip_prefix(f).is_some_and(|r| r.starts_with('.')))
+                })
             {
                 pairs.push(Pair {
                     proposed: p,
