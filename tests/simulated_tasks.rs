@@ -130,28 +130,34 @@ fn model_prints_the_generated_mjcf() {
     assert!(generalist(&["model", "--task", "ant", "--morph", "0.5,0.9"]).is_ok());
 }
 
-/// The generalist reward of the first and the last generation of a set-size-1 run.
-fn learning_curve(task: &str, generations: &str, n_step: usize) -> (f64, f64) {
+/// The generalist reward of the first and the last generation of a set-size-1 run (`extra`:
+/// more evolve flags).
+fn learning_curve(task: &str, generations: &str, n_step: usize, extra: &[&str]) -> (f64, f64) {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tmp.path().join("cfg.json");
     fs::write(&cfg, format!(r#"{{"n_step": {n_step}}}"#)).unwrap();
     let run = tmp.path().join("run");
-    generalist(&[
-        "evolve",
-        "--task",
-        task,
-        "--set-size",
-        "1",
-        "--generations",
-        generations,
-        "--seed",
-        "1",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-    ])
+    generalist(
+        &[
+            "evolve",
+            "--task",
+            task,
+            "--set-size",
+            "1",
+            "--generations",
+            generations,
+            "--seed",
+            "1",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+            "-q",
+        ]
+        .into_iter()
+        .chain(extra.iter().copied())
+        .collect::<Vec<_>>(),
+    )
     .unwrap();
     let task = runfmt::Manifest::<runfmt::ConfigDoc>::read(&run)
         .unwrap()
@@ -166,7 +172,7 @@ fn learning_curve(task: &str, generations: &str, n_step: usize) -> (f64, f64) {
 #[test]
 fn walker2d_learns_to_walk_forward_in_a_short_run() {
     // Seed 1 measured: −9.8 → 233.6 over 40 generations of 301-step episodes.
-    let (first, last) = learning_curve("walker2d", "40", 300);
+    let (first, last) = learning_curve("walker2d", "40", 300, &[]);
     assert!(last > first + 100.0, "{first} → {last}");
 }
 
@@ -174,7 +180,7 @@ fn walker2d_learns_to_walk_forward_in_a_short_run() {
 fn biped_improves_in_a_short_run() {
     // Seed 1 measured (pybox2d Box2D 2.3): −3.8 → 5.1 over 40 generations of 301-step
     // episodes (Debian 2.4.1: 1.5 → 11.4).
-    let (first, last) = learning_curve("biped", "40", 300);
+    let (first, last) = learning_curve("biped", "40", 300, &[]);
     assert!(last > first + 5.0, "{first} → {last}");
 }
 
@@ -184,7 +190,9 @@ fn biped_improves_in_a_short_run() {
 #[test]
 #[ignore = "slow (~10 min on 2 cores): cargo xtask test --slow runs it"]
 fn ant_learns_over_two_hundred_generations() {
-    // Seed 1 measured: 0.09 → 695.
-    let (first, last) = learning_curve("ant", "200", 1000);
+    // Its whole budget: with the default patience (⌈6 % of 200⌉ = 12) the one-body cluster
+    // stagnates at generation 17 (reward 2.19) and the run ends there, as it should; this test
+    // is about learning, so the patience is the budget.
+    let (first, last) = learning_curve("ant", "200", 1000, &["--patience", "200"]);
     assert!(last > first + 300.0, "{first} → {last}");
 }
