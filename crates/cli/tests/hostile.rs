@@ -119,10 +119,10 @@ fn a_body_set_runs_own_learning_and_default_names_are_not_taken_by_another_set()
     );
 }
 
-#[test]
-fn a_studys_planned_body_set_is_not_replaced_by_another() {
-    let tmp = tempfile::tempdir().unwrap();
-    let study = tmp.path().join("s");
+/// A one-run CartPole study in `dir` whose plan scores every run on the body set `far` (`far`
+/// its selection), planned and run: its run directory.
+fn study_with_far(dir: &Path, far: &str) -> PathBuf {
+    let eval = format!("far={far}");
     gen(&[
         "study",
         "plan",
@@ -136,14 +136,20 @@ fn a_studys_planned_body_set_is_not_replaced_by_another() {
         "--evaluate",
         "default",
         "--eval-bodies",
-        "far=sample:3:9",
+        &eval,
         "--out",
-        study.to_str().unwrap(),
+        dir.to_str().unwrap(),
     ])
     .unwrap();
-    gen(&["study", "run", study.to_str().unwrap(), "--all", "-q"]).unwrap();
-    let plan: serde_json::Value = serde_json::from_str(&read(study.join("study.json"))).unwrap();
-    let run = study.join(plan["runs"][0]["dir"].as_str().unwrap());
+    gen(&["study", "run", dir.to_str().unwrap(), "--all", "-q"]).unwrap();
+    let plan: serde_json::Value = serde_json::from_str(&read(dir.join("study.json"))).unwrap();
+    dir.join(plan["runs"][0]["dir"].as_str().unwrap())
+}
+
+#[test]
+fn a_studys_planned_body_set_is_not_replaced_by_another() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = study_with_far(&tmp.path().join("s"), "sample:3:9");
     // Its scores removed (say, to score again): the plan still names the set.
     fs::remove_file(run.join("eval/bodies-far-scores.csv")).unwrap();
     let before = snapshot(&run);
@@ -174,27 +180,7 @@ fn a_studys_planned_body_set_replaced_by_a_forced_evaluation_is_neither_done_nor
     let tmp = tempfile::tempdir().unwrap();
     let study = tmp.path().join("s");
     let s = study.to_str().unwrap();
-    gen(&[
-        "study",
-        "plan",
-        "cartpole",
-        "--runs",
-        "1",
-        "--sizes",
-        "1",
-        "--only",
-        "sizes",
-        "--evaluate",
-        "default",
-        "--eval-bodies",
-        "far=sample:4:9",
-        "--out",
-        s,
-    ])
-    .unwrap();
-    gen(&["study", "run", s, "--all", "-q"]).unwrap();
-    let plan: serde_json::Value = serde_json::from_str(&read(study.join("study.json"))).unwrap();
-    let run = study.join(plan["runs"][0]["dir"].as_str().unwrap());
+    let run = study_with_far(&study, "sample:4:9");
     let r = run.to_str().unwrap();
     let planned_scores = read(run.join("eval/bodies-far-scores.csv"));
     // Another set forced under the planned name.
