@@ -44,16 +44,46 @@ pub fn venv() -> Result<PathBuf> {
         )?;
     }
     eprintln!("== pip install the Python suite's packages");
-    run(Command::new(&python)
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-        ])
-        .args(TEST_DEPS))?;
+    pip(&dir, TEST_DEPS)?;
     Ok(dir)
+}
+
+/// `pip install` into `venv` (quietly).
+fn pip_install(venv: &Path) -> Command {
+    let mut cmd = Command::new(venv.join("bin").join("python"));
+    cmd.args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+    ]);
+    cmd
+}
+
+/// Install `pkgs` into `venv`.
+///
+/// # Errors
+/// The install fails.
+pub(crate) fn pip(venv: &Path, pkgs: &[&str]) -> Result<()> {
+    run(pip_install(venv).args(pkgs)).with_context(|| {
+        format!(
+            "pip could not install {} into {}",
+            pkgs.join(" "),
+            venv.display()
+        )
+    })
+}
+
+/// Install `wheel` into `venv` in place of any other `generalist` (its dependencies are there).
+///
+/// # Errors
+/// The install fails.
+pub(crate) fn pip_wheel(venv: &Path, wheel: &Path) -> Result<()> {
+    run(pip_install(venv)
+        .args(["--force-reinstall", "--no-deps"])
+        .arg(wheel))
+    .with_context(|| format!("pip could not install {}", wheel.display()))
 }
 
 /// Build the wheel of `crates/python` with cargo profile `profile` into `target/wheels` and
@@ -86,16 +116,7 @@ pub fn install_wheel(venv: &Path, profile: &str) -> Result<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .find(|p| p.extension().is_some_and(|x| x == "whl"))
         .with_context(|| format!("maturin wrote no wheel into {}", out.display()))?;
-    run(Command::new(venv.join("bin").join("python"))
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-        ])
-        .args(["--force-reinstall", "--no-deps"])
-        .arg(&wheel))?;
+    pip_wheel(venv, &wheel)?;
     Ok(wheel)
 }
 

@@ -91,7 +91,7 @@ fn tools() -> Result<PathBuf> {
     let dir = root().join("target").join("wheel-tools");
     fresh_or_kept_venv(&dir, false)?;
     eprintln!("== pip install {}", TOOLS.join(" "));
-    pip(&dir, TOOLS)?;
+    python::pip(&dir, TOOLS)?;
     Ok(dir)
 }
 
@@ -179,8 +179,8 @@ pub fn check(built: &Built, times: &mut Vec<(&'static str, f64)>) -> Result<()> 
         .copied()
         .filter(|d| !d.starts_with("maturin") && *d != "patchelf")
         .collect();
-    pip(&venv, &deps)?;
-    pip_wheel(&venv, &built.unrepaired)?;
+    python::pip(&venv, &deps)?;
+    python::pip_wheel(&venv, &built.unrepaired)?;
     times.push(("fresh venv and installs", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
@@ -218,7 +218,7 @@ pub fn check(built: &Built, times: &mut Vec<(&'static str, f64)>) -> Result<()> 
         failed.join("\n")
     );
 
-    pip_wheel(&venv, &built.repaired)?;
+    python::pip_wheel(&venv, &built.repaired)?;
     eprintln!("== pytest test_wheel.py on the repaired wheel");
     run(pytest(&venv, &bin).arg("-v").arg(&test)).context(
         "the repaired wheel loads a library from outside it: see the failures above, and \
@@ -264,41 +264,6 @@ fn fresh_or_kept_venv(dir: &Path, fresh: bool) -> Result<()> {
         )?;
     }
     Ok(())
-}
-
-fn pip(venv: &Path, pkgs: &[&str]) -> Result<()> {
-    run(Command::new(venv.join("bin").join("python"))
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-        ])
-        .args(pkgs))
-    .with_context(|| {
-        format!(
-            "pip could not install {} into {}",
-            pkgs.join(" "),
-            venv.display()
-        )
-    })
-}
-
-/// Install `wheel` into `venv` in place of any other `generalist` (its dependencies are there).
-fn pip_wheel(venv: &Path, wheel: &Path) -> Result<()> {
-    run(Command::new(venv.join("bin").join("python"))
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-            "--force-reinstall",
-            "--no-deps",
-        ])
-        .arg(wheel))
-    .with_context(|| format!("pip could not install {}", wheel.display()))
 }
 
 /// The `generalist-*.whl` files in `dir`.

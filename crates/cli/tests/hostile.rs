@@ -119,11 +119,11 @@ fn a_body_set_runs_own_learning_and_default_names_are_not_taken_by_another_set()
     );
 }
 
-/// A one-run CartPole study in `dir` whose plan scores every run on the body set `far` (`far`
-/// its selection), planned and run: its run directory.
-fn study_with_far(dir: &Path, far: &str) -> PathBuf {
+/// `study plan` of a one-run CartPole study in `dir` that scores every run on the body set
+/// `far` (`far` its selection).
+fn plan_with_far(dir: &Path, far: &str) -> Vec<String> {
     let eval = format!("far={far}");
-    gen(&[
+    [
         "study",
         "plan",
         "cartpole",
@@ -139,8 +139,15 @@ fn study_with_far(dir: &Path, far: &str) -> PathBuf {
         &eval,
         "--out",
         dir.to_str().unwrap(),
-    ])
-    .unwrap();
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// That study ([`plan_with_far`]) planned and run: its run directory.
+fn study_with_far(dir: &Path, far: &str) -> PathBuf {
+    let plan = plan_with_far(dir, far);
+    gen(&plan.iter().map(String::as_str).collect::<Vec<_>>()).unwrap();
     gen(&["study", "run", dir.to_str().unwrap(), "--all", "-q"]).unwrap();
     let plan: serde_json::Value = serde_json::from_str(&read(dir.join("study.json"))).unwrap();
     dir.join(plan["runs"][0]["dir"].as_str().unwrap())
@@ -630,7 +637,6 @@ fn the_first_stop_signal_ends_a_read_of_a_controller_or_a_planned_body_set_from_
     let f = fifo.to_str().unwrap();
     let trace = tmp.path().join("trace.csv");
     let study = tmp.path().join("s");
-    let far = format!("far={f}");
     for sig in ["TERM", "INT"] {
         stops_at_the_first_signal(
             &[
@@ -647,24 +653,9 @@ fn the_first_stop_signal_ends_a_read_of_a_controller_or_a_planned_body_set_from_
             sig,
             "stopped by a signal while reading the controller",
         );
+        let plan = plan_with_far(&study, f);
         stops_at_the_first_signal(
-            &[
-                "study",
-                "plan",
-                "cartpole",
-                "--runs",
-                "1",
-                "--sizes",
-                "1",
-                "--only",
-                "sizes",
-                "--evaluate",
-                "default",
-                "--eval-bodies",
-                &far,
-                "--out",
-                study.to_str().unwrap(),
-            ],
+            &plan.iter().map(String::as_str).collect::<Vec<_>>(),
             sig,
             "stopped by a signal while reading the study's body sets",
         );

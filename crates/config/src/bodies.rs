@@ -125,17 +125,28 @@ impl FromStr for NamedBodies {
                  for another body space)"
             )));
         };
-        let (name, space) = match head.split_once('@') {
-            Some((n, sp)) => (n.trim(), Some(sp.trim().to_string())),
-            None => (head.trim(), None),
-        };
-        check_name(name)?;
         if spec.trim().is_empty() {
             return Err(Error::Syntax(format!("`{s}`: no bodies after `=`")));
         }
         let selection = spec
             .parse::<Selection>()
             .map_err(|e| Error::Syntax(e.to_string()))?;
+        NamedBodies::named(head, selection)
+    }
+}
+
+impl NamedBodies {
+    /// The set `selection` under `head`, `NAME` or `NAME@SPACE` (the part before `=`), its
+    /// name checked ([`check_name`]).
+    ///
+    /// # Errors
+    /// [`Error::Syntax`] for a bad name.
+    pub fn named(head: &str, selection: Selection) -> Result<Self, Error> {
+        let (name, space) = match head.split_once('@') {
+            Some((n, sp)) => (n.trim(), Some(sp.trim().to_string())),
+            None => (head.trim(), None),
+        };
+        check_name(name)?;
         Ok(NamedBodies {
             name: name.to_string(),
             space,

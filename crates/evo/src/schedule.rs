@@ -973,6 +973,8 @@ mod tests {
             at = next;
         }
         let took = start.elapsed();
+        // BENCHMARKS.md "Body sets at scale" quotes this line.
+        eprintln!("10,000 walk5 draws over a 300,000-body path: {took:?}");
         assert!(took.as_millis() < 500, "10,000 draws took {took:?}");
     }
 }

@@ -37,14 +37,7 @@ fn named_sets(
             .extract()
             .map_err(|_| value(format!("`{key}`: a set's name must be text, not {k}")))?;
         let named = match v.extract::<Vec<Vec<f64>>>() {
-            Ok(rows) => {
-                // The name (and space) checked as the text form checks them.
-                let probe = NamedBodies::from_str(&format!("{head}=sample:1:1")).map_err(value)?;
-                NamedBodies {
-                    selection: morph::Selection::List(rows),
-                    ..probe
-                }
-            }
+            Ok(rows) => NamedBodies::named(&head, morph::Selection::List(rows)).map_err(value)?,
             Err(_) => {
                 let spec: String = v.extract().map_err(|_| {
                     value(format!(

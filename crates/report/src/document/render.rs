@@ -131,6 +131,11 @@ fn pair_table(md: &mut String, first: &str, rows: &[PairTest]) {
     md.push('\n');
 }
 
+/// `s` as a table cell's text: a `|` in it would end the cell.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
 /// A figure's links, image and caption (or why it was left out).
 fn figure(md: &mut String, f: &FigureFiles, caption: &str) {
     let name = &f.name;
@@ -446,7 +451,6 @@ fn body_series_section(md: &mut String, s: &BodySeriesReport) {
         md.push_str("---:|");
     }
     md.push('\n');
-    let cell = |s: &str| s.replace('|', "\\|");
     for r in &s.rows {
         let _ = write!(
             md,
@@ -495,8 +499,6 @@ fn claims_section(md: &mut String, what: &str, c: &Claims) {
         "| the paper's claim | A | B | median A | median B | p | Â12 (B > A) | runs A / B | \
          verdict |\n|---|---|---|---:|---:|---:|---:|---:|---|"
     );
-    // A `|` in a cell would end it.
-    let cell = |s: &str| s.replace('|', "\\|");
     for r in &c.rows {
         let d = &r.decision;
         let _ = writeln!(
