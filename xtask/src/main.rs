@@ -276,6 +276,7 @@ fn bench(quick: bool, python: bool) -> Result<()> {
     let dir = root().join("target").join("criterion");
     let tasks: Vec<&str> = registry::Task::all().map(registry::Task::name).collect();
     println!("\n{}", testbed::bench::step_table(&dir, &tasks, &reference));
+    println!("{}", testbed::bench::forward_table(&dir, &tasks));
     let dims = registry::Task::all().map(|t| t.info().n_params());
     print!("{}", testbed::bench::xnes_table(&dir, dims));
     Ok(())

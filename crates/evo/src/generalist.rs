@@ -491,6 +491,19 @@ struct Cluster {
     no_outliers: bool,
     start_generation: usize,
     start_evaluations: u64,
+    /// The next generation's population, already asked and evaluated together with this
+    /// generation's scoring. Never saved: a resumed run evaluates the pending population
+    /// again (xNES saves it), which gives the same rewards.
+    #[serde(skip)]
+    prefetched: Option<Prefetched>,
+}
+
+/// A population evaluated a generation early: the cell it ran on (the schedule's next, not yet
+/// taken) and its rewards (not yet counted in the evaluations).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Prefetched {
+    cell: usize,
+    rewards: Vec<f64>,
 }
 
 /// The part of an [`Evolution`] that changes as it runs: what a checkpoint saves. The
@@ -777,6 +790,30 @@ impl Evolution {
         self.s.current.as_ref().map_or(0, |c| c.xnes.popsize())
     }
 
+    /// Whether the generation just run may branch ([`split`](Self::split)), whatever the
+    /// scores: the patience has run out (the stored generalist's mean decides the rest).
+    fn may_branch(&self, c: &Cluster) -> bool {
+        (c.members.len() > 1 || self.config.single_stagnation == SingleStagnation::Stop)
+            && self.s.generation - c.improved_at >= c.patience
+    }
+
+    /// Whether the budget is spent once `more` further episodes are counted.
+    fn budget_spent_after(&self, more: usize) -> bool {
+        self.s.generation >= self.config.generations
+            || self
+                .config
+                .max_evaluations
+                .is_some_and(|m| self.s.evaluations + more as u64 >= m)
+    }
+
+    /// Advance the cluster's schedule: the index into its members of the next cell.
+    fn next_cell(&self, c: &mut Cluster) -> Result<usize, Error> {
+        Ok(c.schedule
+            .as_mut()
+            .ok_or_else(|| Error::Corrupt("schedule missing".into()))?
+            .next_index())
+    }
+
     fn budget_spent(&self) -> bool {
         self.s.generation >= self.config.generations
             || self
@@ -811,6 +848,7 @@ impl Evolution {
             no_outliers: false,
             start_generation: self.s.generation,
             start_evaluations: self.s.evaluations,
+            prefetched: None,
         })
     }
 
@@ -880,7 +918,14 @@ impl Evolution {
         };
         match self.stop_reason(&c) {
             None => self.s.current = Some(c),
-            Some(reason) => self.finish_cluster(c, reason)?,
+            Some(reason) => {
+                // The scores ended the cluster (its threshold reached): the population run
+                // early for a next generation is dropped.
+                if c.prefetched.take().is_some() {
+                    eval.settle_ahead(false);
+                }
+                self.finish_cluster(c, reason)?;
+            }
         }
         Ok(Some(record))
     }
@@ -906,20 +951,29 @@ impl Evolution {
         c: &mut Cluster,
         eval: &E,
     ) -> Result<GenerationRecord, Error> {
-        let schedule = c
-            .schedule
-            .as_mut()
-            .ok_or_else(|| Error::Corrupt("schedule missing".into()))?;
-        let cell = c.members[schedule.next_index()];
-        c.xnes.ask();
         let lambda = c.xnes.popsize();
-        let jobs: Vec<Job<'_>> = (0..lambda)
-            .map(|k| Job {
-                params: c.xnes.candidate(k),
-                cell,
-            })
-            .collect();
-        let rewards = self.run_jobs(eval, &jobs)?;
+        let next = self.next_cell(c)?;
+        let cell = c.members[next];
+        let (cell, rewards) = match c.prefetched.take() {
+            Some(p) if p.cell == cell && p.rewards.len() == lambda && c.xnes.is_pending() => {
+                eval.settle_ahead(true);
+                self.s.evaluations += lambda as u64;
+                (cell, p.rewards)
+            }
+            early => {
+                if early.is_some() {
+                    eval.settle_ahead(false);
+                }
+                c.xnes.ask();
+                let jobs: Vec<Job<'_>> = (0..lambda)
+                    .map(|k| Job {
+                        params: c.xnes.candidate(k),
+                        cell,
+                    })
+                    .collect();
+                (cell, self.run_jobs(eval, &jobs)?)
+            }
+        };
         let best = argmax(&rewards);
         let best_params = c.xnes.candidate(best).to_vec();
         c.xnes.tell(&rewards)?;
@@ -933,7 +987,7 @@ impl Evolution {
         let scores = if c.members.len() == 1 {
             vec![rewards[best]]
         } else {
-            let jobs: Vec<Job<'_>> = c
+            let scoring: Vec<Job<'_>> = c
                 .members
                 .iter()
                 .map(|&m| Job {
@@ -941,7 +995,41 @@ impl Evolution {
                     cell: m,
                 })
                 .collect();
-            self.run_jobs(eval, &jobs)?
+            if self.may_branch(c) || self.budget_spent_after(scoring.len()) {
+                self.run_jobs(eval, &scoring)?
+            } else {
+                // Pipelined: no branching can follow this scoring and the budget lasts, so
+                // the next generation trains on the schedule's next cell with the population
+                // xNES samples now (its rewards alone decide it: the scores never reach xNES).
+                // Both run in one call, with no wait between them. Should the scores end the
+                // cluster (its threshold reached), the population is dropped unused.
+                let next = c
+                    .schedule
+                    .clone()
+                    .ok_or_else(|| Error::Corrupt("schedule missing".into()))?
+                    .next_index();
+                let next_cell = c.members[next];
+                c.xnes.ask();
+                let mut jobs = scoring;
+                jobs.extend((0..lambda).map(|k| Job {
+                    params: c.xnes.candidate(k),
+                    cell: next_cell,
+                }));
+                let mut all = eval.evaluate_ahead(&jobs, lambda);
+                if all.len() != jobs.len() {
+                    return Err(Error::EvaluatorLength {
+                        expected: jobs.len(),
+                        got: all.len(),
+                    });
+                }
+                let rewards = all.split_off(c.members.len());
+                self.s.evaluations += all.len() as u64;
+                c.prefetched = Some(Prefetched {
+                    cell: next_cell,
+                    rewards,
+                });
+                all
+            }
         };
         let candidate = Kept::new(best_params, scores);
         if c.kept
@@ -953,8 +1041,7 @@ impl Evolution {
         // Branching: after `patience` generations without a better training reward. A cluster
         // of one morphology takes the same test (and so ends: σ = 0 leaves no outlier) unless
         // the reference code's behaviour is asked for.
-        if (c.members.len() > 1 || self.config.single_stagnation == SingleStagnation::Stop)
-            && self.s.generation - c.improved_at >= c.patience
+        if self.may_branch(c)
             && c.kept.as_ref().is_some_and(|k| {
                 self.config.branch_gate == BranchGate::Always || k.mean < self.config.threshold
             })
@@ -1025,6 +1112,11 @@ impl Evolution {
         }
         c.members = members;
         c.improved_at = self.s.generation;
+        // Never the case (no population is evaluated early where a split may follow), and
+        // would be wrong after one: the next generation trains on the new schedule's cell.
+        if c.prefetched.take().is_some() {
+            eval.settle_ahead(false);
+        }
         let seed = split_seed(
             self.config.seed,
             1_000_003 * (c.index as u64 + 1) + self.s.generation as u64,

@@ -3,7 +3,8 @@
 //!
 //! What this crate does not do: simulate. Every fitness arrives through the `Evaluate`
 //! trait, which the caller implements (in parallel, if it likes).
-#![forbid(unsafe_code)]
+// One `unsafe` block: the batched forward pass's AVX2 dispatch (`mlp::Batch::forward`).
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod expm;
@@ -36,6 +37,22 @@ pub struct Job<'a> {
 pub trait Evaluate {
     /// The reward of every job, in order.
     fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64>;
+
+    /// As [`evaluate`](Self::evaluate), where the last `ahead` jobs are a population run a
+    /// generation early, which the run may drop unused (see [`Evolution::step`]). An evaluator
+    /// that counts what it runs (episodes, steps) keeps those jobs out of its counts until
+    /// [`settle_ahead`](Self::settle_ahead) says whether they were used, so that its counts are
+    /// those of a run that evaluated each generation in turn.
+    fn evaluate_ahead(&self, jobs: &[Job<'_>], ahead: usize) -> Vec<f64> {
+        let _ = ahead;
+        self.evaluate(jobs)
+    }
+
+    /// Whether the jobs run ahead by the last [`evaluate_ahead`](Self::evaluate_ahead) were
+    /// used (counted) or dropped (forgotten).
+    fn settle_ahead(&self, used: bool) {
+        let _ = used;
+    }
 }
 
 /// What can go wrong in a run.

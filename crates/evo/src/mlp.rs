@@ -138,9 +138,252 @@ impl Mlp {
     }
 }
 
+/// `Σ a_k b_k` summed from −0.0 in order of `k`: the order every forward pass keeps, so
+/// that [`Batch::forward`] gives each state bit for bit what [`Mlp::forward`] gives it.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    a.iter().zip(b).fold(-0.0, |acc, (x, y)| acc + x * y)
 }
+
+/// The forward passes of up to `width` states at once, each with its own weights: the states
+/// of episodes that step in lockstep. Weights, observations and activations are stored
+/// feature-major (`[feature][lane]`), so each layer is a sweep of multiply-adds over the live
+/// lanes that the compiler vectorises; every lane's sums are taken in [`Mlp::forward`]'s order
+/// and its result is bit-identical to it. Allocates only in [`Batch::new`].
+#[derive(Clone, Debug)]
+pub struct Batch {
+    mlp: Mlp,
+    width: usize,
+    stride: usize,
+    live: usize,
+    weights: Vec<f64>,
+    obs: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl Batch {
+    /// Room for `width` lanes (at least 1) of `mlp`.
+    pub fn new(mlp: Mlp, width: usize) -> Self {
+        let width = width.max(1);
+        // Rows padded to whole chunks: `forward` computes the padding lanes and ignores them.
+        let stride = width.div_ceil(LANES) * LANES;
+        let [ni, _, no] = mlp.layout;
+        Batch {
+            mlp,
+            width,
+            stride,
+            live: 0,
+            weights: vec![0.0; mlp.n_params() * stride],
+            obs: vec![0.0; ni * stride],
+            out: vec![0.0; no * stride],
+        }
+    }
+
+    /// The network.
+    pub fn mlp(&self) -> &Mlp {
+        &self.mlp
+    }
+
+    /// Lanes it has room for.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Lanes in use: `0..live()`.
+    pub fn live(&self) -> usize {
+        self.live
+    }
+
+    /// Add a lane with weights `params`; returns its index (`live() - 1`).
+    ///
+    /// # Errors
+    /// [`ParamLength`] when `params` does not fit the network.
+    ///
+    /// # Panics
+    /// When every lane is in use.
+    #[inline]
+    pub fn push(&mut self, params: &[f64]) -> Result<usize, ParamLength> {
+        self.mlp.check(params)?;
+        assert!(self.live < self.width, "every lane of the batch is in use");
+        let lane = self.live;
+        for (k, &w) in params.iter().enumerate() {
+            self.weights[k * self.stride + lane] = w;
+        }
+        self.live += 1;
+        Ok(lane)
+    }
+
+    /// Drop lane `lane`: the last lane, with its weights, observation and last action, moves
+    /// into its place (its index becomes `lane`), as `Vec::swap_remove` does.
+    ///
+    /// # Panics
+    /// When `lane` is not in use.
+    #[inline]
+    pub fn swap_remove(&mut self, lane: usize) {
+        assert!(lane < self.live, "lane {lane} is not in use");
+        let last = self.live - 1;
+        if lane != last {
+            let w = self.stride;
+            for buf in [&mut self.weights, &mut self.obs, &mut self.out] {
+                for row in buf.chunks_exact_mut(w) {
+                    row[lane] = row[last];
+                }
+            }
+        }
+        self.live -= 1;
+    }
+
+    /// Drop every lane.
+    pub fn clear(&mut self) {
+        self.live = 0;
+    }
+
+    /// Write lane `lane`'s observation.
+    #[inline]
+    pub fn set_obs(&mut self, lane: usize, obs: &[f64]) {
+        debug_assert!(lane < self.live && obs.len() == self.mlp.layout[0]);
+        for (row, &x) in self.obs.chunks_exact_mut(self.stride).zip(obs) {
+            row[lane] = x;
+        }
+    }
+
+    /// Read lane `lane`'s action (of the last [`forward`](Self::forward)) into `act`: what
+    /// [`Mlp::forward`] gives, bit for bit.
+    #[inline]
+    pub fn action(&self, lane: usize, act: &mut [f64]) {
+        debug_assert!(lane < self.live && act.len() == self.mlp.layout[2]);
+        for (a, row) in act.iter_mut().zip(self.out.chunks_exact(self.stride)) {
+            *a = row[lane].tanh();
+        }
+    }
+
+    /// Read lane `lane`'s action before its output tanh into `act`, for a reader that uses
+    /// only whether each action is `> 0.0`: tanh keeps that exactly (`tanh(x) > 0` ⇔ `x > 0`,
+    /// `tanh(±0) = ±0`, NaN stays NaN), and it is most of a small network's cost.
+    #[inline]
+    pub fn action_sign(&self, lane: usize, act: &mut [f64]) {
+        debug_assert!(lane < self.live && act.len() == self.mlp.layout[2]);
+        for (a, row) in act.iter_mut().zip(self.out.chunks_exact(self.stride)) {
+            *a = row[lane];
+        }
+    }
+
+    /// The actions of every live lane from their observations.
+    pub fn forward(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[allow(unsafe_code)]
+            // SAFETY: the CPU has AVX2 (checked on the line above), the one requirement of a
+            // `target_feature(enable = "avx2")` function. It runs the same code as the
+            // fallback, compiled with wider vectors: IEEE products and sums are the same at
+            // any width, and Rust never fuses `a * b + c`, so the results are bit-identical.
+            unsafe {
+                self.forward_avx2();
+            }
+            return;
+        }
+        self.forward_any();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn forward_avx2(&mut self) {
+        self.forward_any();
+    }
+
+    /// Both layers in one sweep per chunk of [`LANES`] lanes: each hidden unit, once computed,
+    /// is added into every output's sum (the outputs' sums run over the hidden units in order,
+    /// as [`dot`] does), so no hidden activation is stored and each weight is read once.
+    /// CartPole's four inputs are a compile-time length (`N`; 0: known only when running), so
+    /// a chunk's observation stays in registers across the hidden units; the variant is a
+    /// compile-time choice too.
+    #[inline(always)]
+    fn forward_any(&mut self) {
+        match (self.mlp.layout[0], self.mlp.variant) {
+            (4, NetworkVariant::Reference) => self.sweep::<4, false>(),
+            (4, NetworkVariant::Paper) => self.sweep::<4, true>(),
+            (_, NetworkVariant::Reference) => self.sweep::<0, false>(),
+            (_, NetworkVariant::Paper) => self.sweep::<0, true>(),
+        }
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // `k` indexes a weight row and, when N > 0, `xs`.
+    fn sweep<const N: usize, const PAPER: bool>(&mut self) {
+        let [ni, nh, no] = self.mlp.layout;
+        let stride = self.stride;
+        let bias_in = if PAPER { 1.0 } else { TANH_ONE };
+        let (w0, w1) = self.weights.split_at((ni + 1) * nh * stride);
+        let obs = &self.obs;
+        for c in 0..self.live.div_ceil(LANES) {
+            let at = c * LANES;
+            // With N = ni the inputs are read once a chunk; with N = 0 once a hidden unit.
+            let xs: [[f64; LANES]; N] = std::array::from_fn(|k| *lanes(obs, k * stride + at));
+            // The outputs' sums live in registers or on the stack, apart from every buffer,
+            // `OUTPUTS` at a time (the hidden layer is computed again for each further group).
+            for first in (0..no).step_by(OUTPUTS) {
+                let group = (no - first).min(OUTPUTS);
+                let mut sums = [[-0.0f64; LANES]; OUTPUTS];
+                for h in 0..nh {
+                    let row = &w0[h * (ni + 1) * stride..(h + 1) * (ni + 1) * stride];
+                    let mut acc = [-0.0f64; LANES];
+                    for k in 0..ni {
+                        let wk = lanes(row, (k + 1) * stride + at);
+                        let xk = if N == 0 {
+                            lanes(obs, k * stride + at)
+                        } else {
+                            &xs[k]
+                        };
+                        for l in 0..LANES {
+                            acc[l] += wk[l] * xk[l];
+                        }
+                    }
+                    // `row[0] + Σ`, as the one-state pass.
+                    let b = lanes(row, at);
+                    for l in 0..LANES {
+                        acc[l] += b[l];
+                    }
+                    if PAPER {
+                        for a in &mut acc {
+                            *a = a.tanh();
+                        }
+                    }
+                    for (o, sum) in sums.iter_mut().enumerate().take(group) {
+                        let wo = lanes(w1, ((first + o) * (nh + 1) + 1 + h) * stride + at);
+                        mul_add(sum, wo, &acc);
+                    }
+                }
+                for (o, sum) in sums.iter().enumerate().take(group) {
+                    let b = lanes(w1, (first + o) * (nh + 1) * stride + at);
+                    let out = &mut self.out[(first + o) * stride + at..][..LANES];
+                    for l in 0..LANES {
+                        // The output's tanh waits for `action`: a reader of signs skips it.
+                        out[l] = b[l] * bias_in + sum[l];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Outputs summed in one sweep of the hidden layer (every task's network has at most 8).
+const OUTPUTS: usize = 8;
+
+/// `sum += w · x`, lane by lane (a product, then a sum: never fused).
+#[inline(always)]
+fn mul_add(sum: &mut [f64; LANES], w: &[f64; LANES], x: &[f64; LANES]) {
+    *sum = std::array::from_fn(|l| sum[l] + w[l] * x[l]);
+}
+
+/// The [`LANES`] values of `row` from `at`.
+#[inline(always)]
+fn lanes(row: &[f64], at: usize) -> &[f64; LANES] {
+    row[at..at + LANES]
+        .try_into()
+        .expect("rows are padded to whole chunks")
+}
+
+/// Lanes computed together: a multiple of every vector width (2 for SSE2, 4 for AVX2).
+const LANES: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -196,6 +439,78 @@ mod tests {
         let want = (0.7 - 0.8 * h0.tanh() + 0.9 * h1.tanh()).tanh();
         assert!((o[0] - want).abs() < 1e-15);
         assert!((TANH_ONE - 1f64.tanh()).abs() < 1e-16);
+    }
+
+    #[test]
+    fn a_batch_computes_each_lane_bit_for_bit_as_one_state_at_a_time() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for variant in [NetworkVariant::Reference, NetworkVariant::Paper] {
+            for layout in [[4, 20, 1], [24, 20, 4], [27, 20, 8], [1, 1, 1], [3, 5, 11]] {
+                let mlp = Mlp::new(layout, variant);
+                let [ni, nh, no] = layout;
+                let mut batch = Batch::new(mlp, 7);
+                let mut lanes: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+                // Fill, drop lanes from the middle and the end, refill: every live lane
+                // keeps its own weights and observation.
+                for round in 0..6 {
+                    while batch.live() < batch.width() {
+                        let p = mlp.random_params(rng.gen(), 2.0);
+                        let lane = batch.push(&p).unwrap();
+                        assert_eq!(lane, lanes.len());
+                        lanes.push((p, vec![0.0; ni]));
+                    }
+                    for (lane, (_, obs)) in lanes.iter_mut().enumerate() {
+                        for x in obs.iter_mut() {
+                            // Signed zeros and large values too.
+                            *x = match rng.gen_range(0..8) {
+                                0 => -0.0,
+                                1 => 1e6,
+                                _ => rng.gen_range(-3.0..3.0),
+                            };
+                        }
+                        batch.set_obs(lane, obs);
+                    }
+                    batch.forward();
+                    let (mut h, mut want, mut got) = (vec![0.0; nh], vec![0.0; no], vec![0.0; no]);
+                    for (lane, (p, obs)) in lanes.iter().enumerate() {
+                        mlp.forward(p, obs, &mut h, &mut want);
+                        batch.action(lane, &mut got);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&got), bits(&want), "{variant} {layout:?} lane {lane}");
+                        batch.action_sign(lane, &mut got);
+                        let signs = |v: &[f64]| v.iter().map(|&x| x > 0.0).collect::<Vec<_>>();
+                        assert_eq!(
+                            signs(&got),
+                            signs(&want),
+                            "{variant} {layout:?} lane {lane}"
+                        );
+                    }
+                    for _ in 0..=(round % 3) {
+                        let lane = rng.gen_range(0..batch.live());
+                        batch.swap_remove(lane);
+                        lanes.swap_remove(lane);
+                    }
+                }
+                assert!(batch.push(&[0.0]).is_err());
+            }
+        }
+    }
+
+    #[test]
+    fn tanh_keeps_what_a_sign_reader_sees() {
+        let tiny = f64::from_bits(1);
+        for x in [
+            0.0, -0.0, tiny, -tiny, 1e-300, -1e-300, 2e-17, 0.3, -0.3, 30.0, -30.0,
+        ] {
+            assert_eq!(x.tanh() > 0.0, x > 0.0, "{x:e}");
+            assert_eq!(
+                x.tanh().to_bits() == x.to_bits(),
+                x == 0.0 || x.abs() < 1e-16,
+                "{x:e}"
+            );
+        }
+        assert!(!(f64::NAN.tanh() > 0.0));
     }
 
     #[test]

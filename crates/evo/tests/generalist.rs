@@ -243,6 +243,53 @@ fn baseline_scores_every_individual_on_every_morphology() {
     assert_eq!(run.clusters()[0].cells.len(), 9);
 }
 
+/// [`Targets`], counting the calls and their sizes.
+struct Counted(Targets, std::cell::RefCell<Vec<usize>>);
+
+impl Evaluate for Counted {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        self.1.borrow_mut().push(jobs.len());
+        self.0.evaluate(jobs)
+    }
+}
+
+#[test]
+fn a_generations_scoring_and_the_next_population_run_in_one_call_unless_it_may_branch() {
+    let eval = Counted(Targets(vec![vec![0.0; DIM]; 4]), Default::default());
+    let mut run = Evolution::new(config(6, f64::INFINITY), DIM, square(2)).unwrap();
+    let lambda = run.popsize();
+    let recs = run_to_end(&mut run, &eval);
+    // The first population alone, then each scoring with the next population, then the last
+    // scoring alone (the budget ends there): one wait a generation instead of two.
+    let mut want = vec![lambda];
+    want.extend([4 + lambda; 5]);
+    want.push(4);
+    assert_eq!(*eval.1.borrow(), want);
+    // Evaluations are counted as the generations use them.
+    for (g, r) in recs.iter().enumerate() {
+        assert_eq!(r.evaluations, (g as u64 + 1) * (lambda as u64 + 4));
+    }
+    // Where the patience has run out a split may follow the scoring: it runs alone. On a
+    // flat landscape nothing improves after generation 1: with a patience of 2, generation 3
+    // may branch (and ends the cluster: no outliers).
+    struct CountedFlat(std::cell::RefCell<Vec<usize>>);
+    impl Evaluate for CountedFlat {
+        fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+            self.0.borrow_mut().push(jobs.len());
+            Flat.evaluate(jobs)
+        }
+    }
+    let eval = CountedFlat(Default::default());
+    let cfg = RunConfig {
+        patience: Patience::Fixed(2),
+        ..config(6, f64::INFINITY)
+    };
+    let mut run = Evolution::new(cfg, DIM, square(2)).unwrap();
+    let recs = run_to_end(&mut run, &eval);
+    assert_eq!(recs.len(), 3);
+    assert_eq!(*eval.0.borrow(), [lambda, 4 + lambda, 4 + lambda, 4]);
+}
+
 #[test]
 fn a_resumed_run_continues_exactly() {
     let mut targets = vec![vec![0.0; DIM]; 4];

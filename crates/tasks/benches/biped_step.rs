@@ -9,6 +9,8 @@
 //! reward, checks and network. At the end the run prints the ratios of criterion's medians.
 
 use std::hint::black_box;
+
+mod common;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -139,7 +141,19 @@ fn bench_backend(c: &mut Criterion, backend: Backend) {
             black_box(fractions[0])
         })
     });
+    if backend == Backend::default() {
+        let model = tasks::TaskModel::build(
+            registry::BIPED,
+            Morphology::new(8.0, 34.0),
+            &Default::default(),
+        )
+        .unwrap();
+        common::lockstep(&mut g, &model, mlp, MAX_STEPS);
+    }
     g.finish();
+    if backend == Backend::default() {
+        common::forward(c, &name, mlp, 16);
+    }
 
     let mut scratch = Scratch::new(&mlp);
     c.bench_function(&format!("episode/{name}"), |b| {

@@ -1,12 +1,16 @@
 //! CartPole step cost: `step/cartpole/env` (our `Env::step` plus the network forward pass)
 //! against `step/cartpole/raw` (the bare Euler update of gym's equations with a fixed push
-//! pattern), and `episode/cartpole` (a full 1001-step episode of a balancing controller).
+//! pattern), `step/cartpole/lockstep` (a step of episodes run in lockstep, as a generation
+//! runs them), `forward/cartpole/{one,batch}` (the network per state, alone and batched), and
+//! `episode/cartpole` (a full 1001-step episode of a balancing controller).
 use std::hint::black_box;
+
+mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use morph::Morphology;
 use tasks::cartpole::{CartPoleModel, REFERENCE_START};
-use tasks::{run_episode, Env, Mlp, NetworkVariant, Reset, Scratch};
+use tasks::{run_episode, Env, Mlp, NetworkVariant, Reset, Scratch, TaskModel};
 
 fn bench(c: &mut Criterion) {
     let model = CartPoleModel::new(Morphology::new(0.1, 0.5), &Default::default()).unwrap();
@@ -51,7 +55,15 @@ fn bench(c: &mut Criterion) {
             black_box(state[0])
         })
     });
+    let task_model = TaskModel::build(
+        registry::CARTPOLE,
+        Morphology::new(0.1, 0.5),
+        &Default::default(),
+    )
+    .unwrap();
+    common::lockstep(&mut g, &task_model, mlp, 1001);
     g.finish();
+    common::forward(c, "cartpole", mlp, task_model.lockstep_width());
 
     // A controller that balances: push towards the way the pole leans.
     let mut balance = vec![0.0; mlp.n_params()];

@@ -5,12 +5,15 @@
 //! - `step/<task>/raw`: the same compiled model and the same recorded action sequence driven
 //!   through `mujoco-sys` directly (write `ctrl`, `mj_step` × frame skip), resetting at the same
 //!   steps (`mj_resetData`, the same start state, `mj_forward`);
+//! - `step/<task>/lockstep`, `forward/<task>/{one,batch}`: as `benches/common` says;
 //! - `episode/<task>`: one full `run_episode` (1001 steps at most) including the reset;
 //! - `compile/<task>`: MJCF generation plus MuJoCo compilation of the default body.
 //!
 //! The env/raw ratio is the overhead of the observation, reward, checks and network.
 
 use std::hint::black_box;
+
+mod common;
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -115,7 +118,9 @@ fn bench_task(c: &mut Criterion, task: Task) {
             black_box(unsafe { *(*d).qpos })
         })
     });
+    common::lockstep(&mut g, &model, mlp, max_steps);
     g.finish();
+    common::forward(c, name, mlp, 16);
     drop(data);
 
     let mut scratch = Scratch::new(&mlp);

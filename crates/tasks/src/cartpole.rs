@@ -7,6 +7,10 @@
 //! per step including the terminating one. The observation is the state cast to `f32` (gym
 //! returns a float32 array), widened back to `f64`.
 
+/// Episodes a worker steps in lockstep: the network is most of a CartPole step, and a batch
+/// of this many computes it several times cheaper per state (`BENCHMARKS.md`).
+pub const LOCKSTEP_WIDTH: usize = 16;
+
 pub use config::options::CartPoleOptions;
 use morph::Morphology;
 use rand::{Rng, SeedableRng};
@@ -252,6 +256,10 @@ impl Env for CartPoleEnv {
         Ok(())
     }
 
+    fn reads_action_sign(&self) -> bool {
+        // `step` pushes right when `action[0] > 0.0`, left otherwise.
+        true
+    }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         check_len("cartpole", "action", 1, action.len())?;
         check_len("cartpole", "observation", 4, obs.len())?;

@@ -99,12 +99,7 @@ pub fn run_episode<E: Env + ?Sized>(
     } = scratch;
     let n_pose = env.pose_columns().len();
     env.reset(reset, obs)?;
-    let mut ep = Episode {
-        reward: 0.0,
-        steps: 0,
-        terminated: false,
-        unstable: false,
-    };
+    let mut ep = Episode::start();
     while ep.steps < max_steps {
         policy.forward(params, obs, hidden, act);
         if trace.is_some() {
@@ -123,19 +118,204 @@ pub fn run_episode<E: Env + ?Sized>(
                 pose: &pose[..n_pose],
             });
         }
-        ep.steps += 1;
-        if s.unstable {
-            ep.unstable = true;
-            break;
-        }
-        ep.reward += s.reward;
-        if s.terminated {
-            ep.terminated = true;
-            break;
-        }
-        if !go_on {
+        if ep.record(&s) || !go_on {
             break;
         }
     }
     Ok(ep)
+}
+
+impl Episode {
+    fn start() -> Self {
+        Episode {
+            reward: 0.0,
+            steps: 0,
+            terminated: false,
+            unstable: false,
+        }
+    }
+
+    /// Count step `s`; whether it ended the episode (unstable, whose reward is not counted, or
+    /// terminated). The one rule of [`run_episode`] and [`Lockstep`].
+    fn record(&mut self, s: &crate::Step) -> bool {
+        self.steps += 1;
+        if s.unstable {
+            self.unstable = true;
+            return true;
+        }
+        self.reward += s.reward;
+        if s.terminated {
+            self.terminated = true;
+            return true;
+        }
+        false
+    }
+}
+
+/// An episode for [`Lockstep::run`] to run: `params` in `env` from `reset`; `id` names it
+/// when it is handed back.
+pub struct LaneJob<'p, E> {
+    /// The caller's name for the job.
+    pub id: usize,
+    /// The environment, handed back with the result.
+    pub env: E,
+    /// The controller's weights.
+    pub params: &'p [f64],
+    /// How the episode starts.
+    pub reset: Reset,
+}
+
+/// What a [`Lockstep`] runs: it asks for the next job as a lane frees up, and hands each
+/// job's environment and result back as its episode ends (in the order they end).
+pub trait LaneJobs<'p, E> {
+    /// The next job, or `None` when there are no more.
+    fn next(&mut self) -> Option<LaneJob<'p, E>>;
+    /// Job `id` ended: its environment and its episode (or why it could not run).
+    fn done(&mut self, id: usize, env: E, result: Result<Episode, Error>);
+}
+
+/// A live episode of a [`Lockstep`].
+#[derive(Debug)]
+struct Lane<E> {
+    id: usize,
+    env: E,
+    sign: bool,
+    obs: Vec<f64>,
+    act: Vec<f64>,
+    ep: Episode,
+}
+
+/// Episodes stepped in lockstep, up to `width` at a time, their controllers' forward passes
+/// done together as one [`Batch`](evo::mlp::Batch): every step computes the actions of all
+/// live episodes, then steps each. An episode that ends leaves the batch and the next job
+/// takes its place, so the batch stays full while jobs remain. Each episode's result is
+/// bit-identical to [`run_episode`]'s (the batch computes each lane in the one-state order),
+/// whatever the width and whichever episodes share a batch. Buffers are made once and reused:
+/// after the first fill nothing is allocated per step or per episode.
+#[derive(Debug)]
+pub struct Lockstep<E> {
+    batch: evo::mlp::Batch,
+    max_steps: usize,
+    lanes: Vec<Lane<E>>,
+    spare: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+impl<E: Env> Lockstep<E> {
+    /// Room for `width` episodes (at least 1) of `policy`, each at most `max_steps` steps.
+    pub fn new(policy: Mlp, width: usize, max_steps: usize) -> Self {
+        let batch = evo::mlp::Batch::new(policy, width);
+        Lockstep {
+            lanes: Vec::with_capacity(batch.width()),
+            batch,
+            max_steps,
+            spare: Vec::new(),
+        }
+    }
+
+    /// The network, the width and the episode length it was made for.
+    pub fn fits(&self, policy: &Mlp, width: usize, max_steps: usize) -> bool {
+        self.batch.mlp() == policy
+            && self.batch.width() == width.max(1)
+            && self.max_steps == max_steps
+    }
+
+    /// Run every job of `jobs` until it has no more, up to the width at once. A job whose
+    /// parameters or environment do not fit the network, or whose environment fails, is
+    /// handed back with its error; the others go on.
+    pub fn run<'p>(&mut self, jobs: &mut impl LaneJobs<'p, E>) {
+        let mut more = true;
+        loop {
+            while more && self.lanes.len() < self.batch.width() {
+                match jobs.next() {
+                    Some(job) => self.start(job, jobs),
+                    None => more = false,
+                }
+            }
+            if self.lanes.is_empty() {
+                return;
+            }
+            self.batch.forward();
+            let mut i = 0;
+            while i < self.lanes.len() {
+                let lane = &mut self.lanes[i];
+                if lane.sign {
+                    self.batch.action_sign(i, &mut lane.act);
+                } else {
+                    self.batch.action(i, &mut lane.act);
+                }
+                let ended = match lane.env.step(&lane.act, &mut lane.obs) {
+                    Err(e) => Some(Err(e)),
+                    Ok(s) if lane.ep.record(&s) || lane.ep.steps >= self.max_steps => {
+                        Some(Ok(lane.ep))
+                    }
+                    Ok(_) => None,
+                };
+                match ended {
+                    Some(result) => self.finish(i, result, jobs),
+                    None => {
+                        self.batch.set_obs(i, &self.lanes[i].obs);
+                        i += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    fn start<'p>(&mut self, job: LaneJob<'p, E>, jobs: &mut impl LaneJobs<'p, E>) {
+        let LaneJob {
+            id,
+            mut env,
+            params,
+            reset,
+        } = job;
+        let [ni, _, no] = self.batch.mlp().layout;
+        let (mut obs, act) = self
+            .spare
+            .pop()
+            .unwrap_or_else(|| (vec![0.0; ni], vec![0.0; no]));
+        // run_episode's checks, in its order.
+        let started = self
+            .batch
+            .mlp()
+            .check(params)
+            .map_err(Error::from)
+            .and_then(|()| crate::check_len("network", "input layer", env.obs_dim(), ni))
+            .and_then(|()| crate::check_len("network", "output layer", env.act_dim(), no))
+            .and_then(|()| env.reset(reset, &mut obs));
+        if let Err(e) = started {
+            self.spare.push((obs, act));
+            return jobs.done(id, env, Err(e));
+        }
+        if self.max_steps == 0 {
+            self.spare.push((obs, act));
+            return jobs.done(id, env, Ok(Episode::start()));
+        }
+        // The parameters were checked above: this cannot fail.
+        if let Err(e) = self.batch.push(params) {
+            self.spare.push((obs, act));
+            return jobs.done(id, env, Err(e.into()));
+        }
+        let lane = self.lanes.len();
+        self.batch.set_obs(lane, &obs);
+        self.lanes.push(Lane {
+            id,
+            sign: env.reads_action_sign(),
+            env,
+            obs,
+            act,
+            ep: Episode::start(),
+        });
+    }
+
+    fn finish<'p>(
+        &mut self,
+        i: usize,
+        result: Result<Episode, Error>,
+        jobs: &mut impl LaneJobs<'p, E>,
+    ) {
+        let lane = self.lanes.swap_remove(i);
+        self.batch.swap_remove(i);
+        self.spare.push((lane.obs, lane.act));
+        jobs.done(lane.id, lane.env, result);
+    }
 }

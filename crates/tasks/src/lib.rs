@@ -34,7 +34,7 @@ use registry::Task;
 use serde::Serialize;
 
 pub use config::options::{Reset, TaskOptions};
-pub use episode::{run_episode, Episode, Scratch, TraceRow};
+pub use episode::{run_episode, Episode, LaneJob, LaneJobs, Lockstep, Scratch, TraceRow};
 pub use error::Error;
 pub use evo::mlp::{Mlp, NetworkVariant};
 
@@ -145,6 +145,12 @@ pub trait Env: AsAny + Send {
     /// # Errors
     /// When `action` or `obs` has the wrong length.
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error>;
+    /// Whether the task reads nothing of an action but whether each entry is `> 0.0`
+    /// (CartPole's push left or right): then [`Lockstep`] hands it the network's outputs before
+    /// their tanh, which keeps exactly that (see `evo::mlp::Batch::action_sign`).
+    fn reads_action_sign(&self) -> bool {
+        false
+    }
     /// Names of the pose values: the absolute positions a replay needs (at most
     /// [`MAX_POSE`]), e.g. `["x", "theta"]` for CartPole.
     fn pose_columns(&self) -> &'static [&'static str];
@@ -179,6 +185,13 @@ pub trait Model: AsAny + Send + Sync {
     /// The compiled MuJoCo model, for tasks simulated by MuJoCo.
     fn mujoco_model(&self) -> Option<&Arc<mujoco::Model>> {
         None
+    }
+    /// How many episodes a worker steps in lockstep ([`Lockstep`]): more where the network's
+    /// forward pass is a large part of a step, one where the simulator's step is nearly all
+    /// of it (a wider batch there only holds more episodes on one worker at the end of a
+    /// generation). Changes no result, only the speed (measured: `BENCHMARKS.md`).
+    fn lockstep_width(&self) -> usize {
+        1
     }
 }
 
@@ -397,6 +410,11 @@ impl TaskModel {
         Ok(TaskEnv(Arc::clone(&self.0).make_env()?))
     }
 
+    /// How many episodes a worker steps in lockstep ([`Model::lockstep_width`]).
+    pub fn lockstep_width(&self) -> usize {
+        self.0.lockstep_width().max(1)
+    }
+
     /// The compiled MuJoCo model, for tasks simulated by MuJoCo.
     pub fn mujoco(&self) -> Option<&Arc<mujoco::Model>> {
         self.0.mujoco_model()
@@ -442,6 +460,9 @@ impl Env for TaskEnv {
     fn start_draws(&self) -> Vec<StartDraw> {
         self.0.start_draws()
     }
+    fn reads_action_sign(&self) -> bool {
+        self.0.reads_action_sign()
+    }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, Error> {
         self.0.step(action, obs)
     }
@@ -468,6 +489,9 @@ impl Model for cartpole::CartPoleModel {
     }
     fn make_env(self: Arc<Self>) -> Result<Box<dyn Env>, Error> {
         Ok(Box::new(cartpole::CartPoleModel::make_env(&self)))
+    }
+    fn lockstep_width(&self) -> usize {
+        cartpole::LOCKSTEP_WIDTH
     }
 }
 

@@ -1,6 +1,7 @@
-//! Criterion's results read back as the tables of `BENCHMARKS.md`: each task's env step
-//! against its raw simulator loop (and, when timed, the Python reference stack), and one xNES
-//! generation by search dimension.
+//! Criterion's results read back as the tables of `BENCHMARKS.md`: each task's env step, alone
+//! and in lockstep, against its raw simulator loop (and, when timed, the Python reference
+//! stack), the network's forward pass alone and batched, and one xNES generation by search
+//! dimension.
 //!
 //! Criterion writes each benchmark's estimates to
 //! `target/criterion/<group>/<function>/new/estimates.json`, with `/` in a group's name
@@ -54,30 +55,62 @@ pub fn fmt_ns(ns: f64) -> String {
 }
 
 /// The step-cost table (Markdown) of `tasks` from the results under `criterion`: each task's
-/// `step_<task>/env` against `step_<task>/raw`, and beside them `python_us[task]`, the
-/// Python reference's step in µs, where it was timed.
+/// `step_<task>/env` (one episode at a time) and `step_<task>/lockstep` (episodes in lockstep,
+/// as a generation runs them) against `step_<task>/raw`, and beside them `python_us[task]`,
+/// the Python reference's step in µs, where it was timed.
 pub fn step_table(criterion: &Path, tasks: &[&str], python_us: &BTreeMap<String, f64>) -> String {
     let mut s = String::from(
-        "| task | our env step | raw simulator loop | ours ÷ raw | Python reference step | reference ÷ ours |\n\
-         |---|---:|---:|---:|---:|---:|\n",
+        "| task | our env step | raw simulator loop | ours ÷ raw | lockstep step | lockstep ÷ raw | Python reference step | reference ÷ ours |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for &task in tasks {
-        let env = estimate(&criterion.join(format!("step_{task}")).join("env"));
-        let raw = estimate(&criterion.join(format!("step_{task}")).join("raw"));
+        let get = |f: &str| estimate(&criterion.join(format!("step_{task}")).join(f));
+        let (env, raw, lock) = (get("env"), get("raw"), get("lockstep"));
         let py = python_us.get(task).map(|us| us * 1e3);
         let (py_col, speedup) = match (py, env) {
             (Some(p), Some(e)) => (fmt_ns(p), format!("{:.1}×", p / e)),
             _ => ("—".into(), "—".into()),
         };
+        let (lock_col, lock_ratio) = match (lock, raw) {
+            (Some(l), Some(r)) => (fmt_ns(l), format!("{:.3}×", l / r)),
+            (Some(l), None) => (fmt_ns(l), String::new()),
+            _ => ("—".into(), "—".into()),
+        };
         s.push_str(&match (env, raw) {
             (Some(e), Some(r)) => format!(
-                "| {task} | {} | {} | {:.3}× | {py_col} | {speedup} |\n",
+                "| {task} | {} | {} | {:.3}× | {lock_col} | {lock_ratio} | {py_col} | {speedup} |\n",
                 fmt_ns(e),
                 fmt_ns(r),
                 e / r
             ),
-            _ => format!("| {task} | (missing) | (missing) | | {py_col} | |\n"),
+            _ => format!("| {task} | (missing) | (missing) | | {lock_col} | | {py_col} | |\n"),
         });
+    }
+    s
+}
+
+/// The forward-pass table (Markdown): per state, each task's network one state at a time
+/// (`forward_<task>/one`) against a batch (`batch`, and `batch-sign` without the output tanh,
+/// which a reader of signs skips), and how many times cheaper the batch is.
+pub fn forward_table(criterion: &Path, tasks: &[&str]) -> String {
+    let mut s = String::from(
+        "| task | one state at a time | batched | one ÷ batched | batched, signs only | one ÷ signs only |\n\
+         |---|---:|---:|---:|---:|---:|\n",
+    );
+    for &task in tasks {
+        let get = |f: &str| estimate(&criterion.join(format!("forward_{task}")).join(f));
+        let Some(one) = get("one") else { continue };
+        let cols = |b: Option<f64>| {
+            b.map_or_else(
+                || ("—".to_string(), "—".to_string()),
+                |b| (fmt_ns(b), format!("{:.2}×", one / b)),
+            )
+        };
+        let ((b, rb), (g, rg)) = (cols(get("batch")), cols(get("batch-sign")));
+        s.push_str(&format!(
+            "| {task} | {} | {b} | {rb} | {g} | {rg} |\n",
+            fmt_ns(one)
+        ));
     }
     s
 }

@@ -3,7 +3,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::Path;
 
-use testbed::bench::{estimate, fmt_ns, step_table, xnes_table};
+use testbed::bench::{estimate, fmt_ns, forward_table, step_table, xnes_table};
 
 /// A criterion result of mean `ns` in `dir` (`dir/new/estimates.json`, as criterion 0.5
 /// writes it, with the fields this crate does not read).
@@ -40,6 +40,7 @@ fn the_step_table_sets_each_env_beside_its_raw_loop_and_the_reference() {
     let dir = tempfile::tempdir().unwrap();
     result(&dir.path().join("step_cartpole/env"), 200.0);
     result(&dir.path().join("step_cartpole/raw"), 100.0);
+    result(&dir.path().join("step_cartpole/lockstep"), 140.0);
     result(&dir.path().join("step_ant/env"), 50_000.0);
     result(&dir.path().join("step_ant/raw"), 40_000.0);
     result(&dir.path().join("step_biped/env"), 1.0); // no raw loop: missing
@@ -47,16 +48,37 @@ fn the_step_table_sets_each_env_beside_its_raw_loop_and_the_reference() {
     let table = step_table(dir.path(), &["cartpole", "ant", "biped"], &python);
     let rows: Vec<&str> = table.lines().collect();
     assert_eq!(rows.len(), 5, "{table}");
-    assert!(rows[0].starts_with("| task | our env step | raw simulator loop |"));
+    assert!(rows[0]
+        .starts_with("| task | our env step | raw simulator loop | ours ÷ raw | lockstep step |"));
     assert_eq!(
         rows[2],
-        "| cartpole | 200.0 ns | 100.0 ns | 2.000× | — | — |"
+        "| cartpole | 200.0 ns | 100.0 ns | 2.000× | 140.0 ns | 1.400× | — | — |"
     );
     assert_eq!(
         rows[3],
-        "| ant | 50.00 µs | 40.00 µs | 1.250× | 150.00 µs | 3.0× |"
+        "| ant | 50.00 µs | 40.00 µs | 1.250× | — | — | 150.00 µs | 3.0× |"
     );
-    assert_eq!(rows[4], "| biped | (missing) | (missing) | | 9.00 µs | |");
+    assert_eq!(
+        rows[4],
+        "| biped | (missing) | (missing) | | — | | 9.00 µs | |"
+    );
+}
+
+#[test]
+fn the_forward_table_compares_one_state_with_a_batch_where_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    result(&dir.path().join("forward_cartpole/one"), 80.0);
+    result(&dir.path().join("forward_cartpole/batch"), 20.0);
+    result(&dir.path().join("forward_cartpole/batch-sign"), 10.0);
+    result(&dir.path().join("forward_ant/one"), 1_000.0);
+    let table = forward_table(dir.path(), &["cartpole", "ant", "biped"]);
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(rows.len(), 4, "{table}");
+    assert_eq!(
+        rows[2],
+        "| cartpole | 80.0 ns | 20.0 ns | 4.00× | 10.0 ns | 8.00× |"
+    );
+    assert_eq!(rows[3], "| ant | 1.00 µs | — | — | — | — |");
 }
 
 #[test]
