@@ -2,6 +2,7 @@
 //! so the crates that only read runs link neither MuJoCo nor Box2D, and the command line names
 //! no simulator crate itself (issue 25).
 
+use std::path::Path;
 use std::process::Command;
 
 /// The packages `package` depends on for normal builds, direct or not (`cargo tree`'s names).
@@ -114,5 +115,47 @@ fn the_front_ends_stay_wiring() {
     assert!(
         xtask <= 1600,
         "xtask/src has {xtask} lines, over 1,600: move the logic into a library (testbed)"
+    );
+}
+
+/// The Python crate's `workspace-features` turn on exactly what the command line turns on in
+/// the library crates: the suite's debug wheel then reuses the test build's compiled crates.
+#[test]
+fn the_python_crates_workspace_features_are_the_command_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let read = |p: &str| std::fs::read_to_string(root.join(p)).unwrap();
+    let mut cli: Vec<String> = read("crates/cli/Cargo.toml")
+        .lines()
+        .filter(|l| l.contains("workspace = true") && l.contains("features = ["))
+        .flat_map(|l| {
+            let name = l.split('=').next().unwrap().trim().to_string();
+            let list = l
+                .split("features = [")
+                .nth(1)
+                .unwrap()
+                .split(']')
+                .next()
+                .unwrap();
+            list.split(',')
+                .map(|f| f.trim().trim_matches('"').to_string())
+                .filter(|f| !f.is_empty())
+                .map(move |f| format!("{name}/{f}"))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let python = read("crates/python/Cargo.toml");
+    let start = python.find("workspace-features = [").expect("the feature") + 22;
+    let end = start + python[start..].find(']').unwrap();
+    let mut py: Vec<String> = python[start..end]
+        .split(',')
+        .map(|f| f.trim().trim_matches('"').to_string())
+        .filter(|f| !f.is_empty())
+        .collect();
+    cli.sort();
+    py.sort();
+    assert!(!cli.is_empty());
+    assert_eq!(
+        py, cli,
+        "crates/python's workspace-features against crates/cli's"
     );
 }

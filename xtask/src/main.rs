@@ -9,6 +9,7 @@
 //! are the `testbed` crate's; the bindings' generator is mujoco-sys's (`mujoco-sys-bindings`).
 #![forbid(unsafe_code)]
 
+mod bench;
 mod bindings;
 mod deps;
 mod experiment;
@@ -91,6 +92,10 @@ enum Cmd {
         /// run on one thread and on all threads, in one run.
         #[arg(long)]
         study: bool,
+        /// Instead: whole runs (Biped, Walker2d, Ant at the `BENCHMARKS.md` settings) on every
+        /// core, each against its simulator's raw step measured in the same session.
+        #[arg(long)]
+        runs: bool,
         /// Instead: the Python package against Gymnasium's own envs in one process (one env,
         /// 16-body vector envs, whole-population evaluation, the Evaluator's Python overhead),
         /// on a release wheel in the venv under target/ (`crates/python/benches/bench_python.py`).
@@ -127,13 +132,14 @@ fn real_main() -> Result<()> {
         Cmd::Study(a) => study::main(a),
         Cmd::Report(a) => study::report_cmd(a),
         Cmd::Wheel(a) => wheel::main(a),
-        Cmd::Bench { study: true, .. } => study_throughput(),
+        Cmd::Bench { study: true, .. } => bench::study_throughput(),
+        Cmd::Bench { runs: true, .. } => bench::whole_runs(),
         Cmd::Bench {
             python_package: true,
             quick,
             ..
         } => python_bench::main(quick),
-        Cmd::Bench { quick, python, .. } => bench(quick, python),
+        Cmd::Bench { quick, python, .. } => bench::steps(quick, python),
     }
 }
 
@@ -248,135 +254,4 @@ fn test_steps(steps: &mut Steps, o: &suite::Options) -> Result<()> {
         }
     }
     Ok(())
-}
-
-fn bench(quick: bool, python: bool) -> Result<()> {
-    deps::ensure()?;
-    let timing: &[&str] = if quick {
-        &["--warm-up-time", "1", "--measurement-time", "2"]
-    } else {
-        &["--warm-up-time", "2", "--measurement-time", "5"]
-    };
-    for (pkg, bench) in [
-        ("tasks", "cartpole_step"),
-        ("tasks", "biped_step"),
-        ("tasks", "mujoco_step"),
-        ("evo", "xnes"),
-    ] {
-        eprintln!("== cargo bench -p {pkg} --bench {bench}");
-        run(cargo()
-            .args(["bench", "-p", pkg, "--bench", bench, "--"])
-            .args(timing))?;
-    }
-    let reference = if python {
-        python_reference()?
-    } else {
-        Default::default()
-    };
-    let dir = root().join("target").join("criterion");
-    let tasks: Vec<&str> = registry::Task::all().map(registry::Task::name).collect();
-    println!("\n{}", testbed::bench::step_table(&dir, &tasks, &reference));
-    println!("{}", testbed::bench::forward_table(&dir, &tasks));
-    let dims = registry::Task::all().map(|t| t.info().n_params());
-    print!("{}", testbed::bench::xnes_table(&dir, dims));
-    Ok(())
-}
-
-/// A Walker2d study's throughput (env steps per second of evolution) run with `study run --all`
-/// (runs side by side, one thread each) against one of its runs alone on one thread and alone on
-/// every thread.
-fn study_throughput() -> Result<()> {
-    let bin = binary()?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let base = root().join("target").join("bench-study");
-    if base.exists() {
-        std::fs::remove_dir_all(&base)?;
-    }
-    let plan = |dir: &Path| {
-        run(Command::new(&bin)
-            .args(["study", "plan", "walker2d", "--runs", "8", "--sizes", "16"])
-            .args(["--generations", "60", "--evaluate", "none", "--out"])
-            .arg(dir))
-    };
-    let rate = |runs: &[PathBuf], wall: Option<f64>| -> Result<f64> {
-        let (mut steps, mut secs) = (0u64, 0f64);
-        for r in runs {
-            let m: runfmt::Manifest<runfmt::ConfigDoc> = runfmt::Manifest::read(r)?;
-            let s = m.summary.context("a run did not finish")?;
-            steps += s.env_steps;
-            secs += s.wall_s;
-        }
-        Ok(steps as f64 / wall.unwrap_or(secs))
-    };
-    let run_dir = |d: &Path, k: usize| d.join(format!("size-16/generalist-incremental/run-{k}"));
-    let mut rows = Vec::new();
-    for threads in [1, cores] {
-        let dir = base.join(format!("single-t{threads}"));
-        plan(&dir)?;
-        run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
-            "--index",
-            "0",
-            "--quiet",
-            "--threads",
-            &threads.to_string(),
-        ]))?;
-        rows.push((
-            format!("one run, {threads} thread(s)"),
-            rate(&[run_dir(&dir, 0)], None)?,
-        ));
-    }
-    let dir = base.join("study");
-    plan(&dir)?;
-    let t0 = std::time::Instant::now();
-    run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
-        "--all",
-        "--quiet",
-        "--parallel",
-        &cores.to_string(),
-    ]))?;
-    let wall = t0.elapsed().as_secs_f64();
-    let runs: Vec<PathBuf> = (0..8).map(|k| run_dir(&dir, k)).collect();
-    rows.push((
-        format!("study run --all, {cores} runs at a time"),
-        rate(&runs, Some(wall))?,
-    ));
-    println!("\n| Walker2d, set 16, 60 generations | env steps/s | ÷ one run, one thread |");
-    println!("|---|---:|---:|");
-    let one = rows[0].1;
-    for (what, r) in &rows {
-        println!("| {what} | {r:.0} | {:.2}× |", r / one);
-    }
-    Ok(())
-}
-
-/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`), by task.
-fn python_reference() -> Result<std::collections::BTreeMap<String, f64>> {
-    eprintln!("== python3 xtask/python/reference_bench.py");
-    // The tasks to time, from the registry: name -> [layout, gym id, simulator].
-    let tasks: serde_json::Map<String, serde_json::Value> = registry::Task::all()
-        .map(|t| {
-            let info = t.info();
-            let gym_id = info.gym_id.split_whitespace().next().unwrap_or(info.gym_id);
-            (
-                info.name.to_string(),
-                serde_json::json!([info.network, gym_id, info.simulator]),
-            )
-        })
-        .collect();
-    let out = Command::new("python3")
-        .args(["-W", "ignore", "xtask/python/reference_bench.py", "--tasks"])
-        .arg(serde_json::Value::Object(tasks).to_string())
-        .current_dir(root())
-        .output()
-        .context("cannot run python3")?;
-    if !out.status.success() {
-        bail!(
-            "the Python reference bench failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let line = stdout.lines().last().unwrap_or("{}");
-    serde_json::from_str(line)
-        .context("the Python reference bench printed no JSON object of numbers")
 }

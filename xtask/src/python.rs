@@ -104,7 +104,15 @@ pub fn install_wheel(venv: &Path, profile: &str) -> Result<PathBuf> {
     }
     eprintln!("== maturin build --profile {profile}");
     run(Command::new(venv.join("bin").join("maturin"))
-        .args(["build", "--quiet", "--profile", profile, "-m"])
+        .args([
+            "build",
+            "--quiet",
+            "--profile",
+            profile,
+            "--features",
+            "workspace-features",
+        ])
+        .arg("-m")
         .arg(root().join("crates").join("python").join("Cargo.toml"))
         .arg("--out")
         .arg(&out)

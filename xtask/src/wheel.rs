@@ -58,7 +58,7 @@ pub fn main(a: WheelArgs) -> Result<()> {
     if a.check {
         check(&built, &mut times)?;
     }
-    let tag = platform_tag(&built.repaired);
+    let tag = testbed::wheel::platform_tag(&built.repaired);
     let mb = std::fs::metadata(&built.repaired)
         .map(|m| m.len() as f64 / 1e6)
         .unwrap_or(0.0);
@@ -70,7 +70,7 @@ pub fn main(a: WheelArgs) -> Result<()> {
         "{tag}, {mb:.1} MB: installs with `pip install {}` where glibc is {} or newer, without \
          Rust or apt",
         built.repaired.display(),
-        glibc_of(&tag)
+        testbed::wheel::glibc_of(&tag)
     );
     Ok(())
 }
@@ -207,11 +207,7 @@ pub fn check(built: &Built, times: &mut Vec<(&'static str, f64)>) -> Result<()> 
             built.unrepaired.display()
         );
     }
-    let failed: Vec<String> = text
-        .lines()
-        .filter(|l| l.starts_with("FAILED"))
-        .map(|l| l.chars().take(300).collect())
-        .collect();
+    let failed = testbed::wheel::failed_tests(&text);
     eprintln!(
         "== it fails, as it must ({} failed):\n{}",
         failed.len(),
@@ -289,42 +285,5 @@ fn only_wheel(dir: &Path) -> Result<PathBuf> {
             "{n} generalist wheels in {}: remove the extra ones",
             dir.display()
         ),
-    }
-}
-
-/// `manylinux_2_36_x86_64` of `generalist-0.1.0-cp39-abi3-manylinux_2_36_x86_64.whl` (the
-/// first of a compressed tag set, the PEP 600 one).
-fn platform_tag(wheel: &Path) -> String {
-    let name = wheel
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let plat = name.rsplit('-').next().unwrap_or_default();
-    plat.split('.').next().unwrap_or(plat).to_string()
-}
-
-/// `2.36` of `manylinux_2_36_x86_64`.
-fn glibc_of(tag: &str) -> String {
-    let mut parts = tag.split('_').skip(1);
-    match (parts.next(), parts.next()) {
-        (Some(major), Some(minor)) if tag.starts_with("manylinux_") => format!("{major}.{minor}"),
-        _ => format!("that of this machine ({tag})"),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_tag_and_its_glibc_come_from_the_file_name() {
-        let w = Path::new("/w/generalist-0.1.0-cp39-abi3-manylinux_2_34_x86_64.whl");
-        assert_eq!(platform_tag(w), "manylinux_2_34_x86_64");
-        assert_eq!(glibc_of(&platform_tag(w)), "2.34");
-        let w =
-            Path::new("generalist-0.1.0-cp39-abi3-manylinux_2_17_x86_64.manylinux2014_x86_64.whl");
-        assert_eq!(platform_tag(w), "manylinux_2_17_x86_64");
-        let w = Path::new("generalist-0.1.0-cp39-abi3-linux_x86_64.whl");
-        assert!(glibc_of(&platform_tag(w)).contains("linux_x86_64"));
     }
 }

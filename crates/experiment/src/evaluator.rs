@@ -457,7 +457,11 @@ mod tests {
             assert_eq!(eval.env_steps(), before.0 + steps[0], "the early jobs wait");
             eval.settle_ahead(used);
             let ahead = if used { steps[1] + steps[2] } else { 0 };
-            assert_eq!(eval.env_steps(), before.0 + steps[0] + ahead, "used: {used}");
+            assert_eq!(
+                eval.env_steps(),
+                before.0 + steps[0] + ahead,
+                "used: {used}"
+            );
             assert_eq!(eval.episodes_done(), before.1 + 1 + 2 * u64::from(used));
         }
     }
