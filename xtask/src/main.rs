@@ -124,6 +124,7 @@ fn real_main() -> Result<()> {
             no_cluster,
             cargo_test_args: args,
             libclang: testbed::bindings::find_libclang(),
+            clippy_driver: suite::find_clippy_driver(),
         }),
         Cmd::Deps => deps::ensure(),
         Cmd::Bindings(a) => bindings::main(a),
@@ -221,6 +222,12 @@ pub fn target_dir() -> PathBuf {
 }
 
 fn test(o: &suite::Options) -> Result<()> {
+    if let Some(driver) = &o.clippy_driver {
+        // Inherited by every command the suite runs (cargo, maturin's cargo): one build.
+        for (k, v) in suite::lint_env(driver) {
+            std::env::set_var(k, v);
+        }
+    }
     let mut steps = Steps::new();
     let result = test_steps(&mut steps, o);
     eprintln!("{}", steps.summary());

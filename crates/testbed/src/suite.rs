@@ -31,6 +31,10 @@ pub struct Options {
     /// bindings are checked only where it is (skipped, saying why, where not; default: not
     /// looked for).
     pub libclang: Result<PathBuf, String>,
+    /// Clippy's driver ([`find_clippy_driver`]): when found, clippy lints the workspace's
+    /// crates while the test build compiles them ([`lint_env`]), so the workspace is compiled
+    /// once, not once for clippy and again for the tests; when not, a separate `cargo clippy`.
+    pub clippy_driver: Option<PathBuf>,
 }
 
 impl Default for Options {
@@ -41,6 +45,7 @@ impl Default for Options {
             no_cluster: false,
             cargo_test_args: Vec::new(),
             libclang: Err("not looked for".to_string()),
+            clippy_driver: None,
         }
     }
 }
@@ -85,6 +90,37 @@ pub struct Step {
     pub name: &'static str,
     /// What it runs, one after the other.
     pub actions: Vec<Action>,
+}
+
+/// The environment under which every cargo command of the suite compiles the workspace's own
+/// crates through clippy's driver with `-D warnings` (what `cargo clippy -- -D warnings` sets
+/// for its check build): lint errors fail the build that compiles them, and every later
+/// command (the tests, the example, the Python wheel's cargo, the cluster tests) finds the
+/// crates built under the same settings. Dependencies are compiled by rustc, once.
+pub fn lint_env(driver: &std::path::Path) -> [(&'static str, std::ffi::OsString); 2] {
+    [
+        ("RUSTC_WORKSPACE_WRAPPER", driver.as_os_str().to_owned()),
+        (
+            "CLIPPY_ARGS",
+            "-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__".into(),
+        ),
+    ]
+}
+
+/// Clippy's driver of the toolchain cargo runs: `rustup which clippy-driver`, else a
+/// `clippy-driver` on `PATH`; `None` when neither is there (no clippy component).
+pub fn find_clippy_driver() -> Option<PathBuf> {
+    let rustup = std::process::Command::new("rustup")
+        .args(["which", "clippy-driver"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    rustup.filter(|p| p.is_file()).or_else(|| {
+        std::env::split_paths(&std::env::var_os("PATH")?)
+            .map(|d| d.join("clippy-driver"))
+            .find(|p| p.is_file())
+    })
 }
 
 fn strings(a: &[&str]) -> Vec<String> {
@@ -138,17 +174,21 @@ pub fn plan(o: &Options) -> Vec<Step> {
         ),
         step(
             "cargo clippy -D warnings",
-            vec![cargo(
-                &[
-                    "clippy",
-                    "--workspace",
-                    "--all-targets",
-                    "--",
-                    "-D",
-                    "warnings",
-                ],
-                &[],
-            )],
+            vec![match o.clippy_driver {
+                // Under `lint_env`: every target clippy would check, compiled for the tests.
+                Some(_) => cargo(&["test", "--workspace", "--all-targets", "--no-run"], &[]),
+                None => cargo(
+                    &[
+                        "clippy",
+                        "--workspace",
+                        "--all-targets",
+                        "--",
+                        "-D",
+                        "warnings",
+                    ],
+                    &[],
+                ),
+            }],
         ),
         step(
             "cargo test",

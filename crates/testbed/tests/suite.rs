@@ -57,6 +57,18 @@ fn the_default_suite_runs_everything_but_the_slow_lane_in_order() {
         "clippy --workspace --all-targets -- -D warnings"
     );
     assert!(env.is_empty());
+    // With clippy's driver the lint step is the test build itself (under `lint_env`).
+    let linted = plan(&Options {
+        clippy_driver: Some("/toolchain/bin/clippy-driver".into()),
+        ..o.clone()
+    });
+    assert_eq!(names(&linted), names(&steps));
+    let (args, _) = cargo_args(&linted, "cargo clippy -D warnings");
+    assert_eq!(args.join(" "), "test --workspace --all-targets --no-run");
+    let env = testbed::suite::lint_env(Path::new("/toolchain/bin/clippy-driver"));
+    assert_eq!(env[0].0, "RUSTC_WORKSPACE_WRAPPER");
+    assert_eq!(env[0].1, "/toolchain/bin/clippy-driver");
+    assert!(env[1].1.to_string_lossy().contains("warnings"));
     // The extra arguments go to the main `cargo test`, which needs the pybox2d backend.
     let (args, env) = cargo_args(&steps, "cargo test");
     assert_eq!(args.join(" "), "test --workspace -q");
