@@ -284,9 +284,11 @@ fn assert_same_run(a: &Path, b: &Path, rel: &str) {
     );
 }
 
-/// The Walker2d plan of the requeue and cancel tests: one run of 100 generations on 4 bodies,
+/// The Walker2d plan of the requeue and cancel tests: one run of 45 generations on 4 bodies,
 /// all of them run (the default patience, 6, ends this run by stagnation at generation 26:
-/// before the signal is sent).
+/// before the signal is sent). The signals go at generations 20 and 30: a generation takes
+/// ~0.8 s here, so the run is still going when they arrive, and the rest of it (the test's
+/// wall time) stays short.
 const WALKER2D: [&str; 10] = [
     "walker2d",
     "--runs",
@@ -294,10 +296,10 @@ const WALKER2D: [&str; 10] = [
     "--sizes",
     "4",
     "--generations",
-    "100",
+    "45",
     "--",
     "--patience",
-    "100",
+    "45",
 ];
 
 /// `generalist study plan ARGS` into each of `dirs` (under a new temporary directory).
