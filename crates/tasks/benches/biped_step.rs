@@ -148,7 +148,7 @@ fn bench_backend(c: &mut Criterion, backend: Backend) {
             &Default::default(),
         )
         .unwrap();
-        common::lockstep(&mut g, &model, mlp, MAX_STEPS);
+        common::lockstep(&mut g, &model, mlp, &params, MAX_STEPS);
     }
     g.finish();
     if backend == Backend::default() {

@@ -61,7 +61,7 @@ fn bench(c: &mut Criterion) {
         &Default::default(),
     )
     .unwrap();
-    common::lockstep(&mut g, &task_model, mlp, 1001);
+    common::lockstep(&mut g, &task_model, mlp, &params, 1001);
     g.finish();
     common::forward(c, "cartpole", mlp, task_model.lockstep_width());
 

@@ -118,7 +118,7 @@ fn bench_task(c: &mut Criterion, task: Task) {
             black_box(unsafe { *(*d).qpos })
         })
     });
-    common::lockstep(&mut g, &model, mlp, max_steps);
+    common::lockstep(&mut g, &model, mlp, &params, max_steps);
     g.finish();
     common::forward(c, name, mlp, 16);
     drop(data);

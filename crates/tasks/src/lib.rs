@@ -1,6 +1,7 @@
 //! `tasks`: everything that turns a parameter vector and a morphology into a reward — the
 //! environments of every task of the `registry` (one module each), the controller network,
-//! and the allocation-free episode loop.
+//! and the allocation-free episode loops: one episode at a time ([`run_episode`]) and many in
+//! lockstep with their networks batched ([`Lockstep`]), with the same results.
 //!
 //! Every task is split in two: a *model* compiled once per morphology and shared read-only
 //! between threads ([`TaskModel`]), and an *environment* holding one simulator state, made

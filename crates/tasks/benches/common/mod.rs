@@ -47,17 +47,17 @@ impl<'a> LaneJobs<'a, TaskEnv> for Endless<'a> {
 }
 
 /// `step/<task>/lockstep`: the time of one env step (network included) when the task's
-/// episodes run through [`Lockstep`] at its width, each lane its own random controller.
+/// episodes run through [`Lockstep`] at its width, every lane the controller `params` of the
+/// `env` and `raw` benches from gym's start, so that all three step the same trajectory.
 pub fn lockstep(
     g: &mut BenchmarkGroup<'_, WallTime>,
     model: &TaskModel,
     mlp: Mlp,
+    params: &[f64],
     max_steps: usize,
 ) {
     let width = model.lockstep_width();
-    let params: Vec<Vec<f64>> = (0..width.max(4))
-        .map(|k| mlp.random_params(k as u64 + 1, 0.5))
-        .collect();
+    let params = vec![params.to_vec()];
     let mut lockstep: Lockstep<TaskEnv> = Lockstep::new(mlp, width, max_steps);
     let mut envs = Vec::new();
     g.bench_function("lockstep", |b| {
