@@ -96,6 +96,10 @@ enum Cmd {
         /// on a release wheel in the venv under target/ (`crates/python/benches/bench_python.py`).
         #[arg(long)]
         python_package: bool,
+        /// Instead: `make_vec` against EnvPool's vector envs, MuJoCo's raw step timed first, in
+        /// a venv of its own under target/ (`crates/python/benches/bench_envpool.py`).
+        #[arg(long)]
+        envpool: bool,
     },
 }
 
@@ -129,10 +133,11 @@ fn real_main() -> Result<()> {
         Cmd::Wheel(a) => wheel::main(a),
         Cmd::Bench { study: true, .. } => study_throughput(),
         Cmd::Bench {
-            python_package: true,
+            python_package,
+            envpool,
             quick,
             ..
-        } => python_bench::main(quick),
+        } if python_package || envpool => python_bench::main(quick, envpool),
         Cmd::Bench { quick, python, .. } => bench(quick, python),
     }
 }

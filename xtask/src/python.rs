@@ -30,12 +30,13 @@ pub(crate) const TEST_DEPS: &[&str] = &[
     "basedpyright>=1.20",
 ];
 
-/// The virtual environment, `target/python-venv`, with [`TEST_DEPS`] installed.
+/// The virtual environment `target/<name>` (the suite's: `python-venv`), made when missing,
+/// with `deps` (the suite's: [`TEST_DEPS`]) installed.
 ///
 /// # Errors
 /// No `python3` on `PATH`, or an install that fails.
-pub fn venv() -> Result<PathBuf> {
-    let dir = root().join("target").join("python-venv");
+pub fn venv(name: &str, deps: &[&str]) -> Result<PathBuf> {
+    let dir = root().join("target").join(name);
     let python = dir.join("bin").join("python");
     if !python.is_file() {
         eprintln!("== python3 -m venv {}", dir.display());
@@ -43,8 +44,8 @@ pub fn venv() -> Result<PathBuf> {
             "the Python suite needs python3 with the venv module (Debian: python3-venv)",
         )?;
     }
-    eprintln!("== pip install the Python suite's packages");
-    pip(&dir, TEST_DEPS)?;
+    eprintln!("== pip install {}", deps.join(" "));
+    pip(&dir, deps)?;
     Ok(dir)
 }
 
@@ -135,7 +136,7 @@ pub(crate) fn path_with(dir: &Path) -> std::ffi::OsString {
 /// # Errors
 /// A failed set-up or a failing test.
 pub fn test_suite() -> Result<()> {
-    let venv = venv()?;
+    let venv = venv("python-venv", TEST_DEPS)?;
     install_wheel(&venv, "dev")?;
     // The binary `cargo test --workspace` builds, with the workspace's features (`cargo build
     // -p generalist-cli` would resolve others and build the CLI's crates a second time).

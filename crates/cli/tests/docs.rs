@@ -138,6 +138,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
             "--study",
             "--python",
             "--python-package",
+            "--envpool",
             "--quick",
             "--no-python",
             "--slow",
@@ -173,17 +174,19 @@ fn flags_in(text: &str) -> Vec<String> {
 #[test]
 fn every_flag_the_documentation_names_exists() {
     let mut ours = long_flags();
-    // The Python bench's own flags, read from its argparse calls.
-    let bench =
-        std::fs::read_to_string(root().join("crates/python/benches/bench_python.py")).unwrap();
-    ours.extend(
-        bench
-            .split("add_argument(\"")
-            .skip(1)
-            .filter_map(|rest| rest.split('"').next())
-            .filter(|f| f.starts_with("--"))
-            .map(str::to_string),
-    );
+    // The Python benches' own flags, read from their argparse calls.
+    for script in ["bench_python.py", "bench_envpool.py"] {
+        let bench =
+            std::fs::read_to_string(root().join("crates/python/benches").join(script)).unwrap();
+        ours.extend(
+            bench
+                .split("add_argument(\"")
+                .skip(1)
+                .filter_map(|rest| rest.split('"').next())
+                .filter(|f| f.starts_with("--"))
+                .map(str::to_string),
+        );
+    }
     let mut docs: Vec<PathBuf> = vec![root().join("README.md"), root().join("BENCHMARKS.md")];
     for e in std::fs::read_dir(root().join("docs")).unwrap().flatten() {
         if e.path().extension().is_some_and(|x| x == "md") {

@@ -2,7 +2,8 @@
 //! numpy arrays in and out; the Python classes in `generalist/envs.py` and
 //! `generalist/vector.py` make them Gymnasium envs.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 use std::time::Instant;
 
 use ::tasks::{Env as _, Reset, StartDraw, Step, TaskEnv, TaskModel, TaskOptions};
@@ -15,6 +16,7 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use registry::{GymAction, Task};
 
+use crate::crew::Crew;
 use crate::errors::{body as body_err, morph as morph_err, task as task_err, value};
 use crate::numpy_rng::{NumpyPcg64, Pcg64Parts};
 use crate::options::options_of;
@@ -687,11 +689,11 @@ impl Slot {
 /// its start draws, its actions since, its generator now, its observation now.
 type SlotState = (bool, bool, Vec<f64>, Vec<f64>, Option<Pcg64Parts>, Vec<f64>);
 
-/// One env's part of a vector step: its index, slot, observation row, final-observation row
-/// and action row.
-type EnvRow<'a> = (
+/// One claim of a vector step: its index, and its envs' slots, observation rows,
+/// final-observation rows and action rows.
+type EnvRun<'a> = (
     usize,
-    (((&'a mut Slot, &'a mut [f64]), &'a mut [f64]), &'a [f64]),
+    (((&'a mut [Slot], &'a mut [f64]), &'a mut [f64]), &'a [f64]),
 );
 
 /// Many environments of one task, one per body, stepped together in native threads with the
@@ -718,18 +720,35 @@ pub(crate) struct VecEnv {
     opts: TaskOptions,
     size: Option<(u32, u32)>,
     views: Vec<View>,
+    /// The worker threads that build the models and replay a snapshot (None: one thread).
     pool: Option<rayon::ThreadPool>,
+    /// The threads that step the envs beside the calling one (None: one thread).
+    crew: Option<Crew>,
     /// The envs' own stepping time in the last step, in ns, summed over the envs (`u64::MAX`
-    /// before the first): below [`PARALLEL_MIN_WORK_NS`] the next step runs in the calling
-    /// thread, since handing it to the pool would cost more than it saves.
+    /// before the first): the next step runs in the calling thread alone unless it is worth
+    /// sharing ([`worth_sharing`]).
     work_ns: u64,
 }
 
-/// Step work (summed over the envs) below which a vector step is not worth handing to the
-/// worker threads: waking them and waiting for them costs some 5–30 µs on two cores, more
-/// than half of such a step. CartPole's 16 envs take about 2 µs, a MuJoCo env alone 60 µs
-/// or more. Which thread steps an env never changes its numbers.
+/// Step work (summed over the envs) below which a vector step runs in the calling thread.
 const PARALLEL_MIN_WORK_NS: u64 = 50_000;
+/// A mean env's step below which a vector step runs in the calling thread, however many envs.
+const PARALLEL_MIN_ENV_NS: u64 = 1_000;
+
+/// Whether a vector step of `n` envs whose last step's work was `work_ns` is worth sharing
+/// with the helper threads. Measured on 2026-12-24 (2 cores, otherwise idle; µs a vector step,
+/// one thread against two with these rules switched off): sharing costs about 1 µs a step
+/// (CartPole, 16 envs: 6.4 → 7.2) and pays from a few MuJoCo envs on (HalfCheetah, ~27 µs an
+/// env: 2 envs 57 → 42, 8 envs 224 → 119; Hopper, 2 envs 110 → 64), so above
+/// [`PARALLEL_MIN_WORK_NS`] of work; but CartPole, whose env step takes some 30 ns, never
+/// gained, at any size (64 envs 8.3 → 8.2, 256: 15 → 22, 1,024: 45 → 52, 4,096: 170 → 195):
+/// there the step's cost is moving memory, not arithmetic. Hence also
+/// [`PARALLEL_MIN_ENV_NS`], which no MuJoCo or Box2D env (20 µs and more) is near. Which
+/// thread steps an env never changes its numbers.
+fn worth_sharing(n: usize, work_ns: u64) -> bool {
+    work_ns == u64::MAX
+        || (work_ns >= PARALLEL_MIN_WORK_NS && work_ns / (n.max(1) as u64) >= PARALLEL_MIN_ENV_NS)
+}
 
 impl VecEnv {
     fn check_index(&self, i: usize) -> PyResult<()> {
@@ -775,9 +794,9 @@ impl VecEnv {
     }
 
     /// Start or step the envs of `mask` (by each one's `pending` flag) with its row of
-    /// `self.act`, in the pool when the last step's work was worth it, without the GIL; under
-    /// `SameStep` (when `step`), an env whose episode ends keeps its last observation in
-    /// `finals` and starts the next at once if it draws its starts itself.
+    /// `self.act`, with the helper threads when the last step was worth sharing, without the
+    /// GIL; under `SameStep` (when `step`), an env whose episode ends keeps its last
+    /// observation in `finals` and starts the next at once if it draws its starts itself.
     fn run(&mut self, py: Python<'_>, mask: &[bool], step: bool) -> PyResult<()> {
         let (d, a) = (self.obs_dim, self.act_dim);
         let VecEnv {
@@ -789,20 +808,24 @@ impl VecEnv {
             from,
             autoreset,
             max_steps,
-            pool,
+            crew,
             work_ns,
             ..
         } = self;
         let (groups, from, max_steps) = (&groups[..], *from, *max_steps);
         let same_step = step && *autoreset == Autoreset::SameStep;
-        let pool = pool.as_ref().filter(|_| *work_ns >= PARALLEL_MIN_WORK_NS);
+        let n = slots.len();
+        let crew = crew.as_ref().filter(|_| worth_sharing(n, *work_ns));
+        let per_claim = match crew {
+            None => n,
+            Some(c) => claim_size(n, *work_ns, c.threads()),
+        };
         let work = AtomicU64::new(0);
         let result: Result<(), String> = py.detach(|| {
-            let one = |(k, (((slot, o), f), a)): EnvRow<'_>| {
+            let one = |k: usize, slot: &mut Slot, o: &mut [f64], f: &mut [f64], a: &[f64]| {
                 if !mask[k] {
                     return Ok(());
                 }
-                let t0 = Instant::now();
                 if slot.pending {
                     slot.start(from, groups, o).map(|()| {
                         slot.step = Step::default();
@@ -821,31 +844,31 @@ impl VecEnv {
                         }
                     })
                 }
-                .map_err(|e| format!("env {k}: {e}"))?;
+                .map_err(|e| format!("env {k}: {e}"))
+            };
+            // The envs of one claim, one after another, timed together.
+            let claim = |(c, (((s, o), f), acts)): EnvRun<'_>| {
+                let t0 = Instant::now();
+                let done = s
+                    .iter_mut()
+                    .zip(o.chunks_mut(d))
+                    .zip(f.chunks_mut(d))
+                    .zip(acts.chunks(a))
+                    .enumerate()
+                    .try_for_each(|(j, (((slot, o), f), a))| one(c * per_claim + j, slot, o, f, a));
                 let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
                 work.fetch_add(ns, Ordering::Relaxed);
-                Ok(())
+                done
             };
-            match pool {
-                // One env a task: the threads take the next env as they finish, so an env
-                // that starts an episode (a Biped's new terrain and world) delays no other.
-                Some(p) => p.install(|| {
-                    slots
-                        .par_iter_mut()
-                        .zip(obs.par_chunks_mut(d))
-                        .zip(finals.par_chunks_mut(d))
-                        .zip(act.par_chunks(a))
-                        .enumerate()
-                        .with_max_len(1)
-                        .try_for_each(one)
-                }),
-                None => slots
-                    .iter_mut()
-                    .zip(obs.chunks_mut(d))
-                    .zip(finals.chunks_mut(d))
-                    .zip(act.chunks(a))
-                    .enumerate()
-                    .try_for_each(one),
+            let mut claims = slots
+                .chunks_mut(per_claim)
+                .zip(obs.chunks_mut(per_claim * d))
+                .zip(finals.chunks_mut(per_claim * d))
+                .zip(act.chunks(per_claim * a))
+                .enumerate();
+            match crew {
+                Some(c) => shared(c, claims, claim),
+                None => claims.try_for_each(claim),
             }
         });
         result.map_err(value)?;
@@ -879,6 +902,61 @@ impl VecEnv {
             "envs {held:?} cannot step: {why}; reset them first (reset(), or reset(options=\
              {{\"reset_mask\": mask}}) for some)"
         )))
+    }
+}
+
+/// The work of one claim of a parallel vector step (envs a thread takes at a time), by the
+/// last step's: taking an env costs a thread some 0.2–0.5 µs (shared counters moving between
+/// the cores), as much as a CartPole env's step, so cheap envs are taken many at a time.
+const CLAIM_NS: u64 = 10_000;
+
+/// Envs a claim of a step of `n` envs whose last step took `work_ns` (summed), on `threads`
+/// threads: about [`CLAIM_NS`] of work, at least one env, and at most what leaves every
+/// thread two claims (one env a claim before any step has been timed).
+fn claim_size(n: usize, work_ns: u64, threads: usize) -> usize {
+    if work_ns == u64::MAX || n == 0 {
+        return 1;
+    }
+    let per_env = (work_ns / n as u64).max(1);
+    let want = usize::try_from(CLAIM_NS.div_ceil(per_env)).unwrap_or(n);
+    want.clamp(1, n.div_ceil(2 * threads.max(1)).max(1))
+}
+
+/// `f` on every item of `items`, by the calling thread and `crew`'s helpers together, each
+/// taking the next item as it finishes one, so that an item that takes long (a Biped's new
+/// episode) delays no other. After an error no further item is started; the error of the
+/// lowest index is returned. Which thread runs an item never changes what it computes.
+fn shared<T: Send>(
+    crew: &Crew,
+    items: impl Iterator<Item = (usize, T)>,
+    f: impl Fn((usize, T)) -> Result<(), String> + Sync,
+) -> Result<(), String> {
+    let items: Vec<Mutex<Option<(usize, T)>>> = items.map(|x| Mutex::new(Some(x))).collect();
+    let (next, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
+    let failed: Mutex<Option<(usize, String)>> = Mutex::new(None);
+    let take = || loop {
+        let i = next.fetch_add(1, Ordering::SeqCst);
+        let item = match items.get(i) {
+            Some(m) if !stop.load(Ordering::SeqCst) => {
+                m.lock().unwrap_or_else(PoisonError::into_inner).take()
+            }
+            _ => None,
+        };
+        let Some(item) = item else {
+            break;
+        };
+        if let Err(e) = f(item) {
+            stop.store(true, Ordering::SeqCst);
+            let mut first = failed.lock().unwrap_or_else(PoisonError::into_inner);
+            if first.as_ref().is_none_or(|(k, _)| i < *k) {
+                *first = Some((i, e));
+            }
+        }
+    };
+    crew.run(&take)?;
+    match failed.into_inner().unwrap_or_else(PoisonError::into_inner) {
+        Some((_, e)) => Err(e),
+        None => Ok(()),
     }
 }
 
@@ -927,6 +1005,15 @@ impl VecEnv {
             n => Some(experiment::pool(n).map_err(crate::errors::experiment)?),
         };
         let models = compile(t, space, &bodies, &opts, pool.as_ref())?;
+        let crew = match pool.as_ref().map(rayon::ThreadPool::current_num_threads) {
+            Some(k) if k > 1 => Some(Crew::new(k - 1).map_err(|e| {
+                value(format!(
+                    "cannot start the vector env's {} worker threads: {e}",
+                    k - 1
+                ))
+            })?),
+            _ => None,
+        };
         let slots = models
             .iter()
             .map(|m| Ok(Slot::new(m.make_env().map_err(task_err)?)))
@@ -950,6 +1037,7 @@ impl VecEnv {
             space: space.to_string(),
             opts,
             size: render_size,
+            crew,
             pool,
             work_ns: u64::MAX,
         })

@@ -10,6 +10,7 @@
 //! `KeyboardInterrupt` on Ctrl-C (`signals`); no panic crosses into Python (PyO3 turns one
 //! into `PanicException`, and the bindings validate before they index).
 
+mod crew;
 mod envs;
 mod errors;
 mod eval;

@@ -41,6 +41,18 @@ pub fn xnes_estimate(criterion: &Path, d: usize) -> Option<f64> {
         .find_map(|lambda| estimate(&lambda.join(d.to_string())))
 }
 
+/// The raw simulator loop's step in µs (criterion's `step_<task>/raw`, the MuJoCo tasks'),
+/// by task, for those of `tasks` that have one under `criterion`.
+pub fn raw_us(criterion: &Path, tasks: &[&str]) -> BTreeMap<String, f64> {
+    tasks
+        .iter()
+        .filter_map(|&t| {
+            let ns = estimate(&criterion.join(format!("step_{t}")).join("raw"))?;
+            Some((t.to_string(), ns / 1e3))
+        })
+        .collect()
+}
+
 /// `ns` nanoseconds with a unit that keeps three or four digits (`12.3 ns`, `4.56 µs`,
 /// `7.890 ms`).
 pub fn fmt_ns(ns: f64) -> String {
