@@ -596,6 +596,9 @@ struct Slot {
     /// whether it reached the step limit.
     step: Step,
     truncated: bool,
+    /// How long the env's last step and its last start took, in ns (0 before one was timed):
+    /// a shared vector step takes the dearest envs first ([`VecEnv::run`]).
+    cost_ns: [u64; 2],
 }
 
 impl Slot {
@@ -612,6 +615,7 @@ impl Slot {
             pending: true,
             step: Step::default(),
             truncated: false,
+            cost_ns: [0; 2],
         }
     }
 
@@ -849,6 +853,7 @@ impl VecEnv {
             // The envs of one claim, one after another, timed together.
             let claim = |(c, (((s, o), f), acts)): EnvRun<'_>| {
                 let t0 = Instant::now();
+                let starts = usize::from(s.first().is_some_and(|x| x.pending));
                 let done = s
                     .iter_mut()
                     .zip(o.chunks_mut(d))
@@ -858,6 +863,9 @@ impl VecEnv {
                     .try_for_each(|(j, (((slot, o), f), a))| one(c * per_claim + j, slot, o, f, a));
                 let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
                 work.fetch_add(ns, Ordering::Relaxed);
+                if let [one] = s {
+                    one.cost_ns[starts] = ns;
+                }
                 done
             };
             let mut claims = slots
@@ -867,6 +875,21 @@ impl VecEnv {
                 .zip(act.chunks(per_claim * a))
                 .enumerate();
             match crew {
+                Some(c) if per_claim == 1 => {
+                    // The dearest first, by what each env's last step or start (whichever
+                    // it does now) took, so that the cheap ones fill the end (a MuJoCo env's
+                    // start costs less than its step, a Biped's more): the threads then end
+                    // together. The order changes no env's numbers.
+                    let mut v: Vec<EnvRun<'_>> = claims.collect();
+                    v.sort_by_key(|(k, (((s, _), _), _))| {
+                        let cost = match s {
+                            [one] if mask[*k] => one.cost_ns[usize::from(one.pending)],
+                            _ => 0,
+                        };
+                        std::cmp::Reverse(cost)
+                    });
+                    shared(c, v.into_iter(), claim)
+                }
                 Some(c) => shared(c, claims, claim),
                 None => claims.try_for_each(claim),
             }
@@ -925,7 +948,8 @@ fn claim_size(n: usize, work_ns: u64, threads: usize) -> usize {
 /// `f` on every item of `items`, by the calling thread and `crew`'s helpers together, each
 /// taking the next item as it finishes one, so that an item that takes long (a Biped's new
 /// episode) delays no other. After an error no further item is started; the error of the
-/// lowest index is returned. Which thread runs an item never changes what it computes.
+/// lowest index (the item's own) is returned. Which thread runs an item never changes what
+/// it computes.
 fn shared<T: Send>(
     crew: &Crew,
     items: impl Iterator<Item = (usize, T)>,
@@ -945,11 +969,12 @@ fn shared<T: Send>(
         let Some(item) = item else {
             break;
         };
+        let index = item.0;
         if let Err(e) = f(item) {
             stop.store(true, Ordering::SeqCst);
             let mut first = failed.lock().unwrap_or_else(PoisonError::into_inner);
-            if first.as_ref().is_none_or(|(k, _)| i < *k) {
-                *first = Some((i, e));
+            if first.as_ref().is_none_or(|(k, _)| index < *k) {
+                *first = Some((index, e));
             }
         }
     };
