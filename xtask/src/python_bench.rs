@@ -9,7 +9,7 @@ use anyhow::Result;
 
 use crate::{python, root, run};
 
-/// The EnvPool bench's venv: EnvPool 1.2.5 (its newest release with wheels for this Python,
+/// The EnvPool bench's venv: EnvPool 1.2.5 (the newest release pip offers this Python here,
 /// built against numpy 1) and Gymnasium; the wheel's builder as the suite's venv has it.
 const ENVPOOL_DEPS: &[&str] = &["envpool==1.2.5", "numpy<2", "gymnasium>=1,<2"];
 
