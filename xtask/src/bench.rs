@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 
 use crate::{binary, binary_without_render, cargo, deps, root, run};
 
@@ -46,7 +46,7 @@ pub fn steps(quick: bool, python: bool) -> Result<()> {
 pub fn study_throughput() -> Result<()> {
     let bin = binary()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let base = fresh(&root().join("target").join("bench-study"))?;
+    let base = testbed::runs::emptied(&root().join("target").join("bench-study"))?;
     let plan = |dir: &Path| {
         run(Command::new(&bin)
             .args(["study", "plan", "walker2d", "--runs", "8", "--sizes", "16"])
@@ -106,7 +106,7 @@ pub fn study_throughput() -> Result<()> {
 pub fn whole_runs() -> Result<()> {
     let bin = binary_without_render()?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let base = fresh(&root().join("target").join("bench-runs"))?;
+    let base = testbed::runs::emptied(&root().join("target").join("bench-runs"))?;
     let mut rows = Vec::new();
     for (task, size, generations) in testbed::runs::WHOLE_RUNS {
         let bench = if task == "biped" {
@@ -142,42 +142,16 @@ pub fn whole_runs() -> Result<()> {
     Ok(())
 }
 
-/// `dir`, emptied.
-fn fresh(dir: &Path) -> Result<PathBuf> {
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).with_context(|| format!("cannot empty {}", dir.display()))?;
-    }
-    Ok(dir.to_path_buf())
-}
-
-/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`), by task.
+/// Per-step µs of the Python reference stack (`xtask/python/reference_bench.py`), by task:
+/// each task's layout, Gymnasium id and simulator, from the registry.
 fn python_reference() -> Result<std::collections::BTreeMap<String, f64>> {
-    eprintln!("== python3 xtask/python/reference_bench.py");
-    // The tasks to time, from the registry: name -> [layout, gym id, simulator].
     let tasks: serde_json::Map<String, serde_json::Value> = registry::Task::all()
         .map(|t| {
             let info = t.info();
             let gym_id = info.gym_id.split_whitespace().next().unwrap_or(info.gym_id);
-            (
-                info.name.to_string(),
-                serde_json::json!([info.network, gym_id, info.simulator]),
-            )
+            let value = serde_json::json!([info.network, gym_id, info.simulator]);
+            (info.name.to_string(), value)
         })
         .collect();
-    let out = Command::new("python3")
-        .args(["-W", "ignore", "xtask/python/reference_bench.py", "--tasks"])
-        .arg(serde_json::Value::Object(tasks).to_string())
-        .current_dir(root())
-        .output()
-        .context("cannot run python3")?;
-    if !out.status.success() {
-        bail!(
-            "the Python reference bench failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let line = stdout.lines().last().unwrap_or("{}");
-    serde_json::from_str(line)
-        .context("the Python reference bench printed no JSON object of numbers")
+    Ok(testbed::bench::python_reference(&root(), &tasks.into())?)
 }

@@ -30,22 +30,34 @@ pub(crate) const TEST_DEPS: &[&str] = &[
     "basedpyright>=1.20",
 ];
 
-/// The virtual environment, `target/python-venv`, with [`TEST_DEPS`] installed.
+/// The virtual environment `target/<name>` (the suite's: `python-venv`), made when missing,
+/// with `deps` (the suite's: [`TEST_DEPS`]) installed.
 ///
 /// # Errors
 /// No `python3` on `PATH`, or an install that fails.
-pub fn venv() -> Result<PathBuf> {
-    let dir = root().join("target").join("python-venv");
-    let python = dir.join("bin").join("python");
-    if !python.is_file() {
-        eprintln!("== python3 -m venv {}", dir.display());
-        run(Command::new("python3").arg("-m").arg("venv").arg(&dir)).context(
-            "the Python suite needs python3 with the venv module (Debian: python3-venv)",
-        )?;
-    }
-    eprintln!("== pip install the Python suite's packages");
-    pip(&dir, TEST_DEPS)?;
+pub fn venv(name: &str, deps: &[&str]) -> Result<PathBuf> {
+    let dir = root().join("target").join(name);
+    make_venv(&dir, false)?;
+    eprintln!("== pip install {}", deps.join(" "));
+    pip(&dir, deps)?;
     Ok(dir)
+}
+
+/// A venv at `dir`: made when missing, or, with `fresh`, always anew (no system site
+/// packages either way).
+///
+/// # Errors
+/// No `python3` with the venv module, or a directory that cannot be removed.
+pub fn make_venv(dir: &Path, fresh: bool) -> Result<()> {
+    if fresh && dir.exists() {
+        std::fs::remove_dir_all(dir).with_context(|| format!("cannot remove {}", dir.display()))?;
+    }
+    if !dir.join("bin").join("python").is_file() {
+        eprintln!("== python3 -m venv {}", dir.display());
+        run(Command::new("python3").arg("-m").arg("venv").arg(dir))
+            .context("needs python3 with the venv module (Debian: apt-get install python3-venv)")?;
+    }
+    Ok(())
 }
 
 /// `pip install` into `venv` (quietly).
@@ -143,7 +155,7 @@ pub(crate) fn path_with(dir: &Path) -> std::ffi::OsString {
 /// # Errors
 /// A failed set-up or a failing test.
 pub fn test_suite() -> Result<()> {
-    let venv = venv()?;
+    let venv = venv("python-venv", TEST_DEPS)?;
     install_wheel(&venv, "dev")?;
     // The binary `cargo test --workspace` builds, with the workspace's features (`cargo build
     // -p generalist-cli` would resolve others and build the CLI's crates a second time).

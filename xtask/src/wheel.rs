@@ -89,7 +89,7 @@ pub fn check_lane() -> Result<()> {
 /// The wheel's tools venv, created when missing, with [`TOOLS`] installed.
 fn tools() -> Result<PathBuf> {
     let dir = root().join("target").join("wheel-tools");
-    fresh_or_kept_venv(&dir, false)?;
+    python::make_venv(&dir, false)?;
     eprintln!("== pip install {}", TOOLS.join(" "));
     python::pip(&dir, TOOLS)?;
     Ok(dir)
@@ -169,7 +169,7 @@ pub fn check(built: &Built, times: &mut Vec<(&'static str, f64)>) -> Result<()> 
     };
     let t = Instant::now();
     let venv = root().join("target").join("wheel-check");
-    fresh_or_kept_venv(&venv, true)?;
+    python::make_venv(&venv, true)?;
     eprintln!(
         "== pip install the unrepaired wheel and the suite's packages into {}",
         venv.display()
@@ -245,21 +245,6 @@ fn pytest(venv: &Path, bin: &Path) -> Command {
         .env_remove("PYTHONPATH")
         .env_remove("PYTHONHOME");
     cmd
-}
-
-/// A venv at `dir`: created when missing, or, with `fresh`, always anew (no system site
-/// packages either way).
-fn fresh_or_kept_venv(dir: &Path, fresh: bool) -> Result<()> {
-    if fresh && dir.exists() {
-        std::fs::remove_dir_all(dir).with_context(|| format!("cannot remove {}", dir.display()))?;
-    }
-    if !dir.join("bin").join("python").is_file() {
-        eprintln!("== python3 -m venv {}", dir.display());
-        run(Command::new("python3").arg("-m").arg("venv").arg(dir)).context(
-            "the wheel needs python3 with the venv module (Debian: apt-get install python3-venv)",
-        )?;
-    }
-    Ok(())
 }
 
 /// The `generalist-*.whl` files in `dir`.

@@ -42,6 +42,18 @@ pub fn xnes_estimate(criterion: &Path, d: usize) -> Option<f64> {
         .find_map(|lambda| estimate(&lambda.join(d.to_string())))
 }
 
+/// The raw simulator loop's step in µs (criterion's `step_<task>/raw`, the MuJoCo tasks'),
+/// by task, for those of `tasks` that have one under `criterion`.
+pub fn raw_us(criterion: &Path, tasks: &[&str]) -> BTreeMap<String, f64> {
+    tasks
+        .iter()
+        .filter_map(|&t| {
+            let ns = estimate(&criterion.join(format!("step_{t}")).join("raw"))?;
+            Some((t.to_string(), ns / 1e3))
+        })
+        .collect()
+}
+
 /// `ns` nanoseconds with a unit that keeps three or four digits (`12.3 ns`, `4.56 µs`,
 /// `7.890 ms`).
 pub fn fmt_ns(ns: f64) -> String {
@@ -128,4 +140,35 @@ pub fn xnes_table(criterion: &Path, dims: impl IntoIterator<Item = usize>) -> St
         }
     }
     s
+}
+
+/// The Python reference bench that failed, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("the Python reference bench (xtask/python/reference_bench.py) {0}")]
+pub struct ReferenceError(String);
+
+/// Per-step µs of the Python reference stack, by task: `python3
+/// xtask/python/reference_bench.py --tasks TASKS` run in `root` (TASKS: name → [layout,
+/// Gymnasium id, simulator]), its last output line read as a JSON object of numbers.
+///
+/// # Errors
+/// python3 cannot start, the script fails, or it prints no such object.
+pub fn python_reference(
+    root: &Path,
+    tasks: &serde_json::Value,
+) -> Result<BTreeMap<String, f64>, ReferenceError> {
+    eprintln!("== python3 xtask/python/reference_bench.py");
+    let out = std::process::Command::new("python3")
+        .args(["-W", "ignore", "xtask/python/reference_bench.py", "--tasks"])
+        .arg(tasks.to_string())
+        .current_dir(root)
+        .output()
+        .map_err(|e| ReferenceError(format!("cannot start: {e}")))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(ReferenceError(format!("failed: {err}")));
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(stdout.lines().last().unwrap_or("{}"))
+        .map_err(|e| ReferenceError(format!("printed no JSON object of numbers: {e}")))
 }

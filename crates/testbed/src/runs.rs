@@ -43,6 +43,20 @@ pub fn summary(run: &Path) -> Result<(u64, f64, usize), RunError> {
     }
 }
 
+/// `dir`, emptied (removed if it exists; the runs made there make it again).
+///
+/// # Errors
+/// It exists and cannot be removed.
+pub fn emptied(dir: &Path) -> Result<PathBuf, RunError> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(|e| RunError {
+            path: dir.to_path_buf(),
+            message: format!("cannot be emptied: {e}"),
+        })?;
+    }
+    Ok(dir.to_path_buf())
+}
+
 /// One timed run of [`whole_run_table`].
 #[derive(Clone, Debug)]
 pub struct WholeRun {
