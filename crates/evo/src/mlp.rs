@@ -510,7 +510,8 @@ mod tests {
                 "{x:e}"
             );
         }
-        assert!(!(f64::NAN.tanh() > 0.0));
+        // NaN stays NaN: `> 0.0` is false for it, as for NaN itself.
+        assert!(f64::NAN.tanh().is_nan());
     }
 
     #[test]
