@@ -815,11 +815,7 @@ impl Evolution {
     }
 
     fn budget_spent(&self) -> bool {
-        self.s.generation >= self.config.generations
-            || self
-                .config
-                .max_evaluations
-                .is_some_and(|m| self.s.evaluations >= m)
+        self.budget_spent_after(0)
     }
 
     fn start_cluster(&self, index: usize, members: Vec<usize>) -> Result<Cluster, Error> {

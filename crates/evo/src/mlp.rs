@@ -232,11 +232,6 @@ impl Batch {
         self.live -= 1;
     }
 
-    /// Drop every lane.
-    pub fn clear(&mut self) {
-        self.live = 0;
-    }
-
     /// Write lane `lane`'s observation.
     #[inline]
     pub fn set_obs(&mut self, lane: usize, obs: &[f64]) {

@@ -11,11 +11,11 @@ use criterion::{BenchmarkGroup, Criterion};
 use tasks::mlp::Batch;
 use tasks::{Episode, LaneJob, LaneJobs, Lockstep, Mlp, Reset, TaskEnv, TaskModel};
 
-/// Episodes of `params[k % len]` from gym's start, handed out until `steps` env steps have
-/// ended; environments reused.
+/// Episodes of `params` from gym's start, handed out until `target` env steps have ended;
+/// environments reused.
 struct Endless<'a> {
     model: &'a TaskModel,
-    params: &'a [Vec<f64>],
+    params: &'a [f64],
     envs: Vec<TaskEnv>,
     started: usize,
     steps: u64,
@@ -36,7 +36,7 @@ impl<'a> LaneJobs<'a, TaskEnv> for Endless<'a> {
         Some(LaneJob {
             id,
             env,
-            params: &self.params[id % self.params.len()],
+            params: self.params,
             reset: Reset::Reference,
         })
     }
@@ -57,14 +57,13 @@ pub fn lockstep(
     max_steps: usize,
 ) {
     let width = model.lockstep_width();
-    let params = vec![params.to_vec()];
     let mut lockstep: Lockstep<TaskEnv> = Lockstep::new(mlp, width, max_steps);
     let mut envs = Vec::new();
     g.bench_function("lockstep", |b| {
         b.iter_custom(|iters| {
             let mut feed = Endless {
                 model,
-                params: &params,
+                params,
                 envs: std::mem::take(&mut envs),
                 started: 0,
                 steps: 0,
