@@ -465,32 +465,29 @@ pub(crate) fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, Error> {
     let size = fig.size();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    // Each file is drawn under a temporary name and renamed into place: a full disk leaves
-    // the previous figure (or none), never a truncated one.
-    let partial = png.with_file_name(format!(
-        ".{}.partial.png",
-        png.file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    ));
-    let drawn = (|| {
-        {
-            let root = BitMapBackend::new(&partial, size).into_drawing_area();
-            fig.draw(&root).map_err(|message| Error::Plot {
-                path: png.clone(),
-                message,
-            })?;
-            root.present().map_err(|e| Error::Plot {
-                path: png.clone(),
-                message: e.to_string(),
-            })?;
-        }
-        std::fs::rename(&partial, &png).map_err(|e| Error::io(&png, e))
-    })();
-    if drawn.is_err() {
-        let _ = std::fs::remove_file(&partial);
+    // Both files are written whole under a temporary name and renamed into place: a full disk
+    // leaves the previous figure (or none), never a truncated one.
+    let (width, height) = size;
+    let mut pixels = vec![0u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        fig.draw(&root).map_err(|message| Error::Plot {
+            path: png.clone(),
+            message,
+        })?;
+        root.present().map_err(|e| Error::Plot {
+            path: png.clone(),
+            message: e.to_string(),
+        })?;
     }
-    drawn?;
+    let encoded = encode_png(&pixels, width, height).map_err(|e| Error::Plot {
+        path: png.clone(),
+        message: e.to_string(),
+    })?;
+    runfmt::atomic::write_atomic(&png, &encoded).map_err(|e| Error::Plot {
+        path: png.clone(),
+        message: e.to_string(),
+    })?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
@@ -508,6 +505,24 @@ pub(crate) fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, Error> {
         message: e.to_string(),
     })?;
     Ok(vec![png, svg])
+}
+
+/// An RGB buffer as PNG, encoded as plotters' own file target (through the `image` crate)
+/// did: fast compression, adaptive filtering, so figures stay byte for byte what they were.
+fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, width, height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        encoder.set_filter(png::FilterType::Sub);
+        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(pixels)?;
+        writer.finish()?;
+    }
+    Ok(out)
 }
 
 /// A padded range covering `values` (or 0..1 when there are none).
