@@ -82,16 +82,14 @@ pub fn study_throughput() -> Result<()> {
     let dir = base.join("study");
     plan(&dir)?;
     let t0 = std::time::Instant::now();
-    run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
-        "--all",
-        "--quiet",
-        "--parallel",
-        &cores.to_string(),
-    ]))?;
+    run(Command::new(&bin)
+        .args(["study", "run"])
+        .arg(&dir)
+        .args(["--all", "--quiet"]))?;
     let wall = t0.elapsed().as_secs_f64();
     let runs: Vec<PathBuf> = (0..8).map(|k| run_dir(&dir, k)).collect();
     rows.push((
-        format!("study run --all, {cores} runs at a time"),
+        format!("study run --all on {cores} threads"),
         rate(&runs, Some(wall))?,
     ));
     println!(

@@ -145,7 +145,7 @@ pub struct StudyRunFlags {
     /// Run every run, several at once.
     #[arg(long)]
     pub all: bool,
-    /// With --all: runs at once [default: one per core]
+    /// With --all: runs at once, all on one pool of --threads workers [default: 4 per thread]
     #[arg(long)]
     pub parallel: Option<usize>,
     /// Write a checkpoint at least this often (seconds of wall time).

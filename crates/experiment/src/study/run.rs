@@ -183,7 +183,7 @@ impl std::fmt::Display for Tally {
 #[derive(Clone, Debug)]
 pub struct StudyRunOptions {
     /// Runs at once for a selection of several runs, all sharing one pool of
-    /// [`StudyRunOptions::threads`] workers; `None`: as many as there are workers.
+    /// [`StudyRunOptions::threads`] workers; `None`: [`runs_at_once`] of the workers.
     pub parallel: Option<usize>,
     /// Worker threads (of the shared pool, or of a run that runs alone); `None`: all cores.
     pub threads: Option<usize>,
@@ -516,6 +516,18 @@ fn longest_first(plan: &StudyPlan<ExperimentConfig>, mut indices: Vec<usize>) ->
     indices
 }
 
+/// Runs in flight per worker thread when a study runs several at once and nobody says how
+/// many: with more runs than workers, one run's wait for its generation's last episode is
+/// filled with the others' episodes. Measured on a Walker2d study of 8 runs on 2 cores,
+/// alternated three times: 8 runs at once gave 0.9–6.1 % more env steps per second than 2
+/// (BENCHMARKS.md, "Studies: every core busy").
+pub const RUNS_PER_WORKER: usize = 4;
+
+/// The runs a study runs at once on `threads` workers by default ([`RUNS_PER_WORKER`] each).
+pub fn runs_at_once(threads: usize) -> usize {
+    threads.max(1).saturating_mul(RUNS_PER_WORKER)
+}
+
 /// Run the selected runs of the study in `dir`. A selection of several runs goes `parallel`
 /// runs at a time, the longest first ([`step_bound`]), all handing their episodes to one shared pool of `threads` workers (so
 /// every core stays busy through the short, uneven episodes that leave a single run's pool
@@ -550,7 +562,11 @@ pub fn run_study(
     let threads = opts
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let workers = opts.parallel.unwrap_or(threads).max(1).min(indices.len());
+    let workers = opts
+        .parallel
+        .unwrap_or_else(|| runs_at_once(threads))
+        .max(1)
+        .min(indices.len());
     let indices = longest_first(&plan, indices);
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
@@ -610,6 +626,71 @@ mod tests {
             step_bound(cfg),
             cfg.run.generations as u64 * (lambda + 16) * cfg.n_step as u64
         );
+    }
+
+    #[test]
+    fn several_runs_a_worker_are_in_flight_unless_told_how_many() {
+        use std::sync::atomic::AtomicUsize;
+        use std::time::{Duration, Instant};
+        assert_eq!(runs_at_once(1), RUNS_PER_WORKER);
+        assert_eq!(runs_at_once(0), RUNS_PER_WORKER);
+        for (parallel, expect) in [(None, RUNS_PER_WORKER), (Some(2), 2), (Some(1), 1)] {
+            let tmp = tempfile::tempdir().unwrap();
+            let spec = crate::study::PlanSpec {
+                runs: Some(3),
+                generations: Some(2),
+                sizes: Some(vec![1, 4]),
+                only: Some(vec![crate::study::Comparison::Sizes]),
+                evaluate: Some(vec![]),
+                overrides: crate::config::Overrides {
+                    task: Some(registry::CARTPOLE),
+                    ..Default::default()
+                },
+                first_seed: 1,
+                ..Default::default()
+            };
+            assert_eq!(
+                crate::study::write_plan(tmp.path(), &spec)
+                    .unwrap()
+                    .runs
+                    .len(),
+                6
+            );
+            let (started, live, most) = (
+                AtomicUsize::new(0),
+                AtomicUsize::new(0),
+                AtomicUsize::new(0),
+            );
+            let observe = |e: StudyEvent<'_>| match e {
+                StudyEvent::RunStarted { .. } => {
+                    started.fetch_add(1, Ordering::SeqCst);
+                    let now = live.fetch_add(1, Ordering::SeqCst) + 1;
+                    most.fetch_max(now, Ordering::SeqCst);
+                    // The first runs wait for each other (a second at most), so the count
+                    // does not depend on how quickly a run of two generations ends.
+                    let t = Instant::now();
+                    while started.load(Ordering::SeqCst) < expect
+                        && t.elapsed() < Duration::from_secs(1)
+                    {
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                }
+                StudyEvent::RunEnded { .. } => {
+                    live.fetch_sub(1, Ordering::SeqCst);
+                }
+                _ => {}
+            };
+            let opts = StudyRunOptions {
+                threads: Some(1),
+                parallel,
+                ..Default::default()
+            };
+            let results = run_study(tmp.path(), Select::All, &opts, &observe).unwrap();
+            assert!(results
+                .iter()
+                .all(|(_, r)| matches!(r, RunResult::Completed)));
+            assert_eq!(most.into_inner(), expect, "{parallel:?}");
+        }
     }
 
     #[test]
