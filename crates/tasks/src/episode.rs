@@ -273,38 +273,34 @@ impl<E: Env> Lockstep<E> {
             .spare
             .pop()
             .unwrap_or_else(|| (vec![0.0; ni], vec![0.0; no]));
-        // run_episode's checks, in its order.
-        let started = self
-            .batch
-            .mlp()
-            .check(params)
-            .map_err(Error::from)
-            .and_then(|()| crate::check_len("network", "input layer", env.obs_dim(), ni))
-            .and_then(|()| crate::check_len("network", "output layer", env.act_dim(), no))
-            .and_then(|()| env.reset(reset, &mut obs));
-        if let Err(e) = started {
-            self.spare.push((obs, act));
-            return jobs.done(id, env, Err(e));
-        }
-        if self.max_steps == 0 {
-            self.spare.push((obs, act));
-            return jobs.done(id, env, Ok(Episode::start()));
-        }
-        // The parameters were checked above: this cannot fail.
-        if let Err(e) = self.batch.push(params) {
-            self.spare.push((obs, act));
-            return jobs.done(id, env, Err(e.into()));
-        }
-        let lane = self.lanes.len();
-        self.batch.set_obs(lane, &obs);
-        self.lanes.push(Lane {
-            id,
-            sign: env.reads_action_sign(),
-            env,
-            obs,
-            act,
-            ep: Episode::start(),
-        });
+        // run_episode's checks, in its order: the parameters (the batch checks them as it
+        // takes them), the sizes, the reset.
+        let result = match self.batch.push(params) {
+            Err(e) => Err(e.into()),
+            Ok(lane) => match crate::check_len("network", "input layer", env.obs_dim(), ni)
+                .and_then(|()| crate::check_len("network", "output layer", env.act_dim(), no))
+                .and_then(|()| env.reset(reset, &mut obs))
+            {
+                Ok(()) if self.max_steps > 0 => {
+                    self.batch.set_obs(lane, &obs);
+                    self.lanes.push(Lane {
+                        id,
+                        sign: env.reads_action_sign(),
+                        env,
+                        obs,
+                        act,
+                        ep: Episode::start(),
+                    });
+                    return;
+                }
+                other => {
+                    self.batch.swap_remove(lane);
+                    other.map(|()| Episode::start())
+                }
+            },
+        };
+        self.spare.push((obs, act));
+        jobs.done(id, env, result);
     }
 
     fn finish<'p>(

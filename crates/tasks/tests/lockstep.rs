@@ -133,3 +133,29 @@ fn a_job_that_cannot_run_is_handed_back_with_its_error_and_the_rest_run() {
     assert!(msg.contains("121") && msg.contains('7'), "{msg}");
     assert_eq!(key(&a.expect("runs")), key(&c.expect("runs")));
 }
+
+#[test]
+fn a_network_of_another_shape_and_a_zero_step_limit_hand_every_job_back() {
+    let model = model(registry::CARTPOLE);
+    // 3 inputs, 24 hidden, 1 output: 121 weights, as CartPole's network, so the weights are
+    // taken and the input size is refused after them; the lane must be given back.
+    let odd = Mlp::new([3, 24, 1], NetworkVariant::Reference);
+    assert_eq!(odd.n_params(), 121);
+    let jobs: Vec<_> = (0..5)
+        .map(|k| (odd.random_params(k, 0.5), Reset::Reference))
+        .collect();
+    let mut lockstep: Lockstep<TaskEnv> = Lockstep::new(odd, 2, 200);
+    let list = List::run(&model, &jobs, &mut lockstep);
+    for r in list.results {
+        let msg = r.expect("handed back").expect_err("3 inputs").to_string();
+        assert!(msg.contains("input layer"), "{msg}");
+    }
+    let mlp = Mlp::new(registry::CARTPOLE.info().network, NetworkVariant::Reference);
+    let jobs: Vec<_> = (0..5)
+        .map(|k| (mlp.random_params(k, 0.5), Reset::Reference))
+        .collect();
+    let mut lockstep: Lockstep<TaskEnv> = Lockstep::new(mlp, 2, 0);
+    for r in List::run(&model, &jobs, &mut lockstep).results {
+        assert_eq!(r.expect("handed back").expect("runs").steps, 0);
+    }
+}
