@@ -93,6 +93,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
             "--package",
             "--no-run",
             "--lib",
+            "--timings",
         ],
     ),
     (

@@ -518,9 +518,9 @@ fn longest_first(plan: &StudyPlan<ExperimentConfig>, mut indices: Vec<usize>) ->
 
 /// Runs in flight per worker thread when a study runs several at once and nobody says how
 /// many: with more runs than workers, one run's wait for its generation's last episode is
-/// filled with the others' episodes. Measured on a Walker2d study of 8 runs on 2 cores,
-/// alternated three times: 8 runs at once gave 0.9–6.1 % more env steps per second than 2
-/// (BENCHMARKS.md, "Studies: every core busy").
+/// filled with the others' episodes. Measured on a Walker2d study of 8 runs on 2 cores, six
+/// alternated pairs: 8 runs at once gave 3.7 % more env steps per second than 2 on average
+/// (−6.7 % to +9.0 %; BENCHMARKS.md, "Studies: every core busy").
 pub const RUNS_PER_WORKER: usize = 4;
 
 /// The runs a study runs at once on `threads` workers by default ([`RUNS_PER_WORKER`] each).
