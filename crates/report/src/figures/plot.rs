@@ -469,42 +469,42 @@ pub(crate) fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, Error> {
     // leaves the previous figure (or none), never a truncated one.
     let (width, height) = size;
     let mut pixels = vec![0u8; width as usize * height as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        fig.draw(&root).map_err(|message| Error::Plot {
-            path: png.clone(),
-            message,
-        })?;
-        root.present().map_err(|e| Error::Plot {
-            path: png.clone(),
-            message: e.to_string(),
-        })?;
-    }
-    let encoded = encode_png(&pixels, width, height).map_err(|e| Error::Plot {
-        path: png.clone(),
-        message: e.to_string(),
-    })?;
-    runfmt::atomic::write_atomic(&png, &encoded).map_err(|e| Error::Plot {
-        path: png.clone(),
-        message: e.to_string(),
-    })?;
+    draw_whole(
+        fig,
+        &BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area(),
+        &png,
+    )?;
+    let encoded = encode_png(&pixels, width, height).map_err(|e| plot_error(&png, e))?;
+    runfmt::atomic::write_atomic(&png, &encoded).map_err(|e| plot_error(&png, e))?;
     let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-        fig.draw(&root).map_err(|message| Error::Plot {
-            path: svg.clone(),
-            message,
-        })?;
-        root.present().map_err(|e| Error::Plot {
-            path: svg.clone(),
-            message: e.to_string(),
-        })?;
-    }
-    runfmt::atomic::write_atomic(&svg, text.as_bytes()).map_err(|e| Error::Plot {
-        path: svg.clone(),
-        message: e.to_string(),
-    })?;
+    draw_whole(
+        fig,
+        &SVGBackend::with_string(&mut text, size).into_drawing_area(),
+        &svg,
+    )?;
+    runfmt::atomic::write_atomic(&svg, text.as_bytes()).map_err(|e| plot_error(&svg, e))?;
     Ok(vec![png, svg])
+}
+
+/// Draw `fig` on `root` and present it; errors name `path`, the file it is for.
+fn draw_whole<DB: DrawingBackend>(
+    fig: &Figure,
+    root: &DrawingArea<DB, Shift>,
+    path: &Path,
+) -> Result<(), Error> {
+    fig.draw(root).map_err(|message| Error::Plot {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    root.present().map_err(|e| plot_error(path, e))
+}
+
+/// A failure drawing or writing figure file `path`.
+fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// An RGB buffer as PNG, encoded as plotters' own file target (through the `image` crate)
