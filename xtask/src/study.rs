@@ -49,7 +49,7 @@ pub struct StudyArgs {
     /// Learning-set sizes instead of the paper's (comma-separated).
     #[arg(long, value_delimiter = ',')]
     sizes: Option<Vec<usize>>,
-    /// Runs at once (default: one per core).
+    /// Runs at once (default: `generalist study run --all`'s, 4 per core).
     #[arg(long)]
     parallel: Option<usize>,
     /// The study directory (default results/TASK-study, `-reduced` or `-medium` for those budgets,
