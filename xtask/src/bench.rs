@@ -41,8 +41,8 @@ pub fn steps(quick: bool, python: bool) -> Result<()> {
 }
 
 /// A Walker2d study's throughput (env steps per second of evolution) run with `study run --all`
-/// (runs side by side on one pool) against one of its runs alone on one thread and alone on
-/// every thread.
+/// (runs side by side on one pool) against its runs one at a time on one thread, and one of
+/// them alone on every thread.
 pub fn study_throughput() -> Result<()> {
     let bin = binary()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -63,35 +63,38 @@ pub fn study_throughput() -> Result<()> {
         Ok(steps as f64 / wall.unwrap_or(secs))
     };
     let run_dir = |d: &Path, k: usize| d.join(format!("size-16/generalist-incremental/run-{k}"));
-    let mut rows = Vec::new();
-    for threads in [1, cores] {
-        let dir = base.join(format!("single-t{threads}"));
+    let runs = |d: &Path| (0..8).map(|k| run_dir(d, k)).collect::<Vec<PathBuf>>();
+    // Planned, then run with `args`; returns the study command's wall time.
+    let go = |name: &str, args: &[&str]| -> Result<(PathBuf, f64)> {
+        let dir = base.join(name);
         plan(&dir)?;
-        run(Command::new(&bin).args(["study", "run"]).arg(&dir).args([
-            "--index",
-            "0",
-            "--quiet",
-            "--threads",
-            &threads.to_string(),
-        ]))?;
-        rows.push((
-            format!("one run, {threads} thread(s)"),
-            rate(&[run_dir(&dir, 0)], None)?,
-        ));
-    }
-    let dir = base.join("study");
-    plan(&dir)?;
-    let t0 = std::time::Instant::now();
-    run(Command::new(&bin)
-        .args(["study", "run"])
-        .arg(&dir)
-        .args(["--all", "--quiet"]))?;
-    let wall = t0.elapsed().as_secs_f64();
-    let runs: Vec<PathBuf> = (0..8).map(|k| run_dir(&dir, k)).collect();
-    rows.push((
-        format!("study run --all on {cores} threads"),
-        rate(&runs, Some(wall))?,
-    ));
+        let t0 = std::time::Instant::now();
+        run(Command::new(&bin)
+            .args(["study", "run"])
+            .arg(&dir)
+            .arg("--quiet")
+            .args(args))?;
+        Ok((dir, t0.elapsed().as_secs_f64()))
+    };
+    // The baseline: all 8 runs one after another on one thread (their summed evolution wall
+    // time), so one short run's luck on this shared machine does not set the ratio.
+    let (seq, _) = go("single-t1", &["--all", "--parallel", "1", "--threads", "1"])?;
+    let (alone, _) = go("single", &["--index", "0", "--threads", &cores.to_string()])?;
+    let (study, wall) = go("study", &["--all"])?;
+    let rows = [
+        (
+            "the 8 runs one at a time, 1 thread".to_string(),
+            rate(&runs(&seq), None)?,
+        ),
+        (
+            format!("run 0 alone, {cores} threads"),
+            rate(&[run_dir(&alone, 0)], None)?,
+        ),
+        (
+            format!("study run --all on {cores} threads"),
+            rate(&runs(&study), Some(wall))?,
+        ),
+    ];
     println!(
         "\n{}",
         testbed::runs::study_table("Walker2d, set 16, 60 generations", &rows)

@@ -103,7 +103,7 @@ pub fn whole_run_table(rows: &[WholeRun]) -> String {
 /// The study table (Markdown): env steps per second of each setting, and its ratio to the
 /// first row's (one run on one thread).
 pub fn study_table(title: &str, rows: &[(String, f64)]) -> String {
-    let mut s = format!("| {title} | env steps/s | ÷ one run, one thread |\n|---|---:|---:|\n");
+    let mut s = format!("| {title} | env steps/s | ÷ the first row |\n|---|---:|---:|\n");
     let one = rows.first().map_or(f64::NAN, |r| r.1);
     for (what, rate) in rows {
         s.push_str(&format!("| {what} | {rate:.0} | {:.2}× |\n", rate / one));
