@@ -159,3 +159,98 @@ fn the_python_crates_workspace_features_are_the_command_lines() {
         "crates/python's workspace-features against crates/cli's"
     );
 }
+
+/// `cargo tree -p <args>`'s packages with the features this build of them resolves:
+/// `name version` → `features`.
+fn features(args: &[&str]) -> std::collections::BTreeMap<String, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["tree", "--offline", "-e", "normal", "--prefix", "none"])
+        .args(["-f", "{p}|{f}"])
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo tree runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| {
+            let (p, f) = l.trim_end_matches(" (*)").split_once('|')?;
+            // `name vX.Y.Z (path)` → `name vX.Y.Z`.
+            let p: Vec<&str> = p.split_whitespace().take(2).collect();
+            Some((p.join(" "), f.to_string()))
+        })
+        .collect()
+}
+
+/// `cargo xtask` is a release build whose crates the release CLI it builds shares: every crate
+/// both build must be resolved with the same features, else it and all above it are compiled
+/// twice in a clean `cargo xtask experiment` (BENCHMARKS.md, "Clean builds").
+#[test]
+fn xtask_and_the_cli_resolve_their_shared_crates_alike() {
+    let xtask = features(&["-p", "xtask"]);
+    let cli = features(&["-p", "generalist-cli", "--no-default-features"]);
+    let differ: Vec<String> = xtask
+        .iter()
+        .filter_map(|(p, f)| {
+            let g = cli.get(p)?;
+            (g != f).then(|| format!("{p}: xtask [{f}], generalist-cli [{g}]"))
+        })
+        .collect();
+    assert!(xtask.len() > 20 && xtask.keys().any(|p| cli.contains_key(p)));
+    assert!(
+        differ.is_empty(),
+        "list the crate in xtask/Cargo.toml with the CLI's features:\n{}",
+        differ.join("\n")
+    );
+}
+
+/// Every proc macro of the lock file is named in `[profile.dev.package]` at opt-level 0: the
+/// `"*"` entry (opt-level 2) outranks `build-override`, so one left out builds optimised.
+#[test]
+fn every_proc_macro_builds_unoptimised_in_dev() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["metadata", "--offline", "--format-version", "1"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let manifest =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml")).unwrap();
+    let mut macros: Vec<&str> = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| {
+            p["targets"].as_array().unwrap().iter().any(|t| {
+                t["kind"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|k| k == "proc-macro")
+            })
+        })
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    macros.sort_unstable();
+    macros.dedup();
+    assert!(macros.contains(&"serde_derive"), "{macros:?}");
+    let missing: Vec<&&str> = macros
+        .iter()
+        .filter(|m| !manifest.contains(&format!("[profile.dev.package.{m}]\nopt-level = 0")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "proc macros built at opt-level 2 in dev: {missing:?}"
+    );
+}
