@@ -5,31 +5,35 @@
 use std::path::Path;
 use std::process::Command;
 
-/// The packages `package` depends on for normal builds, direct or not (`cargo tree`'s names).
-fn tree(package: &str, depth: Option<usize>) -> Vec<String> {
+/// What `cargo <args>` prints, run in the workspace (offline: nothing is fetched).
+fn cargo_stdout(args: &[&str]) -> String {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.args([
-        "tree",
-        "--offline",
-        "-e",
-        "normal",
-        "--prefix",
-        "none",
-        "-p",
-        package,
-    ]);
-    if let Some(d) = depth {
-        cmd.args(["--depth", &d.to_string()]);
-    }
-    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
-    let out = cmd.output().expect("cargo tree runs");
+    let out = Command::new(cargo)
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo runs");
     assert!(
         out.status.success(),
-        "cargo tree -p {package} failed: {}",
+        "cargo {} failed: {}",
+        args.join(" "),
         String::from_utf8_lossy(&out.stderr)
     );
-    let names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `cargo tree` of normal dependencies, one package a line.
+const TREE: [&str; 6] = ["tree", "--offline", "-e", "normal", "--prefix", "none"];
+
+/// The packages `package` depends on for normal builds, direct or not (`cargo tree`'s names).
+fn tree(package: &str, depth: Option<usize>) -> Vec<String> {
+    let depth = depth.map(|d| d.to_string());
+    let mut args = TREE.to_vec();
+    args.extend(["-p", package]);
+    if let Some(d) = &depth {
+        args.extend(["--depth", d]);
+    }
+    let names: Vec<String> = cargo_stdout(&args)
         .lines()
         .filter_map(|l| l.split_whitespace().next().map(str::to_string))
         .collect();
@@ -163,20 +167,10 @@ fn the_python_crates_workspace_features_are_the_command_lines() {
 /// `cargo tree -p <args>`'s packages with the features this build of them resolves:
 /// `name version` → `features`.
 fn features(args: &[&str]) -> std::collections::BTreeMap<String, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args(["tree", "--offline", "-e", "normal", "--prefix", "none"])
-        .args(["-f", "{p}|{f}"])
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout)
+    let mut all = TREE.to_vec();
+    all.extend(["-f", "{p}|{f}"]);
+    all.extend(args);
+    cargo_stdout(&all)
         .lines()
         .filter_map(|l| {
             let (p, f) = l.trim_end_matches(" (*)").split_once('|')?;
@@ -213,18 +207,13 @@ fn xtask_and_the_cli_resolve_their_shared_crates_alike() {
 /// `"*"` entry (opt-level 2) outranks `build-override`, so one left out builds optimised.
 #[test]
 fn every_proc_macro_builds_unoptimised_in_dev() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args(["metadata", "--offline", "--format-version", "1"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo metadata runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let meta: serde_json::Value = serde_json::from_str(&cargo_stdout(&[
+        "metadata",
+        "--offline",
+        "--format-version",
+        "1",
+    ]))
+    .unwrap();
     let manifest =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml")).unwrap();
     let mut macros: Vec<&str> = meta["packages"]
