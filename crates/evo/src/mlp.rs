@@ -204,12 +204,31 @@ impl Batch {
     pub fn push(&mut self, params: &[f64]) -> Result<usize, ParamLength> {
         self.mlp.check(params)?;
         assert!(self.live < self.width, "every lane of the batch is in use");
-        let lane = self.live;
+        self.live += 1;
+        self.write_weights(self.live - 1, params);
+        Ok(self.live - 1)
+    }
+
+    /// Give lane `lane` the weights `params` in place of its own (a new episode where one
+    /// ended: no lane moves, unlike [`Batch::swap_remove`] then [`Batch::push`]).
+    ///
+    /// # Errors
+    /// [`ParamLength`] when `params` does not fit the network (the lane is left as it was).
+    ///
+    /// # Panics
+    /// When `lane` is not in use.
+    #[inline]
+    pub fn set_weights(&mut self, lane: usize, params: &[f64]) -> Result<(), ParamLength> {
+        self.mlp.check(params)?;
+        assert!(lane < self.live, "lane {lane} is not in use");
+        self.write_weights(lane, params);
+        Ok(())
+    }
+
+    fn write_weights(&mut self, lane: usize, params: &[f64]) {
         for (k, &w) in params.iter().enumerate() {
             self.weights[k * self.stride + lane] = w;
         }
-        self.live += 1;
-        Ok(lane)
     }
 
     /// Drop lane `lane`: the last lane, with its weights, observation and last action, moves
@@ -481,6 +500,12 @@ mod tests {
                             "{variant} {layout:?} lane {lane}"
                         );
                     }
+                    // A lane given new weights in place (a new episode where one ended).
+                    let lane = rng.gen_range(0..batch.live());
+                    let p = mlp.random_params(rng.gen(), 2.0);
+                    batch.set_weights(lane, &p).unwrap();
+                    lanes[lane].0 = p;
+                    assert!(batch.set_weights(lane, &[0.0]).is_err());
                     for _ in 0..=(round % 3) {
                         let lane = rng.gen_range(0..batch.live());
                         batch.swap_remove(lane);

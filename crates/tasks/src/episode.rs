@@ -251,7 +251,11 @@ impl<E: Env> Lockstep<E> {
                     Ok(_) => None,
                 };
                 match ended {
-                    Some(result) => self.finish(i, result, jobs),
+                    Some(result) => {
+                        if self.refill(i, result, &mut more, jobs) {
+                            i += 1;
+                        }
+                    }
                     None => {
                         self.batch.set_obs(i, &self.lanes[i].obs);
                         i += 1;
@@ -261,7 +265,55 @@ impl<E: Env> Lockstep<E> {
         }
     }
 
+    /// Lane `i`'s episode ended with `result`: it is handed back (its environment first, so a
+    /// caller's environments stay one a lane), and the next job that starts takes the lane in
+    /// its place — its weights written over the ended episode's, so no batch lane moves; its
+    /// first action comes with the next forward pass — and true. With no job left the lane is
+    /// dropped (the last lane moves into `i`, not yet stepped), and false.
+    fn refill<'p>(
+        &mut self,
+        i: usize,
+        result: Result<Episode, Error>,
+        more: &mut bool,
+        jobs: &mut impl LaneJobs<'p, E>,
+    ) -> bool {
+        // The lanes' list only: the batch keeps lane i (and the last lane, now listed at i).
+        let old = self.lanes.swap_remove(i);
+        self.spare.push((old.obs, old.act));
+        jobs.done(old.id, old.env, result);
+        while *more {
+            match jobs.next() {
+                None => *more = false,
+                Some(job) => {
+                    if let Some(new) = self.ready(Some(i), job, jobs) {
+                        self.lanes.push(new);
+                        let last = self.lanes.len() - 1;
+                        self.lanes.swap(i, last);
+                        return true;
+                    }
+                }
+            }
+        }
+        self.batch.swap_remove(i);
+        false
+    }
+
     fn start<'p>(&mut self, job: LaneJob<'p, E>, jobs: &mut impl LaneJobs<'p, E>) {
+        if let Some(lane) = self.ready(None, job, jobs) {
+            self.lanes.push(lane);
+        }
+    }
+
+    /// `job`'s episode made ready in batch lane `at` (`None`: a new lane at the end), its lane
+    /// returned; a job that cannot run, or ends before its first step, is handed back at once
+    /// and `None` (a new lane given back to the batch; lane `at`'s weights are then the
+    /// refused job's, for the caller to replace or drop).
+    fn ready<'p>(
+        &mut self,
+        at: Option<usize>,
+        job: LaneJob<'p, E>,
+        jobs: &mut impl LaneJobs<'p, E>,
+    ) -> Option<Lane<E>> {
         let LaneJob {
             id,
             mut env,
@@ -275,7 +327,11 @@ impl<E: Env> Lockstep<E> {
             .unwrap_or_else(|| (vec![0.0; ni], vec![0.0; no]));
         // run_episode's checks, in its order: the parameters (the batch checks them as it
         // takes them), the sizes, the reset.
-        let result = match self.batch.push(params) {
+        let taken = match at {
+            None => self.batch.push(params),
+            Some(lane) => self.batch.set_weights(lane, params).map(|()| lane),
+        };
+        let result = match taken {
             Err(e) => Err(e.into()),
             Ok(lane) => match crate::check_len("network", "input layer", env.obs_dim(), ni)
                 .and_then(|()| crate::check_len("network", "output layer", env.act_dim(), no))
@@ -283,7 +339,7 @@ impl<E: Env> Lockstep<E> {
             {
                 Ok(()) if self.max_steps > 0 => {
                     self.batch.set_obs(lane, &obs);
-                    self.lanes.push(Lane {
+                    return Some(Lane {
                         id,
                         sign: env.reads_action_sign(),
                         env,
@@ -291,27 +347,17 @@ impl<E: Env> Lockstep<E> {
                         act,
                         ep: Episode::start(),
                     });
-                    return;
                 }
                 other => {
-                    self.batch.swap_remove(lane);
+                    if at.is_none() {
+                        self.batch.swap_remove(lane);
+                    }
                     other.map(|()| Episode::start())
                 }
             },
         };
         self.spare.push((obs, act));
         jobs.done(id, env, result);
-    }
-
-    fn finish<'p>(
-        &mut self,
-        i: usize,
-        result: Result<Episode, Error>,
-        jobs: &mut impl LaneJobs<'p, E>,
-    ) {
-        let lane = self.lanes.swap_remove(i);
-        self.batch.swap_remove(i);
-        self.spare.push((lane.obs, lane.act));
-        jobs.done(lane.id, lane.env, result);
+        None
     }
 }
