@@ -3,12 +3,14 @@
 //!
 //! What this crate does not do: simulate. Every fitness arrives through the `Evaluate`
 //! trait, which the caller implements (in parallel, if it likes).
-// One `unsafe` block: the batched forward pass's AVX2 dispatch (`mlp::Batch::forward`).
+// `unsafe` in two places: the batched forward pass's AVX2 dispatch (`mlp::Batch::forward`)
+// and the vectorised tanh (`tanh`).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod expm;
 pub mod mlp;
+mod tanh;
 pub use mlp::{Mlp, NetworkVariant};
 pub mod xnes;
 pub use xnes::{Best, GenerationStats, Population, Termination, Xnes, XnesError, XnesOptions};

@@ -145,36 +145,46 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The forward passes of up to `width` states at once, each with its own weights: the states
-/// of episodes that step in lockstep. Weights, observations and activations are stored
-/// feature-major (`[feature][lane]`), so each layer is a sweep of multiply-adds over the live
-/// lanes that the compiler vectorises; every lane's sums are taken in [`Mlp::forward`]'s order
-/// and its result is bit-identical to it. Allocates only in [`Batch::new`].
+/// of episodes that step in lockstep. Lanes are grouped in chunks of [`LANES`]; a chunk's
+/// weights, observations and activations are blocks of [`LANES`] values (`[chunk][feature]
+/// [lane]`), so a forward pass walks each chunk's weights in order, a sweep of multiply-adds
+/// over the lanes that the compiler vectorises. Every lane's sums are taken in
+/// [`Mlp::forward`]'s order and its result is bit-identical to it. Allocates only in
+/// [`Batch::new`].
 #[derive(Clone, Debug)]
 pub struct Batch {
     mlp: Mlp,
     width: usize,
-    stride: usize,
     live: usize,
-    weights: Vec<f64>,
-    obs: Vec<f64>,
-    out: Vec<f64>,
+    /// Per chunk, `n_params` blocks: `W0` as in the flat vector, then `W1` column by column
+    /// (`W1[o][j]` at `j · outputs + o`), so each hidden unit's output weights are adjacent.
+    weights: Vec<Block>,
+    obs: Vec<Block>,
+    out: Vec<Block>,
+    /// `tanh` of `out`, computed by the first [`Batch::action`] after a change to `out`.
+    actions: Vec<Block>,
+    actions_current: bool,
 }
+
+/// One value of each of a chunk's [`LANES`] lanes.
+type Block = [f64; LANES];
 
 impl Batch {
     /// Room for `width` lanes (at least 1) of `mlp`.
     pub fn new(mlp: Mlp, width: usize) -> Self {
         let width = width.max(1);
-        // Rows padded to whole chunks: `forward` computes the padding lanes and ignores them.
-        let stride = width.div_ceil(LANES) * LANES;
+        // Whole chunks: `forward` computes the padding lanes and ignores them.
+        let chunks = width.div_ceil(LANES);
         let [ni, _, no] = mlp.layout;
         Batch {
             mlp,
             width,
-            stride,
             live: 0,
-            weights: vec![0.0; mlp.n_params() * stride],
-            obs: vec![0.0; ni * stride],
-            out: vec![0.0; no * stride],
+            weights: vec![[0.0; LANES]; mlp.n_params() * chunks],
+            obs: vec![[0.0; LANES]; ni * chunks],
+            out: vec![[0.0; LANES]; no * chunks],
+            actions: vec![[0.0; LANES]; no * chunks],
+            actions_current: false,
         }
     }
 
@@ -226,8 +236,19 @@ impl Batch {
     }
 
     fn write_weights(&mut self, lane: usize, params: &[f64]) {
-        for (k, &w) in params.iter().enumerate() {
-            self.weights[k * self.stride + lane] = w;
+        let [ni, nh, no] = self.mlp.layout;
+        let n0 = (ni + 1) * nh;
+        let (c, l) = (lane / LANES, lane % LANES);
+        let blocks = &mut self.weights[c * params.len()..(c + 1) * params.len()];
+        let (w0, w1) = params.split_at(n0);
+        let (b0, b1) = blocks.split_at_mut(n0);
+        for (b, &w) in b0.iter_mut().zip(w0) {
+            b[l] = w;
+        }
+        for (o, row) in w1.chunks_exact(nh + 1).enumerate() {
+            for (j, &w) in row.iter().enumerate() {
+                b1[j * no + o][l] = w;
+            }
         }
     }
 
@@ -241,12 +262,20 @@ impl Batch {
         assert!(lane < self.live, "lane {lane} is not in use");
         let last = self.live - 1;
         if lane != last {
-            let w = self.stride;
-            for buf in [&mut self.weights, &mut self.obs, &mut self.out] {
-                for row in buf.chunks_exact_mut(w) {
-                    row[lane] = row[last];
+            let [ni, _, no] = self.mlp.layout;
+            let (c, l) = (lane / LANES, lane % LANES);
+            let (lc, ll) = (last / LANES, last % LANES);
+            let np = self.mlp.n_params();
+            for (buf, rows) in [
+                (&mut self.weights, np),
+                (&mut self.obs, ni),
+                (&mut self.out, no),
+            ] {
+                for r in 0..rows {
+                    buf[c * rows + r][l] = buf[lc * rows + r][ll];
                 }
             }
+            self.actions_current = false;
         }
         self.live -= 1;
     }
@@ -254,19 +283,41 @@ impl Batch {
     /// Write lane `lane`'s observation.
     #[inline]
     pub fn set_obs(&mut self, lane: usize, obs: &[f64]) {
-        debug_assert!(lane < self.live && obs.len() == self.mlp.layout[0]);
-        for (row, &x) in self.obs.chunks_exact_mut(self.stride).zip(obs) {
-            row[lane] = x;
+        let ni = self.mlp.layout[0];
+        debug_assert!(lane < self.live && obs.len() == ni);
+        let (c, l) = (lane / LANES, lane % LANES);
+        for (b, &x) in self.obs[c * ni..(c + 1) * ni].iter_mut().zip(obs) {
+            b[l] = x;
         }
     }
 
     /// Read lane `lane`'s action (of the last [`forward`](Self::forward)) into `act`: what
-    /// [`Mlp::forward`] gives, bit for bit.
+    /// [`Mlp::forward`] gives, bit for bit. The first call after a forward pass takes the
+    /// output tanh of every live lane at once, four lanes at a time where the CPU allows (by
+    /// glibc's own algorithm, so still bit for bit `f64::tanh`).
     #[inline]
-    pub fn action(&self, lane: usize, act: &mut [f64]) {
-        debug_assert!(lane < self.live && act.len() == self.mlp.layout[2]);
-        for (a, row) in act.iter_mut().zip(self.out.chunks_exact(self.stride)) {
-            *a = row[lane].tanh();
+    pub fn action(&mut self, lane: usize, act: &mut [f64]) {
+        let no = self.mlp.layout[2];
+        debug_assert!(lane < self.live && act.len() == no);
+        if !self.actions_current {
+            // The live lanes only: a lone lane (the simulated tasks' width) costs one tanh an
+            // output, as in the one-state pass.
+            let rows = self
+                .actions
+                .chunks_exact_mut(no)
+                .zip(self.out.chunks_exact(no));
+            for (c, (squashed, out)) in rows.enumerate().take(self.live.div_ceil(LANES)) {
+                let lanes = (self.live - c * LANES).min(LANES);
+                for (to, from) in squashed.iter_mut().zip(out) {
+                    to[..lanes].copy_from_slice(&from[..lanes]);
+                    crate::tanh::tanh_in_place(&mut to[..lanes]);
+                }
+            }
+            self.actions_current = true;
+        }
+        let (c, l) = (lane / LANES, lane % LANES);
+        for (a, b) in act.iter_mut().zip(&self.actions[c * no..(c + 1) * no]) {
+            *a = b[l];
         }
     }
 
@@ -275,14 +326,17 @@ impl Batch {
     /// `tanh(±0) = ±0`, NaN stays NaN), and it is most of a small network's cost.
     #[inline]
     pub fn action_sign(&self, lane: usize, act: &mut [f64]) {
-        debug_assert!(lane < self.live && act.len() == self.mlp.layout[2]);
-        for (a, row) in act.iter_mut().zip(self.out.chunks_exact(self.stride)) {
-            *a = row[lane];
+        let no = self.mlp.layout[2];
+        debug_assert!(lane < self.live && act.len() == no);
+        let (c, l) = (lane / LANES, lane % LANES);
+        for (a, b) in act.iter_mut().zip(&self.out[c * no..(c + 1) * no]) {
+            *a = b[l];
         }
     }
 
     /// The actions of every live lane from their observations.
     pub fn forward(&mut self) {
+        self.actions_current = false;
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             #[allow(unsafe_code)]
@@ -306,73 +360,68 @@ impl Batch {
 
     /// Both layers in one sweep per chunk of [`LANES`] lanes: each hidden unit, once computed,
     /// is added into every output's sum (the outputs' sums run over the hidden units in order,
-    /// as [`dot`] does), so no hidden activation is stored and each weight is read once.
-    /// CartPole's four inputs are a compile-time length (`N`; 0: known only when running), so
-    /// a chunk's observation stays in registers across the hidden units; the variant is a
-    /// compile-time choice too.
+    /// as [`dot`] does), so no hidden activation is stored and each weight is read once, in
+    /// storage order. CartPole's four inputs and one output are compile-time lengths (`N`,
+    /// `O`; 0: known only when running), so a chunk's observation and its output's sum stay
+    /// in registers across the hidden units; the variant is a compile-time choice too.
     #[inline(always)]
     fn forward_any(&mut self) {
-        match (self.mlp.layout[0], self.mlp.variant) {
-            (4, NetworkVariant::Reference) => self.sweep::<4, false>(),
-            (4, NetworkVariant::Paper) => self.sweep::<4, true>(),
-            (_, NetworkVariant::Reference) => self.sweep::<0, false>(),
-            (_, NetworkVariant::Paper) => self.sweep::<0, true>(),
+        let [ni, _, no] = self.mlp.layout;
+        match (ni, no, self.mlp.variant) {
+            (4, 1, NetworkVariant::Reference) => self.sweep::<4, 1, false>(),
+            (4, 1, NetworkVariant::Paper) => self.sweep::<4, 1, true>(),
+            (_, _, NetworkVariant::Reference) => self.sweep::<0, OUTPUTS, false>(),
+            (_, _, NetworkVariant::Paper) => self.sweep::<0, OUTPUTS, true>(),
         }
     }
 
+    /// One forward pass; `O` outputs summed at a time, every one of them when `N > 0`.
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // `k` indexes a weight row and, when N > 0, `xs`.
-    fn sweep<const N: usize, const PAPER: bool>(&mut self) {
+    fn sweep<const N: usize, const O: usize, const PAPER: bool>(&mut self) {
         let [ni, nh, no] = self.mlp.layout;
-        let stride = self.stride;
+        let np = self.mlp.n_params();
         let bias_in = if PAPER { 1.0 } else { TANH_ONE };
-        let (w0, w1) = self.weights.split_at((ni + 1) * nh * stride);
-        let obs = &self.obs;
-        for c in 0..self.live.div_ceil(LANES) {
-            let at = c * LANES;
+        let chunks = self.live.div_ceil(LANES);
+        let weights = self.weights.chunks_exact(np);
+        let inputs = self.obs.chunks_exact(ni.max(1));
+        let outputs = self.out.chunks_exact_mut(no);
+        for ((w, obs), out) in weights.zip(inputs).zip(outputs).take(chunks) {
+            let (w0, w1) = w.split_at((ni + 1) * nh);
+            let (bias1, w1) = w1.split_at(no);
             // With N = ni the inputs are read once a chunk; with N = 0 once a hidden unit.
-            let xs: [[f64; LANES]; N] = std::array::from_fn(|k| *lanes(obs, k * stride + at));
+            let xs: [Block; N] = std::array::from_fn(|k| obs[k]);
             // The outputs' sums live in registers or on the stack, apart from every buffer,
-            // `OUTPUTS` at a time (the hidden layer is computed again for each further group).
-            for first in (0..no).step_by(OUTPUTS) {
-                let group = (no - first).min(OUTPUTS);
-                let mut sums = [[-0.0f64; LANES]; OUTPUTS];
-                for h in 0..nh {
-                    let row = &w0[h * (ni + 1) * stride..(h + 1) * (ni + 1) * stride];
+            // `O` at a time (the hidden layer is computed again for each further group).
+            for first in (0..no).step_by(O) {
+                // With N > 0 every output in one group of exactly O: a length known to the
+                // compiler, which then keeps the sums in registers.
+                let group = if N > 0 { O } else { (no - first).min(O) };
+                let mut sums = [[-0.0f64; LANES]; O];
+                for (row, wo) in w0.chunks_exact(ni + 1).zip(w1.chunks_exact(no)) {
+                    let (b, ws) = row.split_first().expect("a bias weight");
                     let mut acc = [-0.0f64; LANES];
-                    for k in 0..ni {
-                        let wk = lanes(row, (k + 1) * stride + at);
-                        let xk = if N == 0 {
-                            lanes(obs, k * stride + at)
-                        } else {
-                            &xs[k]
-                        };
-                        for l in 0..LANES {
-                            acc[l] += wk[l] * xk[l];
+                    if N == 0 {
+                        for (wk, xk) in ws.iter().zip(obs) {
+                            mul_add(&mut acc, wk, xk);
+                        }
+                    } else {
+                        for (wk, xk) in ws.iter().zip(&xs) {
+                            mul_add(&mut acc, wk, xk);
                         }
                     }
                     // `row[0] + Σ`, as the one-state pass.
-                    let b = lanes(row, at);
-                    for l in 0..LANES {
-                        acc[l] += b[l];
-                    }
+                    acc = std::array::from_fn(|l| acc[l] + b[l]);
                     if PAPER {
-                        for a in &mut acc {
-                            *a = a.tanh();
-                        }
+                        crate::tanh::tanh_in_place(&mut acc);
                     }
-                    for (o, sum) in sums.iter_mut().enumerate().take(group) {
-                        let wo = lanes(w1, ((first + o) * (nh + 1) + 1 + h) * stride + at);
-                        mul_add(sum, wo, &acc);
+                    for (sum, w) in sums.iter_mut().zip(&wo[first..first + group]) {
+                        mul_add(sum, w, &acc);
                     }
                 }
-                for (o, sum) in sums.iter().enumerate().take(group) {
-                    let b = lanes(w1, (first + o) * (nh + 1) * stride + at);
-                    let out = &mut self.out[(first + o) * stride + at..][..LANES];
-                    for l in 0..LANES {
-                        // The output's tanh waits for `action`: a reader of signs skips it.
-                        out[l] = b[l] * bias_in + sum[l];
-                    }
+                let ends = out[first..first + group].iter_mut().zip(&bias1[first..]);
+                for ((o, b), sum) in ends.zip(&sums) {
+                    // The output's tanh waits for `action`: a reader of signs skips it.
+                    *o = std::array::from_fn(|l| b[l] * bias_in + sum[l]);
                 }
             }
         }
@@ -384,16 +433,8 @@ const OUTPUTS: usize = 8;
 
 /// `sum += w · x`, lane by lane (a product, then a sum: never fused).
 #[inline(always)]
-fn mul_add(sum: &mut [f64; LANES], w: &[f64; LANES], x: &[f64; LANES]) {
+fn mul_add(sum: &mut Block, w: &Block, x: &Block) {
     *sum = std::array::from_fn(|l| sum[l] + w[l] * x[l]);
-}
-
-/// The [`LANES`] values of `row` from `at`.
-#[inline(always)]
-fn lanes(row: &[f64], at: usize) -> &[f64; LANES] {
-    row[at..at + LANES]
-        .try_into()
-        .expect("rows are padded to whole chunks")
 }
 
 /// Lanes computed together: a multiple of every vector width (2 for SSE2, 4 for AVX2).
@@ -487,11 +528,13 @@ mod tests {
                     }
                     batch.forward();
                     let (mut h, mut want, mut got) = (vec![0.0; nh], vec![0.0; no], vec![0.0; no]);
+                    let mut actions = Vec::new();
                     for (lane, (p, obs)) in lanes.iter().enumerate() {
                         mlp.forward(p, obs, &mut h, &mut want);
                         batch.action(lane, &mut got);
                         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                         assert_eq!(bits(&got), bits(&want), "{variant} {layout:?} lane {lane}");
+                        actions.push(got.clone());
                         batch.action_sign(lane, &mut got);
                         let signs = |v: &[f64]| v.iter().map(|&x| x > 0.0).collect::<Vec<_>>();
                         assert_eq!(
@@ -510,6 +553,12 @@ mod tests {
                         let lane = rng.gen_range(0..batch.live());
                         batch.swap_remove(lane);
                         lanes.swap_remove(lane);
+                        actions.swap_remove(lane);
+                    }
+                    // Until the next forward pass each lane keeps its action, the moved lane too.
+                    for (lane, want) in actions.iter().enumerate() {
+                        batch.action(lane, &mut got);
+                        assert_eq!(&got, want, "{variant} {layout:?} lane {lane} after a drop");
                     }
                 }
                 assert!(batch.push(&[0.0]).is_err());
