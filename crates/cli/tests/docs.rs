@@ -146,6 +146,7 @@ const OTHER_TOOLS: &[(&str, &[&str])] = &[
         ],
     ),
     ("pip", &["--no-deps", "--no-binary", "--dest", "--upgrade"]),
+    ("perf report", &["--no-children", "--sort"]),
     ("mypy / basedpyright", &["--strict", "--pythonpath"]),
 ];
 

@@ -379,6 +379,10 @@ impl Batch {
     #[inline(always)]
     fn sweep<const N: usize, const O: usize, const PAPER: bool>(&mut self) {
         let [ni, nh, no] = self.mlp.layout;
+        debug_assert!(
+            N == 0 || (N == ni && O == no),
+            "sizes fixed at compile time differ"
+        );
         let np = self.mlp.n_params();
         let bias_in = if PAPER { 1.0 } else { TANH_ONE };
         let chunks = self.live.div_ceil(LANES);
@@ -558,7 +562,12 @@ mod tests {
                     // Until the next forward pass each lane keeps its action, the moved lane too.
                     for (lane, want) in actions.iter().enumerate() {
                         batch.action(lane, &mut got);
-                        assert_eq!(&got, want, "{variant} {layout:?} lane {lane} after a drop");
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(
+                            bits(&got),
+                            bits(want),
+                            "{variant} {layout:?} lane {lane} after a drop"
+                        );
                     }
                 }
                 assert!(batch.push(&[0.0]).is_err());
