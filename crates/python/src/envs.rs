@@ -732,6 +732,18 @@ pub(crate) struct VecEnv {
     /// before the first): the next step runs in the calling thread alone unless it is worth
     /// sharing ([`worth_sharing`]).
     work_ns: u64,
+    /// The order in which a shared step's claims are taken, and the columns a step returns
+    /// before numpy copies them: kept so that a step allocates nothing of its own.
+    order: Vec<usize>,
+    rewards: Vec<f64>,
+    flags: Vec<bool>,
+}
+
+/// `buf` holding the values of `values`, its allocation reused.
+fn column<T>(buf: &mut Vec<T>, values: impl Iterator<Item = T>) -> &[T] {
+    buf.clear();
+    buf.extend(values);
+    buf
 }
 
 /// Step work (summed over the envs) below which a vector step runs in the calling thread.
@@ -797,11 +809,12 @@ impl VecEnv {
         }
     }
 
-    /// Start or step the envs of `mask` (by each one's `pending` flag) with its row of
-    /// `self.act`, with the helper threads when the last step was worth sharing, without the
-    /// GIL; under `SameStep` (when `step`), an env whose episode ends keeps its last
-    /// observation in `finals` and starts the next at once if it draws its starts itself.
-    fn run(&mut self, py: Python<'_>, mask: &[bool], step: bool) -> PyResult<()> {
+    /// Start or step the envs of `mask` (None: every env), each by its `pending` flag, with
+    /// its row of `self.act`, with the helper threads when the last step was worth sharing,
+    /// without the GIL; under `SameStep` (when `step`), an env whose episode ends keeps its
+    /// last observation in `finals` and starts the next at once if it draws its starts itself.
+    /// Allocates nothing.
+    fn run(&mut self, py: Python<'_>, mask: Option<&[bool]>, step: bool) -> PyResult<()> {
         let (d, a) = (self.obs_dim, self.act_dim);
         let VecEnv {
             slots,
@@ -814,6 +827,7 @@ impl VecEnv {
             max_steps,
             crew,
             work_ns,
+            order,
             ..
         } = self;
         let (groups, from, max_steps) = (&groups[..], *from, *max_steps);
@@ -827,7 +841,7 @@ impl VecEnv {
         let work = AtomicU64::new(0);
         let result: Result<(), String> = py.detach(|| {
             let one = |k: usize, slot: &mut Slot, o: &mut [f64], f: &mut [f64], a: &[f64]| {
-                if !mask[k] {
+                if mask.is_some_and(|m| !m[k]) {
                     return Ok(());
                 }
                 if slot.pending {
@@ -868,30 +882,37 @@ impl VecEnv {
                 }
                 done
             };
-            let mut claims = slots
-                .chunks_mut(per_claim)
-                .zip(obs.chunks_mut(per_claim * d))
-                .zip(finals.chunks_mut(per_claim * d))
-                .zip(act.chunks(per_claim * a))
-                .enumerate();
             match crew {
-                Some(c) if per_claim == 1 => {
-                    // The dearest first, by what each env's last step or start (whichever
-                    // it does now) took, so that the cheap ones fill the end (a MuJoCo env's
-                    // start costs less than its step, a Biped's more): the threads then end
-                    // together. The order changes no env's numbers.
-                    let mut v: Vec<EnvRun<'_>> = claims.collect();
-                    v.sort_by_key(|(k, (((s, _), _), _))| {
-                        let cost = match s {
-                            [one] if mask[*k] => one.cost_ns[usize::from(one.pending)],
-                            _ => 0,
-                        };
-                        std::cmp::Reverse(cost)
-                    });
-                    shared(c, v.into_iter(), claim)
+                Some(c) => {
+                    order.clear();
+                    order.extend(0..n.div_ceil(per_claim));
+                    if per_claim == 1 {
+                        // The dearest first, by what each env's last step or start (whichever
+                        // it does now) took, so that the cheap ones fill the end (a MuJoCo
+                        // env's start costs less than its step, a Biped's more): the threads
+                        // then end together. The order changes no env's numbers.
+                        order.sort_unstable_by_key(|&k| {
+                            let s = &slots[k];
+                            let cost = if mask.is_none_or(|m| m[k]) {
+                                s.cost_ns[usize::from(s.pending)]
+                            } else {
+                                0
+                            };
+                            (std::cmp::Reverse(cost), k)
+                        });
+                    }
+                    let parts = Claims::new(slots, obs, finals, act, (d, a), per_claim);
+                    // SAFETY: `shared` hands each index of `order`, a permutation of the
+                    // claims, to one call only, so no two live parts overlap.
+                    shared(c, order, |k| claim(unsafe { parts.part(k) }))
                 }
-                Some(c) => shared(c, claims, claim),
-                None => claims.try_for_each(claim),
+                None => slots
+                    .chunks_mut(per_claim)
+                    .zip(obs.chunks_mut(per_claim * d))
+                    .zip(finals.chunks_mut(per_claim * d))
+                    .zip(act.chunks(per_claim * a))
+                    .enumerate()
+                    .try_for_each(claim),
             }
         });
         result.map_err(value)?;
@@ -945,36 +966,108 @@ fn claim_size(n: usize, work_ns: u64, threads: usize) -> usize {
     want.clamp(1, n.div_ceil(2 * threads.max(1)).max(1))
 }
 
-/// `f` on every item of `items`, by the calling thread and `crew`'s helpers together, each
-/// taking the next item as it finishes one, so that an item that takes long (a Biped's new
-/// episode) delays no other. After an error no further item is started; the error of the
-/// lowest index (the item's own) is returned. Which thread runs an item never changes what
-/// it computes.
-fn shared<T: Send>(
+/// A vector step's buffers, handed out claim by claim to the threads that take them: the
+/// slots, observation rows, final-observation rows and action rows of envs
+/// `k · per_claim ..`, without building the claims' borrows beforehand (which would allocate
+/// every step).
+struct Claims<'a> {
+    slots: *mut Slot,
+    obs: *mut f64,
+    finals: *mut f64,
+    act: *const f64,
+    n: usize,
+    dims: (usize, usize),
+    per_claim: usize,
+    _borrows: std::marker::PhantomData<(&'a mut [Slot], &'a mut [f64], &'a [f64])>,
+}
+
+// SAFETY: `Claims` only hands out disjoint parts of buffers it borrows mutably for `'a` (see
+// `part`), whose contents (`Slot`, `f64`) may move between threads.
+unsafe impl Sync for Claims<'_> {}
+
+impl<'a> Claims<'a> {
+    /// The buffers of `slots.len()` envs of observation and action sizes `dims`.
+    ///
+    /// # Panics
+    /// When a buffer's length does not fit the number of envs (a bug: the vector env keeps
+    /// them in step).
+    fn new(
+        slots: &'a mut [Slot],
+        obs: &'a mut [f64],
+        finals: &'a mut [f64],
+        act: &'a [f64],
+        dims: (usize, usize),
+        per_claim: usize,
+    ) -> Self {
+        let n = slots.len();
+        assert!(
+            obs.len() == n * dims.0 && finals.len() == n * dims.0 && act.len() == n * dims.1,
+            "the vector env's buffers do not fit its {n} envs"
+        );
+        Claims {
+            slots: slots.as_mut_ptr(),
+            obs: obs.as_mut_ptr(),
+            finals: finals.as_mut_ptr(),
+            act: act.as_ptr(),
+            n,
+            dims,
+            per_claim: per_claim.max(1),
+            _borrows: std::marker::PhantomData,
+        }
+    }
+
+    /// Claim `k`'s envs (the last claim may be short).
+    ///
+    /// # Safety
+    /// While a part is in use, no other call may be given the same `k`.
+    unsafe fn part(&self, k: usize) -> EnvRun<'a> {
+        let (d, a) = self.dims;
+        let lo = (k * self.per_claim).min(self.n);
+        let len = self.per_claim.min(self.n - lo);
+        // SAFETY: `lo + len ≤ n`, and each buffer holds `n` rows (checked in `new`), so every
+        // range lies inside its buffer, borrowed for `'a`; different claims' ranges are
+        // disjoint, and the caller gives each claim to one call at a time.
+        unsafe {
+            (
+                k,
+                (
+                    (
+                        (
+                            std::slice::from_raw_parts_mut(self.slots.add(lo), len),
+                            std::slice::from_raw_parts_mut(self.obs.add(lo * d), len * d),
+                        ),
+                        std::slice::from_raw_parts_mut(self.finals.add(lo * d), len * d),
+                    ),
+                    std::slice::from_raw_parts(self.act.add(lo * a), len * a),
+                ),
+            )
+        }
+    }
+}
+
+/// `f` on every claim of `order`, by the calling thread and `crew`'s helpers together, each
+/// taking the next claim as it finishes one, so that a claim that takes long (a Biped's new
+/// episode) delays no other; each claim is given to one call only. After an error no further
+/// claim is started; the error of the lowest claim is returned. Which thread runs a claim never
+/// changes what it computes. Allocates nothing.
+fn shared(
     crew: &Crew,
-    items: impl Iterator<Item = (usize, T)>,
-    f: impl Fn((usize, T)) -> Result<(), String> + Sync,
+    order: &[usize],
+    f: impl Fn(usize) -> Result<(), String> + Sync,
 ) -> Result<(), String> {
-    let items: Vec<Mutex<Option<(usize, T)>>> = items.map(|x| Mutex::new(Some(x))).collect();
     let (next, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
     let failed: Mutex<Option<(usize, String)>> = Mutex::new(None);
     let take = || loop {
         let i = next.fetch_add(1, Ordering::SeqCst);
-        let item = match items.get(i) {
-            Some(m) if !stop.load(Ordering::SeqCst) => {
-                m.lock().unwrap_or_else(PoisonError::into_inner).take()
-            }
-            _ => None,
+        let k = match order.get(i) {
+            Some(&k) if !stop.load(Ordering::SeqCst) => k,
+            _ => break,
         };
-        let Some(item) = item else {
-            break;
-        };
-        let index = item.0;
-        if let Err(e) = f(item) {
+        if let Err(e) = f(k) {
             stop.store(true, Ordering::SeqCst);
             let mut first = failed.lock().unwrap_or_else(PoisonError::into_inner);
-            if first.as_ref().is_none_or(|(k, _)| index < *k) {
-                *first = Some((index, e));
+            if first.as_ref().is_none_or(|(j, _)| k < *j) {
+                *first = Some((k, e));
             }
         }
     };
@@ -1065,6 +1158,9 @@ impl VecEnv {
             crew,
             pool,
             work_ns: u64::MAX,
+            order: Vec::with_capacity(n),
+            rewards: Vec::with_capacity(n),
+            flags: Vec::with_capacity(n),
         })
     }
 
@@ -1209,7 +1305,7 @@ impl VecEnv {
             }
         }
         self.take_draws(draws)?;
-        self.run(py, &mask, false)?;
+        self.run(py, Some(&mask), false)?;
         self.observations(py)
     }
 
@@ -1227,7 +1323,7 @@ impl VecEnv {
             mask[*i] = true;
         }
         self.take_draws(Some(draws))?;
-        self.run(py, &mask, false)?;
+        self.run(py, Some(&mask), false)?;
         self.observations(py)
     }
 
@@ -1262,14 +1358,21 @@ impl VecEnv {
         self.take_draws(draws)?;
         // Copied under the GIL: no Python code can change them while the threads read them.
         self.act.copy_from_slice(actions.as_slice().map_err(value)?);
-        self.run(py, &vec![true; n], true)?;
-        let s = &self.slots;
+        self.run(py, None, true)?;
+        let obs = self.observations(py)?;
+        let (s, rewards, flags) = (&self.slots, &mut self.rewards, &mut self.flags);
         Ok((
-            self.observations(py)?,
-            PyArray1::from_iter(py, s.iter().map(|s| s.step.reward)),
-            PyArray1::from_iter(py, s.iter().map(|s| s.step.terminated || s.step.unstable)),
-            PyArray1::from_iter(py, s.iter().map(|s| s.truncated)),
-            PyArray1::from_iter(py, s.iter().map(|s| s.step.unstable)),
+            obs,
+            PyArray1::from_slice(py, column(rewards, s.iter().map(|s| s.step.reward))),
+            PyArray1::from_slice(
+                py,
+                column(
+                    flags,
+                    s.iter().map(|s| s.step.terminated || s.step.unstable),
+                ),
+            ),
+            PyArray1::from_slice(py, column(flags, s.iter().map(|s| s.truncated))),
+            PyArray1::from_slice(py, column(flags, s.iter().map(|s| s.step.unstable))),
         ))
     }
 

@@ -10,6 +10,7 @@
 //! `KeyboardInterrupt` on Ctrl-C (`signals`); no panic crosses into Python (PyO3 turns one
 //! into `PanicException`, and the bindings validate before they index).
 
+mod alloc;
 mod crew;
 mod envs;
 mod errors;
@@ -30,6 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<envs::VecEnv>()?;
     m.add_class::<eval::Evaluator>()?;
     m.add_class::<eval::Controller>()?;
+    m.add_function(wrap_pyfunction!(alloc::allocations, m)?)?;
     m.add_function(wrap_pyfunction!(envs::task_facts, m)?)?;
     m.add_function(wrap_pyfunction!(options::task_options, m)?)?;
     m.add_function(wrap_pyfunction!(options::check_options, m)?)?;

@@ -159,3 +159,29 @@ def test_an_unstable_env_ends_its_episode_and_starts_anew_alone():
     obs, rewards, terminated, truncated, infos = env.step(np.zeros((3, 6)))
     assert np.isfinite(obs).all() and rewards[1] == 0.0
     assert not terminated.any() and "unstable" not in infos
+
+
+@pytest.mark.parametrize("task", ["halfcheetah"])
+def test_a_vector_step_allocates_nothing_natively_whatever_the_threads(task):
+    """After warming up, the helper threads that share a vector step make no native heap
+    allocation (the same count with them as without), and the whole step fewer than two a
+    step (the arrays `step` returns are numpy's, not counted; what is left comes from the
+    bindings' plumbing, not from stepping). HalfCheetah never terminates, and zero actions keep
+    every episode going through the window: this is about steps, not starts."""
+    from generalist import _native
+
+    counts = []
+    for threads in (1, 2):
+        env = generalist.make_vec(task, BODIES[task], threads=threads)
+        env.reset(seed=1)
+        zeros = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        for _ in range(30):
+            env.step(zeros)
+        before = _native.allocations()
+        for _ in range(100):
+            _, _, terminated, truncated, _ = env.step(zeros)
+            assert not (terminated.any() or truncated.any())
+        counts.append(_native.allocations() - before)
+        env.close()
+    assert counts[0] == counts[1], f"threads 1 and 2: {counts} native allocations in 100 steps"
+    assert counts[1] < 200, f"{counts[1]} native allocations in 100 steps"
