@@ -11,6 +11,7 @@ __all__ = [
     "Evaluator",
     "Controller",
     "tasks",
+    "allocations",
     "task_options",
     "check_options",
     "evolve",
@@ -30,6 +31,7 @@ __version__: str
 _BitState = Tuple[int, int, bool, int]
 
 def tasks() -> List[Dict[str, Any]]: ...
+def allocations() -> int: ...
 #: Every task's options, keyed by task (``{"ant": {"healthy_reward": 1.0, ...}, ...}``).
 _TaskOptions = Dict[str, Dict[str, Any]]
 
