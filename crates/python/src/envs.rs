@@ -982,8 +982,15 @@ struct Claims<'a> {
 }
 
 // SAFETY: `Claims` only hands out disjoint parts of buffers it borrows mutably for `'a` (see
-// `part`), whose contents (`Slot`, `f64`) may move between threads.
+// `part`), whose contents may move between threads: `f64`, and `Slot`, which is `Send`
+// (`_slots_are_send` fails to compile otherwise).
 unsafe impl Sync for Claims<'_> {}
+
+/// Compiles only while a `Slot` may be sent to another thread, as `Claims` needs.
+fn _slots_are_send() {
+    fn send<T: Send>() {}
+    send::<Slot>();
+}
 
 impl<'a> Claims<'a> {
     /// The buffers of `slots.len()` envs of observation and action sizes `dims`.
