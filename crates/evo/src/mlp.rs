@@ -198,6 +198,11 @@ impl Batch {
         self.width
     }
 
+    /// Whether it is what [`Batch::new`] makes of `mlp` and `width`.
+    pub fn fits(&self, mlp: &Mlp, width: usize) -> bool {
+        self.mlp == *mlp && self.width == width.max(1)
+    }
+
     /// Lanes in use: `0..live()`.
     pub fn live(&self) -> usize {
         self.live
@@ -500,6 +505,10 @@ mod tests {
         assert!((TANH_ONE - 1f64.tanh()).abs() < 1e-16);
     }
 
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
     #[test]
     fn a_batch_computes_each_lane_bit_for_bit_as_one_state_at_a_time() {
         use rand::{Rng, SeedableRng};
@@ -536,7 +545,6 @@ mod tests {
                     for (lane, (p, obs)) in lanes.iter().enumerate() {
                         mlp.forward(p, obs, &mut h, &mut want);
                         batch.action(lane, &mut got);
-                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                         assert_eq!(bits(&got), bits(&want), "{variant} {layout:?} lane {lane}");
                         actions.push(got.clone());
                         batch.action_sign(lane, &mut got);
@@ -562,7 +570,6 @@ mod tests {
                     // Until the next forward pass each lane keeps its action, the moved lane too.
                     for (lane, want) in actions.iter().enumerate() {
                         batch.action(lane, &mut got);
-                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                         assert_eq!(
                             bits(&got),
                             bits(want),
@@ -573,6 +580,18 @@ mod tests {
                 assert!(batch.push(&[0.0]).is_err());
             }
         }
+    }
+
+    #[test]
+    fn a_batch_fits_the_network_and_width_it_was_made_for() {
+        let mlp = Mlp::new([4, 20, 1], NetworkVariant::Reference);
+        let batch = Batch::new(mlp, 0);
+        assert!(
+            batch.fits(&mlp, 0) && batch.fits(&mlp, 1),
+            "width 0 is made width 1"
+        );
+        assert!(!batch.fits(&mlp, 2));
+        assert!(!batch.fits(&Mlp::new([4, 20, 1], NetworkVariant::Paper), 1));
     }
 
     #[test]

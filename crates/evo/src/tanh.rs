@@ -18,32 +18,40 @@ use std::sync::OnceLock;
 /// Apply `f64::tanh` to every value of `xs`, bit for bit, four at a time where the CPU and
 /// the C library allow (see the module's text).
 pub(crate) fn tanh_in_place(xs: &mut [f64]) {
-    let vector = fast();
+    let cpu = fast();
     let mut chunks = xs.chunks_exact_mut(4);
     for chunk in &mut chunks {
         let chunk: &mut [f64; 4] = chunk.try_into().expect("chunks of four");
-        *chunk = four(chunk, vector);
+        *chunk = four(chunk, cpu);
     }
     for x in chunks.into_remainder() {
         *x = x.tanh();
     }
 }
 
-/// Whether [`replica`] runs vectorised and agrees with `f64::tanh` on every probe point:
-/// decided once a process.
-fn fast() -> bool {
-    static FAST: OnceLock<bool> = OnceLock::new();
-    *FAST.get_or_init(|| vector_available() && agrees(replica))
+/// Proof that the CPU has AVX2 and FMA: made only by [`Avx2Fma::detect`], so a function that
+/// takes one may run `x86::tanh4`.
+#[derive(Clone, Copy, Debug)]
+struct Avx2Fma(());
+
+impl Avx2Fma {
+    #[cfg(target_arch = "x86_64")]
+    fn detect() -> Option<Self> {
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        (avx2 && std::arch::is_x86_feature_detected!("fma")).then_some(Avx2Fma(()))
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    fn detect() -> Option<Self> {
+        None
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-fn vector_available() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn vector_available() -> bool {
-    false
+/// The CPU's vector path if it has one and it agrees with `f64::tanh` on every probe point
+/// (else `None`: `f64::tanh` everywhere); decided once a process.
+fn fast() -> Option<Avx2Fma> {
+    static FAST: OnceLock<Option<Avx2Fma>> = OnceLock::new();
+    *FAST.get_or_init(|| Avx2Fma::detect().filter(|_| agrees(replica)))
 }
 
 /// Whether `candidate` gives `f64::tanh`'s bits at every [probe point](probe_points).
@@ -63,7 +71,7 @@ fn agrees(candidate: impl Fn(&[f64; 4]) -> [f64; 4]) -> bool {
 /// between them: magnitudes a factor 1.3 apart from `2⁻⁵⁶` to 30, and a few ulps either side
 /// of `tanh`'s own edges (`2⁻⁵⁵`, 1, 22), of `expm1`'s argument reduction (`|a|` = ½ ln 2,
 /// 1½ ln 2 at `a = −2|x|`) and of each `k` of it (`a = (k ± ½) ln 2`), both signs.
-pub(crate) fn probe_points() -> Vec<f64> {
+fn probe_points() -> Vec<f64> {
     let ulps =
         |x: f64| (-3i64..=3).map(move |d| f64::from_bits(x.to_bits().wrapping_add_signed(d)));
     let mut edges = vec![
@@ -94,26 +102,24 @@ pub(crate) fn probe_points() -> Vec<f64> {
     points
 }
 
-/// Four `tanh`s: by glibc's algorithm four lanes at a time if `vector` (which only
-/// [`vector_available`] may allow), else by `f64::tanh`.
-fn four(xs: &[f64; 4], vector: bool) -> [f64; 4] {
+/// Four `tanh`s: by glibc's algorithm four lanes at a time given the CPU's [`Avx2Fma`], else
+/// by `f64::tanh`.
+fn four(xs: &[f64; 4], cpu: Option<Avx2Fma>) -> [f64; 4] {
     #[cfg(target_arch = "x86_64")]
-    if vector {
-        debug_assert!(vector_available());
+    if let Some(Avx2Fma(())) = cpu {
         #[allow(unsafe_code)]
-        // SAFETY: `vector` is true only where the CPU has AVX2 and FMA (`fast` and the probe
-        // ask `vector_available` first), the one requirement of `x86::tanh4`, a
-        // `target_feature(enable = "avx2,fma")` function that reads and writes only its
-        // arguments.
+        // SAFETY: an `Avx2Fma` exists only where the CPU has AVX2 and FMA, the one
+        // requirement of `x86::tanh4`, a `target_feature(enable = "avx2,fma")` function that
+        // reads and writes only its arguments.
         return unsafe { x86::tanh4(xs) };
     }
-    let _ = vector;
+    let _ = cpu;
     xs.map(f64::tanh)
 }
 
 /// glibc's algorithm, vectorised, where the CPU has it.
 fn replica(xs: &[f64; 4]) -> [f64; 4] {
-    four(xs, vector_available())
+    four(xs, Avx2Fma::detect())
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -319,7 +325,7 @@ mod tests {
     }
 
     #[test]
-    fn the_probe_refuses_a_replica_one_ulp_off_anywhere() {
+    fn the_probe_refuses_a_replica_one_ulp_off_at_a_probe_point() {
         assert!(agrees(replica));
         let finite = probe_points().into_iter().filter(|p| p.is_finite());
         for (n, p) in finite.enumerate().step_by(37) {
@@ -341,9 +347,9 @@ mod tests {
     fn the_vector_path_runs_where_the_cpu_has_avx2_and_fma() {
         // On this project's machines (glibc, AVX2 and FMA) the replica must not have fallen
         // back: if it has, the loaded libm is not the one it copies.
-        if vector_available() {
+        if Avx2Fma::detect().is_some() {
             assert!(
-                fast(),
+                fast().is_some(),
                 "the vectorised tanh disagrees with this libm's tanh"
             );
         }

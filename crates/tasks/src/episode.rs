@@ -214,9 +214,7 @@ impl<E: Env> Lockstep<E> {
 
     /// The network, the width and the episode length it was made for.
     pub fn fits(&self, policy: &Mlp, width: usize, max_steps: usize) -> bool {
-        self.batch.mlp() == policy
-            && self.batch.width() == width.max(1)
-            && self.max_steps == max_steps
+        self.batch.fits(policy, width) && self.max_steps == max_steps
     }
 
     /// Run every job of `jobs` until it has no more, up to the width at once. A job whose
